@@ -1,0 +1,13 @@
+//! The harness library: where the planner and the simulator meet.
+//!
+//! Does: the command implementations behind the `harness` binary (robot inspection and
+//! kinematics on the command line for now; scenarios, the closed loop, sweeps, tables and
+//! figures as the issues land). Does not: kinematics or physics of its own (`planner`, `sim`).
+//!
+//! Dependencies and why: `planner` (the method), `serde`/`serde_json` (JSON output),
+//! `nalgebra` (poses at the boundary), `anyhow` (error context in commands), `clap` (the CLI,
+//! in the binary only).
+
+#![deny(missing_docs)]
+
+pub mod commands;

@@ -1,0 +1,83 @@
+//! The `harness` command line. See `harness --help`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use harness::commands::{self, kinematics};
+
+/// Simulation-in-the-loop evaluation of configuration-plane trajectory planning.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print the robot's joints, configuration planes and redundancy joint as JSON.
+    Robot {
+        /// URDF file; its planner settings (`<name>.toml`) are found beside it.
+        #[arg(long)]
+        robot: PathBuf,
+    },
+    /// Forward kinematics: tip pose for joint values, as JSON.
+    Fk {
+        /// URDF file; its planner settings (`<name>.toml`) are found beside it.
+        #[arg(long)]
+        robot: PathBuf,
+        /// Joint values q1,...,q7 [rad].
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+        q: Vec<f64>,
+    },
+    /// Closed-form inverse kinematics with the redundancy parameter psi, as JSON.
+    Ik {
+        /// URDF file; its planner settings (`<name>.toml`) are found beside it.
+        #[arg(long)]
+        robot: PathBuf,
+        /// Tip position x,y,z in the base frame [m].
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+        position: Vec<f64>,
+        /// Tip rotation matrix r11,r12,...,r33, row-major.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+        rotation: Vec<f64>,
+        /// Redundancy parameter: the angle of the robot's redundancy joint [rad]. Without it,
+        /// each branch uses the psi that keeps every joint farthest from its limits.
+        #[arg(long, allow_negative_numbers = true)]
+        psi: Option<f64>,
+        /// Print every branch's solution instead of the one farthest from the limits.
+        #[arg(long)]
+        all: bool,
+    },
+}
+
+/// Exit codes (ripgrep's): 0 success, 1 the computation found no answer, 2 bad input or I/O.
+fn run(cli: Cli) -> Result<serde_json::Value, (u8, anyhow::Error)> {
+    let input = |e: anyhow::Error| (2, e);
+    match cli.command {
+        Command::Robot { robot } => Ok(kinematics::robot(&commands::load_robot(&robot).map_err(input)?)),
+        Command::Fk { robot, q } => {
+            kinematics::fk(&commands::load_robot(&robot).map_err(input)?, &q).map_err(input)
+        }
+        Command::Ik { robot, position, rotation, psi, all } => {
+            let model = commands::load_robot(&robot).map_err(input)?;
+            let pose = kinematics::pose_from_args(&position, &rotation).map_err(input)?;
+            kinematics::ik(&model, &pose, psi, all).map_err(|e| (1, e))
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(value) => {
+            println!("{value}");
+            ExitCode::SUCCESS
+        }
+        Err((code, e)) => {
+            let message = format!("{e:#}").replace('\n', " ");
+            eprintln!("harness: {message}");
+            ExitCode::from(code)
+        }
+    }
+}

@@ -1,0 +1,106 @@
+//! The `harness robot | fk | ik` subcommands: JSON on stdout, exit codes, one-line errors.
+
+use std::process::Command;
+
+use serde_json::Value;
+
+fn robot(file: &str) -> String {
+    format!("{}/../scenarios/robots/{file}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn harness(args: &[&str]) -> (i32, Value, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_harness")).args(args).output().unwrap();
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    let json = if stdout.trim().is_empty() { Value::Null } else { serde_json::from_str(&stdout).unwrap() };
+    (out.status.code().unwrap(), json, stderr)
+}
+
+#[test]
+fn robot_lists_joints_planes_and_redundancy_joint() {
+    let (code, json, _) = harness(&["robot", "--robot", &robot("kuka_iiwa.urdf")]);
+    assert_eq!(code, 0);
+    assert_eq!(json["joints"].as_array().unwrap().len(), 7);
+    assert_eq!(json["redundancy_joint"], "lbr_iiwa_joint_3");
+    let planes = json["planes"].as_array().unwrap();
+    assert_eq!(planes.len(), 4);
+    assert_eq!(planes[1]["joints"], serde_json::json!(["lbr_iiwa_joint_3", "lbr_iiwa_joint_4"]));
+    assert_eq!(planes[1]["kind"], "real");
+}
+
+#[test]
+fn fk_then_ik_round_trips_on_the_command_line() {
+    let q = [0.3, -0.4, 0.5, -1.2, 0.4, 1.1, -0.6];
+    let q_arg = q.map(|v| v.to_string()).join(",");
+    let urdf = robot("franka_panda.urdf");
+    let (code, fk, _) = harness(&["fk", "--robot", &urdf, "--q", &q_arg]);
+    assert_eq!(code, 0);
+    let pos: Vec<String> = fk["position_m"].as_array().unwrap().iter().map(|v| v.to_string()).collect();
+    let rot: Vec<String> = fk["rotation"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|row| row.as_array().unwrap().iter().map(|v| v.to_string()))
+        .collect();
+    let (code, ik, stderr) = harness(&[
+        "ik",
+        "--robot",
+        &urdf,
+        "--position",
+        &pos.join(","),
+        "--rotation",
+        &rot.join(","),
+        "--psi",
+        "-0.6",
+        "--all",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let solutions = ik["solutions"].as_array().unwrap();
+    let found = solutions.iter().any(|s| {
+        let got: Vec<f64> = s["q"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        got.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-8)
+    });
+    assert!(found, "{ik}");
+    for s in solutions {
+        assert!(s["branch"].as_str().unwrap().starts_with('s'));
+    }
+    // Without --psi: one solution, the psi chosen for the limit margin.
+    let (code, best, _) =
+        harness(&["ik", "--robot", &urdf, "--position", &pos.join(","), "--rotation", &rot.join(",")]);
+    assert_eq!(code, 0);
+    assert_eq!(best["solutions"].as_array().unwrap().len(), 1);
+    assert!(best["solutions"][0]["limit_margin_rad"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn errors_are_one_line_with_exit_codes() {
+    let urdf = robot("cp7.urdf");
+    let (code, json, stderr) = harness(&[
+        "ik",
+        "--robot",
+        &urdf,
+        "--position",
+        "5,0,0",
+        "--rotation",
+        "1,0,0,0,1,0,0,0,1",
+        "--psi",
+        "0",
+    ]);
+    assert_eq!(code, 1);
+    assert!(json.is_null());
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("unreachable"), "{stderr}");
+
+    let (code, _, stderr) = harness(&["fk", "--robot", &urdf, "--q", "1,2"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--q needs 7"), "{stderr}");
+
+    let (code, _, stderr) = harness(&["robot", "--robot", "no/such.urdf"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("no/such.urdf"), "{stderr}");
+
+    let (code, _, stderr) =
+        harness(&["ik", "--robot", &urdf, "--position", "0.5,0,0.5", "--rotation", "1,0,0,0,2,0,0,0,1"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("rotation"), "{stderr}");
+}

@@ -1,0 +1,118 @@
+//! The serial chain base -> tip as plain geometry: joint frames, axes, limits and bodies.
+//!
+//! This is what the URDF loader produces and everything else consumes; nothing here knows
+//! what a URDF is. Fixed joints are already folded into the joint origins, and the links they
+//! attach are merged into one body per actuated joint (as rapier's URDF loader does).
+
+use nalgebra::{IsometryMatrix3, Matrix3, SVector, Unit, Vector3};
+
+/// Number of actuated joints the planner is built for (a 7-DOF redundant arm).
+pub const DOF: usize = 7;
+
+/// Joint positions [rad for revolute, m for prismatic], in chain order base -> tip.
+pub type JointVector = SVector<f64, DOF>;
+
+/// A rigid transform. Named `a_from_b`, it maps coordinates in frame b to frame a.
+pub type Pose = IsometryMatrix3<f64>;
+
+/// Kind of an actuated joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointType {
+    /// Rotation about the joint axis [rad].
+    Revolute,
+    /// Translation along the joint axis [m].
+    Prismatic,
+}
+
+/// Limits of one actuated joint, from the URDF `<limit>` tag.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    /// Lower position limit [rad or m] (negative infinity for a continuous joint).
+    pub lower: f64,
+    /// Upper position limit [rad or m] (infinity for a continuous joint).
+    pub upper: f64,
+    /// Velocity limit [rad/s or m/s].
+    pub velocity: f64,
+    /// Effort limit [N m or N].
+    pub effort: f64,
+}
+
+impl JointLimits {
+    /// Whether `value` lies inside the position limits (inclusive).
+    pub fn contains(&self, value: f64) -> bool {
+        value >= self.lower && value <= self.upper
+    }
+
+    /// Distance of `value` to the nearer position limit [rad or m]; negative outside.
+    pub fn margin(&self, value: f64) -> f64 {
+        (value - self.lower).min(self.upper - value)
+    }
+}
+
+/// Mass properties of a body, in the body's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertial {
+    /// Mass [kg].
+    pub mass_kg: f64,
+    /// Centre of mass in the body frame [m].
+    pub com_body: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, in body-frame axes [kg m^2].
+    pub inertia_body: Matrix3<f64>,
+}
+
+/// A rigid body of the chain: the child link of an actuated joint (or the base link) with
+/// every link attached to it by fixed joints along the chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Name of the link whose frame is the body frame.
+    pub link: String,
+    /// Links merged into this body through fixed joints (including `link`).
+    pub merged_links: Vec<String>,
+    /// Merged mass properties; `None` when no merged link declares an `<inertial>`.
+    pub inertial: Option<Inertial>,
+}
+
+/// One actuated joint of the chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainJoint {
+    /// Joint name from the URDF.
+    pub name: String,
+    /// Revolute or prismatic.
+    pub joint_type: JointType,
+    /// Position, velocity and effort limits.
+    pub limits: JointLimits,
+    /// Joint frame in the frame of the previous body (fixed joints in between folded in).
+    pub parent_from_joint: Pose,
+    /// Joint axis in the joint frame (unit).
+    pub axis: Unit<Vector3<f64>>,
+    /// The body this joint moves; its frame is the joint frame.
+    pub child: Body,
+}
+
+/// The serial chain from the base link to the tip link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chain {
+    /// Robot name from the URDF.
+    pub robot: String,
+    /// The base body (root of the chain, fixed to the world).
+    pub base: Body,
+    /// Actuated joints in order base -> tip.
+    pub joints: Vec<ChainJoint>,
+    /// Name of the tip link.
+    pub tip_link: String,
+    /// Tip link frame in the frame of the last body.
+    pub last_body_from_tip: Pose,
+}
+
+impl Chain {
+    /// Base-frame pose of every joint frame at `q = 0`, and the tip pose at `q = 0`.
+    pub fn zero_frames(&self) -> (Vec<Pose>, Pose) {
+        let mut base_from_body = Pose::identity();
+        let mut frames = Vec::with_capacity(self.joints.len());
+        for joint in &self.joints {
+            base_from_body *= joint.parent_from_joint;
+            frames.push(base_from_body);
+        }
+        (frames, base_from_body * self.last_body_from_tip)
+    }
+}

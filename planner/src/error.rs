@@ -1,0 +1,132 @@
+//! The one error type of the planner crate.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in the planner: loading a robot, decomposing it into
+/// configuration planes, and solving its kinematics.
+///
+/// Variants carry the numbers and names a user needs to act (which joint, which value, which
+/// limit); none of them is ever replaced by a NaN or a silent fallback.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A robot file could not be read.
+    #[error("cannot read {path}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The URDF parser rejected the file.
+    #[error("{path}: invalid URDF")]
+    Urdf {
+        /// The file.
+        path: PathBuf,
+        /// The parser's error.
+        #[source]
+        source: urdf_rs::UrdfError,
+    },
+    /// The per-robot planner settings file is malformed (the message names line and key).
+    #[error("{path}: {message}")]
+    Settings {
+        /// The settings file.
+        path: PathBuf,
+        /// The TOML parser's message, with line, column and key.
+        message: String,
+    },
+    /// A link named in the settings does not exist in the URDF.
+    #[error("link {link:?} not found in the URDF")]
+    MissingLink {
+        /// The missing link name.
+        link: String,
+    },
+    /// A joint named in the settings does not exist in the chain.
+    #[error("joint {joint:?} is not an actuated joint of the chain {base} -> {tip}")]
+    MissingJoint {
+        /// The missing joint name.
+        joint: String,
+        /// Base link of the chain.
+        base: String,
+        /// Tip link of the chain.
+        tip: String,
+    },
+    /// The tip link is not below the base link.
+    #[error("no chain from {base} to {tip}: {reason}")]
+    NoChain {
+        /// Base link.
+        base: String,
+        /// Tip link.
+        tip: String,
+        /// Why.
+        reason: String,
+    },
+    /// A joint type the planner cannot model.
+    #[error("joint {joint}: {reason}")]
+    UnsupportedJoint {
+        /// The joint.
+        joint: String,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// The chain has a number of actuated joints the planner is not built for.
+    #[error("chain {base} -> {tip} has {found} actuated joints; the planner handles {expected}")]
+    DofMismatch {
+        /// Base link.
+        base: String,
+        /// Tip link.
+        tip: String,
+        /// Actuated joints found.
+        found: usize,
+        /// Actuated joints required.
+        expected: usize,
+    },
+    /// The configuration-plane decomposition failed at a joint.
+    #[error("cannot decompose into configuration planes at joint {joint}: {reason}")]
+    Decomposition {
+        /// The joint where the decomposition stopped.
+        joint: String,
+        /// Why.
+        reason: String,
+    },
+    /// The closed-form IK does not cover this robot's structure (or this redundancy joint).
+    #[error("closed-form IK not available: {reason}")]
+    IkUnsupported {
+        /// Which structural condition failed.
+        reason: String,
+    },
+    /// The pose cannot be reached with this redundancy parameter and branch.
+    #[error("unreachable: {condition}")]
+    Unreachable {
+        /// Which condition failed, with its numbers.
+        condition: String,
+    },
+    /// The pose is singular for the closed form (a joint angle is undetermined).
+    #[error("singular: {condition}")]
+    Singular {
+        /// Which joint or condition is undetermined.
+        condition: String,
+    },
+    /// A joint value lies outside the joint's limits.
+    #[error("joint {joint}: {value_rad} rad outside [{min_rad}, {max_rad}]")]
+    JointLimit {
+        /// The joint.
+        joint: String,
+        /// The value that was computed or requested [rad or m].
+        value_rad: f64,
+        /// Lower limit [rad or m].
+        min_rad: f64,
+        /// Upper limit [rad or m].
+        max_rad: f64,
+    },
+    /// An input contains NaN or infinity, or is otherwise not a valid value.
+    #[error("invalid input: {what}")]
+    InvalidInput {
+        /// What was wrong.
+        what: String,
+    },
+}
+
+/// Result alias of the planner crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

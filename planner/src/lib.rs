@@ -1,0 +1,37 @@
+//! Configuration-plane kinematics and planning for 7-DOF redundant arms.
+//!
+//! Does: load an arm from URDF, decompose it into configuration planes (DESIGN 3.1-3.2),
+//! forward kinematics and Jacobian plane by plane, closed-form IK with a redundancy parameter
+//! psi and its self-motion. Does not: simulate (see the `sim` crate), read scenario files or
+//! write results (see `harness`).
+//!
+//! Dependencies and why:
+//! - `nalgebra`: the fixed-size vectors, rotations and small dense solves of robotics code;
+//! - `urdf-rs`: the URDF parser (only [`loader`] uses it);
+//! - `serde` + `toml`: the per-robot settings file;
+//! - `thiserror`: the crate's one error enum.
+//!
+//! Conventions: SI units (m, s, rad); transforms named `a_from_b`; 6-vectors and Jacobian rows
+//! ordered `[linear; angular]` with the linear part at the tip origin, in the base frame.
+
+#![deny(missing_docs)]
+
+pub mod chain;
+pub mod decompose;
+pub mod error;
+pub mod fk;
+pub mod ik;
+pub mod loader;
+pub mod math;
+pub mod model;
+pub mod redundancy;
+pub mod settings;
+
+pub use chain::{Chain, DOF, JointLimits, JointType, JointVector, Pose};
+pub use decompose::{Plane, PlaneRoll, Role};
+pub use error::{Error, Result};
+pub use fk::{Jacobian, Kinematics};
+pub use ik::Branch;
+pub use loader::{load_robot, load_robot_with, settings_path_for};
+pub use model::Model;
+pub use settings::RobotSettings;

@@ -1,0 +1,294 @@
+//! Loading a robot: URDF (urdf-rs) plus the planner settings file beside it.
+//!
+//! The only module of the planner that touches files or knows the URDF format. It extracts
+//! the serial chain base -> tip, folds fixed joints into the joint origins, merges the links
+//! they attach into bodies, and hands plain geometry ([`Chain`]) to [`Model::new`].
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix3, Rotation3, Translation3, Unit, Vector3};
+
+use crate::chain::{Body, Chain, ChainJoint, Inertial, JointLimits, JointType, Pose};
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::settings::RobotSettings;
+
+/// The settings file that belongs to `urdf`: same folder, same stem, extension `.toml`.
+pub fn settings_path_for(urdf: &Path) -> PathBuf {
+    urdf.with_extension("toml")
+}
+
+/// Reads the settings file at `path`.
+///
+/// # Errors
+/// [`Error::Io`] when it cannot be read, [`Error::Settings`] (with line and key) when invalid.
+pub fn read_settings(path: &Path) -> Result<RobotSettings> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+    RobotSettings::from_toml(&text).map_err(|message| Error::Settings { path: path.to_owned(), message })
+}
+
+/// Loads the robot at `urdf` with the settings file found beside it by name.
+///
+/// # Errors
+/// Any error of [`read_settings`], [`load_robot_with`].
+pub fn load_robot(urdf: &Path) -> Result<Model> {
+    let robot = read_urdf(urdf)?;
+    let settings = read_settings(&settings_path_for(urdf))?;
+    model_from_urdf(&robot, &settings)
+}
+
+/// Loads the robot at `urdf` with explicit settings.
+///
+/// # Errors
+/// [`Error::Io`], [`Error::Urdf`] for unreadable files; chain and decomposition errors of
+/// [`chain_from_urdf`] and [`Model::new`].
+pub fn load_robot_with(urdf: &Path, settings: &RobotSettings) -> Result<Model> {
+    model_from_urdf(&read_urdf(urdf)?, settings)
+}
+
+fn read_urdf(urdf: &Path) -> Result<urdf_rs::Robot> {
+    let text = std::fs::read_to_string(urdf).map_err(|source| Error::Io { path: urdf.to_owned(), source })?;
+    urdf_rs::read_from_string(&text).map_err(|source| Error::Urdf { path: urdf.to_owned(), source })
+}
+
+fn model_from_urdf(robot: &urdf_rs::Robot, settings: &RobotSettings) -> Result<Model> {
+    let chain = chain_from_urdf(robot, settings.base_link.as_deref(), &settings.tip_link)?;
+    Model::new(chain, settings)
+}
+
+fn pose_from_urdf(origin: &urdf_rs::Pose) -> Pose {
+    let [x, y, z] = origin.xyz.0;
+    let [roll, pitch, yaw] = origin.rpy.0;
+    // URDF: R = Rz(yaw) Ry(pitch) Rx(roll), which is nalgebra's from_euler_angles.
+    Pose::from_parts(Translation3::new(x, y, z), Rotation3::from_euler_angles(roll, pitch, yaw))
+}
+
+/// A link's mass properties in a body frame, `None` when it declares no mass.
+fn inertial_in_body(link: &urdf_rs::Link, body_from_link: &Pose) -> Option<Inertial> {
+    let i = &link.inertial;
+    if !(i.mass.value > 0.0) {
+        return None;
+    }
+    let body_from_com = body_from_link * pose_from_urdf(&i.origin);
+    let t = &i.inertia;
+    let inertia_com = Matrix3::new(
+        t.ixx, t.ixy, t.ixz, //
+        t.ixy, t.iyy, t.iyz, //
+        t.ixz, t.iyz, t.izz,
+    );
+    let r = body_from_com.rotation.matrix();
+    Some(Inertial {
+        mass_kg: i.mass.value,
+        com_body: body_from_com.translation.vector,
+        inertia_body: r * inertia_com * r.transpose(),
+    })
+}
+
+/// Combines mass properties in one frame (parallel-axis theorem).
+fn merge_inertials(parts: &[Inertial]) -> Option<Inertial> {
+    let mass: f64 = parts.iter().map(|p| p.mass_kg).sum();
+    if parts.is_empty() || !(mass > 0.0) {
+        return None;
+    }
+    let com = parts.iter().fold(Vector3::zeros(), |acc, p| acc + p.com_body * p.mass_kg) / mass;
+    let inertia = parts.iter().fold(Matrix3::zeros(), |acc, p| {
+        let d = p.com_body - com;
+        acc + p.inertia_body + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * p.mass_kg
+    });
+    Some(Inertial { mass_kg: mass, com_body: com, inertia_body: inertia })
+}
+
+struct BodyBuilder {
+    link: String,
+    merged: Vec<String>,
+    parts: Vec<Inertial>,
+}
+
+impl BodyBuilder {
+    fn new(link: &urdf_rs::Link) -> Self {
+        let mut b = Self { link: link.name.clone(), merged: Vec::new(), parts: Vec::new() };
+        b.add(link, &Pose::identity());
+        b
+    }
+
+    fn add(&mut self, link: &urdf_rs::Link, body_from_link: &Pose) {
+        self.merged.push(link.name.clone());
+        self.parts.extend(inertial_in_body(link, body_from_link));
+    }
+
+    fn finish(self) -> Body {
+        Body { link: self.link, merged_links: self.merged, inertial: merge_inertials(&self.parts) }
+    }
+}
+
+/// Extracts the serial chain `base -> tip` from a parsed URDF.
+///
+/// Fixed joints are folded into the next actuated joint's origin and their links merged into
+/// the moving body; branches off the chain (the Panda's hand and fingers) are ignored.
+///
+/// # Errors
+/// [`Error::MissingLink`], [`Error::NoChain`] when the tip is not below the base, and
+/// [`Error::UnsupportedJoint`] for floating, planar or malformed joints on the chain.
+pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) -> Result<Chain> {
+    let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    let parent_joint: HashMap<&str, &urdf_rs::Joint> =
+        robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
+    let link =
+        |name: &str| links.get(name).copied().ok_or_else(|| Error::MissingLink { link: name.to_owned() });
+    link(tip)?;
+    let base_name = match base {
+        Some(b) => {
+            link(b)?;
+            b.to_owned()
+        }
+        None => {
+            // The root: the link that is no joint's child, found by walking up from the tip.
+            let mut current = tip;
+            while let Some(j) = parent_joint.get(current) {
+                current = j.parent.link.as_str();
+            }
+            current.to_owned()
+        }
+    };
+
+    // Walk up from the tip to the base.
+    let mut path = Vec::new();
+    let mut current = tip;
+    while current != base_name {
+        let Some(j) = parent_joint.get(current) else {
+            return Err(Error::NoChain {
+                base: base_name,
+                tip: tip.to_owned(),
+                reason: format!("link {current} has no parent joint before the base is reached"),
+            });
+        };
+        path.push(*j);
+        current = j.parent.link.as_str();
+        if path.len() > robot.joints.len() {
+            return Err(Error::NoChain {
+                base: base_name,
+                tip: tip.to_owned(),
+                reason: "the joint graph has a cycle".into(),
+            });
+        }
+    }
+    path.reverse();
+
+    let mut body = BodyBuilder::new(link(&base_name)?);
+    let mut base_body = None;
+    let mut pending = Pose::identity();
+    let mut joints: Vec<ChainJoint> = Vec::new();
+    for j in path {
+        let origin = pose_from_urdf(&j.origin);
+        let child = link(&j.child.link)?;
+        let joint_type = match j.joint_type {
+            urdf_rs::JointType::Fixed => {
+                pending *= origin;
+                body.add(child, &pending);
+                continue;
+            }
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointType::Revolute,
+            urdf_rs::JointType::Prismatic => JointType::Prismatic,
+            ref other => {
+                return Err(Error::UnsupportedJoint {
+                    joint: j.name.clone(),
+                    reason: format!("type {other:?} is not a single-axis joint"),
+                });
+            }
+        };
+        let axis = Vector3::from(j.axis.xyz.0);
+        let Some(axis) = Unit::try_new(axis, 1e-9) else {
+            return Err(Error::UnsupportedJoint {
+                joint: j.name.clone(),
+                reason: "axis has zero length".into(),
+            });
+        };
+        let (lower, upper) = if j.joint_type == urdf_rs::JointType::Continuous {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (j.limit.lower, j.limit.upper)
+        };
+        if !(lower <= upper) {
+            return Err(Error::UnsupportedJoint {
+                joint: j.name.clone(),
+                reason: format!("lower limit {lower} above upper limit {upper}"),
+            });
+        }
+        let finished = std::mem::replace(&mut body, BodyBuilder::new(child)).finish();
+        match joints.last_mut() {
+            Some(prev) => prev.child = finished,
+            None => base_body = Some(finished),
+        }
+        joints.push(ChainJoint {
+            name: j.name.clone(),
+            joint_type,
+            limits: JointLimits { lower, upper, velocity: j.limit.velocity, effort: j.limit.effort },
+            parent_from_joint: pending * origin,
+            axis,
+            // Replaced by the finished body when the next actuated joint (or the end) comes.
+            child: Body { link: child.name.clone(), merged_links: Vec::new(), inertial: None },
+        });
+        pending = Pose::identity();
+    }
+    let finished = body.finish();
+    match joints.last_mut() {
+        Some(prev) => prev.child = finished,
+        None => base_body = Some(finished),
+    }
+    Ok(Chain {
+        robot: robot.name.clone(),
+        base: base_body.expect("set when the first body is finished"),
+        joints,
+        tip_link: tip.to_owned(),
+        last_body_from_tip: pending,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn robot_path(name: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots").join(name)
+    }
+
+    fn chain(name: &str, tip: &str) -> Chain {
+        let text = std::fs::read_to_string(robot_path(name)).unwrap();
+        let robot = urdf_rs::read_from_string(&text).unwrap();
+        chain_from_urdf(&robot, None, tip).unwrap()
+    }
+
+    #[test]
+    fn panda_chain_ignores_the_fingers_and_folds_the_flange() {
+        let c = chain("franka_panda.urdf", "panda_link8");
+        let names: Vec<_> = c.joints.iter().map(|j| j.name.as_str()).collect();
+        assert_eq!(names, (1..=7).map(|i| format!("panda_joint{i}")).collect::<Vec<_>>());
+        assert!((c.last_body_from_tip.translation.vector.z - 0.107).abs() < 1e-15);
+        assert_eq!(c.joints[6].child.merged_links, vec!["panda_link7", "panda_link8"]);
+        // No <inertial> tags in this file.
+        assert!(c.joints.iter().all(|j| j.child.inertial.is_none()));
+    }
+
+    #[test]
+    fn cp7_twist_link_is_merged_with_its_mass() {
+        let c = chain("cp7.urdf", "cp7_tool");
+        assert_eq!(c.joints.len(), 7);
+        let b3 = &c.joints[2].child;
+        assert_eq!(b3.merged_links, vec!["cp7_link3", "cp7_link3_twisted"]);
+        let i = b3.inertial.unwrap();
+        assert!((i.mass_kg - 3.5).abs() < 1e-12);
+        // 2.0 kg at 0.075 and 1.5 kg at 0.225 along the forearm.
+        assert!((i.com_body.z - (2.0 * 0.075 + 1.5 * 0.225) / 3.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tip_not_below_base_is_refused() {
+        let text = std::fs::read_to_string(robot_path("cp7.urdf")).unwrap();
+        let robot = urdf_rs::read_from_string(&text).unwrap();
+        let err = chain_from_urdf(&robot, Some("cp7_link5"), "cp7_link2").unwrap_err();
+        assert!(matches!(err, Error::NoChain { .. }), "{err}");
+        let err = chain_from_urdf(&robot, None, "no_such_link").unwrap_err();
+        assert!(err.to_string().contains("no_such_link"), "{err}");
+    }
+}

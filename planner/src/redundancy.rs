@@ -1,0 +1,323 @@
+//! The redundancy parameter psi: IK entry points, branch enumeration, psi selection and the
+//! self-motion dq/dpsi.
+
+use nalgebra::{Matrix6, Vector6};
+
+use crate::chain::{DOF, JointVector, Pose};
+use crate::error::{Error, Result};
+use crate::ik::{Branch, IkSolver, Raw};
+use crate::model::Model;
+
+/// One closed-form IK solution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solution {
+    /// Joint positions [rad], inside the limits.
+    pub q: JointVector,
+    /// The redundancy parameter: the redundancy joint's angle [rad].
+    pub psi: f64,
+    /// The branch that produced it.
+    pub branch: Branch,
+}
+
+/// Options of [`Model::ik_best_psi`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PsiSearch {
+    /// Grid samples over the redundancy joint's range before refining (default 181).
+    pub grid: usize,
+    /// Golden-section iterations around the best sample (default 40).
+    pub refine_iterations: usize,
+}
+
+impl Default for PsiSearch {
+    fn default() -> Self {
+        Self { grid: 181, refine_iterations: 40 }
+    }
+}
+
+fn check_pose(pose: &Pose) -> Result<()> {
+    let r = pose.rotation.matrix();
+    if !(pose.translation.vector.iter().all(|v| v.is_finite()) && r.iter().all(|v| v.is_finite())) {
+        return Err(Error::InvalidInput { what: "target pose contains NaN or infinity".into() });
+    }
+    let defect = (r.transpose() * r - nalgebra::Matrix3::identity()).norm();
+    if defect > 1e-6 {
+        return Err(Error::InvalidInput {
+            what: format!("target rotation is not orthonormal (|R^T R - I| = {defect:.3e})"),
+        });
+    }
+    Ok(())
+}
+
+impl Model {
+    fn solver(&self) -> Result<&IkSolver> {
+        self.ik.as_ref().map_err(|reason| Error::IkUnsupported { reason: reason.clone() })
+    }
+
+    /// Closed-form IK for one redundancy value `psi` [rad] and one branch.
+    ///
+    /// # Errors
+    /// [`Error::Unreachable`], [`Error::Singular`] and [`Error::JointLimit`] name the joint or
+    /// condition that failed; [`Error::InvalidInput`] for non-finite input;
+    /// [`Error::IkUnsupported`] when the robot's structure has no closed form.
+    pub fn ik(&self, pose: &Pose, psi: f64, branch: Branch) -> Result<JointVector> {
+        let solver = self.solver()?;
+        check_pose(pose)?;
+        if !psi.is_finite() {
+            return Err(Error::InvalidInput { what: format!("psi = {psi}") });
+        }
+        let mut out = None;
+        solver.solve(self.joints(), pose, psi, |b| b == branch, |_, r| out = Some(r));
+        let first = out.expect("the requested branch is always emitted");
+        self.solve_exact(solver, pose, psi, branch, first)
+    }
+
+    /// Closed-form IK for `psi` on every branch, in [`Branch::ALL`] order.
+    ///
+    /// # Errors
+    /// The outer error is for input or structure problems; each branch has its own result.
+    pub fn ik_branches(&self, pose: &Pose, psi: f64) -> Result<Vec<(Branch, Result<JointVector>)>> {
+        let solver = self.solver()?;
+        check_pose(pose)?;
+        if !psi.is_finite() {
+            return Err(Error::InvalidInput { what: format!("psi = {psi}") });
+        }
+        let mut out = Vec::with_capacity(8);
+        solver.solve(self.joints(), pose, psi, |_| true, |b, r| out.push((b, r)));
+        let out = out.into_iter().map(|(b, r)| (b, self.solve_exact(solver, pose, psi, b, r)));
+        let mut out: Vec<_> = out.collect();
+        out.sort_by_key(|(b, _)| b.index());
+        Ok(out)
+    }
+
+    /// Every valid solution for `psi` (the branches that succeed).
+    ///
+    /// # Errors
+    /// As [`Model::ik_branches`]; an empty list is not an error.
+    pub fn ik_all(&self, pose: &Pose, psi: f64) -> Result<Vec<Solution>> {
+        Ok(self
+            .ik_branches(pose, psi)?
+            .into_iter()
+            .filter_map(|(branch, r)| r.ok().map(|q| Solution { q, psi, branch }))
+            .collect())
+    }
+
+    /// Closed form, made exact on the URDF's chain where it needs to be.
+    ///
+    /// The solver inverts an idealised chain (axes exactly through the shoulder and wrist
+    /// points) to rounding error. Two things can cost digits: the URDF missing those points
+    /// (rounded angles; the miss is amplified by 1/conditioning) and rounding next to a
+    /// singularity (acos near +-1). When the predicted joint error exceeds 1e-10 rad, the pose
+    /// defect `D(q) = FK(q) FK_ideal(q)^-1` is removed by solving once more for
+    /// `D(q)^-1 * target` (D changes by ~1e-12 over the workspace, so one pass suffices), and
+    /// Gauss-Newton steps on the exact chain recover what rounding lost. Well-conditioned
+    /// solutions (the common case) skip both.
+    fn solve_exact(
+        &self,
+        solver: &IkSolver,
+        pose: &Pose,
+        psi: f64,
+        branch: Branch,
+        first: Result<Raw>,
+    ) -> Result<JointVector> {
+        let raw = first?;
+        let cond = raw.conditioning.max(1e-300);
+        let predicted = solver.defect_m() / cond + 1e-16 / (cond * cond);
+        if predicted <= 1e-10 {
+            return Ok(raw.q);
+        }
+        let mut q = raw.q;
+        if solver.defect_m() > 0.0 {
+            let defect = self.fk(&q) * solver.fk_ideal(&q).inverse();
+            let corrected = defect.inverse() * pose;
+            let mut next = None;
+            solver.solve(self.joints(), &corrected, psi, |b| b == branch, |_, r| next = Some(r));
+            if let Some(Ok(next)) = next {
+                q = next.q;
+            }
+        }
+        let (q, miss) = self.polish(q, pose);
+        if miss > 1e-10 {
+            return Err(Error::Unreachable {
+                condition: format!(
+                    "branch {branch} at psi = {psi:.6} rad ends {miss:.3e} short of the pose (edge of the reachable set)"
+                ),
+            });
+        }
+        Ok(q)
+    }
+
+    /// Gauss-Newton steps on the exact chain (psi held) with backtracking, taken only while
+    /// they shrink the pose error and stay inside the limits: next to singularities the closed
+    /// form's own rounding is amplified (acos near +-1), and this recovers the digits.
+    fn polish(&self, q: JointVector, target: &Pose) -> (JointVector, f64) {
+        let p = self.redundancy_joint;
+        let error = |tip: &Pose| {
+            let dp = target.translation.vector - tip.translation.vector;
+            let d = target.rotation.matrix() * tip.rotation.matrix().transpose();
+            let dw = 0.5
+                * nalgebra::Vector3::new(d[(2, 1)] - d[(1, 2)], d[(0, 2)] - d[(2, 0)], d[(1, 0)] - d[(0, 1)]);
+            Vector6::new(dp.x, dp.y, dp.z, dw.x, dw.y, dw.z)
+        };
+        let mut best = q;
+        let (tip, mut j) = self.fk_jacobian(&q);
+        let mut e = error(&tip);
+        'outer: for _ in 0..8 {
+            let norm = e.norm();
+            if norm < 1e-16 {
+                break;
+            }
+            let mut a = Matrix6::zeros();
+            for (col, i) in (0..DOF).filter(|&i| i != p).enumerate() {
+                a.set_column(col, &j.column(i));
+            }
+            let Some(step) = a.lu().solve(&e) else { break };
+            if !(step.amax() < 1e-3) {
+                break;
+            }
+            if step.amax() < 1e-15 {
+                break;
+            }
+            let mut scale = 1.0;
+            loop {
+                let mut next = best;
+                for (col, i) in (0..DOF).filter(|&i| i != p).enumerate() {
+                    next[i] += scale * step[col];
+                }
+                if self.within_limits(&next) {
+                    let (t, jn) = self.fk_jacobian(&next);
+                    let e_next = error(&t);
+                    if e_next.norm() < norm {
+                        (best, e, j) = (next, e_next, jn);
+                        break;
+                    }
+                }
+                scale *= 0.5;
+                if scale < 1e-2 {
+                    break 'outer;
+                }
+            }
+        }
+        (best, e.norm())
+    }
+
+    /// The psi of `branch` that keeps every joint farthest from its limits (the largest
+    /// smallest margin), by a grid over the redundancy joint's range and golden-section
+    /// refinement around the best sample.
+    ///
+    /// # Errors
+    /// The error of the middle grid sample when no psi on the grid gives a solution.
+    pub fn ik_best_psi(&self, pose: &Pose, branch: Branch, search: PsiSearch) -> Result<Solution> {
+        let limits = self.limits(self.redundancy_joint);
+        let lo = limits.lower.max(-std::f64::consts::PI);
+        let hi = limits.upper.min(std::f64::consts::PI);
+        let n = search.grid.max(3);
+        let step = (hi - lo) / (n - 1) as f64;
+        let score = |psi: f64| match self.ik(pose, psi, branch) {
+            Ok(q) => (self.limit_margin(&q), Ok(q)),
+            Err(e) => (f64::NEG_INFINITY, Err(e)),
+        };
+        let mut best: Option<(f64, f64, JointVector)> = None;
+        let mut first_error = None;
+        for k in 0..n {
+            let psi = lo + step * k as f64;
+            match score(psi) {
+                (m, Ok(q)) if best.is_none_or(|(bm, _, _)| m > bm) => best = Some((m, psi, q)),
+                (_, Err(e)) if k == n / 2 || first_error.is_none() => first_error = Some(e),
+                _ => {}
+            }
+        }
+        let Some((mut best_m, mut best_psi, mut best_q)) = best else {
+            return Err(first_error.expect("an error is kept when nothing succeeds"));
+        };
+        let (mut a, mut b) = ((best_psi - step).max(lo), (best_psi + step).min(hi));
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..search.refine_iterations {
+            let x1 = b - g * (b - a);
+            let x2 = a + g * (b - a);
+            let (m1, r1) = score(x1);
+            let (m2, r2) = score(x2);
+            for (m, x, r) in [(m1, x1, r1), (m2, x2, r2)] {
+                if let Ok(q) = r
+                    && m > best_m
+                {
+                    (best_m, best_psi, best_q) = (m, x, q);
+                }
+            }
+            if m1 >= m2 { b = x2 } else { a = x1 }
+        }
+        Ok(Solution { q: best_q, psi: best_psi, branch })
+    }
+
+    /// Self-motion `dq/dpsi` at `q`: the joint velocity that keeps the tip pose fixed while the
+    /// redundancy joint turns at 1 rad/s. It spans the null space of J(q).
+    ///
+    /// # Errors
+    /// [`Error::Singular`] when the six other joints cannot hold the pose (their 6x6 part of
+    /// the Jacobian is singular), so psi does not parametrise the self-motion there.
+    pub fn self_motion(&self, q: &JointVector) -> Result<JointVector> {
+        let j = self.jacobian(q);
+        let p = self.redundancy_joint;
+        let mut a = Matrix6::zeros();
+        for (col, i) in (0..DOF).filter(|&i| i != p).enumerate() {
+            a.set_column(col, &j.column(i));
+        }
+        let b: Vector6<f64> = -j.column(p);
+        let singular = || Error::Singular {
+            condition: format!(
+                "with {} as the redundancy parameter the other six joints are singular here",
+                self.joints()[p].name
+            ),
+        };
+        let x = a.lu().solve(&b).ok_or_else(singular)?;
+        if !x.iter().all(|v| v.is_finite()) || x.norm() > 1e8 {
+            return Err(singular());
+        }
+        let mut v = JointVector::zeros();
+        v[p] = 1.0;
+        for (col, i) in (0..DOF).filter(|&i| i != p).enumerate() {
+            v[i] = x[col];
+        }
+        Ok(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_inverts_the_idealised_chain_exactly() {
+        for file in ["cp7.urdf", "kuka_iiwa.urdf", "franka_panda.urdf"] {
+            let path =
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots").join(file);
+            let model = crate::load_robot(&path).unwrap();
+            let solver = model.ik.as_ref().unwrap();
+            let p = model.redundancy_joint;
+            let mut worst = 0.0f64;
+            let mut x = 0.37f64;
+            for _ in 0..2000 {
+                let q = JointVector::from_fn(|i, _| {
+                    x = (x * 997.0 + 0.123).fract();
+                    let l = model.limits(i);
+                    l.lower + (l.upper - l.lower) * x
+                });
+                let pose = solver.fk_ideal(&q);
+                let mut nearest = f64::INFINITY;
+                solver.solve(
+                    model.joints(),
+                    &pose,
+                    q[p],
+                    |_| true,
+                    |_, r| {
+                        if let Ok(s) = r {
+                            nearest = nearest.min((s.q - q).amax());
+                        }
+                    },
+                );
+                worst = worst.max(nearest);
+            }
+            assert!(worst < 1e-7, "{file}: {worst:e}");
+            eprintln!("{file}: ideal round trip {worst:e}");
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! Per-robot planner settings: the small TOML file that sits beside each URDF.
+//!
+//! `scenarios/robots/cp7.urdf` has its settings in `scenarios/robots/cp7.toml`:
+//!
+//! ```toml
+//! tip_link = "cp7_tool"              # planner tip link (required)
+//! redundancy_joint = "cp7_joint4"    # joint whose angle is the redundancy parameter psi (required)
+//! link_radius_m = 0.05               # capsule radius of every link for obstacle checks [m] (required)
+//! # base_link = "cp7_base"           # optional; default: the URDF's root link
+//! # planes = [["cp7_joint1", "cp7_joint2", "cp7_joint3"], ["cp7_joint4"], ...]
+//! #                                  # optional override of the plane grouping
+//! ```
+
+use serde::Deserialize;
+
+/// Settings the planner needs beyond the URDF. Unknown keys are errors.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSettings {
+    /// Link whose frame is the end effector (tool) frame.
+    pub tip_link: String,
+    /// Joint whose angle is the redundancy parameter psi (DESIGN 3.2).
+    pub redundancy_joint: String,
+    /// Radius of the capsule around every link segment [m]; must be positive.
+    pub link_radius_m: f64,
+    /// Root of the chain; default: the URDF's root link.
+    #[serde(default)]
+    pub base_link: Option<String>,
+    /// Optional override of the configuration-plane grouping: one list of actuated joint
+    /// names per plane, in chain order. A plane whose first joint is not a roll joint starts
+    /// with a fixed twist. Use it when the automatic decomposition is ambiguous.
+    #[serde(default)]
+    pub planes: Option<Vec<Vec<String>>>,
+}
+
+impl RobotSettings {
+    /// Parses settings from TOML text.
+    ///
+    /// # Errors
+    /// A one-line message with line, column and key when the text is not valid settings.
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        let settings: Self = toml::from_str(text).map_err(|e| describe_toml_error(text, &e))?;
+        if !(settings.link_radius_m.is_finite() && settings.link_radius_m > 0.0) {
+            let line = key_line(text, "link_radius_m").unwrap_or(0);
+            return Err(format!(
+                "line {line}: key `link_radius_m` must be a positive length [m], got {}",
+                settings.link_radius_m
+            ));
+        }
+        Ok(settings)
+    }
+}
+
+/// One-line description of a TOML deserialisation error: `line L, column C: message`.
+pub fn describe_toml_error(text: &str, error: &toml::de::Error) -> String {
+    let message = error.message().trim().replace('\n', " ");
+    match error.span() {
+        Some(span) => {
+            let (line, column) = line_column(text, span.start);
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
+    }
+}
+
+/// 1-based line and column of byte `offset` in `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, column)
+}
+
+/// 1-based line of the first line that assigns `key` (for messages about valid TOML with an
+/// invalid value).
+pub fn key_line(text: &str, key: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| {
+            let l = l.trim_start();
+            l.strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('='))
+        })
+        .map(|i| i + 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_key_is_an_error_with_its_line() {
+        let text = "tip_link = \"a\"\nredundancy_joint = \"j\"\nlink_radius_m = 0.05\ntipp = 1\n";
+        let err = RobotSettings::from_toml(text).unwrap_err();
+        assert!(err.starts_with("line 4"), "{err}");
+        assert!(err.contains("tipp"), "{err}");
+    }
+
+    #[test]
+    fn negative_radius_is_refused() {
+        let text = "tip_link = \"a\"\nredundancy_joint = \"j\"\nlink_radius_m = -1.0\n";
+        let err = RobotSettings::from_toml(text).unwrap_err();
+        assert!(err.contains("line 3") && err.contains("link_radius_m"), "{err}");
+    }
+
+    #[test]
+    fn wrong_type_names_the_line() {
+        let text = "tip_link = 3\nredundancy_joint = \"j\"\nlink_radius_m = 0.05\n";
+        let err = RobotSettings::from_toml(text).unwrap_err();
+        assert!(err.starts_with("line 1"), "{err}");
+    }
+}
