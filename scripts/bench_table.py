@@ -34,3 +34,14 @@ for r in robots:
     peer = mean_ns("ik_k_numerical", r)
     ratio = f"{peer / one:.0f}x" if peer and one else "-"
     print(f"| {r} | {fmt(fk)} | {fmt(one)} | {fmt(every)} | {fmt(peer)} | {ratio} |")
+
+print()
+print("| robot | distribute (configuration planes) | SVD pseudo-inverse | ratio | solve_clear, start already clear | solve_clear, start blocked |")
+print("| --- | --- | --- | --- | --- | --- |")
+for r in robots:
+    cp = mean_ns("distribute", f"{r}_configuration_planes") or mean_ns(f"distribute/{r}", "configuration_planes")
+    svd = mean_ns("distribute", f"{r}_svd_pseudo_inverse") or mean_ns(f"distribute/{r}", "svd_pseudo_inverse")
+    ratio = f"{svd / cp:.1f}x" if cp and svd else "-"
+    clear = mean_ns("solve_clear", f"{r}_already_clear") or mean_ns(f"solve_clear/{r}", "already_clear")
+    blocked = mean_ns("solve_clear", f"{r}_blocked_start") or mean_ns(f"solve_clear/{r}", "blocked_start")
+    print(f"| {r} | {fmt(cp)} | {fmt(svd)} | {ratio} | {fmt(clear)} | {fmt(blocked)} |")

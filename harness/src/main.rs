@@ -50,6 +50,31 @@ enum Command {
         #[arg(long)]
         all: bool,
     },
+    /// The psi nearest to a previous one at which every configuration plane is clear of the
+    /// obstacles (in-plane check, DESIGN 3.5), as JSON.
+    Clear {
+        /// URDF file; its planner settings (`<name>.toml`) are found beside it.
+        #[arg(long)]
+        robot: PathBuf,
+        /// Obstacle layout table (TOML: `[[boxes]]`, `[[frames]]`; see scenarios/README.md).
+        #[arg(long)]
+        obstacles: PathBuf,
+        /// Tip position x,y,z in the base frame [m].
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+        position: Vec<f64>,
+        /// Tip rotation matrix r11,r12,...,r33, row-major.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+        rotation: Vec<f64>,
+        /// Previous redundancy parameter [rad]; the search starts here.
+        #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
+        psi_prev: f64,
+        /// Branch (like s+e-w+); default: the branch that needs the smallest psi change.
+        #[arg(long)]
+        branch: Option<planner::Branch>,
+        /// Distance kept between link surfaces and obstacles [m].
+        #[arg(long, default_value_t = 0.02)]
+        safety_distance_m: f64,
+    },
 }
 
 /// Exit codes (ripgrep's): 0 success, 1 the computation found no answer, 2 bad input or I/O.
@@ -64,6 +89,16 @@ fn run(cli: Cli) -> Result<serde_json::Value, (u8, anyhow::Error)> {
             let model = commands::load_robot(&robot).map_err(input)?;
             let pose = kinematics::pose_from_args(&position, &rotation).map_err(input)?;
             kinematics::ik(&model, &pose, psi, all).map_err(|e| (1, e))
+        }
+        Command::Clear { robot, obstacles, position, rotation, psi_prev, branch, safety_distance_m } => {
+            let model = commands::load_robot(&robot).map_err(input)?;
+            let obstacles = kinematics::read_obstacles(&obstacles).map_err(input)?;
+            let pose = kinematics::pose_from_args(&position, &rotation).map_err(input)?;
+            let options = planner::clearance::ClearanceOptions {
+                safety_distance_m,
+                ..planner::clearance::ClearanceOptions::default()
+            };
+            kinematics::clear(&model, &pose, &obstacles, psi_prev, branch, &options).map_err(|e| (1, e))
         }
     }
 }

@@ -104,3 +104,51 @@ fn errors_are_one_line_with_exit_codes() {
     assert_eq!(code, 2);
     assert!(stderr.contains("rotation"), "{stderr}");
 }
+
+#[test]
+fn clear_swings_the_arm_out_of_the_window() {
+    let obstacles = format!("{}/../scenarios/obstacles/cp7_window.toml", env!("CARGO_MANIFEST_DIR"));
+    let args = [
+        "clear",
+        "--robot",
+        &robot("cp7.urdf"),
+        "--obstacles",
+        &obstacles,
+        "--position",
+        "0.72446,0.22321,0.65776",
+        "--rotation",
+        "-0.86712,0.17348,0.46691,0.39702,-0.32535,0.85821,0.30079,0.92954,0.21324",
+        "--psi-prev",
+        "0",
+    ];
+    let (code, json, stderr) = harness(&args);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(json["psi"].as_f64().unwrap().abs() > 0.1, "psi must move off 0: {json}");
+    assert!(json["min_clearance_m"].as_f64().unwrap() >= 0.0);
+    assert_eq!(json["planes"].as_array().unwrap().len(), 4);
+}
+
+#[test]
+fn a_broken_obstacle_file_names_file_line_and_key() {
+    let dir = std::env::temp_dir().join(format!("harness-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("bad.toml");
+    std::fs::write(
+        &file,
+        "[[boxes]]\nname = \"b\"\ncentre_m = [0, 0, 0]\nsize_m = [0.1, 0.1, 0.1]\ncolor = \"red\"\n",
+    )
+    .unwrap();
+    let (code, _, stderr) = harness(&[
+        "clear",
+        "--robot",
+        &robot("cp7.urdf"),
+        "--obstacles",
+        file.to_str().unwrap(),
+        "--position",
+        "0.5,0,0.5",
+        "--rotation",
+        "1,0,0,0,1,0,0,0,1",
+    ]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("bad.toml") && stderr.contains("line 5") && stderr.contains("color"), "{stderr}");
+}

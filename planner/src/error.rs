@@ -120,6 +120,21 @@ pub enum Error {
         /// Upper limit [rad or m].
         max_rad: f64,
     },
+    /// No redundancy value inside the limits keeps every plane clear of the obstacles.
+    #[error(
+        "obstacle {obstacle} blocks plane P{plane}: no {joint} angle within its limits clears it \
+         (clearance {clearance_m:.4} m at the starting psi)"
+    )]
+    Blocked {
+        /// The obstacle part still in the way.
+        obstacle: String,
+        /// The plane it blocks (1-based, as in the paper: P1, P2, ...).
+        plane: usize,
+        /// The redundancy joint that was searched.
+        joint: String,
+        /// Signed clearance of that part at the starting psi [m].
+        clearance_m: f64,
+    },
     /// An input contains NaN or infinity, or is otherwise not a valid value.
     #[error("invalid input: {what}")]
     InvalidInput {

@@ -5,7 +5,7 @@ use nalgebra::{Matrix3, Matrix6xX, Rotation3, SMatrix, Vector3};
 
 use crate::chain::{DOF, JointType, JointVector, Pose};
 use crate::decompose::PlaneRoll;
-use crate::math::{post_rotate_z, rotation_about};
+use crate::math::{SinCosTable, post_rotate_z, rotation_about_sc, sin_cos_table};
 use crate::model::Model;
 
 /// Geometric Jacobian, rows `[linear; angular]`, of the tip origin in the base frame.
@@ -116,12 +116,17 @@ impl Record for Kinematics {
 impl Model {
     /// Tip pose for `q` [rad], in the base frame.
     pub fn fk(&self, q: &JointVector) -> Pose {
-        self.walk(q, &mut NoRecord)
+        self.walk(q, &sin_cos_table(q), &mut NoRecord)
+    }
+
+    /// [`Model::fk`] with the sines and cosines of `q` already computed.
+    pub(crate) fn fk_sc(&self, q: &JointVector, sc: &SinCosTable) -> Pose {
+        self.walk(q, sc, &mut NoRecord)
     }
 
     /// Fills `ws` with every plane frame, joint centre and axis for `q` and returns it.
     pub fn kinematics<'w>(&self, q: &JointVector, ws: &'w mut Kinematics) -> &'w Kinematics {
-        ws.tip = self.walk(q, ws);
+        ws.tip = self.walk(q, &sin_cos_table(q), ws);
         ws
     }
 
@@ -136,10 +141,17 @@ impl Model {
         self.fk_jacobian(q).1
     }
 
+    /// Tip pose, joint centres and joint axes for `q` (no allocation).
+    pub(crate) fn joint_frames(&self, q: &JointVector) -> (Pose, [Vector3<f64>; DOF], [Vector3<f64>; DOF]) {
+        let mut frames = JointFrames { points: [Vector3::zeros(); DOF], axes: [Vector3::zeros(); DOF] };
+        let tip = self.walk(q, &sin_cos_table(q), &mut frames);
+        (tip, frames.points, frames.axes)
+    }
+
     /// Tip pose and Jacobian for `q` in one pass (no allocation).
     pub fn fk_jacobian(&self, q: &JointVector) -> (Pose, Jacobian) {
         let mut frames = JointFrames { points: [Vector3::zeros(); DOF], axes: [Vector3::zeros(); DOF] };
-        let tip = self.walk(q, &mut frames);
+        let tip = self.walk(q, &sin_cos_table(q), &mut frames);
         let j = jacobian_from(self, &tip, &frames.points, &frames.axes);
         (tip, j)
     }
@@ -152,13 +164,13 @@ impl Model {
 
     /// One pass base -> tip: per plane `Rz(theta_roll) * Planar_i(q) * C_i` (paper eq. 7;
     /// eq. 10's bias is the y component of the joint centres; a fixed twist is part of C).
-    fn walk(&self, q: &JointVector, rec: &mut impl Record) -> Pose {
+    fn walk(&self, q: &JointVector, sc: &SinCosTable, rec: &mut impl Record) -> Pose {
         let first = &self.decomposition.planes[0].base_from_plane_zero;
         let mut r = *first.rotation.matrix();
         let mut t = first.translation.vector;
         for (k, plane) in self.decomposition.planes.iter().enumerate() {
             if let PlaneRoll::Joint(j) = plane.roll {
-                post_rotate_z(&mut r, q[j]);
+                post_rotate_z(&mut r, sc[j].0, sc[j].1);
                 rec.plane(k, &r, &t);
                 rec.joint(k, j, t, r.column(2).into_owned());
             } else {
@@ -173,7 +185,7 @@ impl Model {
                 prev = e.centre;
                 rec.joint(k, e.joint, t + r * lt, r * (lr * e.axis));
                 match e.joint_type {
-                    JointType::Revolute => lr *= rotation_about(&e.axis, q[e.joint]),
+                    JointType::Revolute => lr *= rotation_about_sc(&e.axis, sc[e.joint].0, sc[e.joint].1),
                     JointType::Prismatic => lt += lr * e.axis * q[e.joint],
                 }
             }

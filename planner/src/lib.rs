@@ -8,7 +8,9 @@
 //! Dependencies and why:
 //! - `nalgebra`: the fixed-size vectors, rotations and small dense solves of robotics code;
 //! - `urdf-rs`: the URDF parser (only [`loader`] uses it);
-//! - `serde` + `toml`: the per-robot settings file;
+//! - `parry2d-f64`: segment-polygon queries inside configuration planes; `parry3d-f64`: the
+//!   obstacle parts as parry cuboids for exact 3D distance queries (tests, simulator);
+//! - `serde` + `toml`: the per-robot settings file and obstacle layout tables;
 //! - `thiserror`: the crate's one error enum.
 //!
 //! Conventions: SI units (m, s, rad); transforms named `a_from_b`; 6-vectors and Jacobian rows
@@ -17,6 +19,7 @@
 #![deny(missing_docs)]
 
 pub mod chain;
+pub mod clearance;
 pub mod decompose;
 pub mod error;
 pub mod fk;
@@ -24,8 +27,10 @@ pub mod ik;
 pub mod loader;
 pub mod math;
 pub mod model;
+pub mod obstacles;
 pub mod redundancy;
 pub mod settings;
+pub mod velocity;
 
 pub use chain::{Chain, DOF, JointLimits, JointType, JointVector, Pose};
 pub use decompose::{Plane, PlaneRoll, Role};

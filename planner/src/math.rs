@@ -31,10 +31,18 @@ pub fn rotation_about_sc(w: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
     )
 }
 
-/// `r * Rz(angle)`, computed on the two affected columns only.
+/// Sine and cosine of every joint value, computed once per configuration.
+pub type SinCosTable = [(f64, f64); crate::chain::DOF];
+
+/// The [`SinCosTable`] of `q`.
 #[inline]
-pub fn post_rotate_z(r: &mut Matrix3<f64>, angle: f64) {
-    let (s, c) = angle.sin_cos();
+pub fn sin_cos_table(q: &crate::chain::JointVector) -> SinCosTable {
+    std::array::from_fn(|i| q[i].sin_cos())
+}
+
+/// `r * Rz(angle)` for the sine `s` and cosine `c` of the angle, on the two affected columns.
+#[inline]
+pub fn post_rotate_z(r: &mut Matrix3<f64>, s: f64, c: f64) {
     let x = r.column(0).into_owned();
     let y = r.column(1).into_owned();
     r.set_column(0, &(x * c + y * s));
@@ -95,7 +103,8 @@ mod tests {
     fn post_rotate_z_matches_product() {
         let r0 = *Rotation3::from_euler_angles(0.1, 0.2, 0.3).matrix();
         let mut r = r0;
-        post_rotate_z(&mut r, 0.7);
+        let (s, c) = 0.7f64.sin_cos();
+        post_rotate_z(&mut r, s, c);
         let expected = r0 * Rotation3::from_axis_angle(&Vector3::z_axis(), 0.7).matrix();
         assert!((r - expected).norm() < 1e-15);
     }

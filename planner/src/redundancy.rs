@@ -104,13 +104,12 @@ impl Model {
     /// Closed form, made exact on the URDF's chain where it needs to be.
     ///
     /// The solver inverts an idealised chain (axes exactly through the shoulder and wrist
-    /// points) to rounding error. Two things can cost digits: the URDF missing those points
-    /// (rounded angles; the miss is amplified by 1/conditioning) and rounding next to a
-    /// singularity (acos near +-1). When the predicted joint error exceeds 1e-10 rad, the pose
-    /// defect `D(q) = FK(q) FK_ideal(q)^-1` is removed by solving once more for
-    /// `D(q)^-1 * target` (D changes by ~1e-12 over the workspace, so one pass suffices), and
-    /// Gauss-Newton steps on the exact chain recover what rounding lost. Well-conditioned
-    /// solutions (the common case) skip both.
+    /// points) to rounding error. Two things can cost digits near a singularity, both
+    /// predicted from the solution's conditioning c: the URDF missing those points (rounded
+    /// angles; error ~ miss / c), removed by solving once more for `D(q)^-1 * target` with the
+    /// pose defect `D(q) = FK(q) FK_ideal(q)^-1` (D changes by ~1e-12 over the workspace, so one
+    /// pass suffices); and rounding in acos near +-1 (error ~ 1e-16 / c^2), recovered by
+    /// Gauss-Newton steps on the exact chain. Well-conditioned solutions skip both.
     fn solve_exact(
         &self,
         solver: &IkSolver,
@@ -121,19 +120,24 @@ impl Model {
     ) -> Result<JointVector> {
         let raw = first?;
         let cond = raw.conditioning.max(1e-300);
-        let predicted = solver.defect_m() / cond + 1e-16 / (cond * cond);
-        if predicted <= 1e-10 {
+        let defect_error = solver.defect_m() / cond;
+        let rounding_error = 1e-16 / (cond * cond);
+        if defect_error + rounding_error <= 1e-10 {
             return Ok(raw.q);
         }
         let mut q = raw.q;
-        if solver.defect_m() > 0.0 {
-            let defect = self.fk(&q) * solver.fk_ideal(&q).inverse();
+        if defect_error > 1e-10 {
+            let sc = crate::math::sin_cos_table(&q);
+            let defect = self.fk_sc(&q, &sc) * solver.fk_ideal(&sc).inverse();
             let corrected = defect.inverse() * pose;
             let mut next = None;
             solver.solve(self.joints(), &corrected, psi, |b| b == branch, |_, r| next = Some(r));
             if let Some(Ok(next)) = next {
                 q = next.q;
             }
+        }
+        if rounding_error <= 1e-10 {
+            return Ok(q);
         }
         let (q, miss) = self.polish(q, pose);
         if miss > 1e-10 {
@@ -184,15 +188,15 @@ impl Model {
                     next[i] += scale * step[col];
                 }
                 if self.within_limits(&next) {
-                    let (t, jn) = self.fk_jacobian(&next);
-                    let e_next = error(&t);
+                    let e_next = error(&self.fk(&next));
                     if e_next.norm() < norm {
-                        (best, e, j) = (next, e_next, jn);
+                        (best, e) = (next, e_next);
+                        j = self.jacobian(&best);
                         break;
                     }
                 }
                 scale *= 0.5;
-                if scale < 1e-2 {
+                if scale < 0.2 {
                     break 'outer;
                 }
             }
@@ -301,7 +305,7 @@ mod tests {
                     let l = model.limits(i);
                     l.lower + (l.upper - l.lower) * x
                 });
-                let pose = solver.fk_ideal(&q);
+                let pose = solver.fk_ideal(&crate::math::sin_cos_table(&q));
                 let mut nearest = f64::INFINITY;
                 solver.solve(
                     model.joints(),

@@ -81,22 +81,24 @@ pub fn fk(model: &Model, q: &[f64]) -> anyhow::Result<Value> {
     }))
 }
 
-/// Builds a pose from a position and a row-major rotation matrix, checking orthonormality.
+/// Builds a pose from a position and a row-major rotation matrix. Matrices typed with a few
+/// digits are accepted when within 1e-3 of a rotation, and replaced by the nearest rotation.
 ///
 /// # Errors
-/// Wrong value counts, non-finite values, or a rotation that is not orthonormal (1e-6).
+/// Wrong value counts, non-finite values, or a matrix farther than 1e-3 from a rotation.
 pub fn pose_from_args(position: &[f64], rotation: &[f64]) -> anyhow::Result<Pose> {
     let p = exactly::<3>("--position", position)?;
     let r = exactly::<9>("--rotation", rotation)?;
     let m = Matrix3::from_row_slice(&r);
     let defect = (m.transpose() * m - Matrix3::identity()).amax();
-    if defect > 1e-6 || m.determinant() < 0.0 {
+    if defect > 1e-3 || m.determinant() < 0.0 {
         bail!(
             "--rotation is not a proper rotation matrix (|R^T R - I| = {defect:.2e}, det = {:.6})",
             m.determinant()
         );
     }
-    Ok(Pose::from_parts(Translation3::new(p[0], p[1], p[2]), Rotation3::from_matrix_unchecked(m)))
+    let nearest = Rotation3::from_matrix_eps(&m, 1e-15, 100, Rotation3::identity());
+    Ok(Pose::from_parts(Translation3::new(p[0], p[1], p[2]), nearest))
 }
 
 fn solution_json(model: &Model, s: &Solution) -> Value {
@@ -151,4 +153,72 @@ pub fn ik(model: &Model, pose: &Pose, psi: Option<f64>, all: bool) -> anyhow::Re
         solutions = vec![best];
     }
     Ok(json!({ "solutions": solutions.iter().map(|s| solution_json(model, s)).collect::<Vec<_>>() }))
+}
+
+/// Reads an obstacle layout table (TOML) from `path`.
+///
+/// # Errors
+/// Unreadable file, or a message with the file, line and key of the first problem.
+pub fn read_obstacles(path: &std::path::Path) -> anyhow::Result<Vec<planner::obstacles::Obstacle>> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let spec: planner::obstacles::LayoutSpec = toml::from_str(&text)
+        .map_err(|e| anyhow!("{}: {}", path.display(), planner::settings::describe_toml_error(&text, &e)))?;
+    spec.build().map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// The psi nearest to `psi_prev` that keeps every plane clear of `obstacles` (on `branch`, or
+/// on the branch that needs the smallest change), with the per-plane clearances.
+///
+/// # Errors
+/// When no branch reaches the pose clear of the obstacles: the first branch's reason.
+pub fn clear(
+    model: &Model,
+    pose: &Pose,
+    obstacles: &[planner::obstacles::Obstacle],
+    psi_prev: f64,
+    branch: Option<Branch>,
+    options: &planner::clearance::ClearanceOptions,
+) -> anyhow::Result<Value> {
+    let branches: Vec<Branch> = match branch {
+        Some(b) => vec![b],
+        None => Branch::ALL.to_vec(),
+    };
+    let mut best: Option<(Branch, planner::clearance::Cleared)> = None;
+    let mut first_error = None;
+    for b in branches {
+        match model.solve_clear(pose, psi_prev, b, obstacles, options) {
+            Ok(c) => {
+                let better = best.as_ref().is_none_or(|(_, o)| {
+                    let (d, od) = ((c.psi - psi_prev).abs(), (o.psi - psi_prev).abs());
+                    d < od - 1e-12
+                        || (d <= od + 1e-12 && c.report.min_clearance_m() > o.report.min_clearance_m())
+                });
+                if better {
+                    best = Some((b, c));
+                }
+            }
+            Err(e) => {
+                first_error.get_or_insert(format!("{b}: {e}"));
+            }
+        }
+    }
+    let Some((b, c)) = best else {
+        return Err(anyhow!(first_error.unwrap_or_default())).context("no clear configuration");
+    };
+    let planes = c.report.per_plane_m(model.planes().len());
+    let finite = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
+    Ok(json!({
+        "q": c.q.as_slice(),
+        "psi": c.psi,
+        "branch": b.to_string(),
+        "safety_distance_m": options.safety_distance_m,
+        "min_clearance_m": finite(c.report.min_clearance_m()),
+        "planes": planes.iter().enumerate().map(|(k, &v)| json!({ "plane": format!("P{}", k + 1), "min_clearance_m": finite(v) })).collect::<Vec<_>>(),
+        "pairs": c.report.pairs.iter().map(|p| json!({
+            "plane": format!("P{}", p.plane + 1),
+            "link": p.link,
+            "obstacle": p.obstacle,
+            "clearance_m": p.clearance_m,
+        })).collect::<Vec<_>>(),
+    }))
 }

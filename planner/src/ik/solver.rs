@@ -190,6 +190,17 @@ impl IkSolver {
         })
     }
 
+    /// The joints of the three intersecting axes (the triple) and the other three non-psi
+    /// joints (the pair and the middle joint), in chain order: the two groups of the
+    /// plane-by-plane velocity distribution.
+    pub(crate) fn velocity_groups(&self) -> ([usize; 3], [usize; 3]) {
+        let o = self.others;
+        match self.layout {
+            Layout::WristLast => ([o[3], o[4], o[5]], [o[0], o[1], o[2]]),
+            Layout::ShoulderFirst => ([o[0], o[1], o[2]], [o[3], o[4], o[5]]),
+        }
+    }
+
     /// Largest miss [m] of the URDF's axes from the intersections the closed form assumes
     /// (URDFs written with rounded angles such as 1.57079632679 miss them by about 1e-12 m).
     pub(crate) fn defect_m(&self) -> f64 {
@@ -198,11 +209,11 @@ impl IkSolver {
 
     /// Tip pose of the idealised chain (see `ideal0`) by the product of exponentials:
     /// the forward map the closed form inverts exactly.
-    pub(crate) fn fk_ideal(&self, q: &JointVector) -> Pose {
+    pub(crate) fn fk_ideal(&self, sc: &crate::math::SinCosTable) -> Pose {
         let mut r = Matrix3::identity();
         let mut t = Vector3::zeros();
-        for (a, &theta) in self.ideal0.iter().zip(q.iter()) {
-            let ri = rotation_about(&a.w, theta);
+        for (a, &(s, c)) in self.ideal0.iter().zip(sc.iter()) {
+            let ri = crate::math::rotation_about_sc(&a.w, s, c);
             let ti = a.p - ri * a.p;
             t += r * ti;
             r *= ri;

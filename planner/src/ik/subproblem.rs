@@ -73,7 +73,7 @@ pub fn rotate_onto_conditioned(
     }
     let s = w.dot(&up.cross(&vp));
     let c = up.dot(&vp);
-    let n = s.hypot(c);
+    let n = (s * s + c * c).sqrt();
     let cond = (nu2 / u.norm_squared()).min(nv2 / v.norm_squared()).sqrt();
     Ok((SinCos { s: s / n, c: c / n }, cond))
 }
@@ -171,7 +171,7 @@ pub fn at_distance(
     // t = t0 + a or t0 - a by the angle-addition formulas.
     let s = s0 * ca + c0 * sa_signed;
     let c = c0 * ca - s0 * sa_signed;
-    let n = s.hypot(c);
+    let n = (s * s + c * c).sqrt();
     Ok(AtDistance { angle: SinCos { s: s / n, c: c / n }, separation: sa })
 }
 

@@ -1,0 +1,375 @@
+//! Obstacle avoidance inside configuration planes (DESIGN 3.5, paper Figs. 5-7).
+//!
+//! For a configuration q, every plane (through O_i with normal y_i) slices every obstacle part
+//! inflated by h = link radius + safety distance; the section is a convex polygon in plane
+//! coordinates, and the plane's link segments are tested against it with parry2d. Inflating
+//! before slicing also catches parts that come within h of the plane without crossing it.
+//!
+//! The inflated part is the box grown by a ball of radius h, bounded by its tangent planes in
+//! the 26 directions of the box's faces, edges and corners: a polytope that contains the exact
+//! rounded box and exceeds it by at most 0.128 h. The in-plane test is therefore conservative
+//! (it never calls a penetrating link clear) and over-reports by at most 0.128 h beyond the
+//! safety distance. For a virtual plane, h grows by the plane's bias so that the offset links
+//! stay covered.
+
+use nalgebra::{Matrix3, Vector2};
+use parry2d_f64::math::{Pose as Pose2, Vector as V2};
+use parry2d_f64::shape::{ConvexPolygon, Segment};
+
+use crate::chain::{JointVector, Pose};
+use crate::error::{Error, Result};
+use crate::fk::Kinematics;
+use crate::ik::Branch;
+use crate::model::Model;
+use crate::obstacles::{Obstacle, Part};
+
+/// Options of the interference check and of [`Model::solve_clear`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClearanceOptions {
+    /// Distance kept between the link surfaces and the obstacles [m] (default 0.02).
+    pub safety_distance_m: f64,
+    /// Extra signed clearance required of a psi chosen by [`Model::solve_clear`] [m]
+    /// (default 0.001), so that the result is not on the boundary.
+    pub margin_m: f64,
+    /// Grid step of the psi search around the previous psi [rad] (default 0.01).
+    pub grid_step_rad: f64,
+    /// Bisection tolerance on the clear boundary [rad] (default 1e-4).
+    pub tolerance_rad: f64,
+}
+
+impl Default for ClearanceOptions {
+    fn default() -> Self {
+        Self { safety_distance_m: 0.02, margin_m: 0.001, grid_step_rad: 0.01, tolerance_rad: 1e-4 }
+    }
+}
+
+/// One (plane, link, obstacle part) pair whose section is not empty.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Interference {
+    /// Plane index.
+    pub plane: usize,
+    /// Link index inside the plane (segment k of the plane's polyline).
+    pub link: usize,
+    /// Obstacle part name (`frame/top`, or the box name).
+    pub obstacle: String,
+    /// Signed distance between the link segment and the part's section inflated by
+    /// link radius + safety distance [m]: negative is interference.
+    pub clearance_m: f64,
+}
+
+/// The in-plane check of one configuration.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ClearanceReport {
+    /// Every (plane, link, part) whose section exists, in plane / link / part order.
+    pub pairs: Vec<Interference>,
+}
+
+impl ClearanceReport {
+    /// Smallest signed clearance [m] (infinity when no section exists).
+    pub fn min_clearance_m(&self) -> f64 {
+        self.pairs.iter().map(|p| p.clearance_m).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Smallest signed clearance per plane [m] (infinity for planes without sections).
+    pub fn per_plane_m(&self, planes: usize) -> Vec<f64> {
+        let mut out = vec![f64::INFINITY; planes];
+        for p in &self.pairs {
+            out[p.plane] = out[p.plane].min(p.clearance_m);
+        }
+        out
+    }
+
+    /// The pair with the smallest clearance.
+    pub fn worst(&self) -> Option<&Interference> {
+        self.pairs.iter().min_by(|a, b| a.clearance_m.total_cmp(&b.clearance_m))
+    }
+}
+
+/// Capacity of a section polygon: the 4 corners of the start square plus one per cut.
+const MAX_VERTICES: usize = 32;
+
+/// Section of `part` grown by `h` with the plane `plane` (origin, x, z in the plane, y its
+/// normal), as a counter-clockwise convex polygon in the plane's (x, z) coordinates; `None`
+/// when the plane misses the grown part.
+pub fn section(part: &Part, h: f64, plane: &Pose) -> Option<Vec<Vector2<f64>>> {
+    let mut buffers = [[Vector2::zeros(); MAX_VERTICES]; 2];
+    section_into(part, h, plane, &mut buffers).map(|pts| pts.to_vec())
+}
+
+/// [`section`] into caller-provided buffers (no allocation); the slice borrows one of them.
+fn section_into<'b>(
+    part: &Part,
+    h: f64,
+    plane: &Pose,
+    buffers: &'b mut [[Vector2<f64>; MAX_VERTICES]; 2],
+) -> Option<&'b [Vector2<f64>]> {
+    let r: &Matrix3<f64> = plane.rotation.matrix();
+    let (ex, ey, ez) = (r.column(0).into_owned(), r.column(1).into_owned(), r.column(2).into_owned());
+    let o = plane.translation.vector;
+    // Quick rejection on the distance of the centre from the plane.
+    let support_n = (part.rotation.transpose() * ey).abs().dot(&part.half_extents);
+    let c = part.centre - o;
+    if ey.dot(&c).abs() > support_n + h {
+        return None;
+    }
+    // Start from the square around the centre's projection that holds the grown box.
+    let (cx, cz, half) = (ex.dot(&c), ez.dot(&c), part.circumradius() + 2.0 * h);
+    let [first, second] = buffers;
+    let (mut cur, mut next) = (first, second);
+    cur[..4].copy_from_slice(&[
+        Vector2::new(cx - half, cz - half),
+        Vector2::new(cx + half, cz - half),
+        Vector2::new(cx + half, cz + half),
+        Vector2::new(cx - half, cz + half),
+    ]);
+    let mut len = 4;
+    let mut d = [0.0; MAX_VERTICES];
+    for (n, offset) in part.bevel_planes() {
+        let rhs = offset - n.dot(&o) + h;
+        let a = Vector2::new(n.dot(&ex), n.dot(&ez));
+        if a.norm_squared() < 1e-24 {
+            if rhs < 0.0 {
+                return None;
+            }
+            continue;
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..len {
+            d[i] = a.dot(&cur[i]) - rhs;
+            lo = lo.min(d[i]);
+            hi = hi.max(d[i]);
+        }
+        if hi <= 0.0 {
+            continue; // this plane cuts nothing
+        }
+        if lo > 0.0 {
+            return None;
+        }
+        // Sutherland-Hodgman on a convex polygon.
+        let mut out = 0;
+        for i in 0..len {
+            let j = (i + 1) % len;
+            if d[i] <= 0.0 && out < MAX_VERTICES {
+                next[out] = cur[i];
+                out += 1;
+            }
+            if ((d[i] < 0.0 && d[j] > 0.0) || (d[i] > 0.0 && d[j] < 0.0)) && out < MAX_VERTICES {
+                next[out] = cur[i] + (cur[j] - cur[i]) * (d[i] / (d[i] - d[j]));
+                out += 1;
+            }
+        }
+        std::mem::swap(&mut cur, &mut next);
+        len = out;
+        if len < 3 {
+            return None;
+        }
+    }
+    Some(&cur[..len])
+}
+
+/// Signed distance between a segment and a convex polygon in 2D (parry2d): positive when
+/// apart, negative (penetration depth) when they overlap.
+fn signed_distance(a: Vector2<f64>, b: Vector2<f64>, polygon: &ConvexPolygon) -> f64 {
+    let seg = Segment::new(V2::new(a.x, a.y), V2::new(b.x, b.y));
+    let id = Pose2::IDENTITY;
+    match parry2d_f64::query::contact(&id, &seg, &id, polygon, 1e3) {
+        Ok(Some(c)) => c.dist,
+        _ => f64::INFINITY,
+    }
+}
+
+/// A solution of [`Model::solve_clear`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cleared {
+    /// Joint positions [rad].
+    pub q: JointVector,
+    /// The redundancy parameter chosen [rad].
+    pub psi: f64,
+    /// The in-plane check at `q`.
+    pub report: ClearanceReport,
+}
+
+impl Model {
+    /// In-plane obstacle check of the configuration whose frames are in `kin`.
+    pub fn check_clearance(
+        &self,
+        kin: &Kinematics,
+        obstacles: &[Obstacle],
+        safety_distance_m: f64,
+    ) -> ClearanceReport {
+        let mut report = ClearanceReport::default();
+        self.visit_pairs(kin, obstacles, safety_distance_m, |pair| {
+            report.pairs.push(pair);
+            true
+        });
+        report
+    }
+
+    /// Whether every (plane, link, part) keeps at least `margin_m` of signed clearance;
+    /// stops at the first pair that does not.
+    pub fn is_clear(
+        &self,
+        kin: &Kinematics,
+        obstacles: &[Obstacle],
+        safety_distance_m: f64,
+        margin_m: f64,
+    ) -> bool {
+        let mut clear = true;
+        self.visit_pairs(kin, obstacles, safety_distance_m, |pair| {
+            clear = pair.clearance_m >= margin_m;
+            clear
+        });
+        clear
+    }
+
+    /// Calls `visit` for every (plane, link, part) whose section exists, while it returns true.
+    fn visit_pairs(
+        &self,
+        kin: &Kinematics,
+        obstacles: &[Obstacle],
+        safety_distance_m: f64,
+        mut visit: impl FnMut(Interference) -> bool,
+    ) {
+        let mut buffers = [[Vector2::zeros(); MAX_VERTICES]; 2];
+        for (k, plane) in self.planes().iter().enumerate() {
+            let frame = &kin.plane_frames[k];
+            let pts = &kin.plane_points[k];
+            if pts.len() < 2 {
+                continue;
+            }
+            let h = self.link_radius_m() + safety_distance_m + plane.bias_m().abs();
+            let local: Vec<Vector2<f64>> = pts
+                .iter()
+                .map(|p| {
+                    let l = frame.inverse_transform_point(&(*p).into());
+                    Vector2::new(l.x, l.z)
+                })
+                .collect();
+            for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
+                let Some(poly) = section_into(part, h, frame, &mut buffers) else { continue };
+                let pts: Vec<V2> = poly.iter().map(|p| V2::new(p.x, p.y)).collect();
+                let Some(poly) = ConvexPolygon::from_convex_polyline(pts) else { continue };
+                for (link, w) in local.windows(2).enumerate() {
+                    let pair = Interference {
+                        plane: k,
+                        link,
+                        obstacle: part.name.clone(),
+                        clearance_m: signed_distance(w[0], w[1], &poly),
+                    };
+                    if !visit(pair) {
+                        return;
+                    }
+                }
+            }
+        }
+    }
+
+    /// IK at `psi` and the in-plane check there.
+    fn clear_at(
+        &self,
+        pose: &Pose,
+        psi: f64,
+        branch: Branch,
+        obstacles: &[Obstacle],
+        options: &ClearanceOptions,
+        ws: &mut Kinematics,
+    ) -> Result<(JointVector, ClearanceReport)> {
+        let q = self.ik(pose, psi, branch)?;
+        let report = self.check_clearance(self.kinematics(&q, ws), obstacles, options.safety_distance_m);
+        Ok((q, report))
+    }
+
+    /// The psi nearest to `psi_prev` at which `branch` reaches `pose` with every plane clear of
+    /// `obstacles` by at least `options.margin_m` (paper: readjust the interfering plane).
+    ///
+    /// Steps outwards from `psi_prev` on a grid of `grid_step_rad` on both sides, and bisects
+    /// the boundary between the last blocked and the first clear grid point to
+    /// `tolerance_rad`; the clear end of the bracket is returned.
+    ///
+    /// # Errors
+    /// [`Error::Blocked`] naming the obstacle part and plane that stay in the way when no psi
+    /// inside the redundancy joint's limits clears them; the IK error when `branch` reaches
+    /// the pose at no psi at all.
+    pub fn solve_clear(
+        &self,
+        pose: &Pose,
+        psi_prev: f64,
+        branch: Branch,
+        obstacles: &[Obstacle],
+        options: &ClearanceOptions,
+    ) -> Result<Cleared> {
+        let mut ws = Kinematics::new(self);
+        let limits = *self.limits(self.redundancy_joint());
+        let (lo, hi) = (limits.lower.max(-std::f64::consts::PI), limits.upper.min(std::f64::consts::PI));
+        let psi_prev = psi_prev.clamp(lo, hi);
+        // At psi_prev: the full report (kept for the error message when nothing clears).
+        let mut ik_error = None;
+        let mut worst = None;
+        match self.clear_at(pose, psi_prev, branch, obstacles, options, &mut ws) {
+            Ok((q, report)) if report.min_clearance_m() >= options.margin_m => {
+                return Ok(Cleared { q, psi: psi_prev, report });
+            }
+            Ok((_, report)) => worst = report.worst().cloned(),
+            Err(e) => ik_error = Some(e),
+        }
+        // Elsewhere only "clear or not", which stops at the first blocking pair.
+        let mut evaluate = |psi: f64, ws: &mut Kinematics| -> bool {
+            match self.ik(pose, psi, branch) {
+                Ok(q) => {
+                    let kin = self.kinematics(&q, ws);
+                    let clear = self.is_clear(kin, obstacles, options.safety_distance_m, options.margin_m);
+                    if !clear && worst.is_none() {
+                        worst =
+                            self.check_clearance(kin, obstacles, options.safety_distance_m).worst().cloned();
+                    }
+                    clear
+                }
+                Err(e) => {
+                    ik_error.get_or_insert(e);
+                    false
+                }
+            }
+        };
+        let step = options.grid_step_rad.max(1e-6);
+        let steps = ((hi - lo) / step).ceil() as usize + 1;
+        for k in 1..=steps {
+            let mut found: Option<(f64, f64)> = None; // (blocked, clear)
+            for dir in [-1.0, 1.0] {
+                let psi = psi_prev + dir * step * k as f64;
+                if psi < lo - 1e-12 || psi > hi + 1e-12 {
+                    continue;
+                }
+                let psi = psi.clamp(lo, hi);
+                if evaluate(psi, &mut ws) {
+                    let blocked = psi_prev + dir * step * (k - 1) as f64;
+                    // Nearer of the two sides after bisection: bisect both, keep the nearer.
+                    let (mut a, mut b) = (blocked, psi);
+                    while (b - a).abs() > options.tolerance_rad {
+                        let mid = 0.5 * (a + b);
+                        if evaluate(mid, &mut ws) {
+                            b = mid;
+                        } else {
+                            a = mid;
+                        }
+                    }
+                    if found.is_none_or(|(_, c)| (b - psi_prev).abs() < (c - psi_prev).abs()) {
+                        found = Some((a, b));
+                    }
+                }
+            }
+            if let Some((_, psi)) = found {
+                let (q, report) = self.clear_at(pose, psi, branch, obstacles, options, &mut ws)?;
+                return Ok(Cleared { q, psi, report });
+            }
+        }
+        match worst {
+            Some(w) => Err(Error::Blocked {
+                obstacle: w.obstacle,
+                plane: w.plane + 1,
+                joint: self.joints()[self.redundancy_joint()].name.clone(),
+                clearance_m: w.clearance_m,
+            }),
+            None => Err(ik_error.unwrap_or(Error::InvalidInput { what: "empty psi range".into() })),
+        }
+    }
+}

@@ -1,0 +1,324 @@
+//! Obstacles: boxes and frames (the paper's "obstacle in frame style"), as convex parts.
+//!
+//! The same TOML table describes an obstacle layout in an obstacle file and in a scenario's
+//! `[layouts.NAME]` section (units: m, rad):
+//!
+//! ```toml
+//! [[boxes]]
+//! name = "pillar"
+//! centre_m = [0.5, 0.0, 0.4]
+//! size_m = [0.1, 0.1, 0.8]        # full edge lengths along the box's x, y, z
+//! rpy_rad = [0.0, 0.0, 0.3]       # optional, URDF convention (default 0, 0, 0)
+//!
+//! [[frames]]
+//! name = "window"
+//! centre_m = [0.45, 0.0, 0.6]
+//! rpy_rad = [0.0, 1.5708, 0.0]    # optional; the window lies in the frame's local x-y plane
+//! outer_width_m = 0.6             # along local x
+//! outer_height_m = 0.5            # along local y
+//! bar_thickness_m = 0.05          # width of each of the four bars, in the window plane
+//! depth_m = 0.05                  # along local z (the window's normal)
+//! ```
+
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// A box obstacle as written in a layout table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    /// Name used in reports.
+    pub name: String,
+    /// Centre in the robot base frame [m].
+    pub centre_m: [f64; 3],
+    /// Full edge lengths along the box's own x, y, z [m].
+    pub size_m: [f64; 3],
+    /// Orientation, roll-pitch-yaw as in URDF [rad] (default 0).
+    #[serde(default)]
+    pub rpy_rad: [f64; 3],
+}
+
+/// A frame obstacle (four bars around a rectangular window) as written in a layout table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrameSpec {
+    /// Name used in reports.
+    pub name: String,
+    /// Centre of the window in the robot base frame [m].
+    pub centre_m: [f64; 3],
+    /// Orientation, roll-pitch-yaw as in URDF [rad] (default 0); the window lies in the
+    /// frame's local x-y plane.
+    #[serde(default)]
+    pub rpy_rad: [f64; 3],
+    /// Outer width along local x [m].
+    pub outer_width_m: f64,
+    /// Outer height along local y [m].
+    pub outer_height_m: f64,
+    /// Width of each bar in the window plane [m].
+    pub bar_thickness_m: f64,
+    /// Extent along local z [m].
+    pub depth_m: f64,
+}
+
+/// A named obstacle layout: what a layout table holds.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayoutSpec {
+    /// Box obstacles.
+    #[serde(default)]
+    pub boxes: Vec<BoxSpec>,
+    /// Frame obstacles.
+    #[serde(default)]
+    pub frames: Vec<FrameSpec>,
+}
+
+/// One convex part of an obstacle: an oriented box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Part {
+    /// `obstacle` for a box, `obstacle/top` etc. for a frame's bars.
+    pub name: String,
+    /// Centre in the base frame [m].
+    pub centre: Vector3<f64>,
+    /// Orientation: columns are the box axes in the base frame.
+    pub rotation: Matrix3<f64>,
+    /// Half edge lengths [m].
+    pub half_extents: Vector3<f64>,
+    /// Tangent planes of the box in the 26 face, edge and corner directions: unit normal in
+    /// the base frame and offset `n . x <= offset` of the box itself (grow by adding h).
+    bevel: [(Vector3<f64>, f64); 26],
+}
+
+/// The 26 unit directions of a cube's faces, edges and corners.
+pub const BEVEL_DIRECTIONS: [[f64; 3]; 26] = {
+    const A: f64 = std::f64::consts::FRAC_1_SQRT_2;
+    const B: f64 = 0.577_350_269_189_625_8; // 1 / sqrt(3)
+    let mut out = [[0.0; 3]; 26];
+    let mut k = 0;
+    let mut x = -1i32;
+    while x <= 1 {
+        let mut y = -1i32;
+        while y <= 1 {
+            let mut z = -1i32;
+            while z <= 1 {
+                let n = x.abs() + y.abs() + z.abs();
+                if n > 0 {
+                    let s = match n {
+                        1 => 1.0,
+                        2 => A,
+                        _ => B,
+                    };
+                    out[k] = [x as f64 * s, y as f64 * s, z as f64 * s];
+                    k += 1;
+                }
+                z += 1;
+            }
+            y += 1;
+        }
+        x += 1;
+    }
+    out
+};
+
+impl Part {
+    /// A box part; precomputes its bevel planes.
+    pub fn new(
+        name: String,
+        centre: Vector3<f64>,
+        rotation: Matrix3<f64>,
+        half_extents: Vector3<f64>,
+    ) -> Self {
+        let bevel = BEVEL_DIRECTIONS.map(|m| {
+            let m = Vector3::from(m);
+            let n = rotation * m;
+            (n, n.dot(&centre) + m.abs().dot(&half_extents))
+        });
+        Self { name, centre, rotation, half_extents, bevel }
+    }
+
+    /// The tangent planes of the box in 26 directions (see [`BEVEL_DIRECTIONS`]).
+    pub fn bevel_planes(&self) -> &[(Vector3<f64>, f64); 26] {
+        &self.bevel
+    }
+
+    /// Radius of the sphere around the centre that contains the box [m].
+    pub fn circumradius(&self) -> f64 {
+        self.half_extents.norm()
+    }
+
+    /// The box as a parry shape and its pose, for exact 3D queries.
+    pub fn parry(&self) -> (parry3d_f64::math::Pose, parry3d_f64::shape::Cuboid) {
+        let h = self.half_extents;
+        let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.rotation));
+        let pose = parry3d_f64::math::Pose::from_parts(
+            parry3d_f64::math::Vector::new(self.centre.x, self.centre.y, self.centre.z),
+            parry3d_f64::math::Rotation::from_xyzw(q.i, q.j, q.k, q.w),
+        );
+        (pose, parry3d_f64::shape::Cuboid::new(parry3d_f64::math::Vector::new(h.x, h.y, h.z)))
+    }
+}
+
+/// An obstacle: a name and its convex parts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Obstacle {
+    /// Name from the layout table.
+    pub name: String,
+    /// Convex parts (one for a box, four bars for a frame).
+    pub parts: Vec<Part>,
+}
+
+fn rotation(rpy: [f64; 3]) -> Matrix3<f64> {
+    *Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).matrix()
+}
+
+fn positive(name: &str, key: &str, v: f64) -> Result<(), String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("obstacle {name:?}: `{key}` must be a positive length [m], got {v}"))
+    }
+}
+
+fn finite(name: &str, key: &str, v: &[f64]) -> Result<(), String> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(format!("obstacle {name:?}: `{key}` must be finite, got {v:?}"))
+    }
+}
+
+impl BoxSpec {
+    /// The obstacle.
+    ///
+    /// # Errors
+    /// A message naming the obstacle and key for non-positive sizes or non-finite values.
+    pub fn build(&self) -> Result<Obstacle, String> {
+        finite(&self.name, "centre_m", &self.centre_m)?;
+        finite(&self.name, "rpy_rad", &self.rpy_rad)?;
+        for v in self.size_m {
+            positive(&self.name, "size_m", v)?;
+        }
+        Ok(Obstacle {
+            name: self.name.clone(),
+            parts: vec![Part::new(
+                self.name.clone(),
+                Vector3::from(self.centre_m),
+                rotation(self.rpy_rad),
+                Vector3::from(self.size_m) * 0.5,
+            )],
+        })
+    }
+}
+
+impl FrameSpec {
+    /// The obstacle: bars `top`, `bottom` (along local x) and `left`, `right` (along local y).
+    ///
+    /// # Errors
+    /// A message naming the obstacle and key for non-positive sizes, or bars too thick for
+    /// the outer size.
+    pub fn build(&self) -> Result<Obstacle, String> {
+        let n = &self.name;
+        finite(n, "centre_m", &self.centre_m)?;
+        finite(n, "rpy_rad", &self.rpy_rad)?;
+        positive(n, "outer_width_m", self.outer_width_m)?;
+        positive(n, "outer_height_m", self.outer_height_m)?;
+        positive(n, "bar_thickness_m", self.bar_thickness_m)?;
+        positive(n, "depth_m", self.depth_m)?;
+        let (w, h, t, d) = (self.outer_width_m, self.outer_height_m, self.bar_thickness_m, self.depth_m);
+        if 2.0 * t >= w.min(h) {
+            return Err(format!(
+                "obstacle {n:?}: `bar_thickness_m` = {t} leaves no window in a {w} x {h} m frame"
+            ));
+        }
+        let r = rotation(self.rpy_rad);
+        let c = Vector3::from(self.centre_m);
+        let bar = |suffix: &str, offset: Vector3<f64>, half: Vector3<f64>| {
+            Part::new(format!("{n}/{suffix}"), c + r * offset, r, half)
+        };
+        Ok(Obstacle {
+            name: n.clone(),
+            parts: vec![
+                bar("top", Vector3::new(0.0, 0.5 * (h - t), 0.0), Vector3::new(0.5 * w, 0.5 * t, 0.5 * d)),
+                bar(
+                    "bottom",
+                    Vector3::new(0.0, -0.5 * (h - t), 0.0),
+                    Vector3::new(0.5 * w, 0.5 * t, 0.5 * d),
+                ),
+                bar(
+                    "left",
+                    Vector3::new(-0.5 * (w - t), 0.0, 0.0),
+                    Vector3::new(0.5 * t, 0.5 * h - t, 0.5 * d),
+                ),
+                bar(
+                    "right",
+                    Vector3::new(0.5 * (w - t), 0.0, 0.0),
+                    Vector3::new(0.5 * t, 0.5 * h - t, 0.5 * d),
+                ),
+            ],
+        })
+    }
+}
+
+impl LayoutSpec {
+    /// Every obstacle of the layout, boxes first.
+    ///
+    /// # Errors
+    /// The first invalid obstacle's message; duplicate names are refused too.
+    pub fn build(&self) -> Result<Vec<Obstacle>, String> {
+        let mut out: Vec<Obstacle> = Vec::new();
+        for o in self.boxes.iter().map(BoxSpec::build).chain(self.frames.iter().map(FrameSpec::build)) {
+            let o = o?;
+            if out.iter().any(|p| p.name == o.name) {
+                return Err(format!("obstacle name {:?} is used twice", o.name));
+            }
+            out.push(o);
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame() -> FrameSpec {
+        FrameSpec {
+            name: "w".into(),
+            centre_m: [0.5, 0.0, 0.5],
+            rpy_rad: [0.0, 0.0, 0.0],
+            outer_width_m: 0.6,
+            outer_height_m: 0.4,
+            bar_thickness_m: 0.05,
+            depth_m: 0.1,
+        }
+    }
+
+    #[test]
+    fn frame_bars_tile_the_outline_without_overlap() {
+        let o = frame().build().unwrap();
+        assert_eq!(o.parts.len(), 4);
+        let volume: f64 = o.parts.iter().map(|p| 8.0 * p.half_extents.product()).sum();
+        let expected = (0.6 * 0.4 - 0.5 * 0.3) * 0.1;
+        assert!((volume - expected).abs() < 1e-12, "{volume} vs {expected}");
+        // The window centre is free: farther than the bar thickness from every bar.
+        for p in &o.parts {
+            let local = p.rotation.transpose() * (Vector3::new(0.5, 0.0, 0.5) - p.centre);
+            let outside = (0..3).any(|i| local[i].abs() > p.half_extents[i] + 0.1);
+            assert!(outside, "{}", p.name);
+        }
+    }
+
+    #[test]
+    fn bad_sizes_name_the_obstacle_and_key() {
+        let mut f = frame();
+        f.bar_thickness_m = 0.3;
+        let err = f.build().unwrap_err();
+        assert!(err.contains("\"w\"") && err.contains("bar_thickness_m"), "{err}");
+        let b = BoxSpec { name: "b".into(), centre_m: [0.0; 3], size_m: [0.1, -0.1, 0.1], rpy_rad: [0.0; 3] };
+        assert!(b.build().unwrap_err().contains("size_m"));
+        let layout: LayoutSpec =
+            toml::from_str("[[boxes]]\nname='a'\ncentre_m=[0,0,0]\nsize_m=[1,1,1]\ncolour='red'\n")
+                .map_err(|e| e.to_string())
+                .unwrap_or_default();
+        assert!(layout.boxes.is_empty(), "unknown keys are refused");
+    }
+}
