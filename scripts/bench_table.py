@@ -45,3 +45,20 @@ for r in robots:
     clear = mean_ns("solve_clear", f"{r}_already_clear") or mean_ns(f"solve_clear/{r}", "already_clear")
     blocked = mean_ns("solve_clear", f"{r}_blocked_start") or mean_ns(f"solve_clear/{r}", "blocked_start")
     print(f"| {r} | {fmt(cp)} | {fmt(svd)} | {ratio} | {fmt(clear)} | {fmt(blocked)} |")
+
+sim_settings = ["pgs4", "pgs8", "pgs16", "pgs24_default", "pgs1_iter4_no_armature"]
+if (root / "sim_step").exists():
+    print()
+    print("| setting | cp7 free | cp7 frame | iiwa free | iiwa frame | panda free | panda frame |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for s in sim_settings:
+        cells = []
+        for r in robots:
+            for layout in ["free", "frame"]:
+                ns = mean_ns("sim_step", f"{r}_{layout}_{s}")
+                cells.append(f"{fmt(ns)} ({1e9 / ns / 1000:.0f}k/s)" if ns else "-")
+        print(f"| {s} | " + " | ".join(cells) + " |")
+    tradeoff = root / "sim_tradeoff.md"
+    if tradeoff.exists():
+        print()
+        print(tradeoff.read_text().rstrip())

@@ -75,6 +75,16 @@ enum Command {
         #[arg(long, default_value_t = 0.02)]
         safety_distance_m: f64,
     },
+    /// Run a built-in exercise in the simulator (sinusoidal joint velocity commands from a
+    /// mid-range start) and print tracking error, FK agreement, open-loop drift and speed.
+    Simcheck {
+        /// URDF file; its planner settings (`<name>.toml`) are found beside it.
+        #[arg(long)]
+        robot: PathBuf,
+        /// Length of the exercise [s].
+        #[arg(long, default_value_t = 10.0)]
+        seconds: f64,
+    },
 }
 
 /// Exit codes (ripgrep's): 0 success, 1 the computation found no answer, 2 bad input or I/O.
@@ -89,6 +99,10 @@ fn run(cli: Cli) -> Result<serde_json::Value, (u8, anyhow::Error)> {
             let model = commands::load_robot(&robot).map_err(input)?;
             let pose = kinematics::pose_from_args(&position, &rotation).map_err(input)?;
             kinematics::ik(&model, &pose, psi, all).map_err(|e| (1, e))
+        }
+        Command::Simcheck { robot, seconds } => {
+            let model = commands::load_robot(&robot).map_err(input)?;
+            commands::simcheck::simcheck(&model, seconds, sim::SimParams::default()).map_err(|e| (1, e))
         }
         Command::Clear { robot, obstacles, position, rotation, psi_prev, branch, safety_distance_m } => {
             let model = commands::load_robot(&robot).map_err(input)?;

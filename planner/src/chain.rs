@@ -104,7 +104,62 @@ pub struct Chain {
     pub last_body_from_tip: Pose,
 }
 
+/// A link segment: the line between two consecutive joint origins (or the last joint and the
+/// tip), fixed in one body. The capsules of obstacle checks and collisions are built on these.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkSegment {
+    /// Index of the body (the child of joint `body`) that carries the segment.
+    pub body: usize,
+    /// Start point in the body frame [m] (the body's joint origin).
+    pub start_body: Vector3<f64>,
+    /// End point in the body frame [m] (the next joint's origin, or the tip).
+    pub end_body: Vector3<f64>,
+}
+
 impl Chain {
+    /// The non-degenerate link segments, one per body at most, base -> tip. Together they are
+    /// the same polyline as the configuration planes' link segments.
+    pub fn link_segments(&self) -> Vec<LinkSegment> {
+        let n = self.joints.len();
+        (0..n)
+            .filter_map(|i| {
+                let end = match self.joints.get(i + 1) {
+                    Some(next) => next.parent_from_joint.translation.vector,
+                    None => self.last_body_from_tip.translation.vector,
+                };
+                (end.norm() > 1e-9).then_some(LinkSegment {
+                    body: i,
+                    start_body: Vector3::zeros(),
+                    end_body: end,
+                })
+            })
+            .collect()
+    }
+
+    /// Base-frame pose of every body (the frame of its joint, URDF convention) for `q`, by the
+    /// plain product of joint transforms (independent of the configuration-plane walk).
+    pub fn body_poses(&self, q: &JointVector) -> Vec<Pose> {
+        let mut base_from_body = Pose::identity();
+        self.joints
+            .iter()
+            .zip(q.iter())
+            .map(|(j, &v)| {
+                let motion = match j.joint_type {
+                    JointType::Revolute => Pose::from_parts(
+                        nalgebra::Translation3::identity(),
+                        nalgebra::Rotation3::from_axis_angle(&j.axis, v),
+                    ),
+                    JointType::Prismatic => Pose::from_parts(
+                        nalgebra::Translation3::from(j.axis.into_inner() * v),
+                        nalgebra::Rotation3::identity(),
+                    ),
+                };
+                base_from_body = base_from_body * j.parent_from_joint * motion;
+                base_from_body
+            })
+            .collect()
+    }
+
     /// Base-frame pose of every joint frame at `q = 0`, and the tip pose at `q = 0`.
     pub fn zero_frames(&self) -> (Vec<Pose>, Pose) {
         let mut base_from_body = Pose::identity();

@@ -1,5 +1,27 @@
-//! Physics simulation of the arm (rapier3d-f64 multibody). Not built yet: see issue 4.
+//! Physics simulation of the arm: a rapier3d-f64 multibody driven by joint velocity commands.
 //!
-//! Does: nothing so far; the crate exists so that the workspace layout of DESIGN section 2
-//! is in place. Does not: plan.
+//! Does: build the multibody from the planner's parsed chain (one rigid body per link, fixed
+//! joints merged, joint frames from the URDF origins and axes, masses from `<inertial>` or
+//! derived), velocity motors limited by the URDF efforts, joint limits, capsule colliders on the
+//! link segments (self-contacts off), obstacles as fixed colliders, and per-tick clearances of
+//! every link capsule to every obstacle part. Does not: plan, or know what a URDF is.
+//!
+//! Dependencies and why: `rapier3d-f64` (the multibody dynamics, pinned exactly because
+//! motor behaviour changed within 0.35.x), `parry3d-f64` (capsule-cuboid distances, the same
+//! parry rapier uses), `planner` (the robot model only), `nalgebra` (poses at the boundary),
+//! `thiserror` (the error enum).
+//!
+//! Why f64 and our own builder: dimforge's `rapier3d-urdf` loader exists only for f32, and
+//! sub-micrometre tracking errors must stay measurable.
+
 #![deny(missing_docs)]
+
+mod build;
+mod convert;
+pub mod error;
+pub mod params;
+mod world;
+
+pub use error::SimError;
+pub use params::{MotorModel, SimParams};
+pub use world::{Clearance, Sim, StepStats};
