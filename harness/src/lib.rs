@@ -4,10 +4,14 @@
 //! kinematics on the command line for now; scenarios, the closed loop, sweeps, tables and
 //! figures as the issues land). Does not: kinematics or physics of its own (`planner`, `sim`).
 //!
-//! Dependencies and why: `planner` (the method), `serde`/`serde_json` (JSON output),
-//! `nalgebra` (poses at the boundary), `anyhow` (error context in commands), `clap` (the CLI,
-//! in the binary only).
+//! Dependencies and why: `planner` (the method), `sim` (the physics), `serde`/`serde_json`
+//! (JSON output), `toml` (scenario files), `csv` (tables and time series), `nalgebra` (poses
+//! at the boundary), `anyhow` (error context), `clap` (the CLI, in the binary only).
 
 #![deny(missing_docs)]
 
+pub mod closed_loop;
 pub mod commands;
+pub mod metrics;
+pub mod output;
+pub mod scenario;

@@ -75,6 +75,30 @@ enum Command {
         #[arg(long, default_value_t = 0.02)]
         safety_distance_m: f64,
     },
+    /// One run of a scenario: a method on a layout at a step period, for one full circle;
+    /// writes `series.csv` and `summary.json` into `--out`.
+    Run {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// `common`, `cp` or `cp-opt`.
+        #[arg(long)]
+        method: planner::methods::MethodKind,
+        /// Obstacle layout name from the scenario.
+        #[arg(long)]
+        layout: String,
+        /// Step period of cp / cp-opt [s].
+        #[arg(long, default_value_t = 0.75)]
+        step_period: f64,
+        /// Via rule of `common` (`heuristic`, `rest`, `path`); default: the scenario's first.
+        #[arg(long)]
+        via: Option<planner::methods::ViaRule>,
+        /// `physics` (default) or `kinematic` (exact integration of the commands).
+        #[arg(long, default_value = "physics")]
+        mode: String,
+        /// Output folder.
+        #[arg(long, default_value = "results/run")]
+        out: PathBuf,
+    },
     /// Run a built-in exercise in the simulator (sinusoidal joint velocity commands from a
     /// mid-range start) and print tracking error, FK agreement, open-loop drift and speed.
     Simcheck {
@@ -99,6 +123,10 @@ fn run(cli: Cli) -> Result<serde_json::Value, (u8, anyhow::Error)> {
             let model = commands::load_robot(&robot).map_err(input)?;
             let pose = kinematics::pose_from_args(&position, &rotation).map_err(input)?;
             kinematics::ik(&model, &pose, psi, all).map_err(|e| (1, e))
+        }
+        Command::Run { scenario, method, layout, step_period, via, mode, out } => {
+            commands::run::run(&scenario, method, &layout, step_period, via, &mode, &out)
+                .map_err(|e| (e.0, e.1))
         }
         Command::Simcheck { robot, seconds } => {
             let model = commands::load_robot(&robot).map_err(input)?;

@@ -152,3 +152,52 @@ fn a_broken_obstacle_file_names_file_line_and_key() {
     assert_eq!(code, 2);
     assert!(stderr.contains("bad.toml") && stderr.contains("line 5") && stderr.contains("color"), "{stderr}");
 }
+
+#[test]
+fn run_writes_the_series_and_the_summary() {
+    let scenario = format!("{}/../scenarios/paper.toml", env!("CARGO_MANIFEST_DIR"));
+    let out = std::env::temp_dir().join(format!("harness-run-{}", std::process::id()));
+    let args = [
+        "run",
+        &scenario,
+        "--method",
+        "cp-opt",
+        "--layout",
+        "none",
+        "--step-period",
+        "0.75",
+        "--mode",
+        "kinematic",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let (code, json, stderr) = harness(&args);
+    assert_eq!(code, 0, "{stderr}");
+    for key in [
+        "err_max_mm",
+        "err_rms_mm",
+        "path_err_max_mm",
+        "ori_err_max_deg",
+        "min_clearance_mm",
+        "contacts",
+        "max_joint_speed_rad_s",
+        "max_joint_accel_rad_s2",
+        "completed",
+        "segments",
+    ] {
+        assert!(json.get(key).is_some(), "summary lacks {key}: {json}");
+    }
+    assert_eq!(json["segments"].as_array().unwrap().len(), 8);
+    assert!(json["err_max_mm"].as_f64().unwrap() < 0.5);
+    let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    assert!(series.starts_with("t_s,target_x_m"));
+    assert!(series.lines().count() > 1000);
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(written["run"]["method"], "cp-opt");
+    // Bad input is exit code 2 with the reason.
+    let (code, _, stderr) =
+        harness(&["run", &scenario, "--method", "cp", "--layout", "nope", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("nope"), "{stderr}");
+}

@@ -373,3 +373,49 @@ impl Model {
         }
     }
 }
+
+/// Exact 3D clearance of one configuration: every link capsule against every obstacle part
+/// (parry3d), as the simulator measures it, but from the planner's kinematics.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CapsuleClearance {
+    /// Smallest distance between a capsule surface and a part [m] (0 when touching;
+    /// infinity without obstacles).
+    pub min_distance_m: f64,
+    /// (capsule, part) pairs touching or penetrating.
+    pub contacts: usize,
+    /// Deepest penetration [m].
+    pub deepest_penetration_m: f64,
+}
+
+impl Model {
+    /// [`CapsuleClearance`] of the configuration whose frames are in `kin`.
+    pub fn capsule_clearance(&self, kin: &Kinematics, obstacles: &[Obstacle]) -> CapsuleClearance {
+        use parry3d_f64::math::{Pose as P3, Vector as V3};
+        use parry3d_f64::shape::Capsule;
+        let mut out = CapsuleClearance { min_distance_m: f64::INFINITY, ..CapsuleClearance::default() };
+        let parts: Vec<_> = obstacles.iter().flat_map(|o| o.parts.iter()).map(Part::parry).collect();
+        for pts in &kin.plane_points {
+            for w in pts.windows(2) {
+                let capsule = Capsule::new(
+                    V3::new(w[0].x, w[0].y, w[0].z),
+                    V3::new(w[1].x, w[1].y, w[1].z),
+                    self.link_radius_m(),
+                );
+                for (pose, cuboid) in &parts {
+                    let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, pose, cuboid)
+                        .map_or(f64::INFINITY, |d| d.distance);
+                    out.min_distance_m = out.min_distance_m.min(d);
+                    if d <= 0.0 {
+                        out.contacts += 1;
+                        if let Ok(Some(c)) =
+                            parry3d_f64::query::contact(&P3::IDENTITY, &capsule, pose, cuboid, 0.0)
+                        {
+                            out.deepest_penetration_m = out.deepest_penetration_m.max(-c.dist);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+}

@@ -1,6 +1,7 @@
 //! One module per `harness` subcommand family; each returns a JSON value for stdout.
 
 pub mod kinematics;
+pub mod run;
 pub mod simcheck;
 
 use std::path::Path;

@@ -1,0 +1,215 @@
+//! The closed loop: a planning method and the simulator (or exact integration) together for
+//! one full circle, recorded at a fixed tick (DESIGN 5).
+
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use planner::methods::{self, Method, MethodKind, MethodSettings, Task};
+use planner::{JointVector, Kinematics, Pose};
+use sim::{Sim, SimParams};
+
+/// How the commanded joint velocities move the arm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// The rapier multibody with motors, gravity and contacts.
+    Physics,
+    /// Exact integration of the (velocity-limited) commands: the planner alone.
+    Kinematic,
+}
+
+impl Mode {
+    /// Name used in scenario files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Physics => "physics",
+            Mode::Kinematic => "kinematic",
+        }
+    }
+}
+
+/// Everything one run needs.
+#[derive(Clone, Copy, Debug)]
+pub struct RunSpec<'a> {
+    /// Robot, path, obstacles, teaching points.
+    pub task: Task<'a>,
+    /// The method.
+    pub method: MethodKind,
+    /// Its settings.
+    pub settings: MethodSettings,
+    /// Simulator parameters (the physics step is also the integration step of `Kinematic`).
+    pub sim: SimParams,
+    /// Physics or kinematic.
+    pub mode: Mode,
+    /// Recording tick [s] (default 0.01).
+    pub record_tick_s: f64,
+}
+
+/// One recorded instant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Time [s].
+    pub t_s: f64,
+    /// Time-synchronous target position [m].
+    pub target_m: Vector3<f64>,
+    /// Measured tool position [m].
+    pub actual_m: Vector3<f64>,
+    /// |target - actual| [m].
+    pub err_m: f64,
+    /// Distance of the tool from the circle [m].
+    pub path_err_m: f64,
+    /// Orientation error [rad].
+    pub ori_err_rad: f64,
+    /// Measured joint positions [rad].
+    pub q: JointVector,
+    /// Measured joint velocities [rad/s].
+    pub qdot: JointVector,
+    /// Commanded joint velocities being held [rad/s].
+    pub qdot_cmd: JointVector,
+    /// The redundancy parameter (angle of the redundancy joint) [rad].
+    pub psi_rad: f64,
+    /// Smallest capsule-obstacle distance [m] (infinity without obstacles).
+    pub clearance_m: f64,
+    /// Capsule-obstacle pairs in contact.
+    pub contacts: usize,
+}
+
+/// The result of one run: its time series and what went wrong, if anything.
+#[derive(Clone, Debug, Default)]
+pub struct RunRecord {
+    /// The recorded instants.
+    pub samples: Vec<Sample>,
+    /// Whether the full circle was run.
+    pub completed: bool,
+    /// Why the run stopped early.
+    pub error: Option<String>,
+    /// Warnings (simulator model, clamps).
+    pub warnings: Vec<String>,
+    /// Time spent planning: method preparation plus every command [s].
+    pub plan_time_s: f64,
+    /// Control instants where psi had to jump.
+    pub psi_jumps: usize,
+    /// Commands with a damped (near-singular) distribution.
+    pub singular_commands: usize,
+    /// Joint commands clamped to the velocity limit.
+    pub clamped_commands: u64,
+    /// Wall time of the run [s] (not part of any deterministic output).
+    pub wall_time_s: f64,
+}
+
+enum Plant {
+    Physics(Box<Sim>),
+    Kinematic { q: JointVector, qdot: JointVector },
+}
+
+/// Runs `spec` for one full turn of the circle. Failures end the run early and are kept in
+/// the record with everything recorded until then.
+pub fn run(spec: &RunSpec<'_>) -> RunRecord {
+    let wall = Instant::now();
+    let mut record = RunRecord::default();
+    if let Err(e) = run_into(spec, &mut record) {
+        record.error = Some(format!("{e:#}"));
+    }
+    record.wall_time_s = wall.elapsed().as_secs_f64();
+    record
+}
+
+fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
+    let task = spec.task;
+    let model = task.model;
+    let planning = Instant::now();
+    let start = methods::initial_configuration(&task, &spec.settings)?;
+    let mut method: Box<dyn Method + '_> = methods::build(spec.method, task, start, spec.settings)?;
+    record.plan_time_s += planning.elapsed().as_secs_f64();
+
+    let dt = spec.sim.dt_s;
+    let mut plant = match spec.mode {
+        Mode::Physics => {
+            let mut sim = Sim::new(model, task.obstacles, spec.sim)?;
+            sim.set_joint_positions(&start.q)?;
+            record.warnings.extend(sim.warnings().iter().cloned());
+            Plant::Physics(Box::new(sim))
+        }
+        Mode::Kinematic => Plant::Kinematic { q: start.q, qdot: JointVector::zeros() },
+    };
+    let duration = task.path.duration_s();
+    let total_steps = (duration / dt).round() as u64;
+    let period_steps = ((method.period_s() / dt).round() as u64).max(1);
+    let record_steps = ((spec.record_tick_s / dt).round() as u64).max(1);
+    let mut ws = Kinematics::new(model);
+    let mut qdot_cmd = JointVector::zeros();
+    for k in 0..=total_steps {
+        let t = k as f64 * dt;
+        let (q, qdot, tip): (JointVector, JointVector, Pose) = match &plant {
+            Plant::Physics(sim) => {
+                let (q, qdot) = sim.joint_state();
+                (q, qdot, sim.tip_pose())
+            }
+            Plant::Kinematic { q, qdot } => (*q, *qdot, model.fk(q)),
+        };
+        if k % record_steps == 0 || k == total_steps {
+            let target = task.path.sample(t).pose;
+            let (clearance_m, contacts) = match &plant {
+                Plant::Physics(sim) => {
+                    let c = sim.clearances();
+                    (c.min_distance_m, c.contacts)
+                }
+                Plant::Kinematic { .. } => {
+                    let c = model.capsule_clearance(model.kinematics(&q, &mut ws), task.obstacles);
+                    (c.min_distance_m, c.contacts)
+                }
+            };
+            let (err_m, ori_err_rad) = planner::math::pose_distance(&target, &tip);
+            record.samples.push(Sample {
+                t_s: t,
+                target_m: target.translation.vector,
+                actual_m: tip.translation.vector,
+                err_m,
+                path_err_m: task.path.distance_to(&tip.translation.vector),
+                ori_err_rad,
+                q,
+                qdot,
+                qdot_cmd,
+                psi_rad: q[model.redundancy_joint()],
+                clearance_m,
+                contacts,
+            });
+        }
+        if k == total_steps {
+            break;
+        }
+        if k % period_steps == 0 {
+            let started = Instant::now();
+            let command = method.command(t, &q).map_err(|e| anyhow::anyhow!("at t = {t:.3} s: {e}"))?;
+            record.plan_time_s += started.elapsed().as_secs_f64();
+            record.psi_jumps += usize::from(command.psi_jump);
+            record.singular_commands += usize::from(command.singular);
+            qdot_cmd = command.qdot;
+            match &mut plant {
+                Plant::Physics(sim) => {
+                    sim.command(&qdot_cmd)?;
+                }
+                Plant::Kinematic { .. } => {
+                    for i in 0..planner::DOF {
+                        let limit = model.limits(i).velocity;
+                        if limit > 0.0 && qdot_cmd[i].abs() > limit {
+                            qdot_cmd[i] = qdot_cmd[i].clamp(-limit, limit);
+                            record.clamped_commands += 1;
+                        }
+                    }
+                }
+            }
+        }
+        match &mut plant {
+            Plant::Physics(sim) => sim.step().map_err(|e| anyhow::anyhow!("at t = {t:.3} s: {e}"))?,
+            Plant::Kinematic { q, qdot } => {
+                *q += qdot_cmd * dt;
+                *qdot = qdot_cmd;
+            }
+        }
+    }
+    if let Plant::Physics(sim) = &plant {
+        record.clamped_commands += sim.stats().clamped_commands;
+    }
+    record.completed = true;
+    Ok(())
+}

@@ -1,0 +1,70 @@
+//! `harness run`: one run of a scenario, with its time series and summary.
+
+use std::path::Path;
+
+use anyhow::anyhow;
+use planner::methods::{MethodKind, ViaRule};
+use serde_json::{Value, json};
+
+use crate::closed_loop::{self, Mode, RunSpec};
+use crate::metrics::Metrics;
+use crate::output;
+use crate::scenario::Scenario;
+
+/// Parses a mode name.
+///
+/// # Errors
+/// Unknown names.
+pub fn parse_mode(mode: &str) -> anyhow::Result<Mode> {
+    match mode {
+        "physics" => Ok(Mode::Physics),
+        "kinematic" => Ok(Mode::Kinematic),
+        other => Err(anyhow!("unknown mode {other:?}; expected physics or kinematic")),
+    }
+}
+
+/// Runs one (method, layout, step period) of `scenario_path` and writes it to `out`.
+/// Returns the summary; exit code 2 for bad input, 1 when the run itself failed.
+///
+/// # Errors
+/// `(exit code, error)`.
+pub fn run(
+    scenario_path: &Path,
+    method: MethodKind,
+    layout: &str,
+    step_period: f64,
+    via: Option<ViaRule>,
+    mode: &str,
+    out: &Path,
+) -> Result<Value, (u8, anyhow::Error)> {
+    let input = |e: anyhow::Error| (2u8, e);
+    let scenario = Scenario::load(scenario_path).map_err(input)?;
+    let mode = parse_mode(mode).map_err(input)?;
+    let task = scenario.task(layout).map_err(input)?;
+    let (_, mut settings) =
+        scenario.method_settings_axis().into_iter().next().expect("at least one combination");
+    settings.step_period_s = step_period;
+    if let Some(v) = via {
+        settings.via = v;
+    }
+    settings.validate().map_err(|(k, r)| input(anyhow!("--{k}: {r}")))?;
+    let (_, sim) = scenario.sim_axis().into_iter().next().expect("at least one combination");
+    let spec = RunSpec { task, method, settings, sim, mode, record_tick_s: scenario.record_tick_s() };
+    let record = closed_loop::run(&spec);
+    let metrics = Metrics::of(&record, &scenario.model, task.teaching_points, task.path.duration_s());
+    let identity = json!({
+        "scenario": scenario.name,
+        "robot": scenario.model.name(),
+        "layout": layout,
+        "method": method.name(),
+        "step_period_s": step_period,
+        "via": settings.via.name(),
+        "mode": mode.name(),
+    });
+    output::write_run(out, identity.clone(), &record, &metrics).map_err(input)?;
+    let summary = output::summary_json(identity, &record, &metrics);
+    match &record.error {
+        Some(e) => Err((1, anyhow!("run failed: {e} (partial results in {})", out.display()))),
+        None => Ok(summary),
+    }
+}

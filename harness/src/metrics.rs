@@ -1,0 +1,104 @@
+//! Metrics of one run: the numbers of the paper's Table 5 and the correctness columns.
+
+use serde::Serialize;
+
+use crate::closed_loop::RunRecord;
+
+/// Error statistics of one teaching segment.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SegmentStats {
+    /// Largest time-synchronous position error in the segment [mm].
+    pub err_max_mm: f64,
+    /// RMS position error in the segment [mm].
+    pub err_rms_mm: f64,
+}
+
+/// The summary of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Largest time-synchronous position error [mm].
+    pub err_max_mm: f64,
+    /// RMS position error [mm].
+    pub err_rms_mm: f64,
+    /// Largest distance of the tool from the circle [mm].
+    pub path_err_max_mm: f64,
+    /// Largest orientation error [deg].
+    pub ori_err_max_deg: f64,
+    /// Smallest link-obstacle clearance [mm] (`None` without obstacles).
+    pub min_clearance_mm: Option<f64>,
+    /// Recorded instants with a link in contact with an obstacle.
+    pub contacts: usize,
+    /// Largest measured joint speed [rad/s].
+    pub max_joint_speed_rad_s: f64,
+    /// Largest measured joint acceleration over one recording tick, after the first second
+    /// (the start from rest, where every method jumps to the path speed, is left out)
+    /// [rad/s^2].
+    pub max_joint_accel_rad_s2: f64,
+    /// Whether the full circle was run.
+    pub completed: bool,
+    /// No contact at any recorded instant.
+    pub collision_free: bool,
+    /// Every joint inside its limits at every recorded instant (1e-6 rad tolerance).
+    pub limits_respected: bool,
+    /// Per teaching segment.
+    pub segments: Vec<SegmentStats>,
+}
+
+/// Start-from-rest window left out of the acceleration metric [s].
+pub const START_TRANSIENT_S: f64 = 1.0;
+
+fn rms(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
+    if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
+}
+
+impl Metrics {
+    /// Metrics of `record` for `teaching_points` segments of a turn lasting `duration_s`.
+    pub fn of(record: &RunRecord, model: &planner::Model, teaching_points: usize, duration_s: f64) -> Self {
+        let s = &record.samples;
+        let max = |f: &dyn Fn(&crate::closed_loop::Sample) -> f64| s.iter().map(f).fold(0.0, f64::max);
+        let segment_s = duration_s / teaching_points as f64;
+        let segments = (0..teaching_points)
+            .map(|k| {
+                let (a, b) = (k as f64 * segment_s, (k + 1) as f64 * segment_s);
+                let inside = || {
+                    s.iter().filter(move |x| {
+                        x.t_s >= a - 1e-9
+                            && (x.t_s < b - 1e-9 || (k + 1 == teaching_points && x.t_s <= b + 1e-9))
+                    })
+                };
+                SegmentStats {
+                    err_max_mm: inside().map(|x| x.err_m * 1e3).fold(0.0, f64::max),
+                    err_rms_mm: rms(inside().map(|x| x.err_m * 1e3)),
+                }
+            })
+            .collect();
+        let accel = s
+            .windows(2)
+            .filter(|w| w[0].t_s >= START_TRANSIENT_S)
+            .map(|w| ((w[1].qdot - w[0].qdot) / (w[1].t_s - w[0].t_s).max(1e-12)).amax())
+            .fold(0.0, f64::max);
+        let min_clearance = s.iter().map(|x| x.clearance_m).fold(f64::INFINITY, f64::min);
+        let contacts = s.iter().filter(|x| x.contacts > 0).count();
+        let limits_respected = s.iter().all(|x| {
+            (0..planner::DOF).all(|i| {
+                let l = model.limits(i);
+                x.q[i] >= l.lower - 1e-6 && x.q[i] <= l.upper + 1e-6
+            })
+        });
+        Self {
+            err_max_mm: max(&|x| x.err_m * 1e3),
+            err_rms_mm: rms(s.iter().map(|x| x.err_m * 1e3)),
+            path_err_max_mm: max(&|x| x.path_err_m * 1e3),
+            ori_err_max_deg: max(&|x| x.ori_err_rad.to_degrees()),
+            min_clearance_mm: min_clearance.is_finite().then_some(min_clearance * 1e3),
+            contacts,
+            max_joint_speed_rad_s: max(&|x| x.qdot.amax()),
+            max_joint_accel_rad_s2: accel,
+            completed: record.completed,
+            collision_free: contacts == 0,
+            limits_respected,
+            segments,
+        }
+    }
+}

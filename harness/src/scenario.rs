@@ -1,0 +1,538 @@
+//! Scenario files (TOML, SI units): robot, task, obstacle layouts, sweep axes and the tunable
+//! settings. Every key, its unit and its default: `scenarios/README.md`.
+//!
+//! Any tunable in `[method]` and `[sim]` may be a list; each list is a sweep axis.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::marker::PhantomData;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, anyhow, bail};
+use planner::methods::{MethodKind, MethodSettings, ViaRule};
+use planner::obstacles::{LayoutSpec, Obstacle};
+use planner::path::{Circle, ToolAxis};
+use serde::Deserialize;
+use serde::de::{self, Deserializer, IntoDeserializer, SeqAccess, Visitor};
+
+use crate::closed_loop::Mode;
+
+/// One value or a list of values (a sweep axis).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OneOrMany<T>(pub Vec<T>);
+
+impl<T> OneOrMany<T> {
+    fn one(v: T) -> Self {
+        Self(vec![v])
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(PhantomData<T>);
+        macro_rules! scalar {
+            ($name:ident, $ty:ty) => {
+                fn $name<E: de::Error>(self, v: $ty) -> Result<Self::Value, E> {
+                    T::deserialize(v.into_deserializer()).map(|x| OneOrMany(vec![x]))
+                }
+            };
+        }
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a value or a non-empty list of values")
+            }
+            scalar!(visit_bool, bool);
+            scalar!(visit_i64, i64);
+            scalar!(visit_u64, u64);
+            scalar!(visit_f64, f64);
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(|x| OneOrMany(vec![x]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                while let Some(x) = seq.next_element()? {
+                    out.push(x);
+                }
+                if out.is_empty() {
+                    return Err(de::Error::custom("an empty list gives no runs"));
+                }
+                Ok(OneOrMany(out))
+            }
+        }
+        d.deserialize_any(V(PhantomData))
+    }
+}
+
+fn deserialize_from_str<'de, D: Deserializer<'de>, T: std::str::FromStr<Err = String>>(
+    d: D,
+) -> Result<T, D::Error> {
+    let s = String::deserialize(d)?;
+    s.parse().map_err(de::Error::custom)
+}
+
+/// A method name in a scenario (`common`, `cp`, `cp-opt`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MethodName(pub MethodKind);
+impl<'de> Deserialize<'de> for MethodName {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        deserialize_from_str(d).map(MethodName)
+    }
+}
+
+/// A via rule name in a scenario (`heuristic`, `rest`, `path`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ViaName(pub ViaRule);
+impl<'de> Deserialize<'de> for ViaName {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        deserialize_from_str(d).map(ViaName)
+    }
+}
+
+/// `[robot]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// URDF path, relative to the scenario file.
+    pub urdf: PathBuf,
+    /// Planner settings file, relative to the scenario file (default: beside the URDF).
+    #[serde(default)]
+    pub settings: Option<PathBuf>,
+}
+
+/// Tool axis rule in a scenario.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ToolAxisName {
+    /// Tool z along -n.
+    Normal,
+    /// Tool z towards the centre.
+    Radial,
+}
+
+fn default_teaching_points() -> usize {
+    8
+}
+
+/// `[task]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSection {
+    /// First point of the circle, where the turn starts [m].
+    pub p1_m: [f64; 3],
+    /// Second point [m].
+    pub p2_m: [f64; 3],
+    /// Third point [m].
+    pub p3_m: [f64; 3],
+    /// Speed along the circle [m/s].
+    pub speed_m_s: f64,
+    /// `normal` or `radial`.
+    pub tool_axis: ToolAxisName,
+    /// Teaching points on the circle (default 8, the paper's).
+    #[serde(default = "default_teaching_points")]
+    pub teaching_points: usize,
+}
+
+/// `[sweep]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSection {
+    /// Methods to run (default all three).
+    #[serde(default)]
+    pub methods: Option<Vec<MethodName>>,
+    /// Step periods of `cp` and `cp-opt` [s] (default [0.75]).
+    #[serde(default)]
+    pub step_periods_s: Option<Vec<f64>>,
+    /// Layouts to run (default every layout of the file).
+    #[serde(default)]
+    pub layouts: Option<Vec<String>>,
+    /// `physics` and/or `kinematic` (default physics).
+    #[serde(default)]
+    pub modes: Option<Vec<ModeName>>,
+}
+
+/// A mode name in a scenario.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ModeName {
+    /// The physics simulation.
+    Physics,
+    /// Exact integration of the commands.
+    Kinematic,
+}
+
+/// `[method]`: the tunables of the methods; every key may be a list (a sweep axis).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MethodSection {
+    /// See [`MethodSettings::control_tick_s`].
+    pub control_tick_s: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::compensation_gain`].
+    pub compensation_gain: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::acceleration_adjustment`].
+    pub acceleration_adjustment: Option<OneOrMany<bool>>,
+    /// See [`MethodSettings::psi_rate_max_rad_s`].
+    pub psi_rate_max_rad_s: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::psi_accel_max_rad_s2`].
+    pub psi_accel_max_rad_s2: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::lookahead_s`].
+    pub lookahead_s: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::end_of_step_corrections`].
+    pub end_of_step_corrections: Option<OneOrMany<usize>>,
+    /// See [`MethodSettings::safety_distance_m`].
+    pub safety_distance_m: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::polynomial_degree`].
+    pub polynomial_degree: Option<OneOrMany<u8>>,
+    /// See [`MethodSettings::via`].
+    pub via: Option<OneOrMany<ViaName>>,
+    /// See [`MethodSettings::kp_per_s`].
+    pub kp_per_s: Option<OneOrMany<f64>>,
+}
+
+/// Motor model name in a scenario.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum MotorModelName {
+    /// Acceleration-based gains.
+    Acceleration,
+    /// Force-based gains.
+    Force,
+}
+
+/// `[sim]`: simulator parameters; every key may be a list (a sweep axis).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSection {
+    /// Physics step [s] (default 0.001).
+    pub physics_step_s: Option<OneOrMany<f64>>,
+    /// Solver iterations (default 1).
+    pub solver_iterations: Option<OneOrMany<usize>>,
+    /// Inner PGS sweeps (default 24).
+    pub pgs_iterations: Option<OneOrMany<usize>>,
+    /// `acceleration` or `force` (default acceleration).
+    pub motor_model: Option<OneOrMany<MotorModelName>>,
+    /// Motor velocity gain (default 1e8).
+    pub motor_damping: Option<OneOrMany<f64>>,
+    /// Drive armature [kg m^2] (default 0.1).
+    pub armature_kg_m2: Option<OneOrMany<f64>>,
+    /// Gravity (default true).
+    pub gravity: Option<OneOrMany<bool>>,
+    /// Recording tick [s] (default 0.01).
+    pub record_tick_s: Option<f64>,
+}
+
+/// A whole scenario file as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Scenario name (default: the file stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Free text.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The robot.
+    pub robot: RobotSection,
+    /// The task.
+    pub task: TaskSection,
+    /// Named obstacle layouts (`[layouts.none]` may be empty).
+    pub layouts: BTreeMap<String, LayoutSpec>,
+    /// Sweep axes.
+    #[serde(default)]
+    pub sweep: Option<SweepSection>,
+    /// Method tunables.
+    #[serde(default)]
+    pub method: MethodSection,
+    /// Simulator parameters.
+    #[serde(default)]
+    pub sim: SimSection,
+}
+
+/// A loaded, validated scenario.
+#[derive(Debug)]
+pub struct Scenario {
+    /// The file.
+    pub path: PathBuf,
+    /// Name (file stem unless given).
+    pub name: String,
+    /// The file as parsed.
+    pub file: ScenarioFile,
+    /// The robot.
+    pub model: planner::Model,
+    /// The URDF path as resolved.
+    pub urdf: PathBuf,
+    /// The circle.
+    pub path_circle: Circle,
+    /// Built obstacle layouts by name.
+    pub layouts: BTreeMap<String, Vec<Obstacle>>,
+    /// FNV-1a hash of the file's bytes, for provenance and run ids.
+    pub hash: u64,
+}
+
+/// FNV-1a, 64 bit: a stable hash for ids and provenance (not for security).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x100_0000_01b3))
+}
+
+fn line_of_key(text: &str, section: &str, key: &str) -> usize {
+    let mut in_section = section.is_empty();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.starts_with('[') {
+            in_section = l.trim_matches(|c| c == '[' || c == ']') == section;
+        } else if in_section && l.split('=').next().is_some_and(|k| k.trim() == key) {
+            return i + 1;
+        }
+    }
+    0
+}
+
+impl Scenario {
+    /// Reads and validates the scenario at `path`; errors name the file, line and key.
+    ///
+    /// # Errors
+    /// Unreadable file, TOML or schema errors (unknown keys, wrong types), impossible values
+    /// (collinear circle points, bad obstacles, settings out of range), unloadable robot.
+    pub fn load(path: &Path) -> anyhow::Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let file: ScenarioFile = toml::from_str(&text).map_err(|e| {
+            anyhow!("{}: {}", path.display(), planner::settings::describe_toml_error(&text, &e))
+        })?;
+        let at = |section: &str, key: &str| {
+            format!("{}:{}: [{section}] {key}", path.display(), line_of_key(&text, section, key))
+        };
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let urdf = dir.join(&file.robot.urdf);
+        let model = match &file.robot.settings {
+            Some(s) => {
+                let settings =
+                    planner::loader::read_settings(&dir.join(s)).with_context(|| at("robot", "settings"))?;
+                planner::load_robot_with(&urdf, &settings)
+            }
+            None => planner::load_robot(&urdf),
+        }
+        .with_context(|| at("robot", "urdf"))?;
+        let t = &file.task;
+        let axis = match t.tool_axis {
+            ToolAxisName::Normal => ToolAxis::Normal,
+            ToolAxisName::Radial => ToolAxis::Radial,
+        };
+        let path_circle = Circle::through(t.p1_m.into(), t.p2_m.into(), t.p3_m.into(), t.speed_m_s, axis)
+            .map_err(|e| anyhow!("{}: {e}", at("task", "p1_m")))?;
+        if t.teaching_points < 2 {
+            bail!("{}: must be at least 2, got {}", at("task", "teaching_points"), t.teaching_points);
+        }
+        let mut layouts = BTreeMap::new();
+        for (name, spec) in &file.layouts {
+            let built = spec.build().map_err(|e| anyhow!("{}: layout {name:?}: {e}", path.display()))?;
+            layouts.insert(name.clone(), built);
+        }
+        if layouts.is_empty() {
+            bail!(
+                "{}: at least one [layouts.NAME] table is needed (an empty one means no obstacles)",
+                path.display()
+            );
+        }
+        if let Some(sweep) = &file.sweep {
+            for l in sweep.layouts.iter().flatten() {
+                if !layouts.contains_key(l) {
+                    bail!("{}: layout {l:?} is not defined", at("sweep", "layouts"));
+                }
+            }
+            for period in sweep.step_periods_s.iter().flatten() {
+                if !(*period > 0.0 && period.is_finite()) {
+                    bail!("{}: step periods must be positive, got {period}", at("sweep", "step_periods_s"));
+                }
+            }
+        }
+        let name = file.name.clone().unwrap_or_else(|| {
+            path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned())
+        });
+        let scenario = Self {
+            path: path.to_owned(),
+            name,
+            file,
+            model,
+            urdf,
+            path_circle,
+            layouts,
+            hash: fnv1a(text.as_bytes()),
+        };
+        for settings in scenario.method_settings_axis() {
+            settings.1.validate().map_err(|(key, reason)| anyhow!("{}: {reason}", at("method", key)))?;
+        }
+        for (_, sim) in scenario.sim_axis() {
+            sim.validate().map_err(|e| anyhow!("{}: {e}", at("sim", "")))?;
+        }
+        Ok(scenario)
+    }
+
+    /// Methods of the sweep.
+    pub fn methods(&self) -> Vec<MethodKind> {
+        self.file
+            .sweep
+            .as_ref()
+            .and_then(|s| s.methods.clone())
+            .map_or_else(|| MethodKind::ALL.to_vec(), |m| m.into_iter().map(|m| m.0).collect())
+    }
+
+    /// Step periods of the sweep [s].
+    pub fn step_periods_s(&self) -> Vec<f64> {
+        self.file.sweep.as_ref().and_then(|s| s.step_periods_s.clone()).unwrap_or_else(|| vec![0.75])
+    }
+
+    /// Layouts of the sweep.
+    pub fn layout_names(&self) -> Vec<String> {
+        self.file
+            .sweep
+            .as_ref()
+            .and_then(|s| s.layouts.clone())
+            .unwrap_or_else(|| self.layouts.keys().cloned().collect())
+    }
+
+    /// Modes of the sweep.
+    pub fn modes(&self) -> Vec<Mode> {
+        self.file.sweep.as_ref().and_then(|s| s.modes.clone()).map_or_else(
+            || vec![Mode::Physics],
+            |m| {
+                m.into_iter()
+                    .map(|m| match m {
+                        ModeName::Physics => Mode::Physics,
+                        ModeName::Kinematic => Mode::Kinematic,
+                    })
+                    .collect()
+            },
+        )
+    }
+
+    /// Recording tick [s].
+    pub fn record_tick_s(&self) -> f64 {
+        self.file.sim.record_tick_s.unwrap_or(0.01)
+    }
+
+    /// Every combination of the `[method]` lists, with a label of the keys that vary
+    /// (`via=rest,compensation_gain=0.5`; empty when nothing varies). The step period is set
+    /// per run.
+    pub fn method_settings_axis(&self) -> Vec<(String, MethodSettings)> {
+        let m = &self.file.method;
+        let d = MethodSettings::default();
+        let mut out = vec![(Vec::<String>::new(), d)];
+        macro_rules! axis {
+            ($field:ident, $conv:expr, $show:expr) => {
+                let values = m.$field.clone().unwrap_or_else(|| OneOrMany::one($show(d.$field)));
+                let varies = values.0.len() > 1;
+                out = out
+                    .into_iter()
+                    .flat_map(|(labels, s)| {
+                        values
+                            .0
+                            .iter()
+                            .map(move |v| {
+                                let mut s2 = s;
+                                s2.$field = $conv(v.clone());
+                                let mut l2 = labels.clone();
+                                if varies {
+                                    l2.push(format!("{}={}", stringify!($field), fmt_value(&v)));
+                                }
+                                (l2, s2)
+                            })
+                            .collect::<Vec<_>>()
+                    })
+                    .collect();
+            };
+        }
+        axis!(control_tick_s, identity, identity);
+        axis!(compensation_gain, identity, identity);
+        axis!(acceleration_adjustment, identity, identity);
+        axis!(psi_rate_max_rad_s, identity, identity);
+        axis!(psi_accel_max_rad_s2, identity, identity);
+        axis!(lookahead_s, identity, identity);
+        axis!(end_of_step_corrections, identity, identity);
+        axis!(safety_distance_m, identity, identity);
+        axis!(polynomial_degree, identity, identity);
+        axis!(via, |v: ViaName| v.0, ViaName);
+        axis!(kp_per_s, identity, identity);
+        out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
+    }
+
+    /// Every combination of the `[sim]` lists, labelled like [`Self::method_settings_axis`].
+    pub fn sim_axis(&self) -> Vec<(String, sim::SimParams)> {
+        let m = &self.file.sim;
+        let d = sim::SimParams::default();
+        let mut out = vec![(Vec::<String>::new(), d)];
+        macro_rules! axis {
+            ($key:ident, $field:ident, $conv:expr, $show:expr) => {
+                let values = m.$key.clone().unwrap_or_else(|| OneOrMany::one($show(d.$field)));
+                let varies = values.0.len() > 1;
+                out = out
+                    .into_iter()
+                    .flat_map(|(labels, s)| {
+                        values
+                            .0
+                            .iter()
+                            .map(move |v| {
+                                let mut s2 = s;
+                                s2.$field = $conv(v.clone());
+                                let mut l2 = labels.clone();
+                                if varies {
+                                    l2.push(format!("{}={}", stringify!($key), fmt_value(&v)));
+                                }
+                                (l2, s2)
+                            })
+                            .collect::<Vec<_>>()
+                    })
+                    .collect();
+            };
+        }
+        axis!(physics_step_s, dt_s, identity, identity);
+        axis!(solver_iterations, solver_iterations, identity, identity);
+        axis!(pgs_iterations, pgs_iterations, identity, identity);
+        axis!(
+            motor_model,
+            motor_model,
+            |v: MotorModelName| match v {
+                MotorModelName::Acceleration => sim::MotorModel::AccelerationBased,
+                MotorModelName::Force => sim::MotorModel::ForceBased,
+            },
+            |m: sim::MotorModel| match m {
+                sim::MotorModel::AccelerationBased => MotorModelName::Acceleration,
+                sim::MotorModel::ForceBased => MotorModelName::Force,
+            }
+        );
+        axis!(motor_damping, motor_damping, identity, identity);
+        axis!(armature_kg_m2, armature_kg_m2, identity, identity);
+        axis!(gravity, gravity, identity, identity);
+        out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
+    }
+
+    /// The task for `layout`.
+    ///
+    /// # Errors
+    /// Unknown layout.
+    pub fn task(&self, layout: &str) -> anyhow::Result<planner::methods::Task<'_>> {
+        let obstacles = self
+            .layouts
+            .get(layout)
+            .ok_or_else(|| anyhow!("{}: no layout {layout:?}", self.path.display()))?;
+        Ok(planner::methods::Task {
+            model: &self.model,
+            path: &self.path_circle,
+            obstacles,
+            teaching_points: self.file.task.teaching_points,
+        })
+    }
+}
+
+fn identity<T>(v: T) -> T {
+    v
+}
+
+/// Formats a scenario value for labels.
+fn fmt_value<T: fmt::Debug>(v: &T) -> String {
+    let s = format!("{v:?}");
+    match s.strip_prefix("ViaName(").and_then(|r| r.strip_suffix(')')) {
+        Some(inner) => inner.to_lowercase(),
+        None => s.to_lowercase(),
+    }
+}

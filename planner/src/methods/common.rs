@@ -1,0 +1,134 @@
+//! The common method: joint-space higher-degree polynomials through the teaching points.
+
+use nalgebra::Vector6;
+
+use super::{Command, Method, MethodSettings, Start, Task, ViaRule};
+use crate::chain::{DOF, JointVector};
+use crate::error::Result;
+use crate::poly::{Knot, Segment};
+
+/// Joint-space interpolation through obstacle-aware IK at the teaching points.
+pub(crate) struct Common {
+    segments: Vec<[Segment; DOF]>,
+    segment_s: f64,
+    settings: MethodSettings,
+    psi_joint: usize,
+}
+
+/// `value + 2 pi k` nearest to `reference`, if that stays within `[lower, upper]`.
+fn unwrap_near(value: f64, reference: f64, lower: f64, upper: f64) -> f64 {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let k = ((reference - value) / two_pi).round();
+    let candidate = value + k * two_pi;
+    if candidate >= lower && candidate <= upper { candidate } else { value }
+}
+
+impl Common {
+    pub(crate) fn new(task: Task<'_>, start: Start, settings: MethodSettings) -> Result<Self> {
+        let model = task.model;
+        let options = settings.clearance();
+        let n_points = task.teaching_points.max(2);
+        let times = task.path.teaching_times(n_points);
+        // IK at the teaching points, each clear, psi chained; the last knot closes the turn.
+        let mut knots_q: Vec<JointVector> = vec![start.q];
+        let mut psi = start.q[model.redundancy_joint()];
+        for t in &times[1..n_points] {
+            let c =
+                model.solve_clear(&task.path.sample(*t).pose, psi, start.branch, task.obstacles, &options)?;
+            psi = c.psi;
+            let prev = knots_q.last().expect("not empty");
+            let q = JointVector::from_fn(|i, _| {
+                let l = model.limits(i);
+                unwrap_near(c.q[i], prev[i], l.lower, l.upper)
+            });
+            knots_q.push(q);
+        }
+        knots_q.push(start.q);
+        let dt = times[1] - times[0];
+        let p = model.redundancy_joint();
+        let n_knots = knots_q.len();
+        // Psi rate along the teaching points (zero where psi is held between them).
+        let psi_rate = |k: usize| {
+            let (a, b) = (knots_q[(k + n_knots - 2) % (n_knots - 1)][p], knots_q[(k + 1) % (n_knots - 1)][p]);
+            (b - a) / (2.0 * dt)
+        };
+        // Via velocities and accelerations from the path: the derivative of the IK map that
+        // produced the knots (psi following the knots), so that they agree with the knots.
+        let options = crate::velocity::DistributeOptions::default();
+        let path_vel_acc = |k: usize| -> Result<(JointVector, JointVector)> {
+            let s = task.path.sample(times[k]);
+            let q = knots_q[k];
+            let twist = Vector6::new(
+                s.velocity.x,
+                s.velocity.y,
+                s.velocity.z,
+                s.angular_velocity.x,
+                s.angular_velocity.y,
+                s.angular_velocity.z,
+            );
+            let qd = model.distribute(&q, &twist, psi_rate(k), &options)?.qdot;
+            // Jdot qdot by central differences of J along qdot.
+            let h = 1e-6;
+            let jdot_qd = (model.jacobian(&(q + qd * h)) - model.jacobian(&(q - qd * h))) * qd / (2.0 * h);
+            let acc =
+                Vector6::new(s.acceleration.x, s.acceleration.y, s.acceleration.z, 0.0, 0.0, 0.0) - jdot_qd;
+            Ok((qd, model.distribute(&q, &acc, 0.0, &options)?.qdot))
+        };
+        let n = knots_q.len();
+        let mut vias: Vec<(JointVector, JointVector)> = Vec::with_capacity(n);
+        for k in 0..n {
+            vias.push(match settings.via {
+                ViaRule::Rest => (JointVector::zeros(), JointVector::zeros()),
+                ViaRule::Path => path_vel_acc(k % n_points)?,
+                ViaRule::Heuristic => {
+                    if k == 0 || k == n - 1 {
+                        path_vel_acc(0)?
+                    } else {
+                        let (a, b, c) = (knots_q[k - 1], knots_q[k], knots_q[k + 1]);
+                        ((c - a) / (2.0 * dt), (c - b * 2.0 + a) / (dt * dt))
+                    }
+                }
+            });
+        }
+        let segments = (0..n - 1)
+            .map(|k| {
+                std::array::from_fn(|i| {
+                    let a = Knot { q: knots_q[k][i], qd: vias[k].0[i], qdd: vias[k].1[i] };
+                    let b = Knot { q: knots_q[k + 1][i], qd: vias[k + 1].0[i], qdd: vias[k + 1].1[i] };
+                    Segment::new(a, b, dt, settings.polynomial_degree)
+                })
+            })
+            .collect();
+        Ok(Self { segments, segment_s: dt, settings, psi_joint: model.redundancy_joint() })
+    }
+
+    /// Desired joint positions and velocities at `t`.
+    fn desired(&self, t: f64) -> (JointVector, JointVector) {
+        let k = ((t / self.segment_s).floor().max(0.0) as usize).min(self.segments.len() - 1);
+        let s = (t - k as f64 * self.segment_s).clamp(0.0, self.segment_s);
+        let mut q = JointVector::zeros();
+        let mut qd = JointVector::zeros();
+        for i in 0..DOF {
+            let e = self.segments[k][i].eval(s);
+            q[i] = e.q;
+            qd[i] = e.qd;
+        }
+        (q, qd)
+    }
+}
+
+impl Method for Common {
+    fn period_s(&self) -> f64 {
+        self.settings.control_tick_s
+    }
+
+    fn command(&mut self, t: f64, q: &JointVector) -> Result<Command> {
+        let (q_d, qd_d) = self.desired(t);
+        Ok(Command {
+            qdot: qd_d + (q_d - q) * self.settings.kp_per_s,
+            psi_target: q_d[self.psi_joint],
+            psi_jump: false,
+            singular: false,
+        })
+    }
+}

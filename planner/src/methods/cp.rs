@@ -1,0 +1,104 @@
+//! The configuration-plane methods `cp` and `cp-opt` (paper Figs. 8-9, DESIGN 4.3-4.4).
+
+use nalgebra::Vector6;
+
+use super::{Command, Method, MethodSettings, PsiPlan, Start, Task, rotation_error};
+use crate::chain::JointVector;
+use crate::error::Result;
+use crate::fk::Kinematics;
+use crate::ik::Branch;
+use crate::velocity::DistributeOptions;
+
+/// Velocity planning between interpolation points, distributed over the configuration planes.
+pub(crate) struct ConfigurationPlane<'a> {
+    task: Task<'a>,
+    branch: Branch,
+    settings: MethodSettings,
+    /// `Some` for cp-opt: the psi schedule planned ahead.
+    plan: Option<PsiPlan>,
+    ws: Kinematics,
+}
+
+fn twist(v: nalgebra::Vector3<f64>, w: nalgebra::Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+}
+
+impl<'a> ConfigurationPlane<'a> {
+    pub(crate) fn new(
+        task: Task<'a>,
+        start: Start,
+        settings: MethodSettings,
+        optimised: bool,
+    ) -> Result<Self> {
+        let plan = if optimised { Some(PsiPlan::new(&task, &start, &settings)?) } else { None };
+        Ok(Self { task, branch: start.branch, settings, plan, ws: Kinematics::new(task.model) })
+    }
+
+    /// Whether psi keeps every plane clear with the tool at the path's pose at `t`.
+    fn clear_at(&mut self, t: f64, psi: f64) -> bool {
+        let model = self.task.model;
+        let options = self.settings.clearance();
+        match model.ik(&self.task.path.sample(t).pose, psi, self.branch) {
+            Ok(q) => model.is_clear(
+                model.kinematics(&q, &mut self.ws),
+                self.task.obstacles,
+                options.safety_distance_m,
+                options.margin_m,
+            ),
+            Err(_) => false,
+        }
+    }
+}
+
+impl Method for ConfigurationPlane<'_> {
+    fn period_s(&self) -> f64 {
+        self.settings.step_period_s
+    }
+
+    fn command(&mut self, t: f64, q: &JointVector) -> Result<Command> {
+        let model = self.task.model;
+        let path = self.task.path;
+        let period = self.settings.step_period_s;
+        let p = model.redundancy_joint();
+        let now = path.sample(t);
+        let actual = model.fk(q);
+        // Paper Fig. 8: path velocity plus the compensation of the error at the interpolation
+        // point; Fig. 9: the acceleration adjusts direction and magnitude (mean velocity).
+        let gain = self.settings.compensation_gain;
+        let mut v =
+            now.velocity + (now.pose.translation.vector - actual.translation.vector) * (gain / period);
+        let w = now.angular_velocity + rotation_error(&now.pose, &actual) * (gain / period);
+        if self.settings.acceleration_adjustment {
+            v += now.acceleration * (period / 2.0);
+        }
+        // Psi at the end of the step: the plan (cp-opt) or held (cp); a jump when a plane would
+        // interfere there.
+        let psi_now = q[p];
+        let mut psi_target = self.plan.as_ref().map_or(psi_now, |plan| plan.at(t + period));
+        let mut psi_jump = false;
+        if !self.clear_at(t + period, psi_target) {
+            let options = self.settings.clearance();
+            let end = path.sample(t + period).pose;
+            psi_target = model.solve_clear(&end, psi_target, self.branch, self.task.obstacles, &options)?.psi;
+            psi_jump = true;
+        }
+        let psi_rate = (psi_target - psi_now) / period;
+        let options = DistributeOptions::default();
+        let mut d = model.distribute(q, &twist(v, w), psi_rate, &options)?;
+        let mut singular = d.singular;
+        if self.plan.is_some() {
+            // End-of-step correction: land FK(q + qdot T) on s(t + T).
+            let end = path.sample(t + period).pose;
+            for _ in 0..self.settings.end_of_step_corrections {
+                let predicted = model.fk(&(q + d.qdot * period));
+                let dv = (end.translation.vector - predicted.translation.vector) / period;
+                let dw = rotation_error(&end, &predicted) / period;
+                let fix = model.distribute(q, &twist(dv, dw), 0.0, &options)?;
+                d.qdot += fix.qdot;
+                singular |= fix.singular;
+            }
+        }
+        d.singular = singular;
+        Ok(Command { qdot: d.qdot, psi_target, psi_jump, singular: d.singular })
+    }
+}

@@ -1,0 +1,329 @@
+//! The three planning methods of the paper, behind one trait (DESIGN 4.2-4.4).
+//!
+//! - [`MethodKind::Common`]: IK at the eight teaching points, per-joint piecewise quintic (or
+//!   septic) polynomials between them, tracked with `qdot_d + Kp (q_d - q)` at the control
+//!   tick (Boryga and Grabos, the paper's baseline);
+//! - [`MethodKind::Cp`]: every step period T, the path velocity plus the compensation of the
+//!   error at the interpolation point and the acceleration adjustment (paper Figs. 8-9),
+//!   distributed over the configuration planes and held for T; psi jumps when a plane would
+//!   interfere;
+//! - [`MethodKind::CpOpt`]: `cp` with psi planned ahead over the path (bounded rate and
+//!   acceleration) and the end-of-step correction that lands `FK(q + qdot T)` on the path.
+
+mod common;
+mod cp;
+mod psi_plan;
+
+use std::fmt;
+use std::str::FromStr;
+
+use nalgebra::Vector3;
+
+use crate::chain::{JointVector, Pose};
+use crate::clearance::ClearanceOptions;
+use crate::error::{Error, Result};
+use crate::ik::Branch;
+use crate::model::Model;
+use crate::obstacles::Obstacle;
+use crate::path::Circle;
+use crate::redundancy::PsiSearch;
+
+pub use psi_plan::PsiPlan;
+
+/// Which method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum MethodKind {
+    /// Joint-space polynomials through IK solutions at the teaching points.
+    Common,
+    /// Configuration-plane velocity planning, unoptimised.
+    Cp,
+    /// Configuration-plane velocity planning with the optimised velocity distribution.
+    CpOpt,
+}
+
+impl MethodKind {
+    /// All methods, in table order.
+    pub const ALL: [MethodKind; 3] = [MethodKind::Common, MethodKind::Cp, MethodKind::CpOpt];
+
+    /// The name used in scenario files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            MethodKind::Common => "common",
+            MethodKind::Cp => "cp",
+            MethodKind::CpOpt => "cp-opt",
+        }
+    }
+}
+
+impl fmt::Display for MethodKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for MethodKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        MethodKind::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown method {s:?}; expected one of common, cp, cp-opt"))
+    }
+}
+
+/// How the common method chooses the joint velocities and accelerations at the via points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ViaRule {
+    /// Central finite differences of the teaching-point joint values inside; the path's
+    /// velocity and acceleration mapped into joint space at the first and last point.
+    Heuristic,
+    /// Every segment starts and ends at rest (point-to-point polynomials).
+    Rest,
+    /// Every via velocity and acceleration is the path's, mapped into joint space
+    /// (`qdot = J+ s'`, `qddot = J+ (s'' - Jdot qdot)`, with the configuration-plane
+    /// distribution as the generalised inverse J+, so that the psi rate agrees with the knots).
+    Path,
+}
+
+impl ViaRule {
+    /// All rules.
+    pub const ALL: [ViaRule; 3] = [ViaRule::Heuristic, ViaRule::Rest, ViaRule::Path];
+
+    /// The name used in scenario files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            ViaRule::Heuristic => "heuristic",
+            ViaRule::Rest => "rest",
+            ViaRule::Path => "path",
+        }
+    }
+}
+
+impl fmt::Display for ViaRule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for ViaRule {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        ViaRule::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown via rule {s:?}; expected one of heuristic, rest, path"))
+    }
+}
+
+/// Every tunable of the methods, with its default. Scenario keys carry the same names.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MethodSettings {
+    /// Step period T of `cp` and `cp-opt` [s] (default 0.75, the paper's).
+    pub step_period_s: f64,
+    /// Control tick of `common`'s tracking loop [s] (default 0.01).
+    pub control_tick_s: f64,
+    /// Gain on the error at the interpolation point (paper Fig. 8): the command adds
+    /// `gain * error / T` (default 1.0).
+    pub compensation_gain: f64,
+    /// Command the mean velocity over the step, `s' + T/2 s''` (paper Fig. 9; default true).
+    pub acceleration_adjustment: bool,
+    /// Bound on the planned psi rate of `cp-opt` [rad/s] (default 0.2).
+    pub psi_rate_max_rad_s: f64,
+    /// Bound on the planned psi acceleration of `cp-opt` [rad/s^2] (default 0.1).
+    pub psi_accel_max_rad_s2: f64,
+    /// How far ahead `cp-opt` starts moving psi towards an obstacle's requirement [s]
+    /// (default 10).
+    pub lookahead_s: f64,
+    /// Correction iterations of `cp-opt`'s end-of-step landing on the path (default 2).
+    pub end_of_step_corrections: usize,
+    /// Distance kept between link surfaces and obstacles by the in-plane check [m]
+    /// (default 0.02).
+    pub safety_distance_m: f64,
+    /// Degree of `common`'s polynomials, 5 or 7 (default 5).
+    pub polynomial_degree: u8,
+    /// Via-point rule of `common` (default heuristic).
+    pub via: ViaRule,
+    /// Position gain of `common`'s tracking loop [1/s] (default 5).
+    pub kp_per_s: f64,
+}
+
+impl Default for MethodSettings {
+    fn default() -> Self {
+        Self {
+            step_period_s: 0.75,
+            control_tick_s: 0.01,
+            compensation_gain: 1.0,
+            acceleration_adjustment: true,
+            psi_rate_max_rad_s: 0.2,
+            psi_accel_max_rad_s2: 0.1,
+            lookahead_s: 10.0,
+            end_of_step_corrections: 2,
+            safety_distance_m: 0.02,
+            polynomial_degree: 5,
+            via: ViaRule::Heuristic,
+            kp_per_s: 5.0,
+        }
+    }
+}
+
+impl MethodSettings {
+    /// Checks ranges; the message names the scenario key.
+    ///
+    /// # Errors
+    /// `(key, reason)` of the first setting out of range.
+    pub fn validate(&self) -> std::result::Result<(), (&'static str, String)> {
+        let positive = |key: &'static str, v: f64| {
+            if v > 0.0 && v.is_finite() { Ok(()) } else { Err((key, format!("must be positive, got {v}"))) }
+        };
+        positive("step_period_s", self.step_period_s)?;
+        positive("control_tick_s", self.control_tick_s)?;
+        positive("psi_rate_max_rad_s", self.psi_rate_max_rad_s)?;
+        positive("psi_accel_max_rad_s2", self.psi_accel_max_rad_s2)?;
+        positive("lookahead_s", self.lookahead_s)?;
+        if !(self.compensation_gain >= 0.0 && self.compensation_gain <= 2.0) {
+            return Err(("compensation_gain", format!("must be in [0, 2], got {}", self.compensation_gain)));
+        }
+        if !(self.safety_distance_m >= 0.0 && self.safety_distance_m.is_finite()) {
+            return Err(("safety_distance_m", format!("must be >= 0, got {}", self.safety_distance_m)));
+        }
+        if !(self.kp_per_s >= 0.0 && self.kp_per_s.is_finite()) {
+            return Err(("kp_per_s", format!("must be >= 0, got {}", self.kp_per_s)));
+        }
+        if self.polynomial_degree != 5 && self.polynomial_degree != 7 {
+            return Err(("polynomial_degree", format!("must be 5 or 7, got {}", self.polynomial_degree)));
+        }
+        if self.end_of_step_corrections > 10 {
+            return Err((
+                "end_of_step_corrections",
+                format!("must be at most 10, got {}", self.end_of_step_corrections),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The in-plane check options these settings imply.
+    pub fn clearance(&self) -> ClearanceOptions {
+        ClearanceOptions { safety_distance_m: self.safety_distance_m, ..ClearanceOptions::default() }
+    }
+}
+
+/// What a method plans for: the robot, the path and the obstacles.
+#[derive(Clone, Copy, Debug)]
+pub struct Task<'a> {
+    /// The robot.
+    pub model: &'a Model,
+    /// The path.
+    pub path: &'a Circle,
+    /// The obstacles of the layout.
+    pub obstacles: &'a [Obstacle],
+    /// Number of teaching points on the circle (the paper: eight).
+    pub teaching_points: usize,
+}
+
+/// The configuration every method starts from, and the branch it keeps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Start {
+    /// Joint positions at P1 [rad].
+    pub q: JointVector,
+    /// The IK branch used along the whole path.
+    pub branch: Branch,
+}
+
+/// A method's command at a control instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// Joint velocities to hold until the next instant [rad/s].
+    pub qdot: JointVector,
+    /// The psi the method aims at for the end of the period [rad].
+    pub psi_target: f64,
+    /// True when psi had to jump to clear an obstacle at this instant.
+    pub psi_jump: bool,
+    /// True when the velocity distribution was damped near a singularity.
+    pub singular: bool,
+}
+
+/// A planning method: given the measured state at a control instant, the joint velocity
+/// command to hold until the next one.
+pub trait Method {
+    /// Time between control instants [s].
+    fn period_s(&self) -> f64;
+    /// The command at control instant `t` [s] for the measured joint positions `q` [rad].
+    ///
+    /// # Errors
+    /// When the method cannot continue (pose unreachable, no clear psi).
+    fn command(&mut self, t: f64, q: &JointVector) -> Result<Command>;
+}
+
+/// The start configuration: for each branch, IK at the eight teaching points, each clear of
+/// the obstacles with psi chained from the previous point (starting at the psi farthest from
+/// the limits at P1); the branch that succeeds everywhere with the largest limit margin wins.
+///
+/// # Errors
+/// The first branch's failure when no branch reaches every teaching point clear.
+pub fn initial_configuration(task: &Task<'_>, settings: &MethodSettings) -> Result<Start> {
+    let options = settings.clearance();
+    let mut best: Option<(f64, Start)> = None;
+    let mut first_error = None;
+    for branch in Branch::ALL {
+        let attempt = (|| -> Result<(f64, Start)> {
+            let pose0 = task.path.sample(0.0).pose;
+            let psi0 = task.model.ik_best_psi(&pose0, branch, PsiSearch::default())?.psi;
+            let start = task.model.solve_clear(&pose0, psi0, branch, task.obstacles, &options)?;
+            let mut margin = task.model.limit_margin(&start.q);
+            let mut psi = start.psi;
+            let times = task.path.teaching_times(task.teaching_points);
+            for t in &times[1..task.teaching_points] {
+                let c = task.model.solve_clear(
+                    &task.path.sample(*t).pose,
+                    psi,
+                    branch,
+                    task.obstacles,
+                    &options,
+                )?;
+                margin = margin.min(task.model.limit_margin(&c.q));
+                psi = c.psi;
+            }
+            Ok((margin, Start { q: start.q, branch }))
+        })();
+        match attempt {
+            Ok((m, s)) => {
+                if best.as_ref().is_none_or(|(bm, _)| m > *bm) {
+                    best = Some((m, s));
+                }
+            }
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    best.map(|(_, s)| s).ok_or_else(|| first_error.expect("an error for every failed branch"))
+}
+
+/// Builds the method, with its preparation (teaching-point IK, psi plan).
+///
+/// # Errors
+/// Invalid settings, or a preparation step that cannot reach the path clear of obstacles.
+pub fn build<'a>(
+    kind: MethodKind,
+    task: Task<'a>,
+    start: Start,
+    settings: MethodSettings,
+) -> Result<Box<dyn Method + 'a>> {
+    settings
+        .validate()
+        .map_err(|(key, reason)| Error::InvalidInput { what: format!("setting `{key}` {reason}") })?;
+    Ok(match kind {
+        MethodKind::Common => Box::new(common::Common::new(task, start, settings)?),
+        MethodKind::Cp => Box::new(cp::ConfigurationPlane::new(task, start, settings, false)?),
+        MethodKind::CpOpt => Box::new(cp::ConfigurationPlane::new(task, start, settings, true)?),
+    })
+}
+
+/// Orientation error `R_target R^T` as a rotation vector [rad].
+pub(crate) fn rotation_error(target: &Pose, actual: &Pose) -> Vector3<f64> {
+    let d = target.rotation.matrix() * actual.rotation.matrix().transpose();
+    let angle = crate::math::rotation_angle_between(actual.rotation.matrix(), target.rotation.matrix());
+    let axis = Vector3::new(d[(2, 1)] - d[(1, 2)], d[(0, 2)] - d[(2, 0)], d[(1, 0)] - d[(0, 1)]);
+    let n = axis.norm();
+    if n < 1e-15 { Vector3::zeros() } else { axis * (angle / n) }
+}
