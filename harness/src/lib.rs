@@ -10,8 +10,11 @@
 
 #![deny(missing_docs)]
 
+pub mod check;
 pub mod closed_loop;
 pub mod commands;
 pub mod metrics;
 pub mod output;
 pub mod scenario;
+pub mod sweep;
+pub mod tables;

@@ -99,6 +99,50 @@ enum Command {
         #[arg(long, default_value = "results/run")]
         out: PathBuf,
     },
+    /// Expand every scenario of a folder (or one file) into its runs, run them in parallel,
+    /// and write runs.csv, table5.csv, table5.md, series/ and summary.json.
+    Sweep {
+        /// Scenario file, or folder whose *.toml files are scenarios.
+        target: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// Worker threads (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Only runs matching key=pattern,... (keys: scenario, robot, layout, method,
+        /// step_period_s, variant, mode; `*` in patterns).
+        #[arg(long)]
+        filter: Option<String>,
+        /// Exit with 1 when a run or a scenario failed (default: report and exit 0).
+        #[arg(long)]
+        fail_on_error: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Compare a sweep's tables with the golden ones; exit 1 with a diff on a regression.
+    Check {
+        /// Sweep output folder.
+        out: PathBuf,
+        /// Folder of the golden tables.
+        #[arg(long, default_value = "results/golden")]
+        golden: PathBuf,
+        /// Allowed relative growth of an error.
+        #[arg(long, default_value_t = 0.05)]
+        rel_tol: f64,
+        /// Allowed absolute growth of an error [mm].
+        #[arg(long, default_value_t = 0.001)]
+        abs_tol_mm: f64,
+    },
+    /// Make a sweep's tables the golden ones.
+    Bless {
+        /// Sweep output folder.
+        out: PathBuf,
+        /// Folder of the golden tables.
+        #[arg(long, default_value = "results/golden")]
+        golden: PathBuf,
+    },
     /// Run a built-in exercise in the simulator (sinusoidal joint velocity commands from a
     /// mid-range start) and print tracking error, FK agreement, open-loop drift and speed.
     Simcheck {
@@ -111,26 +155,68 @@ enum Command {
     },
 }
 
-/// Exit codes (ripgrep's): 0 success, 1 the computation found no answer, 2 bad input or I/O.
-fn run(cli: Cli) -> Result<serde_json::Value, (u8, anyhow::Error)> {
+/// What a command prints on success: one JSON object, or lines of text.
+enum Output {
+    Json(serde_json::Value),
+    Text(String),
+}
+
+/// Exit codes (ripgrep's): 0 success, 1 the computation found no answer or a check failed,
+/// 2 bad input or I/O.
+fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
     let input = |e: anyhow::Error| (2, e);
     match cli.command {
-        Command::Robot { robot } => Ok(kinematics::robot(&commands::load_robot(&robot).map_err(input)?)),
+        Command::Sweep { target, out, jobs, filter, fail_on_error, quiet } => {
+            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let args =
+                commands::sweep::SweepArgs { target, out: out.clone(), jobs, filter, progress: !quiet };
+            let o = commands::sweep::sweep(&args).map_err(input)?;
+            let text = format!(
+                "{} runs, {} failed, {} scenario files skipped{} in {:.1} s with {jobs} jobs; tables in {}",
+                o.runs,
+                o.failed_runs,
+                o.failed_scenarios,
+                if o.interrupted { " (interrupted)" } else { "" },
+                o.wall_time_s,
+                out.join("table5.md").display()
+            );
+            if fail_on_error && (o.failed_runs > 0 || o.failed_scenarios > 0) {
+                return Err((1, anyhow::anyhow!("{text}")));
+            }
+            Ok(Output::Text(text))
+        }
+        Command::Check { out, golden, rel_tol, abs_tol_mm } => {
+            let tol = harness::check::Tolerance { rel: rel_tol, abs_mm: abs_tol_mm };
+            let (report, passed) = harness::check::check(&out, &golden, tol).map_err(input)?;
+            if passed {
+                Ok(Output::Text(report.trim_end().to_string()))
+            } else {
+                Err((1, anyhow::anyhow!("{}", report.trim_end())))
+            }
+        }
+        Command::Bless { out, golden } => {
+            let copied = harness::check::bless(&out, &golden).map_err(input)?;
+            Ok(Output::Text(format!("blessed: {}", copied.join(", "))))
+        }
+        Command::Robot { robot } => {
+            Ok(Output::Json(kinematics::robot(&commands::load_robot(&robot).map_err(input)?)))
+        }
         Command::Fk { robot, q } => {
-            kinematics::fk(&commands::load_robot(&robot).map_err(input)?, &q).map_err(input)
+            kinematics::fk(&commands::load_robot(&robot).map_err(input)?, &q).map(Output::Json).map_err(input)
         }
         Command::Ik { robot, position, rotation, psi, all } => {
             let model = commands::load_robot(&robot).map_err(input)?;
             let pose = kinematics::pose_from_args(&position, &rotation).map_err(input)?;
-            kinematics::ik(&model, &pose, psi, all).map_err(|e| (1, e))
+            kinematics::ik(&model, &pose, psi, all).map(Output::Json).map_err(|e| (1, e))
         }
         Command::Run { scenario, method, layout, step_period, via, mode, out } => {
-            commands::run::run(&scenario, method, &layout, step_period, via, &mode, &out)
-                .map_err(|e| (e.0, e.1))
+            commands::run::run(&scenario, method, &layout, step_period, via, &mode, &out).map(Output::Json)
         }
         Command::Simcheck { robot, seconds } => {
             let model = commands::load_robot(&robot).map_err(input)?;
-            commands::simcheck::simcheck(&model, seconds, sim::SimParams::default()).map_err(|e| (1, e))
+            commands::simcheck::simcheck(&model, seconds, sim::SimParams::default())
+                .map(Output::Json)
+                .map_err(|e| (1, e))
         }
         Command::Clear { robot, obstacles, position, rotation, psi_prev, branch, safety_distance_m } => {
             let model = commands::load_robot(&robot).map_err(input)?;
@@ -140,19 +226,27 @@ fn run(cli: Cli) -> Result<serde_json::Value, (u8, anyhow::Error)> {
                 safety_distance_m,
                 ..planner::clearance::ClearanceOptions::default()
             };
-            kinematics::clear(&model, &pose, &obstacles, psi_prev, branch, &options).map_err(|e| (1, e))
+            kinematics::clear(&model, &pose, &obstacles, psi_prev, branch, &options)
+                .map(Output::Json)
+                .map_err(|e| (1, e))
         }
     }
 }
 
 fn main() -> ExitCode {
     match run(Cli::parse()) {
-        Ok(value) => {
+        Ok(Output::Json(value)) => {
             println!("{value}");
             ExitCode::SUCCESS
         }
+        Ok(Output::Text(text)) => {
+            println!("{text}");
+            ExitCode::SUCCESS
+        }
         Err((code, e)) => {
-            let message = format!("{e:#}").replace('\n', " ");
+            let message = format!("{e:#}");
+            // Reports (check) keep their lines; everything else is one line.
+            let message = if message.contains("check FAILED") { message } else { message.replace('\n', " ") };
             eprintln!("harness: {message}");
             ExitCode::from(code)
         }

@@ -4,13 +4,52 @@ use serde::Serialize;
 
 use crate::closed_loop::RunRecord;
 
-/// Error statistics of one teaching segment.
+/// Statistics of one stretch of a run (a teaching segment, or the whole circle).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SegmentStats {
-    /// Largest time-synchronous position error in the segment [mm].
+    /// Largest time-synchronous position error [mm].
     pub err_max_mm: f64,
-    /// RMS position error in the segment [mm].
+    /// RMS position error [mm].
     pub err_rms_mm: f64,
+    /// Mean position error [mm].
+    pub err_mean_mm: f64,
+    /// Largest distance of the tool from the circle [mm].
+    pub path_err_max_mm: f64,
+    /// Largest orientation error [deg].
+    pub ori_err_max_deg: f64,
+    /// Smallest link-obstacle clearance [mm] (`None` without obstacles).
+    pub min_clearance_mm: Option<f64>,
+    /// Recorded instants with a link in contact.
+    pub contacts: usize,
+    /// Largest measured joint speed [rad/s].
+    pub max_joint_speed_rad_s: f64,
+    /// Largest joint acceleration over one recording tick, after the start transient [rad/s^2].
+    pub max_joint_accel_rad_s2: f64,
+}
+
+impl SegmentStats {
+    fn of(samples: &[&crate::closed_loop::Sample]) -> Self {
+        let max =
+            |f: &dyn Fn(&crate::closed_loop::Sample) -> f64| samples.iter().map(|s| f(s)).fold(0.0, f64::max);
+        let n = samples.len().max(1) as f64;
+        let min_clearance = samples.iter().map(|x| x.clearance_m).fold(f64::INFINITY, f64::min);
+        let accel = samples
+            .windows(2)
+            .filter(|w| w[0].t_s >= START_TRANSIENT_S)
+            .map(|w| ((w[1].qdot - w[0].qdot) / (w[1].t_s - w[0].t_s).max(1e-12)).amax())
+            .fold(0.0, f64::max);
+        Self {
+            err_max_mm: max(&|x| x.err_m * 1e3),
+            err_rms_mm: rms(samples.iter().map(|x| x.err_m * 1e3)),
+            err_mean_mm: samples.iter().map(|x| x.err_m * 1e3).sum::<f64>() / n,
+            path_err_max_mm: max(&|x| x.path_err_m * 1e3),
+            ori_err_max_deg: max(&|x| x.ori_err_rad.to_degrees()),
+            min_clearance_mm: min_clearance.is_finite().then_some(min_clearance * 1e3),
+            contacts: samples.iter().filter(|x| x.contacts > 0).count(),
+            max_joint_speed_rad_s: max(&|x| x.qdot.amax()),
+            max_joint_accel_rad_s2: accel,
+        }
+    }
 }
 
 /// The summary of a run.
@@ -20,6 +59,8 @@ pub struct Metrics {
     pub err_max_mm: f64,
     /// RMS position error [mm].
     pub err_rms_mm: f64,
+    /// Mean position error [mm].
+    pub err_mean_mm: f64,
     /// Largest distance of the tool from the circle [mm].
     pub path_err_max_mm: f64,
     /// Largest orientation error [deg].
@@ -55,50 +96,56 @@ fn rms(values: impl Iterator<Item = f64>) -> f64 {
 impl Metrics {
     /// Metrics of `record` for `teaching_points` segments of a turn lasting `duration_s`.
     pub fn of(record: &RunRecord, model: &planner::Model, teaching_points: usize, duration_s: f64) -> Self {
-        let s = &record.samples;
-        let max = |f: &dyn Fn(&crate::closed_loop::Sample) -> f64| s.iter().map(f).fold(0.0, f64::max);
+        let all: Vec<_> = record.samples.iter().collect();
+        let whole = SegmentStats::of(&all);
         let segment_s = duration_s / teaching_points as f64;
         let segments = (0..teaching_points)
             .map(|k| {
                 let (a, b) = (k as f64 * segment_s, (k + 1) as f64 * segment_s);
-                let inside = || {
-                    s.iter().filter(move |x| {
-                        x.t_s >= a - 1e-9
-                            && (x.t_s < b - 1e-9 || (k + 1 == teaching_points && x.t_s <= b + 1e-9))
-                    })
-                };
-                SegmentStats {
-                    err_max_mm: inside().map(|x| x.err_m * 1e3).fold(0.0, f64::max),
-                    err_rms_mm: rms(inside().map(|x| x.err_m * 1e3)),
-                }
+                let last = k + 1 == teaching_points;
+                let inside: Vec<_> = all
+                    .iter()
+                    .copied()
+                    .filter(|x| x.t_s >= a - 1e-9 && (x.t_s < b - 1e-9 || (last && x.t_s <= b + 1e-9)))
+                    .collect();
+                SegmentStats::of(&inside)
             })
             .collect();
-        let accel = s
-            .windows(2)
-            .filter(|w| w[0].t_s >= START_TRANSIENT_S)
-            .map(|w| ((w[1].qdot - w[0].qdot) / (w[1].t_s - w[0].t_s).max(1e-12)).amax())
-            .fold(0.0, f64::max);
-        let min_clearance = s.iter().map(|x| x.clearance_m).fold(f64::INFINITY, f64::min);
-        let contacts = s.iter().filter(|x| x.contacts > 0).count();
-        let limits_respected = s.iter().all(|x| {
+        let limits_respected = all.iter().all(|x| {
             (0..planner::DOF).all(|i| {
                 let l = model.limits(i);
                 x.q[i] >= l.lower - 1e-6 && x.q[i] <= l.upper + 1e-6
             })
         });
         Self {
-            err_max_mm: max(&|x| x.err_m * 1e3),
-            err_rms_mm: rms(s.iter().map(|x| x.err_m * 1e3)),
-            path_err_max_mm: max(&|x| x.path_err_m * 1e3),
-            ori_err_max_deg: max(&|x| x.ori_err_rad.to_degrees()),
-            min_clearance_mm: min_clearance.is_finite().then_some(min_clearance * 1e3),
-            contacts,
-            max_joint_speed_rad_s: max(&|x| x.qdot.amax()),
-            max_joint_accel_rad_s2: accel,
+            err_max_mm: whole.err_max_mm,
+            err_rms_mm: whole.err_rms_mm,
+            err_mean_mm: whole.err_mean_mm,
+            path_err_max_mm: whole.path_err_max_mm,
+            ori_err_max_deg: whole.ori_err_max_deg,
+            min_clearance_mm: whole.min_clearance_mm,
+            contacts: whole.contacts,
+            max_joint_speed_rad_s: whole.max_joint_speed_rad_s,
+            max_joint_accel_rad_s2: whole.max_joint_accel_rad_s2,
             completed: record.completed,
-            collision_free: contacts == 0,
+            collision_free: whole.contacts == 0,
             limits_respected,
             segments,
+        }
+    }
+
+    /// The whole run as one stretch.
+    pub fn whole(&self) -> SegmentStats {
+        SegmentStats {
+            err_max_mm: self.err_max_mm,
+            err_rms_mm: self.err_rms_mm,
+            err_mean_mm: self.err_mean_mm,
+            path_err_max_mm: self.path_err_max_mm,
+            ori_err_max_deg: self.ori_err_max_deg,
+            min_clearance_mm: self.min_clearance_mm,
+            contacts: self.contacts,
+            max_joint_speed_rad_s: self.max_joint_speed_rad_s,
+            max_joint_accel_rad_s2: self.max_joint_accel_rad_s2,
         }
     }
 }

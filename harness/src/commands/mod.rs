@@ -3,6 +3,7 @@
 pub mod kinematics;
 pub mod run;
 pub mod simcheck;
+pub mod sweep;
 
 use std::path::Path;
 

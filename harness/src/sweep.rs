@@ -1,0 +1,311 @@
+//! The sweep: scenarios expanded into runs (the cartesian product of their axes), run in
+//! parallel with rayon, each run single-threaded and deterministic, results ordered by run key.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use anyhow::{Context, anyhow, bail};
+use planner::methods::{MethodKind, MethodSettings};
+use rayon::prelude::*;
+
+use crate::closed_loop::{self, Mode, RunRecord, RunSpec};
+use crate::metrics::Metrics;
+use crate::scenario::{Scenario, fnv1a};
+
+/// One run to do.
+#[derive(Clone, Debug)]
+pub struct RunPlan {
+    /// Index of its scenario.
+    pub scenario: usize,
+    /// Layout name.
+    pub layout: String,
+    /// Method.
+    pub method: MethodKind,
+    /// Step period [s] (`None` for `common`, whose runs do not depend on it).
+    pub step_period_s: Option<f64>,
+    /// Method settings (step period included).
+    pub settings: MethodSettings,
+    /// Simulator parameters.
+    pub sim: sim::SimParams,
+    /// Physics or kinematic.
+    pub mode: Mode,
+    /// The settings that vary and matter for this method, `key=value,...` (may be empty).
+    pub variant: String,
+    /// Readable unique key: scenario/layout/method/T/variant/mode; the sort order.
+    pub key: String,
+    /// Stable id: FNV-1a of the scenario file and the key, 16 hex digits.
+    pub id: String,
+}
+
+/// Which settings matter for which method (the others do not change its runs).
+fn relevant(method: MethodKind, key: &str) -> bool {
+    let common = ["control_tick_s", "polynomial_degree", "via", "kp_per_s", "safety_distance_m"];
+    let cp = ["compensation_gain", "acceleration_adjustment", "safety_distance_m"];
+    let opt = ["psi_rate_max_rad_s", "psi_accel_max_rad_s2", "lookahead_s", "end_of_step_corrections"];
+    match method {
+        MethodKind::Common => common.contains(&key),
+        MethodKind::Cp => cp.contains(&key),
+        MethodKind::CpOpt => cp.contains(&key) || opt.contains(&key),
+    }
+}
+
+fn keep_relevant(method: MethodKind, label: &str) -> String {
+    label
+        .split(',')
+        .filter(|kv| !kv.is_empty() && kv.split('=').next().is_some_and(|k| relevant(method, k)))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// A `--filter` expression: comma-separated `key=pattern` terms that must all match, where
+/// a pattern may use `*`. Keys: scenario, robot, layout, method, step_period_s, variant, mode.
+#[derive(Clone, Debug, Default)]
+pub struct Filter {
+    terms: Vec<(String, String)>,
+}
+
+fn glob(pattern: &str, text: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    if parts.len() == 1 {
+        return pattern == text;
+    }
+    let mut rest = text;
+    for (i, part) in parts.iter().enumerate() {
+        if i == 0 {
+            let Some(r) = rest.strip_prefix(part) else { return false };
+            rest = r;
+        } else if i == parts.len() - 1 {
+            return rest.ends_with(part);
+        } else {
+            let Some(pos) = rest.find(part) else { return false };
+            rest = &rest[pos + part.len()..];
+        }
+    }
+    true
+}
+
+impl Filter {
+    /// Parses `key=pattern,...`.
+    ///
+    /// # Errors
+    /// Terms without `=` or with unknown keys.
+    pub fn parse(text: &str) -> anyhow::Result<Self> {
+        const KEYS: [&str; 7] = ["scenario", "robot", "layout", "method", "step_period_s", "variant", "mode"];
+        let mut terms = Vec::new();
+        for term in text.split(',').filter(|t| !t.trim().is_empty()) {
+            let (k, v) =
+                term.split_once('=').ok_or_else(|| anyhow!("--filter term {term:?} is not key=pattern"))?;
+            let k = k.trim();
+            if !KEYS.contains(&k) {
+                bail!("--filter key {k:?} unknown; expected one of {}", KEYS.join(", "));
+            }
+            terms.push((k.to_string(), v.trim().to_string()));
+        }
+        Ok(Self { terms })
+    }
+
+    fn accepts(&self, fields: &[(&str, String)]) -> bool {
+        self.terms.iter().all(|(k, pattern)| fields.iter().any(|(fk, fv)| fk == k && glob(pattern, fv)))
+    }
+}
+
+/// Formats a step period for keys and tables (`0.75`).
+pub fn fmt_period(t: f64) -> String {
+    let s = format!("{t:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// Expands the scenarios into their runs, deduplicated and sorted by key.
+pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
+    let mut plans: Vec<RunPlan> = Vec::new();
+    for (si, sc) in scenarios.iter().enumerate() {
+        for layout in sc.layout_names() {
+            for method in sc.methods() {
+                let periods: Vec<Option<f64>> = match method {
+                    MethodKind::Common => vec![None],
+                    _ => sc.step_periods_s().into_iter().map(Some).collect(),
+                };
+                for period in periods {
+                    for (mlabel, mut settings) in sc.method_settings_axis() {
+                        if let Some(t) = period {
+                            settings.step_period_s = t;
+                        }
+                        for (slabel, simp) in sc.sim_axis() {
+                            for mode in sc.modes() {
+                                let mut variant = keep_relevant(method, &mlabel);
+                                if mode == Mode::Physics && !slabel.is_empty() {
+                                    if !variant.is_empty() {
+                                        variant.push(',');
+                                    }
+                                    variant.push_str(&slabel);
+                                }
+                                let t = period.map_or_else(|| "-".to_string(), fmt_period);
+                                let key = format!(
+                                    "{}/{layout}/{}/{t}/{}/{}",
+                                    sc.name,
+                                    method.name(),
+                                    if variant.is_empty() { "default" } else { &variant },
+                                    mode.name()
+                                );
+                                let fields = [
+                                    ("scenario", sc.name.clone()),
+                                    ("robot", sc.model.name().to_string()),
+                                    ("layout", layout.clone()),
+                                    ("method", method.name().to_string()),
+                                    ("step_period_s", t.clone()),
+                                    ("variant", variant.clone()),
+                                    ("mode", mode.name().to_string()),
+                                ];
+                                if !filter.accepts(&fields) || plans.iter().any(|p| p.key == key) {
+                                    continue;
+                                }
+                                let id =
+                                    format!("{:016x}", fnv1a(format!("{:016x}/{key}", sc.hash).as_bytes()));
+                                plans.push(RunPlan {
+                                    scenario: si,
+                                    layout: layout.clone(),
+                                    method,
+                                    step_period_s: period,
+                                    settings,
+                                    sim: simp,
+                                    mode,
+                                    variant,
+                                    key,
+                                    id,
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    plans.sort_by(|a, b| a.key.cmp(&b.key));
+    plans
+}
+
+/// A finished (or failed, or skipped) run.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// What was run.
+    pub plan: RunPlan,
+    /// The record (samples dropped after writing the series).
+    pub record: RunRecord,
+    /// Its metrics.
+    pub metrics: Metrics,
+}
+
+/// File name of a run's time series (from its key).
+pub fn series_name(plan: &RunPlan) -> String {
+    let safe: String = plan
+        .key
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '-' || c == '=' { c } else { '_' })
+        .collect();
+    format!("{safe}.csv")
+}
+
+/// Options of [`execute`].
+#[derive(Clone, Debug)]
+pub struct ExecuteOptions {
+    /// Worker threads.
+    pub jobs: usize,
+    /// Where `series/` goes.
+    pub out: PathBuf,
+    /// Show a progress bar.
+    pub progress: bool,
+    /// Set to stop starting new runs (Ctrl-C).
+    pub stop: Arc<AtomicBool>,
+}
+
+/// Runs every plan in parallel; each run's series is written as soon as it finishes. Runs
+/// not started because of `stop` come back failed with "interrupted".
+///
+/// # Errors
+/// When the thread pool or the series folder cannot be created.
+pub fn execute(
+    plans: &[RunPlan],
+    scenarios: &[Scenario],
+    options: &ExecuteOptions,
+) -> anyhow::Result<Vec<RunResult>> {
+    let series_dir = options.out.join("series");
+    std::fs::create_dir_all(&series_dir)
+        .with_context(|| format!("cannot create {}", series_dir.display()))?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(options.jobs.max(1)).build()?;
+    let bar = if options.progress {
+        indicatif::ProgressBar::new(plans.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} runs, {msg}, ETA {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message("0 failed");
+    let failed = AtomicUsize::new(0);
+    let results = pool.install(|| {
+        plans
+            .par_iter()
+            .map(|plan| {
+                let sc = &scenarios[plan.scenario];
+                let task = sc.task(&plan.layout).expect("layouts were validated");
+                let record = if options.stop.load(Ordering::Relaxed) {
+                    RunRecord { error: Some("interrupted before it started".into()), ..RunRecord::default() }
+                } else {
+                    let spec = RunSpec {
+                        task,
+                        method: plan.method,
+                        settings: plan.settings,
+                        sim: plan.sim,
+                        mode: plan.mode,
+                        record_tick_s: sc.record_tick_s(),
+                    };
+                    closed_loop::run(&spec)
+                };
+                let metrics = Metrics::of(&record, &sc.model, task.teaching_points, task.path.duration_s());
+                let path = series_dir.join(series_name(plan));
+                let written = std::fs::File::create(&path)
+                    .map_err(anyhow::Error::from)
+                    .and_then(|f| crate::output::write_series(&record, std::io::BufWriter::new(f)));
+                let mut record = record;
+                if let Err(e) = written {
+                    record.warnings.push(format!("series not written to {}: {e:#}", path.display()));
+                }
+                record.samples = Vec::new();
+                if record.error.is_some() {
+                    let n = failed.fetch_add(1, Ordering::Relaxed) + 1;
+                    bar.set_message(format!("{n} failed"));
+                }
+                bar.inc(1);
+                RunResult { plan: plan.clone(), record, metrics }
+            })
+            .collect::<Vec<_>>()
+    });
+    bar.finish();
+    Ok(results)
+}
+
+/// The scenario files of `target`: the file itself, or every `*.toml` directly in the folder
+/// (not its subfolders, which hold robots, obstacles and the CI subset), sorted by name.
+///
+/// # Errors
+/// A missing target or a folder without scenarios.
+pub fn scenario_files(target: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    if target.is_file() {
+        return Ok(vec![target.to_owned()]);
+    }
+    let entries = std::fs::read_dir(target).with_context(|| format!("cannot read {}", target.display()))?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        bail!("no scenario files (*.toml) in {}", target.display());
+    }
+    Ok(files)
+}

@@ -1,0 +1,327 @@
+//! The sweep's outputs: `runs.csv`, `table5.csv`, `table5.md` (the paper's Table 5 form) and
+//! `summary.json`. The CSV and Markdown files hold no timings, so that the same sweep gives
+//! the same bytes; timings live in `summary.json`.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Context;
+use serde_json::{Value, json};
+
+use crate::metrics::SegmentStats;
+use crate::output::fixed;
+use crate::scenario::Scenario;
+use crate::sweep::{RunResult, fmt_period};
+
+/// Columns of `runs.csv`.
+pub const RUNS_COLUMNS: [&str; 22] = [
+    "run_id",
+    "scenario",
+    "robot",
+    "layout",
+    "method",
+    "variant",
+    "mode",
+    "step_period_s",
+    "segment",
+    "err_max_mm",
+    "err_rms_mm",
+    "err_mean_mm",
+    "path_err_max_mm",
+    "ori_err_max_deg",
+    "min_clearance_mm",
+    "contacts",
+    "max_joint_speed_rad_s",
+    "max_joint_accel_rad_s2",
+    "completed",
+    "collision_free",
+    "limits_respected",
+    "error",
+];
+
+fn stats_cells(s: &SegmentStats) -> Vec<String> {
+    vec![
+        fixed(s.err_max_mm, 6),
+        fixed(s.err_rms_mm, 6),
+        fixed(s.err_mean_mm, 6),
+        fixed(s.path_err_max_mm, 6),
+        fixed(s.ori_err_max_deg, 6),
+        s.min_clearance_mm.map_or_else(String::new, |v| fixed(v, 3)),
+        s.contacts.to_string(),
+        fixed(s.max_joint_speed_rad_s, 6),
+        fixed(s.max_joint_accel_rad_s2, 6),
+    ]
+}
+
+fn period_cell(r: &RunResult) -> String {
+    r.plan.step_period_s.map_or_else(String::new, fmt_period)
+}
+
+/// Writes `runs.csv`: one row per run and teaching segment, then an `all` row per run.
+///
+/// # Errors
+/// I/O errors.
+pub fn write_runs_csv(path: &Path, results: &[RunResult], scenarios: &[Scenario]) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    w.write_record(RUNS_COLUMNS)?;
+    for r in results {
+        let sc = &scenarios[r.plan.scenario];
+        let head = vec![
+            r.plan.id.clone(),
+            sc.name.clone(),
+            sc.model.name().to_string(),
+            r.plan.layout.clone(),
+            r.plan.method.name().to_string(),
+            r.plan.variant.clone(),
+            r.plan.mode.name().to_string(),
+            period_cell(r),
+        ];
+        let tail = vec![
+            r.metrics.completed.to_string(),
+            r.metrics.collision_free.to_string(),
+            r.metrics.limits_respected.to_string(),
+            r.record.error.clone().unwrap_or_default().replace('\n', " "),
+        ];
+        let rows = r
+            .metrics
+            .segments
+            .iter()
+            .enumerate()
+            .map(|(k, s)| ((k + 1).to_string(), *s))
+            .chain(std::iter::once(("all".to_string(), r.metrics.whole())));
+        for (segment, stats) in rows {
+            let mut row = head.clone();
+            row.push(segment);
+            row.extend(stats_cells(&stats));
+            row.extend(tail.clone());
+            w.write_record(&row)?;
+        }
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// One table of Table 5: a scenario, layout, mode and step period.
+struct Group<'a> {
+    scenario: &'a str,
+    robot: &'a str,
+    layout: &'a str,
+    mode: &'static str,
+    period: f64,
+    segments: usize,
+    rows: Vec<&'a RunResult>,
+}
+
+fn method_label(r: &RunResult) -> String {
+    if r.plan.variant.is_empty() {
+        r.plan.method.name().to_string()
+    } else {
+        format!("{} [{}]", r.plan.method.name(), r.plan.variant)
+    }
+}
+
+fn groups<'a>(results: &'a [RunResult], scenarios: &'a [Scenario]) -> Vec<Group<'a>> {
+    let mut map: BTreeMap<(usize, String, &'static str, String), Group<'a>> = BTreeMap::new();
+    for (si, sc) in scenarios.iter().enumerate() {
+        let mine: Vec<&RunResult> = results.iter().filter(|r| r.plan.scenario == si).collect();
+        let periods: Vec<f64> = sc.step_periods_s();
+        for r in &mine {
+            let ps: Vec<f64> = match r.plan.step_period_s {
+                Some(t) => vec![t],
+                None => periods.clone(),
+            };
+            for t in ps {
+                let key = (si, r.plan.layout.clone(), r.plan.mode.name(), fmt_period(t));
+                map.entry(key)
+                    .or_insert_with(|| Group {
+                        scenario: &sc.name,
+                        robot: sc.model.name(),
+                        layout: &r.plan.layout,
+                        mode: r.plan.mode.name(),
+                        period: t,
+                        segments: sc.file.task.teaching_points,
+                        rows: Vec::new(),
+                    })
+                    .rows
+                    .push(r);
+            }
+        }
+    }
+    let mut out: Vec<Group<'a>> = map.into_values().collect();
+    // Longest step period first within a scenario, layout and mode (the paper's 0.75 s on top).
+    out.sort_by(|a, b| {
+        (a.scenario, a.layout, a.mode)
+            .cmp(&(b.scenario, b.layout, b.mode))
+            .then(b.period.total_cmp(&a.period))
+    });
+    for g in &mut out {
+        g.rows.sort_by(|a, b| (a.plan.method, &a.plan.variant).cmp(&(b.plan.method, &b.plan.variant)));
+    }
+    out
+}
+
+/// Writes `table5.csv` and `table5.md`: per scenario, layout, mode and step period, one row
+/// per method (and variant), columns the segments' largest errors, the run's largest and mean
+/// error [mm].
+///
+/// # Errors
+/// I/O errors.
+pub fn write_table5(
+    csv_path: &Path,
+    md_path: &Path,
+    results: &[RunResult],
+    scenarios: &[Scenario],
+) -> anyhow::Result<()> {
+    let groups = groups(results, scenarios);
+    let max_segments = groups.iter().map(|g| g.segments).max().unwrap_or(8);
+    let mut w =
+        csv::Writer::from_path(csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?;
+    let mut header: Vec<String> = ["scenario", "robot", "layout", "mode", "step_period_s", "method"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    header.extend((1..=max_segments).map(|k| format!("seg{k}_err_max_mm")));
+    header.extend(
+        ["err_max_mm", "err_mean_mm", "min_clearance_mm", "contacts", "status"].iter().map(|s| s.to_string()),
+    );
+    w.write_record(&header)?;
+    let mut md =
+        String::from("# Table 5: largest tool position error per segment between teaching points [mm]\n\n");
+    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `mean` its time average; clearance in mm (3D, link surfaces to obstacles).\n");
+    for g in &groups {
+        let _ = writeln!(
+            md,
+            "\n## {} ({}), layout `{}`, T = {} s, {}\n",
+            g.scenario,
+            g.robot,
+            g.layout,
+            fmt_period(g.period),
+            g.mode
+        );
+        let mut line = String::from("| method |");
+        let mut rule = String::from("| --- |");
+        for k in 1..=g.segments {
+            let _ = write!(line, " {k} |");
+            rule.push_str(" ---: |");
+        }
+        line.push_str(" max | mean | clearance | contacts |");
+        rule.push_str(" ---: | ---: | ---: | ---: |");
+        let _ = writeln!(md, "{line}\n{rule}");
+        for r in &g.rows {
+            let ok = r.record.error.is_none();
+            let mut row = vec![
+                g.scenario.to_string(),
+                g.robot.to_string(),
+                g.layout.to_string(),
+                g.mode.to_string(),
+                fmt_period(g.period),
+                method_label(r),
+            ];
+            let mut mdrow = format!("| {} |", method_label(r));
+            for k in 0..max_segments {
+                let cell = match r.metrics.segments.get(k) {
+                    Some(s) if ok => fixed(s.err_max_mm, 6),
+                    _ => String::new(),
+                };
+                if k < g.segments {
+                    let shown = if ok {
+                        r.metrics.segments.get(k).map_or_else(String::new, |s| format!("{:.3}", s.err_max_mm))
+                    } else {
+                        "-".into()
+                    };
+                    let _ = write!(mdrow, " {shown} |");
+                }
+                row.push(cell);
+            }
+            let clearance = r.metrics.min_clearance_mm.map_or_else(String::new, |v| fixed(v, 3));
+            if ok {
+                row.extend([
+                    fixed(r.metrics.err_max_mm, 6),
+                    fixed(r.metrics.err_mean_mm, 6),
+                    clearance.clone(),
+                    r.metrics.contacts.to_string(),
+                    "ok".into(),
+                ]);
+                let c = r.metrics.min_clearance_mm.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
+                let _ = writeln!(
+                    mdrow,
+                    " **{:.3}** | {:.3} | {c} | {} |",
+                    r.metrics.err_max_mm, r.metrics.err_mean_mm, r.metrics.contacts
+                );
+            } else {
+                let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");
+                row.extend([
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    format!("FAILED: {e}"),
+                ]);
+                let _ = writeln!(mdrow, " FAILED | | | | {e}");
+            }
+            w.write_record(&row)?;
+            md.push_str(&mdrow);
+        }
+    }
+    w.flush()?;
+    std::fs::write(md_path, md).with_context(|| format!("cannot write {}", md_path.display()))?;
+    Ok(())
+}
+
+fn git_revision() -> String {
+    std::process::Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map_or_else(|| "unknown".into(), |o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+}
+
+/// Provenance and per-run details of a sweep (timings included, so not byte-stable).
+pub fn summary(
+    results: &[RunResult],
+    scenarios: &[Scenario],
+    scenario_errors: &[String],
+    jobs: usize,
+    wall_time_s: f64,
+) -> Value {
+    let runs: Vec<Value> = results
+        .iter()
+        .map(|r| {
+            json!({
+                "id": r.plan.id,
+                "key": r.plan.key,
+                "scenario": scenarios[r.plan.scenario].name,
+                "layout": r.plan.layout,
+                "method": r.plan.method.name(),
+                "variant": r.plan.variant,
+                "mode": r.plan.mode.name(),
+                "step_period_s": r.plan.step_period_s,
+                "series": format!("series/{}", crate::sweep::series_name(&r.plan)),
+                "metrics": r.metrics,
+                "psi_jumps": r.record.psi_jumps,
+                "singular_commands": r.record.singular_commands,
+                "clamped_commands": r.record.clamped_commands,
+                "plan_time_us": r.record.plan_time_s * 1e6,
+                "wall_time_s": r.record.wall_time_s,
+                "warnings": r.record.warnings,
+                "error": r.record.error,
+            })
+        })
+        .collect();
+    json!({
+        "harness_version": env!("CARGO_PKG_VERSION"),
+        "rapier3d_f64": "0.36.1",
+        "git_revision": git_revision(),
+        "command_line": std::env::args().collect::<Vec<_>>(),
+        "machine": { "os": std::env::consts::OS, "arch": std::env::consts::ARCH, "cpus": std::thread::available_parallelism().map_or(1, |n| n.get()) },
+        "jobs": jobs,
+        "wall_time_s": wall_time_s,
+        "runs_total": results.len(),
+        "runs_failed": results.iter().filter(|r| r.record.error.is_some()).count(),
+        "scenarios": scenarios.iter().map(|s| json!({ "name": s.name, "path": s.path, "hash": format!("{:016x}", s.hash), "robot": s.model.name() })).collect::<Vec<_>>(),
+        "scenario_errors": scenario_errors,
+        "runs": runs,
+    })
+}
