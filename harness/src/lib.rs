@@ -6,7 +6,9 @@
 //!
 //! Dependencies and why: `planner` (the method), `sim` (the physics), `serde`/`serde_json`
 //! (JSON output), `toml` (scenario files), `csv` (tables and time series), `nalgebra` (poses
-//! at the boundary), `anyhow` (error context), `clap` (the CLI, in the binary only).
+//! at the boundary), `anyhow` (error context), `rayon` (runs in parallel), `indicatif` (the progress bar), `ctrlc`
+//! (Ctrl-C keeps what finished), `plotters` (figures, PNG and SVG, with an embedded DejaVu font),
+//! `clap` (the CLI, in the binary only).
 
 #![deny(missing_docs)]
 
@@ -15,6 +17,7 @@ pub mod closed_loop;
 pub mod commands;
 pub mod metrics;
 pub mod output;
+pub mod plot;
 pub mod scenario;
 pub mod sweep;
 pub mod tables;

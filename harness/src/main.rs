@@ -120,6 +120,14 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Also draw the figures and index.html (as `harness plot OUT`).
+        #[arg(long)]
+        plot: bool,
+    },
+    /// Draw the figures of a finished sweep (PNG and SVG under OUT/figures) and OUT/index.html.
+    Plot {
+        /// Sweep output folder.
+        out: PathBuf,
     },
     /// Compare a sweep's tables with the golden ones; exit 1 with a diff on a regression.
     Check {
@@ -166,19 +174,29 @@ enum Output {
 fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
     let input = |e: anyhow::Error| (2, e);
     match cli.command {
-        Command::Sweep { target, out, jobs, filter, fail_on_error, quiet } => {
+        Command::Plot { out } => {
+            let n = harness::plot::plot(&out).map_err(input)?;
+            Ok(Output::Text(format!("{n} figure files and {}", out.join("index.html").display())))
+        }
+        Command::Sweep { target, out, jobs, filter, fail_on_error, quiet, plot } => {
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let args =
                 commands::sweep::SweepArgs { target, out: out.clone(), jobs, filter, progress: !quiet };
             let o = commands::sweep::sweep(&args).map_err(input)?;
+            let figures = if plot {
+                let n = harness::plot::plot(&out).map_err(input)?;
+                format!("; {n} figure files and {}", out.join("index.html").display())
+            } else {
+                String::new()
+            };
             let text = format!(
-                "{} runs, {} failed, {} scenario files skipped{} in {:.1} s with {jobs} jobs; tables in {}",
+                "{} runs, {} failed, {} scenario files skipped{} in {:.1} s with {jobs} jobs; tables in {}{figures}",
                 o.runs,
                 o.failed_runs,
                 o.failed_scenarios,
                 if o.interrupted { " (interrupted)" } else { "" },
                 o.wall_time_s,
-                out.join("table5.md").display()
+                out.join("table5.md").display(),
             );
             if fail_on_error && (o.failed_runs > 0 || o.failed_scenarios > 0) {
                 return Err((1, anyhow::anyhow!("{text}")));

@@ -320,7 +320,7 @@ pub fn summary(
         "wall_time_s": wall_time_s,
         "runs_total": results.len(),
         "runs_failed": results.iter().filter(|r| r.record.error.is_some()).count(),
-        "scenarios": scenarios.iter().map(|s| json!({ "name": s.name, "path": s.path, "hash": format!("{:016x}", s.hash), "robot": s.model.name() })).collect::<Vec<_>>(),
+        "scenarios": scenarios.iter().map(|s| json!({ "name": s.name, "path": std::fs::canonicalize(&s.path).unwrap_or_else(|_| s.path.clone()), "hash": format!("{:016x}", s.hash), "robot": s.model.name() })).collect::<Vec<_>>(),
         "scenario_errors": scenario_errors,
         "runs": runs,
     })
