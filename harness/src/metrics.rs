@@ -52,29 +52,13 @@ impl SegmentStats {
     }
 }
 
-/// The summary of a run.
+/// The summary of a run: the whole circle's statistics (flattened into the JSON), the
+/// correctness columns, and each teaching segment's statistics.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Metrics {
-    /// Largest time-synchronous position error [mm].
-    pub err_max_mm: f64,
-    /// RMS position error [mm].
-    pub err_rms_mm: f64,
-    /// Mean position error [mm].
-    pub err_mean_mm: f64,
-    /// Largest distance of the tool from the circle [mm].
-    pub path_err_max_mm: f64,
-    /// Largest orientation error [deg].
-    pub ori_err_max_deg: f64,
-    /// Smallest link-obstacle clearance [mm] (`None` without obstacles).
-    pub min_clearance_mm: Option<f64>,
-    /// Recorded instants with a link in contact with an obstacle.
-    pub contacts: usize,
-    /// Largest measured joint speed [rad/s].
-    pub max_joint_speed_rad_s: f64,
-    /// Largest measured joint acceleration over one recording tick, after the first second
-    /// (the start from rest, where every method jumps to the path speed, is left out)
-    /// [rad/s^2].
-    pub max_joint_accel_rad_s2: f64,
+    /// The whole circle as one stretch.
+    #[serde(flatten)]
+    pub whole: SegmentStats,
     /// Whether the full circle was run.
     pub completed: bool,
     /// No contact at any recorded instant.
@@ -118,34 +102,11 @@ impl Metrics {
             })
         });
         Self {
-            err_max_mm: whole.err_max_mm,
-            err_rms_mm: whole.err_rms_mm,
-            err_mean_mm: whole.err_mean_mm,
-            path_err_max_mm: whole.path_err_max_mm,
-            ori_err_max_deg: whole.ori_err_max_deg,
-            min_clearance_mm: whole.min_clearance_mm,
-            contacts: whole.contacts,
-            max_joint_speed_rad_s: whole.max_joint_speed_rad_s,
-            max_joint_accel_rad_s2: whole.max_joint_accel_rad_s2,
+            whole,
             completed: record.completed,
             collision_free: whole.contacts == 0,
             limits_respected,
             segments,
-        }
-    }
-
-    /// The whole run as one stretch.
-    pub fn whole(&self) -> SegmentStats {
-        SegmentStats {
-            err_max_mm: self.err_max_mm,
-            err_rms_mm: self.err_rms_mm,
-            err_mean_mm: self.err_mean_mm,
-            path_err_max_mm: self.path_err_max_mm,
-            ori_err_max_deg: self.ori_err_max_deg,
-            min_clearance_mm: self.min_clearance_mm,
-            contacts: self.contacts,
-            max_joint_speed_rad_s: self.max_joint_speed_rad_s,
-            max_joint_accel_rad_s2: self.max_joint_accel_rad_s2,
         }
     }
 }

@@ -417,42 +417,52 @@ impl Scenario {
     pub fn method_settings_axis(&self) -> Vec<(String, MethodSettings)> {
         let m = &self.file.method;
         let d = MethodSettings::default();
-        let mut out = vec![(Vec::<String>::new(), d)];
-        macro_rules! axis {
-            ($field:ident, $conv:expr, $show:expr) => {
-                let values = m.$field.clone().unwrap_or_else(|| OneOrMany::one($show(d.$field)));
-                let varies = values.0.len() > 1;
-                out = out
-                    .into_iter()
-                    .flat_map(|(labels, s)| {
-                        values
-                            .0
-                            .iter()
-                            .map(move |v| {
-                                let mut s2 = s;
-                                s2.$field = $conv(v.clone());
-                                let mut l2 = labels.clone();
-                                if varies {
-                                    l2.push(format!("{}={}", stringify!($field), fmt_value(&v)));
-                                }
-                                (l2, s2)
-                            })
-                            .collect::<Vec<_>>()
-                    })
-                    .collect();
-            };
-        }
-        axis!(control_tick_s, identity, identity);
-        axis!(compensation_gain, identity, identity);
-        axis!(acceleration_adjustment, identity, identity);
-        axis!(psi_rate_max_rad_s, identity, identity);
-        axis!(psi_accel_max_rad_s2, identity, identity);
-        axis!(lookahead_s, identity, identity);
-        axis!(end_of_step_corrections, identity, identity);
-        axis!(safety_distance_m, identity, identity);
-        axis!(polynomial_degree, identity, identity);
-        axis!(via, |v: ViaName| v.0, ViaName);
-        axis!(kp_per_s, identity, identity);
+        let mut out = vec![(Vec::new(), d)];
+        out = axis(out, "control_tick_s", m.control_tick_s.as_ref(), d.control_tick_s, |s, v| {
+            s.control_tick_s = v
+        });
+        out = axis(out, "compensation_gain", m.compensation_gain.as_ref(), d.compensation_gain, |s, v| {
+            s.compensation_gain = v
+        });
+        out = axis(
+            out,
+            "acceleration_adjustment",
+            m.acceleration_adjustment.as_ref(),
+            d.acceleration_adjustment,
+            |s, v| {
+                s.acceleration_adjustment = v;
+            },
+        );
+        out = axis(out, "psi_rate_max_rad_s", m.psi_rate_max_rad_s.as_ref(), d.psi_rate_max_rad_s, |s, v| {
+            s.psi_rate_max_rad_s = v
+        });
+        out = axis(
+            out,
+            "psi_accel_max_rad_s2",
+            m.psi_accel_max_rad_s2.as_ref(),
+            d.psi_accel_max_rad_s2,
+            |s, v| {
+                s.psi_accel_max_rad_s2 = v;
+            },
+        );
+        out = axis(out, "lookahead_s", m.lookahead_s.as_ref(), d.lookahead_s, |s, v| s.lookahead_s = v);
+        out = axis(
+            out,
+            "end_of_step_corrections",
+            m.end_of_step_corrections.as_ref(),
+            d.end_of_step_corrections,
+            |s, v| {
+                s.end_of_step_corrections = v;
+            },
+        );
+        out = axis(out, "safety_distance_m", m.safety_distance_m.as_ref(), d.safety_distance_m, |s, v| {
+            s.safety_distance_m = v
+        });
+        out = axis(out, "polynomial_degree", m.polynomial_degree.as_ref(), d.polynomial_degree, |s, v| {
+            s.polynomial_degree = v
+        });
+        out = axis(out, "via", m.via.as_ref(), ViaName(d.via), |s, v| s.via = v.0);
+        out = axis(out, "kp_per_s", m.kp_per_s.as_ref(), d.kp_per_s, |s, v| s.kp_per_s = v);
         out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
     }
 
@@ -460,49 +470,30 @@ impl Scenario {
     pub fn sim_axis(&self) -> Vec<(String, sim::SimParams)> {
         let m = &self.file.sim;
         let d = sim::SimParams::default();
-        let mut out = vec![(Vec::<String>::new(), d)];
-        macro_rules! axis {
-            ($key:ident, $field:ident, $conv:expr, $show:expr) => {
-                let values = m.$key.clone().unwrap_or_else(|| OneOrMany::one($show(d.$field)));
-                let varies = values.0.len() > 1;
-                out = out
-                    .into_iter()
-                    .flat_map(|(labels, s)| {
-                        values
-                            .0
-                            .iter()
-                            .map(move |v| {
-                                let mut s2 = s;
-                                s2.$field = $conv(v.clone());
-                                let mut l2 = labels.clone();
-                                if varies {
-                                    l2.push(format!("{}={}", stringify!($key), fmt_value(&v)));
-                                }
-                                (l2, s2)
-                            })
-                            .collect::<Vec<_>>()
-                    })
-                    .collect();
-            };
-        }
-        axis!(physics_step_s, dt_s, identity, identity);
-        axis!(solver_iterations, solver_iterations, identity, identity);
-        axis!(pgs_iterations, pgs_iterations, identity, identity);
-        axis!(
-            motor_model,
-            motor_model,
-            |v: MotorModelName| match v {
+        let model_name = |v: sim::MotorModel| match v {
+            sim::MotorModel::AccelerationBased => MotorModelName::Acceleration,
+            sim::MotorModel::ForceBased => MotorModelName::Force,
+        };
+        let mut out = vec![(Vec::new(), d)];
+        out = axis(out, "physics_step_s", m.physics_step_s.as_ref(), d.dt_s, |s, v| s.dt_s = v);
+        out = axis(out, "solver_iterations", m.solver_iterations.as_ref(), d.solver_iterations, |s, v| {
+            s.solver_iterations = v
+        });
+        out = axis(out, "pgs_iterations", m.pgs_iterations.as_ref(), d.pgs_iterations, |s, v| {
+            s.pgs_iterations = v
+        });
+        out = axis(out, "motor_model", m.motor_model.as_ref(), model_name(d.motor_model), |s, v| {
+            s.motor_model = match v {
                 MotorModelName::Acceleration => sim::MotorModel::AccelerationBased,
                 MotorModelName::Force => sim::MotorModel::ForceBased,
-            },
-            |m: sim::MotorModel| match m {
-                sim::MotorModel::AccelerationBased => MotorModelName::Acceleration,
-                sim::MotorModel::ForceBased => MotorModelName::Force,
-            }
-        );
-        axis!(motor_damping, motor_damping, identity, identity);
-        axis!(armature_kg_m2, armature_kg_m2, identity, identity);
-        axis!(gravity, gravity, identity, identity);
+            };
+        });
+        out =
+            axis(out, "motor_damping", m.motor_damping.as_ref(), d.motor_damping, |s, v| s.motor_damping = v);
+        out = axis(out, "armature_kg_m2", m.armature_kg_m2.as_ref(), d.armature_kg_m2, |s, v| {
+            s.armature_kg_m2 = v
+        });
+        out = axis(out, "gravity", m.gravity.as_ref(), d.gravity, |s, v| s.gravity = v);
         out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
     }
 
@@ -524,8 +515,35 @@ impl Scenario {
     }
 }
 
-fn identity<T>(v: T) -> T {
-    v
+/// Multiplies `combinations` by the values of one key (its default when the key is absent);
+/// a key with several values adds `key=value` to the labels.
+fn axis<S: Copy, V: Clone + fmt::Debug>(
+    combinations: Vec<(Vec<String>, S)>,
+    key: &str,
+    values: Option<&OneOrMany<V>>,
+    default: V,
+    set: impl Fn(&mut S, V),
+) -> Vec<(Vec<String>, S)> {
+    let values = values.cloned().unwrap_or_else(|| OneOrMany::one(default));
+    let varies = values.0.len() > 1;
+    combinations
+        .into_iter()
+        .flat_map(|(labels, s)| {
+            values
+                .0
+                .iter()
+                .map(|v| {
+                    let mut s = s;
+                    set(&mut s, v.clone());
+                    let mut labels = labels.clone();
+                    if varies {
+                        labels.push(format!("{key}={}", fmt_value(v)));
+                    }
+                    (labels, s)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
 }
 
 /// Formats a scenario value for labels.

@@ -89,7 +89,7 @@ pub fn write_runs_csv(path: &Path, results: &[RunResult], scenarios: &[Scenario]
             .iter()
             .enumerate()
             .map(|(k, s)| ((k + 1).to_string(), *s))
-            .chain(std::iter::once(("all".to_string(), r.metrics.whole())));
+            .chain(std::iter::once(("all".to_string(), r.metrics.whole)));
         for (segment, stats) in rows {
             let mut row = head.clone();
             row.push(segment);
@@ -234,20 +234,21 @@ pub fn write_table5(
                 }
                 row.push(cell);
             }
-            let clearance = r.metrics.min_clearance_mm.map_or_else(String::new, |v| fixed(v, 3));
+            let clearance = r.metrics.whole.min_clearance_mm.map_or_else(String::new, |v| fixed(v, 3));
             if ok {
                 row.extend([
-                    fixed(r.metrics.err_max_mm, 6),
-                    fixed(r.metrics.err_mean_mm, 6),
+                    fixed(r.metrics.whole.err_max_mm, 6),
+                    fixed(r.metrics.whole.err_mean_mm, 6),
                     clearance.clone(),
-                    r.metrics.contacts.to_string(),
+                    r.metrics.whole.contacts.to_string(),
                     "ok".into(),
                 ]);
-                let c = r.metrics.min_clearance_mm.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
+                let c =
+                    r.metrics.whole.min_clearance_mm.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
                 let _ = writeln!(
                     mdrow,
                     " **{:.3}** | {:.3} | {c} | {} |",
-                    r.metrics.err_max_mm, r.metrics.err_mean_mm, r.metrics.contacts
+                    r.metrics.whole.err_max_mm, r.metrics.whole.err_mean_mm, r.metrics.whole.contacts
                 );
             } else {
                 let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");

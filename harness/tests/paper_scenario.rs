@@ -58,19 +58,19 @@ fn frame_layout_at_0_75_s_cp_opt_is_clear_six_times_better_and_smoother() {
     );
     let cp = run(&sc, "frame", MethodKind::Cp, settings, Mode::Physics);
     let opt = run(&sc, "frame", MethodKind::CpOpt, settings, Mode::Physics);
-    assert_eq!(cp.contacts, 0, "cp touched the frame");
-    assert_eq!(opt.contacts, 0, "cp-opt touched the frame");
+    assert_eq!(cp.whole.contacts, 0, "cp touched the frame");
+    assert_eq!(opt.whole.contacts, 0, "cp-opt touched the frame");
     assert!(
-        opt.err_max_mm * 6.0 <= common.err_max_mm,
+        opt.whole.err_max_mm * 6.0 <= common.whole.err_max_mm,
         "cp-opt {:.4} mm vs common {:.4} mm: not six times better",
-        opt.err_max_mm,
-        common.err_max_mm
+        opt.whole.err_max_mm,
+        common.whole.err_max_mm
     );
     assert!(
-        opt.max_joint_accel_rad_s2 < cp.max_joint_accel_rad_s2,
+        opt.whole.max_joint_accel_rad_s2 < cp.whole.max_joint_accel_rad_s2,
         "cp-opt {:.3} rad/s^2 vs cp {:.3}: not smoother",
-        opt.max_joint_accel_rad_s2,
-        cp.max_joint_accel_rad_s2
+        opt.whole.max_joint_accel_rad_s2,
+        cp.whole.max_joint_accel_rad_s2
     );
 }
 
@@ -103,6 +103,7 @@ fn errors_of_cp_and_cp_opt_shrink_with_the_step_period() {
                     MethodSettings { step_period_s: t, ..MethodSettings::default() },
                     Mode::Physics,
                 )
+                .whole
                 .err_max_mm
             })
             .collect();
@@ -126,7 +127,7 @@ fn kinematic_mode_agrees_with_the_design_estimate_in_order_of_magnitude() {
     for (method, via, estimate) in cases {
         let m =
             run(&sc, "none", method, MethodSettings { via, ..MethodSettings::default() }, Mode::Kinematic);
-        let decades = (m.err_max_mm / estimate).log10().abs();
-        assert!(decades < 1.0, "{method} {via}: {:.4} mm vs estimate {estimate} mm", m.err_max_mm);
+        let decades = (m.whole.err_max_mm / estimate).log10().abs();
+        assert!(decades < 1.0, "{method} {via}: {:.4} mm vs estimate {estimate} mm", m.whole.err_max_mm);
     }
 }

@@ -215,3 +215,29 @@ fn check_fails_on_lowered_golden_errors_and_new_contacts() {
     assert_eq!(code, 1, "a new contact must fail");
     assert!(stderr.contains("contacts"), "{stderr}");
 }
+
+#[test]
+fn ctrl_c_keeps_what_finished() {
+    let scenario = root().join("scenarios/ci/paper.toml");
+    let out = temp("interrupt");
+    let child = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["sweep", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--jobs", "1", "--quiet"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Let the first run finish (about 2-5 s each), then interrupt.
+    std::thread::sleep(std::time::Duration::from_secs(6));
+    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{stdout} {}", String::from_utf8_lossy(&output.stderr));
+    assert!(stdout.contains("(interrupted)"), "{stdout}");
+    let runs = String::from_utf8(read(out.join("runs.csv"))).unwrap();
+    let all_rows: Vec<&str> = runs.lines().filter(|l| l.contains(",all,")).collect();
+    assert_eq!(all_rows.len(), 6, "every run has a row");
+    let done = all_rows.iter().filter(|l| l.contains(",true,true,true,")).count();
+    let skipped = all_rows.iter().filter(|l| l.contains("interrupted")).count();
+    assert!(done >= 1 && skipped >= 1, "finished {done}, skipped {skipped}: {all_rows:?}");
+}

@@ -10,41 +10,13 @@ use std::hint::black_box;
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use planner::obstacles::{FrameSpec, Obstacle};
-use planner::{JointVector, Model};
+use planner::Model;
+use sim::exercise::{command_at as exercise, frame_in_reach as frame, mid_range};
 use sim::{Sim, SimParams};
 
 fn load(file: &str) -> Model {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots").join(file);
     planner::load_robot(&path).unwrap()
-}
-
-fn mid_range(model: &Model) -> JointVector {
-    JointVector::from_fn(|i, _| {
-        let l = model.limits(i);
-        0.5 * (l.lower + l.upper) + 0.2
-    })
-}
-
-fn exercise(t: f64) -> JointVector {
-    JointVector::from_fn(|i, _| 0.3 * (2.0 * std::f64::consts::PI * (0.1 + 0.03 * i as f64) * t).sin())
-}
-
-fn frame(model: &Model) -> Vec<Obstacle> {
-    let tip = model.fk(&mid_range(model)).translation.vector;
-    vec![
-        FrameSpec {
-            name: "window".into(),
-            centre_m: [tip.x * 0.8, tip.y * 0.8, tip.z],
-            rpy_rad: [0.0, 1.2, 0.3],
-            outer_width_m: 0.6,
-            outer_height_m: 0.5,
-            bar_thickness_m: 0.06,
-            depth_m: 0.06,
-        }
-        .build()
-        .unwrap(),
-    ]
 }
 
 /// (velocity tracking error after 50 ms [rad/s], open-loop tip drift over 10 s [m]).

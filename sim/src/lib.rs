@@ -19,6 +19,7 @@
 mod build;
 mod convert;
 pub mod error;
+pub mod exercise;
 pub mod params;
 mod world;
 

@@ -3,7 +3,6 @@
 
 use std::path::PathBuf;
 
-use planner::obstacles::{FrameSpec, Obstacle};
 use planner::{JointVector, Model};
 use rand::{Rng, SeedableRng};
 use sim::{Sim, SimParams};
@@ -15,17 +14,7 @@ fn load(file: &str) -> Model {
     planner::load_robot(&path).unwrap()
 }
 
-fn mid_range(model: &Model) -> JointVector {
-    JointVector::from_fn(|i, _| {
-        let l = model.limits(i);
-        0.5 * (l.lower + l.upper) + 0.2
-    })
-}
-
-/// The exercise: every joint on its own sine, starting at zero velocity [rad/s].
-fn exercise(t: f64) -> JointVector {
-    JointVector::from_fn(|i, _| 0.3 * (2.0 * std::f64::consts::PI * (0.1 + 0.03 * i as f64) * t).sin())
-}
+use sim::exercise::{command_at as exercise, frame_in_reach, mid_range};
 
 #[test]
 fn link_poses_equal_planner_fk() {
@@ -109,25 +98,6 @@ fn open_loop_tip_stays_within_1_mm_of_integrated_commands_for_10_s() {
         }
         assert!(drift < 1e-3, "{file}: tip drifted {:.3} mm from the integrated commands", drift * 1e3);
     }
-}
-
-fn frame_in_reach(model: &Model) -> Vec<Obstacle> {
-    // A window in front of the arm, around where its tool is at mid-range.
-    let tip = model.fk(&mid_range(model)).translation.vector;
-    let centre = [tip.x * 0.8, tip.y * 0.8, tip.z];
-    vec![
-        FrameSpec {
-            name: "window".into(),
-            centre_m: centre,
-            rpy_rad: [0.0, 1.2, 0.3],
-            outer_width_m: 0.6,
-            outer_height_m: 0.5,
-            bar_thickness_m: 0.06,
-            depth_m: 0.06,
-        }
-        .build()
-        .unwrap(),
-    ]
 }
 
 #[test]

@@ -3,23 +3,10 @@
 
 use std::time::Instant;
 
-use planner::{JointVector, Model};
+use planner::Model;
 use serde_json::{Value, json};
+use sim::exercise::{command_at as exercise, mid_range};
 use sim::{Sim, SimParams};
-
-/// Mid-range start of the exercise (0.2 rad above the middle of every joint's range).
-pub fn mid_range(model: &Model) -> JointVector {
-    JointVector::from_fn(|i, _| {
-        let l = model.limits(i);
-        0.5 * (l.lower + l.upper) + 0.2
-    })
-}
-
-/// The exercise's command at `t` [s]: every joint on its own sine (0.1-0.28 Hz, 0.3 rad/s),
-/// starting at zero velocity.
-pub fn exercise(t: f64) -> JointVector {
-    JointVector::from_fn(|i, _| 0.3 * (2.0 * std::f64::consts::PI * (0.1 + 0.03 * i as f64) * t).sin())
-}
 
 /// Runs the exercise for `seconds` and reports tracking, kinematic agreement, open-loop
 /// drift and speed.
