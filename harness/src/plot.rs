@@ -111,6 +111,11 @@ fn range(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
     (lo - pad * span)..(hi + pad * span)
 }
 
+/// The short line that stands for a series in a legend.
+fn legend_mark(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style)
+}
+
 type Err = anyhow::Error;
 fn de<E: std::fmt::Debug>(e: E) -> Err {
     anyhow!("drawing failed: {e:?}")
@@ -208,14 +213,14 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
             .draw_series(LineSeries::new(first.target.iter().map(|p| (p[a], p[b])), BLACK.stroke_width(1)))
             .map_err(de)?
             .label("target")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
+            .legend(legend_mark(BLACK.into()));
         for (k, (label, s)) in g.runs.iter().enumerate() {
             let c = colour(k);
             chart
                 .draw_series(LineSeries::new(s.actual.iter().map(|p| (p[a], p[b])), c.stroke_width(2)))
                 .map_err(de)?
                 .label(label.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                .legend(legend_mark(c.stroke_width(2)));
         }
         chart
             .draw_series(teaching.iter().map(|p| Circle::new((p[a], p[b]), 4, BLACK.filled())))
@@ -327,7 +332,7 @@ pub fn draw_error<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDa
             ))
             .map_err(de)?
             .label(label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .legend(legend_mark(c.stroke_width(2)));
     }
     chart
         .configure_series_labels()
@@ -376,7 +381,7 @@ pub fn draw_joint_velocities<DB: DrawingBackend>(
                 ))
                 .map_err(de)?
                 .label(format!("J{}", j + 1))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                .legend(legend_mark(c.stroke_width(2)));
         }
         chart
             .configure_series_labels()
@@ -418,7 +423,7 @@ pub fn draw_clearance<DB: DrawingBackend>(
         )))
         .map_err(de)?
         .label("safety distance")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RED.stroke_width(2)));
+        .legend(legend_mark(BLACK.stroke_width(2)));
     for (k, (label, s)) in g.runs.iter().enumerate() {
         let c = colour(k);
         chart
@@ -428,7 +433,7 @@ pub fn draw_clearance<DB: DrawingBackend>(
             ))
             .map_err(de)?
             .label(label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .legend(legend_mark(c.stroke_width(2)));
     }
     chart
         .configure_series_labels()
@@ -469,7 +474,7 @@ pub fn draw_err_vs_period<DB: DrawingBackend>(
             .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
             .map_err(de)?
             .label(label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .legend(legend_mark(c.stroke_width(2)));
         chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled()))).map_err(de)?;
     }
     chart
