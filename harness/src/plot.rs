@@ -419,7 +419,7 @@ pub fn draw_clearance<DB: DrawingBackend>(
     chart
         .draw_series(std::iter::once(PathElement::new(
             vec![(0.0, g.safety_mm), (t_end, g.safety_mm)],
-            RED.stroke_width(2),
+            BLACK.stroke_width(2),
         )))
         .map_err(de)?
         .label("safety distance")
