@@ -190,11 +190,9 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
                 }
                 Plant::Kinematic { .. } => {
                     for i in 0..planner::DOF {
-                        let limit = model.limits(i).velocity;
-                        if limit > 0.0 && qdot_cmd[i].abs() > limit {
-                            qdot_cmd[i] = qdot_cmd[i].clamp(-limit, limit);
-                            record.clamped_commands += 1;
-                        }
+                        let was_clamped;
+                        (qdot_cmd[i], was_clamped) = model.limits(i).clamp_velocity(qdot_cmd[i]);
+                        record.clamped_commands += u64::from(was_clamped);
                     }
                 }
             }

@@ -43,6 +43,16 @@ impl JointLimits {
         value >= self.lower && value <= self.upper
     }
 
+    /// `velocity` clamped to the velocity limit (a limit of 0 means none given), and whether
+    /// it had to be [rad/s or m/s].
+    pub fn clamp_velocity(&self, velocity: f64) -> (f64, bool) {
+        if self.velocity > 0.0 && velocity.abs() > self.velocity {
+            (velocity.clamp(-self.velocity, self.velocity), true)
+        } else {
+            (velocity, false)
+        }
+    }
+
     /// Distance of `value` to the nearer position limit [rad or m]; negative outside.
     pub fn margin(&self, value: f64) -> f64 {
         (value - self.lower).min(self.upper - value)

@@ -58,6 +58,15 @@ pub fn rotation_angle_between(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
     s.atan2(c)
 }
 
+/// Orientation error `R_target R_actual^T` as a rotation vector [rad] (axis times angle).
+pub fn rotation_error(target: &Pose, actual: &Pose) -> Vector3<f64> {
+    let d = target.rotation.matrix() * actual.rotation.matrix().transpose();
+    let angle = rotation_angle_between(actual.rotation.matrix(), target.rotation.matrix());
+    let axis = Vector3::new(d[(2, 1)] - d[(1, 2)], d[(0, 2)] - d[(2, 0)], d[(1, 0)] - d[(0, 1)]);
+    let n = axis.norm();
+    if n < 1e-15 { Vector3::zeros() } else { axis * (angle / n) }
+}
+
 /// Position [m] and orientation [rad] distance between two poses.
 pub fn pose_distance(a: &Pose, b: &Pose) -> (f64, f64) {
     (

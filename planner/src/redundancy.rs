@@ -157,9 +157,7 @@ impl Model {
         let p = self.redundancy_joint;
         let error = |tip: &Pose| {
             let dp = target.translation.vector - tip.translation.vector;
-            let d = target.rotation.matrix() * tip.rotation.matrix().transpose();
-            let dw = 0.5
-                * nalgebra::Vector3::new(d[(2, 1)] - d[(1, 2)], d[(0, 2)] - d[(2, 0)], d[(1, 0)] - d[(0, 1)]);
+            let dw = crate::math::rotation_error(target, tip);
             Vector6::new(dp.x, dp.y, dp.z, dw.x, dw.y, dw.z)
         };
         let mut best = q;

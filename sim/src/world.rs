@@ -156,12 +156,8 @@ impl Sim {
         }
         let mut clamped = 0;
         for (i, handle) in self.joints.iter().enumerate() {
-            let limit = self.limits[i].velocity;
-            let mut v = qdot_rad_s[i];
-            if limit > 0.0 && v.abs() > limit {
-                v = v.clamp(-limit, limit);
-                clamped += 1;
-            }
+            let (v, was_clamped) = self.limits[i].clamp_velocity(qdot_rad_s[i]);
+            clamped += usize::from(was_clamped);
             let (mb, link) = self.world.multibody_joints.get_mut(*handle).expect("joint handles stay valid");
             mb.link_mut(link).expect("link of the joint").joint.data.set_motor_velocity(
                 JointAxis::AngX,

@@ -17,9 +17,7 @@ mod psi_plan;
 use std::fmt;
 use std::str::FromStr;
 
-use nalgebra::Vector3;
-
-use crate::chain::{JointVector, Pose};
+use crate::chain::JointVector;
 use crate::clearance::ClearanceOptions;
 use crate::error::{Error, Result};
 use crate::ik::Branch;
@@ -317,13 +315,4 @@ pub fn build<'a>(
         MethodKind::Cp => Box::new(cp::ConfigurationPlane::new(task, start, settings, false)?),
         MethodKind::CpOpt => Box::new(cp::ConfigurationPlane::new(task, start, settings, true)?),
     })
-}
-
-/// Orientation error `R_target R^T` as a rotation vector [rad].
-pub(crate) fn rotation_error(target: &Pose, actual: &Pose) -> Vector3<f64> {
-    let d = target.rotation.matrix() * actual.rotation.matrix().transpose();
-    let angle = crate::math::rotation_angle_between(actual.rotation.matrix(), target.rotation.matrix());
-    let axis = Vector3::new(d[(2, 1)] - d[(1, 2)], d[(0, 2)] - d[(2, 0)], d[(1, 0)] - d[(0, 1)]);
-    let n = axis.norm();
-    if n < 1e-15 { Vector3::zeros() } else { axis * (angle / n) }
 }
