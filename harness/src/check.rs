@@ -38,7 +38,7 @@ fn read_rows(path: &Path) -> anyhow::Result<Vec<Row>> {
 }
 
 fn key(row: &Row) -> String {
-    ["scenario", "layout", "method", "variant", "mode", "step_period_s", "segment"]
+    ["scenario", "layout", "method", "variant", "mode", "plant", "step_period_s", "segment"]
         .iter()
         .map(|k| row.get(*k).cloned().unwrap_or_default())
         .collect::<Vec<_>>()
@@ -96,7 +96,7 @@ pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<(Strin
     let ranking = |rows: &BTreeMap<String, Row>| {
         let mut tables: BTreeMap<String, Vec<(f64, String)>> = BTreeMap::new();
         for r in rows.values().filter(|r| r.get("segment").is_some_and(|s| s == "all")) {
-            let table = ["scenario", "layout", "mode"]
+            let table = ["scenario", "layout", "plant"]
                 .iter()
                 .map(|c| r.get(*c).cloned().unwrap_or_default())
                 .collect::<Vec<_>>()

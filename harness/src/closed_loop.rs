@@ -6,6 +6,7 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use planner::methods::{self, Method, MethodKind, MethodSettings, Task};
 use planner::{JointVector, Kinematics, Pose};
+use sim::interface::{CommandMonitor, InterfaceLimits};
 use sim::{Sim, SimParams};
 
 /// How the commanded joint velocities move the arm.
@@ -71,6 +72,9 @@ pub struct Sample {
     pub clearance_m: f64,
     /// Capsule-obstacle pairs in contact.
     pub contacts: usize,
+    /// Joint torques the drive holds [N m] (`None` for the ideal drive and kinematic runs,
+    /// whose torques are not modelled).
+    pub torque_nm: Option<JointVector>,
 }
 
 /// The result of one run: its time series and what went wrong, if anything.
@@ -92,13 +96,29 @@ pub struct RunRecord {
     pub singular_commands: usize,
     /// Joint commands clamped to the velocity limit.
     pub clamped_commands: u64,
+    /// Drive ticks at which the raw command stream broke an acceleration limit of the robot's
+    /// command interface (a real Panda would stop with a discontinuity reflex).
+    pub accel_limit_violations: u64,
+    /// Drive ticks at which it broke a jerk limit.
+    pub jerk_limit_violations: u64,
+    /// Drive ticks with at least one joint torque clipped to its effort (torque drives).
+    pub torque_saturations: u64,
+    /// Largest |torque| / effort asked of a drive (torque drives only).
+    pub max_torque_ratio: Option<f64>,
     /// Wall time of the run [s] (not part of any deterministic output).
     pub wall_time_s: f64,
 }
 
 enum Plant {
     Physics(Box<Sim>),
-    Kinematic { q: JointVector, qdot: JointVector },
+    /// Exact integration; the monitor counts the command stream's limit violations at the
+    /// drive tick, as the simulator's interface does.
+    Kinematic {
+        q: JointVector,
+        qdot: JointVector,
+        monitor: Box<CommandMonitor>,
+        ticks: u64,
+    },
 }
 
 /// Runs `spec` for one full turn of the circle. Failures end the run early and are kept in
@@ -121,7 +141,6 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
     let mut method: Box<dyn Method + '_> = methods::build(spec.method, task, start, spec.settings)?;
     record.plan_time_s += planning.elapsed().as_secs_f64();
 
-    let dt = spec.sim.dt_s;
     let mut plant = match spec.mode {
         Mode::Physics => {
             let mut sim = Sim::new(model, task.obstacles, spec.sim)?;
@@ -129,8 +148,44 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
             record.warnings.extend(sim.warnings().iter().cloned());
             Plant::Physics(Box::new(sim))
         }
-        Mode::Kinematic => Plant::Kinematic { q: start.q, qdot: JointVector::zeros() },
+        Mode::Kinematic => Plant::Kinematic {
+            q: start.q,
+            qdot: JointVector::zeros(),
+            monitor: Box::new(CommandMonitor::new(InterfaceLimits::of(model), spec.sim.drive_tick_s())),
+            ticks: spec.sim.steps_per_drive_tick(),
+        },
     };
+    let outcome = simulate(spec, method.as_mut(), &mut plant, record);
+    match &plant {
+        Plant::Physics(sim) => {
+            let stats = sim.stats();
+            record.clamped_commands += stats.clamped_commands;
+            record.accel_limit_violations = stats.accel_limit_violations;
+            record.jerk_limit_violations = stats.jerk_limit_violations;
+            record.torque_saturations = stats.torque_saturations;
+            record.max_torque_ratio = stats.max_torque_ratio;
+        }
+        Plant::Kinematic { monitor, .. } => {
+            record.accel_limit_violations = monitor.accel_violations;
+            record.jerk_limit_violations = monitor.jerk_violations;
+        }
+    }
+    outcome?;
+    record.completed = true;
+    Ok(())
+}
+
+/// The loop of one run: record, command, step, until the circle is done; the counters of the
+/// plant are collected by the caller whether or not this fails.
+fn simulate(
+    spec: &RunSpec<'_>,
+    method: &mut (dyn Method + '_),
+    plant: &mut Plant,
+    record: &mut RunRecord,
+) -> anyhow::Result<()> {
+    let task = spec.task;
+    let model = task.model;
+    let dt = spec.sim.dt_s;
     let duration = task.path.duration_s();
     let total_steps = (duration / dt).round() as u64;
     let period_steps = ((method.period_s() / dt).round() as u64).max(1);
@@ -139,23 +194,24 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
     let mut qdot_cmd = JointVector::zeros();
     for k in 0..=total_steps {
         let t = k as f64 * dt;
-        let (q, qdot, tip): (JointVector, JointVector, Pose) = match &plant {
+        // The true state is recorded; the method gets what the encoders read.
+        let (q, qdot, tip, q_measured): (JointVector, JointVector, Pose, JointVector) = match &*plant {
             Plant::Physics(sim) => {
                 let (q, qdot) = sim.joint_state();
-                (q, qdot, sim.tip_pose())
+                (q, qdot, sim.tip_pose(), sim.measured_joint_state().0)
             }
-            Plant::Kinematic { q, qdot } => (*q, *qdot, model.fk(q)),
+            Plant::Kinematic { q, qdot, .. } => (*q, *qdot, model.fk(q), *q),
         };
         if k % record_steps == 0 || k == total_steps {
             let target = task.path.sample(t).pose;
-            let (clearance_m, contacts) = match &plant {
+            let (clearance_m, contacts, torque_nm) = match &*plant {
                 Plant::Physics(sim) => {
                     let c = sim.clearances();
-                    (c.min_distance_m, c.contacts)
+                    (c.min_distance_m, c.contacts, sim.drive_torques())
                 }
                 Plant::Kinematic { .. } => {
                     let c = model.capsule_clearance(model.kinematics(&q, &mut ws), task.obstacles);
-                    (c.min_distance_m, c.contacts)
+                    (c.min_distance_m, c.contacts, None)
                 }
             };
             let (err_m, ori_err_rad) = planner::math::pose_distance(&target, &tip);
@@ -172,6 +228,7 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
                 psi_rad: q[model.redundancy_joint()],
                 clearance_m,
                 contacts,
+                torque_nm,
             });
         }
         if k == total_steps {
@@ -179,12 +236,13 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
         }
         if k % period_steps == 0 {
             let started = Instant::now();
-            let command = method.command(t, &q).map_err(|e| anyhow::anyhow!("at t = {t:.3} s: {e}"))?;
+            let command =
+                method.command(t, &q_measured).map_err(|e| anyhow::anyhow!("at t = {t:.3} s: {e}"))?;
             record.plan_time_s += started.elapsed().as_secs_f64();
             record.psi_jumps += usize::from(command.psi_jump);
             record.singular_commands += usize::from(command.singular);
             qdot_cmd = command.qdot;
-            match &mut plant {
+            match plant {
                 Plant::Physics(sim) => {
                     sim.command(&qdot_cmd)?;
                 }
@@ -197,17 +255,16 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
                 }
             }
         }
-        match &mut plant {
+        match plant {
             Plant::Physics(sim) => sim.step().map_err(|e| anyhow::anyhow!("at t = {t:.3} s: {e}"))?,
-            Plant::Kinematic { q, qdot } => {
+            Plant::Kinematic { q, qdot, monitor, ticks } => {
+                if k % *ticks == 0 {
+                    monitor.observe(&qdot_cmd);
+                }
                 *q += qdot_cmd * dt;
                 *qdot = qdot_cmd;
             }
         }
     }
-    if let Plant::Physics(sim) = &plant {
-        record.clamped_commands += sim.stats().clamped_commands;
-    }
-    record.completed = true;
     Ok(())
 }

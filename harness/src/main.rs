@@ -95,6 +95,10 @@ enum Command {
         /// `physics` (default) or `kinematic` (exact integration of the commands).
         #[arg(long, default_value = "physics")]
         mode: String,
+        /// Drive of the physics mode: `ideal`, `impedance` or `velocity_pi` (default: the
+        /// scenario's first `[sim] drive`).
+        #[arg(long)]
+        drive: Option<String>,
         /// Output folder.
         #[arg(long, default_value = "results/run")]
         out: PathBuf,
@@ -160,6 +164,31 @@ enum Command {
         /// Length of the exercise [s].
         #[arg(long, default_value_t = 10.0)]
         seconds: f64,
+        /// Release the arm with the drives off instead (gravity, armature and the URDF's joint
+        /// damping and friction only) and record the joints every millisecond.
+        #[arg(long)]
+        passive: bool,
+        /// Start configuration q1,...,q7 of `--passive` [rad] (default: mid-range).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        q0: Option<Vec<f64>>,
+        /// Start velocities of `--passive` [rad/s] (default: at rest).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        qdot0: Option<Vec<f64>>,
+        /// Reflected rotor inertia of every joint [kg m^2].
+        #[arg(long, default_value_t = 0.1)]
+        armature: f64,
+        /// Physics step [s].
+        #[arg(long, default_value_t = 0.001)]
+        physics_step: f64,
+        /// Gravity off.
+        #[arg(long)]
+        no_gravity: bool,
+        /// Leave out the URDF's joint damping and friction.
+        #[arg(long)]
+        no_joint_dynamics: bool,
+        /// `--passive`: CSV of the joints (`t_s` and one column per URDF joint, every ms).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -227,14 +256,54 @@ fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
             let pose = kinematics::pose_from_args(&position, &rotation).map_err(input)?;
             kinematics::ik(&model, &pose, psi, all).map(Output::Json).map_err(|e| (1, e))
         }
-        Command::Run { scenario, method, layout, step_period, via, mode, out } => {
-            commands::run::run(&scenario, method, &layout, step_period, via, &mode, &out).map(Output::Json)
+        Command::Run { scenario, method, layout, step_period, via, mode, drive, out } => {
+            commands::run::run(&commands::run::RunArgs {
+                scenario: &scenario,
+                method,
+                layout: &layout,
+                step_period,
+                via,
+                mode: &mode,
+                drive: drive.as_deref(),
+                out: &out,
+            })
+            .map(Output::Json)
         }
-        Command::Simcheck { robot, seconds } => {
+        Command::Simcheck {
+            robot,
+            seconds,
+            passive,
+            q0,
+            qdot0,
+            armature,
+            physics_step,
+            no_gravity,
+            no_joint_dynamics,
+            out,
+        } => {
             let model = commands::load_robot(&robot).map_err(input)?;
-            commands::simcheck::simcheck(&model, seconds, sim::SimParams::default())
-                .map(Output::Json)
-                .map_err(|e| (1, e))
+            let params = sim::SimParams {
+                armature_kg_m2: armature,
+                dt_s: physics_step,
+                gravity: !no_gravity,
+                joint_dynamics: !no_joint_dynamics,
+                ..sim::SimParams::default()
+            };
+            if passive {
+                let joints = |flag: &str, v: Option<Vec<f64>>, default: planner::JointVector| match v {
+                    Some(v) => kinematics::joint_vector(flag, &v),
+                    None => Ok(default),
+                };
+                let args = commands::simcheck::PassiveArgs {
+                    q0: joints("--q0", q0, sim::exercise::mid_range(&model)).map_err(input)?,
+                    qdot0: joints("--qdot0", qdot0, planner::JointVector::zeros()).map_err(input)?,
+                    seconds,
+                    params,
+                    out,
+                };
+                return commands::simcheck::passive(&model, &args).map(Output::Json).map_err(|e| (1, e));
+            }
+            commands::simcheck::simcheck(&model, seconds, params).map(Output::Json).map_err(|e| (1, e))
         }
         Command::Clear { robot, obstacles, position, rotation, psi_prev, branch, safety_distance_m } => {
             let model = commands::load_robot(&robot).map_err(input)?;

@@ -33,6 +33,7 @@ pub fn series_header() -> Vec<String> {
         }
     }
     h.extend(["psi_rad", "clearance_mm", "contacts"].iter().map(|s| s.to_string()));
+    h.extend((1..=planner::DOF).map(|i| format!("tau{i}_nm")));
     h
 }
 
@@ -46,7 +47,8 @@ pub fn fixed(v: f64, decimals: usize) -> String {
 pub const SERIES_TICK_S: f64 = 0.05;
 
 /// Writes the time series of `record` as CSV to `out`, one row every [`SERIES_TICK_S`]:
-/// positions to 1 nm, angles to 1e-9 rad, errors to 1 nm.
+/// positions to 1 nm, angles to 1e-9 rad, errors to 1 nm, drive torques to 1e-6 N m (empty
+/// where the plant has no modelled torques).
 ///
 /// # Errors
 /// I/O errors.
@@ -78,6 +80,10 @@ pub fn write_series(record: &RunRecord, out: impl Write) -> anyhow::Result<()> {
         row.push(fixed(s.psi_rad, 9));
         row.push(if s.clearance_m.is_finite() { fixed(s.clearance_m * 1e3, 3) } else { String::new() });
         row.push(s.contacts.to_string());
+        match &s.torque_nm {
+            Some(tau) => row.extend(tau.iter().map(|x| fixed(*x, 6))),
+            None => row.extend(std::iter::repeat_n(String::new(), planner::DOF)),
+        }
         w.write_record(&row)?;
     }
     w.flush()?;
@@ -102,6 +108,10 @@ pub fn summary_json(identity: Value, record: &RunRecord, metrics: &Metrics) -> V
         "psi_jumps": record.psi_jumps,
         "singular_commands": record.singular_commands,
         "clamped_commands": record.clamped_commands,
+        "max_torque_ratio": record.max_torque_ratio,
+        "torque_saturations": record.torque_saturations,
+        "accel_limit_violations": record.accel_limit_violations,
+        "jerk_limit_violations": record.jerk_limit_violations,
         "plan_time_us": record.plan_time_s * 1e6,
         "wall_time_s": record.wall_time_s,
         "warnings": record.warnings,

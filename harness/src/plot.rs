@@ -79,8 +79,10 @@ struct RunInfo {
     scenario: String,
     layout: String,
     label: String,
-    mode: String,
+    plant: String,
     period: Option<f64>,
+    /// The `drive_gain_scale` of the run's variant, when it varies.
+    gain_scale: Option<f64>,
     series: PathBuf,
     err_max_mm: Option<f64>,
 }
@@ -451,6 +453,36 @@ pub fn draw_err_vs_period<DB: DrawingBackend>(
     title: &str,
     lines: &[(String, Vec<(f64, f64)>)],
 ) -> Result<(), Err> {
+    draw_err_against(
+        root,
+        &format!("Largest error against the step period: {title}"),
+        "step period T [s]",
+        lines,
+    )
+}
+
+/// Largest error against the drive gain scale (K and D of the impedance drive, Kv and Ki of
+/// the velocity loop, times the scale), one line per method, log scale.
+pub fn draw_err_vs_stiffness<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    lines: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), Err> {
+    draw_err_against(
+        root,
+        &format!("Largest error against drive stiffness: {title}"),
+        "drive_gain_scale (x the robot's K, D)",
+        lines,
+    )
+}
+
+/// Largest error (log scale) against a swept quantity `x_desc`, one line per method.
+fn draw_err_against<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    caption: &str,
+    x_desc: &str,
+    lines: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), Err> {
     root.fill(&WHITE).map_err(de)?;
     let xs = lines.iter().flat_map(|(_, p)| p.iter().map(|x| x.0));
     let xr = range(xs, 0.1);
@@ -462,12 +494,12 @@ pub fn draw_err_vs_period<DB: DrawingBackend>(
     let (lo, hi) = if lo.is_finite() { (lo / 2.0, hi * 2.0) } else { (1e-3, 1.0) };
     let mut chart = ChartBuilder::on(root)
         .margin(12)
-        .caption(format!("Largest error against the step period: {title}"), ("sans-serif", 20))
+        .caption(caption, ("sans-serif", 20))
         .x_label_area_size(36)
         .y_label_area_size(64)
         .build_cartesian_2d(xr, (lo..hi).log_scale())
         .map_err(de)?;
-    chart.configure_mesh().x_desc("step period T [s]").y_desc("err_max [mm]").draw().map_err(de)?;
+    chart.configure_mesh().x_desc(x_desc).y_desc("err_max [mm]").draw().map_err(de)?;
     for (k, (label, pts)) in lines.iter().enumerate() {
         let c = colour(k);
         chart
@@ -559,7 +591,11 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                 scenario: r["scenario"].as_str().unwrap_or_default().to_string(),
                 layout: r["layout"].as_str().unwrap_or_default().to_string(),
                 label: if variant.is_empty() { method.clone() } else { format!("{method} [{variant}]") },
-                mode: r["mode"].as_str().unwrap_or_default().to_string(),
+                plant: r["plant"].as_str().or_else(|| r["mode"].as_str()).unwrap_or_default().to_string(),
+                gain_scale: variant
+                    .split(',')
+                    .find_map(|kv| kv.strip_prefix("drive_gain_scale="))
+                    .and_then(|v| v.parse().ok()),
                 period: r["step_period_s"].as_f64(),
                 series: out.join(r["series"].as_str().unwrap_or_default()),
                 err_max_mm: r["metrics"]["err_max_mm"].as_f64(),
@@ -573,14 +609,14 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
         }
     }
     let mut figures: Vec<Figure> = Vec::new();
-    // Groups by scenario, layout and mode; common runs join every step period.
+    // Groups by scenario, layout and plant; common runs join every step period.
     let mut keys: Vec<(String, String, String)> =
-        runs.iter().map(|r| (r.scenario.clone(), r.layout.clone(), r.mode.clone())).collect();
+        runs.iter().map(|r| (r.scenario.clone(), r.layout.clone(), r.plant.clone())).collect();
     keys.sort();
     keys.dedup();
     for (scenario, layout, mode) in keys {
         let mine: Vec<&RunInfo> =
-            runs.iter().filter(|r| r.scenario == scenario && r.layout == layout && r.mode == mode).collect();
+            runs.iter().filter(|r| r.scenario == scenario && r.layout == layout && r.plant == mode).collect();
         let mut periods: Vec<f64> = mine.iter().filter_map(|r| r.period).collect();
         periods.sort_by(|a, b| b.total_cmp(a));
         periods.dedup();
@@ -672,6 +708,54 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                 caption: format!("Largest error against the step period, {title}"),
             });
         }
+        // Largest error against the drive stiffness, per step period, when the gains vary.
+        for t in &periods {
+            let mut lines: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+            for r in mine.iter().filter(|r| r.period.is_none() || r.period == Some(*t)) {
+                let (Some(scale), Some(e)) = (r.gain_scale, r.err_max_mm) else { continue };
+                let label = r.label.split(" [").next().unwrap_or_default().to_string();
+                let rest: Vec<&str> = r
+                    .label
+                    .split_once(" [")
+                    .map(|(_, v)| {
+                        v.trim_end_matches(']')
+                            .split(',')
+                            .filter(|kv| !kv.starts_with("drive_gain_scale="))
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                let label = if rest.is_empty() { label } else { format!("{label} [{}]", rest.join(",")) };
+                lines.entry(label).or_default().push((scale, e));
+            }
+            if lines.values().any(|p| p.len() > 1) {
+                let lines: Vec<(String, Vec<(f64, f64)>)> = lines
+                    .into_iter()
+                    .map(|(l, mut p)| {
+                        p.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        (l, p)
+                    })
+                    .collect();
+                let tag = format!("T{}", crate::sweep::fmt_period(*t));
+                let title = format!("{scenario}, {layout}, {mode}, T = {} s", crate::sweep::fmt_period(*t));
+                both!(
+                    &dir.join(format!("{tag}_err_vs_stiffness")),
+                    (1000, 550),
+                    draw_err_vs_stiffness,
+                    &title,
+                    &lines
+                )?;
+                figures.push(Figure {
+                    section: section.clone(),
+                    file: format!(
+                        "figures/{}/{}/{}/{tag}_err_vs_stiffness",
+                        safe(&scenario),
+                        safe(&layout),
+                        safe(&mode)
+                    ),
+                    caption: format!("Largest error against drive stiffness, {title}"),
+                });
+            }
+        }
     }
     write_index(out, &figures)?;
     Ok(figures.len() * 2)
@@ -699,8 +783,8 @@ fn write_index(out: &Path, figures: &[Figure]) -> anyhow::Result<()> {
     if let Ok(mut r) = csv::Reader::from_path(&table) {
         let headers = r.headers()?.clone();
         let idx = |n: &str| headers.iter().position(|h| h == n);
-        let (sc, lay, mode, t, m) =
-            (idx("scenario"), idx("layout"), idx("mode"), idx("step_period_s"), idx("method"));
+        let (sc, lay, plant, t, m) =
+            (idx("scenario"), idx("layout"), idx("plant"), idx("step_period_s"), idx("method"));
         let seg_cols: Vec<usize> =
             headers.iter().enumerate().filter(|(_, h)| h.starts_with("seg")).map(|(i, _)| i).collect();
         let tail: Vec<usize> = ["err_max_mm", "err_mean_mm", "min_clearance_mm", "contacts", "status"]
@@ -711,12 +795,16 @@ fn write_index(out: &Path, figures: &[Figure]) -> anyhow::Result<()> {
         for rec in r.records() {
             let rec = rec?;
             let get = |i: Option<usize>| i.and_then(|i| rec.get(i)).unwrap_or("").to_string();
-            let group = format!("{}, layout {}, T = {} s, {}", get(sc), get(lay), get(t), get(mode));
+            let group = format!("{}, layout {}, T = {} s", get(sc), get(lay), get(t));
             if group != current {
                 if !current.is_empty() {
                     html.push_str("</table>\n");
                 }
-                let _ = writeln!(html, "<h3>{}</h3>\n<table>\n<tr><th>method</th>", html_escape(&group));
+                let _ = writeln!(
+                    html,
+                    "<h3>{}</h3>\n<table>\n<tr><th>method</th><th>plant</th>",
+                    html_escape(&group)
+                );
                 for (k, _) in seg_cols.iter().enumerate() {
                     let _ = write!(html, "<th>{}</th>", k + 1);
                 }
@@ -725,7 +813,8 @@ fn write_index(out: &Path, figures: &[Figure]) -> anyhow::Result<()> {
                 );
                 current = group;
             }
-            let _ = write!(html, "<tr><td>{}</td>", html_escape(&get(m)));
+            let _ =
+                write!(html, "<tr><td>{}</td><td>{}</td>", html_escape(&get(m)), html_escape(&get(plant)));
             for &i in seg_cols.iter().chain(&tail) {
                 let v = rec.get(i).unwrap_or("");
                 let shown = if v.contains('.') {

@@ -199,6 +199,49 @@ pub enum MotorModelName {
     Force,
 }
 
+/// A drive model name in a scenario (`ideal`, `impedance`, `velocity_pi`).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct DriveName(pub sim::DriveKind);
+impl<'de> Deserialize<'de> for DriveName {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        match s.as_str() {
+            "ideal" => Ok(Self(sim::DriveKind::Ideal)),
+            "impedance" => Ok(Self(sim::DriveKind::Impedance)),
+            "velocity_pi" => Ok(Self(sim::DriveKind::VelocityPi)),
+            other => Err(de::Error::custom(format!(
+                "unknown drive {other:?}; expected \"ideal\", \"impedance\" or \"velocity_pi\""
+            ))),
+        }
+    }
+}
+impl fmt::Debug for DriveName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0.name())
+    }
+}
+
+/// A command interface name in a scenario (`direct`, `rate_limited`).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct InterfaceName(pub sim::Interface);
+impl<'de> Deserialize<'de> for InterfaceName {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        match s.as_str() {
+            "direct" => Ok(Self(sim::Interface::Direct)),
+            "rate_limited" => Ok(Self(sim::Interface::RateLimited)),
+            other => Err(de::Error::custom(format!(
+                "unknown interface {other:?}; expected \"direct\" or \"rate_limited\""
+            ))),
+        }
+    }
+}
+impl fmt::Debug for InterfaceName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0.name())
+    }
+}
+
 /// `[sim]`: simulator parameters; every key may be a list (a sweep axis).
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -217,6 +260,20 @@ pub struct SimSection {
     pub armature_kg_m2: Option<OneOrMany<f64>>,
     /// Gravity (default true).
     pub gravity: Option<OneOrMany<bool>>,
+    /// `ideal`, `impedance` or `velocity_pi` (default ideal).
+    pub drive: Option<OneOrMany<DriveName>>,
+    /// `direct` or `rate_limited` (default direct).
+    pub interface: Option<OneOrMany<InterfaceName>>,
+    /// Drive and interface tick [s] (default 0.001).
+    pub drive_period_s: Option<OneOrMany<f64>>,
+    /// Command latency [s] (default 0).
+    pub command_delay_s: Option<OneOrMany<f64>>,
+    /// Encoder noise standard deviation [rad] (default 0).
+    pub joint_noise_rad: Option<OneOrMany<f64>>,
+    /// Seed of the encoder noise (default 0).
+    pub noise_seed: Option<OneOrMany<u64>>,
+    /// Scale on the drive gains (default 1).
+    pub drive_gain_scale: Option<OneOrMany<f64>>,
     /// Recording tick [s] (default 0.01).
     pub record_tick_s: Option<f64>,
 }
@@ -362,8 +419,16 @@ impl Scenario {
         for settings in scenario.method_settings_axis() {
             settings.1.validate().map_err(|(key, reason)| anyhow!("{}: {reason}", at("method", key)))?;
         }
-        for (_, sim) in scenario.sim_axis() {
-            sim.validate().map_err(|e| anyhow!("{}: {e}", at("sim", "")))?;
+        // Every combination of the simulator's settings is built once here, so that bad values
+        // and unstable drive gains are refused when the file loads, with the key's line.
+        for (_, params) in scenario.sim_axis() {
+            if let Err(e) = sim::Sim::new(&scenario.model, &[], params) {
+                let key = match &e {
+                    sim::SimError::InvalidParameter { key, .. } => *key,
+                    _ => "",
+                };
+                bail!("{}: {e}", at("sim", key));
+            }
         }
         Ok(scenario)
     }
@@ -494,6 +559,22 @@ impl Scenario {
             s.armature_kg_m2 = v
         });
         out = axis(out, "gravity", m.gravity.as_ref(), d.gravity, |s, v| s.gravity = v);
+        out = axis(out, "drive", m.drive.as_ref(), DriveName(d.drive), |s, v| s.drive = v.0);
+        out = axis(out, "interface", m.interface.as_ref(), InterfaceName(d.interface), |s, v| {
+            s.interface = v.0
+        });
+        out = axis(out, "drive_period_s", m.drive_period_s.as_ref(), d.drive_period_s, |s, v| {
+            s.drive_period_s = v
+        });
+        out = axis(out, "command_delay_s", m.command_delay_s.as_ref(), d.command_delay_s, |s, v| {
+            s.command_delay_s = v
+        });
+        out = axis(out, "joint_noise_rad", m.joint_noise_rad.as_ref(), d.joint_noise_rad, |s, v| {
+            s.joint_noise_rad = v
+        });
+        out = axis(out, "noise_seed", m.noise_seed.as_ref(), d.noise_seed, |s, v| s.noise_seed = v);
+        out =
+            axis(out, "drive_gain_scale", m.drive_gain_scale.as_ref(), d.gain_scale, |s, v| s.gain_scale = v);
         out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
     }
 

@@ -30,6 +30,9 @@ pub struct RunPlan {
     pub sim: sim::SimParams,
     /// Physics or kinematic.
     pub mode: Mode,
+    /// What moved the arm: `kinematic`, `physics` (the ideal drive) or `physics-<drive>`
+    /// (`physics-impedance`, `physics-velocity_pi`); one column of Table 5.
+    pub plant: String,
     /// The settings that vary and matter for this method, `key=value,...` (may be empty).
     pub variant: String,
     /// Readable unique key: scenario/layout/method/T/variant/mode; the sort order.
@@ -59,7 +62,8 @@ fn keep_relevant(method: MethodKind, label: &str) -> String {
 }
 
 /// A `--filter` expression: comma-separated `key=pattern` terms that must all match, where
-/// a pattern may use `*`. Keys: scenario, robot, layout, method, step_period_s, variant, mode.
+/// a pattern may use `*`. Keys: scenario, robot, layout, method, step_period_s, variant, mode,
+/// plant.
 #[derive(Clone, Debug, Default)]
 pub struct Filter {
     terms: Vec<(String, String)>,
@@ -91,7 +95,8 @@ impl Filter {
     /// # Errors
     /// Terms without `=` or with unknown keys.
     pub fn parse(text: &str) -> anyhow::Result<Self> {
-        const KEYS: [&str; 7] = ["scenario", "robot", "layout", "method", "step_period_s", "variant", "mode"];
+        const KEYS: [&str; 8] =
+            ["scenario", "robot", "layout", "method", "step_period_s", "variant", "mode", "plant"];
         let mut terms = Vec::new();
         for term in text.split(',').filter(|t| !t.trim().is_empty()) {
             let (k, v) =
@@ -107,6 +112,16 @@ impl Filter {
 
     fn accepts(&self, fields: &[(&str, String)]) -> bool {
         self.terms.iter().all(|(k, pattern)| fields.iter().any(|(fk, fv)| fk == k && glob(pattern, fv)))
+    }
+}
+
+/// The plant of a run: `kinematic`, `physics` (the ideal drive, the reference) or
+/// `physics-<drive>`.
+pub fn plant_name(mode: Mode, drive: sim::DriveKind) -> String {
+    match (mode, drive) {
+        (Mode::Kinematic, _) => "kinematic".into(),
+        (Mode::Physics, sim::DriveKind::Ideal) => "physics".into(),
+        (Mode::Physics, d) => format!("physics-{}", d.name()),
     }
 }
 
@@ -134,19 +149,25 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
                         for (slabel, simp) in sc.sim_axis() {
                             for mode in sc.modes() {
                                 let mut variant = keep_relevant(method, &mlabel);
+                                // The drive is the plant's name, not part of the variant.
+                                let slabel: Vec<&str> = slabel
+                                    .split(',')
+                                    .filter(|kv| !kv.is_empty() && !kv.starts_with("drive="))
+                                    .collect();
                                 if mode == Mode::Physics && !slabel.is_empty() {
                                     if !variant.is_empty() {
                                         variant.push(',');
                                     }
-                                    variant.push_str(&slabel);
+                                    variant.push_str(&slabel.join(","));
                                 }
+                                let plant = plant_name(mode, simp.drive);
                                 let t = period.map_or_else(|| "-".to_string(), fmt_period);
                                 let key = format!(
                                     "{}/{layout}/{}/{t}/{}/{}",
                                     sc.name,
                                     method.name(),
                                     if variant.is_empty() { "default" } else { &variant },
-                                    mode.name()
+                                    plant
                                 );
                                 let fields = [
                                     ("scenario", sc.name.clone()),
@@ -156,6 +177,7 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
                                     ("step_period_s", t.clone()),
                                     ("variant", variant.clone()),
                                     ("mode", mode.name().to_string()),
+                                    ("plant", plant.clone()),
                                 ];
                                 if !filter.accepts(&fields) || plans.iter().any(|p| p.key == key) {
                                     continue;
@@ -170,6 +192,7 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
                                     settings,
                                     sim: simp,
                                     mode,
+                                    plant,
                                     variant,
                                     key,
                                     id,

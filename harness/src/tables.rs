@@ -15,7 +15,7 @@ use crate::scenario::Scenario;
 use crate::sweep::{RunResult, fmt_period};
 
 /// Columns of `runs.csv`.
-pub const RUNS_COLUMNS: [&str; 22] = [
+pub const RUNS_COLUMNS: [&str; 27] = [
     "run_id",
     "scenario",
     "robot",
@@ -23,6 +23,7 @@ pub const RUNS_COLUMNS: [&str; 22] = [
     "method",
     "variant",
     "mode",
+    "plant",
     "step_period_s",
     "segment",
     "err_max_mm",
@@ -37,6 +38,10 @@ pub const RUNS_COLUMNS: [&str; 22] = [
     "completed",
     "collision_free",
     "limits_respected",
+    "max_torque_ratio",
+    "torque_saturations",
+    "accel_limit_violations",
+    "jerk_limit_violations",
     "error",
 ];
 
@@ -75,12 +80,17 @@ pub fn write_runs_csv(path: &Path, results: &[RunResult], scenarios: &[Scenario]
             r.plan.method.name().to_string(),
             r.plan.variant.clone(),
             r.plan.mode.name().to_string(),
+            r.plan.plant.clone(),
             period_cell(r),
         ];
         let tail = vec![
             r.metrics.completed.to_string(),
             r.metrics.collision_free.to_string(),
             r.metrics.limits_respected.to_string(),
+            r.record.max_torque_ratio.map_or_else(String::new, |v| fixed(v, 6)),
+            r.record.torque_saturations.to_string(),
+            r.record.accel_limit_violations.to_string(),
+            r.record.jerk_limit_violations.to_string(),
             r.record.error.clone().unwrap_or_default().replace('\n', " "),
         ];
         let rows = r
@@ -102,12 +112,12 @@ pub fn write_runs_csv(path: &Path, results: &[RunResult], scenarios: &[Scenario]
     Ok(())
 }
 
-/// One table of Table 5: a scenario, layout, mode and step period.
+/// One table of Table 5: a scenario, layout and step period; its rows are the methods (and
+/// variants) on every plant, so that the kinematic and the physics errors sit side by side.
 struct Group<'a> {
     scenario: &'a str,
     robot: &'a str,
     layout: &'a str,
-    mode: &'static str,
     period: f64,
     segments: usize,
     rows: Vec<&'a RunResult>,
@@ -121,8 +131,17 @@ fn method_label(r: &RunResult) -> String {
     }
 }
 
+/// Kinematic first, then the ideal drive, then the others by name.
+fn plant_order(plant: &str) -> u8 {
+    match plant {
+        "kinematic" => 0,
+        "physics" => 1,
+        _ => 2,
+    }
+}
+
 fn groups<'a>(results: &'a [RunResult], scenarios: &'a [Scenario]) -> Vec<Group<'a>> {
-    let mut map: BTreeMap<(usize, String, &'static str, String), Group<'a>> = BTreeMap::new();
+    let mut map: BTreeMap<(usize, String, String), Group<'a>> = BTreeMap::new();
     for (si, sc) in scenarios.iter().enumerate() {
         let mine: Vec<&RunResult> = results.iter().filter(|r| r.plan.scenario == si).collect();
         let periods: Vec<f64> = sc.step_periods_s();
@@ -132,13 +151,12 @@ fn groups<'a>(results: &'a [RunResult], scenarios: &'a [Scenario]) -> Vec<Group<
                 None => periods.clone(),
             };
             for t in ps {
-                let key = (si, r.plan.layout.clone(), r.plan.mode.name(), fmt_period(t));
+                let key = (si, r.plan.layout.clone(), fmt_period(t));
                 map.entry(key)
                     .or_insert_with(|| Group {
                         scenario: &sc.name,
                         robot: sc.model.name(),
                         layout: &r.plan.layout,
-                        mode: r.plan.mode.name(),
                         period: t,
                         segments: sc.file.task.teaching_points,
                         rows: Vec::new(),
@@ -149,14 +167,19 @@ fn groups<'a>(results: &'a [RunResult], scenarios: &'a [Scenario]) -> Vec<Group<
         }
     }
     let mut out: Vec<Group<'a>> = map.into_values().collect();
-    // Longest step period first within a scenario, layout and mode (the paper's 0.75 s on top).
+    // Longest step period first within a scenario and layout (the paper's 0.75 s on top).
     out.sort_by(|a, b| {
-        (a.scenario, a.layout, a.mode)
-            .cmp(&(b.scenario, b.layout, b.mode))
-            .then(b.period.total_cmp(&a.period))
+        (a.scenario, a.layout).cmp(&(b.scenario, b.layout)).then(b.period.total_cmp(&a.period))
     });
     for g in &mut out {
-        g.rows.sort_by(|a, b| (a.plan.method, &a.plan.variant).cmp(&(b.plan.method, &b.plan.variant)));
+        g.rows.sort_by(|a, b| {
+            (a.plan.method, &a.plan.variant, plant_order(&a.plan.plant), &a.plan.plant).cmp(&(
+                b.plan.method,
+                &b.plan.variant,
+                plant_order(&b.plan.plant),
+                &b.plan.plant,
+            ))
+        });
     }
     out
 }
@@ -177,7 +200,7 @@ pub fn write_table5(
     let max_segments = groups.iter().map(|g| g.segments).max().unwrap_or(8);
     let mut w =
         csv::Writer::from_path(csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?;
-    let mut header: Vec<String> = ["scenario", "robot", "layout", "mode", "step_period_s", "method"]
+    let mut header: Vec<String> = ["scenario", "robot", "layout", "step_period_s", "method", "plant"]
         .iter()
         .map(|s| s.to_string())
         .collect();
@@ -192,15 +215,14 @@ pub fn write_table5(
     for g in &groups {
         let _ = writeln!(
             md,
-            "\n## {} ({}), layout `{}`, T = {} s, {}\n",
+            "\n## {} ({}), layout `{}`, T = {} s\n",
             g.scenario,
             g.robot,
             g.layout,
             fmt_period(g.period),
-            g.mode
         );
-        let mut line = String::from("| method |");
-        let mut rule = String::from("| --- |");
+        let mut line = String::from("| method | plant |");
+        let mut rule = String::from("| --- | --- |");
         for k in 1..=g.segments {
             let _ = write!(line, " {k} |");
             rule.push_str(" ---: |");
@@ -214,11 +236,11 @@ pub fn write_table5(
                 g.scenario.to_string(),
                 g.robot.to_string(),
                 g.layout.to_string(),
-                g.mode.to_string(),
                 fmt_period(g.period),
                 method_label(r),
+                r.plan.plant.clone(),
             ];
-            let mut mdrow = format!("| {} |", method_label(r));
+            let mut mdrow = format!("| {} | {} |", method_label(r), r.plan.plant);
             for k in 0..max_segments {
                 let cell = match r.metrics.segments.get(k) {
                     Some(s) if ok => fixed(s.err_max_mm, 6),
@@ -298,12 +320,17 @@ pub fn summary(
                 "method": r.plan.method.name(),
                 "variant": r.plan.variant,
                 "mode": r.plan.mode.name(),
+                "plant": r.plan.plant,
                 "step_period_s": r.plan.step_period_s,
                 "series": format!("series/{}", crate::sweep::series_name(&r.plan)),
                 "metrics": r.metrics,
                 "psi_jumps": r.record.psi_jumps,
                 "singular_commands": r.record.singular_commands,
                 "clamped_commands": r.record.clamped_commands,
+                "max_torque_ratio": r.record.max_torque_ratio,
+                "torque_saturations": r.record.torque_saturations,
+                "accel_limit_violations": r.record.accel_limit_violations,
+                "jerk_limit_violations": r.record.jerk_limit_violations,
                 "plan_time_us": r.record.plan_time_s * 1e6,
                 "wall_time_s": r.record.wall_time_s,
                 "warnings": r.record.warnings,

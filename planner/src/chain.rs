@@ -59,6 +59,16 @@ impl JointLimits {
     }
 }
 
+/// Passive joint dynamics from the URDF `<dynamics>` tag (zero when absent).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointDynamics {
+    /// Viscous damping [N m s/rad or N s/m]: a torque of `-damping * velocity`.
+    pub damping: f64,
+    /// Dry (Coulomb) friction [N m or N]: the torque needed to start the joint moving, and
+    /// the torque that opposes its motion.
+    pub friction: f64,
+}
+
 /// Mass properties of a body, in the body's frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertial {
@@ -91,6 +101,8 @@ pub struct ChainJoint {
     pub joint_type: JointType,
     /// Position, velocity and effort limits.
     pub limits: JointLimits,
+    /// Viscous damping and dry friction.
+    pub dynamics: JointDynamics,
     /// Joint frame in the frame of the previous body (fixed joints in between folded in).
     pub parent_from_joint: Pose,
     /// Joint axis in the joint frame (unit).

@@ -35,7 +35,7 @@ pub mod redundancy;
 pub mod settings;
 pub mod velocity;
 
-pub use chain::{Chain, DOF, JointLimits, JointType, JointVector, LinkSegment, Pose};
+pub use chain::{Chain, DOF, JointDynamics, JointLimits, JointType, JointVector, LinkSegment, Pose};
 pub use decompose::{Plane, PlaneRoll, Role};
 pub use error::{Error, Result};
 pub use fk::{Jacobian, Kinematics};

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Rotation3, Translation3, Unit, Vector3};
 
-use crate::chain::{Body, Chain, ChainJoint, Inertial, JointLimits, JointType, Pose};
+use crate::chain::{Body, Chain, ChainJoint, Inertial, JointDynamics, JointLimits, JointType, Pose};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::settings::RobotSettings;
@@ -215,6 +215,18 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) ->
                 reason: format!("lower limit {lower} above upper limit {upper}"),
             });
         }
+        let dynamics = match &j.dynamics {
+            Some(d) => JointDynamics { damping: d.damping, friction: d.friction },
+            None => JointDynamics::default(),
+        };
+        for (what, value) in [("damping", dynamics.damping), ("friction", dynamics.friction)] {
+            if !(value >= 0.0 && value.is_finite()) {
+                return Err(Error::UnsupportedJoint {
+                    joint: j.name.clone(),
+                    reason: format!("<dynamics {what}> must be a finite value >= 0, got {value}"),
+                });
+            }
+        }
         let finished = std::mem::replace(&mut body, BodyBuilder::new(child)).finish();
         match joints.last_mut() {
             Some(prev) => prev.child = finished,
@@ -224,6 +236,7 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) ->
             name: j.name.clone(),
             joint_type,
             limits: JointLimits { lower, upper, velocity: j.limit.velocity, effort: j.limit.effort },
+            dynamics,
             parent_from_joint: pending * origin,
             axis,
             // Replaced by the finished body when the next actuated joint (or the end) comes.

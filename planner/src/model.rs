@@ -5,7 +5,7 @@ use crate::chain::{Chain, ChainJoint, DOF, JointLimits, JointVector, Pose};
 use crate::decompose::{Decomposition, Plane, Role, decompose};
 use crate::error::{Error, Result};
 use crate::ik::IkSolver;
-use crate::settings::RobotSettings;
+use crate::settings::{DriveSettings, RobotSettings};
 
 /// Kinematic model of one serial 7-DOF arm, decomposed into configuration planes.
 #[derive(Clone, Debug)]
@@ -14,6 +14,7 @@ pub struct Model {
     pub(crate) decomposition: Decomposition,
     pub(crate) redundancy_joint: usize,
     pub(crate) link_radius_m: f64,
+    pub(crate) drive: DriveSettings,
     /// The closed-form solver, or why this structure has none.
     pub(crate) ik: std::result::Result<IkSolver, String>,
 }
@@ -45,7 +46,14 @@ impl Model {
         let decomposition = decompose(&chain, settings.planes.as_deref())?;
         let (zero_frames, tip0) = chain.zero_frames();
         let ik = IkSolver::new(&chain.joints, &zero_frames, tip0, redundancy_joint);
-        Ok(Self { chain, decomposition, redundancy_joint, link_radius_m: settings.link_radius_m, ik })
+        Ok(Self {
+            chain,
+            decomposition,
+            redundancy_joint,
+            link_radius_m: settings.link_radius_m,
+            drive: settings.drive,
+            ik,
+        })
     }
 
     /// Robot name from the URDF.
@@ -96,6 +104,12 @@ impl Model {
     /// Capsule radius around every link segment [m].
     pub fn link_radius_m(&self) -> f64 {
         self.link_radius_m
+    }
+
+    /// The `[drive]` section of the robot settings (gains and interface limits the simulator
+    /// uses; the planner does not).
+    pub fn drive_settings(&self) -> &DriveSettings {
+        &self.drive
     }
 
     /// Whether `q` lies inside every joint's position limits.

@@ -9,6 +9,9 @@
 //! # base_link = "cp7_base"           # optional; default: the URDF's root link
 //! # planes = [["cp7_joint1", "cp7_joint2", "cp7_joint3"], ["cp7_joint4"], ...]
 //! #                                  # optional override of the plane grouping
+//!
+//! [drive]                            # optional: the drives and command interface (all optional,
+//! impedance_stiffness_nm_rad = [...] # one value per joint; defaults: `sim::drive` docs)
 //! ```
 
 use serde::Deserialize;
@@ -31,6 +34,48 @@ pub struct RobotSettings {
     /// with a fixed twist. Use it when the automatic decomposition is ambiguous.
     #[serde(default)]
     pub planes: Option<Vec<Vec<String>>>,
+    /// Drive gains and command-interface limits of the simulated robot (`[drive]`); every key
+    /// is optional, and the simulator documents the default rule of each.
+    #[serde(default)]
+    pub drive: DriveSettings,
+}
+
+/// `[drive]` of a robot settings file: per-joint gains of the simulated drives and limits of
+/// the command interface, in chain order. The planner does not use them; they describe the
+/// robot's hardware, so they live with the robot. Every value must be finite and positive.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSettings {
+    /// Joint impedance stiffness K [N m/rad] of the `impedance` drive.
+    pub impedance_stiffness_nm_rad: Option<[f64; 7]>,
+    /// Joint impedance damping D [N m s/rad] of the `impedance` drive.
+    pub impedance_damping_nm_s_rad: Option<[f64; 7]>,
+    /// Proportional velocity gain Kv [N m s/rad] of the `velocity_pi` drive.
+    pub velocity_gain_nm_s_rad: Option<[f64; 7]>,
+    /// Integral gain Ki [N m/rad] of the `velocity_pi` drive (on the integral of the velocity
+    /// error, which is an angle).
+    pub velocity_integral_gain_nm_rad: Option<[f64; 7]>,
+    /// Velocity limits of the `rate_limited` interface [rad/s] (default: the URDF's).
+    pub velocity_limit_rad_s: Option<[f64; 7]>,
+    /// Acceleration limits of the command interface [rad/s^2].
+    pub acceleration_limit_rad_s2: Option<[f64; 7]>,
+    /// Jerk limits of the command interface [rad/s^3].
+    pub jerk_limit_rad_s3: Option<[f64; 7]>,
+}
+
+impl DriveSettings {
+    /// Every key with its values, for validation and reports.
+    pub fn entries(&self) -> [(&'static str, Option<[f64; 7]>); 7] {
+        [
+            ("impedance_stiffness_nm_rad", self.impedance_stiffness_nm_rad),
+            ("impedance_damping_nm_s_rad", self.impedance_damping_nm_s_rad),
+            ("velocity_gain_nm_s_rad", self.velocity_gain_nm_s_rad),
+            ("velocity_integral_gain_nm_rad", self.velocity_integral_gain_nm_rad),
+            ("velocity_limit_rad_s", self.velocity_limit_rad_s),
+            ("acceleration_limit_rad_s2", self.acceleration_limit_rad_s2),
+            ("jerk_limit_rad_s3", self.jerk_limit_rad_s3),
+        ]
+    }
 }
 
 impl RobotSettings {
@@ -46,6 +91,12 @@ impl RobotSettings {
                 "line {line}: key `link_radius_m` must be a positive length [m], got {}",
                 settings.link_radius_m
             ));
+        }
+        for (key, values) in settings.drive.entries() {
+            if let Some(v) = values.iter().flatten().find(|v| !(v.is_finite() && **v > 0.0)) {
+                let line = key_line(text, key).unwrap_or(0);
+                return Err(format!("line {line}: key `drive.{key}`: every value must be positive, got {v}"));
+            }
         }
         Ok(settings)
     }
@@ -125,6 +176,21 @@ mod tests {
         let text = "tip_link = \"a\"\nredundancy_joint = \"j\"\nlink_radius_m = -1.0\n";
         let err = RobotSettings::from_toml(text).unwrap_err();
         assert!(err.contains("line 3") && err.contains("link_radius_m"), "{err}");
+    }
+
+    #[test]
+    fn drive_gains_need_seven_positive_values() {
+        let base = "tip_link = \"a\"\nredundancy_joint = \"j\"\nlink_radius_m = 0.05\n[drive]\n";
+        let err = RobotSettings::from_toml(&format!("{base}jerk_limit_rad_s3 = [1.0, 2.0]\n")).unwrap_err();
+        assert!(err.contains("line 5") && err.contains("jerk_limit_rad_s3"), "{err}");
+        let err =
+            RobotSettings::from_toml(&format!("{base}impedance_stiffness_nm_rad = [1, 2, 3, 4, 5, 6, -7]\n"))
+                .unwrap_err();
+        assert!(err.contains("line 5") && err.contains("-7"), "{err}");
+        let ok =
+            RobotSettings::from_toml(&format!("{base}impedance_stiffness_nm_rad = [1, 2, 3, 4, 5, 6, 7]\n"))
+                .unwrap();
+        assert_eq!(ok.drive.impedance_stiffness_nm_rad.unwrap()[6], 7.0);
     }
 
     #[test]

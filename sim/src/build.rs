@@ -8,7 +8,7 @@ use rapier3d_f64::prelude::*;
 
 use crate::convert::{pose_to, vec_to};
 use crate::error::SimError;
-use crate::params::{MotorModel as OurMotorModel, SimParams};
+use crate::params::{DriveKind, MotorModel as OurMotorModel, SimParams};
 
 /// Density of the aluminium shells that stand in for missing `<inertial>` tags [kg/m^3].
 pub(crate) const ALUMINIUM_DENSITY: f64 = 2700.0;
@@ -60,20 +60,29 @@ pub(crate) fn shell_inertial(segment: Option<&LinkSegment>, radius: f64) -> Iner
     }
 }
 
-fn mass_properties(i: &Inertial) -> MassProperties {
-    let m = &i.inertia_body;
-    let inertia = rapier3d_f64::math::Matrix::from_cols_array(&[
-        m[(0, 0)],
-        m[(1, 0)],
-        m[(2, 0)],
-        m[(0, 1)],
-        m[(1, 1)],
-        m[(2, 1)],
-        m[(0, 2)],
-        m[(1, 2)],
-        m[(2, 2)],
-    ]);
-    MassProperties::with_inertia_matrix(vec_to(&i.com_body), i.mass_kg, inertia)
+/// rapier's mass properties for `i`, with the principal axes computed here.
+///
+/// Not `MassProperties::with_inertia_matrix`: its 3x3 eigensolver (glamx 0.3's
+/// `SymmetricEigen3`, an adaptation of Eberly's) always starts from the smallest eigenvalue,
+/// and when that one is double (a body whose two smaller principal moments are equal, like a
+/// short fat cylinder or the Panda's derived link shells) it returns the x axis as its
+/// eigenvector whatever the tensor, so the principal frame comes out rotated by 90 degrees.
+/// On the Panda that moved J5 by 2.7e-2 rad in 0.3 s against Pinocchio (README, "Dynamics you
+/// can trust"; regression test `issue_10_principal_axes_survive_repeated_moments`).
+pub(crate) fn mass_properties(i: &Inertial) -> MassProperties {
+    let eigen = nalgebra::SymmetricEigen::new(i.inertia_body);
+    let mut axes = eigen.eigenvectors;
+    if axes.determinant() < 0.0 {
+        axes.set_column(2, &(-axes.column(2)));
+    }
+    let frame = UnitQuaternion::from_matrix(&axes);
+    let principal = eigen.eigenvalues.map(|e| e.max(0.0));
+    MassProperties::with_principal_inertia_frame(
+        vec_to(&i.com_body),
+        i.mass_kg,
+        vec_to(&principal),
+        rapier3d_f64::math::Rotation::from_xyzw(frame.i, frame.j, frame.k, frame.w),
+    )
 }
 
 /// Rotation taking the x axis onto `axis` (rapier's revolute joints turn about local x).
@@ -83,7 +92,9 @@ fn align_x_to(axis: &Vector3<f64>) -> Pose {
     Pose::from_parts(Translation3::identity(), r.to_rotation_matrix())
 }
 
-fn body_inertial(
+/// The body's URDF inertial, or (recording the link in `missing`) the aluminium shell around
+/// its link capsule.
+pub(crate) fn body_inertial_or_shell(
     body: &Body,
     segment: Option<&LinkSegment>,
     radius: f64,
@@ -96,6 +107,17 @@ fn body_inertial(
             shell_inertial(segment, radius)
         }
     }
+}
+
+/// The one warning about derived inertials, if any link lacks its `<inertial>`.
+pub(crate) fn shell_missing_warning(robot: &str, missing: &[String]) -> Option<String> {
+    (!missing.is_empty()).then(|| {
+        format!(
+            "{robot}: no <inertial> on {}; masses and inertias derived from {:.0} mm aluminium shells around the link capsules",
+            missing.join(", "),
+            SHELL_THICKNESS * 1e3
+        )
+    })
 }
 
 pub(crate) fn build(model: &Model, obstacles: &[Obstacle], params: &SimParams) -> Result<Built, SimError> {
@@ -122,7 +144,7 @@ pub(crate) fn build(model: &Model, obstacles: &[Obstacle], params: &SimParams) -
             });
         }
         let segment = segments.iter().find(|s| s.body == i);
-        let inertial = body_inertial(&joint.child, segment, radius, &mut missing);
+        let inertial = body_inertial_or_shell(&joint.child, segment, radius, &mut missing);
         total_mass_kg += inertial.mass_kg;
         let rb = RigidBodyBuilder::dynamic()
             .pose(pose_to(&zero_frames[i]))
@@ -142,15 +164,7 @@ pub(crate) fn build(model: &Model, obstacles: &[Obstacle], params: &SimParams) -
         }
         bodies.push(handle);
     }
-    let mut warnings = Vec::new();
-    if !missing.is_empty() {
-        warnings.push(format!(
-            "{}: no <inertial> on {}; masses and inertias derived from {:.0} mm aluminium shells around the link capsules",
-            chain.robot,
-            missing.join(", "),
-            SHELL_THICKNESS * 1e3
-        ));
-    }
+    let warnings: Vec<String> = shell_missing_warning(&chain.robot, &missing).into_iter().collect();
 
     let model_choice = match params.motor_model {
         OurMotorModel::AccelerationBased => MotorModel::AccelerationBased,
@@ -159,13 +173,18 @@ pub(crate) fn build(model: &Model, obstacles: &[Obstacle], params: &SimParams) -
     let mut joints = Vec::with_capacity(bodies.len());
     for (i, joint) in chain.joints.iter().enumerate() {
         let align = align_x_to(&joint.axis.into_inner());
-        let mut data = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+        let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
             .local_frame1(pose_to(&(joint.parent_from_joint * align)))
-            .local_frame2(pose_to(&align))
-            .motor_model(JointAxis::AngX, model_choice)
-            .motor_velocity(JointAxis::AngX, 0.0, params.motor_damping)
-            .motor_max_force(JointAxis::AngX, joint.limits.effort)
-            .build();
+            .local_frame2(pose_to(&align));
+        // Only the ideal drive is a rapier motor (a stiff velocity constraint); the other
+        // drives apply their torques themselves (`drive`), and the passive arm has none.
+        if params.drive == DriveKind::Ideal {
+            builder = builder
+                .motor_model(JointAxis::AngX, model_choice)
+                .motor_velocity(JointAxis::AngX, 0.0, params.motor_damping)
+                .motor_max_force(JointAxis::AngX, joint.limits.effort);
+        }
+        let mut data = builder.build();
         if joint.limits.lower.is_finite() && joint.limits.upper.is_finite() {
             data.set_limits(JointAxis::AngX, [joint.limits.lower, joint.limits.upper]);
         }
@@ -181,6 +200,33 @@ pub(crate) fn build(model: &Model, obstacles: &[Obstacle], params: &SimParams) -
     if let Some((mb, _)) = joints.first().and_then(|h| world.multibody_joints.get_mut(*h)) {
         mb.set_self_contacts_enabled(false);
         mb.armature_mut().fill(params.armature_kg_m2);
+        // rapier gives every joint a viscous damping of 0.1 N m s/rad nobody asked for
+        // (`default_damping`, FINDINGS.md): on the iiwa's light link 7 it alone moved the
+        // passive arm 0.6 rad away from Pinocchio in 0.3 s. The URDF's own `<dynamics>` go
+        // there instead: damping implicitly (rapier adds `dt * damping` to the mass matrix
+        // diagonal), friction as rapier's dry-friction constraint (MuJoCo's `frictionloss`).
+        // The multibody's dofs are the chain's joints in order (fixed root, one dof each).
+        // Until rapier settles the root type at the first step, the fixed root still counts
+        // as 6 free dofs in front of the joints' (`update_root_type`): address the joints
+        // from the end.
+        let offset =
+            mb.damping().len().checked_sub(chain.joints.len()).ok_or_else(|| SimError::UnsupportedJoint {
+                joint: chain.joints[0].name.clone(),
+                reason: format!(
+                    "the multibody has {} degrees of freedom for {} joints",
+                    mb.damping().len(),
+                    chain.joints.len()
+                ),
+            })?;
+        for (i, joint) in chain.joints.iter().enumerate() {
+            let (damping, friction) = if params.joint_dynamics {
+                (joint.dynamics.damping, joint.dynamics.friction)
+            } else {
+                (0.0, 0.0)
+            };
+            mb.damping_mut()[offset + i] = damping;
+            mb.frictions_mut()[offset + i] = friction;
+        }
     }
     for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
         let h = part.half_extents;
@@ -198,4 +244,46 @@ pub(crate) fn build(model: &Model, obstacles: &[Obstacle], params: &SimParams) -
         .map(|s| Capsule { body: s.body, start_body: s.start_body, end_body: s.end_body })
         .collect();
     Ok(Built { world, bodies, joints, capsules, warnings, total_mass_kg })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tensor rapier will use: its principal frame and moments put back together.
+    fn reconstructed(i: &Inertial) -> Matrix3<f64> {
+        let mp = mass_properties(i);
+        let q = mp.principal_inertia_local_frame;
+        let r = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z))
+            .to_rotation_matrix();
+        let p = mp.principal_inertia();
+        r.matrix() * Matrix3::from_diagonal(&Vector3::new(p.x, p.y, p.z)) * r.matrix().transpose()
+    }
+
+    #[test]
+    fn issue_10_principal_axes_survive_repeated_moments() {
+        // The Panda's derived link-3 shell: axial moment along x larger than the two equal
+        // transverse ones (with and without the 1e-20 rounding noise the loader leaves).
+        let mut tensors = vec![
+            Matrix3::from_diagonal(&Vector3::new(0.002226, 0.001464, 0.001464)),
+            Matrix3::new(0.002226, 0.0, 4.7e-20, 0.0, 0.001464, 0.0, 4.7e-20, 0.0, 0.001464),
+            Matrix3::from_diagonal(&Vector3::new(0.001464, 0.002226, 0.001464)),
+            Matrix3::from_diagonal(&Vector3::new(0.003, 0.003, 0.003)),
+        ];
+        // Rotated axisymmetric and general tensors.
+        for k in 0..200 {
+            let r = Rotation3::from_euler_angles(0.37 * k as f64, 1.1 * k as f64, -0.53 * k as f64);
+            let d = if k % 2 == 0 {
+                Vector3::new(2.0, 1.0, 1.0) * 1e-3
+            } else {
+                Vector3::new(1.0 + 0.01 * k as f64, 2.0, 3.5) * 1e-3
+            };
+            tensors.push(r.matrix() * Matrix3::from_diagonal(&d) * r.matrix().transpose());
+        }
+        for t in tensors {
+            let i = Inertial { mass_kg: 1.0, com_body: Vector3::new(0.1, 0.0, 0.0), inertia_body: t };
+            let back = reconstructed(&i);
+            assert!((back - t).amax() < 1e-12 * t.amax(), "tensor {t}\nbecame {back}");
+        }
+    }
 }

@@ -6,10 +6,16 @@
 //! link segments (self-contacts off), obstacles as fixed colliders, and per-tick clearances of
 //! every link capsule to every obstacle part. Does not: plan, or know what a URDF is.
 //!
+//! Also: the drives a real arm has (`drive`: joint impedance with gravity compensation, a
+//! velocity PI loop, at 1 kHz), its command interface (`interface`: libfranka's rate
+//! limiter, latency, limit violations counted), encoder noise, and the rigid-body model the
+//! drives' firmware uses (`dynamics`).
+//!
 //! Dependencies and why: `rapier3d-f64` (the multibody dynamics, pinned exactly because
 //! motor behaviour changed within 0.35.x), `parry3d-f64` (capsule-cuboid distances, the same
 //! parry rapier uses), `planner` (the robot model only), `nalgebra` (poses at the boundary),
-//! `thiserror` (the error enum).
+//! `thiserror` (the error enum), `rand` + `rand_pcg` (the seeded, portable encoder-noise
+//! stream).
 //!
 //! Why f64 and our own builder: dimforge's `rapier3d-urdf` loader exists only for f32, and
 //! sub-micrometre tracking errors must stay measurable.
@@ -18,11 +24,16 @@
 
 mod build;
 mod convert;
+pub mod drive;
+pub mod dynamics;
 pub mod error;
 pub mod exercise;
+pub mod interface;
 pub mod params;
 mod world;
 
+pub use drive::DriveGains;
+pub use dynamics::RigidBodyModel;
 pub use error::SimError;
-pub use params::{MotorModel, SimParams};
+pub use params::{DriveKind, Interface, MotorModel, SimParams};
 pub use world::{Clearance, Sim, StepStats};

@@ -6,10 +6,15 @@ use rapier3d_f64::parry::query;
 use rapier3d_f64::parry::shape::{Capsule as PCapsule, Cuboid};
 use rapier3d_f64::prelude::*;
 
+use rand::{Rng, SeedableRng};
+
 use crate::build::{Capsule, build};
 use crate::convert::{pose_from, vec_to};
+use crate::drive::{Drive, DriveGains};
+use crate::dynamics::RigidBodyModel;
 use crate::error::SimError;
-use crate::params::SimParams;
+use crate::interface::{CommandMonitor, DelayLine, InterfaceLimits, RateLimiter};
+use crate::params::{DriveKind, Interface, SimParams};
 
 /// Distances between the link capsules and the obstacles at one instant.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -34,6 +39,16 @@ pub struct StepStats {
     pub time_s: f64,
     /// Joint commands clamped to the URDF velocity limit so far (per joint per command).
     pub clamped_commands: u64,
+    /// Drive ticks at which the raw command stream broke an acceleration limit of the
+    /// interface on at least one joint.
+    pub accel_limit_violations: u64,
+    /// Drive ticks at which it broke a jerk limit.
+    pub jerk_limit_violations: u64,
+    /// Drive ticks at which a torque drive clipped at least one joint's torque to its effort.
+    pub torque_saturations: u64,
+    /// Largest |torque| / effort a torque drive asked for (`None` for the ideal and passive
+    /// drives, whose torques are not modelled).
+    pub max_torque_ratio: Option<f64>,
 }
 
 struct ObstaclePart {
@@ -49,6 +64,8 @@ pub struct Sim {
     joints: Vec<MultibodyJointHandle>,
     limits: Vec<JointLimits>,
     names: Vec<String>,
+    /// Joint axes in their body frames.
+    axes: Vec<nalgebra::Vector3<f64>>,
     capsules: Vec<Capsule>,
     capsule_shape_radius: f64,
     parts: Vec<ObstaclePart>,
@@ -57,6 +74,18 @@ pub struct Sim {
     stats: StepStats,
     warnings: Vec<String>,
     total_mass_kg: f64,
+    bodies_model: RigidBodyModel,
+    gains: DriveGains,
+    drive: Drive,
+    limiter: Option<RateLimiter>,
+    monitor: CommandMonitor,
+    delay: DelayLine,
+    /// The latest command, clamped to the URDF velocity limits [rad/s].
+    raw_command: JointVector,
+    /// The command that reached the drive at the last tick [rad/s].
+    applied_command: JointVector,
+    noise: rand_pcg::Pcg64,
+    noise_offset: JointVector,
 }
 
 impl std::fmt::Debug for Sim {
@@ -77,6 +106,25 @@ impl Sim {
     pub fn new(robot: &Model, obstacles: &[Obstacle], params: SimParams) -> Result<Self, SimError> {
         let built = build(robot, obstacles, &params)?;
         let chain = robot.chain();
+        let names: Vec<String> = chain.joints.iter().map(|j| j.name.clone()).collect();
+        let tick = params.drive_tick_s();
+        let bodies_model = RigidBodyModel::new(robot);
+        let gains = DriveGains::of(robot, &bodies_model, params.armature_kg_m2);
+        let effort: [f64; planner::DOF] = std::array::from_fn(|i| chain.joints[i].limits.effort);
+        let torque_drive = matches!(params.drive, DriveKind::Impedance | DriveKind::VelocityPi);
+        if torque_drive {
+            gains.scaled(params.gain_scale).check(params.drive, tick, &effort, &names)?;
+        }
+        let limits = InterfaceLimits::of(robot);
+        let limiter = match params.interface {
+            Interface::Direct => None,
+            Interface::RateLimited => {
+                limits.validate(tick, &names)?;
+                Some(RateLimiter::new(limits, tick))
+            }
+        };
+        let drive = Drive::new(params.drive, gains.scaled(params.gain_scale), effort, tick);
+        let delay_ticks = (params.command_delay_s / tick).round() as usize;
         let parts = obstacles
             .iter()
             .flat_map(|o| o.parts.iter())
@@ -90,16 +138,46 @@ impl Sim {
             bodies: built.bodies,
             joints: built.joints,
             limits: chain.joints.iter().map(|j| j.limits).collect(),
-            names: chain.joints.iter().map(|j| j.name.clone()).collect(),
+            names,
+            axes: chain.joints.iter().map(|j| j.axis.into_inner()).collect(),
             capsules: built.capsules,
             capsule_shape_radius: robot.link_radius_m(),
             parts,
             last_body_from_tip: chain.last_body_from_tip,
             params,
-            stats: StepStats::default(),
+            stats: StepStats { max_torque_ratio: torque_drive.then_some(0.0), ..StepStats::default() },
             warnings: built.warnings,
             total_mass_kg: built.total_mass_kg,
+            bodies_model,
+            gains,
+            drive,
+            limiter,
+            monitor: CommandMonitor::new(limits, tick),
+            delay: DelayLine::new(delay_ticks),
+            raw_command: JointVector::zeros(),
+            applied_command: JointVector::zeros(),
+            noise: rand_pcg::Pcg64::seed_from_u64(params.noise_seed),
+            noise_offset: JointVector::zeros(),
         })
+    }
+
+    /// rapier's own `diag(M^-1)` at the current configuration (armature included) [1/(kg m^2)]:
+    /// the multibody's joint-space inertia, for cross-checks against other engines.
+    pub fn rapier_inverse_inertia_diagonal(&mut self) -> JointVector {
+        let (mb, _) = self.world.multibody_joints.get_mut(self.joints[0]).expect("joint handles stay valid");
+        let d = mb.dof_inverse_inertia(&self.world.bodies);
+        let offset = d.len() - planner::DOF;
+        JointVector::from_fn(|i, _| d[offset + i])
+    }
+
+    /// The drive gains of this robot before `drive_gain_scale`, with their sources.
+    pub fn drive_gains(&self) -> &DriveGains {
+        &self.gains
+    }
+
+    /// The simulator's rigid-body model (the inertials it uses, gravity torques, mass matrix).
+    pub fn rigid_body_model(&self) -> &RigidBodyModel {
+        &self.bodies_model
     }
 
     /// The parameters in use.
@@ -141,12 +219,34 @@ impl Sim {
         mb.generalized_velocity_mut().fill(0.0);
         mb.forward_kinematics(&self.world.bodies, true);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
+        let (q, _) = self.joint_state();
+        self.drive.reset(&q);
         Ok(())
     }
 
-    /// Sets the joint velocity command [rad/s] held until the next call: each joint's motor
-    /// target, clamped to the URDF velocity limit (every clamp is counted). Returns how many
-    /// joints were clamped.
+    /// Sets the joint velocities [rad/s] (for passive tests that start in motion).
+    ///
+    /// # Errors
+    /// [`SimError::NonFinite`] when `qdot` has NaN or infinity.
+    pub fn set_joint_velocities(&mut self, qdot: &JointVector) -> Result<(), SimError> {
+        if !qdot.iter().all(|v| v.is_finite()) {
+            return Err(SimError::NonFinite { what: format!("set_joint_velocities({qdot:?})") });
+        }
+        let (mb, _) = self.world.multibody_joints.get_mut(self.joints[0]).expect("joint handles stay valid");
+        // Forward kinematics first: it settles the fixed root, after which the generalised
+        // velocities are exactly the joints'.
+        mb.forward_kinematics(&self.world.bodies, true);
+        let mut v = mb.generalized_velocity_mut();
+        let offset = v.len() - qdot.len();
+        v.rows_mut(offset, qdot.len()).copy_from_slice(qdot.as_slice());
+        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        Ok(())
+    }
+
+    /// Sets the joint velocity command [rad/s] held until the next call, clamped to the URDF
+    /// velocity limit (every clamp is counted). It reaches the drive at the next drive tick,
+    /// through the command interface (latency, rate limiter). Returns how many joints were
+    /// clamped.
     ///
     /// # Errors
     /// [`SimError::NonFinite`] when the command has NaN or infinity.
@@ -155,28 +255,111 @@ impl Sim {
             return Err(SimError::NonFinite { what: format!("command({qdot_rad_s:?})") });
         }
         let mut clamped = 0;
-        for (i, handle) in self.joints.iter().enumerate() {
+        for i in 0..self.joints.len() {
             let (v, was_clamped) = self.limits[i].clamp_velocity(qdot_rad_s[i]);
             clamped += usize::from(was_clamped);
-            let (mb, link) = self.world.multibody_joints.get_mut(*handle).expect("joint handles stay valid");
-            mb.link_mut(link).expect("link of the joint").joint.data.set_motor_velocity(
-                JointAxis::AngX,
-                v,
-                self.params.motor_damping,
-            );
+            self.raw_command[i] = v;
         }
         self.stats.clamped_commands += clamped as u64;
         Ok(clamped)
     }
 
-    /// Advances the physics by one step.
+    /// One tick of the interface and the drive: the raw command is checked against the
+    /// interface limits, delayed, rate limited, and turned into motor targets (ideal) or
+    /// torques held until the next tick (impedance, velocity_pi).
+    fn drive_tick(&mut self) {
+        self.monitor.observe(&self.raw_command);
+        let delayed = self.delay.push(self.raw_command);
+        let command = match &mut self.limiter {
+            Some(limiter) => limiter.filter(&delayed),
+            None => delayed,
+        };
+        self.applied_command = command;
+        if self.params.joint_noise_rad > 0.0 {
+            let sigma = self.params.joint_noise_rad;
+            let rng = &mut self.noise;
+            self.noise_offset = JointVector::from_fn(|_, _| {
+                // Box-Muller: a standard normal from two uniforms in (0, 1].
+                let u1: f64 = 1.0 - rng.random::<f64>();
+                let u2: f64 = rng.random::<f64>();
+                sigma * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+            });
+        }
+        match self.params.drive {
+            DriveKind::Passive => {}
+            DriveKind::Ideal => {
+                for (i, handle) in self.joints.iter().enumerate() {
+                    let (mb, link) =
+                        self.world.multibody_joints.get_mut(*handle).expect("joint handles stay valid");
+                    mb.link_mut(link).expect("link of the joint").joint.data.set_motor_velocity(
+                        JointAxis::AngX,
+                        command[i],
+                        self.params.motor_damping,
+                    );
+                }
+            }
+            DriveKind::Impedance | DriveKind::VelocityPi => {
+                let (q, qdot) = self.measured_joint_state();
+                let gravity = self.bodies_model.gravity_torques(&q, self.params.gravity);
+                let torque = self.drive.update(&command, &q, &qdot, &gravity);
+                self.apply_joint_torques(&torque);
+            }
+        }
+    }
+
+    /// Applies joint torques as equal and opposite body torques about each joint's axis on
+    /// its child and parent bodies: through the multibody's Jacobians that is exactly the
+    /// torque on that joint and nothing on the others.
+    fn apply_joint_torques(&mut self, torque: &JointVector) {
+        for h in &self.bodies {
+            self.world.bodies[*h].reset_torques(false);
+        }
+        for i in 0..self.bodies.len() {
+            let rotation = self.world.bodies[self.bodies[i]].position().rotation;
+            let axis_world = rotation * vec_to(&self.axes[i]);
+            self.world.bodies[self.bodies[i]].add_torque(axis_world * torque[i], false);
+            if i > 0 {
+                self.world.bodies[self.bodies[i - 1]].add_torque(-axis_world * torque[i], false);
+            }
+        }
+    }
+
+    /// Joint positions [rad] and velocities [rad/s] as the drives and the planner read them:
+    /// the true state plus this tick's encoder noise on the positions.
+    pub fn measured_joint_state(&self) -> (JointVector, JointVector) {
+        let (q, qdot) = self.joint_state();
+        (q + self.noise_offset, qdot)
+    }
+
+    /// The torque each torque drive holds until its next tick [N m] (`None` for the ideal and
+    /// passive drives).
+    pub fn drive_torques(&self) -> Option<JointVector> {
+        matches!(self.params.drive, DriveKind::Impedance | DriveKind::VelocityPi).then_some(self.drive.torque)
+    }
+
+    /// The command that reached the drive at its last tick, after latency and rate limiter
+    /// [rad/s].
+    pub fn applied_command(&self) -> JointVector {
+        self.applied_command
+    }
+
+    /// Advances the physics by one step (running the drive first when a drive tick is due).
     ///
     /// # Errors
     /// [`SimError::NonFinite`] when the joint state stops being finite (a blow-up).
     pub fn step(&mut self) -> Result<(), SimError> {
+        if self.stats.steps.is_multiple_of(self.params.steps_per_drive_tick()) {
+            self.drive_tick();
+        }
         self.world.step();
         self.stats.steps += 1;
         self.stats.time_s = self.stats.steps as f64 * self.params.dt_s;
+        self.stats.accel_limit_violations = self.monitor.accel_violations;
+        self.stats.jerk_limit_violations = self.monitor.jerk_violations;
+        self.stats.torque_saturations = self.drive.saturations;
+        if self.stats.max_torque_ratio.is_some() {
+            self.stats.max_torque_ratio = Some(self.drive.max_torque_ratio);
+        }
         let (q, qdot) = self.joint_state();
         if !(q.iter().all(|v| v.is_finite()) && qdot.iter().all(|v| v.is_finite())) {
             return Err(SimError::NonFinite {

@@ -67,6 +67,14 @@ fn exactly<const N: usize>(flag: &str, values: &[f64]) -> anyhow::Result<[f64; N
     Ok(arr)
 }
 
+/// One finite value per joint, given to `flag`.
+///
+/// # Errors
+/// When `values` does not have one finite value per joint.
+pub fn joint_vector(flag: &str, values: &[f64]) -> anyhow::Result<JointVector> {
+    Ok(JointVector::from(exactly::<DOF>(flag, values)?))
+}
+
 /// Tip pose for the joint values `q`.
 ///
 /// # Errors

@@ -23,20 +23,47 @@ pub fn parse_mode(mode: &str) -> anyhow::Result<Mode> {
     }
 }
 
-/// Runs one (method, layout, step period) of `scenario_path` and writes it to `out`.
+/// Parses a drive name (`ideal`, `impedance`, `velocity_pi`).
+///
+/// # Errors
+/// Unknown names.
+pub fn parse_drive(drive: &str) -> anyhow::Result<sim::DriveKind> {
+    match drive {
+        "ideal" => Ok(sim::DriveKind::Ideal),
+        "impedance" => Ok(sim::DriveKind::Impedance),
+        "velocity_pi" => Ok(sim::DriveKind::VelocityPi),
+        other => Err(anyhow!("unknown drive {other:?}; expected ideal, impedance or velocity_pi")),
+    }
+}
+
+/// What `harness run` runs: one (method, layout, step period, plant) of a scenario.
+#[derive(Clone, Debug)]
+pub struct RunArgs<'a> {
+    /// The scenario file.
+    pub scenario: &'a Path,
+    /// The method.
+    pub method: MethodKind,
+    /// The layout name.
+    pub layout: &'a str,
+    /// Step period of cp / cp-opt [s].
+    pub step_period: f64,
+    /// Via rule of `common` (default: the scenario's first).
+    pub via: Option<ViaRule>,
+    /// `physics` or `kinematic`.
+    pub mode: &'a str,
+    /// Drive of the physics mode (default: the scenario's first).
+    pub drive: Option<&'a str>,
+    /// Output folder.
+    pub out: &'a Path,
+}
+
+/// Runs one (method, layout, step period) of a scenario and writes it to `out`.
 /// Returns the summary; exit code 2 for bad input, 1 when the run itself failed.
 ///
 /// # Errors
 /// `(exit code, error)`.
-pub fn run(
-    scenario_path: &Path,
-    method: MethodKind,
-    layout: &str,
-    step_period: f64,
-    via: Option<ViaRule>,
-    mode: &str,
-    out: &Path,
-) -> Result<Value, (u8, anyhow::Error)> {
+pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
+    let RunArgs { scenario: scenario_path, method, layout, step_period, via, mode, drive, out } = *args;
     let input = |e: anyhow::Error| (2u8, e);
     let scenario = Scenario::load(scenario_path).map_err(input)?;
     let mode = parse_mode(mode).map_err(input)?;
@@ -48,7 +75,11 @@ pub fn run(
         settings.via = v;
     }
     settings.validate().map_err(|(k, r)| input(anyhow!("--{k}: {r}")))?;
-    let (_, sim) = scenario.sim_axis().into_iter().next().expect("at least one combination");
+    let (_, mut sim) = scenario.sim_axis().into_iter().next().expect("at least one combination");
+    if let Some(d) = drive {
+        sim.drive = parse_drive(d).map_err(input)?;
+        sim::Sim::new(&scenario.model, &[], sim).map_err(|e| input(anyhow!("--drive {d}: {e}")))?;
+    }
     let spec = RunSpec { task, method, settings, sim, mode, record_tick_s: scenario.record_tick_s() };
     let record = closed_loop::run(&spec);
     let metrics = Metrics::of(&record, &scenario.model, task.teaching_points, task.path.duration_s());
@@ -60,6 +91,7 @@ pub fn run(
         "step_period_s": step_period,
         "via": settings.via.name(),
         "mode": mode.name(),
+        "plant": crate::sweep::plant_name(mode, sim.drive),
     });
     output::write_run(out, identity.clone(), &record, &metrics).map_err(input)?;
     let summary = output::summary_json(identity, &record, &metrics);

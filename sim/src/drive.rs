@@ -1,0 +1,279 @@
+//! Joint drives: how the command that reaches a joint becomes a torque, at the drive rate.
+//!
+//! A real arm's joints are torque sources run by firmware at 1 kHz; what a velocity command
+//! does to the tool depends on that firmware. `impedance` is the Panda's and the iiwa's joint
+//! impedance mode (the command integrated into a position reference, a spring and damper to
+//! it, and the model's gravity torques added); `velocity_pi` is the velocity loop of an
+//! industrial servo. Both compute the torque from the measured state once per tick and hold
+//! it (zero-order hold), exactly as digital firmware does, so their stability depends on the
+//! gains against the joint inertia; [`DriveGains::check_stability`] refuses unstable gains
+//! with the numbers instead of letting a run blow up.
+//!
+//! Gains come from the robot settings' `[drive]` section when given (the Panda's file has
+//! libfranka's joint impedance example), otherwise from these documented rules, evaluated at
+//! the middle of every joint's range (0 where a joint has no limits):
+//! - impedance stiffness `K = effort / 0.145 rad`: the Panda's J1-J4 ratio (87 N m at
+//!   600 N m/rad), so that the spring alone reaches the effort limit at 0.145 rad of error;
+//! - impedance damping `D = 2 sqrt(K I)`: critical damping on the joint's inertia with the
+//!   other joints held (`I` = mass-matrix diagonal + armature; the Panda's J1 gains are within
+//!   a few percent of this);
+//! - velocity gain `Kv = I * 2 pi * 20 Hz` (a 20 Hz velocity-loop bandwidth) and integral
+//!   gain `Ki = Kv * 2 pi * 4 Hz` (the PI corner at a fifth of the bandwidth).
+
+use planner::{DOF, JointVector, Model};
+
+use crate::dynamics::RigidBodyModel;
+use crate::error::SimError;
+use crate::params::DriveKind;
+
+/// Joint error at which the default impedance spring alone reaches the effort limit [rad].
+pub const DEFAULT_IMPEDANCE_SATURATION_RAD: f64 = 0.145;
+/// Bandwidth of the default velocity loop [Hz].
+pub const DEFAULT_VELOCITY_BANDWIDTH_HZ: f64 = 20.0;
+/// Corner of the default velocity loop's integral action [Hz].
+pub const DEFAULT_VELOCITY_INTEGRAL_CORNER_HZ: f64 = 4.0;
+
+/// Where a gain came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GainSource {
+    /// The robot settings' `[drive]` section.
+    Settings,
+    /// The documented default rule.
+    Rule,
+}
+
+impl GainSource {
+    /// `settings` or `rule`.
+    pub fn name(self) -> &'static str {
+        match self {
+            GainSource::Settings => "settings",
+            GainSource::Rule => "rule",
+        }
+    }
+}
+
+/// Per-joint gains of the torque drives, before the scenario's `drive_gain_scale`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveGains {
+    /// Impedance stiffness K [N m/rad].
+    pub stiffness_nm_rad: [f64; DOF],
+    /// Impedance damping D [N m s/rad].
+    pub damping_nm_s_rad: [f64; DOF],
+    /// Velocity-loop proportional gain Kv [N m s/rad].
+    pub velocity_gain_nm_s_rad: [f64; DOF],
+    /// Velocity-loop integral gain Ki [N m/rad].
+    pub integral_gain_nm_rad: [f64; DOF],
+    /// Sources of K, D, Kv and Ki, in that order.
+    pub sources: [GainSource; 4],
+    /// The inertia the rules used, per joint (mass-matrix diagonal + armature) [kg m^2].
+    pub held_inertia_kg_m2: [f64; DOF],
+    /// The smallest inertia a joint shows (other joints free), which bounds stability [kg m^2].
+    pub free_inertia_kg_m2: [f64; DOF],
+}
+
+/// The configuration where the default rules are evaluated: the middle of every joint's
+/// range, 0 for joints without limits [rad].
+pub fn reference_configuration(model: &Model) -> JointVector {
+    JointVector::from_fn(|i, _| {
+        let l = model.limits(i);
+        if l.lower.is_finite() && l.upper.is_finite() { 0.5 * (l.lower + l.upper) } else { 0.0 }
+    })
+}
+
+impl DriveGains {
+    /// The gains of `model`: its settings' values where given, the rules elsewhere.
+    pub fn of(model: &Model, bodies: &RigidBodyModel, armature_kg_m2: f64) -> Self {
+        let q = reference_configuration(model);
+        let held = bodies.held_inertia(&q, armature_kg_m2);
+        let free = bodies.free_inertia(&q, armature_kg_m2);
+        let d = model.drive_settings();
+        let (stiffness, k_source) = match d.impedance_stiffness_nm_rad {
+            Some(k) => (k, GainSource::Settings),
+            // A joint without an effort limit gets 0 here; `check` refuses it for a torque drive.
+            None => (
+                std::array::from_fn(|i| model.limits(i).effort.max(0.0) / DEFAULT_IMPEDANCE_SATURATION_RAD),
+                GainSource::Rule,
+            ),
+        };
+        let (damping, d_source) = match d.impedance_damping_nm_s_rad {
+            Some(v) => (v, GainSource::Settings),
+            None => (std::array::from_fn(|i| 2.0 * (stiffness[i] * held[i]).sqrt()), GainSource::Rule),
+        };
+        let w = 2.0 * std::f64::consts::PI * DEFAULT_VELOCITY_BANDWIDTH_HZ;
+        let (kv, kv_source) = match d.velocity_gain_nm_s_rad {
+            Some(v) => (v, GainSource::Settings),
+            None => (std::array::from_fn(|i| held[i] * w), GainSource::Rule),
+        };
+        let wi = 2.0 * std::f64::consts::PI * DEFAULT_VELOCITY_INTEGRAL_CORNER_HZ;
+        let (ki, ki_source) = match d.velocity_integral_gain_nm_rad {
+            Some(v) => (v, GainSource::Settings),
+            None => (std::array::from_fn(|i| kv[i] * wi), GainSource::Rule),
+        };
+        Self {
+            stiffness_nm_rad: stiffness,
+            damping_nm_s_rad: damping,
+            velocity_gain_nm_s_rad: kv,
+            integral_gain_nm_rad: ki,
+            sources: [k_source, d_source, kv_source, ki_source],
+            held_inertia_kg_m2: held,
+            free_inertia_kg_m2: free,
+        }
+    }
+
+    /// The gains multiplied by `scale` (the scenario's `drive_gain_scale`).
+    pub fn scaled(&self, scale: f64) -> Self {
+        let s = |a: [f64; DOF]| a.map(|x| x * scale);
+        Self {
+            stiffness_nm_rad: s(self.stiffness_nm_rad),
+            damping_nm_s_rad: s(self.damping_nm_s_rad),
+            velocity_gain_nm_s_rad: s(self.velocity_gain_nm_s_rad),
+            integral_gain_nm_rad: s(self.integral_gain_nm_rad),
+            ..*self
+        }
+    }
+
+    /// Refuses what a torque drive of `kind` cannot run: a joint without an effort limit
+    /// (`effort`, the URDF's, which the torque saturates at), and gains that a zero-order-hold
+    /// controller at tick `dt_s` cannot run stably on the joint's smallest inertia `I`: it
+    /// needs `D dt / I < 1` and `K dt^2 / I < 0.5` (impedance), `Kv dt / I < 1` (velocity
+    /// loop); both keep the discrete closed loop's poles well inside the unit circle.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidParameter`] naming the joint and the numbers.
+    pub fn check(
+        &self,
+        kind: DriveKind,
+        dt_s: f64,
+        effort: &[f64; DOF],
+        names: &[String],
+    ) -> Result<(), SimError> {
+        for i in 0..DOF {
+            if !(effort[i] > 0.0) && matches!(kind, DriveKind::Impedance | DriveKind::VelocityPi) {
+                return Err(SimError::InvalidParameter {
+                    key: "drive",
+                    reason: format!(
+                        "joint {}: the URDF gives no effort limit, which the {} drive saturates its torque at",
+                        names[i],
+                        kind.name()
+                    ),
+                });
+            }
+            let inertia = self.free_inertia_kg_m2[i];
+            let (what, ratio, bound) = match kind {
+                DriveKind::Impedance => {
+                    let d = self.damping_nm_s_rad[i] * dt_s / inertia;
+                    let k = self.stiffness_nm_rad[i] * dt_s * dt_s / inertia;
+                    // Report whichever is nearer its bound.
+                    if d >= 2.0 * k { ("D dt / I", d, 1.0) } else { ("K dt^2 / I", k, 0.5) }
+                }
+                DriveKind::VelocityPi => ("Kv dt / I", self.velocity_gain_nm_s_rad[i] * dt_s / inertia, 1.0),
+                DriveKind::Ideal | DriveKind::Passive => return Ok(()),
+            };
+            if !(ratio < bound) {
+                return Err(SimError::InvalidParameter {
+                    key: "drive",
+                    reason: format!(
+                        "joint {}: the {} gains are unstable at the {} s drive tick on its {:.4} kg m^2 of inertia ({what} = {ratio:.3}, must stay below {bound}); add armature, lower the gains or shorten the tick",
+                        names[i],
+                        kind.name(),
+                        dt_s,
+                        inertia
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Torque drive state of one arm: the reference or integral of every joint, the torque being
+/// held, and its counters.
+#[derive(Clone, Debug)]
+pub(crate) struct Drive {
+    kind: DriveKind,
+    gains: DriveGains,
+    effort: [f64; DOF],
+    dt_s: f64,
+    q_ref: JointVector,
+    integral: JointVector,
+    /// Torque held since the last tick [N m].
+    pub(crate) torque: JointVector,
+    /// Ticks at which at least one joint's torque was clipped to its effort.
+    pub(crate) saturations: u64,
+    /// Largest |torque| / effort over every joint and tick, before clipping.
+    pub(crate) max_torque_ratio: f64,
+}
+
+impl Drive {
+    pub(crate) fn new(kind: DriveKind, gains: DriveGains, effort: [f64; DOF], dt_s: f64) -> Self {
+        Self {
+            kind,
+            gains,
+            effort,
+            dt_s,
+            q_ref: JointVector::zeros(),
+            integral: JointVector::zeros(),
+            torque: JointVector::zeros(),
+            saturations: 0,
+            max_torque_ratio: 0.0,
+        }
+    }
+
+    /// Puts the reference at `q` with no integral (the arm at rest there).
+    pub(crate) fn reset(&mut self, q: &JointVector) {
+        self.q_ref = *q;
+        self.integral = JointVector::zeros();
+        self.torque = JointVector::zeros();
+    }
+
+    /// The torque of this tick for the command `command` [rad/s], the measured state and the
+    /// model's gravity torques; clipped at the effort and recorded.
+    pub(crate) fn update(
+        &mut self,
+        command: &JointVector,
+        q: &JointVector,
+        qdot: &JointVector,
+        gravity: &JointVector,
+    ) -> JointVector {
+        let g = &self.gains;
+        let raw = match self.kind {
+            DriveKind::Impedance => {
+                self.q_ref += command * self.dt_s;
+                JointVector::from_fn(|i, _| {
+                    g.stiffness_nm_rad[i] * (self.q_ref[i] - q[i])
+                        + g.damping_nm_s_rad[i] * (command[i] - qdot[i])
+                        + gravity[i]
+                })
+            }
+            DriveKind::VelocityPi => JointVector::from_fn(|i, _| {
+                let e = command[i] - qdot[i];
+                g.velocity_gain_nm_s_rad[i] * e
+                    + g.integral_gain_nm_rad[i] * (self.integral[i] + e * self.dt_s)
+                    + gravity[i]
+            }),
+            DriveKind::Ideal | DriveKind::Passive => JointVector::zeros(),
+        };
+        let mut saturated = false;
+        let torque = JointVector::from_fn(|i, _| {
+            let ratio = raw[i].abs() / self.effort[i];
+            self.max_torque_ratio = self.max_torque_ratio.max(ratio);
+            if ratio > 1.0 {
+                saturated = true;
+                raw[i].clamp(-self.effort[i], self.effort[i])
+            } else {
+                raw[i]
+            }
+        });
+        if self.kind == DriveKind::VelocityPi {
+            // Conditional integration (anti-windup): a saturated joint stops integrating.
+            for i in 0..DOF {
+                if raw[i].abs() <= self.effort[i] {
+                    self.integral[i] += (command[i] - qdot[i]) * self.dt_s;
+                }
+            }
+        }
+        self.saturations += u64::from(saturated);
+        self.torque = torque;
+        torque
+    }
+}
