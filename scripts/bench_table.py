@@ -62,3 +62,17 @@ if (root / "sim_step").exists():
     if tradeoff.exists():
         print()
         print(tradeoff.read_text().rstrip())
+
+drives = ["ideal", "impedance", "velocity_pi", "impedance_rate_limited"]
+if (root / "sim_drive").exists():
+    print()
+    print("| robot | " + " | ".join(drives) + " |")
+    print("| --- | " + " | ".join("---" for _ in drives) + " |")
+    for r in robots:
+        ideal = mean_ns("sim_drive", f"{r}_ideal")
+        cells = []
+        for d in drives:
+            ns = mean_ns("sim_drive", f"{r}_{d}")
+            ratio = f", {ns / ideal:.2f}x" if ns and ideal and d != "ideal" else ""
+            cells.append(f"{fmt(ns)}{ratio}" if ns else "-")
+        print(f"| {r} | " + " | ".join(cells) + " |")

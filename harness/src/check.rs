@@ -74,7 +74,7 @@ pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<(Strin
             ]);
             continue;
         }
-        for col in ["err_max_mm", "err_rms_mm", "path_err_max_mm"] {
+        for col in ["err_max_mm", "err_max_after_start_mm", "err_rms_mm", "path_err_max_mm"] {
             if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
                 let limit = a * (1.0 + tol.rel) + tol.abs_mm;
                 if b > limit {

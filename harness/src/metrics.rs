@@ -13,6 +13,10 @@ pub struct SegmentStats {
     pub err_rms_mm: f64,
     /// Mean position error [mm].
     pub err_mean_mm: f64,
+    /// Largest position error after the start transient (`t >= START_TRANSIENT_S`) [mm]:
+    /// the path starts at full speed from rest, which no real drive can follow, so with a
+    /// realistic plant the largest error is often set in the first tenth of a second.
+    pub err_max_after_start_mm: f64,
     /// Largest distance of the tool from the circle [mm].
     pub path_err_max_mm: f64,
     /// Largest orientation error [deg].
@@ -42,6 +46,11 @@ impl SegmentStats {
             err_max_mm: max(&|x| x.err_m * 1e3),
             err_rms_mm: rms(samples.iter().map(|x| x.err_m * 1e3)),
             err_mean_mm: samples.iter().map(|x| x.err_m * 1e3).sum::<f64>() / n,
+            err_max_after_start_mm: samples
+                .iter()
+                .filter(|x| x.t_s >= START_TRANSIENT_S)
+                .map(|x| x.err_m * 1e3)
+                .fold(0.0, f64::max),
             path_err_max_mm: max(&|x| x.path_err_m * 1e3),
             ori_err_max_deg: max(&|x| x.ori_err_rad.to_degrees()),
             min_clearance_mm: min_clearance.is_finite().then_some(min_clearance * 1e3),
@@ -69,7 +78,7 @@ pub struct Metrics {
     pub segments: Vec<SegmentStats>,
 }
 
-/// Start-from-rest window left out of the acceleration metric [s].
+/// Start-from-rest window left out of the acceleration metric and of `err_max_after_start_mm` [s].
 pub const START_TRANSIENT_S: f64 = 1.0;
 
 fn rms(values: impl Iterator<Item = f64>) -> f64 {

@@ -632,9 +632,9 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
             group.sort_by(|a, b| a.label.cmp(&b.label));
             let data = GroupData {
                 title: if t.is_nan() {
-                    format!("{scenario}, {layout}")
+                    format!("{scenario}, {layout}, {mode}")
                 } else {
-                    format!("{scenario}, {layout}, T = {} s", crate::sweep::fmt_period(t))
+                    format!("{scenario}, {layout}, {mode}, T = {} s", crate::sweep::fmt_period(t))
                 },
                 runs: group.iter().map(|r| (r.label.clone(), &series[&r.series])).collect(),
                 scenario: sc,
@@ -700,7 +700,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                     (l, p)
                 })
                 .collect();
-            let title = format!("{scenario}, {layout}");
+            let title = format!("{scenario}, {layout}, {mode}");
             both!(&dir.join("err_vs_period"), (1000, 550), draw_err_vs_period, &title, &lines)?;
             figures.push(Figure {
                 section: section.clone(),
@@ -787,10 +787,11 @@ fn write_index(out: &Path, figures: &[Figure]) -> anyhow::Result<()> {
             (idx("scenario"), idx("layout"), idx("plant"), idx("step_period_s"), idx("method"));
         let seg_cols: Vec<usize> =
             headers.iter().enumerate().filter(|(_, h)| h.starts_with("seg")).map(|(i, _)| i).collect();
-        let tail: Vec<usize> = ["err_max_mm", "err_mean_mm", "min_clearance_mm", "contacts", "status"]
-            .iter()
-            .filter_map(|n| idx(n))
-            .collect();
+        let tail: Vec<usize> =
+            ["err_max_mm", "err_max_after_start_mm", "err_mean_mm", "min_clearance_mm", "contacts", "status"]
+                .iter()
+                .filter_map(|n| idx(n))
+                .collect();
         let mut current = String::new();
         for rec in r.records() {
             let rec = rec?;
@@ -809,7 +810,7 @@ fn write_index(out: &Path, figures: &[Figure]) -> anyhow::Result<()> {
                     let _ = write!(html, "<th>{}</th>", k + 1);
                 }
                 html.push_str(
-                    "<th>max</th><th>mean</th><th>clearance</th><th>contacts</th><th>status</th></tr>\n",
+                    "<th>max</th><th>max after 1 s</th><th>mean</th><th>clearance</th><th>contacts</th><th>status</th></tr>\n",
                 );
                 current = group;
             }

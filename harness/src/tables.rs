@@ -15,7 +15,7 @@ use crate::scenario::Scenario;
 use crate::sweep::{RunResult, fmt_period};
 
 /// Columns of `runs.csv`.
-pub const RUNS_COLUMNS: [&str; 27] = [
+pub const RUNS_COLUMNS: [&str; 28] = [
     "run_id",
     "scenario",
     "robot",
@@ -29,6 +29,7 @@ pub const RUNS_COLUMNS: [&str; 27] = [
     "err_max_mm",
     "err_rms_mm",
     "err_mean_mm",
+    "err_max_after_start_mm",
     "path_err_max_mm",
     "ori_err_max_deg",
     "min_clearance_mm",
@@ -50,6 +51,7 @@ fn stats_cells(s: &SegmentStats) -> Vec<String> {
         fixed(s.err_max_mm, 6),
         fixed(s.err_rms_mm, 6),
         fixed(s.err_mean_mm, 6),
+        fixed(s.err_max_after_start_mm, 6),
         fixed(s.path_err_max_mm, 6),
         fixed(s.ori_err_max_deg, 6),
         s.min_clearance_mm.map_or_else(String::new, |v| fixed(v, 3)),
@@ -206,12 +208,14 @@ pub fn write_table5(
         .collect();
     header.extend((1..=max_segments).map(|k| format!("seg{k}_err_max_mm")));
     header.extend(
-        ["err_max_mm", "err_mean_mm", "min_clearance_mm", "contacts", "status"].iter().map(|s| s.to_string()),
+        ["err_max_mm", "err_max_after_start_mm", "err_mean_mm", "min_clearance_mm", "contacts", "status"]
+            .iter()
+            .map(|s| s.to_string()),
     );
     w.write_record(&header)?;
     let mut md =
         String::from("# Table 5: largest tool position error per segment between teaching points [mm]\n\n");
-    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `mean` its time average; clearance in mm (3D, link surfaces to obstacles).\n");
+    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after 1 s` without the start from rest (the circle starts at full speed, which no real drive follows at once), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model.\n");
     for g in &groups {
         let _ = writeln!(
             md,
@@ -227,8 +231,8 @@ pub fn write_table5(
             let _ = write!(line, " {k} |");
             rule.push_str(" ---: |");
         }
-        line.push_str(" max | mean | clearance | contacts |");
-        rule.push_str(" ---: | ---: | ---: | ---: |");
+        line.push_str(" max | max after 1 s | mean | clearance | contacts |");
+        rule.push_str(" ---: | ---: | ---: | ---: | ---: |");
         let _ = writeln!(md, "{line}\n{rule}");
         for r in &g.rows {
             let ok = r.record.error.is_none();
@@ -260,6 +264,7 @@ pub fn write_table5(
             if ok {
                 row.extend([
                     fixed(r.metrics.whole.err_max_mm, 6),
+                    fixed(r.metrics.whole.err_max_after_start_mm, 6),
                     fixed(r.metrics.whole.err_mean_mm, 6),
                     clearance.clone(),
                     r.metrics.whole.contacts.to_string(),
@@ -269,8 +274,11 @@ pub fn write_table5(
                     r.metrics.whole.min_clearance_mm.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
                 let _ = writeln!(
                     mdrow,
-                    " **{:.3}** | {:.3} | {c} | {} |",
-                    r.metrics.whole.err_max_mm, r.metrics.whole.err_mean_mm, r.metrics.whole.contacts
+                    " **{:.3}** | {:.3} | {:.3} | {c} | {} |",
+                    r.metrics.whole.err_max_mm,
+                    r.metrics.whole.err_max_after_start_mm,
+                    r.metrics.whole.err_mean_mm,
+                    r.metrics.whole.contacts
                 );
             } else {
                 let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");
@@ -279,9 +287,10 @@ pub fn write_table5(
                     String::new(),
                     String::new(),
                     String::new(),
+                    String::new(),
                     format!("FAILED: {e}"),
                 ]);
-                let _ = writeln!(mdrow, " FAILED | | | | {e}");
+                let _ = writeln!(mdrow, " FAILED | | | | | {e}");
             }
             w.write_record(&row)?;
             md.push_str(&mdrow);

@@ -42,6 +42,8 @@ pub fn robot(model: &Model) -> Value {
                 "upper_rad": j.limits.upper,
                 "velocity_rad_s": j.limits.velocity,
                 "effort_nm": j.limits.effort,
+                "damping_nm_s_rad": j.dynamics.damping,
+                "friction_nm": j.dynamics.friction,
             })
         })
         .collect();
@@ -53,6 +55,38 @@ pub fn robot(model: &Model) -> Value {
         "tip_link": model.chain().tip_link,
         "link_radius_m": model.link_radius_m(),
         "limits": limits,
+        "drives": drives(model),
+    })
+}
+
+/// The simulated drives of `model`: the gains each torque drive uses (from the settings'
+/// `[drive]` or the rules of `sim::drive`, with their source and the inertia the rules used at
+/// the middle of the joint ranges, with the default armature), and the command interface's
+/// limits.
+fn drives(model: &Model) -> Value {
+    let armature = sim::SimParams::default().armature_kg_m2;
+    let bodies = sim::RigidBodyModel::new(model);
+    let g = sim::DriveGains::of(model, &bodies, armature);
+    let limits = sim::interface::InterfaceLimits::of(model);
+    let sources = g.sources.map(|s| s.name());
+    json!({
+        "armature_kg_m2": armature,
+        "impedance_stiffness_nm_rad": g.stiffness_nm_rad,
+        "impedance_damping_nm_s_rad": g.damping_nm_s_rad,
+        "velocity_gain_nm_s_rad": g.velocity_gain_nm_s_rad,
+        "velocity_integral_gain_nm_rad": g.integral_gain_nm_rad,
+        "sources": {
+            "impedance_stiffness": sources[0],
+            "impedance_damping": sources[1],
+            "velocity_gain": sources[2],
+            "velocity_integral_gain": sources[3],
+        },
+        "held_inertia_kg_m2": g.held_inertia_kg_m2,
+        "free_inertia_kg_m2": g.free_inertia_kg_m2,
+        "interface_velocity_limit_rad_s": limits.velocity_rad_s,
+        "interface_acceleration_limit_rad_s2": limits.acceleration_rad_s2,
+        "interface_jerk_limit_rad_s3": limits.jerk_rad_s3,
+        "inertials_derived": bodies.warnings(),
     })
 }
 
