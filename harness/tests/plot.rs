@@ -56,6 +56,10 @@ fn plot_draws_every_run_of_a_sweep_and_an_index_page() {
     let dir = temp("sweep");
     let text = std::fs::read_to_string(root.join("scenarios/ci/paper.toml"))
         .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("modes = ") && !l.starts_with("drive = "))
+        .collect::<Vec<_>>()
+        .join("\n")
         .replace(
             "urdf = \"../robots/cp7.urdf\"",
             &format!("urdf = \"{}\"", root.join("scenarios/robots/cp7.urdf").display()),

@@ -37,7 +37,7 @@ fn read(p: PathBuf) -> Vec<u8> {
 #[test]
 fn same_sweep_same_bytes_on_one_and_two_threads() {
     let scenario = root().join("scenarios/ci/paper.toml");
-    let filter = ["--filter", "layout=frame,method=cp*"];
+    let filter = ["--filter", "layout=frame,method=cp*,plant=physics*"];
     let (a, b, c) = (temp("det-a"), temp("det-b"), temp("det-c"));
     for (out, jobs) in [(&a, "2"), (&b, "2"), (&c, "1")] {
         let (code, _, stderr) = sweep(&scenario, out, jobs, &filter);
@@ -48,7 +48,11 @@ fn same_sweep_same_bytes_on_one_and_two_threads() {
         assert!(read(a.join(f)) == read(c.join(f)), "{f} differs between --jobs 2 and --jobs 1");
     }
     let runs = String::from_utf8(read(a.join("runs.csv"))).unwrap();
-    assert_eq!(runs.lines().count(), 1 + 2 * 9, "two runs, eight segments and a whole-run row each");
+    assert_eq!(
+        runs.lines().count(),
+        1 + 4 * 9,
+        "cp and cp-opt on two drives, eight segments and a whole-run row each"
+    );
 }
 
 const GOOD: &str = r#"
@@ -236,7 +240,8 @@ fn ctrl_c_keeps_what_finished() {
     assert!(stdout.contains("(interrupted)"), "{stdout}");
     let runs = String::from_utf8(read(out.join("runs.csv"))).unwrap();
     let all_rows: Vec<&str> = runs.lines().filter(|l| l.contains(",all,")).collect();
-    assert_eq!(all_rows.len(), 6, "every run has a row");
+    // Two layouts, three methods, three plants (kinematic, ideal, impedance).
+    assert_eq!(all_rows.len(), 18, "every run has a row");
     let done = all_rows.iter().filter(|l| l.contains(",true,true,true,")).count();
     let skipped = all_rows.iter().filter(|l| l.contains("interrupted")).count();
     assert!(done >= 1 && skipped >= 1, "finished {done}, skipped {skipped}: {all_rows:?}");
