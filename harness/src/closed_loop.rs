@@ -6,6 +6,7 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use planner::methods::{self, Method, MethodKind, MethodSettings, Task};
 use planner::{JointVector, Kinematics, Pose};
+use serde::{Deserialize, Serialize};
 use sim::interface::{CommandMonitor, InterfaceLimits};
 use sim::{Sim, SimParams};
 
@@ -77,11 +78,16 @@ pub struct Sample {
     pub torque_nm: Option<JointVector>,
 }
 
-/// The result of one run: its time series and what went wrong, if anything.
-#[derive(Clone, Debug, Default)]
+/// The result of one run: its time series and what went wrong, if anything. Stored without
+/// the samples (`run_store`), which go to the series file.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct RunRecord {
     /// The recorded instants.
+    #[serde(skip)]
     pub samples: Vec<Sample>,
+    /// The sweep stopped (Ctrl-C) before this run started; nothing was run.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
     /// Whether the full circle was run.
     pub completed: bool,
     /// Why the run stopped early.

@@ -15,9 +15,12 @@
 pub mod check;
 pub mod closed_loop;
 pub mod commands;
+pub mod merge;
 pub mod metrics;
 pub mod output;
 pub mod plot;
+pub mod run_store;
 pub mod scenario;
+pub mod shard;
 pub mod sweep;
 pub mod tables;

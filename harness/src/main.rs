@@ -127,6 +127,30 @@ enum Command {
         /// Also draw the figures and index.html (as `harness plot OUT`).
         #[arg(long)]
         plot: bool,
+        /// Run only shard K of N (`--shard 2/3`): a deterministic part of the run list,
+        /// balanced by expected cost; merge the shards' folders with `harness merge`.
+        #[arg(long)]
+        shard: Option<harness::shard::Shard>,
+        /// Skip the runs already complete in the output folder (same scenario file, same
+        /// harness version); run the others and rewrite the tables.
+        #[arg(long)]
+        resume: bool,
+        /// Print the run ids (of the shard, with `--shard`) and their count; run nothing.
+        #[arg(long)]
+        list: bool,
+    },
+    /// Merge the output folders of a sharded sweep into the tables, series and summary the
+    /// unsharded sweep would have written.
+    Merge {
+        /// The shards' output folders.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output folder of the merged sweep.
+        #[arg(long)]
+        out: PathBuf,
+        /// Also draw the figures and index.html.
+        #[arg(long)]
+        plot: bool,
     },
     /// Draw the figures of a finished sweep (PNG and SVG under OUT/figures) and OUT/index.html.
     Plot {
@@ -207,10 +231,29 @@ fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
             let n = harness::plot::plot(&out).map_err(input)?;
             Ok(Output::Text(format!("{n} figure files and {}", out.join("index.html").display())))
         }
-        Command::Sweep { target, out, jobs, filter, fail_on_error, quiet, plot } => {
+        Command::Merge { shards, out, plot } => {
+            let o = harness::merge::merge(&shards, &out).map_err(|e| (1, e))?;
+            let mut text = harness::merge::describe(&o, &out);
+            if plot {
+                let n = harness::plot::plot(&out).map_err(input)?;
+                text.push_str(&format!("; {n} figure files and {}", out.join("index.html").display()));
+            }
+            Ok(Output::Text(text))
+        }
+        Command::Sweep { target, out, jobs, filter, fail_on_error, quiet, plot, shard, resume, list } => {
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let args =
-                commands::sweep::SweepArgs { target, out: out.clone(), jobs, filter, progress: !quiet };
+            let args = commands::sweep::SweepArgs {
+                target,
+                out: out.clone(),
+                jobs,
+                filter,
+                progress: !quiet,
+                shard: shard.unwrap_or(harness::shard::Shard::WHOLE),
+                resume,
+            };
+            if list {
+                return commands::sweep::list(&args).map(Output::Text).map_err(input);
+            }
             let o = commands::sweep::sweep(&args).map_err(input)?;
             let figures = if plot {
                 let n = harness::plot::plot(&out).map_err(input)?;
@@ -218,8 +261,9 @@ fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
             } else {
                 String::new()
             };
+            let resumed = if o.resumed > 0 { format!(" ({} resumed)", o.resumed) } else { String::new() };
             let text = format!(
-                "{} runs, {} failed, {} scenario files skipped{} in {:.1} s with {jobs} jobs; tables in {}{figures}",
+                "{} runs{resumed}, {} failed, {} scenario files skipped{} in {:.1} s with {jobs} jobs; tables in {}{figures}",
                 o.runs,
                 o.failed_runs,
                 o.failed_scenarios,

@@ -1,11 +1,11 @@
 //! Metrics of one run: the numbers of the paper's Table 5 and the correctness columns.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::closed_loop::RunRecord;
 
 /// Statistics of one stretch of a run (a teaching segment, or the whole circle).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SegmentStats {
     /// Largest time-synchronous position error [mm].
     pub err_max_mm: f64,
@@ -63,7 +63,7 @@ impl SegmentStats {
 
 /// The summary of a run: the whole circle's statistics (flattened into the JSON), the
 /// correctness columns, and each teaching segment's statistics.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// The whole circle as one stretch.
     #[serde(flatten)]

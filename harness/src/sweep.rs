@@ -242,8 +242,9 @@ pub struct ExecuteOptions {
     pub stop: Arc<AtomicBool>,
 }
 
-/// Runs every plan in parallel; each run's series is written as soon as it finishes. Runs
-/// not started because of `stop` come back failed with "interrupted".
+/// Runs every plan in parallel; each run's series, then its run file (`run_store`), is written
+/// atomically as soon as it finishes, so that a killed sweep keeps every finished run. Runs
+/// not started because of `stop` come back failed with "interrupted" and are not stored.
 ///
 /// # Errors
 /// When the thread pool or the series folder cannot be created.
@@ -277,7 +278,11 @@ pub fn execute(
                 let sc = &scenarios[plan.scenario];
                 let task = sc.task(&plan.layout).expect("layouts were validated");
                 let record = if options.stop.load(Ordering::Relaxed) {
-                    RunRecord { error: Some("interrupted before it started".into()), ..RunRecord::default() }
+                    RunRecord {
+                        error: Some("interrupted before it started".into()),
+                        interrupted: true,
+                        ..RunRecord::default()
+                    }
                 } else {
                     let spec = RunSpec {
                         task,
@@ -290,13 +295,24 @@ pub fn execute(
                     closed_loop::run(&spec)
                 };
                 let metrics = Metrics::of(&record, &sc.model, task.teaching_points, task.path.duration_s());
-                let path = series_dir.join(series_name(plan));
-                let written = std::fs::File::create(&path)
-                    .map_err(anyhow::Error::from)
-                    .and_then(|f| crate::output::write_series(&record, std::io::BufWriter::new(f)));
                 let mut record = record;
-                if let Err(e) = written {
-                    record.warnings.push(format!("series not written to {}: {e:#}", path.display()));
+                if !record.interrupted {
+                    // The series first, then the run file: a run file means a complete run.
+                    let path = series_dir.join(series_name(plan));
+                    let mut bytes = Vec::new();
+                    let written = crate::output::write_series(&record, &mut bytes)
+                        .and_then(|()| crate::run_store::write_atomic(&path, &bytes));
+                    match written {
+                        Ok(()) => {
+                            let stored = crate::run_store::StoredRun::new(plan, sc.hash, &record, &metrics);
+                            if let Err(e) = crate::run_store::store(&options.out, &stored) {
+                                record.warnings.push(format!("run file not written: {e:#}"));
+                            }
+                        }
+                        Err(e) => {
+                            record.warnings.push(format!("series not written to {}: {e:#}", path.display()))
+                        }
+                    }
                 }
                 record.samples = Vec::new();
                 if record.error.is_some() {

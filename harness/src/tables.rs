@@ -301,7 +301,8 @@ pub fn write_table5(
     Ok(())
 }
 
-fn git_revision() -> String {
+/// `git rev-parse HEAD` of the working directory, or `unknown`.
+pub fn git_revision() -> String {
     std::process::Command::new("git")
         .args(["rev-parse", "HEAD"])
         .output()
@@ -310,13 +311,14 @@ fn git_revision() -> String {
         .map_or_else(|| "unknown".into(), |o| String::from_utf8_lossy(&o.stdout).trim().to_string())
 }
 
-/// Provenance and per-run details of a sweep (timings included, so not byte-stable).
+/// `summary.json`: the scenarios, every run's identity, metrics, counters, warnings and error
+/// (all deterministic: the same sweep gives the same bytes, sharded or not), and `shards`, one
+/// section per shard that ran it with its provenance, wall time and run timings (which are not).
 pub fn summary(
     results: &[RunResult],
     scenarios: &[Scenario],
     scenario_errors: &[String],
-    jobs: usize,
-    wall_time_s: f64,
+    shards: &[Value],
 ) -> Value {
     let runs: Vec<Value> = results
         .iter()
@@ -340,8 +342,6 @@ pub fn summary(
                 "torque_saturations": r.record.torque_saturations,
                 "accel_limit_violations": r.record.accel_limit_violations,
                 "jerk_limit_violations": r.record.jerk_limit_violations,
-                "plan_time_us": r.record.plan_time_s * 1e6,
-                "wall_time_s": r.record.wall_time_s,
                 "warnings": r.record.warnings,
                 "error": r.record.error,
             })
@@ -350,15 +350,11 @@ pub fn summary(
     json!({
         "harness_version": env!("CARGO_PKG_VERSION"),
         "rapier3d_f64": "0.36.1",
-        "git_revision": git_revision(),
-        "command_line": std::env::args().collect::<Vec<_>>(),
-        "machine": { "os": std::env::consts::OS, "arch": std::env::consts::ARCH, "cpus": std::thread::available_parallelism().map_or(1, |n| n.get()) },
-        "jobs": jobs,
-        "wall_time_s": wall_time_s,
         "runs_total": results.len(),
         "runs_failed": results.iter().filter(|r| r.record.error.is_some()).count(),
-        "scenarios": scenarios.iter().map(|s| json!({ "name": s.name, "path": std::fs::canonicalize(&s.path).unwrap_or_else(|_| s.path.clone()), "hash": format!("{:016x}", s.hash), "robot": s.model.name() })).collect::<Vec<_>>(),
+        "scenarios": crate::merge::scenario_entries(scenarios),
         "scenario_errors": scenario_errors,
         "runs": runs,
+        "shards": shards,
     })
 }

@@ -68,13 +68,7 @@ fn plot_draws_every_run_of_a_sweep_and_an_index_page() {
         .replace("step_periods_s = [0.75]", "step_periods_s = [0.75, 0.25]\nmodes = [\"kinematic\"]");
     std::fs::write(dir.join("s.toml"), text).unwrap();
     let out = dir.join("out");
-    let args = harness::commands::sweep::SweepArgs {
-        target: dir.join("s.toml"),
-        out: out.clone(),
-        jobs: 2,
-        filter: None,
-        progress: false,
-    };
+    let args = harness::commands::sweep::SweepArgs::new(dir.join("s.toml"), out.clone(), 2);
     let outcome = harness::commands::sweep::sweep(&args).unwrap();
     assert_eq!(outcome.failed_runs, 0);
     let n = harness::plot::plot(&out).unwrap();

@@ -1,4 +1,5 @@
-//! `harness sweep`: every scenario of a folder (or one file), every run, the tables.
+//! `harness sweep`: every scenario of a folder (or one file), every run (or one shard of
+//! them), the tables; `--list` and `--resume`.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -6,9 +7,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::Context;
+use serde_json::Value;
 
+use crate::merge::{Manifest, Provenance, scenario_entries, shard_section};
+use crate::run_store::{self, HARNESS_VERSION, StoredRun};
 use crate::scenario::Scenario;
-use crate::sweep::{self, ExecuteOptions, Filter};
+use crate::shard::{self, Shard};
+use crate::sweep::{self, ExecuteOptions, Filter, RunPlan};
 use crate::tables;
 
 /// What `harness sweep` was asked to do.
@@ -24,13 +29,26 @@ pub struct SweepArgs {
     pub filter: Option<String>,
     /// Show the progress bar.
     pub progress: bool,
+    /// The shard to run (`Shard::WHOLE` for all).
+    pub shard: Shard,
+    /// Skip the runs already complete in `out`.
+    pub resume: bool,
+}
+
+impl SweepArgs {
+    /// A whole, fresh sweep of `target` into `out`.
+    pub fn new(target: PathBuf, out: PathBuf, jobs: usize) -> Self {
+        Self { target, out, jobs, filter: None, progress: false, shard: Shard::WHOLE, resume: false }
+    }
 }
 
 /// The outcome: counts for the exit code and the final message.
 #[derive(Clone, Debug)]
 pub struct SweepOutcome {
-    /// Runs done.
+    /// Runs in this shard (done, resumed, failed or interrupted).
     pub runs: usize,
+    /// Runs taken from a previous, killed or finished, sweep in the same folder (`--resume`).
+    pub resumed: usize,
     /// Runs that failed.
     pub failed_runs: usize,
     /// Scenario files that could not be loaded (their messages were printed).
@@ -41,14 +59,13 @@ pub struct SweepOutcome {
     pub wall_time_s: f64,
 }
 
-/// Loads, expands, runs and writes `runs.csv`, `table5.csv`, `table5.md`, `summary.json`
-/// and `series/` into `args.out`. A scenario that does not load, and a run that fails, are
-/// reported and the rest still runs.
-///
-/// # Errors
-/// No scenario files, a bad filter, or unwritable outputs.
-pub fn sweep(args: &SweepArgs) -> anyhow::Result<SweepOutcome> {
-    let started = Instant::now();
+struct Loaded {
+    scenarios: Vec<Scenario>,
+    scenario_errors: Vec<String>,
+    all: Vec<RunPlan>,
+}
+
+fn load(args: &SweepArgs, report: bool) -> anyhow::Result<Loaded> {
     let filter = match &args.filter {
         Some(f) => Filter::parse(f)?,
         None => Filter::default(),
@@ -61,13 +78,78 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<SweepOutcome> {
             Ok(s) => scenarios.push(s),
             Err(e) => {
                 let message = format!("{e:#}").replace('\n', " ");
-                eprintln!("harness: scenario skipped: {message}");
+                if report {
+                    eprintln!("harness: scenario skipped: {message}");
+                }
                 scenario_errors.push(message);
             }
         }
     }
-    let plans = sweep::expand(&scenarios, &filter);
+    let all = sweep::expand(&scenarios, &filter);
+    Ok(Loaded { scenarios, scenario_errors, all })
+}
+
+/// `--list`: the run ids and keys of the sweep (or of its shard) and their count, without
+/// running anything.
+///
+/// # Errors
+/// No scenario files or a bad filter.
+pub fn list(args: &SweepArgs) -> anyhow::Result<String> {
+    let l = load(args, true)?;
+    let total = l.all.len();
+    let mine = shard::select(l.all, &l.scenarios, args.shard);
+    let mut text: String = mine.iter().map(|p| format!("{} {}\n", p.id, p.key)).collect();
+    if args.shard == Shard::WHOLE {
+        text.push_str(&format!("{total} runs"));
+    } else {
+        text.push_str(&format!("{} runs in shard {} of {total} runs", mine.len(), args.shard));
+    }
+    Ok(text)
+}
+
+/// Loads, expands, runs (this shard's runs, skipping those complete in `out` with
+/// `resume`) and writes `manifest.json` (first), `runs/`, `series/`, `runs.csv`, `table5.csv`,
+/// `table5.md` and `summary.json` into `args.out`. A scenario that does not load, and a run
+/// that fails, are reported and the rest still runs.
+///
+/// # Errors
+/// No scenario files, a bad filter, or unwritable outputs.
+pub fn sweep(args: &SweepArgs) -> anyhow::Result<SweepOutcome> {
+    let started = Instant::now();
+    let Loaded { scenarios, scenario_errors, all } = load(args, true)?;
+    let run_ids: Vec<String> = all.iter().map(|p| p.id.clone()).collect();
+    let plans = shard::select(all, &scenarios, args.shard);
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    let manifest = Manifest {
+        harness_version: HARNESS_VERSION.to_string(),
+        target: args.target.clone(),
+        filter: args.filter.clone(),
+        scenarios: scenario_entries(&scenarios),
+        scenario_errors: scenario_errors.clone(),
+        shard: args.shard.to_string(),
+        run_ids,
+        shard_run_ids: plans.iter().map(|p| p.id.clone()).collect(),
+        provenance: Provenance::here(args.jobs),
+    };
+    manifest.write(&args.out)?;
+
+    // Runs already complete in the folder (same key, scenario hash and harness version).
+    let mut done: Vec<Option<sweep::RunResult>> = vec![None; plans.len()];
+    if args.resume {
+        for (slot, plan) in done.iter_mut().zip(&plans) {
+            if let Some(run) = run_store::load_complete(&args.out, plan, scenarios[plan.scenario].hash) {
+                *slot =
+                    Some(sweep::RunResult { plan: plan.clone(), record: run.record, metrics: run.metrics });
+            }
+        }
+    }
+    let resumed = done.iter().filter(|d| d.is_some()).count();
+    let todo: Vec<RunPlan> =
+        plans.iter().zip(&done).filter(|(_, d)| d.is_none()).map(|(p, _)| p.clone()).collect();
+    if args.resume && args.progress {
+        eprintln!("harness: resuming: {resumed} runs already complete, {} to run", todo.len());
+    }
+
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = Arc::clone(&stop);
@@ -83,17 +165,20 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<SweepOutcome> {
         progress: args.progress,
         stop: Arc::clone(&stop),
     };
-    let results = sweep::execute(&plans, &scenarios, &options)?;
-    write_outputs(
-        &args.out,
-        &results,
-        &scenarios,
-        &scenario_errors,
-        args.jobs,
-        started.elapsed().as_secs_f64(),
-    )?;
+    let fresh = sweep::execute(&todo, &scenarios, &options)?;
+    let mut results: Vec<sweep::RunResult> = done.into_iter().flatten().chain(fresh).collect();
+    results.sort_by(|a, b| a.plan.key.cmp(&b.plan.key));
+    let wall_time_s = started.elapsed().as_secs_f64();
+    let stored: Vec<StoredRun> = results
+        .iter()
+        .filter(|r| !r.record.interrupted)
+        .map(|r| StoredRun::new(&r.plan, scenarios[r.plan.scenario].hash, &r.record, &r.metrics))
+        .collect();
+    let section = shard_section(&manifest, Some(wall_time_s), resumed, &stored.iter().collect::<Vec<_>>());
+    write_outputs(&args.out, &results, &scenarios, &scenario_errors, &[section])?;
     Ok(SweepOutcome {
         runs: results.len(),
+        resumed,
         failed_runs: results.iter().filter(|r| r.record.error.is_some()).count(),
         failed_scenarios: scenario_errors.len(),
         interrupted: stop.load(Ordering::Relaxed),
@@ -101,19 +186,21 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<SweepOutcome> {
     })
 }
 
-fn write_outputs(
+/// Writes the tables and `summary.json` of `results` into `out` (the sweep's and the merge's
+/// one writer, so that both give the same bytes).
+///
+/// # Errors
+/// Unwritable files.
+pub fn write_outputs(
     out: &Path,
     results: &[sweep::RunResult],
     scenarios: &[Scenario],
     scenario_errors: &[String],
-    jobs: usize,
-    wall_time_s: f64,
+    shards: &[Value],
 ) -> anyhow::Result<()> {
     tables::write_runs_csv(&out.join("runs.csv"), results, scenarios)?;
     tables::write_table5(&out.join("table5.csv"), &out.join("table5.md"), results, scenarios)?;
-    let summary = tables::summary(results, scenarios, scenario_errors, jobs, wall_time_s);
+    let summary = tables::summary(results, scenarios, scenario_errors, shards);
     let path = out.join("summary.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&summary)? + "\n")
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+    run_store::write_atomic(&path, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())
 }

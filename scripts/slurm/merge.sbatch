@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Merges the shards of a sweep into OUT/merged once every array task succeeded (submitted by
+# scripts/slurm/submit.sh with --dependency=afterok on the array).
+#SBATCH --job-name=cp-merge
+#SBATCH --cpus-per-task=1
+#SBATCH --output=slurm-%j.out
+set -euo pipefail
+: "${OUT:?OUT must be set}"
+: "${SHARDS:?SHARDS (the shard count) must be set}"
+: "${HARNESS:=target/release/harness}"
+folders=()
+for k in $(seq 1 "$SHARDS"); do folders+=("$OUT/shard-$k"); done
+exec "$HARNESS" merge "${folders[@]}" --out "$OUT/merged" ${PLOT:+--plot}
