@@ -187,6 +187,16 @@ pub struct MethodSection {
     pub via: Option<OneOrMany<ViaName>>,
     /// See [`MethodSettings::kp_per_s`].
     pub kp_per_s: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::diffik_kp_per_s`].
+    pub diffik_kp_per_s: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::diffik_damping`].
+    pub diffik_damping: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::diffik_influence_m`].
+    pub diffik_influence_m: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::diffik_null_gain`].
+    pub diffik_null_gain: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::diffik_at_step_period`].
+    pub diffik_at_step_period: Option<bool>,
 }
 
 /// Motor model name in a scenario.
@@ -528,6 +538,22 @@ impl Scenario {
         });
         out = axis(out, "via", m.via.as_ref(), ViaName(d.via), |s, v| s.via = v.0);
         out = axis(out, "kp_per_s", m.kp_per_s.as_ref(), d.kp_per_s, |s, v| s.kp_per_s = v);
+        out = axis(out, "diffik_kp_per_s", m.diffik_kp_per_s.as_ref(), d.diffik_kp_per_s, |s, v| {
+            s.diffik_kp_per_s = v
+        });
+        out = axis(out, "diffik_damping", m.diffik_damping.as_ref(), d.diffik_damping, |s, v| {
+            s.diffik_damping = v
+        });
+        out = axis(out, "diffik_influence_m", m.diffik_influence_m.as_ref(), d.diffik_influence_m, |s, v| {
+            s.diffik_influence_m = v
+        });
+        out = axis(out, "diffik_null_gain", m.diffik_null_gain.as_ref(), d.diffik_null_gain, |s, v| {
+            s.diffik_null_gain = v
+        });
+        let at_period = m.diffik_at_step_period.unwrap_or(d.diffik_at_step_period);
+        for (_, s) in &mut out {
+            s.diffik_at_step_period = at_period;
+        }
         out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
     }
 

@@ -46,10 +46,13 @@ fn relevant(method: MethodKind, key: &str) -> bool {
     let common = ["control_tick_s", "polynomial_degree", "via", "kp_per_s", "safety_distance_m"];
     let cp = ["compensation_gain", "acceleration_adjustment", "safety_distance_m"];
     let opt = ["psi_rate_max_rad_s", "psi_accel_max_rad_s2", "lookahead_s", "end_of_step_corrections"];
+    let diffik =
+        ["control_tick_s", "diffik_kp_per_s", "diffik_damping", "diffik_influence_m", "diffik_null_gain"];
     match method {
         MethodKind::Common => common.contains(&key),
         MethodKind::Cp => cp.contains(&key),
         MethodKind::CpOpt => cp.contains(&key) || opt.contains(&key),
+        MethodKind::DiffIk => diffik.contains(&key),
     }
 }
 
@@ -137,14 +140,34 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
     for (si, sc) in scenarios.iter().enumerate() {
         for layout in sc.layout_names() {
             for method in sc.methods() {
+                // common runs at its control tick whatever T; diffik at the servo tick and, when
+                // asked, also with its tick at every step period (`control_tick_s=T`).
                 let periods: Vec<Option<f64>> = match method {
                     MethodKind::Common => vec![None],
+                    MethodKind::DiffIk => {
+                        std::iter::once(None).chain(sc.step_periods_s().into_iter().map(Some)).collect()
+                    }
                     _ => sc.step_periods_s().into_iter().map(Some).collect(),
                 };
                 for period in periods {
                     for (mlabel, mut settings) in sc.method_settings_axis() {
+                        let mut mlabel = mlabel;
                         if let Some(t) = period {
                             settings.step_period_s = t;
+                            if method == MethodKind::DiffIk {
+                                if !settings.diffik_at_step_period {
+                                    continue;
+                                }
+                                settings.control_tick_s = t;
+                                let rest: Vec<&str> = mlabel
+                                    .split(',')
+                                    .filter(|kv| !kv.is_empty() && !kv.starts_with("control_tick_s="))
+                                    .collect();
+                                mlabel = std::iter::once(format!("control_tick_s={}", fmt_period(t)))
+                                    .chain(rest.iter().map(|s| s.to_string()))
+                                    .collect::<Vec<_>>()
+                                    .join(",");
+                            }
                         }
                         for (slabel, simp) in sc.sim_axis() {
                             for mode in sc.modes() {

@@ -32,7 +32,7 @@ fn run(sc: &Scenario, method: MethodKind, mode: Mode, drive: DriveKind) -> (RunR
 #[test]
 fn impedance_on_the_paper_frame_differs_visibly_from_kinematic_without_contacts() {
     let sc = Scenario::load(&root().join("scenarios/paper.toml")).unwrap();
-    for method in [MethodKind::Cp, MethodKind::CpOpt] {
+    for method in [MethodKind::CpOpt, MethodKind::DiffIk] {
         let (_, kinematic) = run(&sc, method, Mode::Kinematic, DriveKind::Ideal);
         let (_, ideal) = run(&sc, method, Mode::Physics, DriveKind::Ideal);
         let (record, impedance) = run(&sc, method, Mode::Physics, DriveKind::Impedance);

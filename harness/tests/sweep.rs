@@ -240,8 +240,9 @@ fn ctrl_c_keeps_what_finished() {
     assert!(stdout.contains("(interrupted)"), "{stdout}");
     let runs = String::from_utf8(read(out.join("runs.csv"))).unwrap();
     let all_rows: Vec<&str> = runs.lines().filter(|l| l.contains(",all,")).collect();
-    // Two layouts, three methods, three plants (kinematic, ideal, impedance).
-    assert_eq!(all_rows.len(), 18, "every run has a row");
+    let (_, list, _) = harness(&["sweep", scenario.to_str().unwrap(), "--list"]);
+    let expected: usize = list.lines().last().unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert_eq!(all_rows.len(), expected, "every run has a row");
     let done = all_rows.iter().filter(|l| l.contains(",true,true,true,")).count();
     let skipped = all_rows.iter().filter(|l| l.contains("interrupted")).count();
     assert!(done >= 1 && skipped >= 1, "finished {done}, skipped {skipped}: {all_rows:?}");

@@ -10,15 +10,24 @@
 //! with the numbers instead of letting a run blow up.
 //!
 //! Gains come from the robot settings' `[drive]` section when given (the Panda's file has
-//! libfranka's joint impedance example), otherwise from these documented rules, evaluated at
-//! the middle of every joint's range (0 where a joint has no limits):
+//! libfranka's joint impedance example), otherwise from these documented rules. A joint's
+//! inertia `I` with the other joints held (mass-matrix diagonal + armature) changes with the
+//! configuration, by a factor of 20 for a shoulder joint between the arm folded and stretched,
+//! so the rules look at its range over [`INERTIA_SAMPLES`] configurations: the middle of every
+//! joint's range and deterministic pseudo-random ones inside the limits (`[-pi, pi]` for a
+//! joint without limits):
 //! - impedance stiffness `K = effort / 0.145 rad`: the Panda's J1-J4 ratio (87 N m at
 //!   600 N m/rad), so that the spring alone reaches the effort limit at 0.145 rad of error;
-//! - impedance damping `D = 2 sqrt(K I)`: critical damping on the joint's inertia with the
-//!   other joints held (`I` = mass-matrix diagonal + armature; the Panda's J1 gains are within
-//!   a few percent of this);
-//! - velocity gain `Kv = I * 2 pi * 20 Hz` (a 20 Hz velocity-loop bandwidth) and integral
-//!   gain `Ki = Kv * 2 pi * 4 Hz` (the PI corner at a fifth of the bandwidth).
+//! - impedance damping `D = min(2 sqrt(K I_max), 0.5 I_free / 1 ms)`: critical damping at the
+//!   heaviest configuration, more than critical elsewhere (sized at the lightest one, the
+//!   stretched shoulder of cp7 would ring at a damping ratio of 0.2 in the working pose, and
+//!   an outer position loop such as `common`'s or `diffik`'s would excite it), but never more
+//!   than half of what a 1 kHz zero-order hold can apply to the joint's lightest free inertia
+//!   (`I_free`), where a shoulder of a heavy arm with little armature (cp7's J1 and J2) stays
+//!   underdamped at its heaviest;
+//! - velocity gain `Kv = I_min * 2 pi * 20 Hz` (a 20 Hz velocity-loop bandwidth at the lightest
+//!   configuration, less at heavier ones) and integral gain `Ki = Kv * 2 pi * 4 Hz` (the PI
+//!   corner at a fifth of the bandwidth).
 
 use planner::{DOF, JointVector, Model};
 
@@ -32,6 +41,15 @@ pub const DEFAULT_IMPEDANCE_SATURATION_RAD: f64 = 0.145;
 pub const DEFAULT_VELOCITY_BANDWIDTH_HZ: f64 = 20.0;
 /// Corner of the default velocity loop's integral action [Hz].
 pub const DEFAULT_VELOCITY_INTEGRAL_CORNER_HZ: f64 = 4.0;
+
+/// The drive tick the default rules are sized for [s] (the 1 kHz of real torque interfaces).
+pub const DRIVE_TICK_S: f64 = 0.001;
+/// Cap of the default damping, as `D dt / I` on the joint's smallest free inertia: half of what
+/// the stability check allows, so that `drive_gain_scale` can double it.
+pub const MAX_DAMPING_PER_TICK: f64 = 0.5;
+
+/// Configurations the gain rules and the stability check look at.
+pub const INERTIA_SAMPLES: usize = 64;
 
 /// Where a gain came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -65,10 +83,34 @@ pub struct DriveGains {
     pub integral_gain_nm_rad: [f64; DOF],
     /// Sources of K, D, Kv and Ki, in that order.
     pub sources: [GainSource; 4],
-    /// The inertia the rules used, per joint (mass-matrix diagonal + armature) [kg m^2].
-    pub held_inertia_kg_m2: [f64; DOF],
-    /// The smallest inertia a joint shows (other joints free), which bounds stability [kg m^2].
+    /// Largest inertia of every joint with the others held over the samples (mass-matrix
+    /// diagonal + armature) [kg m^2]: what D is sized for.
+    pub heaviest_inertia_kg_m2: [f64; DOF],
+    /// Smallest one [kg m^2]: what Kv is sized for.
+    pub lightest_inertia_kg_m2: [f64; DOF],
+    /// Smallest inertia a joint shows with the other joints free, over the samples, which
+    /// bounds the stability of a zero-order-hold controller [kg m^2].
     pub free_inertia_kg_m2: [f64; DOF],
+}
+
+/// The configurations of [`INERTIA_SAMPLES`]: the middle of the ranges first, then
+/// pseudo-random ones from a fixed seed.
+pub fn inertia_samples(model: &Model) -> Vec<JointVector> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(0x5eed_d21e);
+    let mut out = vec![reference_configuration(model)];
+    while out.len() < INERTIA_SAMPLES {
+        out.push(JointVector::from_fn(|i, _| {
+            let l = model.limits(i);
+            let (lo, hi) = if l.lower.is_finite() && l.upper.is_finite() {
+                (l.lower, l.upper)
+            } else {
+                (-std::f64::consts::PI, std::f64::consts::PI)
+            };
+            rng.random_range(lo..=hi)
+        }));
+    }
+    out
 }
 
 /// The configuration where the default rules are evaluated: the middle of every joint's
@@ -83,9 +125,18 @@ pub fn reference_configuration(model: &Model) -> JointVector {
 impl DriveGains {
     /// The gains of `model`: its settings' values where given, the rules elsewhere.
     pub fn of(model: &Model, bodies: &RigidBodyModel, armature_kg_m2: f64) -> Self {
-        let q = reference_configuration(model);
-        let held = bodies.held_inertia(&q, armature_kg_m2);
-        let free = bodies.free_inertia(&q, armature_kg_m2);
+        let mut heaviest = [0.0f64; DOF];
+        let mut lightest = [f64::INFINITY; DOF];
+        let mut free = [f64::INFINITY; DOF];
+        for q in inertia_samples(model) {
+            let held = bodies.held_inertia(&q, armature_kg_m2);
+            let f = bodies.free_inertia(&q, armature_kg_m2);
+            for i in 0..DOF {
+                heaviest[i] = heaviest[i].max(held[i]);
+                lightest[i] = lightest[i].min(held[i]);
+                free[i] = free[i].min(f[i]);
+            }
+        }
         let d = model.drive_settings();
         let (stiffness, k_source) = match d.impedance_stiffness_nm_rad {
             Some(k) => (k, GainSource::Settings),
@@ -97,12 +148,18 @@ impl DriveGains {
         };
         let (damping, d_source) = match d.impedance_damping_nm_s_rad {
             Some(v) => (v, GainSource::Settings),
-            None => (std::array::from_fn(|i| 2.0 * (stiffness[i] * held[i]).sqrt()), GainSource::Rule),
+            None => (
+                std::array::from_fn(|i| {
+                    (2.0 * (stiffness[i] * heaviest[i]).sqrt())
+                        .min(MAX_DAMPING_PER_TICK * free[i] / DRIVE_TICK_S)
+                }),
+                GainSource::Rule,
+            ),
         };
         let w = 2.0 * std::f64::consts::PI * DEFAULT_VELOCITY_BANDWIDTH_HZ;
         let (kv, kv_source) = match d.velocity_gain_nm_s_rad {
             Some(v) => (v, GainSource::Settings),
-            None => (std::array::from_fn(|i| held[i] * w), GainSource::Rule),
+            None => (std::array::from_fn(|i| lightest[i] * w), GainSource::Rule),
         };
         let wi = 2.0 * std::f64::consts::PI * DEFAULT_VELOCITY_INTEGRAL_CORNER_HZ;
         let (ki, ki_source) = match d.velocity_integral_gain_nm_rad {
@@ -115,7 +172,8 @@ impl DriveGains {
             velocity_gain_nm_s_rad: kv,
             integral_gain_nm_rad: ki,
             sources: [k_source, d_source, kv_source, ki_source],
-            held_inertia_kg_m2: held,
+            heaviest_inertia_kg_m2: heaviest,
+            lightest_inertia_kg_m2: lightest,
             free_inertia_kg_m2: free,
         }
     }
@@ -134,7 +192,8 @@ impl DriveGains {
 
     /// Refuses what a torque drive of `kind` cannot run: a joint without an effort limit
     /// (`effort`, the URDF's, which the torque saturates at), and gains that a zero-order-hold
-    /// controller at tick `dt_s` cannot run stably on the joint's smallest inertia `I`: it
+    /// controller at tick `dt_s` cannot run stably on the joint's smallest inertia `I` (other
+    /// joints free, over the samples): it
     /// needs `D dt / I < 1` and `K dt^2 / I < 0.5` (impedance), `Kv dt / I < 1` (velocity
     /// loop); both keep the discrete closed loop's poles well inside the unit circle.
     ///

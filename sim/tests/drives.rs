@@ -49,10 +49,15 @@ fn impedance_step_response_matches_the_second_order_model() {
     let model = load("cp7.urdf");
     let p = SimParams { gravity: false, joint_dynamics: false, ..params(DriveKind::Impedance) };
     let mut sim = Sim::new(&model, &[], p).unwrap();
-    let q0 = reference_configuration(&model);
+    // The shoulder stretched out (J2 at 1.5 rad), where J1 is heavy and its drive underdamped:
+    // a proper second-order response.
+    let mut q0 = reference_configuration(&model);
+    q0[1] = 1.5;
     sim.set_joint_positions(&q0).unwrap();
     let gains = *sim.drive_gains();
-    let (k, d, inertia) = (gains.stiffness_nm_rad[0], gains.damping_nm_s_rad[0], gains.held_inertia_kg_m2[0]);
+    // The joint's inertia here, with the others held.
+    let inertia = sim.rigid_body_model().held_inertia(&q0, p.armature_kg_m2)[0];
+    let (k, d) = (gains.stiffness_nm_rad[0], gains.damping_nm_s_rad[0]);
     // A step: the reference moves 0.001 rad in one drive tick (1 rad/s for 1 ms), then stays.
     let command = |t: f64| if t < 0.001 - 1e-12 { 1.0 } else { 0.0 };
     let (dt, seconds) = (p.dt_s, 0.6);

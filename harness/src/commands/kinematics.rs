@@ -60,9 +60,8 @@ pub fn robot(model: &Model) -> Value {
 }
 
 /// The simulated drives of `model`: the gains each torque drive uses (from the settings'
-/// `[drive]` or the rules of `sim::drive`, with their source and the inertia the rules used at
-/// the middle of the joint ranges, with the default armature), and the command interface's
-/// limits.
+/// `[drive]` or the rules of `sim::drive`, with their source and the inertias the rules used,
+/// with the default armature), and the command interface's limits.
 fn drives(model: &Model) -> Value {
     let armature = sim::SimParams::default().armature_kg_m2;
     let bodies = sim::RigidBodyModel::new(model);
@@ -81,7 +80,8 @@ fn drives(model: &Model) -> Value {
             "velocity_gain": sources[2],
             "velocity_integral_gain": sources[3],
         },
-        "held_inertia_kg_m2": g.held_inertia_kg_m2,
+        "heaviest_inertia_kg_m2": g.heaviest_inertia_kg_m2,
+        "lightest_inertia_kg_m2": g.lightest_inertia_kg_m2,
         "free_inertia_kg_m2": g.free_inertia_kg_m2,
         "interface_velocity_limit_rad_s": limits.velocity_rad_s,
         "interface_acceleration_limit_rad_s2": limits.acceleration_rad_s2,

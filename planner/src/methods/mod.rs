@@ -1,4 +1,5 @@
-//! The three planning methods of the paper, behind one trait (DESIGN 4.2-4.4).
+//! The three planning methods of the paper and the resolved-rate baseline, behind one trait
+//! (DESIGN 4.2-4.5).
 //!
 //! - [`MethodKind::Common`]: IK at the eight teaching points, per-joint piecewise quintic (or
 //!   septic) polynomials between them, tracked with `qdot_d + Kp (q_d - q)` at the control
@@ -8,10 +9,13 @@
 //!   distributed over the configuration planes and held for T; psi jumps when a plane would
 //!   interfere;
 //! - [`MethodKind::CpOpt`]: `cp` with psi planned ahead over the path (bounded rate and
-//!   acceleration) and the end-of-step correction that lands `FK(q + qdot T)` on the path.
+//!   acceleration) and the end-of-step correction that lands `FK(q + qdot T)` on the path;
+//! - [`MethodKind::DiffIk`]: not the paper's: resolved-rate control (damped least squares with
+//!   a null-space avoidance task), the baseline a user of this field would pick instead.
 
 mod common;
 mod cp;
+pub mod diffik;
 mod psi_plan;
 
 use std::fmt;
@@ -37,11 +41,14 @@ pub enum MethodKind {
     Cp,
     /// Configuration-plane velocity planning with the optimised velocity distribution.
     CpOpt,
+    /// Resolved-rate control (differential IK), the field's standard baseline.
+    DiffIk,
 }
 
 impl MethodKind {
     /// All methods, in table order.
-    pub const ALL: [MethodKind; 3] = [MethodKind::Common, MethodKind::Cp, MethodKind::CpOpt];
+    pub const ALL: [MethodKind; 4] =
+        [MethodKind::Common, MethodKind::Cp, MethodKind::CpOpt, MethodKind::DiffIk];
 
     /// The name used in scenario files and tables.
     pub fn name(self) -> &'static str {
@@ -49,6 +56,7 @@ impl MethodKind {
             MethodKind::Common => "common",
             MethodKind::Cp => "cp",
             MethodKind::CpOpt => "cp-opt",
+            MethodKind::DiffIk => "diffik",
         }
     }
 }
@@ -65,7 +73,7 @@ impl FromStr for MethodKind {
         MethodKind::ALL
             .into_iter()
             .find(|m| m.name() == s)
-            .ok_or_else(|| format!("unknown method {s:?}; expected one of common, cp, cp-opt"))
+            .ok_or_else(|| format!("unknown method {s:?}; expected one of common, cp, cp-opt, diffik"))
     }
 }
 
@@ -118,7 +126,7 @@ impl FromStr for ViaRule {
 pub struct MethodSettings {
     /// Step period T of `cp` and `cp-opt` [s] (default 0.75, the paper's).
     pub step_period_s: f64,
-    /// Control tick of `common`'s tracking loop [s] (default 0.01).
+    /// Control tick of `common`'s tracking loop and of `diffik` [s] (default 0.01).
     pub control_tick_s: f64,
     /// Gain on the error at the interpolation point (paper Fig. 8): the command adds
     /// `gain * error / T` (default 1.0).
@@ -143,6 +151,21 @@ pub struct MethodSettings {
     pub via: ViaRule,
     /// Position gain of `common`'s tracking loop [1/s] (default 5).
     pub kp_per_s: f64,
+    /// Position and orientation gain of `diffik` [1/s] (default 10; at most `1 / tick` is used).
+    pub diffik_kp_per_s: f64,
+    /// Largest damping `lambda_max` of `diffik`'s least-squares inverse, reached at a singular
+    /// configuration (default 0.04; the damping is zero while the smallest singular value of the
+    /// Jacobian stays above [`diffik::SINGULAR_REGION`]).
+    pub diffik_damping: f64,
+    /// Distance from an obstacle within which `diffik`'s null-space task pushes a link away [m]
+    /// (default 0.1).
+    pub diffik_influence_m: f64,
+    /// Joint speed of `diffik`'s null-space task at full activation (a link touching an
+    /// obstacle, a joint at its limit) [rad/s] (default 0.5; 0 turns the task off).
+    pub diffik_null_gain: f64,
+    /// Also run `diffik` with its tick at every step period of the sweep, beside the servo
+    /// rate `control_tick_s` (default true).
+    pub diffik_at_step_period: bool,
 }
 
 impl Default for MethodSettings {
@@ -160,6 +183,11 @@ impl Default for MethodSettings {
             polynomial_degree: 5,
             via: ViaRule::Heuristic,
             kp_per_s: 5.0,
+            diffik_kp_per_s: 10.0,
+            diffik_damping: 0.04,
+            diffik_influence_m: 0.1,
+            diffik_null_gain: 0.5,
+            diffik_at_step_period: true,
         }
     }
 }
@@ -186,6 +214,14 @@ impl MethodSettings {
         }
         if !(self.kp_per_s >= 0.0 && self.kp_per_s.is_finite()) {
             return Err(("kp_per_s", format!("must be >= 0, got {}", self.kp_per_s)));
+        }
+        positive("diffik_kp_per_s", self.diffik_kp_per_s)?;
+        positive("diffik_influence_m", self.diffik_influence_m)?;
+        if !(self.diffik_damping >= 0.0 && self.diffik_damping.is_finite()) {
+            return Err(("diffik_damping", format!("must be >= 0, got {}", self.diffik_damping)));
+        }
+        if !(self.diffik_null_gain >= 0.0 && self.diffik_null_gain.is_finite()) {
+            return Err(("diffik_null_gain", format!("must be >= 0 rad/s, got {}", self.diffik_null_gain)));
         }
         if self.polynomial_degree != 5 && self.polynomial_degree != 7 {
             return Err(("polynomial_degree", format!("must be 5 or 7, got {}", self.polynomial_degree)));
@@ -314,5 +350,6 @@ pub fn build<'a>(
         MethodKind::Common => Box::new(common::Common::new(task, start, settings)?),
         MethodKind::Cp => Box::new(cp::ConfigurationPlane::new(task, start, settings, false)?),
         MethodKind::CpOpt => Box::new(cp::ConfigurationPlane::new(task, start, settings, true)?),
+        MethodKind::DiffIk => Box::new(diffik::DiffIk::new(task, start, settings)?),
     })
 }
