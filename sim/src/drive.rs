@@ -44,8 +44,8 @@ pub const DEFAULT_VELOCITY_INTEGRAL_CORNER_HZ: f64 = 4.0;
 
 /// The drive tick the default rules are sized for [s] (the 1 kHz of real torque interfaces).
 pub const DRIVE_TICK_S: f64 = 0.001;
-/// Cap of the default damping, as `D dt / I` on the joint's smallest free inertia: half of what
-/// the stability check allows, so that `drive_gain_scale` can double it.
+/// Cap of the default damping, as `D dt / I` on the joint's smallest free inertia: a third of
+/// what the stability check allows, so that `drive_gain_scale` can triple it.
 pub const MAX_DAMPING_PER_TICK: f64 = 0.5;
 
 /// Configurations the gain rules and the stability check look at.
@@ -193,9 +193,11 @@ impl DriveGains {
     /// Refuses what a torque drive of `kind` cannot run: a joint without an effort limit
     /// (`effort`, the URDF's, which the torque saturates at), and gains that a zero-order-hold
     /// controller at tick `dt_s` cannot run stably on the joint's smallest inertia `I` (other
-    /// joints free, over the samples): it
-    /// needs `D dt / I < 1` and `K dt^2 / I < 0.5` (impedance), `Kv dt / I < 1` (velocity
-    /// loop); both keep the discrete closed loop's poles well inside the unit circle.
+    /// joints free, over the samples). For the joint alone, semi-implicit Euler with the torque
+    /// held over the tick is stable exactly when `b = D dt / I < 2` and `a + 2 b < 4`, with
+    /// `a = K dt^2 / I` (Jury's test on its characteristic polynomial `z^2 - (2 - a - b) z +
+    /// 1 - b`); the check asks for three quarters of that, `b < 1.5` and `a + 2 b < 3`, and the
+    /// velocity loop's `Kv dt / I < 1.5` likewise.
     ///
     /// # Errors
     /// [`SimError::InvalidParameter`] naming the joint and the numbers.
@@ -220,12 +222,16 @@ impl DriveGains {
             let inertia = self.free_inertia_kg_m2[i];
             let (what, ratio, bound) = match kind {
                 DriveKind::Impedance => {
-                    let d = self.damping_nm_s_rad[i] * dt_s / inertia;
-                    let k = self.stiffness_nm_rad[i] * dt_s * dt_s / inertia;
+                    let b = self.damping_nm_s_rad[i] * dt_s / inertia;
+                    let a = self.stiffness_nm_rad[i] * dt_s * dt_s / inertia;
                     // Report whichever is nearer its bound.
-                    if d >= 2.0 * k { ("D dt / I", d, 1.0) } else { ("K dt^2 / I", k, 0.5) }
+                    if b / 1.5 >= (a + 2.0 * b) / 3.0 {
+                        ("D dt / I", b, 1.5)
+                    } else {
+                        ("K dt^2 / I + 2 D dt / I", a + 2.0 * b, 3.0)
+                    }
                 }
-                DriveKind::VelocityPi => ("Kv dt / I", self.velocity_gain_nm_s_rad[i] * dt_s / inertia, 1.0),
+                DriveKind::VelocityPi => ("Kv dt / I", self.velocity_gain_nm_s_rad[i] * dt_s / inertia, 1.5),
                 DriveKind::Ideal | DriveKind::Passive => return Ok(()),
             };
             if !(ratio < bound) {
