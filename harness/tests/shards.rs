@@ -40,7 +40,11 @@ fn scenario(dir: &Path, speed: &str) -> PathBuf {
             &format!("urdf = {:?}", root().join("scenarios/robots/cp7.urdf")),
         )
         .replace("speed_m_s = 0.01", &format!("speed_m_s = {speed}"))
-        .replace("drive = [\"ideal\", \"impedance\"]", "drive = \"impedance\"");
+        .replace("drive = [\"ideal\", \"impedance\"]", "drive = \"impedance\"")
+        .replace(
+            "methods = [\"common\", \"cp\", \"cp-opt\", \"diffik\"]",
+            "methods = [\"common\", \"cp\", \"cp-opt\"]",
+        );
     let path = dir.join("fast.toml");
     std::fs::write(&path, text).unwrap();
     path
