@@ -22,7 +22,7 @@ impl Default for Tolerance {
 }
 
 /// Files compared and copied.
-pub const GOLDEN_FILES: [&str; 2] = ["runs.csv", "table5.csv"];
+pub const GOLDEN_FILES: [&str; 3] = ["runs.csv", "table5.csv", "stats.csv"];
 
 type Row = BTreeMap<String, String>;
 
@@ -45,10 +45,11 @@ fn key(row: &Row) -> String {
         .join(" / ")
 }
 
-/// Compares `out/runs.csv` with `golden/runs.csv`. Returns the report and whether it passed.
-/// Fails when an error column grows beyond `rel * golden + abs_mm`, a run that passed now
-/// fails or is missing, a contact appears, or the ranking of the methods (by the largest
-/// error) changes within a table.
+/// Compares `out/runs.csv` with `golden/runs.csv` (and `stats.csv` when the golden folder has
+/// one). Returns the report and whether it passed. Fails when an error column grows beyond
+/// `rel * golden + abs_mm`, a run that passed now fails or is missing, a contact appears, the
+/// ranking of the methods (by the largest error) changes within a table, or a family's median
+/// or 90th-percentile error grows, its success rate drops or contacts appear.
 ///
 /// # Errors
 /// Unreadable files.
@@ -90,6 +91,68 @@ pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<(Strin
         }
         if num(g, "contacts") == Some(0.0) && num(n, "contacts").is_some_and(|c| c > 0.0) {
             problems.push([k.clone(), "contacts".into(), "0".into(), n["contacts"].clone(), "0".into()]);
+        }
+    }
+    // The family statistics, when the golden folder has them.
+    if golden.join("stats.csv").exists() && !out.join("stats.csv").exists() {
+        problems.push(["stats.csv".into(), "file".into(), "present".into(), "missing".into(), "-".into()]);
+    } else if golden.join("stats.csv").exists() {
+        let stats_key = |r: &Row| {
+            ["scenario", "family", "plant", "step_period_s", "method"]
+                .iter()
+                .map(|k| r.get(*k).cloned().unwrap_or_default())
+                .collect::<Vec<_>>()
+                .join(" / ")
+        };
+        let new: BTreeMap<String, Row> =
+            read_rows(&out.join("stats.csv"))?.into_iter().map(|r| (stats_key(&r), r)).collect();
+        let old: BTreeMap<String, Row> =
+            read_rows(&golden.join("stats.csv"))?.into_iter().map(|r| (stats_key(&r), r)).collect();
+        for (k, g) in &old {
+            let Some(n) = new.get(k) else {
+                problems.push([
+                    format!("stats {k}"),
+                    "row".into(),
+                    "present".into(),
+                    "missing".into(),
+                    "-".into(),
+                ]);
+                continue;
+            };
+            for col in ["err_max_median_mm", "err_max_p90_mm"] {
+                if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
+                    let limit = a * (1.0 + tol.rel) + tol.abs_mm;
+                    if b > limit {
+                        problems.push([
+                            format!("stats {k}"),
+                            col.into(),
+                            format!("{a:.6}"),
+                            format!("{b:.6}"),
+                            format!("<= {limit:.6}"),
+                        ]);
+                    }
+                }
+            }
+            if let (Some(a), Some(b)) = (num(g, "success_rate"), num(n, "success_rate"))
+                && b < a - 1e-9
+            {
+                problems.push([
+                    format!("stats {k}"),
+                    "success_rate".into(),
+                    format!("{a}"),
+                    format!("{b}"),
+                    format!(">= {a}"),
+                ]);
+            }
+            if num(g, "contacts") == Some(0.0) && num(n, "contacts").is_some_and(|c| c > 0.0) {
+                problems.push([
+                    format!("stats {k}"),
+                    "contacts".into(),
+                    "0".into(),
+                    n["contacts"].clone(),
+                    "0".into(),
+                ]);
+            }
         }
     }
     // Ranking of methods within each table, on the whole-run rows.

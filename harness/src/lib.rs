@@ -8,13 +8,15 @@
 //! (JSON output), `toml` (scenario files), `csv` (tables and time series), `nalgebra` (poses
 //! at the boundary), `anyhow` (error context), `rayon` (runs in parallel), `indicatif` (the progress bar), `ctrlc`
 //! (Ctrl-C keeps what finished), `plotters` (figures, PNG and SVG, with an embedded DejaVu font),
-//! `clap` (the CLI, in the binary only).
+//! `clap` (the CLI, in the binary only), `rand` + `rand_pcg` (the seeded streams of generated
+//! layouts and bootstrap intervals), `parry3d-f64` (the keep-out rules of generated layouts).
 
 #![deny(missing_docs)]
 
 pub mod check;
 pub mod closed_loop;
 pub mod commands;
+pub mod layouts;
 pub mod merge;
 pub mod metrics;
 pub mod output;
@@ -22,5 +24,6 @@ pub mod plot;
 pub mod run_store;
 pub mod scenario;
 pub mod shard;
+pub mod stats;
 pub mod sweep;
 pub mod tables;

@@ -152,6 +152,12 @@ enum Command {
         #[arg(long)]
         plot: bool,
     },
+    /// Print every obstacle layout of a scenario, generated families with the class of each
+    /// member (free, blocking, infeasible, with the reason), as JSON; run nothing.
+    Layouts {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+    },
     /// Draw the figures of a finished sweep (PNG and SVG under OUT/figures) and OUT/index.html.
     Plot {
         /// Sweep output folder.
@@ -230,6 +236,9 @@ fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
         Command::Plot { out } => {
             let n = harness::plot::plot(&out).map_err(input)?;
             Ok(Output::Text(format!("{n} figure files and {}", out.join("index.html").display())))
+        }
+        Command::Layouts { scenario } => {
+            commands::layouts::layouts(&scenario).map(Output::Json).map_err(input)
         }
         Command::Merge { shards, out, plot } => {
             let o = harness::merge::merge(&shards, &out).map_err(|e| (1, e))?;

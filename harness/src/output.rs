@@ -53,10 +53,22 @@ pub const SERIES_TICK_S: f64 = 0.05;
 /// # Errors
 /// I/O errors.
 pub fn write_series(record: &RunRecord, out: impl Write) -> anyhow::Result<()> {
+    write_series_every(record, out, SERIES_TICK_S)
+}
+
+/// Time between written rows of the series of a generated layout's run [s]: hundreds of them
+/// are summarised by the statistics, so their series are kept coarse.
+pub const FAMILY_SERIES_TICK_S: f64 = 1.0;
+
+/// [`write_series`] with a row every `tick_s` [s].
+///
+/// # Errors
+/// I/O errors.
+pub fn write_series_every(record: &RunRecord, out: impl Write, tick_s: f64) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_writer(out);
     w.write_record(series_header())?;
-    let tick = record.samples.get(1).map_or(SERIES_TICK_S, |s| s.t_s - record.samples[0].t_s).max(1e-9);
-    let every = ((SERIES_TICK_S / tick).round() as usize).max(1);
+    let tick = record.samples.get(1).map_or(tick_s, |s| s.t_s - record.samples[0].t_s).max(1e-9);
+    let every = ((tick_s / tick).round() as usize).max(1);
     let last = record.samples.len().saturating_sub(1);
     for (k, s) in record.samples.iter().enumerate() {
         if k % every != 0 && k != last {

@@ -302,8 +302,9 @@ pub struct ScenarioFile {
     pub robot: RobotSection,
     /// The task.
     pub task: TaskSection,
-    /// Named obstacle layouts (`[layouts.none]` may be empty).
-    pub layouts: BTreeMap<String, LayoutSpec>,
+    /// Named obstacle layouts (`[layouts.none]` may be empty), fixed or generated
+    /// (`crate::layouts`).
+    pub layouts: BTreeMap<String, toml::Value>,
     /// Sweep axes.
     #[serde(default)]
     pub sweep: Option<SweepSection>,
@@ -330,8 +331,14 @@ pub struct Scenario {
     pub urdf: PathBuf,
     /// The circle.
     pub path_circle: Circle,
-    /// Built obstacle layouts by name.
+    /// Built obstacle layouts by name, fixed and generated (`FAMILY#k`).
     pub layouts: BTreeMap<String, Vec<Obstacle>>,
+    /// Every layout's obstacles as specs (generated ones as drawn).
+    pub layout_specs: BTreeMap<String, LayoutSpec>,
+    /// Generated families: name -> member layout names, in order.
+    pub families: BTreeMap<String, Vec<String>>,
+    /// Class of every generated layout (`free`, `blocking`, `infeasible`).
+    pub classes: BTreeMap<String, crate::layouts::Class>,
     /// FNV-1a hash of the file's bytes, for provenance and run ids.
     pub hash: u64,
 }
@@ -341,17 +348,33 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x100_0000_01b3))
 }
 
+/// 1-based line of `key` in `[section]`, or in a table below it (`[[section.boxes]]`), or of the
+/// section's header when the key is not written there; 0 when neither is found.
 fn line_of_key(text: &str, section: &str, key: &str) -> usize {
+    // `boxes.size_min_m` in `layouts.rand.random` is `size_min_m` in `layouts.rand.random.boxes`.
+    if let Some((sub, rest)) = key.split_once('.')
+        && !section.is_empty()
+    {
+        let line = line_of_key(text, &format!("{section}.{sub}"), rest);
+        if line > 0 {
+            return line;
+        }
+    }
     let mut in_section = section.is_empty();
+    let mut header = 0;
     for (i, line) in text.lines().enumerate() {
         let l = line.trim();
         if l.starts_with('[') {
-            in_section = l.trim_matches(|c| c == '[' || c == ']') == section;
-        } else if in_section && l.split('=').next().is_some_and(|k| k.trim() == key) {
+            let name = l.trim_matches(|c| c == '[' || c == ']').trim();
+            in_section = name == section || name.starts_with(&format!("{section}."));
+            if in_section && header == 0 {
+                header = i + 1;
+            }
+        } else if in_section && !key.is_empty() && l.split('=').next().is_some_and(|k| k.trim() == key) {
             return i + 1;
         }
     }
-    0
+    header
 }
 
 impl Scenario {
@@ -390,20 +413,30 @@ impl Scenario {
         if t.teaching_points < 2 {
             bail!("{}: must be at least 2, got {}", at("task", "teaching_points"), t.teaching_points);
         }
-        let mut layouts = BTreeMap::new();
-        for (name, spec) in &file.layouts {
-            let built = spec.build().map_err(|e| anyhow!("{}: layout {name:?}: {e}", path.display()))?;
-            layouts.insert(name.clone(), built);
-        }
-        if layouts.is_empty() {
+        if file.layouts.is_empty() {
             bail!(
                 "{}: at least one [layouts.NAME] table is needed (an empty one means no obstacles)",
                 path.display()
             );
         }
+        let mut entries = BTreeMap::new();
+        for (name, value) in &file.layouts {
+            entries.insert(name.clone(), crate::layouts::parse_entry(name, value.clone(), &at)?);
+        }
+        // Generated layouts are classified with the methods' first settings (safety distance).
+        let first_settings =
+            method_settings_axis_of(&file.method).into_iter().next().map(|(_, s)| s).unwrap_or_default();
+        first_settings.validate().map_err(|(key, reason)| anyhow!("{}: {reason}", at("method", key)))?;
+        let keep = crate::layouts::KeepOut {
+            model: &model,
+            circle: &path_circle,
+            safety_distance_m: first_settings.safety_distance_m,
+        };
+        let built = crate::layouts::build(&entries, &keep, t.teaching_points, &first_settings, &at)?;
+        let layouts = built.obstacles;
         if let Some(sweep) = &file.sweep {
             for l in sweep.layouts.iter().flatten() {
-                if !layouts.contains_key(l) {
+                if !layouts.contains_key(l) && !built.families.contains_key(l) {
                     bail!("{}: layout {l:?} is not defined", at("sweep", "layouts"));
                 }
             }
@@ -424,6 +457,9 @@ impl Scenario {
             urdf,
             path_circle,
             layouts,
+            layout_specs: built.specs,
+            families: built.families,
+            classes: built.classes,
             hash: fnv1a(text.as_bytes()),
         };
         for settings in scenario.method_settings_axis() {
@@ -457,13 +493,34 @@ impl Scenario {
         self.file.sweep.as_ref().and_then(|s| s.step_periods_s.clone()).unwrap_or_else(|| vec![0.75])
     }
 
-    /// Layouts of the sweep.
+    /// Layouts of the sweep: the `[sweep] layouts` (a family name standing for all its
+    /// members), or every fixed layout and every family member.
     pub fn layout_names(&self) -> Vec<String> {
-        self.file
-            .sweep
-            .as_ref()
-            .and_then(|s| s.layouts.clone())
-            .unwrap_or_else(|| self.layouts.keys().cloned().collect())
+        let named = self.file.sweep.as_ref().and_then(|s| s.layouts.clone()).unwrap_or_else(|| {
+            self.layouts
+                .keys()
+                .filter(|l| !l.contains('#'))
+                .cloned()
+                .chain(self.families.keys().cloned())
+                .collect()
+        });
+        named
+            .into_iter()
+            .flat_map(|l| match self.families.get(&l) {
+                Some(members) => members.clone(),
+                None => vec![l],
+            })
+            .collect()
+    }
+
+    /// The family a layout belongs to, if it is generated.
+    pub fn family_of<'a>(&self, layout: &'a str) -> Option<&'a str> {
+        layout.split_once('#').map(|(f, _)| f).filter(|f| self.families.contains_key(*f))
+    }
+
+    /// Whether `layout` is a generated layout classified infeasible (not run).
+    pub fn is_infeasible(&self, layout: &str) -> bool {
+        matches!(self.classes.get(layout), Some(crate::layouts::Class::Infeasible { .. }))
     }
 
     /// Modes of the sweep.
@@ -490,71 +547,7 @@ impl Scenario {
     /// (`via=rest,compensation_gain=0.5`; empty when nothing varies). The step period is set
     /// per run.
     pub fn method_settings_axis(&self) -> Vec<(String, MethodSettings)> {
-        let m = &self.file.method;
-        let d = MethodSettings::default();
-        let mut out = vec![(Vec::new(), d)];
-        out = axis(out, "control_tick_s", m.control_tick_s.as_ref(), d.control_tick_s, |s, v| {
-            s.control_tick_s = v
-        });
-        out = axis(out, "compensation_gain", m.compensation_gain.as_ref(), d.compensation_gain, |s, v| {
-            s.compensation_gain = v
-        });
-        out = axis(
-            out,
-            "acceleration_adjustment",
-            m.acceleration_adjustment.as_ref(),
-            d.acceleration_adjustment,
-            |s, v| {
-                s.acceleration_adjustment = v;
-            },
-        );
-        out = axis(out, "psi_rate_max_rad_s", m.psi_rate_max_rad_s.as_ref(), d.psi_rate_max_rad_s, |s, v| {
-            s.psi_rate_max_rad_s = v
-        });
-        out = axis(
-            out,
-            "psi_accel_max_rad_s2",
-            m.psi_accel_max_rad_s2.as_ref(),
-            d.psi_accel_max_rad_s2,
-            |s, v| {
-                s.psi_accel_max_rad_s2 = v;
-            },
-        );
-        out = axis(out, "lookahead_s", m.lookahead_s.as_ref(), d.lookahead_s, |s, v| s.lookahead_s = v);
-        out = axis(
-            out,
-            "end_of_step_corrections",
-            m.end_of_step_corrections.as_ref(),
-            d.end_of_step_corrections,
-            |s, v| {
-                s.end_of_step_corrections = v;
-            },
-        );
-        out = axis(out, "safety_distance_m", m.safety_distance_m.as_ref(), d.safety_distance_m, |s, v| {
-            s.safety_distance_m = v
-        });
-        out = axis(out, "polynomial_degree", m.polynomial_degree.as_ref(), d.polynomial_degree, |s, v| {
-            s.polynomial_degree = v
-        });
-        out = axis(out, "via", m.via.as_ref(), ViaName(d.via), |s, v| s.via = v.0);
-        out = axis(out, "kp_per_s", m.kp_per_s.as_ref(), d.kp_per_s, |s, v| s.kp_per_s = v);
-        out = axis(out, "diffik_kp_per_s", m.diffik_kp_per_s.as_ref(), d.diffik_kp_per_s, |s, v| {
-            s.diffik_kp_per_s = v
-        });
-        out = axis(out, "diffik_damping", m.diffik_damping.as_ref(), d.diffik_damping, |s, v| {
-            s.diffik_damping = v
-        });
-        out = axis(out, "diffik_influence_m", m.diffik_influence_m.as_ref(), d.diffik_influence_m, |s, v| {
-            s.diffik_influence_m = v
-        });
-        out = axis(out, "diffik_null_gain", m.diffik_null_gain.as_ref(), d.diffik_null_gain, |s, v| {
-            s.diffik_null_gain = v
-        });
-        let at_period = m.diffik_at_step_period.unwrap_or(d.diffik_at_step_period);
-        for (_, s) in &mut out {
-            s.diffik_at_step_period = at_period;
-        }
-        out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
+        method_settings_axis_of(&self.file.method)
     }
 
     /// Every combination of the `[sim]` lists, labelled like [`Self::method_settings_axis`].
@@ -620,6 +613,69 @@ impl Scenario {
             teaching_points: self.file.task.teaching_points,
         })
     }
+}
+
+/// Every combination of the `[method]` lists of `m`, with a label of the keys that vary
+/// (`via=rest,compensation_gain=0.5`; empty when nothing varies). The step period is set per
+/// run.
+fn method_settings_axis_of(m: &MethodSection) -> Vec<(String, MethodSettings)> {
+    let d = MethodSettings::default();
+    let mut out = vec![(Vec::new(), d)];
+    out =
+        axis(out, "control_tick_s", m.control_tick_s.as_ref(), d.control_tick_s, |s, v| s.control_tick_s = v);
+    out = axis(out, "compensation_gain", m.compensation_gain.as_ref(), d.compensation_gain, |s, v| {
+        s.compensation_gain = v
+    });
+    out = axis(
+        out,
+        "acceleration_adjustment",
+        m.acceleration_adjustment.as_ref(),
+        d.acceleration_adjustment,
+        |s, v| {
+            s.acceleration_adjustment = v;
+        },
+    );
+    out = axis(out, "psi_rate_max_rad_s", m.psi_rate_max_rad_s.as_ref(), d.psi_rate_max_rad_s, |s, v| {
+        s.psi_rate_max_rad_s = v
+    });
+    out =
+        axis(out, "psi_accel_max_rad_s2", m.psi_accel_max_rad_s2.as_ref(), d.psi_accel_max_rad_s2, |s, v| {
+            s.psi_accel_max_rad_s2 = v;
+        });
+    out = axis(out, "lookahead_s", m.lookahead_s.as_ref(), d.lookahead_s, |s, v| s.lookahead_s = v);
+    out = axis(
+        out,
+        "end_of_step_corrections",
+        m.end_of_step_corrections.as_ref(),
+        d.end_of_step_corrections,
+        |s, v| {
+            s.end_of_step_corrections = v;
+        },
+    );
+    out = axis(out, "safety_distance_m", m.safety_distance_m.as_ref(), d.safety_distance_m, |s, v| {
+        s.safety_distance_m = v
+    });
+    out = axis(out, "polynomial_degree", m.polynomial_degree.as_ref(), d.polynomial_degree, |s, v| {
+        s.polynomial_degree = v
+    });
+    out = axis(out, "via", m.via.as_ref(), ViaName(d.via), |s, v| s.via = v.0);
+    out = axis(out, "kp_per_s", m.kp_per_s.as_ref(), d.kp_per_s, |s, v| s.kp_per_s = v);
+    out = axis(out, "diffik_kp_per_s", m.diffik_kp_per_s.as_ref(), d.diffik_kp_per_s, |s, v| {
+        s.diffik_kp_per_s = v
+    });
+    out =
+        axis(out, "diffik_damping", m.diffik_damping.as_ref(), d.diffik_damping, |s, v| s.diffik_damping = v);
+    out = axis(out, "diffik_influence_m", m.diffik_influence_m.as_ref(), d.diffik_influence_m, |s, v| {
+        s.diffik_influence_m = v
+    });
+    out = axis(out, "diffik_null_gain", m.diffik_null_gain.as_ref(), d.diffik_null_gain, |s, v| {
+        s.diffik_null_gain = v
+    });
+    let at_period = m.diffik_at_step_period.unwrap_or(d.diffik_at_step_period);
+    for (_, s) in &mut out {
+        s.diffik_at_step_period = at_period;
+    }
+    out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
 }
 
 /// Multiplies `combinations` by the values of one key (its default when the key is absent);

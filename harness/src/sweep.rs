@@ -139,6 +139,11 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
     let mut plans: Vec<RunPlan> = Vec::new();
     for (si, sc) in scenarios.iter().enumerate() {
         for layout in sc.layout_names() {
+            // Generated layouts classified infeasible are not run (they are counted in the
+            // statistics with their reason).
+            if sc.is_infeasible(&layout) {
+                continue;
+            }
             for method in sc.methods() {
                 // common runs at its control tick whatever T; diffik at the servo tick and, when
                 // asked, also with its tick at every step period (`control_tick_s=T`).
@@ -323,7 +328,12 @@ pub fn execute(
                     // The series first, then the run file: a run file means a complete run.
                     let path = series_dir.join(series_name(plan));
                     let mut bytes = Vec::new();
-                    let written = crate::output::write_series(&record, &mut bytes)
+                    let tick = if sc.family_of(&plan.layout).is_some() {
+                        crate::output::FAMILY_SERIES_TICK_S
+                    } else {
+                        crate::output::SERIES_TICK_S
+                    };
+                    let written = crate::output::write_series_every(&record, &mut bytes, tick)
                         .and_then(|()| crate::run_store::write_atomic(&path, &bytes));
                     match written {
                         Ok(()) => {

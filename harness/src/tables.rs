@@ -145,7 +145,11 @@ fn plant_order(plant: &str) -> u8 {
 fn groups<'a>(results: &'a [RunResult], scenarios: &'a [Scenario]) -> Vec<Group<'a>> {
     let mut map: BTreeMap<(usize, String, String), Group<'a>> = BTreeMap::new();
     for (si, sc) in scenarios.iter().enumerate() {
-        let mine: Vec<&RunResult> = results.iter().filter(|r| r.plan.scenario == si).collect();
+        // Generated layouts are summarised in stats.csv, not given a table each.
+        let mine: Vec<&RunResult> = results
+            .iter()
+            .filter(|r| r.plan.scenario == si && sc.family_of(&r.plan.layout).is_none())
+            .collect();
         let periods: Vec<f64> = sc.step_periods_s();
         for r in &mine {
             let ps: Vec<f64> = match r.plan.step_period_s {

@@ -393,15 +393,18 @@ impl Model {
         use parry3d_f64::math::{Pose as P3, Vector as V3};
         use parry3d_f64::shape::Capsule;
         let mut out = CapsuleClearance { min_distance_m: f64::INFINITY, ..CapsuleClearance::default() };
-        let parts: Vec<_> = obstacles.iter().flat_map(|o| o.parts.iter()).map(Part::parry).collect();
+        let parts: Vec<(&Part, (P3, parry3d_f64::shape::Cuboid))> =
+            obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| (p, p.parry())).collect();
+        let r = self.link_radius_m();
         for pts in &kin.plane_points {
             for w in pts.windows(2) {
-                let capsule = Capsule::new(
-                    V3::new(w[0].x, w[0].y, w[0].z),
-                    V3::new(w[1].x, w[1].y, w[1].z),
-                    self.link_radius_m(),
-                );
-                for (pose, cuboid) in &parts {
+                let capsule =
+                    Capsule::new(V3::new(w[0].x, w[0].y, w[0].z), V3::new(w[1].x, w[1].y, w[1].z), r);
+                for (part, (pose, cuboid)) in &parts {
+                    // Far parts cannot lower the minimum nor touch: skip the exact query.
+                    if part.distance_lower_bound(&w[0], &w[1], r) > out.min_distance_m.max(0.0) {
+                        continue;
+                    }
                     let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, pose, cuboid)
                         .map_or(f64::INFINITY, |d| d.distance);
                     out.min_distance_m = out.min_distance_m.min(d);

@@ -145,6 +145,16 @@ impl Part {
         self.half_extents.norm()
     }
 
+    /// A lower bound on the distance between the segment `a`-`b` (grown by `radius`) and the
+    /// box [m]: the segment's distance to the box centre minus the box's half diagonal and the
+    /// radius. A cheap test that lets exact queries be skipped for far parts.
+    pub fn distance_lower_bound(&self, a: &Vector3<f64>, b: &Vector3<f64>, radius: f64) -> f64 {
+        let ab = b - a;
+        let len2 = ab.norm_squared();
+        let s = if len2 > 0.0 { ((self.centre - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        (a + ab * s - self.centre).norm() - self.half_extents.norm() - radius
+    }
+
     /// The box as a parry shape and its pose, for exact 3D queries.
     pub fn parry(&self) -> (parry3d_f64::math::Pose, parry3d_f64::shape::Cuboid) {
         let h = self.half_extents;

@@ -55,6 +55,8 @@ struct ObstaclePart {
     name: String,
     pose: rapier3d_f64::math::Pose,
     cuboid: Cuboid,
+    /// The planner's part, for the cheap distance bound that skips far pairs.
+    part: planner::obstacles::Part,
 }
 
 /// A physics simulation of one arm among obstacles.
@@ -130,7 +132,7 @@ impl Sim {
             .flat_map(|o| o.parts.iter())
             .map(|p| {
                 let (pose, cuboid) = p.parry();
-                ObstaclePart { name: p.name.clone(), pose, cuboid }
+                ObstaclePart { name: p.name.clone(), pose, cuboid, part: p.clone() }
             })
             .collect();
         Ok(Self {
@@ -402,16 +404,31 @@ impl Sim {
     /// deepest penetration. Nothing is resolved here: penetrations are reported as they are.
     pub fn clearances(&self) -> Clearance {
         let mut out = Clearance { min_distance_m: f64::INFINITY, ..Clearance::default() };
-        let shape_cache: Vec<(rapier3d_f64::math::Pose, PCapsule)> = self
+        let shape_cache: Vec<(rapier3d_f64::math::Pose, PCapsule, [nalgebra::Vector3<f64>; 2])> = self
             .capsules
             .iter()
             .map(|c| {
                 let pose = *self.world.bodies[self.bodies[c.body]].position();
-                (pose, PCapsule::new(vec_to(&c.start_body), vec_to(&c.end_body), self.capsule_shape_radius))
+                let world = pose_from(&pose);
+                let ends = [
+                    world * nalgebra::Point3::from(c.start_body),
+                    world * nalgebra::Point3::from(c.end_body),
+                ];
+                (
+                    pose,
+                    PCapsule::new(vec_to(&c.start_body), vec_to(&c.end_body), self.capsule_shape_radius),
+                    [ends[0].coords, ends[1].coords],
+                )
             })
             .collect();
-        for (pose, capsule) in &shape_cache {
+        for (pose, capsule, ends) in &shape_cache {
             for part in &self.parts {
+                // Far parts cannot lower the minimum nor touch: skip the exact query.
+                if part.part.distance_lower_bound(&ends[0], &ends[1], self.capsule_shape_radius)
+                    > out.min_distance_m.max(0.0)
+                {
+                    continue;
+                }
                 let d = query::distance(pose, capsule, &part.pose, &part.cuboid)
                     .map_or(f64::INFINITY, |d| d.distance);
                 if d < out.min_distance_m {

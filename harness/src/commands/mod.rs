@@ -1,6 +1,7 @@
 //! One module per `harness` subcommand family; each returns a JSON value for stdout.
 
 pub mod kinematics;
+pub mod layouts;
 pub mod run;
 pub mod simcheck;
 pub mod sweep;

@@ -200,7 +200,10 @@ pub fn write_outputs(
 ) -> anyhow::Result<()> {
     tables::write_runs_csv(&out.join("runs.csv"), results, scenarios)?;
     tables::write_table5(&out.join("table5.csv"), &out.join("table5.md"), results, scenarios)?;
-    let summary = tables::summary(results, scenarios, scenario_errors, shards);
+    let stats = crate::stats::write(&out.join("stats.csv"), &out.join("stats.md"), results, scenarios)?;
+    let mut summary = tables::summary(results, scenarios, scenario_errors, shards);
+    summary["families"] = crate::stats::families_json(scenarios);
+    summary["stats"] = stats;
     let path = out.join("summary.json");
     run_store::write_atomic(&path, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())
 }

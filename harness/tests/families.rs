@@ -1,0 +1,160 @@
+//! Layout families (issue 11): deterministic generation, classification, counts that add up,
+//! stable statistics, and bad specifications named with file, line and key.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use harness::layouts::{Class, classify};
+use harness::scenario::Scenario;
+use planner::methods::{MethodSettings, Task};
+use planner::obstacles::BoxSpec;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("harness-families-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The CI family scenario with its robot path made absolute and `edit` applied.
+fn scenario(dir: &Path, file: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("scenarios/ci/families.toml")).unwrap().replace(
+        "urdf = \"../robots/cp7.urdf\"",
+        &format!("urdf = {:?}", root().join("scenarios/robots/cp7.urdf")),
+    );
+    let path = dir.join(file);
+    std::fs::write(&path, edit(text)).unwrap();
+    path
+}
+
+fn harness(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_harness")).args(args).output().unwrap();
+    (
+        out.status.code().unwrap(),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+#[test]
+fn same_seed_same_stats_bytes_on_one_and_two_threads_and_another_seed_other_layouts() {
+    let dir = temp("determinism");
+    let s = scenario(&dir, "f.toml", |t| t);
+    let mut outputs = Vec::new();
+    for (name, jobs) in [("a", "2"), ("b", "1")] {
+        let out = dir.join(name);
+        let (code, stdout, stderr) = harness(&[
+            "sweep",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            jobs,
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{stdout} {stderr}");
+        outputs.push(std::fs::read(out.join("stats.csv")).unwrap());
+    }
+    assert!(outputs[0] == outputs[1], "stats.csv differs between --jobs 2 and --jobs 1");
+    assert!(String::from_utf8_lossy(&outputs[0]).lines().count() > 3, "stats has rows");
+    let a = Scenario::load(&s).unwrap();
+    let b = Scenario::load(&scenario(&dir, "g.toml", |t| t.replace("seed = 7", "seed = 8"))).unwrap();
+    let c = Scenario::load(&scenario(&dir, "h.toml", |t| t)).unwrap();
+    assert_eq!(a.layout_specs["rand#0"], c.layout_specs["rand#0"], "same seed, same layout");
+    assert_ne!(a.layout_specs["rand#0"], b.layout_specs["rand#0"], "another seed, another layout");
+}
+
+#[test]
+fn runs_and_infeasible_layouts_add_up_to_the_family() {
+    let dir = temp("counts");
+    let s = scenario(&dir, "f.toml", |t| t.replace("count = 6", "count = 12"));
+    let out = dir.join("out");
+    let (code, stdout, stderr) =
+        harness(&["sweep", s.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, 0, "{stdout} {stderr}");
+    let sc = Scenario::load(&s).unwrap();
+    let infeasible = sc.families["rand"].iter().filter(|m| sc.is_infeasible(m)).count();
+    assert!(infeasible > 0 && infeasible < 12, "{infeasible} of 12 infeasible: the test needs both kinds");
+    let mut rows = csv::Reader::from_path(out.join("stats.csv")).unwrap();
+    let headers = rows.headers().unwrap().clone();
+    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
+    let mut checked = 0;
+    for row in rows.records() {
+        let row = row.unwrap();
+        let n = |c: &str| row[col(c)].parse::<usize>().unwrap();
+        assert_eq!(n("run") + n("infeasible"), n("layouts"), "{row:?}");
+        if &row[col("family")] == "rand" {
+            assert_eq!(n("infeasible"), infeasible);
+            assert_eq!(n("layouts"), 12);
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 3, "a row per method");
+    // runs.csv has no rows for the infeasible layouts.
+    let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    for m in sc.families["rand"].iter().filter(|m| sc.is_infeasible(m)) {
+        assert!(!runs.contains(&format!(",{m},")), "infeasible {m} was run");
+    }
+}
+
+#[test]
+fn an_obstacle_on_the_start_pose_is_infeasible_with_its_reason() {
+    let sc = Scenario::load(&root().join("scenarios/paper.toml")).unwrap();
+    let p1 = sc.path_circle.sample(0.0).pose.translation.vector;
+    let on_start =
+        BoxSpec { name: "on_start".into(), centre_m: p1.into(), size_m: [0.08; 3], rpy_rad: [0.0; 3] }
+            .build()
+            .unwrap();
+    let obstacles = vec![on_start];
+    let task = Task { model: &sc.model, path: &sc.path_circle, obstacles: &obstacles, teaching_points: 8 };
+    match classify(&task, &MethodSettings::default()) {
+        Class::Infeasible { reason, at_s } => {
+            assert!(reason.contains("start is blocked") && reason.contains("on_start"), "{reason}");
+            assert_eq!(at_s, Some(0.0));
+        }
+        other => panic!("classified {other:?}"),
+    }
+    // The paper's own frame needs psi to move; free space needs nothing.
+    let frame = sc.task("frame").unwrap();
+    assert!(matches!(classify(&frame, &MethodSettings::default()), Class::Blocking { .. }));
+    let none = sc.task("none").unwrap();
+    assert_eq!(classify(&none, &MethodSettings::default()), Class::Free);
+}
+
+#[test]
+fn bad_family_specifications_name_the_file_the_line_and_the_key() {
+    let dir = temp("bad");
+    for (file, edit, key) in [
+        ("count0.toml", ("count = 6", "count = 0"), "count"),
+        ("minmax.toml", ("size_min_m = [0.04, 0.04, 0.04]", "size_min_m = [0.2, 0.04, 0.04]"), "size_min_m"),
+        ("base.toml", ("base = \"frame\"", "base = \"no_such_layout\""), "base"),
+        ("unknown.toml", ("seed = 7", "seed = 7\ncolour = \"red\""), "colour"),
+        (
+            "region.toml",
+            (
+                "centre_min_m = [-0.4, -0.4, -0.3]\ncentre_max_m = [0.4, 0.4, 0.4]",
+                "centre_min_m = [0.0, 0.0, 0.0]\ncentre_max_m = [0.0, 0.0, 0.0]",
+            ),
+            "centre_min_m",
+        ),
+    ] {
+        let path = scenario(&dir, file, |t| {
+            assert!(t.contains(edit.0), "{file}: the edit does not apply");
+            t.replace(edit.0, edit.1)
+        });
+        let err = format!("{:#}", Scenario::load(&path).unwrap_err());
+        assert!(err.contains(file) && err.contains(key), "{file}: {err}");
+        let line: usize = err
+            .split(file)
+            .nth(1)
+            .and_then(|r| r.strip_prefix(':'))
+            .and_then(|r| r.split(':').next())
+            .and_then(|l| l.trim().parse().ok())
+            .unwrap_or(0);
+        assert!(line > 0, "{file}: no line in {err}");
+    }
+}
