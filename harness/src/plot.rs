@@ -175,7 +175,7 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
         .scenario
         .map(|s| {
             s.path_circle
-                .teaching_times(s.file.task.teaching_points)
+                .teaching_times(s.first_task().teaching_points)
                 .iter()
                 .map(|t| s.path_circle.sample(*t).pose.translation.vector)
                 .collect()
@@ -299,7 +299,7 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
 }
 
 fn teaching_instants(g: &GroupData<'_>) -> Vec<f64> {
-    g.scenario.map(|s| s.path_circle.teaching_times(s.file.task.teaching_points)).unwrap_or_default()
+    g.scenario.map(|s| s.path_circle.teaching_times(s.first_task().teaching_points)).unwrap_or_default()
 }
 
 /// Position error against time, one line per method, teaching instants marked (Figs. 14, 15).

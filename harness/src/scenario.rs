@@ -110,8 +110,19 @@ pub enum ToolAxisName {
     Radial,
 }
 
-fn default_teaching_points() -> usize {
-    8
+fn default_teaching_points() -> OneOrMany<usize> {
+    OneOrMany::one(8)
+}
+
+/// One combination of the `[task]` lists: a speed and a number of teaching points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskVariant {
+    /// Index into [`Scenario::circles`].
+    pub circle: usize,
+    /// Speed along the circle [m/s].
+    pub speed_m_s: f64,
+    /// Teaching points.
+    pub teaching_points: usize,
 }
 
 /// `[task]`.
@@ -124,13 +135,13 @@ pub struct TaskSection {
     pub p2_m: [f64; 3],
     /// Third point [m].
     pub p3_m: [f64; 3],
-    /// Speed along the circle [m/s].
-    pub speed_m_s: f64,
+    /// Speed along the circle [m/s]; a list is an axis.
+    pub speed_m_s: OneOrMany<f64>,
     /// `normal` or `radial`.
     pub tool_axis: ToolAxisName,
-    /// Teaching points on the circle (default 8, the paper's).
+    /// Teaching points on the circle (default 8, the paper's); a list is an axis.
     #[serde(default = "default_teaching_points")]
-    pub teaching_points: usize,
+    pub teaching_points: OneOrMany<usize>,
 }
 
 /// `[sweep]`.
@@ -329,8 +340,10 @@ pub struct Scenario {
     pub model: planner::Model,
     /// The URDF path as resolved.
     pub urdf: PathBuf,
-    /// The circle.
+    /// The circle at the first speed (geometry, figures, the classification of layouts).
     pub path_circle: Circle,
+    /// The circle at every speed of `[task] speed_m_s`, in order.
+    pub circles: Vec<Circle>,
     /// Built obstacle layouts by name, fixed and generated (`FAMILY#k`).
     pub layouts: BTreeMap<String, Vec<Obstacle>>,
     /// Every layout's obstacles as specs (generated ones as drawn).
@@ -408,10 +421,21 @@ impl Scenario {
             ToolAxisName::Normal => ToolAxis::Normal,
             ToolAxisName::Radial => ToolAxis::Radial,
         };
-        let path_circle = Circle::through(t.p1_m.into(), t.p2_m.into(), t.p3_m.into(), t.speed_m_s, axis)
-            .map_err(|e| anyhow!("{}: {e}", at("task", "p1_m")))?;
-        if t.teaching_points < 2 {
-            bail!("{}: must be at least 2, got {}", at("task", "teaching_points"), t.teaching_points);
+        let mut circles = Vec::new();
+        for speed in &t.speed_m_s.0 {
+            if !(*speed > 0.0 && speed.is_finite()) {
+                bail!("{}: speeds must be positive, got {speed}", at("task", "speed_m_s"));
+            }
+            circles.push(
+                Circle::through(t.p1_m.into(), t.p2_m.into(), t.p3_m.into(), *speed, axis)
+                    .map_err(|e| anyhow!("{}: {e}", at("task", "p1_m")))?,
+            );
+        }
+        let path_circle = circles[0].clone();
+        for n in &t.teaching_points.0 {
+            if *n < 2 {
+                bail!("{}: must be at least 2, got {n}", at("task", "teaching_points"));
+            }
         }
         if file.layouts.is_empty() {
             bail!(
@@ -432,7 +456,7 @@ impl Scenario {
             circle: &path_circle,
             safety_distance_m: first_settings.safety_distance_m,
         };
-        let built = crate::layouts::build(&entries, &keep, t.teaching_points, &first_settings, &at)?;
+        let built = crate::layouts::build(&entries, &keep, t.teaching_points.0[0], &first_settings, &at)?;
         let layouts = built.obstacles;
         if let Some(sweep) = &file.sweep {
             for l in sweep.layouts.iter().flatten() {
@@ -456,6 +480,7 @@ impl Scenario {
             model,
             urdf,
             path_circle,
+            circles,
             layouts,
             layout_specs: built.specs,
             families: built.families,
@@ -597,20 +622,57 @@ impl Scenario {
         out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
     }
 
-    /// The task for `layout`.
+    /// Every combination of the `[task]` lists, with a label of the keys that vary
+    /// (`speed_m_s=0.02,teaching_points=4`; empty when nothing varies).
+    pub fn task_axis(&self) -> Vec<(String, TaskVariant)> {
+        let t = &self.file.task;
+        let mut out = Vec::new();
+        for (circle, speed) in t.speed_m_s.0.iter().enumerate() {
+            for n in &t.teaching_points.0 {
+                let mut label = Vec::new();
+                if t.speed_m_s.0.len() > 1 {
+                    label.push(format!("speed_m_s={}", fmt_value(speed)));
+                }
+                if t.teaching_points.0.len() > 1 {
+                    label.push(format!("teaching_points={n}"));
+                }
+                out.push((label.join(","), TaskVariant { circle, speed_m_s: *speed, teaching_points: *n }));
+            }
+        }
+        out
+    }
+
+    /// The first task variant (first speed, first number of teaching points).
+    pub fn first_task(&self) -> TaskVariant {
+        self.task_axis()[0].1
+    }
+
+    /// The task for `layout` at the first speed and number of teaching points.
     ///
     /// # Errors
     /// Unknown layout.
     pub fn task(&self, layout: &str) -> anyhow::Result<planner::methods::Task<'_>> {
+        self.task_variant(layout, &self.first_task())
+    }
+
+    /// The task for `layout` in `variant`.
+    ///
+    /// # Errors
+    /// Unknown layout.
+    pub fn task_variant(
+        &self,
+        layout: &str,
+        variant: &TaskVariant,
+    ) -> anyhow::Result<planner::methods::Task<'_>> {
         let obstacles = self
             .layouts
             .get(layout)
             .ok_or_else(|| anyhow!("{}: no layout {layout:?}", self.path.display()))?;
         Ok(planner::methods::Task {
             model: &self.model,
-            path: &self.path_circle,
+            path: &self.circles[variant.circle],
             obstacles,
-            teaching_points: self.file.task.teaching_points,
+            teaching_points: variant.teaching_points,
         })
     }
 }

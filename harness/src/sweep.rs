@@ -28,6 +28,8 @@ pub struct RunPlan {
     pub settings: MethodSettings,
     /// Simulator parameters.
     pub sim: sim::SimParams,
+    /// Speed and teaching points of the task.
+    pub task: crate::scenario::TaskVariant,
     /// Physics or kinematic.
     pub mode: Mode,
     /// What moved the arm: `kinematic`, `physics` (the ideal drive) or `physics-<drive>`
@@ -174,57 +176,67 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
                                     .join(",");
                             }
                         }
-                        for (slabel, simp) in sc.sim_axis() {
-                            for mode in sc.modes() {
-                                let mut variant = keep_relevant(method, &mlabel);
-                                // The drive is the plant's name, not part of the variant.
-                                let slabel: Vec<&str> = slabel
-                                    .split(',')
-                                    .filter(|kv| !kv.is_empty() && !kv.starts_with("drive="))
-                                    .collect();
-                                if mode == Mode::Physics && !slabel.is_empty() {
-                                    if !variant.is_empty() {
-                                        variant.push(',');
+                        for (tlabel, task) in sc.task_axis() {
+                            for (slabel, simp) in sc.sim_axis() {
+                                for mode in sc.modes() {
+                                    // The task's axes matter to every method, first in the label.
+                                    let mut variant = [tlabel.clone(), keep_relevant(method, &mlabel)]
+                                        .into_iter()
+                                        .filter(|s| !s.is_empty())
+                                        .collect::<Vec<_>>()
+                                        .join(",");
+                                    // The drive is the plant's name, not part of the variant.
+                                    let slabel: Vec<&str> = slabel
+                                        .split(',')
+                                        .filter(|kv| !kv.is_empty() && !kv.starts_with("drive="))
+                                        .collect();
+                                    if mode == Mode::Physics && !slabel.is_empty() {
+                                        if !variant.is_empty() {
+                                            variant.push(',');
+                                        }
+                                        variant.push_str(&slabel.join(","));
                                     }
-                                    variant.push_str(&slabel.join(","));
+                                    let plant = plant_name(mode, simp.drive);
+                                    let t = period.map_or_else(|| "-".to_string(), fmt_period);
+                                    let key = format!(
+                                        "{}/{layout}/{}/{t}/{}/{}",
+                                        sc.name,
+                                        method.name(),
+                                        if variant.is_empty() { "default" } else { &variant },
+                                        plant
+                                    );
+                                    let fields = [
+                                        ("scenario", sc.name.clone()),
+                                        ("robot", sc.model.name().to_string()),
+                                        ("layout", layout.clone()),
+                                        ("method", method.name().to_string()),
+                                        ("step_period_s", t.clone()),
+                                        ("variant", variant.clone()),
+                                        ("mode", mode.name().to_string()),
+                                        ("plant", plant.clone()),
+                                    ];
+                                    if !filter.accepts(&fields) || plans.iter().any(|p| p.key == key) {
+                                        continue;
+                                    }
+                                    let id = format!(
+                                        "{:016x}",
+                                        fnv1a(format!("{:016x}/{key}", sc.hash).as_bytes())
+                                    );
+                                    plans.push(RunPlan {
+                                        scenario: si,
+                                        layout: layout.clone(),
+                                        method,
+                                        step_period_s: period,
+                                        settings,
+                                        sim: simp,
+                                        task,
+                                        mode,
+                                        plant,
+                                        variant,
+                                        key,
+                                        id,
+                                    });
                                 }
-                                let plant = plant_name(mode, simp.drive);
-                                let t = period.map_or_else(|| "-".to_string(), fmt_period);
-                                let key = format!(
-                                    "{}/{layout}/{}/{t}/{}/{}",
-                                    sc.name,
-                                    method.name(),
-                                    if variant.is_empty() { "default" } else { &variant },
-                                    plant
-                                );
-                                let fields = [
-                                    ("scenario", sc.name.clone()),
-                                    ("robot", sc.model.name().to_string()),
-                                    ("layout", layout.clone()),
-                                    ("method", method.name().to_string()),
-                                    ("step_period_s", t.clone()),
-                                    ("variant", variant.clone()),
-                                    ("mode", mode.name().to_string()),
-                                    ("plant", plant.clone()),
-                                ];
-                                if !filter.accepts(&fields) || plans.iter().any(|p| p.key == key) {
-                                    continue;
-                                }
-                                let id =
-                                    format!("{:016x}", fnv1a(format!("{:016x}/{key}", sc.hash).as_bytes()));
-                                plans.push(RunPlan {
-                                    scenario: si,
-                                    layout: layout.clone(),
-                                    method,
-                                    step_period_s: period,
-                                    settings,
-                                    sim: simp,
-                                    mode,
-                                    plant,
-                                    variant,
-                                    key,
-                                    id,
-                                });
                             }
                         }
                     }
@@ -304,7 +316,7 @@ pub fn execute(
             .par_iter()
             .map(|plan| {
                 let sc = &scenarios[plan.scenario];
-                let task = sc.task(&plan.layout).expect("layouts were validated");
+                let task = sc.task_variant(&plan.layout, &plan.task).expect("layouts were validated");
                 let record = if options.stop.load(Ordering::Relaxed) {
                     RunRecord {
                         error: Some("interrupted before it started".into()),

@@ -143,7 +143,7 @@ fn plant_order(plant: &str) -> u8 {
 }
 
 fn groups<'a>(results: &'a [RunResult], scenarios: &'a [Scenario]) -> Vec<Group<'a>> {
-    let mut map: BTreeMap<(usize, String, String), Group<'a>> = BTreeMap::new();
+    let mut map: BTreeMap<(usize, String, String, usize), Group<'a>> = BTreeMap::new();
     for (si, sc) in scenarios.iter().enumerate() {
         // Generated layouts are summarised in stats.csv, not given a table each.
         let mine: Vec<&RunResult> = results
@@ -157,14 +157,14 @@ fn groups<'a>(results: &'a [RunResult], scenarios: &'a [Scenario]) -> Vec<Group<
                 None => periods.clone(),
             };
             for t in ps {
-                let key = (si, r.plan.layout.clone(), fmt_period(t));
+                let key = (si, r.plan.layout.clone(), fmt_period(t), r.plan.task.teaching_points);
                 map.entry(key)
                     .or_insert_with(|| Group {
                         scenario: &sc.name,
                         robot: sc.model.name(),
                         layout: &r.plan.layout,
                         period: t,
-                        segments: sc.file.task.teaching_points,
+                        segments: r.plan.task.teaching_points,
                         rows: Vec::new(),
                     })
                     .rows

@@ -158,3 +158,42 @@ fn bad_family_specifications_name_the_file_the_line_and_the_key() {
         assert!(line > 0, "{file}: no line in {err}");
     }
 }
+
+#[test]
+fn speed_and_teaching_points_lists_are_task_axes_labelled_in_the_tables() {
+    let dir = temp("task-axes");
+    let path = dir.join("axes.toml");
+    let text = std::fs::read_to_string(root().join("scenarios/paper.toml"))
+        .unwrap()
+        .replace(
+            "urdf = \"robots/cp7.urdf\"",
+            &format!("urdf = {:?}", root().join("scenarios/robots/cp7.urdf")),
+        )
+        .replace("speed_m_s = 0.01", "speed_m_s = [0.04, 0.08]")
+        .replace("teaching_points = 8", "teaching_points = [4, 8]");
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join("out");
+    let (code, stdout, stderr) = harness(&[
+        "sweep",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--filter",
+        "layout=none,method=cp-opt,step_period_s=0.75,plant=kinematic",
+    ]);
+    assert_eq!(code, 0, "{stdout} {stderr}");
+    let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let all: Vec<&str> = runs.lines().filter(|l| l.contains(",all,")).collect();
+    assert_eq!(all.len(), 4, "two speeds times two teaching-point counts: {all:?}");
+    for label in ["speed_m_s=0.04,teaching_points=4", "speed_m_s=0.08,teaching_points=8"] {
+        assert!(all.iter().any(|l| l.contains(label)), "no run labelled {label}");
+    }
+    // Four segments and the whole circle for the four-point runs, eight and the whole for the others.
+    // (The variant holds a comma, so the CSV quotes it.)
+    let segments = |label: &str| runs.lines().filter(|l| l.contains(&format!(",\"{label}\","))).count();
+    assert_eq!(segments("speed_m_s=0.04,teaching_points=4"), 5);
+    assert_eq!(segments("speed_m_s=0.04,teaching_points=8"), 9);
+    let table = std::fs::read_to_string(out.join("table5.md")).unwrap();
+    assert!(table.contains("cp-opt [speed_m_s=0.08,teaching_points=4]"), "{table}");
+}
