@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Headless browser check of a sweep's index.html: installs Debian's chromium when missing,
-# loads the page from disk, fails when it shows no table or a broken image, and saves a
-# screenshot next to it.
+# Headless browser check of a sweep's report: installs Debian's chromium when missing, loads
+# index.html from disk (tables, figures, every link resolving) and one 3D replay page (WebGL by
+# SwiftShader: no console errors, a canvas that is not blank, a time slider and a method
+# selector that change the picture; scripts/check_index.mjs), and saves screenshots of both
+# beside index.html.
 #
 #   scripts/check_index.sh results/ci
 set -euo pipefail
@@ -21,4 +23,4 @@ if [ ! -d "$tools/node_modules/playwright-core" ]; then
   mkdir -p "$tools"
   (cd "$tools" && npm install --silent --no-audit --no-fund playwright-core@1 >/dev/null)
 fi
-NODE_PATH="$tools/node_modules" node "$here/check_index.mjs" "$out/index.html" "$out/index.png"
+NODE_PATH="$tools/node_modules" node "$here/check_index.mjs" "$out/index.html" "$out/index.png" "$out/replay.png"

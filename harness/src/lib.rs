@@ -21,6 +21,7 @@ pub mod merge;
 pub mod metrics;
 pub mod output;
 pub mod plot;
+pub mod report;
 pub mod run_store;
 pub mod scenario;
 pub mod shard;

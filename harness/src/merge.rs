@@ -46,6 +46,25 @@ pub struct Provenance {
     pub machine: Value,
     /// Worker threads.
     pub jobs: usize,
+    /// When the shard started, UTC (`2026-12-14T03:20:00Z`).
+    #[serde(default)]
+    pub started_utc: String,
+}
+
+/// `secs` since the Unix epoch as an ISO 8601 UTC time (civil-from-days, Hinnant's algorithm).
+pub fn utc(secs: u64) -> String {
+    let days = (secs / 86_400) as i64;
+    let rem = secs % 86_400;
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z", rem / 3600, rem % 3600 / 60, rem % 60)
 }
 
 impl Provenance {
@@ -65,6 +84,9 @@ impl Provenance {
                 "cpus": std::thread::available_parallelism().map_or(1, |n| n.get()),
             }),
             jobs,
+            started_utc: utc(std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs())),
         }
     }
 }
@@ -148,6 +170,7 @@ pub fn shard_section(
         "command_line": manifest.provenance.command_line,
         "machine": manifest.provenance.machine,
         "jobs": manifest.provenance.jobs,
+        "started_utc": manifest.provenance.started_utc,
         "wall_time_s": wall_time_s,
         "runs": manifest.shard_run_ids.len(),
         "resumed": resumed,
@@ -314,4 +337,14 @@ pub fn describe(o: &MergeOutcome, out: &Path) -> String {
     let dup =
         if o.duplicates > 0 { format!(" ({} runs found twice, equal)", o.duplicates) } else { String::new() };
     format!("merged {} runs from {} shards{dup} into {}", o.runs, o.shards, out.display())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn utc_dates_are_civil() {
+        assert_eq!(super::utc(0), "1970-01-01T00:00:00Z");
+        assert_eq!(super::utc(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(super::utc(1_797_206_399), "2026-12-13T23:59:59Z");
+    }
 }

@@ -5,7 +5,6 @@
 //! files they name, so `harness plot OUT` works on any finished sweep.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
@@ -15,6 +14,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde_json::Value;
 
+use crate::report::strip::draw_strip;
+use crate::report::{Figure, TablePages, table_stem};
 use crate::scenario::Scenario;
 
 static FONT: Once = Once::new();
@@ -40,6 +41,8 @@ pub struct Series {
     pub actual: Vec<Vector3<f64>>,
     /// Position error [mm].
     pub err_mm: Vec<f64>,
+    /// Joint positions [rad].
+    pub q: Vec<[f64; planner::DOF]>,
     /// Joint velocities [rad/s].
     pub qdot: Vec<[f64; planner::DOF]>,
     /// Clearance [mm] (NaN without obstacles).
@@ -59,6 +62,7 @@ pub fn read_series(path: &Path) -> anyhow::Result<Series> {
     let (t, tx, ax, err, clear) =
         (col("t_s")?, col("target_x_m")?, col("actual_x_m")?, col("err_mm")?, col("clearance_mm")?);
     let qd = col("qdot1_rad_s")?;
+    let q0 = col("q1_rad")?;
     let mut s = Series::default();
     for rec in r.records() {
         let rec = rec?;
@@ -67,6 +71,7 @@ pub fn read_series(path: &Path) -> anyhow::Result<Series> {
         s.target.push(Vector3::new(f(tx), f(tx + 1), f(tx + 2)));
         s.actual.push(Vector3::new(f(ax), f(ax + 1), f(ax + 2)));
         s.err_mm.push(f(err));
+        s.q.push(std::array::from_fn(|i| f(q0 + i)));
         s.qdot.push(std::array::from_fn(|i| f(qd + i)));
         s.clearance_mm.push(f(clear));
     }
@@ -88,7 +93,7 @@ struct RunInfo {
 }
 
 /// Colour of the k-th series.
-fn colour(k: usize) -> RGBColor {
+pub(crate) fn colour(k: usize) -> RGBColor {
     const PALETTE: [RGBColor; 8] = [
         RGBColor(31, 119, 180),
         RGBColor(255, 127, 14),
@@ -118,8 +123,8 @@ fn legend_mark(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i3
     move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style)
 }
 
-type Err = anyhow::Error;
-fn de<E: std::fmt::Debug>(e: E) -> Err {
+pub(crate) type Err = anyhow::Error;
+pub(crate) fn de<E: std::fmt::Debug>(e: E) -> Err {
     anyhow!("drawing failed: {e:?}")
 }
 
@@ -158,6 +163,39 @@ fn convex_hull(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     hull
 }
 
+/// Every `k`-th point of `points` (and the last), at most `max` of them: the path figures draw
+/// smooth curves, and their SVGs stay small.
+fn thin<T: Copy>(points: &[T], max: usize) -> Vec<T> {
+    let k = points.len().div_ceil(max.max(1)).max(1);
+    let mut out: Vec<T> = points.iter().step_by(k).copied().collect();
+    if let Some(last) = points.last()
+        && !(points.len() - 1).is_multiple_of(k)
+    {
+        out.push(*last);
+    }
+    out
+}
+
+/// Points drawn per curve of a path figure.
+const PATH_POINTS: usize = 400;
+
+/// The outline of an obstacle part projected on the base axes `a`, `b`: the convex hull of its
+/// corners.
+pub(crate) fn part_outline(part: &planner::obstacles::Part, a: usize, b: usize) -> Vec<(f64, f64)> {
+    let corners: Vec<(f64, f64)> = (0..8)
+        .map(|k| {
+            let s = Vector3::new(
+                if k & 1 == 0 { -1.0 } else { 1.0 },
+                if k & 2 == 0 { -1.0 } else { 1.0 },
+                if k & 4 == 0 { -1.0 } else { 1.0 },
+            );
+            let c = part.centre + part.rotation * part.half_extents.component_mul(&s);
+            (c[a], c[b])
+        })
+        .collect();
+    convex_hull(corners)
+}
+
 /// Target and actual tool path: three orthogonal projections and the circle's plane (radial
 /// deviation magnified 50 times), teaching points and obstacles drawn (paper Figs. 13, 16, 17).
 pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupData<'_>) -> Result<(), Err> {
@@ -193,33 +231,35 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
             .y_label_area_size(56)
             .build_cartesian_2d(xr.clone(), yr.clone())
             .map_err(de)?;
-        chart.configure_mesh().x_desc(xl).y_desc(yl).light_line_style(WHITE).draw().map_err(de)?;
+        chart
+            .configure_mesh()
+            .max_light_lines(1)
+            .x_desc(xl)
+            .y_desc(yl)
+            .light_line_style(WHITE)
+            .draw()
+            .map_err(de)?;
         for part in &parts {
-            let corners: Vec<(f64, f64)> = (0..8)
-                .map(|k| {
-                    let s = Vector3::new(
-                        if k & 1 == 0 { -1.0 } else { 1.0 },
-                        if k & 2 == 0 { -1.0 } else { 1.0 },
-                        if k & 4 == 0 { -1.0 } else { 1.0 },
-                    );
-                    let c = part.centre + part.rotation * part.half_extents.component_mul(&s);
-                    (c[a], c[b])
-                })
-                .collect();
-            let hull = convex_hull(corners);
+            let hull = part_outline(part, a, b);
             chart
                 .draw_series(std::iter::once(Polygon::new(hull, RGBColor(200, 200, 200).mix(0.5).filled())))
                 .map_err(de)?;
         }
         chart
-            .draw_series(LineSeries::new(first.target.iter().map(|p| (p[a], p[b])), BLACK.stroke_width(1)))
+            .draw_series(LineSeries::new(
+                thin(&first.target, PATH_POINTS).iter().map(|p| (p[a], p[b])),
+                BLACK.stroke_width(1),
+            ))
             .map_err(de)?
             .label("target")
             .legend(legend_mark(BLACK.into()));
         for (k, (label, s)) in g.runs.iter().enumerate() {
             let c = colour(k);
             chart
-                .draw_series(LineSeries::new(s.actual.iter().map(|p| (p[a], p[b])), c.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    thin(&s.actual, PATH_POINTS).iter().map(|p| (p[a], p[b])),
+                    c.stroke_width(2),
+                ))
                 .map_err(de)?
                 .label(label.as_str())
                 .legend(legend_mark(c.stroke_width(2)));
@@ -261,6 +301,7 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
             .map_err(de)?;
         chart
             .configure_mesh()
+            .max_light_lines(1)
             .x_desc("X1 [m]")
             .y_desc("Y1 [m]")
             .light_line_style(WHITE)
@@ -283,11 +324,17 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
             }
         }
         chart
-            .draw_series(LineSeries::new(first.target.iter().map(to_plane), BLACK.stroke_width(1)))
+            .draw_series(LineSeries::new(
+                thin(&first.target, PATH_POINTS).iter().map(to_plane),
+                BLACK.stroke_width(1),
+            ))
             .map_err(de)?;
         for (k, (_, s)) in g.runs.iter().enumerate() {
             chart
-                .draw_series(LineSeries::new(s.actual.iter().map(to_plane), colour(k).stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    thin(&s.actual, PATH_POINTS).iter().map(to_plane),
+                    colour(k).stroke_width(2),
+                ))
                 .map_err(de)?;
         }
         chart
@@ -319,7 +366,13 @@ pub fn draw_error<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDa
         .y_label_area_size(64)
         .build_cartesian_2d(0.0..t_end, (1e-4f64..e_max * 2.0).log_scale())
         .map_err(de)?;
-    chart.configure_mesh().x_desc("time [s]").y_desc("|s(t) - x(t)| [mm]").draw().map_err(de)?;
+    chart
+        .configure_mesh()
+        .max_light_lines(1)
+        .x_desc("time [s]")
+        .y_desc("|s(t) - x(t)| [mm]")
+        .draw()
+        .map_err(de)?;
     for t in teaching_instants(g) {
         chart
             .draw_series(std::iter::once(PathElement::new(vec![(t, 1e-4), (t, e_max * 2.0)], BLACK.mix(0.3))))
@@ -373,7 +426,13 @@ pub fn draw_joint_velocities<DB: DrawingBackend>(
             .y_label_area_size(64)
             .build_cartesian_2d(0.0..t_end, -v_max * 1.1..v_max * 1.1)
             .map_err(de)?;
-        chart.configure_mesh().x_desc("time [s]").y_desc("qdot [rad/s]").draw().map_err(de)?;
+        chart
+            .configure_mesh()
+            .max_light_lines(1)
+            .x_desc("time [s]")
+            .y_desc("qdot [rad/s]")
+            .draw()
+            .map_err(de)?;
         for j in 0..planner::DOF {
             let c = colour(j);
             chart
@@ -417,7 +476,13 @@ pub fn draw_clearance<DB: DrawingBackend>(
         .y_label_area_size(64)
         .build_cartesian_2d(0.0..t_end, 0.0..c_max * 1.05)
         .map_err(de)?;
-    chart.configure_mesh().x_desc("time [s]").y_desc("link-obstacle distance [mm]").draw().map_err(de)?;
+    chart
+        .configure_mesh()
+        .max_light_lines(1)
+        .x_desc("time [s]")
+        .y_desc("link-obstacle distance [mm]")
+        .draw()
+        .map_err(de)?;
     chart
         .draw_series(std::iter::once(PathElement::new(
             vec![(0.0, g.safety_mm), (t_end, g.safety_mm)],
@@ -499,7 +564,7 @@ fn draw_err_against<DB: DrawingBackend>(
         .y_label_area_size(64)
         .build_cartesian_2d(xr, (lo..hi).log_scale())
         .map_err(de)?;
-    chart.configure_mesh().x_desc(x_desc).y_desc("err_max [mm]").draw().map_err(de)?;
+    chart.configure_mesh().max_light_lines(1).x_desc(x_desc).y_desc("err_max [mm]").draw().map_err(de)?;
     for (k, (label, pts)) in lines.iter().enumerate() {
         let c = colour(k);
         chart
@@ -551,15 +616,8 @@ macro_rules! both {
     };
 }
 
-fn safe(s: &str) -> String {
+pub(crate) fn safe(s: &str) -> String {
     s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '-' { c } else { '_' }).collect()
-}
-
-/// A figure entry of the index page.
-struct Figure {
-    section: String,
-    file: String,
-    caption: String,
 }
 
 /// Draws every figure of the sweep in `out` into `out/figures/` and writes `out/index.html`.
@@ -614,6 +672,8 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
         }
     }
     let mut figures: Vec<Figure> = Vec::new();
+    let mut pages: Vec<TablePages> = Vec::new();
+    crate::report::replay::write_assets(out)?;
     // Groups by scenario, layout and plant; common runs join every step period.
     let mut keys: Vec<(String, String, String)> =
         runs.iter().map(|r| (r.scenario.clone(), r.layout.clone(), r.plant.clone())).collect();
@@ -682,6 +742,38 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                     section: section.clone(),
                     file: rel("clearance"),
                     caption: format!("Clearance vs time, {}", data.title),
+                });
+            }
+            // The table's 3D replay and static strip.
+            if let (Some(sc), false) = (sc, t.is_nan()) {
+                let stem = table_stem(&scenario, &layout, &mode, &tag);
+                let replay_file = format!("replay/{stem}.html");
+                let page = crate::report::replay::Page {
+                    title: data.title.clone(),
+                    scenario: sc,
+                    layout: &layout,
+                    runs: data.runs.clone(),
+                };
+                crate::report::replay::write_page(out, &replay_file, "../assets", &page)?;
+                let strip = crate::report::strip::Strip {
+                    title: data.title.clone(),
+                    scenario: sc,
+                    layout: &layout,
+                    runs: data.runs.clone(),
+                };
+                std::fs::create_dir_all(out.join("strips"))
+                    .with_context(|| format!("cannot create {}", out.join("strips").display()))?;
+                let rows = strip.runs.len().clamp(1, crate::report::strip::MAX_ROWS) as u32;
+                let svg = out.join("strips").join(format!("{stem}.svg"));
+                let root = SVGBackend::new(&svg, (1100, 40 + 240 * rows)).into_drawing_area();
+                draw_strip(&root, &strip).with_context(|| format!("drawing {}", svg.display()))?;
+                pages.push(TablePages {
+                    scenario: scenario.clone(),
+                    layout: layout.clone(),
+                    plant: mode.clone(),
+                    period: crate::sweep::fmt_period(t),
+                    replay: replay_file,
+                    strip: format!("strips/{stem}"),
                 });
             }
         }
@@ -763,7 +855,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
         }
     }
     family_figures(out, &members, &scenarios, &mut figures)?;
-    write_index(out, &figures)?;
+    crate::report::write_index(out, &figures, &pages)?;
     Ok(figures.len() * 2)
 }
 
@@ -863,7 +955,13 @@ pub fn draw_ecdf<DB: DrawingBackend>(
         .y_label_area_size(56)
         .build_cartesian_2d((lo..hi).log_scale(), 0.0..1.0)
         .map_err(de)?;
-    chart.configure_mesh().x_desc("err_max [mm]").y_desc("fraction of layouts").draw().map_err(de)?;
+    chart
+        .configure_mesh()
+        .max_light_lines(1)
+        .x_desc("err_max [mm]")
+        .y_desc("fraction of layouts")
+        .draw()
+        .map_err(de)?;
     for (k, (label, v)) in lines.iter().enumerate() {
         let c = colour(k);
         let n = v.len().max(1) as f64;
@@ -911,7 +1009,13 @@ pub fn draw_paired<DB: DrawingBackend>(
         .y_label_area_size(56)
         .build_cartesian_2d((lo..hi).log_scale(), (lo..hi).log_scale())
         .map_err(de)?;
-    chart.configure_mesh().x_desc("cp-opt err_max [mm]").y_desc("common err_max [mm]").draw().map_err(de)?;
+    chart
+        .configure_mesh()
+        .max_light_lines(1)
+        .x_desc("cp-opt err_max [mm]")
+        .y_desc("common err_max [mm]")
+        .draw()
+        .map_err(de)?;
     chart
         .draw_series(LineSeries::new([(lo, lo), (hi, hi)], BLACK.stroke_width(1)))
         .map_err(de)?
@@ -931,94 +1035,5 @@ pub fn draw_paired<DB: DrawingBackend>(
         .draw()
         .map_err(de)?;
     root.present().map_err(de)?;
-    Ok(())
-}
-
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
-
-/// `index.html`: every figure (PNG, linking to its SVG) and the Table-5 tables, one page, no
-/// scripts, relative links only.
-fn write_index(out: &Path, figures: &[Figure]) -> anyhow::Result<()> {
-    let mut html = String::from(
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>cp-harness sweep</title>\n<style>\n\
-         body { font-family: sans-serif; margin: 2em; max-width: 1300px; }\n\
-         table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.9em; }\n\
-         th, td { border: 1px solid #bbb; padding: 0.2em 0.5em; text-align: right; }\n\
-         th:first-child, td:first-child { text-align: left; }\n\
-         figure { margin: 1em 0; } img { max-width: 100%; border: 1px solid #ddd; }\n\
-         </style>\n</head>\n<body>\n<h1>Sweep results</h1>\n<p>Tables: <a href=\"table5.md\">table5.md</a>, <a href=\"table5.csv\">table5.csv</a>, \
-         <a href=\"runs.csv\">runs.csv</a>, <a href=\"summary.json\">summary.json</a>. Errors in mm.</p>\n",
-    );
-    html.push_str("<h2>Table 5</h2>\n");
-    let table = out.join("table5.csv");
-    if let Ok(mut r) = csv::Reader::from_path(&table) {
-        let headers = r.headers()?.clone();
-        let idx = |n: &str| headers.iter().position(|h| h == n);
-        let (sc, lay, plant, t, m) =
-            (idx("scenario"), idx("layout"), idx("plant"), idx("step_period_s"), idx("method"));
-        let seg_cols: Vec<usize> =
-            headers.iter().enumerate().filter(|(_, h)| h.starts_with("seg")).map(|(i, _)| i).collect();
-        let tail: Vec<usize> =
-            ["err_max_mm", "err_max_after_start_mm", "err_mean_mm", "min_clearance_mm", "contacts", "status"]
-                .iter()
-                .filter_map(|n| idx(n))
-                .collect();
-        let mut current = String::new();
-        for rec in r.records() {
-            let rec = rec?;
-            let get = |i: Option<usize>| i.and_then(|i| rec.get(i)).unwrap_or("").to_string();
-            let group = format!("{}, layout {}, T = {} s", get(sc), get(lay), get(t));
-            if group != current {
-                if !current.is_empty() {
-                    html.push_str("</table>\n");
-                }
-                let _ = writeln!(
-                    html,
-                    "<h3>{}</h3>\n<table>\n<tr><th>method</th><th>plant</th>",
-                    html_escape(&group)
-                );
-                for (k, _) in seg_cols.iter().enumerate() {
-                    let _ = write!(html, "<th>{}</th>", k + 1);
-                }
-                html.push_str(
-                    "<th>max</th><th>max after 1 s</th><th>mean</th><th>clearance</th><th>contacts</th><th>status</th></tr>\n",
-                );
-                current = group;
-            }
-            let _ =
-                write!(html, "<tr><td>{}</td><td>{}</td>", html_escape(&get(m)), html_escape(&get(plant)));
-            for &i in seg_cols.iter().chain(&tail) {
-                let v = rec.get(i).unwrap_or("");
-                let shown = if v.contains('.') {
-                    v.parse::<f64>().map_or_else(|_| v.to_string(), |x| format!("{x:.3}"))
-                } else {
-                    v.to_string()
-                };
-                let _ = write!(html, "<td>{}</td>", html_escape(&shown));
-            }
-            html.push_str("</tr>\n");
-        }
-        if !current.is_empty() {
-            html.push_str("</table>\n");
-        }
-    }
-    let mut section = String::new();
-    for f in figures {
-        if f.section != section {
-            let _ = writeln!(html, "<h2>{}</h2>", html_escape(&f.section));
-            section = f.section.clone();
-        }
-        let _ = writeln!(
-            html,
-            "<figure><a href=\"{0}.svg\"><img src=\"{0}.png\" alt=\"{1}\"></a><figcaption>{1}</figcaption></figure>",
-            f.file,
-            html_escape(&f.caption)
-        );
-    }
-    html.push_str("</body>\n</html>\n");
-    let path = out.join("index.html");
-    std::fs::write(&path, html).with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())
 }

@@ -18,6 +18,7 @@ fn synthetic(scale: f64) -> Series {
         err_mm: t.iter().map(|t| scale * (1.0 + (t * 0.8).sin().abs())).collect(),
         target: t.iter().map(|t| Vector3::new(t.cos(), t.sin(), 0.0)).collect(),
         actual: t.iter().map(|t| Vector3::new(t.cos(), t.sin(), 0.001)).collect(),
+        q: t.iter().map(|t| std::array::from_fn(|j| (t + j as f64).cos() * 0.5)).collect(),
         qdot: t.iter().map(|t| std::array::from_fn(|j| (t + j as f64).sin() * 0.05)).collect(),
         clearance_mm: vec![f64::NAN; t.len()],
         t,
