@@ -16,11 +16,17 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Print the robot's joints, configuration planes and redundancy joint as JSON.
+    /// Print the robot's joints, configuration planes and redundancy joint as JSON, with the
+    /// settings inferred from the URDF (and why), the IK solver and the obstacle check used.
     Robot {
-        /// URDF file; its planner settings (`<name>.toml`) are found beside it.
+        /// URDF file; its planner settings (`<name>.toml`) are found beside it, and inferred
+        /// when there is none.
         #[arg(long)]
         robot: PathBuf,
+        /// Write the settings file beside the URDF (`<name>.toml`) with what was inferred;
+        /// refuses to overwrite an existing one.
+        #[arg(long)]
+        write_settings: bool,
     },
     /// Forward kinematics: tip pose for joint values, as JSON.
     Fk {
@@ -298,8 +304,13 @@ fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
             let copied = harness::check::bless(&out, &golden).map_err(input)?;
             Ok(Output::Text(format!("blessed: {}", copied.join(", "))))
         }
-        Command::Robot { robot } => {
-            Ok(Output::Json(kinematics::robot(&commands::load_robot(&robot).map_err(input)?)))
+        Command::Robot { robot, write_settings } => {
+            let model = commands::load_robot(&robot).map_err(input)?;
+            if write_settings {
+                let path = kinematics::write_settings(&robot, &model).map_err(input)?;
+                eprintln!("wrote {}", path.display());
+            }
+            Ok(Output::Json(kinematics::robot(&model)))
         }
         Command::Fk { robot, q } => {
             kinematics::fk(&commands::load_robot(&robot).map_err(input)?, &q).map(Output::Json).map_err(input)

@@ -432,6 +432,16 @@ impl Scenario {
             );
         }
         let path_circle = circles[0].clone();
+        // A step longer than one turn would plan past the end of the path.
+        let shortest = circles.iter().map(Circle::duration_s).fold(f64::INFINITY, f64::min);
+        for period in file.sweep.iter().flat_map(|s| s.step_periods_s.iter().flatten()) {
+            if *period > shortest {
+                bail!(
+                    "{}: step period {period} s is longer than the circle's duration {shortest:.3} s",
+                    at("sweep", "step_periods_s")
+                );
+            }
+        }
         for n in &t.teaching_points.0 {
             if *n < 2 {
                 bail!("{}: must be at least 2, got {n}", at("task", "teaching_points"));

@@ -294,7 +294,8 @@ pub fn write_table5(
                     String::new(),
                     format!("FAILED: {e}"),
                 ]);
-                let _ = writeln!(mdrow, " FAILED | | | | | {e}");
+                // The message in the next cell: the row keeps the header's column count.
+                let _ = writeln!(mdrow, " FAILED | {e} | | | |");
             }
             w.write_record(&row)?;
             md.push_str(&mdrow);

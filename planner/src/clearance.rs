@@ -230,6 +230,10 @@ impl Model {
         safety_distance_m: f64,
         mut visit: impl FnMut(Interference) -> bool,
     ) {
+        if self.clearance_check() == crate::model::ClearanceCheck::Capsules3d {
+            self.visit_pairs_3d(kin, obstacles, safety_distance_m, visit);
+            return;
+        }
         let mut buffers = [[Vector2::zeros(); MAX_VERTICES]; 2];
         for (k, plane) in self.planes().iter().enumerate() {
             let frame = &kin.plane_frames[k];
@@ -264,7 +268,52 @@ impl Model {
         }
     }
 
-    /// IK at `psi` and the in-plane check there.
+    /// The 3D fallback of [`Model::visit_pairs`] for arms the paper's planes do not cover:
+    /// every link segment (the same polylines) against every obstacle part, the signed
+    /// distance between the segment and the cuboid (parry3d; negative inside, by the contact
+    /// depth) less the link radius and the safety distance.
+    fn visit_pairs_3d(
+        &self,
+        kin: &Kinematics,
+        obstacles: &[Obstacle],
+        safety_distance_m: f64,
+        mut visit: impl FnMut(Interference) -> bool,
+    ) {
+        use parry3d_f64::math::{Pose as P3, Vector as V3};
+        use parry3d_f64::shape::Segment;
+        let inflate = self.link_radius_m() + safety_distance_m;
+        let parts: Vec<(&Part, (P3, parry3d_f64::shape::Cuboid))> =
+            obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| (p, p.parry())).collect();
+        for (k, pts) in kin.plane_points.iter().enumerate() {
+            for (link, w) in pts.windows(2).enumerate() {
+                let segment = Segment::new(V3::new(w[0].x, w[0].y, w[0].z), V3::new(w[1].x, w[1].y, w[1].z));
+                for (part, (pose, cuboid)) in &parts {
+                    let d = parry3d_f64::query::distance(&P3::IDENTITY, &segment, pose, cuboid)
+                        .map_or(f64::INFINITY, |d| d.distance);
+                    let signed = if d > 0.0 {
+                        d
+                    } else {
+                        parry3d_f64::query::contact(&P3::IDENTITY, &segment, pose, cuboid, 0.0)
+                            .ok()
+                            .flatten()
+                            .map_or(0.0, |c| c.dist.min(0.0))
+                    };
+                    let pair = Interference {
+                        plane: k,
+                        link,
+                        obstacle: part.name.clone(),
+                        clearance_m: signed - inflate,
+                    };
+                    if !visit(pair) {
+                        return;
+                    }
+                }
+            }
+        }
+    }
+
+    /// IK at `psi` (seeded by `near`) and the clearance check there.
+    #[allow(clippy::too_many_arguments)] // private: the search's state, passed through
     fn clear_at(
         &self,
         pose: &Pose,
@@ -273,8 +322,9 @@ impl Model {
         obstacles: &[Obstacle],
         options: &ClearanceOptions,
         ws: &mut Kinematics,
+        near: Option<&JointVector>,
     ) -> Result<(JointVector, ClearanceReport)> {
-        let q = self.ik(pose, psi, branch)?;
+        let q = self.ik_seeded(pose, psi, branch, near)?;
         let report = self.check_clearance(self.kinematics(&q, ws), obstacles, options.safety_distance_m);
         Ok((q, report))
     }
@@ -298,6 +348,24 @@ impl Model {
         obstacles: &[Obstacle],
         options: &ClearanceOptions,
     ) -> Result<Cleared> {
+        self.solve_clear_near(pose, psi_prev, branch, obstacles, options, None)
+    }
+
+    /// [`Model::solve_clear`] while tracking: `near` (the configuration the arm is in) seeds
+    /// the numerical IK so that the checks judge the posture the arm will take (see
+    /// [`Model::ik_near`]).
+    ///
+    /// # Errors
+    /// As [`Model::solve_clear`].
+    pub fn solve_clear_near(
+        &self,
+        pose: &Pose,
+        psi_prev: f64,
+        branch: Branch,
+        obstacles: &[Obstacle],
+        options: &ClearanceOptions,
+        near: Option<&JointVector>,
+    ) -> Result<Cleared> {
         let mut ws = Kinematics::new(self);
         let limits = *self.limits(self.redundancy_joint());
         let (lo, hi) = (limits.lower.max(-std::f64::consts::PI), limits.upper.min(std::f64::consts::PI));
@@ -305,16 +373,29 @@ impl Model {
         // At psi_prev: the full report (kept for the error message when nothing clears).
         let mut ik_error = None;
         let mut worst = None;
-        match self.clear_at(pose, psi_prev, branch, obstacles, options, &mut ws) {
+        // The numerical IK follows the posture along psi: each direction of the search seeds
+        // with its last solution (the closed form ignores seeds).
+        let mut start_q = None;
+        match self.clear_at(pose, psi_prev, branch, obstacles, options, &mut ws, near) {
             Ok((q, report)) if report.min_clearance_m() >= options.margin_m => {
                 return Ok(Cleared { q, psi: psi_prev, report });
             }
-            Ok((_, report)) => worst = report.worst().cloned(),
+            Ok((q, report)) => {
+                worst = report.worst().cloned();
+                start_q = Some(q);
+            }
             Err(e) => ik_error = Some(e),
         }
         // Elsewhere only "clear or not", which stops at the first blocking pair.
-        let mut evaluate = |psi: f64, ws: &mut Kinematics| -> bool {
-            match self.ik(pose, psi, branch) {
+        let mut evaluate = |psi: f64,
+                            seed: Option<&JointVector>,
+                            ws: &mut Kinematics|
+         -> (bool, Option<JointVector>) {
+            let solved = match seed {
+                Some(seed) => self.ik_continued(pose, psi, branch, seed),
+                None => self.ik_quick(pose, psi, branch, near),
+            };
+            match solved {
                 Ok(q) => {
                     let kin = self.kinematics(&q, ws);
                     let clear = self.is_clear(kin, obstacles, options.safety_distance_m, options.margin_m);
@@ -322,43 +403,50 @@ impl Model {
                         worst =
                             self.check_clearance(kin, obstacles, options.safety_distance_m).worst().cloned();
                     }
-                    clear
+                    (clear, Some(q))
                 }
                 Err(e) => {
                     ik_error.get_or_insert(e);
-                    false
+                    (false, None)
                 }
             }
         };
         let step = options.grid_step_rad.max(1e-6);
         let steps = ((hi - lo) / step).ceil() as usize + 1;
+        let mut chain = [start_q, start_q];
         for k in 1..=steps {
-            let mut found: Option<(f64, f64)> = None; // (blocked, clear)
-            for dir in [-1.0, 1.0] {
+            let mut found: Option<(f64, f64, Option<JointVector>)> = None; // (blocked, clear, q)
+            for (side, dir) in [-1.0, 1.0].into_iter().enumerate() {
                 let psi = psi_prev + dir * step * k as f64;
                 if psi < lo - 1e-12 || psi > hi + 1e-12 {
                     continue;
                 }
                 let psi = psi.clamp(lo, hi);
-                if evaluate(psi, &mut ws) {
+                let (clear, q) = evaluate(psi, chain[side].as_ref(), &mut ws);
+                if q.is_some() {
+                    chain[side] = q;
+                }
+                if clear {
                     let blocked = psi_prev + dir * step * (k - 1) as f64;
                     // Nearer of the two sides after bisection: bisect both, keep the nearer.
-                    let (mut a, mut b) = (blocked, psi);
+                    let (mut a, mut b, mut qb) = (blocked, psi, q);
                     while (b - a).abs() > options.tolerance_rad {
                         let mid = 0.5 * (a + b);
-                        if evaluate(mid, &mut ws) {
-                            b = mid;
+                        let (clear, q) = evaluate(mid, qb.as_ref(), &mut ws);
+                        if clear {
+                            (b, qb) = (mid, q);
                         } else {
                             a = mid;
                         }
                     }
-                    if found.is_none_or(|(_, c)| (b - psi_prev).abs() < (c - psi_prev).abs()) {
-                        found = Some((a, b));
+                    if found.as_ref().is_none_or(|(_, c, _)| (b - psi_prev).abs() < (c - psi_prev).abs()) {
+                        found = Some((a, b, qb));
                     }
                 }
             }
-            if let Some((_, psi)) = found {
-                let (q, report) = self.clear_at(pose, psi, branch, obstacles, options, &mut ws)?;
+            if let Some((_, psi, qb)) = found {
+                let seed = qb.as_ref().or(near);
+                let (q, report) = self.clear_at(pose, psi, branch, obstacles, options, &mut ws, seed)?;
                 return Ok(Cleared { q, psi, report });
             }
         }

@@ -21,8 +21,13 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use crate::chain::{Chain, JointType, Pose};
 use crate::error::{Error, Result};
 
-/// Tolerance for parallel / perpendicular axis tests [rad] and coplanarity [m].
-const GEOMETRY_TOL: f64 = 1e-6;
+/// Tolerance of the parallel / perpendicular axis tests [rad]: real URDFs write right angles
+/// rounded (1.5708, 1.57079632679), which are off by up to a few 1e-6 rad; no design angle
+/// is within 1e-3 rad of a right angle without meaning one.
+pub const ANGLE_TOL: f64 = 1e-3;
+/// Tolerance of the coplanarity and intersection tests [m]: the rounded angles above move a
+/// joint centre a few micrometres off its plane over a link of a few decimetres.
+pub const DISTANCE_TOL: f64 = 1e-5;
 
 /// What starts a configuration plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,7 +79,7 @@ impl Plane {
     /// Whether the plane is virtual: some joint centre or the terminal lies off the plane
     /// (the paper's bias of sequential swing axes, eq. 10).
     pub fn is_virtual(&self) -> bool {
-        self.bias_m().abs() > GEOMETRY_TOL
+        self.bias_m().abs() > DISTANCE_TOL
     }
 
     /// Largest sideways offset of a joint centre or the terminal from the plane [m].
@@ -125,11 +130,11 @@ struct Building {
 }
 
 fn parallel(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
-    a.cross(b).norm() <= GEOMETRY_TOL
+    a.cross(b).norm() <= ANGLE_TOL
 }
 
 fn perpendicular(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
-    a.dot(b).abs() <= GEOMETRY_TOL
+    a.dot(b).abs() <= ANGLE_TOL
 }
 
 /// Decomposes `chain` into configuration planes; `planes_override` forces the grouping.
@@ -332,7 +337,7 @@ fn open_plane(
         }
         Some(Building { normal: Some(_), .. }) => Ok(()),
         // Two rolls in a row: the current plane is the one spanned by both axes.
-        Some(b) if b.z.cross(&line.axis).norm() <= GEOMETRY_TOL => {
+        Some(b) if b.z.cross(&line.axis).norm() <= ANGLE_TOL => {
             Err("it is collinear with the previous roll axis".to_string())
         }
         Some(_) => Ok(()),
@@ -350,7 +355,7 @@ fn open_plane(
         Some(n) if !perpendicular(&n.axis, &line.axis) => {
             Err("the next joint's axis is not perpendicular to it".to_string())
         }
-        Some(n) if (n.point - line.point).dot(&n.axis).abs() > GEOMETRY_TOL => {
+        Some(n) if (n.point - line.point).dot(&n.axis).abs() > DISTANCE_TOL => {
             Err("the next joint's centre lies off the plane it would span".to_string())
         }
         Some(_) => Ok(()),
@@ -361,7 +366,7 @@ fn open_plane(
         Some(Building { normal: None, .. }) => Err("the current plane has no normal yet".to_string()),
         Some(Building { normal: Some(n), last_centre, .. }) => {
             let d = n.cross(&line.axis);
-            if d.norm() <= GEOMETRY_TOL {
+            if d.norm() <= ANGLE_TOL {
                 Err("its axis is parallel to the plane normal".to_string())
             } else {
                 let c = *last_centre;
@@ -382,7 +387,7 @@ fn open_plane(
         }
     };
     let roll_ok = roll_basic.is_ok() && lookahead.is_ok();
-    let twist_ok = matches!(&twist, Ok((_, off)) if off.abs() <= GEOMETRY_TOL);
+    let twist_ok = matches!(&twist, Ok((_, off)) if off.abs() <= DISTANCE_TOL);
     let relaxed_roll = !strict && roll_basic.is_ok();
     if roll_ok || (!twist_ok && relaxed_roll) {
         if let Some(b) = cur

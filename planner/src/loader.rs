@@ -11,6 +11,7 @@ use nalgebra::{Matrix3, Rotation3, Translation3, Unit, Vector3};
 
 use crate::chain::{Body, Chain, ChainJoint, Inertial, JointDynamics, JointLimits, JointType, Pose};
 use crate::error::{Error, Result};
+use crate::infer::Inferred;
 use crate::model::Model;
 use crate::settings::RobotSettings;
 
@@ -28,13 +29,15 @@ pub fn read_settings(path: &Path) -> Result<RobotSettings> {
     RobotSettings::from_toml(&text).map_err(|message| Error::Settings { path: path.to_owned(), message })
 }
 
-/// Loads the robot at `urdf` with the settings file found beside it by name.
+/// Loads the robot at `urdf` with the settings file found beside it by name, or, when there is
+/// none, with every setting inferred (`crate::infer`).
 ///
 /// # Errors
 /// Any error of [`read_settings`], [`load_robot_with`].
 pub fn load_robot(urdf: &Path) -> Result<Model> {
     let robot = read_urdf(urdf)?;
-    let settings = read_settings(&settings_path_for(urdf))?;
+    let path = settings_path_for(urdf);
+    let settings = if path.exists() { read_settings(&path)? } else { RobotSettings::default() };
     model_from_urdf(&robot, &settings)
 }
 
@@ -53,8 +56,153 @@ fn read_urdf(urdf: &Path) -> Result<urdf_rs::Robot> {
 }
 
 fn model_from_urdf(robot: &urdf_rs::Robot, settings: &RobotSettings) -> Result<Model> {
-    let chain = chain_from_urdf(robot, settings.base_link.as_deref(), &settings.tip_link)?;
-    Model::new(chain, settings)
+    let mut inferred = Vec::new();
+    let mut warnings = Vec::new();
+    let tip = match &settings.tip_link {
+        Some(t) => t.clone(),
+        None => {
+            let (tip, why) = infer_tip(robot, settings.base_link.as_deref())?;
+            inferred.push(Inferred { key: "tip_link", value: format!("{tip:?}"), why });
+            tip
+        }
+    };
+    let chain = chain_from_urdf(robot, settings.base_link.as_deref(), &tip)?;
+    let mut resolved = settings.clone();
+    resolved.tip_link = Some(tip);
+    if settings.link_radius_m.is_none() {
+        let (r, why, warning) = infer_link_radius(robot, &chain);
+        inferred.push(Inferred { key: "link_radius_m", value: format!("{r}"), why });
+        warnings.extend(warning);
+        resolved.link_radius_m = Some(r);
+    }
+    if settings.redundancy_joint.is_none() && chain.joints.len() == crate::chain::DOF {
+        let (r, why) = crate::infer::redundancy_joint(&chain, settings.planes.as_deref());
+        inferred.push(Inferred {
+            key: "redundancy_joint",
+            value: format!("{:?}", chain.joints[r].name),
+            why,
+        });
+        resolved.redundancy_joint = Some(chain.joints[r].name.clone());
+    }
+    let mut model = Model::new(chain, &resolved)?;
+    model.inferred = inferred;
+    model.warnings = warnings;
+    Ok(model)
+}
+
+/// The tip link by the rule of `crate::infer`, and why.
+fn infer_tip(robot: &urdf_rs::Robot, base: Option<&str>) -> Result<(String, String)> {
+    let children = |link: &str| -> Vec<&urdf_rs::Joint> {
+        robot.joints.iter().filter(|j| j.parent.link == link).collect()
+    };
+    let is_child: std::collections::HashSet<&str> =
+        robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    let root = match base {
+        Some(b) => b.to_string(),
+        None => robot
+            .links
+            .iter()
+            .find(|l| !is_child.contains(l.name.as_str()))
+            .map(|l| l.name.clone())
+            .ok_or_else(|| Error::NoChain {
+                base: "?".into(),
+                tip: "?".into(),
+                reason: "the URDF has no root link (a cycle)".into(),
+            })?,
+    };
+    let actuated = |j: &urdf_rs::Joint| !matches!(j.joint_type, urdf_rs::JointType::Fixed);
+    // Whether an actuated joint lies below `link`.
+    fn leads_to_actuated(robot: &urdf_rs::Robot, link: &str, depth: usize) -> bool {
+        depth < 64
+            && robot.joints.iter().filter(|j| j.parent.link == link).any(|j| {
+                !matches!(j.joint_type, urdf_rs::JointType::Fixed)
+                    || leads_to_actuated(robot, &j.child.link, depth + 1)
+            })
+    }
+    let mut link = root.clone();
+    let mut count = 0;
+    for _ in 0..robot.joints.len() + 1 {
+        if count == crate::chain::DOF {
+            break;
+        }
+        let next: Vec<&urdf_rs::Joint> = children(&link)
+            .into_iter()
+            .filter(|j| actuated(j) || leads_to_actuated(robot, &j.child.link, 0))
+            .collect();
+        match next.as_slice() {
+            [] => break,
+            [j] => {
+                count += usize::from(actuated(j));
+                link = j.child.link.clone();
+            }
+            many => {
+                return Err(Error::NoChain {
+                    base: root,
+                    tip: "?".into(),
+                    reason: format!(
+                        "link {link} branches into {} before the {}th actuated joint, so the tip is ambiguous; give tip_link in the settings file",
+                        many.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", "),
+                        crate::chain::DOF
+                    ),
+                });
+            }
+        }
+    }
+    let after = link.clone();
+    // Down fixed joints while unambiguous.
+    loop {
+        match children(&link).as_slice() {
+            [j] if !actuated(j) => link = j.child.link.clone(),
+            _ => break,
+        }
+    }
+    let why = if link == after {
+        format!("the child link of the {count}th actuated joint from {root}")
+    } else {
+        format!(
+            "the child link {after} of the {count}th actuated joint from {root}, followed down its fixed joints"
+        )
+    };
+    Ok((link, why))
+}
+
+/// The link radius by the rule of `crate::infer`, why, and a warning when defaulted.
+fn infer_link_radius(robot: &urdf_rs::Robot, chain: &Chain) -> (f64, String, Option<String>) {
+    let moving: std::collections::HashSet<&str> =
+        chain.joints.iter().flat_map(|j| j.child.merged_links.iter().map(String::as_str)).collect();
+    let mut best: Option<(f64, String)> = None;
+    for link in robot.links.iter().filter(|l| moving.contains(l.name.as_str())) {
+        for c in &link.collision {
+            let r = match &c.geometry {
+                urdf_rs::Geometry::Cylinder { radius, .. }
+                | urdf_rs::Geometry::Capsule { radius, .. }
+                | urdf_rs::Geometry::Sphere { radius } => *radius,
+                urdf_rs::Geometry::Box { size } => {
+                    let mut e = size.0;
+                    e.sort_by(f64::total_cmp);
+                    e[1] / 2.0
+                }
+                urdf_rs::Geometry::Mesh { .. } => continue,
+            };
+            if r > 0.0 && r.is_finite() && best.as_ref().is_none_or(|(b, _)| r > *b) {
+                best = Some((r, link.name.clone()));
+            }
+        }
+    }
+    match best {
+        Some((r, link)) => {
+            (r, format!("the largest primitive collision shape of the moving links ({link})"), None)
+        }
+        None => (
+            crate::infer::DEFAULT_LINK_RADIUS_M,
+            "the default: the moving links have no primitive collision shapes (meshes only)".into(),
+            Some(format!(
+                "{}: no primitive collision geometry on the moving links; link_radius_m defaults to {} m (give it in the settings file)",
+                robot.name,
+                crate::infer::DEFAULT_LINK_RADIUS_M
+            )),
+        ),
+    }
 }
 
 fn pose_from_urdf(origin: &urdf_rs::Pose) -> Pose {

@@ -17,6 +17,53 @@ pub struct Model {
     pub(crate) drive: DriveSettings,
     /// The closed-form solver, or why this structure has none.
     pub(crate) ik: std::result::Result<IkSolver, String>,
+    /// The numerical solver (`crate::ik::numeric`), always built: the IK when there is no
+    /// closed form or when forced ([`Model::with_numerical_ik`]).
+    pub(crate) numeric: crate::ik::NumericIk,
+    /// Whether IK goes through `numeric`.
+    pub(crate) use_numeric: bool,
+    /// The settings inferred because no settings file gave them (`crate::infer`).
+    pub(crate) inferred: Vec<crate::infer::Inferred>,
+    /// Warnings of the inference.
+    pub(crate) warnings: Vec<String>,
+}
+
+/// The IK solver of a robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IkKind {
+    /// The closed form of `crate::ik` (intersecting axes at both ends of the six-joint chain).
+    ClosedForm,
+    /// Damped Newton on the exact chain with psi locked (`crate::ik::numeric`).
+    Numerical,
+}
+
+impl IkKind {
+    /// Name as written in outputs (`closed-form`, `numerical`).
+    pub fn name(self) -> &'static str {
+        match self {
+            IkKind::ClosedForm => "closed-form",
+            IkKind::Numerical => "numerical",
+        }
+    }
+}
+
+/// The obstacle check of a robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClearanceCheck {
+    /// The paper's check: link segments against obstacle sections in each configuration plane.
+    InPlane,
+    /// 3D distances between link capsules and obstacle parts (parry3d).
+    Capsules3d,
+}
+
+impl ClearanceCheck {
+    /// Name as written in outputs (`in-plane`, `capsules-3d`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ClearanceCheck::InPlane => "in-plane",
+            ClearanceCheck::Capsules3d => "capsules-3d",
+        }
+    }
 }
 
 impl Model {
@@ -35,25 +82,35 @@ impl Model {
                 expected: DOF,
             });
         }
-        let redundancy_joint =
-            chain.joints.iter().position(|j| j.name == settings.redundancy_joint).ok_or_else(|| {
-                Error::MissingJoint {
-                    joint: settings.redundancy_joint.clone(),
+        let redundancy_joint = match &settings.redundancy_joint {
+            Some(name) => {
+                chain.joints.iter().position(|j| j.name == *name).ok_or_else(|| Error::MissingJoint {
+                    joint: name.clone(),
                     base: chain.base.link.clone(),
                     tip: chain.tip_link.clone(),
-                }
-            })?;
+                })?
+            }
+            None => crate::infer::redundancy_joint(&chain, settings.planes.as_deref()).0,
+        };
+        let link_radius_m = settings.link_radius_m.unwrap_or(crate::infer::DEFAULT_LINK_RADIUS_M);
         let decomposition = decompose(&chain, settings.planes.as_deref())?;
         let (zero_frames, tip0) = chain.zero_frames();
         let ik = IkSolver::new(&chain.joints, &zero_frames, tip0, redundancy_joint);
-        Ok(Self {
+        let mut model = Self {
             chain,
             decomposition,
             redundancy_joint,
-            link_radius_m: settings.link_radius_m,
+            link_radius_m,
             drive: settings.drive,
+            use_numeric: ik.is_err(),
             ik,
-        })
+            numeric: crate::ik::NumericIk::default(),
+            inferred: Vec::new(),
+            warnings: Vec::new(),
+        };
+        let (_, points, axes) = model.joint_frames(&JointVector::zeros());
+        model.numeric = crate::ik::NumericIk::new(&model.decomposition, redundancy_joint, &points, &axes);
+        Ok(model)
     }
 
     /// Robot name from the URDF.
@@ -104,6 +161,47 @@ impl Model {
     /// Capsule radius around every link segment [m].
     pub fn link_radius_m(&self) -> f64 {
         self.link_radius_m
+    }
+
+    /// The settings inferred from the URDF because no settings file gave them, with why.
+    pub fn inferred(&self) -> &[crate::infer::Inferred] {
+        &self.inferred
+    }
+
+    /// Warnings of the inference (a defaulted link radius).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Why the robot has no closed-form IK, if it has none (it then uses the numerical solver
+    /// of `crate::ik::numeric` and the 3D clearance check).
+    pub fn closed_form_unavailable(&self) -> Option<&str> {
+        self.ik.as_ref().err().map(String::as_str)
+    }
+
+    /// Which IK solver the planner uses for this robot.
+    pub fn ik_kind(&self) -> IkKind {
+        if self.use_numeric { IkKind::Numerical } else { IkKind::ClosedForm }
+    }
+
+    /// The same robot with IK by the numerical solver even where the closed form exists (to
+    /// measure one against the other; the obstacle check stays as it was).
+    pub fn with_numerical_ik(mut self) -> Self {
+        self.use_numeric = true;
+        self
+    }
+
+    /// The branch of the numerical solver that `q` lies in: which side of the shoulder pair's
+    /// plane the wrist centre is on, which way the elbow bends, which way the wrist swings
+    /// (`crate::ik::numeric`).
+    pub fn branch_of(&self, q: &JointVector) -> crate::ik::Branch {
+        self.numeric.branch_of(self, q)
+    }
+
+    /// Which obstacle check the planner uses for this robot: the paper's in-plane sections
+    /// when the closed form applies, 3D capsule distances (parry3d) otherwise.
+    pub fn clearance_check(&self) -> ClearanceCheck {
+        if self.ik.is_ok() { ClearanceCheck::InPlane } else { ClearanceCheck::Capsules3d }
     }
 
     /// The `[drive]` section of the robot settings (gains and interface limits the simulator

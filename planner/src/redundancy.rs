@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::ik::{Branch, IkSolver, Raw};
 use crate::model::Model;
 
-/// One closed-form IK solution.
+/// One IK solution.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Solution {
     /// Joint positions [rad], inside the limits.
@@ -53,18 +53,72 @@ impl Model {
         self.ik.as_ref().map_err(|reason| Error::IkUnsupported { reason: reason.clone() })
     }
 
-    /// Closed-form IK for one redundancy value `psi` [rad] and one branch.
+    /// IK for one redundancy value `psi` [rad] and one branch: the closed form, or the
+    /// numerical solver of `crate::ik::numeric` for arms without one.
     ///
     /// # Errors
     /// [`Error::Unreachable`], [`Error::Singular`] and [`Error::JointLimit`] name the joint or
     /// condition that failed; [`Error::InvalidInput`] for non-finite input;
     /// [`Error::IkUnsupported`] when the robot's structure has no closed form.
     pub fn ik(&self, pose: &Pose, psi: f64, branch: Branch) -> Result<JointVector> {
-        let solver = self.solver()?;
+        self.ik_seeded(pose, psi, branch, None)
+    }
+
+    /// [`Model::ik`] while tracking: `near` (the previous solution) seeds the numerical solver
+    /// and picks the turn of joints whose range exceeds one turn. The closed form ignores it.
+    ///
+    /// # Errors
+    /// As [`Model::ik`].
+    pub fn ik_near(&self, pose: &Pose, psi: f64, branch: Branch, near: &JointVector) -> Result<JointVector> {
+        self.ik_seeded(pose, psi, branch, Some(near))
+    }
+
+    /// IK by continuation from `seed`, a solution at a nearby psi (see
+    /// `crate::ik::numeric`); the closed form solves directly.
+    pub(crate) fn ik_continued(
+        &self,
+        pose: &Pose,
+        psi: f64,
+        branch: Branch,
+        seed: &JointVector,
+    ) -> Result<JointVector> {
+        if self.use_numeric && psi.is_finite() {
+            return self.numeric.continue_from(self, pose, psi, branch, seed);
+        }
+        self.ik_seeded(pose, psi, branch, Some(seed))
+    }
+
+    /// [`Model::ik_near`] without the numerical solver's quasi-random seeds, for searches
+    /// over many psi.
+    pub(crate) fn ik_quick(
+        &self,
+        pose: &Pose,
+        psi: f64,
+        branch: Branch,
+        near: Option<&JointVector>,
+    ) -> Result<JointVector> {
+        if self.use_numeric && psi.is_finite() {
+            check_pose(pose)?;
+            return self.numeric.solve(self, pose, psi, branch, near, false);
+        }
+        self.ik_seeded(pose, psi, branch, near)
+    }
+
+    pub(crate) fn ik_seeded(
+        &self,
+        pose: &Pose,
+        psi: f64,
+        branch: Branch,
+        near: Option<&JointVector>,
+    ) -> Result<JointVector> {
         check_pose(pose)?;
         if !psi.is_finite() {
             return Err(Error::InvalidInput { what: format!("psi = {psi}") });
         }
+        if self.use_numeric {
+            return self.numeric.solve(self, pose, psi, branch, near, true);
+        }
+        let solver = self.solver()?;
         let mut out = None;
         solver.solve(self.joints(), pose, psi, |b| b == branch, |_, r| out = Some(r));
         let first = out.expect("the requested branch is always emitted");
@@ -76,11 +130,17 @@ impl Model {
     /// # Errors
     /// The outer error is for input or structure problems; each branch has its own result.
     pub fn ik_branches(&self, pose: &Pose, psi: f64) -> Result<Vec<(Branch, Result<JointVector>)>> {
-        let solver = self.solver()?;
         check_pose(pose)?;
         if !psi.is_finite() {
             return Err(Error::InvalidInput { what: format!("psi = {psi}") });
         }
+        if self.use_numeric {
+            return Ok(Branch::ALL
+                .into_iter()
+                .map(|b| (b, self.numeric.solve(self, pose, psi, b, None, true)))
+                .collect());
+        }
+        let solver = self.solver()?;
         let mut out = Vec::with_capacity(8);
         solver.solve(self.joints(), pose, psi, |_| true, |b, r| out.push((b, r)));
         let out = out.into_iter().map(|(b, r)| (b, self.solve_exact(solver, pose, psi, b, r)));
@@ -212,10 +272,22 @@ impl Model {
         let limits = self.limits(self.redundancy_joint);
         let lo = limits.lower.max(-std::f64::consts::PI);
         let hi = limits.upper.min(std::f64::consts::PI);
-        let n = search.grid.max(3);
+        // The numerical solver pays for every sample (and most for the branches that do not
+        // exist): a grid of at most 10-degree steps, chained, then the same refinement.
+        let n = if self.use_numeric { search.grid.clamp(3, 37) } else { search.grid.max(3) };
         let step = (hi - lo) / (n - 1) as f64;
-        let score = |psi: f64| match self.ik(pose, psi, branch) {
-            Ok(q) => (self.limit_margin(&q), Ok(q)),
+        // Consecutive samples seed the numerical IK with the last solution (the closed form
+        // ignores the seed).
+        let last = std::cell::Cell::new(None::<JointVector>);
+        let solve = |psi: f64| match last.get() {
+            Some(seed) => self.ik_continued(pose, psi, branch, &seed),
+            None => self.ik_quick(pose, psi, branch, None),
+        };
+        let score = |psi: f64| match solve(psi) {
+            Ok(q) => {
+                last.set(Some(q));
+                (self.limit_margin(&q), Ok(q))
+            }
             Err(e) => (f64::NEG_INFINITY, Err(e)),
         };
         let mut best: Option<(f64, f64, JointVector)> = None;

@@ -3,9 +3,9 @@
 //! `scenarios/robots/cp7.urdf` has its settings in `scenarios/robots/cp7.toml`:
 //!
 //! ```toml
-//! tip_link = "cp7_tool"              # planner tip link (required)
-//! redundancy_joint = "cp7_joint4"    # joint whose angle is the redundancy parameter psi (required)
-//! link_radius_m = 0.05               # capsule radius of every link for obstacle checks [m] (required)
+//! tip_link = "cp7_tool"              # planner tip link (default: inferred, `crate::infer`)
+//! redundancy_joint = "cp7_joint4"    # joint whose angle is psi (default: inferred)
+//! link_radius_m = 0.05               # capsule radius of every link [m] (default: inferred)
 //! # base_link = "cp7_base"           # optional; default: the URDF's root link
 //! # planes = [["cp7_joint1", "cp7_joint2", "cp7_joint3"], ["cp7_joint4"], ...]
 //! #                                  # optional override of the plane grouping
@@ -16,16 +16,21 @@
 
 use serde::Deserialize;
 
-/// Settings the planner needs beyond the URDF. Unknown keys are errors.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+/// Settings the planner needs beyond the URDF. Unknown keys are errors. Every key is optional:
+/// what a file (or a missing file) leaves out is inferred from the URDF (`crate::infer`), and
+/// what it names overrides the inference.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSettings {
     /// Link whose frame is the end effector (tool) frame.
-    pub tip_link: String,
+    #[serde(default)]
+    pub tip_link: Option<String>,
     /// Joint whose angle is the redundancy parameter psi (DESIGN 3.2).
-    pub redundancy_joint: String,
+    #[serde(default)]
+    pub redundancy_joint: Option<String>,
     /// Radius of the capsule around every link segment [m]; must be positive.
-    pub link_radius_m: f64,
+    #[serde(default)]
+    pub link_radius_m: Option<f64>,
     /// Root of the chain; default: the URDF's root link.
     #[serde(default)]
     pub base_link: Option<String>,
@@ -85,12 +90,11 @@ impl RobotSettings {
     /// A one-line message with line, column and key when the text is not valid settings.
     pub fn from_toml(text: &str) -> Result<Self, String> {
         let settings: Self = toml::from_str(text).map_err(|e| describe_toml_error(text, &e))?;
-        if !(settings.link_radius_m.is_finite() && settings.link_radius_m > 0.0) {
+        if let Some(r) = settings.link_radius_m
+            && !(r.is_finite() && r > 0.0)
+        {
             let line = key_line(text, "link_radius_m").unwrap_or(0);
-            return Err(format!(
-                "line {line}: key `link_radius_m` must be a positive length [m], got {}",
-                settings.link_radius_m
-            ));
+            return Err(format!("line {line}: key `link_radius_m` must be a positive length [m], got {r}"));
         }
         for (key, values) in settings.drive.entries() {
             if let Some(v) = values.iter().flatten().find(|v| !(v.is_finite() && **v > 0.0)) {
@@ -190,6 +194,7 @@ mod tests {
         let ok =
             RobotSettings::from_toml(&format!("{base}impedance_stiffness_nm_rad = [1, 2, 3, 4, 5, 6, 7]\n"))
                 .unwrap();
+        assert_eq!(ok.tip_link.as_deref(), Some("a"));
         assert_eq!(ok.drive.impedance_stiffness_nm_rad.unwrap()[6], 7.0);
     }
 

@@ -8,7 +8,7 @@
 //! the redundancy joint's share at the given psi rate. What remains of the angular velocity is
 //! the three intersecting joints' part: a second 3x3 solve. Exact: `J qdot = twist`.
 
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::chain::JointVector;
 use crate::error::{Error, Result};
@@ -42,6 +42,12 @@ pub struct Distribution {
     pub singular: bool,
     /// Smaller normalised determinant of the two blocks, in [0, 1].
     pub conditioning: f64,
+}
+
+/// Normalised determinant of a 6x6 block: |det| over the product of its column lengths.
+fn kappa6(a: &Matrix6<f64>) -> f64 {
+    let norms: f64 = a.column_iter().map(|c| c.norm()).product();
+    if norms > 0.0 { (a.determinant().abs() / norms).min(1.0) } else { 0.0 }
 }
 
 /// Columns: the angular velocity of each joint in `joints` per unit rate.
@@ -82,12 +88,15 @@ impl Model {
         psi_rate: f64,
         options: &DistributeOptions,
     ) -> Result<Distribution> {
-        let solver = self.ik.as_ref().map_err(|reason| Error::IkUnsupported { reason: reason.clone() })?;
         if !(q.iter().all(|v| v.is_finite()) && twist.iter().all(|v| v.is_finite()) && psi_rate.is_finite()) {
             return Err(Error::InvalidInput {
                 what: "distribute: q, twist or psi rate is not finite".into(),
             });
         }
+        let solver = match self.ik.as_ref() {
+            Ok(solver) if !self.use_numeric => solver,
+            _ => return Ok(self.distribute_6x6(q, twist, psi_rate, options)),
+        };
         let (triple, positioning) = solver.velocity_groups();
         let p = self.redundancy_joint();
         let (tip, points, axes) = self.joint_frames(q);
@@ -124,5 +133,41 @@ impl Model {
             qdot[i] = yi;
         }
         Ok(Distribution { qdot, singular: s1 || s2, conditioning: k1.min(k2) })
+    }
+
+    /// The distribution of arms without the closed form's structure: with the psi rate given,
+    /// one 6x6 solve with the Jacobian's other six columns (damped least squares below the
+    /// singular threshold, as for the 3x3 blocks).
+    fn distribute_6x6(
+        &self,
+        q: &JointVector,
+        twist: &Vector6<f64>,
+        psi_rate: f64,
+        options: &DistributeOptions,
+    ) -> Distribution {
+        let j = self.jacobian(q);
+        let p = self.redundancy_joint();
+        let free: Vec<usize> = (0..crate::chain::DOF).filter(|&i| i != p).collect();
+        let mut a = Matrix6::zeros();
+        for (col, &i) in free.iter().enumerate() {
+            a.set_column(col, &j.column(i));
+        }
+        let rhs = twist - j.column(p) * psi_rate;
+        let kappa = kappa6(&a);
+        let solved = if kappa >= options.singular_threshold { a.lu().solve(&rhs) } else { None };
+        let (x, singular) = match solved {
+            Some(x) => (x, false),
+            None => {
+                let scale = a.column_iter().map(|c| c.norm()).fold(1e-12, f64::max);
+                let damped = a * a.transpose() + Matrix6::identity() * (options.damping * scale).powi(2);
+                (damped.try_inverse().map_or_else(Vector6::zeros, |inv| a.transpose() * (inv * rhs)), true)
+            }
+        };
+        let mut qdot = JointVector::zeros();
+        qdot[p] = psi_rate;
+        for (col, &i) in free.iter().enumerate() {
+            qdot[i] = x[col];
+        }
+        Distribution { qdot, singular, conditioning: kappa }
     }
 }

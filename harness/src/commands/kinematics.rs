@@ -56,7 +56,39 @@ pub fn robot(model: &Model) -> Value {
         "link_radius_m": model.link_radius_m(),
         "limits": limits,
         "drives": drives(model),
+        "inferred": model.inferred().iter().map(|i| json!({ "key": i.key, "value": i.value, "why": i.why })).collect::<Vec<_>>(),
+        "warnings": model.warnings(),
+        "ik": {
+            "solver": model.ik_kind().name(),
+            "closed_form_unavailable": model.closed_form_unavailable(),
+        },
+        "clearance_check": model.clearance_check().name(),
     })
+}
+
+/// Writes the settings file of `urdf` (beside it, `<name>.toml`) with the settings `model`
+/// inferred, each with its reason as a comment; an existing file is never overwritten.
+pub fn write_settings(urdf: &std::path::Path, model: &Model) -> anyhow::Result<std::path::PathBuf> {
+    let path = planner::settings_path_for(urdf);
+    if path.exists() {
+        bail!("{}: exists; not overwritten (remove it to infer again)", path.display());
+    }
+    let mut text = format!(
+        "# Planner settings for {}, written by `harness robot --write-settings` from what it inferred.\n\
+         # Edit freely: every key given here overrides the inference.\n",
+        urdf.file_name().map_or_else(|| urdf.display().to_string(), |n| n.to_string_lossy().into_owned())
+    );
+    for w in model.warnings() {
+        text.push_str(&format!("# warning: {w}\n"));
+    }
+    if let Some(why) = model.closed_form_unavailable() {
+        text.push_str(&format!("# IK: numerical ({why})\n"));
+    }
+    for i in model.inferred() {
+        text.push_str(&format!("\n# {}\n{} = {}\n", i.why, i.key, i.value));
+    }
+    std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
 }
 
 /// The simulated drives of `model`: the gains each torque drive uses (from the settings'

@@ -8,12 +8,14 @@
 //! projections" (subproblem 2 for the pair, subproblems 2 and 1 for the triple). Each step has
 //! two roots, so there are eight branches, enumerated rather than guessed.
 
+mod numeric;
 mod solver;
 pub mod subproblem;
 
 use std::fmt;
 use std::str::FromStr;
 
+pub(crate) use numeric::NumericIk;
 pub(crate) use solver::{IkSolver, Raw};
 
 /// One of the eight closed-form branches: the sign choices of the shoulder, elbow and wrist

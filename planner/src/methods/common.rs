@@ -33,8 +33,15 @@ impl Common {
         let mut knots_q: Vec<JointVector> = vec![start.q];
         let mut psi = start.q[model.redundancy_joint()];
         for t in &times[1..n_points] {
-            let c =
-                model.solve_clear(&task.path.sample(*t).pose, psi, start.branch, task.obstacles, &options)?;
+            let near = knots_q.last().copied();
+            let c = model.solve_clear_near(
+                &task.path.sample(*t).pose,
+                psi,
+                start.branch,
+                task.obstacles,
+                &options,
+                near.as_ref(),
+            )?;
             psi = c.psi;
             let prev = knots_q.last().expect("not empty");
             let q = JointVector::from_fn(|i, _| {

@@ -36,10 +36,10 @@ impl<'a> ConfigurationPlane<'a> {
     }
 
     /// Whether psi keeps every plane clear with the tool at the path's pose at `t`.
-    fn clear_at(&mut self, t: f64, psi: f64) -> bool {
+    fn clear_at(&mut self, t: f64, psi: f64, near: &JointVector) -> bool {
         let model = self.task.model;
         let options = self.settings.clearance();
-        match model.ik(&self.task.path.sample(t).pose, psi, self.branch) {
+        match model.ik_near(&self.task.path.sample(t).pose, psi, self.branch, near) {
             Ok(q) => model.is_clear(
                 model.kinematics(&q, &mut self.ws),
                 self.task.obstacles,
@@ -77,10 +77,12 @@ impl Method for ConfigurationPlane<'_> {
         let psi_now = q[p];
         let mut psi_target = self.plan.as_ref().map_or(psi_now, |plan| plan.at(t + period));
         let mut psi_jump = false;
-        if !self.clear_at(t + period, psi_target) {
+        if !self.clear_at(t + period, psi_target, q) {
             let options = self.settings.clearance();
             let end = path.sample(t + period).pose;
-            psi_target = model.solve_clear(&end, psi_target, self.branch, self.task.obstacles, &options)?.psi;
+            psi_target = model
+                .solve_clear_near(&end, psi_target, self.branch, self.task.obstacles, &options, Some(q))?
+                .psi;
             psi_jump = true;
         }
         let psi_rate = (psi_target - psi_now) / period;

@@ -305,17 +305,19 @@ pub fn initial_configuration(task: &Task<'_>, settings: &MethodSettings) -> Resu
             let start = task.model.solve_clear(&pose0, psi0, branch, task.obstacles, &options)?;
             let mut margin = task.model.limit_margin(&start.q);
             let mut psi = start.psi;
+            let mut near = start.q;
             let times = task.path.teaching_times(task.teaching_points);
             for t in &times[1..task.teaching_points] {
-                let c = task.model.solve_clear(
+                let c = task.model.solve_clear_near(
                     &task.path.sample(*t).pose,
                     psi,
                     branch,
                     task.obstacles,
                     &options,
+                    Some(&near),
                 )?;
                 margin = margin.min(task.model.limit_margin(&c.q));
-                psi = c.psi;
+                (psi, near) = (c.psi, c.q);
             }
             Ok((margin, Start { q: start.q, branch }))
         })();

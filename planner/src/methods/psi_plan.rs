@@ -72,18 +72,31 @@ impl PsiPlan {
         let mut ws = Kinematics::new(model);
         let mut required = Vec::with_capacity(n);
         let mut psi = psi0;
+        // The posture followed along the path (seeds the numerical IK; the closed form ignores it).
+        let mut near = start.q;
         for k in 0..n {
             let pose = task.path.sample(k as f64 * step_s).pose;
-            let clear = model.ik(&pose, psi, start.branch).is_ok_and(|q| {
+            let solved = model.ik_near(&pose, psi, start.branch, &near);
+            let clear = solved.as_ref().is_ok_and(|q| {
                 model.is_clear(
-                    model.kinematics(&q, &mut ws),
+                    model.kinematics(q, &mut ws),
                     task.obstacles,
                     options.safety_distance_m,
                     options.margin_m,
                 )
             });
-            if !clear {
-                psi = model.solve_clear(&pose, psi, start.branch, task.obstacles, &options)?.psi;
+            if clear {
+                near = solved.expect("clear implies solved");
+            } else {
+                let c = model.solve_clear_near(
+                    &pose,
+                    psi,
+                    start.branch,
+                    task.obstacles,
+                    &options,
+                    Some(&near),
+                )?;
+                (psi, near) = (c.psi, c.q);
             }
             required.push(psi);
         }

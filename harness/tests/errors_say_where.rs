@@ -1,0 +1,92 @@
+//! Issue 13, point 5: errors say where. A run that fails names the time, the teaching
+//! segment and the share of the circle; its Table 5 row keeps the header's column count; a step
+//! period longer than the circle and an invalid speed are refused at load with their keys.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn harness(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_harness")).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn scenario(name: &str, sweep: &str, speed: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("harness-where-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots/xarm7.urdf");
+    let text = format!(
+        r#"name = "{name}"
+
+[robot]
+urdf = "{urdf}"
+
+[task]
+p1_m = [0.5470142500145332, 0.0, 0.2757464374963667]
+p2_m = [0.39946469020694636, 0.08619785339595142, 0.3040140421086683]
+p3_m = [0.40352105977852043, -0.08619785339595137, 0.320239520394965]
+speed_m_s = {speed}
+tool_axis = "normal"
+teaching_points = 8
+
+# A window that no psi within joint3's limits gets the xArm 7 past at 67% of the circle.
+[[layouts.wall.frames]]
+name = "frame"
+centre_m = [0.35810551424245674, -0.314541413034156, 0.4153905280084862]
+rpy_rad = [1.7754602629136882, 0.09847937612880105, 2.2842172616357064]
+outer_width_m = 0.6
+outer_height_m = 0.5
+bar_thickness_m = 0.06
+depth_m = 0.08
+
+[sweep]
+{sweep}
+"#,
+        urdf = urdf.display()
+    );
+    let path = dir.join("where.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_failed_run_says_when_and_where_and_keeps_the_table_square() {
+    let path = scenario(
+        "fail",
+        "methods = [\"cp\"]\nstep_periods_s = [0.75]\nlayouts = [\"wall\"]\nmodes = [\"kinematic\"]",
+        "0.01",
+    );
+    let out = path.with_file_name("out");
+    let (code, _, err) =
+        harness(&["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    let table = std::fs::read_to_string(out.join("table5.md")).unwrap();
+    let header = table.lines().find(|l| l.starts_with("| method")).unwrap();
+    let failed = table.lines().find(|l| l.contains("FAILED")).expect("a failed row");
+    let cells = |l: &str| l.trim().trim_matches('|').split('|').count();
+    assert_eq!(cells(failed), cells(header), "{failed}");
+    assert!(failed.contains("t = 42.000 s, segment 6 (67% of the circle)"), "{failed}");
+    assert!(failed.contains("frame/right") && failed.contains("joint3"), "{failed}");
+}
+
+#[test]
+fn a_step_period_longer_than_the_circle_is_refused_at_load() {
+    let path =
+        scenario("long", "methods = [\"cp\"]\nstep_periods_s = [0.75, 100.0]\nlayouts = [\"wall\"]", "0.01");
+    let (_, _, err) = harness(&["layouts", path.to_str().unwrap()]);
+    assert!(
+        err.contains("[sweep] step_periods_s") && err.contains("longer than the circle's duration 62.832 s"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_invalid_speed_names_speed_m_s() {
+    let path = scenario("speed", "methods = [\"cp\"]", "-0.01");
+    let (_, _, err) = harness(&["layouts", path.to_str().unwrap()]);
+    assert!(err.contains("[task] speed_m_s") && !err.contains("p1_m"), "{err}");
+}

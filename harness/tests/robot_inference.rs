@@ -1,0 +1,133 @@
+//! Issue 13: any 7-DOF URDF without a settings file. The settings are inferred (and the
+//! inference equals the bundled files where they exist), `--write-settings` writes them, and
+//! a sweep with only `link_radius_m` in the settings gives the bundled tables.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn harness(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_harness")).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("harness-infer-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn setting(file: &Path, key: &str) -> Option<String> {
+    let text = std::fs::read_to_string(file).ok()?;
+    let table: toml::Table = toml::from_str(&text).unwrap();
+    table.get(key).map(|v| v.as_str().map_or_else(|| v.to_string(), str::to_string))
+}
+
+/// The settings files hidden: the robot still loads; the inferred tip and redundancy joint
+/// are the bundled files' for every robot that has one, and the xArm 7 says why its IK is
+/// numerical and which obstacle check it gets.
+#[test]
+fn robot_works_with_the_settings_files_hidden() {
+    let dir = scratch("hidden");
+    for file in ["cp7", "kuka_iiwa", "franka_panda", "xarm7"] {
+        let urdf = dir.join(format!("{file}.urdf"));
+        std::fs::copy(repo().join(format!("scenarios/robots/{file}.urdf")), &urdf).unwrap();
+        let (code, out, err) = harness(&["robot", "--robot", urdf.to_str().unwrap()]);
+        assert_eq!(code, 0, "{file}: {err}");
+        let v: Value = serde_json::from_str(&out).unwrap();
+        let bundled = repo().join(format!("scenarios/robots/{file}.toml"));
+        for key in ["tip_link", "redundancy_joint"] {
+            // The Panda's file names the flange (panda_link8); the rule follows its one fixed
+            // joint on to panda_hand, where the fingers branch off.
+            let expected = if file == "franka_panda" && key == "tip_link" {
+                Some("panda_hand".into())
+            } else {
+                setting(&bundled, key)
+            };
+            if let Some(expected) = expected {
+                assert_eq!(v[key].as_str().unwrap(), expected, "{file}: {key}");
+            }
+            let inferred = v["inferred"].as_array().unwrap();
+            assert!(
+                inferred.iter().any(|i| i["key"] == key && !i["why"].as_str().unwrap().is_empty()),
+                "{file}: {key}"
+            );
+        }
+        let numerical = file == "xarm7";
+        assert_eq!(v["ik"]["solver"], if numerical { "numerical" } else { "closed-form" }, "{file}");
+        assert_eq!(v["clearance_check"], if numerical { "capsules-3d" } else { "in-plane" }, "{file}");
+        if numerical {
+            let why = v["ik"]["closed_form_unavailable"].as_str().unwrap();
+            assert!(
+                why.contains("joint5, joint6, joint7 do not meet") && why.contains("7.600e-2 m"),
+                "{why}"
+            );
+        }
+        // Meshes only: the documented default radius, with a warning.
+        assert_eq!(v["link_radius_m"], 0.05, "{file}");
+        assert!(
+            v["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("link_radius_m"))
+        );
+    }
+}
+
+#[test]
+fn write_settings_writes_what_was_inferred_and_never_overwrites() {
+    let dir = scratch("write");
+    let urdf = dir.join("xarm7.urdf");
+    std::fs::copy(repo().join("scenarios/robots/xarm7.urdf"), &urdf).unwrap();
+    let (code, _, err) = harness(&["robot", "--robot", urdf.to_str().unwrap(), "--write-settings"]);
+    assert_eq!(code, 0, "{err}");
+    let written = dir.join("xarm7.toml");
+    assert_eq!(setting(&written, "tip_link").as_deref(), Some("link_eef"));
+    assert_eq!(setting(&written, "redundancy_joint").as_deref(), Some("joint3"));
+    assert_eq!(setting(&written, "link_radius_m").as_deref(), Some("0.05"));
+    let before = std::fs::read(&written).unwrap();
+    let (code, _, err) = harness(&["robot", "--robot", urdf.to_str().unwrap(), "--write-settings"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("xarm7.toml") && err.contains("not overwritten"), "{err}");
+    assert_eq!(std::fs::read(&written).unwrap(), before);
+    // The written file loads and gives the same model.
+    let (code, out, err) = harness(&["robot", "--robot", urdf.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["inferred"].as_array().unwrap().len(), 0);
+    assert_eq!(v["redundancy_joint"], "joint3");
+}
+
+/// The CI iiwa scenario with a settings file that holds only `link_radius_m`: the same
+/// tables, byte for byte, as with the bundled settings.
+#[test]
+fn only_link_radius_in_the_settings_gives_the_same_tables() {
+    let dir = scratch("radius");
+    std::fs::create_dir_all(dir.join("robots")).unwrap();
+    std::fs::create_dir_all(dir.join("ci")).unwrap();
+    std::fs::copy(repo().join("scenarios/robots/kuka_iiwa.urdf"), dir.join("robots/kuka_iiwa.urdf")).unwrap();
+    let radius = setting(&repo().join("scenarios/robots/kuka_iiwa.toml"), "link_radius_m").unwrap();
+    std::fs::write(dir.join("robots/kuka_iiwa.toml"), format!("link_radius_m = {radius}\n")).unwrap();
+    std::fs::copy(repo().join("scenarios/ci/iiwa.toml"), dir.join("ci/iiwa.toml")).unwrap();
+    let (ours, bundled) = (dir.join("out-inferred"), dir.join("out-bundled"));
+    for (scenario, out) in
+        [(dir.join("ci/iiwa.toml"), &ours), (repo().join("scenarios/ci/iiwa.toml"), &bundled)]
+    {
+        let (code, _, err) =
+            harness(&["sweep", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+        assert_eq!(code, 0, "{err}");
+    }
+    for table in ["table5.md", "runs.csv"] {
+        let a = std::fs::read_to_string(ours.join(table)).unwrap();
+        let b = std::fs::read_to_string(bundled.join(table)).unwrap();
+        assert!(!a.is_empty());
+        assert_eq!(a, b, "{table}");
+    }
+}
