@@ -420,6 +420,44 @@ fn open_plane(
 
 /// Normal for a plane without swing joints (a lone roll, like every arm's last joint): the
 /// previous plane's normal where it is not along the roll axis, otherwise any perpendicular.
+/// The fallback for chains no rule of [`decompose`] covers (axes neither parallel nor
+/// perpendicular, like a 55-degree wrist): every joint a plane of its own, rolled by that
+/// joint about its axis, with the next joint's frame (or the tip) as its terminal. Exact for
+/// FK and the Jacobian like any decomposition, but the planes are not the paper's: the
+/// obstacle check then uses 3D distances (`crate::model::ClearanceCheck`).
+pub fn one_joint_per_plane(chain: &Chain) -> Decomposition {
+    let (frames, tip_zero) = chain.zero_frames();
+    let mut previous: Option<Vector3<f64>> = None;
+    let mut zero = Vec::with_capacity(frames.len());
+    for (j, f) in chain.joints.iter().zip(&frames) {
+        let z = (f.rotation * j.axis.into_inner()).normalize();
+        let y = default_normal(&z, previous);
+        previous = Some(y);
+        let x = y.cross(&z);
+        zero.push(Pose::from_parts(
+            f.translation,
+            Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z])),
+        ));
+    }
+    let planes = zero
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let next = zero.get(k + 1).unwrap_or(&tip_zero);
+            let local = f.inverse() * next;
+            Plane {
+                roll: PlaneRoll::Joint(k),
+                elements: Vec::new(),
+                base_from_plane_zero: *f,
+                terminal: local.translation.vector,
+                terminal_rotation: *local.rotation.matrix(),
+            }
+        })
+        .collect();
+    let n = chain.joints.len();
+    Decomposition { planes, roles: vec![Role::Roll; n], plane_of: (0..n).collect() }
+}
+
 fn default_normal(z: &Vector3<f64>, previous: Option<Vector3<f64>>) -> Vector3<f64> {
     if let Some(p) = previous {
         let v = p - z * p.dot(z);

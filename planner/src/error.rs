@@ -71,8 +71,12 @@ pub enum Error {
         reason: String,
     },
     /// The chain has a number of actuated joints the planner is not built for.
-    #[error("chain {base} -> {tip} has {found} actuated joints; the planner handles {expected}")]
+    #[error(
+        "chain {base} -> {tip} has {found} actuated joints ({joints}); the planner expects {expected} revolute joints"
+    )]
     DofMismatch {
+        /// The actuated joints found, base to tip, comma-separated.
+        joints: String,
         /// Base link.
         base: String,
         /// Tip link.

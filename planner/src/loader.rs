@@ -55,7 +55,103 @@ fn read_urdf(urdf: &Path) -> Result<urdf_rs::Robot> {
     urdf_rs::read_from_string(&text).map_err(|source| Error::Urdf { path: urdf.to_owned(), source })
 }
 
+/// Refuses NaN and infinities in a joint's origin, axis and limits (they would load silently
+/// and poison every pose), naming the joint and the attribute.
+fn check_joint_numbers(j: &urdf_rs::Joint) -> Result<()> {
+    let bad = |what: &str, values: &[f64]| Error::UnsupportedJoint {
+        joint: j.name.clone(),
+        reason: format!("{what} = {values:?} is not finite"),
+    };
+    let xyz = j.origin.xyz.0;
+    let rpy = j.origin.rpy.0;
+    if !xyz.iter().all(|v| v.is_finite()) {
+        return Err(bad("origin xyz", &xyz));
+    }
+    if !rpy.iter().all(|v| v.is_finite()) {
+        return Err(bad("origin rpy", &rpy));
+    }
+    if j.joint_type != urdf_rs::JointType::Fixed {
+        let axis = j.axis.xyz.0;
+        if !axis.iter().all(|v| v.is_finite()) {
+            return Err(bad("axis xyz", &axis));
+        }
+        let l = &j.limit;
+        let finite_limits =
+            j.joint_type == urdf_rs::JointType::Continuous || (l.lower.is_finite() && l.upper.is_finite());
+        if !finite_limits {
+            return Err(bad("limit lower/upper", &[l.lower, l.upper]));
+        }
+        if !(l.velocity.is_finite() && l.velocity >= 0.0 && l.effort.is_finite() && l.effort >= 0.0) {
+            return Err(Error::UnsupportedJoint {
+                joint: j.name.clone(),
+                reason: format!(
+                    "limit velocity = {} and effort = {} must be finite and >= 0",
+                    l.velocity, l.effort
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Refuses NaN and infinities in a link's inertial and collision shapes, naming the link.
+fn check_link_numbers(link: &urdf_rs::Link) -> Result<()> {
+    let i = &link.inertial;
+    let t = &i.inertia;
+    let values = [i.mass.value, t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
+    let origin = i.origin.xyz.0.into_iter().chain(i.origin.rpy.0);
+    if !(values.iter().all(|v| v.is_finite()) && origin.clone().all(f64::is_finite)) || i.mass.value < 0.0 {
+        return Err(Error::InvalidInput {
+            what: format!(
+                "link {}: inertial (mass {}, inertia or origin) is not finite or the mass is negative",
+                link.name, i.mass.value
+            ),
+        });
+    }
+    for c in &link.collision {
+        let dims: Vec<f64> = match &c.geometry {
+            urdf_rs::Geometry::Box { size } => size.0.to_vec(),
+            urdf_rs::Geometry::Cylinder { radius, length }
+            | urdf_rs::Geometry::Capsule { radius, length } => {
+                vec![*radius, *length]
+            }
+            urdf_rs::Geometry::Sphere { radius } => vec![*radius],
+            urdf_rs::Geometry::Mesh { .. } => Vec::new(),
+        };
+        let pose = c.origin.xyz.0.into_iter().chain(c.origin.rpy.0);
+        if !(dims.iter().all(|v| v.is_finite() && *v >= 0.0) && pose.clone().all(f64::is_finite)) {
+            return Err(Error::InvalidInput {
+                what: format!(
+                    "link {}: collision geometry {dims:?} or its origin is not finite and non-negative",
+                    link.name
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a URDF whose joints do not form a tree: a link that is the child of two joints
+/// closes a loop.
+fn check_tree(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) -> Result<()> {
+    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+    for j in &robot.joints {
+        if let Some(first) = parent_joint.insert(j.child.link.as_str(), j) {
+            return Err(Error::NoChain {
+                base: base.unwrap_or("?").to_owned(),
+                tip: tip.to_owned(),
+                reason: format!(
+                    "link {} is the child of joints {} and {} (a closed loop); the planner expects a kinematic tree",
+                    j.child.link, first.name, j.name
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 fn model_from_urdf(robot: &urdf_rs::Robot, settings: &RobotSettings) -> Result<Model> {
+    check_tree(robot, settings.base_link.as_deref(), settings.tip_link.as_deref().unwrap_or("?"))?;
     let mut inferred = Vec::new();
     let mut warnings = Vec::new();
     let tip = match &settings.tip_link {
@@ -147,6 +243,34 @@ fn infer_tip(robot: &urdf_rs::Robot, base: Option<&str>) -> Result<(String, Stri
                 });
             }
         }
+    }
+    // More actuated joints further down an unbranched chain (an arm on a rail, an 8-joint
+    // arm) would be cut off silently: refuse instead (fingers branch, so they do not count).
+    let mut further = Vec::new();
+    let mut below = link.clone();
+    for _ in 0..robot.joints.len() {
+        match children(&below).as_slice() {
+            [j] => {
+                if actuated(j) {
+                    further.push(j.name.clone());
+                }
+                below = j.child.link.clone();
+            }
+            _ => break,
+        }
+    }
+    if !further.is_empty() {
+        return Err(Error::NoChain {
+            base: root.clone(),
+            tip: below,
+            reason: format!(
+                "the unbranched chain has {} actuated joints ({} after the {}th); the planner expects {}: give tip_link (and base_link) to evaluate seven of them",
+                count + further.len(),
+                further.join(", "),
+                crate::chain::DOF,
+                crate::chain::DOF
+            ),
+        });
     }
     let after = link.clone();
     // Down fixed joints while unambiguous.
@@ -280,6 +404,7 @@ impl BodyBuilder {
 /// [`Error::UnsupportedJoint`] for floating, planar or malformed joints on the chain.
 pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) -> Result<Chain> {
     let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    check_tree(robot, base, tip)?;
     let parent_joint: HashMap<&str, &urdf_rs::Joint> =
         robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
     let link =
@@ -306,9 +431,11 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) ->
     while current != base_name {
         let Some(j) = parent_joint.get(current) else {
             return Err(Error::NoChain {
+                reason: format!(
+                    "the tip {tip} is not below the base {base_name}: walking up from the tip ends at the root {current}"
+                ),
                 base: base_name,
                 tip: tip.to_owned(),
-                reason: format!("link {current} has no parent joint before the base is reached"),
             });
         };
         path.push(*j);
@@ -322,6 +449,12 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) ->
         }
     }
     path.reverse();
+    for j in &path {
+        check_joint_numbers(j)?;
+        for name in [j.parent.link.as_str(), j.child.link.as_str()] {
+            check_link_numbers(link(name)?)?;
+        }
+    }
 
     let mut body = BodyBuilder::new(link(&base_name)?);
     let mut base_body = None;
@@ -341,11 +474,24 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) ->
             ref other => {
                 return Err(Error::UnsupportedJoint {
                     joint: j.name.clone(),
-                    reason: format!("type {other:?} is not a single-axis joint"),
+                    reason: format!(
+                        "type {other:?} in the arm chain; the planner expects revolute (or continuous) joints between base and tip"
+                    ),
                 });
             }
         };
+        if let Some(m) = &j.mimic {
+            return Err(Error::UnsupportedJoint {
+                joint: j.name.clone(),
+                reason: format!(
+                    "is a mimic joint (follows {}) in the arm chain; the planner expects independent revolute joints",
+                    m.joint
+                ),
+            });
+        }
         let axis = Vector3::from(j.axis.xyz.0);
+        // Scaled by its largest component first, so that huge values cannot overflow the norm.
+        let axis = if axis.amax() > 0.0 { axis / axis.amax() } else { axis };
         let Some(axis) = Unit::try_new(axis, 1e-9) else {
             return Err(Error::UnsupportedJoint {
                 joint: j.name.clone(),

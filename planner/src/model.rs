@@ -22,6 +22,9 @@ pub struct Model {
     pub(crate) numeric: crate::ik::NumericIk,
     /// Whether IK goes through `numeric`.
     pub(crate) use_numeric: bool,
+    /// Why the paper's configuration planes do not apply, when the model fell back to one
+    /// joint per plane.
+    pub(crate) planes_unavailable: Option<String>,
     /// The settings inferred because no settings file gave them (`crate::infer`).
     pub(crate) inferred: Vec<crate::infer::Inferred>,
     /// Warnings of the inference.
@@ -76,10 +79,20 @@ impl Model {
     pub fn new(chain: Chain, settings: &RobotSettings) -> Result<Self> {
         if chain.joints.len() != DOF {
             return Err(Error::DofMismatch {
+                joints: chain.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", "),
                 base: chain.base.link.clone(),
                 tip: chain.tip_link.clone(),
                 found: chain.joints.len(),
                 expected: DOF,
+            });
+        }
+        if let Some(j) = chain.joints.iter().find(|j| j.joint_type == crate::chain::JointType::Prismatic) {
+            return Err(Error::UnsupportedJoint {
+                joint: j.name.clone(),
+                reason: format!(
+                    "is prismatic; the planner expects {DOF} revolute (or continuous) joints between {} and {} (psi is an angle)",
+                    chain.base.link, chain.tip_link
+                ),
             });
         }
         let redundancy_joint = match &settings.redundancy_joint {
@@ -93,7 +106,14 @@ impl Model {
             None => crate::infer::redundancy_joint(&chain, settings.planes.as_deref()).0,
         };
         let link_radius_m = settings.link_radius_m.unwrap_or(crate::infer::DEFAULT_LINK_RADIUS_M);
-        let decomposition = decompose(&chain, settings.planes.as_deref())?;
+        // Chains no rule covers still load, one joint per plane, with the reason kept.
+        let (decomposition, planes_unavailable) = match decompose(&chain, settings.planes.as_deref()) {
+            Ok(d) => (d, None),
+            Err(e) if settings.planes.is_none() => {
+                (crate::decompose::one_joint_per_plane(&chain), Some(e.to_string()))
+            }
+            Err(e) => return Err(e),
+        };
         let (zero_frames, tip0) = chain.zero_frames();
         let ik = IkSolver::new(&chain.joints, &zero_frames, tip0, redundancy_joint);
         let mut model = Self {
@@ -103,6 +123,7 @@ impl Model {
             link_radius_m,
             drive: settings.drive,
             use_numeric: ik.is_err(),
+            planes_unavailable,
             ik,
             numeric: crate::ik::NumericIk::default(),
             inferred: Vec::new(),
@@ -201,7 +222,17 @@ impl Model {
     /// Which obstacle check the planner uses for this robot: the paper's in-plane sections
     /// when the closed form applies, 3D capsule distances (parry3d) otherwise.
     pub fn clearance_check(&self) -> ClearanceCheck {
-        if self.ik.is_ok() { ClearanceCheck::InPlane } else { ClearanceCheck::Capsules3d }
+        if self.ik.is_ok() && self.planes_unavailable.is_none() {
+            ClearanceCheck::InPlane
+        } else {
+            ClearanceCheck::Capsules3d
+        }
+    }
+
+    /// Why the paper's configuration planes do not apply to this chain, when they do not
+    /// (the model then has one joint per plane: `crate::decompose::one_joint_per_plane`).
+    pub fn planes_unavailable(&self) -> Option<&str> {
+        self.planes_unavailable.as_deref()
     }
 
     /// The `[drive]` section of the robot settings (gains and interface limits the simulator

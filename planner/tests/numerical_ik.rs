@@ -110,3 +110,65 @@ fn velocity_distribution_of_the_xarm7_is_exact() {
         }
     }
 }
+
+/// An arm no plane rule covers: the iiwa with the two joints whose origin is "rpy 90 deg,
+/// 0.2155 m up" (J3 and J6) tilted 30 degrees off the right angle (Jaco-like). It loads one joint per plane with the reason kept, its FK equals
+/// the `k` crate's on the same URDF, and the numerical IK round-trips its poses.
+#[test]
+fn an_arm_without_configuration_planes_loads_one_joint_per_plane() {
+    let text = std::fs::read_to_string(common::robot_path("kuka_iiwa.urdf")).unwrap();
+    let tilted = text.replace(
+        "<origin rpy=\"1.57079632679 0 0\" xyz=\"0 0 0.2155\"/>",
+        "<origin rpy=\"1.0471975512 0 0\" xyz=\"0 0 0.2155\"/>",
+    );
+    assert_ne!(tilted, text);
+    let dir = std::env::temp_dir().join(format!("planner-tilted-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("tilted.urdf");
+    std::fs::write(&path, &tilted).unwrap();
+    let model = planner::load_robot(&path).unwrap();
+    let why = model.planes_unavailable().expect("no plane rule applies");
+    assert!(why.contains("cannot decompose into configuration planes at joint lbr_iiwa_joint_"), "{why}");
+    assert_eq!(model.planes().len(), 7);
+    assert_eq!(model.clearance_check(), planner::ClearanceCheck::Capsules3d);
+    // The closed form needs intersecting axes, not right angles: it still applies here; the
+    // numerical solver is checked on the same arm.
+    assert_eq!(model.ik_kind(), IkKind::ClosedForm);
+    let numeric = planner::load_robot(&path).unwrap().with_numerical_ik();
+
+    let chain = k::Chain::<f64>::from_urdf_file(&path).unwrap();
+    let arm = k::SerialChain::from_end(chain.find_link(&model.chain().tip_link).unwrap());
+    let p = model.redundancy_joint();
+    let mut r = rng(21);
+    let (mut worst_fk, mut worst_ik, mut failed) = (0.0f64, 0.0f64, 0);
+    for _ in 0..500 {
+        let q = random_q(&model, &mut r);
+        arm.set_joint_positions_clamped(q.as_slice());
+        let reference = arm.end_transform();
+        let ours = model.fk(&q);
+        // `k` has its own nalgebra: compare component by component.
+        let t = reference.translation.vector;
+        let dp = (nalgebra::Vector3::new(t.x, t.y, t.z) - ours.translation.vector).norm();
+        let rr = reference.rotation.to_rotation_matrix();
+        let mut dr = 0.0f64;
+        for i in 0..3 {
+            for j in 0..3 {
+                dr = dr.max((rr[(i, j)] - ours.rotation.matrix()[(i, j)]).abs());
+            }
+        }
+        worst_fk = worst_fk.max(dp).max(dr);
+        match numeric.ik(&ours, q[p], numeric.branch_of(&q)) {
+            Ok(s) => {
+                let (dp, dr) = planner::math::pose_distance(&model.fk(&s), &ours);
+                worst_ik = worst_ik.max(dp.max(dr));
+            }
+            Err(_) => failed += 1,
+        }
+        let closed = model.ik_all(&ours, q[p]).unwrap();
+        assert!(closed.iter().any(|s| (s.q - q).amax() < 1e-6), "the closed form misses q");
+    }
+    eprintln!("tilted iiwa: FK vs k {worst_fk:e}, IK pose {worst_ik:e}, {failed} of 500 failed");
+    assert!(worst_fk < 1e-12, "{worst_fk:e}");
+    assert!(worst_ik < 1e-9, "{worst_ik:e}");
+    assert!(failed <= 1, "{failed} failed");
+}

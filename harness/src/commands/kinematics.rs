@@ -63,6 +63,7 @@ pub fn robot(model: &Model) -> Value {
             "closed_form_unavailable": model.closed_form_unavailable(),
         },
         "clearance_check": model.clearance_check().name(),
+        "planes_unavailable": model.planes_unavailable(),
     })
 }
 

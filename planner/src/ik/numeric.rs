@@ -79,8 +79,13 @@ impl NumericIk {
         for (slot, i) in free.iter_mut().zip((0..DOF).filter(|&i| i != redundancy)) {
             *slot = i;
         }
-        let swings: Vec<usize> =
+        let mut swings: Vec<usize> =
             free.iter().copied().filter(|&i| decomposition.roles[i] == Role::Swing).collect();
+        // No planes to tell swings from rolls (one joint per plane): the alternating
+        // roll-swing layout of 7-joint arms, J2, J4, J6.
+        if swings.is_empty() {
+            swings = free.iter().copied().filter(|&i| i % 2 == 1).collect();
+        }
         let (shoulder, wrist) =
             (swings.first().copied(), swings.last().copied().filter(|_| swings.len() > 1));
         let elbow = (swings.len() > 2).then(|| swings[swings.len() / 2]);
@@ -95,7 +100,11 @@ impl NumericIk {
             }
             _ => 0.0,
         };
-        let rolls = free.iter().copied().filter(|&i| decomposition.roles[i] == Role::Roll).collect();
+        let rolls = free
+            .iter()
+            .copied()
+            .filter(|&i| decomposition.roles[i] == Role::Roll && !swings.contains(&i))
+            .collect();
         Self { free, shoulder, elbow, wrist, elbow_stretch_rad, rolls }
     }
 
