@@ -22,6 +22,7 @@ use crate::fk::Kinematics;
 use crate::ik::Branch;
 use crate::model::Model;
 use crate::obstacles::{Obstacle, Part};
+use crate::redundancy::Start;
 
 /// Options of the interference check and of [`Model::solve_clear`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -324,7 +325,7 @@ impl Model {
         ws: &mut Kinematics,
         near: Option<&JointVector>,
     ) -> Result<(JointVector, ClearanceReport)> {
-        let q = self.ik_seeded(pose, psi, branch, near)?;
+        let q = self.ik_from(pose, psi, branch, Start::near(near))?;
         let report = self.check_clearance(self.kinematics(&q, ws), obstacles, options.safety_distance_m);
         Ok((q, report))
     }
@@ -391,10 +392,7 @@ impl Model {
                             seed: Option<&JointVector>,
                             ws: &mut Kinematics|
          -> (bool, Option<JointVector>) {
-            let solved = match seed {
-                Some(seed) => self.ik_continued(pose, psi, branch, seed),
-                None => self.ik_quick(pose, psi, branch, near),
-            };
+            let solved = self.ik_from(pose, psi, branch, seed.map_or(Start::Quick(near), Start::Continue));
             match solved {
                 Ok(q) => {
                     let kin = self.kinematics(&q, ws);

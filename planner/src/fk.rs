@@ -11,6 +11,20 @@ use crate::model::Model;
 /// Geometric Jacobian, rows `[linear; angular]`, of the tip origin in the base frame.
 pub type Jacobian = SMatrix<f64, 6, DOF>;
 
+/// The six joints other than `p`, in chain order: the ones IK solves for with `p` held.
+pub(crate) fn others(p: usize) -> impl Iterator<Item = usize> {
+    (0..DOF).filter(move |&i| i != p)
+}
+
+/// The 6x6 part of `j` without joint `p`'s column (columns in [`others`] order).
+pub(crate) fn without_column(j: &Jacobian, p: usize) -> nalgebra::Matrix6<f64> {
+    let mut a = nalgebra::Matrix6::zeros();
+    for (col, i) in others(p).enumerate() {
+        a.set_column(col, &j.column(i));
+    }
+    a
+}
+
 /// Everything one configuration puts in the base frame, filled by [`Model::kinematics`].
 ///
 /// Reuse one across calls so that hot loops do not allocate.

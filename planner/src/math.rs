@@ -67,6 +67,14 @@ pub fn rotation_error(target: &Pose, actual: &Pose) -> Vector3<f64> {
     if n < 1e-15 { Vector3::zeros() } else { axis * (angle / n) }
 }
 
+/// Pose error `[target - actual position; rotation_error]` as one 6-vector (the residual
+/// of the Newton-type IK steps).
+pub fn pose_error(target: &Pose, actual: &Pose) -> nalgebra::Vector6<f64> {
+    let dp = target.translation.vector - actual.translation.vector;
+    let dw = rotation_error(target, actual);
+    nalgebra::Vector6::new(dp.x, dp.y, dp.z, dw.x, dw.y, dw.z)
+}
+
 /// Position [m] and orientation [rad] distance between two poses.
 pub fn pose_distance(a: &Pose, b: &Pose) -> (f64, f64) {
     (

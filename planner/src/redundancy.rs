@@ -1,10 +1,11 @@
 //! The redundancy parameter psi: IK entry points, branch enumeration, psi selection and the
 //! self-motion dq/dpsi.
 
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::Vector6;
 
-use crate::chain::{DOF, JointVector, Pose};
+use crate::chain::{JointVector, Pose};
 use crate::error::{Error, Result};
+use crate::fk::{others, without_column};
 use crate::ik::{Branch, IkSolver, Raw};
 use crate::model::Model;
 
@@ -48,6 +49,27 @@ fn check_pose(pose: &Pose) -> Result<()> {
     Ok(())
 }
 
+/// How the numerical IK starts ([`Model::ik_from`]; the closed form ignores it).
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Start<'a> {
+    /// Structured and quasi-random seeds.
+    Cold,
+    /// The previous solution first, then as cold (tracking).
+    Near(&'a JointVector),
+    /// The seed, if any, then the structured seeds only (searches over many psi, where a
+    /// branch missed at one psi is found at the next).
+    Quick(Option<&'a JointVector>),
+    /// Newton from a solution at a nearby psi alone (continuation along a psi search).
+    Continue(&'a JointVector),
+}
+
+impl<'a> Start<'a> {
+    /// Tracking when there is a previous solution, cold otherwise.
+    pub(crate) fn near(q: Option<&'a JointVector>) -> Self {
+        q.map_or(Start::Cold, Start::Near)
+    }
+}
+
 impl Model {
     fn solver(&self) -> Result<&IkSolver> {
         self.ik.as_ref().map_err(|reason| Error::IkUnsupported { reason: reason.clone() })
@@ -61,7 +83,7 @@ impl Model {
     /// condition that failed; [`Error::InvalidInput`] for non-finite input;
     /// [`Error::IkUnsupported`] when the robot's structure has no closed form.
     pub fn ik(&self, pose: &Pose, psi: f64, branch: Branch) -> Result<JointVector> {
-        self.ik_seeded(pose, psi, branch, None)
+        self.ik_from(pose, psi, branch, Start::Cold)
     }
 
     /// [`Model::ik`] while tracking: `near` (the previous solution) seeds the numerical solver
@@ -70,53 +92,29 @@ impl Model {
     /// # Errors
     /// As [`Model::ik`].
     pub fn ik_near(&self, pose: &Pose, psi: f64, branch: Branch, near: &JointVector) -> Result<JointVector> {
-        self.ik_seeded(pose, psi, branch, Some(near))
+        self.ik_from(pose, psi, branch, Start::Near(near))
     }
 
-    /// IK by continuation from `seed`, a solution at a nearby psi (see
-    /// `crate::ik::numeric`); the closed form solves directly.
-    pub(crate) fn ik_continued(
+    /// IK started as `start` says (the closed form ignores it).
+    pub(crate) fn ik_from(
         &self,
         pose: &Pose,
         psi: f64,
         branch: Branch,
-        seed: &JointVector,
-    ) -> Result<JointVector> {
-        if self.use_numeric && psi.is_finite() {
-            return self.numeric.continue_from(self, pose, psi, branch, seed);
-        }
-        self.ik_seeded(pose, psi, branch, Some(seed))
-    }
-
-    /// [`Model::ik_near`] without the numerical solver's quasi-random seeds, for searches
-    /// over many psi.
-    pub(crate) fn ik_quick(
-        &self,
-        pose: &Pose,
-        psi: f64,
-        branch: Branch,
-        near: Option<&JointVector>,
-    ) -> Result<JointVector> {
-        if self.use_numeric && psi.is_finite() {
-            check_pose(pose)?;
-            return self.numeric.solve(self, pose, psi, branch, near, false);
-        }
-        self.ik_seeded(pose, psi, branch, near)
-    }
-
-    pub(crate) fn ik_seeded(
-        &self,
-        pose: &Pose,
-        psi: f64,
-        branch: Branch,
-        near: Option<&JointVector>,
+        start: Start<'_>,
     ) -> Result<JointVector> {
         check_pose(pose)?;
         if !psi.is_finite() {
             return Err(Error::InvalidInput { what: format!("psi = {psi}") });
         }
         if self.use_numeric {
-            return self.numeric.solve(self, pose, psi, branch, near, true);
+            let n = &self.numeric;
+            return match start {
+                Start::Cold => n.solve(self, pose, psi, branch, None, true),
+                Start::Near(q) => n.solve(self, pose, psi, branch, Some(q), true),
+                Start::Quick(q) => n.solve(self, pose, psi, branch, q, false),
+                Start::Continue(q) => n.continue_from(self, pose, psi, branch, q),
+            };
         }
         let solver = self.solver()?;
         let mut out = None;
@@ -215,11 +213,7 @@ impl Model {
     /// form's own rounding is amplified (acos near +-1), and this recovers the digits.
     fn polish(&self, q: JointVector, target: &Pose) -> (JointVector, f64) {
         let p = self.redundancy_joint;
-        let error = |tip: &Pose| {
-            let dp = target.translation.vector - tip.translation.vector;
-            let dw = crate::math::rotation_error(target, tip);
-            Vector6::new(dp.x, dp.y, dp.z, dw.x, dw.y, dw.z)
-        };
+        let error = |tip: &Pose| crate::math::pose_error(target, tip);
         let mut best = q;
         let (tip, mut j) = self.fk_jacobian(&q);
         let mut e = error(&tip);
@@ -228,11 +222,7 @@ impl Model {
             if norm < 1e-16 {
                 break;
             }
-            let mut a = Matrix6::zeros();
-            for (col, i) in (0..DOF).filter(|&i| i != p).enumerate() {
-                a.set_column(col, &j.column(i));
-            }
-            let Some(step) = a.lu().solve(&e) else { break };
+            let Some(step) = without_column(&j, p).lu().solve(&e) else { break };
             if !(step.amax() < 1e-3) {
                 break;
             }
@@ -242,7 +232,7 @@ impl Model {
             let mut scale = 1.0;
             loop {
                 let mut next = best;
-                for (col, i) in (0..DOF).filter(|&i| i != p).enumerate() {
+                for (col, i) in others(p).enumerate() {
                     next[i] += scale * step[col];
                 }
                 if self.within_limits(&next) {
@@ -280,8 +270,8 @@ impl Model {
         // ignores the seed).
         let last = std::cell::Cell::new(None::<JointVector>);
         let solve = |psi: f64| match last.get() {
-            Some(seed) => self.ik_continued(pose, psi, branch, &seed),
-            None => self.ik_quick(pose, psi, branch, None),
+            Some(seed) => self.ik_from(pose, psi, branch, Start::Continue(&seed)),
+            None => self.ik_from(pose, psi, branch, Start::Quick(None)),
         };
         let score = |psi: f64| match solve(psi) {
             Ok(q) => {
@@ -331,10 +321,7 @@ impl Model {
     pub fn self_motion(&self, q: &JointVector) -> Result<JointVector> {
         let j = self.jacobian(q);
         let p = self.redundancy_joint;
-        let mut a = Matrix6::zeros();
-        for (col, i) in (0..DOF).filter(|&i| i != p).enumerate() {
-            a.set_column(col, &j.column(i));
-        }
+        let a = without_column(&j, p);
         let b: Vector6<f64> = -j.column(p);
         let singular = || Error::Singular {
             condition: format!(
@@ -348,7 +335,7 @@ impl Model {
         }
         let mut v = JointVector::zeros();
         v[p] = 1.0;
-        for (col, i) in (0..DOF).filter(|&i| i != p).enumerate() {
+        for (col, i) in others(p).enumerate() {
             v[i] = x[col];
         }
         Ok(v)

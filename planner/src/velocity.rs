@@ -147,11 +147,7 @@ impl Model {
     ) -> Distribution {
         let j = self.jacobian(q);
         let p = self.redundancy_joint();
-        let free: Vec<usize> = (0..crate::chain::DOF).filter(|&i| i != p).collect();
-        let mut a = Matrix6::zeros();
-        for (col, &i) in free.iter().enumerate() {
-            a.set_column(col, &j.column(i));
-        }
+        let a = crate::fk::without_column(&j, p);
         let rhs = twist - j.column(p) * psi_rate;
         let kappa = kappa6(&a);
         let solved = if kappa >= options.singular_threshold { a.lu().solve(&rhs) } else { None };
@@ -165,7 +161,7 @@ impl Model {
         };
         let mut qdot = JointVector::zeros();
         qdot[p] = psi_rate;
-        for (col, &i) in free.iter().enumerate() {
+        for (col, i) in crate::fk::others(p).enumerate() {
             qdot[i] = x[col];
         }
         Distribution { qdot, singular, conditioning: kappa }

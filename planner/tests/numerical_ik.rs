@@ -6,6 +6,15 @@ mod common;
 use common::{load, random_q, rng};
 use planner::{Branch, IkKind};
 
+/// Smallest singular value of the Jacobian's six columns other than the redundancy joint's:
+/// how much q a pose error leaves open with psi held.
+fn sigma_min_of_the_six(model: &planner::Model, q: &planner::JointVector) -> f64 {
+    let j = model.jacobian(q);
+    let p = model.redundancy_joint();
+    let a = nalgebra::Matrix6::from_fn(|r, c| j[(r, if c < p { c } else { c + 1 })]);
+    a.singular_values().min()
+}
+
 #[test]
 fn xarm7_has_no_closed_form_and_says_why() {
     let model = load("xarm7.urdf");
@@ -23,7 +32,7 @@ fn xarm7_has_no_closed_form_and_says_why() {
 fn xarm7_round_trips_ten_thousand_poses() {
     let model = load("xarm7.urdf");
     let p = model.redundancy_joint();
-    let wrap = |d: f64| (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    let wrap = planner::math::wrap_pi;
     let mut r = rng(13);
     let (mut failed, mut worst_pose, mut other, mut tracking_worst, mut folds) = (0, 0.0f64, 0, 0.0f64, 0);
     let n = 10_000;
@@ -42,9 +51,7 @@ fn xarm7_round_trips_ten_thousand_poses() {
         let near = q.map(|v| v + 0.01 * ((k % 7) as f64 - 3.0) / 3.0);
         if let Ok(s) = model.ik_near(&pose, q[p], branch, &near) {
             // What a pose error of ~1e-13 leaves of q scales with 1/sigma_min of the six.
-            let j = model.jacobian(&q);
-            let a = nalgebra::Matrix6::from_fn(|r, c| j[(r, if c < p { c } else { c + 1 })]);
-            let sigma = a.singular_values().min();
+            let sigma = sigma_min_of_the_six(&model, &q);
             let dq = (s - q).map(wrap).amax();
             // Within a fold (sigma_min < 1e-3, where the branch's two solutions merge) a seed
             // 0.01 rad away may sit nearer the other one; everywhere else tracking holds on.
@@ -83,9 +90,7 @@ fn numerical_equals_closed_form_on_the_iiwa() {
         for s in solutions {
             let n = numeric.ik(&pose, q[p], numeric.branch_of(&s.q)).unwrap();
             // Both reach the pose to ~1e-13; what that leaves of q scales with 1/sigma_min.
-            let j = closed.jacobian(&s.q);
-            let a = nalgebra::Matrix6::from_fn(|r, c| j[(r, if c < p { c } else { c + 1 })]);
-            let sigma = a.singular_values().min();
+            let sigma = sigma_min_of_the_six(&closed, &s.q);
             worst = worst.max((n - s.q).amax() * sigma.min(1.0));
             compared += 1;
         }

@@ -16,12 +16,14 @@
 //! converges inside the branch. Revolute angles are wrapped to (-pi, pi] (cold) or to the
 //! turn nearest the seed (tracking) and then into the limits when another turn fits.
 
-use nalgebra::{Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix6, Vector3};
 
 use super::Branch;
 use crate::chain::{DOF, JointType, JointVector, Pose};
 use crate::decompose::{Decomposition, Role};
 use crate::error::{Error, Result};
+use crate::fk::{others, without_column};
+use crate::math::wrap_pi;
 use crate::model::Model;
 
 /// Pose error below which Newton has converged (position [m] and rotation [rad] combined).
@@ -61,11 +63,6 @@ pub(crate) struct NumericIk {
     rolls: Vec<usize>,
 }
 
-fn wrap_pi(a: f64) -> f64 {
-    let w = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-    if w <= -std::f64::consts::PI { w + std::f64::consts::TAU } else { w }
-}
-
 impl NumericIk {
     /// Solver data for the chain of `decomposition` with `redundancy` locked; `points` and
     /// `axes` are the joint centres and axes at q = 0.
@@ -76,7 +73,7 @@ impl NumericIk {
         axes: &[Vector3<f64>; DOF],
     ) -> Self {
         let mut free = [0; 6];
-        for (slot, i) in free.iter_mut().zip((0..DOF).filter(|&i| i != redundancy)) {
+        for (slot, i) in free.iter_mut().zip(others(redundancy)) {
             *slot = i;
         }
         let mut swings: Vec<usize> =
@@ -222,11 +219,7 @@ impl NumericIk {
 
     /// Damped Newton from `seed` (psi held); the converged q and its pose error.
     fn newton(&self, model: &Model, target: &Pose, seed: JointVector) -> (JointVector, f64) {
-        let error = |tip: &Pose| {
-            let dp = target.translation.vector - tip.translation.vector;
-            let dw = crate::math::rotation_error(target, tip);
-            Vector6::new(dp.x, dp.y, dp.z, dw.x, dw.y, dw.z)
-        };
+        let error = |tip: &Pose| crate::math::pose_error(target, tip);
         let mut q = seed;
         let (tip, mut j) = model.fk_jacobian(&q);
         let mut e = error(&tip);
@@ -241,10 +234,7 @@ impl NumericIk {
             if slow >= 15 && norm > 1e-6 {
                 break;
             }
-            let mut a = Matrix6::zeros();
-            for (col, &i) in self.free.iter().enumerate() {
-                a.set_column(col, &j.column(i));
-            }
+            let a = without_column(&j, model.redundancy_joint());
             let ata = a.transpose() * a;
             let atb = a.transpose() * e;
             let mut improved = false;
@@ -325,16 +315,22 @@ impl NumericIk {
                 ),
             });
         }
-        if let Some(i) = self.free.iter().copied().find(|&i| !model.limits(i).contains(q[i])) {
-            let l = model.limits(i);
-            return Err(Error::JointLimit {
-                joint: model.joints()[i].name.clone(),
-                value_rad: q[i],
-                min_rad: l.lower,
-                max_rad: l.upper,
-            });
+        match self.limit_violation(model, &q) {
+            Some(e) => Err(e),
+            None => Ok(q),
         }
-        Ok(q)
+    }
+
+    /// The first solved joint outside its limits at `q`, as the error that names it.
+    fn limit_violation(&self, model: &Model, q: &JointVector) -> Option<Error> {
+        let i = self.free.iter().copied().find(|&i| !model.limits(i).contains(q[i]))?;
+        let l = model.limits(i);
+        Some(Error::JointLimit {
+            joint: model.joints()[i].name.clone(),
+            value_rad: q[i],
+            min_rad: l.lower,
+            max_rad: l.upper,
+        })
     }
 
     /// IK of `target` at `psi` on `branch`, trying `near` first when given; `thorough` adds
@@ -390,14 +386,8 @@ impl NumericIk {
             if self.branch_of(model, &q) != branch {
                 return None;
             }
-            if let Some(i) = self.free.iter().copied().find(|&i| !model.limits(i).contains(q[i])) {
-                let l = model.limits(i);
-                outside.get_or_insert(Error::JointLimit {
-                    joint: model.joints()[i].name.clone(),
-                    value_rad: q[i],
-                    min_rad: l.lower,
-                    max_rad: l.upper,
-                });
+            if let Some(e) = self.limit_violation(model, &q) {
+                outside.get_or_insert(e);
                 return None;
             }
             Some(q)
