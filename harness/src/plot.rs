@@ -14,7 +14,6 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde_json::Value;
 
-use crate::report::strip::draw_strip;
 use crate::report::{Figure, TablePages, table_stem};
 use crate::scenario::Scenario;
 
@@ -748,25 +747,14 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
             if let (Some(sc), false) = (sc, t.is_nan()) {
                 let stem = table_stem(&scenario, &layout, &mode, &tag);
                 let replay_file = format!("replay/{stem}.html");
-                let page = crate::report::replay::Page {
+                let view = crate::report::TableView {
                     title: data.title.clone(),
                     scenario: sc,
                     layout: &layout,
                     runs: data.runs.clone(),
                 };
-                crate::report::replay::write_page(out, &replay_file, "../assets", &page)?;
-                let strip = crate::report::strip::Strip {
-                    title: data.title.clone(),
-                    scenario: sc,
-                    layout: &layout,
-                    runs: data.runs.clone(),
-                };
-                std::fs::create_dir_all(out.join("strips"))
-                    .with_context(|| format!("cannot create {}", out.join("strips").display()))?;
-                let rows = strip.runs.len().clamp(1, crate::report::strip::MAX_ROWS) as u32;
-                let svg = out.join("strips").join(format!("{stem}.svg"));
-                let root = SVGBackend::new(&svg, (1100, 40 + 240 * rows)).into_drawing_area();
-                draw_strip(&root, &strip).with_context(|| format!("drawing {}", svg.display()))?;
+                crate::report::replay::write_page(out, &replay_file, "../assets", &view)?;
+                crate::report::strip::write_strip(out, &stem, &view)?;
                 pages.push(TablePages {
                     scenario: scenario.clone(),
                     layout: layout.clone(),

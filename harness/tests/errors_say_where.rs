@@ -2,23 +2,15 @@
 //! segment and the share of the circle; its Table 5 row keeps the header's column count; a step
 //! period longer than the circle and an invalid speed are refused at load with their keys.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
-fn harness(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_harness")).args(args).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use std::path::PathBuf;
+
+use common::harness;
 
 fn scenario(name: &str, sweep: &str, speed: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("harness-where-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let urdf = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots/xarm7.urdf");
+    let dir = common::scratch("where", name);
+    let urdf = common::repo().join("scenarios/robots/xarm7.urdf");
     let text = format!(
         r#"name = "{name}"
 

@@ -1,23 +1,19 @@
 //! Layout families (issue 11): deterministic generation, classification, counts that add up,
 //! stable statistics, and bad specifications named with file, line and key.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+use common::{harness, repo as root};
 
 use harness::layouts::{Class, classify};
 use harness::scenario::Scenario;
 use planner::methods::{MethodSettings, Task};
 use planner::obstacles::BoxSpec;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("harness-families-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("families", name)
 }
 
 /// The CI family scenario with its robot path made absolute and `edit` applied.
@@ -29,15 +25,6 @@ fn scenario(dir: &Path, file: &str, edit: impl Fn(String) -> String) -> PathBuf 
     let path = dir.join(file);
     std::fs::write(&path, edit(text)).unwrap();
     path
-}
-
-fn harness(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_harness")).args(args).output().unwrap();
-    (
-        out.status.code().unwrap(),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
 }
 
 #[test]

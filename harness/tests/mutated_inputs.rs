@@ -3,15 +3,15 @@
 //! every failure is a one-line error that names the file or the joint, link or chain, and
 //! whatever loads has finite kinematics.
 
+mod common;
+
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+use common::repo;
 
 /// One random mutation of `text`.
 fn mutate(text: &str, rng: &mut Pcg64) -> String {
@@ -129,16 +129,9 @@ fn robot_cases(dir: &Path, stem: &str, n: usize, seed: u64, mutate_urdf: bool) -
     (ok, refused)
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("harness-mutated-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 #[test]
 fn mutated_urdf_files_never_panic_and_fail_with_named_errors() {
-    let dir = scratch("urdf");
+    let dir = common::scratch("mutated", "urdf");
     let mut total = (0, 0);
     for (i, stem) in ["cp7", "kuka_iiwa", "xarm7"].into_iter().enumerate() {
         let (ok, refused) = robot_cases(&dir, stem, 700, 100 + i as u64, true);
@@ -150,7 +143,7 @@ fn mutated_urdf_files_never_panic_and_fail_with_named_errors() {
 
 #[test]
 fn mutated_settings_files_never_panic_and_fail_with_named_errors() {
-    let dir = scratch("settings");
+    let dir = common::scratch("mutated", "settings");
     let mut total = (0, 0);
     for (i, stem) in ["cp7", "franka_panda"].into_iter().enumerate() {
         let (ok, refused) = robot_cases(&dir, stem, 700, 200 + i as u64, false);
@@ -162,7 +155,7 @@ fn mutated_settings_files_never_panic_and_fail_with_named_errors() {
 
 #[test]
 fn mutated_scenario_files_never_panic_and_fail_with_named_errors() {
-    let dir = scratch("scenario");
+    let dir = common::scratch("mutated", "scenario");
     std::fs::create_dir_all(dir.join("robots")).unwrap();
     for f in ["cp7.urdf", "cp7.toml"] {
         std::fs::copy(repo().join("scenarios/robots").join(f), dir.join("robots").join(f)).unwrap();

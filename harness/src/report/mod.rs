@@ -20,6 +20,20 @@ use serde_json::Value;
 
 use crate::plot::safe;
 
+/// One table's runs (scenario, layout, plant, step period), as its replay page and its strip
+/// show them.
+#[derive(Debug)]
+pub struct TableView<'a> {
+    /// Title line.
+    pub title: String,
+    /// The scenario (robot, circle, layouts).
+    pub scenario: &'a crate::scenario::Scenario,
+    /// The layout.
+    pub layout: &'a str,
+    /// (label, series) per method.
+    pub runs: Vec<(String, &'a crate::plot::Series)>,
+}
+
 /// A figure of the report.
 #[derive(Clone, Debug)]
 pub struct Figure {

@@ -10,7 +10,7 @@ use std::path::Path;
 use anyhow::Context;
 use serde_json::{Value, json};
 
-use crate::plot::Series;
+use super::TableView;
 use crate::scenario::Scenario;
 
 /// The vendored three.js bundle (three 0.170.0 with OrbitControls; `scripts/vendor_three.sh`).
@@ -76,25 +76,12 @@ pub fn chain_json(sc: &Scenario) -> Value {
     })
 }
 
-/// Everything one page shows.
-#[derive(Debug)]
-pub struct Page<'a> {
-    /// Title line.
-    pub title: String,
-    /// The scenario (robot, circle, layouts).
-    pub scenario: &'a Scenario,
-    /// The layout.
-    pub layout: &'a str,
-    /// (label, series) per method.
-    pub runs: Vec<(String, &'a Series)>,
-}
-
 /// Writes the page to `out/<file>`; `assets` is the relative path from the page to
 /// `out/assets/`.
 ///
 /// # Errors
 /// I/O errors.
-pub fn write_page(out: &Path, file: &str, assets: &str, page: &Page<'_>) -> anyhow::Result<()> {
+pub fn write_page(out: &Path, file: &str, assets: &str, page: &TableView<'_>) -> anyhow::Result<()> {
     let sc = page.scenario;
     let obstacles: Vec<Value> = sc
         .layouts

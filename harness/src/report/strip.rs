@@ -8,7 +8,8 @@ use planner::JointVector;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::plot::{Err, Series, colour, de, part_outline};
+use super::TableView;
+use crate::plot::{Err, colour, de, part_outline};
 use crate::scenario::Scenario;
 
 /// The link polyline of the arm at `q` in the base frame: the base origin, then every link
@@ -33,24 +34,14 @@ fn arm_polyline(sc: &Scenario, q: &JointVector) -> Vec<Vector3<f64>> {
 /// Methods drawn per strip (the first of the table).
 pub const MAX_ROWS: usize = 8;
 
-/// What one strip shows.
-#[derive(Debug)]
-pub struct Strip<'a> {
-    /// Title.
-    pub title: String,
-    /// The scenario.
-    pub scenario: &'a Scenario,
-    /// The layout.
-    pub layout: &'a str,
-    /// (label, series) per method.
-    pub runs: Vec<(String, &'a Series)>,
-}
-
 /// Draws the strip: one row per method, side and top view.
 ///
 /// # Errors
 /// Drawing errors.
-pub fn draw_strip<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, strip: &Strip<'_>) -> Result<(), Err> {
+pub fn draw_strip<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    strip: &TableView<'_>,
+) -> Result<(), Err> {
     root.fill(&WHITE).map_err(de)?;
     let (title, rest) = root.split_vertically(36);
     title
@@ -149,5 +140,20 @@ pub fn draw_strip<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, strip: &Str
         }
     }
     root.present().map_err(de)?;
+    Ok(())
+}
+
+/// Writes the strip of `view` to `out/strips/<stem>.svg`, sized to its rows.
+///
+/// # Errors
+/// The folder cannot be created or the drawing fails (the message names the file).
+pub fn write_strip(out: &std::path::Path, stem: &str, view: &TableView<'_>) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let dir = out.join("strips");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let rows = view.runs.len().clamp(1, MAX_ROWS) as u32;
+    let svg = dir.join(format!("{stem}.svg"));
+    let root = SVGBackend::new(&svg, (1100, 40 + 240 * rows)).into_drawing_area();
+    draw_strip(&root, view).with_context(|| format!("drawing {}", svg.display()))?;
     Ok(())
 }
