@@ -1,10 +1,18 @@
 //! `harness check` and `harness bless`: a sweep's tables against the golden ones (DESIGN 6.3).
+//!
+//! `bless` copies [`GOLDEN_FILES`] and `check` compares every one of them: `runs.csv` run by
+//! run (a missing or an extra run is one line, not one per segment), `table5.csv` row by row
+//! (an edited golden Table 5 is caught), `stats.csv` family by family. The report is text for
+//! people and, on request, JSON or JUnit XML for CI ([`Report::json`], [`Report::junit`]).
+//! Neither command has a default golden folder: it is given, so that a `bless` typed in the
+//! wrong directory cannot overwrite the project's golden tables by accident.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
+use serde_json::{Value, json};
 
 /// Tolerances of [`check`].
 #[derive(Clone, Copy, Debug)]
@@ -21,7 +29,13 @@ impl Default for Tolerance {
     }
 }
 
-/// Files compared and copied.
+impl Tolerance {
+    fn limit(&self, golden: f64) -> f64 {
+        golden * (1.0 + self.rel) + self.abs_mm
+    }
+}
+
+/// Files `bless` copies and `check` compares.
 pub const GOLDEN_FILES: [&str; 3] = ["runs.csv", "table5.csv", "stats.csv"];
 
 type Row = BTreeMap<String, String>;
@@ -37,133 +51,342 @@ fn read_rows(path: &Path) -> anyhow::Result<Vec<Row>> {
     Ok(out)
 }
 
-fn key(row: &Row) -> String {
-    ["scenario", "layout", "method", "variant", "mode", "plant", "step_period_s", "segment"]
-        .iter()
-        .map(|k| row.get(*k).cloned().unwrap_or_default())
-        .collect::<Vec<_>>()
-        .join(" / ")
+fn join_key(row: &Row, columns: &[&str]) -> String {
+    columns.iter().map(|k| row.get(*k).cloned().unwrap_or_default()).collect::<Vec<_>>().join(" / ")
 }
 
-/// Compares `out/runs.csv` with `golden/runs.csv` (and `stats.csv` when the golden folder has
-/// one). Returns the report and whether it passed. Fails when an error column grows beyond
-/// `rel * golden + abs_mm`, a run that passed now fails or is missing, a contact appears, the
-/// ranking of the methods (by the largest error) changes within a table, or a family's median
-/// or 90th-percentile error grows, its success rate drops or contacts appear.
+/// Identity of a run in `runs.csv`.
+const RUN_KEY: [&str; 7] = ["scenario", "layout", "method", "variant", "mode", "plant", "step_period_s"];
+/// Identity of a row of `table5.csv`.
+const TABLE5_KEY: [&str; 5] = ["scenario", "layout", "step_period_s", "method", "plant"];
+/// Identity of a row of `stats.csv`.
+const STATS_KEY: [&str; 5] = ["scenario", "family", "plant", "step_period_s", "method"];
+
+/// One thing that got worse, or went missing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// The file it was found in (`runs.csv`, `table5.csv`, `stats.csv`).
+    pub file: &'static str,
+    /// The row (run, table row or family), with its segment where it has one.
+    pub row: String,
+    /// The column, or `run` / `row` / `file` for a missing or extra one.
+    pub column: String,
+    /// The golden value.
+    pub golden: String,
+    /// The new value.
+    pub new: String,
+    /// What would have passed.
+    pub allowed: String,
+}
+
+/// The outcome of [`check`].
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// The golden folder.
+    pub golden: PathBuf,
+    /// The sweep folder checked.
+    pub out: PathBuf,
+    /// Tolerances used.
+    pub tolerance: Tolerance,
+    /// Items compared per file: runs of `runs.csv`, rows of `table5.csv` and `stats.csv`.
+    pub compared: Vec<(&'static str, Vec<String>)>,
+    /// What failed, in file order.
+    pub problems: Vec<Problem>,
+}
+
+impl Report {
+    /// Whether nothing got worse and nothing is missing or extra.
+    pub fn passed(&self) -> bool {
+        self.problems.is_empty()
+    }
+
+    /// The report for people: one line when it passed, else a header and one aligned line per
+    /// problem.
+    pub fn text(&self) -> String {
+        let mut report = String::new();
+        let counts: Vec<String> =
+            self.compared.iter().map(|(f, rows)| format!("{} {}", rows.len(), noun(f))).collect();
+        if self.passed() {
+            let _ = writeln!(
+                report,
+                "check passed: {} within {:.1}% + {} mm of {}",
+                counts.join(", "),
+                self.tolerance.rel * 100.0,
+                self.tolerance.abs_mm,
+                self.golden.display()
+            );
+            return report;
+        }
+        let _ = writeln!(
+            report,
+            "check FAILED against {} ({} problems; compared {}):",
+            self.golden.display(),
+            self.problems.len(),
+            counts.join(", ")
+        );
+        let cells = |p: &Problem| [p.file.to_string(), p.row.clone(), p.column.clone(), p.golden.clone(), p.new.clone(), p.allowed.clone()];
+        let header = ["file", "row", "column", "golden", "new", "allowed"];
+        let widths: Vec<usize> = (0..6)
+            .map(|i| self.problems.iter().map(|p| cells(p)[i].len()).max().unwrap_or(0).max(header[i].len()))
+            .collect();
+        let line = |c: [String; 6]| {
+            c.iter().zip(&widths).map(|(c, w)| format!("{c:<w$}")).collect::<Vec<_>>().join("  ").trim_end().to_string()
+        };
+        let _ = writeln!(report, "{}", line(header.map(String::from)));
+        for p in &self.problems {
+            let _ = writeln!(report, "{}", line(cells(p)));
+        }
+        report
+    }
+
+    /// The report as JSON: `passed`, the folders, tolerances, what was compared and every
+    /// problem with its file, row, column, golden, new and allowed values.
+    pub fn json(&self) -> Value {
+        json!({
+            "passed": self.passed(),
+            "golden": self.golden,
+            "out": self.out,
+            "tolerance": { "rel": self.tolerance.rel, "abs_mm": self.tolerance.abs_mm },
+            "compared": self.compared.iter().map(|(f, rows)| (f.to_string(), json!(rows.len()))).collect::<serde_json::Map<_, _>>(),
+            "problems": self.problems.iter().map(|p| json!({
+                "file": p.file, "row": p.row, "column": p.column,
+                "golden": p.golden, "new": p.new, "allowed": p.allowed,
+            })).collect::<Vec<_>>(),
+        })
+    }
+
+    /// The report as JUnit XML: one test suite per file, one test case per compared run or
+    /// row, failed with its problems (CI systems show these as test results).
+    pub fn junit(&self) -> String {
+        let esc = |s: &str| {
+            s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+        };
+        let mut xml = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+        let total: usize = self.compared.iter().map(|(_, r)| r.len()).sum::<usize>()
+            + self.problems.iter().filter(|p| p.row.is_empty()).count();
+        let failed_cases = |file: &str, rows: &[String]| {
+            rows.iter().filter(|r| self.problems.iter().any(|p| p.file == file && row_of(&p.row) == r.as_str())).count()
+        };
+        let failures: usize = self.compared.iter().map(|(f, rows)| failed_cases(f, rows)).sum();
+        let _ = writeln!(
+            xml,
+            "<testsuites name=\"harness check\" tests=\"{total}\" failures=\"{failures}\">"
+        );
+        for (file, rows) in &self.compared {
+            let _ = writeln!(
+                xml,
+                "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{}\">",
+                esc(file),
+                rows.len(),
+                failed_cases(file, rows)
+            );
+            for r in rows {
+                let mine: Vec<&Problem> =
+                    self.problems.iter().filter(|p| p.file == *file && row_of(&p.row) == r.as_str()).collect();
+                let _ = write!(xml, "    <testcase classname=\"{}\" name=\"{}\"", esc(file), esc(r));
+                if mine.is_empty() {
+                    xml.push_str("/>\n");
+                    continue;
+                }
+                xml.push_str(">\n");
+                for p in mine {
+                    let _ = writeln!(
+                        xml,
+                        "      <failure message=\"{}: golden {}, new {}, allowed {}\"/>",
+                        esc(&p.column),
+                        esc(&p.golden),
+                        esc(&p.new),
+                        esc(&p.allowed)
+                    );
+                }
+                xml.push_str("    </testcase>\n");
+            }
+            xml.push_str("  </testsuite>\n");
+        }
+        xml.push_str("</testsuites>\n");
+        xml
+    }
+}
+
+fn noun(file: &str) -> &'static str {
+    match file {
+        "runs.csv" => "runs (runs.csv)",
+        "table5.csv" => "Table 5 rows (table5.csv)",
+        _ => "family rows (stats.csv)",
+    }
+}
+
+/// The row a problem belongs to without its segment (`... / segment 3`).
+fn row_of(row: &str) -> &str {
+    row.split_once(" / segment ").map_or(row, |(r, _)| r)
+}
+
+fn num(r: &Row, c: &str) -> Option<f64> {
+    r.get(c).and_then(|v| v.parse::<f64>().ok())
+}
+
+/// Compares the sweep in `out` with the golden tables in `golden`: every file of
+/// [`GOLDEN_FILES`] that the golden folder has (a golden file the sweep lacks is a problem).
+/// Fails when an error column grows beyond `rel * golden + abs_mm`, a run or row that passed
+/// now fails or is flagged, a contact appears, the ranking of the methods (by the largest
+/// error) changes within a table, a run or row is missing or extra, or a family's median or
+/// 90th-percentile error grows, its success rate drops or contacts appear.
 ///
 /// # Errors
-/// Unreadable files.
-pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<(String, bool)> {
-    let new: BTreeMap<String, Row> =
-        read_rows(&out.join("runs.csv"))?.into_iter().map(|r| (key(&r), r)).collect();
-    let old: BTreeMap<String, Row> =
-        read_rows(&golden.join("runs.csv"))?.into_iter().map(|r| (key(&r), r)).collect();
-    let mut problems: Vec<[String; 5]> = Vec::new();
-    let num = |r: &Row, c: &str| r.get(c).and_then(|v| v.parse::<f64>().ok());
-    for (k, g) in &old {
-        let Some(n) = new.get(k) else {
-            problems.push([k.clone(), "run".into(), "present".into(), "missing".into(), "-".into()]);
-            continue;
-        };
-        if g.get("completed").is_some_and(|v| v == "true") && n.get("completed").is_none_or(|v| v != "true") {
-            problems.push([
-                k.clone(),
-                "completed".into(),
-                "true".into(),
-                format!("false: {}", n.get("error").cloned().unwrap_or_default()),
-                "-".into(),
-            ]);
-            continue;
-        }
-        for col in ["err_max_mm", "err_max_after_start_mm", "err_rms_mm", "path_err_max_mm"] {
-            if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
-                let limit = a * (1.0 + tol.rel) + tol.abs_mm;
-                if b > limit {
-                    problems.push([
-                        k.clone(),
-                        col.into(),
-                        format!("{a:.6}"),
-                        format!("{b:.6}"),
-                        format!("<= {limit:.6}"),
-                    ]);
-                }
-            }
-        }
-        if num(g, "contacts") == Some(0.0) && num(n, "contacts").is_some_and(|c| c > 0.0) {
-            problems.push([k.clone(), "contacts".into(), "0".into(), n["contacts"].clone(), "0".into()]);
-        }
+/// A golden folder without `runs.csv`, or unreadable files.
+pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<Report> {
+    if !golden.join("runs.csv").is_file() {
+        bail!("{} has no runs.csv: not a golden folder (make one with `harness bless OUT --golden DIR`)", golden.display());
     }
-    // The family statistics, when the golden folder has them.
-    if golden.join("stats.csv").exists() && !out.join("stats.csv").exists() {
-        problems.push(["stats.csv".into(), "file".into(), "present".into(), "missing".into(), "-".into()]);
-    } else if golden.join("stats.csv").exists() {
-        let stats_key = |r: &Row| {
-            ["scenario", "family", "plant", "step_period_s", "method"]
-                .iter()
-                .map(|k| r.get(*k).cloned().unwrap_or_default())
-                .collect::<Vec<_>>()
-                .join(" / ")
+    let mut report =
+        Report { golden: golden.to_owned(), out: out.to_owned(), tolerance: tol, compared: Vec::new(), problems: Vec::new() };
+    for file in GOLDEN_FILES {
+        if !golden.join(file).is_file() {
+            continue;
+        }
+        if !out.join(file).is_file() {
+            report.problems.push(Problem {
+                file,
+                row: String::new(),
+                column: "file".into(),
+                golden: "present".into(),
+                new: "missing".into(),
+                allowed: "-".into(),
+            });
+            continue;
+        }
+        let old = read_rows(&golden.join(file))?;
+        let new = read_rows(&out.join(file))?;
+        let compared = match file {
+            "runs.csv" => check_runs(&old, &new, tol, &mut report.problems),
+            "table5.csv" => check_table5(&old, &new, tol, &mut report.problems),
+            _ => check_stats(&old, &new, tol, &mut report.problems),
         };
-        let new: BTreeMap<String, Row> =
-            read_rows(&out.join("stats.csv"))?.into_iter().map(|r| (stats_key(&r), r)).collect();
-        let old: BTreeMap<String, Row> =
-            read_rows(&golden.join("stats.csv"))?.into_iter().map(|r| (stats_key(&r), r)).collect();
-        for (k, g) in &old {
-            let Some(n) = new.get(k) else {
-                problems.push([
-                    format!("stats {k}"),
-                    "row".into(),
-                    "present".into(),
-                    "missing".into(),
-                    "-".into(),
-                ]);
-                continue;
-            };
-            for col in ["err_max_median_mm", "err_max_p90_mm"] {
+        report.compared.push((file, compared));
+    }
+    Ok(report)
+}
+
+/// Missing and extra items of one file, one problem each; returns the golden keys.
+fn presence(
+    file: &'static str,
+    what: &str,
+    old: &BTreeMap<String, Vec<&Row>>,
+    new: &BTreeMap<String, Vec<&Row>>,
+    problems: &mut Vec<Problem>,
+) {
+    for k in old.keys().filter(|k| !new.contains_key(*k)) {
+        problems.push(Problem {
+            file,
+            row: k.clone(),
+            column: what.into(),
+            golden: "present".into(),
+            new: "missing".into(),
+            allowed: "-".into(),
+        });
+    }
+    for k in new.keys().filter(|k| !old.contains_key(*k)) {
+        problems.push(Problem {
+            file,
+            row: k.clone(),
+            column: what.into(),
+            golden: "absent".into(),
+            new: "extra".into(),
+            allowed: "bless to accept".into(),
+        });
+    }
+}
+
+fn grouped<'a>(rows: &'a [Row], key: &[&str]) -> BTreeMap<String, Vec<&'a Row>> {
+    let mut map: BTreeMap<String, Vec<&Row>> = BTreeMap::new();
+    for r in rows {
+        map.entry(join_key(r, key)).or_default().push(r);
+    }
+    map
+}
+
+fn grew(file: &'static str, row: &str, col: &str, a: f64, b: f64, tol: Tolerance, problems: &mut Vec<Problem>) {
+    let limit = tol.limit(a);
+    if b > limit {
+        problems.push(Problem {
+            file,
+            row: row.to_string(),
+            column: col.into(),
+            golden: format!("{a:.6}"),
+            new: format!("{b:.6}"),
+            allowed: format!("<= {limit:.6}"),
+        });
+    }
+}
+
+/// `ok` unless the run failed or was flagged (older golden files have no `status`: a run
+/// without an error reads as `ok`).
+fn run_status(r: &Row) -> String {
+    match r.get("status") {
+        Some(s) if !s.is_empty() => s.clone(),
+        _ if r.get("error").is_some_and(|e| !e.is_empty()) => "failed".into(),
+        _ => "ok".into(),
+    }
+}
+
+/// The `all` row of a run's rows.
+fn whole_row<'a>(rows: &[&'a Row]) -> Option<&'a Row> {
+    rows.iter().copied().find(|r| r.get("segment").is_some_and(|s| s == "all"))
+}
+
+fn check_runs(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Problem>) -> Vec<String> {
+    let (old_runs, new_runs) = (grouped(old, &RUN_KEY), grouped(new, &RUN_KEY));
+    presence("runs.csv", "run", &old_runs, &new_runs, problems);
+    for (k, g_rows) in &old_runs {
+        let Some(n_rows) = new_runs.get(k) else { continue };
+        let (Some(g), Some(n)) = (whole_row(g_rows), whole_row(n_rows)) else { continue };
+        let (gs, ns) = (run_status(g), run_status(n));
+        if gs != "failed" && ns != gs {
+            let detail = if ns == "failed" { n.get("error") } else { n.get("flags") };
+            problems.push(Problem {
+                file: "runs.csv",
+                row: k.clone(),
+                column: "status".into(),
+                golden: gs,
+                new: format!("{ns}: {}", detail.cloned().unwrap_or_default()),
+                allowed: "same".into(),
+            });
+            continue;
+        }
+        let segments: BTreeMap<String, &Row> =
+            n_rows.iter().map(|r| (r.get("segment").cloned().unwrap_or_default(), *r)).collect();
+        for g in g_rows {
+            let segment = g.get("segment").cloned().unwrap_or_default();
+            let Some(n) = segments.get(&segment) else { continue };
+            let row = if segment == "all" { k.clone() } else { format!("{k} / segment {segment}") };
+            for col in ["err_max_mm", "err_max_after_start_mm", "err_rms_mm", "path_err_max_mm"] {
                 if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
-                    let limit = a * (1.0 + tol.rel) + tol.abs_mm;
-                    if b > limit {
-                        problems.push([
-                            format!("stats {k}"),
-                            col.into(),
-                            format!("{a:.6}"),
-                            format!("{b:.6}"),
-                            format!("<= {limit:.6}"),
-                        ]);
-                    }
+                    grew("runs.csv", &row, col, a, b, tol, problems);
                 }
-            }
-            if let (Some(a), Some(b)) = (num(g, "success_rate"), num(n, "success_rate"))
-                && b < a - 1e-9
-            {
-                problems.push([
-                    format!("stats {k}"),
-                    "success_rate".into(),
-                    format!("{a}"),
-                    format!("{b}"),
-                    format!(">= {a}"),
-                ]);
             }
             if num(g, "contacts") == Some(0.0) && num(n, "contacts").is_some_and(|c| c > 0.0) {
-                problems.push([
-                    format!("stats {k}"),
-                    "contacts".into(),
-                    "0".into(),
-                    n["contacts"].clone(),
-                    "0".into(),
-                ]);
+                problems.push(Problem {
+                    file: "runs.csv",
+                    row,
+                    column: "contacts".into(),
+                    golden: "0".into(),
+                    new: n["contacts"].clone(),
+                    allowed: "0".into(),
+                });
             }
         }
     }
-    // Ranking of methods within each table, on the whole-run rows.
-    let ranking = |rows: &BTreeMap<String, Row>| {
+    ranking(old, new, tol, problems);
+    old_runs.into_keys().collect()
+}
+
+/// The order of the methods by the largest error within each table (scenario, layout,
+/// plant), on the whole-run rows; near-ties within the tolerance do not count.
+fn ranking(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Problem>) {
+    let order = |rows: &[Row]| {
         let mut tables: BTreeMap<String, Vec<(f64, String)>> = BTreeMap::new();
-        for r in rows.values().filter(|r| r.get("segment").is_some_and(|s| s == "all")) {
-            let table = ["scenario", "layout", "plant"]
-                .iter()
-                .map(|c| r.get(*c).cloned().unwrap_or_default())
-                .collect::<Vec<_>>()
-                .join(" / ");
+        for r in rows.iter().filter(|r| r.get("segment").is_some_and(|s| s == "all")) {
+            let table = join_key(r, &["scenario", "layout", "plant"]);
             let label = format!(
                 "{} {}",
                 r.get("method").cloned().unwrap_or_default(),
@@ -174,85 +397,141 @@ pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<(Strin
             let label = format!("{label} T={}", r.get("step_period_s").cloned().unwrap_or_default());
             tables.entry(table).or_default().push((num(r, "err_max_mm").unwrap_or(f64::INFINITY), label));
         }
+        for v in tables.values_mut() {
+            v.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+        }
         tables
-            .into_iter()
-            .map(|(t, mut v)| {
-                v.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
-                (t, v)
-            })
-            .collect::<BTreeMap<_, _>>()
     };
-    let (ro, rn) = (ranking(&old), ranking(&new));
+    let (ro, rn) = (order(old), order(new));
     for (table, golden_order) in &ro {
         let Some(new_order) = rn.get(table) else { continue };
         let names = |v: &Vec<(f64, String)>| v.iter().map(|x| x.1.clone()).collect::<Vec<_>>();
         let (a, b) = (names(golden_order), names(new_order));
-        // Near-ties (within the tolerance) do not count as a ranking change.
-        let tied = |v: &Vec<(f64, String)>, i: usize| v[i + 1].0 <= v[i].0 * (1.0 + tol.rel) + tol.abs_mm;
+        let tied = |v: &Vec<(f64, String)>, i: usize| v[i + 1].0 <= tol.limit(v[i].0);
         let differs = a.len() == b.len()
             && a.iter().zip(&b).enumerate().any(|(i, (x, y))| {
-                x != y
-                    && !(i + 1 < golden_order.len() && tied(golden_order, i))
-                    && !(i > 0 && tied(golden_order, i - 1))
+                x != y && !(i + 1 < golden_order.len() && tied(golden_order, i)) && !(i > 0 && tied(golden_order, i - 1))
             });
         if differs {
-            problems.push([
-                table.clone(),
-                "ranking".into(),
-                a.join(" < "),
-                b.join(" < "),
-                "same order".into(),
-            ]);
+            problems.push(Problem {
+                file: "runs.csv",
+                row: table.clone(),
+                column: "ranking".into(),
+                golden: a.join(" < "),
+                new: b.join(" < "),
+                allowed: "same order".into(),
+            });
         }
     }
-    let mut report = String::new();
-    if problems.is_empty() {
-        let _ = writeln!(
-            report,
-            "check passed: {} rows within {:.1}% + {} mm of {}",
-            old.len(),
-            tol.rel * 100.0,
-            tol.abs_mm,
-            golden.display()
-        );
-        return Ok((report, true));
-    }
-    let _ = writeln!(report, "check FAILED against {} ({} problems):", golden.display(), problems.len());
-    let widths: Vec<usize> = (0..5)
-        .map(|i| {
-            problems
-                .iter()
-                .map(|p| p[i].len())
-                .max()
-                .unwrap_or(0)
-                .max(["row", "column", "golden", "new", "allowed"][i].len())
-        })
-        .collect();
-    let line = |cells: [&str; 5]| {
-        cells.iter().zip(&widths).map(|(c, w)| format!("{c:<w$}")).collect::<Vec<_>>().join("  ")
-    };
-    let _ = writeln!(report, "{}", line(["row", "column", "golden", "new", "allowed"]));
-    for p in &problems {
-        let _ = writeln!(report, "{}", line([&p[0], &p[1], &p[2], &p[3], &p[4]]));
-    }
-    Ok((report, false))
 }
 
-/// Copies the sweep's tables in `out` over the golden ones.
+fn check_table5(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Problem>) -> Vec<String> {
+    let (old_rows, new_rows) = (grouped(old, &TABLE5_KEY), grouped(new, &TABLE5_KEY));
+    presence("table5.csv", "row", &old_rows, &new_rows, problems);
+    for (k, g) in &old_rows {
+        let (Some(g), Some(n)) = (g.first(), new_rows.get(k).and_then(|n| n.first())) else { continue };
+        let status = |r: &Row| r.get("status").map(|s| s.split(':').next().unwrap_or("").to_string()).unwrap_or_default();
+        let (gs, ns) = (status(g), status(n));
+        if gs != "FAILED" && ns != gs {
+            problems.push(Problem {
+                file: "table5.csv",
+                row: k.clone(),
+                column: "status".into(),
+                golden: gs,
+                new: n.get("status").cloned().unwrap_or_default(),
+                allowed: "same".into(),
+            });
+            continue;
+        }
+        for (col, a) in g.iter() {
+            let is_error = col.starts_with("seg") && col.ends_with("_err_max_mm")
+                || ["err_max_mm", "err_max_after_start_mm", "err_mean_mm"].contains(&col.as_str());
+            if let (true, Ok(a), Some(b)) = (is_error, a.parse::<f64>(), num(n, col)) {
+                grew("table5.csv", k, col, a, b, tol, problems);
+            }
+        }
+        if num(g, "contacts") == Some(0.0) && num(n, "contacts").is_some_and(|c| c > 0.0) {
+            problems.push(Problem {
+                file: "table5.csv",
+                row: k.clone(),
+                column: "contacts".into(),
+                golden: "0".into(),
+                new: n["contacts"].clone(),
+                allowed: "0".into(),
+            });
+        }
+    }
+    old_rows.into_keys().collect()
+}
+
+fn check_stats(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Problem>) -> Vec<String> {
+    let (old_rows, new_rows) = (grouped(old, &STATS_KEY), grouped(new, &STATS_KEY));
+    presence("stats.csv", "row", &old_rows, &new_rows, problems);
+    for (k, g) in &old_rows {
+        let (Some(g), Some(n)) = (g.first(), new_rows.get(k).and_then(|n| n.first())) else { continue };
+        for col in ["err_max_median_mm", "err_max_p90_mm"] {
+            if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
+                grew("stats.csv", k, col, a, b, tol, problems);
+            }
+        }
+        if let (Some(a), Some(b)) = (num(g, "success_rate"), num(n, "success_rate"))
+            && b < a - 1e-9
+        {
+            problems.push(Problem {
+                file: "stats.csv",
+                row: k.clone(),
+                column: "success_rate".into(),
+                golden: format!("{a}"),
+                new: format!("{b}"),
+                allowed: format!(">= {a}"),
+            });
+        }
+        if num(g, "contacts") == Some(0.0) && num(n, "contacts").is_some_and(|c| c > 0.0) {
+            problems.push(Problem {
+                file: "stats.csv",
+                row: k.clone(),
+                column: "contacts".into(),
+                golden: "0".into(),
+                new: n["contacts"].clone(),
+                allowed: "0".into(),
+            });
+        }
+    }
+    old_rows.into_keys().collect()
+}
+
+/// Copies the sweep's tables in `out` ([`GOLDEN_FILES`]; `stats.csv` when the sweep has
+/// families) over the golden ones in `golden`, removing a golden file the sweep no longer
+/// writes, so that the golden folder is exactly what `check` will compare.
 ///
 /// # Errors
-/// Missing tables or I/O errors.
+/// A folder that is not a finished sweep, or I/O errors.
 pub fn bless(out: &Path, golden: &Path) -> anyhow::Result<Vec<String>> {
+    if !out.join("manifest.json").is_file() || !out.join("runs.csv").is_file() {
+        bail!("{} is not a finished sweep (no manifest.json and runs.csv): run `harness sweep` first", out.display());
+    }
+    if same_folder(out, golden) {
+        bail!("--golden {} is the sweep's own folder", golden.display());
+    }
     std::fs::create_dir_all(golden).with_context(|| format!("cannot create {}", golden.display()))?;
     let mut copied = Vec::new();
     for f in GOLDEN_FILES {
-        let from = out.join(f);
+        let (from, to) = (out.join(f), golden.join(f));
         if !from.exists() {
-            bail!("{} has no {f}: run `harness sweep` first", out.display());
+            if f == "runs.csv" || f == "table5.csv" {
+                bail!("{} has no {f}: run `harness sweep` first", out.display());
+            }
+            if to.exists() {
+                std::fs::remove_file(&to).with_context(|| format!("cannot remove {}", to.display()))?;
+            }
+            continue;
         }
-        std::fs::copy(&from, golden.join(f))
-            .with_context(|| format!("cannot copy {} to {}", from.display(), golden.display()))?;
-        copied.push(golden.join(f).display().to_string());
+        std::fs::copy(&from, &to).with_context(|| format!("cannot copy {} to {}", from.display(), golden.display()))?;
+        copied.push(to.display().to_string());
     }
     Ok(copied)
+}
+
+fn same_folder(a: &Path, b: &Path) -> bool {
+    matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(a), Ok(b)) if a == b)
 }

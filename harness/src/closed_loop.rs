@@ -127,15 +127,6 @@ enum Plant {
     },
 }
 
-/// Where a failure happened: time, teaching segment (1-based, as in Table 5) and the share of
-/// the circle, e.g. "t = 12.300 s, segment 3 (27% of the circle)".
-fn where_on_path(task: &planner::methods::Task<'_>, t: f64) -> String {
-    let times = task.path.teaching_times(task.teaching_points.max(2));
-    let segment = times.iter().filter(|&&s| s <= t + 1e-9).count().clamp(1, times.len());
-    let share = 100.0 * t / task.path.duration_s().max(f64::MIN_POSITIVE);
-    format!("t = {t:.3} s, segment {segment} ({share:.0}% of the circle)")
-}
-
 /// Runs `spec` for one full turn of the circle. Failures end the run early and are kept in
 /// the record with everything recorded until then.
 pub fn run(spec: &RunSpec<'_>) -> RunRecord {
@@ -253,7 +244,7 @@ fn simulate(
             let started = Instant::now();
             let command = method
                 .command(t, &q_measured)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", where_on_path(&task, t)))?;
+                .map_err(|e| anyhow::anyhow!("{}: {e}", task.path.place(t, task.teaching_points)))?;
             record.plan_time_s += started.elapsed().as_secs_f64();
             record.psi_jumps += usize::from(command.psi_jump);
             record.singular_commands += usize::from(command.singular);
@@ -273,7 +264,7 @@ fn simulate(
         }
         match plant {
             Plant::Physics(sim) => {
-                sim.step().map_err(|e| anyhow::anyhow!("{}: {e}", where_on_path(&task, t)))?
+                sim.step().map_err(|e| anyhow::anyhow!("{}: {e}", task.path.place(t, task.teaching_points)))?
             }
             Plant::Kinematic { q, qdot, monitor, ticks } => {
                 if k % *ticks == 0 {

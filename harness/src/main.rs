@@ -124,9 +124,11 @@ enum Command {
         /// step_period_s, variant, mode; `*` in patterns).
         #[arg(long)]
         filter: Option<String>,
-        /// Exit with 1 when a run or a scenario failed (default: report and exit 0).
+        /// Exit with 0 even when runs failed (their rows say why). Without it a failed run
+        /// makes the exit status 1; a refused scenario file always makes it 2, and a filter
+        /// that matches nothing is an error before anything is written.
         #[arg(long)]
-        fail_on_error: bool,
+        allow_failures: bool,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -157,6 +159,9 @@ enum Command {
         /// Also draw the figures and index.html.
         #[arg(long)]
         plot: bool,
+        /// Exit with 0 even when runs failed (without it a failed run makes the status 1).
+        #[arg(long)]
+        allow_failures: bool,
     },
     /// Print every obstacle layout of a scenario, generated families with the class of each
     /// member (free, blocking, infeasible, with the reason), as JSON; run nothing.
@@ -169,12 +174,13 @@ enum Command {
         /// Sweep output folder.
         out: PathBuf,
     },
-    /// Compare a sweep's tables with the golden ones; exit 1 with a diff on a regression.
+    /// Compare a sweep's tables (runs.csv, table5.csv, stats.csv) with the golden ones; exit 1
+    /// with one line per problem on a regression, a missing or an extra run.
     Check {
         /// Sweep output folder.
         out: PathBuf,
-        /// Folder of the golden tables.
-        #[arg(long, default_value = "results/golden")]
+        /// Folder of the golden tables (no default: CI names its own, e.g. results/golden).
+        #[arg(long)]
         golden: PathBuf,
         /// Allowed relative growth of an error.
         #[arg(long, default_value_t = 0.05)]
@@ -182,13 +188,20 @@ enum Command {
         /// Allowed absolute growth of an error [mm].
         #[arg(long, default_value_t = 0.001)]
         abs_tol_mm: f64,
+        /// Also write the report as JSON to this file (`passed`, `problems`, ...).
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Also write the report as JUnit XML to this file (one test case per run and row).
+        #[arg(long)]
+        junit: Option<PathBuf>,
     },
-    /// Make a sweep's tables the golden ones.
+    /// Make a sweep's tables (runs.csv, table5.csv, stats.csv) the golden ones.
     Bless {
         /// Sweep output folder.
         out: PathBuf,
-        /// Folder of the golden tables.
-        #[arg(long, default_value = "results/golden")]
+        /// Folder of the golden tables (no default, so that a bless in the wrong directory
+        /// cannot overwrite a project's golden tables).
+        #[arg(long)]
         golden: PathBuf,
     },
     /// Run a built-in exercise in the simulator (sinusoidal joint velocity commands from a
@@ -240,22 +253,26 @@ fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
     let input = |e: anyhow::Error| (2, e);
     match cli.command {
         Command::Plot { out } => {
+            harness::output_dir::clear_report(&out).map_err(input)?;
             let n = harness::plot::plot(&out).map_err(input)?;
             Ok(Output::Text(format!("{n} figure files and {}", out.join("index.html").display())))
         }
         Command::Layouts { scenario } => {
             commands::layouts::layouts(&scenario).map(Output::Json).map_err(input)
         }
-        Command::Merge { shards, out, plot } => {
+        Command::Merge { shards, out, plot, allow_failures } => {
             let o = harness::merge::merge(&shards, &out).map_err(|e| (1, e))?;
             let mut text = harness::merge::describe(&o, &out);
             if plot {
                 let n = harness::plot::plot(&out).map_err(input)?;
                 text.push_str(&format!("; {n} figure files and {}", out.join("index.html").display()));
             }
+            if o.failed > 0 && !allow_failures {
+                return Err((1, anyhow::anyhow!("{text}; runs failed (--allow-failures exits 0)")));
+            }
             Ok(Output::Text(text))
         }
-        Command::Sweep { target, out, jobs, filter, fail_on_error, quiet, plot, shard, resume, list } => {
+        Command::Sweep { target, out, jobs, filter, allow_failures, quiet, plot, shard, resume, list } => {
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let args = commands::sweep::SweepArgs {
                 target,
@@ -286,18 +303,37 @@ fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
                 o.wall_time_s,
                 out.join("table5.md").display(),
             );
-            if fail_on_error && (o.failed_runs > 0 || o.failed_scenarios > 0) {
-                return Err((1, anyhow::anyhow!("{text}")));
+            if o.failed_scenarios > 0 {
+                return Err((2, anyhow::anyhow!("{text}; scenario files were refused (see above)")));
+            }
+            if o.interrupted {
+                return Err((1, anyhow::anyhow!("{text}; interrupted: resume with --resume")));
+            }
+            if o.failed_runs > 0 && !allow_failures {
+                return Err((
+                    1,
+                    anyhow::anyhow!("{text}; runs failed (their rows say why; --allow-failures exits 0)"),
+                ));
             }
             Ok(Output::Text(text))
         }
-        Command::Check { out, golden, rel_tol, abs_tol_mm } => {
+        Command::Check { out, golden, rel_tol, abs_tol_mm, json, junit } => {
             let tol = harness::check::Tolerance { rel: rel_tol, abs_mm: abs_tol_mm };
-            let (report, passed) = harness::check::check(&out, &golden, tol).map_err(input)?;
-            if passed {
-                Ok(Output::Text(report.trim_end().to_string()))
+            let report = harness::check::check(&out, &golden, tol).map_err(input)?;
+            if let Some(path) = json {
+                let text = serde_json::to_string_pretty(&report.json()).map_err(|e| input(e.into()))? + "\n";
+                std::fs::write(&path, text)
+                    .map_err(|e| input(anyhow::anyhow!("cannot write {}: {e}", path.display())))?;
+            }
+            if let Some(path) = junit {
+                std::fs::write(&path, report.junit())
+                    .map_err(|e| input(anyhow::anyhow!("cannot write {}: {e}", path.display())))?;
+            }
+            let text = report.text();
+            if report.passed() {
+                Ok(Output::Text(text.trim_end().to_string()))
             } else {
-                Err((1, anyhow::anyhow!("{}", report.trim_end())))
+                Err((1, anyhow::anyhow!("{}", text.trim_end())))
             }
         }
         Command::Bless { out, golden } => {

@@ -187,6 +187,8 @@ pub struct MergeOutcome {
     pub shards: usize,
     /// Runs found in more than one shard (with equal results).
     pub duplicates: usize,
+    /// Runs that failed (rows with their errors).
+    pub failed: usize,
 }
 
 /// Merges the shard folders `inputs` into `out`.
@@ -290,6 +292,15 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<MergeOutcome> {
     if ids != first.run_ids.iter().collect::<Vec<_>>() {
         bail!("the scenarios expand to another run list than the shards'; were they made by another build?");
     }
+    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if let Some(dir) = inputs.iter().find(|d| same(d, out)) {
+        bail!("--out {} is one of the shards' folders; merge into another folder", dir.display());
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    crate::output_dir::clear(out, None)?;
     std::fs::create_dir_all(out.join("series"))
         .with_context(|| format!("cannot create {}", out.display()))?;
     let mut results = Vec::with_capacity(plans.len());
@@ -316,7 +327,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<MergeOutcome> {
         let stored: Vec<StoredRun> = results
             .iter()
             .filter(|(_, j)| *j == k)
-            .map(|(r, _)| StoredRun::new(&r.plan, scenarios[r.plan.scenario].hash, &r.record, &r.metrics))
+            .map(|(r, _)| StoredRun::new(&r.plan, scenarios[r.plan.scenario].hash, &r.record, r.metrics.as_ref()))
             .collect();
         shards.push(shard_section(m, wall, resumed, &stored.iter().collect::<Vec<_>>()));
     }
@@ -329,14 +340,16 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<MergeOutcome> {
     };
     merged.write(out)?;
     crate::commands::sweep::write_outputs(out, &results, &scenarios, &first.scenario_errors, &shards)?;
-    Ok(MergeOutcome { runs: results.len(), shards: inputs.len(), duplicates })
+    let failed = results.iter().filter(|r| r.metrics.is_none()).count();
+    Ok(MergeOutcome { runs: results.len(), shards: inputs.len(), duplicates, failed })
 }
 
 /// A one-line description of a merge for the command line.
 pub fn describe(o: &MergeOutcome, out: &Path) -> String {
     let dup =
         if o.duplicates > 0 { format!(" ({} runs found twice, equal)", o.duplicates) } else { String::new() };
-    format!("merged {} runs from {} shards{dup} into {}", o.runs, o.shards, out.display())
+    let failed = if o.failed > 0 { format!("; {} runs failed", o.failed) } else { String::new() };
+    format!("merged {} runs from {} shards{dup} into {}{failed}", o.runs, o.shards, out.display())
 }
 
 #[cfg(test)]

@@ -61,19 +61,29 @@ impl SegmentStats {
     }
 }
 
-/// The summary of a run: the whole circle's statistics (flattened into the JSON), the
-/// correctness columns, and each teaching segment's statistics.
+/// The summary of a completed run: the whole circle's statistics (flattened into the JSON),
+/// the correctness columns, and each teaching segment's statistics. A run that failed has no
+/// metrics at all ([`Metrics::of`] gives `None`): nothing of a failed run may read as a result.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// The whole circle as one stretch.
     #[serde(flatten)]
     pub whole: SegmentStats,
-    /// Whether the full circle was run.
-    pub completed: bool,
     /// No contact at any recorded instant.
     pub collision_free: bool,
-    /// Every joint inside its limits at every recorded instant (1e-6 rad tolerance).
+    /// Every joint inside its limits at every recorded instant ([`LIMIT_TOLERANCE_RAD`]).
     pub limits_respected: bool,
+    /// Recorded instants with a joint outside its limits.
+    pub limit_violations: usize,
+    /// The first of them: joint, value, limit, time, segment and share of the circle.
+    pub first_limit_violation: Option<String>,
+    /// Recorded instants at which the arm's IK branch (`planner::Model::branch_at`: the
+    /// closed form's solution that the configuration is, or the sign pattern of shoulder,
+    /// elbow and wrist for the numerical IK) differs from the last determined one: the arm
+    /// switched posture, which the methods never ask for (they keep the start's branch).
+    pub branch_jumps: usize,
+    /// The first of them: the branches, time, segment and share of the circle.
+    pub first_branch_jump: Option<String>,
     /// Per teaching segment.
     pub segments: Vec<SegmentStats>,
 }
@@ -81,17 +91,42 @@ pub struct Metrics {
 /// Start-from-rest window left out of the acceleration metric and of `err_max_after_start_mm` [s].
 pub const START_TRANSIENT_S: f64 = 1.0;
 
+/// How far outside its limits a joint may read before the instant counts as a violation [rad]
+/// (the simulator's limit constraints are stiff but not rigid).
+pub const LIMIT_TOLERANCE_RAD: f64 = 1e-6;
+
 fn rms(values: impl Iterator<Item = f64>) -> f64 {
     let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
     if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
 }
 
+/// The first joint of `q` outside its limits (by more than the tolerance): index, value and
+/// the limit it passed.
+fn outside_limits(model: &planner::Model, q: &planner::JointVector) -> Option<(usize, f64, f64)> {
+    (0..planner::DOF).find_map(|i| {
+        let l = model.limits(i);
+        if q[i] < l.lower - LIMIT_TOLERANCE_RAD {
+            Some((i, q[i], l.lower))
+        } else if q[i] > l.upper + LIMIT_TOLERANCE_RAD {
+            Some((i, q[i], l.upper))
+        } else {
+            None
+        }
+    })
+}
+
 impl Metrics {
-    /// Metrics of `record` for `teaching_points` segments of a turn lasting `duration_s`.
-    pub fn of(record: &RunRecord, model: &planner::Model, teaching_points: usize, duration_s: f64) -> Self {
+    /// Metrics of `record` on the circle of `task`, or `None` when the run did not complete
+    /// (an error, an interruption): a failed run has no metrics.
+    pub fn of(record: &RunRecord, task: &planner::methods::Task<'_>) -> Option<Self> {
+        if !record.completed || record.error.is_some() {
+            return None;
+        }
+        let model = task.model;
         let all: Vec<_> = record.samples.iter().collect();
         let whole = SegmentStats::of(&all);
-        let segment_s = duration_s / teaching_points as f64;
+        let teaching_points = task.teaching_points;
+        let segment_s = task.path.duration_s() / teaching_points as f64;
         let segments = (0..teaching_points)
             .map(|k| {
                 let (a, b) = (k as f64 * segment_s, (k + 1) as f64 * segment_s);
@@ -104,18 +139,75 @@ impl Metrics {
                 SegmentStats::of(&inside)
             })
             .collect();
-        let limits_respected = all.iter().all(|x| {
-            (0..planner::DOF).all(|i| {
-                let l = model.limits(i);
-                x.q[i] >= l.lower - 1e-6 && x.q[i] <= l.upper + 1e-6
-            })
-        });
-        Self {
-            whole,
-            completed: record.completed,
-            collision_free: whole.contacts == 0,
-            limits_respected,
-            segments,
+        let place = |t: f64| task.path.place(t, teaching_points);
+        let mut limit_violations = 0;
+        let mut first_limit_violation = None;
+        for x in &all {
+            if let Some((i, v, limit)) = outside_limits(model, &x.q) {
+                limit_violations += 1;
+                first_limit_violation.get_or_insert_with(|| {
+                    format!(
+                        "joint {} at {v:.4} rad, {:.4} rad {} its limit {limit:.4} rad at {}",
+                        model.joints()[i].name,
+                        (v - limit).abs(),
+                        if v > limit { "above" } else { "below" },
+                        place(x.t_s)
+                    )
+                });
+            }
         }
+        let (branch_jumps, first_branch_jump) = branch_jumps(model, &all, &place);
+        Some(Self {
+            whole,
+            collision_free: whole.contacts == 0,
+            limits_respected: limit_violations == 0,
+            limit_violations,
+            first_limit_violation,
+            branch_jumps,
+            first_branch_jump,
+            segments,
+        })
+    }
+
+    /// What marks this run as not a plain result, one phrase each (empty for a clean run):
+    /// joint limits left, IK branch jumps.
+    pub fn flags(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some(first) = &self.first_limit_violation {
+            out.push(format!("joint limits left at {} recorded instants, first: {first}", self.limit_violations));
+        }
+        if let Some(first) = &self.first_branch_jump {
+            out.push(format!("IK branch changed {} times, first: {first}", self.branch_jumps));
+        }
+        out
     }
 }
+
+/// Changes of the IK branch between consecutive recorded instants. Near a branch boundary
+/// (the wrist or elbow straight, the wrist centre over the shoulder axis) the sign pattern is
+/// undetermined, so the branch is compared only between instants that are clearly inside one
+/// (a hysteresis: the branch held is the last clearly determined one).
+fn branch_jumps(
+    model: &planner::Model,
+    samples: &[&crate::closed_loop::Sample],
+    place: &dyn Fn(f64) -> String,
+) -> (usize, Option<String>) {
+    let mut held: Option<planner::Branch> = None;
+    let mut jumps = 0;
+    let mut first = None;
+    for x in samples {
+        let Some(b) = model.branch_at(&x.q, BRANCH_MARGIN) else { continue };
+        if let Some(h) = held
+            && h != b
+        {
+            jumps += 1;
+            first.get_or_insert_with(|| format!("{h} to {b} at {}", place(x.t_s)));
+        }
+        held = Some(b);
+    }
+    (jumps, first)
+}
+
+/// How clearly inside a branch a configuration of an arm on the numerical IK must be for its
+/// branch to count (the normalised sign quantities of `planner::Model::branch_of_clear`).
+pub const BRANCH_MARGIN: f64 = 0.02;

@@ -102,28 +102,44 @@ pub fn write_series_every(record: &RunRecord, out: impl Write, tick_s: f64) -> a
     Ok(())
 }
 
-/// The summary of one run: its identity, metrics, counters and error.
-pub fn summary_json(identity: Value, record: &RunRecord, metrics: &Metrics) -> Value {
+/// `ok`, `flagged` (completed, but it left the joint limits or jumped IK branches:
+/// [`Metrics::flags`]) or `failed` (no metrics).
+pub fn status(metrics: Option<&Metrics>) -> &'static str {
+    match metrics {
+        None => "failed",
+        Some(m) if !m.flags().is_empty() => "flagged",
+        Some(_) => "ok",
+    }
+}
+
+/// The run's counters (psi jumps, clamps, torques, interface violations) as JSON, or `null`
+/// each for a failed run, whose counts cover only the part that ran.
+pub fn counters_json(record: &RunRecord, metrics: Option<&Metrics>) -> Value {
+    let done = metrics.is_some();
+    let v = |x: Value| if done { x } else { Value::Null };
+    json!({
+        "psi_jumps": v(json!(record.psi_jumps)),
+        "singular_commands": v(json!(record.singular_commands)),
+        "clamped_commands": v(json!(record.clamped_commands)),
+        "max_torque_ratio": v(json!(record.max_torque_ratio)),
+        "torque_saturations": v(json!(record.torque_saturations)),
+        "accel_limit_violations": v(json!(record.accel_limit_violations)),
+        "jerk_limit_violations": v(json!(record.jerk_limit_violations)),
+    })
+}
+
+/// The summary of one run: its identity, status, metrics (`null` when it failed), flags,
+/// counters, timings and error.
+pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metrics>) -> Value {
+    let recorded_until_s = record.samples.last().map(|s| s.t_s);
     json!({
         "run": identity,
+        "status": status(metrics),
+        "completed": record.completed,
         "metrics": metrics,
-        "err_max_mm": metrics.whole.err_max_mm,
-        "err_rms_mm": metrics.whole.err_rms_mm,
-        "path_err_max_mm": metrics.whole.path_err_max_mm,
-        "ori_err_max_deg": metrics.whole.ori_err_max_deg,
-        "min_clearance_mm": metrics.whole.min_clearance_mm,
-        "contacts": metrics.whole.contacts,
-        "max_joint_speed_rad_s": metrics.whole.max_joint_speed_rad_s,
-        "max_joint_accel_rad_s2": metrics.whole.max_joint_accel_rad_s2,
-        "completed": metrics.completed,
-        "segments": metrics.segments,
-        "psi_jumps": record.psi_jumps,
-        "singular_commands": record.singular_commands,
-        "clamped_commands": record.clamped_commands,
-        "max_torque_ratio": record.max_torque_ratio,
-        "torque_saturations": record.torque_saturations,
-        "accel_limit_violations": record.accel_limit_violations,
-        "jerk_limit_violations": record.jerk_limit_violations,
+        "flags": metrics.map(Metrics::flags).unwrap_or_default(),
+        "counters": counters_json(record, metrics),
+        "recorded_until_s": recorded_until_s,
         "plan_time_us": record.plan_time_s * 1e6,
         "wall_time_s": record.wall_time_s,
         "warnings": record.warnings,
@@ -135,7 +151,7 @@ pub fn summary_json(identity: Value, record: &RunRecord, metrics: &Metrics) -> V
 ///
 /// # Errors
 /// I/O errors, with the path.
-pub fn write_run(dir: &Path, identity: Value, record: &RunRecord, metrics: &Metrics) -> anyhow::Result<()> {
+pub fn write_run(dir: &Path, identity: Value, record: &RunRecord, metrics: Option<&Metrics>) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let series = dir.join("series.csv");
     let file =

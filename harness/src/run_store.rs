@@ -37,20 +37,20 @@ pub struct StoredRun {
     pub scenario_hash: String,
     /// The record (no samples).
     pub record: RunRecord,
-    /// Its metrics.
-    pub metrics: Metrics,
+    /// Its metrics (`None` when it failed).
+    pub metrics: Option<Metrics>,
 }
 
 impl StoredRun {
     /// The stored form of a finished run.
-    pub fn new(plan: &RunPlan, scenario_hash: u64, record: &RunRecord, metrics: &Metrics) -> Self {
+    pub fn new(plan: &RunPlan, scenario_hash: u64, record: &RunRecord, metrics: Option<&Metrics>) -> Self {
         Self {
             harness_version: HARNESS_VERSION.to_string(),
             id: plan.id.clone(),
             key: plan.key.clone(),
             scenario_hash: format!("{scenario_hash:016x}"),
             record: RunRecord { samples: Vec::new(), ..record.clone() },
-            metrics: metrics.clone(),
+            metrics: metrics.cloned(),
         }
     }
 

@@ -210,6 +210,73 @@ pub struct MethodSection {
     pub diffik_at_step_period: Option<bool>,
 }
 
+impl MethodSection {
+    /// The keys written in the section, each with its number of values (a list is an axis).
+    pub fn given(&self) -> Vec<(&'static str, usize)> {
+        fn n<T>(v: &Option<OneOrMany<T>>) -> Option<usize> {
+            v.as_ref().map(|v| v.0.len())
+        }
+        [
+            ("control_tick_s", n(&self.control_tick_s)),
+            ("compensation_gain", n(&self.compensation_gain)),
+            ("acceleration_adjustment", n(&self.acceleration_adjustment)),
+            ("psi_rate_max_rad_s", n(&self.psi_rate_max_rad_s)),
+            ("psi_accel_max_rad_s2", n(&self.psi_accel_max_rad_s2)),
+            ("lookahead_s", n(&self.lookahead_s)),
+            ("end_of_step_corrections", n(&self.end_of_step_corrections)),
+            ("safety_distance_m", n(&self.safety_distance_m)),
+            ("polynomial_degree", n(&self.polynomial_degree)),
+            ("via", n(&self.via)),
+            ("kp_per_s", n(&self.kp_per_s)),
+            ("diffik_kp_per_s", n(&self.diffik_kp_per_s)),
+            ("diffik_damping", n(&self.diffik_damping)),
+            ("diffik_influence_m", n(&self.diffik_influence_m)),
+            ("diffik_null_gain", n(&self.diffik_null_gain)),
+            ("diffik_at_step_period", self.diffik_at_step_period.map(|_| 1)),
+        ]
+        .into_iter()
+        .filter_map(|(k, n)| n.map(|n| (k, n)))
+        .collect()
+    }
+}
+
+/// Checks the `[method]` keys against the methods of the sweep: a key that no method of the
+/// sweep reads is refused (it would change nothing), a list that some of them do not read is
+/// a warning (their runs are not repeated per value). Returns the warnings.
+///
+/// # Errors
+/// The first key no method of the sweep reads, with its line.
+fn check_tunables(
+    section: &MethodSection,
+    methods: &[MethodKind],
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<Vec<String>> {
+    let names = |ms: &[MethodKind]| ms.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ");
+    let mut warnings = Vec::new();
+    for (key, values) in section.given() {
+        let (readers, others): (Vec<MethodKind>, Vec<MethodKind>) = methods.iter().partition(|m| m.reads(key));
+        if readers.is_empty() {
+            let wanted: Vec<&str> =
+                MethodKind::ALL.iter().filter(|m| m.reads(key)).map(|m| m.name()).collect();
+            bail!(
+                "{}: no method of the sweep ({}) reads it; it is read by {} (each method's tunables: scenarios/README.md)",
+                at("method", key),
+                names(methods),
+                wanted.join(", ")
+            );
+        }
+        if values > 1 && !others.is_empty() {
+            warnings.push(format!(
+                "{}: the list applies to {} only; {} do not read it (their runs are not repeated per value)",
+                at("method", key),
+                names(&readers),
+                names(&others)
+            ));
+        }
+    }
+    Ok(warnings)
+}
+
 /// Motor model name in a scenario.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
@@ -354,6 +421,9 @@ pub struct Scenario {
     pub classes: BTreeMap<String, crate::layouts::Class>,
     /// FNV-1a hash of the file's bytes, for provenance and run ids.
     pub hash: u64,
+    /// What loaded but deserves a word (a `[method]` list some methods do not read), each
+    /// naming the file, line and key.
+    pub warnings: Vec<String>,
 }
 
 /// FNV-1a, 64 bit: a stable hash for ids and provenance (not for security).
@@ -405,6 +475,12 @@ impl Scenario {
         let at = |section: &str, key: &str| {
             format!("{}:{}: [{section}] {key}", path.display(), line_of_key(&text, section, key))
         };
+        let methods: Vec<MethodKind> = file
+            .sweep
+            .as_ref()
+            .and_then(|s| s.methods.clone())
+            .map_or_else(|| MethodKind::ALL.to_vec(), |m| m.into_iter().map(|m| m.0).collect());
+        let warnings = check_tunables(&file.method, &methods, &at)?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let urdf = dir.join(&file.robot.urdf);
         let model = match &file.robot.settings {
@@ -467,6 +543,22 @@ impl Scenario {
             safety_distance_m: first_settings.safety_distance_m,
         };
         let built = crate::layouts::build(&entries, &keep, t.teaching_points.0[0], &first_settings, &at)?;
+        // A fixed obstacle in the base or on the tool's path fails every run the same way:
+        // refused here, with its name, instead.
+        for (name, entry) in &entries {
+            if !matches!(entry, crate::layouts::LayoutEntry::Fixed(_)) {
+                continue;
+            }
+            for o in built.obstacles.get(name).into_iter().flatten() {
+                if let Some(why) = keep.blocks_every_run(o) {
+                    bail!(
+                        "{}: obstacle {:?} of layout {name:?}: {why}; no run could pass it",
+                        at(&format!("layouts.{name}"), "centre_m"),
+                        o.name
+                    );
+                }
+            }
+        }
         let layouts = built.obstacles;
         if let Some(sweep) = &file.sweep {
             for l in sweep.layouts.iter().flatten() {
@@ -496,6 +588,7 @@ impl Scenario {
             families: built.families,
             classes: built.classes,
             hash: fnv1a(text.as_bytes()),
+            warnings,
         };
         for settings in scenario.method_settings_axis() {
             settings.1.validate().map_err(|(key, reason)| anyhow!("{}: {reason}", at("method", key)))?;

@@ -129,8 +129,9 @@ fn label(r: &RunResult) -> String {
     }
 }
 
+/// Completed, collision free, within the limits and on one IK branch.
 fn success(r: &RunResult) -> bool {
-    r.record.error.is_none() && r.metrics.completed && r.metrics.collision_free && r.metrics.limits_respected
+    r.metrics.as_ref().is_some_and(|m| m.collision_free && m.flags().is_empty())
 }
 
 /// The statistics of every family of every scenario.
@@ -162,21 +163,20 @@ pub fn compute(results: &[RunResult], scenarios: &[Scenario]) -> Vec<StatsRow> {
             for ((plant, period, _, method), runs) in &groups {
                 let reference =
                     groups.get(&(plant.clone(), period.clone(), MethodKind::CpOpt, "cp-opt".to_string()));
-                let completed: Vec<&&RunResult> =
-                    runs.values().filter(|r| r.record.error.is_none()).collect();
-                let errors = sorted(completed.iter().map(|r| r.metrics.whole.err_max_mm).collect());
+                let completed: Vec<&crate::metrics::Metrics> =
+                    runs.values().filter_map(|r| r.metrics.as_ref()).collect();
+                let errors = sorted(completed.iter().map(|m| m.whole.err_max_mm).collect());
                 let ratios = sorted(
                     runs.iter()
-                        .filter(|(_, r)| r.record.error.is_none())
                         .filter_map(|(layout, r)| {
-                            let c = reference?.get(layout)?;
-                            (c.record.error.is_none() && c.metrics.whole.err_max_mm > 0.0)
-                                .then(|| r.metrics.whole.err_max_mm / c.metrics.whole.err_max_mm)
+                            let m = r.metrics.as_ref()?;
+                            let c = reference?.get(layout)?.metrics.as_ref()?;
+                            (c.whole.err_max_mm > 0.0).then(|| m.whole.err_max_mm / c.whole.err_max_mm)
                         })
                         .collect(),
                 );
                 let clearances =
-                    sorted(completed.iter().filter_map(|r| r.metrics.whole.min_clearance_mm).collect());
+                    sorted(completed.iter().filter_map(|m| m.whole.min_clearance_mm).collect());
                 let key = format!("{}/{family}/{plant}/{period}/{method}", sc.name);
                 let median_ci =
                     (!errors.is_empty()).then(|| bootstrap_median_interval(&errors, fnv1a(key.as_bytes())));
@@ -190,7 +190,7 @@ pub fn compute(results: &[RunResult], scenarios: &[Scenario]) -> Vec<StatsRow> {
                     layouts: members.len(),
                     run: runs.len(),
                     infeasible: count("infeasible"),
-                    failed: runs.values().filter(|r| r.record.error.is_some()).count(),
+                    failed: runs.values().filter(|r| r.metrics.is_none()).count(),
                     success_rate: if runs.is_empty() {
                         0.0
                     } else {
@@ -200,7 +200,7 @@ pub fn compute(results: &[RunResult], scenarios: &[Scenario]) -> Vec<StatsRow> {
                     median_ci,
                     ratios,
                     clearances,
-                    contacts: runs.values().map(|r| r.metrics.whole.contacts).sum(),
+                    contacts: completed.iter().map(|m| m.whole.contacts).sum(),
                     classes: classes.clone(),
                 });
             }

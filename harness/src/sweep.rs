@@ -43,25 +43,10 @@ pub struct RunPlan {
     pub id: String,
 }
 
-/// Which settings matter for which method (the others do not change its runs).
-fn relevant(method: MethodKind, key: &str) -> bool {
-    let common = ["control_tick_s", "polynomial_degree", "via", "kp_per_s", "safety_distance_m"];
-    let cp = ["compensation_gain", "acceleration_adjustment", "safety_distance_m"];
-    let opt = ["psi_rate_max_rad_s", "psi_accel_max_rad_s2", "lookahead_s", "end_of_step_corrections"];
-    let diffik =
-        ["control_tick_s", "diffik_kp_per_s", "diffik_damping", "diffik_influence_m", "diffik_null_gain"];
-    match method {
-        MethodKind::Common => common.contains(&key),
-        MethodKind::Cp => cp.contains(&key),
-        MethodKind::CpOpt => cp.contains(&key) || opt.contains(&key),
-        MethodKind::DiffIk => diffik.contains(&key),
-    }
-}
-
 fn keep_relevant(method: MethodKind, label: &str) -> String {
     label
         .split(',')
-        .filter(|kv| !kv.is_empty() && kv.split('=').next().is_some_and(|k| relevant(method, k)))
+        .filter(|kv| !kv.is_empty() && kv.split('=').next().is_some_and(|k| method.reads(k)))
         .collect::<Vec<_>>()
         .join(",")
 }
@@ -255,8 +240,8 @@ pub struct RunResult {
     pub plan: RunPlan,
     /// The record (samples dropped after writing the series).
     pub record: RunRecord,
-    /// Its metrics.
-    pub metrics: Metrics,
+    /// Its metrics (`None` when it failed: a failed run has none).
+    pub metrics: Option<Metrics>,
 }
 
 /// File name of a run's time series (from its key).
@@ -334,7 +319,7 @@ pub fn execute(
                     };
                     closed_loop::run(&spec)
                 };
-                let metrics = Metrics::of(&record, &sc.model, task.teaching_points, task.path.duration_s());
+                let metrics = Metrics::of(&record, &task);
                 let mut record = record;
                 if !record.interrupted {
                     // The series first, then the run file: a run file means a complete run.
@@ -349,7 +334,7 @@ pub fn execute(
                         .and_then(|()| crate::run_store::write_atomic(&path, &bytes));
                     match written {
                         Ok(()) => {
-                            let stored = crate::run_store::StoredRun::new(plan, sc.hash, &record, &metrics);
+                            let stored = crate::run_store::StoredRun::new(plan, sc.hash, &record, metrics.as_ref());
                             if let Err(e) = crate::run_store::store(&options.out, &stored) {
                                 record.warnings.push(format!("run file not written: {e:#}"));
                             }

@@ -15,7 +15,7 @@ use crate::scenario::Scenario;
 use crate::sweep::{RunResult, fmt_period};
 
 /// Columns of `runs.csv`.
-pub const RUNS_COLUMNS: [&str; 28] = [
+pub const RUNS_COLUMNS: [&str; 32] = [
     "run_id",
     "scenario",
     "robot",
@@ -43,6 +43,10 @@ pub const RUNS_COLUMNS: [&str; 28] = [
     "torque_saturations",
     "accel_limit_violations",
     "jerk_limit_violations",
+    "limit_violations",
+    "branch_jumps",
+    "status",
+    "flags",
     "error",
 ];
 
@@ -65,7 +69,14 @@ fn period_cell(r: &RunResult) -> String {
     r.plan.step_period_s.map_or_else(String::new, fmt_period)
 }
 
-/// Writes `runs.csv`: one row per run and teaching segment, then an `all` row per run.
+/// The flags of a run as one cell (`; `-separated), empty for a clean or failed run.
+pub fn flags_cell(r: &RunResult) -> String {
+    r.metrics.as_ref().map(|m| m.flags().join("; ")).unwrap_or_default().replace('\n', " ")
+}
+
+/// Writes `runs.csv`: one row per run and teaching segment, then an `all` row per run. A
+/// failed run has only its `all` row, with every metric and counter empty (nothing that
+/// could read as a result), `completed = false`, `status = failed` and its error.
 ///
 /// # Errors
 /// I/O errors.
@@ -85,23 +96,38 @@ pub fn write_runs_csv(path: &Path, results: &[RunResult], scenarios: &[Scenario]
             r.plan.plant.clone(),
             period_cell(r),
         ];
+        let status = crate::output::status(r.metrics.as_ref()).to_string();
+        let error = r.record.error.clone().unwrap_or_default().replace('\n', " ");
+        let Some(m) = &r.metrics else {
+            let mut row = head.clone();
+            row.push("all".into());
+            row.extend(std::iter::repeat_n(String::new(), 10));
+            row.push("false".into());
+            row.extend(std::iter::repeat_n(String::new(), 8));
+            row.extend([status, String::new(), error]);
+            w.write_record(&row)?;
+            continue;
+        };
         let tail = vec![
-            r.metrics.completed.to_string(),
-            r.metrics.collision_free.to_string(),
-            r.metrics.limits_respected.to_string(),
+            r.record.completed.to_string(),
+            m.collision_free.to_string(),
+            m.limits_respected.to_string(),
             r.record.max_torque_ratio.map_or_else(String::new, |v| fixed(v, 6)),
             r.record.torque_saturations.to_string(),
             r.record.accel_limit_violations.to_string(),
             r.record.jerk_limit_violations.to_string(),
-            r.record.error.clone().unwrap_or_default().replace('\n', " "),
+            m.limit_violations.to_string(),
+            m.branch_jumps.to_string(),
+            status,
+            flags_cell(r),
+            error,
         ];
-        let rows = r
-            .metrics
+        let rows = m
             .segments
             .iter()
             .enumerate()
             .map(|(k, s)| ((k + 1).to_string(), *s))
-            .chain(std::iter::once(("all".to_string(), r.metrics.whole)));
+            .chain(std::iter::once(("all".to_string(), m.whole)));
         for (segment, stats) in rows {
             let mut row = head.clone();
             row.push(segment);
@@ -201,6 +227,7 @@ pub fn write_table5(
     md_path: &Path,
     results: &[RunResult],
     scenarios: &[Scenario],
+    effects: &[crate::tunables::Effect],
 ) -> anyhow::Result<()> {
     let groups = groups(results, scenarios);
     let max_segments = groups.iter().map(|g| g.segments).max().unwrap_or(8);
@@ -212,14 +239,29 @@ pub fn write_table5(
         .collect();
     header.extend((1..=max_segments).map(|k| format!("seg{k}_err_max_mm")));
     header.extend(
-        ["err_max_mm", "err_max_after_start_mm", "err_mean_mm", "min_clearance_mm", "contacts", "status"]
-            .iter()
-            .map(|s| s.to_string()),
+        [
+            "err_max_mm",
+            "err_max_after_start_mm",
+            "err_mean_mm",
+            "min_clearance_mm",
+            "contacts",
+            "limit_violations",
+            "branch_jumps",
+            "status",
+        ]
+        .iter()
+        .map(|s| s.to_string()),
     );
     w.write_record(&header)?;
     let mut md =
         String::from("# Table 5: largest tool position error per segment between teaching points [mm]\n\n");
-    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after 1 s` without the start from rest (the circle starts at full speed, which no real drive follows at once), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model.\n");
+    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after 1 s` without the start from rest (the circle starts at full speed, which no real drive follows at once), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model. `flags`: `limits N` = N recorded instants with a joint outside its limits, `branch N` = N changes of the IK branch (such a run is not a plain result: see runs.csv `flags`); a failed run has no numbers, only its error.\n");
+    if !effects.is_empty() {
+        md.push_str("\nTunables given as lists (a tunable without effect is not a choice, whichever row is smallest):\n\n");
+        for e in effects {
+            let _ = writeln!(md, "- {}", e.describe());
+        }
+    }
     for g in &groups {
         let _ = writeln!(
             md,
@@ -235,11 +277,10 @@ pub fn write_table5(
             let _ = write!(line, " {k} |");
             rule.push_str(" ---: |");
         }
-        line.push_str(" max | max after 1 s | mean | clearance | contacts |");
-        rule.push_str(" ---: | ---: | ---: | ---: | ---: |");
+        line.push_str(" max | max after 1 s | mean | clearance | contacts | flags |");
+        rule.push_str(" ---: | ---: | ---: | ---: | ---: | --- |");
         let _ = writeln!(md, "{line}\n{rule}");
         for r in &g.rows {
-            let ok = r.record.error.is_none();
             let mut row = vec![
                 g.scenario.to_string(),
                 g.robot.to_string(),
@@ -249,54 +290,54 @@ pub fn write_table5(
                 r.plan.plant.clone(),
             ];
             let mut mdrow = format!("| {} | {} |", method_label(r), r.plan.plant);
+            let Some(m) = &r.metrics else {
+                row.extend(std::iter::repeat_n(String::new(), max_segments + 7));
+                let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");
+                row.push(format!("FAILED: {e}"));
+                for _ in 0..g.segments {
+                    mdrow.push_str(" - |");
+                }
+                // The message in the next cell: the row keeps the header's column count.
+                let _ = writeln!(mdrow, " FAILED | {e} | | | | |");
+                w.write_record(&row)?;
+                md.push_str(&mdrow);
+                continue;
+            };
             for k in 0..max_segments {
-                let cell = match r.metrics.segments.get(k) {
-                    Some(s) if ok => fixed(s.err_max_mm, 6),
-                    _ => String::new(),
-                };
+                row.push(m.segments.get(k).map_or_else(String::new, |s| fixed(s.err_max_mm, 6)));
                 if k < g.segments {
-                    let shown = if ok {
-                        r.metrics.segments.get(k).map_or_else(String::new, |s| format!("{:.3}", s.err_max_mm))
-                    } else {
-                        "-".into()
-                    };
+                    let shown = m.segments.get(k).map_or_else(String::new, |s| format!("{:.3}", s.err_max_mm));
                     let _ = write!(mdrow, " {shown} |");
                 }
-                row.push(cell);
             }
-            let clearance = r.metrics.whole.min_clearance_mm.map_or_else(String::new, |v| fixed(v, 3));
-            if ok {
-                row.extend([
-                    fixed(r.metrics.whole.err_max_mm, 6),
-                    fixed(r.metrics.whole.err_max_after_start_mm, 6),
-                    fixed(r.metrics.whole.err_mean_mm, 6),
-                    clearance.clone(),
-                    r.metrics.whole.contacts.to_string(),
-                    "ok".into(),
-                ]);
-                let c =
-                    r.metrics.whole.min_clearance_mm.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
-                let _ = writeln!(
-                    mdrow,
-                    " **{:.3}** | {:.3} | {:.3} | {c} | {} |",
-                    r.metrics.whole.err_max_mm,
-                    r.metrics.whole.err_max_after_start_mm,
-                    r.metrics.whole.err_mean_mm,
-                    r.metrics.whole.contacts
-                );
-            } else {
-                let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");
-                row.extend([
-                    String::new(),
-                    String::new(),
-                    String::new(),
-                    String::new(),
-                    String::new(),
-                    format!("FAILED: {e}"),
-                ]);
-                // The message in the next cell: the row keeps the header's column count.
-                let _ = writeln!(mdrow, " FAILED | {e} | | | |");
+            let flags = m.flags();
+            row.extend([
+                fixed(m.whole.err_max_mm, 6),
+                fixed(m.whole.err_max_after_start_mm, 6),
+                fixed(m.whole.err_mean_mm, 6),
+                m.whole.min_clearance_mm.map_or_else(String::new, |v| fixed(v, 3)),
+                m.whole.contacts.to_string(),
+                m.limit_violations.to_string(),
+                m.branch_jumps.to_string(),
+                if flags.is_empty() { "ok".into() } else { format!("flagged: {}", flags.join("; ")) },
+            ]);
+            let mut marks = Vec::new();
+            if m.limit_violations > 0 {
+                marks.push(format!("limits {}", m.limit_violations));
             }
+            if m.branch_jumps > 0 {
+                marks.push(format!("branch {}", m.branch_jumps));
+            }
+            let c = m.whole.min_clearance_mm.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
+            let _ = writeln!(
+                mdrow,
+                " **{:.3}** | {:.3} | {:.3} | {c} | {} | {} |",
+                m.whole.err_max_mm,
+                m.whole.err_max_after_start_mm,
+                m.whole.err_mean_mm,
+                m.whole.contacts,
+                if marks.is_empty() { "-".to_string() } else { marks.join(", ") }
+            );
             w.write_record(&row)?;
             md.push_str(&mdrow);
         }
@@ -339,14 +380,10 @@ pub fn summary(
                 "plant": r.plan.plant,
                 "step_period_s": r.plan.step_period_s,
                 "series": format!("series/{}", crate::sweep::series_name(&r.plan)),
+                "status": crate::output::status(r.metrics.as_ref()),
                 "metrics": r.metrics,
-                "psi_jumps": r.record.psi_jumps,
-                "singular_commands": r.record.singular_commands,
-                "clamped_commands": r.record.clamped_commands,
-                "max_torque_ratio": r.record.max_torque_ratio,
-                "torque_saturations": r.record.torque_saturations,
-                "accel_limit_violations": r.record.accel_limit_violations,
-                "jerk_limit_violations": r.record.jerk_limit_violations,
+                "flags": r.metrics.as_ref().map(crate::metrics::Metrics::flags).unwrap_or_default(),
+                "counters": crate::output::counters_json(&r.record, r.metrics.as_ref()),
                 "warnings": r.record.warnings,
                 "error": r.record.error,
             })
@@ -356,9 +393,11 @@ pub fn summary(
         "harness_version": env!("CARGO_PKG_VERSION"),
         "rapier3d_f64": "0.36.1",
         "runs_total": results.len(),
-        "runs_failed": results.iter().filter(|r| r.record.error.is_some()).count(),
+        "runs_failed": results.iter().filter(|r| r.metrics.is_none()).count(),
+        "runs_flagged": results.iter().filter(|r| crate::output::status(r.metrics.as_ref()) == "flagged").count(),
         "scenarios": crate::merge::scenario_entries(scenarios),
         "scenario_errors": scenario_errors,
+        "scenario_warnings": scenarios.iter().flat_map(|s| s.warnings.iter()).collect::<Vec<_>>(),
         "runs": runs,
         "shards": shards,
     })

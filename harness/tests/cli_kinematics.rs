@@ -182,13 +182,18 @@ fn run_writes_the_series_and_the_summary() {
         "contacts",
         "max_joint_speed_rad_s",
         "max_joint_accel_rad_s2",
-        "completed",
+        "limits_respected",
+        "branch_jumps",
         "segments",
     ] {
-        assert!(json.get(key).is_some(), "summary lacks {key}: {json}");
+        assert!(json["metrics"].get(key).is_some(), "summary lacks metrics.{key}: {json}");
+        // Issue 19: one copy of each metric (today's summary also repeats them at the top).
+        assert!(json.get(key).is_none(), "summary repeats {key} at the top level: {json}");
     }
-    assert_eq!(json["segments"].as_array().unwrap().len(), 8);
-    assert!(json["err_max_mm"].as_f64().unwrap() < 0.5);
+    assert_eq!(json["status"], "ok");
+    assert_eq!(json["completed"], true);
+    assert_eq!(json["metrics"]["segments"].as_array().unwrap().len(), 8);
+    assert!(json["metrics"]["err_max_mm"].as_f64().unwrap() < 0.5);
     let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
     assert!(series.starts_with("t_s,target_x_m"));
     assert!(series.lines().count() > 1000);

@@ -19,7 +19,7 @@ fn run(sc: &Scenario, settings: MethodSettings, mode: Mode, drive: sim::DriveKin
         record_tick_s: 0.01,
     });
     assert!(record.error.is_none(), "{:?}", record.error);
-    Metrics::of(&record, &sc.model, task.teaching_points, task.path.duration_s())
+    Metrics::of(&record, &task).expect("a completed run has metrics")
 }
 
 #[test]

@@ -25,7 +25,7 @@ fn run(sc: &Scenario, method: MethodKind, mode: Mode, drive: DriveKind) -> (RunR
         record_tick_s: 0.01,
     });
     assert!(record.error.is_none(), "{method} {drive:?}: {:?}", record.error);
-    let metrics = Metrics::of(&record, &sc.model, task.teaching_points, task.path.duration_s());
+    let metrics = Metrics::of(&record, &task).expect("a completed run has metrics");
     (record, metrics)
 }
 

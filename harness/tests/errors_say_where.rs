@@ -55,7 +55,9 @@ fn a_failed_run_says_when_and_where_and_keeps_the_table_square() {
     let out = path.with_file_name("out");
     let (code, _, err) =
         harness(&["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
-    assert_eq!(code, 0, "{err}");
+    // A failed run makes the exit status 1 (issue 19), after every output is written.
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("runs failed") && err.contains("--allow-failures"), "{err}");
     let table = std::fs::read_to_string(out.join("table5.md")).unwrap();
     let header = table.lines().find(|l| l.starts_with("| method")).unwrap();
     let failed = table.lines().find(|l| l.contains("FAILED")).expect("a failed row");

@@ -23,7 +23,7 @@ fn run(sc: &Scenario, layout: &str, method: MethodKind, settings: MethodSettings
         record_tick_s: 0.01,
     });
     assert!(record.error.is_none(), "{layout} {method}: {:?}", record.error);
-    Metrics::of(&record, &sc.model, task.teaching_points, task.path.duration_s())
+    Metrics::of(&record, &task).expect("a completed run has metrics")
 }
 
 #[test]
@@ -79,12 +79,7 @@ fn free_layout_every_method_finishes_within_the_limits() {
     let sc = scenario();
     for method in MethodKind::ALL {
         let m = run(&sc, "none", method, MethodSettings::default(), Mode::Physics);
-        assert!(
-            m.completed && m.limits_respected,
-            "{method}: completed {} limits {}",
-            m.completed,
-            m.limits_respected
-        );
+        assert!(m.limits_respected && m.branch_jumps == 0, "{method}: {:?}", m.flags());
         assert_eq!(m.segments.len(), 8);
     }
 }

@@ -111,14 +111,18 @@ fn broken_scenarios_are_reported_and_the_rest_still_runs() {
         ),
     );
     let out = temp("broken-out");
-    let (code, stdout, stderr) = sweep(&dir, &out, "2", &[]);
-    assert_eq!(code, 0, "without --fail-on-error the sweep reports and succeeds: {stderr}");
-    assert!(stdout.contains("4 scenario files skipped"), "{stdout}");
+    let (code, _, stderr) = sweep(&dir, &out, "2", &[]);
+    // Refused scenario files make the exit status 2 (issue 19; it was 0), after the others ran.
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("5 scenario files skipped"), "{stderr}");
     for (file, what) in [
         ("b_unknown_key.toml", "colour"),
         ("c_wrong_type.toml", "speed_m_s"),
         ("d_collinear.toml", "collinear"),
         ("e_missing_urdf.toml", "no_such_robot.urdf"),
+        // Issue 19: a box across the tool's path is refused at load with its name (it was
+        // loaded, and every run failed with a plane message).
+        ("g_blocked.toml", "obstacle \"wall\""),
     ] {
         let line = stderr
             .lines()
@@ -134,15 +138,21 @@ fn broken_scenarios_are_reported_and_the_rest_still_runs() {
     let good: Vec<&str> = runs.lines().filter(|l| l.contains(",a_good,")).collect();
     assert_eq!(good.len(), 9, "the good scenario's rows are all there");
     assert!(good.iter().all(|l| l.contains(",true,true,true,")), "{good:?}");
+    assert!(stderr.contains("where the tool must pass"), "{stderr}");
     let unreachable = runs.lines().find(|l| l.contains(",f_unreachable,")).expect("a row for the failed run");
     assert!(unreachable.contains("unreachable"), "{unreachable}");
-    let blocked = runs.lines().find(|l| l.contains(",g_blocked,")).expect("a row for the blocked run");
-    assert!(blocked.contains("wall") && blocked.contains("plane P"), "{blocked}");
+    // Issue 19: the failure names its place on the path (teaching point, time, segment).
+    assert!(unreachable.contains("teaching point 1 of 8 (t = 0.000 s, segment 1"), "{unreachable}");
     let table = String::from_utf8(read(out.join("table5.md"))).unwrap();
     assert!(table.contains("FAILED"), "failed runs appear in the table");
-    // With --fail-on-error the same sweep exits 1.
-    let (code, _, _) = sweep(&dir, &temp("broken-out2"), "2", &["--fail-on-error"]);
-    assert_eq!(code, 1);
+    // Without the refused files, the failed run alone makes the status 1; --allow-failures 0.
+    for f in ["b_unknown_key", "c_wrong_type", "d_collinear", "e_missing_urdf", "g_blocked"] {
+        std::fs::remove_file(dir.join(format!("{f}.toml"))).unwrap();
+    }
+    let (code, _, stderr) = sweep(&dir, &temp("broken-out2"), "2", &[]);
+    assert_eq!(code, 1, "{stderr}");
+    let (code, _, stderr) = sweep(&dir, &temp("broken-out3"), "2", &["--allow-failures"]);
+    assert_eq!(code, 0, "{stderr}");
 }
 
 #[test]
@@ -235,9 +245,10 @@ fn ctrl_c_keeps_what_finished() {
     let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(status.success());
     let output = child.wait_with_output().unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(output.status.success(), "{stdout} {}", String::from_utf8_lossy(&output.stderr));
-    assert!(stdout.contains("(interrupted)"), "{stdout}");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    // An interrupted sweep is not a success (issue 19): exit 1, what finished written.
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("(interrupted)") && stderr.contains("--resume"), "{stderr}");
     let runs = String::from_utf8(read(out.join("runs.csv"))).unwrap();
     let all_rows: Vec<&str> = runs.lines().filter(|l| l.contains(",all,")).collect();
     let (_, list, _) = harness(&["sweep", scenario.to_str().unwrap(), "--list"]);

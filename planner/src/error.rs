@@ -139,12 +139,34 @@ pub enum Error {
         /// Signed clearance of that part at the starting psi [m].
         clearance_m: f64,
     },
+    /// A failure while planning for one place on the path (a teaching point, an instant of
+    /// the psi plan): the place, then what failed there.
+    #[error("{place}: {error}")]
+    At {
+        /// Where: "teaching point 3 of 8 (t = 15.708 s, segment 3, 25% of the circle)", or
+        /// "psi plan at t = 21.000 s, segment 3 (33% of the circle)".
+        place: String,
+        /// What failed there (part of the message, not a separate cause, so that error
+        /// chains print it once).
+        error: Box<Error>,
+    },
     /// An input contains NaN or infinity, or is otherwise not a valid value.
     #[error("invalid input: {what}")]
     InvalidInput {
         /// What was wrong.
         what: String,
     },
+}
+
+impl Error {
+    /// This error located at `place` on the path ([`Error::At`]); an error that already
+    /// names its place keeps it.
+    pub fn at(self, place: impl FnOnce() -> String) -> Self {
+        match self {
+            Error::At { .. } => self,
+            other => Error::At { place: place(), error: Box::new(other) },
+        }
+    }
 }
 
 /// Result alias of the planner crate.

@@ -219,6 +219,13 @@ impl Model {
         self.numeric.branch_of(self, q)
     }
 
+    /// [`Model::branch_of`] when `q` lies clearly inside its branch (every sign quantity at
+    /// least `margin` in normalised absolute value, see `crate::ik::numeric`), `None` near a
+    /// branch boundary, where the branch is not determined.
+    pub fn branch_of_clear(&self, q: &JointVector, margin: f64) -> Option<crate::ik::Branch> {
+        (self.numeric.branch_margin(self, q) >= margin).then(|| self.branch_of(q))
+    }
+
     /// Which obstacle check the planner uses for this robot: the paper's in-plane sections
     /// when the closed form applies, 3D capsule distances (parry3d) otherwise.
     pub fn clearance_check(&self) -> ClearanceCheck {

@@ -127,6 +127,25 @@ impl Circle {
         (0..=n).map(|k| d * k as f64 / n as f64).collect()
     }
 
+    /// Where on the circle the instant `t` lies, as failures report it: time, teaching segment
+    /// (1-based, as in Table 5) and share of the turn, e.g. "t = 12.300 s, segment 3 (27% of
+    /// the circle)".
+    pub fn place(&self, t: f64, teaching_points: usize) -> String {
+        let times = self.teaching_times(teaching_points.max(2));
+        let segment = times.iter().filter(|&&s| s <= t + 1e-9).count().clamp(1, times.len() - 1);
+        let share = 100.0 * t / self.duration_s().max(f64::MIN_POSITIVE);
+        format!("t = {t:.3} s, segment {segment} ({share:.0}% of the circle)")
+    }
+
+    /// Where teaching point `k` (0-based, P1 = 0) lies, as failures report it: "teaching point
+    /// 3 of 8 (t = 15.708 s, segment 3, 25% of the circle)".
+    pub fn teaching_place(&self, k: usize, teaching_points: usize) -> String {
+        let n = teaching_points.max(2);
+        let t = self.teaching_times(n)[k.min(n)];
+        let share = 100.0 * t / self.duration_s().max(f64::MIN_POSITIVE);
+        format!("teaching point {} of {n} (t = {t:.3} s, segment {}, {share:.0}% of the circle)", k + 1, k.min(n - 1) + 1)
+    }
+
     /// Distance from `x` to the circle (the path error, independent of time) [m].
     pub fn distance_to(&self, x: &Vector3<f64>) -> f64 {
         let d = x - self.centre;

@@ -312,6 +312,32 @@ impl Model {
         Ok(Solution { q: best_q, psi: best_psi, branch })
     }
 
+    /// The IK branch `q` lies in, as this robot's IK defines branches, or `None` where that
+    /// is not determined (next to a branch boundary, outside the limits). With the closed form:
+    /// the branch whose solution at `FK(q)` and `psi = q[redundancy joint]` is `q` itself, when
+    /// exactly one is (within 1e-5 rad) and every other branch's solution is at least 1e-3 rad
+    /// away; with the numerical solver: [`Model::branch_of`] when every sign quantity is at
+    /// least `margin` from zero ([`Model::branch_of_clear`]).
+    pub fn branch_at(&self, q: &JointVector, margin: f64) -> Option<Branch> {
+        if self.use_numeric || self.ik.is_err() {
+            return self.branch_of_clear(q, margin);
+        }
+        let pose = self.fk(q);
+        let distance = |s: &JointVector| {
+            (0..crate::chain::DOF).map(|i| crate::math::wrap_pi(s[i] - q[i]).abs()).fold(0.0, f64::max)
+        };
+        let mut found: Vec<(f64, Branch)> = self
+            .ik_branches(&pose, q[self.redundancy_joint])
+            .ok()?
+            .into_iter()
+            .filter_map(|(b, r)| r.ok().map(|s| (distance(&s), b)))
+            .collect();
+        found.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (d1, b1) = *found.first()?;
+        let separated = found.get(1).is_none_or(|(d2, _)| *d2 > 1e-3);
+        (d1 < 1e-5 && separated).then_some(b1)
+    }
+
     /// Self-motion `dq/dpsi` at `q`: the joint velocity that keeps the tip pose fixed while the
     /// redundancy joint turns at 1 rad/s. It spans the null space of J(q).
     ///

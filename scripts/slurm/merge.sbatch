@@ -10,4 +10,5 @@ set -euo pipefail
 : "${HARNESS:=target/release/harness}"
 folders=()
 for k in $(seq 1 "$SHARDS"); do folders+=("$OUT/shard-$k"); done
-exec "$HARNESS" merge "${folders[@]}" --out "$OUT/merged" ${PLOT:+--plot}
+# Exits 1 (the job FAILED) when runs failed, after writing every output; ALLOW_FAILURES=1 exits 0.
+exec "$HARNESS" merge "${folders[@]}" --out "$OUT/merged" ${PLOT:+--plot} ${ALLOW_FAILURES:+--allow-failures}

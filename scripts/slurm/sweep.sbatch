@@ -19,4 +19,6 @@ jobs=${SLURM_CPUS_PER_TASK:-1}
 echo "shard $k/$n of $SCENARIOS on $(hostname) with $jobs threads"
 extra=()
 if [ -n "${FILTER:-}" ]; then extra=(--filter "$FILTER"); fi
-exec "$HARNESS" sweep "$SCENARIOS" --out "$OUT/shard-$k" --shard "$k/$n" --resume --quiet --jobs "$jobs" "${extra[@]}"
+# Failed runs are rows of the shard's tables, not a failure of the task (the array must
+# complete for the merge to start); the merge job fails when the merged sweep has failed runs.
+exec "$HARNESS" sweep "$SCENARIOS" --out "$OUT/shard-$k" --shard "$k/$n" --resume --quiet --allow-failures --jobs "$jobs" "${extra[@]}"

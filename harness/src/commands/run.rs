@@ -66,6 +66,9 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
     let RunArgs { scenario: scenario_path, method, layout, step_period, via, mode, drive, out } = *args;
     let input = |e: anyhow::Error| (2u8, e);
     let scenario = Scenario::load(scenario_path).map_err(input)?;
+    for w in &scenario.warnings {
+        eprintln!("harness: warning: {w}");
+    }
     let mode = parse_mode(mode).map_err(input)?;
     let task = scenario.task(layout).map_err(input)?;
     let (_, mut settings) =
@@ -82,7 +85,7 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
     }
     let spec = RunSpec { task, method, settings, sim, mode, record_tick_s: scenario.record_tick_s() };
     let record = closed_loop::run(&spec);
-    let metrics = Metrics::of(&record, &scenario.model, task.teaching_points, task.path.duration_s());
+    let metrics = Metrics::of(&record, &task);
     let identity = json!({
         "scenario": scenario.name,
         "robot": scenario.model.name(),
@@ -93,8 +96,8 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         "mode": mode.name(),
         "plant": crate::sweep::plant_name(mode, sim.drive),
     });
-    output::write_run(out, identity.clone(), &record, &metrics).map_err(input)?;
-    let summary = output::summary_json(identity, &record, &metrics);
+    output::write_run(out, identity.clone(), &record, metrics.as_ref()).map_err(input)?;
+    let summary = output::summary_json(identity, &record, metrics.as_ref());
     match &record.error {
         Some(e) => Err((1, anyhow!("run failed: {e} (partial results in {})", out.display()))),
         None => Ok(summary),

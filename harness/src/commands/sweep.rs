@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 use serde_json::Value;
 
 use crate::merge::{Manifest, Provenance, scenario_entries, shard_section};
@@ -75,7 +75,14 @@ fn load(args: &SweepArgs, report: bool) -> anyhow::Result<Loaded> {
     let mut scenario_errors = Vec::new();
     for f in &files {
         match Scenario::load(f) {
-            Ok(s) => scenarios.push(s),
+            Ok(s) => {
+                if report {
+                    for w in &s.warnings {
+                        eprintln!("harness: warning: {w}");
+                    }
+                }
+                scenarios.push(s);
+            }
             Err(e) => {
                 let message = format!("{e:#}").replace('\n', " ");
                 if report {
@@ -86,6 +93,25 @@ fn load(args: &SweepArgs, report: bool) -> anyhow::Result<Loaded> {
         }
     }
     let all = sweep::expand(&scenarios, &filter);
+    if all.is_empty() {
+        // Nothing to run is an error, not an empty success, and the folder is left as it was.
+        if scenarios.is_empty() {
+            bail!(
+                "no runs: none of the {} scenario files in {} loaded ({} refused)",
+                files.len(),
+                args.target.display(),
+                scenario_errors.len()
+            );
+        }
+        let unfiltered = sweep::expand(&scenarios, &Filter::default()).len();
+        match &args.filter {
+            Some(f) => bail!(
+                "--filter {f:?} matches none of the {unfiltered} runs of {}; nothing was run or written",
+                args.target.display()
+            ),
+            None => bail!("the scenarios of {} expand to no runs", args.target.display()),
+        }
+    }
     Ok(Loaded { scenarios, scenario_errors, all })
 }
 
@@ -120,6 +146,15 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<SweepOutcome> {
     let run_ids: Vec<String> = all.iter().map(|p| p.id.clone()).collect();
     let plans = shard::select(all, &scenarios, args.shard);
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    // One sweep per folder: the previous sweep's outputs go (with --resume, but for the run
+    // files and series of the runs this sweep reuses).
+    if args.resume {
+        let ids: std::collections::BTreeSet<String> = plans.iter().map(|p| p.id.clone()).collect();
+        let series: std::collections::BTreeSet<String> = plans.iter().map(sweep::series_name).collect();
+        crate::output_dir::clear(&args.out, Some((&ids, &series)))?;
+    } else {
+        crate::output_dir::clear(&args.out, None)?;
+    }
     let manifest = Manifest {
         harness_version: HARNESS_VERSION.to_string(),
         target: args.target.clone(),
@@ -172,7 +207,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<SweepOutcome> {
     let stored: Vec<StoredRun> = results
         .iter()
         .filter(|r| !r.record.interrupted)
-        .map(|r| StoredRun::new(&r.plan, scenarios[r.plan.scenario].hash, &r.record, &r.metrics))
+        .map(|r| StoredRun::new(&r.plan, scenarios[r.plan.scenario].hash, &r.record, r.metrics.as_ref()))
         .collect();
     let section = shard_section(&manifest, Some(wall_time_s), resumed, &stored.iter().collect::<Vec<_>>());
     write_outputs(&args.out, &results, &scenarios, &scenario_errors, &[section])?;
@@ -199,11 +234,13 @@ pub fn write_outputs(
     shards: &[Value],
 ) -> anyhow::Result<()> {
     tables::write_runs_csv(&out.join("runs.csv"), results, scenarios)?;
-    tables::write_table5(&out.join("table5.csv"), &out.join("table5.md"), results, scenarios)?;
+    let effects = crate::tunables::effects(results, scenarios);
+    tables::write_table5(&out.join("table5.csv"), &out.join("table5.md"), results, scenarios, &effects)?;
     let stats = crate::stats::write(&out.join("stats.csv"), &out.join("stats.md"), results, scenarios)?;
     let mut summary = tables::summary(results, scenarios, scenario_errors, shards);
     summary["families"] = crate::stats::families_json(scenarios);
     summary["stats"] = stats;
+    summary["tunables"] = effects.iter().map(crate::tunables::Effect::json).collect();
     let path = out.join("summary.json");
     run_store::write_atomic(&path, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())
 }

@@ -100,19 +100,128 @@ fn cell(v: &str) -> String {
     }
 }
 
-/// The reference rows of a table: the first `common` row (the heuristic via when several),
-/// `cp`, `cp-opt` and `diffik` at its servo tick.
+fn is_ok(r: &Row) -> bool {
+    r.get("status").is_some_and(|s| s == "ok")
+}
+
+/// The method of a row label (`cp-opt [compensation_gain=0.5]` -> `cp-opt`).
+fn method_of(label: &str) -> &str {
+    label.split(" [").next().unwrap_or(label)
+}
+
+/// `diffik` at its servo tick (not at the table's step period): the reference column.
+fn is_servo_diffik(label: &str) -> bool {
+    method_of(label) == "diffik" && !label.contains("control_tick_s=")
+}
+
+/// The reference row of `method` at the table's command rate: the first ok `common` row (the
+/// heuristic via when several), `cp`, `cp-opt`, and `diffik` at the step period
+/// (`diffik-at-T`) or at its servo tick (`diffik-servo`).
 fn reference<'a>(rows: &[&'a Row], method: &str) -> Option<&'a Row> {
-    let ok = |r: &&&Row| r.get("status").is_some_and(|s| s == "ok");
+    let ok = || rows.iter().copied().filter(|r| is_ok(r));
     match method {
-        "common" => rows
-            .iter()
-            .filter(ok)
+        "common" => ok()
             .find(|r| r["method"] == "common [via=heuristic]")
-            .or_else(|| rows.iter().filter(ok).find(|r| r["method"].starts_with("common")))
-            .copied(),
-        m => rows.iter().filter(ok).find(|r| r["method"] == m).copied(),
+            .or_else(|| ok().find(|r| method_of(&r["method"]) == "common")),
+        "diffik-at-T" => ok().find(|r| method_of(&r["method"]) == "diffik" && r["method"].contains("control_tick_s=")),
+        "diffik-servo" => ok().find(|r| is_servo_diffik(&r["method"])),
+        m => ok().find(|r| r["method"] == m).or_else(|| ok().find(|r| method_of(&r["method"]) == m)),
     }
+}
+
+/// The summary table: per table, the best method among those commanding at the step period
+/// (cp, cp-opt, common, diffik at T) by the largest error after the start transient (the
+/// whole-circle error beside it), ties named as ties, the ratios to cp-opt, and diffik at its
+/// servo tick as a separate reference column; then the tunables without effect.
+fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
+    let mut html = String::from("<h2 id=\"summary\">Summary</h2>\n<p class=\"note\">Methods compared at the same command rate: every step period T (cp, cp-opt, common, diffik at T); resolved-rate control at its 100 Hz servo tick is the reference column. Headline: the largest error after the first second (the start from rest at full path speed is the drive's, not the method's); the whole-circle largest error in parentheses. Flagged runs (joint limits left, IK branch jumps) and failed runs are never the best.</p>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best at T</th><th>its err_max after 1 s (whole circle)</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik at T / cp-opt</th><th>diffik 100 Hz (reference)</th><th>failed</th><th>flagged</th><th>contacts</th><th>details</th></tr>\n");
+    let after = |r: &Row| num(r, "err_max_after_start_mm");
+    let whole = |r: &Row| num(r, "err_max_mm");
+    for ((sc, robot, layout, plant, period), rows) in groups {
+        let candidates: Vec<&Row> =
+            rows.iter().copied().filter(|r| is_ok(r) && !is_servo_diffik(&r["method"])).collect();
+        let best_value = candidates.iter().filter_map(|r| after(r)).fold(f64::INFINITY, f64::min);
+        let tied: Vec<&Row> = candidates
+            .iter()
+            .copied()
+            .filter(|r| after(r).is_some_and(|v| v <= best_value + crate::tunables::NO_EFFECT_MM))
+            .collect();
+        let best = match tied.as_slice() {
+            [] => "-".to_string(),
+            [one] => esc(&one["method"]),
+            many => {
+                let mut methods: Vec<&str> = many.iter().map(|r| method_of(&r["method"])).collect();
+                methods.dedup();
+                if methods.len() == 1 {
+                    format!("{} ({} settings tie)", esc(methods[0]), many.len())
+                } else {
+                    format!("tie: {}", esc(&many.iter().map(|r| r["method"].as_str()).collect::<Vec<_>>().join(" = ")))
+                }
+            }
+        };
+        let best_cell = tied.first().map_or_else(
+            || "-".to_string(),
+            |r| format!("{:.3} ({:.3})", after(r).unwrap_or(f64::NAN), whole(r).unwrap_or(f64::NAN)),
+        );
+        let opt = reference(rows, "cp-opt");
+        let ratio = |m: &str| match (reference(rows, m), opt) {
+            (Some(a), Some(b)) => match (after(a), after(b), whole(a), whole(b)) {
+                (Some(a1), Some(b1), Some(a2), Some(b2)) if b1 > 0.0 && b2 > 0.0 => {
+                    format!("{:.2} ({:.2})", a1 / b1, a2 / b2)
+                }
+                _ => "-".into(),
+            },
+            _ => "-".into(),
+        };
+        let servo = reference(rows, "diffik-servo").map_or_else(
+            || "-".to_string(),
+            |r| format!("{:.3} ({:.3})", after(r).unwrap_or(f64::NAN), whole(r).unwrap_or(f64::NAN)),
+        );
+        let failed = rows.iter().filter(|r| r.get("status").is_some_and(|s| s.starts_with("FAILED"))).count();
+        let flagged = rows.iter().filter(|r| r.get("status").is_some_and(|s| s.starts_with("flagged"))).count();
+        let contacts: f64 = rows.iter().filter_map(|r| num(r, "contacts")).sum();
+        let id = anchor(&[sc, layout, plant, period]);
+        let class = if failed > 0 {
+            " class=\"failed\""
+        } else if flagged > 0 {
+            " class=\"flagged\""
+        } else if contacts > 0.0 {
+            " class=\"contact\""
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            html,
+            "<tr{class}><td class=\"text\">{} ({})</td><td class=\"text\">{}</td><td class=\"text\">{}</td><td>{}</td><td class=\"text\">{best}</td><td>{best_cell}</td><td>{}</td><td>{}</td><td>{}</td><td>{servo}</td><td>{failed}</td><td>{flagged}</td><td>{contacts}</td><td class=\"text\"><a href=\"#{id}\">table</a></td></tr>",
+            esc(sc),
+            esc(robot),
+            esc(layout),
+            esc(plant),
+            esc(period),
+            ratio("common"),
+            ratio("cp"),
+            ratio("diffik-at-T"),
+        );
+    }
+    html.push_str("</table>\n");
+    let none: Vec<&Value> =
+        summary["tunables"].as_array().into_iter().flatten().filter(|e| e["effect"] == "none").collect();
+    if !none.is_empty() {
+        html.push_str("<p class=\"note\">Tunables without effect (their values give the same results; no setting of them is better):</p>\n<ul class=\"note\">\n");
+        for e in none {
+            let values: Vec<&str> = e["values"].as_array().into_iter().flatten().filter_map(|v| v.as_str()).collect();
+            let _ = writeln!(
+                html,
+                "<li><code>{}</code> ({}) on {} in {}</li>",
+                esc(e["key"].as_str().unwrap_or("")),
+                esc(&values.join(", ")),
+                esc(e["method"].as_str().unwrap_or("")),
+                esc(e["scenario"].as_str().unwrap_or(""))
+            );
+        }
+        html.push_str("</ul>\n");
+    }
+    html
 }
 
 /// Writes `index.html` for the sweep in `out` from its tables, `summary.json`, the figures and
@@ -148,7 +257,7 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
          table { border-collapse: collapse; margin: 0.5em 0 1em; font-size: 0.85em; }\n\
          th, td { border: 1px solid #bbb; padding: 0.2em 0.45em; text-align: right; }\n\
          th:first-child, td:first-child, td.text { text-align: left; }\n\
-         tr.failed td { background: #f8d0d0; } tr.contact td { background: #fde7c4; }\n\
+         tr.failed td { background: #f8d0d0; } tr.flagged td { background: #f3d9f7; } tr.contact td { background: #fde7c4; }\n\
          td.best { font-weight: bold; background: #e0f0e0; }\n\
          .section { display: flex; gap: 1.5em; align-items: flex-start; flex-wrap: wrap; border-top: 1px solid #ccc; padding-top: 0.5em; }\n\
          .section .table { flex: 0 1 auto; } .figs { flex: 1 1 500px; display: flex; flex-wrap: wrap; gap: 0.5em; }\n\
@@ -160,45 +269,7 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
          Tables: <a href=\"table5.md\">table5.md</a>, <a href=\"table5.csv\">table5.csv</a>, <a href=\"runs.csv\">runs.csv</a>, <a href=\"stats.md\">stats.md</a>, <a href=\"summary.json\">summary.json</a>.</p>\n",
     );
     // The answer first.
-    html.push_str("<h2 id=\"summary\">Summary</h2>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best method</th><th>its err_max</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik / cp-opt</th><th>failed runs</th><th>contacts</th><th>details</th></tr>\n");
-    for ((sc, robot, layout, plant, period), rows) in &groups {
-        let ok: Vec<&&Row> = rows.iter().filter(|r| r.get("status").is_some_and(|s| s == "ok")).collect();
-        let best = ok.iter().min_by(|a, b| {
-            num(a, "err_max_mm")
-                .unwrap_or(f64::INFINITY)
-                .total_cmp(&num(b, "err_max_mm").unwrap_or(f64::INFINITY))
-        });
-        let opt = reference(rows, "cp-opt").and_then(|r| num(r, "err_max_mm"));
-        let ratio = |m: &str| match (reference(rows, m).and_then(|r| num(r, "err_max_mm")), opt) {
-            (Some(a), Some(b)) if b > 0.0 => format!("{:.2}", a / b),
-            _ => "-".into(),
-        };
-        let failed = rows.len() - ok.len();
-        let contacts: f64 = rows.iter().filter_map(|r| num(r, "contacts")).sum();
-        let id = anchor(&[sc, layout, plant, period]);
-        let class = if failed > 0 {
-            " class=\"failed\""
-        } else if contacts > 0.0 {
-            " class=\"contact\""
-        } else {
-            ""
-        };
-        let _ = writeln!(
-            html,
-            "<tr{class}><td class=\"text\">{} ({})</td><td class=\"text\">{}</td><td class=\"text\">{}</td><td>{}</td><td class=\"text\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{failed}</td><td>{contacts}</td><td class=\"text\"><a href=\"#{id}\">table</a></td></tr>",
-            esc(sc),
-            esc(robot),
-            esc(layout),
-            esc(plant),
-            esc(period),
-            best.map_or_else(|| "-".to_string(), |r| esc(&r["method"])),
-            best.and_then(|r| num(r, "err_max_mm")).map_or_else(|| "-".into(), |v| format!("{v:.3}")),
-            ratio("common"),
-            ratio("cp"),
-            ratio("diffik"),
-        );
-    }
-    html.push_str("</table>\n");
+    html.push_str(&summary_table(&groups, &summary));
     if !stats.is_empty() {
         html.push_str("<h2 id=\"families\">Layout families</h2>\n<p class=\"note\">Medians over the layouts of each family (infeasible layouts not run; details in <a href=\"stats.md\">stats.md</a>).</p>\n<table>\n<tr><th>scenario</th><th>family</th><th>plant</th><th>T [s]</th><th>method</th><th>run</th><th>free/blocking/infeasible</th><th>success</th><th>median err_max [95% CI]</th><th>p90</th><th>ratio to cp-opt (p10)</th><th>contacts</th></tr>\n");
         for r in &stats {
@@ -275,18 +346,22 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
             let _ = write!(html, "<th>{k}</th>");
         }
         html.push_str(
-            "<th>max</th><th>after 1 s</th><th>mean</th><th>clearance</th><th>contacts</th></tr>\n",
+            "<th>max</th><th>after 1 s</th><th>mean</th><th>clearance</th><th>contacts</th><th>flags</th></tr>\n",
         );
+        // The best at the table's command rate, as in the summary (after the start).
         let best = rows
             .iter()
-            .filter(|r| r.get("status").is_some_and(|s| s == "ok"))
-            .filter_map(|r| num(r, "err_max_mm"))
+            .filter(|r| is_ok(r) && !is_servo_diffik(&r["method"]))
+            .filter_map(|r| num(r, "err_max_after_start_mm"))
             .fold(f64::INFINITY, f64::min);
         for r in rows {
             let failed = r.get("status").is_some_and(|s| s.starts_with("FAILED"));
+            let flagged = r.get("status").is_some_and(|s| s.starts_with("flagged"));
             let contact = num(r, "contacts").is_some_and(|c| c > 0.0);
             let class = if failed {
                 " class=\"failed\""
+            } else if flagged {
+                " class=\"flagged\""
             } else if contact {
                 " class=\"contact\""
             } else {
@@ -297,23 +372,27 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
                 let _ = write!(
                     html,
                     "<td class=\"text\" colspan=\"{}\">{}</td>",
-                    used.len() + 5,
+                    used.len() + 6,
                     esc(&r["status"])
                 );
             } else {
                 for k in &used {
                     let _ = write!(html, "<td>{}</td>", cell(&r[*k]));
                 }
-                let is_best = num(r, "err_max_mm").is_some_and(|v| v == best);
+                let is_best = is_ok(r)
+                    && !is_servo_diffik(&r["method"])
+                    && num(r, "err_max_after_start_mm").is_some_and(|v| v <= best + crate::tunables::NO_EFFECT_MM);
+                let flags = r.get("status").and_then(|s| s.strip_prefix("flagged: ")).unwrap_or("-");
                 let _ = write!(
                     html,
-                    "<td{}>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>",
-                    if is_best { " class=\"best\"" } else { "" },
+                    "<td>{}</td><td{}>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"text\">{}</td>",
                     cell(&r["err_max_mm"]),
+                    if is_best { " class=\"best\"" } else { "" },
                     cell(&r["err_max_after_start_mm"]),
                     cell(&r["err_mean_mm"]),
                     cell(&r["min_clearance_mm"]),
-                    esc(&r["contacts"])
+                    esc(&r["contacts"]),
+                    esc(flags)
                 );
             }
             html.push_str("</tr>\n");

@@ -130,6 +130,29 @@ impl NumericIk {
         Branch { shoulder, elbow, wrist }
     }
 
+    /// How clearly `q` lies inside its branch: the smallest of the three sign quantities of
+    /// [`NumericIk::branch_of`], each normalised to [-1, 1] (the sine of the angle that decides
+    /// it), in absolute value; 1 for a flag without its joints. Near 0 the branch is not
+    /// determined (a straight elbow or wrist, the wrist centre on the shoulder's plane).
+    pub(crate) fn branch_margin(&self, model: &Model, q: &JointVector) -> f64 {
+        let (_, points, axes) = model.joint_frames(q);
+        let (Some(s), Some(w)) = (self.shoulder, self.wrist) else {
+            return 1.0;
+        };
+        let unit = |v: Vector3<f64>| v / v.norm().max(1e-300);
+        let to_wrist = unit(points[w] - points[s]);
+        let shoulder = match s.checked_sub(1) {
+            Some(before) => axes[before].cross(&axes[s]).dot(&to_wrist),
+            None => q[s].sin(),
+        };
+        let elbow = self.elbow.map_or(1.0, |e| {
+            axes[e].dot(&unit(points[e] - points[s]).cross(&unit(points[w] - points[e])))
+        });
+        let wrist =
+            if w >= 1 && w + 1 < DOF { axes[w].dot(&axes[w - 1].cross(&axes[w + 1])) } else { q[w].sin() };
+        shoulder.abs().min(elbow.abs()).min(wrist.abs())
+    }
+
     /// Whether `branch` is one the sign joints can tell apart (the others would repeat `+`).
     fn distinct(&self, branch: Branch) -> bool {
         (branch.shoulder || self.shoulder.is_some())

@@ -32,16 +32,11 @@ impl Common {
         // IK at the teaching points, each clear, psi chained; the last knot closes the turn.
         let mut knots_q: Vec<JointVector> = vec![start.q];
         let mut psi = start.q[model.redundancy_joint()];
-        for t in &times[1..n_points] {
+        for (k, t) in times.iter().enumerate().take(n_points).skip(1) {
             let near = knots_q.last().copied();
-            let c = model.solve_clear_near(
-                &task.path.sample(*t).pose,
-                psi,
-                start.branch,
-                task.obstacles,
-                &options,
-                near.as_ref(),
-            )?;
+            let c = model
+                .solve_clear_near(&task.path.sample(*t).pose, psi, start.branch, task.obstacles, &options, near.as_ref())
+                .map_err(|e| e.at(|| task.path.teaching_place(k, n_points)))?;
             psi = c.psi;
             let prev = knots_q.last().expect("not empty");
             let q = JointVector::from_fn(|i, _| {

@@ -50,6 +50,44 @@ impl MethodKind {
     pub const ALL: [MethodKind; 4] =
         [MethodKind::Common, MethodKind::Cp, MethodKind::CpOpt, MethodKind::DiffIk];
 
+    /// The `[method]` tunables this method reads (scenario keys, as in [`MethodSettings`]);
+    /// the others do not change its runs. `safety_distance_m` is read by every method because
+    /// the start configuration is chosen clear of the obstacles by that distance.
+    ///
+    /// `cp-opt` reads `compensation_gain` and `acceleration_adjustment` for its first guess of
+    /// the step's velocity, which its end-of-step correction then lands on the path: with
+    /// `end_of_step_corrections > 0` their effect is below a micrometre (the sweep reports such
+    /// tunables as "no effect").
+    pub fn tunables(self) -> &'static [&'static str] {
+        match self {
+            MethodKind::Common => &["control_tick_s", "polynomial_degree", "via", "kp_per_s", "safety_distance_m"],
+            MethodKind::Cp => &["compensation_gain", "acceleration_adjustment", "safety_distance_m"],
+            MethodKind::CpOpt => &[
+                "compensation_gain",
+                "acceleration_adjustment",
+                "safety_distance_m",
+                "psi_rate_max_rad_s",
+                "psi_accel_max_rad_s2",
+                "lookahead_s",
+                "end_of_step_corrections",
+            ],
+            MethodKind::DiffIk => &[
+                "control_tick_s",
+                "diffik_kp_per_s",
+                "diffik_damping",
+                "diffik_influence_m",
+                "diffik_null_gain",
+                "diffik_at_step_period",
+                "safety_distance_m",
+            ],
+        }
+    }
+
+    /// Whether this method reads the `[method]` tunable `key` ([`MethodKind::tunables`]).
+    pub fn reads(self, key: &str) -> bool {
+        self.tunables().contains(&key)
+    }
+
     /// The name used in scenario files and tables.
     pub fn name(self) -> &'static str {
         match self {
@@ -300,22 +338,23 @@ pub fn initial_configuration(task: &Task<'_>, settings: &MethodSettings) -> Resu
     let mut first_error = None;
     for branch in Branch::ALL {
         let attempt = (|| -> Result<(f64, Start)> {
+            let place = |k: usize| move || task.path.teaching_place(k, task.teaching_points);
             let pose0 = task.path.sample(0.0).pose;
-            let psi0 = task.model.ik_best_psi(&pose0, branch, PsiSearch::default())?.psi;
-            let start = task.model.solve_clear(&pose0, psi0, branch, task.obstacles, &options)?;
+            let psi0 =
+                task.model.ik_best_psi(&pose0, branch, PsiSearch::default()).map_err(|e| e.at(place(0)))?.psi;
+            let start = task
+                .model
+                .solve_clear(&pose0, psi0, branch, task.obstacles, &options)
+                .map_err(|e| e.at(place(0)))?;
             let mut margin = task.model.limit_margin(&start.q);
             let mut psi = start.psi;
             let mut near = start.q;
             let times = task.path.teaching_times(task.teaching_points);
-            for t in &times[1..task.teaching_points] {
-                let c = task.model.solve_clear_near(
-                    &task.path.sample(*t).pose,
-                    psi,
-                    branch,
-                    task.obstacles,
-                    &options,
-                    Some(&near),
-                )?;
+            for (k, t) in times.iter().enumerate().take(task.teaching_points).skip(1) {
+                let c = task
+                    .model
+                    .solve_clear_near(&task.path.sample(*t).pose, psi, branch, task.obstacles, &options, Some(&near))
+                    .map_err(|e| e.at(place(k)))?;
                 margin = margin.min(task.model.limit_margin(&c.q));
                 (psi, near) = (c.psi, c.q);
             }

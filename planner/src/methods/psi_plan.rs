@@ -88,14 +88,11 @@ impl PsiPlan {
             if clear {
                 near = solved.expect("clear implies solved");
             } else {
-                let c = model.solve_clear_near(
-                    &pose,
-                    psi,
-                    start.branch,
-                    task.obstacles,
-                    &options,
-                    Some(&near),
-                )?;
+                let c = model
+                    .solve_clear_near(&pose, psi, start.branch, task.obstacles, &options, Some(&near))
+                    .map_err(|e| {
+                        e.at(|| format!("psi plan at {}", task.path.place(k as f64 * step_s, task.teaching_points)))
+                    })?;
                 (psi, near) = (c.psi, c.q);
             }
             required.push(psi);

@@ -1,0 +1,139 @@
+//! What each `[method]` list changed: a tunable whose values give the same results is
+//! reported as having no effect, so that no table, summary or tuner reads a tie broken by row
+//! order as a best setting.
+//!
+//! For every key given as a list and every method of the sweep that reads it
+//! (`planner::methods::MethodKind::tunables`), the method's completed runs are grouped by
+//! everything but that key (layout, step period, plant, the other tunables); the effect is the
+//! largest spread, over the groups, of the largest error, the largest error after the start,
+//! the mean error and the smallest clearance. Below [`NO_EFFECT_MM`] (the resolution of
+//! Table 5) the key has no effect on that method.
+
+use std::collections::BTreeMap;
+
+use serde_json::{Value, json};
+
+use crate::scenario::Scenario;
+use crate::sweep::RunResult;
+
+/// Spread below which the values of a tunable count as giving the same result [mm].
+pub const NO_EFFECT_MM: f64 = 0.001;
+
+/// The effect of one tunable on one method of one scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Effect {
+    /// Scenario name.
+    pub scenario: String,
+    /// Method name.
+    pub method: String,
+    /// The `[method]` key.
+    pub key: String,
+    /// Its values, as labelled.
+    pub values: Vec<String>,
+    /// Groups of runs compared (runs differing only in this key).
+    pub groups: usize,
+    /// Largest spread over the groups and metrics [mm].
+    pub spread_mm: f64,
+}
+
+impl Effect {
+    /// Whether the values gave the same results (within [`NO_EFFECT_MM`]).
+    pub fn none(&self) -> bool {
+        self.groups > 0 && self.spread_mm < NO_EFFECT_MM
+    }
+
+    /// One sentence: "`compensation_gain` (0.5, 1, 1.5) has no effect on cp-opt (every run
+    /// within 0.001 mm)" or "... changes cp by up to 0.46 mm".
+    pub fn describe(&self) -> String {
+        let what = format!("`{}` ({})", self.key, self.values.join(", "));
+        if self.none() {
+            format!(
+                "{what} has no effect on {} in {} (all {} comparisons within {NO_EFFECT_MM} mm): not a choice",
+                self.method, self.scenario, self.groups
+            )
+        } else {
+            format!("{what} changes {} in {} by up to {:.3} mm", self.method, self.scenario, self.spread_mm)
+        }
+    }
+
+    /// As JSON for `summary.json`.
+    pub fn json(&self) -> Value {
+        json!({
+            "scenario": self.scenario,
+            "method": self.method,
+            "key": self.key,
+            "values": self.values,
+            "groups": self.groups,
+            "spread_mm": self.spread_mm,
+            "effect": if self.none() { "none" } else { "changes results" },
+        })
+    }
+}
+
+/// The variant without `key` and the value of `key` in it.
+fn split_variant(variant: &str, key: &str) -> (String, Option<String>) {
+    let mut rest = Vec::new();
+    let mut value = None;
+    for kv in variant.split(',').filter(|kv| !kv.is_empty()) {
+        match kv.split_once('=') {
+            Some((k, v)) if k == key => value = Some(v.to_string()),
+            _ => rest.push(kv),
+        }
+    }
+    (rest.join(","), value)
+}
+
+/// The effect of every `[method]` list on every method of the sweep that reads it.
+pub fn effects(results: &[RunResult], scenarios: &[Scenario]) -> Vec<Effect> {
+    let mut out = Vec::new();
+    for (si, sc) in scenarios.iter().enumerate() {
+        for (key, n) in sc.file.method.given() {
+            if n < 2 {
+                continue;
+            }
+            for method in sc.methods().into_iter().filter(|m| m.reads(key)) {
+                let mut groups: BTreeMap<String, Vec<[Option<f64>; 4]>> = BTreeMap::new();
+                let mut values: Vec<String> = Vec::new();
+                for r in results.iter().filter(|r| r.plan.scenario == si && r.plan.method == method) {
+                    let Some(m) = &r.metrics else { continue };
+                    let (rest, value) = split_variant(&r.plan.variant, key);
+                    let Some(value) = value else { continue };
+                    if !values.contains(&value) {
+                        values.push(value);
+                    }
+                    let group = format!(
+                        "{}/{:?}/{}/{rest}",
+                        r.plan.layout, r.plan.step_period_s, r.plan.plant
+                    );
+                    groups.entry(group).or_default().push([
+                        Some(m.whole.err_max_mm),
+                        Some(m.whole.err_max_after_start_mm),
+                        Some(m.whole.err_mean_mm),
+                        m.whole.min_clearance_mm,
+                    ]);
+                }
+                let compared: Vec<&Vec<[Option<f64>; 4]>> = groups.values().filter(|g| g.len() > 1).collect();
+                let spread_mm = compared
+                    .iter()
+                    .flat_map(|g| {
+                        (0..4).map(move |c| {
+                            let v: Vec<f64> = g.iter().filter_map(|x| x[c]).collect();
+                            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                            if v.len() > 1 { hi - lo } else { 0.0 }
+                        })
+                    })
+                    .fold(0.0, f64::max);
+                out.push(Effect {
+                    scenario: sc.name.clone(),
+                    method: method.name().to_string(),
+                    key: key.to_string(),
+                    values,
+                    groups: compared.len(),
+                    spread_mm,
+                });
+            }
+        }
+    }
+    out
+}
