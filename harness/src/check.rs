@@ -124,13 +124,28 @@ impl Report {
             self.problems.len(),
             counts.join(", ")
         );
-        let cells = |p: &Problem| [p.file.to_string(), p.row.clone(), p.column.clone(), p.golden.clone(), p.new.clone(), p.allowed.clone()];
+        let cells = |p: &Problem| {
+            [
+                p.file.to_string(),
+                p.row.clone(),
+                p.column.clone(),
+                p.golden.clone(),
+                p.new.clone(),
+                p.allowed.clone(),
+            ]
+        };
         let header = ["file", "row", "column", "golden", "new", "allowed"];
         let widths: Vec<usize> = (0..6)
             .map(|i| self.problems.iter().map(|p| cells(p)[i].len()).max().unwrap_or(0).max(header[i].len()))
             .collect();
         let line = |c: [String; 6]| {
-            c.iter().zip(&widths).map(|(c, w)| format!("{c:<w$}")).collect::<Vec<_>>().join("  ").trim_end().to_string()
+            c.iter()
+                .zip(&widths)
+                .map(|(c, w)| format!("{c:<w$}"))
+                .collect::<Vec<_>>()
+                .join("  ")
+                .trim_end()
+                .to_string()
         };
         let _ = writeln!(report, "{}", line(header.map(String::from)));
         for p in &self.problems {
@@ -165,13 +180,13 @@ impl Report {
         let total: usize = self.compared.iter().map(|(_, r)| r.len()).sum::<usize>()
             + self.problems.iter().filter(|p| p.row.is_empty()).count();
         let failed_cases = |file: &str, rows: &[String]| {
-            rows.iter().filter(|r| self.problems.iter().any(|p| p.file == file && row_of(&p.row) == r.as_str())).count()
+            rows.iter()
+                .filter(|r| self.problems.iter().any(|p| p.file == file && row_of(&p.row) == r.as_str()))
+                .count()
         };
         let failures: usize = self.compared.iter().map(|(f, rows)| failed_cases(f, rows)).sum();
-        let _ = writeln!(
-            xml,
-            "<testsuites name=\"harness check\" tests=\"{total}\" failures=\"{failures}\">"
-        );
+        let _ =
+            writeln!(xml, "<testsuites name=\"harness check\" tests=\"{total}\" failures=\"{failures}\">");
         for (file, rows) in &self.compared {
             let _ = writeln!(
                 xml,
@@ -181,8 +196,11 @@ impl Report {
                 failed_cases(file, rows)
             );
             for r in rows {
-                let mine: Vec<&Problem> =
-                    self.problems.iter().filter(|p| p.file == *file && row_of(&p.row) == r.as_str()).collect();
+                let mine: Vec<&Problem> = self
+                    .problems
+                    .iter()
+                    .filter(|p| p.file == *file && row_of(&p.row) == r.as_str())
+                    .collect();
                 let _ = write!(xml, "    <testcase classname=\"{}\" name=\"{}\"", esc(file), esc(r));
                 if mine.is_empty() {
                     xml.push_str("/>\n");
@@ -236,10 +254,18 @@ fn num(r: &Row, c: &str) -> Option<f64> {
 /// A golden folder without `runs.csv`, or unreadable files.
 pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<Report> {
     if !golden.join("runs.csv").is_file() {
-        bail!("{} has no runs.csv: not a golden folder (make one with `harness bless OUT --golden DIR`)", golden.display());
+        bail!(
+            "{} has no runs.csv: not a golden folder (make one with `harness bless OUT --golden DIR`)",
+            golden.display()
+        );
     }
-    let mut report =
-        Report { golden: golden.to_owned(), out: out.to_owned(), tolerance: tol, compared: Vec::new(), problems: Vec::new() };
+    let mut report = Report {
+        golden: golden.to_owned(),
+        out: out.to_owned(),
+        tolerance: tol,
+        compared: Vec::new(),
+        problems: Vec::new(),
+    };
     for file in GOLDEN_FILES {
         if !golden.join(file).is_file() {
             continue;
@@ -305,7 +331,15 @@ fn grouped<'a>(rows: &'a [Row], key: &[&str]) -> BTreeMap<String, Vec<&'a Row>> 
     map
 }
 
-fn grew(file: &'static str, row: &str, col: &str, a: f64, b: f64, tol: Tolerance, problems: &mut Vec<Problem>) {
+fn grew(
+    file: &'static str,
+    row: &str,
+    col: &str,
+    a: f64,
+    b: f64,
+    tol: Tolerance,
+    problems: &mut Vec<Problem>,
+) {
     let limit = tol.limit(a);
     if b > limit {
         problems.push(Problem {
@@ -410,7 +444,9 @@ fn ranking(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Problem>
         let tied = |v: &Vec<(f64, String)>, i: usize| v[i + 1].0 <= tol.limit(v[i].0);
         let differs = a.len() == b.len()
             && a.iter().zip(&b).enumerate().any(|(i, (x, y))| {
-                x != y && !(i + 1 < golden_order.len() && tied(golden_order, i)) && !(i > 0 && tied(golden_order, i - 1))
+                x != y
+                    && !(i + 1 < golden_order.len() && tied(golden_order, i))
+                    && !(i > 0 && tied(golden_order, i - 1))
             });
         if differs {
             problems.push(Problem {
@@ -430,7 +466,9 @@ fn check_table5(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Pro
     presence("table5.csv", "row", &old_rows, &new_rows, problems);
     for (k, g) in &old_rows {
         let (Some(g), Some(n)) = (g.first(), new_rows.get(k).and_then(|n| n.first())) else { continue };
-        let status = |r: &Row| r.get("status").map(|s| s.split(':').next().unwrap_or("").to_string()).unwrap_or_default();
+        let status = |r: &Row| {
+            r.get("status").map(|s| s.split(':').next().unwrap_or("").to_string()).unwrap_or_default()
+        };
         let (gs, ns) = (status(g), status(n));
         if gs != "FAILED" && ns != gs {
             problems.push(Problem {
@@ -508,7 +546,10 @@ fn check_stats(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Prob
 /// A folder that is not a finished sweep, or I/O errors.
 pub fn bless(out: &Path, golden: &Path) -> anyhow::Result<Vec<String>> {
     if !out.join("manifest.json").is_file() || !out.join("runs.csv").is_file() {
-        bail!("{} is not a finished sweep (no manifest.json and runs.csv): run `harness sweep` first", out.display());
+        bail!(
+            "{} is not a finished sweep (no manifest.json and runs.csv): run `harness sweep` first",
+            out.display()
+        );
     }
     if same_folder(out, golden) {
         bail!("--golden {} is the sweep's own folder", golden.display());
@@ -526,7 +567,8 @@ pub fn bless(out: &Path, golden: &Path) -> anyhow::Result<Vec<String>> {
             }
             continue;
         }
-        std::fs::copy(&from, &to).with_context(|| format!("cannot copy {} to {}", from.display(), golden.display()))?;
+        std::fs::copy(&from, &to)
+            .with_context(|| format!("cannot copy {} to {}", from.display(), golden.display()))?;
         copied.push(to.display().to_string());
     }
     Ok(copied)

@@ -263,9 +263,9 @@ fn simulate(
             }
         }
         match plant {
-            Plant::Physics(sim) => {
-                sim.step().map_err(|e| anyhow::anyhow!("{}: {e}", task.path.place(t, task.teaching_points)))?
-            }
+            Plant::Physics(sim) => sim
+                .step()
+                .map_err(|e| anyhow::anyhow!("{}: {e}", task.path.place(t, task.teaching_points)))?,
             Plant::Kinematic { q, qdot, monitor, ticks } => {
                 if k % *ticks == 0 {
                     monitor.observe(&qdot_cmd);

@@ -327,7 +327,9 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<MergeOutcome> {
         let stored: Vec<StoredRun> = results
             .iter()
             .filter(|(_, j)| *j == k)
-            .map(|(r, _)| StoredRun::new(&r.plan, scenarios[r.plan.scenario].hash, &r.record, r.metrics.as_ref()))
+            .map(|(r, _)| {
+                StoredRun::new(&r.plan, scenarios[r.plan.scenario].hash, &r.record, r.metrics.as_ref())
+            })
             .collect();
         shards.push(shard_section(m, wall, resumed, &stored.iter().collect::<Vec<_>>()));
     }

@@ -174,7 +174,10 @@ impl Metrics {
     pub fn flags(&self) -> Vec<String> {
         let mut out = Vec::new();
         if let Some(first) = &self.first_limit_violation {
-            out.push(format!("joint limits left at {} recorded instants, first: {first}", self.limit_violations));
+            out.push(format!(
+                "joint limits left at {} recorded instants, first: {first}",
+                self.limit_violations
+            ));
         }
         if let Some(first) = &self.first_branch_jump {
             out.push(format!("IK branch changed {} times, first: {first}", self.branch_jumps));

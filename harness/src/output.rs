@@ -151,7 +151,12 @@ pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metric
 ///
 /// # Errors
 /// I/O errors, with the path.
-pub fn write_run(dir: &Path, identity: Value, record: &RunRecord, metrics: Option<&Metrics>) -> anyhow::Result<()> {
+pub fn write_run(
+    dir: &Path,
+    identity: Value,
+    record: &RunRecord,
+    metrics: Option<&Metrics>,
+) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let series = dir.join("series.csv");
     let file =

@@ -13,8 +13,16 @@ use std::path::Path;
 use anyhow::Context;
 
 /// Files a sweep writes at the top of its folder.
-pub const SWEEP_FILES: [&str; 8] =
-    ["runs.csv", "table5.csv", "table5.md", "stats.csv", "stats.md", "summary.json", "manifest.json", "index.html"];
+pub const SWEEP_FILES: [&str; 8] = [
+    "runs.csv",
+    "table5.csv",
+    "table5.md",
+    "stats.csv",
+    "stats.md",
+    "summary.json",
+    "manifest.json",
+    "index.html",
+];
 
 /// Folders a sweep writes, the run store and the series first.
 pub const SWEEP_DIRS: [&str; 6] = ["runs", "series", "figures", "replay", "strips", "assets"];
@@ -43,9 +51,9 @@ pub fn clear(out: &Path, keep: Option<(&BTreeSet<String>, &BTreeSet<String>)>) -
     for d in SWEEP_DIRS {
         let dir = out.join(d);
         match (keep, d) {
-            (Some((ids, _)), "runs") => prune(&dir, |name| {
-                name.strip_suffix(".json").is_some_and(|id| ids.contains(id))
-            })?,
+            (Some((ids, _)), "runs") => {
+                prune(&dir, |name| name.strip_suffix(".json").is_some_and(|id| ids.contains(id)))?
+            }
             (Some((_, series)), "series") => prune(&dir, |name| series.contains(name))?,
             _ => remove(&dir)?,
         }

@@ -254,7 +254,8 @@ fn check_tunables(
     let names = |ms: &[MethodKind]| ms.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ");
     let mut warnings = Vec::new();
     for (key, values) in section.given() {
-        let (readers, others): (Vec<MethodKind>, Vec<MethodKind>) = methods.iter().partition(|m| m.reads(key));
+        let (readers, others): (Vec<MethodKind>, Vec<MethodKind>) =
+            methods.iter().partition(|m| m.reads(key));
         if readers.is_empty() {
             let wanted: Vec<&str> =
                 MethodKind::ALL.iter().filter(|m| m.reads(key)).map(|m| m.name()).collect();
@@ -275,6 +276,23 @@ fn check_tunables(
         }
     }
     Ok(warnings)
+}
+
+/// The warning of `planner::infer::check_redundancy_joint_along` at the configurations of the
+/// teaching points of `circle` (IK at the psi farthest from the limits, first branch that
+/// reaches each).
+fn redundancy_along_path(model: &planner::Model, circle: &Circle, teaching_points: usize) -> Option<String> {
+    let search = planner::redundancy::PsiSearch { grid: 19, refine_iterations: 10 };
+    let configurations: Vec<planner::JointVector> = circle
+        .teaching_times(teaching_points)
+        .iter()
+        .take(teaching_points)
+        .filter_map(|t| {
+            let pose = circle.sample(*t).pose;
+            planner::Branch::ALL.iter().find_map(|b| model.ik_best_psi(&pose, *b, search).ok().map(|s| s.q))
+        })
+        .collect();
+    planner::infer::check_redundancy_joint_along(model, &configurations)
 }
 
 /// Motor model name in a scenario.
@@ -508,6 +526,12 @@ impl Scenario {
             );
         }
         let path_circle = circles[0].clone();
+        let mut warnings = warnings;
+        warnings.extend(model.warnings().iter().map(|w| format!("{}: {w}", at("robot", "urdf"))));
+        warnings.extend(
+            redundancy_along_path(&model, &path_circle, t.teaching_points.0[0])
+                .map(|w| format!("{}: {w}", at("robot", "urdf"))),
+        );
         // A step longer than one turn would plan past the end of the path.
         let shortest = circles.iter().map(Circle::duration_s).fold(f64::INFINITY, f64::min);
         for period in file.sweep.iter().flat_map(|s| s.step_periods_s.iter().flatten()) {

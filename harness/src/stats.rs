@@ -175,8 +175,7 @@ pub fn compute(results: &[RunResult], scenarios: &[Scenario]) -> Vec<StatsRow> {
                         })
                         .collect(),
                 );
-                let clearances =
-                    sorted(completed.iter().filter_map(|m| m.whole.min_clearance_mm).collect());
+                let clearances = sorted(completed.iter().filter_map(|m| m.whole.min_clearance_mm).collect());
                 let key = format!("{}/{family}/{plant}/{period}/{method}", sc.name);
                 let median_ci =
                     (!errors.is_empty()).then(|| bootstrap_median_interval(&errors, fnv1a(key.as_bytes())));

@@ -334,7 +334,8 @@ pub fn execute(
                         .and_then(|()| crate::run_store::write_atomic(&path, &bytes));
                     match written {
                         Ok(()) => {
-                            let stored = crate::run_store::StoredRun::new(plan, sc.hash, &record, metrics.as_ref());
+                            let stored =
+                                crate::run_store::StoredRun::new(plan, sc.hash, &record, metrics.as_ref());
                             if let Err(e) = crate::run_store::store(&options.out, &stored) {
                                 record.warnings.push(format!("run file not written: {e:#}"));
                             }

@@ -306,7 +306,8 @@ pub fn write_table5(
             for k in 0..max_segments {
                 row.push(m.segments.get(k).map_or_else(String::new, |s| fixed(s.err_max_mm, 6)));
                 if k < g.segments {
-                    let shown = m.segments.get(k).map_or_else(String::new, |s| format!("{:.3}", s.err_max_mm));
+                    let shown =
+                        m.segments.get(k).map_or_else(String::new, |s| format!("{:.3}", s.err_max_mm));
                     let _ = write!(mdrow, " {shown} |");
                 }
             }

@@ -101,10 +101,8 @@ pub fn effects(results: &[RunResult], scenarios: &[Scenario]) -> Vec<Effect> {
                     if !values.contains(&value) {
                         values.push(value);
                     }
-                    let group = format!(
-                        "{}/{:?}/{}/{rest}",
-                        r.plan.layout, r.plan.step_period_s, r.plan.plant
-                    );
+                    let group =
+                        format!("{}/{:?}/{}/{rest}", r.plan.layout, r.plan.step_period_s, r.plan.plant);
                     groups.entry(group).or_default().push([
                         Some(m.whole.err_max_mm),
                         Some(m.whole.err_max_after_start_mm),

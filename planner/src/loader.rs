@@ -172,7 +172,7 @@ fn model_from_urdf(robot: &urdf_rs::Robot, settings: &RobotSettings) -> Result<M
         resolved.link_radius_m = Some(r);
     }
     if settings.redundancy_joint.is_none() && chain.joints.len() == crate::chain::DOF {
-        let (r, why) = crate::infer::redundancy_joint(&chain, settings.planes.as_deref());
+        let (r, why) = crate::infer::redundancy_joint(&chain, &resolved)?;
         inferred.push(Inferred {
             key: "redundancy_joint",
             value: format!("{:?}", chain.joints[r].name),
@@ -181,6 +181,9 @@ fn model_from_urdf(robot: &urdf_rs::Robot, settings: &RobotSettings) -> Result<M
         resolved.redundancy_joint = Some(chain.joints[r].name.clone());
     }
     let mut model = Model::new(chain, &resolved)?;
+    if settings.redundancy_joint.is_some() {
+        warnings.extend(crate::infer::check_named_redundancy_joint(&model));
+    }
     model.inferred = inferred;
     model.warnings = warnings;
     Ok(model)

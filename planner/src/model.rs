@@ -103,7 +103,7 @@ impl Model {
                     tip: chain.tip_link.clone(),
                 })?
             }
-            None => crate::infer::redundancy_joint(&chain, settings.planes.as_deref()).0,
+            None => crate::infer::redundancy_joint(&chain, settings)?.0,
         };
         let link_radius_m = settings.link_radius_m.unwrap_or(crate::infer::DEFAULT_LINK_RADIUS_M);
         // Chains no rule covers still load, one joint per plane, with the reason kept.
@@ -177,6 +177,15 @@ impl Model {
     /// Index of the redundancy joint, whose angle is psi.
     pub fn redundancy_joint(&self) -> usize {
         self.redundancy_joint
+    }
+
+    /// The second configuration plane's roll joint (the upper-arm roll of an S-R-S arm), if
+    /// that plane has one.
+    pub fn upper_arm_roll(&self) -> Option<usize> {
+        self.planes().get(1).and_then(|p| match p.roll {
+            crate::decompose::PlaneRoll::Joint(j) => Some(j),
+            crate::decompose::PlaneRoll::FixedTwist { .. } => None,
+        })
     }
 
     /// Capsule radius around every link segment [m].

@@ -143,7 +143,11 @@ impl Circle {
         let n = teaching_points.max(2);
         let t = self.teaching_times(n)[k.min(n)];
         let share = 100.0 * t / self.duration_s().max(f64::MIN_POSITIVE);
-        format!("teaching point {} of {n} (t = {t:.3} s, segment {}, {share:.0}% of the circle)", k + 1, k.min(n - 1) + 1)
+        format!(
+            "teaching point {} of {n} (t = {t:.3} s, segment {}, {share:.0}% of the circle)",
+            k + 1,
+            k.min(n - 1) + 1
+        )
     }
 
     /// Distance from `x` to the circle (the path error, independent of time) [m].

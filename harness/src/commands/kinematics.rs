@@ -47,11 +47,40 @@ pub fn robot(model: &Model) -> Value {
             })
         })
         .collect();
+    // Every joint scored as the redundancy parameter (planner::infer::candidates), and why
+    // the one used won: inferred, or named in the settings file.
+    let scores = planner::infer::redundancy_candidates(model);
+    let candidates: Vec<Value> = scores
+        .iter()
+        .map(|c| {
+            json!({
+                "joint": c.name,
+                "parameterises": planner::infer::candidates::parameterises(c),
+                "share_of_samples_wider_than_0_5_rad": c.share,
+                "median_interval_rad": c.median_interval_rad,
+                "median_conditioning": c.median_conditioning,
+                "closed_form": c.closed_form,
+            })
+        })
+        .collect();
+    let why = model.inferred().iter().find(|i| i.key == "redundancy_joint").map_or_else(
+        || {
+            let (best, why) = planner::infer::candidates::choose(&scores, model.upper_arm_roll());
+            if best == model.redundancy_joint() {
+                format!("named in the settings file; the scores agree: {why}")
+            } else {
+                format!("named in the settings file; the scores would choose {why}")
+            }
+        },
+        |i| i.why.clone(),
+    );
     json!({
         "robot": model.name(),
         "joints": names,
         "planes": planes,
         "redundancy_joint": names[model.redundancy_joint()],
+        "redundancy_joint_why": why,
+        "redundancy_candidates": candidates,
         "tip_link": model.chain().tip_link,
         "link_radius_m": model.link_radius_m(),
         "limits": limits,

@@ -123,7 +123,9 @@ fn reference<'a>(rows: &[&'a Row], method: &str) -> Option<&'a Row> {
         "common" => ok()
             .find(|r| r["method"] == "common [via=heuristic]")
             .or_else(|| ok().find(|r| method_of(&r["method"]) == "common")),
-        "diffik-at-T" => ok().find(|r| method_of(&r["method"]) == "diffik" && r["method"].contains("control_tick_s=")),
+        "diffik-at-T" => {
+            ok().find(|r| method_of(&r["method"]) == "diffik" && r["method"].contains("control_tick_s="))
+        }
         "diffik-servo" => ok().find(|r| is_servo_diffik(&r["method"])),
         m => ok().find(|r| r["method"] == m).or_else(|| ok().find(|r| method_of(&r["method"]) == m)),
     }
@@ -134,7 +136,9 @@ fn reference<'a>(rows: &[&'a Row], method: &str) -> Option<&'a Row> {
 /// whole-circle error beside it), ties named as ties, the ratios to cp-opt, and diffik at its
 /// servo tick as a separate reference column; then the tunables without effect.
 fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
-    let mut html = String::from("<h2 id=\"summary\">Summary</h2>\n<p class=\"note\">Methods compared at the same command rate: every step period T (cp, cp-opt, common, diffik at T); resolved-rate control at its 100 Hz servo tick is the reference column. Headline: the largest error after the first second (the start from rest at full path speed is the drive's, not the method's); the whole-circle largest error in parentheses. Flagged runs (joint limits left, IK branch jumps) and failed runs are never the best.</p>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best at T</th><th>its err_max after 1 s (whole circle)</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik at T / cp-opt</th><th>diffik 100 Hz (reference)</th><th>failed</th><th>flagged</th><th>contacts</th><th>details</th></tr>\n");
+    let mut html = String::from(
+        "<h2 id=\"summary\">Summary</h2>\n<p class=\"note\">Methods compared at the same command rate: every step period T (cp, cp-opt, common, diffik at T); resolved-rate control at its 100 Hz servo tick is the reference column. Headline: the largest error after the first second (the start from rest at full path speed is the drive's, not the method's); the whole-circle largest error in parentheses. Flagged runs (joint limits left, IK branch jumps) and failed runs are never the best.</p>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best at T</th><th>its err_max after 1 s (whole circle)</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik at T / cp-opt</th><th>diffik 100 Hz (reference)</th><th>failed</th><th>flagged</th><th>contacts</th><th>details</th></tr>\n",
+    );
     let after = |r: &Row| num(r, "err_max_after_start_mm");
     let whole = |r: &Row| num(r, "err_max_mm");
     for ((sc, robot, layout, plant, period), rows) in groups {
@@ -155,7 +159,10 @@ fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
                 if methods.len() == 1 {
                     format!("{} ({} settings tie)", esc(methods[0]), many.len())
                 } else {
-                    format!("tie: {}", esc(&many.iter().map(|r| r["method"].as_str()).collect::<Vec<_>>().join(" = ")))
+                    format!(
+                        "tie: {}",
+                        esc(&many.iter().map(|r| r["method"].as_str()).collect::<Vec<_>>().join(" = "))
+                    )
                 }
             }
         };
@@ -178,7 +185,8 @@ fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
             |r| format!("{:.3} ({:.3})", after(r).unwrap_or(f64::NAN), whole(r).unwrap_or(f64::NAN)),
         );
         let failed = rows.iter().filter(|r| r.get("status").is_some_and(|s| s.starts_with("FAILED"))).count();
-        let flagged = rows.iter().filter(|r| r.get("status").is_some_and(|s| s.starts_with("flagged"))).count();
+        let flagged =
+            rows.iter().filter(|r| r.get("status").is_some_and(|s| s.starts_with("flagged"))).count();
         let contacts: f64 = rows.iter().filter_map(|r| num(r, "contacts")).sum();
         let id = anchor(&[sc, layout, plant, period]);
         let class = if failed > 0 {
@@ -209,7 +217,8 @@ fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
     if !none.is_empty() {
         html.push_str("<p class=\"note\">Tunables without effect (their values give the same results; no setting of them is better):</p>\n<ul class=\"note\">\n");
         for e in none {
-            let values: Vec<&str> = e["values"].as_array().into_iter().flatten().filter_map(|v| v.as_str()).collect();
+            let values: Vec<&str> =
+                e["values"].as_array().into_iter().flatten().filter_map(|v| v.as_str()).collect();
             let _ = writeln!(
                 html,
                 "<li><code>{}</code> ({}) on {} in {}</li>",
@@ -381,7 +390,8 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
                 }
                 let is_best = is_ok(r)
                     && !is_servo_diffik(&r["method"])
-                    && num(r, "err_max_after_start_mm").is_some_and(|v| v <= best + crate::tunables::NO_EFFECT_MM);
+                    && num(r, "err_max_after_start_mm")
+                        .is_some_and(|v| v <= best + crate::tunables::NO_EFFECT_MM);
                 let flags = r.get("status").and_then(|s| s.strip_prefix("flagged: ")).unwrap_or("-");
                 let _ = write!(
                     html,

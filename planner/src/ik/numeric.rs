@@ -145,9 +145,9 @@ impl NumericIk {
             Some(before) => axes[before].cross(&axes[s]).dot(&to_wrist),
             None => q[s].sin(),
         };
-        let elbow = self.elbow.map_or(1.0, |e| {
-            axes[e].dot(&unit(points[e] - points[s]).cross(&unit(points[w] - points[e])))
-        });
+        let elbow = self
+            .elbow
+            .map_or(1.0, |e| axes[e].dot(&unit(points[e] - points[s]).cross(&unit(points[w] - points[e]))));
         let wrist =
             if w >= 1 && w + 1 < DOF { axes[w].dot(&axes[w - 1].cross(&axes[w + 1])) } else { q[w].sin() };
         shoulder.abs().min(elbow.abs()).min(wrist.abs())

@@ -35,7 +35,14 @@ impl Common {
         for (k, t) in times.iter().enumerate().take(n_points).skip(1) {
             let near = knots_q.last().copied();
             let c = model
-                .solve_clear_near(&task.path.sample(*t).pose, psi, start.branch, task.obstacles, &options, near.as_ref())
+                .solve_clear_near(
+                    &task.path.sample(*t).pose,
+                    psi,
+                    start.branch,
+                    task.obstacles,
+                    &options,
+                    near.as_ref(),
+                )
                 .map_err(|e| e.at(|| task.path.teaching_place(k, n_points)))?;
             psi = c.psi;
             let prev = knots_q.last().expect("not empty");

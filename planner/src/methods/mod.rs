@@ -60,7 +60,9 @@ impl MethodKind {
     /// tunables as "no effect").
     pub fn tunables(self) -> &'static [&'static str] {
         match self {
-            MethodKind::Common => &["control_tick_s", "polynomial_degree", "via", "kp_per_s", "safety_distance_m"],
+            MethodKind::Common => {
+                &["control_tick_s", "polynomial_degree", "via", "kp_per_s", "safety_distance_m"]
+            }
             MethodKind::Cp => &["compensation_gain", "acceleration_adjustment", "safety_distance_m"],
             MethodKind::CpOpt => &[
                 "compensation_gain",
@@ -353,7 +355,14 @@ pub fn initial_configuration(task: &Task<'_>, settings: &MethodSettings) -> Resu
             for (k, t) in times.iter().enumerate().take(task.teaching_points).skip(1) {
                 let c = task
                     .model
-                    .solve_clear_near(&task.path.sample(*t).pose, psi, branch, task.obstacles, &options, Some(&near))
+                    .solve_clear_near(
+                        &task.path.sample(*t).pose,
+                        psi,
+                        branch,
+                        task.obstacles,
+                        &options,
+                        Some(&near),
+                    )
                     .map_err(|e| e.at(place(k)))?;
                 margin = margin.min(task.model.limit_margin(&c.q));
                 (psi, near) = (c.psi, c.q);

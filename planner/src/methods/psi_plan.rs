@@ -91,7 +91,12 @@ impl PsiPlan {
                 let c = model
                     .solve_clear_near(&pose, psi, start.branch, task.obstacles, &options, Some(&near))
                     .map_err(|e| {
-                        e.at(|| format!("psi plan at {}", task.path.place(k as f64 * step_s, task.teaching_points)))
+                        e.at(|| {
+                            format!(
+                                "psi plan at {}",
+                                task.path.place(k as f64 * step_s, task.teaching_points)
+                            )
+                        })
                     })?;
                 (psi, near) = (c.psi, c.q);
             }
