@@ -353,6 +353,20 @@ fn grew(
     }
 }
 
+/// A contact where the golden row had none.
+fn new_contacts(file: &'static str, row: &str, g: &Row, n: &Row, problems: &mut Vec<Problem>) {
+    if num(g, "contacts") == Some(0.0) && num(n, "contacts").is_some_and(|c| c > 0.0) {
+        problems.push(Problem {
+            file,
+            row: row.to_string(),
+            column: "contacts".into(),
+            golden: "0".into(),
+            new: n["contacts"].clone(),
+            allowed: "0".into(),
+        });
+    }
+}
+
 /// `ok` unless the run failed or was flagged (older golden files have no `status`: a run
 /// without an error reads as `ok`).
 fn run_status(r: &Row) -> String {
@@ -398,16 +412,7 @@ fn check_runs(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Probl
                     grew("runs.csv", &row, col, a, b, tol, problems);
                 }
             }
-            if num(g, "contacts") == Some(0.0) && num(n, "contacts").is_some_and(|c| c > 0.0) {
-                problems.push(Problem {
-                    file: "runs.csv",
-                    row,
-                    column: "contacts".into(),
-                    golden: "0".into(),
-                    new: n["contacts"].clone(),
-                    allowed: "0".into(),
-                });
-            }
+            new_contacts("runs.csv", &row, g, n, problems);
         }
     }
     ranking(old, new, tol, problems);
@@ -488,16 +493,7 @@ fn check_table5(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Pro
                 grew("table5.csv", k, col, a, b, tol, problems);
             }
         }
-        if num(g, "contacts") == Some(0.0) && num(n, "contacts").is_some_and(|c| c > 0.0) {
-            problems.push(Problem {
-                file: "table5.csv",
-                row: k.clone(),
-                column: "contacts".into(),
-                golden: "0".into(),
-                new: n["contacts"].clone(),
-                allowed: "0".into(),
-            });
-        }
+        new_contacts("table5.csv", k, g, n, problems);
     }
     old_rows.into_keys().collect()
 }
@@ -524,16 +520,7 @@ fn check_stats(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Prob
                 allowed: format!(">= {a}"),
             });
         }
-        if num(g, "contacts") == Some(0.0) && num(n, "contacts").is_some_and(|c| c > 0.0) {
-            problems.push(Problem {
-                file: "stats.csv",
-                row: k.clone(),
-                column: "contacts".into(),
-                golden: "0".into(),
-                new: n["contacts"].clone(),
-                allowed: "0".into(),
-            });
-        }
+        new_contacts("stats.csv", k, g, n, problems);
     }
     old_rows.into_keys().collect()
 }

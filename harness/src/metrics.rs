@@ -77,7 +77,7 @@ pub struct Metrics {
     pub limit_violations: usize,
     /// The first of them: joint, value, limit, time, segment and share of the circle.
     pub first_limit_violation: Option<String>,
-    /// Recorded instants at which the arm's IK branch (`planner::Model::branch_at`: the
+    /// Checked instants (every [`BRANCH_EVERY`]-th recorded one) at which the arm's IK branch (`planner::Model::branch_at`: the
     /// closed form's solution that the configuration is, or the sign pattern of shoulder,
     /// elbow and wrist for the numerical IK) differs from the last determined one: the arm
     /// switched posture, which the methods never ask for (they keep the start's branch).
@@ -198,8 +198,10 @@ fn branch_jumps(
     let mut held: Option<planner::Branch> = None;
     let mut jumps = 0;
     let mut first = None;
-    for x in samples {
-        let Some(b) = model.branch_at(&x.q, BRANCH_MARGIN) else { continue };
+    // Every `BRANCH_EVERY`-th instant: a posture change cannot come and go between two of
+    // them without joint speeds the other columns show.
+    for x in samples.iter().step_by(BRANCH_EVERY) {
+        let Some(b) = model.branch_near(&x.q, BRANCH_MARGIN, held) else { continue };
         if let Some(h) = held
             && h != b
         {
@@ -210,6 +212,9 @@ fn branch_jumps(
     }
     (jumps, first)
 }
+
+/// Recorded instants between two branch checks (50 ms at the default recording tick).
+pub const BRANCH_EVERY: usize = 5;
 
 /// How clearly inside a branch a configuration of an arm on the numerical IK must be for its
 /// branch to count (the normalised sign quantities of `planner::Model::branch_of_clear`).

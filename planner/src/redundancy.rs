@@ -319,19 +319,51 @@ impl Model {
     /// away; with the numerical solver: [`Model::branch_of`] when every sign quantity is at
     /// least `margin` from zero ([`Model::branch_of_clear`]).
     pub fn branch_at(&self, q: &JointVector, margin: f64) -> Option<Branch> {
+        self.branch_near(q, margin, None)
+    }
+
+    /// [`Model::branch_at`] when `q` is expected on `hint` (the branch of the previous instant):
+    /// with the closed form, that branch alone is solved first and, when its solution is `q`,
+    /// it is the answer (the common case, an eighth of the work).
+    pub fn branch_near(&self, q: &JointVector, margin: f64, hint: Option<Branch>) -> Option<Branch> {
         if self.use_numeric || self.ik.is_err() {
             return self.branch_of_clear(q, margin);
         }
-        let pose = self.fk(q);
+        // The closed form's own chain (its idealised FK), so that the branch's raw solution is
+        // `q` to rounding error without the exact-chain corrections: this runs at every
+        // recorded instant of a run.
+        let solver = self.ik.as_ref().ok()?;
+        let pose = solver.fk_ideal(&crate::math::sin_cos_table(q));
         let distance = |s: &JointVector| {
             (0..crate::chain::DOF).map(|i| crate::math::wrap_pi(s[i] - q[i]).abs()).fold(0.0, f64::max)
         };
-        let mut found: Vec<(f64, Branch)> = self
-            .ik_branches(&pose, q[self.redundancy_joint])
-            .ok()?
-            .into_iter()
-            .filter_map(|(b, r)| r.ok().map(|s| (distance(&s), b)))
-            .collect();
+        if let Some(h) = hint {
+            let mut same = false;
+            solver.solve(
+                self.joints(),
+                &pose,
+                q[self.redundancy_joint],
+                |b| b == h,
+                |_, r| {
+                    same = r.is_ok_and(|raw| distance(&raw.q) < 1e-5);
+                },
+            );
+            if same {
+                return Some(h);
+            }
+        }
+        let mut found: Vec<(f64, Branch)> = Vec::with_capacity(8);
+        solver.solve(
+            self.joints(),
+            &pose,
+            q[self.redundancy_joint],
+            |_| true,
+            |b, r| {
+                if let Ok(raw) = r {
+                    found.push((distance(&raw.q), b));
+                }
+            },
+        );
         found.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (d1, b1) = *found.first()?;
         let separated = found.get(1).is_none_or(|(d2, _)| *d2 > 1e-3);
