@@ -1,8 +1,19 @@
-//! The harness library: where the planner and the simulator meet.
+//! The harness library: where the planner and the simulator meet, in wings that call only
+//! downward, `commands` -> `report` -> `sweep` -> `run` -> `scenario`:
 //!
-//! Does: the command implementations behind the `harness` binary (robot inspection and
-//! kinematics on the command line for now; scenarios, the closed loop, sweeps, tables and
-//! figures as the issues land). Does not: kinematics or physics of its own (`planner`, `sim`).
+//! - [`scenario`]: the scenario file (schema, axes, fixed and generated obstacle layouts, the
+//!   classification of generated ones);
+//! - [`run`]: one run, a method and a plant in the closed loop for one turn, its metrics, its
+//!   time series (written and read back);
+//! - [`sweep`]: the plan (expansion, filters, run ids), its execution, shards, the crash-safe
+//!   store and resume, manifests and provenance, the merge of shard folders, the output folder;
+//! - [`report`]: runs.csv and Table 5, summary.json, statistics over layout families, the
+//!   effect of tunable lists, figures, index.html, replays and strips, the golden check;
+//! - [`commands`]: one thin module per subcommand of the `harness` binary (whose `main.rs` only
+//!   parses the command line).
+//!
+//! `harness/tests/architecture.rs` fails when an import goes up a wing or two files import
+//! each other. Does not: kinematics or physics of its own (`planner`, `sim`).
 //!
 //! Dependencies and why: `planner` (the method), `sim` (the physics), `serde`/`serde_json`
 //! (JSON output), `toml` (scenario files), `csv` (tables and time series), `nalgebra` (poses
@@ -13,20 +24,8 @@
 
 #![deny(missing_docs)]
 
-pub mod check;
-pub mod closed_loop;
 pub mod commands;
-pub mod layouts;
-pub mod merge;
-pub mod metrics;
-pub mod output;
-pub mod output_dir;
-pub mod plot;
 pub mod report;
-pub mod run_store;
+pub mod run;
 pub mod scenario;
-pub mod shard;
-pub mod stats;
 pub mod sweep;
-pub mod tables;
-pub mod tunables;

@@ -4,7 +4,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use harness::commands::{self, kinematics};
+use harness::commands;
+use harness::sweep::runner::SweepArgs;
+use harness::sweep::shard::Shard;
 
 /// Simulation-in-the-loop evaluation of configuration-plane trajectory planning.
 #[derive(Debug, Parser)]
@@ -86,7 +88,7 @@ enum Command {
     Run {
         /// Scenario file (TOML).
         scenario: PathBuf,
-        /// `common`, `cp` or `cp-opt`.
+        /// `common`, `cp`, `cp-opt` or `diffik`.
         #[arg(long)]
         method: planner::methods::MethodKind,
         /// Obstacle layout name from the scenario.
@@ -121,7 +123,7 @@ enum Command {
         #[arg(long)]
         jobs: Option<usize>,
         /// Only runs matching key=pattern,... (keys: scenario, robot, layout, method,
-        /// step_period_s, variant, mode; `*` in patterns).
+        /// step_period_s, variant, mode, plant; `*` in patterns); matching none is an error.
         #[arg(long)]
         filter: Option<String>,
         /// Exit with 0 even when runs failed (their rows say why). Without it a failed run
@@ -138,7 +140,7 @@ enum Command {
         /// Run only shard K of N (`--shard 2/3`): a deterministic part of the run list,
         /// balanced by expected cost; merge the shards' folders with `harness merge`.
         #[arg(long)]
-        shard: Option<harness::shard::Shard>,
+        shard: Option<Shard>,
         /// Skip the runs already complete in the output folder (same scenario file, same
         /// harness version); run the others and rewrite the tables.
         #[arg(long)]
@@ -249,112 +251,52 @@ enum Output {
 
 /// Exit codes (ripgrep's): 0 success, 1 the computation found no answer or a check failed,
 /// 2 bad input or I/O.
-fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
+fn run(cli: Cli) -> Result<Output, commands::Failure> {
     let input = |e: anyhow::Error| (2, e);
     match cli.command {
-        Command::Plot { out } => {
-            harness::output_dir::clear_report(&out).map_err(input)?;
-            let n = harness::plot::plot(&out).map_err(input)?;
-            Ok(Output::Text(format!("{n} figure files and {}", out.join("index.html").display())))
-        }
+        Command::Plot { out } => commands::plot::plot(&out).map(Output::Text),
         Command::Layouts { scenario } => {
             commands::layouts::layouts(&scenario).map(Output::Json).map_err(input)
         }
         Command::Merge { shards, out, plot, allow_failures } => {
-            let o = harness::merge::merge(&shards, &out).map_err(|e| (1, e))?;
-            let mut text = harness::merge::describe(&o, &out);
-            if plot {
-                let n = harness::plot::plot(&out).map_err(input)?;
-                text.push_str(&format!("; {n} figure files and {}", out.join("index.html").display()));
-            }
-            if o.failed > 0 && !allow_failures {
-                return Err((1, anyhow::anyhow!("{text}; runs failed (--allow-failures exits 0)")));
-            }
-            Ok(Output::Text(text))
+            commands::merge::merge(&shards, &out, plot, allow_failures).map(Output::Text)
         }
         Command::Sweep { target, out, jobs, filter, allow_failures, quiet, plot, shard, resume, list } => {
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let args = commands::sweep::SweepArgs {
+            let args = SweepArgs {
                 target,
-                out: out.clone(),
+                out,
                 jobs,
                 filter,
                 progress: !quiet,
-                shard: shard.unwrap_or(harness::shard::Shard::WHOLE),
+                shard: shard.unwrap_or(Shard::WHOLE),
                 resume,
             };
             if list {
-                return commands::sweep::list(&args).map(Output::Text).map_err(input);
+                return commands::sweep::list(&args).map(Output::Text);
             }
-            let o = commands::sweep::sweep(&args).map_err(input)?;
-            let figures = if plot {
-                let n = harness::plot::plot(&out).map_err(input)?;
-                format!("; {n} figure files and {}", out.join("index.html").display())
-            } else {
-                String::new()
-            };
-            let resumed = if o.resumed > 0 { format!(" ({} resumed)", o.resumed) } else { String::new() };
-            let text = format!(
-                "{} runs{resumed}, {} failed, {} scenario files skipped{} in {:.1} s with {jobs} jobs; tables in {}{figures}",
-                o.runs,
-                o.failed_runs,
-                o.failed_scenarios,
-                if o.interrupted { " (interrupted)" } else { "" },
-                o.wall_time_s,
-                out.join("table5.md").display(),
-            );
-            if o.failed_scenarios > 0 {
-                return Err((2, anyhow::anyhow!("{text}; scenario files were refused (see above)")));
-            }
-            if o.interrupted {
-                return Err((1, anyhow::anyhow!("{text}; interrupted: resume with --resume")));
-            }
-            if o.failed_runs > 0 && !allow_failures {
-                return Err((
-                    1,
-                    anyhow::anyhow!("{text}; runs failed (their rows say why; --allow-failures exits 0)"),
-                ));
-            }
-            Ok(Output::Text(text))
+            commands::sweep::sweep(&args, plot, allow_failures).map(Output::Text)
         }
         Command::Check { out, golden, rel_tol, abs_tol_mm, json, junit } => {
-            let tol = harness::check::Tolerance { rel: rel_tol, abs_mm: abs_tol_mm };
-            let report = harness::check::check(&out, &golden, tol).map_err(input)?;
-            if let Some(path) = json {
-                let text = serde_json::to_string_pretty(&report.json()).map_err(|e| input(e.into()))? + "\n";
-                std::fs::write(&path, text)
-                    .map_err(|e| input(anyhow::anyhow!("cannot write {}: {e}", path.display())))?;
-            }
-            if let Some(path) = junit {
-                std::fs::write(&path, report.junit())
-                    .map_err(|e| input(anyhow::anyhow!("cannot write {}: {e}", path.display())))?;
-            }
-            let text = report.text();
-            if report.passed() {
-                Ok(Output::Text(text.trim_end().to_string()))
-            } else {
-                Err((1, anyhow::anyhow!("{}", text.trim_end())))
-            }
+            let tol = harness::report::check::Tolerance { rel: rel_tol, abs_mm: abs_tol_mm };
+            commands::check::check(&out, &golden, tol, json.as_ref(), junit.as_ref()).map(Output::Text)
         }
-        Command::Bless { out, golden } => {
-            let copied = harness::check::bless(&out, &golden).map_err(input)?;
-            Ok(Output::Text(format!("blessed: {}", copied.join(", "))))
-        }
+        Command::Bless { out, golden } => commands::check::bless(&out, &golden).map(Output::Text),
         Command::Robot { robot, write_settings } => {
             let model = commands::load_robot(&robot).map_err(input)?;
             if write_settings {
-                let path = kinematics::write_settings(&robot, &model).map_err(input)?;
+                let path = commands::robot::write_settings(&robot, &model).map_err(input)?;
                 eprintln!("wrote {}", path.display());
             }
-            Ok(Output::Json(kinematics::robot(&model)))
+            Ok(Output::Json(commands::robot::robot(&model)))
         }
-        Command::Fk { robot, q } => {
-            kinematics::fk(&commands::load_robot(&robot).map_err(input)?, &q).map(Output::Json).map_err(input)
-        }
+        Command::Fk { robot, q } => commands::fk::fk(&commands::load_robot(&robot).map_err(input)?, &q)
+            .map(Output::Json)
+            .map_err(input),
         Command::Ik { robot, position, rotation, psi, all } => {
             let model = commands::load_robot(&robot).map_err(input)?;
-            let pose = kinematics::pose_from_args(&position, &rotation).map_err(input)?;
-            kinematics::ik(&model, &pose, psi, all).map(Output::Json).map_err(|e| (1, e))
+            let pose = commands::args::pose_from_args(&position, &rotation).map_err(input)?;
+            commands::ik::ik(&model, &pose, psi, all).map(Output::Json).map_err(|e| (1, e))
         }
         Command::Run { scenario, method, layout, step_period, via, mode, drive, out } => {
             commands::run::run(&commands::run::RunArgs {
@@ -391,7 +333,7 @@ fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
             };
             if passive {
                 let joints = |flag: &str, v: Option<Vec<f64>>, default: planner::JointVector| match v {
-                    Some(v) => kinematics::joint_vector(flag, &v),
+                    Some(v) => commands::args::joint_vector(flag, &v),
                     None => Ok(default),
                 };
                 let args = commands::simcheck::PassiveArgs {
@@ -407,13 +349,13 @@ fn run(cli: Cli) -> Result<Output, (u8, anyhow::Error)> {
         }
         Command::Clear { robot, obstacles, position, rotation, psi_prev, branch, safety_distance_m } => {
             let model = commands::load_robot(&robot).map_err(input)?;
-            let obstacles = kinematics::read_obstacles(&obstacles).map_err(input)?;
-            let pose = kinematics::pose_from_args(&position, &rotation).map_err(input)?;
+            let obstacles = commands::args::read_obstacles(&obstacles).map_err(input)?;
+            let pose = commands::args::pose_from_args(&position, &rotation).map_err(input)?;
             let options = planner::clearance::ClearanceOptions {
                 safety_distance_m,
                 ..planner::clearance::ClearanceOptions::default()
             };
-            kinematics::clear(&model, &pose, &obstacles, psi_prev, branch, &options)
+            commands::clear::clear(&model, &pose, &obstacles, psi_prev, branch, &options)
                 .map(Output::Json)
                 .map_err(|e| (1, e))
         }

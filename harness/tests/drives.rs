@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use harness::closed_loop::{self, Mode, RunRecord, RunSpec};
-use harness::metrics::Metrics;
+use harness::run::closed_loop::{self, Mode, RunRecord, RunSpec};
+use harness::run::metrics::Metrics;
 use harness::scenario::Scenario;
 use planner::methods::{MethodKind, MethodSettings};
 use sim::{DriveKind, SimParams};

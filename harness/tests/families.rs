@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 
 use common::{harness, repo as root};
 
-use harness::layouts::{Class, classify};
 use harness::scenario::Scenario;
+use harness::scenario::classify::{Class, classify};
 use planner::methods::{MethodSettings, Task};
 use planner::obstacles::BoxSpec;
 

@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
-use harness::plot::{GroupData, Series, draw_error, render};
+use harness::report::run_figures::{GroupData, draw_error};
+use harness::report::style::render;
+use harness::run::series::Series;
 use nalgebra::Vector3;
 
 fn temp(name: &str) -> PathBuf {
@@ -69,10 +71,11 @@ fn plot_draws_every_run_of_a_sweep_and_an_index_page() {
         .replace("step_periods_s = [0.75]", "step_periods_s = [0.75, 0.25]\nmodes = [\"kinematic\"]");
     std::fs::write(dir.join("s.toml"), text).unwrap();
     let out = dir.join("out");
-    let args = harness::commands::sweep::SweepArgs::new(dir.join("s.toml"), out.clone(), 2);
-    let outcome = harness::commands::sweep::sweep(&args).unwrap();
+    let args = harness::sweep::runner::SweepArgs::new(dir.join("s.toml"), out.clone(), 2);
+    let (outcome, finished) = harness::sweep::runner::sweep(&args).unwrap();
     assert_eq!(outcome.failed_runs, 0);
-    let n = harness::plot::plot(&out).unwrap();
+    harness::report::write_outputs(&out, &finished).unwrap();
+    let n = harness::report::figures::plot(&out).unwrap();
     assert!(n > 0);
     for layout in ["none", "frame"] {
         for tag in ["T0.75", "T0.25"] {

@@ -12,8 +12,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use harness::closed_loop::{self, Mode, RunSpec};
-use harness::metrics::Metrics;
+use harness::run::closed_loop::{self, Mode, RunSpec};
+use harness::run::metrics::Metrics;
 use harness::scenario::Scenario;
 use planner::methods::{MethodKind, MethodSettings};
 

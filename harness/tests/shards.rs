@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use harness::scenario::Scenario;
-use harness::shard::{self, Shard};
-use harness::sweep::{self, Filter};
+use harness::sweep::plan::{self as sweep, Filter};
+use harness::sweep::shard::{self, Shard};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")

@@ -174,7 +174,7 @@ fn a_run_that_leaves_its_joint_limits_is_flagged_in_every_table_and_the_report()
 /// Before: nothing looked at the IK branch of the recorded configurations.
 #[test]
 fn a_change_of_ik_branch_is_counted_with_its_time() {
-    use harness::closed_loop::{RunRecord, Sample};
+    use harness::run::closed_loop::{RunRecord, Sample};
     let sc = harness::scenario::Scenario::load(&repo().join("scenarios/iiwa.toml")).unwrap();
     let model = &sc.model;
     let task = sc.task("none").unwrap();
@@ -200,12 +200,12 @@ fn a_change_of_ik_branch_is_counted_with_its_time() {
     };
     let samples = (0..20).map(|k| sample(k as f64, if k < 10 { q } else { other })).collect();
     let record = RunRecord { samples, completed: true, ..RunRecord::default() };
-    let m = harness::metrics::Metrics::of(&record, &task).unwrap();
+    let m = harness::run::metrics::Metrics::of(&record, &task).unwrap();
     assert_eq!(m.branch_jumps, 1);
     let first = m.first_branch_jump.unwrap();
     assert!(first.contains(&format!("{here} to {flipped} at t = 10.000 s, segment 2")), "{first}");
     assert_eq!(
-        harness::output::status(Some(&harness::metrics::Metrics::of(&record, &task).unwrap())),
+        harness::run::summary::status(Some(&harness::run::metrics::Metrics::of(&record, &task).unwrap())),
         "flagged"
     );
 }

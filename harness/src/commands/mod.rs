@@ -1,7 +1,17 @@
-//! One module per `harness` subcommand family; each returns a JSON value for stdout.
+//! One thin module per `harness` subcommand, each calling the wings below it (`crate::report`,
+//! `crate::sweep`, `crate::run`, `crate::scenario`) and returning what the command prints (a
+//! JSON value or a line of text) or a [`Failure`] with its exit code. Does not: parse the
+//! command line (`main.rs` does, and prints) or hold the logic of a wing.
 
-pub mod kinematics;
+pub mod args;
+pub mod check;
+pub mod clear;
+pub mod fk;
+pub mod ik;
 pub mod layouts;
+pub mod merge;
+pub mod plot;
+pub mod robot;
 pub mod run;
 pub mod simcheck;
 pub mod sweep;
@@ -9,6 +19,10 @@ pub mod sweep;
 use std::path::Path;
 
 use anyhow::Context;
+
+/// A command that did not succeed: the exit code (ripgrep's: 1 the computation found no
+/// answer or a check failed, 2 bad input or I/O) and the message.
+pub type Failure = (u8, anyhow::Error);
 
 /// Loads the robot at `urdf` with the settings file beside it, with the path in the error.
 ///

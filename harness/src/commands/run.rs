@@ -6,9 +6,10 @@ use anyhow::anyhow;
 use planner::methods::{MethodKind, ViaRule};
 use serde_json::{Value, json};
 
-use crate::closed_loop::{self, Mode, RunSpec};
-use crate::metrics::Metrics;
-use crate::output;
+use crate::run::closed_loop::{self, RunSpec};
+use crate::run::metrics::Metrics;
+use crate::run::summary as output;
+use crate::scenario::Mode;
 use crate::scenario::Scenario;
 
 /// Parses a mode name.
@@ -94,7 +95,7 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         "step_period_s": step_period,
         "via": settings.via.name(),
         "mode": mode.name(),
-        "plant": crate::sweep::plant_name(mode, sim.drive),
+        "plant": crate::sweep::plan::plant_name(mode, sim.drive),
     });
     output::write_run(out, identity.clone(), &record, metrics.as_ref()).map_err(input)?;
     let summary = output::summary_json(identity, &record, metrics.as_ref());

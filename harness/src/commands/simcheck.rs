@@ -128,7 +128,7 @@ pub fn passive(model: &Model, args: &PassiveArgs) -> anyhow::Result<Value> {
         header.extend(sim.joint_names().iter().cloned());
         w.write_record(&header)?;
         for (t, q) in &rows {
-            let mut row = vec![crate::output::fixed(*t, 6)];
+            let mut row = vec![crate::run::series::fixed(*t, 6)];
             row.extend(q.iter().map(|v| format!("{v:.12e}")));
             w.write_record(&row)?;
         }

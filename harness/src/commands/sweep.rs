@@ -1,246 +1,54 @@
-//! `harness sweep`: every scenario of a folder (or one file), every run (or one shard of
-//! them), the tables; `--list` and `--resume`.
+//! `harness sweep`: the sweep (`crate::sweep::runner`), its tables (`crate::report`), the
+//! figures with `--plot`, and the exit status (1 when a run failed, unless
+//! `--allow-failures`, or the sweep was interrupted; 2 when a scenario file was refused).
 
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use anyhow::anyhow;
 
-use anyhow::{Context, bail};
-use serde_json::Value;
+use super::Failure;
+use crate::sweep::runner::{self, SweepArgs};
 
-use crate::merge::{Manifest, Provenance, scenario_entries, shard_section};
-use crate::run_store::{self, HARNESS_VERSION, StoredRun};
-use crate::scenario::Scenario;
-use crate::shard::{self, Shard};
-use crate::sweep::{self, ExecuteOptions, Filter, RunPlan};
-use crate::tables;
-
-/// What `harness sweep` was asked to do.
-#[derive(Clone, Debug)]
-pub struct SweepArgs {
-    /// Scenario file or folder.
-    pub target: PathBuf,
-    /// Output folder.
-    pub out: PathBuf,
-    /// Worker threads.
-    pub jobs: usize,
-    /// Run filter (`key=pattern,...`).
-    pub filter: Option<String>,
-    /// Show the progress bar.
-    pub progress: bool,
-    /// The shard to run (`Shard::WHOLE` for all).
-    pub shard: Shard,
-    /// Skip the runs already complete in `out`.
-    pub resume: bool,
-}
-
-impl SweepArgs {
-    /// A whole, fresh sweep of `target` into `out`.
-    pub fn new(target: PathBuf, out: PathBuf, jobs: usize) -> Self {
-        Self { target, out, jobs, filter: None, progress: false, shard: Shard::WHOLE, resume: false }
-    }
-}
-
-/// The outcome: counts for the exit code and the final message.
-#[derive(Clone, Debug)]
-pub struct SweepOutcome {
-    /// Runs in this shard (done, resumed, failed or interrupted).
-    pub runs: usize,
-    /// Runs taken from a previous, killed or finished, sweep in the same folder (`--resume`).
-    pub resumed: usize,
-    /// Runs that failed.
-    pub failed_runs: usize,
-    /// Scenario files that could not be loaded (their messages were printed).
-    pub failed_scenarios: usize,
-    /// Whether Ctrl-C stopped the sweep early.
-    pub interrupted: bool,
-    /// Wall time [s].
-    pub wall_time_s: f64,
-}
-
-struct Loaded {
-    scenarios: Vec<Scenario>,
-    scenario_errors: Vec<String>,
-    all: Vec<RunPlan>,
-}
-
-fn load(args: &SweepArgs, report: bool) -> anyhow::Result<Loaded> {
-    let filter = match &args.filter {
-        Some(f) => Filter::parse(f)?,
-        None => Filter::default(),
-    };
-    let files = sweep::scenario_files(&args.target)?;
-    let mut scenarios = Vec::new();
-    let mut scenario_errors = Vec::new();
-    for f in &files {
-        match Scenario::load(f) {
-            Ok(s) => {
-                if report {
-                    for w in &s.warnings {
-                        eprintln!("harness: warning: {w}");
-                    }
-                }
-                scenarios.push(s);
-            }
-            Err(e) => {
-                let message = format!("{e:#}").replace('\n', " ");
-                if report {
-                    eprintln!("harness: scenario skipped: {message}");
-                }
-                scenario_errors.push(message);
-            }
-        }
-    }
-    let all = sweep::expand(&scenarios, &filter);
-    if all.is_empty() {
-        // Nothing to run is an error, not an empty success, and the folder is left as it was.
-        if scenarios.is_empty() {
-            bail!(
-                "no runs: none of the {} scenario files in {} loaded ({} refused)",
-                files.len(),
-                args.target.display(),
-                scenario_errors.len()
-            );
-        }
-        let unfiltered = sweep::expand(&scenarios, &Filter::default()).len();
-        match &args.filter {
-            Some(f) => bail!(
-                "--filter {f:?} matches none of the {unfiltered} runs of {}; nothing was run or written",
-                args.target.display()
-            ),
-            None => bail!("the scenarios of {} expand to no runs", args.target.display()),
-        }
-    }
-    Ok(Loaded { scenarios, scenario_errors, all })
-}
-
-/// `--list`: the run ids and keys of the sweep (or of its shard) and their count, without
-/// running anything.
+/// `--list`: the run ids (of the shard) and their count.
 ///
 /// # Errors
-/// No scenario files or a bad filter.
-pub fn list(args: &SweepArgs) -> anyhow::Result<String> {
-    let l = load(args, true)?;
-    let total = l.all.len();
-    let mine = shard::select(l.all, &l.scenarios, args.shard);
-    let mut text: String = mine.iter().map(|p| format!("{} {}\n", p.id, p.key)).collect();
-    if args.shard == Shard::WHOLE {
-        text.push_str(&format!("{total} runs"));
+/// Exit 2: no scenario files, a bad filter, a plan without runs.
+pub fn list(args: &SweepArgs) -> Result<String, Failure> {
+    runner::list(args).map_err(|e| (2, e))
+}
+
+/// Runs the sweep, writes its tables (and figures with `plot`), and returns the final line.
+///
+/// # Errors
+/// Exit 2 for bad input or refused scenario files, 1 for failed runs (without
+/// `allow_failures`) or an interruption; every output is written first.
+pub fn sweep(args: &SweepArgs, plot: bool, allow_failures: bool) -> Result<String, Failure> {
+    let input = |e: anyhow::Error| (2, e);
+    let (o, finished) = runner::sweep(args).map_err(input)?;
+    crate::report::write_outputs(&args.out, &finished).map_err(input)?;
+    let figures = if plot {
+        let n = crate::report::figures::plot(&args.out).map_err(input)?;
+        format!("; {n} figure files and {}", args.out.join("index.html").display())
     } else {
-        text.push_str(&format!("{} runs in shard {} of {total} runs", mine.len(), args.shard));
+        String::new()
+    };
+    let resumed = if o.resumed > 0 { format!(" ({} resumed)", o.resumed) } else { String::new() };
+    let text = format!(
+        "{} runs{resumed}, {} failed, {} scenario files skipped{} in {:.1} s with {} jobs; tables in {}{figures}",
+        o.runs,
+        o.failed_runs,
+        o.failed_scenarios,
+        if o.interrupted { " (interrupted)" } else { "" },
+        o.wall_time_s,
+        args.jobs,
+        args.out.join("table5.md").display(),
+    );
+    if o.failed_scenarios > 0 {
+        return Err((2, anyhow!("{text}; scenario files were refused (see above)")));
+    }
+    if o.interrupted {
+        return Err((1, anyhow!("{text}; interrupted: resume with --resume")));
+    }
+    if o.failed_runs > 0 && !allow_failures {
+        return Err((1, anyhow!("{text}; runs failed (their rows say why; --allow-failures exits 0)")));
     }
     Ok(text)
-}
-
-/// Loads, expands, runs (this shard's runs, skipping those complete in `out` with
-/// `resume`) and writes `manifest.json` (first), `runs/`, `series/`, `runs.csv`, `table5.csv`,
-/// `table5.md` and `summary.json` into `args.out`. A scenario that does not load, and a run
-/// that fails, are reported and the rest still runs.
-///
-/// # Errors
-/// No scenario files, a bad filter, or unwritable outputs.
-pub fn sweep(args: &SweepArgs) -> anyhow::Result<SweepOutcome> {
-    let started = Instant::now();
-    let Loaded { scenarios, scenario_errors, all } = load(args, true)?;
-    let run_ids: Vec<String> = all.iter().map(|p| p.id.clone()).collect();
-    let plans = shard::select(all, &scenarios, args.shard);
-    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
-    // One sweep per folder: the previous sweep's outputs go (with --resume, but for the run
-    // files and series of the runs this sweep reuses).
-    if args.resume {
-        let ids: std::collections::BTreeSet<String> = plans.iter().map(|p| p.id.clone()).collect();
-        let series: std::collections::BTreeSet<String> = plans.iter().map(sweep::series_name).collect();
-        crate::output_dir::clear(&args.out, Some((&ids, &series)))?;
-    } else {
-        crate::output_dir::clear(&args.out, None)?;
-    }
-    let manifest = Manifest {
-        harness_version: HARNESS_VERSION.to_string(),
-        target: args.target.clone(),
-        filter: args.filter.clone(),
-        scenarios: scenario_entries(&scenarios),
-        scenario_errors: scenario_errors.clone(),
-        shard: args.shard.to_string(),
-        run_ids,
-        shard_run_ids: plans.iter().map(|p| p.id.clone()).collect(),
-        provenance: Provenance::here(args.jobs),
-    };
-    manifest.write(&args.out)?;
-
-    // Runs already complete in the folder (same key, scenario hash and harness version).
-    let mut done: Vec<Option<sweep::RunResult>> = vec![None; plans.len()];
-    if args.resume {
-        for (slot, plan) in done.iter_mut().zip(&plans) {
-            if let Some(run) = run_store::load_complete(&args.out, plan, scenarios[plan.scenario].hash) {
-                *slot =
-                    Some(sweep::RunResult { plan: plan.clone(), record: run.record, metrics: run.metrics });
-            }
-        }
-    }
-    let resumed = done.iter().filter(|d| d.is_some()).count();
-    let todo: Vec<RunPlan> =
-        plans.iter().zip(&done).filter(|(_, d)| d.is_none()).map(|(p, _)| p.clone()).collect();
-    if args.resume && args.progress {
-        eprintln!("harness: resuming: {resumed} runs already complete, {} to run", todo.len());
-    }
-
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        // A second sweep in the same process keeps the first handler; that is fine.
-        let _ = ctrlc::set_handler(move || {
-            eprintln!("\nharness: interrupted; finishing the runs in progress, then writing what is done");
-            stop.store(true, Ordering::Relaxed);
-        });
-    }
-    let options = ExecuteOptions {
-        jobs: args.jobs,
-        out: args.out.clone(),
-        progress: args.progress,
-        stop: Arc::clone(&stop),
-    };
-    let fresh = sweep::execute(&todo, &scenarios, &options)?;
-    let mut results: Vec<sweep::RunResult> = done.into_iter().flatten().chain(fresh).collect();
-    results.sort_by(|a, b| a.plan.key.cmp(&b.plan.key));
-    let wall_time_s = started.elapsed().as_secs_f64();
-    let stored: Vec<StoredRun> = results
-        .iter()
-        .filter(|r| !r.record.interrupted)
-        .map(|r| StoredRun::new(&r.plan, scenarios[r.plan.scenario].hash, &r.record, r.metrics.as_ref()))
-        .collect();
-    let section = shard_section(&manifest, Some(wall_time_s), resumed, &stored.iter().collect::<Vec<_>>());
-    write_outputs(&args.out, &results, &scenarios, &scenario_errors, &[section])?;
-    Ok(SweepOutcome {
-        runs: results.len(),
-        resumed,
-        failed_runs: results.iter().filter(|r| r.record.error.is_some()).count(),
-        failed_scenarios: scenario_errors.len(),
-        interrupted: stop.load(Ordering::Relaxed),
-        wall_time_s: started.elapsed().as_secs_f64(),
-    })
-}
-
-/// Writes the tables and `summary.json` of `results` into `out` (the sweep's and the merge's
-/// one writer, so that both give the same bytes).
-///
-/// # Errors
-/// Unwritable files.
-pub fn write_outputs(
-    out: &Path,
-    results: &[sweep::RunResult],
-    scenarios: &[Scenario],
-    scenario_errors: &[String],
-    shards: &[Value],
-) -> anyhow::Result<()> {
-    tables::write_runs_csv(&out.join("runs.csv"), results, scenarios)?;
-    let effects = crate::tunables::effects(results, scenarios);
-    tables::write_table5(&out.join("table5.csv"), &out.join("table5.md"), results, scenarios, &effects)?;
-    let stats = crate::stats::write(&out.join("stats.csv"), &out.join("stats.md"), results, scenarios)?;
-    let mut summary = tables::summary(results, scenarios, scenario_errors, shards);
-    summary["families"] = crate::stats::families_json(scenarios);
-    summary["stats"] = stats;
-    summary["tunables"] = effects.iter().map(crate::tunables::Effect::json).collect();
-    let path = out.join("summary.json");
-    run_store::write_atomic(&path, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())
 }

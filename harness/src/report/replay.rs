@@ -10,7 +10,7 @@ use std::path::Path;
 use anyhow::Context;
 use serde_json::{Value, json};
 
-use super::TableView;
+use super::pages::TableView;
 use crate::scenario::Scenario;
 
 /// The vendored three.js bundle (three 0.170.0 with OrbitControls; `scripts/vendor_three.sh`).

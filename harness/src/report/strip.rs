@@ -8,8 +8,8 @@ use planner::JointVector;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::TableView;
-use crate::plot::{Err, colour, de, part_outline};
+use super::pages::TableView;
+use super::style::{Err, colour, de, part_outline};
 use crate::scenario::Scenario;
 
 /// The link polyline of the arm at `q` in the base frame: the base origin, then every link

@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use serde_json::{Value, json};
 
 use crate::scenario::Scenario;
-use crate::sweep::RunResult;
+use crate::sweep::execute::RunResult;
 
 /// Spread below which the values of a tunable count as giving the same result [mm].
 pub const NO_EFFECT_MM: f64 = 0.001;

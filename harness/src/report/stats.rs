@@ -22,9 +22,11 @@ use planner::methods::MethodKind;
 use rand::{Rng, SeedableRng};
 use serde_json::{Value, json};
 
-use crate::output::fixed;
+use super::tables::method_label;
+use crate::run::series::fixed;
 use crate::scenario::{Scenario, fnv1a};
-use crate::sweep::{RunResult, fmt_period};
+use crate::sweep::execute::RunResult;
+use crate::sweep::plan::fmt_period;
 
 /// Bootstrap resamples of the median's interval.
 pub const BOOTSTRAP_RESAMPLES: usize = 2000;
@@ -121,14 +123,6 @@ pub struct StatsRow {
     pub classes: String,
 }
 
-fn label(r: &RunResult) -> String {
-    if r.plan.variant.is_empty() {
-        r.plan.method.name().to_string()
-    } else {
-        format!("{} [{}]", r.plan.method.name(), r.plan.variant)
-    }
-}
-
 /// Completed, collision free, within the limits and on one IK branch.
 fn success(r: &RunResult) -> bool {
     r.metrics.as_ref().is_some_and(|m| m.collision_free && m.flags().is_empty())
@@ -155,7 +149,7 @@ pub fn compute(results: &[RunResult], scenarios: &[Scenario]) -> Vec<StatsRow> {
                 let ps: Vec<f64> = r.plan.step_period_s.map_or_else(|| periods.clone(), |t| vec![t]);
                 for t in ps {
                     groups
-                        .entry((r.plan.plant.clone(), fmt_period(t), r.plan.method, label(r)))
+                        .entry((r.plan.plant.clone(), fmt_period(t), r.plan.method, method_label(r)))
                         .or_default()
                         .insert(r.plan.layout.clone(), r);
                 }
@@ -163,7 +157,7 @@ pub fn compute(results: &[RunResult], scenarios: &[Scenario]) -> Vec<StatsRow> {
             for ((plant, period, _, method), runs) in &groups {
                 let reference =
                     groups.get(&(plant.clone(), period.clone(), MethodKind::CpOpt, "cp-opt".to_string()));
-                let completed: Vec<&crate::metrics::Metrics> =
+                let completed: Vec<&crate::run::metrics::Metrics> =
                     runs.values().filter_map(|r| r.metrics.as_ref()).collect();
                 let errors = sorted(completed.iter().map(|m| m.whole.err_max_mm).collect());
                 let ratios = sorted(

@@ -1,17 +1,11 @@
-//! The sweep: scenarios expanded into runs (the cartesian product of their axes), run in
-//! parallel with rayon, each run single-threaded and deterministic, results ordered by run key.
+//! The plan of a sweep: every scenario expanded into its runs (the cartesian product of its
+//! axes, deduplicated by what matters to each method), `--filter`, the run keys and ids, and
+//! the names the runs' files get. Does not: run anything (`super::execute`).
 
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-
-use anyhow::{Context, anyhow, bail};
+use anyhow::{anyhow, bail};
 use planner::methods::{MethodKind, MethodSettings};
-use rayon::prelude::*;
 
-use crate::closed_loop::{self, Mode, RunRecord, RunSpec};
-use crate::metrics::Metrics;
-use crate::scenario::{Scenario, fnv1a};
+use crate::scenario::{Mode, Scenario, fnv1a};
 
 /// One run to do.
 #[derive(Clone, Debug)]
@@ -233,17 +227,6 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
     plans
 }
 
-/// A finished (or failed, or skipped) run.
-#[derive(Clone, Debug)]
-pub struct RunResult {
-    /// What was run.
-    pub plan: RunPlan,
-    /// The record (samples dropped after writing the series).
-    pub record: RunRecord,
-    /// Its metrics (`None` when it failed: a failed run has none).
-    pub metrics: Option<Metrics>,
-}
-
 /// File name of a run's time series (from its key).
 pub fn series_name(plan: &RunPlan) -> String {
     let safe: String = plan
@@ -252,130 +235,4 @@ pub fn series_name(plan: &RunPlan) -> String {
         .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '-' || c == '=' { c } else { '_' })
         .collect();
     format!("{safe}.csv")
-}
-
-/// Options of [`execute`].
-#[derive(Clone, Debug)]
-pub struct ExecuteOptions {
-    /// Worker threads.
-    pub jobs: usize,
-    /// Where `series/` goes.
-    pub out: PathBuf,
-    /// Show a progress bar.
-    pub progress: bool,
-    /// Set to stop starting new runs (Ctrl-C).
-    pub stop: Arc<AtomicBool>,
-}
-
-/// Runs every plan in parallel; each run's series, then its run file (`run_store`), is written
-/// atomically as soon as it finishes, so that a killed sweep keeps every finished run. Runs
-/// not started because of `stop` come back failed with "interrupted" and are not stored.
-///
-/// # Errors
-/// When the thread pool or the series folder cannot be created.
-pub fn execute(
-    plans: &[RunPlan],
-    scenarios: &[Scenario],
-    options: &ExecuteOptions,
-) -> anyhow::Result<Vec<RunResult>> {
-    let series_dir = options.out.join("series");
-    std::fs::create_dir_all(&series_dir)
-        .with_context(|| format!("cannot create {}", series_dir.display()))?;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(options.jobs.max(1)).build()?;
-    let bar = if options.progress {
-        indicatif::ProgressBar::new(plans.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] {pos}/{len} runs, {msg}, ETA {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_message("0 failed");
-    let failed = AtomicUsize::new(0);
-    let results = pool.install(|| {
-        plans
-            .par_iter()
-            .map(|plan| {
-                let sc = &scenarios[plan.scenario];
-                let task = sc.task_variant(&plan.layout, &plan.task).expect("layouts were validated");
-                let record = if options.stop.load(Ordering::Relaxed) {
-                    RunRecord {
-                        error: Some("interrupted before it started".into()),
-                        interrupted: true,
-                        ..RunRecord::default()
-                    }
-                } else {
-                    let spec = RunSpec {
-                        task,
-                        method: plan.method,
-                        settings: plan.settings,
-                        sim: plan.sim,
-                        mode: plan.mode,
-                        record_tick_s: sc.record_tick_s(),
-                    };
-                    closed_loop::run(&spec)
-                };
-                let metrics = Metrics::of(&record, &task);
-                let mut record = record;
-                if !record.interrupted {
-                    // The series first, then the run file: a run file means a complete run.
-                    let path = series_dir.join(series_name(plan));
-                    let mut bytes = Vec::new();
-                    let tick = if sc.family_of(&plan.layout).is_some() {
-                        crate::output::FAMILY_SERIES_TICK_S
-                    } else {
-                        crate::output::SERIES_TICK_S
-                    };
-                    let written = crate::output::write_series_every(&record, &mut bytes, tick)
-                        .and_then(|()| crate::run_store::write_atomic(&path, &bytes));
-                    match written {
-                        Ok(()) => {
-                            let stored =
-                                crate::run_store::StoredRun::new(plan, sc.hash, &record, metrics.as_ref());
-                            if let Err(e) = crate::run_store::store(&options.out, &stored) {
-                                record.warnings.push(format!("run file not written: {e:#}"));
-                            }
-                        }
-                        Err(e) => {
-                            record.warnings.push(format!("series not written to {}: {e:#}", path.display()))
-                        }
-                    }
-                }
-                record.samples = Vec::new();
-                if record.error.is_some() {
-                    let n = failed.fetch_add(1, Ordering::Relaxed) + 1;
-                    bar.set_message(format!("{n} failed"));
-                }
-                bar.inc(1);
-                RunResult { plan: plan.clone(), record, metrics }
-            })
-            .collect::<Vec<_>>()
-    });
-    bar.finish();
-    Ok(results)
-}
-
-/// The scenario files of `target`: the file itself, or every `*.toml` directly in the folder
-/// (not its subfolders, which hold robots, obstacles and the CI subset), sorted by name.
-///
-/// # Errors
-/// A missing target or a folder without scenarios.
-pub fn scenario_files(target: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    if target.is_file() {
-        return Ok(vec![target.to_owned()]);
-    }
-    let entries = std::fs::read_dir(target).with_context(|| format!("cannot read {}", target.display()))?;
-    let mut files: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    if files.is_empty() {
-        bail!("no scenario files (*.toml) in {}", target.display());
-    }
-    Ok(files)
 }

@@ -10,24 +10,7 @@ use serde::{Deserialize, Serialize};
 use sim::interface::{CommandMonitor, InterfaceLimits};
 use sim::{Sim, SimParams};
 
-/// How the commanded joint velocities move the arm.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mode {
-    /// The rapier multibody with motors, gravity and contacts.
-    Physics,
-    /// Exact integration of the (velocity-limited) commands: the planner alone.
-    Kinematic,
-}
-
-impl Mode {
-    /// Name used in scenario files and tables.
-    pub fn name(self) -> &'static str {
-        match self {
-            Mode::Physics => "physics",
-            Mode::Kinematic => "kinematic",
-        }
-    }
-}
+pub use crate::scenario::Mode;
 
 /// Everything one run needs.
 #[derive(Clone, Copy, Debug)]

@@ -7,12 +7,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::Context;
-use serde_json::{Value, json};
 
-use crate::metrics::SegmentStats;
-use crate::output::fixed;
+use crate::run::metrics::SegmentStats;
+use crate::run::series::fixed;
 use crate::scenario::Scenario;
-use crate::sweep::{RunResult, fmt_period};
+use crate::sweep::execute::RunResult;
+use crate::sweep::plan::fmt_period;
 
 /// Columns of `runs.csv`.
 pub const RUNS_COLUMNS: [&str; 32] = [
@@ -96,7 +96,7 @@ pub fn write_runs_csv(path: &Path, results: &[RunResult], scenarios: &[Scenario]
             r.plan.plant.clone(),
             period_cell(r),
         ];
-        let status = crate::output::status(r.metrics.as_ref()).to_string();
+        let status = crate::run::summary::status(r.metrics.as_ref()).to_string();
         let error = r.record.error.clone().unwrap_or_default().replace('\n', " ");
         let Some(m) = &r.metrics else {
             let mut row = head.clone();
@@ -151,7 +151,9 @@ struct Group<'a> {
     rows: Vec<&'a RunResult>,
 }
 
-fn method_label(r: &RunResult) -> String {
+/// A run's label in the tables: the method, and its variant in brackets when it has one
+/// (`cp-opt [compensation_gain=0.5]`).
+pub fn method_label(r: &RunResult) -> String {
     if r.plan.variant.is_empty() {
         r.plan.method.name().to_string()
     } else {
@@ -227,7 +229,7 @@ pub fn write_table5(
     md_path: &Path,
     results: &[RunResult],
     scenarios: &[Scenario],
-    effects: &[crate::tunables::Effect],
+    effects: &[super::tunables::Effect],
 ) -> anyhow::Result<()> {
     let groups = groups(results, scenarios);
     let max_segments = groups.iter().map(|g| g.segments).max().unwrap_or(8);
@@ -346,60 +348,4 @@ pub fn write_table5(
     w.flush()?;
     std::fs::write(md_path, md).with_context(|| format!("cannot write {}", md_path.display()))?;
     Ok(())
-}
-
-/// `git rev-parse HEAD` of the working directory, or `unknown`.
-pub fn git_revision() -> String {
-    std::process::Command::new("git")
-        .args(["rev-parse", "HEAD"])
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .map_or_else(|| "unknown".into(), |o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-}
-
-/// `summary.json`: the scenarios, every run's identity, metrics, counters, warnings and error
-/// (all deterministic: the same sweep gives the same bytes, sharded or not), and `shards`, one
-/// section per shard that ran it with its provenance, wall time and run timings (which are not).
-pub fn summary(
-    results: &[RunResult],
-    scenarios: &[Scenario],
-    scenario_errors: &[String],
-    shards: &[Value],
-) -> Value {
-    let runs: Vec<Value> = results
-        .iter()
-        .map(|r| {
-            json!({
-                "id": r.plan.id,
-                "key": r.plan.key,
-                "scenario": scenarios[r.plan.scenario].name,
-                "layout": r.plan.layout,
-                "method": r.plan.method.name(),
-                "variant": r.plan.variant,
-                "mode": r.plan.mode.name(),
-                "plant": r.plan.plant,
-                "step_period_s": r.plan.step_period_s,
-                "series": format!("series/{}", crate::sweep::series_name(&r.plan)),
-                "status": crate::output::status(r.metrics.as_ref()),
-                "metrics": r.metrics,
-                "flags": r.metrics.as_ref().map(crate::metrics::Metrics::flags).unwrap_or_default(),
-                "counters": crate::output::counters_json(&r.record, r.metrics.as_ref()),
-                "warnings": r.record.warnings,
-                "error": r.record.error,
-            })
-        })
-        .collect();
-    json!({
-        "harness_version": env!("CARGO_PKG_VERSION"),
-        "rapier3d_f64": "0.36.1",
-        "runs_total": results.len(),
-        "runs_failed": results.iter().filter(|r| r.metrics.is_none()).count(),
-        "runs_flagged": results.iter().filter(|r| crate::output::status(r.metrics.as_ref()) == "flagged").count(),
-        "scenarios": crate::merge::scenario_entries(scenarios),
-        "scenario_errors": scenario_errors,
-        "scenario_warnings": scenarios.iter().flat_map(|s| s.warnings.iter()).collect::<Vec<_>>(),
-        "runs": runs,
-        "shards": shards,
-    })
 }

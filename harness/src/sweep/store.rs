@@ -13,9 +13,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::RunRecord;
-use crate::metrics::Metrics;
-use crate::sweep::{RunPlan, series_name};
+use super::plan::{RunPlan, series_name};
+use crate::run::closed_loop::RunRecord;
+use crate::run::metrics::Metrics;
 
 /// Folder of the run files inside an output folder.
 pub const RUNS_DIR: &str = "runs";

@@ -1,13 +1,13 @@
-//! Writers for one run: the time series CSV and the summary JSON.
+//! A run's time series: the CSV writer (the columns, every 50 ms, fixed decimals) and the
+//! reader the figures and the report use, and the fixed-point number format of every table.
 
 use std::io::Write;
 use std::path::Path;
 
-use anyhow::Context;
-use serde_json::{Value, json};
+use anyhow::{Context, anyhow};
+use nalgebra::Vector3;
 
-use crate::closed_loop::RunRecord;
-use crate::metrics::Metrics;
+use super::closed_loop::RunRecord;
 
 /// Column names of a run's time series (units in the names).
 pub fn series_header() -> Vec<String> {
@@ -102,68 +102,50 @@ pub fn write_series_every(record: &RunRecord, out: impl Write, tick_s: f64) -> a
     Ok(())
 }
 
-/// `ok`, `flagged` (completed, but it left the joint limits or jumped IK branches:
-/// [`Metrics::flags`]) or `failed` (no metrics).
-pub fn status(metrics: Option<&Metrics>) -> &'static str {
-    match metrics {
-        None => "failed",
-        Some(m) if !m.flags().is_empty() => "flagged",
-        Some(_) => "ok",
-    }
+/// One run's time series as read back from `series/<run>.csv`.
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    /// Time [s].
+    pub t: Vec<f64>,
+    /// Target and actual tool positions [m].
+    pub target: Vec<Vector3<f64>>,
+    /// Measured tool positions [m].
+    pub actual: Vec<Vector3<f64>>,
+    /// Position error [mm].
+    pub err_mm: Vec<f64>,
+    /// Joint positions [rad].
+    pub q: Vec<[f64; planner::DOF]>,
+    /// Joint velocities [rad/s].
+    pub qdot: Vec<[f64; planner::DOF]>,
+    /// Clearance [mm] (NaN without obstacles).
+    pub clearance_mm: Vec<f64>,
 }
 
-/// The run's counters (psi jumps, clamps, torques, interface violations) as JSON, or `null`
-/// each for a failed run, whose counts cover only the part that ran.
-pub fn counters_json(record: &RunRecord, metrics: Option<&Metrics>) -> Value {
-    let done = metrics.is_some();
-    let v = |x: Value| if done { x } else { Value::Null };
-    json!({
-        "psi_jumps": v(json!(record.psi_jumps)),
-        "singular_commands": v(json!(record.singular_commands)),
-        "clamped_commands": v(json!(record.clamped_commands)),
-        "max_torque_ratio": v(json!(record.max_torque_ratio)),
-        "torque_saturations": v(json!(record.torque_saturations)),
-        "accel_limit_violations": v(json!(record.accel_limit_violations)),
-        "jerk_limit_violations": v(json!(record.jerk_limit_violations)),
-    })
-}
-
-/// The summary of one run: its identity, status, metrics (`null` when it failed), flags,
-/// counters, timings and error.
-pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metrics>) -> Value {
-    let recorded_until_s = record.samples.last().map(|s| s.t_s);
-    json!({
-        "run": identity,
-        "status": status(metrics),
-        "completed": record.completed,
-        "metrics": metrics,
-        "flags": metrics.map(Metrics::flags).unwrap_or_default(),
-        "counters": counters_json(record, metrics),
-        "recorded_until_s": recorded_until_s,
-        "plan_time_us": record.plan_time_s * 1e6,
-        "wall_time_s": record.wall_time_s,
-        "warnings": record.warnings,
-        "error": record.error,
-    })
-}
-
-/// Writes `series.csv` and `summary.json` of one run into `dir`.
+/// Reads a series CSV.
 ///
 /// # Errors
-/// I/O errors, with the path.
-pub fn write_run(
-    dir: &Path,
-    identity: Value,
-    record: &RunRecord,
-    metrics: Option<&Metrics>,
-) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let series = dir.join("series.csv");
-    let file =
-        std::fs::File::create(&series).with_context(|| format!("cannot write {}", series.display()))?;
-    write_series(record, std::io::BufWriter::new(file))?;
-    let summary = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&summary_json(identity, record, metrics))?;
-    std::fs::write(&summary, text + "\n").with_context(|| format!("cannot write {}", summary.display()))?;
-    Ok(())
+/// Unreadable file or missing columns.
+pub fn read_series(path: &Path) -> anyhow::Result<Series> {
+    let mut r = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let h = r.headers()?.clone();
+    let col = |name: &str| {
+        h.iter().position(|c| c == name).ok_or_else(|| anyhow!("{}: no column {name}", path.display()))
+    };
+    let (t, tx, ax, err, clear) =
+        (col("t_s")?, col("target_x_m")?, col("actual_x_m")?, col("err_mm")?, col("clearance_mm")?);
+    let qd = col("qdot1_rad_s")?;
+    let q0 = col("q1_rad")?;
+    let mut s = Series::default();
+    for rec in r.records() {
+        let rec = rec?;
+        let f = |i: usize| rec.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
+        s.t.push(f(t));
+        s.target.push(Vector3::new(f(tx), f(tx + 1), f(tx + 2)));
+        s.actual.push(Vector3::new(f(ax), f(ax + 1), f(ax + 2)));
+        s.err_mm.push(f(err));
+        s.q.push(std::array::from_fn(|i| f(q0 + i)));
+        s.qdot.push(std::array::from_fn(|i| f(qd + i)));
+        s.clearance_mm.push(f(clear));
+    }
+    Ok(s)
 }

@@ -9,9 +9,9 @@
 use std::fmt;
 use std::str::FromStr;
 
-use crate::closed_loop::Mode;
+use super::plan::RunPlan;
+use crate::scenario::Mode;
 use crate::scenario::Scenario;
-use crate::sweep::RunPlan;
 
 /// Shard `index` of `count` (1-based, as written on the command line: `--shard 2/3`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,0 +1,60 @@
+//! `harness ik`: IK solutions with the redundancy parameter psi, per branch.
+
+use anyhow::{Context, anyhow};
+use planner::redundancy::{PsiSearch, Solution};
+use planner::{Branch, Model, Pose};
+use serde_json::{Value, json};
+
+fn solution_json(model: &Model, s: &Solution) -> Value {
+    json!({
+        "q": s.q.as_slice(),
+        "psi": s.psi,
+        "branch": s.branch.to_string(),
+        "limit_margin_rad": model.limit_margin(&s.q),
+    })
+}
+
+/// IK solutions for `pose`: with `psi`, at that psi (the branch farthest from the limits, or
+/// every branch with `all`); without, per branch the psi farthest from the limits (the best
+/// branch, or every branch with `all`).
+///
+/// # Errors
+/// When no branch reaches the pose: the message of the first branch's failure.
+pub fn ik(model: &Model, pose: &Pose, psi: Option<f64>, all: bool) -> anyhow::Result<Value> {
+    let mut solutions: Vec<Solution> = Vec::new();
+    let mut first_error = None;
+    match psi {
+        Some(psi) => {
+            for (branch, result) in model.ik_branches(pose, psi)? {
+                match result {
+                    Ok(q) => solutions.push(Solution { q, psi, branch }),
+                    Err(e) => {
+                        first_error.get_or_insert(format!("{branch}: {e}"));
+                    }
+                }
+            }
+        }
+        None => {
+            for branch in Branch::ALL {
+                match model.ik_best_psi(pose, branch, PsiSearch::default()) {
+                    Ok(s) => solutions.push(s),
+                    Err(e) => {
+                        first_error.get_or_insert(format!("{branch}: {e}"));
+                    }
+                }
+            }
+        }
+    }
+    if solutions.is_empty() {
+        return Err(anyhow!(first_error.unwrap_or_default())).context("no IK solution");
+    }
+    if !all {
+        let best = solutions
+            .iter()
+            .copied()
+            .max_by(|a, b| model.limit_margin(&a.q).total_cmp(&model.limit_margin(&b.q)))
+            .expect("not empty");
+        solutions = vec![best];
+    }
+    Ok(json!({ "solutions": solutions.iter().map(|s| solution_json(model, s)).collect::<Vec<_>>() }))
+}

@@ -1,0 +1,153 @@
+//! `harness robot`: the planner's model of a robot (joints, planes, the redundancy joint and
+//! every candidate's score, limits, drives, what was inferred and why) as JSON, and
+//! `--write-settings`.
+
+use anyhow::{Context, bail};
+use planner::{Model, PlaneRoll};
+use serde_json::{Value, json};
+
+/// Description of the robot: joints, configuration planes, redundancy joint.
+pub fn robot(model: &Model) -> Value {
+    let names: Vec<&str> = model.joints().iter().map(|j| j.name.as_str()).collect();
+    let planes: Vec<Value> = model
+        .planes()
+        .iter()
+        .map(|p| {
+            let mut joints = Vec::new();
+            let roll = match p.roll {
+                PlaneRoll::Joint(j) => {
+                    joints.push(names[j]);
+                    json!({ "joint": names[j] })
+                }
+                PlaneRoll::FixedTwist { angle_rad } => {
+                    json!({ "fixed_twist_deg": angle_rad.to_degrees() })
+                }
+            };
+            joints.extend(p.elements.iter().map(|e| names[e.joint]));
+            json!({
+                "joints": joints,
+                "kind": if p.is_virtual() { "virtual" } else { "real" },
+                "roll": roll,
+                "bias_m": p.bias_m(),
+            })
+        })
+        .collect();
+    let limits: Vec<Value> = model
+        .joints()
+        .iter()
+        .map(|j| {
+            json!({
+                "name": j.name,
+                "lower_rad": j.limits.lower,
+                "upper_rad": j.limits.upper,
+                "velocity_rad_s": j.limits.velocity,
+                "effort_nm": j.limits.effort,
+                "damping_nm_s_rad": j.dynamics.damping,
+                "friction_nm": j.dynamics.friction,
+            })
+        })
+        .collect();
+    // Every joint scored as the redundancy parameter (planner::infer::candidates), and why
+    // the one used won: inferred, or named in the settings file.
+    let scores = planner::infer::redundancy_candidates(model);
+    let candidates: Vec<Value> = scores
+        .iter()
+        .map(|c| {
+            json!({
+                "joint": c.name,
+                "parameterises": planner::infer::candidates::parameterises(c),
+                "share_of_samples_wider_than_0_5_rad": c.share,
+                "median_interval_rad": c.median_interval_rad,
+                "median_conditioning": c.median_conditioning,
+                "closed_form": c.closed_form,
+            })
+        })
+        .collect();
+    let why = model.inferred().iter().find(|i| i.key == "redundancy_joint").map_or_else(
+        || {
+            let (best, why) = planner::infer::candidates::choose(&scores, model.upper_arm_roll());
+            if best == model.redundancy_joint() {
+                format!("named in the settings file; the scores agree: {why}")
+            } else {
+                format!("named in the settings file; the scores would choose {why}")
+            }
+        },
+        |i| i.why.clone(),
+    );
+    json!({
+        "robot": model.name(),
+        "joints": names,
+        "planes": planes,
+        "redundancy_joint": names[model.redundancy_joint()],
+        "redundancy_joint_why": why,
+        "redundancy_candidates": candidates,
+        "tip_link": model.chain().tip_link,
+        "link_radius_m": model.link_radius_m(),
+        "limits": limits,
+        "drives": drives(model),
+        "inferred": model.inferred().iter().map(|i| json!({ "key": i.key, "value": i.value, "why": i.why })).collect::<Vec<_>>(),
+        "warnings": model.warnings(),
+        "ik": {
+            "solver": model.ik_kind().name(),
+            "closed_form_unavailable": model.closed_form_unavailable(),
+        },
+        "clearance_check": model.clearance_check().name(),
+        "planes_unavailable": model.planes_unavailable(),
+    })
+}
+
+/// Writes the settings file of `urdf` (beside it, `<name>.toml`) with the settings `model`
+/// inferred, each with its reason as a comment; an existing file is never overwritten.
+pub fn write_settings(urdf: &std::path::Path, model: &Model) -> anyhow::Result<std::path::PathBuf> {
+    let path = planner::settings_path_for(urdf);
+    if path.exists() {
+        bail!("{}: exists; not overwritten (remove it to infer again)", path.display());
+    }
+    let mut text = format!(
+        "# Planner settings for {}, written by `harness robot --write-settings` from what it inferred.\n\
+         # Edit freely: every key given here overrides the inference.\n",
+        urdf.file_name().map_or_else(|| urdf.display().to_string(), |n| n.to_string_lossy().into_owned())
+    );
+    for w in model.warnings() {
+        text.push_str(&format!("# warning: {w}\n"));
+    }
+    if let Some(why) = model.closed_form_unavailable() {
+        text.push_str(&format!("# IK: numerical ({why})\n"));
+    }
+    for i in model.inferred() {
+        text.push_str(&format!("\n# {}\n{} = {}\n", i.why, i.key, i.value));
+    }
+    std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
+
+/// The simulated drives of `model`: the gains each torque drive uses (from the settings'
+/// `[drive]` or the rules of `sim::drive`, with their source and the inertias the rules used,
+/// with the default armature), and the command interface's limits.
+fn drives(model: &Model) -> Value {
+    let armature = sim::SimParams::default().armature_kg_m2;
+    let bodies = sim::RigidBodyModel::new(model);
+    let g = sim::DriveGains::of(model, &bodies, armature);
+    let limits = sim::interface::InterfaceLimits::of(model);
+    let sources = g.sources.map(|s| s.name());
+    json!({
+        "armature_kg_m2": armature,
+        "impedance_stiffness_nm_rad": g.stiffness_nm_rad,
+        "impedance_damping_nm_s_rad": g.damping_nm_s_rad,
+        "velocity_gain_nm_s_rad": g.velocity_gain_nm_s_rad,
+        "velocity_integral_gain_nm_rad": g.integral_gain_nm_rad,
+        "sources": {
+            "impedance_stiffness": sources[0],
+            "impedance_damping": sources[1],
+            "velocity_gain": sources[2],
+            "velocity_integral_gain": sources[3],
+        },
+        "heaviest_inertia_kg_m2": g.heaviest_inertia_kg_m2,
+        "lightest_inertia_kg_m2": g.lightest_inertia_kg_m2,
+        "free_inertia_kg_m2": g.free_inertia_kg_m2,
+        "interface_velocity_limit_rad_s": limits.velocity_rad_s,
+        "interface_acceleration_limit_rad_s2": limits.acceleration_rad_s2,
+        "interface_jerk_limit_rad_s3": limits.jerk_rad_s3,
+        "inertials_derived": bodies.warnings(),
+    })
+}

@@ -1,0 +1,239 @@
+//! `harness plot`: every figure of a finished sweep (under `OUT/figures/`), the replay page and
+//! the strip of every table, and `index.html`. Reads only the sweep's outputs (`summary.json`,
+//! `series/`, `table5.csv`) and the scenario files they name, so it works on any finished sweep.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use serde_json::Value;
+
+use super::family_figures::family_figures;
+use super::pages::{Figure, RunInfo, TablePages, TableView, table_stem};
+use super::run_figures::{
+    GroupData, draw_clearance, draw_err_vs_period, draw_err_vs_stiffness, draw_error, draw_joint_velocities,
+    draw_path,
+};
+use super::style::{both, safe, sorted_lines};
+use crate::run::series::{Series, read_series};
+use crate::scenario::Scenario;
+
+/// Draws every figure of the sweep in `out` into `out/figures/` and writes `out/index.html`.
+/// Returns the number of figures.
+///
+/// # Errors
+/// Missing `summary.json`, unreadable series, drawing or I/O errors.
+pub fn plot(out: &Path) -> anyhow::Result<usize> {
+    let summary: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("summary.json"))
+            .with_context(|| format!("{} has no summary.json: run `harness sweep` first", out.display()))?,
+    )?;
+    let mut scenarios: BTreeMap<String, Scenario> = BTreeMap::new();
+    for s in summary["scenarios"].as_array().into_iter().flatten() {
+        let (Some(name), Some(path)) = (s["name"].as_str(), s["path"].as_str()) else { continue };
+        if let Ok(sc) = Scenario::load(Path::new(path)) {
+            scenarios.insert(name.to_string(), sc);
+        }
+    }
+    let runs: Vec<RunInfo> = summary["runs"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter(|r| r["error"].is_null())
+        .map(|r| {
+            let method = r["method"].as_str().unwrap_or_default().to_string();
+            let variant = r["variant"].as_str().unwrap_or_default();
+            RunInfo {
+                scenario: r["scenario"].as_str().unwrap_or_default().to_string(),
+                layout: r["layout"].as_str().unwrap_or_default().to_string(),
+                label: if variant.is_empty() { method.clone() } else { format!("{method} [{variant}]") },
+                plant: r["plant"].as_str().or_else(|| r["mode"].as_str()).unwrap_or_default().to_string(),
+                gain_scale: variant
+                    .split(',')
+                    .find_map(|kv| kv.strip_prefix("drive_gain_scale="))
+                    .and_then(|v| v.parse().ok()),
+                period: r["step_period_s"].as_f64(),
+                series: out.join(r["series"].as_str().unwrap_or_default()),
+                err_max_mm: r["metrics"]["err_max_mm"].as_f64(),
+            }
+        })
+        .collect();
+    // Generated layouts get the family figures, not figures of their own.
+    let is_member = |r: &RunInfo| {
+        scenarios.get(&r.scenario).map_or(r.layout.contains('#'), |sc| sc.family_of(&r.layout).is_some())
+    };
+    let (members, runs): (Vec<RunInfo>, Vec<RunInfo>) = runs.into_iter().partition(|r| is_member(r));
+    let mut series: BTreeMap<PathBuf, Series> = BTreeMap::new();
+    for r in &runs {
+        if !series.contains_key(&r.series) {
+            series.insert(r.series.clone(), read_series(&r.series)?);
+        }
+    }
+    let mut figures: Vec<Figure> = Vec::new();
+    let mut pages: Vec<TablePages> = Vec::new();
+    super::replay::write_assets(out)?;
+    // Groups by scenario, layout and plant; common runs join every step period.
+    let mut keys: Vec<(String, String, String)> =
+        runs.iter().map(|r| (r.scenario.clone(), r.layout.clone(), r.plant.clone())).collect();
+    keys.sort();
+    keys.dedup();
+    for (scenario, layout, mode) in keys {
+        let mine: Vec<&RunInfo> =
+            runs.iter().filter(|r| r.scenario == scenario && r.layout == layout && r.plant == mode).collect();
+        let mut periods: Vec<f64> = mine.iter().filter_map(|r| r.period).collect();
+        periods.sort_by(|a, b| b.total_cmp(a));
+        periods.dedup();
+        let sc = scenarios.get(&scenario);
+        let safety_mm = 20.0;
+        let section = format!("{scenario}, layout {layout}, {mode}");
+        let dir = out.join("figures").join(safe(&scenario)).join(safe(&layout)).join(safe(&mode));
+        std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let has_obstacles = sc.and_then(|s| s.layouts.get(&layout)).is_some_and(|o| !o.is_empty());
+        for t in periods.iter().copied().chain(if periods.is_empty() { Some(f64::NAN) } else { None }) {
+            let mut group: Vec<&RunInfo> =
+                mine.iter().copied().filter(|r| r.period.is_none() || r.period == Some(t)).collect();
+            group.sort_by(|a, b| a.label.cmp(&b.label));
+            let data = GroupData {
+                title: if t.is_nan() {
+                    format!("{scenario}, {layout}, {mode}")
+                } else {
+                    format!("{scenario}, {layout}, {mode}, T = {} s", crate::sweep::plan::fmt_period(t))
+                },
+                runs: group.iter().map(|r| (r.label.clone(), &series[&r.series])).collect(),
+                scenario: sc,
+                layout: layout.clone(),
+                safety_mm,
+            };
+            let tag = if t.is_nan() {
+                "all".to_string()
+            } else {
+                format!("T{}", crate::sweep::plan::fmt_period(t))
+            };
+            let rel = |name: &str| {
+                format!("figures/{}/{}/{}/{tag}_{name}", safe(&scenario), safe(&layout), safe(&mode))
+            };
+            both!(&dir.join(format!("{tag}_path")), (1200, 900), draw_path, &data)?;
+            figures.push(Figure {
+                section: section.clone(),
+                file: rel("path"),
+                caption: format!("Target vs actual tool path, {}", data.title),
+            });
+            both!(&dir.join(format!("{tag}_error")), (1100, 500), draw_error, &data)?;
+            figures.push(Figure {
+                section: section.clone(),
+                file: rel("error"),
+                caption: format!("Position error vs time, {}", data.title),
+            });
+            if data.runs.iter().any(|(l, _)| l == "cp" || l == "cp-opt") {
+                both!(
+                    &dir.join(format!("{tag}_joint_velocities")),
+                    (1100, 700),
+                    draw_joint_velocities,
+                    &data
+                )?;
+                figures.push(Figure {
+                    section: section.clone(),
+                    file: rel("joint_velocities"),
+                    caption: format!("Joint velocities of cp and cp-opt, {}", data.title),
+                });
+            }
+            if has_obstacles {
+                both!(&dir.join(format!("{tag}_clearance")), (1100, 500), draw_clearance, &data)?;
+                figures.push(Figure {
+                    section: section.clone(),
+                    file: rel("clearance"),
+                    caption: format!("Clearance vs time, {}", data.title),
+                });
+            }
+            // The table's 3D replay and static strip.
+            if let (Some(sc), false) = (sc, t.is_nan()) {
+                let stem = table_stem(&scenario, &layout, &mode, &tag);
+                let replay_file = format!("replay/{stem}.html");
+                let view = TableView {
+                    title: data.title.clone(),
+                    scenario: sc,
+                    layout: &layout,
+                    runs: data.runs.clone(),
+                };
+                super::replay::write_page(out, &replay_file, "../assets", &view)?;
+                super::strip::write_strip(out, &stem, &view)?;
+                pages.push(TablePages {
+                    scenario: scenario.clone(),
+                    layout: layout.clone(),
+                    plant: mode.clone(),
+                    period: crate::sweep::plan::fmt_period(t),
+                    replay: replay_file,
+                    strip: format!("strips/{stem}"),
+                });
+            }
+        }
+        // Largest error against the step period.
+        let mut lines: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+        for r in &mine {
+            let Some(e) = r.err_max_mm else { continue };
+            match r.period {
+                Some(t) => lines.entry(r.label.clone()).or_default().push((t, e)),
+                None => {
+                    let pts = lines.entry(r.label.clone()).or_default();
+                    pts.extend(periods.iter().map(|t| (*t, e)));
+                }
+            }
+        }
+        if periods.len() > 1 {
+            let lines = sorted_lines(lines);
+            let title = format!("{scenario}, {layout}, {mode}");
+            both!(&dir.join("err_vs_period"), (1000, 550), draw_err_vs_period, &title, &lines)?;
+            figures.push(Figure {
+                section: section.clone(),
+                file: format!("figures/{}/{}/{}/err_vs_period", safe(&scenario), safe(&layout), safe(&mode)),
+                caption: format!("Largest error against the step period, {title}"),
+            });
+        }
+        // Largest error against the drive stiffness, per step period, when the gains vary.
+        for t in &periods {
+            let mut lines: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+            for r in mine.iter().filter(|r| r.period.is_none() || r.period == Some(*t)) {
+                let (Some(scale), Some(e)) = (r.gain_scale, r.err_max_mm) else { continue };
+                let label = r.label.split(" [").next().unwrap_or_default().to_string();
+                let rest: Vec<&str> = r
+                    .label
+                    .split_once(" [")
+                    .map(|(_, v)| {
+                        v.trim_end_matches(']')
+                            .split(',')
+                            .filter(|kv| !kv.starts_with("drive_gain_scale="))
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                let label = if rest.is_empty() { label } else { format!("{label} [{}]", rest.join(",")) };
+                lines.entry(label).or_default().push((scale, e));
+            }
+            if lines.values().any(|p| p.len() > 1) {
+                let lines = sorted_lines(lines);
+                let tag = format!("T{}", crate::sweep::plan::fmt_period(*t));
+                let title =
+                    format!("{scenario}, {layout}, {mode}, T = {} s", crate::sweep::plan::fmt_period(*t));
+                both!(
+                    &dir.join(format!("{tag}_err_vs_stiffness")),
+                    (1000, 550),
+                    draw_err_vs_stiffness,
+                    &title,
+                    &lines
+                )?;
+                figures.push(Figure {
+                    section: section.clone(),
+                    file: format!(
+                        "figures/{}/{}/{}/{tag}_err_vs_stiffness",
+                        safe(&scenario),
+                        safe(&layout),
+                        safe(&mode)
+                    ),
+                    caption: format!("Largest error against drive stiffness, {title}"),
+                });
+            }
+        }
+    }
+    family_figures(out, &members, &scenarios, &mut figures)?;
+    super::index::write_index(out, &figures, &pages)?;
+    Ok(figures.len() * 2)
+}

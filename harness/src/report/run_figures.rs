@@ -1,0 +1,385 @@
+//! The figures of one table (scenario, layout, plant, step period): the tool path in three
+//! projections and in the circle's plane, the error against time, the joint velocities, the
+//! clearance, and the error against the step period or the drive stiffness (paper Figs.
+//! 13-18).
+
+use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::style::{Err, colour, de, legend, legend_and_present, legend_mark, part_outline, range, thin};
+use crate::run::series::Series;
+use crate::scenario::Scenario;
+
+/// Everything the figures of one (scenario, layout, mode, step period) show.
+#[derive(Debug)]
+pub struct GroupData<'a> {
+    /// Title.
+    pub title: String,
+    /// (label, series) per method, in table order.
+    pub runs: Vec<(String, &'a Series)>,
+    /// The scenario, for the teaching points, the circle and the obstacles.
+    pub scenario: Option<&'a Scenario>,
+    /// The layout's name.
+    pub layout: String,
+    /// Safety distance [mm].
+    pub safety_mm: f64,
+}
+
+/// Points drawn per curve of a path figure.
+const PATH_POINTS: usize = 400;
+
+/// Target and actual tool path: three orthogonal projections and the circle's plane (radial
+/// deviation magnified 50 times), teaching points and obstacles drawn (paper Figs. 13, 16, 17).
+pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupData<'_>) -> Result<(), Err> {
+    root.fill(&WHITE).map_err(de)?;
+    let (title, rest) = root.split_vertically(40);
+    title.titled(&format!("Tool path: {}", g.title), ("sans-serif", 22)).map_err(de)?;
+    let panels = rest.split_evenly((2, 2));
+    let Some((_, first)) = g.runs.first() else { return Ok(()) };
+    let parts: Vec<&planner::obstacles::Part> = g
+        .scenario
+        .and_then(|s| s.layouts.get(&g.layout))
+        .map(|o| o.iter().flat_map(|o| o.parts.iter()).collect())
+        .unwrap_or_default();
+    let teaching: Vec<Vector3<f64>> = g
+        .scenario
+        .map(|s| {
+            s.path_circle
+                .teaching_times(s.first_task().teaching_points)
+                .iter()
+                .map(|t| s.path_circle.sample(*t).pose.translation.vector)
+                .collect()
+        })
+        .unwrap_or_default();
+    let projections: [(&str, &str, usize, usize); 3] =
+        [("x [m]", "y [m]", 0, 1), ("x [m]", "z [m]", 0, 2), ("y [m]", "z [m]", 1, 2)];
+    for (panel, (xl, yl, a, b)) in panels.iter().zip(projections) {
+        let xs = first.target.iter().map(|p| p[a]);
+        let ys = first.target.iter().map(|p| p[b]);
+        let (xr, yr) = (range(xs, 0.25), range(ys, 0.25));
+        let mut chart = ChartBuilder::on(panel)
+            .margin(8)
+            .x_label_area_size(32)
+            .y_label_area_size(56)
+            .build_cartesian_2d(xr.clone(), yr.clone())
+            .map_err(de)?;
+        chart
+            .configure_mesh()
+            .max_light_lines(1)
+            .x_desc(xl)
+            .y_desc(yl)
+            .light_line_style(WHITE)
+            .draw()
+            .map_err(de)?;
+        for part in &parts {
+            let hull = part_outline(part, a, b);
+            chart
+                .draw_series(std::iter::once(Polygon::new(hull, RGBColor(200, 200, 200).mix(0.5).filled())))
+                .map_err(de)?;
+        }
+        chart
+            .draw_series(LineSeries::new(
+                thin(&first.target, PATH_POINTS).iter().map(|p| (p[a], p[b])),
+                BLACK.stroke_width(1),
+            ))
+            .map_err(de)?
+            .label("target")
+            .legend(legend_mark(BLACK.into()));
+        for (k, (label, s)) in g.runs.iter().enumerate() {
+            let c = colour(k);
+            chart
+                .draw_series(LineSeries::new(
+                    thin(&s.actual, PATH_POINTS).iter().map(|p| (p[a], p[b])),
+                    c.stroke_width(2),
+                ))
+                .map_err(de)?
+                .label(label.as_str())
+                .legend(legend_mark(c.stroke_width(2)));
+        }
+        chart
+            .draw_series(teaching.iter().map(|p| Circle::new((p[a], p[b]), 4, BLACK.filled())))
+            .map_err(de)?;
+        if a == 0 && b == 1 {
+            legend(&mut chart, None, Some(13))?;
+        }
+    }
+    // The circle's plane, radial deviation x50.
+    let panel = &panels[3];
+    if let Some(sc) = g.scenario {
+        let c = &sc.path_circle;
+        let (x1, y1, z1) =
+            (c.frame.column(0).into_owned(), c.frame.column(1).into_owned(), c.frame.column(2).into_owned());
+        let to_plane = |p: &Vector3<f64>| {
+            let d = p - c.centre;
+            let (u, v) = (d.dot(&x1), d.dot(&y1));
+            let rho = (u * u + v * v).sqrt().max(1e-12);
+            // Deviations beyond +-0.6 R after magnification sit on the edge rings.
+            let scaled = (c.radius_m + 50.0 * (rho - c.radius_m)).clamp(0.4 * c.radius_m, 1.6 * c.radius_m);
+            (u / rho * scaled, v / rho * scaled)
+        };
+        let lim = c.radius_m * 1.6;
+        let mut chart = ChartBuilder::on(panel)
+            .margin(8)
+            .caption("circle plane, radial deviation x50 (clipped at +-0.6 R)", ("sans-serif", 14))
+            .x_label_area_size(32)
+            .y_label_area_size(56)
+            .build_cartesian_2d(-lim..lim, -lim..lim)
+            .map_err(de)?;
+        chart
+            .configure_mesh()
+            .max_light_lines(1)
+            .x_desc("X1 [m]")
+            .y_desc("Y1 [m]")
+            .light_line_style(WHITE)
+            .draw()
+            .map_err(de)?;
+        // Obstacle sections with the circle's plane (frame: x = X1, y = normal, z = -Y1).
+        let plane = planner::Pose::from_parts(
+            c.centre.into(),
+            Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x1, z1, -y1])),
+        );
+        for part in &parts {
+            if let Some(poly) = planner::clearance::section(part, 0.0, &plane) {
+                let pts: Vec<(f64, f64)> = poly.iter().map(|p: &Vector2<f64>| (p.x, -p.y)).collect();
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        pts,
+                        RGBColor(200, 200, 200).mix(0.7).filled(),
+                    )))
+                    .map_err(de)?;
+            }
+        }
+        chart
+            .draw_series(LineSeries::new(
+                thin(&first.target, PATH_POINTS).iter().map(to_plane),
+                BLACK.stroke_width(1),
+            ))
+            .map_err(de)?;
+        for (k, (_, s)) in g.runs.iter().enumerate() {
+            chart
+                .draw_series(LineSeries::new(
+                    thin(&s.actual, PATH_POINTS).iter().map(to_plane),
+                    colour(k).stroke_width(2),
+                ))
+                .map_err(de)?;
+        }
+        chart
+            .draw_series(teaching.iter().map(|p| Circle::new(to_plane(p), 4, BLACK.filled())))
+            .map_err(de)?;
+    }
+    root.present().map_err(de)?;
+    Ok(())
+}
+
+fn teaching_instants(g: &GroupData<'_>) -> Vec<f64> {
+    g.scenario.map(|s| s.path_circle.teaching_times(s.first_task().teaching_points)).unwrap_or_default()
+}
+
+/// Position error against time, one line per method, teaching instants marked (Figs. 14, 15).
+pub fn draw_error<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupData<'_>) -> Result<(), Err> {
+    root.fill(&WHITE).map_err(de)?;
+    let t_end = g.runs.iter().flat_map(|(_, s)| s.t.last().copied()).fold(1.0, f64::max);
+    let e_max = g
+        .runs
+        .iter()
+        .flat_map(|(_, s)| s.err_mm.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold(1e-3, f64::max);
+    let mut chart = ChartBuilder::on(root)
+        .margin(12)
+        .caption(format!("Position error: {}", g.title), ("sans-serif", 20))
+        .x_label_area_size(36)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0.0..t_end, (1e-4f64..e_max * 2.0).log_scale())
+        .map_err(de)?;
+    chart
+        .configure_mesh()
+        .max_light_lines(1)
+        .x_desc("time [s]")
+        .y_desc("|s(t) - x(t)| [mm]")
+        .draw()
+        .map_err(de)?;
+    for t in teaching_instants(g) {
+        chart
+            .draw_series(std::iter::once(PathElement::new(vec![(t, 1e-4), (t, e_max * 2.0)], BLACK.mix(0.3))))
+            .map_err(de)?;
+    }
+    for (k, (label, s)) in g.runs.iter().enumerate() {
+        let c = colour(k);
+        chart
+            .draw_series(LineSeries::new(
+                s.t.iter().zip(&s.err_mm).map(|(t, e)| (*t, e.max(1e-4))),
+                c.stroke_width(2),
+            ))
+            .map_err(de)?
+            .label(label.as_str())
+            .legend(legend_mark(c.stroke_width(2)));
+    }
+    legend_and_present(&mut chart, root)
+}
+
+/// Joint velocities of `cp` and `cp-opt` against time, one panel each (Fig. 18).
+pub fn draw_joint_velocities<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    g: &GroupData<'_>,
+) -> Result<(), Err> {
+    root.fill(&WHITE).map_err(de)?;
+    let chosen: Vec<&(String, &Series)> = g.runs.iter().filter(|(l, _)| l == "cp" || l == "cp-opt").collect();
+    if chosen.is_empty() {
+        root.present().map_err(de)?;
+        return Ok(());
+    }
+    let panels = root.split_evenly((chosen.len(), 1));
+    let v_max = chosen
+        .iter()
+        .flat_map(|(_, s)| s.qdot.iter().flat_map(|q| q.iter().map(|v| v.abs())))
+        .filter(|v| v.is_finite())
+        .fold(1e-3, f64::max);
+    for (panel, (label, s)) in panels.iter().zip(chosen) {
+        let t_end = s.t.last().copied().unwrap_or(1.0);
+        let mut chart = ChartBuilder::on(panel)
+            .margin(10)
+            .caption(format!("Joint velocities, {label}: {}", g.title), ("sans-serif", 18))
+            .x_label_area_size(34)
+            .y_label_area_size(64)
+            .build_cartesian_2d(0.0..t_end, -v_max * 1.1..v_max * 1.1)
+            .map_err(de)?;
+        chart
+            .configure_mesh()
+            .max_light_lines(1)
+            .x_desc("time [s]")
+            .y_desc("qdot [rad/s]")
+            .draw()
+            .map_err(de)?;
+        for j in 0..planner::DOF {
+            let c = colour(j);
+            chart
+                .draw_series(LineSeries::new(
+                    s.t.iter().zip(&s.qdot).map(|(t, q)| (*t, q[j])),
+                    c.stroke_width(1),
+                ))
+                .map_err(de)?
+                .label(format!("J{}", j + 1))
+                .legend(legend_mark(c.stroke_width(2)));
+        }
+        legend(&mut chart, None, Some(12))?;
+    }
+    root.present().map_err(de)?;
+    Ok(())
+}
+
+/// Clearance against time per method, with the safety distance drawn.
+pub fn draw_clearance<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    g: &GroupData<'_>,
+) -> Result<(), Err> {
+    root.fill(&WHITE).map_err(de)?;
+    let t_end = g.runs.iter().flat_map(|(_, s)| s.t.last().copied()).fold(1.0, f64::max);
+    let c_max = g
+        .runs
+        .iter()
+        .flat_map(|(_, s)| s.clearance_mm.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold(g.safety_mm * 2.0, f64::max);
+    let mut chart = ChartBuilder::on(root)
+        .margin(12)
+        .caption(format!("Clearance to the obstacles: {}", g.title), ("sans-serif", 20))
+        .x_label_area_size(36)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0.0..t_end, 0.0..c_max * 1.05)
+        .map_err(de)?;
+    chart
+        .configure_mesh()
+        .max_light_lines(1)
+        .x_desc("time [s]")
+        .y_desc("link-obstacle distance [mm]")
+        .draw()
+        .map_err(de)?;
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, g.safety_mm), (t_end, g.safety_mm)],
+            BLACK.stroke_width(2),
+        )))
+        .map_err(de)?
+        .label("safety distance")
+        .legend(legend_mark(BLACK.stroke_width(2)));
+    for (k, (label, s)) in g.runs.iter().enumerate() {
+        let c = colour(k);
+        chart
+            .draw_series(LineSeries::new(
+                s.t.iter().zip(&s.clearance_mm).filter(|(_, v)| v.is_finite()).map(|(t, v)| (*t, *v)),
+                c.stroke_width(2),
+            ))
+            .map_err(de)?
+            .label(label.as_str())
+            .legend(legend_mark(c.stroke_width(2)));
+    }
+    legend(&mut chart, None, None)?;
+    root.present().map_err(de)
+}
+
+/// Largest error against the step period, one line per method, log scale.
+pub fn draw_err_vs_period<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    lines: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), Err> {
+    draw_err_against(
+        root,
+        &format!("Largest error against the step period: {title}"),
+        "step period T [s]",
+        lines,
+    )
+}
+
+/// Largest error against the drive gain scale (K and D of the impedance drive, Kv and Ki of
+/// the velocity loop, times the scale), one line per method, log scale.
+pub fn draw_err_vs_stiffness<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    lines: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), Err> {
+    draw_err_against(
+        root,
+        &format!("Largest error against drive stiffness: {title}"),
+        "drive_gain_scale (x the robot's K, D)",
+        lines,
+    )
+}
+
+/// Largest error (log scale) against a swept quantity `x_desc`, one line per method.
+fn draw_err_against<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    caption: &str,
+    x_desc: &str,
+    lines: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), Err> {
+    root.fill(&WHITE).map_err(de)?;
+    let xs = lines.iter().flat_map(|(_, p)| p.iter().map(|x| x.0));
+    let xr = range(xs, 0.1);
+    let (lo, hi) = lines
+        .iter()
+        .flat_map(|(_, p)| p.iter().map(|x| x.1))
+        .filter(|v| *v > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = if lo.is_finite() { (lo / 2.0, hi * 2.0) } else { (1e-3, 1.0) };
+    let mut chart = ChartBuilder::on(root)
+        .margin(12)
+        .caption(caption, ("sans-serif", 20))
+        .x_label_area_size(36)
+        .y_label_area_size(64)
+        .build_cartesian_2d(xr, (lo..hi).log_scale())
+        .map_err(de)?;
+    chart.configure_mesh().max_light_lines(1).x_desc(x_desc).y_desc("err_max [mm]").draw().map_err(de)?;
+    for (k, (label, pts)) in lines.iter().enumerate() {
+        let c = colour(k);
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+            .map_err(de)?
+            .label(label.as_str())
+            .legend(legend_mark(c.stroke_width(2)));
+        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled()))).map_err(de)?;
+    }
+    legend_and_present(&mut chart, root)
+}

@@ -1,0 +1,55 @@
+//! `summary.json` of a sweep: the scenarios, every run's identity, status, metrics, flags,
+//! counters, warnings and error (all deterministic: the same sweep gives the same bytes,
+//! sharded or not), and `shards`, one section per shard with its provenance, wall time and run
+//! timings (which are not).
+
+use serde_json::{Value, json};
+
+use crate::scenario::Scenario;
+use crate::sweep::execute::RunResult;
+
+/// `summary.json`: the scenarios, every run's identity, metrics, counters, warnings and error
+/// (all deterministic: the same sweep gives the same bytes, sharded or not), and `shards`, one
+/// section per shard that ran it with its provenance, wall time and run timings (which are not).
+pub fn summary(
+    results: &[RunResult],
+    scenarios: &[Scenario],
+    scenario_errors: &[String],
+    shards: &[Value],
+) -> Value {
+    let runs: Vec<Value> = results
+        .iter()
+        .map(|r| {
+            json!({
+                "id": r.plan.id,
+                "key": r.plan.key,
+                "scenario": scenarios[r.plan.scenario].name,
+                "layout": r.plan.layout,
+                "method": r.plan.method.name(),
+                "variant": r.plan.variant,
+                "mode": r.plan.mode.name(),
+                "plant": r.plan.plant,
+                "step_period_s": r.plan.step_period_s,
+                "series": format!("series/{}", crate::sweep::plan::series_name(&r.plan)),
+                "status": crate::run::summary::status(r.metrics.as_ref()),
+                "metrics": r.metrics,
+                "flags": r.metrics.as_ref().map(crate::run::metrics::Metrics::flags).unwrap_or_default(),
+                "counters": crate::run::summary::counters_json(&r.record, r.metrics.as_ref()),
+                "warnings": r.record.warnings,
+                "error": r.record.error,
+            })
+        })
+        .collect();
+    json!({
+        "harness_version": env!("CARGO_PKG_VERSION"),
+        "rapier3d_f64": "0.36.1",
+        "runs_total": results.len(),
+        "runs_failed": results.iter().filter(|r| r.metrics.is_none()).count(),
+        "runs_flagged": results.iter().filter(|r| crate::run::summary::status(r.metrics.as_ref()) == "flagged").count(),
+        "scenarios": crate::sweep::manifest::scenario_entries(scenarios),
+        "scenario_errors": scenario_errors,
+        "scenario_warnings": scenarios.iter().flat_map(|s| s.warnings.iter()).collect::<Vec<_>>(),
+        "runs": runs,
+        "shards": shards,
+    })
+}

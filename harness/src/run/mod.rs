@@ -1,0 +1,11 @@
+//! One run: a method and a plant in the closed loop for one turn of the circle
+//! (`closed_loop`), the metrics of what was recorded (`metrics`), its time series written and
+//! read back (`series`), and what `harness run` writes for it (`summary`).
+//!
+//! Does not: read scenario files (`crate::scenario` gives the task), decide which runs a sweep
+//! makes or store them (`crate::sweep`), or draw and tabulate results (`crate::report`).
+
+pub mod closed_loop;
+pub mod metrics;
+pub mod series;
+pub mod summary;

@@ -1,0 +1,77 @@
+//! What `harness run` writes for one run (`series.csv`, `summary.json`), and a run's status
+//! and counters as every output states them.
+
+use std::path::Path;
+
+use anyhow::Context;
+use serde_json::{Value, json};
+
+use super::closed_loop::RunRecord;
+use super::metrics::Metrics;
+use super::series::write_series;
+
+/// `ok`, `flagged` (completed, but it left the joint limits or jumped IK branches:
+/// [`Metrics::flags`]) or `failed` (no metrics).
+pub fn status(metrics: Option<&Metrics>) -> &'static str {
+    match metrics {
+        None => "failed",
+        Some(m) if !m.flags().is_empty() => "flagged",
+        Some(_) => "ok",
+    }
+}
+
+/// The run's counters (psi jumps, clamps, torques, interface violations) as JSON, or `null`
+/// each for a failed run, whose counts cover only the part that ran.
+pub fn counters_json(record: &RunRecord, metrics: Option<&Metrics>) -> Value {
+    let done = metrics.is_some();
+    let v = |x: Value| if done { x } else { Value::Null };
+    json!({
+        "psi_jumps": v(json!(record.psi_jumps)),
+        "singular_commands": v(json!(record.singular_commands)),
+        "clamped_commands": v(json!(record.clamped_commands)),
+        "max_torque_ratio": v(json!(record.max_torque_ratio)),
+        "torque_saturations": v(json!(record.torque_saturations)),
+        "accel_limit_violations": v(json!(record.accel_limit_violations)),
+        "jerk_limit_violations": v(json!(record.jerk_limit_violations)),
+    })
+}
+
+/// The summary of one run: its identity, status, metrics (`null` when it failed), flags,
+/// counters, timings and error.
+pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metrics>) -> Value {
+    let recorded_until_s = record.samples.last().map(|s| s.t_s);
+    json!({
+        "run": identity,
+        "status": status(metrics),
+        "completed": record.completed,
+        "metrics": metrics,
+        "flags": metrics.map(Metrics::flags).unwrap_or_default(),
+        "counters": counters_json(record, metrics),
+        "recorded_until_s": recorded_until_s,
+        "plan_time_us": record.plan_time_s * 1e6,
+        "wall_time_s": record.wall_time_s,
+        "warnings": record.warnings,
+        "error": record.error,
+    })
+}
+
+/// Writes `series.csv` and `summary.json` of one run into `dir`.
+///
+/// # Errors
+/// I/O errors, with the path.
+pub fn write_run(
+    dir: &Path,
+    identity: Value,
+    record: &RunRecord,
+    metrics: Option<&Metrics>,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let series = dir.join("series.csv");
+    let file =
+        std::fs::File::create(&series).with_context(|| format!("cannot write {}", series.display()))?;
+    write_series(record, std::io::BufWriter::new(file))?;
+    let summary = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(&summary_json(identity, record, metrics))?;
+    std::fs::write(&summary, text + "\n").with_context(|| format!("cannot write {}", summary.display()))?;
+    Ok(())
+}

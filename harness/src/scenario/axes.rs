@@ -1,0 +1,212 @@
+//! The sweep axes of a scenario: every combination of the lists in `[method]`, `[sim]` and
+//! `[task]`, each labelled with the keys that vary, and the check that every `[method]` key is
+//! read by some method of the sweep. Does not: decide which runs a method needs (`crate::sweep`).
+
+use std::fmt;
+
+use anyhow::bail;
+use planner::methods::{MethodKind, MethodSettings};
+
+use super::schema::{
+    DriveName, InterfaceName, MethodSection, MotorModelName, OneOrMany, SimSection, TaskSection, TaskVariant,
+    ViaName,
+};
+
+/// Checks the `[method]` keys against the methods of the sweep: a key that no method of the
+/// sweep reads is refused (it would change nothing), a list that some of them do not read is
+/// a warning (their runs are not repeated per value). Returns the warnings.
+///
+/// # Errors
+/// The first key no method of the sweep reads, with its line.
+pub fn check_tunables(
+    section: &MethodSection,
+    methods: &[MethodKind],
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<Vec<String>> {
+    let names = |ms: &[MethodKind]| ms.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ");
+    let mut warnings = Vec::new();
+    for (key, values) in section.given() {
+        let (readers, others): (Vec<MethodKind>, Vec<MethodKind>) =
+            methods.iter().partition(|m| m.reads(key));
+        if readers.is_empty() {
+            let wanted: Vec<&str> =
+                MethodKind::ALL.iter().filter(|m| m.reads(key)).map(|m| m.name()).collect();
+            bail!(
+                "{}: no method of the sweep ({}) reads it; it is read by {} (each method's tunables: scenarios/README.md)",
+                at("method", key),
+                names(methods),
+                wanted.join(", ")
+            );
+        }
+        if values > 1 && !others.is_empty() {
+            warnings.push(format!(
+                "{}: the list applies to {} only; {} do not read it (their runs are not repeated per value)",
+                at("method", key),
+                names(&readers),
+                names(&others)
+            ));
+        }
+    }
+    Ok(warnings)
+}
+
+/// Every combination of the `[sim]` lists of `m`, labelled like [`method_settings_axis_of`].
+pub fn sim_axis_of(m: &SimSection) -> Vec<(String, sim::SimParams)> {
+    let d = sim::SimParams::default();
+    let model_name = |v: sim::MotorModel| match v {
+        sim::MotorModel::AccelerationBased => MotorModelName::Acceleration,
+        sim::MotorModel::ForceBased => MotorModelName::Force,
+    };
+    let mut out = vec![(Vec::new(), d)];
+    out = axis(out, "physics_step_s", m.physics_step_s.as_ref(), d.dt_s, |s, v| s.dt_s = v);
+    out = axis(out, "solver_iterations", m.solver_iterations.as_ref(), d.solver_iterations, |s, v| {
+        s.solver_iterations = v
+    });
+    out =
+        axis(out, "pgs_iterations", m.pgs_iterations.as_ref(), d.pgs_iterations, |s, v| s.pgs_iterations = v);
+    out = axis(out, "motor_model", m.motor_model.as_ref(), model_name(d.motor_model), |s, v| {
+        s.motor_model = match v {
+            MotorModelName::Acceleration => sim::MotorModel::AccelerationBased,
+            MotorModelName::Force => sim::MotorModel::ForceBased,
+        };
+    });
+    out = axis(out, "motor_damping", m.motor_damping.as_ref(), d.motor_damping, |s, v| s.motor_damping = v);
+    out =
+        axis(out, "armature_kg_m2", m.armature_kg_m2.as_ref(), d.armature_kg_m2, |s, v| s.armature_kg_m2 = v);
+    out = axis(out, "gravity", m.gravity.as_ref(), d.gravity, |s, v| s.gravity = v);
+    out = axis(out, "drive", m.drive.as_ref(), DriveName(d.drive), |s, v| s.drive = v.0);
+    out = axis(out, "interface", m.interface.as_ref(), InterfaceName(d.interface), |s, v| s.interface = v.0);
+    out =
+        axis(out, "drive_period_s", m.drive_period_s.as_ref(), d.drive_period_s, |s, v| s.drive_period_s = v);
+    out = axis(out, "command_delay_s", m.command_delay_s.as_ref(), d.command_delay_s, |s, v| {
+        s.command_delay_s = v
+    });
+    out = axis(out, "joint_noise_rad", m.joint_noise_rad.as_ref(), d.joint_noise_rad, |s, v| {
+        s.joint_noise_rad = v
+    });
+    out = axis(out, "noise_seed", m.noise_seed.as_ref(), d.noise_seed, |s, v| s.noise_seed = v);
+    out = axis(out, "drive_gain_scale", m.drive_gain_scale.as_ref(), d.gain_scale, |s, v| s.gain_scale = v);
+    out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
+}
+
+/// Every combination of the `[task]` lists, with a label of the keys that vary
+/// (`speed_m_s=0.02,teaching_points=4`; empty when nothing varies).
+pub fn task_axis_of(t: &TaskSection) -> Vec<(String, TaskVariant)> {
+    let mut out = Vec::new();
+    for (circle, speed) in t.speed_m_s.0.iter().enumerate() {
+        for n in &t.teaching_points.0 {
+            let mut label = Vec::new();
+            if t.speed_m_s.0.len() > 1 {
+                label.push(format!("speed_m_s={}", fmt_value(speed)));
+            }
+            if t.teaching_points.0.len() > 1 {
+                label.push(format!("teaching_points={n}"));
+            }
+            out.push((label.join(","), TaskVariant { circle, speed_m_s: *speed, teaching_points: *n }));
+        }
+    }
+    out
+}
+
+/// Every combination of the `[method]` lists of `m`, with a label of the keys that vary
+/// (`via=rest,compensation_gain=0.5`; empty when nothing varies). The step period is set per
+/// run.
+pub fn method_settings_axis_of(m: &MethodSection) -> Vec<(String, MethodSettings)> {
+    let d = MethodSettings::default();
+    let mut out = vec![(Vec::new(), d)];
+    out =
+        axis(out, "control_tick_s", m.control_tick_s.as_ref(), d.control_tick_s, |s, v| s.control_tick_s = v);
+    out = axis(out, "compensation_gain", m.compensation_gain.as_ref(), d.compensation_gain, |s, v| {
+        s.compensation_gain = v
+    });
+    out = axis(
+        out,
+        "acceleration_adjustment",
+        m.acceleration_adjustment.as_ref(),
+        d.acceleration_adjustment,
+        |s, v| {
+            s.acceleration_adjustment = v;
+        },
+    );
+    out = axis(out, "psi_rate_max_rad_s", m.psi_rate_max_rad_s.as_ref(), d.psi_rate_max_rad_s, |s, v| {
+        s.psi_rate_max_rad_s = v
+    });
+    out =
+        axis(out, "psi_accel_max_rad_s2", m.psi_accel_max_rad_s2.as_ref(), d.psi_accel_max_rad_s2, |s, v| {
+            s.psi_accel_max_rad_s2 = v;
+        });
+    out = axis(out, "lookahead_s", m.lookahead_s.as_ref(), d.lookahead_s, |s, v| s.lookahead_s = v);
+    out = axis(
+        out,
+        "end_of_step_corrections",
+        m.end_of_step_corrections.as_ref(),
+        d.end_of_step_corrections,
+        |s, v| {
+            s.end_of_step_corrections = v;
+        },
+    );
+    out = axis(out, "safety_distance_m", m.safety_distance_m.as_ref(), d.safety_distance_m, |s, v| {
+        s.safety_distance_m = v
+    });
+    out = axis(out, "polynomial_degree", m.polynomial_degree.as_ref(), d.polynomial_degree, |s, v| {
+        s.polynomial_degree = v
+    });
+    out = axis(out, "via", m.via.as_ref(), ViaName(d.via), |s, v| s.via = v.0);
+    out = axis(out, "kp_per_s", m.kp_per_s.as_ref(), d.kp_per_s, |s, v| s.kp_per_s = v);
+    out = axis(out, "diffik_kp_per_s", m.diffik_kp_per_s.as_ref(), d.diffik_kp_per_s, |s, v| {
+        s.diffik_kp_per_s = v
+    });
+    out =
+        axis(out, "diffik_damping", m.diffik_damping.as_ref(), d.diffik_damping, |s, v| s.diffik_damping = v);
+    out = axis(out, "diffik_influence_m", m.diffik_influence_m.as_ref(), d.diffik_influence_m, |s, v| {
+        s.diffik_influence_m = v
+    });
+    out = axis(out, "diffik_null_gain", m.diffik_null_gain.as_ref(), d.diffik_null_gain, |s, v| {
+        s.diffik_null_gain = v
+    });
+    let at_period = m.diffik_at_step_period.unwrap_or(d.diffik_at_step_period);
+    for (_, s) in &mut out {
+        s.diffik_at_step_period = at_period;
+    }
+    out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
+}
+
+/// Multiplies `combinations` by the values of one key (its default when the key is absent);
+/// a key with several values adds `key=value` to the labels.
+fn axis<S: Copy, V: Clone + fmt::Debug>(
+    combinations: Vec<(Vec<String>, S)>,
+    key: &str,
+    values: Option<&OneOrMany<V>>,
+    default: V,
+    set: impl Fn(&mut S, V),
+) -> Vec<(Vec<String>, S)> {
+    let values = values.cloned().unwrap_or_else(|| OneOrMany::one(default));
+    let varies = values.0.len() > 1;
+    combinations
+        .into_iter()
+        .flat_map(|(labels, s)| {
+            values
+                .0
+                .iter()
+                .map(|v| {
+                    let mut s = s;
+                    set(&mut s, v.clone());
+                    let mut labels = labels.clone();
+                    if varies {
+                        labels.push(format!("{key}={}", fmt_value(v)));
+                    }
+                    (labels, s)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// Formats a scenario value for labels.
+pub fn fmt_value<T: fmt::Debug>(v: &T) -> String {
+    let s = format!("{v:?}");
+    match s.strip_prefix("ViaName(").and_then(|r| r.strip_suffix(')')) {
+        Some(inner) => inner.to_lowercase(),
+        None => s.to_lowercase(),
+    }
+}

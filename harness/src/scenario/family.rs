@@ -1,0 +1,99 @@
+//! Generated layouts in general: what one member is, and the keep-out rules every generated
+//! obstacle obeys (and the stricter check that refuses a fixed obstacle no run could pass).
+//!
+//! An obstacle must leave room for the arm to work, so a generated one is redrawn from its
+//! family's stream (at most [`MAX_DRAWS`] times) when any of its parts comes within
+//! - twice the link radius of the robot's base column (the segment from the base origin to the
+//!   second joint's origin at q = 0), or
+//! - the link radius plus the safety distance of the target circle (the tube the tool sweeps,
+//!   checked at [`TUBE_SAMPLES`] points), so that the tool can pass.
+//!
+//! Does not: draw (`super::random`), shift (`super::shift`) or classify (`super::classify`).
+
+use nalgebra::Vector3;
+use parry3d_f64::math::{Pose as P3, Vector as V3};
+use parry3d_f64::shape::{Ball, Capsule};
+use planner::obstacles::{LayoutSpec, Obstacle};
+use planner::path::Circle;
+
+/// Draws of one obstacle before its region is declared unable to hold it.
+pub const MAX_DRAWS: usize = 1000;
+/// Points along the circle where the tube rule is checked.
+pub const TUBE_SAMPLES: usize = 256;
+
+/// Where in the scenario file a family's key is, for error messages.
+pub type Locate<'a> = dyn Fn(&str, &str) -> String + 'a;
+
+/// One generated layout.
+#[derive(Clone, Debug)]
+pub struct Generated {
+    /// `FAMILY#k`.
+    pub name: String,
+    /// Its obstacles as specs (for reports) ...
+    pub spec: LayoutSpec,
+    /// ... and built.
+    pub obstacles: Vec<Obstacle>,
+}
+
+/// What the generation rules keep clear.
+#[derive(Clone, Copy, Debug)]
+pub struct KeepOut<'a> {
+    /// The robot.
+    pub model: &'a planner::Model,
+    /// The target circle.
+    pub circle: &'a Circle,
+    /// Safety distance of the methods [m].
+    pub safety_distance_m: f64,
+}
+
+impl KeepOut<'_> {
+    /// Whether `obstacle` keeps clear of the base column (twice the link radius) and the
+    /// circle's tube (the link radius plus the safety distance): the rule of generated layouts.
+    pub fn allows(&self, obstacle: &Obstacle) -> bool {
+        let r = self.model.link_radius_m();
+        self.conflict(obstacle, 2.0 * r, r + self.safety_distance_m).is_none()
+    }
+
+    /// Why `obstacle` cannot be in the way of any run: a part overlapping the robot's base
+    /// column (base origin to the second joint's origin at q = 0, as a capsule of the link
+    /// radius) or reaching into the link radius around the circle, where the tool's own link
+    /// must pass. `None` when neither; a fixed layout with such an obstacle is refused at load.
+    pub fn blocks_every_run(&self, obstacle: &Obstacle) -> Option<String> {
+        let r = self.model.link_radius_m();
+        self.conflict(obstacle, r, r)
+    }
+
+    /// The first part of `obstacle` within `column_radius` of the base column or within
+    /// `tube_radius` of the circle, with where.
+    fn conflict(&self, obstacle: &Obstacle, column_radius: f64, tube_radius: f64) -> Option<String> {
+        let (frames, _) = self.model.chain().zero_frames();
+        let shoulder = frames.get(1).map_or(Vector3::zeros(), |f| f.translation.vector);
+        let column = Capsule::new(V3::ZERO, V3::new(shoulder.x, shoulder.y, shoulder.z), column_radius);
+        let ball = Ball::new(tube_radius);
+        let duration = self.circle.duration_s();
+        obstacle.parts.iter().find_map(|part| {
+            let (pose, cuboid) = part.parry();
+            let touches = |p: &P3, shape: &dyn parry3d_f64::shape::Shape| {
+                parry3d_f64::query::distance(p, shape, &pose, &cuboid).is_ok_and(|d| d.distance <= 0.0)
+            };
+            if touches(&P3::IDENTITY, &column) {
+                return Some(format!(
+                    "{} overlaps the robot's base column (base to the shoulder at {:.3} m, within {column_radius:.3} m)",
+                    part.name,
+                    shoulder.norm()
+                ));
+            }
+            (0..TUBE_SAMPLES).find_map(|k| {
+                let t = duration * k as f64 / TUBE_SAMPLES as f64;
+                let x = self.circle.sample(t).pose.translation.vector;
+                touches(&P3::from_translation(V3::new(x.x, x.y, x.z)), &ball).then(|| {
+                    format!(
+                        "{} comes within {tube_radius:.3} m of the circle at t = {t:.3} s ({:.0}% of the circle), where the tool must pass",
+                        part.name,
+                        100.0 * t / duration
+                    )
+                })
+            })
+        })
+    }
+}

@@ -1,0 +1,382 @@
+//! Scenario files (TOML, SI units): robot, task, obstacle layouts, sweep axes and the tunable
+//! settings. Every key, its unit and its default: `scenarios/README.md`.
+//!
+//! This wing reads and validates a scenario: the file's schema (`schema`), its axes (`axes`),
+//! its obstacle layouts, fixed and generated (`layouts`, `family`, `random`, `shift`), and the
+//! classification of generated layouts (`classify`). Does not: run anything (`crate::run`),
+//! decide which runs a sweep makes (`crate::sweep`), or write outputs (`crate::report`).
+//!
+//! Any tunable in `[method]` and `[sim]` may be a list; each list is a sweep axis.
+
+pub mod axes;
+pub mod classify;
+pub mod family;
+pub mod layouts;
+pub mod random;
+pub mod schema;
+pub mod shift;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, anyhow, bail};
+use planner::methods::{MethodKind, MethodSettings};
+use planner::obstacles::{LayoutSpec, Obstacle};
+use planner::path::{Circle, ToolAxis};
+
+use self::axes::{check_tunables, method_settings_axis_of, sim_axis_of, task_axis_of};
+pub use self::schema::{Mode, TaskVariant};
+use self::schema::{ModeName, ScenarioFile, ToolAxisName};
+
+/// The warning of `planner::infer::check_redundancy_joint_along` at the configurations of the
+/// teaching points of `circle` (IK at the psi farthest from the limits, first branch that
+/// reaches each).
+fn redundancy_along_path(model: &planner::Model, circle: &Circle, teaching_points: usize) -> Option<String> {
+    let search = planner::redundancy::PsiSearch { grid: 19, refine_iterations: 10 };
+    let configurations: Vec<planner::JointVector> = circle
+        .teaching_times(teaching_points)
+        .iter()
+        .take(teaching_points)
+        .filter_map(|t| {
+            let pose = circle.sample(*t).pose;
+            planner::Branch::ALL.iter().find_map(|b| model.ik_best_psi(&pose, *b, search).ok().map(|s| s.q))
+        })
+        .collect();
+    planner::infer::check_redundancy_joint_along(model, &configurations)
+}
+
+/// A loaded, validated scenario.
+#[derive(Debug)]
+pub struct Scenario {
+    /// The file.
+    pub path: PathBuf,
+    /// Name (file stem unless given).
+    pub name: String,
+    /// The file as parsed.
+    pub file: ScenarioFile,
+    /// The robot.
+    pub model: planner::Model,
+    /// The URDF path as resolved.
+    pub urdf: PathBuf,
+    /// The circle at the first speed (geometry, figures, the classification of layouts).
+    pub path_circle: Circle,
+    /// The circle at every speed of `[task] speed_m_s`, in order.
+    pub circles: Vec<Circle>,
+    /// Built obstacle layouts by name, fixed and generated (`FAMILY#k`).
+    pub layouts: BTreeMap<String, Vec<Obstacle>>,
+    /// Every layout's obstacles as specs (generated ones as drawn).
+    pub layout_specs: BTreeMap<String, LayoutSpec>,
+    /// Generated families: name -> member layout names, in order.
+    pub families: BTreeMap<String, Vec<String>>,
+    /// Class of every generated layout (`free`, `blocking`, `infeasible`).
+    pub classes: BTreeMap<String, self::classify::Class>,
+    /// FNV-1a hash of the file's bytes, for provenance and run ids.
+    pub hash: u64,
+    /// What loaded but deserves a word (a `[method]` list some methods do not read), each
+    /// naming the file, line and key.
+    pub warnings: Vec<String>,
+}
+
+/// FNV-1a, 64 bit: a stable hash for ids and provenance (not for security).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x100_0000_01b3))
+}
+
+/// 1-based line of `key` in `[section]`, or in a table below it (`[[section.boxes]]`), or of the
+/// section's header when the key is not written there; 0 when neither is found.
+fn line_of_key(text: &str, section: &str, key: &str) -> usize {
+    // `boxes.size_min_m` in `layouts.rand.random` is `size_min_m` in `layouts.rand.random.boxes`.
+    if let Some((sub, rest)) = key.split_once('.')
+        && !section.is_empty()
+    {
+        let line = line_of_key(text, &format!("{section}.{sub}"), rest);
+        if line > 0 {
+            return line;
+        }
+    }
+    let mut in_section = section.is_empty();
+    let mut header = 0;
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.starts_with('[') {
+            let name = l.trim_matches(|c| c == '[' || c == ']').trim();
+            in_section = name == section || name.starts_with(&format!("{section}."));
+            if in_section && header == 0 {
+                header = i + 1;
+            }
+        } else if in_section && !key.is_empty() && l.split('=').next().is_some_and(|k| k.trim() == key) {
+            return i + 1;
+        }
+    }
+    header
+}
+
+impl Scenario {
+    /// Reads and validates the scenario at `path`; errors name the file, line and key.
+    ///
+    /// # Errors
+    /// Unreadable file, TOML or schema errors (unknown keys, wrong types), impossible values
+    /// (collinear circle points, bad obstacles, settings out of range), unloadable robot.
+    pub fn load(path: &Path) -> anyhow::Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let file: ScenarioFile = toml::from_str(&text).map_err(|e| {
+            anyhow!("{}: {}", path.display(), planner::settings::describe_toml_error(&text, &e))
+        })?;
+        let at = |section: &str, key: &str| {
+            format!("{}:{}: [{section}] {key}", path.display(), line_of_key(&text, section, key))
+        };
+        let methods: Vec<MethodKind> = file
+            .sweep
+            .as_ref()
+            .and_then(|s| s.methods.clone())
+            .map_or_else(|| MethodKind::ALL.to_vec(), |m| m.into_iter().map(|m| m.0).collect());
+        let warnings = check_tunables(&file.method, &methods, &at)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let urdf = dir.join(&file.robot.urdf);
+        let model = match &file.robot.settings {
+            Some(s) => {
+                let settings =
+                    planner::loader::read_settings(&dir.join(s)).with_context(|| at("robot", "settings"))?;
+                planner::load_robot_with(&urdf, &settings)
+            }
+            None => planner::load_robot(&urdf),
+        }
+        .with_context(|| at("robot", "urdf"))?;
+        let t = &file.task;
+        let axis = match t.tool_axis {
+            ToolAxisName::Normal => ToolAxis::Normal,
+            ToolAxisName::Radial => ToolAxis::Radial,
+        };
+        let mut circles = Vec::new();
+        for speed in &t.speed_m_s.0 {
+            if !(*speed > 0.0 && speed.is_finite()) {
+                bail!("{}: speeds must be positive, got {speed}", at("task", "speed_m_s"));
+            }
+            circles.push(
+                Circle::through(t.p1_m.into(), t.p2_m.into(), t.p3_m.into(), *speed, axis)
+                    .map_err(|e| anyhow!("{}: {e}", at("task", "p1_m")))?,
+            );
+        }
+        let path_circle = circles[0].clone();
+        let mut warnings = warnings;
+        warnings.extend(model.warnings().iter().map(|w| format!("{}: {w}", at("robot", "urdf"))));
+        warnings.extend(
+            redundancy_along_path(&model, &path_circle, t.teaching_points.0[0])
+                .map(|w| format!("{}: {w}", at("robot", "urdf"))),
+        );
+        // A step longer than one turn would plan past the end of the path.
+        let shortest = circles.iter().map(Circle::duration_s).fold(f64::INFINITY, f64::min);
+        for period in file.sweep.iter().flat_map(|s| s.step_periods_s.iter().flatten()) {
+            if *period > shortest {
+                bail!(
+                    "{}: step period {period} s is longer than the circle's duration {shortest:.3} s",
+                    at("sweep", "step_periods_s")
+                );
+            }
+        }
+        for n in &t.teaching_points.0 {
+            if *n < 2 {
+                bail!("{}: must be at least 2, got {n}", at("task", "teaching_points"));
+            }
+        }
+        if file.layouts.is_empty() {
+            bail!(
+                "{}: at least one [layouts.NAME] table is needed (an empty one means no obstacles)",
+                path.display()
+            );
+        }
+        let mut entries = BTreeMap::new();
+        for (name, value) in &file.layouts {
+            entries.insert(name.clone(), self::layouts::parse_entry(name, value.clone(), &at)?);
+        }
+        // Generated layouts are classified with the methods' first settings (safety distance).
+        let first_settings =
+            method_settings_axis_of(&file.method).into_iter().next().map(|(_, s)| s).unwrap_or_default();
+        first_settings.validate().map_err(|(key, reason)| anyhow!("{}: {reason}", at("method", key)))?;
+        let keep = self::family::KeepOut {
+            model: &model,
+            circle: &path_circle,
+            safety_distance_m: first_settings.safety_distance_m,
+        };
+        let built = self::layouts::build(&entries, &keep, t.teaching_points.0[0], &first_settings, &at)?;
+        // A fixed obstacle in the base or on the tool's path fails every run the same way:
+        // refused here, with its name, instead.
+        for (name, entry) in &entries {
+            if !matches!(entry, self::layouts::LayoutEntry::Fixed(_)) {
+                continue;
+            }
+            for o in built.obstacles.get(name).into_iter().flatten() {
+                if let Some(why) = keep.blocks_every_run(o) {
+                    bail!(
+                        "{}: obstacle {:?} of layout {name:?}: {why}; no run could pass it",
+                        at(&format!("layouts.{name}"), "centre_m"),
+                        o.name
+                    );
+                }
+            }
+        }
+        let layouts = built.obstacles;
+        if let Some(sweep) = &file.sweep {
+            for l in sweep.layouts.iter().flatten() {
+                if !layouts.contains_key(l) && !built.families.contains_key(l) {
+                    bail!("{}: layout {l:?} is not defined", at("sweep", "layouts"));
+                }
+            }
+            for period in sweep.step_periods_s.iter().flatten() {
+                if !(*period > 0.0 && period.is_finite()) {
+                    bail!("{}: step periods must be positive, got {period}", at("sweep", "step_periods_s"));
+                }
+            }
+        }
+        let name = file.name.clone().unwrap_or_else(|| {
+            path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned())
+        });
+        let scenario = Self {
+            path: path.to_owned(),
+            name,
+            file,
+            model,
+            urdf,
+            path_circle,
+            circles,
+            layouts,
+            layout_specs: built.specs,
+            families: built.families,
+            classes: built.classes,
+            hash: fnv1a(text.as_bytes()),
+            warnings,
+        };
+        for settings in scenario.method_settings_axis() {
+            settings.1.validate().map_err(|(key, reason)| anyhow!("{}: {reason}", at("method", key)))?;
+        }
+        // Every combination of the simulator's settings is built once here, so that bad values
+        // and unstable drive gains are refused when the file loads, with the key's line.
+        for (_, params) in scenario.sim_axis() {
+            if let Err(e) = sim::Sim::new(&scenario.model, &[], params) {
+                let key = match &e {
+                    sim::SimError::InvalidParameter { key, .. } => *key,
+                    _ => "",
+                };
+                bail!("{}: {e}", at("sim", key));
+            }
+        }
+        Ok(scenario)
+    }
+
+    /// Methods of the sweep.
+    pub fn methods(&self) -> Vec<MethodKind> {
+        self.file
+            .sweep
+            .as_ref()
+            .and_then(|s| s.methods.clone())
+            .map_or_else(|| MethodKind::ALL.to_vec(), |m| m.into_iter().map(|m| m.0).collect())
+    }
+
+    /// Step periods of the sweep [s].
+    pub fn step_periods_s(&self) -> Vec<f64> {
+        self.file.sweep.as_ref().and_then(|s| s.step_periods_s.clone()).unwrap_or_else(|| vec![0.75])
+    }
+
+    /// Layouts of the sweep: the `[sweep] layouts` (a family name standing for all its
+    /// members), or every fixed layout and every family member.
+    pub fn layout_names(&self) -> Vec<String> {
+        let named = self.file.sweep.as_ref().and_then(|s| s.layouts.clone()).unwrap_or_else(|| {
+            self.layouts
+                .keys()
+                .filter(|l| !l.contains('#'))
+                .cloned()
+                .chain(self.families.keys().cloned())
+                .collect()
+        });
+        named
+            .into_iter()
+            .flat_map(|l| match self.families.get(&l) {
+                Some(members) => members.clone(),
+                None => vec![l],
+            })
+            .collect()
+    }
+
+    /// The family a layout belongs to, if it is generated.
+    pub fn family_of<'a>(&self, layout: &'a str) -> Option<&'a str> {
+        layout.split_once('#').map(|(f, _)| f).filter(|f| self.families.contains_key(*f))
+    }
+
+    /// Whether `layout` is a generated layout classified infeasible (not run).
+    pub fn is_infeasible(&self, layout: &str) -> bool {
+        matches!(self.classes.get(layout), Some(self::classify::Class::Infeasible { .. }))
+    }
+
+    /// Modes of the sweep.
+    pub fn modes(&self) -> Vec<Mode> {
+        self.file.sweep.as_ref().and_then(|s| s.modes.clone()).map_or_else(
+            || vec![Mode::Physics],
+            |m| {
+                m.into_iter()
+                    .map(|m| match m {
+                        ModeName::Physics => Mode::Physics,
+                        ModeName::Kinematic => Mode::Kinematic,
+                    })
+                    .collect()
+            },
+        )
+    }
+
+    /// Recording tick [s].
+    pub fn record_tick_s(&self) -> f64 {
+        self.file.sim.record_tick_s.unwrap_or(0.01)
+    }
+
+    /// Every combination of the `[method]` lists, with a label of the keys that vary
+    /// (`via=rest,compensation_gain=0.5`; empty when nothing varies). The step period is set
+    /// per run.
+    pub fn method_settings_axis(&self) -> Vec<(String, MethodSettings)> {
+        method_settings_axis_of(&self.file.method)
+    }
+
+    /// Every combination of the `[sim]` lists, labelled like [`Self::method_settings_axis`].
+    pub fn sim_axis(&self) -> Vec<(String, sim::SimParams)> {
+        sim_axis_of(&self.file.sim)
+    }
+
+    /// Every combination of the `[task]` lists, with a label of the keys that vary
+    /// (`speed_m_s=0.02,teaching_points=4`; empty when nothing varies).
+    pub fn task_axis(&self) -> Vec<(String, TaskVariant)> {
+        task_axis_of(&self.file.task)
+    }
+
+    /// The first task variant (first speed, first number of teaching points).
+    pub fn first_task(&self) -> TaskVariant {
+        self.task_axis()[0].1
+    }
+
+    /// The task for `layout` at the first speed and number of teaching points.
+    ///
+    /// # Errors
+    /// Unknown layout.
+    pub fn task(&self, layout: &str) -> anyhow::Result<planner::methods::Task<'_>> {
+        self.task_variant(layout, &self.first_task())
+    }
+
+    /// The task for `layout` in `variant`.
+    ///
+    /// # Errors
+    /// Unknown layout.
+    pub fn task_variant(
+        &self,
+        layout: &str,
+        variant: &TaskVariant,
+    ) -> anyhow::Result<planner::methods::Task<'_>> {
+        let obstacles = self
+            .layouts
+            .get(layout)
+            .ok_or_else(|| anyhow!("{}: no layout {layout:?}", self.path.display()))?;
+        Ok(planner::methods::Task {
+            model: &self.model,
+            path: &self.circles[variant.circle],
+            obstacles,
+            teaching_points: variant.teaching_points,
+        })
+    }
+}

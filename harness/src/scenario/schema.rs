@@ -1,0 +1,372 @@
+//! The scenario file as written: every section and key, with serde's checks (unknown keys,
+//! wrong types) and the value types a key accepts (one value or a list, method, via, drive and
+//! interface names). Does not: check values against each other or the robot (`super`), expand
+//! lists into runs (`super::axes`) or build layouts (`super::layouts`).
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::marker::PhantomData;
+use std::path::PathBuf;
+
+use planner::methods::{MethodKind, ViaRule};
+use serde::Deserialize;
+use serde::de::{self, Deserializer, IntoDeserializer, SeqAccess, Visitor};
+
+/// How the commanded joint velocities move the arm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// The rapier multibody with motors, gravity and contacts.
+    Physics,
+    /// Exact integration of the (velocity-limited) commands: the planner alone.
+    Kinematic,
+}
+
+impl Mode {
+    /// Name used in scenario files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Physics => "physics",
+            Mode::Kinematic => "kinematic",
+        }
+    }
+}
+
+/// One value or a list of values (a sweep axis).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OneOrMany<T>(pub Vec<T>);
+
+impl<T> OneOrMany<T> {
+    pub(crate) fn one(v: T) -> Self {
+        Self(vec![v])
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(PhantomData<T>);
+        macro_rules! scalar {
+            ($name:ident, $ty:ty) => {
+                fn $name<E: de::Error>(self, v: $ty) -> Result<Self::Value, E> {
+                    T::deserialize(v.into_deserializer()).map(|x| OneOrMany(vec![x]))
+                }
+            };
+        }
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a value or a non-empty list of values")
+            }
+            scalar!(visit_bool, bool);
+            scalar!(visit_i64, i64);
+            scalar!(visit_u64, u64);
+            scalar!(visit_f64, f64);
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                T::deserialize(v.into_deserializer()).map(|x| OneOrMany(vec![x]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = Vec::new();
+                while let Some(x) = seq.next_element()? {
+                    out.push(x);
+                }
+                if out.is_empty() {
+                    return Err(de::Error::custom("an empty list gives no runs"));
+                }
+                Ok(OneOrMany(out))
+            }
+        }
+        d.deserialize_any(V(PhantomData))
+    }
+}
+
+fn deserialize_from_str<'de, D: Deserializer<'de>, T: std::str::FromStr<Err = String>>(
+    d: D,
+) -> Result<T, D::Error> {
+    let s = String::deserialize(d)?;
+    s.parse().map_err(de::Error::custom)
+}
+
+/// A method name in a scenario (`common`, `cp`, `cp-opt`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MethodName(pub MethodKind);
+impl<'de> Deserialize<'de> for MethodName {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        deserialize_from_str(d).map(MethodName)
+    }
+}
+
+/// A via rule name in a scenario (`heuristic`, `rest`, `path`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ViaName(pub ViaRule);
+impl<'de> Deserialize<'de> for ViaName {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        deserialize_from_str(d).map(ViaName)
+    }
+}
+
+/// `[robot]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// URDF path, relative to the scenario file.
+    pub urdf: PathBuf,
+    /// Planner settings file, relative to the scenario file (default: beside the URDF).
+    #[serde(default)]
+    pub settings: Option<PathBuf>,
+}
+
+/// Tool axis rule in a scenario.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ToolAxisName {
+    /// Tool z along -n.
+    Normal,
+    /// Tool z towards the centre.
+    Radial,
+}
+
+fn default_teaching_points() -> OneOrMany<usize> {
+    OneOrMany::one(8)
+}
+
+/// One combination of the `[task]` lists: a speed and a number of teaching points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskVariant {
+    /// Index into [`Scenario::circles`].
+    pub circle: usize,
+    /// Speed along the circle [m/s].
+    pub speed_m_s: f64,
+    /// Teaching points.
+    pub teaching_points: usize,
+}
+
+/// `[task]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSection {
+    /// First point of the circle, where the turn starts [m].
+    pub p1_m: [f64; 3],
+    /// Second point [m].
+    pub p2_m: [f64; 3],
+    /// Third point [m].
+    pub p3_m: [f64; 3],
+    /// Speed along the circle [m/s]; a list is an axis.
+    pub speed_m_s: OneOrMany<f64>,
+    /// `normal` or `radial`.
+    pub tool_axis: ToolAxisName,
+    /// Teaching points on the circle (default 8, the paper's); a list is an axis.
+    #[serde(default = "default_teaching_points")]
+    pub teaching_points: OneOrMany<usize>,
+}
+
+/// `[sweep]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSection {
+    /// Methods to run (default all three).
+    #[serde(default)]
+    pub methods: Option<Vec<MethodName>>,
+    /// Step periods of `cp` and `cp-opt` [s] (default [0.75]).
+    #[serde(default)]
+    pub step_periods_s: Option<Vec<f64>>,
+    /// Layouts to run (default every layout of the file).
+    #[serde(default)]
+    pub layouts: Option<Vec<String>>,
+    /// `physics` and/or `kinematic` (default physics).
+    #[serde(default)]
+    pub modes: Option<Vec<ModeName>>,
+}
+
+/// A mode name in a scenario.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ModeName {
+    /// The physics simulation.
+    Physics,
+    /// Exact integration of the commands.
+    Kinematic,
+}
+
+/// `[method]`: the tunables of the methods; every key may be a list (a sweep axis).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MethodSection {
+    /// See [`MethodSettings::control_tick_s`].
+    pub control_tick_s: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::compensation_gain`].
+    pub compensation_gain: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::acceleration_adjustment`].
+    pub acceleration_adjustment: Option<OneOrMany<bool>>,
+    /// See [`MethodSettings::psi_rate_max_rad_s`].
+    pub psi_rate_max_rad_s: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::psi_accel_max_rad_s2`].
+    pub psi_accel_max_rad_s2: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::lookahead_s`].
+    pub lookahead_s: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::end_of_step_corrections`].
+    pub end_of_step_corrections: Option<OneOrMany<usize>>,
+    /// See [`MethodSettings::safety_distance_m`].
+    pub safety_distance_m: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::polynomial_degree`].
+    pub polynomial_degree: Option<OneOrMany<u8>>,
+    /// See [`MethodSettings::via`].
+    pub via: Option<OneOrMany<ViaName>>,
+    /// See [`MethodSettings::kp_per_s`].
+    pub kp_per_s: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::diffik_kp_per_s`].
+    pub diffik_kp_per_s: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::diffik_damping`].
+    pub diffik_damping: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::diffik_influence_m`].
+    pub diffik_influence_m: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::diffik_null_gain`].
+    pub diffik_null_gain: Option<OneOrMany<f64>>,
+    /// See [`MethodSettings::diffik_at_step_period`].
+    pub diffik_at_step_period: Option<bool>,
+}
+
+impl MethodSection {
+    /// The keys written in the section, each with its number of values (a list is an axis).
+    pub fn given(&self) -> Vec<(&'static str, usize)> {
+        fn n<T>(v: &Option<OneOrMany<T>>) -> Option<usize> {
+            v.as_ref().map(|v| v.0.len())
+        }
+        [
+            ("control_tick_s", n(&self.control_tick_s)),
+            ("compensation_gain", n(&self.compensation_gain)),
+            ("acceleration_adjustment", n(&self.acceleration_adjustment)),
+            ("psi_rate_max_rad_s", n(&self.psi_rate_max_rad_s)),
+            ("psi_accel_max_rad_s2", n(&self.psi_accel_max_rad_s2)),
+            ("lookahead_s", n(&self.lookahead_s)),
+            ("end_of_step_corrections", n(&self.end_of_step_corrections)),
+            ("safety_distance_m", n(&self.safety_distance_m)),
+            ("polynomial_degree", n(&self.polynomial_degree)),
+            ("via", n(&self.via)),
+            ("kp_per_s", n(&self.kp_per_s)),
+            ("diffik_kp_per_s", n(&self.diffik_kp_per_s)),
+            ("diffik_damping", n(&self.diffik_damping)),
+            ("diffik_influence_m", n(&self.diffik_influence_m)),
+            ("diffik_null_gain", n(&self.diffik_null_gain)),
+            ("diffik_at_step_period", self.diffik_at_step_period.map(|_| 1)),
+        ]
+        .into_iter()
+        .filter_map(|(k, n)| n.map(|n| (k, n)))
+        .collect()
+    }
+}
+
+/// Motor model name in a scenario.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum MotorModelName {
+    /// Acceleration-based gains.
+    Acceleration,
+    /// Force-based gains.
+    Force,
+}
+
+/// A drive model name in a scenario (`ideal`, `impedance`, `velocity_pi`).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct DriveName(pub sim::DriveKind);
+impl<'de> Deserialize<'de> for DriveName {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        match s.as_str() {
+            "ideal" => Ok(Self(sim::DriveKind::Ideal)),
+            "impedance" => Ok(Self(sim::DriveKind::Impedance)),
+            "velocity_pi" => Ok(Self(sim::DriveKind::VelocityPi)),
+            other => Err(de::Error::custom(format!(
+                "unknown drive {other:?}; expected \"ideal\", \"impedance\" or \"velocity_pi\""
+            ))),
+        }
+    }
+}
+impl fmt::Debug for DriveName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0.name())
+    }
+}
+
+/// A command interface name in a scenario (`direct`, `rate_limited`).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct InterfaceName(pub sim::Interface);
+impl<'de> Deserialize<'de> for InterfaceName {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        match s.as_str() {
+            "direct" => Ok(Self(sim::Interface::Direct)),
+            "rate_limited" => Ok(Self(sim::Interface::RateLimited)),
+            other => Err(de::Error::custom(format!(
+                "unknown interface {other:?}; expected \"direct\" or \"rate_limited\""
+            ))),
+        }
+    }
+}
+impl fmt::Debug for InterfaceName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0.name())
+    }
+}
+
+/// `[sim]`: simulator parameters; every key may be a list (a sweep axis).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSection {
+    /// Physics step [s] (default 0.001).
+    pub physics_step_s: Option<OneOrMany<f64>>,
+    /// Solver iterations (default 1).
+    pub solver_iterations: Option<OneOrMany<usize>>,
+    /// Inner PGS sweeps (default 24).
+    pub pgs_iterations: Option<OneOrMany<usize>>,
+    /// `acceleration` or `force` (default acceleration).
+    pub motor_model: Option<OneOrMany<MotorModelName>>,
+    /// Motor velocity gain (default 1e8).
+    pub motor_damping: Option<OneOrMany<f64>>,
+    /// Drive armature [kg m^2] (default 0.1).
+    pub armature_kg_m2: Option<OneOrMany<f64>>,
+    /// Gravity (default true).
+    pub gravity: Option<OneOrMany<bool>>,
+    /// `ideal`, `impedance` or `velocity_pi` (default ideal).
+    pub drive: Option<OneOrMany<DriveName>>,
+    /// `direct` or `rate_limited` (default direct).
+    pub interface: Option<OneOrMany<InterfaceName>>,
+    /// Drive and interface tick [s] (default 0.001).
+    pub drive_period_s: Option<OneOrMany<f64>>,
+    /// Command latency [s] (default 0).
+    pub command_delay_s: Option<OneOrMany<f64>>,
+    /// Encoder noise standard deviation [rad] (default 0).
+    pub joint_noise_rad: Option<OneOrMany<f64>>,
+    /// Seed of the encoder noise (default 0).
+    pub noise_seed: Option<OneOrMany<u64>>,
+    /// Scale on the drive gains (default 1).
+    pub drive_gain_scale: Option<OneOrMany<f64>>,
+    /// Recording tick [s] (default 0.01).
+    pub record_tick_s: Option<f64>,
+}
+
+/// A whole scenario file as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Scenario name (default: the file stem).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Free text.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// The robot.
+    pub robot: RobotSection,
+    /// The task.
+    pub task: TaskSection,
+    /// Named obstacle layouts (`[layouts.none]` may be empty), fixed or generated
+    /// (`crate::layouts`).
+    pub layouts: BTreeMap<String, toml::Value>,
+    /// Sweep axes.
+    #[serde(default)]
+    pub sweep: Option<SweepSection>,
+    /// Method tunables.
+    #[serde(default)]
+    pub method: MethodSection,
+    /// Simulator parameters.
+    #[serde(default)]
+    pub sim: SimSection,
+}

@@ -1,0 +1,168 @@
+//! Execution: the planned runs in parallel (rayon; each run single-threaded and
+//! deterministic), each written to the store as soon as it finishes, with a progress bar and
+//! Ctrl-C that stops starting new runs. Does not: choose the runs (`super::plan`) or write
+//! tables (`crate::report`).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use anyhow::{Context, bail};
+use rayon::prelude::*;
+
+use super::plan::{RunPlan, series_name};
+use crate::run::closed_loop::{self, RunRecord, RunSpec};
+use crate::run::metrics::Metrics;
+use crate::scenario::Scenario;
+
+/// A finished (or failed, or skipped) run.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// What was run.
+    pub plan: RunPlan,
+    /// The record (samples dropped after writing the series).
+    pub record: RunRecord,
+    /// Its metrics (`None` when it failed: a failed run has none).
+    pub metrics: Option<Metrics>,
+}
+
+/// A finished sweep (or merge): its runs in key order, the scenarios they come from, the
+/// scenario files that were refused, and one provenance section per shard that ran them;
+/// everything `crate::report` writes.
+#[derive(Debug)]
+pub struct Finished {
+    /// Every run, in key order.
+    pub results: Vec<RunResult>,
+    /// The scenarios that loaded.
+    pub scenarios: Vec<Scenario>,
+    /// Messages of the scenario files that did not load.
+    pub scenario_errors: Vec<String>,
+    /// The per-shard sections of `summary.json`.
+    pub shards: Vec<serde_json::Value>,
+}
+
+/// Options of [`execute`].
+#[derive(Clone, Debug)]
+pub struct ExecuteOptions {
+    /// Worker threads.
+    pub jobs: usize,
+    /// Where `series/` goes.
+    pub out: PathBuf,
+    /// Show a progress bar.
+    pub progress: bool,
+    /// Set to stop starting new runs (Ctrl-C).
+    pub stop: Arc<AtomicBool>,
+}
+
+/// Runs every plan in parallel; each run's series, then its run file (`run_store`), is written
+/// atomically as soon as it finishes, so that a killed sweep keeps every finished run. Runs
+/// not started because of `stop` come back failed with "interrupted" and are not stored.
+///
+/// # Errors
+/// When the thread pool or the series folder cannot be created.
+pub fn execute(
+    plans: &[RunPlan],
+    scenarios: &[Scenario],
+    options: &ExecuteOptions,
+) -> anyhow::Result<Vec<RunResult>> {
+    let series_dir = options.out.join("series");
+    std::fs::create_dir_all(&series_dir)
+        .with_context(|| format!("cannot create {}", series_dir.display()))?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(options.jobs.max(1)).build()?;
+    let bar = if options.progress {
+        indicatif::ProgressBar::new(plans.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} runs, {msg}, ETA {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message("0 failed");
+    let failed = AtomicUsize::new(0);
+    let results = pool.install(|| {
+        plans
+            .par_iter()
+            .map(|plan| {
+                let sc = &scenarios[plan.scenario];
+                let task = sc.task_variant(&plan.layout, &plan.task).expect("layouts were validated");
+                let record = if options.stop.load(Ordering::Relaxed) {
+                    RunRecord {
+                        error: Some("interrupted before it started".into()),
+                        interrupted: true,
+                        ..RunRecord::default()
+                    }
+                } else {
+                    let spec = RunSpec {
+                        task,
+                        method: plan.method,
+                        settings: plan.settings,
+                        sim: plan.sim,
+                        mode: plan.mode,
+                        record_tick_s: sc.record_tick_s(),
+                    };
+                    closed_loop::run(&spec)
+                };
+                let metrics = Metrics::of(&record, &task);
+                let mut record = record;
+                if !record.interrupted {
+                    // The series first, then the run file: a run file means a complete run.
+                    let path = series_dir.join(series_name(plan));
+                    let mut bytes = Vec::new();
+                    let tick = if sc.family_of(&plan.layout).is_some() {
+                        crate::run::series::FAMILY_SERIES_TICK_S
+                    } else {
+                        crate::run::series::SERIES_TICK_S
+                    };
+                    let written = crate::run::series::write_series_every(&record, &mut bytes, tick)
+                        .and_then(|()| super::store::write_atomic(&path, &bytes));
+                    match written {
+                        Ok(()) => {
+                            let stored =
+                                super::store::StoredRun::new(plan, sc.hash, &record, metrics.as_ref());
+                            if let Err(e) = super::store::store(&options.out, &stored) {
+                                record.warnings.push(format!("run file not written: {e:#}"));
+                            }
+                        }
+                        Err(e) => {
+                            record.warnings.push(format!("series not written to {}: {e:#}", path.display()))
+                        }
+                    }
+                }
+                record.samples = Vec::new();
+                if record.error.is_some() {
+                    let n = failed.fetch_add(1, Ordering::Relaxed) + 1;
+                    bar.set_message(format!("{n} failed"));
+                }
+                bar.inc(1);
+                RunResult { plan: plan.clone(), record, metrics }
+            })
+            .collect::<Vec<_>>()
+    });
+    bar.finish();
+    Ok(results)
+}
+
+/// The scenario files of `target`: the file itself, or every `*.toml` directly in the folder
+/// (not its subfolders, which hold robots, obstacles and the CI subset), sorted by name.
+///
+/// # Errors
+/// A missing target or a folder without scenarios.
+pub fn scenario_files(target: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    if target.is_file() {
+        return Ok(vec![target.to_owned()]);
+    }
+    let entries = std::fs::read_dir(target).with_context(|| format!("cannot read {}", target.display()))?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        bail!("no scenario files (*.toml) in {}", target.display());
+    }
+    Ok(files)
+}

@@ -1,0 +1,223 @@
+//! A sweep from start to finish but for its tables: the scenario files loaded (refusals
+//! reported), expanded and filtered (an empty plan is an error), the shard selected, the
+//! output folder cleared (or, with `--resume`, the finished runs taken from it), the manifest
+//! written, the runs executed, and the results handed back for `crate::report` to write;
+//! `--list` prints the plan instead.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+
+use super::execute::{self, ExecuteOptions, Finished, RunResult};
+use super::manifest::{Manifest, Provenance, scenario_entries, shard_section};
+use super::plan::{self, Filter, RunPlan};
+use super::shard::{self, Shard};
+use super::store::{self, HARNESS_VERSION, StoredRun};
+use crate::scenario::Scenario;
+
+/// What `harness sweep` was asked to do.
+#[derive(Clone, Debug)]
+pub struct SweepArgs {
+    /// Scenario file or folder.
+    pub target: PathBuf,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Worker threads.
+    pub jobs: usize,
+    /// Run filter (`key=pattern,...`).
+    pub filter: Option<String>,
+    /// Show the progress bar.
+    pub progress: bool,
+    /// The shard to run (`Shard::WHOLE` for all).
+    pub shard: Shard,
+    /// Skip the runs already complete in `out`.
+    pub resume: bool,
+}
+
+impl SweepArgs {
+    /// A whole, fresh sweep of `target` into `out`.
+    pub fn new(target: PathBuf, out: PathBuf, jobs: usize) -> Self {
+        Self { target, out, jobs, filter: None, progress: false, shard: Shard::WHOLE, resume: false }
+    }
+}
+
+/// The outcome: counts for the exit code and the final message.
+#[derive(Clone, Debug)]
+pub struct SweepOutcome {
+    /// Runs in this shard (done, resumed, failed or interrupted).
+    pub runs: usize,
+    /// Runs taken from a previous, killed or finished, sweep in the same folder (`--resume`).
+    pub resumed: usize,
+    /// Runs that failed.
+    pub failed_runs: usize,
+    /// Scenario files that could not be loaded (their messages were printed).
+    pub failed_scenarios: usize,
+    /// Whether Ctrl-C stopped the sweep early.
+    pub interrupted: bool,
+    /// Wall time [s].
+    pub wall_time_s: f64,
+}
+
+struct Loaded {
+    scenarios: Vec<Scenario>,
+    scenario_errors: Vec<String>,
+    all: Vec<RunPlan>,
+}
+
+fn load(args: &SweepArgs, report: bool) -> anyhow::Result<Loaded> {
+    let filter = match &args.filter {
+        Some(f) => Filter::parse(f)?,
+        None => Filter::default(),
+    };
+    let files = execute::scenario_files(&args.target)?;
+    let mut scenarios = Vec::new();
+    let mut scenario_errors = Vec::new();
+    for f in &files {
+        match Scenario::load(f) {
+            Ok(s) => {
+                if report {
+                    for w in &s.warnings {
+                        eprintln!("harness: warning: {w}");
+                    }
+                }
+                scenarios.push(s);
+            }
+            Err(e) => {
+                let message = format!("{e:#}").replace('\n', " ");
+                if report {
+                    eprintln!("harness: scenario skipped: {message}");
+                }
+                scenario_errors.push(message);
+            }
+        }
+    }
+    let all = plan::expand(&scenarios, &filter);
+    if all.is_empty() {
+        // Nothing to run is an error, not an empty success, and the folder is left as it was.
+        if scenarios.is_empty() {
+            bail!(
+                "no runs: none of the {} scenario files in {} loaded ({} refused)",
+                files.len(),
+                args.target.display(),
+                scenario_errors.len()
+            );
+        }
+        let unfiltered = plan::expand(&scenarios, &Filter::default()).len();
+        match &args.filter {
+            Some(f) => bail!(
+                "--filter {f:?} matches none of the {unfiltered} runs of {}; nothing was run or written",
+                args.target.display()
+            ),
+            None => bail!("the scenarios of {} expand to no runs", args.target.display()),
+        }
+    }
+    Ok(Loaded { scenarios, scenario_errors, all })
+}
+
+/// `--list`: the run ids and keys of the sweep (or of its shard) and their count, without
+/// running anything.
+///
+/// # Errors
+/// No scenario files or a bad filter.
+pub fn list(args: &SweepArgs) -> anyhow::Result<String> {
+    let l = load(args, true)?;
+    let total = l.all.len();
+    let mine = shard::select(l.all, &l.scenarios, args.shard);
+    let mut text: String = mine.iter().map(|p| format!("{} {}\n", p.id, p.key)).collect();
+    if args.shard == Shard::WHOLE {
+        text.push_str(&format!("{total} runs"));
+    } else {
+        text.push_str(&format!("{} runs in shard {} of {total} runs", mine.len(), args.shard));
+    }
+    Ok(text)
+}
+
+/// Loads, expands, runs (this shard's runs, skipping those complete in `out` with
+/// `resume`) and writes `manifest.json` (first), `runs/` and `series/` into `args.out`; returns
+/// the outcome and the results, whose tables the caller writes (`crate::report`). A scenario
+/// that does not load, and a run that fails, are reported and the rest still runs.
+///
+/// # Errors
+/// No scenario files, a bad filter, or unwritable outputs.
+pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
+    let started = Instant::now();
+    let Loaded { scenarios, scenario_errors, all } = load(args, true)?;
+    let run_ids: Vec<String> = all.iter().map(|p| p.id.clone()).collect();
+    let plans = shard::select(all, &scenarios, args.shard);
+    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    // One sweep per folder: the previous sweep's outputs go (with --resume, but for the run
+    // files and series of the runs this sweep reuses).
+    if args.resume {
+        let ids: std::collections::BTreeSet<String> = plans.iter().map(|p| p.id.clone()).collect();
+        let series: std::collections::BTreeSet<String> = plans.iter().map(plan::series_name).collect();
+        super::output_dir::clear(&args.out, Some((&ids, &series)))?;
+    } else {
+        super::output_dir::clear(&args.out, None)?;
+    }
+    let manifest = Manifest {
+        harness_version: HARNESS_VERSION.to_string(),
+        target: args.target.clone(),
+        filter: args.filter.clone(),
+        scenarios: scenario_entries(&scenarios),
+        scenario_errors: scenario_errors.clone(),
+        shard: args.shard.to_string(),
+        run_ids,
+        shard_run_ids: plans.iter().map(|p| p.id.clone()).collect(),
+        provenance: Provenance::here(args.jobs),
+    };
+    manifest.write(&args.out)?;
+
+    // Runs already complete in the folder (same key, scenario hash and harness version).
+    let mut done: Vec<Option<RunResult>> = vec![None; plans.len()];
+    if args.resume {
+        for (slot, plan) in done.iter_mut().zip(&plans) {
+            if let Some(run) = store::load_complete(&args.out, plan, scenarios[plan.scenario].hash) {
+                *slot = Some(RunResult { plan: plan.clone(), record: run.record, metrics: run.metrics });
+            }
+        }
+    }
+    let resumed = done.iter().filter(|d| d.is_some()).count();
+    let todo: Vec<RunPlan> =
+        plans.iter().zip(&done).filter(|(_, d)| d.is_none()).map(|(p, _)| p.clone()).collect();
+    if args.resume && args.progress {
+        eprintln!("harness: resuming: {resumed} runs already complete, {} to run", todo.len());
+    }
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        // A second sweep in the same process keeps the first handler; that is fine.
+        let _ = ctrlc::set_handler(move || {
+            eprintln!("\nharness: interrupted; finishing the runs in progress, then writing what is done");
+            stop.store(true, Ordering::Relaxed);
+        });
+    }
+    let options = ExecuteOptions {
+        jobs: args.jobs,
+        out: args.out.clone(),
+        progress: args.progress,
+        stop: Arc::clone(&stop),
+    };
+    let fresh = execute::execute(&todo, &scenarios, &options)?;
+    let mut results: Vec<RunResult> = done.into_iter().flatten().chain(fresh).collect();
+    results.sort_by(|a, b| a.plan.key.cmp(&b.plan.key));
+    let wall_time_s = started.elapsed().as_secs_f64();
+    let stored: Vec<StoredRun> = results
+        .iter()
+        .filter(|r| !r.record.interrupted)
+        .map(|r| StoredRun::new(&r.plan, scenarios[r.plan.scenario].hash, &r.record, r.metrics.as_ref()))
+        .collect();
+    let section = shard_section(&manifest, Some(wall_time_s), resumed, &stored.iter().collect::<Vec<_>>());
+    let outcome = SweepOutcome {
+        runs: results.len(),
+        resumed,
+        failed_runs: results.iter().filter(|r| r.record.error.is_some()).count(),
+        failed_scenarios: scenario_errors.len(),
+        interrupted: stop.load(Ordering::Relaxed),
+        wall_time_s,
+    };
+    Ok((outcome, Finished { results, scenarios, scenario_errors, shards: vec![section] }))
+}
