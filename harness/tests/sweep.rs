@@ -114,7 +114,7 @@ fn broken_scenarios_are_reported_and_the_rest_still_runs() {
     let (code, _, stderr) = sweep(&dir, &out, "2", &[]);
     // Refused scenario files make the exit status 2 (issue 19; it was 0), after the others ran.
     assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("5 scenario files skipped"), "{stderr}");
+    assert!(stderr.contains("6 scenario files skipped"), "{stderr}");
     for (file, what) in [
         ("b_unknown_key.toml", "colour"),
         ("c_wrong_type.toml", "speed_m_s"),
@@ -123,6 +123,9 @@ fn broken_scenarios_are_reported_and_the_rest_still_runs() {
         // Issue 19: a box across the tool's path is refused at load with its name (it was
         // loaded, and every run failed with a plane message).
         ("g_blocked.toml", "obstacle \"wall\""),
+        // Issue 19: a circle out of reach too, with the place (it was loaded, and its runs
+        // failed or reported how far they got).
+        ("f_unreachable.toml", "the circle leaves the arm's reach at t = 0.000 s, segment 1"),
     ] {
         let line = stderr
             .lines()
@@ -139,20 +142,7 @@ fn broken_scenarios_are_reported_and_the_rest_still_runs() {
     assert_eq!(good.len(), 9, "the good scenario's rows are all there");
     assert!(good.iter().all(|l| l.contains(",true,true,true,")), "{good:?}");
     assert!(stderr.contains("where the tool must pass"), "{stderr}");
-    let unreachable = runs.lines().find(|l| l.contains(",f_unreachable,")).expect("a row for the failed run");
-    assert!(unreachable.contains("unreachable"), "{unreachable}");
-    // Issue 19: the failure names its place on the path (teaching point, time, segment).
-    assert!(unreachable.contains("teaching point 1 of 8 (t = 0.000 s, segment 1"), "{unreachable}");
-    let table = String::from_utf8(read(out.join("table5.md"))).unwrap();
-    assert!(table.contains("FAILED"), "failed runs appear in the table");
-    // Without the refused files, the failed run alone makes the status 1; --allow-failures 0.
-    for f in ["b_unknown_key", "c_wrong_type", "d_collinear", "e_missing_urdf", "g_blocked"] {
-        std::fs::remove_file(dir.join(format!("{f}.toml"))).unwrap();
-    }
-    let (code, _, stderr) = sweep(&dir, &temp("broken-out2"), "2", &[]);
-    assert_eq!(code, 1, "{stderr}");
-    let (code, _, stderr) = sweep(&dir, &temp("broken-out3"), "2", &["--allow-failures"]);
-    assert_eq!(code, 0, "{stderr}");
+    // The exit status of failed runs (1, or 0 with --allow-failures) is in tests/trust.rs.
 }
 
 #[test]

@@ -51,20 +51,51 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-/// Before: a run failing while planning had `err_max_mm 0.000000`, `collision_free true`,
-/// `limits_respected true`, `contacts 0`, and `harness run` repeated every metric at the top
-/// level of its summary.
+/// The xArm 7 with a window that no psi within joint3's limits gets it past at 67% of the
+/// circle (as in `errors_say_where.rs`), kinematic `cp`: a run that fails in the middle.
+fn xarm_wall(dir: &Path) -> PathBuf {
+    let text = format!(
+        r#"name = "wall"
+[robot]
+urdf = "{urdf}"
+[task]
+p1_m = [0.5470142500145332, 0.0, 0.2757464374963667]
+p2_m = [0.39946469020694636, 0.08619785339595142, 0.3040140421086683]
+p3_m = [0.40352105977852043, -0.08619785339595137, 0.320239520394965]
+speed_m_s = 0.01
+tool_axis = "normal"
+[[layouts.wall.frames]]
+name = "frame"
+centre_m = [0.35810551424245674, -0.314541413034156, 0.4153905280084862]
+rpy_rad = [1.7754602629136882, 0.09847937612880105, 2.2842172616357064]
+outer_width_m = 0.6
+outer_height_m = 0.5
+bar_thickness_m = 0.06
+depth_m = 0.08
+[sweep]
+methods = ["cp"]
+step_periods_s = [0.75]
+modes = ["kinematic"]
+"#,
+        urdf = repo().join("scenarios/robots/xarm7.urdf").display()
+    );
+    let path = dir.join("wall.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Before: a failed run had `err_max_mm 0.000000`, `collision_free true`, `limits_respected
+/// true`, `contacts 0`, and `harness run` repeated every metric at the top level of its summary.
 #[test]
 fn a_failed_run_has_no_metric_and_no_boolean_that_reads_as_success() {
     let dir = scratch("trust", "failed");
-    let path = cp7(&dir, "far", "\"cp\"", "[layouts.none]", "");
-    let text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("[0.6470142500145333", "[2.6470142500145333")
-        .replace("[0.4994646902069464", "[2.4994646902069464")
-        .replace("[0.5035210597785205", "[2.5035210597785205");
-    std::fs::write(&path, text).unwrap();
+    let path = xarm_wall(&dir);
     let out = dir.join("out");
+    // A failed run makes the exit status 1 (before: 0), after every output is written;
+    // --allow-failures makes it 0.
+    let (code, _, err) = sweep(&path, &dir.join("strict"), &[]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("runs failed") && dir.join("strict/runs.csv").is_file(), "{err}");
     let (code, _, err) = sweep(&path, &out, &["--allow-failures"]);
     assert_eq!(code, 0, "{err}");
     let runs = rows(&out.join("runs.csv"));
@@ -84,14 +115,22 @@ fn a_failed_run_has_no_metric_and_no_boolean_that_reads_as_success() {
         assert_eq!(r[empty], "", "{empty} of a failed run: {r:?}");
     }
     assert_eq!((r["completed"].as_str(), r["status"].as_str()), ("false", "failed"));
+    // Its place: the control instant and the step it was planning.
     assert!(
-        r["error"].contains("unreachable") && r["error"].contains("teaching point 1 of 8"),
+        r["error"]
+            .contains("t = 42.000 s, segment 6 (67% of the circle) (planning the step to t = 42.750 s)"),
         "{}",
         r["error"]
     );
     let summary = json(&out.join("summary.json"));
     assert!(summary["runs"][0]["metrics"].is_null() && summary["runs"][0]["status"] == "failed");
     assert!(summary["runs"][0]["counters"]["psi_jumps"].is_null());
+    let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
+    let row = md.lines().find(|l| l.starts_with("| cp |")).unwrap();
+    assert!(
+        row.contains("| FAILED | - | - | - | - | error: t = 42.000 s"),
+        "the message in the text column: {row}"
+    );
     // `harness run`: exit 1, metrics null, no top-level copies.
     let run_out = dir.join("run");
     let (code, _, _) = harness(&[
@@ -100,7 +139,7 @@ fn a_failed_run_has_no_metric_and_no_boolean_that_reads_as_success() {
         "--method",
         "cp",
         "--layout",
-        "none",
+        "wall",
         "--mode",
         "kinematic",
         "--out",
@@ -111,40 +150,51 @@ fn a_failed_run_has_no_metric_and_no_boolean_that_reads_as_success() {
     assert!(s["metrics"].is_null() && s.get("err_max_mm").is_none() && s["status"] == "failed", "{s}");
 }
 
-/// Before: the iiwa with its wrist axes 10 mm apart and its elbow as the redundancy joint ran
-/// cp-opt 1.3 m off the circle and Table 5 showed the number with `contacts 0` and nothing else.
+/// Before: a circle partly out of reach loaded; cp and cp-opt failed and common and diffik
+/// came back `ok` with how far they got (5 and 110 mm).
+#[test]
+fn a_circle_out_of_reach_is_refused_at_load_with_its_place() {
+    let dir = scratch("trust", "reach");
+    let path = cp7(&dir, "far", "\"cp\"", "[layouts.none]", "");
+    let text = std::fs::read_to_string(&path).unwrap().replace("[0.6470142500145333", "[0.9470142500145333");
+    std::fs::write(&path, text).unwrap();
+    let (code, _, err) = harness(&["layouts", path.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("far.toml:5: [task] p1_m: the circle leaves the arm's reach at t = "), "{err}");
+    assert!(err.contains("segment") && err.contains("unreachable"), "{err}");
+}
+
+/// Before: a run that left its joint limits printed as a result: one of the bundled random
+/// layouts (`families.toml`, `rand#112`) makes every method swing psi past the limits in the
+/// kinematic mode, and Table 5 showed 527 mm for cp-opt with nothing else.
 #[test]
 fn a_run_that_leaves_its_joint_limits_is_flagged_in_every_table_and_the_report() {
     let dir = scratch("trust", "limits");
-    // The iiwa with its J6 axis 10 mm off the wrist: what the old rule gave it, the elbow.
-    let urdf = std::fs::read_to_string(repo().join("scenarios/robots/kuka_iiwa.urdf")).unwrap();
-    let j6 = urdf.find("<joint name=\"lbr_iiwa_joint_6\"").unwrap();
-    let at = j6 + urdf[j6..].find("xyz=\"0 0 0.2155\"").unwrap();
-    let urdf = format!("{}xyz=\"0.01 0 0.2155\"{}", &urdf[..at], &urdf[at + "xyz=\"0 0 0.2155\"".len()..]);
-    std::fs::write(dir.join("iiwa.urdf"), urdf).unwrap();
-    std::fs::write(dir.join("iiwa.toml"), "redundancy_joint = \"lbr_iiwa_joint_4\"\nlink_radius_m = 0.07\n")
-        .unwrap();
-    let text = std::fs::read_to_string(repo().join("scenarios/iiwa.toml"))
-        .unwrap()
-        .replace("robots/kuka_iiwa.urdf", &dir.join("iiwa.urdf").display().to_string())
-        .replace("step_periods_s = [0.75, 0.25]", "step_periods_s = [0.75]\nmodes = [\"kinematic\"]")
-        .replace(
-            "methods = [\"common\", \"cp\", \"cp-opt\", \"diffik\"]",
-            "methods = [\"cp-opt\", \"diffik\"]",
-        )
-        .replace("layouts = [\"none\", \"frame\"]", "layouts = [\"none\"]")
-        .replace("via = [\"heuristic\", \"rest\", \"path\"]", "")
-        .replace("drive = [\"ideal\", \"impedance\"]", "");
-    let path = dir.join("scenario").join("elbow.toml");
-    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    let layout = r#"[[layouts.rand112.boxes]]
+name = "box0.0"
+centre_m = [0.33592027709932604, 0.11203037781632774, 0.5359626810786374]
+rpy_rad = [0.0, 0.0, -0.5405663020567917]
+size_m = [0.08431229287529318, 0.07281530266765303, 0.07846827743648849]
+[[layouts.rand112.boxes]]
+name = "box0.1"
+centre_m = [0.3473452207224547, -0.27409070513811784, 0.7233588674239797]
+rpy_rad = [0.0, 0.0, 2.64871033087964]
+size_m = [0.04951560472965426, 0.04900084290347134, 0.10993075865098365]
+[[layouts.rand112.frames]]
+name = "frame0.0"
+centre_m = [0.48312490099176103, 0.02037929290283949, 0.44599959528939614]
+rpy_rad = [0.5388604521383664, -1.1462227428532168, -0.04329767689286997]
+outer_width_m = 0.5176634442636376
+outer_height_m = 0.5846090512380733
+bar_thickness_m = 0.04265367420739905
+depth_m = 0.08129210505164415"#;
+    let path =
+        cp7(&dir, "limits", "\"cp-opt\", \"diffik\"", layout, "[method]\ndiffik_at_step_period = false");
+    let text = std::fs::read_to_string(&path).unwrap().replace("speed_m_s = 0.05", "speed_m_s = 0.01");
     std::fs::write(&path, text).unwrap();
     let out = dir.join("out");
     let (code, _, err) = sweep(&path, &out, &["--plot"]);
     assert_eq!(code, 0, "a flagged run is not a failed one: {err}");
-    assert!(
-        err.contains("lbr_iiwa_joint_4") && err.contains("\"lbr_iiwa_joint_5\" does at 91%"),
-        "the load warns: {err}"
-    );
     let opt = rows(&out.join("runs.csv"))
         .into_iter()
         .find(|r| r["method"] == "cp-opt" && r["segment"] == "all")
@@ -152,21 +202,21 @@ fn a_run_that_leaves_its_joint_limits_is_flagged_in_every_table_and_the_report()
     assert_eq!(opt["status"], "flagged");
     assert_eq!(opt["limits_respected"], "false");
     assert!(opt["limit_violations"].parse::<usize>().unwrap() > 0);
-    assert!(
-        opt["flags"].contains("joint lbr_iiwa_joint_") && opt["flags"].contains("segment"),
-        "{}",
-        opt["flags"]
-    );
+    assert!(opt["flags"].contains("joint cp7_joint") && opt["flags"].contains("segment"), "{}", opt["flags"]);
     let t5 = rows(&out.join("table5.csv")).into_iter().find(|r| r["method"] == "cp-opt").unwrap();
     assert!(t5["status"].starts_with("flagged: joint limits left"), "{}", t5["status"]);
     let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
     let line = md.lines().find(|l| l.starts_with("| cp-opt |")).unwrap();
-    assert!(line.contains(&format!("| limits {}, branch ", opt["limit_violations"])), "{line}");
-    assert_eq!(json(&out.join("summary.json"))["runs_flagged"], 1);
+    assert!(line.contains(&format!("| limits {}", opt["limit_violations"])), "{line}");
+    let flagged = rows(&out.join("runs.csv"))
+        .iter()
+        .filter(|r| r["segment"] == "all" && r["status"] == "flagged")
+        .count();
+    assert_eq!(json(&out.join("summary.json"))["runs_flagged"], flagged);
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     let summary_row = html
         .lines()
-        .find(|l| l.contains("<tr class=\"flagged\"><td class=\"text\">iiwa"))
+        .find(|l| l.contains("<tr class=\"flagged\"><td class=\"text\">limits (cp7)"))
         .expect("flagged summary row");
     assert!(!summary_row.contains(">cp-opt<"), "a flagged run is never the best: {summary_row}");
 }

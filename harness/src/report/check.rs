@@ -119,9 +119,10 @@ impl Report {
         }
         let _ = writeln!(
             report,
-            "check FAILED against {} ({} problems; compared {}):",
+            "check FAILED against {} ({} problem{}; compared {}):",
             self.golden.display(),
             self.problems.len(),
+            if self.problems.len() == 1 { "" } else { "s" },
             counts.join(", ")
         );
         let cells = |p: &Problem| {
@@ -257,6 +258,13 @@ pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<Report
         bail!(
             "{} has no runs.csv: not a golden folder (make one with `harness bless OUT --golden DIR`)",
             golden.display()
+        );
+    }
+    if !out.join("runs.csv").is_file() {
+        bail!(
+            "{} has no runs.csv: not a sweep output folder (run `harness sweep ... --out {}` first)",
+            out.display(),
+            out.display()
         );
     }
     let mut report = Report {

@@ -299,8 +299,9 @@ pub fn write_table5(
                 for _ in 0..g.segments {
                     mdrow.push_str(" - |");
                 }
-                // The message in the next cell: the row keeps the header's column count.
-                let _ = writeln!(mdrow, " FAILED | {e} | | | | |");
+                // No number in any column; the message in the last (text) column, so that the
+                // row keeps the header's column count.
+                let _ = writeln!(mdrow, " FAILED | - | - | - | - | error: {e} |");
                 w.write_record(&row)?;
                 md.push_str(&mdrow);
                 continue;

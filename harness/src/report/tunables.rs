@@ -42,11 +42,23 @@ impl Effect {
         self.groups > 0 && self.spread_mm < NO_EFFECT_MM
     }
 
+    /// Whether no two completed runs differed only in this key (every run failed, say): the
+    /// effect is unknown.
+    pub fn unjudged(&self) -> bool {
+        self.groups == 0
+    }
+
     /// One sentence: "`compensation_gain` (0.5, 1, 1.5) has no effect on cp-opt (every run
-    /// within 0.001 mm)" or "... changes cp by up to 0.46 mm".
+    /// within 0.001 mm)" or "... changes cp by up to 0.46 mm", or that it could not be judged.
     pub fn describe(&self) -> String {
-        let what = format!("`{}` ({})", self.key, self.values.join(", "));
-        if self.none() {
+        let values = if self.values.is_empty() { "its values".to_string() } else { self.values.join(", ") };
+        let what = format!("`{}` ({values})", self.key);
+        if self.unjudged() {
+            format!(
+                "{what} could not be judged on {} in {}: no two completed runs differ only in it (failed runs have no results)",
+                self.method, self.scenario
+            )
+        } else if self.none() {
             format!(
                 "{what} has no effect on {} in {} (all {} comparisons within {NO_EFFECT_MM} mm): not a choice",
                 self.method, self.scenario, self.groups
@@ -65,7 +77,13 @@ impl Effect {
             "values": self.values,
             "groups": self.groups,
             "spread_mm": self.spread_mm,
-            "effect": if self.none() { "none" } else { "changes results" },
+            "effect": if self.unjudged() {
+                "unknown"
+            } else if self.none() {
+                "none"
+            } else {
+                "changes results"
+            },
         })
     }
 }

@@ -225,9 +225,16 @@ fn simulate(
         }
         if k % period_steps == 0 {
             let started = Instant::now();
-            let command = method
-                .command(t, &q_measured)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", task.path.place(t, task.teaching_points)))?;
+            let command = method.command(t, &q_measured).map_err(|e| {
+                // A method holding its command for a step plans for the step's end: say both.
+                let step = method.period_s();
+                let planning = if step >= 0.05 {
+                    format!(" (planning the step to t = {:.3} s)", t + step)
+                } else {
+                    String::new()
+                };
+                anyhow::anyhow!("{}{planning}: {e}", task.path.place(t, task.teaching_points))
+            })?;
             record.plan_time_s += started.elapsed().as_secs_f64();
             record.psi_jumps += usize::from(command.psi_jump);
             record.singular_commands += usize::from(command.singular);

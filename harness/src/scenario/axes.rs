@@ -32,7 +32,7 @@ pub fn check_tunables(
             let wanted: Vec<&str> =
                 MethodKind::ALL.iter().filter(|m| m.reads(key)).map(|m| m.name()).collect();
             bail!(
-                "{}: no method of the sweep ({}) reads it; it is read by {} (each method's tunables: scenarios/README.md)",
+                "{}: no method of the sweep ({}) reads it; it is read by {} (each method's tunables: README.md, Numbers that cannot mislead)",
                 at("method", key),
                 names(methods),
                 wanted.join(", ")

@@ -51,23 +51,39 @@ impl KeepOut<'_> {
     /// circle's tube (the link radius plus the safety distance): the rule of generated layouts.
     pub fn allows(&self, obstacle: &Obstacle) -> bool {
         let r = self.model.link_radius_m();
-        self.conflict(obstacle, 2.0 * r, r + self.safety_distance_m).is_none()
-    }
-
-    /// Why `obstacle` cannot be in the way of any run: a part overlapping the robot's base
-    /// column (base origin to the second joint's origin at q = 0, as a capsule of the link
-    /// radius) or reaching into the link radius around the circle, where the tool's own link
-    /// must pass. `None` when neither; a fixed layout with such an obstacle is refused at load.
-    pub fn blocks_every_run(&self, obstacle: &Obstacle) -> Option<String> {
-        let r = self.model.link_radius_m();
-        self.conflict(obstacle, r, r)
-    }
-
-    /// The first part of `obstacle` within `column_radius` of the base column or within
-    /// `tube_radius` of the circle, with where.
-    fn conflict(&self, obstacle: &Obstacle, column_radius: f64, tube_radius: f64) -> Option<String> {
         let (frames, _) = self.model.chain().zero_frames();
         let shoulder = frames.get(1).map_or(Vector3::zeros(), |f| f.translation.vector);
+        self.conflict(obstacle, shoulder, 2.0 * r, r + self.safety_distance_m).is_none()
+    }
+
+    /// Why `obstacle` cannot be in the way of any run: a part within the link radius plus
+    /// `safety_m` (the smallest safety distance of the scenario's methods) of the robot's base
+    /// column where it never moves (base origin to the second joint's origin when that lies on
+    /// the first joint's axis, else to the first joint's origin), or of the circle, where the
+    /// tool's own link must pass: every method's clearance check fails there. `None` when
+    /// neither; a fixed layout with such an obstacle is refused at load.
+    pub fn blocks_every_run(&self, obstacle: &Obstacle, safety_m: f64) -> Option<String> {
+        let r = self.model.link_radius_m() + safety_m;
+        let (frames, _) = self.model.chain().zero_frames();
+        let origin = |k: usize| frames.get(k).map_or(Vector3::zeros(), |f| f.translation.vector);
+        let axis: Vector3<f64> =
+            self.model.joints().first().map_or(Vector3::z(), |j| frames[0].rotation * j.axis.into_inner());
+        let (j1, j2) = (origin(0), origin(1));
+        let off_axis = ((j2 - j1) - axis * axis.dot(&(j2 - j1))).norm();
+        let fixed = if off_axis < 1e-6 { j2 } else { j1 };
+        self.conflict(obstacle, fixed, r, r)
+    }
+
+    /// The first part of `obstacle` within `column_radius` of the base column (base origin to
+    /// `column_end`) or within `tube_radius` of the circle, with where.
+    fn conflict(
+        &self,
+        obstacle: &Obstacle,
+        column_end: Vector3<f64>,
+        column_radius: f64,
+        tube_radius: f64,
+    ) -> Option<String> {
+        let shoulder = column_end;
         let column = Capsule::new(V3::ZERO, V3::new(shoulder.x, shoulder.y, shoulder.z), column_radius);
         let ball = Ball::new(tube_radius);
         let duration = self.circle.duration_s();

@@ -28,21 +28,63 @@ use self::axes::{check_tunables, method_settings_axis_of, sim_axis_of, task_axis
 pub use self::schema::{Mode, TaskVariant};
 use self::schema::{ModeName, ScenarioFile, ToolAxisName};
 
-/// The warning of `planner::infer::check_redundancy_joint_along` at the configurations of the
-/// teaching points of `circle` (IK at the psi farthest from the limits, first branch that
-/// reaches each).
-fn redundancy_along_path(model: &planner::Model, circle: &Circle, teaching_points: usize) -> Option<String> {
-    let search = planner::redundancy::PsiSearch { grid: 19, refine_iterations: 10 };
-    let configurations: Vec<planner::JointVector> = circle
-        .teaching_times(teaching_points)
-        .iter()
-        .take(teaching_points)
-        .filter_map(|t| {
-            let pose = circle.sample(*t).pose;
-            planner::Branch::ALL.iter().find_map(|b| model.ik_best_psi(&pose, *b, search).ok().map(|s| s.q))
-        })
-        .collect();
-    planner::infer::check_redundancy_joint_along(model, &configurations)
+/// Instants of the circle checked for reach when a scenario loads (besides its teaching
+/// points).
+pub const REACH_SAMPLES: usize = 48;
+
+/// A configuration reaching each teaching point of the circle, or the first instant
+/// (teaching points and [`REACH_SAMPLES`] instants between them) where no branch and no psi
+/// within the limits reaches the pose: every method would fail or follow a circle it cannot
+/// reach there. Each instant is tried from the previous one's solution first (one Newton
+/// solve on arms without the closed form), then on a coarse psi grid on every branch.
+fn reach_along(
+    model: &planner::Model,
+    circle: &Circle,
+    teaching_points: usize,
+) -> Result<Vec<planner::JointVector>, (f64, planner::Error)> {
+    let teaching: Vec<f64> =
+        circle.teaching_times(teaching_points).into_iter().take(teaching_points).collect();
+    let mut at_teaching = Vec::new();
+    let duration = circle.duration_s();
+    let mut times: Vec<f64> =
+        (0..REACH_SAMPLES).map(|k| duration * k as f64 / REACH_SAMPLES as f64).collect();
+    times.extend(teaching.iter().copied());
+    times.sort_by(f64::total_cmp);
+    let limits = model.limits(model.redundancy_joint());
+    let (lo, hi) = (limits.lower.max(-std::f64::consts::PI), limits.upper.min(std::f64::consts::PI));
+    let grid: Vec<f64> = (0..7).map(|k| lo + (hi - lo) * (k as f64 + 0.5) / 7.0).collect();
+    let mut last: Option<(planner::Branch, f64, planner::JointVector)> = None;
+    for t in times {
+        let pose = circle.sample(t).pose;
+        let tracked = last.and_then(|(b, psi, q)| model.ik_near(&pose, psi, b, &q).ok().map(|q| (b, psi, q)));
+        if let Some(found) = tracked {
+            last = Some(found);
+            if teaching.contains(&t) {
+                at_teaching.push(found.2);
+            }
+            continue;
+        }
+        let mut first = None;
+        let found = planner::Branch::ALL.iter().find_map(|b| {
+            grid.iter().find_map(|psi| match model.ik(&pose, *psi, *b) {
+                Ok(q) => Some((*b, *psi, q)),
+                Err(e) => {
+                    first.get_or_insert(e);
+                    None
+                }
+            })
+        });
+        match found {
+            Some(f) => {
+                last = Some(f);
+                if teaching.contains(&t) {
+                    at_teaching.push(f.2);
+                }
+            }
+            None => return Err((t, first.expect("every branch was tried"))),
+        }
+    }
+    Ok(at_teaching)
 }
 
 /// A loaded, validated scenario.
@@ -159,10 +201,23 @@ impl Scenario {
             );
         }
         let path_circle = circles[0].clone();
+        // A circle the arm cannot follow is bad input, not a sweep of failed runs and of runs
+        // that report how far they got.
+        let teaching_configurations = reach_along(&model, &path_circle, t.teaching_points.0[0]).map_err(|(at_s, e)| {
+            // A redundancy joint that does not parameterise the self-motion reaches a pose
+            // only at an isolated psi: say so when it is the cause.
+            let hint = planner::infer::check_named_redundancy_joint(&model)
+                .map_or_else(String::new, |w| format!(" (likely because {w})"));
+            anyhow!(
+                "{}: the circle leaves the arm's reach at {}, with every branch and every psi within the limits: {e}{hint}",
+                at("task", "p1_m"),
+                path_circle.place(at_s, t.teaching_points.0[0])
+            )
+        })?;
         let mut warnings = warnings;
         warnings.extend(model.warnings().iter().map(|w| format!("{}: {w}", at("robot", "urdf"))));
         warnings.extend(
-            redundancy_along_path(&model, &path_circle, t.teaching_points.0[0])
+            planner::infer::check_redundancy_joint_along(&model, &teaching_configurations)
                 .map(|w| format!("{}: {w}", at("robot", "urdf"))),
         );
         // A step longer than one turn would plan past the end of the path.
@@ -201,13 +256,17 @@ impl Scenario {
         };
         let built = self::layouts::build(&entries, &keep, t.teaching_points.0[0], &first_settings, &at)?;
         // A fixed obstacle in the base or on the tool's path fails every run the same way:
-        // refused here, with its name, instead.
+        // refused here, with its name, instead (with the smallest safety distance asked for).
+        let least_safety = method_settings_axis_of(&file.method)
+            .iter()
+            .map(|(_, s)| s.safety_distance_m)
+            .fold(f64::INFINITY, f64::min);
         for (name, entry) in &entries {
             if !matches!(entry, self::layouts::LayoutEntry::Fixed(_)) {
                 continue;
             }
             for o in built.obstacles.get(name).into_iter().flatten() {
-                if let Some(why) = keep.blocks_every_run(o) {
+                if let Some(why) = keep.blocks_every_run(o, least_safety) {
                     bail!(
                         "{}: obstacle {:?} of layout {name:?}: {why}; no run could pass it",
                         at(&format!("layouts.{name}"), "centre_m"),

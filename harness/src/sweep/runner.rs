@@ -98,11 +98,13 @@ fn load(args: &SweepArgs, report: bool) -> anyhow::Result<Loaded> {
     if all.is_empty() {
         // Nothing to run is an error, not an empty success, and the folder is left as it was.
         if scenarios.is_empty() {
+            if files.len() == 1 {
+                bail!("no runs: the scenario file {} was refused (see above)", files[0].display());
+            }
             bail!(
-                "no runs: none of the {} scenario files in {} loaded ({} refused)",
+                "no runs: none of the {} scenario files in {} loaded (see above)",
                 files.len(),
-                args.target.display(),
-                scenario_errors.len()
+                args.target.display()
             );
         }
         let unfiltered = plan::expand(&scenarios, &Filter::default()).len();

@@ -241,8 +241,18 @@ pub fn choose(candidates: &[Candidate], upper_arm_roll: Option<usize>) -> (usize
             .filter(|c| c.joint != winner.joint)
             .map(|c| format!("{} {}", c.name, pct(c)))
             .collect();
-        let reason = if winner.closed_form {
-            "held, the other six have the closed form".to_string()
+        let closed_too: Vec<&str> = qualified
+            .iter()
+            .filter(|c| c.joint != winner.joint && c.closed_form)
+            .map(|c| c.name.as_str())
+            .collect();
+        let reason = if winner.closed_form && closed_too.is_empty() {
+            "held, the other six have the closed form (the only one of them)".to_string()
+        } else if winner.closed_form {
+            format!(
+                "held, the other six have the closed form, as with {}; of those, it comes first by structure (the upper-arm roll, the last joint, the joint nearest the middle), whatever the share",
+                closed_too.join(", ")
+            )
         } else if others.is_empty() {
             "the only one".to_string()
         } else {
