@@ -155,6 +155,20 @@ impl Part {
         (a + ab * s - self.centre).norm() - self.half_extents.norm() - radius
     }
 
+    /// A tighter lower bound on the same distance [m]: the larger of
+    /// [`Part::distance_lower_bound`] and the segment's separation from the box along the 26
+    /// bevel-plane normals (a segment lies on the far side of a tangent plane when both its
+    /// ends do, so the nearer end's height above the plane bounds the distance). Long thin
+    /// parts, such as a frame's bars, are bounded far better than by their circumsphere.
+    pub fn separation_lower_bound(&self, a: &Vector3<f64>, b: &Vector3<f64>, radius: f64) -> f64 {
+        let planes = self
+            .bevel
+            .iter()
+            .map(|(n, offset)| n.dot(a).min(n.dot(b)) - offset)
+            .fold(f64::NEG_INFINITY, f64::max);
+        (planes - radius).max(self.distance_lower_bound(a, b, radius))
+    }
+
     /// The box as a parry shape and its pose, for exact 3D queries.
     pub fn parry(&self) -> (parry3d_f64::math::Pose, parry3d_f64::shape::Cuboid) {
         let h = self.half_extents;

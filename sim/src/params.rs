@@ -108,6 +108,10 @@ pub struct SimParams {
     /// Apply the URDF `<dynamics damping friction>` (default true; off for the dynamics
     /// cross-checks that compare the rigid bodies alone).
     pub joint_dynamics: bool,
+    /// Leave out of each step the joint-limit constraints and obstacle colliders that cannot
+    /// act in it (default true; `activity` explains why that is exact). Off only to measure
+    /// what it saves and to show that it changes nothing.
+    pub skip_inactive: bool,
 }
 
 impl Default for SimParams {
@@ -128,6 +132,7 @@ impl Default for SimParams {
             noise_seed: 0,
             gain_scale: 1.0,
             joint_dynamics: true,
+            skip_inactive: true,
         }
     }
 }

@@ -8,6 +8,7 @@ use rapier3d_f64::prelude::*;
 
 use rand::{Rng, SeedableRng};
 
+use crate::activity::Activity;
 use crate::build::{Capsule, build};
 use crate::convert::{pose_from, vec_to};
 use crate::drive::{Drive, DriveGains};
@@ -49,6 +50,10 @@ pub struct StepStats {
     /// Largest |torque| / effort a torque drive asked for (`None` for the ideal and passive
     /// drives, whose torques are not modelled).
     pub max_torque_ratio: Option<f64>,
+    /// Steps taken with the obstacles' colliders switched off, all of them far (`activity`).
+    pub steps_without_obstacle_colliders: u64,
+    /// Joint-limit constraints left out of steps, the joint far from its limits (`activity`).
+    pub limit_constraints_left_out: u64,
 }
 
 struct ObstaclePart {
@@ -88,6 +93,12 @@ pub struct Sim {
     applied_command: JointVector,
     noise: rand_pcg::Pcg64,
     noise_offset: JointVector,
+    /// Which limit constraints and obstacle colliders the next step needs.
+    activity: Activity,
+    /// Whether any joint has dry friction, which rapier solves as a constraint every step.
+    has_joint_friction: bool,
+    /// Capsule end points of the last step (a buffer kept to avoid an allocation per step).
+    ends: Vec<[nalgebra::Vector3<f64>; 2]>,
 }
 
 impl std::fmt::Debug for Sim {
@@ -135,7 +146,16 @@ impl Sim {
                 ObstaclePart { name: p.name.clone(), pose, cuboid, part: p.clone() }
             })
             .collect();
+        let activity = Activity::new(
+            chain.joints.len(),
+            built.obstacle_colliders,
+            obstacles.iter().flat_map(|o| o.parts.iter().cloned()).collect(),
+        );
         Ok(Self {
+            activity,
+            ends: Vec::new(),
+            has_joint_friction: params.joint_dynamics
+                && chain.joints.iter().any(|j| j.dynamics.friction > 0.0),
             world: built.world,
             bodies: built.bodies,
             joints: built.joints,
@@ -223,6 +243,10 @@ impl Sim {
         mb.update_rigid_bodies(&mut self.world.bodies, true);
         let (q, _) = self.joint_state();
         self.drive.reset(&q);
+        let mut ends = std::mem::take(&mut self.ends);
+        self.capsule_ends_into(&mut ends);
+        self.activity.placed_at(&ends);
+        self.ends = ends;
         Ok(())
     }
 
@@ -353,12 +377,15 @@ impl Sim {
         if self.stats.steps.is_multiple_of(self.params.steps_per_drive_tick()) {
             self.drive_tick();
         }
+        self.prepare_step();
         self.world.step();
         self.stats.steps += 1;
         self.stats.time_s = self.stats.steps as f64 * self.params.dt_s;
         self.stats.accel_limit_violations = self.monitor.accel_violations;
         self.stats.jerk_limit_violations = self.monitor.jerk_violations;
         self.stats.torque_saturations = self.drive.saturations;
+        self.stats.steps_without_obstacle_colliders = self.activity.steps_without_obstacles;
+        self.stats.limit_constraints_left_out = self.activity.limit_constraints_left_out;
         if self.stats.max_torque_ratio.is_some() {
             self.stats.max_torque_ratio = Some(self.drive.max_torque_ratio);
         }
@@ -369,6 +396,50 @@ impl Sim {
             });
         }
         Ok(())
+    }
+
+    /// Gives rapier only the limit constraints and obstacle colliders that can act in the
+    /// coming step (`activity`: exact, what is left out would apply no impulse).
+    fn prepare_step(&mut self) {
+        if !self.params.skip_inactive {
+            return;
+        }
+        let dt = self.params.dt_s;
+        let ideal = self.params.drive == DriveKind::Ideal;
+        for (i, handle) in self.joints.iter().enumerate() {
+            let (mb, link_id) =
+                self.world.multibody_joints.get_mut(*handle).expect("joint handles stay valid");
+            let qdot = mb.joint_velocity(mb.link(link_id).expect("link of the joint"))[0];
+            let joint = &mut mb.link_mut(link_id).expect("link of the joint").joint;
+            let q = joint.coords()[3];
+            let target = if ideal { self.applied_command[i] } else { 0.0 };
+            let needed = Activity::limit_needed(&self.limits[i], q, qdot, target, dt);
+            self.activity.set_limit(i, needed, &self.limits[i], &mut joint.data);
+        }
+        if !self.parts.is_empty() {
+            let mut ends = std::mem::take(&mut self.ends);
+            self.capsule_ends_into(&mut ends);
+            self.activity.update_obstacles(&mut self.world.colliders, &ends, self.capsule_shape_radius);
+            self.ends = ends;
+        }
+        // With no motor, no limit, no friction and no obstacle in play there is no constraint
+        // to iterate on: one sweep gives the same step as many.
+        let unconstrained = !ideal && !self.has_joint_friction && self.activity.nothing_to_solve();
+        self.world.integration_parameters.num_internal_pgs_iterations =
+            if unconstrained { 1 } else { self.params.pgs_iterations };
+    }
+
+    /// Every link capsule's end points in the base frame [m], into `out` (no allocation per
+    /// step).
+    fn capsule_ends_into(&self, out: &mut Vec<[nalgebra::Vector3<f64>; 2]>) {
+        out.clear();
+        out.extend(self.capsules.iter().map(|c| {
+            let world = pose_from(self.world.bodies[self.bodies[c.body]].position());
+            [
+                (world * nalgebra::Point3::from(c.start_body)).coords,
+                (world * nalgebra::Point3::from(c.end_body)).coords,
+            ]
+        }));
     }
 
     /// Measured joint positions [rad] and velocities [rad/s].
@@ -402,47 +473,54 @@ impl Sim {
 
     /// Distances between every link capsule and every obstacle part (parry), contacts and the
     /// deepest penetration. Nothing is resolved here: penetrations are reported as they are.
+    ///
+    /// The exact queries run nearest-bound first and stop at the first pair whose lower bound
+    /// exceeds the smallest distance found (and zero): the result is that of querying every
+    /// pair, ties going to the pair that comes first in capsule-then-part order.
     pub fn clearances(&self) -> Clearance {
         let mut out = Clearance { min_distance_m: f64::INFINITY, ..Clearance::default() };
-        let shape_cache: Vec<(rapier3d_f64::math::Pose, PCapsule, [nalgebra::Vector3<f64>; 2])> = self
-            .capsules
-            .iter()
-            .map(|c| {
-                let pose = *self.world.bodies[self.bodies[c.body]].position();
-                let world = pose_from(&pose);
-                let ends = [
-                    world * nalgebra::Point3::from(c.start_body),
-                    world * nalgebra::Point3::from(c.end_body),
-                ];
-                (
-                    pose,
-                    PCapsule::new(vec_to(&c.start_body), vec_to(&c.end_body), self.capsule_shape_radius),
-                    [ends[0].coords, ends[1].coords],
-                )
-            })
-            .collect();
-        for (pose, capsule, ends) in &shape_cache {
-            for part in &self.parts {
-                // Far parts cannot lower the minimum nor touch: skip the exact query.
-                if part.part.distance_lower_bound(&ends[0], &ends[1], self.capsule_shape_radius)
-                    > out.min_distance_m.max(0.0)
-                {
-                    continue;
-                }
-                let d = query::distance(pose, capsule, &part.pose, &part.cuboid)
-                    .map_or(f64::INFINITY, |d| d.distance);
-                if d < out.min_distance_m {
-                    out.min_distance_m = d;
-                    out.nearest_part = Some(part.name.clone());
-                }
-                if d <= 0.0 {
-                    out.contacts += 1;
-                    if let Ok(Some(c)) = query::contact(pose, capsule, &part.pose, &part.cuboid, 0.0) {
-                        out.deepest_penetration_m = out.deepest_penetration_m.max(-c.dist);
-                    }
+        if self.parts.is_empty() {
+            return out;
+        }
+        let radius = self.capsule_shape_radius;
+        let mut ends = Vec::with_capacity(self.capsules.len());
+        self.capsule_ends_into(&mut ends);
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::with_capacity(ends.len() * self.parts.len());
+        for (c, e) in ends.iter().enumerate() {
+            for (p, part) in self.parts.iter().enumerate() {
+                pairs.push((part.part.distance_lower_bound(&e[0], &e[1], radius), c, p));
+            }
+        }
+        pairs.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
+        let mut nearest: Option<(usize, usize)> = None;
+        for (bound, c, p) in pairs {
+            // Far parts cannot lower the minimum nor touch: the rest are farther still.
+            if bound > out.min_distance_m.max(0.0) {
+                break;
+            }
+            // The tighter bound for long thin parts, before the exact query.
+            let e = &ends[c];
+            if self.parts[p].part.separation_lower_bound(&e[0], &e[1], radius) > out.min_distance_m.max(0.0) {
+                continue;
+            }
+            let capsule = &self.capsules[c];
+            let pose = *self.world.bodies[self.bodies[capsule.body]].position();
+            let shape = PCapsule::new(vec_to(&capsule.start_body), vec_to(&capsule.end_body), radius);
+            let part = &self.parts[p];
+            let d = query::distance(&pose, &shape, &part.pose, &part.cuboid)
+                .map_or(f64::INFINITY, |d| d.distance);
+            if d < out.min_distance_m || (d == out.min_distance_m && nearest.is_some_and(|n| (c, p) < n)) {
+                out.min_distance_m = d;
+                nearest = Some((c, p));
+            }
+            if d <= 0.0 {
+                out.contacts += 1;
+                if let Ok(Some(k)) = query::contact(&pose, &shape, &part.pose, &part.cuboid, 0.0) {
+                    out.deepest_penetration_m = out.deepest_penetration_m.max(-k.dist);
                 }
             }
         }
+        out.nearest_part = nearest.map(|(_, p)| self.parts[p].name.clone());
         out
     }
 }

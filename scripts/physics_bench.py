@@ -1,0 +1,237 @@
+#!/usr/bin/env python3
+"""The simulator's physics step against MuJoCo stepping the same arm, measured in one run.
+
+Usage: python3 scripts/physics_bench.py [--skip-cargo] [--steps 20000] [--repeats 5]
+       [--harness target/release/harness] [--out target/criterion/physics_vs_mujoco.md]
+Needs `pip install mujoco` (4.0.1 measured) in the Python that runs it.
+
+1. `cargo bench -p sim --bench physics` times our 1 ms step (criterion) for every bundled
+   robot, drive (ideal, impedance, velocity_pi) and layout (free; a frame near the arm; the same
+   frame 3 m away), and writes target/criterion/physics_scenes.json.
+2. Each arm is built in MuJoCo from its URDF by MuJoCo's compiler: meshes stripped, the joints
+   our chain leaves out (the Panda's fingers) fixed, and the inertials the simulator uses
+   written in (the Panda's URDF has none); then, through MjSpec, the armature, the URDF's
+   damping and friction (frictionloss), the link capsules (arm against obstacles only) and
+   the obstacle boxes. Same physics step and gravity.
+3. MuJoCo steps it from a Python loop that writes only the actuators' ctrl, each drive being
+   one of MuJoCo's own actuators with our gains and the URDF effort as force limit: `ideal` a
+   velocity servo (1e4 N m s/rad, implicitfast integrator, which a stiff servo needs);
+   `impedance` K (q_ref - q) + D (cmd - qd) and `velocity_pi` Kv (cmd - qd) + Ki (integral of
+   cmd - qd) as position servos on a precomputed reference, gravity compensated by MuJoCo
+   (`gravcomp`), Euler integrator. That is MuJoCo at its fastest from Python: a harder
+   baseline than computing the law in numpy each step.
+4. The whole run: `harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive
+   impedance` (planner, drive, recording and metrics included; best wall_time_s of the
+   repeats) against MuJoCo stepping the iiwa with the near frame through the same 62,832 steps
+   with the impedance law alone.
+
+Our time per step is the fastest of criterion's samples, MuJoCo's the fastest of the repeats:
+on a shared machine the minimum is the figure that noise does not inflate.
+"""
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(__file__), ".."))
+CRITERION = os.path.join(ROOT, "target", "criterion")
+DRIVES = ["ideal", "impedance", "velocity_pi"]
+LAYOUTS = ["free", "near", "far"]
+IDEAL_GAIN_NM_S_RAD = 1e4
+
+
+def our_step_s(name):
+    """Fastest per-iteration time over criterion's samples [s]."""
+    path = os.path.join(CRITERION, "physics_step", name, "new", "sample.json")
+    if not os.path.exists(path):
+        return None
+    s = json.load(open(path))
+    return min(t / n for t, n in zip(s["times"], s["iters"])) * 1e-9
+
+
+def urdf_for_mujoco(scene, tmpdir):
+    """The robot's URDF without meshes, other joints fixed, the simulator's inertials in."""
+    tree = ET.parse(scene["urdf"])
+    root = tree.getroot()
+    ours = {j["name"] for j in scene["joints"]}
+    for joint in root.iter("joint"):
+        if joint.get("name") not in ours and joint.get("type") != "fixed":
+            joint.set("type", "fixed")
+    bodies = {b["link"]: b for b in scene["bodies"]}
+    for link in root.iter("link"):
+        for tag in ("visual", "collision", "inertial"):
+            for old in link.findall(tag):
+                link.remove(old)
+        b = bodies.get(link.get("name"))
+        if b is None:
+            continue
+        inertial = ET.SubElement(link, "inertial")
+        ET.SubElement(inertial, "origin", xyz=" ".join(repr(v) for v in b["com_m"]), rpy="0 0 0")
+        ET.SubElement(inertial, "mass", value=repr(b["mass_kg"]))
+        ixx, iyy, izz, ixy, ixz, iyz = b["inertia_kg_m2"]
+        ET.SubElement(inertial, "inertia", ixx=repr(ixx), iyy=repr(iyy), izz=repr(izz),
+                      ixy=repr(ixy), ixz=repr(ixz), iyz=repr(iyz))
+    path = os.path.join(tmpdir, scene["robot"] + ".urdf")
+    tree.write(path)
+    return path
+
+
+def build(scene, layout, drive, tmpdir):
+    spec = mujoco.MjSpec.from_file(urdf_for_mujoco(scene, tmpdir))
+    spec.option.timestep = scene["dt_s"]
+    spec.option.gravity = [0.0, 0.0, -scene["gravity_m_s2"]]
+    spec.option.integrator = (mujoco.mjtIntegrator.mjINT_IMPLICITFAST if drive == "ideal"
+                              else mujoco.mjtIntegrator.mjINT_EULER)
+    for j in scene["joints"]:
+        joint = spec.joint(j["name"])
+        joint.armature = scene["armature_kg_m2"]
+        joint.damping = [j["damping_nm_s_rad"], 0.0, 0.0]
+        joint.frictionloss = j["friction_nm"]
+    r = scene["link_radius_m"]
+    for c in scene["capsules"]:
+        g = spec.body(c["link"]).add_geom()
+        g.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+        g.fromto = c["start_m"] + c["end_m"]
+        g.size = [r, 0.0, 0.0]
+        g.contype, g.conaffinity = 1, 2
+        g.mass = 0.0
+    for p in scene["layouts"][layout]:
+        g = spec.worldbody.add_geom()
+        g.type = mujoco.mjtGeom.mjGEOM_BOX
+        g.size = p["half_extents_m"]
+        g.pos = p["centre_m"]
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, np.array(p["rotation"], dtype=float))
+        g.quat = quat
+        g.contype, g.conaffinity = 2, 1
+    for j in scene["joints"]:
+        # Every drive as MuJoCo's own actuator, so the Python loop only writes ctrl: ideal a
+        # velocity servo; impedance K (q_ref - q) + D (cmd - qd) and velocity_pi
+        # Kv (cmd - qd) + Ki (integral of cmd - q) both as a position servo gain * (ctrl - q) - kd qd
+        # on a precomputed ctrl (`controls`); gravity compensated by MuJoCo (gravcomp).
+        if drive == "ideal":
+            gain, bias = IDEAL_GAIN_NM_S_RAD, [0.0, 0.0, -IDEAL_GAIN_NM_S_RAD]
+        elif drive == "impedance":
+            gain, bias = j["stiffness_nm_rad"], [0.0, -j["stiffness_nm_rad"], -j["drive_damping_nm_s_rad"]]
+        else:
+            gain, bias = j["integral_gain_nm_rad"], [0.0, -j["integral_gain_nm_rad"], -j["velocity_gain_nm_s_rad"]]
+        a = spec.add_actuator()
+        a.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        a.target = j["name"]
+        a.gainprm[0] = gain
+        a.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        a.biasprm[:3] = bias
+        a.ctrllimited = False
+        a.forcelimited = True
+        a.forcerange = [-j["effort_nm"], j["effort_nm"]]
+    if drive != "ideal":
+        for j in scene["joints"]:
+            spec.body(j["link"]).gravcomp = 1.0
+    m = spec.compile()
+    dofs = [m.jnt_dofadr[m.joint(j["name"]).id] for j in scene["joints"]]
+    qpos = [m.jnt_qposadr[m.joint(j["name"]).id] for j in scene["joints"]]
+    return m, dofs, qpos
+
+
+def controls(scene, drive, steps):
+    """The actuators' ctrl at every step: the command for ideal, the servo reference for the
+    torque drives (start + integral of the command, plus the damping's feed-forward)."""
+    js = scene["joints"]
+    dt = scene["dt_s"]
+    freq = 2.0 * np.pi * (0.1 + 0.03 * np.arange(len(js)))
+    cmd = 0.3 * np.sin(np.outer(np.arange(steps) * dt, freq))
+    if drive == "ideal":
+        return cmd
+    q_ref = np.array(scene["start_rad"]) + np.cumsum(cmd * dt, axis=0)
+    if drive == "impedance":
+        feed = np.array([j["drive_damping_nm_s_rad"] / j["stiffness_nm_rad"] for j in js])
+    else:
+        feed = np.array([j["velocity_gain_nm_s_rad"] / j["integral_gain_nm_rad"] for j in js])
+    return q_ref + cmd * feed
+
+
+def mujoco_run_s(scene, layout, drive, steps, tmpdir):
+    """Wall time of `steps` MuJoCo steps from a Python loop [s], the data and the qpos indices."""
+    m, dofs, qpos = build(scene, layout, drive, tmpdir)
+    d = mujoco.MjData(m)
+    d.qpos[qpos] = scene["start_rad"]
+    mujoco.mj_forward(m, d)
+    table = controls(scene, drive, steps)
+    step, ctrl = mujoco.mj_step, d.ctrl
+    started = time.perf_counter()
+    for k in range(steps):
+        ctrl[:] = table[k]
+        step(m, d)
+    return time.perf_counter() - started, d, qpos
+
+
+def best(f, repeats):
+    return min(f() for _ in range(repeats))
+
+
+def harness_run_s(harness, repeats, tmpdir):
+    times = []
+    for _ in range(repeats):
+        out = os.path.join(tmpdir, "run")
+        subprocess.run([harness, "run", os.path.join(ROOT, "scenarios/iiwa.toml"), "--method", "cp-opt",
+                        "--layout", "frame", "--drive", "impedance", "--out", out],
+                       check=True, capture_output=True)
+        times.append(json.load(open(os.path.join(out, "summary.json")))["wall_time_s"])
+    return min(times)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--skip-cargo", action="store_true", help="use the criterion results already in target/")
+    ap.add_argument("--steps", type=int, default=20000, help="MuJoCo steps per timing")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--harness", default=os.path.join(ROOT, "target/release/harness"))
+    ap.add_argument("--out", default=os.path.join(CRITERION, "physics_vs_mujoco.md"))
+    args = ap.parse_args()
+    if not args.skip_cargo:
+        subprocess.run(["cargo", "bench", "-p", "sim", "--bench", "physics"], cwd=ROOT, check=True)
+        subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
+    scenes = json.load(open(os.path.join(CRITERION, "physics_scenes.json")))
+    lines = [f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; MuJoCo "
+             f"{mujoco.__version__} from Python {platform.python_version()}; 1 ms physics step; "
+             f"ours: fastest criterion sample, MuJoCo: fastest of {args.repeats} x {args.steps} steps.", "",
+             "| robot | drive | layout | ours [us/step] | MuJoCo [us/step] | ours / MuJoCo |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    with tempfile.TemporaryDirectory() as tmp:
+        for scene in scenes:
+            for drive in DRIVES:
+                for layout in LAYOUTS:
+                    ours = our_step_s(f"{scene['robot']}_{drive}_{layout}")
+                    theirs = best(lambda: mujoco_run_s(scene, layout, drive, args.steps, tmp)[0],
+                                  args.repeats) / args.steps
+                    ratio = f"{ours / theirs:.2f}x" if ours else "-"
+                    ours_text = f"{ours * 1e6:.1f}" if ours else "-"
+                    lines.append(f"| {scene['robot']} | {drive} | {layout} | {ours_text} | "
+                                 f"{theirs * 1e6:.1f} | {ratio} |")
+                    print(lines[-1], flush=True)
+        iiwa = next(s for s in scenes if s["robot"] == "iiwa")
+        steps = 62832
+        ours_run = harness_run_s(args.harness, min(args.repeats, 3), tmp)
+        mj_run = best(lambda: mujoco_run_s(iiwa, "near", "impedance", steps, tmp)[0], min(args.repeats, 3))
+        lines += ["", "| whole run (iiwa, impedance, 62,832 steps) | wall time [s] |", "| --- | --- |",
+                  f"| harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive impedance | {ours_run:.3f} |",
+                  f"| MuJoCo stepping the iiwa with a frame, impedance law in Python | {mj_run:.3f} |",
+                  f"| ours / MuJoCo | {ours_run / mj_run:.2f}x |"]
+    text = "\n".join(lines) + "\n"
+    os.makedirs(os.path.dirname(args.out), exist_ok=True)
+    open(args.out, "w").write(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
