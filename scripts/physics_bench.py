@@ -22,8 +22,9 @@ Needs `pip install mujoco` (4.0.1 measured) in the Python that runs it.
    baseline than computing the law in numpy each step.
 4. The whole run: `harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive
    impedance` (planner, drive, recording and metrics included; best wall_time_s of the
-   repeats) against MuJoCo stepping the iiwa with the near frame through the same 62,832 steps
-   with the impedance law alone.
+   repeats; it touches nothing) against MuJoCo stepping the iiwa through the same 62,832 steps
+   with the impedance law alone, with a frame out of reach (no contact, like for like) and in
+   reach (touched by the exercise: contacts solved).
 
 Our time per step is the fastest of criterion's samples, MuJoCo's the fastest of the repeats:
 on a shared machine the minimum is the figure that noise does not inflate.
@@ -178,6 +179,20 @@ def best(f, repeats):
     return min(f() for _ in range(repeats))
 
 
+def interleaved(scene, drive, layout, steps, repeats, extra=()):
+    """Our step and MuJoCo's, measured alternately `repeats` times (fastest of each) [s]: the
+    machine's slow minutes hit both alike."""
+    example = os.path.join(ROOT, "target/release/examples/exercise_steps")
+    ours, theirs = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(repeats):
+            out = subprocess.run([example, scene["robot"], drive, layout, str(steps), *extra], check=True,
+                                 capture_output=True, text=True).stdout
+            ours.append(float(out.split(",")[1].split()[0]) * 1e-6)
+            theirs.append(mujoco_run_s(scene, layout, drive, steps, tmp)[0] / steps)
+    return min(ours), min(theirs)
+
+
 def harness_run_s(harness, repeats, tmpdir):
     times = []
     for _ in range(repeats):
@@ -200,6 +215,8 @@ def main():
     if not args.skip_cargo:
         subprocess.run(["cargo", "bench", "-p", "sim", "--bench", "physics"], cwd=ROOT, check=True)
         subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
+        subprocess.run(["cargo", "build", "--release", "-p", "sim", "--example", "exercise_steps"], cwd=ROOT,
+                       check=True)
     scenes = json.load(open(os.path.join(CRITERION, "physics_scenes.json")))
     lines = [f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; MuJoCo "
              f"{mujoco.__version__} from Python {platform.python_version()}; 1 ms physics step; "
@@ -219,13 +236,28 @@ def main():
                                  f"{theirs * 1e6:.1f} | {ratio} |")
                     print(lines[-1], flush=True)
         iiwa = next(s for s in scenes if s["robot"] == "iiwa")
+        lines += ["", "| measured alternately, 10 x 20,000 steps each (fastest) | ours [us/step] | "
+                  "MuJoCo [us/step] | ours / MuJoCo |", "| --- | --- | --- | --- |"]
+        for drive, layout, extra in [("impedance", "free", ()), ("impedance", "free", ("everything_on",)),
+                                     ("impedance", "far", ()), ("ideal", "free", ()),
+                                     ("ideal", "free", ("everything_on",))]:
+            ours, theirs = interleaved(iiwa, drive, layout, 20000, 10, extra)
+            label = f"iiwa, {drive}, {layout}" + (", every limit on (as before)" if extra else "")
+            lines.append(f"| {label} | {ours * 1e6:.1f} | {theirs * 1e6:.1f} | {ours / theirs:.2f}x |")
+            print(lines[-1], flush=True)
         steps = 62832
-        ours_run = harness_run_s(args.harness, min(args.repeats, 3), tmp)
-        mj_run = best(lambda: mujoco_run_s(iiwa, "near", "impedance", steps, tmp)[0], min(args.repeats, 3))
-        lines += ["", "| whole run (iiwa, impedance, 62,832 steps) | wall time [s] |", "| --- | --- |",
-                  f"| harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive impedance | {ours_run:.3f} |",
-                  f"| MuJoCo stepping the iiwa with a frame, impedance law in Python | {mj_run:.3f} |",
-                  f"| ours / MuJoCo | {ours_run / mj_run:.2f}x |"]
+        repeats = min(args.repeats, 3)
+        ours_run = harness_run_s(args.harness, repeats, tmp)
+        # The harness run touches nothing (contacts 0): MuJoCo with the frame out of reach is
+        # the like-for-like figure, with the near frame (touched, contacts solved) beside it.
+        mj_far = best(lambda: mujoco_run_s(iiwa, "far", "impedance", steps, tmp)[0], repeats)
+        mj_near = best(lambda: mujoco_run_s(iiwa, "near", "impedance", steps, tmp)[0], repeats)
+        lines += ["", "| whole run (iiwa, impedance, 62,832 steps of 1 ms) | wall time [s] | ours / it |",
+                  "| --- | --- | --- |",
+                  f"| ours: harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive impedance"
+                  f" (planner, recording and metrics included; no contact) | {ours_run:.3f} | |",
+                  f"| MuJoCo, a frame present but out of reach (no contact) | {mj_far:.3f} | {ours_run / mj_far:.2f}x |",
+                  f"| MuJoCo, the frame in reach (touched, contacts solved) | {mj_near:.3f} | {ours_run / mj_near:.2f}x |"]
     text = "\n".join(lines) + "\n"
     os.makedirs(os.path.dirname(args.out), exist_ok=True)
     open(args.out, "w").write(text)

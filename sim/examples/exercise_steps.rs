@@ -1,6 +1,7 @@
-//! Steps one bundled robot through the built-in exercise, for instruction counts that do not
-//! depend on a noisy clock: `valgrind --tool=callgrind target/release/examples/exercise_steps
-//! iiwa impedance near 5000 [everything_on]`, then divide by the steps.
+//! Steps one bundled robot through the built-in exercise and prints the time per step; for
+//! instruction counts that do not depend on a noisy clock, `valgrind --tool=callgrind
+//! target/release/examples/exercise_steps iiwa impedance near 5000 [everything_on]`, divided by
+//! the steps. `scripts/physics_bench.py` runs it alternately with MuJoCo for its headline row.
 
 use std::path::PathBuf;
 
@@ -37,10 +38,16 @@ fn main() {
     let params = SimParams { drive, skip_inactive, ..SimParams::default() };
     let mut sim = Sim::new(&model, &obstacles, params).expect("bundled robot builds");
     sim.set_joint_positions(&mid_range(&model)).expect("finite start");
+    let started = std::time::Instant::now();
     for k in 0..steps {
         sim.command(&command_at(k as f64 * params.dt_s)).expect("finite command");
         sim.step().expect("stable step");
     }
+    let per_step_us = started.elapsed().as_secs_f64() / steps.max(1) as f64 * 1e6;
     let (q, _) = sim.joint_state();
-    println!("{steps} steps, q = {:?}, clearance {:.6} m", q.as_slice(), sim.clearances().min_distance_m);
+    println!(
+        "{steps} steps, {per_step_us:.3} us/step, q = {:?}, clearance {:.6} m",
+        q.as_slice(),
+        sim.clearances().min_distance_m
+    );
 }

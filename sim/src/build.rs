@@ -32,8 +32,6 @@ pub(crate) struct Built {
     pub(crate) bodies: Vec<RigidBodyHandle>,
     pub(crate) joints: Vec<MultibodyJointHandle>,
     pub(crate) capsules: Vec<Capsule>,
-    /// The obstacles' fixed colliders, which `activity` switches off while they are far.
-    pub(crate) obstacle_colliders: Vec<ColliderHandle>,
     pub(crate) warnings: Vec<String>,
     pub(crate) total_mass_kg: f64,
 }
@@ -230,7 +228,6 @@ pub(crate) fn build(model: &Model, obstacles: &[Obstacle], params: &SimParams) -
             mb.frictions_mut()[offset + i] = friction;
         }
     }
-    let mut obstacle_colliders = Vec::new();
     for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
         let h = part.half_extents;
         let pose = Pose::from_parts(
@@ -240,13 +237,13 @@ pub(crate) fn build(model: &Model, obstacles: &[Obstacle], params: &SimParams) -
         let collider = ColliderBuilder::cuboid(h.x, h.y, h.z)
             .position(pose_to(&pose))
             .collision_groups(InteractionGroups::new(OBSTACLE_GROUP, ARM_GROUP, InteractionTestMode::And));
-        obstacle_colliders.push(world.colliders.insert(collider));
+        world.colliders.insert(collider);
     }
     let capsules = segments
         .iter()
         .map(|s| Capsule { body: s.body, start_body: s.start_body, end_body: s.end_body })
         .collect();
-    Ok(Built { world, bodies, joints, capsules, obstacle_colliders, warnings, total_mass_kg })
+    Ok(Built { world, bodies, joints, capsules, warnings, total_mass_kg })
 }
 
 #[cfg(test)]

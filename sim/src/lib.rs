@@ -11,9 +11,9 @@
 //! limiter, latency, limit violations counted), encoder noise, and the rigid-body model the
 //! drives' firmware uses (`dynamics`).
 //!
-//! Each step is given only the joint-limit constraints and obstacle colliders that can act in
-//! it (`activity`): exact, the same joint states to the bit as with everything on, and a
-//! quarter fewer instructions per physics run.
+//! Each step is given only the joint-limit constraints that can act in it (`activity`):
+//! exact, the same joint states to the bit as with every limit on, and a quarter fewer
+//! instructions per physics run.
 //!
 //! Dependencies and why: `rapier3d-f64` (the multibody dynamics, pinned exactly because
 //! motor behaviour changed within 0.35.x), `parry3d-f64` (capsule-cuboid distances, the same

@@ -108,9 +108,9 @@ pub struct SimParams {
     /// Apply the URDF `<dynamics damping friction>` (default true; off for the dynamics
     /// cross-checks that compare the rigid bodies alone).
     pub joint_dynamics: bool,
-    /// Leave out of each step the joint-limit constraints and obstacle colliders that cannot
-    /// act in it (default true; `activity` explains why that is exact). Off only to measure
-    /// what it saves and to show that it changes nothing.
+    /// Leave out of each step the joint-limit constraints that cannot act in it, and iterate
+    /// once when nothing is left to solve (default true; `activity` explains why that is
+    /// exact). Off only to measure what it saves and to show that it changes nothing.
     pub skip_inactive: bool,
 }
 

@@ -50,8 +50,6 @@ pub struct StepStats {
     /// Largest |torque| / effort a torque drive asked for (`None` for the ideal and passive
     /// drives, whose torques are not modelled).
     pub max_torque_ratio: Option<f64>,
-    /// Steps taken with the obstacles' colliders switched off, all of them far (`activity`).
-    pub steps_without_obstacle_colliders: u64,
     /// Joint-limit constraints left out of steps, the joint far from its limits (`activity`).
     pub limit_constraints_left_out: u64,
 }
@@ -97,8 +95,6 @@ pub struct Sim {
     activity: Activity,
     /// Whether any joint has dry friction, which rapier solves as a constraint every step.
     has_joint_friction: bool,
-    /// Capsule end points of the last step (a buffer kept to avoid an allocation per step).
-    ends: Vec<[nalgebra::Vector3<f64>; 2]>,
 }
 
 impl std::fmt::Debug for Sim {
@@ -146,14 +142,9 @@ impl Sim {
                 ObstaclePart { name: p.name.clone(), pose, cuboid, part: p.clone() }
             })
             .collect();
-        let activity = Activity::new(
-            chain.joints.len(),
-            built.obstacle_colliders,
-            obstacles.iter().flat_map(|o| o.parts.iter().cloned()).collect(),
-        );
+        let activity = Activity::new(chain.joints.len());
         Ok(Self {
             activity,
-            ends: Vec::new(),
             has_joint_friction: params.joint_dynamics
                 && chain.joints.iter().any(|j| j.dynamics.friction > 0.0),
             world: built.world,
@@ -243,10 +234,6 @@ impl Sim {
         mb.update_rigid_bodies(&mut self.world.bodies, true);
         let (q, _) = self.joint_state();
         self.drive.reset(&q);
-        let mut ends = std::mem::take(&mut self.ends);
-        self.capsule_ends_into(&mut ends);
-        self.activity.placed_at(&ends);
-        self.ends = ends;
         Ok(())
     }
 
@@ -384,7 +371,6 @@ impl Sim {
         self.stats.accel_limit_violations = self.monitor.accel_violations;
         self.stats.jerk_limit_violations = self.monitor.jerk_violations;
         self.stats.torque_saturations = self.drive.saturations;
-        self.stats.steps_without_obstacle_colliders = self.activity.steps_without_obstacles;
         self.stats.limit_constraints_left_out = self.activity.limit_constraints_left_out;
         if self.stats.max_torque_ratio.is_some() {
             self.stats.max_torque_ratio = Some(self.drive.max_torque_ratio);
@@ -398,8 +384,8 @@ impl Sim {
         Ok(())
     }
 
-    /// Gives rapier only the limit constraints and obstacle colliders that can act in the
-    /// coming step (`activity`: exact, what is left out would apply no impulse).
+    /// Gives rapier only the limit constraints that can act in the coming step (`activity`:
+    /// exact, what is left out would apply no impulse).
     fn prepare_step(&mut self) {
         if !self.params.skip_inactive {
             return;
@@ -416,21 +402,15 @@ impl Sim {
             let needed = Activity::limit_needed(&self.limits[i], q, qdot, target, dt);
             self.activity.set_limit(i, needed, &self.limits[i], &mut joint.data);
         }
-        if !self.parts.is_empty() {
-            let mut ends = std::mem::take(&mut self.ends);
-            self.capsule_ends_into(&mut ends);
-            self.activity.update_obstacles(&mut self.world.colliders, &ends, self.capsule_shape_radius);
-            self.ends = ends;
-        }
-        // With no motor, no limit, no friction and no obstacle in play there is no constraint
-        // to iterate on: one sweep gives the same step as many.
-        let unconstrained = !ideal && !self.has_joint_friction && self.activity.nothing_to_solve();
+        // With no motor, no limit, no friction and no obstacle there is no constraint to
+        // iterate on: one sweep gives the same step as many.
+        let unconstrained =
+            !ideal && !self.has_joint_friction && self.parts.is_empty() && self.activity.no_limit_set();
         self.world.integration_parameters.num_internal_pgs_iterations =
             if unconstrained { 1 } else { self.params.pgs_iterations };
     }
 
-    /// Every link capsule's end points in the base frame [m], into `out` (no allocation per
-    /// step).
+    /// Every link capsule's end points in the base frame [m], into `out`.
     fn capsule_ends_into(&self, out: &mut Vec<[nalgebra::Vector3<f64>; 2]>) {
         out.clear();
         out.extend(self.capsules.iter().map(|c| {

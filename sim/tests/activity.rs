@@ -1,5 +1,5 @@
-//! Leaving out of a step the limit constraints and obstacle colliders that cannot act
-//! (`SimParams::skip_inactive`, the default) must change nothing: the same joint states to the
+//! Leaving out of a step the limit constraints that cannot act, and iterating once when
+//! nothing is left to solve (`SimParams::skip_inactive`, the default), must change nothing: the same joint states to the
 //! bit as with everything on, through contacts and joint limits.
 
 use std::path::PathBuf;
@@ -59,24 +59,24 @@ fn leaving_out_what_cannot_act_changes_no_bit_with_or_without_contact() {
 }
 
 #[test]
-fn a_far_obstacle_and_limits_far_away_are_left_out_of_the_steps() {
+fn limits_far_away_are_left_out_of_the_steps_and_near_ones_kept() {
     let model = load("kuka_iiwa.urdf");
-    let run = |obstacles: Vec<Obstacle>| {
+    let run = |start: JointVector| {
         let params = SimParams { drive: DriveKind::Impedance, ..SimParams::default() };
-        let mut sim = Sim::new(&model, &obstacles, params).unwrap();
-        sim.set_joint_positions(&mid_range(&model)).unwrap();
+        let mut sim = Sim::new(&model, &frame_out_of_reach(&model), params).unwrap();
+        sim.set_joint_positions(&start).unwrap();
         for k in 0..1000 {
             sim.command(&command_at(k as f64 * 1e-3)).unwrap();
             sim.step().unwrap();
         }
-        sim.stats()
+        sim.stats().limit_constraints_left_out
     };
-    let far = run(frame_out_of_reach(&model));
-    assert_eq!(far.steps_without_obstacle_colliders, 1000, "the far frame took part in some step");
     // Mid-range, 0.5 rad at most from the start: no joint comes near a limit.
-    assert_eq!(far.limit_constraints_left_out, 7 * 1000);
-    let near = run(frame_in_reach(&model));
-    assert!(near.steps_without_obstacle_colliders < 1000, "the near frame never took part");
+    assert_eq!(run(mid_range(&model)), 7 * 1000);
+    // J4 starting at its upper limit keeps its constraint while it is near.
+    let mut start = mid_range(&model);
+    start[3] = model.limits(3).upper;
+    assert!(run(start) < 7 * 1000);
 }
 
 #[test]
