@@ -29,6 +29,9 @@ enum Command {
         /// refuses to overwrite an existing one.
         #[arg(long)]
         write_settings: bool,
+        /// A readable page instead of JSON (the same facts, with what the fields mean).
+        #[arg(long)]
+        pretty: bool,
     },
     /// Forward kinematics: tip pose for joint values, as JSON.
     Fk {
@@ -38,6 +41,10 @@ enum Command {
         /// Joint values q1,...,q7 [rad].
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
         q: Vec<f64>,
+        /// Print only the arguments of `harness ik` that solve back to q (`--position ...
+        /// --rotation ... --psi ...`), for `harness ik --robot R $(harness fk ... --ik-args)`.
+        #[arg(long)]
+        ik_args: bool,
     },
     /// Closed-form inverse kinematics with the redundancy parameter psi, as JSON.
     Ik {
@@ -282,17 +289,26 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             commands::check::check(&out, &golden, tol, json.as_ref(), junit.as_ref()).map(Output::Text)
         }
         Command::Bless { out, golden } => commands::check::bless(&out, &golden).map(Output::Text),
-        Command::Robot { robot, write_settings } => {
+        Command::Robot { robot, write_settings, pretty } => {
             let model = commands::load_robot(&robot).map_err(input)?;
             if write_settings {
                 let path = commands::robot::write_settings(&robot, &model).map_err(input)?;
                 eprintln!("wrote {}", path.display());
             }
-            Ok(Output::Json(commands::robot::robot(&model)))
+            let description = commands::robot::robot(&model);
+            if pretty {
+                return Ok(Output::Text(commands::robot::pretty(&description)));
+            }
+            Ok(Output::Json(description))
         }
-        Command::Fk { robot, q } => commands::fk::fk(&commands::load_robot(&robot).map_err(input)?, &q)
-            .map(Output::Json)
-            .map_err(input),
+        Command::Fk { robot, q, ik_args } => {
+            let model = commands::load_robot(&robot).map_err(input)?;
+            if ik_args {
+                commands::fk::ik_args(&model, &q).map(Output::Text).map_err(input)
+            } else {
+                commands::fk::fk(&model, &q).map(Output::Json).map_err(input)
+            }
+        }
         Command::Ik { robot, position, rotation, psi, all } => {
             let model = commands::load_robot(&robot).map_err(input)?;
             let pose = commands::args::pose_from_args(&position, &rotation).map_err(input)?;

@@ -206,3 +206,69 @@ fn run_writes_the_series_and_the_summary() {
     assert_eq!(code, 2);
     assert!(stderr.contains("nope"), "{stderr}");
 }
+
+#[test]
+fn issue_20_fk_prints_psi_branch_and_the_ik_arguments_that_solve_back() {
+    // Before: fk printed the rotation as nested rows while ik wanted nine flat values, no psi
+    // and no branch, and accepted joint values outside the limits silently.
+    for file in ["kuka_iiwa.urdf", "xarm7.urdf"] {
+        let urdf = robot(file);
+        // Inside the limits, away from the middle (where wrist and elbow can be singular).
+        let (_, r, _) = harness(&["robot", "--robot", &urdf]);
+        let limits = r["limits"].as_array().unwrap();
+        let q: [f64; 7] = std::array::from_fn(|i| {
+            let (lo, hi) =
+                (limits[i]["lower_rad"].as_f64().unwrap(), limits[i]["upper_rad"].as_f64().unwrap());
+            0.5 * (lo + hi) + [0.3, -0.25, 0.2, -0.3, 0.25, 0.3, -0.2][i] * (hi - lo) * 0.5
+        });
+        let q_arg = q.map(|v| v.to_string()).join(",");
+        let (code, fk, _) = harness(&["fk", "--robot", &urdf, "--q", &q_arg]);
+        assert_eq!(code, 0);
+        assert!(fk["branch"].is_string(), "{file}: {fk}");
+        assert_eq!(fk["rotation_row_major"].as_array().unwrap().len(), 9);
+        assert_eq!(fk["warnings"].as_array().unwrap().len(), 0);
+        let out = Command::new(env!("CARGO_BIN_EXE_harness"))
+            .args(["fk", "--robot", &urdf, "--q", &q_arg, "--ik-args"])
+            .output()
+            .unwrap();
+        let args: Vec<String> =
+            String::from_utf8(out.stdout).unwrap().split_whitespace().map(str::to_string).collect();
+        let mut ik_args = vec!["ik".to_string(), "--robot".into(), urdf.clone(), "--all".into()];
+        ik_args.extend(args);
+        let refs: Vec<&str> = ik_args.iter().map(String::as_str).collect();
+        let (code, ik, stderr) = harness(&refs);
+        assert_eq!(code, 0, "{file}: {stderr}");
+        let back = ik["solutions"].as_array().unwrap().iter().find(|s| {
+            let got: Vec<f64> = s["q"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+            got.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-6)
+        });
+        let back = back.unwrap_or_else(|| panic!("{file}: q not among {ik}"));
+        assert_eq!(back["branch"], fk["branch"], "{file}");
+        assert_eq!(back["psi"].as_f64().unwrap(), fk["psi_rad"].as_f64().unwrap());
+    }
+    let (code, fk, _) = harness(&["fk", "--robot", &robot("kuka_iiwa.urdf"), "--q", "0,0,0,-2.5,0,0,0"]);
+    assert_eq!(code, 0);
+    let warnings = fk["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 1);
+    assert!(warnings[0].as_str().unwrap().starts_with("lbr_iiwa_joint_4: -2.5 rad outside"), "{warnings:?}");
+}
+
+#[test]
+fn issue_20_robot_pretty_is_a_readable_page_that_explains_its_fields() {
+    // Before: one 3.5 KB JSON line whose bias_m, kind and branch names were not explained.
+    let out = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["robot", "--robot", &robot("kuka_iiwa.urdf"), "--pretty"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let page = String::from_utf8(out.stdout).unwrap();
+    for expected in [
+        "Redundancy joint (its angle is psi): lbr_iiwa_joint_3",
+        "real = every joint centre in the plane, virtual = offset sideways by bias",
+        "IK branches are named s+-e+-w+-",
+        "lbr_iiwa_joint_4",
+    ] {
+        assert!(page.contains(expected), "missing {expected:?} in\n{page}");
+    }
+    assert!(page.lines().count() > 20 && page.lines().all(|l| l.len() < 400), "{page}");
+}

@@ -1,11 +1,17 @@
-//! `harness fk`: the tip pose for joint values.
+//! `harness fk`: the tip pose for joint values, in the pose format `harness ik` reads.
 
 use planner::{DOF, JointVector, Model};
 use serde_json::{Value, json};
 
 use super::args::exactly;
 
-/// Tip pose for the joint values `q`.
+/// Margin inside a branch for `branch` to be reported (the metrics' branch check uses the
+/// same order of magnitude).
+const BRANCH_MARGIN: f64 = 1e-3;
+
+/// Tip pose for the joint values `q`, with psi (the redundancy joint's value), the IK branch
+/// `q` lies in, `ik --position ... --rotation ... --psi ...` arguments that solve back to it,
+/// and a warning per joint outside its limits.
 ///
 /// # Errors
 /// When `q` does not have one finite value per joint.
@@ -13,8 +19,39 @@ pub fn fk(model: &Model, q: &[f64]) -> anyhow::Result<Value> {
     let q = JointVector::from(exactly::<DOF>("--q", q)?);
     let pose = model.fk(&q);
     let r = pose.rotation.matrix();
+    let position = [pose.translation.x, pose.translation.y, pose.translation.z];
+    let row_major: Vec<f64> = (0..3).flat_map(|i| (0..3).map(move |j| r[(i, j)])).collect();
+    let psi = q[model.redundancy_joint()];
+    let names: Vec<&str> = model.chain().joints.iter().map(|j| j.name.as_str()).collect();
+    let warnings: Vec<String> = (0..DOF)
+        .filter(|&i| !model.limits(i).contains(q[i]))
+        .map(|i| {
+            let l = model.limits(i);
+            format!("{}: {} rad outside its limits [{}, {}]", names[i], q[i], l.lower, l.upper)
+        })
+        .collect();
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(",");
     Ok(json!({
-        "position_m": [pose.translation.x, pose.translation.y, pose.translation.z],
+        "position_m": position,
         "rotation": (0..3).map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]).collect::<Vec<_>>(),
+        "rotation_row_major": row_major,
+        "psi_rad": psi,
+        "redundancy_joint": names[model.redundancy_joint()],
+        "branch": model.branch_at(&q, BRANCH_MARGIN).map(|b| b.to_string()),
+        "ik_args": format!("--position {} --rotation {} --psi {psi:?}", list(&position), list(&row_major)),
+        "warnings": warnings,
     }))
+}
+
+/// Only the `ik` arguments of [`fk`], for `harness ik --robot R $(harness fk --robot R --q ...
+/// --ik-args)`.
+///
+/// # Errors
+/// As [`fk`].
+pub fn ik_args(model: &Model, q: &[f64]) -> anyhow::Result<String> {
+    let out = fk(model, q)?;
+    for w in out["warnings"].as_array().into_iter().flatten() {
+        eprintln!("harness: warning: {}", w.as_str().unwrap_or_default());
+    }
+    Ok(out["ik_args"].as_str().unwrap_or_default().to_string())
 }

@@ -151,3 +151,100 @@ fn drives(model: &Model) -> Value {
         "inertials_derived": bodies.warnings(),
     })
 }
+
+/// [`robot`]'s JSON as a page a person reads (`harness robot --pretty`): the same facts, with
+/// what the less obvious fields mean.
+pub fn pretty(d: &Value) -> String {
+    use std::fmt::Write as _;
+    let text = |v: &Value| v.as_str().map_or_else(|| v.to_string(), str::to_string);
+    let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{}: {} joints, tip link {}, link radius {:.3} m (capsules around the link segments)",
+        text(&d["robot"]),
+        d["joints"].as_array().map_or(0, Vec::len),
+        text(&d["tip_link"]),
+        num(&d["link_radius_m"])
+    );
+    let _ = writeln!(
+        o,
+        "IK: {}{}; obstacle check: {} (in-plane = the paper's sections in the configuration planes, 3d = capsule distances)",
+        text(&d["ik"]["solver"]),
+        d["ik"]["closed_form_unavailable"]
+            .as_str()
+            .map_or_else(String::new, |w| format!(" (no closed form: {w})")),
+        text(&d["clearance_check"])
+    );
+    let _ = writeln!(o, "\nRedundancy joint (its angle is psi): {}", text(&d["redundancy_joint"]));
+    let _ = writeln!(o, "  why: {}", text(&d["redundancy_joint_why"]));
+    let _ = writeln!(
+        o,
+        "  candidates (share = workspace samples where holding the joint leaves a self-motion interval wider than 0.5 rad):"
+    );
+    for c in d["redundancy_candidates"].as_array().into_iter().flatten() {
+        let _ = writeln!(
+            o,
+            "    {:<24} share {:>4.0}%  median interval {:.2} rad  conditioning {:.3}  closed form {}  {}",
+            text(&c["joint"]),
+            100.0 * num(&c["share_of_samples_wider_than_0_5_rad"]),
+            num(&c["median_interval_rad"]),
+            num(&c["median_conditioning"]),
+            if c["closed_form"].as_bool() == Some(true) { "yes" } else { "no" },
+            if c["parameterises"].as_bool() == Some(true) { "parameterises" } else { "" }
+        );
+    }
+    let _ = writeln!(o, "\nJoints (limits from the URDF; damping and friction from <dynamics>):");
+    let _ = writeln!(
+        o,
+        "    {:<24} {:>10} {:>10} {:>14} {:>10} {:>14} {:>10}",
+        "name", "lower rad", "upper rad", "velocity rad/s", "effort N m", "damping N m s", "friction N m"
+    );
+    for j in d["limits"].as_array().into_iter().flatten() {
+        let _ = writeln!(
+            o,
+            "    {:<24} {:>10.4} {:>10.4} {:>14.3} {:>10.1} {:>14.3} {:>10.3}",
+            text(&j["name"]),
+            num(&j["lower_rad"]),
+            num(&j["upper_rad"]),
+            num(&j["velocity_rad_s"]),
+            num(&j["effort_nm"]),
+            num(&j["damping_nm_s_rad"]),
+            num(&j["friction_nm"])
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\nConfiguration planes (a roll joint, then the swing joints whose axes stay normal to the plane; real = every joint centre in the plane, virtual = offset sideways by bias):"
+    );
+    for (i, p) in d["planes"].as_array().into_iter().flatten().enumerate() {
+        let joints: Vec<String> = p["joints"].as_array().into_iter().flatten().map(text).collect();
+        let _ = writeln!(
+            o,
+            "    P{} {:<8} bias {:+.4} m  {}",
+            i + 1,
+            text(&p["kind"]),
+            num(&p["bias_m"]),
+            joints.join(", ")
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\nIK branches are named s+-e+-w+-: the sign of the shoulder, elbow and wrist roots of the closed form (shoulder = the joints at the base end, wrist = at the tip end)."
+    );
+    for (label, key) in [("Inferred (not in a settings file)", "inferred"), ("Warnings", "warnings")] {
+        let items = d[key].as_array().cloned().unwrap_or_default();
+        if !items.is_empty() {
+            let _ = writeln!(o, "\n{label}:");
+            for i in items {
+                let line = if i.is_object() {
+                    format!("{} = {} ({})", text(&i["key"]), text(&i["value"]), text(&i["why"]))
+                } else {
+                    text(&i)
+                };
+                let _ = writeln!(o, "    {line}");
+            }
+        }
+    }
+    o
+}

@@ -72,14 +72,30 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
     }
     let mode = parse_mode(mode).map_err(input)?;
     let task = scenario.task(layout).map_err(input)?;
-    let (_, mut settings) =
-        scenario.method_settings_axis().into_iter().next().expect("at least one combination");
+    let method_axis = scenario.method_settings_axis();
+    let sim_axis = scenario.sim_axis();
+    let task_axis = scenario.task_axis();
+    // A scenario with lists is a sweep; one run takes the first value of each, and says so.
+    let firsts: Vec<&str> = [&method_axis[0].0, &sim_axis[0].0, &task_axis[0].0]
+        .into_iter()
+        .zip([method_axis.len(), sim_axis.len(), task_axis.len()])
+        .filter(|(label, n)| *n > 1 && !label.is_empty())
+        .map(|(label, _)| label.as_str())
+        .collect();
+    if !firsts.is_empty() {
+        eprintln!(
+            "harness: note: {} has lists; this run takes the first value of each ({}); `harness sweep` runs them all",
+            scenario_path.display(),
+            firsts.join(", ")
+        );
+    }
+    let (_, mut settings) = method_axis.into_iter().next().expect("at least one combination");
     settings.step_period_s = step_period;
     if let Some(v) = via {
         settings.via = v;
     }
     settings.validate().map_err(|(k, r)| input(anyhow!("--{k}: {r}")))?;
-    let (_, mut sim) = scenario.sim_axis().into_iter().next().expect("at least one combination");
+    let (_, mut sim) = sim_axis.into_iter().next().expect("at least one combination");
     if let Some(d) = drive {
         sim.drive = parse_drive(d).map_err(input)?;
         sim::Sim::new(&scenario.model, &[], sim).map_err(|e| input(anyhow!("--drive {d}: {e}")))?;
@@ -96,11 +112,54 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         "via": settings.via.name(),
         "mode": mode.name(),
         "plant": crate::sweep::plan::plant_name(mode, sim.drive),
+        "tunables": tunable_values(method, &settings),
     });
     output::write_run(out, identity.clone(), &record, metrics.as_ref()).map_err(input)?;
     let summary = output::summary_json(identity, &record, metrics.as_ref());
     match &record.error {
         Some(e) => Err((1, anyhow!("run failed: {e} (partial results in {})", out.display()))),
         None => Ok(summary),
+    }
+}
+
+/// The values of the tunables `method` reads, as this run used them.
+fn tunable_values(method: MethodKind, s: &planner::methods::MethodSettings) -> Value {
+    let value = |key: &str| -> Value {
+        match key {
+            "control_tick_s" => json!(s.control_tick_s),
+            "compensation_gain" => json!(s.compensation_gain),
+            "acceleration_adjustment" => json!(s.acceleration_adjustment),
+            "psi_rate_max_rad_s" => json!(s.psi_rate_max_rad_s),
+            "psi_accel_max_rad_s2" => json!(s.psi_accel_max_rad_s2),
+            "lookahead_s" => json!(s.lookahead_s),
+            "end_of_step_corrections" => json!(s.end_of_step_corrections),
+            "safety_distance_m" => json!(s.safety_distance_m),
+            "polynomial_degree" => json!(s.polynomial_degree),
+            "via" => json!(s.via.name()),
+            "kp_per_s" => json!(s.kp_per_s),
+            "diffik_kp_per_s" => json!(s.diffik_kp_per_s),
+            "diffik_damping" => json!(s.diffik_damping),
+            "diffik_influence_m" => json!(s.diffik_influence_m),
+            "diffik_null_gain" => json!(s.diffik_null_gain),
+            "diffik_at_step_period" => json!(s.diffik_at_step_period),
+            _ => Value::Null,
+        }
+    };
+    Value::Object(method.tunables().iter().map(|k| (k.to_string(), value(k))).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_tunable_of_every_method_has_its_value_printed() {
+        let settings = planner::methods::MethodSettings::default();
+        for method in [MethodKind::Common, MethodKind::Cp, MethodKind::CpOpt, MethodKind::DiffIk] {
+            let values = tunable_values(method, &settings);
+            for key in method.tunables() {
+                assert!(!values[*key].is_null(), "{}: {key} has no value in the run summary", method.name());
+            }
+        }
     }
 }

@@ -161,6 +161,34 @@ pub fn method_label(r: &RunResult) -> String {
     }
 }
 
+/// Whether a row commands at the table's step period: every method but resolved-rate control
+/// at a servo tick of its own (the reference).
+fn at_table_rate(r: &RunResult, period: f64) -> bool {
+    r.plan.method != planner::methods::MethodKind::DiffIk
+        || (r.plan.settings.control_tick_s - period).abs() < 1e-9
+}
+
+/// Indices of the best rows of each plant among `rows` (the rows of one table): unflagged,
+/// completed, at the table's command rate, smallest error after the start transient (shown to
+/// the table's three decimals, so that a tie on the page is a tie here).
+fn best_rows(rows: &[&RunResult], period: f64) -> Vec<usize> {
+    let shown = |r: &RunResult| {
+        r.metrics
+            .as_ref()
+            .filter(|m| m.flags().is_empty() && at_table_rate(r, period))
+            .map(|m| (m.whole.err_max_after_start_mm * 1e3).round() as i64)
+    };
+    let mut best = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        let Some(v) = shown(r) else { continue };
+        let smallest = rows.iter().filter(|o| o.plan.plant == r.plan.plant).filter_map(|o| shown(o)).min();
+        if smallest == Some(v) {
+            best.push(i);
+        }
+    }
+    best
+}
+
 /// Kinematic first, then the ideal drive, then the others by name.
 fn plant_order(plant: &str) -> u8 {
     match plant {
@@ -257,7 +285,7 @@ pub fn write_table5(
     w.write_record(&header)?;
     let mut md =
         String::from("# Table 5: largest tool position error per segment between teaching points [mm]\n\n");
-    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after 1 s` without the start from rest (the circle starts at full speed, which no real drive follows at once), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model. `flags`: `limits N` = N recorded instants with a joint outside its limits, `branch N` = N changes of the IK branch (such a run is not a plain result: see runs.csv `flags`); a failed run has no numbers, only its error.\n");
+    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after 1 s` without the start from rest (the circle starts at full speed, which no real drive follows at once), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model. `flags`: `limits N` = N recorded instants with a joint outside its limits, `branch N` = N changes of the IK branch (such a run is not a plain result: see runs.csv `flags`); a failed run has no numbers, only its error. **Bold**: the best row of its plant at the table's command rate (smallest `max after 1 s`; resolved-rate control at its own servo tick is the reference, not a contender; flagged and failed rows are never the best; ties are all bold).\n");
     if !effects.is_empty() {
         md.push_str("\nTunables given as lists (a tunable without effect is not a choice, whichever row is smallest):\n\n");
         for e in effects {
@@ -282,7 +310,9 @@ pub fn write_table5(
         line.push_str(" max | max after 1 s | mean | clearance | contacts | flags |");
         rule.push_str(" ---: | ---: | ---: | ---: | ---: | --- |");
         let _ = writeln!(md, "{line}\n{rule}");
-        for r in &g.rows {
+        let best = best_rows(&g.rows, g.period);
+        for (index, r) in g.rows.iter().enumerate() {
+            let bold = |text: String| if best.contains(&index) { format!("**{text}**") } else { text };
             let mut row = vec![
                 g.scenario.to_string(),
                 g.robot.to_string(),
@@ -291,7 +321,7 @@ pub fn write_table5(
                 method_label(r),
                 r.plan.plant.clone(),
             ];
-            let mut mdrow = format!("| {} | {} |", method_label(r), r.plan.plant);
+            let mut mdrow = format!("| {} | {} |", bold(method_label(r)), r.plan.plant);
             let Some(m) = &r.metrics else {
                 row.extend(std::iter::repeat_n(String::new(), max_segments + 7));
                 let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");
@@ -335,9 +365,9 @@ pub fn write_table5(
             let c = m.whole.min_clearance_mm.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
             let _ = writeln!(
                 mdrow,
-                " **{:.3}** | {:.3} | {:.3} | {c} | {} | {} |",
-                m.whole.err_max_mm,
-                m.whole.err_max_after_start_mm,
+                " {} | {} | {:.3} | {c} | {} | {} |",
+                bold(format!("{:.3}", m.whole.err_max_mm)),
+                bold(format!("{:.3}", m.whole.err_max_after_start_mm)),
                 m.whole.err_mean_mm,
                 m.whole.contacts,
                 if marks.is_empty() { "-".to_string() } else { marks.join(", ") }

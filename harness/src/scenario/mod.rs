@@ -427,10 +427,10 @@ impl Scenario {
         layout: &str,
         variant: &TaskVariant,
     ) -> anyhow::Result<planner::methods::Task<'_>> {
-        let obstacles = self
-            .layouts
-            .get(layout)
-            .ok_or_else(|| anyhow!("{}: no layout {layout:?}", self.path.display()))?;
+        let obstacles = self.layouts.get(layout).ok_or_else(|| {
+            let names: Vec<&str> = self.layouts.keys().map(String::as_str).collect();
+            anyhow!("{}: no layout {layout:?}; the layouts are {}", self.path.display(), names.join(", "))
+        })?;
         Ok(planner::methods::Task {
             model: &self.model,
             path: &self.circles[variant.circle],

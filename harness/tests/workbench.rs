@@ -1,0 +1,97 @@
+//! Issue 20: the researcher's workbench. Each test says what the harness did before.
+
+mod common;
+
+use common::{harness, repo, scratch};
+
+/// cp7 on the paper's circle, kinematic, at 5 cm/s (a short turn), every method, `method`
+/// as its `[method]` table.
+fn cp7_all_methods(dir: &std::path::Path, method: &str) -> std::path::PathBuf {
+    let text = format!(
+        r#"name = "bench"
+[robot]
+urdf = "{urdf}"
+[task]
+p1_m = [0.6470142500145333, 0.0, 0.32574643749636667]
+p2_m = [0.4994646902069464, 0.08619785339595142, 0.35401404210866827]
+p3_m = [0.5035210597785205, -0.08619785339595137, 0.370239520394965]
+speed_m_s = 0.05
+tool_axis = "normal"
+[layouts.none]
+[sweep]
+methods = ["common", "cp", "cp-opt", "diffik"]
+modes = ["kinematic"]
+step_periods_s = [0.75]
+[method]
+{method}
+"#,
+        urdf = repo().join("scenarios/robots/cp7.urdf").display()
+    );
+    let path = dir.join("bench.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn table5_md_bolds_the_best_row_at_the_command_rate_only() {
+    // Before: every row's `max` was bold, so no winner stood out.
+    let dir = scratch("workbench", "bold");
+    let scenario = cp7_all_methods(&dir, "");
+    let out = dir.join("out");
+    let (code, _, stderr) =
+        harness(&["sweep", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, 0, "{stderr}");
+    let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
+    let rows: Vec<&str> = md
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| method") && !l.starts_with("| ---"))
+        .collect();
+    let bold: Vec<&str> = rows.iter().copied().filter(|l| l.starts_with("| **")).collect();
+    assert_eq!(bold.len(), 1, "one best row in the one table: {bold:?}");
+    assert_eq!(bold[0].matches("**").count(), 6, "method, max and max after 1 s: {}", bold[0]);
+    // The 100 Hz resolved-rate controller tracks far better, but commands at its own rate.
+    let servo = rows.iter().find(|l| l.starts_with("| diffik | ")).expect("diffik at its servo tick");
+    assert!(!servo.contains("**"), "{servo}");
+    let after_start =
+        |l: &str| -> f64 { l.split('|').rev().nth(5).unwrap().trim().trim_matches('*').parse().unwrap() };
+    let smallest = rows
+        .iter()
+        .filter(|l| !l.starts_with("| diffik | "))
+        .map(|l| after_start(l))
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(after_start(bold[0]), smallest, "{bold:?}");
+    assert!(after_start(servo) < smallest, "the reference is better here, and still not bold");
+}
+
+#[test]
+fn run_names_the_layouts_on_a_wrong_name_and_says_which_list_values_it_took() {
+    // Before: `run --layout boxx` said only that there was no such layout, and a scenario
+    // with lists silently ran the first values.
+    let dir = scratch("workbench", "run");
+    let scenario = cp7_all_methods(&dir, "control_tick_s = [0.01, 0.75]");
+    let s = scenario.to_str().unwrap();
+    let (code, _, stderr) = harness(&["run", s, "--method", "cp", "--layout", "boxx"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("no layout \"boxx\"; the layouts are none"), "{stderr}");
+    let out = dir.join("one");
+    let (code, stdout, stderr) = harness(&[
+        "run",
+        s,
+        "--method",
+        "diffik",
+        "--layout",
+        "none",
+        "--mode",
+        "kinematic",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stderr.contains("has lists; this run takes the first value of each (control_tick_s=0.01)"),
+        "{stderr}"
+    );
+    let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(summary["run"]["tunables"]["control_tick_s"], 0.01, "{summary}");
+    assert!(summary["run"]["tunables"]["diffik_kp_per_s"].is_number(), "{summary}");
+}
