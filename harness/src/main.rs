@@ -64,6 +64,9 @@ enum Command {
         /// Print every branch's solution instead of the one farthest from the limits.
         #[arg(long)]
         all: bool,
+        /// Only this IK branch (`s+e-w+`, as `fk` and `ik` print them).
+        #[arg(long, allow_hyphen_values = true)]
+        branch: Option<String>,
     },
     /// The psi nearest to a previous one at which every configuration plane is clear of the
     /// obstacles (in-plane check, DESIGN 3.5), as JSON.
@@ -309,10 +312,13 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 commands::fk::fk(&model, &q).map(Output::Json).map_err(input)
             }
         }
-        Command::Ik { robot, position, rotation, psi, all } => {
+        Command::Ik { robot, position, rotation, psi, all, branch } => {
             let model = commands::load_robot(&robot).map_err(input)?;
             let pose = commands::args::pose_from_args(&position, &rotation).map_err(input)?;
-            commands::ik::ik(&model, &pose, psi, all).map(Output::Json).map_err(|e| (1, e))
+            let branch = branch
+                .map(|b| b.parse::<planner::Branch>().map_err(|e| input(anyhow::anyhow!("--branch: {e}"))))
+                .transpose()?;
+            commands::ik::ik(&model, &pose, psi, all, branch).map(Output::Json).map_err(|e| (1, e))
         }
         Command::Run { scenario, method, layout, step_period, via, mode, drive, out } => {
             commands::run::run(&commands::run::RunArgs {

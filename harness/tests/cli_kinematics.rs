@@ -233,11 +233,13 @@ fn issue_20_fk_prints_psi_branch_and_the_ik_arguments_that_solve_back() {
             .unwrap();
         let args: Vec<String> =
             String::from_utf8(out.stdout).unwrap().split_whitespace().map(str::to_string).collect();
-        let mut ik_args = vec!["ik".to_string(), "--robot".into(), urdf.clone(), "--all".into()];
+        // Exactly the printed arguments: one solution, q itself.
+        let mut ik_args = vec!["ik".to_string(), "--robot".into(), urdf.clone()];
         ik_args.extend(args);
         let refs: Vec<&str> = ik_args.iter().map(String::as_str).collect();
         let (code, ik, stderr) = harness(&refs);
         assert_eq!(code, 0, "{file}: {stderr}");
+        assert_eq!(ik["solutions"].as_array().unwrap().len(), 1, "{file}: {ik}");
         let back = ik["solutions"].as_array().unwrap().iter().find(|s| {
             let got: Vec<f64> = s["q"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
             got.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-6)

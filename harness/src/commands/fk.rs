@@ -10,8 +10,8 @@ use super::args::exactly;
 const BRANCH_MARGIN: f64 = 1e-3;
 
 /// Tip pose for the joint values `q`, with psi (the redundancy joint's value), the IK branch
-/// `q` lies in, `ik --position ... --rotation ... --psi ...` arguments that solve back to it,
-/// and a warning per joint outside its limits.
+/// `q` lies in, `ik --position ... --rotation ... --psi ... --branch ...` arguments that solve
+/// back to it, and a warning per joint outside its limits.
 ///
 /// # Errors
 /// When `q` does not have one finite value per joint.
@@ -30,6 +30,7 @@ pub fn fk(model: &Model, q: &[f64]) -> anyhow::Result<Value> {
             format!("{}: {} rad outside its limits [{}, {}]", names[i], q[i], l.lower, l.upper)
         })
         .collect();
+    let branch = model.branch_at(&q, BRANCH_MARGIN);
     let list = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(",");
     Ok(json!({
         "position_m": position,
@@ -37,8 +38,13 @@ pub fn fk(model: &Model, q: &[f64]) -> anyhow::Result<Value> {
         "rotation_row_major": row_major,
         "psi_rad": psi,
         "redundancy_joint": names[model.redundancy_joint()],
-        "branch": model.branch_at(&q, BRANCH_MARGIN).map(|b| b.to_string()),
-        "ik_args": format!("--position {} --rotation {} --psi {psi:?}", list(&position), list(&row_major)),
+        "branch": branch.map(|b| b.to_string()),
+        "ik_args": format!(
+            "--position {} --rotation {} --psi {psi:?}{}",
+            list(&position),
+            list(&row_major),
+            branch.map_or_else(String::new, |b| format!(" --branch {b}"))
+        ),
         "warnings": warnings,
     }))
 }

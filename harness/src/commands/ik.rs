@@ -16,16 +16,23 @@ fn solution_json(model: &Model, s: &Solution) -> Value {
 
 /// IK solutions for `pose`: with `psi`, at that psi (the branch farthest from the limits, or
 /// every branch with `all`); without, per branch the psi farthest from the limits (the best
-/// branch, or every branch with `all`).
+/// branch, or every branch with `all`). With `only`, that branch alone.
 ///
 /// # Errors
 /// When no branch reaches the pose: the message of the first branch's failure.
-pub fn ik(model: &Model, pose: &Pose, psi: Option<f64>, all: bool) -> anyhow::Result<Value> {
+pub fn ik(
+    model: &Model,
+    pose: &Pose,
+    psi: Option<f64>,
+    all: bool,
+    only: Option<Branch>,
+) -> anyhow::Result<Value> {
     let mut solutions: Vec<Solution> = Vec::new();
+    let wanted = |b: Branch| only.is_none_or(|o| o == b);
     let mut first_error = None;
     match psi {
         Some(psi) => {
-            for (branch, result) in model.ik_branches(pose, psi)? {
+            for (branch, result) in model.ik_branches(pose, psi)?.into_iter().filter(|(b, _)| wanted(*b)) {
                 match result {
                     Ok(q) => solutions.push(Solution { q, psi, branch }),
                     Err(e) => {
@@ -35,7 +42,7 @@ pub fn ik(model: &Model, pose: &Pose, psi: Option<f64>, all: bool) -> anyhow::Re
             }
         }
         None => {
-            for branch in Branch::ALL {
+            for branch in Branch::ALL.into_iter().filter(|b| wanted(*b)) {
                 match model.ik_best_psi(pose, branch, PsiSearch::default()) {
                     Ok(s) => solutions.push(s),
                     Err(e) => {
