@@ -5,33 +5,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{harness, repo, scratch};
-
-/// cp7 on the paper's circle, kinematic, at 5 cm/s (a short turn): `{methods}`, `{layouts}`,
-/// `{extra}` appended at the end (tables of its own).
-fn cp7(dir: &Path, name: &str, methods: &str, layouts: &str, extra: &str) -> PathBuf {
-    let text = format!(
-        r#"name = "{name}"
-[robot]
-urdf = "{urdf}"
-[task]
-p1_m = [0.6470142500145333, 0.0, 0.32574643749636667]
-p2_m = [0.4994646902069464, 0.08619785339595142, 0.35401404210866827]
-p3_m = [0.5035210597785205, -0.08619785339595137, 0.370239520394965]
-speed_m_s = 0.05
-tool_axis = "normal"
-{layouts}
-[sweep]
-methods = [{methods}]
-modes = ["kinematic"]
-{extra}
-"#,
-        urdf = repo().join("scenarios/robots/cp7.urdf").display()
-    );
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text).unwrap();
-    path
-}
+use common::{cp7, harness, repo, scratch};
 
 fn sweep(target: &Path, out: &Path, extra: &[&str]) -> (i32, String, String) {
     let mut args = vec!["sweep", target.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"];

@@ -2,34 +2,18 @@
 
 mod common;
 
-use common::{harness, repo, scratch};
+use common::{cp7, harness, scratch};
 
-/// cp7 on the paper's circle, kinematic, at 5 cm/s (a short turn), every method, `method`
-/// as its `[method]` table.
+/// cp7 on the paper's circle, kinematic, at 5 cm/s, every method at T = 0.75 s, `method` as
+/// its `[method]` table.
 fn cp7_all_methods(dir: &std::path::Path, method: &str) -> std::path::PathBuf {
-    let text = format!(
-        r#"name = "bench"
-[robot]
-urdf = "{urdf}"
-[task]
-p1_m = [0.6470142500145333, 0.0, 0.32574643749636667]
-p2_m = [0.4994646902069464, 0.08619785339595142, 0.35401404210866827]
-p3_m = [0.5035210597785205, -0.08619785339595137, 0.370239520394965]
-speed_m_s = 0.05
-tool_axis = "normal"
-[layouts.none]
-[sweep]
-methods = ["common", "cp", "cp-opt", "diffik"]
-modes = ["kinematic"]
-step_periods_s = [0.75]
-[method]
-{method}
-"#,
-        urdf = repo().join("scenarios/robots/cp7.urdf").display()
-    );
-    let path = dir.join("bench.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    cp7(
+        dir,
+        "bench",
+        "\"common\", \"cp\", \"cp-opt\", \"diffik\"",
+        "[layouts.none]",
+        &format!("step_periods_s = [0.75]\n[method]\n{method}"),
+    )
 }
 
 #[test]

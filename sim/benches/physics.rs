@@ -136,24 +136,17 @@ fn benches(c: &mut Criterion) {
     for (name, _, model) in &robots {
         for (drive, params) in drives() {
             for (layout, obstacles) in layouts(model) {
-                let mut sim = Sim::new(model, &obstacles, params).expect("bundled robot builds");
-                sim.set_joint_positions(&mid_range(model)).expect("finite start");
-                let mut k = 0u64;
-                g.bench_function(format!("{name}_{drive}_{layout}"), |b| {
-                    b.iter(|| {
-                        k += 1;
-                        sim.command(&exercise(k as f64 * 1e-3)).expect("finite command");
-                        sim.step().expect("stable step");
-                        black_box(&sim);
-                    })
-                });
-                // What leaving out the constraints and colliders that cannot act buys.
+                let mut cases = vec![(format!("{name}_{drive}_{layout}"), params)];
+                // What leaving out the constraints that cannot act buys (iiwa).
                 if *name == "iiwa" {
-                    let params = SimParams { skip_inactive: false, ..params };
+                    let everything = SimParams { skip_inactive: false, ..params };
+                    cases.push((format!("{name}_{drive}_{layout}_everything_on"), everything));
+                }
+                for (label, params) in cases {
                     let mut sim = Sim::new(model, &obstacles, params).expect("bundled robot builds");
                     sim.set_joint_positions(&mid_range(model)).expect("finite start");
                     let mut k = 0u64;
-                    g.bench_function(format!("{name}_{drive}_{layout}_everything_on"), |b| {
+                    g.bench_function(label, |b| {
                         b.iter(|| {
                             k += 1;
                             sim.command(&exercise(k as f64 * 1e-3)).expect("finite command");

@@ -1,7 +1,7 @@
 //! Shared helpers of the harness's integration tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The repository root.
@@ -25,4 +25,30 @@ pub fn scratch(group: &str, name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// cp7 on the paper's circle, kinematic, at 5 cm/s (a short turn): `{methods}`, `{layouts}`,
+/// `{extra}` appended at the end (tables of its own).
+pub fn cp7(dir: &Path, name: &str, methods: &str, layouts: &str, extra: &str) -> PathBuf {
+    let text = format!(
+        r#"name = "{name}"
+[robot]
+urdf = "{urdf}"
+[task]
+p1_m = [0.6470142500145333, 0.0, 0.32574643749636667]
+p2_m = [0.4994646902069464, 0.08619785339595142, 0.35401404210866827]
+p3_m = [0.5035210597785205, -0.08619785339595137, 0.370239520394965]
+speed_m_s = 0.05
+tool_axis = "normal"
+{layouts}
+[sweep]
+methods = [{methods}]
+modes = ["kinematic"]
+{extra}
+"#,
+        urdf = repo().join("scenarios/robots/cp7.urdf").display()
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
 }
