@@ -25,20 +25,14 @@ use rapier3d_f64::prelude::*;
 /// of motion.
 pub const LIMIT_MARGIN_RAD: f64 = 0.01;
 
-/// Which limit constraints the last step had.
+/// How many limit constraints the steps have left out so far (joints with limits, far from
+/// them); whether a joint's limits are set is rapier's own `limit_axes`.
+#[derive(Default)]
 pub(crate) struct Activity {
-    /// Whether each joint's limit constraint is set in rapier now.
-    limits_on: Vec<bool>,
-    /// Limit constraints left out of steps so far (joints with limits, far from them).
     pub(crate) limit_constraints_left_out: u64,
 }
 
 impl Activity {
-    /// Every limit on, as built: the first decision switches off what cannot act.
-    pub(crate) fn new(joints: usize) -> Self {
-        Self { limits_on: vec![true; joints], limit_constraints_left_out: 0 }
-    }
-
     /// Whether a joint's limit constraint can act in a step of `dt` from `q` at velocity
     /// `qdot` with motor target `target` (0 without a motor).
     pub(crate) fn limit_needed(limits: &JointLimits, q: f64, qdot: f64, target: f64, dt: f64) -> bool {
@@ -49,23 +43,17 @@ impl Activity {
         limits.margin(q) <= LIMIT_MARGIN_RAD + reach
     }
 
-    /// Sets joint `i`'s limit constraint on or off in rapier, if it changes.
-    pub(crate) fn set_limit(&mut self, i: usize, on: bool, limits: &JointLimits, data: &mut GenericJoint) {
-        if on != self.limits_on[i] {
+    /// Sets a joint's limit constraint on or off in rapier, if it changes.
+    pub(crate) fn set_limit(&mut self, on: bool, limits: &JointLimits, data: &mut GenericJoint) {
+        if on != data.limit_axes.contains(JointAxesMask::ANG_X) {
             if on {
                 data.set_limits(JointAxis::AngX, [limits.lower, limits.upper]);
             } else {
                 data.limit_axes.remove(JointAxesMask::ANG_X);
             }
-            self.limits_on[i] = on;
         }
         if !on && limits.lower.is_finite() && limits.upper.is_finite() {
             self.limit_constraints_left_out += 1;
         }
-    }
-
-    /// Whether no limit constraint is set.
-    pub(crate) fn no_limit_set(&self) -> bool {
-        self.limits_on.iter().all(|on| !on)
     }
 }

@@ -142,7 +142,7 @@ impl Sim {
                 ObstaclePart { name: p.name.clone(), pose, cuboid, part: p.clone() }
             })
             .collect();
-        let activity = Activity::new(chain.joints.len());
+        let activity = Activity::default();
         Ok(Self {
             activity,
             has_joint_friction: params.joint_dynamics
@@ -392,6 +392,7 @@ impl Sim {
         }
         let dt = self.params.dt_s;
         let ideal = self.params.drive == DriveKind::Ideal;
+        let mut any_limit = false;
         for (i, handle) in self.joints.iter().enumerate() {
             let (mb, link_id) =
                 self.world.multibody_joints.get_mut(*handle).expect("joint handles stay valid");
@@ -400,26 +401,28 @@ impl Sim {
             let q = joint.coords()[3];
             let target = if ideal { self.applied_command[i] } else { 0.0 };
             let needed = Activity::limit_needed(&self.limits[i], q, qdot, target, dt);
-            self.activity.set_limit(i, needed, &self.limits[i], &mut joint.data);
+            self.activity.set_limit(needed, &self.limits[i], &mut joint.data);
+            any_limit |= needed;
         }
         // With no motor, no limit, no friction and no obstacle there is no constraint to
         // iterate on: one sweep gives the same step as many.
-        let unconstrained =
-            !ideal && !self.has_joint_friction && self.parts.is_empty() && self.activity.no_limit_set();
+        let unconstrained = !ideal && !self.has_joint_friction && self.parts.is_empty() && !any_limit;
         self.world.integration_parameters.num_internal_pgs_iterations =
             if unconstrained { 1 } else { self.params.pgs_iterations };
     }
 
-    /// Every link capsule's end points in the base frame [m], into `out`.
-    fn capsule_ends_into(&self, out: &mut Vec<[nalgebra::Vector3<f64>; 2]>) {
-        out.clear();
-        out.extend(self.capsules.iter().map(|c| {
-            let world = pose_from(self.world.bodies[self.bodies[c.body]].position());
-            [
-                (world * nalgebra::Point3::from(c.start_body)).coords,
-                (world * nalgebra::Point3::from(c.end_body)).coords,
-            ]
-        }));
+    /// Every link capsule's end points in the base frame [m].
+    fn capsule_ends(&self) -> Vec<[nalgebra::Vector3<f64>; 2]> {
+        self.capsules
+            .iter()
+            .map(|c| {
+                let world = pose_from(self.world.bodies[self.bodies[c.body]].position());
+                [
+                    (world * nalgebra::Point3::from(c.start_body)).coords,
+                    (world * nalgebra::Point3::from(c.end_body)).coords,
+                ]
+            })
+            .collect()
     }
 
     /// Measured joint positions [rad] and velocities [rad/s].
@@ -463,8 +466,7 @@ impl Sim {
             return out;
         }
         let radius = self.capsule_shape_radius;
-        let mut ends = Vec::with_capacity(self.capsules.len());
-        self.capsule_ends_into(&mut ends);
+        let ends = self.capsule_ends();
         let mut pairs: Vec<(f64, usize, usize)> = Vec::with_capacity(ends.len() * self.parts.len());
         for (c, e) in ends.iter().enumerate() {
             for (p, part) in self.parts.iter().enumerate() {
