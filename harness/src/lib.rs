@@ -1,5 +1,5 @@
 //! The harness library: where the planner and the simulator meet, in wings that call only
-//! downward, `commands` -> `report` -> `sweep` -> `run` -> `scenario`:
+//! downward, `commands` -> `tune` -> `report` -> `sweep` -> `run` -> `scenario`:
 //!
 //! - [`scenario`]: the scenario file (schema, axes, fixed and generated obstacle layouts, the
 //!   classification of generated ones);
@@ -9,6 +9,9 @@
 //!   store and resume, manifests and provenance, the merge of shard folders, the output folder;
 //! - [`report`]: runs.csv and Table 5, summary.json, statistics over layout families, the
 //!   effect of tunable lists, figures, index.html, replays and strips, the golden check;
+//! - [`tune`]: `harness tune`, a search over a method's tunables with objectives and
+//!   constraints on the runs' metrics, a journal several workers share, and the validation of
+//!   the best setting on held-out layouts;
 //! - [`commands`]: one thin module per subcommand of the `harness` binary (whose `main.rs` only
 //!   parses the command line).
 //!
@@ -20,7 +23,10 @@
 //! at the boundary), `anyhow` (error context), `rayon` (runs in parallel), `indicatif` (the progress bar), `ctrlc`
 //! (Ctrl-C keeps what finished), `plotters` (figures, PNG and SVG, with an embedded DejaVu font),
 //! `clap` (the CLI, in the binary only), `rand` + `rand_pcg` (the seeded streams of generated
-//! layouts and bootstrap intervals), `parry3d-f64` (the keep-out rules of generated layouts).
+//! layouts, bootstrap intervals and the random sampler), `tpe` (the model-based sampler of
+//! `harness tune`: TPE is what Optuna, the field's usual tuner, uses by default, and this crate is
+//! a small, dependency-light implementation by the author of Optuna's Rust port) with `rand10`
+//! (the rand version it takes), `parry3d-f64` (the keep-out rules of generated layouts).
 
 #![deny(missing_docs)]
 
@@ -29,3 +35,4 @@ pub mod report;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
+pub mod tune;

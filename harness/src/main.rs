@@ -159,6 +159,33 @@ enum Command {
         #[arg(long)]
         list: bool,
     },
+    /// Search a method's tunables (the `[tune]` table of a scenario file) on training layouts,
+    /// validate the best setting against the defaults on held-out test layouts, and write
+    /// trials.csv, pareto.csv, best.toml, validation.md and index.html into `--out`
+    Tune {
+        /// Scenario file with a `[tune]` table.
+        file: PathBuf,
+        /// Output folder (holds the journal; a fresh tune clears the tune's files in it).
+        #[arg(long, default_value = "results/tune")]
+        out: PathBuf,
+        /// Trials, overriding the file's `trials`.
+        #[arg(long)]
+        trials: Option<usize>,
+        /// Continue the journal in the output folder: after a kill, or as one more worker on
+        /// the same journal (every worker of a cluster job passes it).
+        #[arg(long)]
+        resume: bool,
+        /// This worker's name in the journal; a worker restarted under its name finishes the
+        /// trials it had claimed.
+        #[arg(long, default_value = "main")]
+        worker: String,
+        /// Worker threads (default: every core); the results do not depend on it.
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// No line per batch.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Merge the output folders of a sharded sweep into the tables, series and summary the
     /// unsharded sweep would have written.
     Merge {
@@ -286,6 +313,11 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 return commands::sweep::list(&args).map(Output::Text);
             }
             commands::sweep::sweep(&args, plot, allow_failures).map(Output::Text)
+        }
+        Command::Tune { file, out, trials, resume, worker, jobs, quiet } => {
+            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let args = harness::tune::TuneArgs { file, out, trials, resume, worker, jobs, progress: !quiet };
+            commands::tune::tune(&args).map(Output::Text)
         }
         Command::Check { out, golden, rel_tol, abs_tol_mm, json, junit } => {
             let tol = harness::report::check::Tolerance { rel: rel_tol, abs_mm: abs_tol_mm };

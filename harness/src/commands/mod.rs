@@ -1,5 +1,5 @@
 //! One thin module per `harness` subcommand, each calling the wings below it (`crate::report`,
-//! `crate::sweep`, `crate::run`, `crate::scenario`) and returning what the command prints (a
+//! `crate::tune`, `crate::sweep`, `crate::run`, `crate::scenario`) and returning what the command prints (a
 //! JSON value or a line of text) or a [`Failure`] with its exit code. Does not: parse the
 //! command line (`main.rs` does, and prints) or hold the logic of a wing.
 
@@ -15,6 +15,7 @@ pub mod robot;
 pub mod run;
 pub mod simcheck;
 pub mod sweep;
+pub mod tune;
 
 use std::path::Path;
 

@@ -219,3 +219,66 @@ pub const BRANCH_EVERY: usize = 5;
 /// How clearly inside a branch a configuration of an arm on the numerical IK must be for its
 /// branch to count (the normalised sign quantities of `planner::Model::branch_of_clear`).
 pub const BRANCH_MARGIN: f64 = 0.02;
+
+/// The numbers of a run that a search may name as objective or constraint (`harness tune`):
+/// the columns of runs.csv's `all` row, each with whether it is a yes/no (read as 1 or 0).
+pub const RUN_METRICS: [(&str, bool); 19] = [
+    ("err_max_mm", false),
+    ("err_rms_mm", false),
+    ("err_mean_mm", false),
+    ("err_max_after_start_mm", false),
+    ("path_err_max_mm", false),
+    ("ori_err_max_deg", false),
+    ("min_clearance_mm", false),
+    ("contacts", false),
+    ("max_joint_speed_rad_s", false),
+    ("max_joint_accel_rad_s2", false),
+    ("max_torque_ratio", false),
+    ("torque_saturations", false),
+    ("accel_limit_violations", false),
+    ("jerk_limit_violations", false),
+    ("limit_violations", false),
+    ("branch_jumps", false),
+    ("completed", true),
+    ("collision_free", true),
+    ("limits_respected", true),
+];
+
+/// Whether `name` is one of [`RUN_METRICS`].
+pub fn is_run_metric(name: &str) -> bool {
+    RUN_METRICS.iter().any(|(k, _)| *k == name)
+}
+
+/// The value of metric `name` ([`RUN_METRICS`]) for one run: `None` when the run failed (a
+/// failed run has no metric, only `completed` = 0), when the metric is not measured on this
+/// plant (`max_torque_ratio` of the ideal drive) or the name is unknown. The smallest clearance
+/// of a layout without obstacles is infinite.
+pub fn run_metric(record: &RunRecord, metrics: Option<&Metrics>, name: &str) -> Option<f64> {
+    let yes = |b: bool| if b { 1.0 } else { 0.0 };
+    if name == "completed" {
+        return Some(yes(metrics.is_some()));
+    }
+    let m = metrics?;
+    let w = &m.whole;
+    Some(match name {
+        "err_max_mm" => w.err_max_mm,
+        "err_rms_mm" => w.err_rms_mm,
+        "err_mean_mm" => w.err_mean_mm,
+        "err_max_after_start_mm" => w.err_max_after_start_mm,
+        "path_err_max_mm" => w.path_err_max_mm,
+        "ori_err_max_deg" => w.ori_err_max_deg,
+        "min_clearance_mm" => w.min_clearance_mm.unwrap_or(f64::INFINITY),
+        "contacts" => w.contacts as f64,
+        "max_joint_speed_rad_s" => w.max_joint_speed_rad_s,
+        "max_joint_accel_rad_s2" => w.max_joint_accel_rad_s2,
+        "max_torque_ratio" => record.max_torque_ratio?,
+        "torque_saturations" => record.torque_saturations as f64,
+        "accel_limit_violations" => record.accel_limit_violations as f64,
+        "jerk_limit_violations" => record.jerk_limit_violations as f64,
+        "limit_violations" => m.limit_violations as f64,
+        "branch_jumps" => m.branch_jumps as f64,
+        "collision_free" => yes(m.collision_free),
+        "limits_respected" => yes(m.limits_respected),
+        _ => return None,
+    })
+}

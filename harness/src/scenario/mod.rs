@@ -126,7 +126,7 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
 
 /// 1-based line of `key` in `[section]`, or in a table below it (`[[section.boxes]]`), or of the
 /// section's header when the key is not written there; 0 when neither is found.
-fn line_of_key(text: &str, section: &str, key: &str) -> usize {
+pub fn line_of_key(text: &str, section: &str, key: &str) -> usize {
     // `boxes.size_min_m` in `layouts.rand.random` is `size_min_m` in `layouts.rand.random.boxes`.
     if let Some((sub, rest)) = key.split_once('.')
         && !section.is_empty()

@@ -369,4 +369,8 @@ pub struct ScenarioFile {
     /// Simulator parameters.
     #[serde(default)]
     pub sim: SimSection,
+    /// A search over the method's tunables (`harness tune`; read by `crate::tune`, kept
+    /// whole here). A folder sweep leaves files with this table out.
+    #[serde(default)]
+    pub tune: Option<toml::Value>,
 }

@@ -77,6 +77,16 @@ fn load(args: &SweepArgs, report: bool) -> anyhow::Result<Loaded> {
     let mut scenario_errors = Vec::new();
     for f in &files {
         match Scenario::load(f) {
+            // A tune file's runs are the trials of `harness tune`; a folder sweep leaves it
+            // out (it can still be swept on its own, by name).
+            Ok(s) if s.file.tune.is_some() && args.target.is_dir() => {
+                if report {
+                    eprintln!(
+                        "harness: note: {} has a [tune] table; a folder sweep leaves it out (harness tune {0})",
+                        f.display()
+                    );
+                }
+            }
             Ok(s) => {
                 if report {
                     for w in &s.warnings {

@@ -17,6 +17,7 @@ mod common;
 mod cp;
 pub mod diffik;
 mod psi_plan;
+pub mod tunable;
 
 use std::fmt;
 use std::str::FromStr;
@@ -31,6 +32,7 @@ use crate::path::Circle;
 use crate::redundancy::PsiSearch;
 
 pub use psi_plan::PsiPlan;
+pub use tunable::{TunableKind, TunableValue};
 
 /// Which method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

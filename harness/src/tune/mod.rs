@@ -1,0 +1,236 @@
+//! `harness tune`: a search over a method's tunables on a researcher's arms and obstacle
+//! layouts, with objectives and constraints on the runs' metrics, checked on layouts the search
+//! never saw.
+//!
+//! A worker claims a batch of trials in the journal (`journal`), asks the sampler (`sampler`)
+//! for their values, runs every trial's training runs together in parallel (`evaluate`), and
+//! appends each result. When every trial is done, one worker writes the outputs: trials.csv,
+//! pareto.csv, best.toml, timing.csv, and the validation of the defaults against the best
+//! setting (each point of the front) on the test layouts (`validate`) with its figures and
+//! index.html (`figures`). The tune file's `[tune]` table is read by `spec`; trials are
+//! written and ranked by `trials`.
+//!
+//! Does not: write the sweep's tables (`crate::report`), plan or store sweep runs
+//! (`crate::sweep`); it runs the closed loop itself (`crate::run`) on the scenarios' layouts
+//! (`crate::scenario`).
+
+pub mod evaluate;
+pub mod figures;
+pub mod journal;
+pub mod sampler;
+pub mod spec;
+pub mod trials;
+pub mod validate;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::Context;
+
+use self::journal::Journal;
+use self::spec::TuneSpec;
+use self::trials::TrialResult;
+
+/// The files a tune writes in its folder (removed when a tune starts afresh).
+pub const OUTPUT_FILES: [&str; 9] = [
+    "journal.jsonl",
+    "trials.csv",
+    "pareto.csv",
+    "best.toml",
+    "timing.csv",
+    "validation.md",
+    "validation.csv",
+    "index.html",
+    "summary.json",
+];
+
+/// What `harness tune` was asked to do.
+#[derive(Clone, Debug)]
+pub struct TuneArgs {
+    /// The tune file.
+    pub file: PathBuf,
+    /// The output folder.
+    pub out: PathBuf,
+    /// Trials, overriding the file's.
+    pub trials: Option<usize>,
+    /// Continue the journal in `out` (and join other workers on it).
+    pub resume: bool,
+    /// This worker's name in the journal (a restarted worker takes back its unfinished claims).
+    pub worker: String,
+    /// Threads.
+    pub jobs: usize,
+    /// One line per batch on stderr.
+    pub progress: bool,
+}
+
+/// How a tune ended.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TuneOutcome {
+    /// Every trial done and the outputs written: a best setting (or a front) was found.
+    Done {
+        /// What to tell the user.
+        message: String,
+    },
+    /// Every trial done, but none met the constraints: no best setting, said so.
+    NoFeasible {
+        /// Which constraints failed how often.
+        message: String,
+    },
+    /// This worker found nothing left to claim; other workers finish the trials they hold,
+    /// and the last of them writes the outputs.
+    LeftToOthers {
+        /// Which.
+        message: String,
+    },
+    /// Ctrl-C: the finished trials are in the journal; `--resume` continues.
+    Interrupted,
+}
+
+/// Runs (this worker's share of) the tune of `args.file` into `args.out`.
+///
+/// # Errors
+/// A refused tune file, a journal of another tune, I/O errors.
+pub fn tune(args: &TuneArgs) -> anyhow::Result<TuneOutcome> {
+    let mut spec = TuneSpec::load(&args.file)?;
+    if let Some(n) = args.trials {
+        spec.set_trials(n)?;
+    }
+    for w in spec.scenarios.iter().flat_map(|s| &s.warnings) {
+        eprintln!("harness: warning: {w}");
+    }
+    let journal = Journal::open(&args.out, &spec, args.resume)?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(args.jobs.max(1)).build()?;
+    let train = evaluate::runs_of(&spec, &spec.train);
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        let _ = ctrlc::set_handler(move || {
+            eprintln!(
+                "\nharness: interrupted; finishing the trials in progress (harness tune --resume continues)"
+            );
+            stop.store(true, Ordering::Relaxed);
+        });
+    }
+    if args.progress {
+        eprintln!(
+            "harness: tuning {} of {} ({} sampler, seed {}): {} trials of {} training runs each, in batches of {}",
+            spec.method,
+            spec.path.display(),
+            spec.sampler.name(),
+            spec.seed,
+            spec.trials,
+            train.len(),
+            spec.batch_size
+        );
+    }
+    loop {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(TuneOutcome::Interrupted);
+        }
+        let asked = Instant::now();
+        let batch = journal.locked(&spec, |state, _, appends| {
+            // A restarted worker first finishes what it had claimed, with the values it drew.
+            let mine: Vec<(usize, Vec<planner::methods::TunableValue>)> = state
+                .claims
+                .iter()
+                .filter(|(i, (w, _))| {
+                    *w == args.worker && !state.results.contains_key(i) && **i < spec.trials
+                })
+                .map(|(i, (_, p))| (*i, p.clone()))
+                .collect();
+            if !mine.is_empty() {
+                return Ok(mine);
+            }
+            let next = state.claims.keys().next_back().map_or(0, |k| k + 1);
+            if next >= spec.trials {
+                return Ok(Vec::new());
+            }
+            let count = spec.batch_size.min(spec.trials - next);
+            let finished: Vec<TrialResult> = state.results.values().cloned().collect();
+            let params = sampler::ask(&spec, next, count, &finished);
+            let claimed: Vec<(usize, Vec<planner::methods::TunableValue>)> =
+                params.into_iter().enumerate().map(|(k, p)| (next + k, p)).collect();
+            for (i, p) in &claimed {
+                appends.claim(&spec, *i, &args.worker, p);
+            }
+            Ok(claimed)
+        })?;
+        if batch.is_empty() {
+            break;
+        }
+        let ask_s = asked.elapsed().as_secs_f64();
+        let configs: Vec<Option<Vec<planner::methods::TunableValue>>> =
+            batch.iter().map(|(_, p)| Some(p.clone())).collect();
+        let evaluated = pool.install(|| evaluate::evaluate(&spec, &train, &configs));
+        let written = Instant::now();
+        let results: Vec<TrialResult> = batch
+            .iter()
+            .zip(evaluated)
+            .map(|((i, p), (outcomes, wall))| {
+                let mut r = evaluate::summarise(&spec, *i, p.clone(), &train, &outcomes);
+                r.run_time_s = wall;
+                r.worker = args.worker.clone();
+                r
+            })
+            .collect();
+        journal.locked(&spec, |_, _, appends| {
+            let write_s = written.elapsed().as_secs_f64();
+            for r in &results {
+                let mut r = r.clone();
+                r.overhead_s = (ask_s + write_s) / batch.len() as f64;
+                appends.result(&spec, &r);
+            }
+            Ok(())
+        })?;
+        if args.progress {
+            let first = batch.first().map_or(0, |b| b.0);
+            let feasible = results.iter().filter(|r| r.feasible).count();
+            eprintln!(
+                "harness: trials {first}..{} of {} done ({feasible} feasible)",
+                first + batch.len() - 1,
+                spec.trials
+            );
+        }
+    }
+    // Every trial claimed: the last worker to finish writes the outputs, once.
+    let state = journal.locked(&spec, |state, _, appends| {
+        let done = (0..spec.trials).all(|i| state.results.contains_key(&i));
+        let take = done && state.finalised_by.as_ref().is_none_or(|w| *w == args.worker);
+        if take && state.finalised_by.is_none() {
+            appends.finalise(&args.worker);
+        }
+        Ok((done, take, state.clone()))
+    })?;
+    let (done, take, state) = state;
+    if !done {
+        let open: Vec<String> = (0..spec.trials)
+            .filter(|i| !state.results.contains_key(i))
+            .map(|i| match state.claims.get(&i) {
+                Some((w, _)) => format!("{i} ({w})"),
+                None => i.to_string(),
+            })
+            .collect();
+        return Ok(TuneOutcome::LeftToOthers {
+            message: format!(
+                "worker {}: nothing left to claim; trials still running elsewhere: {} (the last worker writes the outputs; a killed worker's trials run again when it is restarted with --resume --worker NAME)",
+                args.worker,
+                open.join(", ")
+            ),
+        });
+    }
+    if !take {
+        return Ok(TuneOutcome::LeftToOthers {
+            message: format!(
+                "every trial is done; worker {} writes the outputs",
+                state.finalised_by.unwrap_or_default()
+            ),
+        });
+    }
+    let results: Vec<TrialResult> = (0..spec.trials).filter_map(|i| state.results.get(&i).cloned()).collect();
+    let outcome = pool
+        .install(|| validate::finish(&spec, &args.out, &results))
+        .context("writing the tune's outputs")?;
+    Ok(outcome)
+}

@@ -1,0 +1,731 @@
+//! The `[tune]` table of a scenario file, read and checked: the method, the search space, the
+//! objectives and constraints, the training and test layouts and the sampler. Every refusal
+//! names the file, the line and the key. Does not: sample (`super::sampler`) or run
+//! (`super::evaluate`).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, anyhow, bail};
+use planner::methods::{MethodKind, MethodSettings, TunableKind, TunableValue, tunable};
+use serde::Deserialize;
+
+use crate::run::metrics::{RUN_METRICS, is_run_metric};
+use crate::scenario::{Scenario, fnv1a, line_of_key};
+
+#[derive(Deserialize)]
+struct TuneFile {
+    tune: Option<TuneSection>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TuneSection {
+    method: String,
+    #[serde(default)]
+    scenarios: Vec<PathBuf>,
+    train_layouts: Vec<String>,
+    test_layouts: Vec<String>,
+    #[serde(default = "default_sampler")]
+    sampler: String,
+    trials: Option<usize>,
+    #[serde(default = "default_batch")]
+    batch_size: usize,
+    #[serde(default)]
+    seed: u64,
+    startup_trials: Option<usize>,
+    #[serde(default = "default_grid_points")]
+    grid_points: usize,
+    space: BTreeMap<String, ParamSection>,
+    objectives: Vec<ObjectiveSection>,
+    #[serde(default)]
+    constraints: Vec<String>,
+}
+
+fn default_sampler() -> String {
+    "tpe".into()
+}
+fn default_batch() -> usize {
+    4
+}
+fn default_grid_points() -> usize {
+    5
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ParamSection {
+    min: Option<toml::Value>,
+    max: Option<toml::Value>,
+    #[serde(default)]
+    log: bool,
+    #[serde(default)]
+    integer: bool,
+    choices: Option<Vec<toml::Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectiveSection {
+    metric: String,
+    #[serde(default = "default_aggregate")]
+    aggregate: String,
+    #[serde(default = "default_direction")]
+    direction: String,
+}
+fn default_aggregate() -> String {
+    "median".into()
+}
+fn default_direction() -> String {
+    "minimize".into()
+}
+
+/// Which sampler proposes the trials.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SamplerKind {
+    /// Every combination of `grid_points` values per parameter, in order.
+    Grid,
+    /// Independent uniform draws (log-uniform for `log` ranges), one seeded stream per trial.
+    Random,
+    /// Tree-structured Parzen Estimator after `startup_trials` random ones.
+    Tpe,
+}
+
+impl SamplerKind {
+    /// The name in a tune file.
+    pub fn name(self) -> &'static str {
+        match self {
+            SamplerKind::Grid => "grid",
+            SamplerKind::Random => "random",
+            SamplerKind::Tpe => "tpe",
+        }
+    }
+}
+
+/// The values one parameter may take.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Domain {
+    /// A range `[min, max]`, log-scaled or whole numbers when asked.
+    Range {
+        /// Smallest value.
+        min: f64,
+        /// Largest value.
+        max: f64,
+        /// Sampled uniformly in the logarithm.
+        log: bool,
+        /// Whole numbers only.
+        integer: bool,
+    },
+    /// A list of values.
+    Choices(Vec<TunableValue>),
+}
+
+/// One parameter of the search space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    /// The `[method]` key.
+    pub key: String,
+    /// Its kind of value.
+    pub kind: TunableKind,
+    /// What it may take.
+    pub domain: Domain,
+}
+
+impl Param {
+    /// The value at `u` in [0, 1) of the domain (uniform in the log for `log` ranges).
+    pub fn at(&self, u: f64) -> TunableValue {
+        match &self.domain {
+            Domain::Range { min, max, log, integer } => {
+                if *integer {
+                    let span = max - min + 1.0;
+                    TunableValue::Integer((min + (u * span).floor()).min(*max) as i64)
+                } else if *log {
+                    TunableValue::Real((min.ln() + u * (max.ln() - min.ln())).exp().clamp(*min, *max))
+                } else {
+                    TunableValue::Real((min + u * (max - min)).clamp(*min, *max))
+                }
+            }
+            Domain::Choices(c) => c[((u * c.len() as f64).floor() as usize).min(c.len() - 1)].clone(),
+        }
+    }
+
+    /// The value as a number for figures and the model (choices by their index).
+    pub fn number(&self, v: &TunableValue) -> f64 {
+        match (v, &self.domain) {
+            (TunableValue::Real(x), _) => *x,
+            (TunableValue::Integer(x), _) => *x as f64,
+            (other, Domain::Choices(c)) => c.iter().position(|x| x == other).unwrap_or(0) as f64,
+            (TunableValue::Bool(b), _) => f64::from(u8::from(*b)),
+            (TunableValue::Choice(_), _) => 0.0,
+        }
+    }
+
+    /// Whether the parameter is drawn on a log scale.
+    pub fn is_log(&self) -> bool {
+        matches!(self.domain, Domain::Range { log: true, .. })
+    }
+}
+
+/// How the training runs' values of a metric become one number.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aggregate {
+    /// The median.
+    Median,
+    /// The 90th percentile.
+    P90,
+    /// The largest.
+    Max,
+    /// The mean.
+    Mean,
+}
+
+impl Aggregate {
+    /// Its name in a tune file and in column names.
+    pub fn name(self) -> &'static str {
+        match self {
+            Aggregate::Median => "median",
+            Aggregate::P90 => "p90",
+            Aggregate::Max => "max",
+            Aggregate::Mean => "mean",
+        }
+    }
+
+    /// The aggregate of `values` (non-empty).
+    pub fn of(self, values: &[f64]) -> f64 {
+        let mut v = values.to_vec();
+        v.sort_by(f64::total_cmp);
+        match self {
+            Aggregate::Median => crate::report::stats::quantile(&v, 0.5),
+            Aggregate::P90 => crate::report::stats::quantile(&v, 0.9),
+            Aggregate::Max => v[v.len() - 1],
+            Aggregate::Mean => v.iter().sum::<f64>() / v.len() as f64,
+        }
+    }
+}
+
+/// One objective: a runs.csv metric aggregated over the training runs, and its direction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Objective {
+    /// The metric (`crate::run::metrics::RUN_METRICS`).
+    pub metric: String,
+    /// Over the runs.
+    pub aggregate: Aggregate,
+    /// Larger is better.
+    pub maximize: bool,
+}
+
+impl Objective {
+    /// Its column in trials.csv (`p90_err_max_after_start_mm`).
+    pub fn column(&self) -> String {
+        format!("{}_{}", self.aggregate.name(), self.metric)
+    }
+
+    /// `value` with the sign that makes smaller better.
+    pub fn signed(&self, value: f64) -> f64 {
+        if self.maximize { -value } else { value }
+    }
+}
+
+/// A comparison a constraint makes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Op {
+    /// `<=`
+    Le,
+    /// `<`
+    Lt,
+    /// `>=`
+    Ge,
+    /// `>`
+    Gt,
+    /// `==`
+    Eq,
+}
+
+/// A constraint every training run must meet (`contacts == 0`, `limits_respected`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraint {
+    /// As written.
+    pub text: String,
+    /// The metric.
+    pub metric: String,
+    /// The comparison.
+    pub op: Op,
+    /// The bound.
+    pub bound: f64,
+}
+
+impl Constraint {
+    /// Parses `metric OP number` or a yes/no metric alone.
+    ///
+    /// # Errors
+    /// An unknown metric, operator or number.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let t = text.trim();
+        let ops = [("<=", Op::Le), (">=", Op::Ge), ("==", Op::Eq), ("<", Op::Lt), (">", Op::Gt)];
+        let found = ops.iter().find_map(|(s, op)| t.split_once(s).map(|(a, b)| (a.trim(), *op, b.trim())));
+        let known = || {
+            format!("the metrics are {}", RUN_METRICS.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", "))
+        };
+        let (metric, op, bound) = match found {
+            Some((m, op, b)) => {
+                let bound = match b {
+                    "true" => 1.0,
+                    "false" => 0.0,
+                    b => b.parse::<f64>().map_err(|_| {
+                        format!("constraint {text:?}: {b:?} is not a number (expected METRIC <= NUMBER)")
+                    })?,
+                };
+                (m, op, bound)
+            }
+            None if t.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') && !t.is_empty() => {
+                match RUN_METRICS.iter().find(|(k, _)| *k == t) {
+                    Some((_, true)) => (t, Op::Eq, 1.0),
+                    Some((_, false)) => {
+                        return Err(format!(
+                            "constraint {text:?}: {t} is a number, not yes/no; write e.g. \"{t} <= 0\""
+                        ));
+                    }
+                    None => return Err(format!("constraint {text:?}: unknown metric {t:?}; {}", known())),
+                }
+            }
+            None => {
+                return Err(format!(
+                    "constraint {text:?} does not parse: expected METRIC OP NUMBER (OP one of <=, <, >=, >, ==) or a yes/no metric (completed, collision_free, limits_respected)"
+                ));
+            }
+        };
+        if !is_run_metric(metric) {
+            return Err(format!("constraint {text:?}: unknown metric {metric:?}; {}", known()));
+        }
+        Ok(Self { text: t.to_string(), metric: metric.to_string(), op, bound })
+    }
+
+    /// Whether a run with `value` (`None`: not measured, a failed run) meets it.
+    pub fn holds(&self, value: Option<f64>) -> bool {
+        let Some(v) = value else { return false };
+        match self.op {
+            Op::Le => v <= self.bound,
+            Op::Lt => v < self.bound,
+            Op::Ge => v >= self.bound,
+            Op::Gt => v > self.bound,
+            Op::Eq => v == self.bound,
+        }
+    }
+}
+
+/// A layout of one scenario.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct LayoutRef {
+    /// Index into [`TuneSpec::scenarios`].
+    pub scenario: usize,
+    /// Layout name.
+    pub layout: String,
+}
+
+/// A checked `[tune]` table with the scenarios it runs on.
+#[derive(Debug)]
+pub struct TuneSpec {
+    /// The tune file.
+    pub path: PathBuf,
+    /// FNV-1a of the tune file and of every scenario file it names: a journal belongs to one.
+    pub hash: u64,
+    /// The method tuned.
+    pub method: MethodKind,
+    /// The tune file's scenario first, then those of `scenarios`.
+    pub scenarios: Vec<Scenario>,
+    /// The defaults of each scenario's `[method]` (no lists).
+    pub defaults: Vec<MethodSettings>,
+    /// Training layouts (the objective's runs).
+    pub train: Vec<LayoutRef>,
+    /// Held-out layouts (the validation's runs).
+    pub test: Vec<LayoutRef>,
+    /// Generated layouts left out of either set because they are classified infeasible.
+    pub infeasible_left_out: usize,
+    /// The search space, in key order.
+    pub space: Vec<Param>,
+    /// The objectives (several: a Pareto front).
+    pub objectives: Vec<Objective>,
+    /// The constraints.
+    pub constraints: Vec<Constraint>,
+    /// The sampler.
+    pub sampler: SamplerKind,
+    /// Trials to run.
+    pub trials: usize,
+    /// Trials proposed together and run in parallel.
+    pub batch_size: usize,
+    /// Seed of the sampler.
+    pub seed: u64,
+    /// Random trials before the model-based sampler starts.
+    pub startup_trials: usize,
+    /// Values per parameter of the grid sampler.
+    pub grid_points: usize,
+}
+
+/// 1-based line of `key` in the `n`-th `[[section]]` table (0-based), or its header.
+fn line_of_nth(text: &str, section: &str, n: usize, key: &str) -> usize {
+    let header = format!("[[{section}]]");
+    let mut seen = 0usize;
+    let mut inside = false;
+    let mut head = 0;
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.starts_with('[') {
+            inside = false;
+            if l.replace(' ', "") == header {
+                inside = seen == n;
+                if inside {
+                    head = i + 1;
+                }
+                seen += 1;
+            }
+        } else if inside && l.split('=').next().is_some_and(|k| k.trim() == key) {
+            return i + 1;
+        }
+    }
+    if head > 0 { head } else { line_of_key(text, "tune", "objectives") }
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(f) => Some(*f),
+        _ => None,
+    }
+}
+
+fn value_of(kind: TunableKind, v: &toml::Value) -> Option<TunableValue> {
+    match (kind, v) {
+        (TunableKind::Real, v) => number(v).map(TunableValue::Real),
+        (TunableKind::Integer, toml::Value::Integer(i)) => Some(TunableValue::Integer(*i)),
+        (TunableKind::Bool, toml::Value::Boolean(b)) => Some(TunableValue::Bool(*b)),
+        (TunableKind::Choice(names), toml::Value::String(s)) if names.contains(&s.as_str()) => {
+            Some(TunableValue::Choice(s.clone()))
+        }
+        _ => None,
+    }
+}
+
+/// Expands the layout names of one set (`rand#0..59`, a family, a layout) for one scenario.
+fn expand_layouts(sc: &Scenario, names: &[String], at: &str) -> anyhow::Result<Vec<String>> {
+    let mut out = Vec::new();
+    for name in names {
+        if let Some((family, range)) = name.split_once('#')
+            && let Some((a, b)) = range.split_once("..")
+        {
+            let members = sc.families.get(family).ok_or_else(|| {
+                anyhow!(
+                    "{at}: {name:?}: {} has no generated family {family:?} (its families: {})",
+                    sc.path.display(),
+                    sc.families.keys().cloned().collect::<Vec<_>>().join(", ")
+                )
+            })?;
+            let (a, b): (usize, usize) = match (a.parse(), b.parse()) {
+                (Ok(a), Ok(b)) if a <= b => (a, b),
+                _ => bail!("{at}: {name:?} is not FAMILY#FIRST..LAST with FIRST <= LAST"),
+            };
+            if b >= members.len() {
+                bail!(
+                    "{at}: {name:?}: family {family:?} of {} has {} members (#0..{})",
+                    sc.path.display(),
+                    members.len(),
+                    members.len() - 1
+                );
+            }
+            out.extend(members[a..=b].iter().cloned());
+        } else if let Some(members) = sc.families.get(name) {
+            out.extend(members.iter().cloned());
+        } else if sc.layouts.contains_key(name) {
+            out.push(name.clone());
+        } else {
+            bail!(
+                "{at}: {} has no layout or family {name:?} (layouts: {}; families: {})",
+                sc.path.display(),
+                sc.layouts.keys().filter(|l| !l.contains('#')).cloned().collect::<Vec<_>>().join(", "),
+                sc.families.keys().cloned().collect::<Vec<_>>().join(", ")
+            );
+        }
+    }
+    Ok(out)
+}
+
+impl TuneSpec {
+    /// Reads the scenario file at `path` with its `[tune]` table, and the scenario files that
+    /// table names.
+    ///
+    /// # Errors
+    /// Everything the scenario loader refuses, no `[tune]` table, and one line naming file,
+    /// line and key for: an unknown parameter, one the method does not read, min above max,
+    /// `log` with min <= 0, a value out of the method's range, an unknown metric or aggregate,
+    /// a constraint that does not parse, empty or overlapping training and test sets.
+    pub fn load(path: &Path) -> anyhow::Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let parsed: TuneFile = toml::from_str(&text).map_err(|e| {
+            anyhow!("{}: {}", path.display(), planner::settings::describe_toml_error(&text, &e))
+        })?;
+        let Some(t) = parsed.tune else {
+            bail!("{}: no [tune] table (scenarios/README.md, Tuning, says what it holds)", path.display());
+        };
+        let at = |section: &str, key: &str| {
+            format!("{}:{}: [{section}] {key}", path.display(), line_of_key(&text, section, key))
+        };
+        let method: MethodKind = t.method.parse().map_err(|e| anyhow!("{}: {e}", at("tune", "method")))?;
+        let mut scenarios = vec![Scenario::load(path)?];
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let mut hash_bytes = text.clone().into_bytes();
+        for other in &t.scenarios {
+            let p = dir.join(other);
+            let sc = Scenario::load(&p).with_context(|| at("tune", "scenarios"))?;
+            hash_bytes.extend(std::fs::read(&p).unwrap_or_default());
+            scenarios.push(sc);
+        }
+        // Each scenario's [method] is the defaults: one value per key.
+        let mut defaults = Vec::new();
+        for sc in &scenarios {
+            if let Some((key, _)) = sc.file.method.given().into_iter().find(|(_, n)| *n > 1) {
+                let sc_text = std::fs::read_to_string(&sc.path).unwrap_or_default();
+                bail!(
+                    "{}:{}: [method] {key}: a tune file's [method] holds the defaults, one value a key; a list is a sweep axis (search ranges go in [tune.space])",
+                    sc.path.display(),
+                    line_of_key(&sc_text, "method", key)
+                );
+            }
+            defaults.push(sc.method_settings_axis()[0].1);
+        }
+
+        let mut space = Vec::new();
+        for (key, p) in &t.space {
+            let where_ = at("tune.space", key);
+            let Some(kind) = tunable::kind_of(key) else {
+                bail!(
+                    "{where_}: unknown parameter; the tunables are {}",
+                    tunable::TUNABLES.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
+                );
+            };
+            if !method.reads(key) {
+                bail!("{where_}: {method} does not read it (its tunables: {})", method.tunables().join(", "));
+            }
+            let domain = match (&p.choices, &p.min, &p.max) {
+                (Some(choices), None, None) => {
+                    if choices.is_empty() {
+                        bail!("{where_}: choices is empty");
+                    }
+                    let values = choices
+                        .iter()
+                        .map(|c| {
+                            value_of(kind, c)
+                                .ok_or_else(|| anyhow!("{where_}: choice {c} is not a {kind:?} value"))
+                        })
+                        .collect::<anyhow::Result<Vec<_>>>()?;
+                    Domain::Choices(values)
+                }
+                (None, Some(lo), Some(hi)) => {
+                    let (Some(min), Some(max)) = (number(lo), number(hi)) else {
+                        bail!("{where_}: min and max must be numbers");
+                    };
+                    if matches!(kind, TunableKind::Bool | TunableKind::Choice(_)) {
+                        bail!("{where_}: takes {kind:?} values; give choices = [...], not a range");
+                    }
+                    let integer = p.integer || kind == TunableKind::Integer;
+                    if p.integer && kind == TunableKind::Real {
+                        bail!("{where_}: integer = true on a real-valued tunable");
+                    }
+                    if !(min < max) {
+                        bail!("{where_}: min {min} is not below max {max}");
+                    }
+                    if p.log && min <= 0.0 {
+                        bail!("{where_}: log = true needs min > 0, got min = {min}");
+                    }
+                    Domain::Range { min, max, log: p.log, integer }
+                }
+                (None, None, None) if kind == TunableKind::Bool => {
+                    Domain::Choices(vec![TunableValue::Bool(false), TunableValue::Bool(true)])
+                }
+                _ => bail!("{where_}: give either min and max (with log, integer) or choices"),
+            };
+            let param = Param { key: key.clone(), kind, domain };
+            // Every end of the range (every choice) must be a setting the method accepts.
+            let ends: Vec<TunableValue> = match &param.domain {
+                Domain::Range { min, max, integer: true, .. } => {
+                    vec![TunableValue::Integer(*min as i64), TunableValue::Integer(*max as i64)]
+                }
+                Domain::Range { min, max, .. } => vec![TunableValue::Real(*min), TunableValue::Real(*max)],
+                Domain::Choices(c) => c.clone(),
+            };
+            for v in ends {
+                let mut s = defaults[0];
+                s.set(key, &v).map_err(|e| anyhow!("{where_}: {e}"))?;
+                if let Err((k, reason)) = s.validate() {
+                    bail!("{where_}: {v} is outside what {method} accepts: {k} {reason}");
+                }
+            }
+            space.push(param);
+        }
+        if space.is_empty() {
+            bail!("{}: nothing to search: [tune.space] is empty", at("tune.space", ""));
+        }
+
+        if t.objectives.is_empty() {
+            bail!("{}: at least one objective", at("tune", "objectives"));
+        }
+        let mut objectives = Vec::new();
+        for (k, o) in t.objectives.iter().enumerate() {
+            let here = |key: &str| {
+                format!(
+                    "{}:{}: [[tune.objectives]] #{} {key}",
+                    path.display(),
+                    line_of_nth(&text, "tune.objectives", k, key),
+                    k + 1
+                )
+            };
+            if !is_run_metric(&o.metric) {
+                bail!(
+                    "{}: unknown metric {:?}; the metrics are {}",
+                    here("metric"),
+                    o.metric,
+                    RUN_METRICS.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
+                );
+            }
+            let aggregate = match o.aggregate.as_str() {
+                "median" => Aggregate::Median,
+                "p90" => Aggregate::P90,
+                "max" => Aggregate::Max,
+                "mean" => Aggregate::Mean,
+                other => bail!(
+                    "{}: unknown aggregate {other:?}; expected median, p90, max or mean",
+                    here("aggregate")
+                ),
+            };
+            let maximize = match o.direction.as_str() {
+                "minimize" => false,
+                "maximize" => true,
+                other => {
+                    bail!("{}: unknown direction {other:?}; expected minimize or maximize", here("direction"))
+                }
+            };
+            objectives.push(Objective { metric: o.metric.clone(), aggregate, maximize });
+        }
+        let constraints = t
+            .constraints
+            .iter()
+            .map(|c| Constraint::parse(c).map_err(|e| anyhow!("{}: {e}", at("tune", "constraints"))))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+
+        let mut infeasible_left_out = 0;
+        let mut set = |names: &[String], key: &str| -> anyhow::Result<Vec<LayoutRef>> {
+            let mut out = Vec::new();
+            for (si, sc) in scenarios.iter().enumerate() {
+                for layout in expand_layouts(sc, names, &at("tune", key))? {
+                    if sc.is_infeasible(&layout) {
+                        infeasible_left_out += 1;
+                        continue;
+                    }
+                    let r = LayoutRef { scenario: si, layout };
+                    if !out.contains(&r) {
+                        out.push(r);
+                    }
+                }
+            }
+            if out.is_empty() {
+                bail!(
+                    "{}: no layout to run (empty, or every layout named is classified infeasible)",
+                    at("tune", key)
+                );
+            }
+            Ok(out)
+        };
+        let train = set(&t.train_layouts, "train_layouts")?;
+        let test = set(&t.test_layouts, "test_layouts")?;
+        if let Some(both) = train.iter().find(|r| test.contains(r)) {
+            bail!(
+                "{}: layout {} of {} is also a training layout; training and test layouts must not overlap",
+                at("tune", "test_layouts"),
+                both.layout,
+                scenarios[both.scenario].name
+            );
+        }
+
+        let sampler = match t.sampler.as_str() {
+            "grid" => SamplerKind::Grid,
+            "random" => SamplerKind::Random,
+            "tpe" => SamplerKind::Tpe,
+            other => {
+                bail!("{}: unknown sampler {other:?}; expected grid, random or tpe", at("tune", "sampler"))
+            }
+        };
+        if t.batch_size == 0 {
+            bail!("{}: must be at least 1", at("tune", "batch_size"));
+        }
+        if t.grid_points < 2 {
+            bail!("{}: must be at least 2", at("tune", "grid_points"));
+        }
+        let mut spec = Self {
+            path: path.to_owned(),
+            hash: fnv1a(&hash_bytes),
+            method,
+            scenarios,
+            defaults,
+            train,
+            test,
+            infeasible_left_out,
+            space,
+            objectives,
+            constraints,
+            sampler,
+            trials: 0,
+            batch_size: t.batch_size,
+            seed: t.seed,
+            startup_trials: 0,
+            grid_points: t.grid_points,
+        };
+        let grid_size = super::sampler::grid_size(&spec);
+        spec.trials = match (t.trials, sampler) {
+            (Some(0), _) => bail!("{}: must be at least 1", at("tune", "trials")),
+            (Some(n), SamplerKind::Grid) if n > grid_size => {
+                bail!("{}: {n} trials, but the grid has {grid_size} points", at("tune", "trials"))
+            }
+            (Some(n), _) => n,
+            (None, SamplerKind::Grid) => grid_size,
+            (None, _) => bail!("{}: how many trials? (trials = N)", at("tune", "")),
+        };
+        spec.startup_trials = t.startup_trials.unwrap_or(spec.batch_size.max(10).min(spec.trials));
+        Ok(spec)
+    }
+
+    /// Overrides the number of trials (`--trials`).
+    ///
+    /// # Errors
+    /// Zero, or more than the grid has.
+    pub fn set_trials(&mut self, n: usize) -> anyhow::Result<()> {
+        if n == 0 {
+            bail!("--trials must be at least 1");
+        }
+        if self.sampler == SamplerKind::Grid && n > super::sampler::grid_size(self) {
+            bail!("--trials {n}: the grid has {} points", super::sampler::grid_size(self));
+        }
+        self.trials = n;
+        Ok(())
+    }
+
+    /// The settings of scenario `scenario` with `values` (one per [`Self::space`] parameter).
+    pub fn settings(&self, scenario: usize, values: &[TunableValue]) -> MethodSettings {
+        let mut s = self.defaults[scenario];
+        for (p, v) in self.space.iter().zip(values) {
+            s.set(&p.key, v).expect("values come from the checked space");
+        }
+        s
+    }
+}
+
+impl TuneSpec {
+    /// Every metric the objectives and constraints name, once each, in order.
+    pub fn metric_names(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for m in self.objectives.iter().map(|o| &o.metric).chain(self.constraints.iter().map(|c| &c.metric)) {
+            if !out.contains(m) {
+                out.push(m.clone());
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,241 @@
+//! A finished trial, how it is written (the journal's JSON, trials.csv, pareto.csv) and read
+//! back, the Pareto front of the feasible trials and the best trial. Does not: run trials
+//! (`super::evaluate`) or lock the journal (`super::journal`).
+
+use std::path::Path;
+
+use anyhow::{Context, anyhow};
+use planner::methods::TunableValue;
+use serde_json::{Value, json};
+
+use super::spec::{Param, TuneSpec};
+
+/// A finished trial.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialResult {
+    /// Its index (the sampler's).
+    pub trial: usize,
+    /// One value per parameter of the space.
+    pub params: Vec<TunableValue>,
+    /// Per objective, the aggregate over the training runs (`None`: a run failed, or the metric
+    /// was not measured).
+    pub objectives: Vec<Option<f64>>,
+    /// Per constraint, the training runs that break it.
+    pub violations: Vec<usize>,
+    /// Training runs.
+    pub runs: usize,
+    /// Training runs that failed.
+    pub failed_runs: usize,
+    /// The first failure (run key and error) or why an objective has no value.
+    pub note: Option<String>,
+    /// No run failed, every objective has a value, every constraint holds on every run.
+    pub feasible: bool,
+    /// Wall time of the trial's runs, summed over them [s] (journal and timing.csv only: not
+    /// deterministic).
+    pub run_time_s: f64,
+    /// Wall time the tuner spent on the trial besides its runs: its share of the sampler and
+    /// of the journal's locked reads and writes [s].
+    pub overhead_s: f64,
+    /// The worker that ran it.
+    pub worker: String,
+}
+
+/// A parameter value as JSON (numbers, booleans, names).
+pub fn value_json(v: &TunableValue) -> Value {
+    match v {
+        TunableValue::Real(x) => json!(x),
+        TunableValue::Integer(x) => json!(x),
+        TunableValue::Bool(x) => json!(x),
+        TunableValue::Choice(x) => json!(x),
+    }
+}
+
+/// A parameter value read back from JSON, as the kind of `p` wants it.
+pub fn value_from_json(p: &Param, v: &Value) -> Option<TunableValue> {
+    use planner::methods::TunableKind as K;
+    match p.kind {
+        K::Real => v.as_f64().map(TunableValue::Real),
+        K::Integer => v.as_i64().map(TunableValue::Integer),
+        K::Bool => v.as_bool().map(TunableValue::Bool),
+        K::Choice(_) => v.as_str().map(|s| TunableValue::Choice(s.to_string())),
+    }
+}
+
+/// The parameters as a JSON object by key.
+pub fn params_json(spec: &TuneSpec, params: &[TunableValue]) -> Value {
+    Value::Object(spec.space.iter().zip(params).map(|(p, v)| (p.key.clone(), value_json(v))).collect())
+}
+
+/// The parameters from a JSON object by key.
+///
+/// # Errors
+/// A key of the space missing or of the wrong kind.
+pub fn params_from_json(spec: &TuneSpec, v: &Value) -> anyhow::Result<Vec<TunableValue>> {
+    spec.space
+        .iter()
+        .map(|p| {
+            v.get(&p.key)
+                .and_then(|x| value_from_json(p, x))
+                .ok_or_else(|| anyhow!("parameter {} missing or of the wrong kind", p.key))
+        })
+        .collect()
+}
+
+impl TrialResult {
+    /// The journal's line of this result.
+    pub fn to_json(&self, spec: &TuneSpec) -> Value {
+        json!({
+            "kind": "result",
+            "trial": self.trial,
+            "params": params_json(spec, &self.params),
+            "objectives": self.objectives,
+            "violations": self.violations,
+            "runs": self.runs,
+            "failed_runs": self.failed_runs,
+            "note": self.note,
+            "feasible": self.feasible,
+            "run_time_s": self.run_time_s,
+            "overhead_s": self.overhead_s,
+            "worker": self.worker,
+        })
+    }
+
+    /// Reads a journal line back.
+    ///
+    /// # Errors
+    /// Fields missing or of the wrong type.
+    pub fn from_json(spec: &TuneSpec, v: &Value) -> anyhow::Result<Self> {
+        let get = |k: &str| v.get(k).ok_or_else(|| anyhow!("field {k} missing"));
+        Ok(Self {
+            trial: get("trial")?.as_u64().ok_or_else(|| anyhow!("trial is not a count"))? as usize,
+            params: params_from_json(spec, get("params")?)?,
+            objectives: serde_json::from_value(get("objectives")?.clone())?,
+            violations: serde_json::from_value(get("violations")?.clone())?,
+            runs: serde_json::from_value(get("runs")?.clone())?,
+            failed_runs: serde_json::from_value(get("failed_runs")?.clone())?,
+            note: serde_json::from_value(get("note")?.clone())?,
+            feasible: serde_json::from_value(get("feasible")?.clone())?,
+            run_time_s: serde_json::from_value(get("run_time_s")?.clone())?,
+            overhead_s: serde_json::from_value(get("overhead_s")?.clone())?,
+            worker: serde_json::from_value(get("worker")?.clone())?,
+        })
+    }
+}
+
+/// Whether `a` dominates `b` (no worse in every objective, better in one); both feasible.
+fn dominates(spec: &TuneSpec, a: &TrialResult, b: &TrialResult) -> bool {
+    let mut better = false;
+    for (k, o) in spec.objectives.iter().enumerate() {
+        let (x, y) = (
+            o.signed(a.objectives[k].unwrap_or(f64::INFINITY)),
+            o.signed(b.objectives[k].unwrap_or(f64::INFINITY)),
+        );
+        if x > y {
+            return false;
+        }
+        better |= x < y;
+    }
+    better
+}
+
+/// The feasible trials no other feasible trial dominates, by trial index.
+pub fn pareto_front<'a>(spec: &TuneSpec, trials: &'a [TrialResult]) -> Vec<&'a TrialResult> {
+    let feasible: Vec<&TrialResult> = trials.iter().filter(|t| t.feasible).collect();
+    feasible.iter().copied().filter(|t| !feasible.iter().any(|o| dominates(spec, o, t))).collect()
+}
+
+/// Whether objective values `v` (of the defaults, say) are dominated by a feasible trial.
+pub fn dominated_by_any(spec: &TuneSpec, v: &[Option<f64>], trials: &[TrialResult]) -> bool {
+    let probe = TrialResult {
+        trial: usize::MAX,
+        params: Vec::new(),
+        objectives: v.to_vec(),
+        violations: Vec::new(),
+        runs: 0,
+        failed_runs: 0,
+        note: None,
+        feasible: true,
+        run_time_s: 0.0,
+        overhead_s: 0.0,
+        worker: String::new(),
+    };
+    trials.iter().filter(|t| t.feasible).any(|t| dominates(spec, t, &probe))
+}
+
+/// The front ordered by the first objective (best first; ties by index): its head is the
+/// setting `best.toml` proposes.
+pub fn ranked_front<'a>(spec: &TuneSpec, trials: &'a [TrialResult]) -> Vec<&'a TrialResult> {
+    let mut front = pareto_front(spec, trials);
+    let o = &spec.objectives[0];
+    front.sort_by(|a, b| {
+        o.signed(a.objectives[0].unwrap_or(f64::INFINITY))
+            .total_cmp(&o.signed(b.objectives[0].unwrap_or(f64::INFINITY)))
+            .then(a.trial.cmp(&b.trial))
+    });
+    front
+}
+
+/// The columns of trials.csv and pareto.csv.
+pub fn columns(spec: &TuneSpec) -> Vec<String> {
+    let mut c = vec!["trial".to_string()];
+    c.extend(spec.space.iter().map(|p| p.key.clone()));
+    c.extend(spec.objectives.iter().map(|o| o.column()));
+    c.extend(spec.constraints.iter().map(|k| format!("violations[{}]", k.text)));
+    c.extend(["feasible", "runs", "failed_runs", "note"].map(String::from));
+    c
+}
+
+fn cells(spec: &TuneSpec, t: &TrialResult) -> Vec<String> {
+    let mut row = vec![t.trial.to_string()];
+    row.extend(t.params.iter().map(|v| match v {
+        TunableValue::Choice(s) => s.clone(),
+        other => other.to_string(),
+    }));
+    row.extend(t.objectives.iter().map(|v| v.map_or_else(String::new, |x| format!("{x:.6}"))));
+    row.extend(t.violations.iter().map(usize::to_string));
+    let _ = spec;
+    row.extend([
+        t.feasible.to_string(),
+        t.runs.to_string(),
+        t.failed_runs.to_string(),
+        t.note.clone().unwrap_or_default(),
+    ]);
+    row
+}
+
+/// Writes `rows` (in the order given) with [`columns`].
+///
+/// # Errors
+/// I/O errors.
+pub fn write_csv(path: &Path, spec: &TuneSpec, rows: &[&TrialResult]) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    w.write_record(columns(spec))?;
+    for t in rows {
+        w.write_record(cells(spec, t))?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Writes the wall times per trial (run time, tuner overhead, worker): not deterministic, so
+/// apart from trials.csv.
+///
+/// # Errors
+/// I/O errors.
+pub fn write_timing(path: &Path, rows: &[TrialResult]) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    w.write_record(["trial", "runs", "run_time_s", "overhead_s", "overhead_share", "worker"])?;
+    for t in rows {
+        let share = t.overhead_s / (t.run_time_s + t.overhead_s).max(1e-12);
+        w.write_record([
+            t.trial.to_string(),
+            t.runs.to_string(),
+            format!("{:.4}", t.run_time_s),
+            format!("{:.6}", t.overhead_s),
+            format!("{share:.6}"),
+            t.worker.clone(),
+        ])?;
+    }
+    w.flush()?;
+    Ok(())
+}

@@ -1,0 +1,482 @@
+//! The end of a tune: trials.csv, pareto.csv and timing.csv; the defaults and the best setting
+//! (each point of the front, up to [`MAX_VALIDATED`]) run on the held-out test layouts, with
+//! medians, 90th percentiles, the paired ratio to the defaults run for run and its bootstrap
+//! interval (validation.md, validation.csv); best.toml; summary.json; and the figures and
+//! index.html (`super::figures`). Does not: run trials (`super::evaluate`).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Context;
+use planner::methods::TunableValue;
+use serde_json::json;
+
+use super::TuneOutcome;
+use super::evaluate::{RunOutcome, TuneRun, evaluate, runs_of, summarise};
+use super::spec::TuneSpec;
+use super::trials::{self, TrialResult, dominated_by_any, ranked_front};
+use crate::report::stats::{bootstrap_median_interval, quantile};
+use crate::scenario::fnv1a;
+
+/// Points of the front run on the test layouts (the front's best on the first objective
+/// first).
+pub const MAX_VALIDATED: usize = 8;
+
+/// One setting on one set of layouts.
+#[derive(Clone, Debug)]
+pub struct Checked {
+    /// `defaults` or `trial N`.
+    pub label: String,
+    /// The trial's values (`None`: the defaults).
+    pub params: Option<Vec<TunableValue>>,
+    /// Its result on the training layouts.
+    pub train: TrialResult,
+    /// Its result on the test layouts.
+    pub test: TrialResult,
+    /// Its test runs.
+    pub test_runs: Vec<RunOutcome>,
+}
+
+/// The paired comparison of a setting with the defaults on the test runs, for one metric.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Paired {
+    /// Runs where both have a value.
+    pub pairs: usize,
+    /// Median of setting / defaults over the pairs.
+    pub median_ratio: f64,
+    /// 95% percentile-bootstrap interval of that median.
+    pub interval: (f64, f64),
+}
+
+/// Setting `c` against the defaults `d` on the metric in column `k`.
+pub fn paired(d: &[RunOutcome], c: &[RunOutcome], k: usize, seed: u64) -> Option<Paired> {
+    let ratios: Vec<f64> = d
+        .iter()
+        .zip(c)
+        .filter_map(|(a, b)| match (a.values[k], b.values[k]) {
+            (Some(x), Some(y)) if x.abs() > 1e-12 && x.is_finite() && y.is_finite() => Some(y / x),
+            _ => None,
+        })
+        .collect();
+    if ratios.is_empty() {
+        return None;
+    }
+    let mut sorted = ratios.clone();
+    sorted.sort_by(f64::total_cmp);
+    Some(Paired {
+        pairs: ratios.len(),
+        median_ratio: quantile(&sorted, 0.5),
+        interval: bootstrap_median_interval(&ratios, seed),
+    })
+}
+
+fn column_values(outcomes: &[RunOutcome], k: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = outcomes.iter().filter_map(|o| o.values[k]).filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+fn fmt(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".into(), |x| format!("{x:.3}"))
+}
+
+/// The `[method]` block of a setting, ready to paste into a scenario.
+pub fn method_block(spec: &TuneSpec, params: &[TunableValue]) -> String {
+    let mut s = String::from("[method]\n");
+    for (p, v) in spec.space.iter().zip(params) {
+        let _ = writeln!(s, "{} = {v}", p.key);
+    }
+    s
+}
+
+/// Whether the defaults, feasible on the training runs, are at least as good there on the
+/// first objective as the best trial: then they are what to keep.
+fn defaults_win(spec: &TuneSpec, defaults: &Checked, best: &Checked) -> bool {
+    let o = &spec.objectives[0];
+    defaults.train.feasible
+        && match (defaults.train.objectives[0], best.train.objectives[0]) {
+            (Some(d), Some(b)) => o.signed(d) <= o.signed(b),
+            _ => false,
+        }
+}
+
+/// Why no trial is feasible, constraint by constraint.
+fn infeasible_reasons(spec: &TuneSpec, results: &[TrialResult]) -> String {
+    let mut parts = Vec::new();
+    let with_failures = results.iter().filter(|t| t.failed_runs > 0).count();
+    if with_failures > 0 {
+        let first = results.iter().find_map(|t| t.note.clone()).unwrap_or_default();
+        parts.push(format!("{with_failures} of {} trials had failed runs (first: {first})", results.len()));
+    }
+    for (k, c) in spec.constraints.iter().enumerate() {
+        let broken: Vec<usize> = results.iter().map(|t| t.violations[k]).filter(|v| *v > 0).collect();
+        if !broken.is_empty() {
+            parts.push(format!(
+                "\"{}\" broken in {} of {} trials (by {}..{} of {} runs)",
+                c.text,
+                broken.len(),
+                results.len(),
+                broken.iter().min().unwrap_or(&0),
+                broken.iter().max().unwrap_or(&0),
+                results.first().map_or(0, |t| t.runs)
+            ));
+        }
+    }
+    if parts.is_empty() {
+        parts.push("no objective has a value".into());
+    }
+    parts.join("; ")
+}
+
+/// Writes every output of a finished tune into `out` and says how it went.
+///
+/// # Errors
+/// I/O errors.
+pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::Result<TuneOutcome> {
+    let all: Vec<&TrialResult> = results.iter().collect();
+    trials::write_csv(&out.join("trials.csv"), spec, &all)?;
+    trials::write_timing(&out.join("timing.csv"), results)?;
+    let front = ranked_front(spec, results);
+    trials::write_csv(&out.join("pareto.csv"), spec, &front)?;
+
+    let train_runs = runs_of(spec, &spec.train);
+    let test_runs = runs_of(spec, &spec.test);
+    let picked: Vec<&TrialResult> = front.iter().copied().take(MAX_VALIDATED).collect();
+    let mut configs: Vec<Option<Vec<TunableValue>>> = vec![None];
+    configs.extend(picked.iter().map(|t| Some(t.params.clone())));
+    let on_test = evaluate(spec, &test_runs, &configs);
+    let defaults_train = evaluate(spec, &train_runs, &[None]).remove(0).0;
+    let mut checked = Vec::new();
+    for (i, (outcomes, _)) in on_test.into_iter().enumerate() {
+        let (label, params, train) = if i == 0 {
+            (
+                "defaults".to_string(),
+                None,
+                summarise(spec, usize::MAX, Vec::new(), &train_runs, &defaults_train),
+            )
+        } else {
+            let t = picked[i - 1];
+            (format!("trial {}", t.trial), Some(t.params.clone()), t.clone())
+        };
+        let test = summarise(spec, usize::MAX, params.clone().unwrap_or_default(), &test_runs, &outcomes);
+        checked.push(Checked { label, params, train, test, test_runs: outcomes });
+    }
+    write_validation_csv(&out.join("validation.csv"), spec, &test_runs, &checked)?;
+
+    let best_path = out.join("best.toml");
+    let defaults = &checked[0];
+    let names = spec.metric_names();
+    let k0 = names.iter().position(|n| *n == spec.objectives[0].metric).unwrap_or(0);
+    let seed = fnv1a(format!("{}/validation", spec.seed).as_bytes());
+    let pairs: Vec<Option<Paired>> =
+        checked.iter().skip(1).map(|c| paired(&defaults.test_runs, &c.test_runs, k0, seed)).collect();
+    let defaults_on_front =
+        defaults.train.feasible && !dominated_by_any(spec, &defaults.train.objectives, results);
+
+    let outcome = if front.is_empty() {
+        if best_path.exists() {
+            std::fs::remove_file(&best_path)
+                .with_context(|| format!("cannot remove {}", best_path.display()))?;
+        }
+        TuneOutcome::NoFeasible {
+            message: format!("no trial met the constraints: {}", infeasible_reasons(spec, results)),
+        }
+    } else if defaults_win(spec, defaults, &checked[1]) {
+        let best = &checked[1];
+        let o = &spec.objectives[0];
+        let values: Vec<TunableValue> = spec
+            .space
+            .iter()
+            .map(|p| spec.defaults[0].get(&p.key).expect("space keys are tunables"))
+            .collect();
+        let mut toml = format!(
+            "# harness tune {}: no feasible trial of {} ({} sampler, seed {}) beats the defaults on {} of the training runs\n# (defaults {}, the best trial, {}: {}; on the held-out test runs {} and {}): keep the defaults.\n# Their values of the searched keys ({}):\n",
+            spec.path.display(),
+            spec.trials,
+            spec.sampler.name(),
+            spec.seed,
+            o.column(),
+            fmt(defaults.train.objectives[0]),
+            best.label,
+            fmt(best.train.objectives[0]),
+            fmt(defaults.test.objectives[0]),
+            fmt(best.test.objectives[0]),
+            spec.scenarios[0].name,
+        );
+        toml.push_str(&method_block(spec, &values));
+        let _ = write!(toml, "\n# The best trial, {}:\n", best.label);
+        for line in method_block(spec, best.params.as_deref().unwrap_or_default()).lines() {
+            let _ = writeln!(toml, "# {line}");
+        }
+        std::fs::write(&best_path, toml).with_context(|| format!("cannot write {}", best_path.display()))?;
+        TuneOutcome::Done {
+            message: format!(
+                "the defaults are the best setting found: no feasible trial of {} beats their {} on the training runs ({}; the best trial, {}: {}; on the test runs {} and {}); best.toml in {} keeps them",
+                spec.trials,
+                o.column(),
+                fmt(defaults.train.objectives[0]),
+                best.label,
+                fmt(best.train.objectives[0]),
+                fmt(defaults.test.objectives[0]),
+                fmt(best.test.objectives[0]),
+                out.display()
+            ),
+        }
+    } else {
+        let best = &checked[1];
+        let o = &spec.objectives[0];
+        let mut toml = format!(
+            "# harness tune {}: {} of {} ({} sampler, seed {}), the best on {} of the training runs among the feasible trials.\n# On the {} training runs: {} (defaults {}); on the {} held-out test runs: {} (defaults {}).\n",
+            spec.path.display(),
+            best.label,
+            spec.trials,
+            spec.sampler.name(),
+            spec.seed,
+            o.column(),
+            best.train.runs,
+            fmt(best.train.objectives[0]),
+            fmt(defaults.train.objectives[0]),
+            best.test.runs,
+            fmt(best.test.objectives[0]),
+            fmt(defaults.test.objectives[0]),
+        );
+        if let Some(Some(p)) = pairs.first() {
+            let _ = writeln!(
+                toml,
+                "# Paired on the test runs, {} / defaults: median {:.3}, 95% bootstrap interval [{:.3}, {:.3}] over {} runs.",
+                o.metric, p.median_ratio, p.interval.0, p.interval.1, p.pairs
+            );
+        }
+        toml.push_str(&method_block(spec, best.params.as_deref().unwrap_or_default()));
+        for other in checked.iter().skip(2) {
+            let _ = write!(toml, "\n# Another point of the Pareto front, {}:\n", other.label);
+            for line in method_block(spec, other.params.as_deref().unwrap_or_default()).lines() {
+                let _ = writeln!(toml, "# {line}");
+            }
+        }
+        std::fs::write(&best_path, toml).with_context(|| format!("cannot write {}", best_path.display()))?;
+        let head = match pairs.first() {
+            Some(Some(p)) => format!(
+                "{}: {} on the test layouts {} against the defaults' {} (paired ratio {:.3}, 95% interval [{:.3}, {:.3}], {} runs)",
+                best.label,
+                o.column(),
+                fmt(best.test.objectives[0]),
+                fmt(defaults.test.objectives[0]),
+                p.median_ratio,
+                p.interval.0,
+                p.interval.1,
+                p.pairs
+            ),
+            _ => format!(
+                "{}: {} on the test layouts {} against the defaults' {}",
+                best.label,
+                o.column(),
+                fmt(best.test.objectives[0]),
+                fmt(defaults.test.objectives[0])
+            ),
+        };
+        let tail = if defaults_on_front {
+            "; the defaults already lie on the front of the training runs"
+        } else {
+            ""
+        };
+        TuneOutcome::Done { message: format!("{head}{tail}; best.toml in {}", out.display()) }
+    };
+    let md = validation_md(spec, results, &front, &checked, &pairs, defaults_on_front, &outcome);
+    std::fs::write(out.join("validation.md"), &md)
+        .with_context(|| format!("cannot write {}", out.join("validation.md").display()))?;
+    let summary = json!({
+        "tune": spec.path.display().to_string(),
+        "method": spec.method.name(),
+        "sampler": spec.sampler.name(),
+        "seed": spec.seed,
+        "trials": spec.trials,
+        "batch_size": spec.batch_size,
+        "feasible_trials": results.iter().filter(|t| t.feasible).count(),
+        "front": front.iter().map(|t| t.trial).collect::<Vec<_>>(),
+        "train_runs": train_runs.len(),
+        "test_runs": test_runs.len(),
+        "defaults_on_front": defaults_on_front,
+        "outcome": match &outcome {
+            TuneOutcome::Done { message } => message.clone(),
+            TuneOutcome::NoFeasible { message } => message.clone(),
+            _ => String::new(),
+        },
+    });
+    std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
+    super::figures::write(out, spec, results, &front, &checked, &md)?;
+    Ok(outcome)
+}
+
+fn write_validation_csv(
+    path: &Path,
+    spec: &TuneSpec,
+    runs: &[TuneRun],
+    checked: &[Checked],
+) -> anyhow::Result<()> {
+    let names = spec.metric_names();
+    let mut w = csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut header = vec!["setting".to_string(), "run".to_string()];
+    header.extend(names.iter().cloned());
+    header.push("error".into());
+    w.write_record(&header)?;
+    for c in checked {
+        for (run, o) in runs.iter().zip(&c.test_runs) {
+            let mut row = vec![c.label.clone(), run.key.clone()];
+            row.extend(o.values.iter().map(|v| v.map_or_else(String::new, |x| format!("{x:.6}"))));
+            row.push(o.error.clone().unwrap_or_default());
+            w.write_record(&row)?;
+        }
+    }
+    w.flush()?;
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn validation_md(
+    spec: &TuneSpec,
+    results: &[TrialResult],
+    front: &[&TrialResult],
+    checked: &[Checked],
+    pairs: &[Option<Paired>],
+    defaults_on_front: bool,
+    outcome: &TuneOutcome,
+) -> String {
+    let names = spec.metric_names();
+    let mut s = String::new();
+    let _ =
+        writeln!(s, "# Tune of {} on {}: validation on held-out layouts\n", spec.method, spec.path.display());
+    let layouts = |refs: &[super::spec::LayoutRef]| {
+        let mut by: Vec<String> = Vec::new();
+        for (si, sc) in spec.scenarios.iter().enumerate() {
+            let n = refs.iter().filter(|r| r.scenario == si).count();
+            if n > 0 {
+                by.push(format!("{n} of {} ({})", sc.name, sc.model.name()));
+            }
+        }
+        by.join(", ")
+    };
+    let _ = writeln!(
+        s,
+        "{} sampler, seed {}, {} trials in batches of {}; {} feasible. Training layouts: {}; test layouts: {} (never overlapping{}).\n",
+        spec.sampler.name(),
+        spec.seed,
+        spec.trials,
+        spec.batch_size,
+        results.iter().filter(|t| t.feasible).count(),
+        layouts(&spec.train),
+        layouts(&spec.test),
+        if spec.infeasible_left_out > 0 {
+            format!("; {} generated layouts classified infeasible left out", spec.infeasible_left_out)
+        } else {
+            String::new()
+        }
+    );
+    let constraints: Vec<&str> = spec.constraints.iter().map(|c| c.text.as_str()).collect();
+    let _ = writeln!(
+        s,
+        "Objectives: {}. Constraints on every training run: {}{}.\n",
+        spec.objectives
+            .iter()
+            .map(|o| format!("{} {}", if o.maximize { "maximise" } else { "minimise" }, o.column()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        if constraints.is_empty() { "none".to_string() } else { constraints.join(", ") },
+        " (and every run completes: a trial with a failed run has no objective)"
+    );
+    let _ = writeln!(s, "## What should I set\n");
+    match outcome {
+        TuneOutcome::Done { message } => {
+            let _ = writeln!(s, "{message}\n");
+            if let Some(best) = checked.get(1)
+                && !defaults_win(spec, &checked[0], best)
+            {
+                let _ = writeln!(
+                    s,
+                    "```toml\n{}```\n",
+                    method_block(spec, best.params.as_deref().unwrap_or_default())
+                );
+            }
+            if defaults_on_front {
+                let _ = writeln!(
+                    s,
+                    "No trial dominates the defaults on the training runs: they already lie on the front.\n"
+                );
+            }
+        }
+        TuneOutcome::NoFeasible { message } => {
+            let _ = writeln!(s, "**No setting to recommend**: {message}.\n");
+        }
+        _ => {}
+    }
+    let _ = writeln!(s, "## Defaults and the front, on training and test runs\n");
+    let mut header = vec!["setting".to_string(), "set".into(), "runs".into(), "failed".into()];
+    for o in &spec.objectives {
+        header.push(o.column());
+    }
+    for m in spec.objectives.iter().map(|o| &o.metric) {
+        header.push(format!("median {m}"));
+        header.push(format!("p90 {m}"));
+    }
+    header.push("constraints met".into());
+    header.push(format!("paired ratio {} [95% CI]", spec.objectives[0].metric));
+    let _ = writeln!(s, "| {} |", header.join(" | "));
+    let _ = writeln!(s, "|{}", "---|".repeat(header.len()));
+    for (i, c) in checked.iter().enumerate() {
+        for (set, r, outcomes) in [("train", &c.train, None), ("test", &c.test, Some(&c.test_runs))] {
+            let mut row =
+                vec![c.label.clone(), set.to_string(), r.runs.to_string(), r.failed_runs.to_string()];
+            row.extend(r.objectives.iter().map(|v| fmt(*v)));
+            for o in &spec.objectives {
+                let k = names.iter().position(|n| *n == o.metric).unwrap_or(0);
+                match outcomes {
+                    Some(out) => {
+                        let v = column_values(out, k);
+                        row.push(if v.is_empty() { "-".into() } else { format!("{:.3}", quantile(&v, 0.5)) });
+                        row.push(if v.is_empty() { "-".into() } else { format!("{:.3}", quantile(&v, 0.9)) });
+                    }
+                    None => row.extend(["".to_string(), "".to_string()]),
+                }
+            }
+            let met = r.violations.iter().all(|v| *v == 0) && r.failed_runs == 0;
+            row.push(if spec.constraints.is_empty() && r.failed_runs == 0 {
+                "yes".into()
+            } else if met {
+                "yes".into()
+            } else {
+                let broken: Vec<String> = spec
+                    .constraints
+                    .iter()
+                    .zip(&r.violations)
+                    .filter(|(_, v)| **v > 0)
+                    .map(|(c, v)| format!("{} broken by {v} runs", c.text))
+                    .chain((r.failed_runs > 0).then(|| format!("{} runs failed", r.failed_runs)))
+                    .collect();
+                format!("no: {}", broken.join("; "))
+            });
+            row.push(match (set, i) {
+                ("test", i) if i > 0 => pairs[i - 1].map_or_else(
+                    || "-".into(),
+                    |p| {
+                        format!(
+                            "{:.3} [{:.3}, {:.3}] ({} runs)",
+                            p.median_ratio, p.interval.0, p.interval.1, p.pairs
+                        )
+                    },
+                ),
+                _ => String::new(),
+            });
+            let _ = writeln!(s, "| {} |", row.join(" | "));
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nThe paired ratio is the median over the test runs of the setting's value over the defaults' on the same run (below 1 the setting has the smaller value), with a 95% percentile-bootstrap interval. Trials on the front: {}; every trial in trials.csv, every test run in validation.csv.",
+        if front.is_empty() {
+            "none".to_string()
+        } else {
+            front.iter().map(|t| t.trial.to_string()).collect::<Vec<_>>().join(", ")
+        }
+    );
+    s
+}

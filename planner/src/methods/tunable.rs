@@ -1,0 +1,172 @@
+//! The tunables of [`MethodSettings`] by scenario key: what kind of value each takes, and
+//! reading and writing one by name. The scenario loader writes `[method]` through its own
+//! typed schema; a search over the settings (`harness tune`) needs them by name, and this table
+//! is the one place that maps a name to a field.
+
+use std::fmt;
+
+use super::{MethodSettings, ViaRule};
+
+/// What values a tunable takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TunableKind {
+    /// A real number (in the key's unit).
+    Real,
+    /// A whole number.
+    Integer,
+    /// `true` or `false`.
+    Bool,
+    /// One of these names.
+    Choice(&'static [&'static str]),
+}
+
+/// One tunable's value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TunableValue {
+    /// A real number.
+    Real(f64),
+    /// A whole number.
+    Integer(i64),
+    /// A switch.
+    Bool(bool),
+    /// A name (`via`).
+    Choice(String),
+}
+
+impl fmt::Display for TunableValue {
+    /// As a TOML value (`0.5`, `3`, `true`, `"rest"`); reals in Rust's shortest round-trip
+    /// form, so that a value written out reads back to the same bits.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TunableValue::Real(v) if v.fract() == 0.0 && v.abs() < 1e15 => write!(f, "{v:.1}"),
+            TunableValue::Real(v) => write!(f, "{v}"),
+            TunableValue::Integer(v) => write!(f, "{v}"),
+            TunableValue::Bool(v) => write!(f, "{v}"),
+            TunableValue::Choice(v) => write!(f, "\"{v}\""),
+        }
+    }
+}
+
+/// Every tunable key (the step period excluded: it is a sweep axis of its own) and its kind.
+pub const TUNABLES: [(&str, TunableKind); 16] = [
+    ("control_tick_s", TunableKind::Real),
+    ("compensation_gain", TunableKind::Real),
+    ("acceleration_adjustment", TunableKind::Bool),
+    ("psi_rate_max_rad_s", TunableKind::Real),
+    ("psi_accel_max_rad_s2", TunableKind::Real),
+    ("lookahead_s", TunableKind::Real),
+    ("end_of_step_corrections", TunableKind::Integer),
+    ("safety_distance_m", TunableKind::Real),
+    ("polynomial_degree", TunableKind::Integer),
+    ("via", TunableKind::Choice(&["heuristic", "rest", "path"])),
+    ("kp_per_s", TunableKind::Real),
+    ("diffik_kp_per_s", TunableKind::Real),
+    ("diffik_damping", TunableKind::Real),
+    ("diffik_influence_m", TunableKind::Real),
+    ("diffik_null_gain", TunableKind::Real),
+    ("diffik_at_step_period", TunableKind::Bool),
+];
+
+/// The kind of tunable `key`, or `None` when no method has such a tunable.
+pub fn kind_of(key: &str) -> Option<TunableKind> {
+    TUNABLES.iter().find(|(k, _)| *k == key).map(|(_, kind)| *kind)
+}
+
+impl MethodSettings {
+    /// The value of tunable `key`, or `None` for an unknown key.
+    pub fn get(&self, key: &str) -> Option<TunableValue> {
+        use TunableValue::{Bool, Choice, Integer, Real};
+        Some(match key {
+            "control_tick_s" => Real(self.control_tick_s),
+            "compensation_gain" => Real(self.compensation_gain),
+            "acceleration_adjustment" => Bool(self.acceleration_adjustment),
+            "psi_rate_max_rad_s" => Real(self.psi_rate_max_rad_s),
+            "psi_accel_max_rad_s2" => Real(self.psi_accel_max_rad_s2),
+            "lookahead_s" => Real(self.lookahead_s),
+            "end_of_step_corrections" => Integer(self.end_of_step_corrections as i64),
+            "safety_distance_m" => Real(self.safety_distance_m),
+            "polynomial_degree" => Integer(i64::from(self.polynomial_degree)),
+            "via" => Choice(self.via.name().to_string()),
+            "kp_per_s" => Real(self.kp_per_s),
+            "diffik_kp_per_s" => Real(self.diffik_kp_per_s),
+            "diffik_damping" => Real(self.diffik_damping),
+            "diffik_influence_m" => Real(self.diffik_influence_m),
+            "diffik_null_gain" => Real(self.diffik_null_gain),
+            "diffik_at_step_period" => Bool(self.diffik_at_step_period),
+            _ => return None,
+        })
+    }
+
+    /// Sets tunable `key` to `value` (not range-checked: [`MethodSettings::validate`] does).
+    ///
+    /// # Errors
+    /// An unknown key, or a value of the wrong kind for it (a real for an integer key, an
+    /// unknown `via` name, a negative count).
+    pub fn set(&mut self, key: &str, value: &TunableValue) -> Result<(), String> {
+        use TunableValue::{Bool, Choice, Integer, Real};
+        let wrong = || format!("{key} cannot take {value} ({:?} expected)", kind_of(key));
+        match (key, value) {
+            ("control_tick_s", Real(v)) => self.control_tick_s = *v,
+            ("compensation_gain", Real(v)) => self.compensation_gain = *v,
+            ("acceleration_adjustment", Bool(v)) => self.acceleration_adjustment = *v,
+            ("psi_rate_max_rad_s", Real(v)) => self.psi_rate_max_rad_s = *v,
+            ("psi_accel_max_rad_s2", Real(v)) => self.psi_accel_max_rad_s2 = *v,
+            ("lookahead_s", Real(v)) => self.lookahead_s = *v,
+            ("end_of_step_corrections", Integer(v)) => {
+                self.end_of_step_corrections = usize::try_from(*v).map_err(|_| wrong())?;
+            }
+            ("safety_distance_m", Real(v)) => self.safety_distance_m = *v,
+            ("polynomial_degree", Integer(v)) => {
+                self.polynomial_degree = u8::try_from(*v).map_err(|_| wrong())?;
+            }
+            ("via", Choice(v)) => self.via = v.parse::<ViaRule>()?,
+            ("kp_per_s", Real(v)) => self.kp_per_s = *v,
+            ("diffik_kp_per_s", Real(v)) => self.diffik_kp_per_s = *v,
+            ("diffik_damping", Real(v)) => self.diffik_damping = *v,
+            ("diffik_influence_m", Real(v)) => self.diffik_influence_m = *v,
+            ("diffik_null_gain", Real(v)) => self.diffik_null_gain = *v,
+            ("diffik_at_step_period", Bool(v)) => self.diffik_at_step_period = *v,
+            _ if kind_of(key).is_none() => return Err(format!("{key} is not a tunable")),
+            _ => return Err(wrong()),
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_tunable_reads_back_what_was_set() {
+        for (key, kind) in TUNABLES {
+            let mut s = MethodSettings::default();
+            let value = match kind {
+                TunableKind::Real => TunableValue::Real(0.123),
+                TunableKind::Integer => TunableValue::Integer(7),
+                TunableKind::Bool => {
+                    TunableValue::Bool(!matches!(s.get(key), Some(TunableValue::Bool(true))))
+                }
+                TunableKind::Choice(names) => TunableValue::Choice(names[1].to_string()),
+            };
+            assert_ne!(s.get(key).as_ref(), Some(&value), "{key}: the test value differs from the default");
+            s.set(key, &value).unwrap();
+            assert_eq!(s.get(key), Some(value), "{key}");
+        }
+        let mut s = MethodSettings::default();
+        assert!(s.set("compensation_gain", &TunableValue::Integer(1)).is_err());
+        assert!(s.set("no_such_key", &TunableValue::Real(1.0)).is_err());
+        assert!(s.set("via", &TunableValue::Choice("sideways".into())).is_err());
+        assert_eq!(TunableValue::Real(2.0).to_string(), "2.0");
+        assert_eq!(TunableValue::Real(0.1).to_string(), "0.1");
+    }
+
+    #[test]
+    fn every_key_a_method_reads_is_in_the_table() {
+        for m in super::super::MethodKind::ALL {
+            for key in m.tunables() {
+                assert!(kind_of(key).is_some(), "{m}: {key}");
+            }
+        }
+    }
+}
