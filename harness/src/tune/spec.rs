@@ -612,18 +612,21 @@ impl TuneSpec {
             .collect::<anyhow::Result<Vec<_>>>()?;
 
         let mut infeasible_left_out = 0;
-        let mut set = |names: &[String], key: &str| -> anyhow::Result<Vec<LayoutRef>> {
+        let mut set = |names: &[String], key: &str| -> anyhow::Result<(Vec<LayoutRef>, Vec<LayoutRef>)> {
             let mut out = Vec::new();
+            let mut named = Vec::new();
             for (si, sc) in scenarios.iter().enumerate() {
                 for layout in expand_layouts(sc, names, &at("tune", key))? {
-                    if sc.is_infeasible(&layout) {
+                    let r = LayoutRef { scenario: si, layout };
+                    if named.contains(&r) {
+                        continue;
+                    }
+                    named.push(r.clone());
+                    if sc.is_infeasible(&r.layout) {
                         infeasible_left_out += 1;
                         continue;
                     }
-                    let r = LayoutRef { scenario: si, layout };
-                    if !out.contains(&r) {
-                        out.push(r);
-                    }
+                    out.push(r);
                 }
             }
             if out.is_empty() {
@@ -632,11 +635,11 @@ impl TuneSpec {
                     at("tune", key)
                 );
             }
-            Ok(out)
+            Ok((out, named))
         };
-        let train = set(&t.train_layouts, "train_layouts")?;
-        let test = set(&t.test_layouts, "test_layouts")?;
-        if let Some(both) = train.iter().find(|r| test.contains(r)) {
+        let (train, train_named) = set(&t.train_layouts, "train_layouts")?;
+        let (test, test_named) = set(&t.test_layouts, "test_layouts")?;
+        if let Some(both) = train_named.iter().find(|r| test_named.contains(r)) {
             bail!(
                 "{}: layout {} of {} is also a training layout; training and test layouts must not overlap",
                 at("tune", "test_layouts"),

@@ -211,7 +211,7 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
         std::fs::write(&best_path, toml).with_context(|| format!("cannot write {}", best_path.display()))?;
         TuneOutcome::Done {
             message: format!(
-                "the defaults are the best setting found: no feasible trial of {} beats their {} on the training runs ({}; the best trial, {}: {}; on the test runs {} and {}); best.toml in {} keeps them",
+                "the defaults are the best setting found: no feasible trial of {} beats their {} on the training runs ({}; the best trial, {}: {}; on the test runs {} and {}); best.toml keeps them",
                 spec.trials,
                 o.column(),
                 fmt(defaults.train.objectives[0]),
@@ -219,7 +219,6 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
                 fmt(best.train.objectives[0]),
                 fmt(defaults.test.objectives[0]),
                 fmt(best.test.objectives[0]),
-                out.display()
             ),
         }
     } else {
@@ -280,7 +279,7 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
         } else {
             ""
         };
-        TuneOutcome::Done { message: format!("{head}{tail}; best.toml in {}", out.display()) }
+        TuneOutcome::Done { message: format!("{head}{tail}") }
     };
     let md = validation_md(spec, results, &front, &checked, &pairs, defaults_on_front, &outcome);
     std::fs::write(out.join("validation.md"), &md)
