@@ -4,7 +4,8 @@
 # munged, slurmctld and slurmd, submits the CI sweep through scripts/slurm/submit.sh as a
 # 3-task job array plus the merge job, waits for them, checks that the merged tables, series
 # and summary equal the unsharded CI sweep byte for byte (summary.json without its per-shard
-# section), and stops the daemons it started.
+# section), runs the CI tune (scenarios/ci/tune.toml) as two workers on one journal and checks
+# that they give the files one worker gives, and stops the daemons it started.
 #
 #   bash scripts/slurm/ci_cluster.sh [UNSHARDED_OUT]   (default results/ci, made by .ci/run)
 #
@@ -115,3 +116,23 @@ assert a == b, "summary.json differs from the unsharded sweep's"
 assert [s["shard"] for s in shards] == ["1/3", "2/3", "3/3"], shards
 PY
 echo "ci_cluster: merged tables, series and summary equal the unsharded CI sweep"
+
+# Two tune workers on one journal give what one worker gives.
+"$PWD/target/release/harness" tune scenarios/ci/tune.toml --out "$tmp/tune-one" --quiet --jobs 2 > /dev/null
+t0=$(date +%s)
+tune_job=$(TUNE="$PWD/scenarios/ci/tune.toml" OUT="$tmp/tune-two" HARNESS="$PWD/target/release/harness" \
+  sbatch --parsable --array=0-1 --cpus-per-task=1 --chdir="$tmp" scripts/slurm/tune.sbatch)
+echo "ci_cluster: submitted tune array $tune_job (2 workers)"
+for _ in $(seq 600); do
+  if [ -z "$(squeue -h -j "$tune_job" 2> /dev/null)" ]; then break; fi
+  sleep 1
+done
+[ -z "$(squeue -h -j "$tune_job" 2> /dev/null)" ] || { echo "ci_cluster: tune workers still queued after 10 min" >&2; exit 1; }
+echo "ci_cluster: tune workers done in $(( $(date +%s) - t0 )) s"
+for w in 0 1; do
+  grep -q "\"worker\":\"w$w\"" "$tmp/tune-two/journal.jsonl" || { cat "$tmp"/slurm-tune-*.out >&2; echo "ci_cluster: tune worker w$w claimed no trial" >&2; exit 1; }
+done
+for f in trials.csv pareto.csv best.toml validation.md validation.csv; do
+  cmp "$tmp/tune-one/$f" "$tmp/tune-two/$f" || { cat "$tmp"/slurm-tune-*.out >&2; echo "ci_cluster: tune $f of two workers differs from one worker's" >&2; exit 1; }
+done
+echo "ci_cluster: two tune workers on one journal give the files of one worker"

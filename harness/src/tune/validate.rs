@@ -374,14 +374,13 @@ fn validation_md(
     let constraints: Vec<&str> = spec.constraints.iter().map(|c| c.text.as_str()).collect();
     let _ = writeln!(
         s,
-        "Objectives: {}. Constraints on every training run: {}{}.\n",
+        "Objectives: {}. Constraints on every training run: {} (and every run completes: a trial with a failed run has no objective).\n",
         spec.objectives
             .iter()
             .map(|o| format!("{} {}", if o.maximize { "maximise" } else { "minimise" }, o.column()))
             .collect::<Vec<_>>()
             .join(", "),
         if constraints.is_empty() { "none".to_string() } else { constraints.join(", ") },
-        " (and every run completes: a trial with a failed run has no objective)"
     );
     let _ = writeln!(s, "## What should I set\n");
     match outcome {
@@ -438,9 +437,7 @@ fn validation_md(
                 }
             }
             let met = r.violations.iter().all(|v| *v == 0) && r.failed_runs == 0;
-            row.push(if spec.constraints.is_empty() && r.failed_runs == 0 {
-                "yes".into()
-            } else if met {
+            row.push(if met {
                 "yes".into()
             } else {
                 let broken: Vec<String> = spec
