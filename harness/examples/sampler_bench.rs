@@ -39,7 +39,11 @@ fn search(spec: &TuneSpec, n: usize, stop_at: Option<f64>) -> (Vec<f64>, f64, f6
         run_s += t.elapsed().as_secs_f64();
         for (k, (p, (outcomes, _))) in params.into_iter().zip(out).enumerate() {
             let r = summarise(spec, first + k, p, &runs, &outcomes);
-            values.push(if r.feasible { o.signed(r.objectives[0].unwrap_or(f64::INFINITY)) } else { f64::INFINITY });
+            values.push(if r.feasible {
+                o.signed(r.objectives[0].unwrap_or(f64::INFINITY))
+            } else {
+                f64::INFINITY
+            });
             done.push(r);
         }
         if let Some(target) = stop_at
@@ -66,7 +70,9 @@ fn main() -> anyhow::Result<()> {
         spec.batch_size,
         spec.startup_trials
     );
-    println!("| seed | random: best of {n} | TPE: trials to reach it | TPE best in those | ask per trial [ms] | run per trial [ms] | overhead |");
+    println!(
+        "| seed | random: best of {n} | TPE: trials to reach it | TPE best in those | ask per trial [ms] | run per trial [ms] | overhead |"
+    );
     println!("| ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
     let mut needed = Vec::new();
     let (mut ask_total, mut run_total, mut trials_total) = (0.0, 0.0, 0usize);

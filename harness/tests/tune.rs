@@ -96,14 +96,25 @@ fn same_seed_and_batch_give_the_same_trials_on_one_and_two_threads() {
     assert_eq!(trials.lines().count(), 8, "a header and seven trials:\n{trials}");
     // The start-up trials are the random sampler's; the model proposes the rest.
     let random = dir.join("random");
-    let file_r = cp7(&dir, "tune_random", r#""cp-opt""#, LAYOUTS, &tune_table("random", 7, r#""contacts == 0""#));
+    let file_r =
+        cp7(&dir, "tune_random", r#""cp-opt""#, LAYOUTS, &tune_table("random", 7, r#""contacts == 0""#));
     assert_eq!(tune(&file_r, &random, &[]).0, 0);
     let first = |t: &str| t.lines().take(4).map(String::from).collect::<Vec<_>>();
     assert_eq!(first(&trials), first(&read(&random, "trials.csv")));
-    assert_ne!(trials, read(&random, "trials.csv"), "TPE proposed the random sampler's trials after the start-up");
+    assert_ne!(
+        trials,
+        read(&random, "trials.csv"),
+        "TPE proposed the random sampler's trials after the start-up"
+    );
     let md = read(&a, "validation.md");
     assert!(md.contains("paired ratio") && md.contains("| defaults | test |"), "{md}");
-    for f in ["index.html", "figures/history.svg", "figures/front.svg", "figures/slice_compensation_gain.svg", "timing.csv"] {
+    for f in [
+        "index.html",
+        "figures/history.svg",
+        "figures/front.svg",
+        "figures/slice_compensation_gain.svg",
+        "timing.csv",
+    ] {
         assert!(a.join(f).is_file(), "{f} missing");
     }
 }
@@ -158,7 +169,15 @@ fn two_workers_on_one_journal_run_the_trials_one_worker_runs() {
     let shared = dir.join("shared");
     let spawn = |worker: &str| {
         Command::new(env!("CARGO_BIN_EXE_harness"))
-            .args(["tune", file.to_str().unwrap(), "--out", shared.to_str().unwrap(), "--quiet", "--jobs", "1"])
+            .args([
+                "tune",
+                file.to_str().unwrap(),
+                "--out",
+                shared.to_str().unwrap(),
+                "--quiet",
+                "--jobs",
+                "1",
+            ])
             .args(["--resume", "--worker", worker])
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -183,11 +202,18 @@ fn a_constraint_no_trial_meets_is_reported_not_a_best_setting() {
     let out = dir.join("out");
     let (code, stdout, stderr) = tune(&file, &out, &[]);
     assert_eq!(code, 1, "{stdout}{stderr}");
-    assert!(stderr.contains("no trial met the constraints") && stderr.contains("\"err_max_mm <= 0\" broken in 3 of 3 trials"), "{stderr}");
+    assert!(
+        stderr.contains("no trial met the constraints")
+            && stderr.contains("\"err_max_mm <= 0\" broken in 3 of 3 trials"),
+        "{stderr}"
+    );
     assert!(!out.join("best.toml").exists(), "best.toml written for an infeasible tune");
     let md = read(&out, "validation.md");
     assert!(md.contains("No setting to recommend"), "{md}");
-    assert!(read(&out, "trials.csv").lines().skip(1).all(|l| l.contains(",false,")), "a trial marked feasible");
+    assert!(
+        read(&out, "trials.csv").lines().skip(1).all(|l| l.contains(",false,")),
+        "a trial marked feasible"
+    );
 }
 
 #[test]
@@ -195,24 +221,78 @@ fn every_bad_input_is_one_line_naming_file_line_and_key() {
     let dir = scratch("tune", "bad");
     let good = tune_table("random", 3, r#""contacts == 0""#);
     let cases: Vec<(&str, String, &str)> = vec![
-        ("unknown parameter", good.replace("compensation_gain = {", "gain = {"), "[tune.space] gain: unknown parameter"),
+        (
+            "unknown parameter",
+            good.replace("compensation_gain = {", "gain = {"),
+            "[tune.space] gain: unknown parameter",
+        ),
         (
             "not read by the method",
             good.replace("compensation_gain = {", "kp_per_s = {"),
             "[tune.space] kp_per_s: cp-opt does not read it",
         ),
-        ("min above max", good.replace("min = 0.2, max = 2.0", "min = 2.0, max = 0.2"), "min 2 is not below max 0.2"),
-        ("log with min <= 0", good.replace("min = 0.05, max = 0.8", "min = 0.0, max = 0.8"), "log = true needs min > 0"),
-        ("out of the method's range", good.replace("min = 0.2, max = 2.0", "min = 0.2, max = 3.0"), "outside what cp-opt accepts"),
-        ("unknown metric", good.replace("\"err_max_after_start_mm\"", "\"err_worst\""), "[[tune.objectives]] #1 metric: unknown metric"),
-        ("unknown aggregate", good.replace("aggregate = \"p90\"", "aggregate = \"p95\""), "#1 aggregate: unknown aggregate \"p95\""),
-        ("bad constraint", good.replace("\"contacts == 0\"", "\"contacts about 0\""), "[tune] constraints: constraint \"contacts about 0\" does not parse"),
-        ("unknown constraint metric", good.replace("\"contacts == 0\"", "\"crashes == 0\""), "unknown metric \"crashes\""),
-        ("empty training set", good.replace("train_layouts = [\"rand#1..2\"]", "train_layouts = []"), "[tune] train_layouts: no layout to run"),
-        ("overlap", good.replace("test_layouts = [\"rand#3\"]", "test_layouts = [\"rand#2..3\"]"), "[tune] test_layouts: layout rand#2"),
+        (
+            "min above max",
+            good.replace("min = 0.2, max = 2.0", "min = 2.0, max = 0.2"),
+            "min 2 is not below max 0.2",
+        ),
+        (
+            "log with min <= 0",
+            good.replace("min = 0.05, max = 0.8", "min = 0.0, max = 0.8"),
+            "log = true needs min > 0",
+        ),
+        (
+            "out of the method's range",
+            good.replace("min = 0.2, max = 2.0", "min = 0.2, max = 3.0"),
+            "outside what cp-opt accepts",
+        ),
+        (
+            "unknown metric",
+            good.replace("\"err_max_after_start_mm\"", "\"err_worst\""),
+            "[[tune.objectives]] #1 metric: unknown metric",
+        ),
+        (
+            "unknown aggregate",
+            good.replace("aggregate = \"p90\"", "aggregate = \"p95\""),
+            "#1 aggregate: unknown aggregate \"p95\"",
+        ),
+        (
+            "bad constraint",
+            good.replace("\"contacts == 0\"", "\"contacts about 0\""),
+            "[tune] constraints: constraint \"contacts about 0\" does not parse",
+        ),
+        (
+            "unknown constraint metric",
+            good.replace("\"contacts == 0\"", "\"crashes == 0\""),
+            "unknown metric \"crashes\"",
+        ),
+        (
+            "empty training set",
+            good.replace("train_layouts = [\"rand#1..2\"]", "train_layouts = []"),
+            "[tune] train_layouts: no layout to run",
+        ),
+        (
+            "overlap",
+            good.replace("test_layouts = [\"rand#3\"]", "test_layouts = [\"rand#2..3\"]"),
+            "[tune] test_layouts: layout rand#2",
+        ),
         ("member out of the family", good.replace("rand#1..2", "rand#1..9"), "has 6 members"),
-        ("unknown sampler", good.replace("sampler = \"random\"", "sampler = \"bayes\""), "[tune] sampler: unknown sampler"),
+        (
+            "unknown sampler",
+            good.replace("sampler = \"random\"", "sampler = \"bayes\""),
+            "[tune] sampler: unknown sampler",
+        ),
         ("unknown key", good.replace("seed = 5", "seed = 5\nseeds = 3"), "unknown field `seeds`"),
+        (
+            "a bound of a whole-number key that is not whole",
+            good.replace("end_of_step_corrections = { min = 0,", "end_of_step_corrections = { min = 0.5,"),
+            "[tune.space] end_of_step_corrections: min 0.5 is not a whole number",
+        ),
+        (
+            "a choice of the wrong kind",
+            good.replace("choices = [true, false]", "choices = [true, 2]"),
+            "[tune.space] acceleration_adjustment: choice 2 is not true or false",
+        ),
     ];
     for (what, table, expected) in cases {
         let file = cp7(&dir, "bad", r#""cp-opt""#, LAYOUTS, &table);

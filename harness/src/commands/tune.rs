@@ -14,10 +14,9 @@ use crate::tune::{TuneArgs, TuneOutcome};
 /// Exit 2 for bad input, 1 when no trial is feasible or on Ctrl-C.
 pub fn tune(args: &TuneArgs) -> Result<String, Failure> {
     match crate::tune::tune(args).map_err(|e| (2, e))? {
-        TuneOutcome::Done { message } => Ok(format!(
-            "{message}; best.toml, validation.md and index.html in {}",
-            args.out.display()
-        )),
+        TuneOutcome::Done { message } => {
+            Ok(format!("{message}; best.toml, validation.md and index.html in {}", args.out.display()))
+        }
         TuneOutcome::LeftToOthers { message } => Ok(message),
         TuneOutcome::NoFeasible { message } => Err((
             1,

@@ -27,7 +27,9 @@ fn history<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(de)?;
     let o = &spec.objectives[0];
     let ys = results.iter().filter_map(|t| t.objectives[0]).chain(defaults);
+    // Headroom above the points for the legend.
     let yr = range(ys, 0.08);
+    let yr = yr.start..yr.end + 0.35 * (yr.end - yr.start);
     let n = results.len().max(2) as f64;
     let mut chart = ChartBuilder::on(root)
         .margin(12)
@@ -39,7 +41,14 @@ fn history<DB: DrawingBackend>(
         .y_label_area_size(64)
         .build_cartesian_2d(-0.5..n - 0.5, yr)
         .map_err(de)?;
-    chart.configure_mesh().max_light_lines(1).x_desc("trial").y_desc(o.column()).draw().map_err(de)?;
+    chart
+        .configure_mesh()
+        .max_light_lines(1)
+        .x_desc("trial")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_desc(o.column())
+        .draw()
+        .map_err(de)?;
     let c = colour(0);
     let feasible: Vec<(f64, f64)> = results
         .iter()
@@ -230,7 +239,10 @@ fn slice<DB: DrawingBackend>(
         .caption(format!("{} against {}", o.column(), p.key), ("sans-serif", 16))
         .x_label_area_size(36)
         .y_label_area_size(64)
-        .build_cartesian_2d(xr, range(pts.iter().map(|p| p.1), 0.08))
+        .build_cartesian_2d(xr, {
+            let r = range(pts.iter().map(|p| p.1), 0.08);
+            r.start..r.end + 0.35 * (r.end - r.start)
+        })
         .map_err(de)?;
     chart.configure_mesh().max_light_lines(1).x_desc(xdesc).y_desc(o.column()).draw().map_err(de)?;
     let c = colour(0);

@@ -101,6 +101,30 @@ pub fn tune(args: &TuneArgs) -> anyhow::Result<TuneOutcome> {
         eprintln!("harness: warning: {w}");
     }
     let journal = Journal::open(&args.out, &spec, args.resume)?;
+    let (claimed, finished) = journal.locked(&spec, |state, _, _| {
+        Ok((state.claims.keys().next_back().map_or(0, |k| k + 1), state.results.len()))
+    })?;
+    if claimed > spec.trials {
+        anyhow::bail!(
+            "{} holds {claimed} trials; {} trials would leave some out (give --trials {claimed} or more, or another --out)",
+            args.out.join("journal.jsonl").display(),
+            spec.trials
+        );
+    }
+    if args.resume && args.progress {
+        if claimed == 0 {
+            eprintln!(
+                "harness: no trials in {} yet: starting afresh",
+                args.out.join("journal.jsonl").display()
+            );
+        } else {
+            eprintln!(
+                "harness: resuming: {finished} of {} trials finished in the journal, {} to run",
+                spec.trials,
+                spec.trials - finished
+            );
+        }
+    }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.jobs.max(1)).build()?;
     let train = evaluate::runs_of(&spec, &spec.train);
     let stop = Arc::new(AtomicBool::new(false));

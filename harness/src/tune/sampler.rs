@@ -35,7 +35,7 @@ pub fn grid_values(p: &Param, n: usize) -> Vec<TunableValue> {
             if *integer {
                 let mut v: Vec<i64> = (0..n).map(|k| at(k).round() as i64).collect();
                 v.dedup();
-                v.into_iter().map(TunableValue::Integer).collect()
+                v.into_iter().map(|k| whole(p, k as f64)).collect()
             } else {
                 (0..n).map(|k| TunableValue::Real(at(k).clamp(*min, *max))).collect()
             }
@@ -86,14 +86,21 @@ fn internal_range(p: &Param) -> (f64, f64) {
     }
 }
 
+/// A whole number as a value of `p`'s kind (a real for `integer = true` on a real key).
+fn whole(p: &Param, k: f64) -> TunableValue {
+    if p.kind == planner::methods::TunableKind::Real {
+        TunableValue::Real(k)
+    } else {
+        TunableValue::Integer(k as i64)
+    }
+}
+
 fn from_internal(p: &Param, x: f64) -> TunableValue {
     match &p.domain {
         Domain::Range { min, max, log: true, integer: false } => {
             TunableValue::Real(x.exp().clamp(*min, *max))
         }
-        Domain::Range { min, max, integer: true, .. } => {
-            TunableValue::Integer(x.floor().clamp(*min, *max) as i64)
-        }
+        Domain::Range { min, max, integer: true, .. } => whole(p, x.floor().clamp(*min, *max)),
         Domain::Range { min, max, .. } => TunableValue::Real(x.clamp(*min, *max)),
         Domain::Choices(c) => c[(x.floor().max(0.0) as usize).min(c.len() - 1)].clone(),
     }

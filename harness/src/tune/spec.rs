@@ -138,7 +138,12 @@ impl Param {
             Domain::Range { min, max, log, integer } => {
                 if *integer {
                     let span = max - min + 1.0;
-                    TunableValue::Integer((min + (u * span).floor()).min(*max) as i64)
+                    let k = (min + (u * span).floor()).min(*max);
+                    if self.kind == TunableKind::Real {
+                        TunableValue::Real(k)
+                    } else {
+                        TunableValue::Integer(k as i64)
+                    }
                 } else if *log {
                     TunableValue::Real((min.ln() + u * (max.ln() - min.ln())).exp().clamp(*min, *max))
                 } else {
@@ -513,8 +518,7 @@ impl TuneSpec {
                     let values = choices
                         .iter()
                         .map(|c| {
-                            value_of(kind, c)
-                                .ok_or_else(|| anyhow!("{where_}: choice {c} is not a {kind:?} value"))
+                            value_of(kind, c).ok_or_else(|| anyhow!("{where_}: choice {c} is not {kind}"))
                         })
                         .collect::<anyhow::Result<Vec<_>>>()?;
                     Domain::Choices(values)
@@ -526,9 +530,17 @@ impl TuneSpec {
                     if matches!(kind, TunableKind::Bool | TunableKind::Choice(_)) {
                         bail!("{where_}: takes {kind:?} values; give choices = [...], not a range");
                     }
+                    // Whole numbers only: always for integer keys, on request for real ones
+                    // (`lookahead_s` in whole seconds, say).
                     let integer = p.integer || kind == TunableKind::Integer;
-                    if p.integer && kind == TunableKind::Real {
-                        bail!("{where_}: integer = true on a real-valued tunable");
+                    if integer {
+                        for (name, v) in [("min", min), ("max", max)] {
+                            if v.fract() != 0.0 {
+                                bail!(
+                                    "{where_}: {name} {v} is not a whole number (the values are whole numbers)"
+                                );
+                            }
+                        }
                     }
                     if !(min < max) {
                         bail!("{where_}: min {min} is not below max {max}");
@@ -546,10 +558,7 @@ impl TuneSpec {
             let param = Param { key: key.clone(), kind, domain };
             // Every end of the range (every choice) must be a setting the method accepts.
             let ends: Vec<TunableValue> = match &param.domain {
-                Domain::Range { min, max, integer: true, .. } => {
-                    vec![TunableValue::Integer(*min as i64), TunableValue::Integer(*max as i64)]
-                }
-                Domain::Range { min, max, .. } => vec![TunableValue::Real(*min), TunableValue::Real(*max)],
+                Domain::Range { .. } => vec![param.at(0.0), param.at(1.0 - 1e-12)],
                 Domain::Choices(c) => c.clone(),
             };
             for v in ends {

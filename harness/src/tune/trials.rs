@@ -144,24 +144,6 @@ pub fn pareto_front<'a>(spec: &TuneSpec, trials: &'a [TrialResult]) -> Vec<&'a T
     feasible.iter().copied().filter(|t| !feasible.iter().any(|o| dominates(spec, o, t))).collect()
 }
 
-/// Whether objective values `v` (of the defaults, say) are dominated by a feasible trial.
-pub fn dominated_by_any(spec: &TuneSpec, v: &[Option<f64>], trials: &[TrialResult]) -> bool {
-    let probe = TrialResult {
-        trial: usize::MAX,
-        params: Vec::new(),
-        objectives: v.to_vec(),
-        violations: Vec::new(),
-        runs: 0,
-        failed_runs: 0,
-        note: None,
-        feasible: true,
-        run_time_s: 0.0,
-        overhead_s: 0.0,
-        worker: String::new(),
-    };
-    trials.iter().filter(|t| t.feasible).any(|t| dominates(spec, t, &probe))
-}
-
 /// The front ordered by the first objective (best first; ties by index): its head is the
 /// setting `best.toml` proposes.
 pub fn ranked_front<'a>(spec: &TuneSpec, trials: &'a [TrialResult]) -> Vec<&'a TrialResult> {

@@ -14,7 +14,7 @@ use serde_json::json;
 use super::TuneOutcome;
 use super::evaluate::{RunOutcome, TuneRun, evaluate, runs_of, summarise};
 use super::spec::TuneSpec;
-use super::trials::{self, TrialResult, dominated_by_any, ranked_front};
+use super::trials::{self, TrialResult, ranked_front};
 use crate::report::stats::{bootstrap_median_interval, quantile};
 use crate::scenario::fnv1a;
 
@@ -95,9 +95,49 @@ fn defaults_win(spec: &TuneSpec, defaults: &Checked, best: &Checked) -> bool {
     let o = &spec.objectives[0];
     defaults.train.feasible
         && match (defaults.train.objectives[0], best.train.objectives[0]) {
-            (Some(d), Some(b)) => o.signed(d) <= o.signed(b),
+            (Some(d), Some(b)) => o.signed(b) >= o.signed(d) - NO_EFFECT,
             _ => false,
         }
+}
+
+/// How much better than the defaults a trial must be, in the metric's unit, to count as better
+/// (the sweep's "no effect" tolerance, `crate::report::tunables::NO_EFFECT_MM`): trials that
+/// differ from the defaults by rounding are not a recommendation.
+pub const NO_EFFECT: f64 = crate::report::tunables::NO_EFFECT_MM;
+
+/// Whether a feasible trial beats `d` beyond the tolerance: no objective worse by more than
+/// [`NO_EFFECT`], one better by more.
+fn beaten(spec: &TuneSpec, d: &TrialResult, results: &[TrialResult]) -> bool {
+    results.iter().filter(|t| t.feasible).any(|t| {
+        let mut better = false;
+        for (k, o) in spec.objectives.iter().enumerate() {
+            let (Some(x), Some(y)) = (t.objectives[k], d.objectives[k]) else { return false };
+            let (x, y) = (o.signed(x), o.signed(y));
+            if x > y + NO_EFFECT {
+                return false;
+            }
+            better |= x < y - NO_EFFECT;
+        }
+        better
+    })
+}
+
+/// Whether two trials' objectives agree within [`NO_EFFECT`] (the same point of the front).
+fn same_point(a: &TrialResult, b: &TrialResult) -> bool {
+    a.objectives.iter().zip(&b.objectives).all(|(x, y)| match (x, y) {
+        (Some(x), Some(y)) => (x - y).abs() <= NO_EFFECT,
+        _ => false,
+    })
+}
+
+/// Every objective of `c` against the defaults' on the `set` runs (`p90_x 1.2 (defaults 1.3)`).
+fn objectives_against(spec: &TuneSpec, c: &TrialResult, d: &TrialResult) -> String {
+    spec.objectives
+        .iter()
+        .enumerate()
+        .map(|(k, o)| format!("{} {} (defaults {})", o.column(), fmt(c.objectives[k]), fmt(d.objectives[k])))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Why no trial is feasible, constraint by constraint.
@@ -141,7 +181,13 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
 
     let train_runs = runs_of(spec, &spec.train);
     let test_runs = runs_of(spec, &spec.test);
-    let picked: Vec<&TrialResult> = front.iter().copied().take(MAX_VALIDATED).collect();
+    // Front points that agree within the tolerance are one point: the first (best) stands for them.
+    let mut picked: Vec<&TrialResult> = Vec::new();
+    for t in &front {
+        if picked.len() < MAX_VALIDATED && !picked.iter().any(|p| same_point(p, t)) {
+            picked.push(t);
+        }
+    }
     let mut configs: Vec<Option<Vec<TunableValue>>> = vec![None];
     configs.extend(picked.iter().map(|t| Some(t.params.clone())));
     let on_test = evaluate(spec, &test_runs, &configs);
@@ -170,8 +216,7 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
     let seed = fnv1a(format!("{}/validation", spec.seed).as_bytes());
     let pairs: Vec<Option<Paired>> =
         checked.iter().skip(1).map(|c| paired(&defaults.test_runs, &c.test_runs, k0, seed)).collect();
-    let defaults_on_front =
-        defaults.train.feasible && !dominated_by_any(spec, &defaults.train.objectives, results);
+    let defaults_on_front = defaults.train.feasible && !beaten(spec, &defaults.train, results);
 
     let outcome = if front.is_empty() {
         if best_path.exists() {
@@ -254,24 +299,29 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
             }
         }
         std::fs::write(&best_path, toml).with_context(|| format!("cannot write {}", best_path.display()))?;
+        let same = |p: &Paired| {
+            if p.pairs > 1 && p.interval.0 == p.interval.1 {
+                "; every pair gives the same ratio: the test layouts do not tell the settings apart"
+            } else {
+                ""
+            }
+        };
         let head = match pairs.first() {
             Some(Some(p)) => format!(
-                "{}: {} on the test layouts {} against the defaults' {} (paired ratio {:.3}, 95% interval [{:.3}, {:.3}], {} runs)",
+                "{}: on the held-out test runs {}; paired ratio of {} to the defaults {:.3}, 95% interval [{:.3}, {:.3}] over {} runs{}",
                 best.label,
-                o.column(),
-                fmt(best.test.objectives[0]),
-                fmt(defaults.test.objectives[0]),
+                objectives_against(spec, &best.test, &defaults.test),
+                o.metric,
                 p.median_ratio,
                 p.interval.0,
                 p.interval.1,
-                p.pairs
+                p.pairs,
+                same(p)
             ),
             _ => format!(
-                "{}: {} on the test layouts {} against the defaults' {}",
+                "{}: on the held-out test runs {}",
                 best.label,
-                o.column(),
-                fmt(best.test.objectives[0]),
-                fmt(defaults.test.objectives[0])
+                objectives_against(spec, &best.test, &defaults.test)
             ),
         };
         let tail = if defaults_on_front {
@@ -433,7 +483,7 @@ fn validation_md(
                         row.push(if v.is_empty() { "-".into() } else { format!("{:.3}", quantile(&v, 0.5)) });
                         row.push(if v.is_empty() { "-".into() } else { format!("{:.3}", quantile(&v, 0.9)) });
                     }
-                    None => row.extend(["".to_string(), "".to_string()]),
+                    None => row.extend(["-".to_string(), "-".to_string()]),
                 }
             }
             let met = r.violations.iter().all(|v| *v == 0) && r.failed_runs == 0;
@@ -465,6 +515,10 @@ fn validation_md(
             let _ = writeln!(s, "| {} |", row.join(" | "));
         }
     }
+    let _ = writeln!(
+        s,
+        "\nOn the training runs the tuner keeps each trial's aggregates only (the medians and 90th percentiles per run are for the test runs, in validation.csv)."
+    );
     let _ = writeln!(
         s,
         "\nThe paired ratio is the median over the test runs of the setting's value over the defaults' on the same run (below 1 the setting has the smaller value), with a 95% percentile-bootstrap interval. Trials on the front: {}; every trial in trials.csv, every test run in validation.csv.",

@@ -20,6 +20,18 @@ pub enum TunableKind {
     Choice(&'static [&'static str]),
 }
 
+impl fmt::Display for TunableKind {
+    /// What a value of this kind is, for messages (`a whole number >= 0`).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TunableKind::Real => f.write_str("a number"),
+            TunableKind::Integer => f.write_str("a whole number >= 0"),
+            TunableKind::Bool => f.write_str("true or false"),
+            TunableKind::Choice(names) => write!(f, "one of {}", names.join(", ")),
+        }
+    }
+}
+
 /// One tunable's value.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TunableValue {
@@ -104,7 +116,10 @@ impl MethodSettings {
     /// unknown `via` name, a negative count).
     pub fn set(&mut self, key: &str, value: &TunableValue) -> Result<(), String> {
         use TunableValue::{Bool, Choice, Integer, Real};
-        let wrong = || format!("{key} cannot take {value} ({:?} expected)", kind_of(key));
+        let wrong = || match kind_of(key) {
+            Some(kind) => format!("{key} cannot take {value}: {kind} expected"),
+            None => format!("{key} is not a tunable"),
+        };
         match (key, value) {
             ("control_tick_s", Real(v)) => self.control_tick_s = *v,
             ("compensation_gain", Real(v)) => self.compensation_gain = *v,
