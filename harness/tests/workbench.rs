@@ -79,3 +79,40 @@ fn run_names_the_layouts_on_a_wrong_name_and_says_which_list_values_it_took() {
     assert_eq!(summary["run"]["tunables"]["control_tick_s"], 0.01, "{summary}");
     assert!(summary["run"]["tunables"]["diffik_kp_per_s"].is_number(), "{summary}");
 }
+
+/// Before: `harness layouts` classified generated layouts only, and said nothing of the start
+/// configuration (a box in the way silently moved the start's elbow away from it).
+#[test]
+fn layouts_classifies_fixed_layouts_and_prints_the_start() {
+    let dir = scratch("workbench", "layouts");
+    let frame = r#"[layouts.none]
+[[layouts.frame.frames]]
+name = "frame"
+centre_m = [0.5143383078907675, -0.021016250986559043, 0.46173579846871854]
+rpy_rad = [-0.2701000872578433, 1.2999730462836883, -2.90696311293128]
+outer_width_m = 0.6
+outer_height_m = 0.5
+bar_thickness_m = 0.06
+depth_m = 0.08"#;
+    let file = cp7(&dir, "fixed", "\"cp-opt\"", frame, "");
+    let (code, stdout, stderr) = harness(&["layouts", file.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let fixed = v["fixed"].as_array().unwrap();
+    let by =
+        |name: &str| fixed.iter().find(|l| l["name"] == name).unwrap_or_else(|| panic!("{name} in {stdout}"));
+    assert_eq!(by("none")["classification"]["class"], "free");
+    let f = by("frame");
+    assert_eq!(f["classification"]["class"], "blocking", "{f}");
+    let t = f["classification"]["first_blocked_s"].as_f64().unwrap();
+    assert!(t > 0.0, "{f}");
+    let at = f["first_blocked_at"].as_str().unwrap();
+    assert!(at.contains("segment") && at.contains(&format!("t = {t:.3} s")), "{at}");
+    for l in fixed {
+        let start = &l["start"];
+        assert!(start["psi_rad"].as_f64().is_some() && start["branch"].as_str().is_some(), "{l}");
+        assert_eq!(start["q_rad"].as_array().unwrap().len(), 7);
+        assert!(start["q_rad"].as_array().unwrap().contains(&start["psi_rad"]), "psi is a joint value: {l}");
+        assert_eq!(start["redundancy_joint"], "cp7_joint4");
+    }
+}

@@ -1,11 +1,33 @@
-//! `harness layouts SCENARIO`: every layout of a scenario, generated ones with their class,
-//! without running anything.
+//! `harness layouts SCENARIO`: every layout of a scenario, fixed and generated, each with its
+//! class (free, blocking from where, infeasible and why) and the start configuration the
+//! methods would take (its psi and branch), without running anything.
 
 use std::path::Path;
 
 use serde_json::{Value, json};
 
 use crate::scenario::Scenario;
+use crate::scenario::classify::{Class, classify};
+
+/// The start configuration every method takes on `task` (`planner::methods::initial_configuration`:
+/// per branch, IK at the teaching points clear of the obstacles with psi chained from the psi
+/// farthest from the limits at P1; the branch with the largest limit margin wins): its psi,
+/// branch and joint values, or why there is none.
+fn start_of(
+    sc: &Scenario,
+    task: &planner::methods::Task<'_>,
+    settings: &planner::methods::MethodSettings,
+) -> Value {
+    match planner::methods::initial_configuration(task, settings) {
+        Ok(start) => json!({
+            "psi_rad": start.q[sc.model.redundancy_joint()],
+            "redundancy_joint": sc.model.joints()[sc.model.redundancy_joint()].name,
+            "branch": start.branch.to_string(),
+            "q_rad": start.q.iter().copied().collect::<Vec<f64>>(),
+        }),
+        Err(e) => json!({ "error": e.to_string() }),
+    }
+}
 
 /// The layouts of the scenario at `path`: fixed ones, and per family its class counts and
 /// every member with its class (and reason) and its obstacles as drawn.
@@ -14,12 +36,29 @@ use crate::scenario::Scenario;
 /// A scenario that does not load.
 pub fn layouts(path: &Path) -> anyhow::Result<Value> {
     let sc = Scenario::load(path)?;
+    let settings = sc.method_settings_axis().first().map(|(_, s)| *s).unwrap_or_default();
     let fixed: Vec<Value> = sc
         .layouts
         .keys()
         .filter(|l| sc.family_of(l).is_none())
-        .map(|l| json!({ "name": l, "obstacles": sc.layout_specs.get(l) }))
-        .collect();
+        .map(|l| {
+            let task = sc.task(l)?;
+            let class = classify(&task, &settings);
+            let blocked_at = match &class {
+                Class::Blocking { first_blocked_s } => {
+                    Some(task.path.place(*first_blocked_s, task.teaching_points))
+                }
+                _ => None,
+            };
+            Ok(json!({
+                "name": l,
+                "classification": class,
+                "first_blocked_at": blocked_at,
+                "start": start_of(&sc, &task, &settings),
+                "obstacles": sc.layout_specs.get(l),
+            }))
+        })
+        .collect::<anyhow::Result<_>>()?;
     let families: Vec<Value> = sc
         .families
         .iter()
@@ -36,6 +75,7 @@ pub fn layouts(path: &Path) -> anyhow::Result<Value> {
                 "members": members.iter().map(|m| json!({
                     "name": m,
                     "classification": sc.classes.get(m),
+                    "start": sc.task(m).ok().map(|task| start_of(&sc, &task, &settings)),
                     "obstacles": sc.layout_specs.get(m),
                 })).collect::<Vec<_>>(),
             })
