@@ -120,6 +120,11 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "results/run")]
         out: PathBuf,
+        /// A tunable on top of the scenario's `[method]`, `KEY=VALUE` (repeatable:
+        /// `--set compensation_gain=0.5 --set end_of_step_corrections=0`); the summary's
+        /// `run.tunables` lists every value used.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Expand every scenario of a folder (or one file) into its runs, run them in parallel,
     /// and write runs.csv, table5.csv, table5.md, series/ and summary.json.
@@ -352,7 +357,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 .transpose()?;
             commands::ik::ik(&model, &pose, psi, all, branch).map(Output::Json).map_err(|e| (1, e))
         }
-        Command::Run { scenario, method, layout, step_period, via, mode, drive, out } => {
+        Command::Run { scenario, method, layout, step_period, via, mode, drive, out, set } => {
             commands::run::run(&commands::run::RunArgs {
                 scenario: &scenario,
                 method,
@@ -362,6 +367,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 mode: &mode,
                 drive: drive.as_deref(),
                 out: &out,
+                set: &set,
             })
             .map(Output::Json)
         }

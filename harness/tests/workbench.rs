@@ -116,3 +116,46 @@ depth_m = 0.08"#;
         assert_eq!(start["redundancy_joint"], "cp7_joint4");
     }
 }
+
+/// Before: a tunable could only be changed by editing the scenario file.
+#[test]
+fn run_set_changes_a_tunable_and_refuses_what_the_method_does_not_read() {
+    let dir = scratch("workbench", "set");
+    let file = cp7_all_methods(&dir, "");
+    let out = dir.join("out");
+    let run = |sets: &[&str]| {
+        let mut args = vec![
+            "run",
+            file.to_str().unwrap(),
+            "--method",
+            "cp-opt",
+            "--layout",
+            "none",
+            "--mode",
+            "kinematic",
+        ];
+        args.extend(["--out", out.to_str().unwrap()]);
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        harness(&args)
+    };
+    let (code, stdout, stderr) = run(&["end_of_step_corrections=0", "compensation_gain=0.5"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["run"]["tunables"]["end_of_step_corrections"], 0, "{stdout}");
+    assert_eq!(v["run"]["tunables"]["compensation_gain"], 0.5, "{stdout}");
+    let plain: serde_json::Value = serde_json::from_str(&run(&[]).1).unwrap();
+    assert_ne!(plain["metrics"]["err_max_mm"], v["metrics"]["err_max_mm"], "the settings changed the run");
+    for (set, expected) in [
+        ("kp_per_s=3", "--set kp_per_s: cp-opt does not read it"),
+        ("gain=3", "--set gain: unknown tunable"),
+        ("compensation_gain=3", "--set compensation_gain: must be in [0, 2], got 3"),
+        ("end_of_step_corrections=two", "--set end_of_step_corrections: \"two\" is not a whole number >= 0"),
+        ("compensation_gain", "is not KEY=VALUE"),
+    ] {
+        let (code, _, stderr) = run(&[set]);
+        assert_eq!(code, 2, "{set}: {stderr}");
+        assert!(stderr.contains(expected), "{set}: expected {expected:?} in {stderr}");
+    }
+}

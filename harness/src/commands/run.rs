@@ -37,6 +37,34 @@ pub fn parse_drive(drive: &str) -> anyhow::Result<sim::DriveKind> {
     }
 }
 
+/// Applies one `--set KEY=VALUE` to `settings`.
+///
+/// # Errors
+/// Not `KEY=VALUE`, an unknown key, one `method` does not read, a value of the wrong kind.
+pub fn apply_set(
+    method: MethodKind,
+    settings: &mut planner::methods::MethodSettings,
+    kv: &str,
+) -> anyhow::Result<()> {
+    use planner::methods::tunable::{TUNABLES, kind_of};
+    let (key, value) = kv.split_once('=').ok_or_else(|| anyhow!("--set {kv:?} is not KEY=VALUE"))?;
+    let key = key.trim();
+    let Some(kind) = kind_of(key) else {
+        return Err(anyhow!(
+            "--set {key}: unknown tunable; the tunables are {}",
+            TUNABLES.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
+        ));
+    };
+    if !method.reads(key) {
+        return Err(anyhow!(
+            "--set {key}: {method} does not read it (its tunables: {})",
+            method.tunables().join(", ")
+        ));
+    }
+    let v = planner::methods::TunableValue::parse(kind, value).map_err(|e| anyhow!("--set {key}: {e}"))?;
+    settings.set(key, &v).map_err(|e| anyhow!("--set {key}: {e}"))
+}
+
 /// What `harness run` runs: one (method, layout, step period, plant) of a scenario.
 #[derive(Clone, Debug)]
 pub struct RunArgs<'a> {
@@ -56,6 +84,8 @@ pub struct RunArgs<'a> {
     pub drive: Option<&'a str>,
     /// Output folder.
     pub out: &'a Path,
+    /// `KEY=VALUE` tunables set on top of the scenario's `[method]` (`--set`).
+    pub set: &'a [String],
 }
 
 /// Runs one (method, layout, step period) of a scenario and writes it to `out`.
@@ -64,7 +94,7 @@ pub struct RunArgs<'a> {
 /// # Errors
 /// `(exit code, error)`.
 pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
-    let RunArgs { scenario: scenario_path, method, layout, step_period, via, mode, drive, out } = *args;
+    let RunArgs { scenario: scenario_path, method, layout, step_period, via, mode, drive, out, set } = *args;
     let input = |e: anyhow::Error| (2u8, e);
     let scenario = Scenario::load(scenario_path).map_err(input)?;
     for w in &scenario.warnings {
@@ -94,7 +124,14 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
     if let Some(v) = via {
         settings.via = v;
     }
-    settings.validate().map_err(|(k, r)| input(anyhow!("--{k}: {r}")))?;
+    for kv in set {
+        apply_set(method, &mut settings, kv).map_err(input)?;
+    }
+    settings.validate().map_err(|(k, r)| {
+        let flag =
+            if set.iter().any(|kv| kv.split('=').next().map(str::trim) == Some(k)) { "--set " } else { "--" };
+        input(anyhow!("{flag}{k}: {r}"))
+    })?;
     let (_, mut sim) = sim_axis.into_iter().next().expect("at least one combination");
     if let Some(d) = drive {
         sim.drive = parse_drive(d).map_err(input)?;

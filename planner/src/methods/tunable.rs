@@ -59,6 +59,34 @@ impl fmt::Display for TunableValue {
     }
 }
 
+impl TunableValue {
+    /// Reads `text` as a value of `kind` (`0.5`, `3`, `true`, `rest`).
+    ///
+    /// # Errors
+    /// Text that is not such a value, in words.
+    pub fn parse(kind: TunableKind, text: &str) -> Result<Self, String> {
+        let t = text.trim();
+        let bad = || format!("{t:?} is not {kind}");
+        match kind {
+            TunableKind::Real => {
+                t.parse::<f64>().ok().filter(|v| v.is_finite()).map(TunableValue::Real).ok_or_else(bad)
+            }
+            TunableKind::Integer => {
+                t.parse::<u32>().map(|v| TunableValue::Integer(i64::from(v))).map_err(|_| bad())
+            }
+            TunableKind::Bool => t.parse::<bool>().map(TunableValue::Bool).map_err(|_| bad()),
+            TunableKind::Choice(names) => {
+                let t = t.trim_matches('"');
+                names
+                    .iter()
+                    .find(|n| **n == t)
+                    .map(|n| TunableValue::Choice((*n).to_string()))
+                    .ok_or_else(bad)
+            }
+        }
+    }
+}
+
 /// Every tunable key (the step period excluded: it is a sweep axis of its own) and its kind.
 pub const TUNABLES: [(&str, TunableKind); 16] = [
     ("control_tick_s", TunableKind::Real),
@@ -173,6 +201,13 @@ mod tests {
         assert!(s.set("no_such_key", &TunableValue::Real(1.0)).is_err());
         assert!(s.set("via", &TunableValue::Choice("sideways".into())).is_err());
         assert_eq!(TunableValue::Real(2.0).to_string(), "2.0");
+        assert_eq!(TunableValue::parse(TunableKind::Integer, "3"), Ok(TunableValue::Integer(3)));
+        assert!(TunableValue::parse(TunableKind::Integer, "-1").is_err());
+        assert_eq!(
+            TunableValue::parse(TunableKind::Choice(&["rest", "path"]), "path"),
+            Ok(TunableValue::Choice("path".into()))
+        );
+        assert!(TunableValue::parse(TunableKind::Real, "fast").unwrap_err().contains("a number"));
         assert_eq!(TunableValue::Real(0.1).to_string(), "0.1");
     }
 
