@@ -46,18 +46,23 @@ pub struct Paired {
     pub median_ratio: f64,
     /// 95% percentile-bootstrap interval of that median.
     pub interval: (f64, f64),
+    /// Pairs where the setting's value is smaller by more than [`NO_EFFECT`].
+    pub smaller: usize,
+    /// Pairs where it is larger by more than [`NO_EFFECT`].
+    pub larger: usize,
 }
 
 /// Setting `c` against the defaults `d` on the metric in column `k`.
 pub fn paired(d: &[RunOutcome], c: &[RunOutcome], k: usize, seed: u64) -> Option<Paired> {
-    let ratios: Vec<f64> = d
+    let both: Vec<(f64, f64)> = d
         .iter()
         .zip(c)
         .filter_map(|(a, b)| match (a.values[k], b.values[k]) {
-            (Some(x), Some(y)) if x.abs() > 1e-12 && x.is_finite() && y.is_finite() => Some(y / x),
+            (Some(x), Some(y)) if x.abs() > 1e-12 && x.is_finite() && y.is_finite() => Some((x, y)),
             _ => None,
         })
         .collect();
+    let ratios: Vec<f64> = both.iter().map(|(x, y)| y / x).collect();
     if ratios.is_empty() {
         return None;
     }
@@ -67,6 +72,8 @@ pub fn paired(d: &[RunOutcome], c: &[RunOutcome], k: usize, seed: u64) -> Option
         pairs: ratios.len(),
         median_ratio: quantile(&sorted, 0.5),
         interval: bootstrap_median_interval(&ratios, seed),
+        smaller: both.iter().filter(|(x, y)| *y < x - NO_EFFECT).count(),
+        larger: both.iter().filter(|(x, y)| *y > x + NO_EFFECT).count(),
     })
 }
 
@@ -287,8 +294,8 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
         if let Some(Some(p)) = pairs.first() {
             let _ = writeln!(
                 toml,
-                "# Paired on the test runs, {} / defaults: median {:.3}, 95% bootstrap interval [{:.3}, {:.3}] over {} runs.",
-                o.metric, p.median_ratio, p.interval.0, p.interval.1, p.pairs
+                "# Paired on the test runs, {} / defaults: median {:.3}, 95% bootstrap interval [{:.3}, {:.3}] over {} runs ({} smaller, {} larger by more than {}).",
+                o.metric, p.median_ratio, p.interval.0, p.interval.1, p.pairs, p.smaller, p.larger, NO_EFFECT
             );
         }
         toml.push_str(&method_block(spec, best.params.as_deref().unwrap_or_default()));
@@ -308,7 +315,7 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
         };
         let head = match pairs.first() {
             Some(Some(p)) => format!(
-                "{}: on the held-out test runs {}; paired ratio of {} to the defaults {:.3}, 95% interval [{:.3}, {:.3}] over {} runs{}",
+                "{}: on the held-out test runs {}; paired ratio of {} to the defaults {:.3}, 95% interval [{:.3}, {:.3}] over {} runs ({} smaller, {} larger by more than {} in its unit){}",
                 best.label,
                 objectives_against(spec, &best.test, &defaults.test),
                 o.metric,
@@ -316,6 +323,9 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
                 p.interval.0,
                 p.interval.1,
                 p.pairs,
+                p.smaller,
+                p.larger,
+                NO_EFFECT,
                 same(p)
             ),
             _ => format!(
