@@ -45,6 +45,10 @@ enum Command {
         /// --rotation ... --psi ...`), for `harness ik --robot R $(harness fk ... --ik-args)`.
         #[arg(long)]
         ik_args: bool,
+        /// Also print the arm as the obstacle checks see it (`links`): every joint's centre and
+        /// axis and every link segment (capsule axis) in the base frame, with the link radius.
+        #[arg(long)]
+        links: bool,
     },
     /// Closed-form inverse kinematics with the redundancy parameter psi, as JSON.
     Ik {
@@ -341,12 +345,17 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             }
             Ok(Output::Json(description))
         }
-        Command::Fk { robot, q, ik_args } => {
+        Command::Fk { robot, q, ik_args, links } => {
             let model = commands::load_robot(&robot).map_err(input)?;
             if ik_args {
                 commands::fk::ik_args(&model, &q).map(Output::Text).map_err(input)
             } else {
-                commands::fk::fk(&model, &q).map(Output::Json).map_err(input)
+                let mut out = commands::fk::fk(&model, &q).map_err(input)?;
+                if links {
+                    let q = planner::JointVector::from_iterator(q.iter().copied());
+                    out["links"] = commands::fk::links(&model, &q);
+                }
+                Ok(Output::Json(out))
             }
         }
         Command::Ik { robot, position, rotation, psi, all, branch } => {

@@ -159,3 +159,34 @@ fn run_set_changes_a_tunable_and_refuses_what_the_method_does_not_read() {
         assert!(stderr.contains(expected), "{set}: expected {expected:?} in {stderr}");
     }
 }
+
+/// Before: no command printed where the links are; placing a box took hand-written FK.
+#[test]
+fn fk_links_prints_the_capsules_the_obstacle_checks_use() {
+    let urdf = common::repo().join("scenarios/robots/kuka_iiwa.urdf");
+    let (code, stdout, stderr) =
+        harness(&["fk", "--robot", urdf.to_str().unwrap(), "--q", "0.1,0.5,0,-1.2,0,0.8,0", "--links"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let links = &v["links"];
+    assert!(links["link_radius_m"].as_f64().unwrap() > 0.0);
+    let point = |p: &serde_json::Value| -> Vec<f64> {
+        p.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    };
+    let joints = links["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 7);
+    assert_eq!(point(&joints[0]["point_m"])[..2], [0.0, 0.0], "the first joint is on the base axis");
+    let segments = links["segments"].as_array().unwrap();
+    assert!(segments.len() >= 3, "{links}");
+    // One polyline from the base to the tool: each segment starts where the last one ended.
+    for w in segments.windows(2) {
+        let (a, b) = (point(&w[0]["to_m"]), point(&w[1]["from_m"]));
+        assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-9), "{a:?} {b:?}");
+    }
+    let last = point(&segments.last().unwrap()["to_m"]);
+    let tip = point(&v["position_m"]);
+    assert!(
+        last.iter().zip(&tip).all(|(x, y)| (x - y).abs() < 1e-9),
+        "the last segment ends at the tool: {last:?} {tip:?}"
+    );
+}

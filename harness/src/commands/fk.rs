@@ -49,6 +49,31 @@ pub fn fk(model: &Model, q: &[f64]) -> anyhow::Result<Value> {
     }))
 }
 
+/// The arm as the obstacle checks see it at `q`, in the base frame: every joint's centre and
+/// axis, and every link segment (per configuration plane, the capsule axis from one point to
+/// the next) with the capsule radius; what `--links` adds to [`fk`], so that an obstacle can be
+/// placed against a link without writing forward kinematics by hand.
+pub fn links(model: &Model, q: &JointVector) -> Value {
+    let mut ws = planner::Kinematics::new(model);
+    let kin = model.kinematics(q, &mut ws);
+    let names: Vec<&str> = model.chain().joints.iter().map(|j| j.name.as_str()).collect();
+    let v = |p: &nalgebra::Vector3<f64>| [p.x, p.y, p.z];
+    let joints: Vec<Value> = (0..DOF)
+        .map(|i| json!({ "name": names[i], "point_m": v(&kin.joint_points[i]), "axis": v(&kin.joint_axes[i]) }))
+        .collect();
+    let segments: Vec<Value> = kin
+        .plane_points
+        .iter()
+        .enumerate()
+        .flat_map(|(k, pts)| {
+            pts.windows(2).map(move |w| {
+                json!({ "plane": k + 1, "from_m": v(&w[0]), "to_m": v(&w[1]), "length_m": (w[1] - w[0]).norm() })
+            })
+        })
+        .collect();
+    json!({ "link_radius_m": model.link_radius_m(), "joints": joints, "segments": segments })
+}
+
 /// Only the `ik` arguments of [`fk`], for `harness ik --robot R $(harness fk --robot R --q ...
 /// --ik-args)`.
 ///
