@@ -97,7 +97,13 @@ fn an_obstacle_on_the_start_pose_is_infeasible_with_its_reason() {
             .build()
             .unwrap();
     let obstacles = vec![on_start];
-    let task = Task { model: &sc.model, path: &sc.path_circle, obstacles: &obstacles, teaching_points: 8 };
+    let task = Task {
+        model: &sc.model,
+        path: &sc.path_circle,
+        obstacles: &obstacles,
+        teaching_points: 8,
+        start_psi_rad: None,
+    };
     match classify(&task, &MethodSettings::default()) {
         Class::Infeasible { reason, at_s } => {
             assert!(reason.contains("start is blocked") && reason.contains("on_start"), "{reason}");

@@ -190,3 +190,43 @@ fn fk_links_prints_the_capsules_the_obstacle_checks_use() {
         "the last segment ends at the tool: {last:?} {tip:?}"
     );
 }
+
+/// Before: the start psi was always chosen (and silently moved by an obstacle); now a scenario
+/// can pin it, and a pinned psi the obstacles block is said, not moved.
+#[test]
+fn a_scenario_pins_the_start_psi() {
+    let dir = scratch("workbench", "start_psi");
+    let frame = r#"[[layouts.frame.frames]]
+name = "frame"
+centre_m = [0.5143383078907675, -0.021016250986559043, 0.46173579846871854]
+rpy_rad = [-0.2701000872578433, 1.2999730462836883, -2.90696311293128]
+outer_width_m = 0.6
+outer_height_m = 0.5
+bar_thickness_m = 0.06
+depth_m = 0.08"#;
+    let starts = |psi: &str| {
+        let file =
+            cp7(&dir, "pinned", "\"cp-opt\"", &format!("start_psi_rad = {psi}\n[layouts.none]\n{frame}"), "");
+        harness(&["layouts", file.to_str().unwrap()])
+    };
+    let (code, stdout, stderr) = starts("0.25");
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let by = |name: &str| v["fixed"].as_array().unwrap().iter().find(|l| l["name"] == name).unwrap().clone();
+    assert_eq!(by("none")["start"]["psi_rad"], 0.25, "{stdout}");
+    // The frame blocks the arm at P1 with psi = 0.25: said, with the nearest clear psi.
+    let frame_start = by("frame")["start"].to_string();
+    if by("frame")["start"]["psi_rad"] != 0.25 {
+        assert!(
+            frame_start.contains("start_psi_rad = 0.25 rad: the arm at P1 is not clear"),
+            "{frame_start}"
+        );
+        assert_eq!(by("frame")["classification"]["class"], "infeasible");
+    }
+    let (code, _, stderr) = starts("4.0");
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("[task] start_psi_rad: 4 rad is outside the limits") && stderr.contains("cp7_joint4"),
+        "{stderr}"
+    );
+}

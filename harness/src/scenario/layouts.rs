@@ -103,6 +103,7 @@ pub fn build(
     entries: &BTreeMap<String, LayoutEntry>,
     keep: &KeepOut<'_>,
     teaching_points: usize,
+    start_psi_rad: Option<f64>,
     settings: &MethodSettings,
     at: &Locate<'_>,
 ) -> anyhow::Result<Layouts> {
@@ -143,8 +144,13 @@ pub fn build(
         let classes: Vec<Class> = members
             .par_iter()
             .map(|m| {
-                let task =
-                    Task { model: keep.model, path: keep.circle, obstacles: &m.obstacles, teaching_points };
+                let task = Task {
+                    model: keep.model,
+                    path: keep.circle,
+                    obstacles: &m.obstacles,
+                    teaching_points,
+                    start_psi_rad,
+                };
                 classify(&task, settings)
             })
             .collect();

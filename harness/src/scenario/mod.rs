@@ -254,7 +254,27 @@ impl Scenario {
             circle: &path_circle,
             safety_distance_m: first_settings.safety_distance_m,
         };
-        let built = self::layouts::build(&entries, &keep, t.teaching_points.0[0], &first_settings, &at)?;
+        if let Some(psi) = t.start_psi_rad {
+            let j = model.redundancy_joint();
+            let l = model.limits(j);
+            if !(psi.is_finite() && psi >= l.lower && psi <= l.upper) {
+                bail!(
+                    "{}: {psi} rad is outside the limits [{}, {}] of the redundancy joint {}",
+                    at("task", "start_psi_rad"),
+                    l.lower,
+                    l.upper,
+                    model.joints()[j].name
+                );
+            }
+        }
+        let built = self::layouts::build(
+            &entries,
+            &keep,
+            t.teaching_points.0[0],
+            t.start_psi_rad,
+            &first_settings,
+            &at,
+        )?;
         // A fixed obstacle in the base or on the tool's path fails every run the same way:
         // refused here, with its name, instead (with the smallest safety distance asked for).
         let least_safety = method_settings_axis_of(&file.method)
@@ -436,6 +456,7 @@ impl Scenario {
             path: &self.circles[variant.circle],
             obstacles,
             teaching_points: variant.teaching_points,
+            start_psi_rad: self.file.task.start_psi_rad,
         })
     }
 }

@@ -156,6 +156,10 @@ pub struct TaskSection {
     /// Teaching points on the circle (default 8, the paper's); a list is an axis.
     #[serde(default = "default_teaching_points")]
     pub teaching_points: OneOrMany<usize>,
+    /// The redundancy parameter at P1 [rad] (default: per branch, the psi farthest from the
+    /// joint limits, moved to the nearest clear one when an obstacle is in the way).
+    #[serde(default)]
+    pub start_psi_rad: Option<f64>,
 }
 
 /// `[sweep]`.

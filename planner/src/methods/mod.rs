@@ -294,6 +294,10 @@ pub struct Task<'a> {
     pub obstacles: &'a [Obstacle],
     /// Number of teaching points on the circle (the paper: eight).
     pub teaching_points: usize,
+    /// The redundancy parameter at P1 when the scenario pins it (`[task] start_psi_rad`) [rad];
+    /// `None`: per branch, the psi farthest from the joint limits (moved to the nearest clear
+    /// one when an obstacle is in the way).
+    pub start_psi_rad: Option<f64>,
 }
 
 /// The configuration every method starts from, and the branch it keeps.
@@ -332,7 +336,8 @@ pub trait Method {
 
 /// The start configuration: for each branch, IK at the eight teaching points, each clear of
 /// the obstacles with psi chained from the previous point (starting at the psi farthest from
-/// the limits at P1); the branch that succeeds everywhere with the largest limit margin wins.
+/// the limits at P1, or at [`Task::start_psi_rad`] when the scenario pins it, which must then
+/// be clear as it is); the branch that succeeds everywhere with the largest limit margin wins.
 ///
 /// # Errors
 /// The first branch's failure when no branch reaches every teaching point clear.
@@ -344,12 +349,27 @@ pub fn initial_configuration(task: &Task<'_>, settings: &MethodSettings) -> Resu
         let attempt = (|| -> Result<(f64, Start)> {
             let place = |k: usize| move || task.path.teaching_place(k, task.teaching_points);
             let pose0 = task.path.sample(0.0).pose;
-            let psi0 =
-                task.model.ik_best_psi(&pose0, branch, PsiSearch::default()).map_err(|e| e.at(place(0)))?.psi;
+            let psi0 = match task.start_psi_rad {
+                Some(psi) => psi,
+                None => {
+                    task.model
+                        .ik_best_psi(&pose0, branch, PsiSearch::default())
+                        .map_err(|e| e.at(place(0)))?
+                        .psi
+                }
+            };
             let start = task
                 .model
                 .solve_clear(&pose0, psi0, branch, task.obstacles, &options)
                 .map_err(|e| e.at(place(0)))?;
+            if task.start_psi_rad.is_some() && (start.psi - psi0).abs() > 1e-9 {
+                return Err(Error::InvalidInput {
+                    what: format!(
+                        "start_psi_rad = {psi0} rad: the arm at P1 is not clear of the obstacles there (on branch {branch} the nearest clear psi is {:.4} rad)",
+                        start.psi
+                    ),
+                });
+            }
             let mut margin = task.model.limit_margin(&start.q);
             let mut psi = start.psi;
             let mut near = start.q;
