@@ -6,7 +6,8 @@
 use anyhow::anyhow;
 
 use super::Failure;
-use crate::tune::{TuneArgs, TuneOutcome};
+pub use crate::tune::TuneArgs;
+use crate::tune::TuneOutcome;
 
 /// Runs the tune and returns the final line.
 ///

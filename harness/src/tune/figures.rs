@@ -11,7 +11,8 @@ use anyhow::Context;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::spec::{Domain, TuneSpec};
+use super::space::Domain;
+use super::spec::TuneSpec;
 use super::trials::TrialResult;
 use super::validate::Checked;
 use crate::report::style::{Err, both, colour, de, legend, legend_mark, range, safe};

@@ -17,6 +17,19 @@ use serde_json::{Value, json};
 use super::spec::TuneSpec;
 use super::trials::{TrialResult, params_from_json, params_json};
 
+/// The files a tune writes in its folder (removed when a tune starts afresh).
+pub const OUTPUT_FILES: [&str; 9] = [
+    "journal.jsonl",
+    "trials.csv",
+    "pareto.csv",
+    "best.toml",
+    "timing.csv",
+    "validation.md",
+    "validation.csv",
+    "index.html",
+    "summary.json",
+];
+
 /// The journal file of a tune folder.
 #[derive(Debug)]
 pub struct Journal {
@@ -81,7 +94,7 @@ impl Journal {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         let path = dir.join("journal.jsonl");
         if !resume {
-            for f in super::OUTPUT_FILES {
+            for f in OUTPUT_FILES {
                 let p = dir.join(f);
                 if p.exists() {
                     std::fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;

@@ -7,8 +7,9 @@
 //! appends each result. When every trial is done, one worker writes the outputs: trials.csv,
 //! pareto.csv, best.toml, timing.csv, and the validation of the defaults against the best
 //! setting (each point of the front) on the test layouts (`validate`) with its figures and
-//! index.html (`figures`). The tune file's `[tune]` table is read by `spec`; trials are
-//! written and ranked by `trials`.
+//! index.html (`figures`). The tune file's `[tune]` table is read by `spec`, with the search
+//! space in `space` and the objectives and constraints in `objective`; trials are written and
+//! ranked by `trials`; how a tune ended is `outcome`.
 //!
 //! Does not: write the sweep's tables (`crate::report`), plan or store sweep runs
 //! (`crate::sweep`); it runs the closed loop itself (`crate::run`) on the scenarios' layouts
@@ -17,7 +18,10 @@
 pub mod evaluate;
 pub mod figures;
 pub mod journal;
+pub mod objective;
+pub mod outcome;
 pub mod sampler;
+pub mod space;
 pub mod spec;
 pub mod trials;
 pub mod validate;
@@ -30,21 +34,9 @@ use std::time::Instant;
 use anyhow::Context;
 
 use self::journal::Journal;
+pub use self::outcome::TuneOutcome;
 use self::spec::TuneSpec;
 use self::trials::TrialResult;
-
-/// The files a tune writes in its folder (removed when a tune starts afresh).
-pub const OUTPUT_FILES: [&str; 9] = [
-    "journal.jsonl",
-    "trials.csv",
-    "pareto.csv",
-    "best.toml",
-    "timing.csv",
-    "validation.md",
-    "validation.csv",
-    "index.html",
-    "summary.json",
-];
 
 /// What `harness tune` was asked to do.
 #[derive(Clone, Debug)]
@@ -63,29 +55,6 @@ pub struct TuneArgs {
     pub jobs: usize,
     /// One line per batch on stderr.
     pub progress: bool,
-}
-
-/// How a tune ended.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum TuneOutcome {
-    /// Every trial done and the outputs written: a best setting (or a front) was found.
-    Done {
-        /// What to tell the user.
-        message: String,
-    },
-    /// Every trial done, but none met the constraints: no best setting, said so.
-    NoFeasible {
-        /// Which constraints failed how often.
-        message: String,
-    },
-    /// This worker found nothing left to claim; other workers finish the trials they hold,
-    /// and the last of them writes the outputs.
-    LeftToOthers {
-        /// Which.
-        message: String,
-    },
-    /// Ctrl-C: the finished trials are in the journal; `--resume` continues.
-    Interrupted,
 }
 
 /// Runs (this worker's share of) the tune of `args.file` into `args.out`.
@@ -253,8 +222,11 @@ pub fn tune(args: &TuneArgs) -> anyhow::Result<TuneOutcome> {
         });
     }
     let results: Vec<TrialResult> = (0..spec.trials).filter_map(|i| state.results.get(&i).cloned()).collect();
-    let outcome = pool
+    let done = pool
         .install(|| validate::finish(&spec, &args.out, &results))
         .context("writing the tune's outputs")?;
-    Ok(outcome)
+    let front = trials::ranked_front(&spec, &results);
+    figures::write(&args.out, &spec, &results, &front, &done.checked, &done.markdown)
+        .context("drawing the tune's figures")?;
+    Ok(done.outcome)
 }

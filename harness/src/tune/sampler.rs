@@ -12,36 +12,11 @@
 use rand::{Rng, SeedableRng};
 use rand10::SeedableRng as _;
 
-use super::spec::{Domain, Param, SamplerKind, TuneSpec};
+use super::space::{Domain, Param, grid_values, whole};
+use super::spec::{SamplerKind, TuneSpec};
 use super::trials::TrialResult;
 use crate::scenario::fnv1a;
 use planner::methods::TunableValue;
-
-/// Points of the grid sampler (the product of every parameter's grid).
-pub fn grid_size(spec: &TuneSpec) -> usize {
-    spec.space.iter().map(|p| grid_values(p, spec.grid_points).len()).product()
-}
-
-/// The grid of one parameter: `n` values evenly spread over the range (in the log for `log`
-/// ranges; whole numbers once each), or every choice.
-pub fn grid_values(p: &Param, n: usize) -> Vec<TunableValue> {
-    match &p.domain {
-        Domain::Choices(c) => c.clone(),
-        Domain::Range { min, max, log, integer } => {
-            let at = |k: usize| {
-                let f = k as f64 / (n - 1) as f64;
-                if *log { (min.ln() + f * (max.ln() - min.ln())).exp() } else { min + f * (max - min) }
-            };
-            if *integer {
-                let mut v: Vec<i64> = (0..n).map(|k| at(k).round() as i64).collect();
-                v.dedup();
-                v.into_iter().map(|k| whole(p, k as f64)).collect()
-            } else {
-                (0..n).map(|k| TunableValue::Real(at(k).clamp(*min, *max))).collect()
-            }
-        }
-    }
-}
 
 fn seed_of(spec: &TuneSpec, what: &str, index: usize) -> u64 {
     fnv1a(format!("{}/{what}/{index}", spec.seed).as_bytes())
@@ -83,15 +58,6 @@ fn internal_range(p: &Param) -> (f64, f64) {
         Domain::Range { min, max, integer: true, .. } => (*min, max + 1.0),
         Domain::Range { min, max, .. } => (*min, max + 1e-12 * (max - min).abs().max(1e-300)),
         Domain::Choices(c) => (0.0, c.len() as f64),
-    }
-}
-
-/// A whole number as a value of `p`'s kind (a real for `integer = true` on a real key).
-fn whole(p: &Param, k: f64) -> TunableValue {
-    if p.kind == planner::methods::TunableKind::Real {
-        TunableValue::Real(k)
-    } else {
-        TunableValue::Integer(k as i64)
     }
 }
 

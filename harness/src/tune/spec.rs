@@ -10,6 +10,8 @@ use anyhow::{Context, anyhow, bail};
 use planner::methods::{MethodKind, MethodSettings, TunableKind, TunableValue, tunable};
 use serde::Deserialize;
 
+use super::objective::{Aggregate, Constraint, Objective};
+use super::space::{Domain, Param};
 use crate::run::metrics::{RUN_METRICS, is_run_metric};
 use crate::scenario::{Scenario, fnv1a, line_of_key};
 
@@ -98,222 +100,6 @@ impl SamplerKind {
             SamplerKind::Grid => "grid",
             SamplerKind::Random => "random",
             SamplerKind::Tpe => "tpe",
-        }
-    }
-}
-
-/// The values one parameter may take.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Domain {
-    /// A range `[min, max]`, log-scaled or whole numbers when asked.
-    Range {
-        /// Smallest value.
-        min: f64,
-        /// Largest value.
-        max: f64,
-        /// Sampled uniformly in the logarithm.
-        log: bool,
-        /// Whole numbers only.
-        integer: bool,
-    },
-    /// A list of values.
-    Choices(Vec<TunableValue>),
-}
-
-/// One parameter of the search space.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Param {
-    /// The `[method]` key.
-    pub key: String,
-    /// Its kind of value.
-    pub kind: TunableKind,
-    /// What it may take.
-    pub domain: Domain,
-}
-
-impl Param {
-    /// The value at `u` in [0, 1) of the domain (uniform in the log for `log` ranges).
-    pub fn at(&self, u: f64) -> TunableValue {
-        match &self.domain {
-            Domain::Range { min, max, log, integer } => {
-                if *integer {
-                    let span = max - min + 1.0;
-                    let k = (min + (u * span).floor()).min(*max);
-                    if self.kind == TunableKind::Real {
-                        TunableValue::Real(k)
-                    } else {
-                        TunableValue::Integer(k as i64)
-                    }
-                } else if *log {
-                    TunableValue::Real((min.ln() + u * (max.ln() - min.ln())).exp().clamp(*min, *max))
-                } else {
-                    TunableValue::Real((min + u * (max - min)).clamp(*min, *max))
-                }
-            }
-            Domain::Choices(c) => c[((u * c.len() as f64).floor() as usize).min(c.len() - 1)].clone(),
-        }
-    }
-
-    /// The value as a number for figures and the model (choices by their index).
-    pub fn number(&self, v: &TunableValue) -> f64 {
-        match (v, &self.domain) {
-            (TunableValue::Real(x), _) => *x,
-            (TunableValue::Integer(x), _) => *x as f64,
-            (other, Domain::Choices(c)) => c.iter().position(|x| x == other).unwrap_or(0) as f64,
-            (TunableValue::Bool(b), _) => f64::from(u8::from(*b)),
-            (TunableValue::Choice(_), _) => 0.0,
-        }
-    }
-
-    /// Whether the parameter is drawn on a log scale.
-    pub fn is_log(&self) -> bool {
-        matches!(self.domain, Domain::Range { log: true, .. })
-    }
-}
-
-/// How the training runs' values of a metric become one number.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Aggregate {
-    /// The median.
-    Median,
-    /// The 90th percentile.
-    P90,
-    /// The largest.
-    Max,
-    /// The mean.
-    Mean,
-}
-
-impl Aggregate {
-    /// Its name in a tune file and in column names.
-    pub fn name(self) -> &'static str {
-        match self {
-            Aggregate::Median => "median",
-            Aggregate::P90 => "p90",
-            Aggregate::Max => "max",
-            Aggregate::Mean => "mean",
-        }
-    }
-
-    /// The aggregate of `values` (non-empty).
-    pub fn of(self, values: &[f64]) -> f64 {
-        let mut v = values.to_vec();
-        v.sort_by(f64::total_cmp);
-        match self {
-            Aggregate::Median => crate::report::stats::quantile(&v, 0.5),
-            Aggregate::P90 => crate::report::stats::quantile(&v, 0.9),
-            Aggregate::Max => v[v.len() - 1],
-            Aggregate::Mean => v.iter().sum::<f64>() / v.len() as f64,
-        }
-    }
-}
-
-/// One objective: a runs.csv metric aggregated over the training runs, and its direction.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Objective {
-    /// The metric (`crate::run::metrics::RUN_METRICS`).
-    pub metric: String,
-    /// Over the runs.
-    pub aggregate: Aggregate,
-    /// Larger is better.
-    pub maximize: bool,
-}
-
-impl Objective {
-    /// Its column in trials.csv (`p90_err_max_after_start_mm`).
-    pub fn column(&self) -> String {
-        format!("{}_{}", self.aggregate.name(), self.metric)
-    }
-
-    /// `value` with the sign that makes smaller better.
-    pub fn signed(&self, value: f64) -> f64 {
-        if self.maximize { -value } else { value }
-    }
-}
-
-/// A comparison a constraint makes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Op {
-    /// `<=`
-    Le,
-    /// `<`
-    Lt,
-    /// `>=`
-    Ge,
-    /// `>`
-    Gt,
-    /// `==`
-    Eq,
-}
-
-/// A constraint every training run must meet (`contacts == 0`, `limits_respected`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Constraint {
-    /// As written.
-    pub text: String,
-    /// The metric.
-    pub metric: String,
-    /// The comparison.
-    pub op: Op,
-    /// The bound.
-    pub bound: f64,
-}
-
-impl Constraint {
-    /// Parses `metric OP number` or a yes/no metric alone.
-    ///
-    /// # Errors
-    /// An unknown metric, operator or number.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let t = text.trim();
-        let ops = [("<=", Op::Le), (">=", Op::Ge), ("==", Op::Eq), ("<", Op::Lt), (">", Op::Gt)];
-        let found = ops.iter().find_map(|(s, op)| t.split_once(s).map(|(a, b)| (a.trim(), *op, b.trim())));
-        let known = || {
-            format!("the metrics are {}", RUN_METRICS.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", "))
-        };
-        let (metric, op, bound) = match found {
-            Some((m, op, b)) => {
-                let bound = match b {
-                    "true" => 1.0,
-                    "false" => 0.0,
-                    b => b.parse::<f64>().map_err(|_| {
-                        format!("constraint {text:?}: {b:?} is not a number (expected METRIC <= NUMBER)")
-                    })?,
-                };
-                (m, op, bound)
-            }
-            None if t.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') && !t.is_empty() => {
-                match RUN_METRICS.iter().find(|(k, _)| *k == t) {
-                    Some((_, true)) => (t, Op::Eq, 1.0),
-                    Some((_, false)) => {
-                        return Err(format!(
-                            "constraint {text:?}: {t} is a number, not yes/no; write e.g. \"{t} <= 0\""
-                        ));
-                    }
-                    None => return Err(format!("constraint {text:?}: unknown metric {t:?}; {}", known())),
-                }
-            }
-            None => {
-                return Err(format!(
-                    "constraint {text:?} does not parse: expected METRIC OP NUMBER (OP one of <=, <, >=, >, ==) or a yes/no metric (completed, collision_free, limits_respected)"
-                ));
-            }
-        };
-        if !is_run_metric(metric) {
-            return Err(format!("constraint {text:?}: unknown metric {metric:?}; {}", known()));
-        }
-        Ok(Self { text: t.to_string(), metric: metric.to_string(), op, bound })
-    }
-
-    /// Whether a run with `value` (`None`: not measured, a failed run) meets it.
-    pub fn holds(&self, value: Option<f64>) -> bool {
-        let Some(v) = value else { return false };
-        match self.op {
-            Op::Le => v <= self.bound,
-            Op::Lt => v < self.bound,
-            Op::Ge => v >= self.bound,
-            Op::Gt => v > self.bound,
-            Op::Eq => v == self.bound,
         }
     }
 }
@@ -690,7 +476,7 @@ impl TuneSpec {
             startup_trials: 0,
             grid_points: t.grid_points,
         };
-        let grid_size = super::sampler::grid_size(&spec);
+        let grid_size = super::space::grid_size(&spec.space, spec.grid_points);
         spec.trials = match (t.trials, sampler) {
             (Some(0), _) => bail!("{}: must be at least 1", at("tune", "trials")),
             (Some(n), SamplerKind::Grid) if n > grid_size => {
@@ -712,8 +498,11 @@ impl TuneSpec {
         if n == 0 {
             bail!("--trials must be at least 1");
         }
-        if self.sampler == SamplerKind::Grid && n > super::sampler::grid_size(self) {
-            bail!("--trials {n}: the grid has {} points", super::sampler::grid_size(self));
+        if self.sampler == SamplerKind::Grid && n > super::space::grid_size(&self.space, self.grid_points) {
+            bail!(
+                "--trials {n}: the grid has {} points",
+                super::space::grid_size(&self.space, self.grid_points)
+            );
         }
         self.trials = n;
         Ok(())

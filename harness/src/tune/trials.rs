@@ -8,7 +8,8 @@ use anyhow::{Context, anyhow};
 use planner::methods::TunableValue;
 use serde_json::{Value, json};
 
-use super::spec::{Param, TuneSpec};
+use super::space::Param;
+use super::spec::TuneSpec;
 
 /// A finished trial.
 #[derive(Clone, Debug, PartialEq)]

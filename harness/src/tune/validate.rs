@@ -11,8 +11,8 @@ use anyhow::Context;
 use planner::methods::TunableValue;
 use serde_json::json;
 
-use super::TuneOutcome;
 use super::evaluate::{RunOutcome, TuneRun, evaluate, runs_of, summarise};
+use super::outcome::TuneOutcome;
 use super::spec::TuneSpec;
 use super::trials::{self, TrialResult, ranked_front};
 use crate::report::stats::{bootstrap_median_interval, quantile};
@@ -175,11 +175,23 @@ fn infeasible_reasons(spec: &TuneSpec, results: &[TrialResult]) -> String {
     parts.join("; ")
 }
 
-/// Writes every output of a finished tune into `out` and says how it went.
+/// What [`finish`] wrote and found: how the tune went, the validated settings and the
+/// validation's text, for the figures and index.html (`super::figures`).
+#[derive(Debug)]
+pub struct Finished {
+    /// How it went.
+    pub outcome: TuneOutcome,
+    /// The defaults and the validated front points.
+    pub checked: Vec<Checked>,
+    /// validation.md.
+    pub markdown: String,
+}
+
+/// Writes every output of a finished tune into `out` but the figures, and says how it went.
 ///
 /// # Errors
 /// I/O errors.
-pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::Result<TuneOutcome> {
+pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::Result<Finished> {
     let all: Vec<&TrialResult> = results.iter().collect();
     trials::write_csv(&out.join("trials.csv"), spec, &all)?;
     trials::write_timing(&out.join("timing.csv"), results)?;
@@ -363,8 +375,7 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
         },
     });
     std::fs::write(out.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
-    super::figures::write(out, spec, results, &front, &checked, &md)?;
-    Ok(outcome)
+    Ok(Finished { outcome, checked, markdown: md })
 }
 
 fn write_validation_csv(
