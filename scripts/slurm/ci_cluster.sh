@@ -117,8 +117,9 @@ assert [s["shard"] for s in shards] == ["1/3", "2/3", "3/3"], shards
 PY
 echo "ci_cluster: merged tables, series and summary equal the unsharded CI sweep"
 
-# Two tune workers on one journal give what one worker gives.
-"$PWD/target/release/harness" tune scenarios/ci/tune.toml --out "$tmp/tune-one" --quiet --jobs 2 > /dev/null
+# Two tune workers on one journal give what one worker gives (the same file path: it is
+# named in best.toml and validation.md).
+"$PWD/target/release/harness" tune "$PWD/scenarios/ci/tune.toml" --out "$tmp/tune-one" --quiet --jobs 2 > /dev/null
 t0=$(date +%s)
 tune_job=$(TUNE="$PWD/scenarios/ci/tune.toml" OUT="$tmp/tune-two" HARNESS="$PWD/target/release/harness" \
   sbatch --parsable --array=0-1 --cpus-per-task=1 --chdir="$tmp" scripts/slurm/tune.sbatch)
