@@ -4,6 +4,16 @@ mod common;
 
 use common::{cp7, harness, scratch};
 
+/// The paper's window, as a `[layouts.frame]` table.
+const FRAME: &str = r#"[[layouts.frame.frames]]
+name = "frame"
+centre_m = [0.5143383078907675, -0.021016250986559043, 0.46173579846871854]
+rpy_rad = [-0.2701000872578433, 1.2999730462836883, -2.90696311293128]
+outer_width_m = 0.6
+outer_height_m = 0.5
+bar_thickness_m = 0.06
+depth_m = 0.08"#;
+
 /// cp7 on the paper's circle, kinematic, at 5 cm/s, every method at T = 0.75 s, `method` as
 /// its `[method]` table.
 fn cp7_all_methods(dir: &std::path::Path, method: &str) -> std::path::PathBuf {
@@ -85,16 +95,8 @@ fn run_names_the_layouts_on_a_wrong_name_and_says_which_list_values_it_took() {
 #[test]
 fn layouts_classifies_fixed_layouts_and_prints_the_start() {
     let dir = scratch("workbench", "layouts");
-    let frame = r#"[layouts.none]
-[[layouts.frame.frames]]
-name = "frame"
-centre_m = [0.5143383078907675, -0.021016250986559043, 0.46173579846871854]
-rpy_rad = [-0.2701000872578433, 1.2999730462836883, -2.90696311293128]
-outer_width_m = 0.6
-outer_height_m = 0.5
-bar_thickness_m = 0.06
-depth_m = 0.08"#;
-    let file = cp7(&dir, "fixed", "\"cp-opt\"", frame, "");
+    let frame = format!("[layouts.none]\n{FRAME}");
+    let file = cp7(&dir, "fixed", "\"cp-opt\"", &frame, "");
     let (code, stdout, stderr) = harness(&["layouts", file.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
@@ -196,14 +198,7 @@ fn fk_links_prints_the_capsules_the_obstacle_checks_use() {
 #[test]
 fn a_scenario_pins_the_start_psi() {
     let dir = scratch("workbench", "start_psi");
-    let frame = r#"[[layouts.frame.frames]]
-name = "frame"
-centre_m = [0.5143383078907675, -0.021016250986559043, 0.46173579846871854]
-rpy_rad = [-0.2701000872578433, 1.2999730462836883, -2.90696311293128]
-outer_width_m = 0.6
-outer_height_m = 0.5
-bar_thickness_m = 0.06
-depth_m = 0.08"#;
+    let frame = FRAME;
     let starts = |psi: &str| {
         let file =
             cp7(&dir, "pinned", "\"cp-opt\"", &format!("start_psi_rad = {psi}\n[layouts.none]\n{frame}"), "");

@@ -14,11 +14,7 @@ use anyhow::Context;
 use serde_json::Value;
 
 use super::pages::{Figure, TablePages};
-use super::style::safe;
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
-}
+use super::style::{esc, safe};
 
 fn anchor(parts: &[&str]) -> String {
     parts.iter().map(|p| safe(p)).collect::<Vec<_>>().join("-")

@@ -1,5 +1,5 @@
 //! The shared drawing style of every figure: the embedded font, the palette, axis ranges,
-//! legend marks, thinning of long curves, obstacle outlines, file names, and the one renderer
+//! legend marks, thinning of long curves, obstacle outlines, file names, HTML escaping, and the one renderer
 //! that writes a figure as PNG and SVG.
 
 use std::path::{Path, PathBuf};
@@ -194,6 +194,11 @@ macro_rules! both {
     };
 }
 pub(crate) use both;
+
+/// `s` escaped for HTML text and attribute values.
+pub(crate) fn esc(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
 
 pub(crate) fn safe(s: &str) -> String {
     s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '-' { c } else { '_' }).collect()

@@ -15,7 +15,7 @@ use super::space::Domain;
 use super::spec::TuneSpec;
 use super::trials::TrialResult;
 use super::validate::Checked;
-use crate::report::style::{Err, both, colour, de, legend, legend_mark, range, safe};
+use crate::report::style::{Err, both, colour, de, esc, legend, legend_mark, range, safe};
 
 const RED: RGBColor = RGBColor(214, 39, 40);
 
@@ -261,10 +261,6 @@ fn slice<DB: DrawingBackend>(
     root.present().map_err(de)
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
-
 /// The validation's markdown as HTML: headings, paragraphs, tables and code blocks (the only
 /// things `super::validate` writes).
 fn md_to_html(md: &str) -> String {
@@ -278,7 +274,7 @@ fn md_to_html(md: &str) -> String {
             continue;
         }
         if in_code {
-            let _ = writeln!(html, "{}", escape(line));
+            let _ = writeln!(html, "{}", esc(line));
             continue;
         }
         if line.starts_with('|') {
@@ -289,14 +285,14 @@ fn md_to_html(md: &str) -> String {
             if !in_table {
                 html.push_str("<table>\n<tr>");
                 for c in cells {
-                    let _ = write!(html, "<th>{}</th>", escape(c));
+                    let _ = write!(html, "<th>{}</th>", esc(c));
                 }
                 html.push_str("</tr>\n");
                 in_table = true;
             } else {
                 html.push_str("<tr>");
                 for c in cells {
-                    let _ = write!(html, "<td>{}</td>", escape(c));
+                    let _ = write!(html, "<td>{}</td>", esc(c));
                 }
                 html.push_str("</tr>\n");
             }
@@ -307,11 +303,11 @@ fn md_to_html(md: &str) -> String {
             in_table = false;
         }
         if let Some(h) = line.strip_prefix("## ") {
-            let _ = writeln!(html, "<h2>{}</h2>", escape(h));
+            let _ = writeln!(html, "<h2>{}</h2>", esc(h));
         } else if let Some(h) = line.strip_prefix("# ") {
-            let _ = writeln!(html, "<h1>{}</h1>", escape(h));
+            let _ = writeln!(html, "<h1>{}</h1>", esc(h));
         } else if !line.trim().is_empty() {
-            let text = escape(line).replace("**", "");
+            let text = esc(line).replace("**", "");
             let _ = writeln!(html, "<p>{text}</p>");
         }
     }
@@ -369,8 +365,8 @@ pub fn write(
         let _ = writeln!(
             html,
             "<figure><img src=\"{file}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
-            escape(caption),
-            escape(caption)
+            esc(caption),
+            esc(caption)
         );
     }
     html.push_str("<p>Data: <a href=\"trials.csv\">trials.csv</a>, <a href=\"pareto.csv\">pareto.csv</a>, <a href=\"validation.csv\">validation.csv</a>, <a href=\"best.toml\">best.toml</a>, <a href=\"timing.csv\">timing.csv</a>, <a href=\"journal.jsonl\">journal.jsonl</a>.</p>\n</body>\n</html>\n");

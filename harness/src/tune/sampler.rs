@@ -45,8 +45,8 @@ fn grid_trial(spec: &TuneSpec, index: usize) -> Vec<TunableValue> {
 fn internal(p: &Param, v: &TunableValue) -> f64 {
     match &p.domain {
         Domain::Range { log: true, integer: false, .. } => p.number(v).ln(),
-        Domain::Range { integer: true, .. } => p.number(v) + 0.5,
-        _ => p.number(v) + if matches!(p.domain, Domain::Choices(_)) { 0.5 } else { 0.0 },
+        Domain::Range { integer: true, .. } | Domain::Choices(_) => p.number(v) + 0.5,
+        Domain::Range { .. } => p.number(v),
     }
 }
 

@@ -147,6 +147,11 @@ fn objectives_against(spec: &TuneSpec, c: &TrialResult, d: &TrialResult) -> Stri
         .join(", ")
 }
 
+/// `block` with every line commented out (`# [method]`).
+fn commented(block: &str) -> String {
+    block.lines().map(|line| format!("# {line}\n")).collect()
+}
+
 /// Why no trial is feasible, constraint by constraint.
 fn infeasible_reasons(spec: &TuneSpec, results: &[TrialResult]) -> String {
     let mut parts = Vec::new();
@@ -253,36 +258,33 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
             .iter()
             .map(|p| spec.defaults[0].get(&p.key).expect("space keys are tunables"))
             .collect();
-        let mut toml = format!(
-            "# harness tune {}: no feasible trial of {} ({} sampler, seed {}) beats the defaults on {} of the training runs\n# (defaults {}, the best trial, {}: {}; on the held-out test runs {} and {}): keep the defaults.\n# Their values of the searched keys ({}):\n",
-            spec.path.display(),
-            spec.trials,
-            spec.sampler.name(),
-            spec.seed,
-            o.column(),
+        // The same figures in best.toml and in the message.
+        let figures = format!(
+            "{}; the best trial, {}: {}; on the held-out test runs {} and {}",
             fmt(defaults.train.objectives[0]),
             best.label,
             fmt(best.train.objectives[0]),
             fmt(defaults.test.objectives[0]),
             fmt(best.test.objectives[0]),
+        );
+        let mut toml = format!(
+            "# harness tune {}: no feasible trial of {} ({} sampler, seed {}) beats the defaults on {} of the training runs\n# (defaults {figures}): keep the defaults.\n# Their values of the searched keys ({}):\n",
+            spec.path.display(),
+            spec.trials,
+            spec.sampler.name(),
+            spec.seed,
+            o.column(),
             spec.scenarios[0].name,
         );
         toml.push_str(&method_block(spec, &values));
         let _ = write!(toml, "\n# The best trial, {}:\n", best.label);
-        for line in method_block(spec, best.params.as_deref().unwrap_or_default()).lines() {
-            let _ = writeln!(toml, "# {line}");
-        }
+        toml.push_str(&commented(&method_block(spec, best.params.as_deref().unwrap_or_default())));
         std::fs::write(&best_path, toml).with_context(|| format!("cannot write {}", best_path.display()))?;
         TuneOutcome::Done {
             message: format!(
-                "the defaults are the best setting found: no feasible trial of {} beats their {} on the training runs ({}; the best trial, {}: {}; on the test runs {} and {}); best.toml keeps them",
+                "the defaults are the best setting found: no feasible trial of {} beats their {} on the training runs ({figures}); best.toml keeps them",
                 spec.trials,
                 o.column(),
-                fmt(defaults.train.objectives[0]),
-                best.label,
-                fmt(best.train.objectives[0]),
-                fmt(defaults.test.objectives[0]),
-                fmt(best.test.objectives[0]),
             ),
         }
     } else {
@@ -313,9 +315,7 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
         toml.push_str(&method_block(spec, best.params.as_deref().unwrap_or_default()));
         for other in checked.iter().skip(2) {
             let _ = write!(toml, "\n# Another point of the Pareto front, {}:\n", other.label);
-            for line in method_block(spec, other.params.as_deref().unwrap_or_default()).lines() {
-                let _ = writeln!(toml, "# {line}");
-            }
+            toml.push_str(&commented(&method_block(spec, other.params.as_deref().unwrap_or_default())));
         }
         std::fs::write(&best_path, toml).with_context(|| format!("cannot write {}", best_path.display()))?;
         let same = |p: &Paired| {
