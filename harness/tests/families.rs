@@ -177,16 +177,17 @@ fn speed_and_teaching_points_lists_are_task_axes_labelled_in_the_tables() {
     ]);
     assert_eq!(code, 0, "{stdout} {stderr}");
     let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
-    let all: Vec<&str> = runs.lines().filter(|l| l.contains(",all,")).collect();
+    let all: Vec<&str> = runs.lines().skip(1).collect();
     assert_eq!(all.len(), 4, "two speeds times two teaching-point counts: {all:?}");
     for label in ["speed_m_s=0.04,teaching_points=4", "speed_m_s=0.08,teaching_points=8"] {
         assert!(all.iter().any(|l| l.contains(label)), "no run labelled {label}");
     }
-    // Four segments and the whole circle for the four-point runs, eight and the whole for the others.
-    // (The variant holds a comma, so the CSV quotes it.)
-    let segments = |label: &str| runs.lines().filter(|l| l.contains(&format!(",\"{label}\","))).count();
-    assert_eq!(segments("speed_m_s=0.04,teaching_points=4"), 5);
-    assert_eq!(segments("speed_m_s=0.04,teaching_points=8"), 9);
+    // Four segments for the four-point runs, eight for the others (in segments.csv; runs.csv
+    // has one row a run).
+    let per_segment = std::fs::read_to_string(out.join("segments.csv")).unwrap();
+    let segments = |label: &str| per_segment.lines().filter(|l| l.contains(&format!("[{label}]"))).count();
+    assert_eq!(segments("speed_m_s=0.04,teaching_points=4"), 4);
+    assert_eq!(segments("speed_m_s=0.04,teaching_points=8"), 8);
     let table = std::fs::read_to_string(out.join("table5.md")).unwrap();
     assert!(table.contains("cp-opt [speed_m_s=0.08,teaching_points=4]"), "{table}");
 }

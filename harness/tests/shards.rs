@@ -70,7 +70,7 @@ fn summary_without_shards(dir: &Path) -> serde_json::Value {
 }
 
 fn assert_same_outputs(a: &Path, b: &Path) {
-    for f in ["runs.csv", "table5.csv", "table5.md"] {
+    for f in ["runs.csv", "segments.csv", "table5.csv", "table5.md"] {
         assert!(
             read(&a.join(f)) == read(&b.join(f)),
             "{f} differs between {} and {}",

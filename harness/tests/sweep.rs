@@ -43,16 +43,14 @@ fn same_sweep_same_bytes_on_one_and_two_threads() {
         let (code, _, stderr) = sweep(&scenario, out, jobs, &filter);
         assert_eq!(code, 0, "{stderr}");
     }
-    for f in ["runs.csv", "table5.csv", "table5.md"] {
+    for f in ["runs.csv", "segments.csv", "table5.csv", "table5.md"] {
         assert!(read(a.join(f)) == read(b.join(f)), "{f} differs between two runs");
         assert!(read(a.join(f)) == read(c.join(f)), "{f} differs between --jobs 2 and --jobs 1");
     }
     let runs = String::from_utf8(read(a.join("runs.csv"))).unwrap();
-    assert_eq!(
-        runs.lines().count(),
-        1 + 4 * 9,
-        "cp and cp-opt on two drives, eight segments and a whole-run row each"
-    );
+    assert_eq!(runs.lines().count(), 1 + 4, "cp and cp-opt on two drives, one row a run");
+    let segments = String::from_utf8(read(a.join("segments.csv"))).unwrap();
+    assert_eq!(segments.lines().count(), 1 + 4 * 8, "eight segments a run");
 }
 
 const GOOD: &str = r#"
@@ -139,7 +137,7 @@ fn broken_scenarios_are_reported_and_the_rest_still_runs() {
     );
     let runs = String::from_utf8(read(out.join("runs.csv"))).unwrap();
     let good: Vec<&str> = runs.lines().filter(|l| l.contains(",a_good,")).collect();
-    assert_eq!(good.len(), 9, "the good scenario's rows are all there");
+    assert_eq!(good.len(), 1, "the good scenario's run is there");
     assert!(good.iter().all(|l| l.contains(",true,true,true,")), "{good:?}");
     assert!(stderr.contains("where the tool must pass"), "{stderr}");
     // The exit status of failed runs (1, or 0 with --allow-failures) is in tests/trust.rs.
@@ -240,7 +238,7 @@ fn ctrl_c_keeps_what_finished() {
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("(interrupted)") && stderr.contains("--resume"), "{stderr}");
     let runs = String::from_utf8(read(out.join("runs.csv"))).unwrap();
-    let all_rows: Vec<&str> = runs.lines().filter(|l| l.contains(",all,")).collect();
+    let all_rows: Vec<&str> = runs.lines().skip(1).collect();
     let (_, list, _) = harness(&["sweep", scenario.to_str().unwrap(), "--list"]);
     let expected: usize = list.lines().last().unwrap().split(' ').next().unwrap().parse().unwrap();
     assert_eq!(all_rows.len(), expected, "every run has a row");

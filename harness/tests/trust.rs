@@ -169,10 +169,7 @@ depth_m = 0.08129210505164415"#;
     let out = dir.join("out");
     let (code, _, err) = sweep(&path, &out, &["--plot"]);
     assert_eq!(code, 0, "a flagged run is not a failed one: {err}");
-    let opt = rows(&out.join("runs.csv"))
-        .into_iter()
-        .find(|r| r["method"] == "cp-opt" && r["segment"] == "all")
-        .unwrap();
+    let opt = rows(&out.join("runs.csv")).into_iter().find(|r| r["method"] == "cp-opt").unwrap();
     assert_eq!(opt["status"], "flagged");
     assert_eq!(opt["limits_respected"], "false");
     assert!(opt["limit_violations"].parse::<usize>().unwrap() > 0);
@@ -182,10 +179,7 @@ depth_m = 0.08129210505164415"#;
     let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
     let line = md.lines().find(|l| l.starts_with("| cp-opt |")).unwrap();
     assert!(line.contains(&format!("| limits {}", opt["limit_violations"])), "{line}");
-    let flagged = rows(&out.join("runs.csv"))
-        .iter()
-        .filter(|r| r["segment"] == "all" && r["status"] == "flagged")
-        .count();
+    let flagged = rows(&out.join("runs.csv")).iter().filter(|r| r["status"] == "flagged").count();
     assert_eq!(json(&out.join("summary.json"))["runs_flagged"], flagged);
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     let summary_row = html
@@ -279,7 +273,7 @@ fn the_summary_compares_methods_at_the_same_command_rate_after_the_start() {
     assert_eq!(code, 0, "{err}");
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(html.contains("<th>best at T</th><th>its err_max after 1 s (whole circle)</th>"));
-    assert!(html.contains("<th>diffik 100 Hz (reference)</th>"));
+    assert!(html.contains("<th>diffik at its servo tick (reference)</th>"));
     let row = html.lines().find(|l| l.contains("<td class=\"text\">rate (")).unwrap();
     let cells: Vec<&str> = row.split("<td").collect();
     // scenario, layout, plant, T, best, ...: the best is not the servo-rate diffik.

@@ -225,3 +225,113 @@ fn a_scenario_pins_the_start_psi() {
         "{stderr}"
     );
 }
+
+/// A run as a data-frame library reads `runs.csv`: typed columns, empty cells as missing.
+#[derive(serde::Deserialize)]
+struct RunRow {
+    run_id: String,
+    method: String,
+    method_label: String,
+    mode: String,
+    plant: String,
+    drive: Option<String>,
+    interface: Option<String>,
+    physics_step_s: Option<f64>,
+    step_period_s: Option<f64>,
+    speed_m_s: f64,
+    teaching_points: usize,
+    compensation_gain: Option<f64>,
+    control_tick_s: Option<f64>,
+    err_max_mm: Option<f64>,
+    err_max_after_start_mm: Option<f64>,
+    completed: bool,
+    limits_respected: Option<bool>,
+    status: String,
+}
+
+/// A row of `segments.csv`.
+#[derive(serde::Deserialize)]
+struct SegmentRow {
+    run_id: String,
+    segment: usize,
+    err_max_mm: f64,
+}
+
+fn typed<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Vec<T> {
+    csv::Reader::from_path(path).unwrap().deserialize().map(|r| r.unwrap()).collect()
+}
+
+#[test]
+fn runs_csv_is_one_typed_row_per_run_and_joins_table5() {
+    // Before: runs.csv mixed per-run and per-segment rows (`segment` = 1..n and `all`), packed
+    // the tunables into one quoted `variant`, named the drive only inside `plant`, and left
+    // `step_period_s` empty where table5.csv said 0.5.
+    let dir = scratch("workbench", "typed");
+    let scenario = cp7(
+        &dir,
+        "typed",
+        "\"common\", \"cp-opt\", \"diffik\"",
+        "[layouts.none]",
+        "step_periods_s = [0.75, 0.5]\n[method]\ncompensation_gain = [0.5, 1.0]\n[sim]\ndrive = \"impedance\"",
+    );
+    let text = std::fs::read_to_string(&scenario).unwrap();
+    std::fs::write(
+        &scenario,
+        text.replace("modes = [\"kinematic\"]", "modes = [\"kinematic\", \"physics\"]"),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let (code, _, stderr) =
+        harness(&["sweep", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, 0, "{stderr}");
+    let runs: Vec<RunRow> = typed(&out.join("runs.csv"));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(runs.len() as u64, summary["runs_total"].as_u64().unwrap(), "one row per run");
+    let ids: std::collections::BTreeSet<&str> = runs.iter().map(|r| r.run_id.as_str()).collect();
+    assert_eq!(ids.len(), runs.len(), "run_id is a key");
+    for r in &runs {
+        assert_ne!(r.status, "failed", "{}", r.method_label);
+        assert!(r.completed && r.limits_respected.is_some() && r.err_max_after_start_mm.is_some());
+        assert_eq!((r.speed_m_s, r.teaching_points), (0.05, 8));
+        match r.mode.as_str() {
+            "physics" => {
+                assert_eq!(r.drive.as_deref(), Some("impedance"));
+                assert_eq!(r.interface.as_deref(), Some("direct"));
+                assert_eq!(r.physics_step_s, Some(0.001));
+                assert_eq!(r.plant, "physics-impedance");
+            }
+            _ => assert!(r.drive.is_none() && r.interface.is_none() && r.physics_step_s.is_none()),
+        }
+        // A tunable is a column of its own, filled where the method reads it.
+        assert_eq!(r.compensation_gain.is_some(), r.method == "cp-opt", "{}", r.method_label);
+        assert_eq!(r.control_tick_s.is_some(), r.method != "cp-opt", "{}", r.method_label);
+        // The step period is the run's: none for a run that does not depend on it.
+        let at_servo = r.method == "common" || r.control_tick_s == Some(0.01);
+        assert_eq!(r.step_period_s.is_none(), at_servo, "{}", r.method_label);
+    }
+    assert_eq!(runs.iter().filter(|r| r.method == "cp-opt").count(), 2 * 2 * 2, "periods x gains x modes");
+    // Table 5 rows join runs.csv by run_id: the same label, plant, step period and numbers.
+    let table5: Vec<std::collections::BTreeMap<String, String>> = typed(&out.join("table5.csv"));
+    assert!(table5.len() > runs.len(), "a run without a step period is in the table of each");
+    for t in &table5 {
+        let r = runs.iter().find(|r| r.run_id == t["run_id"]).expect("table5 run_id in runs.csv");
+        assert_eq!((t["method"].as_str(), t["plant"].as_str()), (r.method_label.as_str(), r.plant.as_str()));
+        if let Some(period) = r.step_period_s {
+            assert_eq!(t["step_period_s"].parse::<f64>().unwrap(), period);
+        }
+        assert_eq!(t["err_max_mm"].parse::<f64>().ok(), r.err_max_mm);
+        assert_eq!(t["at_step_period"] == "false", r.method == "diffik" && r.step_period_s.is_none());
+    }
+    // Per-segment rows in segments.csv: teaching_points a run, the whole's largest error theirs.
+    let segments: Vec<SegmentRow> = typed(&out.join("segments.csv"));
+    for r in &runs {
+        let mine: Vec<&SegmentRow> = segments.iter().filter(|s| s.run_id == r.run_id).collect();
+        assert_eq!(
+            mine.iter().map(|s| s.segment).collect::<Vec<_>>(),
+            (1..=r.teaching_points).collect::<Vec<_>>()
+        );
+        let largest = mine.iter().map(|s| s.err_max_mm).fold(0.0, f64::max);
+        assert!((largest - r.err_max_mm.unwrap()).abs() < 1e-6, "{}: {largest}", r.method_label);
+    }
+}

@@ -101,7 +101,7 @@ echo "ci_cluster: jobs done in $(( $(date +%s) - t0 )) s; merge job $state"
 [ "$state" = COMPLETED ] || { cat "$tmp"/out/slurm-*.out >&2 || true; echo "ci_cluster: merge job $state" >&2; exit 1; }
 
 merged="$tmp/out/merged"
-for f in runs.csv table5.csv table5.md; do
+for f in runs.csv segments.csv table5.csv table5.md; do
   cmp "$unsharded/$f" "$merged/$f" || { echo "ci_cluster: $f differs from the unsharded sweep" >&2; exit 1; }
 done
 for s in "$unsharded"/series/*.csv; do

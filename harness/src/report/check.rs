@@ -1,18 +1,17 @@
 //! `harness check` and `harness bless`: a sweep's tables against the golden ones (DESIGN 6.3).
 //!
 //! `bless` copies [`GOLDEN_FILES`] and `check` compares every one of them: `runs.csv` run by
-//! run (a missing or an extra run is one line, not one per segment), `table5.csv` row by row
+//! run (a missing or an extra run is one line), `segments.csv` segment by segment of the runs
+//! both sweeps have, `table5.csv` row by row
 //! (an edited golden Table 5 is caught), `stats.csv` family by family. The report is text for
 //! people and, on request, JSON or JUnit XML for CI ([`Report::json`], [`Report::junit`]).
 //! Neither command has a default golden folder: it is given, so that a `bless` typed in the
 //! wrong directory cannot overwrite the project's golden tables by accident.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use serde_json::{Value, json};
 
 /// Tolerances of [`check`].
 #[derive(Clone, Copy, Debug)]
@@ -36,7 +35,7 @@ impl Tolerance {
 }
 
 /// Files `bless` copies and `check` compares.
-pub const GOLDEN_FILES: [&str; 3] = ["runs.csv", "table5.csv", "stats.csv"];
+pub const GOLDEN_FILES: [&str; 4] = ["runs.csv", "segments.csv", "table5.csv", "stats.csv"];
 
 type Row = BTreeMap<String, String>;
 
@@ -57,6 +56,9 @@ fn join_key(row: &Row, columns: &[&str]) -> String {
 
 /// Identity of a run in `runs.csv`.
 const RUN_KEY: [&str; 7] = ["scenario", "layout", "method", "variant", "mode", "plant", "step_period_s"];
+/// Identity of a row of `segments.csv`: the run's id (which hashes its scenario file and key)
+/// and the segment.
+const SEGMENT_KEY: [&str; 2] = ["run_id", "segment"];
 /// Identity of a row of `table5.csv`.
 const TABLE5_KEY: [&str; 5] = ["scenario", "layout", "step_period_s", "method", "plant"];
 /// Identity of a row of `stats.csv`.
@@ -92,152 +94,6 @@ pub struct Report {
     pub compared: Vec<(&'static str, Vec<String>)>,
     /// What failed, in file order.
     pub problems: Vec<Problem>,
-}
-
-impl Report {
-    /// Whether nothing got worse and nothing is missing or extra.
-    pub fn passed(&self) -> bool {
-        self.problems.is_empty()
-    }
-
-    /// The report for people: one line when it passed, else a header and one aligned line per
-    /// problem.
-    pub fn text(&self) -> String {
-        let mut report = String::new();
-        let counts: Vec<String> =
-            self.compared.iter().map(|(f, rows)| format!("{} {}", rows.len(), noun(f))).collect();
-        if self.passed() {
-            let _ = writeln!(
-                report,
-                "check passed: {} within {:.1}% + {} mm of {}",
-                counts.join(", "),
-                self.tolerance.rel * 100.0,
-                self.tolerance.abs_mm,
-                self.golden.display()
-            );
-            return report;
-        }
-        let _ = writeln!(
-            report,
-            "check FAILED against {} ({} problem{}; compared {}):",
-            self.golden.display(),
-            self.problems.len(),
-            if self.problems.len() == 1 { "" } else { "s" },
-            counts.join(", ")
-        );
-        let cells = |p: &Problem| {
-            [
-                p.file.to_string(),
-                p.row.clone(),
-                p.column.clone(),
-                p.golden.clone(),
-                p.new.clone(),
-                p.allowed.clone(),
-            ]
-        };
-        let header = ["file", "row", "column", "golden", "new", "allowed"];
-        let widths: Vec<usize> = (0..6)
-            .map(|i| self.problems.iter().map(|p| cells(p)[i].len()).max().unwrap_or(0).max(header[i].len()))
-            .collect();
-        let line = |c: [String; 6]| {
-            c.iter()
-                .zip(&widths)
-                .map(|(c, w)| format!("{c:<w$}"))
-                .collect::<Vec<_>>()
-                .join("  ")
-                .trim_end()
-                .to_string()
-        };
-        let _ = writeln!(report, "{}", line(header.map(String::from)));
-        for p in &self.problems {
-            let _ = writeln!(report, "{}", line(cells(p)));
-        }
-        report
-    }
-
-    /// The report as JSON: `passed`, the folders, tolerances, what was compared and every
-    /// problem with its file, row, column, golden, new and allowed values.
-    pub fn json(&self) -> Value {
-        json!({
-            "passed": self.passed(),
-            "golden": self.golden,
-            "out": self.out,
-            "tolerance": { "rel": self.tolerance.rel, "abs_mm": self.tolerance.abs_mm },
-            "compared": self.compared.iter().map(|(f, rows)| (f.to_string(), json!(rows.len()))).collect::<serde_json::Map<_, _>>(),
-            "problems": self.problems.iter().map(|p| json!({
-                "file": p.file, "row": p.row, "column": p.column,
-                "golden": p.golden, "new": p.new, "allowed": p.allowed,
-            })).collect::<Vec<_>>(),
-        })
-    }
-
-    /// The report as JUnit XML: one test suite per file, one test case per compared run or
-    /// row, failed with its problems (CI systems show these as test results).
-    pub fn junit(&self) -> String {
-        let esc = |s: &str| {
-            s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
-        };
-        let mut xml = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-        let total: usize = self.compared.iter().map(|(_, r)| r.len()).sum::<usize>()
-            + self.problems.iter().filter(|p| p.row.is_empty()).count();
-        let failed_cases = |file: &str, rows: &[String]| {
-            rows.iter()
-                .filter(|r| self.problems.iter().any(|p| p.file == file && row_of(&p.row) == r.as_str()))
-                .count()
-        };
-        let failures: usize = self.compared.iter().map(|(f, rows)| failed_cases(f, rows)).sum();
-        let _ =
-            writeln!(xml, "<testsuites name=\"harness check\" tests=\"{total}\" failures=\"{failures}\">");
-        for (file, rows) in &self.compared {
-            let _ = writeln!(
-                xml,
-                "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{}\">",
-                esc(file),
-                rows.len(),
-                failed_cases(file, rows)
-            );
-            for r in rows {
-                let mine: Vec<&Problem> = self
-                    .problems
-                    .iter()
-                    .filter(|p| p.file == *file && row_of(&p.row) == r.as_str())
-                    .collect();
-                let _ = write!(xml, "    <testcase classname=\"{}\" name=\"{}\"", esc(file), esc(r));
-                if mine.is_empty() {
-                    xml.push_str("/>\n");
-                    continue;
-                }
-                xml.push_str(">\n");
-                for p in mine {
-                    let _ = writeln!(
-                        xml,
-                        "      <failure message=\"{}: golden {}, new {}, allowed {}\"/>",
-                        esc(&p.column),
-                        esc(&p.golden),
-                        esc(&p.new),
-                        esc(&p.allowed)
-                    );
-                }
-                xml.push_str("    </testcase>\n");
-            }
-            xml.push_str("  </testsuite>\n");
-        }
-        xml.push_str("</testsuites>\n");
-        xml
-    }
-}
-
-fn noun(file: &str) -> &'static str {
-    match file {
-        "runs.csv" => "runs (runs.csv)",
-        "table5.csv" => "Table 5 rows (table5.csv)",
-        _ => "family rows (stats.csv)",
-    }
-}
-
-/// The row a problem belongs to without its segment (`... / segment 3`).
-fn row_of(row: &str) -> &str {
-    row.split_once(" / segment ").map_or(row, |(r, _)| r)
 }
 
 fn num(r: &Row, c: &str) -> Option<f64> {
@@ -291,8 +147,16 @@ pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<Report
         }
         let old = read_rows(&golden.join(file))?;
         let new = read_rows(&out.join(file))?;
+        if file == "runs.csv" && old.first().is_some_and(|r| r.contains_key("segment")) {
+            bail!(
+                "{}: golden runs.csv has a row per segment (written by an older harness, before segments.csv); bless it again with `harness bless OUT --golden {}`",
+                golden.join(file).display(),
+                golden.display()
+            );
+        }
         let compared = match file {
             "runs.csv" => check_runs(&old, &new, tol, &mut report.problems),
+            "segments.csv" => check_segments(&old, &new, tol, &mut report.problems),
             "table5.csv" => check_table5(&old, &new, tol, &mut report.problems),
             _ => check_stats(&old, &new, tol, &mut report.problems),
         };
@@ -385,17 +249,14 @@ fn run_status(r: &Row) -> String {
     }
 }
 
-/// The `all` row of a run's rows.
-fn whole_row<'a>(rows: &[&'a Row]) -> Option<&'a Row> {
-    rows.iter().copied().find(|r| r.get("segment").is_some_and(|s| s == "all"))
-}
+/// The error columns compared run by run and segment by segment.
+const ERROR_COLUMNS: [&str; 4] = ["err_max_mm", "err_max_after_start_mm", "err_rms_mm", "path_err_max_mm"];
 
 fn check_runs(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Problem>) -> Vec<String> {
     let (old_runs, new_runs) = (grouped(old, &RUN_KEY), grouped(new, &RUN_KEY));
     presence("runs.csv", "run", &old_runs, &new_runs, problems);
-    for (k, g_rows) in &old_runs {
-        let Some(n_rows) = new_runs.get(k) else { continue };
-        let (Some(g), Some(n)) = (whole_row(g_rows), whole_row(n_rows)) else { continue };
+    for (k, g) in &old_runs {
+        let (Some(g), Some(n)) = (g.first(), new_runs.get(k).and_then(|n| n.first())) else { continue };
         let (gs, ns) = (run_status(g), run_status(n));
         if gs != "failed" && ns != gs {
             let detail = if ns == "failed" { n.get("error") } else { n.get("flags") };
@@ -409,22 +270,51 @@ fn check_runs(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Probl
             });
             continue;
         }
-        let segments: BTreeMap<String, &Row> =
-            n_rows.iter().map(|r| (r.get("segment").cloned().unwrap_or_default(), *r)).collect();
-        for g in g_rows {
-            let segment = g.get("segment").cloned().unwrap_or_default();
-            let Some(n) = segments.get(&segment) else { continue };
-            let row = if segment == "all" { k.clone() } else { format!("{k} / segment {segment}") };
-            for col in ["err_max_mm", "err_max_after_start_mm", "err_rms_mm", "path_err_max_mm"] {
-                if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
-                    grew("runs.csv", &row, col, a, b, tol, problems);
-                }
+        for col in ERROR_COLUMNS {
+            if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
+                grew("runs.csv", k, col, a, b, tol, problems);
             }
-            new_contacts("runs.csv", &row, g, n, problems);
         }
+        new_contacts("runs.csv", k, g, n, problems);
     }
     ranking(old, new, tol, problems);
     old_runs.into_keys().collect()
+}
+
+/// Segment by segment: an error that grew, or a contact that appeared. A segment missing or
+/// extra is reported only where its run is in both sweeps (a missing run is one line, in
+/// runs.csv); a run that now fails has no segments and is reported there too.
+fn check_segments(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Problem>) -> Vec<String> {
+    let (old_rows, new_rows) = (grouped(old, &SEGMENT_KEY), grouped(new, &SEGMENT_KEY));
+    let runs_of = |rows: &[Row]| -> std::collections::BTreeSet<String> {
+        rows.iter().map(|r| r.get("run_id").cloned().unwrap_or_default()).collect()
+    };
+    let (old_ids, new_ids) = (runs_of(old), runs_of(new));
+    let run_id = |k: &String| k.split(" / ").next().unwrap_or_default().to_string();
+    let both = |k: &&String| old_ids.contains(&run_id(k)) && new_ids.contains(&run_id(k));
+    let (old_both, new_both): (BTreeMap<_, _>, BTreeMap<_, _>) = (
+        old_rows.iter().filter(|(k, _)| both(k)).map(|(k, v)| (k.clone(), v.clone())).collect(),
+        new_rows.iter().filter(|(k, _)| both(k)).map(|(k, v)| (k.clone(), v.clone())).collect(),
+    );
+    presence("segments.csv", "segment", &old_both, &new_both, problems);
+    for (k, g) in &old_rows {
+        let (Some(g), Some(n)) = (g.first(), new_rows.get(k).and_then(|n| n.first())) else { continue };
+        let label = format!(
+            "{} / {} / {} / T={} / segment {}",
+            g.get("scenario").cloned().unwrap_or_default(),
+            g.get("layout").cloned().unwrap_or_default(),
+            g.get("method_label").cloned().unwrap_or_default(),
+            g.get("step_period_s").cloned().unwrap_or_default(),
+            g.get("segment").cloned().unwrap_or_default(),
+        );
+        for col in ERROR_COLUMNS {
+            if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
+                grew("segments.csv", &label, col, a, b, tol, problems);
+            }
+        }
+        new_contacts("segments.csv", &label, g, n, problems);
+    }
+    old_rows.into_keys().collect()
 }
 
 /// The order of the methods by the largest error within each table (scenario, layout,
@@ -432,7 +322,7 @@ fn check_runs(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Probl
 fn ranking(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Problem>) {
     let order = |rows: &[Row]| {
         let mut tables: BTreeMap<String, Vec<(f64, String)>> = BTreeMap::new();
-        for r in rows.iter().filter(|r| r.get("segment").is_some_and(|s| s == "all")) {
+        for r in rows {
             let table = join_key(r, &["scenario", "layout", "plant"]);
             let label = format!(
                 "{} {}",

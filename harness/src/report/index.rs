@@ -54,9 +54,16 @@ fn method_of(label: &str) -> &str {
     label.split(" [").next().unwrap_or(label)
 }
 
-/// `diffik` at its servo tick (not at the table's step period): the reference column.
-fn is_servo_diffik(label: &str) -> bool {
-    method_of(label) == "diffik" && !label.contains("control_tick_s=")
+/// A row that does not command at its table's step period (resolved-rate control at a servo
+/// tick of its own): the reference column, never a contender. table5.csv's `at_step_period`
+/// says so, the same test that picks table5.md's bold rows; a Table 5 without that column
+/// (an older sweep) falls back to the label.
+fn is_reference(r: &Row) -> bool {
+    match r.get("at_step_period").map(String::as_str) {
+        Some("false") => true,
+        Some(_) => false,
+        None => method_of(&r["method"]) == "diffik" && !r["method"].contains("control_tick_s="),
+    }
 }
 
 /// The reference row of `method` at the table's command rate: the first ok `common` row (the
@@ -68,10 +75,8 @@ fn reference<'a>(rows: &[&'a Row], method: &str) -> Option<&'a Row> {
         "common" => ok()
             .find(|r| r["method"] == "common [via=heuristic]")
             .or_else(|| ok().find(|r| method_of(&r["method"]) == "common")),
-        "diffik-at-T" => {
-            ok().find(|r| method_of(&r["method"]) == "diffik" && r["method"].contains("control_tick_s="))
-        }
-        "diffik-servo" => ok().find(|r| is_servo_diffik(&r["method"])),
+        "diffik-at-T" => ok().find(|r| method_of(&r["method"]) == "diffik" && !is_reference(r)),
+        "diffik-servo" => ok().find(|r| is_reference(r)),
         m => ok().find(|r| r["method"] == m).or_else(|| ok().find(|r| method_of(&r["method"]) == m)),
     }
 }
@@ -82,13 +87,12 @@ fn reference<'a>(rows: &[&'a Row], method: &str) -> Option<&'a Row> {
 /// servo tick as a separate reference column; then the tunables without effect.
 fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
     let mut html = String::from(
-        "<h2 id=\"summary\">Summary</h2>\n<p class=\"note\">Methods compared at the same command rate: every step period T (cp, cp-opt, common, diffik at T); resolved-rate control at its 100 Hz servo tick is the reference column. Headline: the largest error after the first second (the start from rest at full path speed is the drive's, not the method's); the whole-circle largest error in parentheses. Flagged runs (joint limits left, IK branch jumps) and failed runs are never the best.</p>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best at T</th><th>its err_max after 1 s (whole circle)</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik at T / cp-opt</th><th>diffik 100 Hz (reference)</th><th>failed</th><th>flagged</th><th>contacts</th><th>details</th></tr>\n",
+        "<h2 id=\"summary\">Summary</h2>\n<p class=\"note\">Methods compared at the same command rate: every step period T (cp, cp-opt, common, diffik at T); resolved-rate control at a servo tick of its own (control_tick_s, 0.01 s by default) is the reference column. Headline: the largest error after the first second (the start from rest at full path speed is the drive's, not the method's); the whole-circle largest error in parentheses. Flagged runs (joint limits left, IK branch jumps) and failed runs are never the best.</p>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best at T</th><th>its err_max after 1 s (whole circle)</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik at T / cp-opt</th><th>diffik at its servo tick (reference)</th><th>failed</th><th>flagged</th><th>contacts</th><th>details</th></tr>\n",
     );
     let after = |r: &Row| num(r, "err_max_after_start_mm");
     let whole = |r: &Row| num(r, "err_max_mm");
     for ((sc, robot, layout, plant, period), rows) in groups {
-        let candidates: Vec<&Row> =
-            rows.iter().copied().filter(|r| is_ok(r) && !is_servo_diffik(&r["method"])).collect();
+        let candidates: Vec<&Row> = rows.iter().copied().filter(|r| is_ok(r) && !is_reference(r)).collect();
         let best_value = candidates.iter().filter_map(|r| after(r)).fold(f64::INFINITY, f64::min);
         let tied: Vec<&Row> = candidates
             .iter()
@@ -305,7 +309,7 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
         // The best at the table's command rate, as in the summary (after the start).
         let best = rows
             .iter()
-            .filter(|r| is_ok(r) && !is_servo_diffik(&r["method"]))
+            .filter(|r| is_ok(r) && !is_reference(r))
             .filter_map(|r| num(r, "err_max_after_start_mm"))
             .fold(f64::INFINITY, f64::min);
         for r in rows {
@@ -334,7 +338,7 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
                     let _ = write!(html, "<td>{}</td>", cell(&r[*k]));
                 }
                 let is_best = is_ok(r)
-                    && !is_servo_diffik(&r["method"])
+                    && !is_reference(r)
                     && num(r, "err_max_after_start_mm")
                         .is_some_and(|v| v <= best + super::tunables::NO_EFFECT_MM);
                 let flags = r.get("status").and_then(|s| s.strip_prefix("flagged: ")).unwrap_or("-");

@@ -3,16 +3,18 @@
 //! effect of every tunable list (`tunables`), the figures (`figures` draws them with the shared
 //! style of `style`, the run figures of `run_figures` and the family figures of
 //! `family_figures`), `index.html` (`index`), the replay pages (`replay`) and strips (`strip`),
-//! and the regression check against golden tables (`check`).
+//! and the regression check against golden tables (`check`, its report in `check_output`).
 //!
 //! Does not: run anything or decide what runs (`crate::sweep`, `crate::run`); it reads the
 //! finished runs a sweep hands over, or the files a sweep wrote.
 
 pub mod check;
+pub mod check_output;
 pub mod family_figures;
 pub mod figures;
 pub mod index;
 pub mod pages;
+pub mod plot_area;
 pub mod replay;
 pub mod run_figures;
 pub mod stats;
@@ -33,7 +35,7 @@ use crate::sweep::execute::Finished;
 /// Unwritable files.
 pub fn write_outputs(out: &Path, finished: &Finished) -> anyhow::Result<()> {
     let Finished { results, scenarios, scenario_errors, shards } = finished;
-    tables::write_runs_csv(&out.join("runs.csv"), results, scenarios)?;
+    tables::write_runs_csv(&out.join("runs.csv"), &out.join("segments.csv"), results, scenarios)?;
     let effects = tunables::effects(results, scenarios);
     tables::write_table5(&out.join("table5.csv"), &out.join("table5.md"), results, scenarios, &effects)?;
     let stats = stats::write(&out.join("stats.csv"), &out.join("stats.md"), results, scenarios)?;

@@ -7,7 +7,18 @@ use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::style::{Err, colour, de, legend, legend_and_present, legend_mark, part_outline, range, thin};
+use super::plot_area::{
+    PROJECTIONS, Rect, TICKS, View, clip_polygon, clip_polyline, contains, decimals, tick_label,
+};
+use super::style::{
+    Err, colour, de, legend, legend_and_present, legend_mark, part_corners, part_outline, range, thin,
+};
+
+/// A polyline in data coordinates.
+type Polyline = Vec<(f64, f64)>;
+
+/// A plot area in pixels: the x and the y range.
+pub(crate) type PixelArea = (std::ops::Range<i32>, std::ops::Range<i32>);
 use crate::run::series::Series;
 use crate::scenario::Scenario;
 
@@ -32,11 +43,21 @@ const PATH_POINTS: usize = 400;
 /// Target and actual tool path: three orthogonal projections and the circle's plane (radial
 /// deviation magnified 50 times), teaching points and obstacles drawn (paper Figs. 13, 16, 17).
 pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupData<'_>) -> Result<(), Err> {
+    draw_path_areas(root, g).map(|_| ())
+}
+
+/// [`draw_path`], returning its plot areas in pixels and in metres: the three projections,
+/// then the circle's plane. Nothing of the data is drawn outside them.
+pub(crate) fn draw_path_areas<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    g: &GroupData<'_>,
+) -> Result<Vec<(PixelArea, Rect)>, Err> {
+    let mut areas = Vec::new();
     root.fill(&WHITE).map_err(de)?;
     let (title, rest) = root.split_vertically(40);
     title.titled(&format!("Tool path: {}", g.title), ("sans-serif", 22)).map_err(de)?;
     let panels = rest.split_evenly((2, 2));
-    let Some((_, first)) = g.runs.first() else { return Ok(()) };
+    let Some((_, first)) = g.runs.first() else { return Ok(areas) };
     let parts: Vec<&planner::obstacles::Part> = g
         .scenario
         .and_then(|s| s.layouts.get(&g.layout))
@@ -52,53 +73,73 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
                 .collect()
         })
         .unwrap_or_default();
-    let projections: [(&str, &str, usize, usize); 3] =
-        [("x [m]", "y [m]", 0, 1), ("x [m]", "z [m]", 0, 2), ("y [m]", "z [m]", 1, 2)];
-    for (panel, (xl, yl, a, b)) in panels.iter().zip(projections) {
-        let xs = first.target.iter().map(|p| p[a]);
-        let ys = first.target.iter().map(|p| p[b]);
-        let (xr, yr) = (range(xs, 0.25), range(ys, 0.25));
+    let corners: Vec<Vector3<f64>> = parts.iter().flat_map(|p| part_corners(p)).collect();
+    let focus: Vec<Vector3<f64>> = first.target.iter().chain(&teaching).copied().collect();
+    let view = View::around(&focus, &corners, 0.25);
+    for (panel, (xl, yl, a, b)) in panels.iter().zip(PROJECTIONS) {
+        let (w, h) = panel.dim_in_pixel();
+        let area = (w.saturating_sub(2 * 8 + 56), h.saturating_sub(2 * 8 + 32));
+        let r = view.rect(a, b, area);
+        let (dx, dy) = (decimals(&r.0, TICKS), decimals(&r.1, TICKS));
         let mut chart = ChartBuilder::on(panel)
             .margin(8)
             .x_label_area_size(32)
             .y_label_area_size(56)
-            .build_cartesian_2d(xr.clone(), yr.clone())
+            .build_cartesian_2d(r.0.clone(), r.1.clone())
             .map_err(de)?;
         chart
             .configure_mesh()
             .max_light_lines(1)
+            .x_labels(TICKS)
+            .y_labels(TICKS)
+            .x_label_formatter(&|v| tick_label(*v, dx))
+            .y_label_formatter(&|v| tick_label(*v, dy))
             .x_desc(xl)
             .y_desc(yl)
             .light_line_style(WHITE)
             .draw()
             .map_err(de)?;
+        areas.push((chart.plotting_area().get_pixel_range(), r.clone()));
         for part in &parts {
-            let hull = part_outline(part, a, b);
-            chart
-                .draw_series(std::iter::once(Polygon::new(hull, RGBColor(200, 200, 200).mix(0.5).filled())))
-                .map_err(de)?;
+            let hull = clip_polygon(&part_outline(part, a, b), &r);
+            if hull.len() > 2 {
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        hull,
+                        RGBColor(200, 200, 200).mix(0.5).filled(),
+                    )))
+                    .map_err(de)?;
+            }
         }
-        chart
-            .draw_series(LineSeries::new(
-                thin(&first.target, PATH_POINTS).iter().map(|p| (p[a], p[b])),
-                BLACK.stroke_width(1),
-            ))
-            .map_err(de)?
-            .label("target")
-            .legend(legend_mark(BLACK.into()));
+        let project = |points: &[Vector3<f64>]| {
+            clip_polyline(thin(points, PATH_POINTS).iter().map(|p| (p[a], p[b])), &r)
+        };
+        let mut lines: Vec<(String, ShapeStyle, Vec<Polyline>)> =
+            vec![("target".to_string(), BLACK.stroke_width(1), project(&first.target))];
         for (k, (label, s)) in g.runs.iter().enumerate() {
-            let c = colour(k);
+            lines.push((label.clone(), colour(k).stroke_width(2), project(&s.actual)));
+        }
+        for (label, style, pieces) in lines {
+            // The first piece carries the legend entry (an empty one when the line is nowhere
+            // inside the panel, so that the legend still names every run).
+            let mut pieces = pieces.into_iter();
             chart
-                .draw_series(LineSeries::new(
-                    thin(&s.actual, PATH_POINTS).iter().map(|p| (p[a], p[b])),
-                    c.stroke_width(2),
-                ))
+                .draw_series(LineSeries::new(pieces.next().unwrap_or_default(), style))
                 .map_err(de)?
                 .label(label.as_str())
-                .legend(legend_mark(c.stroke_width(2)));
+                .legend(legend_mark(style));
+            for piece in pieces {
+                chart.draw_series(LineSeries::new(piece, style)).map_err(de)?;
+            }
         }
         chart
-            .draw_series(teaching.iter().map(|p| Circle::new((p[a], p[b]), 4, BLACK.filled())))
+            .draw_series(
+                teaching
+                    .iter()
+                    .map(|p| (p[a], p[b]))
+                    .filter(|p| contains(&r, *p))
+                    .map(|p| Circle::new(p, 4, BLACK.filled())),
+            )
             .map_err(de)?;
         if a == 0 && b == 1 {
             legend(&mut chart, None, Some(13))?;
@@ -119,6 +160,7 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
             (u / rho * scaled, v / rho * scaled)
         };
         let lim = c.radius_m * 1.6;
+        let d = decimals(&(-lim..lim), TICKS);
         let mut chart = ChartBuilder::on(panel)
             .margin(8)
             .caption("circle plane, radial deviation x50 (clipped at +-0.6 R)", ("sans-serif", 14))
@@ -129,11 +171,17 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
         chart
             .configure_mesh()
             .max_light_lines(1)
+            .x_labels(TICKS)
+            .y_labels(TICKS)
+            .x_label_formatter(&|v| tick_label(*v, d))
+            .y_label_formatter(&|v| tick_label(*v, d))
             .x_desc("X1 [m]")
             .y_desc("Y1 [m]")
             .light_line_style(WHITE)
             .draw()
             .map_err(de)?;
+        let square: Rect = (-lim..lim, -lim..lim);
+        areas.push((chart.plotting_area().get_pixel_range(), square.clone()));
         // Obstacle sections with the circle's plane (frame: x = X1, y = normal, z = -Y1).
         let plane = planner::Pose::from_parts(
             c.centre.into(),
@@ -142,6 +190,10 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
         for part in &parts {
             if let Some(poly) = planner::clearance::section(part, 0.0, &plane) {
                 let pts: Vec<(f64, f64)> = poly.iter().map(|p: &Vector2<f64>| (p.x, -p.y)).collect();
+                let pts = clip_polygon(&pts, &square);
+                if pts.len() < 3 {
+                    continue;
+                }
                 chart
                     .draw_series(std::iter::once(Polygon::new(
                         pts,
@@ -169,7 +221,7 @@ pub fn draw_path<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDat
             .map_err(de)?;
     }
     root.present().map_err(de)?;
-    Ok(())
+    Ok(areas)
 }
 
 fn teaching_instants(g: &GroupData<'_>) -> Vec<f64> {
@@ -383,3 +435,6 @@ fn draw_err_against<DB: DrawingBackend>(
     }
     legend_and_present(&mut chart, root)
 }
+
+#[cfg(test)]
+mod tests;

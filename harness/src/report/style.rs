@@ -148,18 +148,19 @@ pub(crate) fn thin<T: Copy>(points: &[T], max: usize) -> Vec<T> {
 /// The outline of an obstacle part projected on the base axes `a`, `b`: the convex hull of its
 /// corners.
 pub(crate) fn part_outline(part: &planner::obstacles::Part, a: usize, b: usize) -> Vec<(f64, f64)> {
-    let corners: Vec<(f64, f64)> = (0..8)
-        .map(|k| {
-            let s = Vector3::new(
-                if k & 1 == 0 { -1.0 } else { 1.0 },
-                if k & 2 == 0 { -1.0 } else { 1.0 },
-                if k & 4 == 0 { -1.0 } else { 1.0 },
-            );
-            let c = part.centre + part.rotation * part.half_extents.component_mul(&s);
-            (c[a], c[b])
-        })
-        .collect();
-    convex_hull(corners)
+    convex_hull(part_corners(part).iter().map(|c| (c[a], c[b])).collect())
+}
+
+/// The eight corners of a box part in the base frame [m].
+pub(crate) fn part_corners(part: &planner::obstacles::Part) -> [Vector3<f64>; 8] {
+    std::array::from_fn(|k| {
+        let s = Vector3::new(
+            if k & 1 == 0 { -1.0 } else { 1.0 },
+            if k & 2 == 0 { -1.0 } else { 1.0 },
+            if k & 4 == 0 { -1.0 } else { 1.0 },
+        );
+        part.centre + part.rotation * part.half_extents.component_mul(&s)
+    })
 }
 
 /// Renders `draw` to `<stem>.png` (size `size`) and `<stem>.svg`.

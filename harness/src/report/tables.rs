@@ -14,18 +14,28 @@ use crate::scenario::Scenario;
 use crate::sweep::execute::RunResult;
 use crate::sweep::plan::fmt_period;
 
-/// Columns of `runs.csv`.
-pub const RUNS_COLUMNS: [&str; 32] = [
+/// Columns of `runs.csv` before the tunables: who the run is and what moved the arm.
+const RUN_HEAD: [&str; 15] = [
     "run_id",
     "scenario",
     "robot",
     "layout",
     "method",
+    "method_label",
     "variant",
     "mode",
     "plant",
+    "drive",
+    "interface",
+    "physics_step_s",
     "step_period_s",
-    "segment",
+    "speed_m_s",
+    "teaching_points",
+];
+
+/// Columns of the statistics of a stretch of the circle (the whole run in `runs.csv`, one
+/// teaching segment in `segments.csv`).
+const STATS_COLUMNS: [&str; 10] = [
     "err_max_mm",
     "err_rms_mm",
     "err_mean_mm",
@@ -36,6 +46,10 @@ pub const RUNS_COLUMNS: [&str; 32] = [
     "contacts",
     "max_joint_speed_rad_s",
     "max_joint_accel_rad_s2",
+];
+
+/// Columns of `runs.csv` after the statistics: the run's yes/no answers, counters and status.
+const RUN_TAIL: [&str; 12] = [
     "completed",
     "collision_free",
     "limits_respected",
@@ -49,6 +63,25 @@ pub const RUNS_COLUMNS: [&str; 32] = [
     "flags",
     "error",
 ];
+
+/// Columns of `runs.csv`: one row per run. Every tunable of every method is a column of its
+/// own, holding the run's value where its method reads the key and empty where it does not.
+pub fn runs_columns() -> Vec<&'static str> {
+    RUN_HEAD
+        .into_iter()
+        .chain(planner::methods::tunable::TUNABLES.iter().map(|(k, _)| *k))
+        .chain(STATS_COLUMNS)
+        .chain(RUN_TAIL)
+        .collect()
+}
+
+/// Columns of `segments.csv`: one row per run and teaching segment.
+pub fn segments_columns() -> Vec<&'static str> {
+    ["run_id", "scenario", "layout", "method_label", "plant", "step_period_s", "segment"]
+        .into_iter()
+        .chain(STATS_COLUMNS)
+        .collect()
+}
 
 fn stats_cells(s: &SegmentStats) -> Vec<String> {
     vec![
@@ -65,6 +98,8 @@ fn stats_cells(s: &SegmentStats) -> Vec<String> {
     ]
 }
 
+/// The run's step period; empty for a run that does not depend on one (`common`, and
+/// `diffik` at its own servo tick), which Table 5 shows in the table of every step period.
 fn period_cell(r: &RunResult) -> String {
     r.plan.step_period_s.map_or_else(String::new, fmt_period)
 }
@@ -74,41 +109,73 @@ pub fn flags_cell(r: &RunResult) -> String {
     r.metrics.as_ref().map(|m| m.flags().join("; ")).unwrap_or_default().replace('\n', " ")
 }
 
-/// Writes `runs.csv`: one row per run and teaching segment, then an `all` row per run. A
-/// failed run has only its `all` row, with every metric and counter empty (nothing that
-/// could read as a result), `completed = false`, `status = failed` and its error.
+/// A tunable's value as a CSV cell: numbers and switches as themselves, names unquoted.
+fn tunable_cell(value: planner::methods::tunable::TunableValue) -> String {
+    match value {
+        planner::methods::tunable::TunableValue::Choice(name) => name,
+        v => v.to_string(),
+    }
+}
+
+/// The cells of `runs.csv` up to the statistics: identity, plant, task and tunables.
+fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
+    let physics = r.plan.mode == crate::scenario::Mode::Physics;
+    let when_physics = |cell: String| if physics { cell } else { String::new() };
+    let mut row = vec![
+        r.plan.id.clone(),
+        sc.name.clone(),
+        sc.model.name().to_string(),
+        r.plan.layout.clone(),
+        r.plan.method.name().to_string(),
+        method_label(r),
+        r.plan.variant.clone(),
+        r.plan.mode.name().to_string(),
+        r.plan.plant.clone(),
+        when_physics(r.plan.sim.drive.name().to_string()),
+        when_physics(r.plan.sim.interface.name().to_string()),
+        when_physics(format!("{}", r.plan.sim.dt_s)),
+        period_cell(r),
+        format!("{}", r.plan.task.speed_m_s),
+        r.plan.task.teaching_points.to_string(),
+    ];
+    for (key, _) in planner::methods::tunable::TUNABLES {
+        let value = r.plan.method.reads(key).then(|| r.plan.settings.get(key)).flatten();
+        row.push(value.map(tunable_cell).unwrap_or_default());
+    }
+    row
+}
+
+/// Writes `runs.csv` (one row per run: the whole circle's statistics) and `segments.csv`
+/// (one row per run and teaching segment). A failed run has its row in `runs.csv` with every
+/// metric and counter empty (nothing that could read as a result), `completed = false`,
+/// `status = failed` and its error, and no rows in `segments.csv`.
 ///
 /// # Errors
 /// I/O errors.
-pub fn write_runs_csv(path: &Path, results: &[RunResult], scenarios: &[Scenario]) -> anyhow::Result<()> {
-    let mut w = csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
-    w.write_record(RUNS_COLUMNS)?;
+pub fn write_runs_csv(
+    runs_path: &Path,
+    segments_path: &Path,
+    results: &[RunResult],
+    scenarios: &[Scenario],
+) -> anyhow::Result<()> {
+    let open = |p: &Path| csv::Writer::from_path(p).with_context(|| format!("cannot write {}", p.display()));
+    let (mut w, mut seg) = (open(runs_path)?, open(segments_path)?);
+    w.write_record(runs_columns())?;
+    seg.write_record(segments_columns())?;
     for r in results {
-        let sc = &scenarios[r.plan.scenario];
-        let head = vec![
-            r.plan.id.clone(),
-            sc.name.clone(),
-            sc.model.name().to_string(),
-            r.plan.layout.clone(),
-            r.plan.method.name().to_string(),
-            r.plan.variant.clone(),
-            r.plan.mode.name().to_string(),
-            r.plan.plant.clone(),
-            period_cell(r),
-        ];
+        let mut row = run_head(r, &scenarios[r.plan.scenario]);
         let status = crate::run::summary::status(r.metrics.as_ref()).to_string();
         let error = r.record.error.clone().unwrap_or_default().replace('\n', " ");
         let Some(m) = &r.metrics else {
-            let mut row = head.clone();
-            row.push("all".into());
-            row.extend(std::iter::repeat_n(String::new(), 10));
+            row.extend(std::iter::repeat_n(String::new(), STATS_COLUMNS.len()));
             row.push("false".into());
-            row.extend(std::iter::repeat_n(String::new(), 8));
+            row.extend(std::iter::repeat_n(String::new(), RUN_TAIL.len() - 4));
             row.extend([status, String::new(), error]);
             w.write_record(&row)?;
             continue;
         };
-        let tail = vec![
+        row.extend(stats_cells(&m.whole));
+        row.extend([
             r.record.completed.to_string(),
             m.collision_free.to_string(),
             m.limits_respected.to_string(),
@@ -121,22 +188,24 @@ pub fn write_runs_csv(path: &Path, results: &[RunResult], scenarios: &[Scenario]
             status,
             flags_cell(r),
             error,
-        ];
-        let rows = m
-            .segments
-            .iter()
-            .enumerate()
-            .map(|(k, s)| ((k + 1).to_string(), *s))
-            .chain(std::iter::once(("all".to_string(), m.whole)));
-        for (segment, stats) in rows {
-            let mut row = head.clone();
-            row.push(segment);
-            row.extend(stats_cells(&stats));
-            row.extend(tail.clone());
-            w.write_record(&row)?;
+        ]);
+        w.write_record(&row)?;
+        for (k, s) in m.segments.iter().enumerate() {
+            let mut srow = vec![
+                r.plan.id.clone(),
+                row[1].clone(),
+                r.plan.layout.clone(),
+                method_label(r),
+                r.plan.plant.clone(),
+                period_cell(r),
+                (k + 1).to_string(),
+            ];
+            srow.extend(stats_cells(s));
+            seg.write_record(&srow)?;
         }
     }
     w.flush()?;
+    seg.flush()?;
     Ok(())
 }
 
@@ -263,10 +332,11 @@ pub fn write_table5(
     let max_segments = groups.iter().map(|g| g.segments).max().unwrap_or(8);
     let mut w =
         csv::Writer::from_path(csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?;
-    let mut header: Vec<String> = ["scenario", "robot", "layout", "step_period_s", "method", "plant"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let mut header: Vec<String> =
+        ["scenario", "robot", "layout", "step_period_s", "method", "plant", "run_id"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
     header.extend((1..=max_segments).map(|k| format!("seg{k}_err_max_mm")));
     header.extend(
         [
@@ -278,6 +348,7 @@ pub fn write_table5(
             "limit_violations",
             "branch_jumps",
             "status",
+            "at_step_period",
         ]
         .iter()
         .map(|s| s.to_string()),
@@ -320,12 +391,15 @@ pub fn write_table5(
                 fmt_period(g.period),
                 method_label(r),
                 r.plan.plant.clone(),
+                r.plan.id.clone(),
             ];
+            let at_rate = at_table_rate(r, g.period).to_string();
             let mut mdrow = format!("| {} | {} |", bold(method_label(r)), r.plan.plant);
             let Some(m) = &r.metrics else {
                 row.extend(std::iter::repeat_n(String::new(), max_segments + 7));
                 let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");
                 row.push(format!("FAILED: {e}"));
+                row.push(at_rate);
                 for _ in 0..g.segments {
                     mdrow.push_str(" - |");
                 }
@@ -354,6 +428,7 @@ pub fn write_table5(
                 m.limit_violations.to_string(),
                 m.branch_jumps.to_string(),
                 if flags.is_empty() { "ok".into() } else { format!("flagged: {}", flags.join("; ")) },
+                at_rate,
             ]);
             let mut marks = Vec::new();
             if m.limit_violations > 0 {

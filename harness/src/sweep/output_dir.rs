@@ -13,8 +13,9 @@ use std::path::Path;
 use anyhow::Context;
 
 /// Files a sweep writes at the top of its folder.
-pub const SWEEP_FILES: [&str; 8] = [
+pub const SWEEP_FILES: [&str; 9] = [
     "runs.csv",
+    "segments.csv",
     "table5.csv",
     "table5.md",
     "stats.csv",
