@@ -335,3 +335,57 @@ fn runs_csv_is_one_typed_row_per_run_and_joins_table5() {
         assert!((largest - r.err_max_mm.unwrap()).abs() < 1e-6, "{}: {largest}", r.method_label);
     }
 }
+
+#[test]
+fn the_circle_by_centre_radius_and_normal_is_the_circle_through_its_points() {
+    // Before: the circle could only be given as three points.
+    let dir = scratch("workbench", "centre_form");
+    let (centre, radius, normal, start) = ([0.55, 0.0, 0.35], 0.08, [0.25, 0.1, 0.96], 0.4);
+    let centre_form = format!(
+        "centre_m = {centre:?}\nradius_m = {radius}\nnormal = {normal:?}\nstart_angle_rad = {start}\ntool_roll_rad = 0.3"
+    );
+    // The same circle by three points: the start (the base x axis projected onto the plane,
+    // turned by the start angle about the normal) and two more a third of a turn apart.
+    let n = nalgebra::Vector3::from(normal).normalize();
+    let u = (nalgebra::Vector3::x() - n * n.x).normalize();
+    let v = n.cross(&u);
+    let p = |a: f64| {
+        let q = nalgebra::Vector3::from(centre) + (u * (start + a).cos() + v * (start + a).sin()) * radius;
+        format!("[{}, {}, {}]", q.x, q.y, q.z)
+    };
+    let third = 2.0 * std::f64::consts::PI / 3.0;
+    let point_form =
+        format!("p1_m = {}\np2_m = {}\np3_m = {}\ntool_roll_rad = 0.3", p(0.0), p(third), p(2.0 * third));
+    let mut tables = Vec::new();
+    for (name, circle) in [("points", point_form), ("centre", centre_form)] {
+        let path = cp7(&dir, name, "\"cp-opt\"", "[layouts.none]", "step_periods_s = [0.75]");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let start = text.find("p1_m").unwrap();
+        let end = text.find("speed_m_s").unwrap();
+        std::fs::write(&path, format!("{}{circle}\n{}", &text[..start], &text[end..])).unwrap();
+        let out = dir.join(format!("out-{name}"));
+        let (code, _, stderr) =
+            harness(&["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+        assert_eq!(code, 0, "{name}: {stderr}");
+        let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
+        tables.push(md.replace(&format!("## {name} "), "## X "));
+    }
+    assert_eq!(tables[0], tables[1], "the same runs to the micrometre");
+
+    // One form, whole: mixed or incomplete forms are refused naming the key.
+    for (circle, key, says) in [
+        (format!("{}\nradius_m = 0.1", p(0.0).replace('[', "p1_m = [")), "radius_m", "not both"),
+        ("centre_m = [0.55, 0.0, 0.35]\nnormal = [0, 0, 1]".to_string(), "radius_m", "missing"),
+        ("centre_m = [0.55, 0.0, 0.35]\nradius_m = 0.08\nnormal = [0, 0, 0]".to_string(), "normal", "zero"),
+        ("tool_roll_rad = 0.1".to_string(), "p1_m", "no circle"),
+    ] {
+        let path = cp7(&dir, "bad", "\"cp-opt\"", "[layouts.none]", "");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let (start, end) = (text.find("p1_m").unwrap(), text.find("speed_m_s").unwrap());
+        std::fs::write(&path, format!("{}{circle}\n{}", &text[..start], &text[end..])).unwrap();
+        let (code, _, stderr) = harness(&["run", path.to_str().unwrap(), "--method", "cp-opt", "--layout", "none"]);
+        assert_ne!(code, 0, "{circle}");
+        assert!(stderr.contains(&format!("[task] {key}")) && stderr.contains(says), "{circle}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
+    }
+}

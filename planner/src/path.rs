@@ -29,6 +29,9 @@ pub struct Circle {
     pub speed_m_s: f64,
     /// Tool orientation rule.
     pub tool_axis: ToolAxis,
+    /// Rotation of the tool about its own z axis, added to the rule's orientation [rad]
+    /// (0: tool x along X1 for [`ToolAxis::Normal`], along the normal for [`ToolAxis::Radial`]).
+    pub tool_roll_rad: f64,
 }
 
 /// Where the path is at one instant.
@@ -77,7 +80,64 @@ impl Circle {
         let x1 = (p1 - centre) / radius_m;
         let z1 = n.normalize();
         let y1 = z1.cross(&x1);
-        Ok(Self { centre, radius_m, frame: Matrix3::from_columns(&[x1, y1, z1]), speed_m_s, tool_axis })
+        Ok(Self {
+            centre,
+            radius_m,
+            frame: Matrix3::from_columns(&[x1, y1, z1]),
+            speed_m_s,
+            tool_axis,
+            tool_roll_rad: 0.0,
+        })
+    }
+
+    /// The circle about `centre` [m] of radius `radius_m` in the plane through it normal to
+    /// `normal`, traversed counter-clockwise about the normal (right-hand rule), starting at
+    /// `start_angle_rad` from the reference direction: the base x axis projected onto the
+    /// plane, or the base y axis when the normal is within 1e-6 rad of x.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a non-positive radius or speed, or a zero normal.
+    pub fn about(
+        centre: Vector3<f64>,
+        radius_m: f64,
+        normal: Vector3<f64>,
+        start_angle_rad: f64,
+        speed_m_s: f64,
+        tool_axis: ToolAxis,
+    ) -> Result<Self> {
+        if !(radius_m > 0.0 && radius_m.is_finite()) {
+            return Err(Error::InvalidInput {
+                what: format!("circle radius must be positive, got {radius_m} m"),
+            });
+        }
+        if !(speed_m_s > 0.0 && speed_m_s.is_finite()) {
+            return Err(Error::InvalidInput {
+                what: format!("circle speed must be positive, got {speed_m_s} m/s"),
+            });
+        }
+        let n = normal.try_normalize(1e-12).ok_or_else(|| Error::InvalidInput {
+            what: format!("circle normal must not be zero, got {normal:?}"),
+        })?;
+        let reference = |axis: Vector3<f64>| (axis - n * n.dot(&axis)).try_normalize(1e-6);
+        let u = reference(Vector3::x()).or_else(|| reference(Vector3::y())).unwrap_or_else(Vector3::y);
+        let v = n.cross(&u);
+        let (s, c) = start_angle_rad.sin_cos();
+        let x1 = u * c + v * s;
+        let y1 = n.cross(&x1);
+        Ok(Self {
+            centre,
+            radius_m,
+            frame: Matrix3::from_columns(&[x1, y1, n]),
+            speed_m_s,
+            tool_axis,
+            tool_roll_rad: 0.0,
+        })
+    }
+
+    /// The same circle with the tool turned by `roll_rad` about its own z axis.
+    pub fn with_tool_roll(mut self, roll_rad: f64) -> Self {
+        self.tool_roll_rad = roll_rad;
+        self
     }
 
     /// Time for the full turn [s].
@@ -112,8 +172,9 @@ impl Circle {
                 (Matrix3::from_columns(&[x, z.cross(&x), z]), z1 * w)
             }
         };
+        let roll = Rotation3::from_axis_angle(&Vector3::z_axis(), self.tool_roll_rad);
         PathSample {
-            pose: Pose::from_parts(position.into(), Rotation3::from_matrix_unchecked(rotation)),
+            pose: Pose::from_parts(position.into(), Rotation3::from_matrix_unchecked(rotation) * roll),
             velocity,
             acceleration,
             angular_velocity,
@@ -211,6 +272,55 @@ mod tests {
         let d = (r(t + h) - r(t - h)) / (2.0 * h) * r(t).transpose();
         let w = Vector3::new(d[(2, 1)], d[(0, 2)], d[(1, 0)]);
         assert!((w - c.sample(t).angular_velocity).norm() < 1e-8);
+    }
+
+    #[test]
+    fn a_circle_about_its_centre_is_the_one_through_its_points() {
+        let (centre, normal) = (Vector3::new(0.55, 0.02, 0.35), Vector3::new(0.3, -0.4, 0.85));
+        for start in [0.0, 1.0, -2.5] {
+            let c = Circle::about(centre, 0.08, normal, start, 0.02, ToolAxis::Normal).unwrap();
+            let p = |t: f64| c.sample(t).pose.translation.vector;
+            let d = c.duration_s();
+            let through =
+                Circle::through(p(0.0), p(d / 3.0), p(2.0 * d / 3.0), 0.02, ToolAxis::Normal).unwrap();
+            assert!((through.centre - centre).norm() < 1e-12 && (through.radius_m - 0.08).abs() < 1e-12);
+            assert!((through.frame - c.frame).norm() < 1e-12, "same start, normal and direction of travel");
+            assert!(c.frame.column(2).dot(&normal.normalize()) > 1.0 - 1e-12);
+        }
+        // The start angle is measured from the base x axis projected onto the plane.
+        let flat = Circle::about(centre, 0.1, Vector3::z(), 0.0, 0.02, ToolAxis::Normal).unwrap();
+        assert!((flat.sample(0.0).pose.translation.vector - (centre + Vector3::x() * 0.1)).norm() < 1e-12);
+        let quarter =
+            Circle::about(centre, 0.1, Vector3::z(), std::f64::consts::FRAC_PI_2, 0.02, ToolAxis::Normal)
+                .unwrap();
+        assert!((quarter.sample(0.0).pose.translation.vector - (centre + Vector3::y() * 0.1)).norm() < 1e-12);
+        // A normal along x takes the base y axis as the reference.
+        let side = Circle::about(centre, 0.1, Vector3::x(), 0.0, 0.02, ToolAxis::Normal).unwrap();
+        assert!((side.sample(0.0).pose.translation.vector - (centre + Vector3::y() * 0.1)).norm() < 1e-12);
+        for bad in [
+            Circle::about(centre, 0.0, normal, 0.0, 0.02, ToolAxis::Normal),
+            Circle::about(centre, 0.1, Vector3::zeros(), 0.0, 0.02, ToolAxis::Normal),
+            Circle::about(centre, 0.1, normal, 0.0, -1.0, ToolAxis::Normal),
+        ] {
+            assert!(bad.is_err());
+        }
+    }
+
+    #[test]
+    fn the_tool_roll_turns_the_tool_about_its_own_axis_only() {
+        for axis in [ToolAxis::Normal, ToolAxis::Radial] {
+            let plain = circle(axis);
+            let rolled = circle(axis).with_tool_roll(0.7);
+            for k in 0..20 {
+                let t = k as f64 * 2.1;
+                let (a, b) = (plain.sample(t), rolled.sample(t));
+                assert_eq!(a.pose.translation, b.pose.translation);
+                assert!((a.pose.rotation * Vector3::z() - b.pose.rotation * Vector3::z()).norm() < 1e-12);
+                let (xa, xb) = (a.pose.rotation * Vector3::x(), b.pose.rotation * Vector3::x());
+                assert!((xa.dot(&xb) - 0.7f64.cos()).abs() < 1e-12, "turned by the roll");
+                assert!((a.angular_velocity - b.angular_velocity).norm() < 1e-15);
+            }
+        }
     }
 
     #[test]

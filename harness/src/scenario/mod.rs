@@ -9,6 +9,7 @@
 //! Any tunable in `[method]` and `[sim]` may be a list; each list is a sweep axis.
 
 pub mod axes;
+pub mod circle;
 pub mod classify;
 pub mod family;
 pub mod layouts;
@@ -195,10 +196,7 @@ impl Scenario {
             if !(*speed > 0.0 && speed.is_finite()) {
                 bail!("{}: speeds must be positive, got {speed}", at("task", "speed_m_s"));
             }
-            circles.push(
-                Circle::through(t.p1_m.into(), t.p2_m.into(), t.p3_m.into(), *speed, axis)
-                    .map_err(|e| anyhow!("{}: {e}", at("task", "p1_m")))?,
-            );
+            circles.push(circle::circle_of(t, *speed, axis, &|key| at("task", key))?);
         }
         let path_circle = circles[0].clone();
         // A circle the arm cannot follow is bad input, not a sweep of failed runs and of runs
@@ -210,7 +208,7 @@ impl Scenario {
                 .map_or_else(String::new, |w| format!(" (likely because {w})"));
             anyhow!(
                 "{}: the circle leaves the arm's reach at {}, with every branch and every psi within the limits: {e}{hint}",
-                at("task", "p1_m"),
+                at("task", circle::circle_key(t)),
                 path_circle.place(at_s, t.teaching_points.0[0])
             )
         })?;

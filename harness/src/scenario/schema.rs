@@ -143,12 +143,30 @@ pub struct TaskVariant {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskSection {
-    /// First point of the circle, where the turn starts [m].
-    pub p1_m: [f64; 3],
+    /// First point of the circle, where the turn starts [m] (the three-point form).
+    #[serde(default)]
+    pub p1_m: Option<[f64; 3]>,
     /// Second point [m].
-    pub p2_m: [f64; 3],
+    #[serde(default)]
+    pub p2_m: Option<[f64; 3]>,
     /// Third point [m].
-    pub p3_m: [f64; 3],
+    #[serde(default)]
+    pub p3_m: Option<[f64; 3]>,
+    /// Centre of the circle [m] (the centre form, with `radius_m` and `normal`).
+    #[serde(default)]
+    pub centre_m: Option<[f64; 3]>,
+    /// Radius [m].
+    #[serde(default)]
+    pub radius_m: Option<f64>,
+    /// Normal of the circle's plane (any length); the turn runs counter-clockwise about it.
+    #[serde(default)]
+    pub normal: Option<[f64; 3]>,
+    /// Where the turn starts, from the base x axis projected onto the plane [rad] (default 0).
+    #[serde(default)]
+    pub start_angle_rad: Option<f64>,
+    /// The tool's turn about its own axis, added to the tool-axis rule [rad] (default 0).
+    #[serde(default)]
+    pub tool_roll_rad: Option<f64>,
     /// Speed along the circle [m/s]; a list is an axis.
     pub speed_m_s: OneOrMany<f64>,
     /// `normal` or `radial`.

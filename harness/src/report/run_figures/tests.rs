@@ -14,27 +14,17 @@ use crate::run::series::Series;
 fn scenario(name: &str, normal: [f64; 3]) -> Scenario {
     let dir = std::env::temp_dir().join(format!("harness-path-figure-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    // The circle in the centre form; the box on the radius through the start, beyond it.
     let n = Vector3::from(normal).normalize();
     let u = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-    let u = (u - n * n.dot(&u)).normalize();
-    let v = n.cross(&u);
-    let (c, r) = (Vector3::new(0.55, 0.0, 0.35), 0.08);
-    let p = |a: f64| c + (u * a.cos() + v * a.sin()) * r;
-    let (p1, p2, p3) = (p(0.0), p(2.0), p(4.0));
-    let b = c + u * (r + 0.13);
+    let b = Vector3::new(0.55, 0.0, 0.35) + (u - n * n.dot(&u)).normalize() * 0.21;
     let text = format!(
-        "[robot]\nurdf = \"{urdf}\"\n[task]\np1_m = [{}, {}, {}]\np2_m = [{}, {}, {}]\np3_m = [{}, {}, {}]\n\
-         speed_m_s = 0.05\ntool_axis = \"normal\"\n[[layouts.box.boxes]]\nname = \"box\"\n\
-         centre_m = [{}, {}, {}]\nsize_m = [0.06, 0.06, 0.06]\n",
-        p1.x,
-        p1.y,
-        p1.z,
-        p2.x,
-        p2.y,
-        p2.z,
-        p3.x,
-        p3.y,
-        p3.z,
+        "[robot]\nurdf = \"{urdf}\"\n[task]\ncentre_m = [0.55, 0.0, 0.35]\nradius_m = 0.08\n\
+         normal = [{}, {}, {}]\nspeed_m_s = 0.05\ntool_axis = \"normal\"\n[[layouts.box.boxes]]\n\
+         name = \"box\"\ncentre_m = [{}, {}, {}]\nsize_m = [0.06, 0.06, 0.06]\n",
+        normal[0],
+        normal[1],
+        normal[2],
         b.x,
         b.y,
         b.z,
