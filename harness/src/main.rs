@@ -217,6 +217,31 @@ enum Command {
         /// Scenario file (TOML).
         scenario: PathBuf,
     },
+    /// Draw the arm at the start (or at time --t of a --method's run) with the circle and the
+    /// obstacles: OUT/scene.png and scene.svg in three projections, OUT/replay.html in 3D; print
+    /// the configuration and each obstacle's nearest link and distance.
+    Scene {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Layout (default: the scenario's first).
+        #[arg(long)]
+        layout: Option<String>,
+        /// The method whose run to draw at --t (`common`, `cp`, `cp-opt`, `diffik`).
+        #[arg(long)]
+        method: Option<planner::methods::MethodKind>,
+        /// Instant of the run [s] (default: the start, where nothing is run).
+        #[arg(long)]
+        t: Option<f64>,
+        /// Step period of the run [s] (default: the scenario's first).
+        #[arg(long)]
+        step_period: Option<f64>,
+        /// `kinematic` (default) or `physics`.
+        #[arg(long, default_value = "kinematic")]
+        mode: String,
+        /// Output folder.
+        #[arg(long, default_value = "results/scene")]
+        out: PathBuf,
+    },
     /// Draw the figures of a finished sweep (PNG and SVG under OUT/figures) and OUT/index.html.
     Plot {
         /// Sweep output folder.
@@ -303,6 +328,18 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
         Command::Plot { out } => commands::plot::plot(&out).map(Output::Text),
         Command::Layouts { scenario } => {
             commands::layouts::layouts(&scenario).map(Output::Json).map_err(input)
+        }
+        Command::Scene { scenario, layout, method, t, step_period, mode, out } => {
+            commands::scene::scene(&commands::scene::SceneArgs {
+                scenario: &scenario,
+                layout: layout.as_deref(),
+                method,
+                t,
+                step_period,
+                mode: &mode,
+                out: &out,
+            })
+            .map(Output::Json)
         }
         Command::Merge { shards, out, plot, allow_failures } => {
             commands::merge::merge(&shards, &out, plot, allow_failures).map(Output::Text)

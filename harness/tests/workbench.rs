@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{cp7, harness, scratch};
+use common::{cp7, harness, repo, scratch};
 
 /// The paper's window, as a `[layouts.frame]` table.
 const FRAME: &str = r#"[[layouts.frame.frames]]
@@ -383,9 +383,94 @@ fn the_circle_by_centre_radius_and_normal_is_the_circle_through_its_points() {
         let text = std::fs::read_to_string(&path).unwrap();
         let (start, end) = (text.find("p1_m").unwrap(), text.find("speed_m_s").unwrap());
         std::fs::write(&path, format!("{}{circle}\n{}", &text[..start], &text[end..])).unwrap();
-        let (code, _, stderr) = harness(&["run", path.to_str().unwrap(), "--method", "cp-opt", "--layout", "none"]);
+        let (code, _, stderr) =
+            harness(&["run", path.to_str().unwrap(), "--method", "cp-opt", "--layout", "none"]);
         assert_ne!(code, 0, "{circle}");
         assert!(stderr.contains(&format!("[task] {key}")) && stderr.contains(says), "{circle}: {stderr}");
         assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
     }
+}
+
+#[test]
+fn scene_draws_the_start_and_measures_what_the_run_measures() {
+    // Before: no command showed where the links are; a box was placed by hand-written
+    // forward kinematics and three attempts.
+    let dir = scratch("workbench", "scene");
+    let scenario = repo().join("scenarios/iiwa.toml");
+    let out = dir.join("scene");
+    let (code, stdout, stderr) =
+        harness(&["scene", scenario.to_str().unwrap(), "--layout", "frame", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let scene: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let png = image::open(out.join("scene.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (1200, 900));
+    assert!(out.join("scene.svg").is_file() && out.join("assets/three-replay.min.js").is_file());
+    assert!(std::fs::read_to_string(out.join("replay.html")).unwrap().contains("window.REPLAY = {"));
+    // The start is the run's first sample: the same joint values and the same clearance.
+    let (code, _, stderr) = harness(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--method",
+        "cp-opt",
+        "--layout",
+        "frame",
+        "--mode",
+        "kinematic",
+        "--out",
+        dir.join("run").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let series: Vec<std::collections::BTreeMap<String, String>> = typed(&dir.join("run/series.csv"));
+    let first = &series[0];
+    let fk = &scene["configuration"];
+    let ik_args = fk["ik_args"].as_str().unwrap();
+    assert!(ik_args.contains(&format!("--psi {:?}", fk["psi_rad"].as_f64().unwrap())), "{ik_args}");
+    let psi: f64 = first["psi_rad"].parse().unwrap();
+    assert!((fk["psi_rad"].as_f64().unwrap() - psi).abs() < 1e-8, "{fk} vs {psi}");
+    let nearest = scene["obstacles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["distance_m"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    let clearance_mm: f64 = first["clearance_mm"].parse().unwrap();
+    assert!((nearest * 1e3 - clearance_mm).abs() < 6e-4, "scene {nearest} m, run {clearance_mm} mm");
+    assert_eq!(scene["obstacles"].as_array().unwrap().len(), 4, "the frame's four bars");
+
+    // At an instant of a run, and refusals.
+    let (code, stdout, stderr) = harness(&[
+        "scene",
+        scenario.to_str().unwrap(),
+        "--layout",
+        "frame",
+        "--method",
+        "cp-opt",
+        "--t",
+        "20",
+        "--out",
+        dir.join("at20").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let at: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(at["at"], "cp-opt, t = 20.000 s");
+    let row = series.iter().find(|r| r["t_s"] == "20.000").expect("a sample at 20 s");
+    assert!(
+        (at["configuration"]["psi_rad"].as_f64().unwrap() - row["psi_rad"].parse::<f64>().unwrap()).abs()
+            < 1e-8
+    );
+    let (code, _, stderr) = harness(&["scene", scenario.to_str().unwrap(), "--t", "3"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--t needs --method"), "{stderr}");
+    let (code, _, stderr) = harness(&[
+        "scene",
+        scenario.to_str().unwrap(),
+        "--method",
+        "cp-opt",
+        "--t",
+        "1000",
+        "--out",
+        dir.join("late").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("ends at t = 62.832 s"), "{stderr}");
 }

@@ -13,6 +13,7 @@ pub mod merge;
 pub mod plot;
 pub mod robot;
 pub mod run;
+pub mod scene;
 pub mod simcheck;
 pub mod sweep;
 pub mod tune;

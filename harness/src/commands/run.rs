@@ -161,26 +161,13 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
 
 /// The values of the tunables `method` reads, as this run used them.
 fn tunable_values(method: MethodKind, s: &planner::methods::MethodSettings) -> Value {
-    let value = |key: &str| -> Value {
-        match key {
-            "control_tick_s" => json!(s.control_tick_s),
-            "compensation_gain" => json!(s.compensation_gain),
-            "acceleration_adjustment" => json!(s.acceleration_adjustment),
-            "psi_rate_max_rad_s" => json!(s.psi_rate_max_rad_s),
-            "psi_accel_max_rad_s2" => json!(s.psi_accel_max_rad_s2),
-            "lookahead_s" => json!(s.lookahead_s),
-            "end_of_step_corrections" => json!(s.end_of_step_corrections),
-            "safety_distance_m" => json!(s.safety_distance_m),
-            "polynomial_degree" => json!(s.polynomial_degree),
-            "via" => json!(s.via.name()),
-            "kp_per_s" => json!(s.kp_per_s),
-            "diffik_kp_per_s" => json!(s.diffik_kp_per_s),
-            "diffik_damping" => json!(s.diffik_damping),
-            "diffik_influence_m" => json!(s.diffik_influence_m),
-            "diffik_null_gain" => json!(s.diffik_null_gain),
-            "diffik_at_step_period" => json!(s.diffik_at_step_period),
-            _ => Value::Null,
-        }
+    use planner::methods::TunableValue;
+    let value = |key: &str| match s.get(key) {
+        Some(TunableValue::Real(v)) => json!(v),
+        Some(TunableValue::Integer(v)) => json!(v),
+        Some(TunableValue::Bool(v)) => json!(v),
+        Some(TunableValue::Choice(v)) => json!(v),
+        None => Value::Null,
     };
     Value::Object(method.tunables().iter().map(|k| (k.to_string(), value(k))).collect())
 }

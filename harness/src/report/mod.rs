@@ -17,6 +17,7 @@ pub mod pages;
 pub mod plot_area;
 pub mod replay;
 pub mod run_figures;
+pub mod scene_figure;
 pub mod stats;
 pub mod strip;
 pub mod style;

@@ -1,0 +1,208 @@
+//! `harness scene SCENARIO [--layout L] [--method M --t T]`: the arm at the start every method
+//! takes (or at time t of a method's run), the circle and the obstacles, as a picture in three
+//! projections (`scene.png`, `scene.svg`) and as the report's 3D replay page (`replay.html`);
+//! on stdout the configuration (pose, psi, branch, joint values) and, per obstacle, the nearest
+//! link segment and its distance, so that a box can be placed by looking and checked by number.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::anyhow;
+use nalgebra::Vector3;
+use planner::methods::MethodKind;
+use serde_json::{Value, json};
+
+use super::Failure;
+use crate::report::pages::TableView;
+use crate::report::scene_figure::{SceneData, draw_scene};
+use crate::run::closed_loop::{self, RunSpec};
+use crate::run::series::Series;
+use crate::scenario::Scenario;
+
+/// What `harness scene` draws.
+#[derive(Clone, Debug)]
+pub struct SceneArgs<'a> {
+    /// The scenario file.
+    pub scenario: &'a Path,
+    /// The layout (default: the scenario's first).
+    pub layout: Option<&'a str>,
+    /// The method whose run is drawn at `t` (needed with `t`).
+    pub method: Option<MethodKind>,
+    /// The instant of the run [s] (default: the start, nothing run).
+    pub t: Option<f64>,
+    /// Step period of the run (default: the scenario's first).
+    pub step_period: Option<f64>,
+    /// `kinematic` (default) or `physics`.
+    pub mode: &'a str,
+    /// Output folder.
+    pub out: &'a Path,
+}
+
+/// Replay frames every this many seconds (the report's series tick).
+const REPLAY_TICK_S: f64 = 0.05;
+
+/// Draws the scene and returns what it printed; exit 2 for bad input, 1 when there is no start
+/// configuration or the run ended before `t`.
+///
+/// # Errors
+/// `(exit code, error)`.
+pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
+    let input = |e: anyhow::Error| (2u8, e);
+    let sc = Scenario::load(args.scenario).map_err(input)?;
+    let layout = match args.layout {
+        Some(l) => l.to_string(),
+        None => sc.layout_names().into_iter().next().ok_or_else(|| input(anyhow!("no layout")))?,
+    };
+    let task = sc.task(&layout).map_err(input)?;
+    let (_, mut settings) = sc.method_settings_axis().into_iter().next().expect("at least one combination");
+    let (q, trace, series, when) = match (args.t, args.method) {
+        (None, None) => {
+            let start = planner::methods::initial_configuration(&task, &settings).map_err(|e| {
+                (1, anyhow!("{}, layout {layout}: no start configuration: {e}", args.scenario.display()))
+            })?;
+            let p1 = sc.path_circle.sample(0.0).pose.translation.vector;
+            (start.q, Vec::new(), one_frame(start.q, p1), "the start".to_string())
+        }
+        (Some(_), None) => return Err(input(anyhow!("--t needs --method: the run whose instant to draw"))),
+        (t, Some(method)) => {
+            settings.step_period_s = args.step_period.unwrap_or_else(|| sc.step_periods_s()[0]);
+            let mode = super::run::parse_mode(args.mode).map_err(input)?;
+            let (_, sim) = sc.sim_axis().into_iter().next().expect("at least one combination");
+            let spec = RunSpec { task, method, settings, sim, mode, record_tick_s: sc.record_tick_s() };
+            let record = closed_loop::run(&spec);
+            let t = t.unwrap_or(0.0);
+            let last = record.samples.last().map_or(f64::NEG_INFINITY, |s| s.t_s);
+            if t > last + 1e-9 {
+                let why = record.error.clone().unwrap_or_else(|| "the circle ends there".into());
+                return Err((1, anyhow!("--t {t}: the {method} run ends at t = {last:.3} s: {why}")));
+            }
+            let upto: Vec<&closed_loop::Sample> =
+                record.samples.iter().take_while(|s| s.t_s <= t + 1e-9).collect();
+            let at = upto.last().copied().unwrap_or(&record.samples[0]);
+            let label = format!("{method}, t = {:.3} s", at.t_s);
+            (at.q, upto.iter().map(|s| s.actual_m).collect(), series_of(&record.samples), label)
+        }
+    };
+    let fk = super::fk::fk(&sc.model, q.as_slice()).map_err(input)?;
+    let nearest = nearest_links(&sc, &layout, &q);
+    let mut notes = vec![
+        format!("{} ({}), layout {layout}, {when}", sc.name, sc.model.name()),
+        format!(
+            "psi = {:.4} rad ({}), branch {}",
+            fk["psi_rad"].as_f64().unwrap_or(f64::NAN),
+            fk["redundancy_joint"].as_str().unwrap_or(""),
+            fk["branch"].as_str().unwrap_or("-")
+        ),
+        format!("q [rad] = {}", q.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(", ")),
+        format!(
+            "link radius {:.3} m; safety distance {:.3} m",
+            sc.model.link_radius_m(),
+            settings.safety_distance_m
+        ),
+    ];
+    if nearest.is_empty() {
+        notes.push("no obstacles in this layout".into());
+    }
+    for n in &nearest {
+        notes.push(format!(
+            "{}: {:.3} m from the surface of plane {} segment {}",
+            n["obstacle"].as_str().unwrap_or(""),
+            n["distance_m"].as_f64().unwrap_or(f64::NAN),
+            n["plane"],
+            n["segment"]
+        ));
+    }
+    std::fs::create_dir_all(args.out)
+        .map_err(|e| input(anyhow!("cannot create {}: {e}", args.out.display())))?;
+    let title = format!("Scene: {}, layout {layout}, {when}", sc.name);
+    let data = SceneData { title: title.clone(), scenario: &sc, layout: &layout, q, trace, notes };
+    let stem = args.out.join("scene");
+    crate::report::style::render(&stem, (1200, 900), |r| draw_scene(r, &data), |r| draw_scene(r, &data))
+        .map_err(input)?;
+    crate::report::replay::write_assets(args.out).map_err(input)?;
+    let label = args.method.map_or_else(|| "start".to_string(), |m| m.name().to_string());
+    let view = TableView { title, scenario: &sc, layout: &layout, runs: vec![(label, &series)] };
+    crate::report::replay::write_page(args.out, "replay.html", "assets", &view).map_err(input)?;
+    let files: Vec<PathBuf> =
+        ["scene.png", "scene.svg", "replay.html"].iter().map(|f| args.out.join(f)).collect();
+    Ok(json!({
+        "scenario": sc.name,
+        "robot": sc.model.name(),
+        "layout": layout,
+        "at": when,
+        "configuration": fk,
+        "link_radius_m": sc.model.link_radius_m(),
+        "safety_distance_m": settings.safety_distance_m,
+        "obstacles": nearest,
+        "files": files,
+    }))
+}
+
+/// Per obstacle part of `layout`, the link segment nearest to it at `q` and the distance from
+/// the link's surface (the capsule the obstacle checks use) to the part [m]; 0 when they touch.
+fn nearest_links(sc: &Scenario, layout: &str, q: &planner::JointVector) -> Vec<Value> {
+    use parry3d_f64::math::{Pose as P3, Vector as V3};
+    use parry3d_f64::shape::Capsule;
+    let mut ws = planner::Kinematics::new(&sc.model);
+    let kin = sc.model.kinematics(q, &mut ws);
+    let r = sc.model.link_radius_m();
+    let parts = sc.layouts.get(layout).into_iter().flatten().flat_map(|o| o.parts.iter());
+    parts
+        .map(|part| {
+            let (pose, cuboid) = part.parry();
+            let mut best = (f64::INFINITY, 0, 0);
+            for (k, pts) in kin.plane_points.iter().enumerate() {
+                for (j, w) in pts.windows(2).enumerate() {
+                    let capsule =
+                        Capsule::new(V3::new(w[0].x, w[0].y, w[0].z), V3::new(w[1].x, w[1].y, w[1].z), r);
+                    let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, &pose, &cuboid)
+                        .map_or(f64::INFINITY, |d| d.distance);
+                    if d < best.0 {
+                        best = (d, k, j);
+                    }
+                }
+            }
+            json!({ "obstacle": part.name, "distance_m": best.0, "plane": best.1 + 1, "segment": best.2 + 1 })
+        })
+        .collect()
+}
+
+/// A replay of one frame: the arm standing at `q` with the tool at `tool`.
+fn one_frame(q: planner::JointVector, tool: Vector3<f64>) -> Series {
+    Series {
+        t: vec![0.0],
+        target: vec![tool],
+        actual: vec![tool],
+        err_mm: vec![0.0],
+        q: vec![q.into()],
+        qdot: vec![[0.0; planner::DOF]],
+        clearance_mm: vec![f64::NAN],
+    }
+}
+
+/// The replay frames of a run, every [`REPLAY_TICK_S`].
+fn series_of(samples: &[closed_loop::Sample]) -> Series {
+    let mut s = Series {
+        t: Vec::new(),
+        target: Vec::new(),
+        actual: Vec::new(),
+        err_mm: Vec::new(),
+        q: Vec::new(),
+        qdot: Vec::new(),
+        clearance_mm: Vec::new(),
+    };
+    let mut next = 0.0;
+    for x in samples {
+        if x.t_s + 1e-9 < next {
+            continue;
+        }
+        next = x.t_s + REPLAY_TICK_S;
+        s.t.push(x.t_s);
+        s.target.push(x.target_m);
+        s.actual.push(x.actual_m);
+        s.err_mm.push(x.err_m * 1e3);
+        s.q.push(x.q.into());
+        s.qdot.push(x.qdot.into());
+        s.clearance_mm.push(x.clearance_m * 1e3);
+    }
+    s
+}

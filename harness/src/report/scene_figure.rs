@@ -1,0 +1,184 @@
+//! The scene figure of `harness scene`: the arm at one configuration (its link capsules drawn
+//! at their true width), the circle with its teaching points and start, the obstacles with
+//! their names, and the tool's trace so far, in the three axis-plane projections at equal
+//! aspect; the fourth panel says what the picture cannot: the configuration and, per obstacle,
+//! the nearest link and its distance. Made for placing a box by looking.
+
+use nalgebra::Vector3;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::plot_area::{
+    PROJECTIONS, Rect, TICKS, View, clip_polygon, clip_polyline, contains, decimals, tick_label,
+};
+use super::style::{Err, de, part_corners, part_outline};
+use crate::scenario::Scenario;
+
+/// What one scene shows.
+#[derive(Debug)]
+pub struct SceneData<'a> {
+    /// Title.
+    pub title: String,
+    /// The scenario (robot, circle, layouts).
+    pub scenario: &'a Scenario,
+    /// The layout.
+    pub layout: &'a str,
+    /// Joint values of the arm drawn [rad].
+    pub q: planner::JointVector,
+    /// The tool's path until now (empty at the start).
+    pub trace: Vec<Vector3<f64>>,
+    /// Lines of the text panel (configuration, clearances).
+    pub notes: Vec<String>,
+}
+
+const LINK: RGBColor = RGBColor(70, 110, 160);
+/// The capsules, opaque (overlapping translucent capsules would darken where they meet).
+const CAPSULE: RGBColor = RGBColor(178, 196, 220);
+const OBSTACLE: RGBColor = RGBColor(170, 120, 70);
+const TRACE: RGBColor = RGBColor(214, 39, 40);
+
+/// Draws the scene: three projections and the text panel.
+///
+/// # Errors
+/// Drawing errors.
+pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneData<'_>) -> Result<(), Err> {
+    root.fill(&WHITE).map_err(de)?;
+    let (title, rest) = root.split_vertically(40);
+    title.titled(&d.title, ("sans-serif", 20)).map_err(de)?;
+    let panels = rest.split_evenly((2, 2));
+    let model = &d.scenario.model;
+    let mut ws = planner::Kinematics::new(model);
+    let kin = model.kinematics(&d.q, &mut ws).clone();
+    let circle = &d.scenario.path_circle;
+    let ring: Vec<Vector3<f64>> = (0..=180)
+        .map(|k| circle.sample(circle.duration_s() * f64::from(k) / 180.0).pose.translation.vector)
+        .collect();
+    let teaching: Vec<Vector3<f64>> = circle
+        .teaching_times(d.scenario.first_task().teaching_points)
+        .iter()
+        .map(|t| circle.sample(*t).pose.translation.vector)
+        .collect();
+    let parts: Vec<&planner::obstacles::Part> =
+        d.scenario.layouts.get(d.layout).into_iter().flatten().flat_map(|o| o.parts.iter()).collect();
+    let arm: Vec<Vector3<f64>> = std::iter::once(Vector3::zeros())
+        .chain(kin.plane_points.iter().flatten().copied())
+        .chain(kin.joint_points.iter().copied())
+        .chain(std::iter::once(kin.tip.translation.vector))
+        .collect();
+    let focus: Vec<Vector3<f64>> = ring.iter().chain(&arm).copied().collect();
+    let corners: Vec<Vector3<f64>> = parts.iter().flat_map(|p| part_corners(p)).collect();
+    let view = View::around(&focus, &corners, 0.1);
+    let radius = model.link_radius_m();
+    let tool_z = kin.tip.rotation * Vector3::z() * 0.06;
+    for (panel, (xl, yl, a, b)) in panels.iter().take(3).zip(PROJECTIONS) {
+        let (w, h) = panel.dim_in_pixel();
+        let area = (w.saturating_sub(2 * 8 + 56), h.saturating_sub(2 * 8 + 32));
+        let r = view.rect(a, b, area);
+        let (dx, dy) = (decimals(&r.0, TICKS), decimals(&r.1, TICKS));
+        let mut chart = ChartBuilder::on(panel)
+            .margin(8)
+            .x_label_area_size(32)
+            .y_label_area_size(56)
+            .build_cartesian_2d(r.0.clone(), r.1.clone())
+            .map_err(de)?;
+        chart
+            .configure_mesh()
+            .max_light_lines(1)
+            .x_labels(TICKS)
+            .y_labels(TICKS)
+            .x_label_formatter(&|v| tick_label(*v, dx))
+            .y_label_formatter(&|v| tick_label(*v, dy))
+            .x_desc(xl)
+            .y_desc(yl)
+            .light_line_style(WHITE)
+            .draw()
+            .map_err(de)?;
+        let p2 = |p: &Vector3<f64>| (p[a], p[b]);
+        let metres_per_px = (r.0.end - r.0.start) / f64::from(area.0.max(1));
+        let lines = |points: &[Vector3<f64>], style: ShapeStyle| -> Vec<PathElement<(f64, f64)>> {
+            clip_polyline(points.iter().map(p2), &r)
+                .into_iter()
+                .map(|piece| PathElement::new(piece, style))
+                .collect()
+        };
+        // Capsules at their width on the page: each segment by itself (a wide polyline's
+        // mitred joins spike out at sharp angles), round ends where they lie wholly inside.
+        let width = ((2.0 * radius / metres_per_px).round() as u32).max(2);
+        let inner: Rect = (r.0.start + radius..r.0.end - radius, r.1.start + radius..r.1.end - radius);
+        for pts in &kin.plane_points {
+            for w in pts.windows(2) {
+                chart.draw_series(lines(w, CAPSULE.stroke_width(width))).map_err(de)?;
+            }
+            chart
+                .draw_series(
+                    pts.iter()
+                        .map(p2)
+                        .filter(|p| contains(&inner, *p))
+                        .map(|p| Circle::new(p, width / 2, CAPSULE.filled())),
+                )
+                .map_err(de)?;
+        }
+        for part in &parts {
+            let hull = clip_polygon(&part_outline(part, a, b), &r);
+            if hull.len() > 2 {
+                chart
+                    .draw_series(std::iter::once(Polygon::new(hull, OBSTACLE.mix(0.35).filled())))
+                    .map_err(de)?;
+            }
+            if contains(&r, p2(&part.centre)) {
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        part.name.clone(),
+                        p2(&part.centre),
+                        ("sans-serif", 12).into_font().color(&BLACK),
+                    )))
+                    .map_err(de)?;
+            }
+        }
+        chart.draw_series(lines(&ring, BLACK.stroke_width(1))).map_err(de)?;
+        chart.draw_series(lines(&d.trace, TRACE.stroke_width(2))).map_err(de)?;
+        for pts in &kin.plane_points {
+            chart.draw_series(lines(pts, LINK.stroke_width(1))).map_err(de)?;
+        }
+        chart
+            .draw_series(
+                kin.joint_points
+                    .iter()
+                    .map(p2)
+                    .filter(|p| contains(&r, *p))
+                    .map(|p| Circle::new(p, 3, LINK.filled())),
+            )
+            .map_err(de)?;
+        let tip = kin.tip.translation.vector;
+        chart.draw_series(lines(&[tip, tip + tool_z], TRACE.stroke_width(2))).map_err(de)?;
+        chart
+            .draw_series(
+                teaching
+                    .iter()
+                    .map(p2)
+                    .filter(|p| contains(&r, *p))
+                    .map(|p| Circle::new(p, 3, BLACK.filled())),
+            )
+            .map_err(de)?;
+        if let Some(p1) = teaching.first().map(p2).filter(|p| contains(&r, *p)) {
+            chart
+                .draw_series([
+                    Circle::new(p1, 6, BLACK.stroke_width(2)).into_dyn(),
+                    Text::new("P1", (p1.0, p1.1), ("sans-serif", 13).into_font().color(&BLACK)).into_dyn(),
+                ])
+                .map_err(de)?;
+        }
+        if contains(&r, (0.0, 0.0)) {
+            chart
+                .draw_series(std::iter::once(Text::new("base", (0.0, 0.0), ("sans-serif", 12).into_font())))
+                .map_err(de)?;
+        }
+    }
+    let text = &panels[3];
+    let style = ("sans-serif", 13).into_font().color(&BLACK);
+    for (k, line) in d.notes.iter().enumerate() {
+        text.draw(&Text::new(line.clone(), (12, 16 + 18 * k as i32), style.clone())).map_err(de)?;
+    }
+    root.present().map_err(de)?;
+    Ok(())
+}
