@@ -152,7 +152,18 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         "tunables": tunable_values(method, &settings),
     });
     output::write_run(out, identity.clone(), &record, metrics.as_ref()).map_err(input)?;
-    let summary = output::summary_json(identity, &record, metrics.as_ref());
+    let mut summary = output::summary_json(identity, &record, metrics.as_ref());
+    // Where the run started: the start every method takes (DESIGN 4.6; `harness layouts` prints
+    // it per layout without running), or the scenario's pinned `start_psi_rad`.
+    if let Some(first) = record.samples.first() {
+        summary["start"] = json!({
+            "psi_rad": first.q[scenario.model.redundancy_joint()],
+            "redundancy_joint": scenario.model.joints()[scenario.model.redundancy_joint()].name,
+            "branch": scenario.model.branch_at(&first.q, 1e-3).map(|b| b.to_string()),
+            "pinned": scenario.file.task.start_psi_rad.is_some(),
+            "q_rad": first.q.iter().copied().collect::<Vec<f64>>(),
+        });
+    }
     match &record.error {
         Some(e) => Err((1, anyhow!("run failed: {e} (partial results in {})", out.display()))),
         None => Ok(summary),

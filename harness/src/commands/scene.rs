@@ -1,8 +1,8 @@
 //! `harness scene SCENARIO [--layout L] [--method M --t T]`: the arm at the start every method
 //! takes (or at time t of a method's run), the circle and the obstacles, as a picture in three
 //! projections (`scene.png`, `scene.svg`) and as the report's 3D replay page (`replay.html`);
-//! on stdout the configuration (pose, psi, branch, joint values) and, per obstacle, the nearest
-//! link segment and its distance, so that a box can be placed by looking and checked by number.
+//! on stdout the configuration (joint values, tool pose, psi, branch), the links as `fk --links`
+//! prints them and, per obstacle, the nearest link segment and its distance, so that a box can be placed by looking and checked by number.
 
 use std::path::{Path, PathBuf};
 
@@ -129,8 +129,9 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
         "robot": sc.model.name(),
         "layout": layout,
         "at": when,
+        "q_rad": q.iter().copied().collect::<Vec<f64>>(),
         "configuration": fk,
-        "link_radius_m": sc.model.link_radius_m(),
+        "links": super::fk::links(&sc.model, &q),
         "safety_distance_m": settings.safety_distance_m,
         "obstacles": nearest,
         "files": files,

@@ -65,10 +65,14 @@ pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneDa
         .chain(kin.joint_points.iter().copied())
         .chain(std::iter::once(kin.tip.translation.vector))
         .collect();
-    let focus: Vec<Vector3<f64>> = ring.iter().chain(&arm).copied().collect();
+    let radius = model.link_radius_m();
+    // The capsules whole: every arm point grown by the link radius along each axis.
+    let grown = arm
+        .iter()
+        .flat_map(|p| (0..3).flat_map(move |k| [-1.0, 1.0].map(|s| p + Vector3::ith(k, s * radius))));
+    let focus: Vec<Vector3<f64>> = ring.iter().copied().chain(grown).collect();
     let corners: Vec<Vector3<f64>> = parts.iter().flat_map(|p| part_corners(p)).collect();
     let view = View::around(&focus, &corners, 0.1);
-    let radius = model.link_radius_m();
     let tool_z = kin.tip.rotation * Vector3::z() * 0.06;
     for (panel, (xl, yl, a, b)) in panels.iter().take(3).zip(PROJECTIONS) {
         let (w, h) = panel.dim_in_pixel();
@@ -105,9 +109,17 @@ pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneDa
         // mitred joins spike out at sharp angles), round ends where they lie wholly inside.
         let width = ((2.0 * radius / metres_per_px).round() as u32).max(2);
         let inner: Rect = (r.0.start + radius..r.0.end - radius, r.1.start + radius..r.1.end - radius);
+        // A wide line reaches half its width beyond its axis: its axis is clipped to the area
+        // shrunk by the radius, so that nothing is drawn outside the axes.
+        let wide = |points: &[Vector3<f64>], style: ShapeStyle| -> Vec<PathElement<(f64, f64)>> {
+            clip_polyline(points.iter().map(p2), &inner)
+                .into_iter()
+                .map(|piece| PathElement::new(piece, style))
+                .collect()
+        };
         for pts in &kin.plane_points {
             for w in pts.windows(2) {
-                chart.draw_series(lines(w, CAPSULE.stroke_width(width))).map_err(de)?;
+                chart.draw_series(wide(w, CAPSULE.stroke_width(width))).map_err(de)?;
             }
             chart
                 .draw_series(
