@@ -114,9 +114,10 @@ enum Command {
         /// Via rule of `common` (`heuristic`, `rest`, `path`); default: the scenario's first.
         #[arg(long)]
         via: Option<planner::methods::ViaRule>,
-        /// `physics` (default) or `kinematic` (exact integration of the commands).
-        #[arg(long, default_value = "physics")]
-        mode: String,
+        /// `physics` or `kinematic` (exact integration of the commands); default: the
+        /// scenario's first `[sweep] modes` (physics when it names none).
+        #[arg(long)]
+        mode: Option<String>,
         /// Drive of the physics mode: `ideal`, `impedance` or `velocity_pi` (default: the
         /// scenario's first `[sim] drive`).
         #[arg(long)]
@@ -235,9 +236,9 @@ enum Command {
         /// Step period of the run [s] (default: the scenario's first).
         #[arg(long)]
         step_period: Option<f64>,
-        /// `kinematic` (default) or `physics`.
-        #[arg(long, default_value = "kinematic")]
-        mode: String,
+        /// `kinematic` or `physics` (default: the scenario's first `[sweep] modes`).
+        #[arg(long)]
+        mode: Option<String>,
         /// Output folder.
         #[arg(long, default_value = "results/scene")]
         out: PathBuf,
@@ -336,7 +337,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 method,
                 t,
                 step_period,
-                mode: &mode,
+                mode: mode.as_deref(),
                 out: &out,
             })
             .map(Output::Json)
@@ -410,7 +411,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 layout: &layout,
                 step_period,
                 via,
-                mode: &mode,
+                mode: mode.as_deref(),
                 drive: drive.as_deref(),
                 out: &out,
                 set: &set,

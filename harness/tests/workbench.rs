@@ -471,8 +471,8 @@ fn scene_draws_the_start_and_measures_what_the_run_measures() {
         "--out",
         dir.join("late").to_str().unwrap(),
     ]);
-    assert_eq!(code, 1, "{stderr}");
-    assert!(stderr.contains("ends at t = 62.832 s"), "{stderr}");
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("the circle runs from t = 0 to 62.832 s"), "{stderr}");
 }
 
 #[test]

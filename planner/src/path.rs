@@ -116,7 +116,7 @@ impl Circle {
             });
         }
         let n = normal.try_normalize(1e-12).ok_or_else(|| Error::InvalidInput {
-            what: format!("circle normal must not be zero, got {normal:?}"),
+            what: format!("circle normal must not be zero, got [{}, {}, {}]", normal.x, normal.y, normal.z),
         })?;
         let reference = |axis: Vector3<f64>| (axis - n * n.dot(&axis)).try_normalize(1e-6);
         let u = reference(Vector3::x()).or_else(|| reference(Vector3::y())).unwrap_or_else(Vector3::y);

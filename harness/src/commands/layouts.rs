@@ -45,7 +45,7 @@ pub fn layouts(path: &Path) -> anyhow::Result<Value> {
             let task = sc.task(l)?;
             let class = classify(&task, &settings);
             let blocked_at = match &class {
-                Class::Blocking { first_blocked_s } => {
+                Class::Blocking { first_blocked_s, .. } => {
                     Some(task.path.place(*first_blocked_s, task.teaching_points))
                 }
                 _ => None,

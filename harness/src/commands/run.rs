@@ -78,8 +78,8 @@ pub struct RunArgs<'a> {
     pub step_period: f64,
     /// Via rule of `common` (default: the scenario's first).
     pub via: Option<ViaRule>,
-    /// `physics` or `kinematic`.
-    pub mode: &'a str,
+    /// `physics` or `kinematic` (default: the scenario's first `[sweep] modes`).
+    pub mode: Option<&'a str>,
     /// Drive of the physics mode (default: the scenario's first).
     pub drive: Option<&'a str>,
     /// Output folder.
@@ -100,15 +100,20 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
     for w in &scenario.warnings {
         eprintln!("harness: warning: {w}");
     }
-    let mode = parse_mode(mode).map_err(input)?;
+    let mode = match mode {
+        Some(m) => parse_mode(m).map_err(input)?,
+        None => scenario.modes()[0],
+    };
     let task = scenario.task(layout).map_err(input)?;
     let method_axis = scenario.method_settings_axis();
     let sim_axis = scenario.sim_axis();
     let task_axis = scenario.task_axis();
     // A scenario with lists is a sweep; one run takes the first value of each, and says so.
-    let firsts: Vec<&str> = [&method_axis[0].0, &sim_axis[0].0, &task_axis[0].0]
+    let mode_label = format!("mode={}", mode.name());
+    let modes = if args.mode.is_none() { scenario.modes().len() } else { 1 };
+    let firsts: Vec<&str> = [&method_axis[0].0, &sim_axis[0].0, &task_axis[0].0, &mode_label]
         .into_iter()
-        .zip([method_axis.len(), sim_axis.len(), task_axis.len()])
+        .zip([method_axis.len(), sim_axis.len(), task_axis.len(), modes])
         .filter(|(label, n)| *n > 1 && !label.is_empty())
         .map(|(label, _)| label.as_str())
         .collect();

@@ -31,8 +31,8 @@ pub struct SceneArgs<'a> {
     pub t: Option<f64>,
     /// Step period of the run (default: the scenario's first).
     pub step_period: Option<f64>,
-    /// `kinematic` (default) or `physics`.
-    pub mode: &'a str,
+    /// `kinematic` or `physics` (default: the scenario's first `[sweep] modes`).
+    pub mode: Option<&'a str>,
     /// Output folder.
     pub out: &'a Path,
 }
@@ -65,15 +65,22 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
         (Some(_), None) => return Err(input(anyhow!("--t needs --method: the run whose instant to draw"))),
         (t, Some(method)) => {
             settings.step_period_s = args.step_period.unwrap_or_else(|| sc.step_periods_s()[0]);
-            let mode = super::run::parse_mode(args.mode).map_err(input)?;
+            let mode = match args.mode {
+                Some(m) => super::run::parse_mode(m).map_err(input)?,
+                None => sc.modes()[0],
+            };
             let (_, sim) = sc.sim_axis().into_iter().next().expect("at least one combination");
             let spec = RunSpec { task, method, settings, sim, mode, record_tick_s: sc.record_tick_s() };
             let record = closed_loop::run(&spec);
             let t = t.unwrap_or(0.0);
+            let duration = sc.path_circle.duration_s();
+            if !(0.0..=duration + 1e-9).contains(&t) {
+                return Err(input(anyhow!("--t {t}: the circle runs from t = 0 to {duration:.3} s")));
+            }
             let last = record.samples.last().map_or(f64::NEG_INFINITY, |s| s.t_s);
             if t > last + 1e-9 {
-                let why = record.error.clone().unwrap_or_else(|| "the circle ends there".into());
-                return Err((1, anyhow!("--t {t}: the {method} run ends at t = {last:.3} s: {why}")));
+                let why = record.error.clone().unwrap_or_default();
+                return Err((1, anyhow!("--t {t}: the {method} run ended at t = {last:.3} s: {why}")));
             }
             let upto: Vec<&closed_loop::Sample> =
                 record.samples.iter().take_while(|s| s.t_s <= t + 1e-9).collect();
@@ -104,11 +111,11 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
     }
     for n in &nearest {
         notes.push(format!(
-            "{}: {:.3} m from the surface of plane {} segment {}",
+            "{}: {:.3} m from the surface of link segment {} (plane {})",
             n["obstacle"].as_str().unwrap_or(""),
             n["distance_m"].as_f64().unwrap_or(f64::NAN),
-            n["plane"],
-            n["segment"]
+            n["segment"],
+            n["plane"]
         ));
     }
     std::fs::create_dir_all(args.out)
@@ -138,8 +145,9 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
     }))
 }
 
-/// Per obstacle part of `layout`, the link segment nearest to it at `q` and the distance from
-/// the link's surface (the capsule the obstacle checks use) to the part [m]; 0 when they touch.
+/// Per obstacle part of `layout`, the link segment nearest to it at `q` (numbered from 1 as
+/// `links.segments` lists them, with its plane) and the distance from the link's surface (the
+/// capsule the obstacle checks use) to the part [m]; 0 when they touch.
 fn nearest_links(sc: &Scenario, layout: &str, q: &planner::JointVector) -> Vec<Value> {
     use parry3d_f64::math::{Pose as P3, Vector as V3};
     use parry3d_f64::shape::Capsule;
@@ -150,9 +158,13 @@ fn nearest_links(sc: &Scenario, layout: &str, q: &planner::JointVector) -> Vec<V
     parts
         .map(|part| {
             let (pose, cuboid) = part.parry();
+            // Segments numbered as `fk --links` lists them: one polyline from the base, plane
+            // after plane.
             let mut best = (f64::INFINITY, 0, 0);
-            for (k, pts) in kin.plane_points.iter().enumerate() {
-                for (j, w) in pts.windows(2).enumerate() {
+            let segments =
+                kin.plane_points.iter().enumerate().flat_map(|(k, pts)| pts.windows(2).map(move |w| (k, w)));
+            for (j, (k, w)) in segments.enumerate() {
+                {
                     let capsule =
                         Capsule::new(V3::new(w[0].x, w[0].y, w[0].z), V3::new(w[1].x, w[1].y, w[1].z), r);
                     let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, &pose, &cuboid)
@@ -162,7 +174,7 @@ fn nearest_links(sc: &Scenario, layout: &str, q: &planner::JointVector) -> Vec<V
                     }
                 }
             }
-            json!({ "obstacle": part.name, "distance_m": best.0, "plane": best.1 + 1, "segment": best.2 + 1 })
+            json!({ "obstacle": part.name, "distance_m": best.0, "segment": best.2 + 1, "plane": best.1 + 1 })
         })
         .collect()
 }

@@ -171,7 +171,17 @@ fn clip_segment(p: (f64, f64), q: (f64, f64), r: &Rect) -> Option<((f64, f64), (
             return None;
         }
     }
-    let at = |t: f64| (p.0 + t * dx, p.1 + t * dy);
+    // The ends themselves where they are inside (p + 1 * (q - p) need not be q in floating
+    // point, and a polyline whose pieces do not meet exactly would be cut at every point).
+    let at = |t: f64| {
+        if t == 0.0 {
+            p
+        } else if t == 1.0 {
+            q
+        } else {
+            (p.0 + t * dx, p.1 + t * dy)
+        }
+    };
     Some((at(t0), at(t1)))
 }
 
@@ -227,6 +237,10 @@ mod tests {
             vec![vec![(0.5, 0.5), (0.5, 1.0)], vec![(0.66, 1.0), (0.7, 0.5)], vec![(0.2, 0.2), (0.3, 0.3)]]
         );
         assert!(clip_polyline([(2.0, 2.0), (3.0, 3.0)], &UNIT).is_empty());
+        // A line wholly inside is one piece, whatever its points' rounding.
+        let wobbly: Vec<(f64, f64)> =
+            (0..200).map(|k| (0.1 + f64::from(k) * 0.003, 0.35 + 1e-17 * f64::from(k % 3))).collect();
+        assert_eq!(clip_polyline(wobbly.clone(), &UNIT), vec![wobbly]);
     }
 
     #[test]

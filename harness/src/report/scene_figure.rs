@@ -147,7 +147,11 @@ pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneDa
                     .map_err(de)?;
             }
         }
-        chart.draw_series(lines(&ring, BLACK.stroke_width(1))).map_err(de)?;
+        // Segment by segment: a wide polyline folding back on itself (a circle seen edge-on)
+        // fills hollow, and a 1-pixel one breaks into dots where it is nearly flat.
+        for w in ring.windows(2) {
+            chart.draw_series(lines(w, BLACK.stroke_width(2))).map_err(de)?;
+        }
         chart.draw_series(lines(&d.trace, TRACE.stroke_width(2))).map_err(de)?;
         for pts in &kin.plane_points {
             chart.draw_series(lines(pts, LINK.stroke_width(1))).map_err(de)?;
@@ -173,11 +177,13 @@ pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneDa
             )
             .map_err(de)?;
         if let Some(p1) = teaching.first().map(p2).filter(|p| contains(&r, *p)) {
+            chart.draw_series(std::iter::once(Circle::new(p1, 6, BLACK.stroke_width(2)))).map_err(de)?;
+            // Beside the marker, not under it.
             chart
-                .draw_series([
-                    Circle::new(p1, 6, BLACK.stroke_width(2)).into_dyn(),
-                    Text::new("P1", (p1.0, p1.1), ("sans-serif", 13).into_font().color(&BLACK)).into_dyn(),
-                ])
+                .draw_series(std::iter::once(
+                    EmptyElement::at(p1)
+                        + Text::new("P1", (9, -18), ("sans-serif", 13).into_font().color(&BLACK)),
+                ))
                 .map_err(de)?;
         }
         if contains(&r, (0.0, 0.0)) {

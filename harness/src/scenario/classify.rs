@@ -19,6 +19,10 @@ pub enum Class {
     Blocking {
         /// First instant where the start psi interferes [s].
         first_blocked_s: f64,
+        /// What the start psi meets there: `obstacle` (a link within the safety distance), or
+        /// `joint limits` (the pose at that psi needs a joint beyond its limits, which can
+        /// happen on a layout without obstacles).
+        cause: String,
     },
     /// No clear start, or no clear psi at some instant.
     Infeasible {
@@ -71,17 +75,23 @@ pub fn classify(task: &Task<'_>, settings: &MethodSettings) -> Class {
     times.extend(task.path.teaching_times(task.teaching_points));
     times.sort_by(f64::total_cmp);
     let mut ws = planner::Kinematics::new(model);
-    let held_clear = |t: f64, ws: &mut planner::Kinematics| {
-        model.ik(&task.path.sample(t).pose, psi0, start.branch).is_ok_and(|q| {
-            model.is_clear(
-                model.kinematics(&q, ws),
-                task.obstacles,
-                options.safety_distance_m,
-                options.margin_m,
-            )
-        })
+    // Why the start psi does not hold at `t`, if it does not.
+    let blocked = |t: f64, ws: &mut planner::Kinematics| match model.ik(
+        &task.path.sample(t).pose,
+        psi0,
+        start.branch,
+    ) {
+        Err(_) => Some("joint limits"),
+        Ok(q) => (!model.is_clear(
+            model.kinematics(&q, ws),
+            task.obstacles,
+            options.safety_distance_m,
+            options.margin_m,
+        ))
+        .then_some("obstacle"),
     };
-    let Some(first_blocked_s) = times.iter().copied().find(|t| !held_clear(*t, &mut ws)) else {
+    let Some((first_blocked_s, cause)) = times.iter().find_map(|t| blocked(*t, &mut ws).map(|c| (*t, c)))
+    else {
         return Class::Free;
     };
     let mut psi = psi0;
@@ -99,5 +109,5 @@ pub fn classify(task: &Task<'_>, settings: &MethodSettings) -> Class {
             }
         }
     }
-    Class::Blocking { first_blocked_s }
+    Class::Blocking { first_blocked_s, cause: cause.to_string() }
 }
