@@ -447,6 +447,8 @@ fn scene_draws_the_start_and_measures_what_the_run_measures() {
         "cp-opt",
         "--t",
         "20",
+        "--mode",
+        "kinematic",
         "--out",
         dir.join("at20").to_str().unwrap(),
     ]);

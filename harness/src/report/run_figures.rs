@@ -142,7 +142,18 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
             )
             .map_err(de)?;
         if a == 0 && b == 1 {
-            legend(&mut chart, None, Some(13))?;
+            // In the corner farthest from the circle, which the view need not centre (the
+            // obstacles widen it).
+            let n = first.target.len().max(1) as f64;
+            let (cx, cy) = first.target.iter().fold((0.0, 0.0), |(x, y), p| (x + p[a] / n, y + p[b] / n));
+            let (right, top) = (cx > (r.0.start + r.0.end) / 2.0, cy > (r.1.start + r.1.end) / 2.0);
+            let corner = match (right, top) {
+                (true, true) => SeriesLabelPosition::LowerLeft,
+                (true, false) => SeriesLabelPosition::UpperLeft,
+                (false, true) => SeriesLabelPosition::LowerRight,
+                (false, false) => SeriesLabelPosition::UpperRight,
+            };
+            legend(&mut chart, Some(corner), Some(13))?;
         }
     }
     // The circle's plane, radial deviation x50.
