@@ -493,3 +493,26 @@ fn the_readme_walkthrough_scenario_says_what_the_readme_says() {
     let psi = |l: &serde_json::Value| l["start"]["psi_rad"].as_f64().unwrap();
     assert!((psi(&free) - 1.571).abs() < 5e-4 && (psi(&boxed) - 1.811).abs() < 5e-4, "{free} {boxed}");
 }
+
+#[test]
+fn layouts_warns_of_a_start_on_an_ik_branch_boundary() {
+    // Before: a vertical circle for the Panda whose start has the wrist at its singular value
+    // loaded silently; every method then changed branch (cp-opt 1186 mm, flagged).
+    let dir = scratch("workbench", "boundary");
+    let text = format!(
+        "[robot]\nurdf = \"{}\"\n[task]\ncentre_m = [0.5, 0.0, 0.4]\nradius_m = 0.08\nnormal = [0, {{}}, 0]\n\
+         speed_m_s = 0.02\nteaching_points = 6\ntool_axis = \"normal\"\n[layouts.none]\n",
+        repo().join("scenarios/robots/franka_panda.urdf").display()
+    );
+    let mut warned = Vec::new();
+    for y in ["1", "-1"] {
+        let path = dir.join(format!("y{y}.toml"));
+        std::fs::write(&path, text.replace("{}", y)).unwrap();
+        let (code, stdout, stderr) = harness(&["layouts", path.to_str().unwrap()]);
+        assert_eq!(code, 0, "{stderr}");
+        let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        warned.push(v["fixed"][0]["start"]["warning"].as_str().map(str::to_string));
+    }
+    assert!(warned[0].as_deref().is_some_and(|w| w.contains("boundary between IK branches")), "{warned:?}");
+    assert_eq!(warned[1], None, "the other side of the same circle starts inside a branch");
+}
