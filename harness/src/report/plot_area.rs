@@ -12,8 +12,12 @@
 use std::ops::Range;
 
 use nalgebra::Vector3;
+use plotters::coord::Shift;
 use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+use super::style::{Err, de};
 
 /// A plot area in data coordinates: the x and the y range.
 pub type Rect = (Range<f64>, Range<f64>);
@@ -25,6 +29,53 @@ pub const PROJECTIONS: [(&str, &str, usize, usize); 3] =
 
 /// Tick labels per axis.
 pub const TICKS: usize = 6;
+
+/// A chart of metres on both axes.
+pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Margin and label areas of a panel [px].
+const MARGIN_PX: u32 = 8;
+const X_LABELS_PX: u32 = 32;
+const Y_LABELS_PX: u32 = 56;
+
+/// The data area a panel of `px` pixels leaves inside its margin and label areas [px], what
+/// [`View::rect`] fits to.
+pub(crate) fn data_area(px: (u32, u32)) -> (u32, u32) {
+    (px.0.saturating_sub(2 * MARGIN_PX + Y_LABELS_PX), px.1.saturating_sub(2 * MARGIN_PX + X_LABELS_PX))
+}
+
+/// A chart of `r` on `panel` with its mesh drawn: axis labels `xl`, `yl`, [`TICKS`] ticks each
+/// with the decimals that tell them apart, one light line per tick, and `caption` above.
+///
+/// # Errors
+/// Drawing errors.
+pub(crate) fn chart<'a, DB: DrawingBackend>(
+    panel: &'a DrawingArea<DB, Shift>,
+    r: &Rect,
+    (xl, yl): (&str, &str),
+    caption: Option<&str>,
+) -> Result<Chart<'a, DB>, Err> {
+    let (dx, dy) = (decimals(&r.0, TICKS), decimals(&r.1, TICKS));
+    let mut builder = ChartBuilder::on(panel);
+    builder.margin(MARGIN_PX).x_label_area_size(X_LABELS_PX).y_label_area_size(Y_LABELS_PX);
+    if let Some(c) = caption {
+        builder.caption(c, ("sans-serif", 14));
+    }
+    let mut chart = builder.build_cartesian_2d(r.0.clone(), r.1.clone()).map_err(de)?;
+    chart
+        .configure_mesh()
+        .max_light_lines(1)
+        .x_labels(TICKS)
+        .y_labels(TICKS)
+        .x_label_formatter(&|v| tick_label(*v, dx))
+        .y_label_formatter(&|v| tick_label(*v, dy))
+        .x_desc(xl)
+        .y_desc(yl)
+        .light_line_style(WHITE)
+        .draw()
+        .map_err(de)?;
+    Ok(chart)
+}
 
 /// The smallest half-extent of a view [m]: a view of one point still spans 2 mm.
 const MIN_HALF_M: f64 = 1e-3;

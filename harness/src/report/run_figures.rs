@@ -7,9 +7,7 @@ use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot_area::{
-    PROJECTIONS, Rect, TICKS, View, clip_polygon, clip_polyline, contains, decimals, tick_label,
-};
+use super::plot_area::{PROJECTIONS, Rect, View, chart, clip_polygon, clip_polyline, contains, data_area};
 use super::style::{
     Err, colour, de, legend, legend_and_present, legend_mark, part_corners, part_outline, range, thin,
 };
@@ -77,28 +75,9 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
     let focus: Vec<Vector3<f64>> = first.target.iter().chain(&teaching).copied().collect();
     let view = View::around(&focus, &corners, 0.25);
     for (panel, (xl, yl, a, b)) in panels.iter().zip(PROJECTIONS) {
-        let (w, h) = panel.dim_in_pixel();
-        let area = (w.saturating_sub(2 * 8 + 56), h.saturating_sub(2 * 8 + 32));
+        let area = data_area(panel.dim_in_pixel());
         let r = view.rect(a, b, area);
-        let (dx, dy) = (decimals(&r.0, TICKS), decimals(&r.1, TICKS));
-        let mut chart = ChartBuilder::on(panel)
-            .margin(8)
-            .x_label_area_size(32)
-            .y_label_area_size(56)
-            .build_cartesian_2d(r.0.clone(), r.1.clone())
-            .map_err(de)?;
-        chart
-            .configure_mesh()
-            .max_light_lines(1)
-            .x_labels(TICKS)
-            .y_labels(TICKS)
-            .x_label_formatter(&|v| tick_label(*v, dx))
-            .y_label_formatter(&|v| tick_label(*v, dy))
-            .x_desc(xl)
-            .y_desc(yl)
-            .light_line_style(WHITE)
-            .draw()
-            .map_err(de)?;
+        let mut chart = chart(panel, &r, (xl, yl), None)?;
         areas.push((chart.plotting_area().get_pixel_range(), r.clone()));
         for part in &parts {
             let hull = clip_polygon(&part_outline(part, a, b), &r);
@@ -171,27 +150,9 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
             (u / rho * scaled, v / rho * scaled)
         };
         let lim = c.radius_m * 1.6;
-        let d = decimals(&(-lim..lim), TICKS);
-        let mut chart = ChartBuilder::on(panel)
-            .margin(8)
-            .caption("circle plane, radial deviation x50 (clipped at +-0.6 R)", ("sans-serif", 14))
-            .x_label_area_size(32)
-            .y_label_area_size(56)
-            .build_cartesian_2d(-lim..lim, -lim..lim)
-            .map_err(de)?;
-        chart
-            .configure_mesh()
-            .max_light_lines(1)
-            .x_labels(TICKS)
-            .y_labels(TICKS)
-            .x_label_formatter(&|v| tick_label(*v, d))
-            .y_label_formatter(&|v| tick_label(*v, d))
-            .x_desc("X1 [m]")
-            .y_desc("Y1 [m]")
-            .light_line_style(WHITE)
-            .draw()
-            .map_err(de)?;
         let square: Rect = (-lim..lim, -lim..lim);
+        let caption = "circle plane, radial deviation x50 (clipped at +-0.6 R)";
+        let mut chart = chart(panel, &square, ("X1 [m]", "Y1 [m]"), Some(caption))?;
         areas.push((chart.plotting_area().get_pixel_range(), square.clone()));
         // Obstacle sections with the circle's plane (frame: x = X1, y = normal, z = -Y1).
         let plane = planner::Pose::from_parts(

@@ -8,9 +8,7 @@ use nalgebra::Vector3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::plot_area::{
-    PROJECTIONS, Rect, TICKS, View, clip_polygon, clip_polyline, contains, decimals, tick_label,
-};
+use super::plot_area::{PROJECTIONS, Rect, View, chart, clip_polygon, clip_polyline, contains, data_area};
 use super::style::{Err, de, part_corners, part_outline};
 use crate::scenario::Scenario;
 
@@ -75,28 +73,9 @@ pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneDa
     let view = View::around(&focus, &corners, 0.1);
     let tool_z = kin.tip.rotation * Vector3::z() * 0.06;
     for (panel, (xl, yl, a, b)) in panels.iter().take(3).zip(PROJECTIONS) {
-        let (w, h) = panel.dim_in_pixel();
-        let area = (w.saturating_sub(2 * 8 + 56), h.saturating_sub(2 * 8 + 32));
+        let area = data_area(panel.dim_in_pixel());
         let r = view.rect(a, b, area);
-        let (dx, dy) = (decimals(&r.0, TICKS), decimals(&r.1, TICKS));
-        let mut chart = ChartBuilder::on(panel)
-            .margin(8)
-            .x_label_area_size(32)
-            .y_label_area_size(56)
-            .build_cartesian_2d(r.0.clone(), r.1.clone())
-            .map_err(de)?;
-        chart
-            .configure_mesh()
-            .max_light_lines(1)
-            .x_labels(TICKS)
-            .y_labels(TICKS)
-            .x_label_formatter(&|v| tick_label(*v, dx))
-            .y_label_formatter(&|v| tick_label(*v, dy))
-            .x_desc(xl)
-            .y_desc(yl)
-            .light_line_style(WHITE)
-            .draw()
-            .map_err(de)?;
+        let mut chart = chart(panel, &r, (xl, yl), None)?;
         let p2 = |p: &Vector3<f64>| (p[a], p[b]);
         let metres_per_px = (r.0.end - r.0.start) / f64::from(area.0.max(1));
         let lines = |points: &[Vector3<f64>], style: ShapeStyle| -> Vec<PathElement<(f64, f64)>> {

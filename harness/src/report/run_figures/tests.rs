@@ -6,7 +6,7 @@
 use plotters::prelude::{BitMapBackend, IntoDrawingArea};
 
 use super::*;
-use crate::report::plot_area::ticks;
+use crate::report::plot_area::{TICKS, decimals, tick_label, ticks};
 use crate::run::series::Series;
 
 /// cp7 on a circle of radius 0.08 m about (0.55, 0, 0.35) with the given normal, and one box
