@@ -16,6 +16,15 @@ pub enum ToolAxis {
     Radial,
 }
 
+/// A speed that is positive and finite.
+fn check_speed(speed_m_s: f64) -> Result<()> {
+    if speed_m_s > 0.0 && speed_m_s.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidInput { what: format!("circle speed must be positive, got {speed_m_s} m/s") })
+    }
+}
+
 /// A circle through three points at constant speed, one full turn starting at P1.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Circle {
@@ -59,11 +68,7 @@ impl Circle {
         speed_m_s: f64,
         tool_axis: ToolAxis,
     ) -> Result<Self> {
-        if !(speed_m_s > 0.0 && speed_m_s.is_finite()) {
-            return Err(Error::InvalidInput {
-                what: format!("circle speed must be positive, got {speed_m_s} m/s"),
-            });
-        }
+        check_speed(speed_m_s)?;
         let (a, b) = (p2 - p1, p3 - p1);
         let scale = a.norm().max(b.norm()).max((p3 - p2).norm());
         if a.norm() < 1e-9 || b.norm() < 1e-9 || (p3 - p2).norm() < 1e-9 {
@@ -77,17 +82,28 @@ impl Circle {
         let centre =
             p1 + (b.cross(&n) * a.norm_squared() + n.cross(&a) * b.norm_squared()) / (2.0 * n.norm_squared());
         let radius_m = (p1 - centre).norm();
-        let x1 = (p1 - centre) / radius_m;
-        let z1 = n.normalize();
+        Ok(Self::in_frame(centre, radius_m, (p1 - centre) / radius_m, n.normalize(), speed_m_s, tool_axis))
+    }
+
+    /// The circle about `centre` with X1 = `x1` (towards the start) and Z1 = `z1` (the normal),
+    /// both unit and orthogonal; no roll.
+    fn in_frame(
+        centre: Vector3<f64>,
+        radius_m: f64,
+        x1: Vector3<f64>,
+        z1: Vector3<f64>,
+        speed_m_s: f64,
+        tool_axis: ToolAxis,
+    ) -> Self {
         let y1 = z1.cross(&x1);
-        Ok(Self {
+        Self {
             centre,
             radius_m,
             frame: Matrix3::from_columns(&[x1, y1, z1]),
             speed_m_s,
             tool_axis,
             tool_roll_rad: 0.0,
-        })
+        }
     }
 
     /// The circle about `centre` [m] of radius `radius_m` in the plane through it normal to
@@ -110,11 +126,7 @@ impl Circle {
                 what: format!("circle radius must be positive, got {radius_m} m"),
             });
         }
-        if !(speed_m_s > 0.0 && speed_m_s.is_finite()) {
-            return Err(Error::InvalidInput {
-                what: format!("circle speed must be positive, got {speed_m_s} m/s"),
-            });
-        }
+        check_speed(speed_m_s)?;
         let n = normal.try_normalize(1e-12).ok_or_else(|| Error::InvalidInput {
             what: format!("circle normal must not be zero, got [{}, {}, {}]", normal.x, normal.y, normal.z),
         })?;
@@ -122,16 +134,7 @@ impl Circle {
         let u = reference(Vector3::x()).or_else(|| reference(Vector3::y())).unwrap_or_else(Vector3::y);
         let v = n.cross(&u);
         let (s, c) = start_angle_rad.sin_cos();
-        let x1 = u * c + v * s;
-        let y1 = n.cross(&x1);
-        Ok(Self {
-            centre,
-            radius_m,
-            frame: Matrix3::from_columns(&[x1, y1, n]),
-            speed_m_s,
-            tool_axis,
-            tool_roll_rad: 0.0,
-        })
+        Ok(Self::in_frame(centre, radius_m, u * c + v * s, n, speed_m_s, tool_axis))
     }
 
     /// The same circle with the tool turned by `roll_rad` about its own z axis.

@@ -49,6 +49,18 @@ pub fn fk(model: &Model, q: &[f64]) -> anyhow::Result<Value> {
     }))
 }
 
+/// Where the arm stands at `q` in the redundancy's terms: psi (the redundancy joint's value and
+/// name), the IK branch `q` lies in (null next to a branch boundary) and the joint values; what
+/// `layouts` and `run` print as a run's `start`.
+pub fn configuration(model: &Model, q: &JointVector) -> Value {
+    json!({
+        "psi_rad": q[model.redundancy_joint()],
+        "redundancy_joint": model.joints()[model.redundancy_joint()].name,
+        "branch": model.branch_at(q, BRANCH_MARGIN).map(|b| b.to_string()),
+        "q_rad": q.iter().copied().collect::<Vec<f64>>(),
+    })
+}
+
 /// The arm as the obstacle checks see it at `q`, in the base frame: every joint's centre and
 /// axis, and every link segment (per configuration plane, the capsule axis from one point to
 /// the next) with the capsule radius; what `--links` adds to [`fk`], so that an obstacle can be

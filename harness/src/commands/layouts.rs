@@ -20,21 +20,18 @@ fn start_of(
 ) -> Value {
     match planner::methods::initial_configuration(task, settings) {
         Ok(start) => {
-            let mut v = json!({
-                "psi_rad": start.q[sc.model.redundancy_joint()],
-                "redundancy_joint": sc.model.joints()[sc.model.redundancy_joint()].name,
-                "branch": start.branch.to_string(),
-                "q_rad": start.q.iter().copied().collect::<Vec<f64>>(),
-            });
+            let mut v = super::fk::configuration(&sc.model, &start.q);
             // A start next to a branch boundary (a wrist or elbow at its singular value): the
             // branch the IK names is not determined by q there, and a method that holds one
             // branch may jump (its runs are flagged `branch N`). Said before anything runs.
-            if sc.model.branch_at(&start.q, 1e-3).is_none() {
+            if v["branch"].is_null() {
                 v["warning"] = json!(format!(
                     "the start lies on a boundary between IK branches ({} by the IK, undetermined from q): runs may change branch; a tool_roll_rad, another normal or start_psi_rad moves it",
                     start.branch
                 ));
             }
+            // The branch the methods hold is the IK's.
+            v["branch"] = json!(start.branch.to_string());
             v
         }
         Err(e) => json!({ "error": e.to_string() }),

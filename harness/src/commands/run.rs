@@ -24,6 +24,14 @@ pub fn parse_mode(mode: &str) -> anyhow::Result<Mode> {
     }
 }
 
+/// The mode `mode` names, or the scenario's first `[sweep] modes` without one.
+///
+/// # Errors
+/// Unknown names.
+pub fn mode_of(sc: &Scenario, mode: Option<&str>) -> anyhow::Result<Mode> {
+    mode.map_or_else(|| Ok(sc.modes()[0]), parse_mode)
+}
+
 /// Parses a drive name (`ideal`, `impedance`, `velocity_pi`).
 ///
 /// # Errors
@@ -100,10 +108,7 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
     for w in &scenario.warnings {
         eprintln!("harness: warning: {w}");
     }
-    let mode = match mode {
-        Some(m) => parse_mode(m).map_err(input)?,
-        None => scenario.modes()[0],
-    };
+    let mode = mode_of(&scenario, mode).map_err(input)?;
     let task = scenario.task(layout).map_err(input)?;
     let method_axis = scenario.method_settings_axis();
     let sim_axis = scenario.sim_axis();
@@ -161,13 +166,8 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
     // Where the run started: the start every method takes (DESIGN 4.6; `harness layouts` prints
     // it per layout without running), or the scenario's pinned `start_psi_rad`.
     if let Some(first) = record.samples.first() {
-        summary["start"] = json!({
-            "psi_rad": first.q[scenario.model.redundancy_joint()],
-            "redundancy_joint": scenario.model.joints()[scenario.model.redundancy_joint()].name,
-            "branch": scenario.model.branch_at(&first.q, 1e-3).map(|b| b.to_string()),
-            "pinned": scenario.file.task.start_psi_rad.is_some(),
-            "q_rad": first.q.iter().copied().collect::<Vec<f64>>(),
-        });
+        summary["start"] = super::fk::configuration(&scenario.model, &first.q);
+        summary["start"]["pinned"] = json!(scenario.file.task.start_psi_rad.is_some());
     }
     match &record.error {
         Some(e) => Err((1, anyhow!("run failed: {e} (partial results in {})", out.display()))),
@@ -177,15 +177,7 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
 
 /// The values of the tunables `method` reads, as this run used them.
 fn tunable_values(method: MethodKind, s: &planner::methods::MethodSettings) -> Value {
-    use planner::methods::TunableValue;
-    let value = |key: &str| match s.get(key) {
-        Some(TunableValue::Real(v)) => json!(v),
-        Some(TunableValue::Integer(v)) => json!(v),
-        Some(TunableValue::Bool(v)) => json!(v),
-        Some(TunableValue::Choice(v)) => json!(v),
-        None => Value::Null,
-    };
-    Value::Object(method.tunables().iter().map(|k| (k.to_string(), value(k))).collect())
+    Value::Object(method.tunables().iter().map(|k| (k.to_string(), json!(s.get(k)))).collect())
 }
 
 #[cfg(test)]

@@ -65,10 +65,7 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
         (Some(_), None) => return Err(input(anyhow!("--t needs --method: the run whose instant to draw"))),
         (t, Some(method)) => {
             settings.step_period_s = args.step_period.unwrap_or_else(|| sc.step_periods_s()[0]);
-            let mode = match args.mode {
-                Some(m) => super::run::parse_mode(m).map_err(input)?,
-                None => sc.modes()[0],
-            };
+            let mode = super::run::mode_of(&sc, args.mode).map_err(input)?;
             let (_, sim) = sc.sim_axis().into_iter().next().expect("at least one combination");
             let spec = RunSpec { task, method, settings, sim, mode, record_tick_s: sc.record_tick_s() };
             let record = closed_loop::run(&spec);
@@ -86,7 +83,12 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
                 record.samples.iter().take_while(|s| s.t_s <= t + 1e-9).collect();
             let at = upto.last().copied().unwrap_or(&record.samples[0]);
             let label = format!("{method}, t = {:.3} s", at.t_s);
-            (at.q, upto.iter().map(|s| s.actual_m).collect(), series_of(&record.samples), label)
+            (
+                at.q,
+                upto.iter().map(|s| s.actual_m).collect(),
+                Series::of(&record.samples, REPLAY_TICK_S),
+                label,
+            )
         }
     };
     let fk = super::fk::fk(&sc.model, q.as_slice()).map_err(input)?;
@@ -190,32 +192,4 @@ fn one_frame(q: planner::JointVector, tool: Vector3<f64>) -> Series {
         qdot: vec![[0.0; planner::DOF]],
         clearance_mm: vec![f64::NAN],
     }
-}
-
-/// The replay frames of a run, every [`REPLAY_TICK_S`].
-fn series_of(samples: &[closed_loop::Sample]) -> Series {
-    let mut s = Series {
-        t: Vec::new(),
-        target: Vec::new(),
-        actual: Vec::new(),
-        err_mm: Vec::new(),
-        q: Vec::new(),
-        qdot: Vec::new(),
-        clearance_mm: Vec::new(),
-    };
-    let mut next = 0.0;
-    for x in samples {
-        if x.t_s + 1e-9 < next {
-            continue;
-        }
-        next = x.t_s + REPLAY_TICK_S;
-        s.t.push(x.t_s);
-        s.target.push(x.target_m);
-        s.actual.push(x.actual_m);
-        s.err_mm.push(x.err_m * 1e3);
-        s.q.push(x.q.into());
-        s.qdot.push(x.qdot.into());
-        s.clearance_mm.push(x.clearance_m * 1e3);
-    }
-    s
 }

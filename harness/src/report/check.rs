@@ -195,7 +195,7 @@ fn presence(
     }
 }
 
-fn grouped<'a>(rows: &'a [Row], key: &[&str]) -> BTreeMap<String, Vec<&'a Row>> {
+fn grouped<'a>(rows: impl IntoIterator<Item = &'a Row>, key: &[&str]) -> BTreeMap<String, Vec<&'a Row>> {
     let mut map: BTreeMap<String, Vec<&Row>> = BTreeMap::new();
     for r in rows {
         map.entry(join_key(r, key)).or_default().push(r);
@@ -286,16 +286,13 @@ fn check_runs(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Probl
 /// runs.csv); a run that now fails has no segments and is reported there too.
 fn check_segments(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Problem>) -> Vec<String> {
     let (old_rows, new_rows) = (grouped(old, &SEGMENT_KEY), grouped(new, &SEGMENT_KEY));
-    let runs_of = |rows: &[Row]| -> std::collections::BTreeSet<String> {
+    let ids = |rows: &[Row]| -> std::collections::BTreeSet<String> {
         rows.iter().map(|r| r.get("run_id").cloned().unwrap_or_default()).collect()
     };
-    let (old_ids, new_ids) = (runs_of(old), runs_of(new));
-    let run_id = |k: &String| k.split(" / ").next().unwrap_or_default().to_string();
-    let both = |k: &&String| old_ids.contains(&run_id(k)) && new_ids.contains(&run_id(k));
-    let (old_both, new_both): (BTreeMap<_, _>, BTreeMap<_, _>) = (
-        old_rows.iter().filter(|(k, _)| both(k)).map(|(k, v)| (k.clone(), v.clone())).collect(),
-        new_rows.iter().filter(|(k, _)| both(k)).map(|(k, v)| (k.clone(), v.clone())).collect(),
-    );
+    let (old_ids, new_ids) = (ids(old), ids(new));
+    let shared = |r: &&Row| r.get("run_id").is_some_and(|id| old_ids.contains(id) && new_ids.contains(id));
+    let (old_both, new_both) =
+        (grouped(old.iter().filter(shared), &SEGMENT_KEY), grouped(new.iter().filter(shared), &SEGMENT_KEY));
     presence("segments.csv", "segment", &old_both, &new_both, problems);
     for (k, g) in &old_rows {
         let (Some(g), Some(n)) = (g.first(), new_rows.get(k).and_then(|n| n.first())) else { continue };

@@ -11,14 +11,14 @@ use super::plot_area::{PROJECTIONS, Rect, View, chart, clip_polygon, clip_polyli
 use super::style::{
     Err, colour, de, legend, legend_and_present, legend_mark, part_corners, part_outline, range, thin,
 };
+use crate::run::series::Series;
+use crate::scenario::Scenario;
 
 /// A polyline in data coordinates.
 type Polyline = Vec<(f64, f64)>;
 
 /// A plot area in pixels: the x and the y range.
 pub(crate) type PixelArea = (std::ops::Range<i32>, std::ops::Range<i32>);
-use crate::run::series::Series;
-use crate::scenario::Scenario;
 
 /// Everything the figures of one (scenario, layout, mode, step period) show.
 #[derive(Debug)]

@@ -78,27 +78,23 @@ pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneDa
         let mut chart = chart(panel, &r, (xl, yl), None)?;
         let p2 = |p: &Vector3<f64>| (p[a], p[b]);
         let metres_per_px = (r.0.end - r.0.start) / f64::from(area.0.max(1));
-        let lines = |points: &[Vector3<f64>], style: ShapeStyle| -> Vec<PathElement<(f64, f64)>> {
-            clip_polyline(points.iter().map(p2), &r)
-                .into_iter()
-                .map(|piece| PathElement::new(piece, style))
-                .collect()
-        };
+        let clipped =
+            |points: &[Vector3<f64>], style: ShapeStyle, area: &Rect| -> Vec<PathElement<(f64, f64)>> {
+                clip_polyline(points.iter().map(p2), area)
+                    .into_iter()
+                    .map(|piece| PathElement::new(piece, style))
+                    .collect()
+            };
+        let lines = |points: &[Vector3<f64>], style: ShapeStyle| clipped(points, style, &r);
         // Capsules at their width on the page: each segment by itself (a wide polyline's
         // mitred joins spike out at sharp angles), round ends where they lie wholly inside.
         let width = ((2.0 * radius / metres_per_px).round() as u32).max(2);
         let inner: Rect = (r.0.start + radius..r.0.end - radius, r.1.start + radius..r.1.end - radius);
         // A wide line reaches half its width beyond its axis: its axis is clipped to the area
         // shrunk by the radius, so that nothing is drawn outside the axes.
-        let wide = |points: &[Vector3<f64>], style: ShapeStyle| -> Vec<PathElement<(f64, f64)>> {
-            clip_polyline(points.iter().map(p2), &inner)
-                .into_iter()
-                .map(|piece| PathElement::new(piece, style))
-                .collect()
-        };
         for pts in &kin.plane_points {
             for w in pts.windows(2) {
-                chart.draw_series(wide(w, CAPSULE.stroke_width(width))).map_err(de)?;
+                chart.draw_series(clipped(w, CAPSULE.stroke_width(width), &inner)).map_err(de)?;
             }
             chart
                 .draw_series(

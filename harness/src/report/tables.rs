@@ -109,14 +109,6 @@ pub fn flags_cell(r: &RunResult) -> String {
     r.metrics.as_ref().map(|m| m.flags().join("; ")).unwrap_or_default().replace('\n', " ")
 }
 
-/// A tunable's value as a CSV cell: numbers and switches as themselves, names unquoted.
-fn tunable_cell(value: planner::methods::tunable::TunableValue) -> String {
-    match value {
-        planner::methods::tunable::TunableValue::Choice(name) => name,
-        v => v.to_string(),
-    }
-}
-
 /// The cells of `runs.csv` up to the statistics: identity, plant, task and tunables.
 fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
     let physics = r.plan.mode == crate::scenario::Mode::Physics;
@@ -140,7 +132,7 @@ fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
     ];
     for (key, _) in planner::methods::tunable::TUNABLES {
         let value = r.plan.method.reads(key).then(|| r.plan.settings.get(key)).flatten();
-        row.push(value.map(tunable_cell).unwrap_or_default());
+        row.push(value.map_or_else(String::new, |v| v.cell()));
     }
     row
 }
@@ -190,14 +182,15 @@ pub fn write_runs_csv(
             error,
         ]);
         w.write_record(&row)?;
+        let (scenario, label, period) = (&scenarios[r.plan.scenario].name, method_label(r), period_cell(r));
         for (k, s) in m.segments.iter().enumerate() {
             let mut srow = vec![
                 r.plan.id.clone(),
-                row[1].clone(),
+                scenario.clone(),
                 r.plan.layout.clone(),
-                method_label(r),
+                label.clone(),
                 r.plan.plant.clone(),
-                period_cell(r),
+                period.clone(),
                 (k + 1).to_string(),
             ];
             srow.extend(stats_cells(s));

@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context, anyhow};
 use nalgebra::Vector3;
 
-use super::closed_loop::RunRecord;
+use super::closed_loop::{RunRecord, Sample};
 
 /// Column names of a run's time series (units in the names).
 pub fn series_header() -> Vec<String> {
@@ -67,13 +67,7 @@ pub const FAMILY_SERIES_TICK_S: f64 = 1.0;
 pub fn write_series_every(record: &RunRecord, out: impl Write, tick_s: f64) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_writer(out);
     w.write_record(series_header())?;
-    let tick = record.samples.get(1).map_or(tick_s, |s| s.t_s - record.samples[0].t_s).max(1e-9);
-    let every = ((tick_s / tick).round() as usize).max(1);
-    let last = record.samples.len().saturating_sub(1);
-    for (k, s) in record.samples.iter().enumerate() {
-        if k % every != 0 && k != last {
-            continue;
-        }
+    for s in every(&record.samples, tick_s) {
         let mut row: Vec<String> = vec![
             fixed(s.t_s, 3),
             fixed(s.target_m.x, 9),
@@ -102,6 +96,15 @@ pub fn write_series_every(record: &RunRecord, out: impl Write, tick_s: f64) -> a
     Ok(())
 }
 
+/// The recorded instants a series keeps at `tick_s`: every k-th (k the tick over the recording
+/// tick) and the last.
+fn every(samples: &[Sample], tick_s: f64) -> impl Iterator<Item = &Sample> {
+    let tick = samples.get(1).map_or(tick_s, |s| s.t_s - samples[0].t_s).max(1e-9);
+    let every = ((tick_s / tick).round() as usize).max(1);
+    let last = samples.len().saturating_sub(1);
+    samples.iter().enumerate().filter(move |(k, _)| k % every == 0 || *k == last).map(|(_, s)| s)
+}
+
 /// One run's time series as read back from `series/<run>.csv`.
 #[derive(Clone, Debug, Default)]
 pub struct Series {
@@ -119,6 +122,24 @@ pub struct Series {
     pub qdot: Vec<[f64; planner::DOF]>,
     /// Clearance [mm] (NaN without obstacles).
     pub clearance_mm: Vec<f64>,
+}
+
+impl Series {
+    /// The series of recorded `samples` at `tick_s`, the instants [`write_series_every`] keeps,
+    /// without the CSV's rounding (a clearance without obstacles is NaN, as read back).
+    pub fn of(samples: &[Sample], tick_s: f64) -> Self {
+        let mut out = Series::default();
+        for x in every(samples, tick_s) {
+            out.t.push(x.t_s);
+            out.target.push(x.target_m);
+            out.actual.push(x.actual_m);
+            out.err_mm.push(x.err_m * 1e3);
+            out.q.push(x.q.into());
+            out.qdot.push(x.qdot.into());
+            out.clearance_mm.push(if x.clearance_m.is_finite() { x.clearance_m * 1e3 } else { f64::NAN });
+        }
+        out
+    }
 }
 
 /// Reads a series CSV.

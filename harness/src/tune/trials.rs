@@ -41,16 +41,6 @@ pub struct TrialResult {
     pub worker: String,
 }
 
-/// A parameter value as JSON (numbers, booleans, names).
-pub fn value_json(v: &TunableValue) -> Value {
-    match v {
-        TunableValue::Real(x) => json!(x),
-        TunableValue::Integer(x) => json!(x),
-        TunableValue::Bool(x) => json!(x),
-        TunableValue::Choice(x) => json!(x),
-    }
-}
-
 /// A parameter value read back from JSON, as the kind of `p` wants it.
 pub fn value_from_json(p: &Param, v: &Value) -> Option<TunableValue> {
     use planner::methods::TunableKind as K;
@@ -64,7 +54,7 @@ pub fn value_from_json(p: &Param, v: &Value) -> Option<TunableValue> {
 
 /// The parameters as a JSON object by key.
 pub fn params_json(spec: &TuneSpec, params: &[TunableValue]) -> Value {
-    Value::Object(spec.space.iter().zip(params).map(|(p, v)| (p.key.clone(), value_json(v))).collect())
+    Value::Object(spec.space.iter().zip(params).map(|(p, v)| (p.key.clone(), json!(v))).collect())
 }
 
 /// The parameters from a JSON object by key.
@@ -170,10 +160,7 @@ pub fn columns(spec: &TuneSpec) -> Vec<String> {
 
 fn cells(spec: &TuneSpec, t: &TrialResult) -> Vec<String> {
     let mut row = vec![t.trial.to_string()];
-    row.extend(t.params.iter().map(|v| match v {
-        TunableValue::Choice(s) => s.clone(),
-        other => other.to_string(),
-    }));
+    row.extend(t.params.iter().map(TunableValue::cell));
     row.extend(t.objectives.iter().map(|v| v.map_or_else(String::new, |x| format!("{x:.6}"))));
     row.extend(t.violations.iter().map(usize::to_string));
     let _ = spec;

@@ -32,8 +32,9 @@ impl fmt::Display for TunableKind {
     }
 }
 
-/// One tunable's value.
-#[derive(Clone, Debug, PartialEq)]
+/// One tunable's value; as JSON (serde) a number, a switch or a name.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(untagged)]
 pub enum TunableValue {
     /// A real number.
     Real(f64),
@@ -60,6 +61,14 @@ impl fmt::Display for TunableValue {
 }
 
 impl TunableValue {
+    /// As a CSV cell: numbers and switches as [`fmt::Display`] writes them, names unquoted.
+    pub fn cell(&self) -> String {
+        match self {
+            TunableValue::Choice(name) => name.clone(),
+            v => v.to_string(),
+        }
+    }
+
     /// Reads `text` as a value of `kind` (`0.5`, `3`, `true`, `rest`).
     ///
     /// # Errors
