@@ -1,5 +1,5 @@
 //! The harness library: where the planner and the simulator meet, in wings that call only
-//! downward, `commands` -> `tune` -> `report` -> `sweep` -> `run` -> `scenario`:
+//! downward, `commands` -> `tune` -> `report` -> `sweep` -> `run` -> `scenario` -> `external`:
 //!
 //! - [`scenario`]: the scenario file (schema, axes, fixed and generated obstacle layouts, the
 //!   classification of generated ones);
@@ -12,6 +12,8 @@
 //! - [`tune`]: `harness tune`, a search over a method's tunables with objectives and
 //!   constraints on the runs' metrics, a journal several workers share, and the validation of
 //!   the best setting on held-out layouts;
+//! - [`external`]: planners of the user's, child processes driven over JSON lines
+//!   (`docs/PROTOCOL.md`), below `run` and beside `scenario`;
 //! - [`commands`]: one thin module per subcommand of the `harness` binary (whose `main.rs` only
 //!   parses the command line).
 //!
@@ -21,7 +23,7 @@
 //! Dependencies and why: `planner` (the method), `sim` (the physics), `serde`/`serde_json`
 //! (JSON output), `toml` (scenario files), `csv` (tables and time series), `nalgebra` (poses
 //! at the boundary), `anyhow` (error context), `rayon` (runs in parallel), `indicatif` (the progress bar), `ctrlc`
-//! (Ctrl-C keeps what finished), `plotters` (figures, PNG and SVG, with an embedded DejaVu font),
+//! (Ctrl-C keeps what finished), `nix` (an external planner's process group killed safely), `plotters` (figures, PNG and SVG, with an embedded DejaVu font),
 //! `clap` (the CLI, in the binary only), `rand` + `rand_pcg` (the seeded streams of generated
 //! layouts, bootstrap intervals and the random sampler), `tpe` (the model-based sampler of
 //! `harness tune`: TPE is what Optuna, the field's usual tuner, uses by default, and this crate is
@@ -31,6 +33,7 @@
 #![deny(missing_docs)]
 
 pub mod commands;
+pub mod external;
 pub mod report;
 pub mod run;
 pub mod scenario;

@@ -11,7 +11,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 /// The wings in calling order, top first.
-const WINGS: [&str; 6] = ["commands", "tune", "report", "sweep", "run", "scenario"];
+const WINGS: [&str; 7] = ["commands", "tune", "report", "sweep", "run", "scenario", "external"];
 /// Largest file allowed [lines].
 const MAX_LINES: usize = 600;
 

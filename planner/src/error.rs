@@ -150,6 +150,13 @@ pub enum Error {
         /// chains print it once).
         error: Box<Error>,
     },
+    /// An external planner failed (crashed, hung, answered what the protocol does not allow);
+    /// the harness's message names the planner, the message and the planner's last words.
+    #[error("{what}")]
+    External {
+        /// What happened.
+        what: String,
+    },
     /// An input contains NaN or infinity, or is otherwise not a valid value.
     #[error("invalid input: {what}")]
     InvalidInput {

@@ -147,7 +147,10 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         sim.drive = parse_drive(d).map_err(input)?;
         sim::Sim::new(&scenario.model, &[], sim).map_err(|e| input(anyhow!("--drive {d}: {e}")))?;
     }
-    let spec = RunSpec { task, method, settings, sim, mode, record_tick_s: scenario.record_tick_s() };
+    let plant = crate::sweep::plan::plant_name(mode, sim.drive);
+    let external = scenario.launch(method, layout, &plant);
+    let spec =
+        RunSpec { task, method, settings, sim, mode, record_tick_s: scenario.record_tick_s(), external };
     let record = closed_loop::run(&spec);
     let metrics = Metrics::of(&record, &task);
     let identity = json!({

@@ -67,7 +67,10 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
             settings.step_period_s = args.step_period.unwrap_or_else(|| sc.step_periods_s()[0]);
             let mode = super::run::mode_of(&sc, args.mode).map_err(input)?;
             let (_, sim) = sc.sim_axis().into_iter().next().expect("at least one combination");
-            let spec = RunSpec { task, method, settings, sim, mode, record_tick_s: sc.record_tick_s() };
+            let plant = crate::sweep::plan::plant_name(mode, sim.drive);
+            let external = sc.launch(method, &layout, &plant);
+            let spec =
+                RunSpec { task, method, settings, sim, mode, record_tick_s: sc.record_tick_s(), external };
             let record = closed_loop::run(&spec);
             let t = t.unwrap_or(0.0);
             let duration = sc.path_circle.duration_s();

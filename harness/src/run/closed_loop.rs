@@ -3,6 +3,7 @@
 
 use std::time::Instant;
 
+use crate::external::{ExternalMethod, Launch};
 use nalgebra::Vector3;
 use planner::methods::{self, Method, MethodKind, MethodSettings, Task};
 use planner::{JointVector, Kinematics, Pose};
@@ -27,6 +28,8 @@ pub struct RunSpec<'a> {
     pub mode: Mode,
     /// Recording tick [s] (default 0.01).
     pub record_tick_s: f64,
+    /// How to start the planner when `method` is external (`ext:NAME`).
+    pub external: Option<Launch<'a>>,
 }
 
 /// One recorded instant.
@@ -127,7 +130,15 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
     let model = task.model;
     let planning = Instant::now();
     let start = methods::initial_configuration(&task, &spec.settings)?;
-    let mut method: Box<dyn Method + '_> = methods::build(spec.method, task, start, spec.settings)?;
+    let mut method = match (spec.method, &spec.external) {
+        (MethodKind::External(_), Some(launch)) => {
+            Planner::External(ExternalMethod::start(launch, task, &start, &spec.settings, spec.sim.dt_s)?)
+        }
+        (MethodKind::External(name), None) => {
+            anyhow::bail!("{name}: the run was not told how to start it ([external.{}])", name.short())
+        }
+        (kind, _) => Planner::BuiltIn(methods::build(kind, task, start, spec.settings)?),
+    };
     record.plan_time_s += planning.elapsed().as_secs_f64();
 
     let mut plant = match spec.mode {
@@ -144,7 +155,7 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
             ticks: spec.sim.steps_per_drive_tick(),
         },
     };
-    let outcome = simulate(spec, method.as_mut(), &mut plant, record);
+    let outcome = simulate(spec, method.as_method(), &mut plant, record);
     match &plant {
         Plant::Physics(sim) => {
             let stats = sim.stats();
@@ -159,9 +170,38 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
             record.jerk_limit_violations = monitor.jerk_violations;
         }
     }
+    if let Planner::External(external) = &mut method {
+        // The planner hears how its run went, with the metrics runs.csv will have.
+        let error = outcome.as_ref().err().map(|e| format!("{e:#}"));
+        let metrics = if outcome.is_ok() {
+            record.completed = true;
+            let m = crate::run::metrics::Metrics::of(record, &task);
+            record.completed = false;
+            m.map(|m| serde_json::to_value(m).expect("metrics serialise"))
+        } else {
+            None
+        };
+        let warnings = external.end(outcome.is_ok(), error, metrics);
+        record.warnings.extend(warnings);
+    }
     outcome?;
     record.completed = true;
     Ok(())
+}
+
+/// The method of a run: built in, or a planner of the user's.
+enum Planner<'a> {
+    BuiltIn(Box<dyn Method + 'a>),
+    External(ExternalMethod<'a>),
+}
+
+impl<'a> Planner<'a> {
+    fn as_method(&mut self) -> &mut (dyn Method + 'a) {
+        match self {
+            Planner::BuiltIn(m) => m.as_mut(),
+            Planner::External(m) => m,
+        }
+    }
 }
 
 /// The loop of one run: record, command, step, until the circle is done; the counters of the
@@ -184,12 +224,19 @@ fn simulate(
     for k in 0..=total_steps {
         let t = k as f64 * dt;
         // The true state is recorded; the method gets what the encoders read.
-        let (q, qdot, tip, q_measured): (JointVector, JointVector, Pose, JointVector) = match &*plant {
+        let (q, qdot, tip, q_measured, qdot_measured): (
+            JointVector,
+            JointVector,
+            Pose,
+            JointVector,
+            JointVector,
+        ) = match &*plant {
             Plant::Physics(sim) => {
                 let (q, qdot) = sim.joint_state();
-                (q, qdot, sim.tip_pose(), sim.measured_joint_state().0)
+                let measured = sim.measured_joint_state();
+                (q, qdot, sim.tip_pose(), measured.0, measured.1)
             }
-            Plant::Kinematic { q, qdot, .. } => (*q, *qdot, model.fk(q), *q),
+            Plant::Kinematic { q, qdot, .. } => (*q, *qdot, model.fk(q), *q, *qdot),
         };
         if k % record_steps == 0 || k == total_steps {
             let target = task.path.sample(t).pose;
@@ -225,7 +272,7 @@ fn simulate(
         }
         if k % period_steps == 0 {
             let started = Instant::now();
-            let command = method.command(t, &q_measured).map_err(|e| {
+            let command = method.command_measured(t, &q_measured, &qdot_measured).map_err(|e| {
                 // A method holding its command for a step plans for the step's end: say both.
                 let step = method.period_s();
                 let planning = if step >= 0.05 {

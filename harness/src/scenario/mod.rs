@@ -88,6 +88,22 @@ fn reach_along(
     Ok(at_teaching)
 }
 
+/// `[sweep] methods`, or every built-in method and every `[external.NAME]` of the file.
+fn methods_of(
+    file: &ScenarioFile,
+    externals: &BTreeMap<String, crate::external::ExternalSpec>,
+) -> Vec<MethodKind> {
+    file.sweep.as_ref().and_then(|s| s.methods.clone()).map_or_else(
+        || {
+            MethodKind::ALL
+                .into_iter()
+                .chain(externals.values().map(|e| MethodKind::External(e.name)))
+                .collect()
+        },
+        |m| m.into_iter().map(|m| m.0).collect(),
+    )
+}
+
 /// A loaded, validated scenario.
 #[derive(Debug)]
 pub struct Scenario {
@@ -115,6 +131,8 @@ pub struct Scenario {
     pub classes: BTreeMap<String, self::classify::Class>,
     /// FNV-1a hash of the file's bytes, for provenance and run ids.
     pub hash: u64,
+    /// External planners by short name (`[external.NAME]`), resolved.
+    pub externals: BTreeMap<String, crate::external::ExternalSpec>,
     /// What loaded but deserves a word (a `[method]` list some methods do not read), each
     /// naming the file, line and key.
     pub warnings: Vec<String>,
@@ -169,13 +187,26 @@ impl Scenario {
         let at = |section: &str, key: &str| {
             format!("{}:{}: [{section}] {key}", path.display(), line_of_key(&text, section, key))
         };
-        let methods: Vec<MethodKind> = file
-            .sweep
-            .as_ref()
-            .and_then(|s| s.methods.clone())
-            .map_or_else(|| MethodKind::ALL.to_vec(), |m| m.into_iter().map(|m| m.0).collect());
-        let warnings = check_tunables(&file.method, &methods, &at)?;
         let dir = path.parent().unwrap_or(Path::new("."));
+        let mut externals = BTreeMap::new();
+        for (short, section) in &file.external {
+            let section_name = format!("external.{short}");
+            let spec = crate::external::spec::resolve(short, section, dir, &|key| at(&section_name, key))?;
+            externals.insert(short.clone(), spec);
+        }
+        let methods = methods_of(&file, &externals);
+        for m in &methods {
+            if let MethodKind::External(name) = m
+                && !externals.contains_key(name.short())
+            {
+                bail!(
+                    "{}: {name} has no [external.{}] section in this file (it says how to start the planner)",
+                    at("sweep", "methods"),
+                    name.short()
+                );
+            }
+        }
+        let warnings = check_tunables(&file.method, &methods, &at)?;
         let urdf = dir.join(&file.robot.urdf);
         let model = match &file.robot.settings {
             Some(s) => {
@@ -322,6 +353,7 @@ impl Scenario {
             families: built.families,
             classes: built.classes,
             hash: fnv1a(text.as_bytes()),
+            externals,
             warnings,
         };
         for settings in scenario.method_settings_axis() {
@@ -343,11 +375,32 @@ impl Scenario {
 
     /// Methods of the sweep.
     pub fn methods(&self) -> Vec<MethodKind> {
-        self.file
-            .sweep
-            .as_ref()
-            .and_then(|s| s.methods.clone())
-            .map_or_else(|| MethodKind::ALL.to_vec(), |m| m.into_iter().map(|m| m.0).collect())
+        methods_of(&self.file, &self.externals)
+    }
+
+    /// How a run of `method` on `layout` and `plant` starts its planner, when it is external;
+    /// the seed is fixed by the scenario file, the layout, the method and the plant.
+    pub fn launch<'a>(
+        &'a self,
+        method: MethodKind,
+        layout: &'a str,
+        plant: &'a str,
+    ) -> Option<crate::external::Launch<'a>> {
+        self.external_of(method).map(|spec| crate::external::Launch {
+            spec,
+            urdf: &self.urdf,
+            layout,
+            plant,
+            seed: fnv1a(format!("{:016x}/{layout}/{method}/{plant}", self.hash).as_bytes()),
+        })
+    }
+
+    /// The `[external.NAME]` planner of an `ext:NAME` method.
+    pub fn external_of(&self, method: MethodKind) -> Option<&crate::external::ExternalSpec> {
+        match method {
+            MethodKind::External(name) => self.externals.get(name.short()),
+            _ => None,
+        }
     }
 
     /// Step periods of the sweep [s].

@@ -395,4 +395,7 @@ pub struct ScenarioFile {
     /// whole here). A folder sweep leaves files with this table out.
     #[serde(default)]
     pub tune: Option<toml::Value>,
+    /// `[external.NAME]`: planners of the user's, run as `ext:NAME` (`crate::external`).
+    #[serde(default)]
+    pub external: BTreeMap<String, crate::external::ExternalSection>,
 }

@@ -103,6 +103,7 @@ pub fn execute(
                         sim: plan.sim,
                         mode: plan.mode,
                         record_tick_s: sc.record_tick_s(),
+                        external: sc.launch(plan.method, &plan.layout, &plan.plant),
                     };
                     closed_loop::run(&spec)
                 };

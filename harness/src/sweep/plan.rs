@@ -16,7 +16,8 @@ pub struct RunPlan {
     pub layout: String,
     /// Method.
     pub method: MethodKind,
-    /// Step period [s] (`None` for `common`, whose runs do not depend on it).
+    /// Step period [s] (`None` for `common` and external planners asked every control tick,
+    /// whose runs do not depend on it).
     pub step_period_s: Option<f64>,
     /// Method settings (step period included).
     pub settings: MethodSettings,
@@ -130,6 +131,13 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
                 // asked, also with its tick at every step period (`control_tick_s=T`).
                 let periods: Vec<Option<f64>> = match method {
                     MethodKind::Common => vec![None],
+                    // An external planner asked every control tick does not depend on T.
+                    MethodKind::External(_) => match sc.external_of(method).map(|e| e.tick) {
+                        Some(crate::external::spec::Tick::StepPeriod) => {
+                            sc.step_periods_s().into_iter().map(Some).collect()
+                        }
+                        _ => vec![None],
+                    },
                     MethodKind::DiffIk => {
                         std::iter::once(None).chain(sc.step_periods_s().into_iter().map(Some)).collect()
                     }

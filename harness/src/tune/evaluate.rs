@@ -32,6 +32,8 @@ pub struct TuneRun {
     pub mode: Mode,
     /// Speed and teaching points.
     pub task: TaskVariant,
+    /// `kinematic`, `physics` or `physics-<drive>`.
+    pub plant: String,
     /// `scenario/layout/T/plant[/variant]`: which run, in the validation's table.
     pub key: String,
 }
@@ -44,6 +46,12 @@ pub fn runs_of(spec: &TuneSpec, layouts: &[LayoutRef]) -> Vec<TuneRun> {
         let sc = &spec.scenarios[l.scenario];
         let periods: Vec<Option<f64>> = match spec.method {
             MethodKind::Common | MethodKind::DiffIk => vec![None],
+            MethodKind::External(_)
+                if sc.external_of(spec.method).map(|e| e.tick)
+                    != Some(crate::external::spec::Tick::StepPeriod) =>
+            {
+                vec![None]
+            }
             _ => sc.step_periods_s().into_iter().map(Some).collect(),
         };
         for period in &periods {
@@ -72,6 +80,7 @@ pub fn runs_of(spec: &TuneSpec, layouts: &[LayoutRef]) -> Vec<TuneRun> {
                             sim: simp,
                             mode,
                             task,
+                            plant: plant.clone(),
                             key,
                         });
                     }
@@ -127,6 +136,7 @@ pub fn evaluate(
                     sim: run.sim,
                     mode: run.mode,
                     record_tick_s: sc.record_tick_s(),
+                    external: sc.launch(spec.method, &run.layout, &run.plant),
                 };
                 let record = closed_loop::run(&spec);
                 let metrics = Metrics::of(&record, &task);

@@ -11,11 +11,14 @@
 //! - [`MethodKind::CpOpt`]: `cp` with psi planned ahead over the path (bounded rate and
 //!   acceleration) and the end-of-step correction that lands `FK(q + qdot T)` on the path;
 //! - [`MethodKind::DiffIk`]: not the paper's: resolved-rate control (damped least squares with
-//!   a null-space avoidance task), the baseline a user of this field would pick instead.
+//!   a null-space avoidance task), the baseline a user of this field would pick instead;
+//! - [`MethodKind::External`]: a planner of the user's, run by the harness as a child process
+//!   over `docs/PROTOCOL.md` (this crate only names it, [`external`]).
 
 mod common;
 mod cp;
 pub mod diffik;
+pub mod external;
 mod psi_plan;
 pub mod tunable;
 
@@ -31,6 +34,7 @@ use crate::obstacles::Obstacle;
 use crate::path::Circle;
 use crate::redundancy::PsiSearch;
 
+pub use external::ExternalName;
 pub use psi_plan::PsiPlan;
 pub use tunable::{TunableKind, TunableValue};
 
@@ -45,10 +49,12 @@ pub enum MethodKind {
     CpOpt,
     /// Resolved-rate control (differential IK), the field's standard baseline.
     DiffIk,
+    /// A planner of the user's (`ext:NAME`), a child process run by the harness.
+    External(ExternalName),
 }
 
 impl MethodKind {
-    /// All methods, in table order.
+    /// The built-in methods, in table order (external ones follow, by name).
     pub const ALL: [MethodKind; 4] =
         [MethodKind::Common, MethodKind::Cp, MethodKind::CpOpt, MethodKind::DiffIk];
 
@@ -84,6 +90,7 @@ impl MethodKind {
                 "diffik_at_step_period",
                 "safety_distance_m",
             ],
+            MethodKind::External(name) => name.tunables(),
         }
     }
 
@@ -99,6 +106,7 @@ impl MethodKind {
             MethodKind::Cp => "cp",
             MethodKind::CpOpt => "cp-opt",
             MethodKind::DiffIk => "diffik",
+            MethodKind::External(name) => name.as_str(),
         }
     }
 }
@@ -112,10 +120,12 @@ impl fmt::Display for MethodKind {
 impl FromStr for MethodKind {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        MethodKind::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| format!("unknown method {s:?}; expected one of common, cp, cp-opt, diffik"))
+        if s.starts_with(external::PREFIX) {
+            return ExternalName::parse(s).map(MethodKind::External);
+        }
+        MethodKind::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| {
+            format!("unknown method {s:?}; expected one of common, cp, cp-opt, diffik, or ext:NAME for an [external.NAME] planner")
+        })
     }
 }
 
@@ -332,6 +342,14 @@ pub trait Method {
     /// # Errors
     /// When the method cannot continue (pose unreachable, no clear psi).
     fn command(&mut self, t: f64, q: &JointVector) -> Result<Command>;
+    /// [`Method::command`] with the measured joint velocities [rad/s] too, for methods that
+    /// read them (an external planner's `state`); the built-in methods read positions only.
+    ///
+    /// # Errors
+    /// As [`Method::command`].
+    fn command_measured(&mut self, t: f64, q: &JointVector, _qdot: &JointVector) -> Result<Command> {
+        self.command(t, q)
+    }
 }
 
 /// The start configuration: for each branch, IK at the eight teaching points, each clear of
@@ -423,5 +441,10 @@ pub fn build<'a>(
         MethodKind::Cp => Box::new(cp::ConfigurationPlane::new(task, start, settings, false)?),
         MethodKind::CpOpt => Box::new(cp::ConfigurationPlane::new(task, start, settings, true)?),
         MethodKind::DiffIk => Box::new(diffik::DiffIk::new(task, start, settings)?),
+        MethodKind::External(name) => {
+            return Err(Error::InvalidInput {
+                what: format!("{name} is an external planner: the harness runs it (harness::external)"),
+            });
+        }
     })
 }

@@ -1,0 +1,265 @@
+//! One external planner process: started in a process group of its own with piped stdin,
+//! stdout and stderr; lines written to it, lines read from it within a deadline (a reader
+//! thread per pipe, so that a planner that hangs, floods stderr or never ends a line cannot
+//! block the run); the last lines of its stderr kept for error messages; on any fault, or when
+//! dropped, its whole group killed and the planner reaped, so no process outlives its run.
+//! Does not: know the messages' meaning (`super::protocol`, `super::session`).
+
+use std::collections::VecDeque;
+use std::io::{BufRead, BufReader, Write};
+use std::os::unix::process::{CommandExt, ExitStatusExt};
+use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use nix::sys::signal::{Signal, killpg};
+use nix::unistd::Pid;
+
+use super::protocol::ToPlanner;
+use super::spec::ExternalSpec;
+
+/// Lines of the planner's stderr an error message ends with.
+pub const STDERR_TAIL_LINES: usize = 5;
+/// Longest stderr line or malformed answer quoted in a message [chars].
+const QUOTE_CHARS: usize = 160;
+/// How long a planner may take to exit after `end` before it is killed.
+const EXIT_GRACE: Duration = Duration::from_secs(2);
+
+/// A line of stdout, or why there is none.
+enum Line {
+    Text(String),
+    Closed,
+    Failed(String),
+}
+
+/// A running planner.
+#[derive(Debug)]
+pub struct Process {
+    name: String,
+    command_line: String,
+    child: Child,
+    stdin: Option<ChildStdin>,
+    lines: Receiver<LineMsg>,
+    stderr: Arc<Mutex<VecDeque<String>>>,
+    readers: Vec<JoinHandle<()>>,
+    reaped: Option<ExitStatus>,
+    line: Vec<u8>,
+}
+
+/// Wrapper so that `Line` stays private while `Process` derives `Debug`.
+struct LineMsg(Line);
+
+impl std::fmt::Debug for LineMsg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("LineMsg")
+    }
+}
+
+/// `text` cut to [`QUOTE_CHARS`] characters.
+pub fn quote(text: &str) -> String {
+    let text = text.trim_end();
+    if text.chars().count() <= QUOTE_CHARS {
+        text.to_string()
+    } else {
+        format!("{}...", text.chars().take(QUOTE_CHARS).collect::<String>())
+    }
+}
+
+fn describe(status: ExitStatus) -> String {
+    match (status.code(), status.signal()) {
+        (Some(code), _) => format!("exited with status {code}"),
+        (None, Some(sig)) => {
+            let name =
+                Signal::try_from(sig).map_or_else(|_| format!("signal {sig}"), |s| s.as_str().to_string());
+            format!("was killed by {name}")
+        }
+        _ => "ended".to_string(),
+    }
+}
+
+impl Process {
+    /// Starts the planner of `spec`.
+    ///
+    /// # Errors
+    /// One line naming the planner and the command when it cannot be started.
+    pub fn start(spec: &ExternalSpec) -> Result<Self, String> {
+        let command_line = spec.command_line();
+        let mut command = Command::new(&spec.command[0]);
+        command
+            .args(&spec.command[1..])
+            .current_dir(&spec.cwd)
+            .envs(&spec.env)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .process_group(0);
+        let mut child = command.spawn().map_err(|e| {
+            format!(
+                "cannot start external planner {} (`{command_line}` in {}): {e}",
+                spec.name,
+                spec.cwd.display()
+            )
+        })?;
+        let stdin = child.stdin.take();
+        let stdout = child.stdout.take().expect("stdout is piped");
+        let stderr_pipe = child.stderr.take().expect("stderr is piped");
+        let (tx, lines) = channel();
+        let out_reader = std::thread::spawn(move || {
+            let mut reader = BufReader::new(stdout);
+            loop {
+                let mut line = String::new();
+                let msg = match reader.read_line(&mut line) {
+                    Ok(0) => Line::Closed,
+                    Ok(_) => Line::Text(line),
+                    Err(e) => Line::Failed(e.to_string()),
+                };
+                let last = !matches!(msg, Line::Text(_));
+                if tx.send(LineMsg(msg)).is_err() || last {
+                    return;
+                }
+            }
+        });
+        let stderr = Arc::new(Mutex::new(VecDeque::new()));
+        let tail = Arc::clone(&stderr);
+        let err_reader = std::thread::spawn(move || {
+            let reader = BufReader::new(stderr_pipe);
+            for line in reader.split(b'\n') {
+                let Ok(bytes) = line else { return };
+                let text = String::from_utf8_lossy(&bytes).trim_end().to_string();
+                let mut t = tail.lock().unwrap_or_else(|e| e.into_inner());
+                if t.len() == STDERR_TAIL_LINES {
+                    t.pop_front();
+                }
+                t.push_back(quote(&text));
+            }
+        });
+        Ok(Self {
+            name: spec.name.to_string(),
+            command_line,
+            child,
+            stdin,
+            lines,
+            stderr,
+            readers: vec![out_reader, err_reader],
+            reaped: None,
+            line: Vec::new(),
+        })
+    }
+
+    /// Writes one message line.
+    ///
+    /// # Errors
+    /// The fault (the planner has exited or closed its stdin), as [`Process::fault`] words it.
+    pub fn send(&mut self, message: &ToPlanner<'_>) -> Result<(), String> {
+        let what = message.kind();
+        self.line.clear();
+        serde_json::to_writer(&mut self.line, message).expect("messages serialise");
+        self.line.push(b'\n');
+        let written = match self.stdin.as_mut() {
+            Some(stdin) => stdin.write_all(&self.line).and_then(|()| stdin.flush()),
+            None => Err(std::io::Error::other("stdin closed")),
+        };
+        written.map_err(|e| {
+            let exit = self.reap_within(Duration::from_millis(500));
+            self.fault(&format!("could not be sent `{what}` ({e}); it {exit}"))
+        })
+    }
+
+    /// The next line of the planner's stdout within `timeout`.
+    ///
+    /// # Errors
+    /// The fault: no answer within the deadline, or the planner closed its stdout (exited).
+    pub fn receive_line(&mut self, waiting_for: &str, timeout: Duration) -> Result<String, String> {
+        match self.lines.recv_timeout(timeout) {
+            Ok(LineMsg(Line::Text(line))) => Ok(line),
+            Ok(LineMsg(Line::Failed(e))) => Err(self.fault(&format!("stdout could not be read ({e})"))),
+            Ok(LineMsg(Line::Closed)) | Err(RecvTimeoutError::Disconnected) => {
+                let exit = self.reap_within(Duration::from_secs(1));
+                Err(self.fault(&format!("it {exit} before answering `{waiting_for}`")))
+            }
+            Err(RecvTimeoutError::Timeout) => Err(self.fault(&format!(
+                "no answer to `{waiting_for}` within {} s (timeout_s); killed",
+                timeout.as_secs_f64()
+            ))),
+        }
+    }
+
+    /// Kills the planner (if still running), reaps it and returns the fault message: the
+    /// planner, its command, `what`, and the last lines of its stderr.
+    pub fn fault(&mut self, what: &str) -> String {
+        self.kill_and_reap();
+        let tail = self.stderr_tail();
+        format!("external planner {} (`{}`): {what}; {tail}", self.name, self.command_line)
+    }
+
+    /// "its stderr ended: a | b | c", or "it wrote nothing to stderr".
+    pub fn stderr_tail(&self) -> String {
+        let t = self.stderr.lock().unwrap_or_else(|e| e.into_inner());
+        if t.is_empty() {
+            "it wrote nothing to stderr".to_string()
+        } else {
+            format!("its stderr ended: {}", t.iter().cloned().collect::<Vec<_>>().join(" | "))
+        }
+    }
+
+    /// Closes the planner's stdin and gives it [`EXIT_GRACE`] to exit, then kills it; returns
+    /// how it ended when it did not exit with status 0 by itself.
+    pub fn finish(&mut self) -> Option<String> {
+        drop(self.stdin.take());
+        let exit = self.reap_within(EXIT_GRACE);
+        let clean = self.reaped.is_some_and(|s| s.success());
+        self.kill_and_reap();
+        (!clean).then(|| format!("external planner {} {exit} after `end`", self.name))
+    }
+
+    /// Waits up to `wait` for the planner to exit; how it ended, or "is still running".
+    fn reap_within(&mut self, wait: Duration) -> String {
+        let until = Instant::now() + wait;
+        loop {
+            if let Some(status) = self.reaped {
+                return describe(status);
+            }
+            match self.child.try_wait() {
+                Ok(Some(status)) => self.reaped = Some(status),
+                Ok(None) if Instant::now() < until => std::thread::sleep(Duration::from_millis(5)),
+                Ok(None) => return "was still running".to_string(),
+                Err(e) => return format!("could not be waited for ({e})"),
+            }
+        }
+    }
+
+    /// SIGKILL to the planner's process group, then wait for it and for the pipe readers
+    /// (which end when the pipes close).
+    fn kill_and_reap(&mut self) {
+        drop(self.stdin.take());
+        if self.reaped.is_none() {
+            let pid = Pid::from_raw(self.child.id() as i32);
+            let _ = killpg(pid, Signal::SIGKILL);
+            if let Ok(status) = self.child.wait() {
+                self.reaped = Some(status);
+            }
+        } else {
+            // The planner exited; children it left in its group go too.
+            let _ = killpg(Pid::from_raw(self.child.id() as i32), Signal::SIGKILL);
+        }
+        // The readers end when the pipes close; a grandchild that left the group could hold
+        // them open, so they are given a second and otherwise left to end on their own.
+        let until = Instant::now() + Duration::from_secs(1);
+        while self.readers.iter().any(|r| !r.is_finished()) && Instant::now() < until {
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        for reader in self.readers.drain(..) {
+            if reader.is_finished() {
+                let _ = reader.join();
+            }
+        }
+    }
+}
+
+impl Drop for Process {
+    fn drop(&mut self) {
+        self.kill_and_reap();
+    }
+}

@@ -1,0 +1,426 @@
+//! One run's conversation with an external planner: `hello` and `ready`, then a `state` and
+//! its `command` every servo tick (servo mode) or one `trajectory` played by the harness
+//! (plan mode), and `end`. Every answer is checked (its type, seven finite joint values, the
+//! mode the scenario expects); a fault ends the run with a message naming the planner, what it
+//! was asked and what went wrong (the closed loop adds the time and the segment), and the last
+//! lines of its stderr; the process is killed and reaped. Does not: manage the process
+//! (`super::process`) or read the scenario (`super::spec`).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Duration;
+
+use parry3d_f64::math::{Pose as P3, Vector as V3};
+use parry3d_f64::shape::{Capsule, Cuboid};
+use planner::methods::{Command, Method, MethodSettings, Start, Task};
+use planner::{DOF, JointVector, Kinematics};
+
+use super::plan::Trajectory;
+use super::process::{Process, quote};
+use super::protocol::{
+    BoxMsg, CommandMsg, End, FromPlanner, Hello, ObstaclesMsg, PROTOCOL_VERSION, PlannerMode, PoseMsg,
+    ProximityMsg, RobotMsg, RunMsg, State, TaskMsg, TeachingPointMsg, TimingMsg, ToPlanner, TwistMsg,
+};
+use super::spec::{ExternalSpec, Tick};
+
+/// What a run tells its external planner besides the task.
+#[derive(Clone, Copy, Debug)]
+pub struct Launch<'a> {
+    /// The planner.
+    pub spec: &'a ExternalSpec,
+    /// The URDF the harness loaded.
+    pub urdf: &'a Path,
+    /// The run's layout.
+    pub layout: &'a str,
+    /// The run's plant (`physics-impedance`, ...).
+    pub plant: &'a str,
+    /// The run's seed.
+    pub seed: u64,
+}
+
+enum Driven {
+    Servo { tick: u64 },
+    Plan { trajectory: Trajectory, kp_per_s: f64 },
+}
+
+/// An external planner behind the [`Method`] trait.
+pub struct ExternalMethod<'a> {
+    task: Task<'a>,
+    process: Process,
+    name: &'static str,
+    period_s: f64,
+    timeout: Duration,
+    driven: Driven,
+    alive: bool,
+    other_labels: BTreeMap<String, u64>,
+    ws: Kinematics,
+    parts: Vec<(String, P3, Cuboid)>,
+    proximity_m: f64,
+}
+
+/// Every link capsule of `q` and box nearer than `within` [m], as `diffik` queries them.
+fn proximity(
+    model: &planner::Model,
+    q: &JointVector,
+    parts: &[(String, P3, Cuboid)],
+    within: f64,
+) -> Vec<ProximityMsg> {
+    if parts.is_empty() {
+        return Vec::new();
+    }
+    let poses = model.chain().body_poses(q);
+    let mut out = Vec::new();
+    for s in model.chain().link_segments() {
+        let pose = &poses[s.body];
+        let (a, b) = (pose * nalgebra::Point3::from(s.start_body), pose * nalgebra::Point3::from(s.end_body));
+        let capsule = Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), model.link_radius_m());
+        for (name, part_pose, cuboid) in parts {
+            let Ok(Some(c)) = parry3d_f64::query::contact(&P3::IDENTITY, &capsule, part_pose, cuboid, within)
+            else {
+                continue;
+            };
+            out.push(ProximityMsg {
+                body: s.body,
+                obstacle: name.clone(),
+                distance_m: c.dist,
+                point_m: [c.point1.x, c.point1.y, c.point1.z],
+                normal: [c.normal1.x, c.normal1.y, c.normal1.z],
+            });
+        }
+    }
+    out
+}
+
+impl std::fmt::Debug for ExternalMethod<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ExternalMethod").field("name", &self.name).field("period_s", &self.period_s).finish()
+    }
+}
+
+fn fault(what: String) -> planner::Error {
+    planner::Error::External { what }
+}
+
+fn hello(
+    launch: &Launch<'_>,
+    task: &Task<'_>,
+    start: &Start,
+    settings: &MethodSettings,
+    physics_step_s: f64,
+) -> Hello {
+    let model = task.model;
+    let chain = model.chain();
+    let path = task.path;
+    let v3 = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+    let rows = |m: &nalgebra::Matrix3<f64>| [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]]);
+    let tunables = launch
+        .spec
+        .name
+        .tunables()
+        .iter()
+        .filter_map(|k| {
+            settings.get(k).map(|v| (k.to_string(), serde_json::to_value(v).expect("tunables serialise")))
+        })
+        .collect();
+    Hello {
+        protocol: PROTOCOL_VERSION,
+        run: RunMsg {
+            method: launch.spec.name.to_string(),
+            layout: launch.layout.into(),
+            plant: launch.plant.into(),
+        },
+        robot: RobotMsg {
+            name: model.name().to_string(),
+            urdf: launch.urdf.display().to_string(),
+            base_link: chain.base.link.clone(),
+            tip_link: chain.tip_link.clone(),
+            joint_names: model.joints().iter().map(|j| j.name.clone()).collect(),
+            redundancy_joint: model.redundancy_joint(),
+            lower_rad: (0..DOF).map(|i| model.limits(i).lower).collect(),
+            upper_rad: (0..DOF).map(|i| model.limits(i).upper).collect(),
+            velocity_max_rad_s: (0..DOF).map(|i| model.limits(i).velocity).collect(),
+            link_radius_m: model.link_radius_m(),
+        },
+        task: TaskMsg {
+            centre_m: v3(path.centre),
+            radius_m: path.radius_m,
+            normal: v3(path.frame.column(2).into_owned()),
+            speed_m_s: path.speed_m_s,
+            duration_s: path.duration_s(),
+            tool_axis: match path.tool_axis {
+                planner::path::ToolAxis::Normal => "normal".into(),
+                planner::path::ToolAxis::Radial => "radial".into(),
+            },
+            teaching_points: path
+                .teaching_times(task.teaching_points)
+                .into_iter()
+                .take(task.teaching_points)
+                .map(|t| TeachingPointMsg { t_s: t, pose: PoseMsg::of(&path.sample(t).pose) })
+                .collect(),
+            start_q_rad: start.q.iter().copied().collect(),
+        },
+        obstacles: ObstaclesMsg {
+            safety_distance_m: settings.safety_distance_m,
+            boxes: task
+                .obstacles
+                .iter()
+                .flat_map(|o| {
+                    o.parts.iter().map(|p| BoxMsg {
+                        obstacle: o.name.clone(),
+                        name: p.name.clone(),
+                        centre_m: v3(p.centre),
+                        rotation: rows(&p.rotation),
+                        half_extents_m: v3(p.half_extents),
+                    })
+                })
+                .collect(),
+        },
+        timing: TimingMsg {
+            servo_tick_s: settings.control_tick_s,
+            step_period_s: settings.step_period_s,
+            physics_step_s,
+        },
+        tunables,
+        params: launch.spec.params.clone(),
+        seed: launch.seed,
+    }
+}
+
+impl<'a> ExternalMethod<'a> {
+    /// Starts the planner, sends `hello` and reads `ready` (and, in plan mode, the trajectory).
+    ///
+    /// # Errors
+    /// The planner cannot be started, or faults before the run starts.
+    pub fn start(
+        launch: &Launch<'_>,
+        task: Task<'a>,
+        start: &Start,
+        settings: &MethodSettings,
+        physics_step_s: f64,
+    ) -> planner::Result<Self> {
+        let spec = launch.spec;
+        let mut process = Process::start(spec).map_err(fault)?;
+        let timeout = Duration::from_secs_f64(spec.timeout_s);
+        let hello = hello(launch, &task, start, settings, physics_step_s);
+        process.send(&ToPlanner::Hello(&hello)).map_err(fault)?;
+        let ready = match receive(&mut process, "hello", timeout)? {
+            FromPlanner::Ready(r) => r,
+            other => return Err(unexpected(&mut process, "hello", &other, "ready")),
+        };
+        if let Some(expected) = spec.mode
+            && expected != ready.mode
+        {
+            return Err(fault(process.fault(&format!(
+                "asked for {} mode in `ready`; the scenario's [external.{}] mode is {}",
+                ready.mode.name(),
+                spec.name.short(),
+                expected.name()
+            ))));
+        }
+        let (driven, period_s) = match ready.mode {
+            PlannerMode::Servo => {
+                let period = match spec.tick {
+                    Tick::Control => settings.control_tick_s,
+                    Tick::StepPeriod => settings.step_period_s,
+                };
+                (Driven::Servo { tick: 0 }, period)
+            }
+            PlannerMode::Plan => {
+                let wait = Duration::from_secs_f64(spec.plan_timeout_s);
+                let msg = match receive(&mut process, "ready (its trajectory)", wait)? {
+                    FromPlanner::Trajectory(t) => t,
+                    other => {
+                        return Err(unexpected(&mut process, "ready (its trajectory)", &other, "trajectory"));
+                    }
+                };
+                let trajectory =
+                    Trajectory::check(msg, task.path.duration_s()).map_err(|e| fault(process.fault(&e)))?;
+                let gap = (trajectory.first() - start.q).amax();
+                if gap > 1e-3 {
+                    return Err(fault(process.fault(&format!(
+                        "its trajectory starts {gap:.4} rad from hello.task.start_q_rad (more than 1e-3 rad): the arm would jump"
+                    ))));
+                }
+                (Driven::Plan { trajectory, kp_per_s: settings.kp_per_s }, settings.control_tick_s)
+            }
+        };
+        Ok(Self {
+            task,
+            process,
+            name: spec.name.as_str(),
+            period_s,
+            timeout,
+            driven,
+            alive: true,
+            other_labels: BTreeMap::new(),
+            ws: Kinematics::new(task.model),
+            parts: task
+                .obstacles
+                .iter()
+                .flat_map(|o| o.parts.iter())
+                .map(|p| {
+                    let (pose, cuboid) = p.parry();
+                    (p.name.clone(), pose, cuboid)
+                })
+                .collect(),
+            proximity_m: spec.proximity_m,
+        })
+    }
+
+    /// Sends `end` with how the run went, lets the planner exit (or kills it) and returns
+    /// what deserves a warning: labels it set, an unclean exit.
+    pub fn end(
+        &mut self,
+        completed: bool,
+        error: Option<String>,
+        metrics: Option<serde_json::Value>,
+    ) -> Vec<String> {
+        let mut warnings: Vec<String> = self
+            .other_labels
+            .iter()
+            .map(|(label, n)| format!("{} labelled {n} commands `{label}`", self.name))
+            .collect();
+        if self.alive {
+            self.alive = false;
+            let end = End { completed, error, metrics };
+            if let Err(e) = self.process.send(&ToPlanner::End(&end)) {
+                warnings.push(e);
+            } else if let Some(w) = self.process.finish() {
+                warnings.push(w);
+            }
+        }
+        warnings
+    }
+
+    fn servo(&mut self, t: f64, q: &JointVector, qdot: &JointVector, tick: u64) -> planner::Result<Command> {
+        let model = self.task.model;
+        let target = self.task.path.sample(t);
+        let (tool, j) = model.fk_jacobian(q);
+        let clearance = if self.task.obstacles.is_empty() {
+            None
+        } else {
+            Some(
+                model
+                    .capsule_clearance(model.kinematics(q, &mut self.ws), self.task.obstacles)
+                    .min_distance_m,
+            )
+        };
+        let v3 = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+        let state = State {
+            t_s: t,
+            tick,
+            q_rad: std::array::from_fn(|i| q[i]),
+            qdot_rad_s: std::array::from_fn(|i| qdot[i]),
+            tool: PoseMsg::of(&tool),
+            target: PoseMsg::of(&target.pose),
+            target_twist: TwistMsg {
+                linear_m_s: v3(target.velocity),
+                angular_rad_s: v3(target.angular_velocity),
+            },
+            jacobian: std::array::from_fn(|r| std::array::from_fn(|c| j[(r, c)])),
+            clearance_m: clearance,
+            proximity: proximity(model, q, &self.parts, self.proximity_m),
+        };
+        let asked = format!("state` (tick {tick}");
+        self.process.send(&ToPlanner::State(&state)).map_err(|e| self.died(e))?;
+        let answer = receive(&mut self.process, "state", self.timeout).inspect_err(|_| self.alive = false)?;
+        let msg: CommandMsg = match answer {
+            FromPlanner::Command(c) => c,
+            other => {
+                self.alive = false;
+                return Err(unexpected(&mut self.process, &asked, &other, "command"));
+            }
+        };
+        if msg.qdot_rad_s.len() != DOF {
+            let n = msg.qdot_rad_s.len();
+            let what = self.process.fault(&format!(
+                "answered `state` (tick {tick}) with {n} joint velocities in qdot_rad_s, expected {DOF}"
+            ));
+            return Err(self.died(what));
+        }
+        if let Some(i) = msg.qdot_rad_s.iter().position(|v| !v.is_finite()) {
+            let what = self.process.fault(&format!(
+                "answered `state` (tick {tick}) with qdot_rad_s[{i}] = {}, not finite",
+                msg.qdot_rad_s[i]
+            ));
+            return Err(self.died(what));
+        }
+        let qdot_cmd = JointVector::from_column_slice(&msg.qdot_rad_s);
+        let flag = |label: &str| msg.labels.get(label).copied().unwrap_or(false);
+        let (psi_jump, singular) = (flag("psi_jump"), flag("singular"));
+        for (label, on) in &msg.labels {
+            if *on && label != "psi_jump" && label != "singular" {
+                *self.other_labels.entry(label.clone()).or_default() += 1;
+            }
+        }
+        let r = model.redundancy_joint();
+        let psi_target = msg.psi_target_rad.unwrap_or(q[r] + qdot_cmd[r] * self.period_s);
+        Ok(Command { qdot: qdot_cmd, psi_target, psi_jump, singular })
+    }
+
+    /// Marks the planner gone and wraps the fault.
+    fn died(&mut self, what: String) -> planner::Error {
+        self.alive = false;
+        fault(what)
+    }
+}
+
+/// The next message from the planner, parsed.
+fn receive(process: &mut Process, waiting_for: &str, timeout: Duration) -> planner::Result<FromPlanner> {
+    let line = process.receive_line(waiting_for, timeout).map_err(fault)?;
+    match serde_json::from_str::<FromPlanner>(&line) {
+        Ok(FromPlanner::Error { message }) => Err(fault(
+            process.fault(&format!("reported an error instead of answering `{waiting_for}`: {message}")),
+        )),
+        Ok(msg) => Ok(msg),
+        Err(e) => {
+            let json = serde_json::from_str::<serde_json::Value>(&line).is_ok();
+            let what = if json {
+                format!(
+                    "answered `{waiting_for}` with a message the protocol does not have ({e}): `{}`",
+                    quote(&line)
+                )
+            } else if ["NaN", "Infinity"].iter().any(|w| line.contains(w)) {
+                format!(
+                    "answered `{waiting_for}` with NaN or Infinity, which JSON cannot carry (every value must be finite): `{}`",
+                    quote(&line)
+                )
+            } else {
+                format!("answered `{waiting_for}` with a line that is not JSON ({e}): `{}`", quote(&line))
+            };
+            Err(fault(process.fault(&what)))
+        }
+    }
+}
+
+fn unexpected(process: &mut Process, asked: &str, got: &FromPlanner, expected: &str) -> planner::Error {
+    let asked = asked.trim_end_matches('`');
+    fault(process.fault(&format!("answered `{asked}` with `{}`, expected `{expected}`", got.kind())))
+}
+
+impl Method for ExternalMethod<'_> {
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    fn command(&mut self, t: f64, q: &JointVector) -> planner::Result<Command> {
+        self.command_measured(t, q, &JointVector::zeros())
+    }
+
+    fn command_measured(&mut self, t: f64, q: &JointVector, qdot: &JointVector) -> planner::Result<Command> {
+        match &mut self.driven {
+            Driven::Servo { tick } => {
+                let k = *tick;
+                *tick += 1;
+                self.servo(t, q, qdot, k)
+            }
+            Driven::Plan { trajectory, kp_per_s } => {
+                let (q_ref, qdot_ref) = trajectory.at(t);
+                let qdot_cmd = qdot_ref + (q_ref - q) * *kp_per_s;
+                let r = self.task.model.redundancy_joint();
+                let (q_next, _) = trajectory.at(t + self.period_s);
+                Ok(Command { qdot: qdot_cmd, psi_target: q_next[r], psi_jump: false, singular: false })
+            }
+        }
+    }
+}
