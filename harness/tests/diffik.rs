@@ -17,6 +17,7 @@ fn run(sc: &Scenario, settings: MethodSettings, mode: Mode, drive: sim::DriveKin
         sim: sim::SimParams { drive, ..sim::SimParams::default() },
         mode,
         record_tick_s: 0.01,
+        external: None,
     });
     assert!(record.error.is_none(), "{:?}", record.error);
     Metrics::of(&record, &task).expect("a completed run has metrics")

@@ -21,6 +21,7 @@ fn run(sc: &Scenario, layout: &str, method: MethodKind, settings: MethodSettings
         sim: sim::SimParams::default(),
         mode,
         record_tick_s: 0.01,
+        external: None,
     });
     assert!(record.error.is_none(), "{layout} {method}: {:?}", record.error);
     Metrics::of(&record, &task).expect("a completed run has metrics")

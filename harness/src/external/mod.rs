@@ -8,8 +8,9 @@
 //! The messages are `protocol`; the process, its deadlines and its stderr are `process`. A
 //! planner's fault is a failed run with a message that names it; nothing else is lost.
 //!
-//! This wing sits below `run` (which calls it from the closed loop) and beside `scenario`
-//! (which resolves `[external.NAME]` with `spec`); it calls neither.
+//! This wing sits below `run` (which calls it from the closed loop) and `scenario` (which
+//! resolves `[external.NAME]` with `spec`). Does not: call either, simulate, or compute
+//! metrics (the closed loop hands it the run's metrics for `end`).
 
 pub mod plan;
 pub mod process;

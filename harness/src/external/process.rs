@@ -1,19 +1,20 @@
 //! One external planner process: started in a process group of its own with piped stdin,
-//! stdout and stderr; lines written to it, lines read from it within a deadline (a reader
-//! thread per pipe, so that a planner that hangs, floods stderr or never ends a line cannot
-//! block the run); the last lines of its stderr kept for error messages; on any fault, or when
+//! stdout and stderr; lines written to it, lines read from it within a deadline (`poll` on its
+//! stdout, so that a planner that hangs cannot block the run; a reader thread drains stderr,
+//! so that one that floods it cannot either); the last lines of its stderr kept for error messages; on any fault, or when
 //! dropped, its whole group killed and the planner reaped, so no process outlives its run.
 //! Does not: know the messages' meaning (`super::protocol`, `super::session`).
 
 use std::collections::VecDeque;
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::os::fd::AsFd;
 use std::os::unix::process::{CommandExt, ExitStatusExt};
-use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::process::{Child, ChildStdin, ChildStdout, Command, ExitStatus, Stdio};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use nix::poll::{PollFd, PollFlags, PollTimeout, poll};
 use nix::sys::signal::{Signal, killpg};
 use nix::unistd::Pid;
 
@@ -27,13 +28,6 @@ const QUOTE_CHARS: usize = 160;
 /// How long a planner may take to exit after `end` before it is killed.
 const EXIT_GRACE: Duration = Duration::from_secs(2);
 
-/// A line of stdout, or why there is none.
-enum Line {
-    Text(String),
-    Closed,
-    Failed(String),
-}
-
 /// A running planner.
 #[derive(Debug)]
 pub struct Process {
@@ -41,20 +35,13 @@ pub struct Process {
     command_line: String,
     child: Child,
     stdin: Option<ChildStdin>,
-    lines: Receiver<LineMsg>,
+    stdout: ChildStdout,
+    /// Bytes read from stdout and not yet returned as a line.
+    pending: Vec<u8>,
     stderr: Arc<Mutex<VecDeque<String>>>,
     readers: Vec<JoinHandle<()>>,
     reaped: Option<ExitStatus>,
     line: Vec<u8>,
-}
-
-/// Wrapper so that `Line` stays private while `Process` derives `Debug`.
-struct LineMsg(Line);
-
-impl std::fmt::Debug for LineMsg {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("LineMsg")
-    }
 }
 
 /// `text` cut to [`QUOTE_CHARS`] characters.
@@ -105,22 +92,6 @@ impl Process {
         let stdin = child.stdin.take();
         let stdout = child.stdout.take().expect("stdout is piped");
         let stderr_pipe = child.stderr.take().expect("stderr is piped");
-        let (tx, lines) = channel();
-        let out_reader = std::thread::spawn(move || {
-            let mut reader = BufReader::new(stdout);
-            loop {
-                let mut line = String::new();
-                let msg = match reader.read_line(&mut line) {
-                    Ok(0) => Line::Closed,
-                    Ok(_) => Line::Text(line),
-                    Err(e) => Line::Failed(e.to_string()),
-                };
-                let last = !matches!(msg, Line::Text(_));
-                if tx.send(LineMsg(msg)).is_err() || last {
-                    return;
-                }
-            }
-        });
         let stderr = Arc::new(Mutex::new(VecDeque::new()));
         let tail = Arc::clone(&stderr);
         let err_reader = std::thread::spawn(move || {
@@ -140,9 +111,10 @@ impl Process {
             command_line,
             child,
             stdin,
-            lines,
+            stdout,
+            pending: Vec::new(),
             stderr,
-            readers: vec![out_reader, err_reader],
+            readers: vec![err_reader],
             reaped: None,
             line: Vec::new(),
         })
@@ -167,22 +139,44 @@ impl Process {
         })
     }
 
-    /// The next line of the planner's stdout within `timeout`.
+    /// The next line of the planner's stdout within `timeout`. Read in this thread, waiting
+    /// with `poll`, so that an answer costs one wake-up.
     ///
     /// # Errors
     /// The fault: no answer within the deadline, or the planner closed its stdout (exited).
     pub fn receive_line(&mut self, waiting_for: &str, timeout: Duration) -> Result<String, String> {
-        match self.lines.recv_timeout(timeout) {
-            Ok(LineMsg(Line::Text(line))) => Ok(line),
-            Ok(LineMsg(Line::Failed(e))) => Err(self.fault(&format!("stdout could not be read ({e})"))),
-            Ok(LineMsg(Line::Closed)) | Err(RecvTimeoutError::Disconnected) => {
-                let exit = self.reap_within(Duration::from_secs(1));
-                Err(self.fault(&format!("it {exit} before answering `{waiting_for}`")))
+        let until = Instant::now() + timeout;
+        let mut chunk = [0u8; 8192];
+        loop {
+            if let Some(end) = self.pending.iter().position(|b| *b == b'\n') {
+                let line: Vec<u8> = self.pending.drain(..=end).collect();
+                return Ok(String::from_utf8_lossy(&line).into_owned());
             }
-            Err(RecvTimeoutError::Timeout) => Err(self.fault(&format!(
-                "no answer to `{waiting_for}` within {} s (timeout_s); killed",
-                timeout.as_secs_f64()
-            ))),
+            let left = until.saturating_duration_since(Instant::now());
+            let ready = {
+                let mut fds = [PollFd::new(self.stdout.as_fd(), PollFlags::POLLIN)];
+                let wait = PollTimeout::try_from(left).unwrap_or(PollTimeout::MAX);
+                match poll(&mut fds, wait) {
+                    Ok(n) => n > 0,
+                    Err(nix::errno::Errno::EINTR) => continue,
+                    Err(e) => return Err(self.fault(&format!("stdout could not be polled ({e})"))),
+                }
+            };
+            if !ready {
+                return Err(self.fault(&format!(
+                    "no answer to `{waiting_for}` within {} s (timeout_s); killed",
+                    timeout.as_secs_f64()
+                )));
+            }
+            match self.stdout.read(&mut chunk) {
+                Ok(0) => {
+                    let exit = self.reap_within(Duration::from_secs(1));
+                    return Err(self.fault(&format!("it {exit} before answering `{waiting_for}`")));
+                }
+                Ok(n) => self.pending.extend_from_slice(&chunk[..n]),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(self.fault(&format!("stdout could not be read ({e})"))),
+            }
         }
     }
 

@@ -13,6 +13,7 @@ use std::time::Duration;
 use parry3d_f64::math::{Pose as P3, Vector as V3};
 use parry3d_f64::shape::{Capsule, Cuboid};
 use planner::methods::{Command, Method, MethodSettings, Start, Task};
+use planner::obstacles::Part;
 use planner::{DOF, JointVector, Kinematics};
 
 use super::plan::Trajectory;
@@ -54,7 +55,7 @@ pub struct ExternalMethod<'a> {
     alive: bool,
     other_labels: BTreeMap<String, u64>,
     ws: Kinematics,
-    parts: Vec<(String, P3, Cuboid)>,
+    parts: Vec<(Part, String, P3, Cuboid)>,
     proximity_m: f64,
 }
 
@@ -62,10 +63,10 @@ pub struct ExternalMethod<'a> {
 fn proximity(
     model: &planner::Model,
     q: &JointVector,
-    parts: &[(String, P3, Cuboid)],
+    parts: &[(Part, String, P3, Cuboid)],
     within: f64,
 ) -> Vec<ProximityMsg> {
-    if parts.is_empty() {
+    if parts.is_empty() || within <= 0.0 {
         return Vec::new();
     }
     let poses = model.chain().body_poses(q);
@@ -74,7 +75,12 @@ fn proximity(
         let pose = &poses[s.body];
         let (a, b) = (pose * nalgebra::Point3::from(s.start_body), pose * nalgebra::Point3::from(s.end_body));
         let capsule = Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), model.link_radius_m());
-        for (name, part_pose, cuboid) in parts {
+        let (a, b) = (a.coords, b.coords);
+        for (part, name, part_pose, cuboid) in parts {
+            // The bevel-plane bound is exact enough to skip most far pairs without a query.
+            if part.separation_lower_bound(&a, &b, model.link_radius_m()) >= within {
+                continue;
+            }
             let Ok(Some(c)) = parry3d_f64::query::contact(&P3::IDENTITY, &capsule, part_pose, cuboid, within)
             else {
                 continue;
@@ -260,7 +266,7 @@ impl<'a> ExternalMethod<'a> {
                 .flat_map(|o| o.parts.iter())
                 .map(|p| {
                     let (pose, cuboid) = p.parry();
-                    (p.name.clone(), pose, cuboid)
+                    (p.clone(), p.name.clone(), pose, cuboid)
                 })
                 .collect(),
             proximity_m: spec.proximity_m,

@@ -42,7 +42,8 @@ pub struct ExternalSection {
     /// The `[method]` keys the planner reads, passed in `hello` (lists there are sweep axes).
     #[serde(default)]
     pub tunables: Vec<String>,
-    /// Distance within which `state.proximity` lists a capsule-box pair [m] (default 0.1).
+    /// Distance within which `state.proximity` lists a capsule-box pair [m] (default 0: no
+    /// list; its queries cost about 25 us a tick beside a frame).
     #[serde(default)]
     pub proximity_m: Option<f64>,
     /// Parameters of the planner's own, passed in `hello.params` as written.
@@ -166,7 +167,7 @@ pub fn resolve(
         mode: section.mode,
         tick: section.tick.unwrap_or(Tick::Control),
         proximity_m: {
-            let v = section.proximity_m.unwrap_or(0.1);
+            let v = section.proximity_m.unwrap_or(0.0);
             if !(v >= 0.0 && v.is_finite()) {
                 bail!("{}: must be a distance >= 0 m, got {v}", at("proximity_m"));
             }

@@ -4,13 +4,12 @@
 use std::time::Instant;
 
 use crate::external::{ExternalMethod, Launch};
-use nalgebra::Vector3;
 use planner::methods::{self, Method, MethodKind, MethodSettings, Task};
 use planner::{JointVector, Kinematics, Pose};
-use serde::{Deserialize, Serialize};
 use sim::interface::{CommandMonitor, InterfaceLimits};
 use sim::{Sim, SimParams};
 
+pub use super::record::{RunRecord, Sample};
 pub use crate::scenario::Mode;
 
 /// Everything one run needs.
@@ -30,75 +29,6 @@ pub struct RunSpec<'a> {
     pub record_tick_s: f64,
     /// How to start the planner when `method` is external (`ext:NAME`).
     pub external: Option<Launch<'a>>,
-}
-
-/// One recorded instant.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Sample {
-    /// Time [s].
-    pub t_s: f64,
-    /// Time-synchronous target position [m].
-    pub target_m: Vector3<f64>,
-    /// Measured tool position [m].
-    pub actual_m: Vector3<f64>,
-    /// |target - actual| [m].
-    pub err_m: f64,
-    /// Distance of the tool from the circle [m].
-    pub path_err_m: f64,
-    /// Orientation error [rad].
-    pub ori_err_rad: f64,
-    /// Measured joint positions [rad].
-    pub q: JointVector,
-    /// Measured joint velocities [rad/s].
-    pub qdot: JointVector,
-    /// Commanded joint velocities being held [rad/s].
-    pub qdot_cmd: JointVector,
-    /// The redundancy parameter (angle of the redundancy joint) [rad].
-    pub psi_rad: f64,
-    /// Smallest capsule-obstacle distance [m] (infinity without obstacles).
-    pub clearance_m: f64,
-    /// Capsule-obstacle pairs in contact.
-    pub contacts: usize,
-    /// Joint torques the drive holds [N m] (`None` for the ideal drive and kinematic runs,
-    /// whose torques are not modelled).
-    pub torque_nm: Option<JointVector>,
-}
-
-/// The result of one run: its time series and what went wrong, if anything. Stored without
-/// the samples (`run_store`), which go to the series file.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct RunRecord {
-    /// The recorded instants.
-    #[serde(skip)]
-    pub samples: Vec<Sample>,
-    /// The sweep stopped (Ctrl-C) before this run started; nothing was run.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub interrupted: bool,
-    /// Whether the full circle was run.
-    pub completed: bool,
-    /// Why the run stopped early.
-    pub error: Option<String>,
-    /// Warnings (simulator model, clamps).
-    pub warnings: Vec<String>,
-    /// Time spent planning: method preparation plus every command [s].
-    pub plan_time_s: f64,
-    /// Control instants where psi had to jump.
-    pub psi_jumps: usize,
-    /// Commands with a damped (near-singular) distribution.
-    pub singular_commands: usize,
-    /// Joint commands clamped to the velocity limit.
-    pub clamped_commands: u64,
-    /// Drive ticks at which the raw command stream broke an acceleration limit of the robot's
-    /// command interface (a real Panda would stop with a discontinuity reflex).
-    pub accel_limit_violations: u64,
-    /// Drive ticks at which it broke a jerk limit.
-    pub jerk_limit_violations: u64,
-    /// Drive ticks with at least one joint torque clipped to its effort (torque drives).
-    pub torque_saturations: u64,
-    /// Largest |torque| / effort asked of a drive (torque drives only).
-    pub max_torque_ratio: Option<f64>,
-    /// Wall time of the run [s] (not part of any deterministic output).
-    pub wall_time_s: f64,
 }
 
 enum Plant {
@@ -131,9 +61,13 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
     let planning = Instant::now();
     let start = methods::initial_configuration(&task, &spec.settings)?;
     let mut method = match (spec.method, &spec.external) {
-        (MethodKind::External(_), Some(launch)) => {
-            Planner::External(ExternalMethod::start(launch, task, &start, &spec.settings, spec.sim.dt_s)?)
-        }
+        (MethodKind::External(_), Some(launch)) => Planner::External(Box::new(ExternalMethod::start(
+            launch,
+            task,
+            &start,
+            &spec.settings,
+            spec.sim.dt_s,
+        )?)),
         (MethodKind::External(name), None) => {
             anyhow::bail!("{name}: the run was not told how to start it ([external.{}])", name.short())
         }
@@ -192,14 +126,14 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
 /// The method of a run: built in, or a planner of the user's.
 enum Planner<'a> {
     BuiltIn(Box<dyn Method + 'a>),
-    External(ExternalMethod<'a>),
+    External(Box<ExternalMethod<'a>>),
 }
 
 impl<'a> Planner<'a> {
     fn as_method(&mut self) -> &mut (dyn Method + 'a) {
         match self {
             Planner::BuiltIn(m) => m.as_mut(),
-            Planner::External(m) => m,
+            Planner::External(m) => m.as_mut(),
         }
     }
 }

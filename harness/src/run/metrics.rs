@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::closed_loop::RunRecord;
+use super::record::RunRecord;
 
 /// Statistics of one stretch of a run (a teaching segment, or the whole circle).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,9 +32,9 @@ pub struct SegmentStats {
 }
 
 impl SegmentStats {
-    fn of(samples: &[&super::closed_loop::Sample]) -> Self {
+    fn of(samples: &[&super::record::Sample]) -> Self {
         let max =
-            |f: &dyn Fn(&super::closed_loop::Sample) -> f64| samples.iter().map(|s| f(s)).fold(0.0, f64::max);
+            |f: &dyn Fn(&super::record::Sample) -> f64| samples.iter().map(|s| f(s)).fold(0.0, f64::max);
         let n = samples.len().max(1) as f64;
         let min_clearance = samples.iter().map(|x| x.clearance_m).fold(f64::INFINITY, f64::min);
         let accel = samples
@@ -192,7 +192,7 @@ impl Metrics {
 /// (a hysteresis: the branch held is the last clearly determined one).
 fn branch_jumps(
     model: &planner::Model,
-    samples: &[&super::closed_loop::Sample],
+    samples: &[&super::record::Sample],
     place: &dyn Fn(f64) -> String,
 ) -> (usize, Option<String>) {
     let mut held: Option<planner::Branch> = None;

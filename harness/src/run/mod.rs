@@ -1,5 +1,5 @@
 //! One run: a method and a plant in the closed loop for one turn of the circle
-//! (`closed_loop`), the metrics of what was recorded (`metrics`), its time series written and
+//! (`closed_loop`), what it records (`record`), the metrics of that (`metrics`), its time series written and
 //! read back (`series`), and what `harness run` writes for it (`summary`).
 //!
 //! Does not: read scenario files (`crate::scenario` gives the task), decide which runs a sweep
@@ -7,5 +7,6 @@
 
 pub mod closed_loop;
 pub mod metrics;
+pub mod record;
 pub mod series;
 pub mod summary;

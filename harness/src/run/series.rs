@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context, anyhow};
 use nalgebra::Vector3;
 
-use super::closed_loop::{RunRecord, Sample};
+use super::record::{RunRecord, Sample};
 
 /// Column names of a run's time series (units in the names).
 pub fn series_header() -> Vec<String> {

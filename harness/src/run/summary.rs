@@ -6,8 +6,8 @@ use std::path::Path;
 use anyhow::Context;
 use serde_json::{Value, json};
 
-use super::closed_loop::RunRecord;
 use super::metrics::Metrics;
+use super::record::RunRecord;
 use super::series::write_series;
 
 /// `ok`, `flagged` (completed, but it left the joint limits or jumped IK branches:

@@ -1,0 +1,171 @@
+//! Issue 24: external planners in sweeps. A planner that fails leaves every other run of the
+//! sweep byte-identical to a sweep without it; a sweep with an external planner gives the
+//! same bytes on one and two threads; the Python resolved-rate example reproduces `diffik`'s
+//! Table 5 within 5% (the acceptance's bound), with physics, with and without the frame.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// runs.csv as rows keyed by method label, each a map of column -> cell.
+fn rows(out: &Path) -> BTreeMap<String, BTreeMap<String, String>> {
+    let mut reader = csv::Reader::from_path(out.join("runs.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            let row: BTreeMap<String, String> =
+                header.iter().cloned().zip(r.iter().map(String::from)).collect();
+            (format!("{}/{}/{}", row["layout"], row["method_label"], row["plant"]), row)
+        })
+        .collect()
+}
+
+fn tables(rrc: &Path, faulty: &Path) -> String {
+    format!(
+        r#"[external.rrc]
+command = ["python3", "{}"]
+tunables = ["control_tick_s", "diffik_kp_per_s", "diffik_damping", "diffik_influence_m", "diffik_null_gain"]
+proximity_m = 0.1
+[external.crash]
+command = ["python3", "{}", "crash"]
+"#,
+        rrc.display(),
+        faulty.display()
+    )
+}
+
+#[test]
+fn a_failing_planner_changes_no_other_run_and_sweeps_are_the_same_on_one_and_two_threads() {
+    let dir = common::scratch("external", "isolation");
+    let repo = common::repo();
+    let extra =
+        tables(&repo.join("clients/python/examples/rrc.py"), &repo.join("harness/tests/planners/faulty.py"));
+    let scenario =
+        common::cp7(&dir, "ext", r#""cp-opt", "diffik", "ext:rrc", "ext:crash""#, "[layouts.none]", &extra);
+    let folder = scenario.parent().unwrap().to_str().unwrap().to_string();
+    let out = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let (code, _, stderr) =
+        common::harness(&["sweep", &folder, "--out", &out("all"), "--quiet", "--jobs", "2"]);
+    assert_eq!(code, 1, "a sweep with a failed run exits 1: {stderr}");
+    let all = rows(&dir.join("all"));
+    let crash = &all["none/ext:crash/kinematic"];
+    assert_eq!(crash["status"], "failed");
+    assert!(
+        crash["error"].contains("external planner ext:crash") && crash["error"].contains("ZeroDivisionError"),
+        "{crash:?}"
+    );
+    assert_eq!(crash["err_max_mm"], "", "a failed run has no metric");
+    assert_eq!(all["none/ext:rrc/kinematic"]["status"], "ok");
+    // The same file without the failing planner (a filter keeps the file, hence the run ids).
+    for method in ["cp-opt", "diffik"] {
+        let name = format!("only-{method}");
+        let (code, _, stderr) = common::harness(&[
+            "sweep",
+            &folder,
+            "--out",
+            &out(&name),
+            "--quiet",
+            "--filter",
+            &format!("method={method}"),
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        let alone = rows(&dir.join(&name));
+        assert!(!alone.is_empty());
+        for (key, row) in &alone {
+            let mut with = all[key].clone();
+            let mut row = row.clone();
+            for volatile in ["wall_time_s", "plan_time_s"] {
+                with.remove(volatile);
+                row.remove(volatile);
+            }
+            assert_eq!(with, row, "{key}");
+        }
+        for entry in std::fs::read_dir(dir.join(&name).join("series")).unwrap().flatten() {
+            let twin = dir.join("all/series").join(entry.file_name());
+            assert_eq!(
+                std::fs::read(entry.path()).unwrap(),
+                std::fs::read(&twin).unwrap(),
+                "{:?}",
+                entry.file_name()
+            );
+        }
+    }
+    // One thread against two: the same bytes.
+    let (_, _, _) = common::harness(&["sweep", &folder, "--out", &out("one"), "--quiet", "--jobs", "1"]);
+    for file in ["runs.csv", "segments.csv", "table5.csv"] {
+        assert_eq!(read(&dir.join("one").join(file)), read(&dir.join("all").join(file)), "{file}");
+    }
+    let series = dir.join("all/series");
+    let rrc = std::fs::read_dir(&series)
+        .unwrap()
+        .flatten()
+        .find(|e| e.file_name().to_string_lossy().contains("ext_rrc"));
+    let rrc = rrc.expect("ext:rrc has a series file").file_name();
+    assert_eq!(
+        std::fs::read(series.join(&rrc)).unwrap(),
+        std::fs::read(dir.join("one/series").join(&rrc)).unwrap()
+    );
+}
+
+#[test]
+fn the_python_resolved_rate_planner_reproduces_diffik_within_five_percent() {
+    let dir = common::scratch("external", "rrc");
+    let repo = common::repo();
+    let extra =
+        tables(&repo.join("clients/python/examples/rrc.py"), &repo.join("harness/tests/planners/faulty.py"));
+    let layouts = r#"[layouts.none]
+[[layouts.frame.frames]]
+name = "frame"
+centre_m = [0.5143383078907675, -0.021016250986559043, 0.46173579846871854]
+rpy_rad = [-0.2701000872578433, 1.2999730462836883, -2.90696311293128]
+outer_width_m = 0.6
+outer_height_m = 0.5
+bar_thickness_m = 0.06
+depth_m = 0.08"#;
+    let extra = format!("{extra}[method]\ndiffik_at_step_period = false\n[sim]\ndrive = \"impedance\"\n");
+    let scenario = common::cp7(&dir, "rrc", r#""diffik", "ext:rrc""#, layouts, &extra);
+    // The whole paper circle, with physics.
+    let text = read(&scenario)
+        .replace("speed_m_s = 0.05", "speed_m_s = 0.01")
+        .replace("[\"kinematic\"]", "[\"physics\"]");
+    std::fs::write(&scenario, text).unwrap();
+    let out = dir.join("out");
+    let (code, _, stderr) = common::harness(&[
+        "sweep",
+        scenario.parent().unwrap().to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let mut reader = csv::Reader::from_path(out.join("segments.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let mut err: BTreeMap<(String, String, String), f64> = BTreeMap::new();
+    for r in reader.records() {
+        let r = r.unwrap();
+        let key =
+            (r[col("layout")].to_string(), r[col("segment")].to_string(), r[col("method_label")].to_string());
+        err.insert(key, r[col("err_max_mm")].parse().unwrap());
+    }
+    let mut compared = 0;
+    for ((layout, segment, method), builtin) in &err {
+        if method != "diffik" {
+            continue;
+        }
+        let ours = err[&(layout.clone(), segment.clone(), "ext:rrc".to_string())];
+        assert!(
+            (ours - builtin).abs() <= 0.05 * builtin,
+            "{layout} segment {segment}: ext:rrc {ours} mm, diffik {builtin} mm"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, 16, "two layouts of eight segments");
+}

@@ -1,0 +1,146 @@
+//! Issue 24: every way an external planner can misbehave is a failed run whose error names
+//! the planner, what it was asked, the time and the segment, and ends with the last lines of
+//! its stderr; the process is killed and reaped (no child of this test process is left, not
+//! even a zombie). A tiny misbehaving planner per fault: `tests/planners/faulty.py`.
+//!
+//! This file holds the tests that start planners from the test process itself, one at a time,
+//! so that the zombie check sees only their children.
+
+mod common;
+
+use std::path::Path;
+
+use harness::run::closed_loop::{self, RunSpec};
+use harness::scenario::{Mode, Scenario};
+
+/// Children of this process (pid, state), from /proc.
+fn children() -> Vec<(u32, String)> {
+    let me = std::process::id().to_string();
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(stat) = std::fs::read_to_string(entry.path().join("stat")) else { continue };
+        // pid (comm) state ppid ...: comm may hold spaces, so split after the last ')'.
+        let Some(rest) = stat.rsplit_once(')').map(|(_, r)| r.trim().to_string()) else { continue };
+        let fields: Vec<&str> = rest.split_whitespace().collect();
+        if fields.get(1) == Some(&me.as_str()) {
+            out.push((entry.file_name().to_string_lossy().parse().unwrap_or(0), fields[0].to_string()));
+        }
+    }
+    out
+}
+
+fn planner_table(name: &str, args: &str, extra: &str) -> String {
+    let faulty = common::repo().join("harness/tests/planners/faulty.py");
+    format!(
+        "[external.{name}]\ncommand = [\"python3\", \"{}\"{args}]\ntimeout_s = 1.0\n{extra}\n",
+        faulty.display()
+    )
+}
+
+fn run_one(scenario: &Path, method: &str) -> harness::run::closed_loop::RunRecord {
+    let sc = Scenario::load(scenario).unwrap();
+    let task = sc.task("none").unwrap();
+    let method = method.parse().unwrap();
+    let (_, settings) = sc.method_settings_axis().into_iter().next().unwrap();
+    let (_, sim) = sc.sim_axis().into_iter().next().unwrap();
+    let spec = RunSpec {
+        task,
+        method,
+        settings,
+        sim,
+        mode: Mode::Kinematic,
+        record_tick_s: sc.record_tick_s(),
+        external: sc.launch(method, "none", "kinematic"),
+    };
+    closed_loop::run(&spec)
+}
+
+/// The tests of this file one at a time, so that each sees only its own children.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+#[test]
+fn every_fault_is_a_failed_run_that_names_it_and_leaves_no_process() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "each");
+    let faults = [
+        (
+            "crash",
+            vec![
+                "exited with status 1 before answering `state`",
+                "ZeroDivisionError: division by zero, on purpose",
+            ],
+        ),
+        ("hang", vec!["no answer to `state` within 1 s (timeout_s); killed", "about to hang"]),
+        ("garbage", vec!["answered `state` with a line that is not JSON", "`this is not json`"]),
+        ("wrong_joints", vec!["answered `state` (tick 3) with 6 joint velocities in qdot_rad_s, expected 7"]),
+        ("nan", vec!["answered `state` with NaN or Infinity, which JSON cannot carry", "NaN"]),
+        ("early_exit", vec!["exited with status 0 before answering `state`", "about to early_exit"]),
+        ("error", vec!["reported an error instead of answering `state`: no solution for this pose"]),
+    ];
+    let mut tables = String::new();
+    for (fault, _) in &faults {
+        tables.push_str(&planner_table(fault, &format!(", \"{fault}\""), ""));
+    }
+    tables.push_str(&planner_table("hang_hello", ", \"hang_hello\"", ""));
+    let methods: Vec<String> = faults.iter().map(|(f, _)| format!("\"ext:{f}\"")).collect();
+    let scenario = common::cp7(&dir, "faults", &methods.join(", "), "[layouts.none]", &tables);
+    for (fault, expected) in &faults {
+        let record = run_one(&scenario, &format!("ext:{fault}"));
+        let error = record.error.clone().unwrap_or_else(|| panic!("{fault}: the run did not fail"));
+        assert!(!record.completed, "{fault}");
+        assert!(error.starts_with("t = 0.030 s, segment 1 (0% of the circle): "), "{fault}: {error}");
+        assert!(error.contains(&format!("external planner ext:{fault} (`python3 ")), "{fault}: {error}");
+        assert!(error.contains("; its stderr ended: ") && error.contains("faulty.py: "), "{fault}: {error}");
+        for e in expected {
+            assert!(error.contains(e), "{fault}: {error}\nshould contain {e}");
+        }
+        assert!(!error.contains('\n'), "{fault}: one line: {error}");
+        // Three commands were taken before the fault: the run is kept up to it.
+        assert!(record.samples.len() >= 3, "{fault}: {} samples", record.samples.len());
+        assert!(children().is_empty(), "{fault}: children left: {:?}", children());
+    }
+    let record = run_one(&scenario, "ext:hang_hello");
+    let error = record.error.unwrap();
+    assert!(
+        error.contains("external planner ext:hang_hello")
+            && error.contains("no answer to `hello` within 1 s"),
+        "{error}"
+    );
+    assert!(children().is_empty(), "hang_hello: children left: {:?}", children());
+}
+
+#[test]
+fn a_planner_that_cannot_be_started_is_one_line_naming_the_command() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "start");
+    // Not found: refused when the scenario loads, with the file, line and key.
+    let missing = "[external.gone]\ncommand = [\"no-such-planner-program\", \"--fast\"]\n";
+    let scenario = common::cp7(&dir, "gone", "\"ext:gone\"", "[layouts.none]", missing);
+    let err = format!("{:#}", Scenario::load(&scenario).unwrap_err());
+    assert!(err.contains("gone.toml:") && err.contains("[external.gone] command"), "{err}");
+    assert!(
+        err.contains(
+            "cannot find the program \"no-such-planner-program\" of `no-such-planner-program --fast`"
+        ),
+        "{err}"
+    );
+    // Found but not executable: the run fails with one line naming the command.
+    let file = dir.join("planner.txt");
+    std::fs::write(&file, "not a program").unwrap();
+    let table = format!("[external.noexec]\ncommand = [\"{}\"]\n", file.display());
+    let scenario = common::cp7(&dir, "noexec", "\"ext:noexec\"", "[layouts.none]", &table);
+    let record = run_one(&scenario, "ext:noexec");
+    let error = record.error.unwrap();
+    assert!(error.starts_with("cannot start external planner ext:noexec (`"), "{error}");
+    assert!(error.contains("planner.txt") && error.contains("Permission denied"), "{error}");
+    assert!(!error.contains('\n'));
+    // A planner that asks for the other mode than the scenario expects.
+    let table = planner_table("wrongmode", ", \"none\"", "mode = \"plan\"");
+    let scenario = common::cp7(&dir, "wrongmode", "\"ext:wrongmode\"", "[layouts.none]", &table);
+    let error = run_one(&scenario, "ext:wrongmode").error.unwrap();
+    assert!(
+        error.contains("asked for servo mode in `ready`; the scenario's [external.wrongmode] mode is plan"),
+        "{error}"
+    );
+    assert!(children().is_empty(), "children left: {:?}", children());
+}
