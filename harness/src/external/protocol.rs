@@ -204,8 +204,8 @@ pub struct State {
     /// Geometric Jacobian of the tool for `q_rad`, 6 rows (linear x, y, z [m/rad], angular x,
     /// y, z [rad/rad]) of 7, in the base frame.
     pub jacobian: [[f64; 7]; 6],
-    /// Smallest distance between a link capsule and an obstacle for `q_rad` [m] (`null`
-    /// without obstacles).
+    /// Smallest distance between a link capsule and an obstacle box for `q_rad` among the
+    /// pairs of `proximity` [m]; `null` when no pair is that near (or `proximity_m` is 0).
     pub clearance_m: Option<f64>,
     /// Every link capsule and obstacle box nearer than `[external.NAME] proximity_m`, nearest
     /// points first found by parry3d (what `diffik`'s avoidance task reads).

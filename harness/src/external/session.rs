@@ -14,7 +14,7 @@ use parry3d_f64::math::{Pose as P3, Vector as V3};
 use parry3d_f64::shape::{Capsule, Cuboid};
 use planner::methods::{Command, Method, MethodSettings, Start, Task};
 use planner::obstacles::Part;
-use planner::{DOF, JointVector, Kinematics};
+use planner::{DOF, JointVector};
 
 use super::plan::Trajectory;
 use super::process::{Process, quote};
@@ -54,7 +54,6 @@ pub struct ExternalMethod<'a> {
     driven: Driven,
     alive: bool,
     other_labels: BTreeMap<String, u64>,
-    ws: Kinematics,
     parts: Vec<(Part, String, P3, Cuboid)>,
     proximity_m: f64,
 }
@@ -137,7 +136,8 @@ fn hello(
         },
         robot: RobotMsg {
             name: model.name().to_string(),
-            urdf: launch.urdf.display().to_string(),
+            // Absolute, since the planner runs in a folder of its own.
+            urdf: std::fs::canonicalize(launch.urdf).unwrap_or_else(|_| launch.urdf.to_path_buf()).display().to_string(),
             base_link: chain.base.link.clone(),
             tip_link: chain.tip_link.clone(),
             joint_names: model.joints().iter().map(|j| j.name.clone()).collect(),
@@ -259,7 +259,6 @@ impl<'a> ExternalMethod<'a> {
             driven,
             alive: true,
             other_labels: BTreeMap::new(),
-            ws: Kinematics::new(task.model),
             parts: task
                 .obstacles
                 .iter()
@@ -302,15 +301,8 @@ impl<'a> ExternalMethod<'a> {
         let model = self.task.model;
         let target = self.task.path.sample(t);
         let (tool, j) = model.fk_jacobian(q);
-        let clearance = if self.task.obstacles.is_empty() {
-            None
-        } else {
-            Some(
-                model
-                    .capsule_clearance(model.kinematics(q, &mut self.ws), self.task.obstacles)
-                    .min_distance_m,
-            )
-        };
+        let near = proximity(model, q, &self.parts, self.proximity_m);
+        let clearance = near.iter().map(|p| p.distance_m).reduce(f64::min);
         let v3 = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
         let state = State {
             t_s: t,
@@ -325,7 +317,7 @@ impl<'a> ExternalMethod<'a> {
             },
             jacobian: std::array::from_fn(|r| std::array::from_fn(|c| j[(r, c)])),
             clearance_m: clearance,
-            proximity: proximity(model, q, &self.parts, self.proximity_m),
+            proximity: near,
         };
         let asked = format!("state` (tick {tick}");
         self.process.send(&ToPlanner::State(&state)).map_err(|e| self.died(e))?;
