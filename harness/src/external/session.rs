@@ -137,7 +137,10 @@ fn hello(
         robot: RobotMsg {
             name: model.name().to_string(),
             // Absolute, since the planner runs in a folder of its own.
-            urdf: std::fs::canonicalize(launch.urdf).unwrap_or_else(|_| launch.urdf.to_path_buf()).display().to_string(),
+            urdf: std::fs::canonicalize(launch.urdf)
+                .unwrap_or_else(|_| launch.urdf.to_path_buf())
+                .display()
+                .to_string(),
             base_link: chain.base.link.clone(),
             tip_link: chain.tip_link.clone(),
             joint_names: model.joints().iter().map(|j| j.name.clone()).collect(),
