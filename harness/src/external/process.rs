@@ -44,7 +44,7 @@ pub struct Process {
     line: Vec<u8>,
 }
 
-/// `text` cut to [`QUOTE_CHARS`] characters.
+/// `text` cut to 160 characters (a stderr line or a malformed answer in a message).
 pub fn quote(text: &str) -> String {
     let text = text.trim_end();
     if text.chars().count() <= QUOTE_CHARS {
@@ -198,7 +198,7 @@ impl Process {
         }
     }
 
-    /// Closes the planner's stdin and gives it [`EXIT_GRACE`] to exit, then kills it; returns
+    /// Closes the planner's stdin and gives it 2 s to exit, then kills it; returns
     /// how it ended when it did not exit with status 0 by itself.
     pub fn finish(&mut self) -> Option<String> {
         drop(self.stdin.take());
