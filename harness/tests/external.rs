@@ -1,6 +1,6 @@
 //! Issue 24: external planners in sweeps. A planner that fails leaves every other run of the
 //! sweep byte-identical to a sweep without it; a sweep with an external planner gives the
-//! same bytes on one and two threads; the Python resolved-rate example reproduces `diffik`'s
+//! same bytes on one and two threads and after `--resume`; the Python resolved-rate example reproduces `diffik`'s
 //! Table 5 within 5% (the acceptance's bound), with physics, with and without the frame.
 
 mod common;
@@ -79,13 +79,7 @@ fn a_failing_planner_changes_no_other_run_and_sweeps_are_the_same_on_one_and_two
         let alone = rows(&dir.join(&name));
         assert!(!alone.is_empty());
         for (key, row) in &alone {
-            let mut with = all[key].clone();
-            let mut row = row.clone();
-            for volatile in ["wall_time_s", "plan_time_s"] {
-                with.remove(volatile);
-                row.remove(volatile);
-            }
-            assert_eq!(with, row, "{key}");
+            assert_eq!(&all[key], row, "{key}");
         }
         for entry in std::fs::read_dir(dir.join(&name).join("series")).unwrap().flatten() {
             let twin = dir.join("all/series").join(entry.file_name());
@@ -97,6 +91,14 @@ fn a_failing_planner_changes_no_other_run_and_sweeps_are_the_same_on_one_and_two
             );
         }
     }
+    // Resuming the finished folder runs nothing again and writes the same tables.
+    let before = read(&dir.join("all/runs.csv"));
+    let (_, stdout, stderr) =
+        common::harness(&["sweep", &folder, "--out", &out("all"), "--jobs", "2", "--resume"]);
+    let said = format!("{stdout}{stderr}");
+    assert!(said.contains("5 runs (") && said.contains("resumed)"), "{said}");
+    assert_eq!(rows(&dir.join("all")).len(), 5);
+    assert_eq!(read(&dir.join("all/runs.csv")), before, "runs.csv is deterministic: no wall times in it");
     // One thread against two: the same bytes.
     let (_, _, _) = common::harness(&["sweep", &folder, "--out", &out("one"), "--quiet", "--jobs", "1"]);
     for file in ["runs.csv", "segments.csv", "table5.csv"] {
