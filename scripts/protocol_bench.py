@@ -6,7 +6,8 @@ and without the frame: the round trip per tick with a planner that answers zero 
 at once (`rrc_client --hold` in Rust, a Python `Planner` that returns zeros), i.e. what the
 protocol itself costs (the state built, sent, read, answered, the answer read); and the wall
 time of a whole run of the Rust client, the Python resolved-rate example and the built-in
-diffik, alternately, best of --repeat. Standard library only.
+diffik, alternately, best of --repeat; and the floor under all of it, a line of a state's size
+through a pipe to `cat` and back. Standard library only.
 
     python3 scripts/protocol_bench.py [--repeat 5]
 """
@@ -82,8 +83,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "harness", "--bin", "harness", "--example", "rrc_client"],
-                   check=True, cwd=ROOT)
+    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "harness", "--bin", "harness", "--example", "rrc_client",
+                    "--example", "pipe_floor"], check=True, cwd=ROOT)
     tmp = tempfile.mkdtemp(prefix="protocol-bench-")
     hold = os.path.join(tmp, "hold.py")
     with open(hold, "w") as f:
@@ -93,7 +94,11 @@ def main():
         f.write(SCENARIO.format(root=ROOT, client=CLIENT, hold=hold))
     methods = ["ext:rs_hold", "ext:py_hold", "ext:rs_rrc", "ext:py_rrc", "diffik"]
     best = {}
+    floor = float("inf")
     for _ in range(args.repeat):
+        out = subprocess.run([os.path.join(ROOT, "target", "release", "examples", "pipe_floor")], check=True,
+                             capture_output=True, text=True)
+        floor = min(floor, float(out.stdout))
         for layout in ["none", "frame"]:
             for m in methods:
                 wall, per_tick = run(scenario, m, layout)
@@ -113,6 +118,7 @@ def main():
         for m in methods:
             wall, per_tick = best[(m, layout)]
             print("| %s | %s | %.1f | %.2f | %.2fx |" % (names[m], layout, per_tick, wall, wall / base))
+    print("| the pipe alone: 1,300 bytes to `cat` and back, no JSON (`harness/examples/pipe_floor.rs`) | - | %.1f | - | - |" % floor)
 
 
 if __name__ == "__main__":

@@ -33,13 +33,20 @@ struct Twist {
     angular_rad_s: [f64; 3],
 }
 
+/// Every message the harness sends, as one flat struct: serde reads it in one pass (an
+/// internally tagged enum would first buffer the whole message to find its `type`).
 #[derive(Deserialize)]
-#[serde(tag = "type", rename_all = "lowercase")]
-#[allow(clippy::large_enum_variant)] // one message at a time, on the stack
-enum Message {
-    Hello { timing: Timing, tunables: serde_json::Map<String, serde_json::Value> },
-    State { tool: Pose, target: Pose, target_twist: Twist, jacobian: [[f64; 7]; 6] },
-    End {},
+struct Message {
+    #[serde(rename = "type")]
+    kind: String,
+    // hello
+    timing: Option<Timing>,
+    tunables: Option<serde_json::Map<String, serde_json::Value>>,
+    // state
+    tool: Option<Pose>,
+    target: Option<Pose>,
+    target_twist: Option<Twist>,
+    jacobian: Option<[[f64; 7]; 6]>,
 }
 
 #[derive(Deserialize)]
@@ -72,17 +79,37 @@ fn main() {
         if reader.read_line(&mut line).expect("stdin") == 0 {
             return;
         }
-        let answer = match serde_json::from_str::<Message>(&line) {
-            Ok(Message::Hello { timing, tunables }) => {
-                let gain =
-                    tunables.get("diffik_kp_per_s").and_then(serde_json::Value::as_f64).unwrap_or(10.0);
+        let mut message: Message = match serde_json::from_str(&line) {
+            Ok(m) => m,
+            Err(e) => {
+                eprintln!("rrc_client: cannot read {line:?}: {e}");
+                std::process::exit(1);
+            }
+        };
+        let kind = std::mem::take(&mut message.kind);
+        let answer = match (kind.as_str(), message) {
+            ("hello", Message { timing: Some(timing), tunables, .. }) => {
+                let gain = tunables
+                    .as_ref()
+                    .and_then(|t| t.get("diffik_kp_per_s"))
+                    .and_then(serde_json::Value::as_f64)
+                    .unwrap_or(10.0);
                 kp = gain.min(1.0 / timing.servo_tick_s);
                 json!({"type": "ready", "name": "rrc_client", "version": "1", "mode": "servo"})
             }
-            Ok(Message::State { .. }) if hold => {
+            ("state", _) if hold => {
                 json!({"type": "command", "qdot_rad_s": [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]})
             }
-            Ok(Message::State { tool, target, target_twist, jacobian }) => {
+            (
+                "state",
+                Message {
+                    tool: Some(tool),
+                    target: Some(target),
+                    target_twist: Some(target_twist),
+                    jacobian: Some(jacobian),
+                    ..
+                },
+            ) => {
                 let j = SMatrix::<f64, 6, 7>::from_fn(|r, c| jacobian[r][c]);
                 let dp = Vector3::from(target.position_m) - Vector3::from(tool.position_m);
                 let dr = rotation_error(&rotation(&target.rotation), &rotation(&tool.rotation));
@@ -100,9 +127,9 @@ fn main() {
                 };
                 json!({"type": "command", "qdot_rad_s": qdot.as_slice()})
             }
-            Ok(Message::End {}) => return,
-            Err(e) => {
-                eprintln!("rrc_client: cannot read {line:?}: {e}");
+            ("end", _) => return,
+            (kind, _) => {
+                eprintln!("rrc_client: a `{kind}` message without the fields it needs: {line:?}");
                 std::process::exit(1);
             }
         };

@@ -102,7 +102,7 @@ enum Command {
     Run {
         /// Scenario file (TOML).
         scenario: PathBuf,
-        /// `common`, `cp`, `cp-opt` or `diffik`.
+        /// `common`, `cp`, `cp-opt`, `diffik`, or `ext:NAME` for the scenario's `[external.NAME]`.
         #[arg(long)]
         method: planner::methods::MethodKind,
         /// Obstacle layout name from the scenario.
@@ -227,7 +227,7 @@ enum Command {
         /// Layout (default: the scenario's first).
         #[arg(long)]
         layout: Option<String>,
-        /// The method whose run to draw at --t (`common`, `cp`, `cp-opt`, `diffik`).
+        /// The method whose run to draw at --t (`common`, `cp`, `cp-opt`, `diffik`, `ext:NAME`).
         #[arg(long)]
         method: Option<planner::methods::MethodKind>,
         /// Instant of the run [s] (default: the start, where nothing is run).

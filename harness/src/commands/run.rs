@@ -109,6 +109,15 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         eprintln!("harness: warning: {w}");
     }
     let mode = mode_of(&scenario, mode).map_err(input)?;
+    if let MethodKind::External(name) = method
+        && scenario.external_of(method).is_none()
+    {
+        return Err(input(anyhow!(
+            "--method {name}: {} has no [external.{}] section",
+            scenario_path.display(),
+            name.short()
+        )));
+    }
     let task = scenario.task(layout).map_err(input)?;
     let method_axis = scenario.method_settings_axis();
     let sim_axis = scenario.sim_axis();
@@ -148,7 +157,9 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         sim::Sim::new(&scenario.model, &[], sim).map_err(|e| input(anyhow!("--drive {d}: {e}")))?;
     }
     let plant = crate::sweep::plan::plant_name(mode, sim.drive);
-    let external = scenario.launch(method, layout, &plant);
+    // One run is where a planner is debugged: its stderr goes to ours as it writes it.
+    let external =
+        scenario.launch(method, layout, &plant).map(|l| crate::external::Launch { echo_stderr: true, ..l });
     let spec =
         RunSpec { task, method, settings, sim, mode, record_tick_s: scenario.record_tick_s(), external };
     let record = closed_loop::run(&spec);

@@ -67,11 +67,13 @@ fn describe(status: ExitStatus) -> String {
 }
 
 impl Process {
-    /// Starts the planner of `spec`.
+    /// Starts the planner of `spec`; with `echo`, every line of its stderr is also copied to
+    /// the harness's own, prefixed with the planner's name (`harness run` does this: one run is
+    /// where a planner is debugged).
     ///
     /// # Errors
     /// One line naming the planner and the command when it cannot be started.
-    pub fn start(spec: &ExternalSpec) -> Result<Self, String> {
+    pub fn start(spec: &ExternalSpec, echo: bool) -> Result<Self, String> {
         let command_line = spec.command_line();
         let mut command = Command::new(&spec.command[0]);
         command
@@ -94,11 +96,15 @@ impl Process {
         let stderr_pipe = child.stderr.take().expect("stderr is piped");
         let stderr = Arc::new(Mutex::new(VecDeque::new()));
         let tail = Arc::clone(&stderr);
+        let prefix = spec.name.to_string();
         let err_reader = std::thread::spawn(move || {
             let reader = BufReader::new(stderr_pipe);
             for line in reader.split(b'\n') {
                 let Ok(bytes) = line else { return };
                 let text = String::from_utf8_lossy(&bytes).trim_end().to_string();
+                if echo {
+                    eprintln!("[{prefix}] {text}");
+                }
                 let mut t = tail.lock().unwrap_or_else(|e| e.into_inner());
                 if t.len() == STDERR_TAIL_LINES {
                     t.pop_front();

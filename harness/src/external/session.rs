@@ -37,6 +37,8 @@ pub struct Launch<'a> {
     pub plant: &'a str,
     /// The run's seed.
     pub seed: u64,
+    /// Copy the planner's stderr to the harness's, line by line (`harness run`).
+    pub echo_stderr: bool,
 }
 
 enum Driven {
@@ -208,7 +210,7 @@ impl<'a> ExternalMethod<'a> {
         physics_step_s: f64,
     ) -> planner::Result<Self> {
         let spec = launch.spec;
-        let mut process = Process::start(spec).map_err(fault)?;
+        let mut process = Process::start(spec, launch.echo_stderr).map_err(fault)?;
         let timeout = Duration::from_secs_f64(spec.timeout_s);
         let hello = hello(launch, &task, start, settings, physics_step_s);
         process.send(&ToPlanner::Hello(&hello)).map_err(fault)?;

@@ -39,7 +39,9 @@ pub struct ExternalSection {
     /// `step_period` (every step period T, one run per T of the sweep).
     #[serde(default)]
     pub tick: Option<Tick>,
-    /// The `[method]` keys the planner reads, passed in `hello` (lists there are sweep axes).
+    /// The `[method]` keys the planner reads, passed in `hello` (lists there are sweep axes);
+    /// `control_tick_s` is always one (the harness asks at that tick), and `kp_per_s` with
+    /// `mode = "plan"` (the gain a plan is played with).
     #[serde(default)]
     pub tunables: Vec<String>,
     /// Distance within which `state.proximity` lists a capsule-box pair [m] (default 0: no

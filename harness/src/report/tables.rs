@@ -223,11 +223,17 @@ pub fn method_label(r: &RunResult) -> String {
     }
 }
 
-/// Whether a row commands at the table's step period: every method but resolved-rate control
-/// at a servo tick of its own (the reference).
+/// Whether a row commands at the table's step period: every method but those at a servo tick
+/// of their own, resolved-rate control (the reference) and external planners asked every
+/// `control_tick_s` (`tick = "control"`, whose runs have no step period), unless that tick is
+/// the table's period.
 fn at_table_rate(r: &RunResult, period: f64) -> bool {
-    r.plan.method != planner::methods::MethodKind::DiffIk
-        || (r.plan.settings.control_tick_s - period).abs() < 1e-9
+    let own_tick = match r.plan.method {
+        planner::methods::MethodKind::DiffIk => true,
+        planner::methods::MethodKind::External(_) => r.plan.step_period_s.is_none(),
+        _ => false,
+    };
+    !own_tick || (r.plan.settings.control_tick_s - period).abs() < 1e-9
 }
 
 /// Indices of the best rows of each plant among `rows` (the rows of one table): unflagged,
@@ -349,7 +355,7 @@ pub fn write_table5(
     w.write_record(&header)?;
     let mut md =
         String::from("# Table 5: largest tool position error per segment between teaching points [mm]\n\n");
-    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after 1 s` without the start from rest (the circle starts at full speed, which no real drive follows at once), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model. `flags`: `limits N` = N recorded instants with a joint outside its limits, `branch N` = N changes of the IK branch (such a run is not a plain result: see runs.csv `flags`); a failed run has no numbers, only its error. **Bold**: the best row of its plant at the table's command rate (smallest `max after 1 s`; resolved-rate control at its own servo tick is the reference, not a contender; flagged and failed rows are never the best; ties are all bold).\n");
+    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after 1 s` without the start from rest (the circle starts at full speed, which no real drive follows at once), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model. `flags`: `limits N` = N recorded instants with a joint outside its limits, `branch N` = N changes of the IK branch (such a run is not a plain result: see runs.csv `flags`); a failed run has no numbers, only its error. **Bold**: the best row of its plant at the table's command rate (smallest `max after 1 s`; resolved-rate control and external planners at their own servo tick are references, not contenders; flagged and failed rows are never the best; ties are all bold).\n");
     if !effects.is_empty() {
         md.push_str("\nTunables given as lists (a tunable without effect is not a choice, whichever row is smallest):\n\n");
         for e in effects {

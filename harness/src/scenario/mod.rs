@@ -88,6 +88,25 @@ fn reach_along(
     Ok(at_teaching)
 }
 
+/// What a scenario's runs depend on besides the harness: the file's bytes, and the bytes of
+/// every file an external planner's command names (its script or program), so that run ids
+/// and `--resume` see a changed planner. Modules the program loads itself are not covered.
+fn identity_bytes(text: &str, externals: &BTreeMap<String, crate::external::ExternalSpec>) -> Vec<u8> {
+    let mut bytes = text.as_bytes().to_vec();
+    for spec in externals.values() {
+        for arg in &spec.command {
+            let file = spec.cwd.join(arg);
+            if file.is_file()
+                && let Ok(content) = std::fs::read(&file)
+            {
+                bytes.extend_from_slice(arg.as_bytes());
+                bytes.extend_from_slice(&content);
+            }
+        }
+    }
+    bytes
+}
+
 /// `[sweep] methods`, or every built-in method and every `[external.NAME]` of the file.
 fn methods_of(
     file: &ScenarioFile,
@@ -129,7 +148,8 @@ pub struct Scenario {
     pub families: BTreeMap<String, Vec<String>>,
     /// Class of every generated layout (`free`, `blocking`, `infeasible`).
     pub classes: BTreeMap<String, self::classify::Class>,
-    /// FNV-1a hash of the file's bytes, for provenance and run ids.
+    /// FNV-1a hash of the file's bytes (and of its external planners' program files), for
+    /// provenance, run ids and `--resume`.
     pub hash: u64,
     /// External planners by short name (`[external.NAME]`), resolved.
     pub externals: BTreeMap<String, crate::external::ExternalSpec>,
@@ -352,7 +372,7 @@ impl Scenario {
             layout_specs: built.specs,
             families: built.families,
             classes: built.classes,
-            hash: fnv1a(text.as_bytes()),
+            hash: fnv1a(&identity_bytes(&text, &externals)),
             externals,
             warnings,
         };
@@ -392,6 +412,7 @@ impl Scenario {
             layout,
             plant,
             seed: fnv1a(format!("{:016x}/{layout}/{method}/{plant}", self.hash).as_bytes()),
+            echo_stderr: false,
         })
     }
 
