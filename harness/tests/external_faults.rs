@@ -144,3 +144,41 @@ fn a_planner_that_cannot_be_started_is_one_line_naming_the_command() {
     );
     assert!(children().is_empty(), "children left: {:?}", children());
 }
+
+#[test]
+fn a_plan_that_starts_away_from_the_start_names_the_joint() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "plan");
+    let client = common::repo().join("clients/python");
+    let planner = dir.join("offstart.py");
+    std::fs::write(
+        &planner,
+        format!(
+            r#"import sys
+sys.path.insert(0, {client:?})
+from harness_client import Planner, serve
+class Off(Planner):
+    mode = "plan"
+    def plan(self, hello):
+        q = list(hello["task"]["start_q_rad"])
+        q[3] += 0.01
+        return {{"t_s": [0.0, hello["task"]["duration_s"]], "q_rad": [q, q]}}
+serve(Off())
+"#,
+            client = client.display().to_string()
+        ),
+    )
+    .unwrap();
+    let table =
+        format!("[external.off]\ncommand = [\"python3\", \"{}\"]\nmode = \"plan\"\n", planner.display());
+    let scenario = common::cp7(&dir, "off", "\"ext:off\"", "[layouts.none]", &table);
+    let error = run_one(&scenario, "ext:off").error.unwrap();
+    let joint = Scenario::load(&scenario).unwrap().model.joints()[3].name.clone();
+    assert!(
+        error.contains(&format!(
+            "its trajectory starts 0.0100 rad from hello.task.start_q_rad at joint {joint}"
+        )),
+        "{error}"
+    );
+    assert!(children().is_empty(), "children left: {:?}", children());
+}

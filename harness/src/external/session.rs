@@ -246,10 +246,13 @@ impl<'a> ExternalMethod<'a> {
                 };
                 let trajectory =
                     Trajectory::check(msg, task.path.duration_s()).map_err(|e| fault(process.fault(&e)))?;
-                let gap = (trajectory.first() - start.q).amax();
+                let gaps = trajectory.first() - start.q;
+                let (joint, _) = gaps.iamax_full();
+                let gap = gaps[joint].abs();
                 if gap > 1e-3 {
+                    let name = &task.model.joints()[joint].name;
                     return Err(fault(process.fault(&format!(
-                        "its trajectory starts {gap:.4} rad from hello.task.start_q_rad (more than 1e-3 rad): the arm would jump"
+                        "its trajectory starts {gap:.4} rad from hello.task.start_q_rad at joint {name} (the largest difference; at most 1e-3 rad): the arm would jump"
                     ))));
                 }
                 (Driven::Plan { trajectory, kp_per_s: settings.kp_per_s }, settings.control_tick_s)
