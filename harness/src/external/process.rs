@@ -204,6 +204,11 @@ impl Process {
         }
     }
 
+    /// Whether the planner has not been seen to exit (nor been killed) yet.
+    pub fn is_running(&self) -> bool {
+        self.reaped.is_none()
+    }
+
     /// Closes the planner's stdin and gives it 2 s to exit, then kills it; returns
     /// how it ended when it did not exit with status 0 by itself.
     pub fn finish(&mut self) -> Option<String> {

@@ -20,12 +20,16 @@ pub struct PoseMsg {
     pub rotation: [[f64; 3]; 3],
 }
 
+/// A rotation matrix as the protocol writes it, by rows.
+pub fn rows(m: &nalgebra::Matrix3<f64>) -> [[f64; 3]; 3] {
+    [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]])
+}
+
 impl PoseMsg {
     /// From a planner pose.
     pub fn of(pose: &planner::Pose) -> Self {
-        let m = pose.rotation.matrix();
         let t = pose.translation.vector;
-        Self { position_m: [t.x, t.y, t.z], rotation: [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]]) }
+        Self { position_m: [t.x, t.y, t.z], rotation: rows(pose.rotation.matrix()) }
     }
 }
 

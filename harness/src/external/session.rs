@@ -10,17 +10,18 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Duration;
 
-use parry3d_f64::math::{Pose as P3, Vector as V3};
-use parry3d_f64::shape::{Capsule, Cuboid};
+use parry3d_f64::math::Pose as P3;
+use parry3d_f64::shape::Cuboid;
+use planner::chain::LinkSegment;
+use planner::methods::diffik::{NearPair, near_pairs};
 use planner::methods::{Command, Method, MethodSettings, Start, Task};
-use planner::obstacles::Part;
 use planner::{DOF, JointVector};
 
 use super::plan::Trajectory;
 use super::process::{Process, quote};
 use super::protocol::{
     BoxMsg, CommandMsg, End, FromPlanner, Hello, ObstaclesMsg, PROTOCOL_VERSION, PlannerMode, PoseMsg,
-    ProximityMsg, RobotMsg, RunMsg, State, TaskMsg, TeachingPointMsg, TimingMsg, ToPlanner, TwistMsg,
+    ProximityMsg, RobotMsg, RunMsg, State, TaskMsg, TeachingPointMsg, TimingMsg, ToPlanner, TwistMsg, rows,
 };
 use super::spec::{ExternalSpec, Tick};
 
@@ -54,48 +55,12 @@ pub struct ExternalMethod<'a> {
     period_s: f64,
     timeout: Duration,
     driven: Driven,
-    alive: bool,
     other_labels: BTreeMap<String, u64>,
-    parts: Vec<(Part, String, P3, Cuboid)>,
+    segments: Vec<LinkSegment>,
+    /// Every part of every obstacle, as parry3d shapes, and its name.
+    parts: Vec<(P3, Cuboid)>,
+    part_names: Vec<&'a str>,
     proximity_m: f64,
-}
-
-/// Every link capsule of `q` and box nearer than `within` [m], as `diffik` queries them.
-fn proximity(
-    model: &planner::Model,
-    q: &JointVector,
-    parts: &[(Part, String, P3, Cuboid)],
-    within: f64,
-) -> Vec<ProximityMsg> {
-    if parts.is_empty() || within <= 0.0 {
-        return Vec::new();
-    }
-    let poses = model.chain().body_poses(q);
-    let mut out = Vec::new();
-    for s in model.chain().link_segments() {
-        let pose = &poses[s.body];
-        let (a, b) = (pose * nalgebra::Point3::from(s.start_body), pose * nalgebra::Point3::from(s.end_body));
-        let capsule = Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), model.link_radius_m());
-        let (a, b) = (a.coords, b.coords);
-        for (part, name, part_pose, cuboid) in parts {
-            // The bevel-plane bound is exact enough to skip most far pairs without a query.
-            if part.separation_lower_bound(&a, &b, model.link_radius_m()) >= within {
-                continue;
-            }
-            let Ok(Some(c)) = parry3d_f64::query::contact(&P3::IDENTITY, &capsule, part_pose, cuboid, within)
-            else {
-                continue;
-            };
-            out.push(ProximityMsg {
-                body: s.body,
-                obstacle: name.clone(),
-                distance_m: c.dist,
-                point_m: [c.point1.x, c.point1.y, c.point1.z],
-                normal: [c.normal1.x, c.normal1.y, c.normal1.z],
-            });
-        }
-    }
-    out
 }
 
 impl std::fmt::Debug for ExternalMethod<'_> {
@@ -119,7 +84,6 @@ fn hello(
     let chain = model.chain();
     let path = task.path;
     let v3 = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
-    let rows = |m: &nalgebra::Matrix3<f64>| [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]]);
     let tunables = launch
         .spec
         .name
@@ -265,17 +229,10 @@ impl<'a> ExternalMethod<'a> {
             period_s,
             timeout,
             driven,
-            alive: true,
             other_labels: BTreeMap::new(),
-            parts: task
-                .obstacles
-                .iter()
-                .flat_map(|o| o.parts.iter())
-                .map(|p| {
-                    let (pose, cuboid) = p.parry();
-                    (p.clone(), p.name.clone(), pose, cuboid)
-                })
-                .collect(),
+            segments: task.model.chain().link_segments(),
+            parts: task.obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| p.parry()).collect(),
+            part_names: task.obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| p.name.as_str()).collect(),
             proximity_m: spec.proximity_m,
         })
     }
@@ -293,8 +250,8 @@ impl<'a> ExternalMethod<'a> {
             .iter()
             .map(|(label, n)| format!("{} labelled {n} commands `{label}`", self.name))
             .collect();
-        if self.alive {
-            self.alive = false;
+        // A planner that faulted was killed and reaped already.
+        if self.process.is_running() {
             let end = End { completed, error, metrics };
             if let Err(e) = self.process.send(&ToPlanner::End(&end)) {
                 warnings.push(e);
@@ -309,7 +266,21 @@ impl<'a> ExternalMethod<'a> {
         let model = self.task.model;
         let target = self.task.path.sample(t);
         let (tool, j) = model.fk_jacobian(q);
-        let near = proximity(model, q, &self.parts, self.proximity_m);
+        let near: Vec<ProximityMsg> = if self.proximity_m > 0.0 && !self.parts.is_empty() {
+            let poses = model.chain().body_poses(q);
+            near_pairs(model, &self.segments, &poses, &self.parts, self.proximity_m)
+                .into_iter()
+                .map(|NearPair { body, part, contact: c }| ProximityMsg {
+                    body,
+                    obstacle: self.part_names[part].to_string(),
+                    distance_m: c.dist,
+                    point_m: [c.point1.x, c.point1.y, c.point1.z],
+                    normal: [c.normal1.x, c.normal1.y, c.normal1.z],
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let clearance = near.iter().map(|p| p.distance_m).reduce(f64::min);
         let v3 = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
         let state = State {
@@ -328,28 +299,22 @@ impl<'a> ExternalMethod<'a> {
             proximity: near,
         };
         let asked = format!("state` (tick {tick}");
-        self.process.send(&ToPlanner::State(&state)).map_err(|e| self.died(e))?;
-        let answer = receive(&mut self.process, "state", self.timeout).inspect_err(|_| self.alive = false)?;
-        let msg: CommandMsg = match answer {
+        self.process.send(&ToPlanner::State(&state)).map_err(fault)?;
+        let msg: CommandMsg = match receive(&mut self.process, "state", self.timeout)? {
             FromPlanner::Command(c) => c,
-            other => {
-                self.alive = false;
-                return Err(unexpected(&mut self.process, &asked, &other, "command"));
-            }
+            other => return Err(unexpected(&mut self.process, &asked, &other, "command")),
         };
         if msg.qdot_rad_s.len() != DOF {
             let n = msg.qdot_rad_s.len();
-            let what = self.process.fault(&format!(
+            return Err(fault(self.process.fault(&format!(
                 "answered `state` (tick {tick}) with {n} joint velocities in qdot_rad_s, expected {DOF}"
-            ));
-            return Err(self.died(what));
+            ))));
         }
         if let Some(i) = msg.qdot_rad_s.iter().position(|v| !v.is_finite()) {
-            let what = self.process.fault(&format!(
+            return Err(fault(self.process.fault(&format!(
                 "answered `state` (tick {tick}) with qdot_rad_s[{i}] = {}, not finite",
                 msg.qdot_rad_s[i]
-            ));
-            return Err(self.died(what));
+            ))));
         }
         let qdot_cmd = JointVector::from_column_slice(&msg.qdot_rad_s);
         let flag = |label: &str| msg.labels.get(label).copied().unwrap_or(false);
@@ -362,12 +327,6 @@ impl<'a> ExternalMethod<'a> {
         let r = model.redundancy_joint();
         let psi_target = msg.psi_target_rad.unwrap_or(q[r] + qdot_cmd[r] * self.period_s);
         Ok(Command { qdot: qdot_cmd, psi_target, psi_jump, singular })
-    }
-
-    /// Marks the planner gone and wraps the fault.
-    fn died(&mut self, what: String) -> planner::Error {
-        self.alive = false;
-        fault(what)
     }
 }
 

@@ -104,23 +104,17 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
             record.jerk_limit_violations = monitor.jerk_violations;
         }
     }
+    record.completed = outcome.is_ok();
     if let Planner::External(external) = &mut method {
-        // The planner hears how its run went, with the metrics runs.csv will have.
+        // The planner hears how its run went, with the metrics runs.csv will have (none for a
+        // failed run).
         let error = outcome.as_ref().err().map(|e| format!("{e:#}"));
-        let metrics = if outcome.is_ok() {
-            record.completed = true;
-            let m = crate::run::metrics::Metrics::of(record, &task);
-            record.completed = false;
-            m.map(|m| serde_json::to_value(m).expect("metrics serialise"))
-        } else {
-            None
-        };
-        let warnings = external.end(outcome.is_ok(), error, metrics);
+        let metrics = crate::run::metrics::Metrics::of(record, &task)
+            .map(|m| serde_json::to_value(m).expect("metrics serialise"));
+        let warnings = external.end(record.completed, error, metrics);
         record.warnings.extend(warnings);
     }
-    outcome?;
-    record.completed = true;
-    Ok(())
+    outcome
 }
 
 /// The method of a run: built in, or a planner of the user's.

@@ -416,6 +416,19 @@ impl Scenario {
         })
     }
 
+    /// Whether `method`'s runs do not depend on the step period T: `common` (which tracks at
+    /// its control tick) and an external planner asked every control tick (`tick = "control"`,
+    /// the default). Such a method gets one run, not one per T.
+    pub fn runs_free_of_step_period(&self, method: MethodKind) -> bool {
+        match method {
+            MethodKind::Common => true,
+            MethodKind::External(_) => {
+                self.external_of(method).is_none_or(|e| e.tick != crate::external::spec::Tick::StepPeriod)
+            }
+            _ => false,
+        }
+    }
+
     /// The `[external.NAME]` planner of an `ext:NAME` method.
     pub fn external_of(&self, method: MethodKind) -> Option<&crate::external::ExternalSpec> {
         match method {

@@ -127,17 +127,11 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
                 continue;
             }
             for method in sc.methods() {
-                // common runs at its control tick whatever T; diffik at the servo tick and, when
-                // asked, also with its tick at every step period (`control_tick_s=T`).
+                // common and external planners asked every control tick run once whatever T;
+                // diffik at the servo tick and, when asked, also with its tick at every step
+                // period (`control_tick_s=T`).
                 let periods: Vec<Option<f64>> = match method {
-                    MethodKind::Common => vec![None],
-                    // An external planner asked every control tick does not depend on T.
-                    MethodKind::External(_) => match sc.external_of(method).map(|e| e.tick) {
-                        Some(crate::external::spec::Tick::StepPeriod) => {
-                            sc.step_periods_s().into_iter().map(Some).collect()
-                        }
-                        _ => vec![None],
-                    },
+                    _ if sc.runs_free_of_step_period(method) => vec![None],
                     MethodKind::DiffIk => {
                         std::iter::once(None).chain(sc.step_periods_s().into_iter().map(Some)).collect()
                     }

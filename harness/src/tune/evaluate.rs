@@ -45,13 +45,8 @@ pub fn runs_of(spec: &TuneSpec, layouts: &[LayoutRef]) -> Vec<TuneRun> {
     for l in layouts {
         let sc = &spec.scenarios[l.scenario];
         let periods: Vec<Option<f64>> = match spec.method {
-            MethodKind::Common | MethodKind::DiffIk => vec![None],
-            MethodKind::External(_)
-                if sc.external_of(spec.method).map(|e| e.tick)
-                    != Some(crate::external::spec::Tick::StepPeriod) =>
-            {
-                vec![None]
-            }
+            MethodKind::DiffIk => vec![None],
+            _ if sc.runs_free_of_step_period(spec.method) => vec![None],
             _ => sc.step_periods_s().into_iter().map(Some).collect(),
         };
         for period in &periods {

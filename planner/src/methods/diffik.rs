@@ -20,7 +20,7 @@ use parry3d_f64::math::{Pose as P3, Vector as V3};
 use parry3d_f64::shape::{Capsule, Cuboid};
 
 use super::{Command, Method, MethodSettings, Start, Task};
-use crate::chain::{DOF, JointType, JointVector, Pose};
+use crate::chain::{DOF, JointType, JointVector, LinkSegment, Pose};
 use crate::error::Result;
 use crate::fk::Jacobian;
 use crate::math::rotation_error;
@@ -45,11 +45,43 @@ pub fn damped_pseudo_inverse(j: &Jacobian, lambda_max: f64) -> (SMatrix<f64, DOF
     (j.transpose() * inv, lambda2 > 0.0)
 }
 
-/// A link capsule of the chain: body index and its segment in the body frame.
-struct LinkCapsule {
-    body: usize,
-    start: Vector3<f64>,
-    end: Vector3<f64>,
+/// A link capsule near an obstacle part: the body that carries the capsule (joints 0 to
+/// `body` move it), the part's index, and parry3d's contact (`point1` on the capsule,
+/// `normal1` from it towards the part, `dist` negative when they overlap).
+#[derive(Clone, Copy, Debug)]
+pub struct NearPair {
+    /// Body of the capsule.
+    pub body: usize,
+    /// Index of the part in the slice queried.
+    pub part: usize,
+    /// Nearest points, normal and distance.
+    pub contact: parry3d_f64::query::Contact,
+}
+
+/// Every capsule of `segments` at the body `poses` (`Chain::body_poses`) and part of `parts`
+/// nearer than `within` [m], capsules in chain order and parts in slice order: what `diffik`'s
+/// avoidance task reads, and an external planner's `state.proximity`.
+pub fn near_pairs(
+    model: &Model,
+    segments: &[LinkSegment],
+    poses: &[Pose],
+    parts: &[(P3, Cuboid)],
+    within: f64,
+) -> Vec<NearPair> {
+    let mut out = Vec::new();
+    for s in segments {
+        let pose = &poses[s.body];
+        let (a, b) = (pose * nalgebra::Point3::from(s.start_body), pose * nalgebra::Point3::from(s.end_body));
+        let capsule = Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), model.link_radius_m());
+        for (part, (part_pose, cuboid)) in parts.iter().enumerate() {
+            if let Ok(Some(contact)) =
+                parry3d_f64::query::contact(&P3::IDENTITY, &capsule, part_pose, cuboid, within)
+            {
+                out.push(NearPair { body: s.body, part, contact });
+            }
+        }
+    }
+    out
 }
 
 /// The null-space velocity that moves the links away from obstacles within `influence_m`
@@ -61,18 +93,12 @@ pub fn avoidance_velocity(
     influence_m: f64,
     gain: f64,
 ) -> JointVector {
-    let capsules: Vec<LinkCapsule> = model
-        .chain()
-        .link_segments()
-        .iter()
-        .map(|s| LinkCapsule { body: s.body, start: s.start_body, end: s.end_body })
-        .collect();
-    avoidance(model, &capsules, q, parts, influence_m, gain)
+    avoidance(model, &model.chain().link_segments(), q, parts, influence_m, gain)
 }
 
 fn avoidance(
     model: &Model,
-    capsules: &[LinkCapsule],
+    segments: &[LinkSegment],
     q: &JointVector,
     parts: &[(P3, Cuboid)],
     influence_m: f64,
@@ -86,32 +112,22 @@ fn avoidance(
     let poses: Vec<Pose> = chain.body_poses(q);
     let axes: Vec<Vector3<f64>> =
         poses.iter().zip(&chain.joints).map(|(p, j)| p.rotation * j.axis.into_inner()).collect();
-    for c in capsules {
-        let pose = &poses[c.body];
-        let (a, b) = (pose * nalgebra::Point3::from(c.start), pose * nalgebra::Point3::from(c.end));
-        let capsule = Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), model.link_radius_m());
-        for (part_pose, cuboid) in parts {
-            let Ok(Some(contact)) =
-                parry3d_f64::query::contact(&P3::IDENTITY, &capsule, part_pose, cuboid, influence_m)
-            else {
-                continue;
+    for NearPair { body, contact, .. } in near_pairs(model, segments, &poses, parts, influence_m) {
+        // The clearance grows when the capsule's nearest point moves against its normal
+        // (which points at the obstacle): d(distance)/dq_j = -n . (a_j x (p - o_j)).
+        let p = Vector3::new(contact.point1.x, contact.point1.y, contact.point1.z);
+        let n = Vector3::new(contact.normal1.x, contact.normal1.y, contact.normal1.z);
+        let mut grad = JointVector::zeros();
+        for j in 0..=body {
+            grad[j] = match chain.joints[j].joint_type {
+                JointType::Revolute => -n.dot(&axes[j].cross(&(p - poses[j].translation.vector))),
+                JointType::Prismatic => -n.dot(&axes[j]),
             };
-            // The clearance grows when the capsule's nearest point moves against its normal
-            // (which points at the obstacle): d(distance)/dq_j = -n . (a_j x (p - o_j)).
-            let p = Vector3::new(contact.point1.x, contact.point1.y, contact.point1.z);
-            let n = Vector3::new(contact.normal1.x, contact.normal1.y, contact.normal1.z);
-            let mut grad = JointVector::zeros();
-            for j in 0..=c.body {
-                grad[j] = match chain.joints[j].joint_type {
-                    JointType::Revolute => -n.dot(&axes[j].cross(&(p - poses[j].translation.vector))),
-                    JointType::Prismatic => -n.dot(&axes[j]),
-                };
-            }
-            let norm = grad.norm();
-            if norm > 1e-12 {
-                let weight = ((influence_m - contact.dist.max(0.0)) / influence_m).clamp(0.0, 1.0);
-                z += grad * (gain * weight * weight / norm);
-            }
+        }
+        let norm = grad.norm();
+        if norm > 1e-12 {
+            let weight = ((influence_m - contact.dist.max(0.0)) / influence_m).clamp(0.0, 1.0);
+            z += grad * (gain * weight * weight / norm);
         }
     }
     for i in 0..DOF {
@@ -134,21 +150,15 @@ fn avoidance(
 pub(crate) struct DiffIk<'a> {
     task: Task<'a>,
     settings: MethodSettings,
-    capsules: Vec<LinkCapsule>,
+    segments: Vec<LinkSegment>,
     parts: Vec<(P3, Cuboid)>,
 }
 
 impl<'a> DiffIk<'a> {
     pub(crate) fn new(task: Task<'a>, _start: Start, settings: MethodSettings) -> Result<Self> {
-        let capsules = task
-            .model
-            .chain()
-            .link_segments()
-            .iter()
-            .map(|s| LinkCapsule { body: s.body, start: s.start_body, end: s.end_body })
-            .collect();
+        let segments = task.model.chain().link_segments();
         let parts = task.obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| p.parry()).collect();
-        Ok(Self { task, settings, capsules, parts })
+        Ok(Self { task, settings, segments, parts })
     }
 }
 
@@ -168,7 +178,7 @@ impl Method for DiffIk<'_> {
         let w = target.angular_velocity + rotation_error(&target.pose, &actual) * kp;
         let twist = Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
         let (pinv, singular) = damped_pseudo_inverse(&j, s.diffik_damping);
-        let z = avoidance(model, &self.capsules, q, &self.parts, s.diffik_influence_m, s.diffik_null_gain);
+        let z = avoidance(model, &self.segments, q, &self.parts, s.diffik_influence_m, s.diffik_null_gain);
         let null = z - pinv * (j * z);
         let mut qdot = pinv * twist + null;
         // One scale for the whole command, so that its direction is kept.
