@@ -15,6 +15,7 @@ use parry3d_f64::shape::Cuboid;
 use planner::chain::LinkSegment;
 use planner::methods::diffik::{NearPair, near_pairs};
 use planner::methods::{Command, Method, MethodSettings, Start, Task};
+use planner::obstacles::Part;
 use planner::{DOF, JointVector};
 
 use super::plan::Trajectory;
@@ -57,9 +58,9 @@ pub struct ExternalMethod<'a> {
     driven: Driven,
     other_labels: BTreeMap<String, u64>,
     segments: Vec<LinkSegment>,
-    /// Every part of every obstacle, as parry3d shapes, and its name.
+    /// Every part of every obstacle, as parry3d shapes, and the part itself.
     parts: Vec<(P3, Cuboid)>,
-    part_names: Vec<&'a str>,
+    part_of: Vec<&'a Part>,
     proximity_m: f64,
 }
 
@@ -232,7 +233,7 @@ impl<'a> ExternalMethod<'a> {
             other_labels: BTreeMap::new(),
             segments: task.model.chain().link_segments(),
             parts: task.obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| p.parry()).collect(),
-            part_names: task.obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| p.name.as_str()).collect(),
+            part_of: task.obstacles.iter().flat_map(|o| o.parts.iter()).collect(),
             proximity_m: spec.proximity_m,
         })
     }
@@ -268,11 +269,17 @@ impl<'a> ExternalMethod<'a> {
         let (tool, j) = model.fk_jacobian(q);
         let near: Vec<ProximityMsg> = if self.proximity_m > 0.0 && !self.parts.is_empty() {
             let poses = model.chain().body_poses(q);
-            near_pairs(model, &self.segments, &poses, &self.parts, self.proximity_m)
+            let (radius, within) = (model.link_radius_m(), self.proximity_m);
+            // The bevel-plane bound skips most far pairs without a query (a third of a Python
+            // resolved-rate tick beside the frame).
+            let far = |k: usize, a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
+                self.part_of[k].separation_lower_bound(a, b, radius) >= within
+            };
+            near_pairs(model, &self.segments, &poses, &self.parts, within, far)
                 .into_iter()
                 .map(|NearPair { body, part, contact: c }| ProximityMsg {
                     body,
-                    obstacle: self.part_names[part].to_string(),
+                    obstacle: self.part_of[part].name.clone(),
                     distance_m: c.dist,
                     point_m: [c.point1.x, c.point1.y, c.point1.z],
                     normal: [c.normal1.x, c.normal1.y, c.normal1.z],

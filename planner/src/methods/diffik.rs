@@ -60,13 +60,16 @@ pub struct NearPair {
 
 /// Every capsule of `segments` at the body `poses` (`Chain::body_poses`) and part of `parts`
 /// nearer than `within` [m], capsules in chain order and parts in slice order: what `diffik`'s
-/// avoidance task reads, and an external planner's `state.proximity`.
+/// avoidance task reads, and an external planner's `state.proximity`. `far(part, a, b)` may
+/// skip a pair without its exact query (a cheap bound says the capsule between `a` and `b`,
+/// base frame, is at least `within` from the part).
 pub fn near_pairs(
     model: &Model,
     segments: &[LinkSegment],
     poses: &[Pose],
     parts: &[(P3, Cuboid)],
     within: f64,
+    far: impl Fn(usize, &Vector3<f64>, &Vector3<f64>) -> bool,
 ) -> Vec<NearPair> {
     let mut out = Vec::new();
     for s in segments {
@@ -74,6 +77,9 @@ pub fn near_pairs(
         let (a, b) = (pose * nalgebra::Point3::from(s.start_body), pose * nalgebra::Point3::from(s.end_body));
         let capsule = Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), model.link_radius_m());
         for (part, (part_pose, cuboid)) in parts.iter().enumerate() {
+            if far(part, &a.coords, &b.coords) {
+                continue;
+            }
             if let Ok(Some(contact)) =
                 parry3d_f64::query::contact(&P3::IDENTITY, &capsule, part_pose, cuboid, within)
             {
@@ -112,7 +118,9 @@ fn avoidance(
     let poses: Vec<Pose> = chain.body_poses(q);
     let axes: Vec<Vector3<f64>> =
         poses.iter().zip(&chain.joints).map(|(p, j)| p.rotation * j.axis.into_inner()).collect();
-    for NearPair { body, contact, .. } in near_pairs(model, segments, &poses, parts, influence_m) {
+    for NearPair { body, contact, .. } in
+        near_pairs(model, segments, &poses, parts, influence_m, |_, _, _| false)
+    {
         // The clearance grows when the capsule's nearest point moves against its normal
         // (which points at the obstacle): d(distance)/dq_j = -n . (a_j x (p - o_j)).
         let p = Vector3::new(contact.point1.x, contact.point1.y, contact.point1.z);
