@@ -20,11 +20,14 @@ Needs `pip install mujoco` (4.0.1 measured) in the Python that runs it.
    cmd - qd) as position servos on a precomputed reference, gravity compensated by MuJoCo
    (`gravcomp`), Euler integrator. That is MuJoCo at its fastest from Python: a harder
    baseline than computing the law in numpy each step.
-4. The whole run: `harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive
+4. The floor, alternately with our iiwa impedance step and MuJoCo's: rapier's multibody alone
+   (`sim/examples/rapier_multibody_cost.rs`, seven revolute links with nothing of ours around
+   them), which no change of ours can go below.
+5. The whole run: `harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive
    impedance` (planner, drive, recording and metrics included; best wall_time_s of the
    repeats; it touches nothing) against MuJoCo stepping the iiwa through the same 62,832 steps
    with the impedance law alone, with a frame out of reach (no contact, like for like) and in
-   reach (touched by the exercise: contacts solved).
+   reach (touched by the exercise: contacts solved), and rapier alone stepping as long.
 
 Our time per step is the fastest of criterion's samples, MuJoCo's the fastest of the repeats:
 on a shared machine the minimum is the figure that noise does not inflate.
@@ -34,6 +37,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import subprocess
 import sys
 import tempfile
@@ -179,6 +183,30 @@ def best(f, repeats):
     return min(f() for _ in range(repeats))
 
 
+def us_per_step(cmd):
+    """Runs one of the step examples and reads the time per step it prints [s]."""
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return float(re.search(r"([0-9.]+) us/step", out).group(1)) * 1e-6
+
+
+def floors(scene, steps, repeats):
+    """rapier's multibody alone (`sim::exercise::bare_chain`: seven revolute links, no
+    colliders, limits or motors), measured alternately with our iiwa impedance step and
+    MuJoCo's [s per step]: what no change of ours can go below."""
+    example = os.path.join(ROOT, "target/release/examples")
+    runs = {
+        "rapier": [os.path.join(example, "rapier_multibody_cost"), str(steps)],
+        "impedance": [os.path.join(example, "exercise_steps"), scene["robot"], "impedance", "free", str(steps)],
+    }
+    best_of = {name: [] for name in [*runs, "mujoco"]}
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(repeats):
+            for name, cmd in runs.items():
+                best_of[name].append(us_per_step(cmd))
+            best_of["mujoco"].append(mujoco_run_s(scene, "free", "impedance", steps, tmp)[0] / steps)
+    return {name: min(times) for name, times in best_of.items()}
+
+
 def interleaved(scene, drive, layout, steps, repeats, extra=()):
     """Our step and MuJoCo's, measured alternately `repeats` times (fastest of each) [s]: the
     machine's slow minutes hit both alike."""
@@ -186,9 +214,7 @@ def interleaved(scene, drive, layout, steps, repeats, extra=()):
     ours, theirs = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(repeats):
-            out = subprocess.run([example, scene["robot"], drive, layout, str(steps), *extra], check=True,
-                                 capture_output=True, text=True).stdout
-            ours.append(float(out.split(",")[1].split()[0]) * 1e-6)
+            ours.append(us_per_step([example, scene["robot"], drive, layout, str(steps), *extra]))
             theirs.append(mujoco_run_s(scene, layout, drive, steps, tmp)[0] / steps)
     return min(ours), min(theirs)
 
@@ -215,8 +241,8 @@ def main():
     if not args.skip_cargo:
         subprocess.run(["cargo", "bench", "-p", "sim", "--bench", "physics"], cwd=ROOT, check=True)
         subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
-        subprocess.run(["cargo", "build", "--release", "-p", "sim", "--example", "exercise_steps"], cwd=ROOT,
-                       check=True)
+        for example in ("exercise_steps", "rapier_multibody_cost"):
+            subprocess.run(["cargo", "build", "--release", "-p", "sim", "--example", example], cwd=ROOT, check=True)
     scenes = json.load(open(os.path.join(CRITERION, "physics_scenes.json")))
     lines = [f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; MuJoCo "
              f"{mujoco.__version__} from Python {platform.python_version()}; 1 ms physics step; "
@@ -245,6 +271,16 @@ def main():
             label = f"iiwa, {drive}, {layout}" + (", every limit on (as before)" if extra else "")
             lines.append(f"| {label} | {ours * 1e6:.1f} | {theirs * 1e6:.1f} | {ours / theirs:.2f}x |")
             print(lines[-1], flush=True)
+        f = floors(iiwa, 20000, 10)
+        goal = 2.0 * f["mujoco"]
+        lines += ["", "| floor: iiwa-sized multibodies, alternately x 10 (fastest) | us/step | / MuJoCo's "
+                  "iiwa impedance step |", "| --- | --- | --- |",
+                  f"| MuJoCo, iiwa, impedance, free | {f['mujoco'] * 1e6:.1f} | 1.00x |",
+                  f"| the issue's goal (2x MuJoCo) | {goal * 1e6:.1f} | 2.00x |",
+                  f"| rapier alone: 7-link multibody, no colliders, limits or motors (rapier_multibody_cost) | "
+                  f"{f['rapier'] * 1e6:.1f} | {f['rapier'] / f['mujoco']:.2f}x |",
+                  f"| ours, iiwa, impedance, free | {f['impedance'] * 1e6:.1f} | {f['impedance'] / f['mujoco']:.2f}x |"]
+        print("\n".join(lines[-6:]), flush=True)
         steps = 62832
         repeats = min(args.repeats, 3)
         ours_run = harness_run_s(args.harness, repeats, tmp)
@@ -252,12 +288,17 @@ def main():
         # the like-for-like figure, with the near frame (touched, contacts solved) beside it.
         mj_far = best(lambda: mujoco_run_s(iiwa, "far", "impedance", steps, tmp)[0], repeats)
         mj_near = best(lambda: mujoco_run_s(iiwa, "near", "impedance", steps, tmp)[0], repeats)
+        bare = best(lambda: us_per_step([os.path.join(ROOT, "target/release/examples/rapier_multibody_cost"),
+                                         str(steps)]), repeats) * steps
         lines += ["", "| whole run (iiwa, impedance, 62,832 steps of 1 ms) | wall time [s] | ours / it |",
                   "| --- | --- | --- |",
                   f"| ours: harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive impedance"
                   f" (planner, recording and metrics included; no contact) | {ours_run:.3f} | |",
                   f"| MuJoCo, a frame present but out of reach (no contact) | {mj_far:.3f} | {ours_run / mj_far:.2f}x |",
-                  f"| MuJoCo, the frame in reach (touched, contacts solved) | {mj_near:.3f} | {ours_run / mj_near:.2f}x |"]
+                  f"| MuJoCo, the frame in reach (touched, contacts solved) | {mj_near:.3f} | {ours_run / mj_near:.2f}x |",
+                  f"| rapier alone stepping a 7-link multibody as long (no colliders, drive or planner; "
+                  f"the floor) | {bare:.3f} | {ours_run / bare:.2f}x (it / MuJoCo out of reach: "
+                  f"{bare / mj_far:.2f}x) |"]
     text = "\n".join(lines) + "\n"
     os.makedirs(os.path.dirname(args.out), exist_ok=True)
     open(args.out, "w").write(text)

@@ -405,7 +405,13 @@ fn scene_draws_the_start_and_measures_what_the_run_measures() {
     let png = image::open(out.join("scene.png")).unwrap();
     assert_eq!((png.width(), png.height()), (1200, 900));
     assert!(out.join("scene.svg").is_file() && out.join("assets/three-replay.min.js").is_file());
-    assert!(std::fs::read_to_string(out.join("replay.html")).unwrap().contains("window.REPLAY = {"));
+    let replay = std::fs::read_to_string(out.join("replay.html")).unwrap();
+    assert!(replay.contains("window.REPLAY = {"));
+    // Every relative link of the page leads to a file (it once linked back to a report's
+    // index.html that a scene folder does not have).
+    for link in replay.split(['"', '\'']).filter(|s| s.ends_with(".html") || s.ends_with(".js")) {
+        assert!(out.join(link).is_file(), "replay.html links to {link}, which is not there");
+    }
     // The start is the run's first sample: the same joint values and the same clearance.
     let (code, _, stderr) = harness(&[
         "run",

@@ -161,25 +161,27 @@ impl Chain {
     /// Base-frame pose of every body (the frame of its joint, URDF convention) for `q`, by the
     /// plain product of joint transforms (independent of the configuration-plane walk).
     pub fn body_poses(&self, q: &JointVector) -> Vec<Pose> {
+        self.body_poses_iter(q).collect()
+    }
+
+    /// [`Self::body_poses`] one body at a time, base -> tip, without collecting them: what the
+    /// simulator's drives use every tick, where a heap vector per tick is a cost for nothing.
+    pub fn body_poses_iter<'a>(&'a self, q: &'a JointVector) -> impl Iterator<Item = Pose> + 'a {
         let mut base_from_body = Pose::identity();
-        self.joints
-            .iter()
-            .zip(q.iter())
-            .map(|(j, &v)| {
-                let motion = match j.joint_type {
-                    JointType::Revolute => Pose::from_parts(
-                        nalgebra::Translation3::identity(),
-                        nalgebra::Rotation3::from_axis_angle(&j.axis, v),
-                    ),
-                    JointType::Prismatic => Pose::from_parts(
-                        nalgebra::Translation3::from(j.axis.into_inner() * v),
-                        nalgebra::Rotation3::identity(),
-                    ),
-                };
-                base_from_body = base_from_body * j.parent_from_joint * motion;
-                base_from_body
-            })
-            .collect()
+        self.joints.iter().zip(q.iter()).map(move |(j, &v)| {
+            let motion = match j.joint_type {
+                JointType::Revolute => Pose::from_parts(
+                    nalgebra::Translation3::identity(),
+                    nalgebra::Rotation3::from_axis_angle(&j.axis, v),
+                ),
+                JointType::Prismatic => Pose::from_parts(
+                    nalgebra::Translation3::from(j.axis.into_inner() * v),
+                    nalgebra::Rotation3::identity(),
+                ),
+            };
+            base_from_body = base_from_body * j.parent_from_joint * motion;
+            base_from_body
+        })
     }
 
     /// Base-frame pose of every joint frame at `q = 0`, and the tip pose at `q = 0`.

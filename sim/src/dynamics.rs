@@ -64,13 +64,12 @@ impl RigidBodyModel {
 
     /// Every body's centre of mass, and every joint's axis and origin, in the base frame at `q`.
     fn frames(&self, q: &JointVector) -> Frames {
-        let poses = self.chain.body_poses(q);
         let mut f = Frames {
             com: [Vector3::zeros(); DOF],
             axis: [Vector3::zeros(); DOF],
             origin: [Vector3::zeros(); DOF],
         };
-        for (i, pose) in poses.iter().enumerate() {
+        for (i, pose) in self.chain.body_poses_iter(q).enumerate() {
             f.com[i] = pose.rotation * self.inertials[i].com_body + pose.translation.vector;
             f.axis[i] = pose.rotation * self.chain.joints[i].axis.into_inner();
             f.origin[i] = pose.translation.vector;

@@ -133,7 +133,7 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
     crate::report::replay::write_assets(args.out).map_err(input)?;
     let label = args.method.map_or_else(|| "start".to_string(), |m| m.name().to_string());
     let view = TableView { title, scenario: &sc, layout: &layout, runs: vec![(label, &series)] };
-    crate::report::replay::write_page(args.out, "replay.html", "assets", &view).map_err(input)?;
+    crate::report::replay::write_page(args.out, "replay.html", "assets", None, &view).map_err(input)?;
     let files: Vec<PathBuf> =
         ["scene.png", "scene.svg", "replay.html"].iter().map(|f| args.out.join(f)).collect();
     Ok(json!({

@@ -155,7 +155,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                     layout: &layout,
                     runs: data.runs.clone(),
                 };
-                super::replay::write_page(out, &replay_file, "../assets", &view)?;
+                super::replay::write_page(out, &replay_file, "../assets", Some("../index.html"), &view)?;
                 super::strip::write_strip(out, &stem, &view)?;
                 pages.push(TablePages {
                     scenario: scenario.clone(),

@@ -77,11 +77,18 @@ pub fn chain_json(sc: &Scenario) -> Value {
 }
 
 /// Writes the page to `out/<file>`; `assets` is the relative path from the page to
-/// `out/assets/`.
+/// `out/assets/`, `report` the one to the report's index.html when the page belongs to one
+/// (a `harness scene` page stands alone, and a link back would lead nowhere).
 ///
 /// # Errors
 /// I/O errors.
-pub fn write_page(out: &Path, file: &str, assets: &str, page: &TableView<'_>) -> anyhow::Result<()> {
+pub fn write_page(
+    out: &Path,
+    file: &str,
+    assets: &str,
+    report: Option<&str>,
+    page: &TableView<'_>,
+) -> anyhow::Result<()> {
     let sc = page.scenario;
     let obstacles: Vec<Value> = sc
         .layouts
@@ -154,7 +161,7 @@ pub fn write_page(out: &Path, file: &str, assets: &str, page: &TableView<'_>) ->
         "err_unit_mm": ERR_UNIT_MM,
         "methods": methods,
     });
-    let back = format!("{assets}/../index.html");
+    let back = report.map_or_else(String::new, |r| format!("<a href=\"{r}\">&larr; report</a> &middot; "));
     let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
     let mut html = String::new();
     let _ = write!(
@@ -165,7 +172,7 @@ pub fn write_page(out: &Path, file: &str, assets: &str, page: &TableView<'_>) ->
          #view {{ flex: 1; width: 100%; min-height: 0; display: block; }}\n\
          .controls {{ display: flex; gap: 1em; align-items: center; flex-wrap: wrap; padding: 0.5em 1em; }}\n\
          #time {{ flex: 1; min-width: 300px; }}\n\
-         </style>\n</head>\n<body>\n<header><a href=\"{back}\">&larr; report</a> &middot; <strong>{title}</strong><br>\
+         </style>\n</head>\n<body>\n<header>{back}<strong>{title}</strong><br>\
          Arms drawn as their link capsules; obstacles brown; the target circle and its teaching points black; one tool trace per method. Drag to orbit, scroll to zoom.<br><span id=\"readout\"></span></header>\n\
          <canvas id=\"view\"></canvas>\n<div class=\"controls\">\n<button id=\"play\">play</button>\n\
          <label>speed <select id=\"speed\"><option value=\"1\">1x</option><option value=\"5\">5x</option><option value=\"10\" selected>10x</option><option value=\"30\">30x</option></select></label>\n\
