@@ -62,6 +62,20 @@ fn a_failing_planner_changes_no_other_run_and_sweeps_are_the_same_on_one_and_two
         "{crash:?}"
     );
     assert_eq!(crash["err_max_mm"], "", "a failed run has no metric");
+    // table5.md shows the start of the error and its end, the Python exception (the whole
+    // traceback made a cell of several hundred characters); runs.csv keeps all of it.
+    let md = read(&dir.join("all/table5.md"));
+    let cell =
+        md.lines().find(|l| l.starts_with("| ext:crash |")).and_then(|l| l.split("error: ").nth(1)).unwrap();
+    assert!(crash["error"].chars().count() > 400 && cell.chars().count() < 360, "{cell}");
+    assert!(
+        cell.starts_with("t = 0.030 s, segment 1") && cell.contains("external planner ext:crash"),
+        "{cell}"
+    );
+    assert!(
+        cell.contains("ZeroDivisionError: division by zero, on purpose (the whole error is in runs.csv)"),
+        "{cell}"
+    );
     assert_eq!(all["none/ext:rrc/kinematic"]["status"], "ok");
     // The same file without the failing planner (a filter keeps the file, hence the run ids).
     for method in ["cp-opt", "diffik"] {

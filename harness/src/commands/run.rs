@@ -170,7 +170,6 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         "layout": layout,
         "method": method.name(),
         "step_period_s": step_period,
-        "via": settings.via.name(),
         "mode": mode.name(),
         "plant": crate::sweep::plan::plant_name(mode, sim.drive),
         "tunables": tunable_values(method, &settings),

@@ -104,6 +104,25 @@ fn period_cell(r: &RunResult) -> String {
     r.plan.step_period_s.map_or_else(String::new, fmt_period)
 }
 
+/// How much of a failed run's error table5.md shows in its cell [characters]: its start (the
+/// time, the segment and what failed) and its end (the last line an external planner wrote to
+/// stderr, such as a Python exception); runs.csv and table5.csv keep the whole error, which
+/// with an external planner's stderr tail (up to five lines) runs to several hundred.
+const ERROR_CELL_HEAD: usize = 200;
+const ERROR_CELL_TAIL: usize = 80;
+
+/// `text` with its middle left out when it is longer than `head + tail` characters, saying
+/// where the rest is.
+fn cell_text(text: &str, head: usize, tail: usize) -> String {
+    let chars: Vec<char> = text.chars().collect();
+    if chars.len() <= head + tail {
+        return text.to_string();
+    }
+    let start: String = chars[..head].iter().collect();
+    let end: String = chars[chars.len() - tail..].iter().collect();
+    format!("{} ... {} (the whole error is in runs.csv)", start.trim_end(), end.trim_start())
+}
+
 /// The flags of a run as one cell (`; `-separated), empty for a clean or failed run.
 pub fn flags_cell(r: &RunResult) -> String {
     r.metrics.as_ref().map(|m| m.flags().join("; ")).unwrap_or_default().replace('\n', " ")
@@ -404,7 +423,11 @@ pub fn write_table5(
                 }
                 // No number in any column; the message in the last (text) column, so that the
                 // row keeps the header's column count.
-                let _ = writeln!(mdrow, " FAILED | - | - | - | - | error: {e} |");
+                let _ = writeln!(
+                    mdrow,
+                    " FAILED | - | - | - | - | error: {} |",
+                    cell_text(&e, ERROR_CELL_HEAD, ERROR_CELL_TAIL)
+                );
                 w.write_record(&row)?;
                 md.push_str(&mdrow);
                 continue;
