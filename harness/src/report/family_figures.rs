@@ -8,8 +8,9 @@ use anyhow::Context;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::legend::legend_clear_of;
 use super::pages::{Figure, RunInfo};
-use super::style::{Err, both, colour, de, legend_and_present, legend_mark, log_range, safe};
+use super::style::{Err, both, colour, de, legend_mark, log_range, safe};
 use crate::scenario::Scenario;
 
 /// Per scenario, family, plant and step period: the empirical CDF of `err_max_mm` per method
@@ -111,6 +112,7 @@ pub fn draw_ecdf<DB: DrawingBackend>(
         .y_desc("fraction of layouts")
         .draw()
         .map_err(de)?;
+    let (mut labels, mut drawn) = (Vec::new(), Vec::new());
     for (k, (label, v)) in lines.iter().enumerate() {
         let c = colour(k);
         let n = v.len().max(1) as f64;
@@ -120,13 +122,17 @@ pub fn draw_ecdf<DB: DrawingBackend>(
             pts.push((e, i as f64 / n));
             pts.push((e, (i + 1) as f64 / n));
         }
+        labels.push(format!("{label} ({} layouts)", v.len()));
         chart
-            .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
             .map_err(de)?
-            .label(format!("{label} ({} layouts)", v.len()))
+            .label(labels[k].as_str())
             .legend(legend_mark(c.stroke_width(2)));
+        drawn.push(pts);
     }
-    legend_and_present(&mut chart, root)
+    let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
+    legend_clear_of(&mut chart, &labels, &drawn, None)?;
+    root.present().map_err(de)
 }
 
 /// `common`'s largest error against `cp-opt`'s on the same layout, log-log, with the
@@ -158,10 +164,16 @@ pub fn draw_paired<DB: DrawingBackend>(
         .label("equal")
         .legend(legend_mark(BLACK.stroke_width(1)));
     let c = colour(0);
+    let shown: Vec<(f64, f64)> = points.iter().map(|(x, y)| (x.max(lo), y.max(lo))).collect();
+    let label = format!("{} layouts", points.len());
     chart
-        .draw_series(points.iter().map(|(x, y)| Circle::new((x.max(lo), y.max(lo)), 4, c.filled())))
+        .draw_series(shown.iter().map(|p| Circle::new(*p, 4, c.filled())))
         .map_err(de)?
-        .label(format!("{} layouts", points.len()))
+        .label(label.as_str())
         .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
-    legend_and_present(&mut chart, root)
+    // The points one by one (not a line through them) and the diagonal.
+    let mut drawn: Vec<Vec<(f64, f64)>> = shown.iter().map(|p| vec![*p]).collect();
+    drawn.push(vec![(lo, lo), (hi, hi)]);
+    legend_clear_of(&mut chart, &["equal", label.as_str()], &drawn, None)?;
+    root.present().map_err(de)
 }

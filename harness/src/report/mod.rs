@@ -1,7 +1,7 @@
 //! The report: what a finished sweep becomes for people and for tools. `runs.csv` and Table 5
 //! (`tables`), `summary.json` (`summary`), the statistics over layout families (`stats`), the
 //! effect of every tunable list (`tunables`), the figures (`figures` draws them with the shared
-//! style of `style`, the run figures of `run_figures` and the family figures of
+//! style of `style` and their legends placed by `legend`, the run figures of `run_figures` and the family figures of
 //! `family_figures`), `index.html` (`index`), the replay pages (`replay`) and strips (`strip`),
 //! and the regression check against golden tables (`check`, its report in `check_output`).
 //!
@@ -13,6 +13,7 @@ pub mod check_output;
 pub mod family_figures;
 pub mod figures;
 pub mod index;
+pub mod legend;
 pub mod pages;
 pub mod plot_area;
 pub mod replay;

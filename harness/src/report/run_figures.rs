@@ -7,10 +7,9 @@ use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::legend::legend_clear_of;
 use super::plot_area::{PROJECTIONS, Rect, View, chart, clip_polygon, clip_polyline, contains, data_area};
-use super::style::{
-    Err, colour, de, legend, legend_and_present, legend_mark, part_corners, part_outline, range, thin,
-};
+use super::style::{Err, colour, de, legend, legend_mark, part_corners, part_outline, range, thin};
 use crate::run::series::Series;
 use crate::scenario::Scenario;
 
@@ -229,18 +228,20 @@ pub fn draw_error<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDa
             .draw_series(std::iter::once(PathElement::new(vec![(t, 1e-4), (t, e_max * 2.0)], BLACK.mix(0.3))))
             .map_err(de)?;
     }
+    let mut drawn = Vec::new();
     for (k, (label, s)) in g.runs.iter().enumerate() {
         let c = colour(k);
+        let line: Vec<(f64, f64)> = s.t.iter().zip(&s.err_mm).map(|(t, e)| (*t, e.max(1e-4))).collect();
         chart
-            .draw_series(LineSeries::new(
-                s.t.iter().zip(&s.err_mm).map(|(t, e)| (*t, e.max(1e-4))),
-                c.stroke_width(2),
-            ))
+            .draw_series(LineSeries::new(line.iter().copied(), c.stroke_width(2)))
             .map_err(de)?
             .label(label.as_str())
             .legend(legend_mark(c.stroke_width(2)));
+        drawn.push(line);
     }
-    legend_and_present(&mut chart, root)
+    let labels: Vec<&str> = g.runs.iter().map(|(l, _)| l.as_str()).collect();
+    legend_clear_of(&mut chart, &labels, &drawn, None)?;
+    root.present().map_err(de)
 }
 
 /// Joint velocities of `cp` and `cp-opt` against time, one panel each (Fig. 18).
@@ -276,18 +277,20 @@ pub fn draw_joint_velocities<DB: DrawingBackend>(
             .y_desc("qdot [rad/s]")
             .draw()
             .map_err(de)?;
-        for j in 0..planner::DOF {
+        let mut drawn = Vec::new();
+        let names: Vec<String> = (1..=planner::DOF).map(|j| format!("J{j}")).collect();
+        for (j, name) in names.iter().enumerate() {
             let c = colour(j);
+            let line: Vec<(f64, f64)> = s.t.iter().zip(&s.qdot).map(|(t, q)| (*t, q[j])).collect();
             chart
-                .draw_series(LineSeries::new(
-                    s.t.iter().zip(&s.qdot).map(|(t, q)| (*t, q[j])),
-                    c.stroke_width(1),
-                ))
+                .draw_series(LineSeries::new(line.iter().copied(), c.stroke_width(1)))
                 .map_err(de)?
-                .label(format!("J{}", j + 1))
+                .label(name.as_str())
                 .legend(legend_mark(c.stroke_width(2)));
+            drawn.push(line);
         }
-        legend(&mut chart, None, Some(12))?;
+        let labels: Vec<&str> = names.iter().map(String::as_str).collect();
+        legend_clear_of(&mut chart, &labels, &drawn, Some(12))?;
     }
     root.present().map_err(de)?;
     Ok(())
@@ -328,18 +331,21 @@ pub fn draw_clearance<DB: DrawingBackend>(
         .map_err(de)?
         .label("safety distance")
         .legend(legend_mark(BLACK.stroke_width(2)));
+    let mut drawn = vec![vec![(0.0, g.safety_mm), (t_end, g.safety_mm)]];
     for (k, (label, s)) in g.runs.iter().enumerate() {
         let c = colour(k);
+        let line: Vec<(f64, f64)> =
+            s.t.iter().zip(&s.clearance_mm).filter(|(_, v)| v.is_finite()).map(|(t, v)| (*t, *v)).collect();
         chart
-            .draw_series(LineSeries::new(
-                s.t.iter().zip(&s.clearance_mm).filter(|(_, v)| v.is_finite()).map(|(t, v)| (*t, *v)),
-                c.stroke_width(2),
-            ))
+            .draw_series(LineSeries::new(line.iter().copied(), c.stroke_width(2)))
             .map_err(de)?
             .label(label.as_str())
             .legend(legend_mark(c.stroke_width(2)));
+        drawn.push(line);
     }
-    legend(&mut chart, None, None)?;
+    let labels: Vec<&str> =
+        std::iter::once("safety distance").chain(g.runs.iter().map(|(l, _)| l.as_str())).collect();
+    legend_clear_of(&mut chart, &labels, &drawn, None)?;
     root.present().map_err(de)
 }
 
@@ -405,7 +411,10 @@ fn draw_err_against<DB: DrawingBackend>(
             .legend(legend_mark(c.stroke_width(2)));
         chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled()))).map_err(de)?;
     }
-    legend_and_present(&mut chart, root)
+    let labels: Vec<&str> = lines.iter().map(|(l, _)| l.as_str()).collect();
+    let drawn: Vec<Vec<(f64, f64)>> = lines.iter().map(|(_, p)| p.clone()).collect();
+    legend_clear_of(&mut chart, &labels, &drawn, None)?;
+    root.present().map_err(de)
 }
 
 #[cfg(test)]

@@ -95,18 +95,6 @@ pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTran
     labels.draw().map_err(de)
 }
 
-/// The legend in the lower right corner, and the figure written out.
-///
-/// # Errors
-/// Drawing errors.
-pub(crate) fn legend_and_present<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    root: &DrawingArea<DB, Shift>,
-) -> Result<(), Err> {
-    legend(chart, Some(SeriesLabelPosition::LowerRight), None)?;
-    root.present().map_err(de)
-}
-
 pub(crate) type Err = anyhow::Error;
 pub(crate) fn de<E: std::fmt::Debug>(e: E) -> Err {
     anyhow!("drawing failed: {e:?}")
