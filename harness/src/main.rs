@@ -108,9 +108,10 @@ enum Command {
         /// Obstacle layout name from the scenario.
         #[arg(long)]
         layout: String,
-        /// Step period of cp / cp-opt [s].
-        #[arg(long, default_value_t = 0.75)]
-        step_period: f64,
+        /// Step period of cp / cp-opt [s] (default: the scenario's first `[sweep]
+        /// step_periods_s`).
+        #[arg(long)]
+        step_period: Option<f64>,
         /// Via rule of `common` (`heuristic`, `rest`, `path`); default: the scenario's first.
         #[arg(long)]
         via: Option<planner::methods::ViaRule>,

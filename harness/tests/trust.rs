@@ -138,6 +138,56 @@ fn a_circle_out_of_reach_is_refused_at_load_with_its_place() {
     assert!(err.contains("segment") && err.contains("unreachable"), "{err}");
 }
 
+/// Before: a run that the kinematic mode flags for leaving its joint limits read `ok`,
+/// `limits_respected = true`, in physics: the simulator's limit constraint held the joint at
+/// exactly its limit (panda_joint2 at -1.8326 rad for 4 s of the circle, the command still
+/// driving it on), and "outside by more than 1e-6 rad" never held (a new user's trial: the
+/// Panda, a box over its forearm, `common`).
+#[test]
+fn a_joint_held_at_its_limit_in_physics_is_flagged_as_the_kinematic_mode_flags_it() {
+    let dir = scratch("trust", "limit_stop");
+    let urdf = repo().join("scenarios/robots/franka_panda.urdf");
+    let path = dir.join("stop.toml");
+    std::fs::write(
+        &path,
+        format!(
+            r#"name = "stop"
+[robot]
+urdf = "{}"
+[task]
+centre_m = [0.45, -0.10, 0.40]
+radius_m = 0.08
+normal = [0, 0, 1]
+speed_m_s = 0.02
+tool_axis = "normal"
+teaching_points = 6
+[[layouts.box.boxes]]
+name = "block"
+centre_m = [0.26, -0.18, 0.66]
+size_m = [0.10, 0.10, 0.10]
+[sweep]
+methods = ["common"]
+step_periods_s = [0.5]
+layouts = ["box"]
+modes = ["kinematic", "physics"]
+"#,
+            urdf.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let (code, _, err) = sweep(&path, &out, &[]);
+    assert_eq!(code, 0, "{err}");
+    let runs = rows(&out.join("runs.csv"));
+    assert_eq!(runs.len(), 2);
+    for r in &runs {
+        assert_eq!((r["status"].as_str(), r["limits_respected"].as_str()), ("flagged", "false"), "{r:?}");
+        assert!(r["flags"].contains("joint panda_joint2"), "{}", r["flags"]);
+    }
+    let physics = runs.iter().find(|r| r["plant"] == "physics").unwrap();
+    assert!(physics["flags"].contains("at its limit -1.8326 rad"), "{}", physics["flags"]);
+}
+
 /// Before: a run that left its joint limits printed as a result: one of the bundled random
 /// layouts (`families.toml`, `rand#112`) makes every method swing psi past the limits in the
 /// kinematic mode, and Table 5 showed 527 mm for cp-opt with nothing else.
@@ -175,7 +225,7 @@ depth_m = 0.08129210505164415"#;
     assert!(opt["limit_violations"].parse::<usize>().unwrap() > 0);
     assert!(opt["flags"].contains("joint cp7_joint") && opt["flags"].contains("segment"), "{}", opt["flags"]);
     let t5 = rows(&out.join("table5.csv")).into_iter().find(|r| r["method"] == "cp-opt").unwrap();
-    assert!(t5["status"].starts_with("flagged: joint limits left"), "{}", t5["status"]);
+    assert!(t5["status"].starts_with("flagged: joint limits reached or left"), "{}", t5["status"]);
     let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
     let line = md.lines().find(|l| l.starts_with("| cp-opt |")).unwrap();
     assert!(line.contains(&format!("| limits {}", opt["limit_violations"])), "{line}");

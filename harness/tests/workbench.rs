@@ -88,6 +88,25 @@ fn run_names_the_layouts_on_a_wrong_name_and_says_which_list_values_it_took() {
     let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(summary["run"]["tunables"]["control_tick_s"], 0.01, "{summary}");
     assert!(summary["run"]["tunables"]["diffik_kp_per_s"].is_number(), "{summary}");
+    // The step period too is the scenario's first (it was 0.75 s whatever the list, a period
+    // the new user's scenario did not name).
+    let periods = cp7(&dir, "periods", "\"cp-opt\"", "[layouts.none]", "step_periods_s = [0.5, 0.25]");
+    let (code, stdout, stderr) = harness(&[
+        "run",
+        periods.to_str().unwrap(),
+        "--method",
+        "cp-opt",
+        "--layout",
+        "none",
+        "--mode",
+        "kinematic",
+        "--out",
+        dir.join("periods-out").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("first value of each (step_period_s=0.5)"), "{stderr}");
+    let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(summary["run"]["step_period_s"], 0.5, "{summary}");
 }
 
 /// Before: `harness layouts` classified generated layouts only, and said nothing of the start

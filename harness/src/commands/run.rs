@@ -82,8 +82,8 @@ pub struct RunArgs<'a> {
     pub method: MethodKind,
     /// The layout name.
     pub layout: &'a str,
-    /// Step period of cp / cp-opt [s].
-    pub step_period: f64,
+    /// Step period of cp / cp-opt [s] (default: the scenario's first).
+    pub step_period: Option<f64>,
     /// Via rule of `common` (default: the scenario's first).
     pub via: Option<ViaRule>,
     /// `physics` or `kinematic` (default: the scenario's first `[sweep] modes`).
@@ -125,9 +125,14 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
     // A scenario with lists is a sweep; one run takes the first value of each, and says so.
     let mode_label = format!("mode={}", mode.name());
     let modes = if args.mode.is_none() { scenario.modes().len() } else { 1 };
-    let firsts: Vec<&str> = [&method_axis[0].0, &sim_axis[0].0, &task_axis[0].0, &mode_label]
+    let periods = scenario.step_periods_s();
+    let step_period = step_period.unwrap_or(periods[0]);
+    let period_label = format!("step_period_s={step_period}");
+    let reads_period = !scenario.runs_free_of_step_period(method);
+    let period_count = if args.step_period.is_none() && reads_period { periods.len() } else { 1 };
+    let firsts: Vec<&str> = [&method_axis[0].0, &sim_axis[0].0, &task_axis[0].0, &mode_label, &period_label]
         .into_iter()
-        .zip([method_axis.len(), sim_axis.len(), task_axis.len(), modes])
+        .zip([method_axis.len(), sim_axis.len(), task_axis.len(), modes, period_count])
         .filter(|(label, n)| *n > 1 && !label.is_empty())
         .map(|(label, _)| label.as_str())
         .collect();

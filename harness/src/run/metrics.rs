@@ -71,9 +71,10 @@ pub struct Metrics {
     pub whole: SegmentStats,
     /// No contact at any recorded instant.
     pub collision_free: bool,
-    /// Every joint inside its limits at every recorded instant ([`LIMIT_TOLERANCE_RAD`]).
+    /// Every joint inside its limits at every recorded instant, by more than
+    /// [`LIMIT_TOLERANCE_RAD`]: a joint held at its limit does not respect it.
     pub limits_respected: bool,
-    /// Recorded instants with a joint outside its limits.
+    /// Recorded instants with a joint at or outside its limits.
     pub limit_violations: usize,
     /// The first of them: joint, value, limit, time, segment and share of the circle.
     pub first_limit_violation: Option<String>,
@@ -91,8 +92,8 @@ pub struct Metrics {
 /// Start-from-rest window left out of the acceleration metric and of `err_max_after_start_mm` [s].
 pub const START_TRANSIENT_S: f64 = 1.0;
 
-/// How far outside its limits a joint may read before the instant counts as a violation [rad]
-/// (the simulator's limit constraints are stiff but not rigid).
+/// How close to a limit a joint counts as at it [rad]: a joint held by the simulator's limit
+/// constraint reads its limit to this, and no planner's deliberate approach comes closer.
 pub const LIMIT_TOLERANCE_RAD: f64 = 1e-6;
 
 fn rms(values: impl Iterator<Item = f64>) -> f64 {
@@ -100,19 +101,35 @@ fn rms(values: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
 }
 
-/// The first joint of `q` outside its limits (by more than the tolerance): index, value and
-/// the limit it passed.
-fn outside_limits(model: &planner::Model, q: &planner::JointVector) -> Option<(usize, f64, f64)> {
+/// The first joint of `q` at or outside its limits (within the tolerance of a limit, or past
+/// it): index, value and the limit. A joint held at its limit is not inside it: the
+/// simulator's limit constraint stops a joint that is driven on at exactly its limit (a run
+/// that the kinematic mode shows leaving the limits reads `q = limit` for as long in physics),
+/// and a real arm's controller stops the motion there (the Panda's joint-limit reflex).
+fn at_or_outside_limits(model: &planner::Model, q: &planner::JointVector) -> Option<(usize, f64, f64)> {
     (0..planner::DOF).find_map(|i| {
         let l = model.limits(i);
-        if q[i] < l.lower - LIMIT_TOLERANCE_RAD {
+        if q[i] <= l.lower + LIMIT_TOLERANCE_RAD {
             Some((i, q[i], l.lower))
-        } else if q[i] > l.upper + LIMIT_TOLERANCE_RAD {
+        } else if q[i] >= l.upper - LIMIT_TOLERANCE_RAD {
             Some((i, q[i], l.upper))
         } else {
             None
         }
     })
+}
+
+/// Where `v` is against `limit` (within [`LIMIT_TOLERANCE_RAD`]: "at").
+fn against_limit(v: f64, limit: f64) -> String {
+    if (v - limit).abs() <= LIMIT_TOLERANCE_RAD {
+        format!("at its limit {limit:.4} rad")
+    } else {
+        format!(
+            "{:.4} rad {} its limit {limit:.4} rad",
+            (v - limit).abs(),
+            if v > limit { "above" } else { "below" }
+        )
+    }
 }
 
 impl Metrics {
@@ -143,14 +160,13 @@ impl Metrics {
         let mut limit_violations = 0;
         let mut first_limit_violation = None;
         for x in &all {
-            if let Some((i, v, limit)) = outside_limits(model, &x.q) {
+            if let Some((i, v, limit)) = at_or_outside_limits(model, &x.q) {
                 limit_violations += 1;
                 first_limit_violation.get_or_insert_with(|| {
                     format!(
-                        "joint {} at {v:.4} rad, {:.4} rad {} its limit {limit:.4} rad at {}",
+                        "joint {} at {v:.4} rad, {} at {}",
                         model.joints()[i].name,
-                        (v - limit).abs(),
-                        if v > limit { "above" } else { "below" },
+                        against_limit(v, limit),
                         place(x.t_s)
                     )
                 });
@@ -170,12 +186,12 @@ impl Metrics {
     }
 
     /// What marks this run as not a plain result, one phrase each (empty for a clean run):
-    /// joint limits left, IK branch jumps.
+    /// joint limits reached or left, IK branch jumps.
     pub fn flags(&self) -> Vec<String> {
         let mut out = Vec::new();
         if let Some(first) = &self.first_limit_violation {
             out.push(format!(
-                "joint limits left at {} recorded instants, first: {first}",
+                "joint limits reached or left at {} recorded instants, first: {first}",
                 self.limit_violations
             ));
         }
