@@ -266,6 +266,7 @@ struct RunRow {
     completed: bool,
     limits_respected: Option<bool>,
     status: String,
+    series: String,
 }
 
 /// A row of `segments.csv`.
@@ -312,6 +313,8 @@ fn runs_csv_is_one_typed_row_per_run_and_joins_table5() {
     for r in &runs {
         assert_ne!(r.status, "failed", "{}", r.method_label);
         assert!(r.completed && r.limits_respected.is_some() && r.err_max_after_start_mm.is_some());
+        // The row leads to its time series (before: only summary.json named the file).
+        assert!(out.join(&r.series).is_file(), "{}", r.series);
         assert_eq!((r.speed_m_s, r.teaching_points), (0.05, 8));
         match r.mode.as_str() {
             "physics" => {

@@ -30,7 +30,7 @@ pub fn summary(
                 "mode": r.plan.mode.name(),
                 "plant": r.plan.plant,
                 "step_period_s": r.plan.step_period_s,
-                "series": format!("series/{}", crate::sweep::plan::series_name(&r.plan)),
+                "series": crate::sweep::plan::series_path(&r.plan),
                 "status": crate::run::summary::status(r.metrics.as_ref()),
                 "metrics": r.metrics,
                 "flags": r.metrics.as_ref().map(crate::run::metrics::Metrics::flags).unwrap_or_default(),

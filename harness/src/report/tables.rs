@@ -48,8 +48,10 @@ const STATS_COLUMNS: [&str; 10] = [
     "max_joint_accel_rad_s2",
 ];
 
-/// Columns of `runs.csv` after the statistics: the run's yes/no answers, counters and status.
-const RUN_TAIL: [&str; 12] = [
+/// Columns of `runs.csv` after the statistics: the run's yes/no answers, counters and status,
+/// and its time series (`series/NAME.csv`, relative to the output folder; a failed run's
+/// holds what it recorded until it failed).
+const RUN_TAIL: [&str; 13] = [
     "completed",
     "collision_free",
     "limits_respected",
@@ -62,6 +64,7 @@ const RUN_TAIL: [&str; 12] = [
     "status",
     "flags",
     "error",
+    "series",
 ];
 
 /// Columns of `runs.csv`: one row per run. Every tunable of every method is a column of its
@@ -180,8 +183,8 @@ pub fn write_runs_csv(
         let Some(m) = &r.metrics else {
             row.extend(std::iter::repeat_n(String::new(), STATS_COLUMNS.len()));
             row.push("false".into());
-            row.extend(std::iter::repeat_n(String::new(), RUN_TAIL.len() - 4));
-            row.extend([status, String::new(), error]);
+            row.extend(std::iter::repeat_n(String::new(), RUN_TAIL.len() - 5));
+            row.extend([status, String::new(), error, crate::sweep::plan::series_path(&r.plan)]);
             w.write_record(&row)?;
             continue;
         };
@@ -199,6 +202,7 @@ pub fn write_runs_csv(
             status,
             flags_cell(r),
             error,
+            crate::sweep::plan::series_path(&r.plan),
         ]);
         w.write_record(&row)?;
         let (scenario, label, period) = (&scenarios[r.plan.scenario].name, method_label(r), period_cell(r));

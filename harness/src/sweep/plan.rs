@@ -229,6 +229,12 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
     plans
 }
 
+/// A run's time series relative to the output folder (`series/` + [`series_name`]), as
+/// runs.csv and summary.json name it.
+pub fn series_path(plan: &RunPlan) -> String {
+    format!("series/{}", series_name(plan))
+}
+
 /// File name of a run's time series (from its key).
 pub fn series_name(plan: &RunPlan) -> String {
     let safe: String = plan
