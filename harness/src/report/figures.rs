@@ -55,6 +55,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                 period: r["step_period_s"].as_f64(),
                 series: out.join(r["series"].as_str().unwrap_or_default()),
                 err_max_mm: r["metrics"]["err_max_mm"].as_f64(),
+                err_after_start_mm: r["metrics"]["err_max_after_start_mm"].as_f64(),
             }
         })
         .collect();
@@ -170,7 +171,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
         // Largest error against the step period.
         let mut lines: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
         for r in &mine {
-            let Some(e) = r.err_max_mm else { continue };
+            let Some(e) = r.err_after_start_mm else { continue };
             match r.period {
                 Some(t) => lines.entry(r.label.clone()).or_default().push((t, e)),
                 None => {
@@ -193,7 +194,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
         for t in &periods {
             let mut lines: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
             for r in mine.iter().filter(|r| r.period.is_none() || r.period == Some(*t)) {
-                let (Some(scale), Some(e)) = (r.gain_scale, r.err_max_mm) else { continue };
+                let (Some(scale), Some(e)) = (r.gain_scale, r.err_after_start_mm) else { continue };
                 let label = r.label.split(" [").next().unwrap_or_default().to_string();
                 let rest: Vec<&str> = r
                     .label

@@ -74,4 +74,7 @@ pub struct RunInfo {
     pub series: PathBuf,
     /// Its largest error [mm].
     pub err_max_mm: Option<f64>,
+    /// Its largest error after the start transient [mm]: what Table 5 and the summary rank
+    /// by, and so what the figures against the step period and the stiffness draw.
+    pub err_after_start_mm: Option<f64>,
 }

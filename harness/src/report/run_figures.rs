@@ -9,7 +9,7 @@ use plotters::prelude::*;
 
 use super::legend::legend_clear_of;
 use super::plot_area::{PROJECTIONS, Rect, View, chart, clip_polygon, clip_polyline, contains, data_area};
-use super::style::{Err, colour, de, legend, legend_mark, part_corners, part_outline, range, thin};
+use super::style::{Err, colour, de, legend_mark, part_corners, part_outline, range, thin};
 use crate::run::series::Series;
 use crate::scenario::Scenario;
 
@@ -97,6 +97,21 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
         for (k, (label, s)) in g.runs.iter().enumerate() {
             lines.push((label.clone(), colour(k).stroke_width(2), project(&s.actual)));
         }
+        // What the legend should not cover: the paths, the obstacles' outlines and the
+        // teaching points (a point counts as much as a short stretch of line).
+        let mut drawn: Vec<Polyline> =
+            lines.iter().flat_map(|(_, _, pieces)| pieces.iter().cloned()).collect();
+        for part in &parts {
+            let mut hull = clip_polygon(&part_outline(part, a, b), &r);
+            if let Some(first) = hull.first().copied() {
+                hull.push(first);
+                drawn.push(hull);
+            }
+        }
+        let shown: Vec<(f64, f64)> =
+            teaching.iter().map(|p| (p[a], p[b])).filter(|p| contains(&r, *p)).collect();
+        drawn.extend(shown.iter().flat_map(|p| std::iter::repeat_n(vec![*p], 10)));
+        let labels: Vec<String> = lines.iter().map(|(l, _, _)| l.clone()).collect();
         for (label, style, pieces) in lines {
             // The first piece carries the legend entry (an empty one when the line is nowhere
             // inside the panel, so that the legend still names every run).
@@ -120,18 +135,8 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
             )
             .map_err(de)?;
         if a == 0 && b == 1 {
-            // In the corner farthest from the circle, which the view need not centre (the
-            // obstacles widen it).
-            let n = first.target.len().max(1) as f64;
-            let (cx, cy) = first.target.iter().fold((0.0, 0.0), |(x, y), p| (x + p[a] / n, y + p[b] / n));
-            let (right, top) = (cx > (r.0.start + r.0.end) / 2.0, cy > (r.1.start + r.1.end) / 2.0);
-            let corner = match (right, top) {
-                (true, true) => SeriesLabelPosition::LowerLeft,
-                (true, false) => SeriesLabelPosition::UpperLeft,
-                (false, true) => SeriesLabelPosition::LowerRight,
-                (false, false) => SeriesLabelPosition::UpperRight,
-            };
-            legend(&mut chart, Some(corner), Some(13))?;
+            let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
+            legend_clear_of(&mut chart, &labels, &drawn, Some(13))?;
         }
     }
     // The circle's plane, radial deviation x50.
@@ -349,7 +354,8 @@ pub fn draw_clearance<DB: DrawingBackend>(
     root.present().map_err(de)
 }
 
-/// Largest error against the step period, one line per method, log scale.
+/// Largest error after the first second (Table 5's `max after 1 s`) against the step
+/// period, one line per method, log scale.
 pub fn draw_err_vs_period<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
@@ -357,13 +363,13 @@ pub fn draw_err_vs_period<DB: DrawingBackend>(
 ) -> Result<(), Err> {
     draw_err_against(
         root,
-        &format!("Largest error against the step period: {title}"),
+        &format!("Largest error after the first second against the step period: {title}"),
         "step period T [s]",
         lines,
     )
 }
 
-/// Largest error against the drive gain scale (K and D of the impedance drive, Kv and Ki of
+/// Largest error after the first second against the drive gain scale (K and D of the impedance drive, Kv and Ki of
 /// the velocity loop, times the scale), one line per method, log scale.
 pub fn draw_err_vs_stiffness<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -372,7 +378,7 @@ pub fn draw_err_vs_stiffness<DB: DrawingBackend>(
 ) -> Result<(), Err> {
     draw_err_against(
         root,
-        &format!("Largest error against drive stiffness: {title}"),
+        &format!("Largest error after the first second against drive stiffness: {title}"),
         "drive_gain_scale (x the robot's K, D)",
         lines,
     )
@@ -401,7 +407,13 @@ fn draw_err_against<DB: DrawingBackend>(
         .y_label_area_size(64)
         .build_cartesian_2d(xr, (lo..hi).log_scale())
         .map_err(de)?;
-    chart.configure_mesh().max_light_lines(1).x_desc(x_desc).y_desc("err_max [mm]").draw().map_err(de)?;
+    chart
+        .configure_mesh()
+        .max_light_lines(1)
+        .x_desc(x_desc)
+        .y_desc("err_max after 1 s [mm]")
+        .draw()
+        .map_err(de)?;
     for (k, (label, pts)) in lines.iter().enumerate() {
         let c = colour(k);
         chart
