@@ -154,9 +154,14 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
             (u / rho * scaled, v / rho * scaled)
         };
         let lim = c.radius_m * 1.6;
-        let square: Rect = (-lim..lim, -lim..lim);
-        let caption = "circle plane, radial deviation x50 (clipped at +-0.6 R)";
-        let mut chart = chart(panel, &square, ("X1 [m]", "Y1 [m]"), Some(caption))?;
+        // The caption above, then the same metres per pixel on both axes (a square range on
+        // a wide panel drew the circle as an ellipse).
+        let body = panel
+            .titled("circle plane, radial deviation x50 (clipped at +-0.6 R)", ("sans-serif", 14))
+            .map_err(de)?;
+        let plane_view = View { centre: Vector3::zeros(), half_m: Vector3::new(lim, lim, lim) };
+        let square: Rect = plane_view.rect(0, 1, data_area(body.dim_in_pixel()));
+        let mut chart = chart(&body, &square, ("X1 [m]", "Y1 [m]"), None)?;
         areas.push((chart.plotting_area().get_pixel_range(), square.clone()));
         // Obstacle sections with the circle's plane (frame: x = X1, y = normal, z = -Y1).
         let plane = planner::Pose::from_parts(

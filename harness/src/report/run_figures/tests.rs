@@ -113,13 +113,17 @@ fn path_figures_of_horizontal_vertical_and_tilted_circles() {
             "{name}: drawn outside the plot areas at {:?}",
             &outside[..outside.len().min(5)]
         );
-        for (k, ((xs, ys), r)) in areas.iter().enumerate().take(3) {
-            // Equal aspect: the same metres per pixel on both axes.
+        for (k, ((xs, ys), r)) in areas.iter().enumerate() {
+            // Equal aspect: the same metres per pixel on both axes, in the circle's plane too
+            // (it was a square range on a wide panel: the circle an ellipse).
             let (mx, my) = (
                 (r.0.end - r.0.start) / f64::from(xs.end - xs.start),
                 (r.1.end - r.1.start) / f64::from(ys.end - ys.start),
             );
             assert!((mx / my - 1.0).abs() < 0.03, "{name}, panel {k}: {mx} vs {my} m per pixel");
+            if k == 3 {
+                continue;
+            }
             // Labelled, distinct ticks on both axes.
             for range in [&r.0, &r.1] {
                 let d = decimals(range, TICKS);
