@@ -189,34 +189,37 @@ def us_per_step(cmd):
     return float(re.search(r"([0-9.]+) us/step", out).group(1)) * 1e-6
 
 
-def floors(scene, steps, repeats):
-    """rapier's multibody alone (`sim::exercise::bare_chain`: seven revolute links, no
-    colliders, limits or motors), measured alternately with our iiwa impedance step and
-    MuJoCo's [s per step]: what no change of ours can go below."""
-    example = os.path.join(ROOT, "target/release/examples")
-    runs = {
-        "rapier": [os.path.join(example, "rapier_multibody_cost"), str(steps)],
-        "impedance": [os.path.join(example, "exercise_steps"), scene["robot"], "impedance", "free", str(steps)],
-    }
+EXAMPLES = os.path.join(ROOT, "target/release/examples")
+
+
+def alternately(scene, drive, layout, steps, repeats, runs):
+    """The step examples `runs` (name -> command) and MuJoCo's step of `scene` with `drive`
+    on `layout`, measured one after the other `repeats` times, fastest of each [s per step]
+    (key "mujoco" for MuJoCo's): the machine's slow minutes hit them all alike."""
     best_of = {name: [] for name in [*runs, "mujoco"]}
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(repeats):
             for name, cmd in runs.items():
                 best_of[name].append(us_per_step(cmd))
-            best_of["mujoco"].append(mujoco_run_s(scene, "free", "impedance", steps, tmp)[0] / steps)
+            best_of["mujoco"].append(mujoco_run_s(scene, layout, drive, steps, tmp)[0] / steps)
     return {name: min(times) for name, times in best_of.items()}
 
 
+def floors(scene, steps, repeats):
+    """rapier's multibody alone (`sim::exercise::bare_chain`: seven revolute links, no
+    colliders, limits or motors), measured alternately with our iiwa impedance step and
+    MuJoCo's [s per step]: what no change of ours can go below."""
+    return alternately(scene, "impedance", "free", steps, repeats, {
+        "rapier": [os.path.join(EXAMPLES, "rapier_multibody_cost"), str(steps)],
+        "impedance": [os.path.join(EXAMPLES, "exercise_steps"), scene["robot"], "impedance", "free", str(steps)],
+    })
+
+
 def interleaved(scene, drive, layout, steps, repeats, extra=()):
-    """Our step and MuJoCo's, measured alternately `repeats` times (fastest of each) [s]: the
-    machine's slow minutes hit both alike."""
-    example = os.path.join(ROOT, "target/release/examples/exercise_steps")
-    ours, theirs = [], []
-    with tempfile.TemporaryDirectory() as tmp:
-        for _ in range(repeats):
-            ours.append(us_per_step([example, scene["robot"], drive, layout, str(steps), *extra]))
-            theirs.append(mujoco_run_s(scene, layout, drive, steps, tmp)[0] / steps)
-    return min(ours), min(theirs)
+    """Our step and MuJoCo's, measured alternately `repeats` times (fastest of each) [s]."""
+    cmd = [os.path.join(EXAMPLES, "exercise_steps"), scene["robot"], drive, layout, str(steps), *extra]
+    best = alternately(scene, drive, layout, steps, repeats, {"ours": cmd})
+    return best["ours"], best["mujoco"]
 
 
 def harness_run_s(harness, repeats, tmpdir):
@@ -288,8 +291,8 @@ def main():
         # the like-for-like figure, with the near frame (touched, contacts solved) beside it.
         mj_far = best(lambda: mujoco_run_s(iiwa, "far", "impedance", steps, tmp)[0], repeats)
         mj_near = best(lambda: mujoco_run_s(iiwa, "near", "impedance", steps, tmp)[0], repeats)
-        bare = best(lambda: us_per_step([os.path.join(ROOT, "target/release/examples/rapier_multibody_cost"),
-                                         str(steps)]), repeats) * steps
+        bare = best(lambda: us_per_step([os.path.join(EXAMPLES, "rapier_multibody_cost"), str(steps)]),
+                    repeats) * steps
         lines += ["", "| whole run (iiwa, impedance, 62,832 steps of 1 ms) | wall time [s] | ours / it |",
                   "| --- | --- | --- |",
                   f"| ours: harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive impedance"

@@ -172,8 +172,9 @@ pub fn draw_paired<DB: DrawingBackend>(
         .label(label.as_str())
         .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
     // The points one by one (not a line through them) and the diagonal.
-    let mut drawn: Vec<Vec<(f64, f64)>> = shown.iter().map(|p| vec![*p]).collect();
-    drawn.push(vec![(lo, lo), (hi, hi)]);
+    let diagonal = [(lo, lo), (hi, hi)];
+    let drawn: Vec<&[(f64, f64)]> =
+        shown.iter().map(std::slice::from_ref).chain(std::iter::once(&diagonal[..])).collect();
     legend_clear_of(&mut chart, &["equal", label.as_str()], &drawn, None)?;
     root.present().map_err(de)
 }

@@ -41,15 +41,16 @@ const LINE_HEIGHT: f64 = 1.25;
 ///
 /// # Errors
 /// Drawing errors, or a label the font cannot measure.
-pub(crate) fn legend_clear_of<'a, DB, CT>(
+pub(crate) fn legend_clear_of<'a, DB, CT, L>(
     chart: &mut ChartContext<'a, DB, CT>,
     labels: &[&str],
-    lines: &[Vec<(f64, f64)>],
+    lines: &[L],
     font_size: Option<u32>,
 ) -> Result<(), Err>
 where
     DB: DrawingBackend + 'a,
     CT: CoordTranslate<From = (f64, f64)>,
+    L: AsRef<[(f64, f64)]>,
 {
     let size = legend_size(labels, font_size.unwrap_or(DEFAULT_FONT_PX))?;
     let (xs, ys) = chart.plotting_area().get_pixel_range();
@@ -57,7 +58,13 @@ where
     let spec = chart.as_coord_spec();
     let pixels: Vec<Vec<(i32, i32)>> = lines
         .iter()
-        .map(|l| l.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).map(|p| spec.translate(p)).collect())
+        .map(|l| {
+            l.as_ref()
+                .iter()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .map(|p| spec.translate(p))
+                .collect()
+        })
         .collect();
     let place = best_place(area, size, &pixels);
     legend(chart, Some(place), font_size)

@@ -97,32 +97,17 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
         for (k, (label, s)) in g.runs.iter().enumerate() {
             lines.push((label.clone(), colour(k).stroke_width(2), project(&s.actual)));
         }
-        // What the legend should not cover: the paths, the obstacles' outlines and the
-        // teaching points (a point counts as much as a short stretch of line).
-        let mut drawn: Vec<Polyline> =
-            lines.iter().flat_map(|(_, _, pieces)| pieces.iter().cloned()).collect();
-        for part in &parts {
-            let mut hull = clip_polygon(&part_outline(part, a, b), &r);
-            if let Some(first) = hull.first().copied() {
-                hull.push(first);
-                drawn.push(hull);
-            }
-        }
-        let shown: Vec<(f64, f64)> =
-            teaching.iter().map(|p| (p[a], p[b])).filter(|p| contains(&r, *p)).collect();
-        drawn.extend(shown.iter().flat_map(|p| std::iter::repeat_n(vec![*p], 10)));
-        let labels: Vec<String> = lines.iter().map(|(l, _, _)| l.clone()).collect();
-        for (label, style, pieces) in lines {
+        for (label, style, pieces) in &lines {
             // The first piece carries the legend entry (an empty one when the line is nowhere
             // inside the panel, so that the legend still names every run).
-            let mut pieces = pieces.into_iter();
+            let first = pieces.first().map_or(&[][..], Vec::as_slice);
             chart
-                .draw_series(LineSeries::new(pieces.next().unwrap_or_default(), style))
+                .draw_series(LineSeries::new(first.iter().copied(), *style))
                 .map_err(de)?
                 .label(label.as_str())
-                .legend(legend_mark(style));
-            for piece in pieces {
-                chart.draw_series(LineSeries::new(piece, style)).map_err(de)?;
+                .legend(legend_mark(*style));
+            for piece in pieces.iter().skip(1) {
+                chart.draw_series(LineSeries::new(piece.iter().copied(), *style)).map_err(de)?;
             }
         }
         chart
@@ -135,7 +120,25 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
             )
             .map_err(de)?;
         if a == 0 && b == 1 {
-            let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
+            // What the legend should not cover: the paths, the obstacles' outlines and the
+            // teaching points (a point counts as much as a short stretch of line).
+            let hulls: Vec<Polyline> = parts
+                .iter()
+                .map(|part| clip_polygon(&part_outline(part, a, b), &r))
+                .filter_map(|mut hull| {
+                    hull.push(*hull.first()?);
+                    Some(hull)
+                })
+                .collect();
+            let shown: Vec<(f64, f64)> =
+                teaching.iter().map(|p| (p[a], p[b])).filter(|p| contains(&r, *p)).collect();
+            let drawn: Vec<&[(f64, f64)]> = lines
+                .iter()
+                .flat_map(|(_, _, pieces)| pieces.iter().map(Vec::as_slice))
+                .chain(hulls.iter().map(Vec::as_slice))
+                .chain(shown.iter().flat_map(|p| std::iter::repeat_n(std::slice::from_ref(p), 10)))
+                .collect();
+            let labels: Vec<&str> = lines.iter().map(|(l, _, _)| l.as_str()).collect();
             legend_clear_of(&mut chart, &labels, &drawn, Some(13))?;
         }
     }
@@ -429,7 +432,7 @@ fn draw_err_against<DB: DrawingBackend>(
         chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled()))).map_err(de)?;
     }
     let labels: Vec<&str> = lines.iter().map(|(l, _)| l.as_str()).collect();
-    let drawn: Vec<Vec<(f64, f64)>> = lines.iter().map(|(_, p)| p.clone()).collect();
+    let drawn: Vec<&[(f64, f64)]> = lines.iter().map(|(_, p)| p.as_slice()).collect();
     legend_clear_of(&mut chart, &labels, &drawn, None)?;
     root.present().map_err(de)
 }
