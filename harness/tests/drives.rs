@@ -15,7 +15,10 @@ fn root() -> PathBuf {
 
 fn run(sc: &Scenario, method: MethodKind, mode: Mode, drive: DriveKind) -> (RunRecord, Metrics) {
     let task = sc.task("frame").unwrap();
-    let settings = MethodSettings { step_period_s: 0.75, ..MethodSettings::default() };
+    // cp-opt with our end-of-step landing: its kinematic error (0.086 mm) is small enough that
+    // the impedance drive's start transient shows (the paper's cp-opt, 0.181 mm, hides it).
+    let settings =
+        MethodSettings { step_period_s: 0.75, end_of_step_corrections: 2, ..MethodSettings::default() };
     let record = closed_loop::run(&RunSpec {
         task,
         method,

@@ -173,7 +173,7 @@ depth_m = 0.08"#;
     }
     let mut compared = 0;
     for ((layout, segment, method), builtin) in &err {
-        if method != "diffik" {
+        if method != "diffik (ours)" {
             continue;
         }
         let ours = err[&(layout.clone(), segment.clone(), "ext:rrc".to_string())];

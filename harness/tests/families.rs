@@ -163,7 +163,8 @@ fn speed_and_teaching_points_lists_are_task_axes_labelled_in_the_tables() {
             &format!("urdf = {:?}", root().join("scenarios/robots/cp7.urdf")),
         )
         .replace("speed_m_s = 0.01", "speed_m_s = [0.04, 0.08]")
-        .replace("teaching_points = 8", "teaching_points = [4, 8]");
+        .replace("teaching_points = 8", "teaching_points = [4, 8]")
+        .replace("end_of_step_corrections = [0, 2]", "end_of_step_corrections = 0");
     std::fs::write(&path, text).unwrap();
     let out = dir.join("out");
     let (code, stdout, stderr) = harness(&[

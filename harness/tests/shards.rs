@@ -41,6 +41,7 @@ fn scenario(dir: &Path, speed: &str) -> PathBuf {
         )
         .replace("speed_m_s = 0.01", &format!("speed_m_s = {speed}"))
         .replace("drive = [\"ideal\", \"impedance\"]", "drive = \"impedance\"")
+        .replace("end_of_step_corrections = [0, 2]", "end_of_step_corrections = 0")
         .replace(
             "methods = [\"common\", \"cp\", \"cp-opt\", \"diffik\"]",
             "methods = [\"common\", \"cp\", \"cp-opt\"]",

@@ -48,9 +48,9 @@ fn same_sweep_same_bytes_on_one_and_two_threads() {
         assert!(read(a.join(f)) == read(c.join(f)), "{f} differs between --jobs 2 and --jobs 1");
     }
     let runs = String::from_utf8(read(a.join("runs.csv"))).unwrap();
-    assert_eq!(runs.lines().count(), 1 + 4, "cp and cp-opt on two drives, one row a run");
+    assert_eq!(runs.lines().count(), 1 + 6, "cp and cp-opt (the paper's and with our landing) on two drives");
     let segments = String::from_utf8(read(a.join("segments.csv"))).unwrap();
-    assert_eq!(segments.lines().count(), 1 + 4 * 8, "eight segments a run");
+    assert_eq!(segments.lines().count(), 1 + 6 * 8, "eight segments a run");
 }
 
 const GOOD: &str = r#"

@@ -264,6 +264,7 @@ fn a_change_of_ik_branch_is_counted_with_its_time() {
         psi_rad: 0.0,
         clearance_m: f64::INFINITY,
         contacts: 0,
+        avoiding: false,
         torque_nm: None,
     };
     let samples = (0..20).map(|k| sample(k as f64, if k < 10 { q } else { other })).collect();
@@ -295,7 +296,8 @@ fn tunables_no_method_reads_are_refused_and_values_without_effect_are_no_choice(
         "gain",
         "\"cp\", \"cp-opt\"",
         "[layouts.none]",
-        "[method]\ncompensation_gain = [0.5, 1.0, 1.5]",
+        // With our end-of-step landing, cp-opt's gain is only a first guess the landing corrects.
+        "[method]\ncompensation_gain = [0.5, 1.0, 1.5]\nend_of_step_corrections = 2",
     );
     let out = dir.join("out");
     let (code, _, err) = sweep(&path, &out, &["--plot"]);
@@ -333,12 +335,15 @@ fn the_summary_compares_methods_at_the_same_command_rate_after_the_start() {
     let after = |m: &str| {
         t5.iter().find(|r| r["method"] == m).unwrap()["err_max_after_start_mm"].parse::<f64>().unwrap()
     };
-    let expected = ["common", "cp", "cp-opt", "diffik [control_tick_s=0.75]"]
+    let expected = ["common", "cp", "cp-opt", "diffik [control_tick_s=0.75] (ours)"]
         .into_iter()
         .min_by(|a, b| after(a).total_cmp(&after(b)))
         .unwrap();
     assert!(best.contains(&format!(">{expected}<")), "{expected}: {row}");
-    assert!(after("diffik") < after(expected), "the 100 Hz reference is better still, and only a reference");
+    assert!(
+        after("diffik (ours)") < after(expected),
+        "the 100 Hz reference is better still, and only a reference"
+    );
 }
 
 /// Before: `check` never read table5.csv, listed a missing run once per segment, did not see

@@ -44,13 +44,13 @@ fn table5_md_bolds_the_best_row_at_the_command_rate_only() {
     assert_eq!(bold.len(), 1, "one best row in the one table: {bold:?}");
     assert_eq!(bold[0].matches("**").count(), 6, "method, max and max after 1 s: {}", bold[0]);
     // The 100 Hz resolved-rate controller tracks far better, but commands at its own rate.
-    let servo = rows.iter().find(|l| l.starts_with("| diffik | ")).expect("diffik at its servo tick");
+    let servo = rows.iter().find(|l| l.starts_with("| diffik (ours) | ")).expect("diffik at its servo tick");
     assert!(!servo.contains("**"), "{servo}");
     let after_start =
         |l: &str| -> f64 { l.split('|').rev().nth(5).unwrap().trim().trim_matches('*').parse().unwrap() };
     let smallest = rows
         .iter()
-        .filter(|l| !l.starts_with("| diffik | "))
+        .filter(|l| !l.starts_with("| diffik (ours) | "))
         .map(|l| after_start(l))
         .fold(f64::INFINITY, f64::min);
     assert_eq!(after_start(bold[0]), smallest, "{bold:?}");

@@ -326,14 +326,15 @@ impl<'a> ExternalMethod<'a> {
         let qdot_cmd = JointVector::from_column_slice(&msg.qdot_rad_s);
         let flag = |label: &str| msg.labels.get(label).copied().unwrap_or(false);
         let (psi_jump, singular) = (flag("psi_jump"), flag("singular"));
+        let avoiding = psi_jump || flag("avoiding");
         for (label, on) in &msg.labels {
-            if *on && label != "psi_jump" && label != "singular" {
+            if *on && !["psi_jump", "singular", "avoiding"].contains(&label.as_str()) {
                 *self.other_labels.entry(label.clone()).or_default() += 1;
             }
         }
         let r = model.redundancy_joint();
         let psi_target = msg.psi_target_rad.unwrap_or(q[r] + qdot_cmd[r] * self.period_s);
-        Ok(Command { qdot: qdot_cmd, psi_target, psi_jump, singular })
+        Ok(Command { qdot: qdot_cmd, psi_target, psi_jump, singular, avoiding })
     }
 }
 
@@ -391,7 +392,13 @@ impl Method for ExternalMethod<'_> {
                 let qdot_cmd = qdot_ref + (q_ref - q) * *kp_per_s;
                 let r = self.task.model.redundancy_joint();
                 let (q_next, _) = trajectory.at(t + self.period_s);
-                Ok(Command { qdot: qdot_cmd, psi_target: q_next[r], psi_jump: false, singular: false })
+                Ok(Command {
+                    qdot: qdot_cmd,
+                    psi_target: q_next[r],
+                    psi_jump: false,
+                    singular: false,
+                    avoiding: false,
+                })
             }
         }
     }

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use serde_json::Value;
 
+use super::cycle_figures::draw_cycles;
 use super::family_figures::family_figures;
 use super::pages::{Figure, RunInfo, TablePages, TableView, table_stem};
 use super::run_figures::{
@@ -44,9 +45,14 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
             let method = r["method"].as_str().unwrap_or_default().to_string();
             let variant = r["variant"].as_str().unwrap_or_default();
             RunInfo {
+                id: r["id"].as_str().unwrap_or_default().to_string(),
                 scenario: r["scenario"].as_str().unwrap_or_default().to_string(),
                 layout: r["layout"].as_str().unwrap_or_default().to_string(),
-                label: if variant.is_empty() { method.clone() } else { format!("{method} [{variant}]") },
+                // Table 5's label (what of it is ours included); older summaries have none.
+                label: r["label"].as_str().map_or_else(
+                    || if variant.is_empty() { method.clone() } else { format!("{method} [{variant}]") },
+                    str::to_string,
+                ),
                 plant: r["plant"].as_str().or_else(|| r["mode"].as_str()).unwrap_or_default().to_string(),
                 gain_scale: variant
                     .split(',')
@@ -72,6 +78,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
     }
     let mut figures: Vec<Figure> = Vec::new();
     let mut pages: Vec<TablePages> = Vec::new();
+    let cycles = super::cycle_figures::read_cycles(out)?;
     super::replay::write_assets(out)?;
     // Groups by scenario, layout and plant; common runs join every step period.
     let mut keys: Vec<(String, String, String)> =
@@ -125,7 +132,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                 file: rel("error"),
                 caption: format!("Position error vs time, {}", data.title),
             });
-            if data.runs.iter().any(|(l, _)| l == "cp" || l == "cp-opt") {
+            if data.runs.iter().any(|(l, _)| l.starts_with("cp")) {
                 both!(
                     &dir.join(format!("{tag}_joint_velocities")),
                     (1100, 700),
@@ -136,6 +143,25 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                     section: section.clone(),
                     file: rel("joint_velocities"),
                     caption: format!("Joint velocities of cp and cp-opt, {}", data.title),
+                });
+            }
+            let cycle_runs: Vec<(String, &[super::cycle_figures::CycleBar])> = group
+                .iter()
+                .filter_map(|r| cycles.get(&r.id).map(|c| (r.label.clone(), c.as_slice())))
+                .collect();
+            if !cycle_runs.is_empty() {
+                let height = 60 + 190 * cycle_runs.len() as u32;
+                both!(
+                    &dir.join(format!("{tag}_cycles")),
+                    (1100, height),
+                    draw_cycles,
+                    &data.title,
+                    &cycle_runs
+                )?;
+                figures.push(Figure {
+                    section: section.clone(),
+                    file: rel("cycles"),
+                    caption: format!("Largest error per cycle of the step period (Fig. 15), {}", data.title),
                 });
             }
             if has_obstacles {
@@ -235,6 +261,13 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
         }
     }
     family_figures(out, &members, &scenarios, &mut figures)?;
+    let studies = scenarios
+        .iter()
+        .filter_map(|(name, sc)| {
+            sc.file.study.as_ref().map(|st| (name.clone(), (st.axis.clone(), st.paper_ratio)))
+        })
+        .collect();
+    super::study_figures::study_figures(out, &studies, &mut figures)?;
     super::index::write_index(out, &figures, &pages)?;
     Ok(figures.len() * 2)
 }

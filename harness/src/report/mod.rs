@@ -1,5 +1,5 @@
 //! The report: what a finished sweep becomes for people and for tools. `runs.csv` and Table 5
-//! (`tables`), `summary.json` (`summary`), the statistics over layout families (`stats`), the
+//! (`tables`), `cycles.csv` (`cycles`), the sensitivity studies (`study`), `summary.json` (`summary`), the statistics over layout families (`stats`), the
 //! effect of every tunable list (`tunables`), the figures (`figures` draws them with the shared
 //! style of `style` and their legends placed by `legend`, the run figures of `run_figures` and the family figures of
 //! `family_figures`), `index.html` (`index`), the replay pages (`replay`) and strips (`strip`),
@@ -10,6 +10,8 @@
 
 pub mod check;
 pub mod check_output;
+pub mod cycle_figures;
+pub mod cycles;
 pub mod family_figures;
 pub mod figures;
 pub mod index;
@@ -21,6 +23,8 @@ pub mod run_figures;
 pub mod scene_figure;
 pub mod stats;
 pub mod strip;
+pub mod study;
+pub mod study_figures;
 pub mod style;
 pub mod summary;
 pub mod tables;
@@ -38,9 +42,11 @@ use crate::sweep::execute::Finished;
 pub fn write_outputs(out: &Path, finished: &Finished) -> anyhow::Result<()> {
     let Finished { results, scenarios, scenario_errors, shards } = finished;
     tables::write_runs_csv(&out.join("runs.csv"), &out.join("segments.csv"), results, scenarios)?;
+    cycles::write_cycles_csv(&out.join("cycles.csv"), results, scenarios)?;
     let effects = tunables::effects(results, scenarios);
     tables::write_table5(&out.join("table5.csv"), &out.join("table5.md"), results, scenarios, &effects)?;
     let stats = stats::write(&out.join("stats.csv"), &out.join("stats.md"), results, scenarios)?;
+    study::write(&out.join("study.csv"), &out.join("study.md"), results, scenarios)?;
     let mut summary = summary::summary(results, scenarios, scenario_errors, shards);
     summary["families"] = stats::families_json(scenarios);
     summary["stats"] = stats;

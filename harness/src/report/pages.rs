@@ -58,6 +58,8 @@ pub fn table_stem(scenario: &str, layout: &str, plant: &str, tag: &str) -> Strin
 /// A run as listed in `summary.json`.
 #[derive(Clone, Debug)]
 pub struct RunInfo {
+    /// Run id (`runs.csv`'s `run_id`).
+    pub id: String,
     /// Scenario name.
     pub scenario: String,
     /// Layout.

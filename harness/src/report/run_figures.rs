@@ -257,13 +257,17 @@ pub fn draw_error<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDa
     root.present().map_err(de)
 }
 
-/// Joint velocities of `cp` and `cp-opt` against time, one panel each (Fig. 18).
+/// Joint velocities of `cp` and `cp-opt` against time, one panel each (Fig. 18): the first row
+/// of each that is the paper's method (no "(ours" in its label).
 pub fn draw_joint_velocities<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     g: &GroupData<'_>,
 ) -> Result<(), Err> {
     root.fill(&WHITE).map_err(de)?;
-    let chosen: Vec<&(String, &Series)> = g.runs.iter().filter(|(l, _)| l == "cp" || l == "cp-opt").collect();
+    let papers = |method: &str| {
+        g.runs.iter().find(|(l, _)| l.split(' ').next() == Some(method) && !l.contains("(ours"))
+    };
+    let chosen: Vec<&(String, &Series)> = ["cp", "cp-opt"].into_iter().filter_map(papers).collect();
     if chosen.is_empty() {
         root.present().map_err(de)?;
         return Ok(());

@@ -15,7 +15,7 @@ use crate::sweep::execute::RunResult;
 use crate::sweep::plan::fmt_period;
 
 /// Columns of `runs.csv` before the tunables: who the run is and what moved the arm.
-const RUN_HEAD: [&str; 15] = [
+const RUN_HEAD: [&str; 18] = [
     "run_id",
     "scenario",
     "robot",
@@ -23,6 +23,8 @@ const RUN_HEAD: [&str; 15] = [
     "method",
     "method_label",
     "variant",
+    "source",
+    "ours",
     "mode",
     "plant",
     "drive",
@@ -30,12 +32,13 @@ const RUN_HEAD: [&str; 15] = [
     "physics_step_s",
     "step_period_s",
     "speed_m_s",
+    "radius_m",
     "teaching_points",
 ];
 
 /// Columns of the statistics of a stretch of the circle (the whole run in `runs.csv`, one
 /// teaching segment in `segments.csv`).
-const STATS_COLUMNS: [&str; 10] = [
+const STATS_COLUMNS: [&str; 11] = [
     "err_max_mm",
     "err_rms_mm",
     "err_mean_mm",
@@ -45,6 +48,7 @@ const STATS_COLUMNS: [&str; 10] = [
     "min_clearance_mm",
     "contacts",
     "max_joint_speed_rad_s",
+    "joint_speed_rms_rad_s",
     "max_joint_accel_rad_s2",
 ];
 
@@ -97,6 +101,7 @@ fn stats_cells(s: &SegmentStats) -> Vec<String> {
         s.min_clearance_mm.map_or_else(String::new, |v| fixed(v, 3)),
         s.contacts.to_string(),
         fixed(s.max_joint_speed_rad_s, 6),
+        fixed(s.joint_speed_rms_rad_s, 6),
         fixed(s.max_joint_accel_rad_s2, 6),
     ]
 }
@@ -143,6 +148,8 @@ fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
         r.plan.method.name().to_string(),
         method_label(r),
         r.plan.variant.clone(),
+        source(r).name().to_string(),
+        ours_cell(r),
         r.plan.mode.name().to_string(),
         r.plan.plant.clone(),
         when_physics(r.plan.sim.drive.name().to_string()),
@@ -150,6 +157,7 @@ fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
         when_physics(format!("{}", r.plan.sim.dt_s)),
         period_cell(r),
         format!("{}", r.plan.task.speed_m_s),
+        fixed(sc.circles[r.plan.task.circle].radius_m, 6),
         r.plan.task.teaching_points.to_string(),
     ];
     for (key, _) in planner::methods::tunable::TUNABLES {
@@ -236,14 +244,34 @@ struct Group<'a> {
     rows: Vec<&'a RunResult>,
 }
 
-/// A run's label in the tables: the method, and its variant in brackets when it has one
-/// (`cp-opt [compensation_gain=0.5]`).
+/// A run's label in the tables: the method, its variant in brackets when it has one
+/// (`cp-opt [compensation_gain=0.5]`), and what of it is ours, not the paper's
+/// (`cp-opt (ours: landing)`, `diffik (ours)`; `planner::methods::provenance`), so that no row
+/// that uses an addition of ours reads as the paper's method.
 pub fn method_label(r: &RunResult) -> String {
+    let suffix = planner::methods::provenance::label_suffix(&r.plan.method.additions(&r.plan.settings));
     if r.plan.variant.is_empty() {
-        r.plan.method.name().to_string()
+        format!("{}{suffix}", r.plan.method.name())
     } else {
-        format!("{} [{}]", r.plan.method.name(), r.plan.variant)
+        format!("{} [{}]{suffix}", r.plan.method.name(), r.plan.variant)
     }
+}
+
+/// Whose a run's method is: the paper's, ours, or an external planner's.
+pub fn source(r: &RunResult) -> planner::methods::provenance::Source {
+    r.plan.method.source(&r.plan.settings)
+}
+
+/// The additions of ours a run uses, as `key: what` items joined by `; ` (empty for the
+/// paper's method as described).
+fn ours_cell(r: &RunResult) -> String {
+    r.plan
+        .method
+        .additions(&r.plan.settings)
+        .iter()
+        .map(|a| format!("{} ({})", a.name, a.key))
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// Whether a row commands at the table's step period: every method but those at a servo tick
@@ -325,8 +353,10 @@ fn groups<'a>(results: &'a [RunResult], scenarios: &'a [Scenario]) -> Vec<Group<
         (a.scenario, a.layout).cmp(&(b.scenario, b.layout)).then(b.period.total_cmp(&a.period))
     });
     for g in &mut out {
+        // The paper's rows first, then ours, then external planners.
         g.rows.sort_by(|a, b| {
-            (a.plan.method, &a.plan.variant, plant_order(&a.plan.plant), &a.plan.plant).cmp(&(
+            (source(a), a.plan.method, &a.plan.variant, plant_order(&a.plan.plant), &a.plan.plant).cmp(&(
+                source(b),
                 b.plan.method,
                 &b.plan.variant,
                 plant_order(&b.plan.plant),
@@ -355,7 +385,7 @@ pub fn write_table5(
     let mut w =
         csv::Writer::from_path(csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?;
     let mut header: Vec<String> =
-        ["scenario", "robot", "layout", "step_period_s", "method", "plant", "run_id"]
+        ["scenario", "robot", "layout", "step_period_s", "method", "source", "plant", "run_id"]
             .iter()
             .map(|s| s.to_string())
             .collect();
@@ -412,6 +442,7 @@ pub fn write_table5(
                 g.layout.to_string(),
                 fmt_period(g.period),
                 method_label(r),
+                source(r).name().to_string(),
                 r.plan.plant.clone(),
                 r.plan.id.clone(),
             ];

@@ -149,6 +149,8 @@ fn simulate(
     let record_steps = ((spec.record_tick_s / dt).round() as u64).max(1);
     let mut ws = Kinematics::new(model);
     let mut qdot_cmd = JointVector::zeros();
+    let mut avoiding = false;
+    record.cycle_s = spec.settings.step_period_s;
     for k in 0..=total_steps {
         let t = k as f64 * dt;
         // The true state is recorded; the method gets what the encoders read.
@@ -192,6 +194,7 @@ fn simulate(
                 psi_rad: q[model.redundancy_joint()],
                 clearance_m,
                 contacts,
+                avoiding,
                 torque_nm,
             });
         }
@@ -214,6 +217,13 @@ fn simulate(
             record.psi_jumps += usize::from(command.psi_jump);
             record.singular_commands += usize::from(command.singular);
             qdot_cmd = command.qdot;
+            // A sample recorded at this instant carries the command in force from it on.
+            avoiding = command.avoiding;
+            if let Some(last) = record.samples.last_mut()
+                && (last.t_s - t).abs() < 0.5 * dt
+            {
+                last.avoiding = avoiding;
+            }
             match plant {
                 Plant::Physics(sim) => {
                     sim.command(&qdot_cmd)?;

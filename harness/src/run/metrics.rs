@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use super::cycles::CycleStats;
+use super::cycles::{cycles_of, rms};
 use super::record::RunRecord;
 
 /// Statistics of one stretch of a run (a teaching segment, or the whole circle).
@@ -27,6 +29,9 @@ pub struct SegmentStats {
     pub contacts: usize,
     /// Largest measured joint speed [rad/s].
     pub max_joint_speed_rad_s: f64,
+    /// RMS of the measured joint speeds over the recorded instants and the joints [rad/s]: the
+    /// "overall amplitude of angular velocities" of the paper's Fig. 18.
+    pub joint_speed_rms_rad_s: f64,
     /// Largest joint acceleration over one recording tick, after the start transient [rad/s^2].
     pub max_joint_accel_rad_s2: f64,
 }
@@ -56,6 +61,7 @@ impl SegmentStats {
             min_clearance_mm: min_clearance.is_finite().then_some(min_clearance * 1e3),
             contacts: samples.iter().filter(|x| x.contacts > 0).count(),
             max_joint_speed_rad_s: max(&|x| x.qdot.amax()),
+            joint_speed_rms_rad_s: rms(samples.iter().flat_map(|x| x.qdot.iter().copied())),
             max_joint_accel_rad_s2: accel,
         }
     }
@@ -87,6 +93,8 @@ pub struct Metrics {
     pub first_branch_jump: Option<String>,
     /// Per teaching segment.
     pub segments: Vec<SegmentStats>,
+    /// Per cycle of the run's step period (the paper's Fig. 15: the error cycle by cycle).
+    pub cycles: Vec<CycleStats>,
 }
 
 /// Start-from-rest window left out of the acceleration metric and of `err_max_after_start_mm` [s].
@@ -95,11 +103,6 @@ pub const START_TRANSIENT_S: f64 = 1.0;
 /// How close to a limit a joint counts as at it [rad]: a joint held by the simulator's limit
 /// constraint reads its limit to this, and no planner's deliberate approach comes closer.
 pub const LIMIT_TOLERANCE_RAD: f64 = 1e-6;
-
-fn rms(values: impl Iterator<Item = f64>) -> f64 {
-    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
-    if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
-}
 
 /// The first joint of `q` at or outside its limits (within the tolerance of a limit, or past
 /// it): index, value and the limit. A joint held at its limit is not inside it: the
@@ -173,6 +176,7 @@ impl Metrics {
             }
         }
         let (branch_jumps, first_branch_jump) = branch_jumps(model, &all, &place);
+        let cycles = cycles_of(&all, record.cycle_s, task.path.duration_s());
         Some(Self {
             whole,
             collision_free: whole.contacts == 0,
@@ -182,6 +186,7 @@ impl Metrics {
             branch_jumps,
             first_branch_jump,
             segments,
+            cycles,
         })
     }
 
@@ -238,7 +243,7 @@ pub const BRANCH_MARGIN: f64 = 0.02;
 
 /// The numbers of a run that a search may name as objective or constraint (`harness tune`):
 /// the columns of runs.csv's `all` row, each with whether it is a yes/no (read as 1 or 0).
-pub const RUN_METRICS: [(&str, bool); 19] = [
+pub const RUN_METRICS: [(&str, bool); 20] = [
     ("err_max_mm", false),
     ("err_rms_mm", false),
     ("err_mean_mm", false),
@@ -248,6 +253,7 @@ pub const RUN_METRICS: [(&str, bool); 19] = [
     ("min_clearance_mm", false),
     ("contacts", false),
     ("max_joint_speed_rad_s", false),
+    ("joint_speed_rms_rad_s", false),
     ("max_joint_accel_rad_s2", false),
     ("max_torque_ratio", false),
     ("torque_saturations", false),
@@ -286,6 +292,7 @@ pub fn run_metric(record: &RunRecord, metrics: Option<&Metrics>, name: &str) -> 
         "min_clearance_mm" => w.min_clearance_mm.unwrap_or(f64::INFINITY),
         "contacts" => w.contacts as f64,
         "max_joint_speed_rad_s" => w.max_joint_speed_rad_s,
+        "joint_speed_rms_rad_s" => w.joint_speed_rms_rad_s,
         "max_joint_accel_rad_s2" => w.max_joint_accel_rad_s2,
         "max_torque_ratio" => record.max_torque_ratio?,
         "torque_saturations" => record.torque_saturations as f64,

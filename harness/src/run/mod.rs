@@ -1,11 +1,13 @@
 //! One run: a method and a plant in the closed loop for one turn of the circle
-//! (`closed_loop`), what it records (`record`), the metrics of that (`metrics`), its time series written and
+//! (`closed_loop`), what it records (`record`), the metrics of that (`metrics`) and its cycles of the step
+//! period (`cycles`), its time series written and
 //! read back (`series`), and what `harness run` writes for it (`summary`).
 //!
 //! Does not: read scenario files (`crate::scenario` gives the task), decide which runs a sweep
 //! makes or store them (`crate::sweep`), or draw and tabulate results (`crate::report`).
 
 pub mod closed_loop;
+pub mod cycles;
 pub mod metrics;
 pub mod record;
 pub mod series;

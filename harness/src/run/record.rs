@@ -34,6 +34,9 @@ pub struct Sample {
     pub clearance_m: f64,
     /// Capsule-obstacle pairs in contact.
     pub contacts: usize,
+    /// Whether the command in force from this instant on is shaped by obstacle avoidance
+    /// (`planner::methods::Command::avoiding`).
+    pub avoiding: bool,
     /// Joint torques the drive holds [N m] (`None` for the ideal drive and kinematic runs,
     /// whose torques are not modelled).
     pub torque_nm: Option<JointVector>,
@@ -59,6 +62,10 @@ pub struct RunRecord {
     pub plan_time_s: f64,
     /// Control instants where psi had to jump.
     pub psi_jumps: usize,
+    /// Length of the cycles the per-cycle results are taken over: the run's step period (the
+    /// paper's 0.75 s for runs that do not depend on one) [s].
+    #[serde(default)]
+    pub cycle_s: f64,
     /// Commands with a damped (near-singular) distribution.
     pub singular_commands: usize,
     /// Joint commands clamped to the velocity limit.

@@ -36,6 +36,17 @@ pub fn counters_json(record: &RunRecord, metrics: Option<&Metrics>) -> Value {
     })
 }
 
+/// A run's metrics as the summaries give them: everything but the cycles, which are
+/// `cycles.csv`'s (84 rows a turn at 0.75 s), `null` for a failed run.
+pub fn metrics_json(metrics: Option<&Metrics>) -> Value {
+    let Some(m) = metrics else { return Value::Null };
+    let mut v = serde_json::to_value(m).expect("metrics serialise");
+    if let Some(map) = v.as_object_mut() {
+        map.remove("cycles");
+    }
+    v
+}
+
 /// The summary of one run: its identity, status, metrics (`null` when it failed), flags,
 /// counters, timings and error.
 pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metrics>) -> Value {
@@ -44,7 +55,7 @@ pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metric
         "run": identity,
         "status": status(metrics),
         "completed": record.completed,
-        "metrics": metrics,
+        "metrics": metrics_json(metrics),
         "flags": metrics.map(Metrics::flags).unwrap_or_default(),
         "counters": counters_json(record, metrics),
         "recorded_until_s": recorded_until_s,
@@ -55,7 +66,7 @@ pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metric
     })
 }
 
-/// Writes `series.csv` and `summary.json` of one run into `dir`.
+/// Writes `series.csv`, `cycles.csv` (a completed run's) and `summary.json` of one run into `dir`.
 ///
 /// # Errors
 /// I/O errors, with the path.
@@ -70,6 +81,9 @@ pub fn write_run(
     let file =
         std::fs::File::create(&series).with_context(|| format!("cannot write {}", series.display()))?;
     write_series(record, std::io::BufWriter::new(file))?;
+    if let Some(m) = metrics {
+        super::cycles::write_run_cycles_csv(&dir.join("cycles.csv"), &m.cycles)?;
+    }
     let summary = dir.join("summary.json");
     let text = serde_json::to_string_pretty(&summary_json(identity, record, metrics))?;
     std::fs::write(&summary, text + "\n").with_context(|| format!("cannot write {}", summary.display()))?;

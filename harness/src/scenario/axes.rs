@@ -8,8 +8,8 @@ use anyhow::bail;
 use planner::methods::{MethodKind, MethodSettings};
 
 use super::schema::{
-    DriveName, InterfaceName, MethodSection, MotorModelName, OneOrMany, SimSection, TaskSection, TaskVariant,
-    ViaName,
+    ClosureName, DriveName, InterfaceName, MethodSection, MotorModelName, OneOrMany, SimSection, TaskSection,
+    TaskVariant, ViaName,
 };
 
 /// Checks the `[method]` keys against the methods of the sweep: a key that no method of the
@@ -93,16 +93,28 @@ pub fn sim_axis_of(m: &SimSection) -> Vec<(String, sim::SimParams)> {
 /// (`speed_m_s=0.02,teaching_points=4`; empty when nothing varies).
 pub fn task_axis_of(t: &TaskSection) -> Vec<(String, TaskVariant)> {
     let mut out = Vec::new();
-    for (circle, speed) in t.speed_m_s.0.iter().enumerate() {
-        for n in &t.teaching_points.0 {
-            let mut label = Vec::new();
-            if t.speed_m_s.0.len() > 1 {
-                label.push(format!("speed_m_s={}", fmt_value(speed)));
+    let scales = &t.radius_scale.0;
+    for (si, speed) in t.speed_m_s.0.iter().enumerate() {
+        for (ki, scale) in scales.iter().enumerate() {
+            for n in &t.teaching_points.0 {
+                let mut label = Vec::new();
+                if t.speed_m_s.0.len() > 1 {
+                    label.push(format!("speed_m_s={}", fmt_value(speed)));
+                }
+                if scales.len() > 1 {
+                    label.push(format!("radius_scale={}", fmt_value(scale)));
+                }
+                if t.teaching_points.0.len() > 1 {
+                    label.push(format!("teaching_points={n}"));
+                }
+                let variant = TaskVariant {
+                    circle: si * scales.len() + ki,
+                    speed_m_s: *speed,
+                    radius_scale: *scale,
+                    teaching_points: *n,
+                };
+                out.push((label.join(","), variant));
             }
-            if t.teaching_points.0.len() > 1 {
-                label.push(format!("teaching_points={n}"));
-            }
-            out.push((label.join(","), TaskVariant { circle, speed_m_s: *speed, teaching_points: *n }));
         }
     }
     out
@@ -152,6 +164,9 @@ pub fn method_settings_axis_of(m: &MethodSection) -> Vec<(String, MethodSettings
         s.polynomial_degree = v
     });
     out = axis(out, "via", m.via.as_ref(), ViaName(d.via), |s, v| s.via = v.0);
+    out = axis(out, "common_closure", m.common_closure.as_ref(), ClosureName(d.common_closure), |s, v| {
+        s.common_closure = v.0
+    });
     out = axis(out, "kp_per_s", m.kp_per_s.as_ref(), d.kp_per_s, |s, v| s.kp_per_s = v);
     out = axis(out, "diffik_kp_per_s", m.diffik_kp_per_s.as_ref(), d.diffik_kp_per_s, |s, v| {
         s.diffik_kp_per_s = v
@@ -205,7 +220,8 @@ fn axis<S: Copy, V: Clone + fmt::Debug>(
 /// Formats a scenario value for labels.
 pub fn fmt_value<T: fmt::Debug>(v: &T) -> String {
     let s = format!("{v:?}");
-    match s.strip_prefix("ViaName(").and_then(|r| r.strip_suffix(')')) {
+    let inner = ["ViaName(", "ClosureName("].iter().find_map(|p| s.strip_prefix(p));
+    match inner.and_then(|r| r.strip_suffix(')')) {
         Some(inner) => inner.to_lowercase(),
         None => s.to_lowercase(),
     }

@@ -17,7 +17,8 @@ pub fn circle_key(t: &TaskSection) -> &'static str {
     if t.p1_m.is_none() && t.centre_m.is_some() { "centre_m" } else { "p1_m" }
 }
 
-/// The circle of `t` at `speed_m_s`; `at(key)` names a key's file and line for messages.
+/// The circle of `t` at `speed_m_s`, its radius times `radius_scale` about its centre;
+/// `at(key)` names a key's file and line for messages.
 ///
 /// # Errors
 /// Both forms mixed, a form with a key missing, degenerate points, a non-positive radius or a
@@ -25,6 +26,7 @@ pub fn circle_key(t: &TaskSection) -> &'static str {
 pub fn circle_of(
     t: &TaskSection,
     speed_m_s: f64,
+    radius_scale: f64,
     axis: ToolAxis,
     at: &dyn Fn(&str) -> String,
 ) -> anyhow::Result<Circle> {
@@ -52,7 +54,17 @@ pub fn circle_of(
                 bail!("{}: missing; the three-point form needs p1_m, p2_m and p3_m", at(key));
             }
             let (p1, p2, p3) = (p1.unwrap_or_default(), p2.unwrap_or_default(), p3.unwrap_or_default());
-            Circle::through(p1, p2, p3, speed_m_s, axis).map_err(|e| anyhow!("{}: {e}", at("p1_m")))?
+            let through = |p1, p2, p3| {
+                Circle::through(p1, p2, p3, speed_m_s, axis).map_err(|e| anyhow!("{}: {e}", at("p1_m")))
+            };
+            let given = through(p1, p2, p3)?;
+            if radius_scale == 1.0 {
+                given
+            } else {
+                let c = given.centre;
+                let scaled = |p: Vector3<f64>| c + (p - c) * radius_scale;
+                through(scaled(p1), scaled(p2), scaled(p3))?
+            }
         }
         (None, Some(_)) => {
             let (Some(centre), Some(radius), Some(normal)) = (t.centre_m, t.radius_m, t.normal) else {
@@ -65,7 +77,7 @@ pub fn circle_of(
             let key = if !(radius > 0.0 && radius.is_finite()) { "radius_m" } else { "normal" };
             Circle::about(
                 centre.into(),
-                radius,
+                radius * radius_scale,
                 normal.into(),
                 t.start_angle_rad.unwrap_or(0.0),
                 speed_m_s,

@@ -16,6 +16,7 @@ pub mod layouts;
 pub mod random;
 pub mod schema;
 pub mod shift;
+pub mod study;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -138,7 +139,8 @@ pub struct Scenario {
     pub urdf: PathBuf,
     /// The circle at the first speed (geometry, figures, the classification of layouts).
     pub path_circle: Circle,
-    /// The circle at every speed of `[task] speed_m_s`, in order.
+    /// The circle at every speed of `[task] speed_m_s` and radius scale of `radius_scale`, in
+    /// the order of [`TaskVariant::circle`].
     pub circles: Vec<Circle>,
     /// Built obstacle layouts by name, fixed and generated (`FAMILY#k`).
     pub layouts: BTreeMap<String, Vec<Obstacle>>,
@@ -227,6 +229,9 @@ impl Scenario {
             }
         }
         let warnings = check_tunables(&file.method, &methods, &at)?;
+        if let Some(study) = &file.study {
+            study.validate().map_err(|e| anyhow!("{}: {e}", at("study", "axis")))?;
+        }
         let urdf = dir.join(&file.robot.urdf);
         let model = match &file.robot.settings {
             Some(s) => {
@@ -243,11 +248,17 @@ impl Scenario {
             ToolAxisName::Radial => ToolAxis::Radial,
         };
         let mut circles = Vec::new();
+        if let Some(bad) = t.radius_scale.0.iter().find(|s| !(**s > 0.0 && s.is_finite())) {
+            bail!("{}: radius scales must be positive, got {bad}", at("task", "radius_scale"));
+        }
+        // In the order of `TaskVariant::circle`: speed major, radius scale minor.
         for speed in &t.speed_m_s.0 {
             if !(*speed > 0.0 && speed.is_finite()) {
                 bail!("{}: speeds must be positive, got {speed}", at("task", "speed_m_s"));
             }
-            circles.push(circle::circle_of(t, *speed, axis, &|key| at("task", key))?);
+            for scale in &t.radius_scale.0 {
+                circles.push(circle::circle_of(t, *speed, *scale, axis, &|key| at("task", key))?);
+            }
         }
         let path_circle = circles[0].clone();
         // A circle the arm cannot follow is bad input, not a sweep of failed runs and of runs

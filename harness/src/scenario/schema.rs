@@ -8,7 +8,7 @@ use std::fmt;
 use std::marker::PhantomData;
 use std::path::PathBuf;
 
-use planner::methods::{MethodKind, ViaRule};
+use planner::methods::{Closure, MethodKind, ViaRule};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, IntoDeserializer, SeqAccess, Visitor};
 
@@ -103,6 +103,15 @@ impl<'de> Deserialize<'de> for ViaName {
     }
 }
 
+/// A closure name of `common` in a scenario (`p1`, `start`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ClosureName(pub Closure);
+impl<'de> Deserialize<'de> for ClosureName {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        deserialize_from_str(d).map(ClosureName)
+    }
+}
+
 /// `[robot]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -124,6 +133,10 @@ pub enum ToolAxisName {
     Radial,
 }
 
+fn default_radius_scale() -> OneOrMany<f64> {
+    OneOrMany::one(1.0)
+}
+
 fn default_teaching_points() -> OneOrMany<usize> {
     OneOrMany::one(8)
 }
@@ -135,6 +148,8 @@ pub struct TaskVariant {
     pub circle: usize,
     /// Speed along the circle [m/s].
     pub speed_m_s: f64,
+    /// Factor on the circle's radius, about its centre (`[task] radius_scale`, default 1).
+    pub radius_scale: f64,
     /// Teaching points.
     pub teaching_points: usize,
 }
@@ -169,6 +184,11 @@ pub struct TaskSection {
     pub tool_roll_rad: Option<f64>,
     /// Speed along the circle [m/s]; a list is an axis.
     pub speed_m_s: OneOrMany<f64>,
+    /// Factor on the radius, the circle scaled about its centre (P1..P3 with it); a list is an
+    /// axis (default 1: the circle as given). For sensitivity studies of a lost or guessed
+    /// circle (docs/REPRODUCTION.md).
+    #[serde(default = "default_radius_scale")]
+    pub radius_scale: OneOrMany<f64>,
     /// `normal` or `radial`.
     pub tool_axis: ToolAxisName,
     /// Teaching points on the circle (default 8, the paper's); a list is an axis.
@@ -232,6 +252,8 @@ pub struct MethodSection {
     pub polynomial_degree: Option<OneOrMany<u8>>,
     /// See [`MethodSettings::via`].
     pub via: Option<OneOrMany<ViaName>>,
+    /// See [`MethodSettings::common_closure`].
+    pub common_closure: Option<OneOrMany<ClosureName>>,
     /// See [`MethodSettings::kp_per_s`].
     pub kp_per_s: Option<OneOrMany<f64>>,
     /// See [`MethodSettings::diffik_kp_per_s`].
@@ -263,6 +285,7 @@ impl MethodSection {
             ("safety_distance_m", n(&self.safety_distance_m)),
             ("polynomial_degree", n(&self.polynomial_degree)),
             ("via", n(&self.via)),
+            ("common_closure", n(&self.common_closure)),
             ("kp_per_s", n(&self.kp_per_s)),
             ("diffik_kp_per_s", n(&self.diffik_kp_per_s)),
             ("diffik_damping", n(&self.diffik_damping)),
@@ -398,4 +421,7 @@ pub struct ScenarioFile {
     /// `[external.NAME]`: planners of the user's, run as `ext:NAME` (`crate::external`).
     #[serde(default)]
     pub external: BTreeMap<String, crate::external::ExternalSection>,
+    /// `[study]`: this file is one row of a sensitivity study (`super::study`).
+    #[serde(default)]
+    pub study: Option<super::study::StudySection>,
 }

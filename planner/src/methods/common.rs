@@ -2,7 +2,7 @@
 
 use nalgebra::Vector6;
 
-use super::{Command, Method, MethodSettings, Start, Task, ViaRule};
+use super::{Closure, Command, Method, MethodSettings, Start, Task, ViaRule};
 use crate::chain::{DOF, JointVector};
 use crate::error::Result;
 use crate::poly::{Knot, Segment};
@@ -29,10 +29,14 @@ impl Common {
         let options = settings.clearance();
         let n_points = task.teaching_points.max(2);
         let times = task.path.teaching_times(n_points);
-        // IK at the teaching points, each clear, psi chained; the last knot closes the turn.
+        // IK at the teaching points, each clear, psi chained from the previous one; the last
+        // knot closes the turn: P1 reached from the last teaching point in the same way
+        // (`Closure::P1`), or the start configuration (`Closure::Start`).
         let mut knots_q: Vec<JointVector> = vec![start.q];
         let mut psi = start.q[model.redundancy_joint()];
-        for (k, t) in times.iter().enumerate().take(n_points).skip(1) {
+        let closes_at_p1 = settings.common_closure == Closure::P1;
+        let solved = if closes_at_p1 { n_points + 1 } else { n_points };
+        for (k, t) in times.iter().enumerate().take(solved).skip(1) {
             let near = knots_q.last().copied();
             let c = model
                 .solve_clear_near(
@@ -43,7 +47,7 @@ impl Common {
                     &options,
                     near.as_ref(),
                 )
-                .map_err(|e| e.at(|| task.path.teaching_place(k, n_points)))?;
+                .map_err(|e| e.at(|| task.path.teaching_place(k % n_points, n_points)))?;
             psi = c.psi;
             let prev = knots_q.last().expect("not empty");
             let q = JointVector::from_fn(|i, _| {
@@ -52,14 +56,25 @@ impl Common {
             });
             knots_q.push(q);
         }
-        knots_q.push(start.q);
+        if !closes_at_p1 {
+            knots_q.push(start.q);
+        }
         let dt = times[1] - times[0];
         let p = model.redundancy_joint();
         let n_knots = knots_q.len();
-        // Psi rate along the teaching points (zero where psi is held between them).
+        // Psi rate at knot k along the teaching points (zero where psi is held between them):
+        // central differences inside; at the ends, across the closure when the turn returns to
+        // its start (a periodic sequence), one-sided when it closes at P1 (the turn ends where
+        // it ends).
         let psi_rate = |k: usize| {
-            let (a, b) = (knots_q[(k + n_knots - 2) % (n_knots - 1)][p], knots_q[(k + 1) % (n_knots - 1)][p]);
-            (b - a) / (2.0 * dt)
+            if closes_at_p1 {
+                let (a, b) = (k.saturating_sub(1), (k + 1).min(n_knots - 1));
+                (knots_q[b][p] - knots_q[a][p]) / ((b - a) as f64 * dt)
+            } else {
+                let (a, b) =
+                    (knots_q[(k + n_knots - 2) % (n_knots - 1)][p], knots_q[(k + 1) % (n_knots - 1)][p]);
+                (b - a) / (2.0 * dt)
+            }
         };
         // Via velocities and accelerations from the path: the derivative of the IK map that
         // produced the knots (psi following the knots), so that they agree with the knots.
@@ -88,10 +103,10 @@ impl Common {
         for k in 0..n {
             vias.push(match settings.via {
                 ViaRule::Rest => (JointVector::zeros(), JointVector::zeros()),
-                ViaRule::Path => path_vel_acc(k % n_points)?,
+                ViaRule::Path => path_vel_acc(if closes_at_p1 { k } else { k % n_points })?,
                 ViaRule::Heuristic => {
                     if k == 0 || k == n - 1 {
-                        path_vel_acc(0)?
+                        path_vel_acc(if closes_at_p1 { k } else { 0 })?
                     } else {
                         let (a, b, c) = (knots_q[k - 1], knots_q[k], knots_q[k + 1]);
                         ((c - a) / (2.0 * dt), (c - b * 2.0 + a) / (dt * dt))
@@ -133,11 +148,15 @@ impl Method for Common {
 
     fn command(&mut self, t: f64, q: &JointVector) -> Result<Command> {
         let (q_d, qd_d) = self.desired(t);
+        // Psi moves along the polynomials only where the knots' psi differ, which only the
+        // obstacle check at the teaching points makes them (it holds psi while clear).
+        let (q_next, _) = self.desired(t + self.settings.control_tick_s);
         Ok(Command {
             qdot: qd_d + (q_d - q) * self.settings.kp_per_s,
             psi_target: q_d[self.psi_joint],
             psi_jump: false,
             singular: false,
+            avoiding: (q_next[self.psi_joint] - q_d[self.psi_joint]).abs() > 1e-9,
         })
     }
 }

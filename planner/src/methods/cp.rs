@@ -76,6 +76,9 @@ impl Method for ConfigurationPlane<'_> {
         // interfere there.
         let psi_now = q[p];
         let mut psi_target = self.plan.as_ref().map_or(psi_now, |plan| plan.at(t + period));
+        // The plan moves psi only where an obstacle requires it (it is the start psi elsewhere).
+        let planned_move =
+            self.plan.as_ref().is_some_and(|plan| (plan.at(t + period) - plan.at(t)).abs() > 1e-9);
         let mut psi_jump = false;
         if !self.clear_at(t + period, psi_target, q) {
             let options = self.settings.clearance();
@@ -102,6 +105,12 @@ impl Method for ConfigurationPlane<'_> {
             }
         }
         d.singular = singular;
-        Ok(Command { qdot: d.qdot, psi_target, psi_jump, singular: d.singular })
+        Ok(Command {
+            qdot: d.qdot,
+            psi_target,
+            psi_jump,
+            singular: d.singular,
+            avoiding: psi_jump || planned_move,
+        })
     }
 }

@@ -99,7 +99,7 @@ pub fn avoidance_velocity(
     influence_m: f64,
     gain: f64,
 ) -> JointVector {
-    avoidance(model, &model.chain().link_segments(), q, parts, influence_m, gain)
+    avoidance(model, &model.chain().link_segments(), q, parts, influence_m, gain).0
 }
 
 fn avoidance(
@@ -109,10 +109,11 @@ fn avoidance(
     parts: &[(P3, Cuboid)],
     influence_m: f64,
     gain: f64,
-) -> JointVector {
+) -> (JointVector, bool) {
     let mut z = JointVector::zeros();
+    let mut near_obstacle = false;
     if gain == 0.0 {
-        return z;
+        return (z, false);
     }
     let chain = model.chain();
     let poses: Vec<Pose> = chain.body_poses(q);
@@ -136,6 +137,7 @@ fn avoidance(
         if norm > 1e-12 {
             let weight = ((influence_m - contact.dist.max(0.0)) / influence_m).clamp(0.0, 1.0);
             z += grad * (gain * weight * weight / norm);
+            near_obstacle |= weight > 0.0;
         }
     }
     for i in 0..DOF {
@@ -151,7 +153,7 @@ fn avoidance(
             z[i] -= gain * (region - high) / region;
         }
     }
-    z
+    (z, near_obstacle)
 }
 
 /// Resolved-rate control with a damped least-squares inverse and a null-space avoidance task.
@@ -186,7 +188,8 @@ impl Method for DiffIk<'_> {
         let w = target.angular_velocity + rotation_error(&target.pose, &actual) * kp;
         let twist = Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
         let (pinv, singular) = damped_pseudo_inverse(&j, s.diffik_damping);
-        let z = avoidance(model, &self.segments, q, &self.parts, s.diffik_influence_m, s.diffik_null_gain);
+        let (z, avoiding) =
+            avoidance(model, &self.segments, q, &self.parts, s.diffik_influence_m, s.diffik_null_gain);
         let null = z - pinv * (j * z);
         let mut qdot = pinv * twist + null;
         // One scale for the whole command, so that its direction is kept.
@@ -198,6 +201,12 @@ impl Method for DiffIk<'_> {
             .fold(1.0, f64::min);
         qdot *= scale;
         let psi = q[model.redundancy_joint()];
-        Ok(Command { qdot, psi_target: psi + qdot[model.redundancy_joint()] * dt, psi_jump: false, singular })
+        Ok(Command {
+            qdot,
+            psi_target: psi + qdot[model.redundancy_joint()] * dt,
+            psi_jump: false,
+            singular,
+            avoiding,
+        })
     }
 }

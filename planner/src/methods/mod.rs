@@ -19,6 +19,7 @@ mod common;
 mod cp;
 pub mod diffik;
 pub mod external;
+pub mod provenance;
 mod psi_plan;
 pub mod tunable;
 
@@ -35,6 +36,7 @@ use crate::path::Circle;
 use crate::redundancy::PsiSearch;
 
 pub use external::ExternalName;
+pub use provenance::Addition;
 pub use psi_plan::PsiPlan;
 pub use tunable::{TunableKind, TunableValue};
 
@@ -62,15 +64,20 @@ impl MethodKind {
     /// the others do not change its runs. `safety_distance_m` is read by every method because
     /// the start configuration is chosen clear of the obstacles by that distance.
     ///
-    /// `cp-opt` reads `compensation_gain` and `acceleration_adjustment` for its first guess of
-    /// the step's velocity, which its end-of-step correction then lands on the path: with
-    /// `end_of_step_corrections > 0` their effect is below a micrometre (the sweep reports such
-    /// tunables as "no effect").
+    /// With `end_of_step_corrections > 0` (ours, not the paper's: [`provenance`]) `cp-opt`'s
+    /// velocity from `compensation_gain` and `acceleration_adjustment` is only a first guess
+    /// that the correction lands on the path, and their effect falls below a micrometre (the
+    /// sweep reports such tunables as "no effect").
     pub fn tunables(self) -> &'static [&'static str] {
         match self {
-            MethodKind::Common => {
-                &["control_tick_s", "polynomial_degree", "via", "kp_per_s", "safety_distance_m"]
-            }
+            MethodKind::Common => &[
+                "control_tick_s",
+                "polynomial_degree",
+                "via",
+                "common_closure",
+                "kp_per_s",
+                "safety_distance_m",
+            ],
             MethodKind::Cp => &["compensation_gain", "acceleration_adjustment", "safety_distance_m"],
             MethodKind::CpOpt => &[
                 "compensation_gain",
@@ -173,6 +180,48 @@ impl FromStr for ViaRule {
     }
 }
 
+/// How the common method closes the turn: which configuration its last knot (P1 at the end
+/// of the turn) is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Closure {
+    /// P1 reached from the last teaching point: IK at P1 with psi chained on from the last
+    /// teaching point, as at every other teaching point (the field's joint-space method: the
+    /// turn ends where the polynomials take it, not where it began).
+    P1,
+    /// Back to the start configuration (ours, the earlier reconstruction: the last segment then
+    /// carries the whole psi change the obstacle avoidance made over the turn).
+    Start,
+}
+
+impl Closure {
+    /// All closures.
+    pub const ALL: [Closure; 2] = [Closure::P1, Closure::Start];
+
+    /// The name used in scenario files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Closure::P1 => "p1",
+            Closure::Start => "start",
+        }
+    }
+}
+
+impl fmt::Display for Closure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Closure {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Closure::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown closure {s:?}; expected one of p1, start"))
+    }
+}
+
 /// Every tunable of the methods, with its default. Scenario keys carry the same names.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MethodSettings {
@@ -192,7 +241,8 @@ pub struct MethodSettings {
     /// How far ahead `cp-opt` starts moving psi towards an obstacle's requirement [s]
     /// (default 10).
     pub lookahead_s: f64,
-    /// Correction iterations of `cp-opt`'s end-of-step landing on the path (default 2).
+    /// Correction iterations of `cp-opt`'s end-of-step landing of `FK(q + qdot T)` on the path
+    /// (default 0: the paper describes no such step; ours, opt-in and labelled, [`provenance`]).
     pub end_of_step_corrections: usize,
     /// Distance kept between link surfaces and obstacles by the in-plane check [m]
     /// (default 0.02).
@@ -201,6 +251,8 @@ pub struct MethodSettings {
     pub polynomial_degree: u8,
     /// Via-point rule of `common` (default heuristic).
     pub via: ViaRule,
+    /// How `common` closes the turn (default [`Closure::P1`]).
+    pub common_closure: Closure,
     /// Position gain of `common`'s tracking loop [1/s] (default 5).
     pub kp_per_s: f64,
     /// Position and orientation gain of `diffik` [1/s] (default 10; at most `1 / tick` is used).
@@ -230,10 +282,11 @@ impl Default for MethodSettings {
             psi_rate_max_rad_s: 0.2,
             psi_accel_max_rad_s2: 0.1,
             lookahead_s: 10.0,
-            end_of_step_corrections: 2,
+            end_of_step_corrections: 0,
             safety_distance_m: 0.02,
             polynomial_degree: 5,
             via: ViaRule::Heuristic,
+            common_closure: Closure::P1,
             kp_per_s: 5.0,
             diffik_kp_per_s: 10.0,
             diffik_damping: 0.04,
@@ -328,6 +381,10 @@ pub struct Command {
     pub psi_target: f64,
     /// True when psi had to jump to clear an obstacle at this instant.
     pub psi_jump: bool,
+    /// True when obstacle avoidance shapes this command: psi moved for an obstacle (a jump,
+    /// `cp-opt`'s plan moving psi over the period, `common`'s knots moved apart by it) or
+    /// `diffik`'s null-space task pushing a link away (per-cycle results, paper Fig. 15).
+    pub avoiding: bool,
     /// True when the velocity distribution was damped near a singularity.
     pub singular: bool,
 }
