@@ -223,3 +223,21 @@ fn the_harness_wings_call_only_downward_and_no_two_files_import_each_other() {
         .collect();
     assert!(long.is_empty(), "files above {MAX_LINES} lines: {long:?}");
 }
+
+/// Issue 33: the planner's files import one way too (the model and the inference of its
+/// settings imported each other, with fk.rs in the loop), and none is above the size limit.
+#[test]
+fn the_planners_files_import_one_way() {
+    let root = common::repo().join("planner/src");
+    let mut files = BTreeMap::new();
+    sources(&root, &root, &mut files);
+    let graph = edges(&files);
+    assert!(graph.values().map(BTreeSet::len).sum::<usize>() > 30, "the checker reads the imports: {graph:?}");
+    assert_eq!(circle(&graph), None, "an import circle in the planner");
+    let long: Vec<String> = files
+        .iter()
+        .filter(|(_, t)| t.lines().count() > MAX_LINES)
+        .map(|(f, t)| format!("{f}: {} lines", t.lines().count()))
+        .collect();
+    assert!(long.is_empty(), "planner files above {MAX_LINES} lines: {long:?}");
+}

@@ -26,7 +26,7 @@ pub struct Model {
     /// joint per plane.
     pub(crate) planes_unavailable: Option<String>,
     /// The settings inferred because no settings file gave them (`crate::infer`).
-    pub(crate) inferred: Vec<crate::infer::Inferred>,
+    pub(crate) inferred: Vec<crate::settings::Inferred>,
     /// Warnings of the inference.
     pub(crate) warnings: Vec<String>,
 }
@@ -103,9 +103,18 @@ impl Model {
                     tip: chain.tip_link.clone(),
                 })?
             }
-            None => crate::infer::redundancy_joint(&chain, settings)?.0,
+            // The inference needs a model to score the candidates (`crate::infer`), so it runs
+            // above this one: `crate::loader` resolves the joint before building the model.
+            None => {
+                return Err(Error::InvalidInput {
+                    what: format!(
+                        "no redundancy joint given for the chain {} -> {}: name one (redundancy_joint) or load the robot with planner::load_robot, which infers it",
+                        chain.base.link, chain.tip_link
+                    ),
+                });
+            }
         };
-        let link_radius_m = settings.link_radius_m.unwrap_or(crate::infer::DEFAULT_LINK_RADIUS_M);
+        let link_radius_m = settings.link_radius_m.unwrap_or(crate::settings::DEFAULT_LINK_RADIUS_M);
         // Chains no rule covers still load, one joint per plane, with the reason kept.
         let (decomposition, planes_unavailable) = match decompose(&chain, settings.planes.as_deref()) {
             Ok(d) => (d, None),
@@ -194,7 +203,7 @@ impl Model {
     }
 
     /// The settings inferred from the URDF because no settings file gave them, with why.
-    pub fn inferred(&self) -> &[crate::infer::Inferred] {
+    pub fn inferred(&self) -> &[crate::settings::Inferred] {
         &self.inferred
     }
 

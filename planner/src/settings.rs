@@ -16,6 +16,20 @@
 
 use serde::Deserialize;
 
+/// Link radius used when the URDF has no primitive collision shapes on the moving links [m].
+pub const DEFAULT_LINK_RADIUS_M: f64 = 0.05;
+
+/// One inferred setting: the key, the value as written in a settings file, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Inferred {
+    /// Settings key (`tip_link`, `redundancy_joint`, `link_radius_m`).
+    pub key: &'static str,
+    /// The value, in TOML syntax.
+    pub value: String,
+    /// Why this value.
+    pub why: String,
+}
+
 /// Settings the planner needs beyond the URDF. Unknown keys are errors. Every key is optional:
 /// what a file (or a missing file) leaves out is inferred from the URDF (`crate::infer`), and
 /// what it names overrides the inference.

@@ -20,19 +20,7 @@ use crate::chain::Chain;
 use crate::decompose::{PlaneRoll, decompose};
 use crate::ik::IkSolver;
 
-/// Link radius used when the URDF has no primitive collision shapes on the moving links [m].
-pub const DEFAULT_LINK_RADIUS_M: f64 = 0.05;
-
-/// One inferred setting: the key, the value as written in a settings file, and why.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Inferred {
-    /// Settings key (`tip_link`, `redundancy_joint`, `link_radius_m`).
-    pub key: &'static str,
-    /// The value, in TOML syntax.
-    pub value: String,
-    /// Why this value.
-    pub why: String,
-}
+pub use crate::settings::{DEFAULT_LINK_RADIUS_M, Inferred};
 
 /// The second configuration plane's roll joint (the upper-arm roll of an S-R-S arm), if the
 /// chain decomposes and that plane has one.
