@@ -232,7 +232,10 @@ fn the_planners_files_import_one_way() {
     let mut files = BTreeMap::new();
     sources(&root, &root, &mut files);
     let graph = edges(&files);
-    assert!(graph.values().map(BTreeSet::len).sum::<usize>() > 30, "the checker reads the imports: {graph:?}");
+    assert!(
+        graph.values().map(BTreeSet::len).sum::<usize>() > 30,
+        "the checker reads the imports: {graph:?}"
+    );
     assert_eq!(circle(&graph), None, "an import circle in the planner");
     let long: Vec<String> = files
         .iter()
