@@ -8,6 +8,24 @@ use serde_json::{Value, json};
 use crate::scenario::Scenario;
 use crate::sweep::execute::RunResult;
 
+/// Every scenario's warnings, each naming its file as the `scenarios` entries do (the
+/// canonical path), so that a sweep and the merge of its shards, which load the files by
+/// different spellings of their paths, write the same bytes.
+fn scenario_warnings(scenarios: &[Scenario]) -> Vec<String> {
+    scenarios
+        .iter()
+        .flat_map(|s| {
+            let given = s.path.display().to_string();
+            let canonical =
+                std::fs::canonicalize(&s.path).unwrap_or_else(|_| s.path.clone()).display().to_string();
+            s.warnings.iter().map(move |w| match w.strip_prefix(&given) {
+                Some(rest) => format!("{canonical}{rest}"),
+                None => w.clone(),
+            })
+        })
+        .collect()
+}
+
 /// `summary.json`: the scenarios, every run's identity, metrics, counters, warnings and error
 /// (all deterministic: the same sweep gives the same bytes, sharded or not), and `shards`, one
 /// section per shard that ran it with its provenance, wall time and run timings (which are not).
@@ -50,7 +68,7 @@ pub fn summary(
         "runs_flagged": results.iter().filter(|r| crate::run::summary::status(r.metrics.as_ref()) == "flagged").count(),
         "scenarios": crate::sweep::manifest::scenario_entries(scenarios),
         "scenario_errors": scenario_errors,
-        "scenario_warnings": scenarios.iter().flat_map(|s| s.warnings.iter()).collect::<Vec<_>>(),
+        "scenario_warnings": scenario_warnings(scenarios),
         "runs": runs,
         "shards": shards,
     })
