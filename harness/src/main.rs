@@ -218,6 +218,10 @@ enum Command {
     Layouts {
         /// Scenario file (TOML).
         scenario: PathBuf,
+        /// Also draw each fixed layout's (t, psi) feasibility map with the start into this
+        /// folder (`LAYOUT_psi_map.png` and `.svg`).
+        #[arg(long, value_name = "DIR")]
+        plot: Option<PathBuf>,
     },
     /// Draw the arm at the start (or at time --t of a --method's run) with the circle and the
     /// obstacles: OUT/scene.png and scene.svg in three projections, OUT/replay.html in 3D; print
@@ -328,8 +332,8 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
     let input = |e: anyhow::Error| (2, e);
     match cli.command {
         Command::Plot { out } => commands::plot::plot(&out).map(Output::Text),
-        Command::Layouts { scenario } => {
-            commands::layouts::layouts(&scenario).map(Output::Json).map_err(input)
+        Command::Layouts { scenario, plot } => {
+            commands::layouts::layouts(&scenario, plot.as_deref()).map(Output::Json).map_err(input)
         }
         Command::Scene { scenario, layout, method, t, step_period, mode, out } => {
             commands::scene::scene(&commands::scene::SceneArgs {

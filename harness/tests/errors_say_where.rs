@@ -10,7 +10,7 @@ use common::harness;
 
 fn scenario(name: &str, sweep: &str, speed: &str) -> PathBuf {
     let dir = common::scratch("where", name);
-    let urdf = common::repo().join("scenarios/robots/xarm7.urdf");
+    let urdf = common::repo().join("scenarios/robots/cp7.urdf");
     let text = format!(
         r#"name = "{name}"
 
@@ -18,22 +18,23 @@ fn scenario(name: &str, sweep: &str, speed: &str) -> PathBuf {
 urdf = "{urdf}"
 
 [task]
-p1_m = [0.5470142500145332, 0.0, 0.2757464374963667]
-p2_m = [0.39946469020694636, 0.08619785339595142, 0.3040140421086683]
-p3_m = [0.40352105977852043, -0.08619785339595137, 0.320239520394965]
+p1_m = [0.6470142500145333, 0.0, 0.32574643749636667]
+p2_m = [0.4994646902069464, 0.08619785339595142, 0.35401404210866827]
+p3_m = [0.5035210597785205, -0.08619785339595137, 0.370239520394965]
 speed_m_s = {speed}
 tool_axis = "normal"
 teaching_points = 8
 
-# A window that no psi within joint3's limits gets the xArm 7 past at 67% of the circle.
+# A window no band of feasible psi gets cp7 past (the feasibility map closes the longest at
+# 75% of the circle; ci/families.toml's rand#0 has it).
 [[layouts.wall.frames]]
 name = "frame"
-centre_m = [0.35810551424245674, -0.314541413034156, 0.4153905280084862]
-rpy_rad = [1.7754602629136882, 0.09847937612880105, 2.2842172616357064]
-outer_width_m = 0.6
-outer_height_m = 0.5
-bar_thickness_m = 0.06
-depth_m = 0.08
+centre_m = [0.5134593373591202, 0.03781211449278769, 0.4289123281630868]
+rpy_rad = [-1.3219924354466728, -0.7854055915526791, 2.150077340693764]
+outer_width_m = 0.6273634396542891
+outer_height_m = 0.4879213723685817
+bar_thickness_m = 0.06273039507055467
+depth_m = 0.09770477122564067
 
 [sweep]
 {sweep}
@@ -63,8 +64,8 @@ fn a_failed_run_says_when_and_where_and_keeps_the_table_square() {
     let failed = table.lines().find(|l| l.contains("FAILED")).expect("a failed row");
     let cells = |l: &str| l.trim().trim_matches('|').split('|').count();
     assert_eq!(cells(failed), cells(header), "{failed}");
-    assert!(failed.contains("t = 42.000 s, segment 6 (67% of the circle)"), "{failed}");
-    assert!(failed.contains("frame/right") && failed.contains("joint3"), "{failed}");
+    assert!(failed.contains("t = 47.1 s, segment 7 (75% of the circle)"), "{failed}");
+    assert!(failed.contains("obstacle 'frame'") && failed.contains("branch s-e-w-"), "{failed}");
 }
 
 #[test]

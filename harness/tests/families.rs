@@ -103,6 +103,7 @@ fn an_obstacle_on_the_start_pose_is_infeasible_with_its_reason() {
         obstacles: &obstacles,
         teaching_points: 8,
         start_psi_rad: None,
+        map: None,
     };
     match classify(&task, &MethodSettings::default()) {
         Class::Infeasible { reason, at_s } => {

@@ -25,33 +25,33 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-/// The xArm 7 with a window that no psi within joint3's limits gets it past at 67% of the
-/// circle (as in `errors_say_where.rs`), kinematic `cp`: a run that fails in the middle.
+/// cp7 with a window no band of feasible psi gets it past (as in `errors_say_where.rs`),
+/// kinematic `cp`: a run that fails, saying where the longest band closes.
 fn xarm_wall(dir: &Path) -> PathBuf {
     let text = format!(
         r#"name = "wall"
 [robot]
 urdf = "{urdf}"
 [task]
-p1_m = [0.5470142500145332, 0.0, 0.2757464374963667]
-p2_m = [0.39946469020694636, 0.08619785339595142, 0.3040140421086683]
-p3_m = [0.40352105977852043, -0.08619785339595137, 0.320239520394965]
+p1_m = [0.6470142500145333, 0.0, 0.32574643749636667]
+p2_m = [0.4994646902069464, 0.08619785339595142, 0.35401404210866827]
+p3_m = [0.5035210597785205, -0.08619785339595137, 0.370239520394965]
 speed_m_s = 0.01
 tool_axis = "normal"
 [[layouts.wall.frames]]
 name = "frame"
-centre_m = [0.35810551424245674, -0.314541413034156, 0.4153905280084862]
-rpy_rad = [1.7754602629136882, 0.09847937612880105, 2.2842172616357064]
-outer_width_m = 0.6
-outer_height_m = 0.5
-bar_thickness_m = 0.06
-depth_m = 0.08
+centre_m = [0.5134593373591202, 0.03781211449278769, 0.4289123281630868]
+rpy_rad = [-1.3219924354466728, -0.7854055915526791, 2.150077340693764]
+outer_width_m = 0.6273634396542891
+outer_height_m = 0.4879213723685817
+bar_thickness_m = 0.06273039507055467
+depth_m = 0.09770477122564067
 [sweep]
 methods = ["cp"]
 step_periods_s = [0.75]
 modes = ["kinematic"]
 "#,
-        urdf = repo().join("scenarios/robots/xarm7.urdf").display()
+        urdf = repo().join("scenarios/robots/cp7.urdf").display()
     );
     let path = dir.join("wall.toml");
     std::fs::write(&path, text).unwrap();
@@ -89,20 +89,15 @@ fn a_failed_run_has_no_metric_and_no_boolean_that_reads_as_success() {
         assert_eq!(r[empty], "", "{empty} of a failed run: {r:?}");
     }
     assert_eq!((r["completed"].as_str(), r["status"].as_str()), ("false", "failed"));
-    // Its place: the control instant and the step it was planning.
-    assert!(
-        r["error"]
-            .contains("t = 42.000 s, segment 6 (67% of the circle) (planning the step to t = 42.750 s)"),
-        "{}",
-        r["error"]
-    );
+    // Its place: where the longest band of feasible psi closes.
+    assert!(r["error"].contains("closes at t = 47.1 s, segment 7 (75% of the circle)"), "{}", r["error"]);
     let summary = json(&out.join("summary.json"));
     assert!(summary["runs"][0]["metrics"].is_null() && summary["runs"][0]["status"] == "failed");
     assert!(summary["runs"][0]["counters"]["psi_jumps"].is_null());
     let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
     let row = md.lines().find(|l| l.starts_with("| cp |")).unwrap();
     assert!(
-        row.contains("| FAILED | - | - | - | - | error: t = 42.000 s"),
+        row.contains("| FAILED | - | - | - | - | error: infeasible: no band of feasible psi"),
         "the message in the text column: {row}"
     );
     // `harness run`: exit 1, metrics null, no top-level copies.
@@ -193,50 +188,62 @@ modes = ["kinematic", "physics"]
 /// kinematic mode, and Table 5 showed 527 mm for cp-opt with nothing else.
 #[test]
 fn a_run_that_leaves_its_joint_limits_is_flagged_in_every_table_and_the_report() {
+    // Since issue 33 the configuration-plane methods keep to a band of feasible psi; resolved-
+    // rate control without its null-space task does not: on the test arm with offsets
+    // (harness/tests/robots/o7.urdf) and a box beside its elbow it drives o7_w0 onto its stop.
     let dir = scratch("trust", "limits");
-    let layout = r#"[[layouts.rand112.boxes]]
-name = "box0.0"
-centre_m = [0.33592027709932604, 0.11203037781632774, 0.5359626810786374]
-rpy_rad = [0.0, 0.0, -0.5405663020567917]
-size_m = [0.08431229287529318, 0.07281530266765303, 0.07846827743648849]
-[[layouts.rand112.boxes]]
-name = "box0.1"
-centre_m = [0.3473452207224547, -0.27409070513811784, 0.7233588674239797]
-rpy_rad = [0.0, 0.0, 2.64871033087964]
-size_m = [0.04951560472965426, 0.04900084290347134, 0.10993075865098365]
-[[layouts.rand112.frames]]
-name = "frame0.0"
-centre_m = [0.48312490099176103, 0.02037929290283949, 0.44599959528939614]
-rpy_rad = [0.5388604521383664, -1.1462227428532168, -0.04329767689286997]
-outer_width_m = 0.5176634442636376
-outer_height_m = 0.5846090512380733
-bar_thickness_m = 0.04265367420739905
-depth_m = 0.08129210505164415"#;
-    let path =
-        cp7(&dir, "limits", "\"cp-opt\", \"diffik\"", layout, "[method]\ndiffik_at_step_period = false");
-    let text = std::fs::read_to_string(&path).unwrap().replace("speed_m_s = 0.05", "speed_m_s = 0.01");
-    std::fs::write(&path, text).unwrap();
+    let path = dir.join("limits.toml");
+    std::fs::write(
+        &path,
+        format!(
+            r#"name = "limits"
+[robot]
+urdf = "{}"
+[task]
+centre_m = [0.6, 0.0, 0.05]
+radius_m = 0.1
+normal = [0.0, 0.0, 1.0]
+speed_m_s = 0.01
+tool_axis = "normal"
+[[layouts.box.boxes]]
+name = "box"
+centre_m = [0.33, 0.12, 0.40]
+size_m = [0.1, 0.1, 0.1]
+[sweep]
+methods = ["cp-opt", "diffik"]
+modes = ["kinematic"]
+[method]
+diffik_at_step_period = false
+diffik_null_gain = 0.0
+"#,
+            repo().join("harness/tests/robots/o7.urdf").display()
+        ),
+    )
+    .unwrap();
     let out = dir.join("out");
     let (code, _, err) = sweep(&path, &out, &["--plot"]);
     assert_eq!(code, 0, "a flagged run is not a failed one: {err}");
-    let opt = rows(&out.join("runs.csv")).into_iter().find(|r| r["method"] == "cp-opt").unwrap();
+    let all = rows(&out.join("runs.csv"));
+    let cp_opt = all.iter().find(|r| r["method"] == "cp-opt").unwrap();
+    assert_eq!((cp_opt["status"].as_str(), cp_opt["limits_respected"].as_str()), ("ok", "true"));
+    let opt = all.iter().find(|r| r["method"] == "diffik").unwrap();
     assert_eq!(opt["status"], "flagged");
     assert_eq!(opt["limits_respected"], "false");
     assert!(opt["limit_violations"].parse::<usize>().unwrap() > 0);
-    assert!(opt["flags"].contains("joint cp7_joint") && opt["flags"].contains("segment"), "{}", opt["flags"]);
-    let t5 = rows(&out.join("table5.csv")).into_iter().find(|r| r["method"] == "cp-opt").unwrap();
+    assert!(opt["flags"].contains("joint o7_w0") && opt["flags"].contains("segment"), "{}", opt["flags"]);
+    let t5 = rows(&out.join("table5.csv")).into_iter().find(|r| r["method"] == "diffik (ours)").unwrap();
     assert!(t5["status"].starts_with("flagged: joint limits reached or left"), "{}", t5["status"]);
     let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
-    let line = md.lines().find(|l| l.starts_with("| cp-opt |")).unwrap();
+    let line = md.lines().find(|l| l.starts_with("| diffik (ours) |")).unwrap();
     assert!(line.contains(&format!("| limits {}", opt["limit_violations"])), "{line}");
     let flagged = rows(&out.join("runs.csv")).iter().filter(|r| r["status"] == "flagged").count();
     assert_eq!(json(&out.join("summary.json"))["runs_flagged"], flagged);
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     let summary_row = html
         .lines()
-        .find(|l| l.contains("<tr class=\"flagged\"><td class=\"text\">limits (cp7)"))
+        .find(|l| l.contains("<tr class=\"flagged\"><td class=\"text\">limits (o7)"))
         .expect("flagged summary row");
-    assert!(!summary_row.contains(">cp-opt<"), "a flagged run is never the best: {summary_row}");
+    assert!(!summary_row.contains(">diffik (ours)<"), "a flagged run is never the best: {summary_row}");
 }
 
 /// Before: nothing looked at the IK branch of the recorded configurations.

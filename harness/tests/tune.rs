@@ -207,6 +207,12 @@ fn a_constraint_no_trial_meets_is_reported_not_a_best_setting() {
             && stderr.contains("\"err_max_mm <= 0\" broken in 3 of 3 trials"),
         "{stderr}"
     );
+    // Issue 33: which runs break it and by how much, in the message and in trials.csv.
+    let named = stderr.split("\"err_max_mm <= 0\" broken in 3 of 3 trials").nth(1).unwrap_or_default();
+    assert!(named.contains("err_max_mm = ") && named.contains("(in 3 trials)"), "{stderr}");
+    let trials = read(&out, "trials.csv");
+    assert!(trials.lines().next().unwrap().contains("broken_by[err_max_mm <= 0]"), "{trials}");
+    assert!(trials.lines().nth(1).unwrap().contains(": err_max_mm = "), "{trials}");
     assert!(!out.join("best.toml").exists(), "best.toml written for an infeasible tune");
     let md = read(&out, "validation.md");
     assert!(md.contains("No setting to recommend"), "{md}");

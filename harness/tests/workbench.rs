@@ -507,7 +507,8 @@ fn scene_draws_the_start_and_measures_what_the_run_measures() {
 
 #[test]
 fn the_readme_walkthrough_scenario_says_what_the_readme_says() {
-    // README "Your first scenario": the box blocks from t = 0.209 s and moves the start psi.
+    // README "Your first scenario": the box moves the start psi, which is blocked right away
+    // (the start is the nearest clear psi, at the box's safety distance).
     let path = repo().join("docs/walkthrough/my_circle.toml");
     let (code, stdout, stderr) = harness(&["layouts", path.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
@@ -517,7 +518,7 @@ fn the_readme_walkthrough_scenario_says_what_the_readme_says() {
     let (free, boxed) = (layout("none"), layout("box"));
     assert_eq!(free["classification"]["class"], "free");
     assert_eq!(boxed["classification"]["class"], "blocking");
-    assert!(boxed["first_blocked_at"].as_str().unwrap().starts_with("t = 0.209 s, segment 1"), "{boxed}");
+    assert!(boxed["first_blocked_at"].as_str().unwrap().starts_with("t = 0.001 s, segment 1"), "{boxed}");
     let psi = |l: &serde_json::Value| l["start"]["psi_rad"].as_f64().unwrap();
     assert!((psi(&free) - 1.571).abs() < 5e-4 && (psi(&boxed) - 1.811).abs() < 5e-4, "{free} {boxed}");
 }

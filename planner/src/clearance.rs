@@ -17,6 +17,7 @@ use parry2d_f64::math::{Pose as Pose2, Vector as V2};
 use parry2d_f64::shape::{ConvexPolygon, Segment};
 
 use crate::chain::{JointVector, Pose};
+use crate::distance::part_distance_bound;
 use crate::error::{Error, Result};
 use crate::fk::Kinematics;
 use crate::ik::Branch;
@@ -36,11 +37,21 @@ pub struct ClearanceOptions {
     pub grid_step_rad: f64,
     /// Bisection tolerance on the clear boundary [rad] (default 1e-4).
     pub tolerance_rad: f64,
+    /// Margin a clear psi keeps from every joint limit [rad] (default
+    /// [`crate::feasibility::LIMIT_MARGIN_RAD`], the feasibility map's): a psi that puts a
+    /// joint closer is not clear, so that a method moves psi before a joint reaches its stop.
+    pub limit_margin_rad: f64,
 }
 
 impl Default for ClearanceOptions {
     fn default() -> Self {
-        Self { safety_distance_m: 0.02, margin_m: 0.001, grid_step_rad: 0.01, tolerance_rad: 1e-4 }
+        Self {
+            safety_distance_m: 0.02,
+            margin_m: 0.001,
+            grid_step_rad: 0.01,
+            tolerance_rad: 1e-4,
+            limit_margin_rad: crate::feasibility::LIMIT_MARGIN_RAD,
+        }
     }
 }
 
@@ -199,7 +210,7 @@ impl Model {
         safety_distance_m: f64,
     ) -> ClearanceReport {
         let mut report = ClearanceReport::default();
-        self.visit_pairs(kin, obstacles, safety_distance_m, |pair| {
+        self.visit_pairs(kin, obstacles, safety_distance_m, None, |pair| {
             report.pairs.push(pair);
             true
         });
@@ -216,23 +227,49 @@ impl Model {
         margin_m: f64,
     ) -> bool {
         let mut clear = true;
-        self.visit_pairs(kin, obstacles, safety_distance_m, |pair| {
+        self.visit_pairs(kin, obstacles, safety_distance_m, Some(margin_m), |pair| {
             clear = pair.clearance_m >= margin_m;
             clear
         });
         clear
     }
 
+    /// The part of the first (plane, link, part) pair that keeps less than `margin_m` of
+    /// signed clearance, as [`Model::is_clear`] finds it (`None`: clear). Cheaper than the
+    /// full report when only a cause is needed (the feasibility map's cells).
+    pub fn first_blocking_part(
+        &self,
+        kin: &Kinematics,
+        obstacles: &[Obstacle],
+        safety_distance_m: f64,
+        margin_m: f64,
+    ) -> Option<String> {
+        let mut blocking = None;
+        self.visit_pairs(kin, obstacles, safety_distance_m, Some(margin_m), |pair| {
+            if pair.clearance_m < margin_m {
+                blocking = Some(pair.obstacle);
+                return false;
+            }
+            true
+        });
+        blocking
+    }
+
     /// Calls `visit` for every (plane, link, part) whose section exists, while it returns true.
+    /// With `clear_beyond = Some(margin)` (a yes/no check), a part farther from every link of a
+    /// plane than its circumradius, the inflation (with the polytope's 0.128 h excess) and the
+    /// margin is skipped: its pairs' clearance exceeds the margin by construction, so the
+    /// answer is the same and the slicing is saved (most parts are far from most links).
     fn visit_pairs(
         &self,
         kin: &Kinematics,
         obstacles: &[Obstacle],
         safety_distance_m: f64,
+        clear_beyond: Option<f64>,
         mut visit: impl FnMut(Interference) -> bool,
     ) {
         if self.clearance_check() == crate::model::ClearanceCheck::Capsules3d {
-            self.visit_pairs_3d(kin, obstacles, safety_distance_m, visit);
+            self.visit_pairs_3d(kin, obstacles, safety_distance_m, clear_beyond, visit);
             return;
         }
         let mut buffers = [[Vector2::zeros(); MAX_VERTICES]; 2];
@@ -251,6 +288,12 @@ impl Model {
                 })
                 .collect();
             for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
+                if let Some(margin) = clear_beyond {
+                    let reach = 1.13 * h + margin.max(0.0);
+                    if pts.windows(2).all(|w| part_distance_bound(part, &w[0], &w[1]) > reach) {
+                        continue;
+                    }
+                }
                 let Some(poly) = section_into(part, h, frame, &mut buffers) else { continue };
                 let pts: Vec<V2> = poly.iter().map(|p| V2::new(p.x, p.y)).collect();
                 let Some(poly) = ConvexPolygon::from_convex_polyline(pts) else { continue };
@@ -278,6 +321,7 @@ impl Model {
         kin: &Kinematics,
         obstacles: &[Obstacle],
         safety_distance_m: f64,
+        clear_beyond: Option<f64>,
         mut visit: impl FnMut(Interference) -> bool,
     ) {
         use parry3d_f64::math::{Pose as P3, Vector as V3};
@@ -289,6 +333,11 @@ impl Model {
             for (link, w) in pts.windows(2).enumerate() {
                 let segment = Segment::new(V3::new(w[0].x, w[0].y, w[0].z), V3::new(w[1].x, w[1].y, w[1].z));
                 for (part, (pose, cuboid)) in &parts {
+                    if let Some(margin) = clear_beyond
+                        && part_distance_bound(part, &w[0], &w[1]) > inflate + margin.max(0.0)
+                    {
+                        continue;
+                    }
                     let d = parry3d_f64::query::distance(&P3::IDENTITY, &segment, pose, cuboid)
                         .map_or(f64::INFINITY, |d| d.distance);
                     let signed = if d > 0.0 {
@@ -378,7 +427,10 @@ impl Model {
         // with its last solution (the closed form ignores seeds).
         let mut start_q = None;
         match self.clear_at(pose, psi_prev, branch, obstacles, options, &mut ws, near) {
-            Ok((q, report)) if report.min_clearance_m() >= options.margin_m => {
+            Ok((q, report))
+                if report.min_clearance_m() >= options.margin_m
+                    && self.limit_margin(&q) >= options.limit_margin_rad =>
+            {
                 return Ok(Cleared { q, psi: psi_prev, report });
             }
             Ok((q, report)) => {
@@ -396,7 +448,8 @@ impl Model {
             match solved {
                 Ok(q) => {
                     let kin = self.kinematics(&q, ws);
-                    let clear = self.is_clear(kin, obstacles, options.safety_distance_m, options.margin_m);
+                    let clear = self.limit_margin(&q) >= options.limit_margin_rad
+                        && self.is_clear(kin, obstacles, options.safety_distance_m, options.margin_m);
                     if !clear && worst.is_none() {
                         worst =
                             self.check_clearance(kin, obstacles, options.safety_distance_m).worst().cloned();

@@ -157,6 +157,13 @@ pub enum Error {
         /// What happened.
         what: String,
     },
+    /// No band of feasible psi runs around the turn (`crate::feasibility`), or none from a
+    /// pinned start: where it closes and why.
+    #[error("infeasible: {reason}")]
+    Infeasible {
+        /// Where and why, with the time, segment and causes.
+        reason: String,
+    },
     /// An input contains NaN or infinity, or is otherwise not a valid value.
     #[error("invalid input: {what}")]
     InvalidInput {

@@ -95,7 +95,9 @@ impl Model {
         self.ik_from(pose, psi, branch, Start::Near(near))
     }
 
-    /// IK started as `start` says (the closed form ignores it).
+    /// IK started as `start` says (the closed form ignores it). A configuration outside the
+    /// limits (the redundancy joint's included) is never a solution: it is the error that names
+    /// the joint.
     pub(crate) fn ik_from(
         &self,
         pose: &Pose,
@@ -103,6 +105,22 @@ impl Model {
         branch: Branch,
         start: Start<'_>,
     ) -> Result<JointVector> {
+        let q = self.ik_unchecked(pose, psi, branch, start)?;
+        match (0..crate::chain::DOF).find(|&i| !self.limits(i).contains(q[i])) {
+            None => Ok(q),
+            Some(i) => {
+                let l = self.limits(i);
+                Err(Error::JointLimit {
+                    joint: self.joints()[i].name.clone(),
+                    value_rad: q[i],
+                    min_rad: l.lower,
+                    max_rad: l.upper,
+                })
+            }
+        }
+    }
+
+    fn ik_unchecked(&self, pose: &Pose, psi: f64, branch: Branch, start: Start<'_>) -> Result<JointVector> {
         check_pose(pose)?;
         if !psi.is_finite() {
             return Err(Error::InvalidInput { what: format!("psi = {psi}") });

@@ -64,8 +64,14 @@ fn far_from_obstacles_and_limits_diffik_is_the_plain_damped_least_squares_soluti
         .build()
         .unwrap();
     let obstacles = vec![far];
-    let task =
-        Task { model: &model, path: &path, obstacles: &obstacles, teaching_points: 8, start_psi_rad: None };
+    let task = Task {
+        model: &model,
+        path: &path,
+        obstacles: &obstacles,
+        teaching_points: 8,
+        start_psi_rad: None,
+        map: None,
+    };
     let settings = MethodSettings::default();
     let start = methods::initial_configuration(&task, &settings).unwrap();
     let mut method = methods::build(MethodKind::DiffIk, task, start, settings).unwrap();

@@ -166,6 +166,9 @@ fn an_arm_without_configuration_planes_loads_one_joint_per_plane() {
             Ok(s) => {
                 let (dp, dr) = planner::math::pose_distance(&model.fk(&s), &ours);
                 worst_ik = worst_ik.max(dp.max(dr));
+                // At the psi asked for (a flip of the joints beside the redundancy joint once
+                // returned psi + pi, with the pose right).
+                assert!((s[p] - q[p]).abs() < 1e-12, "psi {} asked, {} returned", q[p], s[p]);
             }
             Err(_) => failed += 1,
         }

@@ -38,21 +38,44 @@ fn start_of(
     }
 }
 
+/// What the feasibility map of a layout is: its grid (the branches are built as the start
+/// needs them, so that this costs what a run's map costs).
+fn map_json(map: &planner::feasibility::FeasibilityMap) -> Value {
+    json!({
+        "instants": map.times_s.len(),
+        "psi_samples": map.psi_rad.len(),
+        "psi_step_rad": map.psi_rad[1] - map.psi_rad[0],
+    })
+}
+
 /// The layouts of the scenario at `path`: fixed ones, and per family its class counts and
 /// every member with its class (and reason) and its obstacles as drawn.
 ///
 /// # Errors
 /// A scenario that does not load.
-pub fn layouts(path: &Path) -> anyhow::Result<Value> {
+pub fn layouts(path: &Path, plot: Option<&Path>) -> anyhow::Result<Value> {
     let sc = Scenario::load(path)?;
     let settings = sc.method_settings_axis().first().map(|(_, s)| *s).unwrap_or_default();
+    if let Some(dir) = plot {
+        std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+    }
     let fixed: Vec<Value> = sc
         .layouts
         .keys()
         .filter(|l| sc.family_of(l).is_none())
         .map(|l| {
-            let task = sc.task(l)?;
+            let map = sc.feasibility(l, &sc.first_task(), &settings)?;
+            let task = planner::methods::Task { map: Some(&map), ..sc.task(l)? };
             let class = classify(&task, &settings);
+            if let Some(dir) = plot {
+                crate::report::psi_map_figure::write_psi_map(
+                    &dir.join(format!("{}_psi_map", crate::report::style::safe(l))),
+                    &format!("{}, layout {l}", sc.name),
+                    &task,
+                    &settings,
+                    &[],
+                )?;
+            }
             let blocked_at = match &class {
                 Class::Blocking { first_blocked_s, .. } => {
                     Some(task.path.place(*first_blocked_s, task.teaching_points))
@@ -64,6 +87,7 @@ pub fn layouts(path: &Path) -> anyhow::Result<Value> {
                 "classification": class,
                 "first_blocked_at": blocked_at,
                 "start": start_of(&sc, &task, &settings),
+                "map": map_json(&map),
                 "obstacles": sc.layout_specs.get(l),
             }))
         })

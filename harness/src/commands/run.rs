@@ -165,6 +165,9 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
     // One run is where a planner is debugged: its stderr goes to ours as it writes it.
     let external =
         scenario.launch(method, layout, &plant).map(|l| crate::external::Launch { echo_stderr: true, ..l });
+    // The layout's feasibility map, built once for the start and the method.
+    let map = scenario.feasibility(layout, &scenario.first_task(), &settings).map_err(input)?;
+    let task = planner::methods::Task { map: Some(&map), ..task };
     let spec =
         RunSpec { task, method, settings, sim, mode, record_tick_s: scenario.record_tick_s(), external };
     let record = closed_loop::run(&spec);

@@ -260,6 +260,44 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
             }
         }
     }
+    // Each fixed layout's (t, psi) feasibility map with the psi traces of its runs on the first
+    // plant and at the first step period (issue 33).
+    let mut layouts: Vec<(String, String)> =
+        runs.iter().map(|r| (r.scenario.clone(), r.layout.clone())).collect();
+    layouts.sort();
+    layouts.dedup();
+    for (scenario, layout) in layouts {
+        let Some(sc) = scenarios.get(&scenario) else { continue };
+        let mine: Vec<&RunInfo> =
+            runs.iter().filter(|r| r.scenario == scenario && r.layout == layout).collect();
+        let Some(plant) = mine.iter().map(|r| r.plant.clone()).min_by_key(|p| (p != "kinematic", p.clone()))
+        else {
+            continue;
+        };
+        let first_period = sc.step_periods_s().first().copied();
+        let psi_joint = sc.model.redundancy_joint();
+        let mut traces: Vec<(String, Vec<(f64, f64)>)> = mine
+            .iter()
+            .filter(|r| r.plant == plant && (r.period.is_none() || r.period == first_period))
+            .filter_map(|r| {
+                let s = series.get(&r.series)?;
+                Some((r.label.clone(), s.t.iter().zip(&s.q).map(|(t, q)| (*t, q[psi_joint])).collect()))
+            })
+            .collect();
+        traces.sort_by(|a, b| a.0.cmp(&b.0));
+        let settings = sc.method_settings_axis().first().map(|(_, s)| *s).unwrap_or_default();
+        let map = sc.feasibility(&layout, &sc.first_task(), &settings)?;
+        let task = planner::methods::Task { map: Some(&map), ..sc.task(&layout)? };
+        let dir = out.join("figures").join(safe(&scenario)).join(safe(&layout));
+        std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let title = format!("{scenario}, layout {layout}, {plant}");
+        super::psi_map_figure::write_psi_map(&dir.join("psi_map"), &title, &task, &settings, &traces)?;
+        figures.push(Figure {
+            section: format!("{scenario}, layout {layout}, {plant}"),
+            file: format!("figures/{}/{}/psi_map", safe(&scenario), safe(&layout)),
+            caption: format!("Feasible psi over the turn and each run's psi, {title}"),
+        });
+    }
     family_figures(out, &members, &scenarios, &mut figures)?;
     let studies = scenarios
         .iter()

@@ -18,6 +18,7 @@ pub mod index;
 pub mod legend;
 pub mod pages;
 pub mod plot_area;
+pub mod psi_map_figure;
 pub mod replay;
 pub mod run_figures;
 pub mod scene_figure;

@@ -85,6 +85,9 @@ pub struct Layouts {
     pub families: BTreeMap<String, Vec<String>>,
     /// Class of every family member.
     pub classes: BTreeMap<String, Class>,
+    /// The feasibility map each member was classified on (the first circle and teaching
+    /// points, the first settings' safety distance), kept for its runs.
+    pub maps: BTreeMap<String, planner::feasibility::FeasibilityMap>,
 }
 
 impl Layouts {
@@ -141,7 +144,7 @@ pub fn build(
                 family.generate(name, &fixed, &locate)?
             }
         };
-        let classes: Vec<Class> = members
+        let classes: Vec<(Class, planner::feasibility::FeasibilityMap)> = members
             .par_iter()
             .map(|m| {
                 let task = Task {
@@ -150,12 +153,20 @@ pub fn build(
                     obstacles: &m.obstacles,
                     teaching_points,
                     start_psi_rad,
+                    map: None,
                 };
-                classify(&task, settings)
+                let options = settings.clearance();
+                let map = planner::feasibility::FeasibilityMap::build(
+                    &task.problem(),
+                    options.safety_distance_m,
+                    options.margin_m,
+                );
+                (classify(&Task { map: Some(&map), ..task }, settings), map)
             })
             .collect();
         out.families.insert(name.clone(), members.iter().map(|m| m.name.clone()).collect());
-        for (m, class) in members.into_iter().zip(classes) {
+        for (m, (class, map)) in members.into_iter().zip(classes) {
+            out.maps.insert(m.name.clone(), map);
             out.classes.insert(m.name.clone(), class);
             out.specs.insert(m.name.clone(), m.spec);
             out.obstacles.insert(m.name, m.obstacles);

@@ -13,6 +13,7 @@ pub mod circle;
 pub mod classify;
 pub mod family;
 pub mod layouts;
+pub mod maps;
 pub mod random;
 pub mod schema;
 pub mod shift;
@@ -158,6 +159,9 @@ pub struct Scenario {
     /// What loaded but deserves a word (a `[method]` list some methods do not read), each
     /// naming the file, line and key.
     pub warnings: Vec<String>,
+    /// The (t, psi) feasibility maps, one per layout, task variant and safety distance, built
+    /// once and shared by every run (`maps`).
+    pub maps: maps::MapCache,
 }
 
 /// FNV-1a, 64 bit: a stable hash for ids and provenance (not for security).
@@ -386,7 +390,14 @@ impl Scenario {
             hash: fnv1a(&identity_bytes(&text, &externals)),
             externals,
             warnings,
+            maps: maps::MapCache::default(),
         };
+        let first_variant = scenario.first_task();
+        let safety = first_settings.clearance().safety_distance_m;
+        for (layout, map) in built.maps {
+            let key = maps::key(&layout, first_variant.circle, first_variant.teaching_points, safety);
+            scenario.maps.insert(key, map);
+        }
         for settings in scenario.method_settings_axis() {
             settings.1.validate().map_err(|(key, reason)| anyhow!("{}: {reason}", at("method", key)))?;
         }
@@ -553,6 +564,30 @@ impl Scenario {
             obstacles,
             teaching_points: variant.teaching_points,
             start_psi_rad: self.file.task.start_psi_rad,
+            map: None,
         })
+    }
+
+    /// The feasibility map of `layout` in `variant` for the safety distance of `settings`,
+    /// built the first time it is asked for and shared after.
+    ///
+    /// # Errors
+    /// Unknown layout.
+    pub fn feasibility(
+        &self,
+        layout: &str,
+        variant: &TaskVariant,
+        settings: &planner::methods::MethodSettings,
+    ) -> anyhow::Result<maps::MapHandle> {
+        let task = self.task_variant(layout, variant)?;
+        let options = settings.clearance();
+        let key = maps::key(layout, variant.circle, variant.teaching_points, options.safety_distance_m);
+        Ok(self.maps.get(key, || {
+            planner::feasibility::FeasibilityMap::build(
+                &task.problem(),
+                options.safety_distance_m,
+                options.margin_m,
+            )
+        }))
     }
 }

@@ -88,7 +88,12 @@ pub fn execute(
             .par_iter()
             .map(|plan| {
                 let sc = &scenarios[plan.scenario];
-                let task = sc.task_variant(&plan.layout, &plan.task).expect("layouts were validated");
+                let map =
+                    sc.feasibility(&plan.layout, &plan.task, &plan.settings).expect("layouts were validated");
+                let task = planner::methods::Task {
+                    map: Some(&map),
+                    ..sc.task_variant(&plan.layout, &plan.task).expect("layouts were validated")
+                };
                 let record = if options.stop.load(Ordering::Relaxed) {
                     RunRecord {
                         error: Some("interrupted before it started".into()),

@@ -120,7 +120,11 @@ pub fn evaluate(
             if let Some(t) = run.period {
                 settings.step_period_s = t;
             }
-            let task = sc.task_variant(&run.layout, &run.task).expect("layouts were checked");
+            let map = sc.feasibility(&run.layout, &run.task, &settings).expect("layouts were checked");
+            let task = planner::methods::Task {
+                map: Some(&map),
+                ..sc.task_variant(&run.layout, &run.task).expect("layouts were checked")
+            };
             let outcome = if let Err((key, reason)) = settings.validate() {
                 RunOutcome { values: vec![None; names.len()], error: Some(format!("setting {key} {reason}")) }
             } else {
@@ -204,6 +208,25 @@ pub fn summarise(
             outcomes.iter().filter(|x| !c.holds(x.values[k])).count()
         })
         .collect();
+    // Which runs break each constraint, with the value they have (scenario, layout and step
+    // period are in the run's key).
+    let broken: Vec<String> = spec
+        .constraints
+        .iter()
+        .map(|c| {
+            let k = column(&c.metric);
+            outcomes
+                .iter()
+                .zip(runs)
+                .filter(|(x, _)| !c.holds(x.values[k]))
+                .map(|(x, run)| {
+                    let value = x.values[k].map_or_else(|| "no value".to_string(), |v| format!("{v}"));
+                    format!("{}: {} = {value}", run.key, c.metric)
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        })
+        .collect();
     let feasible =
         failed.is_empty() && objectives.iter().all(Option::is_some) && violations.iter().all(|v| *v == 0);
     TrialResult {
@@ -211,6 +234,7 @@ pub fn summarise(
         params,
         objectives,
         violations,
+        broken,
         runs: outcomes.len(),
         failed_runs: failed.len(),
         note,

@@ -23,6 +23,9 @@ pub struct TrialResult {
     pub objectives: Vec<Option<f64>>,
     /// Per constraint, the training runs that break it.
     pub violations: Vec<usize>,
+    /// Per constraint, which runs break it and with what value (`paper/rand#1/0.75/kinematic:
+    /// limits_respected = 0`), `; `-joined (empty when it holds).
+    pub broken: Vec<String>,
     /// Training runs.
     pub runs: usize,
     /// Training runs that failed.
@@ -81,6 +84,7 @@ impl TrialResult {
             "params": params_json(spec, &self.params),
             "objectives": self.objectives,
             "violations": self.violations,
+            "broken": self.broken,
             "runs": self.runs,
             "failed_runs": self.failed_runs,
             "note": self.note,
@@ -102,6 +106,7 @@ impl TrialResult {
             params: params_from_json(spec, get("params")?)?,
             objectives: serde_json::from_value(get("objectives")?.clone())?,
             violations: serde_json::from_value(get("violations")?.clone())?,
+            broken: v.get("broken").map_or_else(|| Ok(Vec::new()), |b| serde_json::from_value(b.clone()))?,
             runs: serde_json::from_value(get("runs")?.clone())?,
             failed_runs: serde_json::from_value(get("failed_runs")?.clone())?,
             note: serde_json::from_value(get("note")?.clone())?,
@@ -154,6 +159,7 @@ pub fn columns(spec: &TuneSpec) -> Vec<String> {
     c.extend(spec.space.iter().map(|p| p.key.clone()));
     c.extend(spec.objectives.iter().map(|o| o.column()));
     c.extend(spec.constraints.iter().map(|k| format!("violations[{}]", k.text)));
+    c.extend(spec.constraints.iter().map(|k| format!("broken_by[{}]", k.text)));
     c.extend(["feasible", "runs", "failed_runs", "note"].map(String::from));
     c
 }
@@ -163,6 +169,7 @@ fn cells(spec: &TuneSpec, t: &TrialResult) -> Vec<String> {
     row.extend(t.params.iter().map(TunableValue::cell));
     row.extend(t.objectives.iter().map(|v| v.map_or_else(String::new, |x| format!("{x:.6}"))));
     row.extend(t.violations.iter().map(usize::to_string));
+    row.extend((0..spec.constraints.len()).map(|k| t.broken.get(k).cloned().unwrap_or_default()));
     let _ = spec;
     row.extend([
         t.feasible.to_string(),

@@ -163,14 +163,31 @@ fn infeasible_reasons(spec: &TuneSpec, results: &[TrialResult]) -> String {
     for (k, c) in spec.constraints.iter().enumerate() {
         let broken: Vec<usize> = results.iter().map(|t| t.violations[k]).filter(|v| *v > 0).collect();
         if !broken.is_empty() {
+            // The runs that break it, by how many trials they break it in (most first).
+            let mut by_run: std::collections::BTreeMap<String, (usize, String)> = Default::default();
+            for t in results {
+                for item in t.broken.get(k).into_iter().flat_map(|b| b.split("; ")).filter(|s| !s.is_empty())
+                {
+                    let run = item.split(": ").next().unwrap_or(item).to_string();
+                    let e = by_run.entry(run).or_insert((0, item.to_string()));
+                    e.0 += 1;
+                }
+            }
+            let mut runs: Vec<(usize, String)> = by_run.into_values().collect();
+            runs.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+            let named: Vec<String> =
+                runs.iter().take(4).map(|(n, first)| format!("{first} (in {n} trials)")).collect();
+            let more =
+                if runs.len() > 4 { format!(" and {} more runs", runs.len() - 4) } else { String::new() };
             parts.push(format!(
-                "\"{}\" broken in {} of {} trials (by {}..{} of {} runs)",
+                "\"{}\" broken in {} of {} trials (by {}..{} of {} runs): {}{more}",
                 c.text,
                 broken.len(),
                 results.len(),
                 broken.iter().min().unwrap_or(&0),
                 broken.iter().max().unwrap_or(&0),
-                results.first().map_or(0, |t| t.runs)
+                results.first().map_or(0, |t| t.runs),
+                named.join(", ")
             ));
         }
     }

@@ -257,6 +257,7 @@ impl NumericIk {
             if slow >= 15 && norm > 1e-6 {
                 break;
             }
+
             let a = without_column(&j, model.redundancy_joint());
             let ata = a.transpose() * a;
             let atb = a.transpose() * e;
@@ -400,7 +401,11 @@ impl NumericIk {
                 if found == branch {
                     break;
                 }
-                (q, miss) = self.newton(model, target, self.flip(q, found, branch));
+                // The flip may turn a joint next to the redundancy joint's place by pi, or the
+                // redundancy joint itself: psi is held where it was asked.
+                let mut flipped = self.flip(q, found, branch);
+                flipped[p] = psi;
+                (q, miss) = self.newton(model, target, flipped);
                 best_miss = best_miss.min(miss);
             }
             if miss > 1e-10 {
@@ -446,11 +451,19 @@ impl NumericIk {
                 return Ok(q);
             }
         }
+        // The residual is named only when the pose was not reached: solutions that reach it on
+        // other branches are not "does not reach".
         Err(outside.unwrap_or_else(|| Error::Unreachable {
-            condition: format!(
-                "numerical IK: branch {branch} at psi = {psi:.6} rad does not reach the pose from {tried} seeds \
-                 (closest {best_miss:.3e})"
-            ),
+            condition: if reached_pose.get() {
+                format!(
+                    "numerical IK: at psi = {psi:.6} rad every solution found from {tried} seeds lies on another branch than {branch}"
+                )
+            } else {
+                format!(
+                    "numerical IK: branch {branch} at psi = {psi:.6} rad does not reach the pose from {tried} seeds \
+                     (closest {best_miss:.3e})"
+                )
+            },
         }))
     }
 }

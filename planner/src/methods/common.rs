@@ -32,22 +32,28 @@ impl Common {
         // IK at the teaching points, each clear, psi chained from the previous one; the last
         // knot closes the turn: P1 reached from the last teaching point in the same way
         // (`Closure::P1`), or the start configuration (`Closure::Start`).
+        // Psi chained on the start's band of the feasibility map: held while the band holds it,
+        // else its nearest psi there, refined by the exact check (so every knot is inside the
+        // limits, on the band the start lies on).
+        let map = super::start::map_of(&task, &settings);
+        let band = super::start::band_of(&map, model, &start);
         let mut knots_q: Vec<JointVector> = vec![start.q];
         let mut psi = start.q[model.redundancy_joint()];
         let closes_at_p1 = settings.common_closure == Closure::P1;
         let solved = if closes_at_p1 { n_points + 1 } else { n_points };
         for (k, t) in times.iter().enumerate().take(solved).skip(1) {
             let near = knots_q.last().copied();
-            let c = model
-                .solve_clear_near(
-                    &task.path.sample(*t).pose,
-                    psi,
-                    start.branch,
-                    task.obstacles,
-                    &options,
-                    near.as_ref(),
-                )
-                .map_err(|e| e.at(|| task.path.teaching_place(k % n_points, n_points)))?;
+            let c = super::start::clear_on_band(
+                &task,
+                &options,
+                &map,
+                band.as_ref(),
+                *t,
+                psi,
+                start.branch,
+                near.as_ref(),
+            )
+            .map_err(|e| e.at(|| task.path.teaching_place(k % n_points, n_points)))?;
             psi = c.psi;
             let prev = knots_q.last().expect("not empty");
             let q = JointVector::from_fn(|i, _| {

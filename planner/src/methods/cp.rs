@@ -18,6 +18,9 @@ pub(crate) struct ConfigurationPlane<'a> {
     /// `Some` for cp-opt: the psi schedule planned ahead.
     plan: Option<PsiPlan>,
     ws: Kinematics,
+    /// The layout's feasibility map and the start's band on it: where a jump of psi goes.
+    map: std::borrow::Cow<'a, crate::feasibility::FeasibilityMap>,
+    band: Option<crate::feasibility::bands::Band>,
 }
 
 fn twist(v: nalgebra::Vector3<f64>, w: nalgebra::Vector3<f64>) -> Vector6<f64> {
@@ -31,8 +34,11 @@ impl<'a> ConfigurationPlane<'a> {
         settings: MethodSettings,
         optimised: bool,
     ) -> Result<Self> {
-        let plan = if optimised { Some(PsiPlan::new(&task, &start, &settings)?) } else { None };
-        Ok(Self { task, branch: start.branch, settings, plan, ws: Kinematics::new(task.model) })
+        let map = super::start::map_of(&task, &settings);
+        let band = super::start::band_of(&map, task.model, &start);
+        let plan =
+            if optimised { Some(PsiPlan::new(&task, &start, &settings, &map, band.as_ref())?) } else { None };
+        Ok(Self { task, branch: start.branch, settings, plan, ws: Kinematics::new(task.model), map, band })
     }
 
     /// Whether psi keeps every plane clear with the tool at the path's pose at `t`.
@@ -40,12 +46,15 @@ impl<'a> ConfigurationPlane<'a> {
         let model = self.task.model;
         let options = self.settings.clearance();
         match model.ik_near(&self.task.path.sample(t).pose, psi, self.branch, near) {
-            Ok(q) => model.is_clear(
-                model.kinematics(&q, &mut self.ws),
-                self.task.obstacles,
-                options.safety_distance_m,
-                options.margin_m,
-            ),
+            Ok(q) => {
+                model.limit_margin(&q) >= options.limit_margin_rad
+                    && model.is_clear(
+                        model.kinematics(&q, &mut self.ws),
+                        self.task.obstacles,
+                        options.safety_distance_m,
+                        options.margin_m,
+                    )
+            }
             Err(_) => false,
         }
     }
@@ -80,12 +89,23 @@ impl Method for ConfigurationPlane<'_> {
         let planned_move =
             self.plan.as_ref().is_some_and(|plan| (plan.at(t + period) - plan.at(t)).abs() > 1e-9);
         let mut psi_jump = false;
-        if !self.clear_at(t + period, psi_target, q) {
+        // Blocked, or off the start's band (a region that is clear now and closes before the
+        // turn ends, which the arm could only leave through infeasible psi later).
+        let off_band = self.band.as_ref().is_some_and(|b| !self.map.on_band(b, t + period, psi_target));
+        if off_band || !self.clear_at(t + period, psi_target, q) {
             let options = self.settings.clearance();
-            let end = path.sample(t + period).pose;
-            psi_target = model
-                .solve_clear_near(&end, psi_target, self.branch, self.task.obstacles, &options, Some(q))?
-                .psi;
+            // To the nearest clear psi on the start's band at the step's end.
+            psi_target = super::start::clear_on_band(
+                &self.task,
+                &options,
+                &self.map,
+                self.band.as_ref(),
+                t + period,
+                psi_target,
+                self.branch,
+                Some(q),
+            )?
+            .psi;
             psi_jump = true;
         }
         let psi_rate = (psi_target - psi_now) / period;

@@ -21,6 +21,7 @@ pub mod diffik;
 pub mod external;
 pub mod provenance;
 mod psi_plan;
+pub mod start;
 pub mod tunable;
 
 use std::fmt;
@@ -33,11 +34,11 @@ use crate::ik::Branch;
 use crate::model::Model;
 use crate::obstacles::Obstacle;
 use crate::path::Circle;
-use crate::redundancy::PsiSearch;
 
 pub use external::ExternalName;
 pub use provenance::Addition;
 pub use psi_plan::PsiPlan;
+pub use start::initial_configuration;
 pub use tunable::{TunableKind, TunableValue};
 
 /// Which method.
@@ -358,9 +359,24 @@ pub struct Task<'a> {
     /// Number of teaching points on the circle (the paper: eight).
     pub teaching_points: usize,
     /// The redundancy parameter at P1 when the scenario pins it (`[task] start_psi_rad`) [rad];
-    /// `None`: per branch, the psi farthest from the joint limits (moved to the nearest clear
-    /// one when an obstacle is in the way).
+    /// `None`: the start the feasibility map chooses for the whole turn
+    /// ([`start::initial_configuration`]).
     pub start_psi_rad: Option<f64>,
+    /// The layout's feasibility map for the methods' safety distance, when the caller built it
+    /// once for every run of the layout (`None`: each method builds its own).
+    pub map: Option<&'a crate::feasibility::FeasibilityMap>,
+}
+
+impl<'a> Task<'a> {
+    /// What the feasibility map of this task is of.
+    pub fn problem(&self) -> crate::feasibility::Problem<'a> {
+        crate::feasibility::Problem {
+            model: self.model,
+            path: self.path,
+            obstacles: self.obstacles,
+            teaching_points: self.teaching_points,
+        }
+    }
 }
 
 /// The configuration every method starts from, and the branch it keeps.
@@ -407,77 +423,6 @@ pub trait Method {
     fn command_measured(&mut self, t: f64, q: &JointVector, _qdot: &JointVector) -> Result<Command> {
         self.command(t, q)
     }
-}
-
-/// The start configuration: for each branch, IK at the eight teaching points, each clear of
-/// the obstacles with psi chained from the previous point (starting at the psi farthest from
-/// the limits at P1, or at [`Task::start_psi_rad`] when the scenario pins it, which must then
-/// be clear as it is); the branch that succeeds everywhere with the largest limit margin wins.
-///
-/// # Errors
-/// The first branch's failure when no branch reaches every teaching point clear.
-pub fn initial_configuration(task: &Task<'_>, settings: &MethodSettings) -> Result<Start> {
-    let options = settings.clearance();
-    let mut best: Option<(f64, Start)> = None;
-    let mut first_error = None;
-    for branch in Branch::ALL {
-        let attempt = (|| -> Result<(f64, Start)> {
-            let place = |k: usize| move || task.path.teaching_place(k, task.teaching_points);
-            let pose0 = task.path.sample(0.0).pose;
-            let psi0 = match task.start_psi_rad {
-                Some(psi) => psi,
-                None => {
-                    task.model
-                        .ik_best_psi(&pose0, branch, PsiSearch::default())
-                        .map_err(|e| e.at(place(0)))?
-                        .psi
-                }
-            };
-            let start = task
-                .model
-                .solve_clear(&pose0, psi0, branch, task.obstacles, &options)
-                .map_err(|e| e.at(place(0)))?;
-            if task.start_psi_rad.is_some() && (start.psi - psi0).abs() > 1e-9 {
-                return Err(Error::InvalidInput {
-                    what: format!(
-                        "start_psi_rad = {psi0} rad: the arm at P1 is not clear of the obstacles there (on branch {branch} the nearest clear psi is {:.4} rad)",
-                        start.psi
-                    ),
-                });
-            }
-            let mut margin = task.model.limit_margin(&start.q);
-            let mut psi = start.psi;
-            let mut near = start.q;
-            let times = task.path.teaching_times(task.teaching_points);
-            for (k, t) in times.iter().enumerate().take(task.teaching_points).skip(1) {
-                let c = task
-                    .model
-                    .solve_clear_near(
-                        &task.path.sample(*t).pose,
-                        psi,
-                        branch,
-                        task.obstacles,
-                        &options,
-                        Some(&near),
-                    )
-                    .map_err(|e| e.at(place(k)))?;
-                margin = margin.min(task.model.limit_margin(&c.q));
-                (psi, near) = (c.psi, c.q);
-            }
-            Ok((margin, Start { q: start.q, branch }))
-        })();
-        match attempt {
-            Ok((m, s)) => {
-                if best.as_ref().is_none_or(|(bm, _)| m > *bm) {
-                    best = Some((m, s));
-                }
-            }
-            Err(e) => {
-                first_error.get_or_insert(e);
-            }
-        }
-    }
-    best.map(|(_, s)| s).ok_or_else(|| first_error.expect("an error for every failed branch"))
 }
 
 /// Builds the method, with its preparation (teaching-point IK, psi plan).

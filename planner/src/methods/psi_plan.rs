@@ -55,15 +55,21 @@ fn smooth(x: &[f64], half: usize) -> Vec<f64> {
 
 impl PsiPlan {
     /// Plans psi over `task.path`: at every grid instant (half the step period), the psi the
-    /// obstacles require (held from the previous instant while clear, else the nearest clear
-    /// value); then, separately for requirements above and below the start psi, the least
+    /// obstacles and the joint limits require (held from the previous instant while clear,
+    /// else the nearest clear value on the start's band of `map`); then, separately for requirements above and below the start psi, the least
     /// rate-bounded envelope (which starts moving up to `lookahead_s` early), smoothed over the
     /// time the acceleration bound needs to reach the rate bound, and never below the
     /// requirement.
     ///
     /// # Errors
     /// When some instant has no clear psi (the obstacle and plane are named).
-    pub fn new(task: &Task<'_>, start: &Start, settings: &MethodSettings) -> Result<Self> {
+    pub fn new(
+        task: &Task<'_>,
+        start: &Start,
+        settings: &MethodSettings,
+        map: &crate::feasibility::FeasibilityMap,
+        band: Option<&crate::feasibility::bands::Band>,
+    ) -> Result<Self> {
         let model = task.model;
         let options = settings.clearance();
         let step_s = settings.step_period_s / 2.0;
@@ -78,26 +84,29 @@ impl PsiPlan {
             let pose = task.path.sample(k as f64 * step_s).pose;
             let solved = model.ik_near(&pose, psi, start.branch, &near);
             let clear = solved.as_ref().is_ok_and(|q| {
-                model.is_clear(
-                    model.kinematics(q, &mut ws),
-                    task.obstacles,
-                    options.safety_distance_m,
-                    options.margin_m,
-                )
+                model.limit_margin(q) >= options.limit_margin_rad
+                    && model.is_clear(
+                        model.kinematics(q, &mut ws),
+                        task.obstacles,
+                        options.safety_distance_m,
+                        options.margin_m,
+                    )
             });
-            if clear {
+            let on_band = band.is_none_or(|b| map.on_band(b, k as f64 * step_s, psi));
+            if clear && on_band {
                 near = solved.expect("clear implies solved");
             } else {
-                let c = model
-                    .solve_clear_near(&pose, psi, start.branch, task.obstacles, &options, Some(&near))
-                    .map_err(|e| {
-                        e.at(|| {
-                            format!(
-                                "psi plan at {}",
-                                task.path.place(k as f64 * step_s, task.teaching_points)
-                            )
-                        })
-                    })?;
+                let t = k as f64 * step_s;
+                let c =
+                    super::start::clear_on_band(task, &options, map, band, t, psi, start.branch, Some(&near))
+                        .map_err(|e| {
+                            e.at(|| {
+                                format!(
+                                    "psi plan at {}",
+                                    task.path.place(k as f64 * step_s, task.teaching_points)
+                                )
+                            })
+                        })?;
                 (psi, near) = (c.psi, c.q);
             }
             required.push(psi);

@@ -1,0 +1,84 @@
+//! Issue 33 from the command line, on an arm of our own with shoulder, elbow and wrist offsets
+//! (harness/tests/robots/o7.urdf, numerical IK): with a box beside the elbow's loop, where the
+//! start chosen at P1 alone leaves o7_w1's limit later, every run of common, cp and cp-opt
+//! completes inside the limits on the start the map chooses; `harness layouts` does not call
+//! the layout infeasible and draws its map; a sweep with `--plot` writes each layout's
+//! `psi_map.png`.
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use common::{harness, repo, scratch};
+
+fn o7_scenario(dir: &std::path::Path) -> std::path::PathBuf {
+    let path = dir.join("o7.toml");
+    std::fs::write(
+        &path,
+        format!(
+            r#"name = "o7"
+[robot]
+urdf = "{}"
+[task]
+centre_m = [0.6, 0.0, 0.05]
+radius_m = 0.1
+normal = [0.0, 0.0, 1.0]
+speed_m_s = 0.01
+tool_axis = "normal"
+[layouts.none]
+[[layouts.box.boxes]]
+name = "box"
+centre_m = [0.33, 0.12, 0.40]
+size_m = [0.1, 0.1, 0.1]
+[sweep]
+methods = ["common", "cp", "cp-opt"]
+modes = ["kinematic"]
+"#,
+            repo().join("harness/tests/robots/o7.urdf").display()
+        ),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn an_arm_with_offsets_runs_every_method_inside_its_limits_and_its_map_is_drawn() {
+    let dir = scratch("feasibility", "o7");
+    let path = o7_scenario(&dir);
+    let plots = dir.join("maps");
+    let (code, stdout, stderr) =
+        harness(&["layouts", path.to_str().unwrap(), "--plot", plots.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    for l in v["fixed"].as_array().unwrap() {
+        assert_ne!(l["classification"]["class"], "infeasible", "{l}");
+        assert!(l["map"]["instants"].as_u64().unwrap() >= 64, "{l}");
+    }
+    for layout in ["none", "box"] {
+        assert!(plots.join(format!("{layout}_psi_map.png")).exists(), "{layout}");
+    }
+    let out = dir.join("out");
+    let (code, _, stderr) =
+        harness(&["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--plot"]);
+    assert_eq!(code, 0, "{stderr}");
+    let mut reader = csv::Reader::from_path(out.join("runs.csv")).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let rows: Vec<BTreeMap<String, String>> = reader
+        .records()
+        .map(|r| header.iter().zip(r.unwrap().iter()).map(|(h, v)| (h.to_string(), v.to_string())).collect())
+        .collect();
+    assert_eq!(rows.len(), 6);
+    for r in &rows {
+        assert_eq!((r["status"].as_str(), r["limits_respected"].as_str()), ("ok", "true"), "{r:?}");
+        let bound = match r["method"].as_str() {
+            "cp-opt" => 0.5,
+            "cp" => 1.0,
+            _ => 50.0,
+        };
+        let err: f64 = r["err_max_mm"].parse().unwrap();
+        assert!(err < bound, "{} on {}: {err} mm", r["method"], r["layout"]);
+    }
+    for layout in ["none", "box"] {
+        assert!(out.join(format!("figures/o7/{layout}/psi_map.png")).exists(), "{layout}");
+    }
+}
