@@ -17,7 +17,6 @@ use parry2d_f64::math::{Pose as Pose2, Vector as V2};
 use parry2d_f64::shape::{ConvexPolygon, Segment};
 
 use crate::chain::{JointVector, Pose};
-use crate::distance::part_distance_bound;
 use crate::error::{Error, Result};
 use crate::fk::Kinematics;
 use crate::ik::Branch;
@@ -290,7 +289,7 @@ impl Model {
             for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
                 if let Some(margin) = clear_beyond {
                     let reach = 1.13 * h + margin.max(0.0);
-                    if pts.windows(2).all(|w| part_distance_bound(part, &w[0], &w[1]) > reach) {
+                    if pts.windows(2).all(|w| part.separation_lower_bound(&w[0], &w[1], 0.0) > reach) {
                         continue;
                     }
                 }
@@ -334,7 +333,7 @@ impl Model {
                 let segment = Segment::new(V3::new(w[0].x, w[0].y, w[0].z), V3::new(w[1].x, w[1].y, w[1].z));
                 for (part, (pose, cuboid)) in &parts {
                     if let Some(margin) = clear_beyond
-                        && part_distance_bound(part, &w[0], &w[1]) > inflate + margin.max(0.0)
+                        && part.separation_lower_bound(&w[0], &w[1], 0.0) > inflate + margin.max(0.0)
                     {
                         continue;
                     }

@@ -21,7 +21,6 @@
 pub mod chain;
 pub mod clearance;
 pub mod decompose;
-pub mod distance;
 pub mod error;
 pub mod feasibility;
 pub mod fk;
