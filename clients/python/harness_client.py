@@ -39,8 +39,8 @@ class Planner:
 
     def step(self, state):
         """Servo mode: the command for `state` (a dict). Return the 7 joint velocities
-        [rad/s] as a list, or a dict {"qdot_rad_s": [...], "psi_target_rad": x,
-        "labels": {"singular": True, ...}}."""
+        [rad/s] as a list, or a dict {"qdot_rad_s": [...], "labels": {"singular": True, ...}}
+        (docs/PROTOCOL.md: the keys are strict, an unknown one fails the run)."""
         raise NotImplementedError("servo-mode planners override step(state)")
 
     def plan(self, hello):

@@ -152,6 +152,11 @@ enum Command {
         /// that matches nothing is an error before anything is written.
         #[arg(long)]
         allow_failures: bool,
+        /// Also exit with 1 when a run carries one of these marks (comma-separated: contact,
+        /// limits, branch, flagged = any of those three, safety, clamped, process, marked =
+        /// any flag or mark; README "Marks"). Default: none, the rows mark them.
+        #[arg(long, value_delimiter = ',', value_name = "MARKS")]
+        fail_on: Vec<commands::fail_on::FailOn>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -212,6 +217,9 @@ enum Command {
         /// Exit with 0 even when runs failed (without it a failed run makes the status 1).
         #[arg(long)]
         allow_failures: bool,
+        /// Also exit with 1 when a run carries one of these marks (as `sweep --fail-on`).
+        #[arg(long, value_delimiter = ',', value_name = "MARKS")]
+        fail_on: Vec<commands::fail_on::FailOn>,
     },
     /// Print every obstacle layout of a scenario, generated families with the class of each
     /// member (free, blocking, infeasible, with the reason), as JSON; run nothing.
@@ -347,10 +355,22 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             })
             .map(Output::Json)
         }
-        Command::Merge { shards, out, plot, allow_failures } => {
-            commands::merge::merge(&shards, &out, plot, allow_failures).map(Output::Text)
+        Command::Merge { shards, out, plot, allow_failures, fail_on } => {
+            commands::merge::merge(&shards, &out, plot, allow_failures, &fail_on).map(Output::Text)
         }
-        Command::Sweep { target, out, jobs, filter, allow_failures, quiet, plot, shard, resume, list } => {
+        Command::Sweep {
+            target,
+            out,
+            jobs,
+            filter,
+            allow_failures,
+            fail_on,
+            quiet,
+            plot,
+            shard,
+            resume,
+            list,
+        } => {
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let args = SweepArgs {
                 target,
@@ -364,7 +384,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             if list {
                 return commands::sweep::list(&args).map(Output::Text);
             }
-            commands::sweep::sweep(&args, plot, allow_failures).map(Output::Text)
+            commands::sweep::sweep(&args, plot, allow_failures, &fail_on).map(Output::Text)
         }
         Command::Tune { file, out, trials, resume, worker, jobs, quiet } => {
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));

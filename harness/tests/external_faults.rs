@@ -182,3 +182,77 @@ serve(Off())
     );
     assert!(children().is_empty(), "children left: {:?}", children());
 }
+
+/// Processes other than this one whose command line is `sleep 1000` and whose environment
+/// carries a planner token of this test process.
+fn detached_sleeps() -> Vec<u32> {
+    let token = format!("CP_HARNESS_PLANNER={}-", std::process::id());
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else { continue };
+        let cmd = std::fs::read(entry.path().join("cmdline")).unwrap_or_default();
+        let env = std::fs::read(entry.path().join("environ")).unwrap_or_default();
+        let ours = env.split(|b| *b == 0).any(|kv| kv.starts_with(token.as_bytes()));
+        if cmd == b"sleep\x001000\x00" && ours {
+            out.push(pid);
+        }
+    }
+    out
+}
+
+#[test]
+fn a_planner_that_ends_badly_completes_its_run_with_a_mark_and_leaves_no_process() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "marks");
+    let cases = [
+        ("detach", "left `sleep 1000`"),
+        ("linger", "was still running 2 s after `end` (the grace time): killed"),
+        ("exit3", "exited with status 3 after `end`"),
+    ];
+    let mut tables = String::new();
+    for (fault, _) in &cases {
+        tables.push_str(&planner_table(fault, &format!(", \"{fault}\""), ""));
+    }
+    tables.push_str(&planner_table("clamp", ", \"clamp\"", ""));
+    let methods: Vec<String> =
+        cases.iter().map(|(f, _)| format!("\"ext:{f}\"")).chain(["\"ext:clamp\"".into()]).collect();
+    let scenario = common::cp7(&dir, "marks", &methods.join(", "), "[layouts.none]", &tables);
+    let sc = Scenario::load(&scenario).unwrap();
+    let task = sc.task("none").unwrap();
+    for (fault, expected) in &cases {
+        let record = run_one(&scenario, &format!("ext:{fault}"));
+        assert!(record.completed && record.error.is_none(), "{fault}: {:?}", record.error);
+        let marks = record.process_marks.join(" | ");
+        assert!(marks.contains(&format!("external planner ext:{fault} ")), "{fault}: {marks}");
+        assert!(marks.contains(expected), "{fault}: {marks}\nshould contain {expected}");
+        let metrics = harness::run::metrics::Metrics::of(&record, &task).unwrap();
+        assert_eq!(harness::run::summary::status(Some(&metrics)), "marked", "{fault}");
+        assert!(metrics.marks.marks().iter().any(|m| m.contains(expected)), "{fault}");
+        assert!(children().is_empty(), "{fault}: children left: {:?}", children());
+        assert!(
+            detached_sleeps().is_empty(),
+            "{fault}: a detached sleep outlived its run: {:?}",
+            detached_sleeps()
+        );
+    }
+    // One command of 1e300 rad/s: clamped to the limit, counted, marked.
+    let record = run_one(&scenario, "ext:clamp");
+    assert!(record.completed, "{:?}", record.error);
+    assert_eq!(record.clamped_commands, 1);
+    let metrics = harness::run::metrics::Metrics::of(&record, &task).unwrap();
+    assert_eq!(harness::run::summary::status(Some(&metrics)), "marked");
+    assert_eq!(metrics.tokens(), vec!["clamped 1".to_string()]);
+}
+
+#[test]
+fn the_stderr_tail_keeps_the_message_a_node_error_prints_first() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "node");
+    let table = planner_table("node_error", ", \"node_error\"", "");
+    let scenario = common::cp7(&dir, "node", "\"ext:node_error\"", "[layouts.none]", &table);
+    let error = run_one(&scenario, "ext:node_error").error.unwrap();
+    assert!(error.contains("its stderr said first: Error: boom, as Node prints it; and ended: "), "{error}");
+    assert!(error.contains("Node.js v20.20.2"), "{error}");
+    assert!(error.len() < 2000, "bounded: {} characters", error.len());
+    assert!(children().is_empty(), "children left: {:?}", children());
+}

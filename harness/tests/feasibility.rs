@@ -69,7 +69,14 @@ fn an_arm_with_offsets_runs_every_method_inside_its_limits_and_its_map_is_drawn(
         .collect();
     assert_eq!(rows.len(), 6);
     for r in &rows {
-        assert_eq!((r["status"].as_str(), r["limits_respected"].as_str()), ("ok", "true"), "{r:?}");
+        // common's knots keep the safety distance, its polynomials between them need not
+        // (a mark, not a flag); the configuration-plane methods keep it throughout.
+        let status = if r["method"] == "common" && r["marks"].starts_with("inside the safety distance") {
+            "marked"
+        } else {
+            "ok"
+        };
+        assert_eq!((r["status"].as_str(), r["limits_respected"].as_str()), (status, "true"), "{r:?}");
         let bound = match r["method"].as_str() {
             "cp-opt" => 0.5,
             "cp" => 1.0,

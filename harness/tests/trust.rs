@@ -232,10 +232,15 @@ diffik_null_gain = 0.0
     assert!(opt["limit_violations"].parse::<usize>().unwrap() > 0);
     assert!(opt["flags"].contains("joint o7_w0") && opt["flags"].contains("segment"), "{}", opt["flags"]);
     let t5 = rows(&out.join("table5.csv")).into_iter().find(|r| r["method"] == "diffik (ours)").unwrap();
-    assert!(t5["status"].starts_with("flagged: joint limits reached or left"), "{}", t5["status"]);
+    // diffik also touches the box there (a flag of its own, first in the cell).
+    assert!(
+        t5["status"].starts_with("flagged: ") && t5["status"].contains("joint limits reached or left"),
+        "{}",
+        t5["status"]
+    );
     let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
     let line = md.lines().find(|l| l.starts_with("| diffik (ours) |")).unwrap();
-    assert!(line.contains(&format!("| limits {}", opt["limit_violations"])), "{line}");
+    assert!(line.contains(&format!("limits {}", opt["limit_violations"])), "{line}");
     let flagged = rows(&out.join("runs.csv")).iter().filter(|r| r["status"] == "flagged").count();
     assert_eq!(json(&out.join("summary.json"))["runs_flagged"], flagged);
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();

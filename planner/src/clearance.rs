@@ -560,3 +560,36 @@ impl Model {
         out
     }
 }
+
+impl Model {
+    /// The link capsule and obstacle part nearest each other at `q` (3D, as
+    /// [`Model::capsule_clearance`] measures): the joint that moves the link, the part's name
+    /// and their distance [m]; `None` without obstacles. For the marks of a run that touched
+    /// an obstacle or came inside the safety distance: which link and which obstacle.
+    pub fn nearest_link_and_part(
+        &self,
+        q: &JointVector,
+        obstacles: &[Obstacle],
+    ) -> Option<(String, String, f64)> {
+        use parry3d_f64::math::{Pose as P3, Vector as V3};
+        use parry3d_f64::shape::Capsule;
+        let chain = self.chain();
+        let poses = chain.body_poses(q);
+        let mut best: Option<(String, String, f64)> = None;
+        for s in chain.link_segments() {
+            let pose = &poses[s.body];
+            let (a, b) =
+                (pose * nalgebra::Point3::from(s.start_body), pose * nalgebra::Point3::from(s.end_body));
+            let capsule = Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), self.link_radius_m());
+            for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
+                let (part_pose, cuboid) = part.parry();
+                let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, &part_pose, &cuboid)
+                    .map_or(f64::INFINITY, |d| d.distance);
+                if best.as_ref().is_none_or(|(_, _, bd)| d < *bd) {
+                    best = Some((chain.joints[s.body].name.clone(), part.name.clone(), d));
+                }
+            }
+        }
+        best
+    }
+}

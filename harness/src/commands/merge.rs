@@ -10,9 +10,16 @@ use super::Failure;
 /// Merges `shards` into `out`, writes the tables (and figures with `plot`).
 ///
 /// # Errors
-/// Exit 1 when the shards do not fit together or runs failed (without `allow_failures`),
+/// Exit 1 when the shards do not fit together, runs failed (without `allow_failures`) or
+/// carry a mark of `fail_on`,
 /// 2 for I/O.
-pub fn merge(shards: &[PathBuf], out: &Path, plot: bool, allow_failures: bool) -> Result<String, Failure> {
+pub fn merge(
+    shards: &[PathBuf],
+    out: &Path,
+    plot: bool,
+    allow_failures: bool,
+    fail_on: &[super::fail_on::FailOn],
+) -> Result<String, Failure> {
     let merged = crate::sweep::merge::merge(shards, out).map_err(|e| (1, e))?;
     crate::report::write_outputs(out, &merged.sweep).map_err(|e| (2, e))?;
     let mut text = crate::sweep::merge::describe(&merged.outcome, out);
@@ -22,6 +29,9 @@ pub fn merge(shards: &[PathBuf], out: &Path, plot: bool, allow_failures: bool) -
     }
     if merged.outcome.failed > 0 && !allow_failures {
         return Err((1, anyhow!("{text}; runs failed (--allow-failures exits 0)")));
+    }
+    if let Some(why) = super::fail_on::offending(&merged.sweep.results, fail_on) {
+        return Err((1, anyhow!("{text}; {why}")));
     }
     Ok(text)
 }

@@ -6,6 +6,7 @@
 pub mod args;
 pub mod check;
 pub mod clear;
+pub mod fail_on;
 pub mod fk;
 pub mod ik;
 pub mod layouts;

@@ -1,6 +1,7 @@
 //! `harness sweep`: the sweep (`crate::sweep::runner`), its tables (`crate::report`), the
 //! figures with `--plot`, and the exit status (1 when a run failed, unless
-//! `--allow-failures`, or the sweep was interrupted; 2 when a scenario file was refused).
+//! `--allow-failures`, when a run carries a mark of `--fail-on`, or the sweep was
+//! interrupted; 2 when a scenario file was refused).
 
 use anyhow::anyhow;
 
@@ -20,7 +21,12 @@ pub fn list(args: &SweepArgs) -> Result<String, Failure> {
 /// # Errors
 /// Exit 2 for bad input or refused scenario files, 1 for failed runs (without
 /// `allow_failures`) or an interruption; every output is written first.
-pub fn sweep(args: &SweepArgs, plot: bool, allow_failures: bool) -> Result<String, Failure> {
+pub fn sweep(
+    args: &SweepArgs,
+    plot: bool,
+    allow_failures: bool,
+    fail_on: &[super::fail_on::FailOn],
+) -> Result<String, Failure> {
     let input = |e: anyhow::Error| (2, e);
     let (o, finished) = runner::sweep(args).map_err(input)?;
     crate::report::write_outputs(&args.out, &finished).map_err(input)?;
@@ -49,6 +55,9 @@ pub fn sweep(args: &SweepArgs, plot: bool, allow_failures: bool) -> Result<Strin
     }
     if o.failed_runs > 0 && !allow_failures {
         return Err((1, anyhow!("{text}; runs failed (their rows say why; --allow-failures exits 0)")));
+    }
+    if let Some(why) = super::fail_on::offending(&finished.results, fail_on) {
+        return Err((1, anyhow!("{text}; {why}")));
     }
     Ok(text)
 }

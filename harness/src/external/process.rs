@@ -1,8 +1,13 @@
 //! One external planner process: started in a process group of its own with piped stdin,
 //! stdout and stderr; lines written to it, lines read from it within a deadline (`poll` on its
 //! stdout, so that a planner that hangs cannot block the run; a reader thread drains stderr,
-//! so that one that floods it cannot either); the last lines of its stderr kept for error messages; on any fault, or when
-//! dropped, its whole group killed and the planner reaped, so no process outlives its run.
+//! so that one that floods it cannot either); the first line of its stderr that reads as an
+//! error (Node and Go print the message first, the stack after) and the last lines kept for
+//! error messages; on any fault, or when dropped, its whole group killed and the planner
+//! reaped. The harness is the subreaper of its planners (`PR_SET_CHILD_SUBREAPER`) and every
+//! planner runs with a token in its environment, so that what a planner leaves behind outside
+//! its group (a `setsid` grandchild) is found, killed, reaped and named: no process outlives
+//! its run.
 //! Does not: know the messages' meaning (`super::protocol`, `super::session`).
 
 use std::collections::VecDeque;
@@ -28,10 +33,62 @@ const QUOTE_CHARS: usize = 160;
 /// How long a planner may take to exit after `end` before it is killed.
 const EXIT_GRACE: Duration = Duration::from_secs(2);
 
+/// The environment variable that carries a planner's token (its descendants inherit it).
+pub const TOKEN_VAR: &str = "CP_HARNESS_PLANNER";
+
+static SUBREAPER: std::sync::Once = std::sync::Once::new();
+static TOKENS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Whether a stderr line reads as the start of an error report: `Error: ...`, `TypeError:
+/// ...`, `panic: ...`, `Traceback ...`, `thread 'main' panicked at ...`, `fatal ...`.
+pub fn looks_like_error(line: &str) -> bool {
+    let t = line.trim_start();
+    if t.starts_with("at ") {
+        return false;
+    }
+    let word: String = t.chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == '.').collect();
+    let rest = &t[word.len()..];
+    (word.ends_with("Error") || word.ends_with("Exception")) && (rest.starts_with(':') || rest.is_empty())
+        || ["panic:", "fatal", "Traceback", "FATAL"].iter().any(|p| t.starts_with(p))
+        || t.contains("' panicked at ")
+}
+
+/// Processes (pid, command line) whose environment holds `token`, other than `except`.
+fn processes_with(token: &str, except: u32) -> Vec<(i32, String)> {
+    let needle = format!("{TOKEN_VAR}={token}");
+    let Ok(dir) = std::fs::read_dir("/proc") else { return Vec::new() };
+    let mut out: Vec<(i32, String)> = dir
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.parse::<i32>().ok())
+        .filter(|pid| *pid as u32 != except && *pid as u32 != std::process::id())
+        .filter(|pid| {
+            std::fs::read(format!("/proc/{pid}/environ"))
+                .is_ok_and(|env| env.split(|b| *b == 0).any(|kv| kv == needle.as_bytes()))
+        })
+        .map(|pid| {
+            let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+            let words: Vec<String> = cmd
+                .split(|b| *b == 0)
+                .filter(|w| !w.is_empty())
+                .map(|w| String::from_utf8_lossy(w).into_owned())
+                .collect();
+            (pid, words.join(" "))
+        })
+        .collect();
+    out.sort();
+    out
+}
+
 /// A running planner.
 #[derive(Debug)]
 pub struct Process {
     name: String,
+    /// This planner's token ([`TOKEN_VAR`]).
+    token: String,
+    /// The first stderr line that reads as an error.
+    first_error: Arc<Mutex<Option<String>>>,
+    /// Processes the planner left behind, named as they were killed.
+    left_behind: Vec<String>,
     command_line: String,
     child: Child,
     stdin: Option<ChildStdin>,
@@ -74,12 +131,20 @@ impl Process {
     /// # Errors
     /// One line naming the planner and the command when it cannot be started.
     pub fn start(spec: &ExternalSpec, echo: bool) -> Result<Self, String> {
+        // Orphans of a planner's descendants come to the harness, not to init, so that they
+        // can be reaped (Linux; elsewhere the token still finds them).
+        SUBREAPER.call_once(|| {
+            let _ = nix::sys::prctl::set_child_subreaper(true);
+        });
+        let token =
+            format!("{}-{}", std::process::id(), TOKENS.fetch_add(1, std::sync::atomic::Ordering::Relaxed));
         let command_line = spec.command_line();
         let mut command = Command::new(&spec.command[0]);
         command
             .args(&spec.command[1..])
             .current_dir(&spec.cwd)
             .envs(&spec.env)
+            .env(TOKEN_VAR, &token)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -96,6 +161,8 @@ impl Process {
         let stderr_pipe = child.stderr.take().expect("stderr is piped");
         let stderr = Arc::new(Mutex::new(VecDeque::new()));
         let tail = Arc::clone(&stderr);
+        let first_error = Arc::new(Mutex::new(None));
+        let first = Arc::clone(&first_error);
         let prefix = spec.name.to_string();
         let err_reader = std::thread::spawn(move || {
             let reader = BufReader::new(stderr_pipe);
@@ -104,6 +171,9 @@ impl Process {
                 let text = String::from_utf8_lossy(&bytes).trim_end().to_string();
                 if echo {
                     eprintln!("[{prefix}] {text}");
+                }
+                if looks_like_error(&text) {
+                    first.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert_with(|| quote(&text));
                 }
                 let mut t = tail.lock().unwrap_or_else(|e| e.into_inner());
                 if t.len() == STDERR_TAIL_LINES {
@@ -114,6 +184,9 @@ impl Process {
         });
         Ok(Self {
             name: spec.name.to_string(),
+            token,
+            first_error,
+            left_behind: Vec::new(),
             command_line,
             child,
             stdin,
@@ -194,14 +267,38 @@ impl Process {
         format!("external planner {} (`{}`): {what}; {tail}", self.name, self.command_line)
     }
 
-    /// "its stderr ended: a | b | c", or "it wrote nothing to stderr".
+    /// "its stderr ended: a | b | c", or "it wrote nothing to stderr"; with "its stderr said
+    /// first: Error: boom; and ended: ..." when the first line that reads as an error is not
+    /// among the last ones (a Node or Go error: the message first, the stack after).
     pub fn stderr_tail(&self) -> String {
         let t = self.stderr.lock().unwrap_or_else(|e| e.into_inner());
         if t.is_empty() {
-            "it wrote nothing to stderr".to_string()
-        } else {
-            format!("its stderr ended: {}", t.iter().cloned().collect::<Vec<_>>().join(" | "))
+            return "it wrote nothing to stderr".to_string();
         }
+        let last = t.iter().cloned().collect::<Vec<_>>().join(" | ");
+        let first = self.first_error.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        match first {
+            Some(f) if !t.contains(&f) => format!("its stderr said first: {f}; and ended: {last}"),
+            _ => format!("its stderr ended: {last}"),
+        }
+    }
+
+    /// Kills and reaps every process the planner left behind (inside its process group or
+    /// outside it, found by its token), and names each: what a planner leaves running must not
+    /// outlive its run.
+    pub fn reap_descendants(&mut self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (pid, cmd) in processes_with(&self.token, self.child.id()) {
+            let _ = nix::sys::signal::kill(Pid::from_raw(pid), Signal::SIGKILL);
+            // An orphan is the harness's child (the subreaper): reap it, so no zombie stays.
+            let _ = nix::sys::wait::waitpid(Pid::from_raw(pid), None);
+            out.push(format!(
+                "external planner {} left `{}` (pid {pid}) running after its run: killed",
+                self.name,
+                quote(&cmd)
+            ));
+        }
+        out
     }
 
     /// Whether the planner has not been seen to exit (nor been killed) yet.
@@ -215,8 +312,20 @@ impl Process {
         drop(self.stdin.take());
         let exit = self.reap_within(EXIT_GRACE);
         let clean = self.reaped.is_some_and(|s| s.success());
+        let left = self.reap_descendants();
+        self.left_behind.extend(left);
         self.kill_and_reap();
-        (!clean).then(|| format!("external planner {} {exit} after `end`", self.name))
+        (!clean).then(|| {
+            let killed = if exit.starts_with("was still running") { " (the grace time): killed" } else { "" };
+            format!("external planner {} {exit} after `end`{killed}", self.name)
+        })
+    }
+
+    /// What [`Process::finish`] found left behind and killed (and anything since), once.
+    pub fn take_left_behind(&mut self) -> Vec<String> {
+        let mut out = std::mem::take(&mut self.left_behind);
+        out.extend(self.reap_descendants());
+        out
     }
 
     /// Waits up to `wait` for the planner to exit; how it ended, or "is still running".
@@ -229,7 +338,7 @@ impl Process {
             match self.child.try_wait() {
                 Ok(Some(status)) => self.reaped = Some(status),
                 Ok(None) if Instant::now() < until => std::thread::sleep(Duration::from_millis(5)),
-                Ok(None) => return "was still running".to_string(),
+                Ok(None) => return format!("was still running {:.0} s", wait.as_secs_f64()),
                 Err(e) => return format!("could not be waited for ({e})"),
             }
         }
@@ -246,7 +355,8 @@ impl Process {
                 self.reaped = Some(status);
             }
         } else {
-            // The planner exited; children it left in its group go too.
+            // The planner exited; children it left in its group go too (named first by
+            // `reap_descendants` when the run ends normally).
             let _ = killpg(Pid::from_raw(self.child.id() as i32), Signal::SIGKILL);
         }
         // The readers end when the pipes close; a grandchild that left the group could hold
@@ -266,5 +376,7 @@ impl Process {
 impl Drop for Process {
     fn drop(&mut self) {
         self.kill_and_reap();
+        // A faulted run's leftovers go too (its fault message was written already).
+        let _ = self.reap_descendants();
     }
 }

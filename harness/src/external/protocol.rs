@@ -6,13 +6,14 @@
 
 use std::collections::BTreeMap;
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// The protocol version `hello` carries; a planner written for another refuses it.
 pub const PROTOCOL_VERSION: u32 = 1;
 
 /// A pose in the robot's base frame.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct PoseMsg {
     /// Origin [m].
     pub position_m: [f64; 3],
@@ -34,7 +35,7 @@ impl PoseMsg {
 }
 
 /// `hello.robot`: the arm the planner drives.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct RobotMsg {
     /// Robot name from the URDF.
     pub name: String,
@@ -59,7 +60,7 @@ pub struct RobotMsg {
 }
 
 /// One teaching point of the task.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct TeachingPointMsg {
     /// When the path passes it [s].
     pub t_s: f64,
@@ -68,7 +69,7 @@ pub struct TeachingPointMsg {
 }
 
 /// `hello.task`: the circle to follow.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct TaskMsg {
     /// Centre [m].
     pub centre_m: [f64; 3],
@@ -89,7 +90,7 @@ pub struct TaskMsg {
 }
 
 /// One box of an obstacle.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct BoxMsg {
     /// The obstacle it belongs to (a frame is four boxes).
     pub obstacle: String,
@@ -104,7 +105,7 @@ pub struct BoxMsg {
 }
 
 /// `hello.obstacles`.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct ObstaclesMsg {
     /// Distance the methods keep between link surfaces and obstacles [m].
     pub safety_distance_m: f64,
@@ -113,7 +114,7 @@ pub struct ObstaclesMsg {
 }
 
 /// `hello.timing`.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct TimingMsg {
     /// Time between `state` messages in servo mode; the sample spacing the harness plays a
     /// plan at [s].
@@ -125,7 +126,7 @@ pub struct TimingMsg {
 }
 
 /// `hello.run`: which run this is.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct RunMsg {
     /// The method name, `ext:NAME`.
     pub method: String,
@@ -136,9 +137,9 @@ pub struct RunMsg {
 }
 
 /// harness -> planner, first: everything about the run.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct Hello {
-    /// [`PROTOCOL_VERSION`].
+    /// The protocol version (1, [`PROTOCOL_VERSION`]).
     pub protocol: u32,
     /// Which run.
     pub run: RunMsg,
@@ -160,7 +161,7 @@ pub struct Hello {
 }
 
 /// Which way the planner wants to be run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum PlannerMode {
     /// A `state` every servo tick, answered by a `command`.
@@ -180,7 +181,7 @@ impl PlannerMode {
 }
 
 /// A target twist.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct TwistMsg {
     /// Linear velocity [m/s].
     pub linear_m_s: [f64; 3],
@@ -189,7 +190,7 @@ pub struct TwistMsg {
 }
 
 /// harness -> planner in servo mode, every servo tick.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct State {
     /// Time [s].
     pub t_s: f64,
@@ -217,7 +218,7 @@ pub struct State {
 }
 
 /// A link capsule near an obstacle box.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct ProximityMsg {
     /// Index of the joint that carries the capsule: joints 0 to `body` move it.
     pub body: usize,
@@ -232,7 +233,7 @@ pub struct ProximityMsg {
 }
 
 /// planner -> harness, the first answer.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Ready {
     /// The planner's name, for the log.
@@ -245,22 +246,21 @@ pub struct Ready {
 }
 
 /// planner -> harness in servo mode: the answer to a `state`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CommandMsg {
     /// Joint velocities to hold until the next tick [rad/s].
     pub qdot_rad_s: Vec<f64>,
-    /// The psi the planner aims for at the next tick [rad] (recorded only).
-    #[serde(default)]
-    pub psi_target_rad: Option<f64>,
     /// Flags of this tick: `psi_jump` and `singular` count in the run's columns of the same
-    /// name; any other flag that is true is counted and reported in the run's warnings.
+    /// name (`runs.csv` `psi_jumps`, `singular_commands`), `avoiding` marks the tick as shaped
+    /// by obstacle avoidance (`cycles.csv`); any other label that is true is counted and named
+    /// in the run's `planner_labels` column.
     #[serde(default)]
     pub labels: BTreeMap<String, bool>,
 }
 
 /// planner -> harness in plan mode: the whole motion.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TrajectoryMsg {
     /// Sample times, increasing, from 0 to at least the task's duration [s].
@@ -274,7 +274,7 @@ pub struct TrajectoryMsg {
 }
 
 /// What a planner may send.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum FromPlanner {
     /// The answer to `hello`.
@@ -303,7 +303,7 @@ impl FromPlanner {
 }
 
 /// harness -> planner, last: how the run went.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct End {
     /// Whether the full circle was run.
     pub completed: bool,
@@ -314,7 +314,7 @@ pub struct End {
 }
 
 /// What the harness sends, tagged by `type` (serialised straight to the pipe).
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum ToPlanner<'a> {
     /// The first message.
@@ -334,4 +334,45 @@ impl ToPlanner<'_> {
             ToPlanner::End(_) => "end",
         }
     }
+}
+
+/// The protocol's JSON Schema (draft 2020-12), as `docs/protocol.schema.json` holds it: one
+/// entry of `$defs` per message, named by its `type` (`hello`, `ready`, `state`, `command`,
+/// `trajectory`, `end`, `error`), the parts they share beside them, and the whole a `oneOf`
+/// of the messages. Generated from the types above, so that it says what the harness reads and
+/// writes.
+pub fn schema() -> serde_json::Value {
+    use serde_json::{Map, Value, json};
+    let mut generator = schemars::generate::SchemaSettings::draft2020_12().into_generator();
+    let to = generator.subschema_for::<ToPlanner<'_>>();
+    let from = generator.subschema_for::<FromPlanner>();
+    let mut defs: Map<String, Value> = generator.take_definitions(true).into_iter().collect();
+    let mut messages = Map::new();
+    for name in ["ToPlanner", "FromPlanner"] {
+        let Some(Value::Object(mut e)) = defs.remove(name) else { continue };
+        let Some(Value::Array(variants)) = e.remove("oneOf") else { continue };
+        for v in variants {
+            let kind = v
+                .pointer("/properties/type/const")
+                .and_then(Value::as_str)
+                .expect("every message has its type")
+                .to_string();
+            messages.insert(kind, v);
+        }
+    }
+    let _ = (to, from);
+    let order = ["hello", "ready", "state", "command", "trajectory", "end", "error"];
+    let mut all = Map::new();
+    for k in order {
+        all.insert(k.to_string(), messages.remove(k).unwrap_or(Value::Null));
+    }
+    all.extend(defs);
+    json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "$id": "https://github.com/cp-harness/protocol.schema.json",
+        "title": format!("The external planner protocol, version {PROTOCOL_VERSION}"),
+        "description": "One JSON object a line, tagged by `type`: hello, state and end from the harness, ready, command, trajectory and error from the planner (docs/PROTOCOL.md). Generated from harness/src/external/protocol.rs; do not edit.",
+        "oneOf": order.iter().map(|k| json!({"$ref": format!("#/$defs/{k}")})).collect::<Vec<_>>(),
+        "$defs": all,
+    })
 }

@@ -239,28 +239,32 @@ impl<'a> ExternalMethod<'a> {
     }
 
     /// Sends `end` with how the run went, lets the planner exit (or kills it) and returns
-    /// what deserves a warning: labels it set, an unclean exit.
+    /// what marks the run: the labels it set (`labelled 12 commands \`retreat\``), and how its
+    /// process ended when not cleanly (a status other than 0 after `end`, lingering, a
+    /// descendant left behind and killed).
     pub fn end(
         &mut self,
         completed: bool,
         error: Option<String>,
         metrics: Option<serde_json::Value>,
-    ) -> Vec<String> {
-        let mut warnings: Vec<String> = self
+    ) -> (Vec<String>, Vec<String>) {
+        let labels: Vec<String> = self
             .other_labels
             .iter()
             .map(|(label, n)| format!("{} labelled {n} commands `{label}`", self.name))
             .collect();
+        let mut process = Vec::new();
         // A planner that faulted was killed and reaped already.
         if self.process.is_running() {
             let end = End { completed, error, metrics };
             if let Err(e) = self.process.send(&ToPlanner::End(&end)) {
-                warnings.push(e);
+                process.push(e);
             } else if let Some(w) = self.process.finish() {
-                warnings.push(w);
+                process.push(w);
             }
         }
-        warnings
+        process.extend(self.process.take_left_behind());
+        (labels, process)
     }
 
     fn servo(&mut self, t: f64, q: &JointVector, qdot: &JointVector, tick: u64) -> planner::Result<Command> {
@@ -333,7 +337,7 @@ impl<'a> ExternalMethod<'a> {
             }
         }
         let r = model.redundancy_joint();
-        let psi_target = msg.psi_target_rad.unwrap_or(q[r] + qdot_cmd[r] * self.period_s);
+        let psi_target = q[r] + qdot_cmd[r] * self.period_s;
         Ok(Command { qdot: qdot_cmd, psi_target, psi_jump, singular, avoiding })
     }
 }
@@ -347,8 +351,13 @@ fn receive(process: &mut Process, waiting_for: &str, timeout: Duration) -> plann
         )),
         Ok(msg) => Ok(msg),
         Err(e) => {
-            let json = serde_json::from_str::<serde_json::Value>(&line).is_ok();
-            let what = if json {
+            let value = serde_json::from_str::<serde_json::Value>(&line).ok();
+            let what = if let Some(key) = value.as_ref().and_then(null_number) {
+                format!(
+                    "answered `{waiting_for}` with null in {key} where a number belongs (JavaScript's JSON.stringify writes NaN and Infinity as null; every value must be a finite number): `{}`",
+                    quote(&line)
+                )
+            } else if value.is_some() {
                 format!(
                     "answered `{waiting_for}` with a message the protocol does not have ({e}): `{}`",
                     quote(&line)
@@ -364,6 +373,19 @@ fn receive(process: &mut Process, waiting_for: &str, timeout: Duration) -> plann
             Err(fault(process.fault(&what)))
         }
     }
+}
+
+/// The key of the first number array holding a `null` (`qdot_rad_s`, `q_rad`, `t_s`), where
+/// a JavaScript planner's NaN arrives.
+fn null_number(v: &serde_json::Value) -> Option<&'static str> {
+    fn has_null(v: &serde_json::Value) -> bool {
+        match v {
+            serde_json::Value::Null => true,
+            serde_json::Value::Array(a) => a.iter().any(has_null),
+            _ => false,
+        }
+    }
+    ["qdot_rad_s", "q_rad", "t_s"].into_iter().find(|k| v.get(k).is_some_and(|x| x.is_array() && has_null(x)))
 }
 
 fn unexpected(process: &mut Process, asked: &str, got: &FromPlanner, expected: &str) -> planner::Error {

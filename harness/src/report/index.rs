@@ -46,7 +46,7 @@ fn cell(v: &str) -> String {
 }
 
 fn is_ok(r: &Row) -> bool {
-    r.get("status").is_some_and(|s| s == "ok")
+    r.get("status").is_some_and(|s| s == "ok" || s.starts_with("marked"))
 }
 
 /// The method of a row label (`cp-opt [compensation_gain=0.5]` -> `cp-opt`).
@@ -87,7 +87,7 @@ fn reference<'a>(rows: &[&'a Row], method: &str) -> Option<&'a Row> {
 /// servo tick as a separate reference column; then the tunables without effect.
 fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
     let mut html = String::from(
-        "<h2 id=\"summary\">Summary</h2>\n<p class=\"note\">Methods compared at the same command rate: every step period T (cp, cp-opt, common, diffik at T); resolved-rate control at a servo tick of its own (control_tick_s, 0.01 s by default) is the reference column; external planners at their servo tick are references too, shown in their rows. Headline: the largest error after the first second (the start from rest at full path speed is the drive's, not the method's); the whole-circle largest error in parentheses. Flagged runs (joint limits reached or left, IK branch jumps) and failed runs are never the best.</p>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best at T</th><th>its err_max after 1 s (whole circle)</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik at T / cp-opt</th><th>diffik at its servo tick (reference)</th><th>failed</th><th>flagged</th><th>contacts</th><th>details</th></tr>\n",
+        "<h2 id=\"summary\">Summary</h2>\n<p class=\"note\">Methods compared at the same command rate: every step period T (cp, cp-opt, common, diffik at T); resolved-rate control at a servo tick of its own (control_tick_s, 0.01 s by default) is the reference column; external planners at their servo tick are references too, shown in their rows. Headline: the largest error after the first second (the start from rest at full path speed is the drive's, not the method's); the whole-circle largest error in parentheses. Flagged runs (a contact with an obstacle, joint limits reached or left, IK branch jumps) and failed runs are never the best; marked runs (inside the safety distance, clamped commands, a planner's process that ended badly) are results with a note.</p>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best at T</th><th>its err_max after 1 s (whole circle)</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik at T / cp-opt</th><th>diffik at its servo tick (reference)</th><th>failed</th><th>flagged</th><th>contacts</th><th>details</th></tr>\n",
     );
     let after = |r: &Row| num(r, "err_max_after_start_mm");
     let whole = |r: &Row| num(r, "err_max_mm");
@@ -215,7 +215,7 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
          table { border-collapse: collapse; margin: 0.5em 0 1em; font-size: 0.85em; }\n\
          th, td { border: 1px solid #bbb; padding: 0.2em 0.45em; text-align: right; }\n\
          th:first-child, td:first-child, td.text { text-align: left; }\n\
-         tr.failed td { background: #f8d0d0; } tr.flagged td { background: #f3d9f7; } tr.contact td { background: #fde7c4; }\n\
+         tr.failed td { background: #f8d0d0; } tr.flagged td { background: #f3d9f7; } tr.contact td { background: #fde7c4; } tr.marked td { background: #fdf6c4; }\n\
          td.best { font-weight: bold; background: #e0f0e0; }\n\
          .section { display: flex; gap: 1.5em; align-items: flex-start; flex-wrap: wrap; border-top: 1px solid #ccc; padding-top: 0.5em; }\n\
          .section .table { flex: 0 1 auto; } .figs { flex: 1 1 500px; display: flex; flex-wrap: wrap; gap: 0.5em; }\n\
@@ -315,6 +315,7 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
         for r in rows {
             let failed = r.get("status").is_some_and(|s| s.starts_with("FAILED"));
             let flagged = r.get("status").is_some_and(|s| s.starts_with("flagged"));
+            let marked = r.get("status").is_some_and(|s| s.starts_with("marked"));
             let contact = num(r, "contacts").is_some_and(|c| c > 0.0);
             let class = if failed {
                 " class=\"failed\""
@@ -322,6 +323,8 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
                 " class=\"flagged\""
             } else if contact {
                 " class=\"contact\""
+            } else if marked {
+                " class=\"marked\""
             } else {
                 ""
             };
@@ -341,7 +344,10 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
                     && !is_reference(r)
                     && num(r, "err_max_after_start_mm")
                         .is_some_and(|v| v <= best + super::tunables::NO_EFFECT_MM);
-                let flags = r.get("status").and_then(|s| s.strip_prefix("flagged: ")).unwrap_or("-");
+                let flags = r
+                    .get("status")
+                    .and_then(|s| s.strip_prefix("flagged: ").or_else(|| s.strip_prefix("marked: ")))
+                    .unwrap_or("-");
                 let _ = write!(
                     html,
                     "<td>{}</td><td{}>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"text\">{}</td>",

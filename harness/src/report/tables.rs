@@ -55,7 +55,7 @@ const STATS_COLUMNS: [&str; 11] = [
 /// Columns of `runs.csv` after the statistics: the run's yes/no answers, counters and status,
 /// and its time series (`series/NAME.csv`, relative to the output folder; a failed run's
 /// holds what it recorded until it failed).
-const RUN_TAIL: [&str; 13] = [
+const RUN_TAIL: [&str; 19] = [
     "completed",
     "collision_free",
     "limits_respected",
@@ -65,11 +65,21 @@ const RUN_TAIL: [&str; 13] = [
     "jerk_limit_violations",
     "limit_violations",
     "branch_jumps",
+    "psi_jumps",
+    "singular_commands",
+    "clamped_commands",
+    "safety_distance_mm",
     "status",
     "flags",
+    "marks",
+    "planner_labels",
     "error",
     "series",
 ];
+
+/// How many of [`RUN_TAIL`]'s cells a failed run leaves empty after `completed`: everything
+/// up to its status.
+const FAILED_EMPTY: usize = 12;
 
 /// Columns of `runs.csv`: one row per run. Every tunable of every method is a column of its
 /// own, holding the run's value where its method reads the key and empty where it does not.
@@ -129,6 +139,19 @@ fn cell_text(text: &str, head: usize, tail: usize) -> String {
     let start: String = chars[..head].iter().collect();
     let end: String = chars[chars.len() - tail..].iter().collect();
     format!("{} ... {} (the whole error is in runs.csv)", start.trim_end(), end.trim_start())
+}
+
+/// Table 5's status of a completed run: `ok`, `flagged: ...` (its flags) or `marked: ...`
+/// (its marks).
+fn status_cell(flags: &[String], marks: &[String]) -> String {
+    let text = if !flags.is_empty() {
+        format!("flagged: {}", flags.join("; "))
+    } else if !marks.is_empty() {
+        format!("marked: {}", marks.join("; "))
+    } else {
+        "ok".into()
+    };
+    text.replace('\n', " ")
 }
 
 /// The flags of a run as one cell (`; `-separated), empty for a clean or failed run.
@@ -191,8 +214,15 @@ pub fn write_runs_csv(
         let Some(m) = &r.metrics else {
             row.extend(std::iter::repeat_n(String::new(), STATS_COLUMNS.len()));
             row.push("false".into());
-            row.extend(std::iter::repeat_n(String::new(), RUN_TAIL.len() - 5));
-            row.extend([status, String::new(), error, crate::sweep::plan::series_path(&r.plan)]);
+            row.extend(std::iter::repeat_n(String::new(), FAILED_EMPTY));
+            row.extend([
+                status,
+                String::new(),
+                String::new(),
+                r.record.planner_labels.join("; "),
+                error,
+                crate::sweep::plan::series_path(&r.plan),
+            ]);
             w.write_record(&row)?;
             continue;
         };
@@ -207,8 +237,14 @@ pub fn write_runs_csv(
             r.record.jerk_limit_violations.to_string(),
             m.limit_violations.to_string(),
             m.branch_jumps.to_string(),
+            r.record.psi_jumps.to_string(),
+            r.record.singular_commands.to_string(),
+            r.record.clamped_commands.to_string(),
+            m.marks.safety_distance_mm.map_or_else(String::new, |v| fixed(v, 3)),
             status,
             flags_cell(r),
+            m.marks.marks().join("; ").replace('\n', " "),
+            m.marks.planner_labels.join("; "),
             error,
             crate::sweep::plan::series_path(&r.plan),
         ]);
@@ -408,7 +444,7 @@ pub fn write_table5(
     w.write_record(&header)?;
     let mut md =
         String::from("# Table 5: largest tool position error per segment between teaching points [mm]\n\n");
-    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after 1 s` without the start from rest (the circle starts at full speed, which no real drive follows at once), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model. `flags`: `limits N` = N recorded instants with a joint at or outside its limits (held at its limit stop counts), `branch N` = N changes of the IK branch (such a run is not a plain result: see runs.csv `flags`); a failed run has no numbers, only its error. **Bold**: the best row of its plant at the table's command rate (smallest `max after 1 s`; resolved-rate control and external planners at their own servo tick are references, not contenders; flagged and failed rows are never the best; ties are all bold).\n");
+    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after 1 s` without the start from rest (the circle starts at full speed, which no real drive follows at once), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model. `flags`: `contact N` = N recorded instants with a link in contact with an obstacle, `limits N` = N recorded instants with a joint at or outside its limits (held at its limit stop counts), `branch N` = N changes of the IK branch (such a run is flagged: not a plain result, see runs.csv `flags`); `safety C mm` = the smallest clearance C was inside the method's safety distance, `clamped N` = N joint commands clamped to the velocity limit, `process` = an external planner's process ended badly (such a run is marked: a result with something to know, see runs.csv `marks`); a failed run has no numbers, only its error. **Bold**: the best row of its plant at the table's command rate (smallest `max after 1 s`; resolved-rate control and external planners at their own servo tick are references, not contenders; flagged and failed rows are never the best; ties are all bold).\n");
     if !effects.is_empty() {
         md.push_str("\nTunables given as lists (a tunable without effect is not a choice, whichever row is smallest):\n\n");
         for e in effects {
@@ -484,16 +520,10 @@ pub fn write_table5(
                 m.whole.contacts.to_string(),
                 m.limit_violations.to_string(),
                 m.branch_jumps.to_string(),
-                if flags.is_empty() { "ok".into() } else { format!("flagged: {}", flags.join("; ")) },
+                status_cell(&flags, &m.marks.marks()),
                 at_rate,
             ]);
-            let mut marks = Vec::new();
-            if m.limit_violations > 0 {
-                marks.push(format!("limits {}", m.limit_violations));
-            }
-            if m.branch_jumps > 0 {
-                marks.push(format!("branch {}", m.branch_jumps));
-            }
+            let marks = m.tokens();
             let c = m.whole.min_clearance_mm.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
             let _ = writeln!(
                 mdrow,

@@ -105,14 +105,21 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
         }
     }
     record.completed = outcome.is_ok();
+    // Which link and which obstacle the marks name (the capsule model's nearest pair).
+    for i in [&mut record.first_contact, &mut record.closest].into_iter().flatten() {
+        if let Some((link, part, _)) = model.nearest_link_and_part(&JointVector::from(i.q), task.obstacles) {
+            (i.link, i.obstacle) = (Some(link), Some(part));
+        }
+    }
     if let Planner::External(external) = &mut method {
         // The planner hears how its run went, with the metrics runs.csv will have (none for a
         // failed run).
         let error = outcome.as_ref().err().map(|e| format!("{e:#}"));
         let metrics = crate::run::metrics::Metrics::of(record, &task)
             .map(|m| serde_json::to_value(m).expect("metrics serialise"));
-        let warnings = external.end(record.completed, error, metrics);
-        record.warnings.extend(warnings);
+        let (labels, process) = external.end(record.completed, error, metrics);
+        record.planner_labels = labels;
+        record.process_marks = process;
     }
     outcome
 }
@@ -151,6 +158,9 @@ fn simulate(
     let mut qdot_cmd = JointVector::zeros();
     let mut avoiding = false;
     record.cycle_s = spec.settings.step_period_s;
+    // Only a method that keeps a safety distance is marked for coming inside it.
+    record.safety_distance_m =
+        if spec.method.reads("safety_distance_m") { spec.settings.safety_distance_m } else { 0.0 };
     for k in 0..=total_steps {
         let t = k as f64 * dt;
         // The true state is recorded; the method gets what the encoders read.
@@ -181,6 +191,15 @@ fn simulate(
                 }
             };
             let (err_m, ori_err_rad) = planner::math::pose_distance(&target, &tip);
+            let at =
+                || super::record::Instant { t_s: t, q: q.into(), clearance_m, link: None, obstacle: None };
+            if contacts > 0 && record.first_contact.is_none() {
+                record.first_contact = Some(at());
+            }
+            if clearance_m.is_finite() && record.closest.as_ref().is_none_or(|c| clearance_m < c.clearance_m)
+            {
+                record.closest = Some(at());
+            }
             record.samples.push(Sample {
                 t_s: t,
                 target_m: target.translation.vector,

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 pub use super::cycles::CycleStats;
 use super::cycles::{cycles_of, rms};
+pub use super::marks::RunMarks;
 use super::record::RunRecord;
 
 /// Statistics of one stretch of a run (a teaching segment, or the whole circle).
@@ -95,6 +96,9 @@ pub struct Metrics {
     pub segments: Vec<SegmentStats>,
     /// Per cycle of the run's step period (the paper's Fig. 15: the error cycle by cycle).
     pub cycles: Vec<CycleStats>,
+    /// Contacts, the safety distance, clamped commands, the planner's process and labels.
+    #[serde(flatten)]
+    pub marks: RunMarks,
 }
 
 /// Start-from-rest window left out of the acceleration metric and of `err_max_after_start_mm` [s].
@@ -177,6 +181,7 @@ impl Metrics {
         }
         let (branch_jumps, first_branch_jump) = branch_jumps(model, &all, &place);
         let cycles = cycles_of(&all, record.cycle_s, task.path.duration_s());
+        let marks = RunMarks::of(record, whole.contacts, &place);
         Some(Self {
             whole,
             collision_free: whole.contacts == 0,
@@ -187,13 +192,14 @@ impl Metrics {
             first_branch_jump,
             segments,
             cycles,
+            marks,
         })
     }
 
-    /// What marks this run as not a plain result, one phrase each (empty for a clean run):
-    /// joint limits reached or left, IK branch jumps.
+    /// What flags this run as not a plain result, one phrase each (empty for a clean run): a
+    /// contact with an obstacle, joint limits reached or left, IK branch jumps.
     pub fn flags(&self) -> Vec<String> {
-        let mut out = Vec::new();
+        let mut out: Vec<String> = self.marks.first_contact.iter().cloned().collect();
         if let Some(first) = &self.first_limit_violation {
             out.push(format!(
                 "joint limits reached or left at {} recorded instants, first: {first}",
@@ -203,6 +209,23 @@ impl Metrics {
         if let Some(first) = &self.first_branch_jump {
             out.push(format!("IK branch changed {} times, first: {first}", self.branch_jumps));
         }
+        out
+    }
+
+    /// Table 5's flags column: short tokens of the flags and the marks (`contact 1164`,
+    /// `limits 12`, `branch 1`, `safety 14.7 mm`, `clamped 1`, `process`).
+    pub fn tokens(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.marks.first_contact.is_some() {
+            out.push(format!("contact {}", self.whole.contacts));
+        }
+        if self.limit_violations > 0 {
+            out.push(format!("limits {}", self.limit_violations));
+        }
+        if self.branch_jumps > 0 {
+            out.push(format!("branch {}", self.branch_jumps));
+        }
+        out.extend(self.marks.tokens(self.whole.min_clearance_mm));
         out
     }
 }
@@ -243,7 +266,7 @@ pub const BRANCH_MARGIN: f64 = 0.02;
 
 /// The numbers of a run that a search may name as objective or constraint (`harness tune`):
 /// the columns of runs.csv's `all` row, each with whether it is a yes/no (read as 1 or 0).
-pub const RUN_METRICS: [(&str, bool); 20] = [
+pub const RUN_METRICS: [(&str, bool); 27] = [
     ("err_max_mm", false),
     ("err_rms_mm", false),
     ("err_mean_mm", false),
@@ -261,9 +284,16 @@ pub const RUN_METRICS: [(&str, bool); 20] = [
     ("jerk_limit_violations", false),
     ("limit_violations", false),
     ("branch_jumps", false),
+    ("psi_jumps", false),
+    ("singular_commands", false),
+    ("clamped_commands", false),
     ("completed", true),
     ("collision_free", true),
     ("limits_respected", true),
+    ("safety_respected", true),
+    ("process_clean", true),
+    ("flagged", true),
+    ("marked", true),
 ];
 
 /// Whether `name` is one of [`RUN_METRICS`].
@@ -300,8 +330,15 @@ pub fn run_metric(record: &RunRecord, metrics: Option<&Metrics>, name: &str) -> 
         "jerk_limit_violations" => record.jerk_limit_violations as f64,
         "limit_violations" => m.limit_violations as f64,
         "branch_jumps" => m.branch_jumps as f64,
+        "psi_jumps" => record.psi_jumps as f64,
+        "singular_commands" => record.singular_commands as f64,
+        "clamped_commands" => record.clamped_commands as f64,
         "collision_free" => yes(m.collision_free),
         "limits_respected" => yes(m.limits_respected),
+        "safety_respected" => yes(m.marks.inside_safety_distance.is_none() && m.collision_free),
+        "process_clean" => yes(m.marks.process.is_empty()),
+        "flagged" => yes(!m.flags().is_empty()),
+        "marked" => yes(!m.marks.marks().is_empty()),
         _ => return None,
     })
 }

@@ -1,6 +1,6 @@
 //! One run: a method and a plant in the closed loop for one turn of the circle
-//! (`closed_loop`), what it records (`record`), the metrics of that (`metrics`) and its cycles of the step
-//! period (`cycles`), its time series written and
+//! (`closed_loop`), what it records (`record`), the metrics of that (`metrics`), its cycles of the step
+//! period (`cycles`), what marks it (`marks`: contacts, the safety distance, clamped commands, the planner's process), its time series written and
 //! read back (`series`), and what `harness run` writes for it (`summary`).
 //!
 //! Does not: read scenario files (`crate::scenario` gives the task), decide which runs a sweep
@@ -8,6 +8,7 @@
 
 pub mod closed_loop;
 pub mod cycles;
+pub mod marks;
 pub mod metrics;
 pub mod record;
 pub mod series;

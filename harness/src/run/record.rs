@@ -42,6 +42,24 @@ pub struct Sample {
     pub torque_nm: Option<JointVector>,
 }
 
+/// One instant a mark of a run names: when, the configuration (to name the link and the
+/// obstacle after the run), and the smallest clearance then [m].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Instant {
+    /// Time [s].
+    pub t_s: f64,
+    /// Joint positions [rad].
+    pub q: [f64; planner::DOF],
+    /// Smallest capsule-obstacle distance [m].
+    pub clearance_m: f64,
+    /// The joint whose link is nearest an obstacle then (named after the run).
+    #[serde(default)]
+    pub link: Option<String>,
+    /// The obstacle part nearest that link.
+    #[serde(default)]
+    pub obstacle: Option<String>,
+}
+
 /// The result of one run: its time series and what went wrong, if anything. Stored without
 /// the samples (`run_store`), which go to the series file.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -62,6 +80,24 @@ pub struct RunRecord {
     pub plan_time_s: f64,
     /// Control instants where psi had to jump.
     pub psi_jumps: usize,
+    /// The safety distance the method kept [m] (`[method] safety_distance_m`): a run whose
+    /// smallest clearance is below it is marked.
+    #[serde(default)]
+    pub safety_distance_m: f64,
+    /// The first recorded instant with a link in contact with an obstacle.
+    #[serde(default)]
+    pub first_contact: Option<Instant>,
+    /// The recorded instant of the smallest clearance.
+    #[serde(default)]
+    pub closest: Option<Instant>,
+    /// How an external planner's process ended when it did not end cleanly (a status other
+    /// than 0 after `end`, lingering past the grace time, descendants left behind).
+    #[serde(default)]
+    pub process_marks: Vec<String>,
+    /// The labels an external planner set on its commands besides `psi_jump`, `singular` and
+    /// `avoiding`, with their counts.
+    #[serde(default)]
+    pub planner_labels: Vec<String>,
     /// Length of the cycles the per-cycle results are taken over: the run's step period (the
     /// paper's 0.75 s for runs that do not depend on one) [s].
     #[serde(default)]

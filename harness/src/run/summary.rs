@@ -10,14 +10,22 @@ use super::metrics::Metrics;
 use super::record::RunRecord;
 use super::series::write_series;
 
-/// `ok`, `flagged` (completed, but it left the joint limits or jumped IK branches:
-/// [`Metrics::flags`]) or `failed` (no metrics).
+/// `ok`, `flagged` (completed, but it touched an obstacle, left the joint limits or jumped
+/// IK branches: [`Metrics::flags`]: not a plain result of the method), `marked` (completed,
+/// with something a reader must know: inside the safety distance, clamped commands, a
+/// planner's process that ended badly: `RunMarks::marks`) or `failed` (no metrics).
 pub fn status(metrics: Option<&Metrics>) -> &'static str {
     match metrics {
         None => "failed",
         Some(m) if !m.flags().is_empty() => "flagged",
+        Some(m) if !m.marks.marks().is_empty() => "marked",
         Some(_) => "ok",
     }
+}
+
+/// The marks (not flags) of a run, one phrase each (empty for a failed run).
+pub fn marks(metrics: Option<&Metrics>) -> Vec<String> {
+    metrics.map(|m| m.marks.marks()).unwrap_or_default()
 }
 
 /// The run's counters (psi jumps, clamps, torques, interface violations) as JSON, or `null`
@@ -57,6 +65,7 @@ pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metric
         "completed": record.completed,
         "metrics": metrics_json(metrics),
         "flags": metrics.map(Metrics::flags).unwrap_or_default(),
+        "marks": marks(metrics),
         "counters": counters_json(record, metrics),
         "recorded_until_s": recorded_until_s,
         "plan_time_us": record.plan_time_s * 1e6,

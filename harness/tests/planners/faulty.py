@@ -1,10 +1,20 @@
 """A planner that misbehaves on purpose, one way per argument, at servo tick 3 (after answering
 ticks 0-2 with zero velocities); the fault tests check what the harness makes of each.
 
-    python3 faulty.py crash|hang|garbage|wrong_joints|nan|early_exit|error|hang_hello
+    python3 faulty.py crash|hang|garbage|wrong_joints|nan|early_exit|error|hang_hello|node_error
+
+and, for the faults that let the run complete (the marks of issue 34):
+
+    python3 faulty.py detach|linger|exit3|clamp
+
+detach starts `sleep 1000` in a session of its own (outside the planner's process group) and
+leaves it; linger stays 30 s after `end`; exit3 exits with status 3 after `end`; clamp answers
+tick 3 with 1e300 rad/s on joint 2. node_error prints an error as Node does (the message
+first, a stack of ten lines after) and exits with status 1.
 """
 
 import json
+import subprocess
 import sys
 import time
 
@@ -15,6 +25,8 @@ for line in sys.stdin:
     if message["type"] == "hello":
         if fault == "hang_hello":
             time.sleep(60)
+        if fault == "detach":
+            subprocess.Popen(["sleep", "1000"], start_new_session=True)
         sys.stdout.write(json.dumps({"type": "ready", "name": "faulty", "mode": "servo"}) + "\n")
     elif message["type"] == "state":
         qdot = [0.0] * 7
@@ -35,11 +47,23 @@ for line in sys.stdin:
                 qdot[2] = float("nan")
             if fault == "early_exit":
                 sys.exit(0)
+            if fault == "clamp":
+                qdot[2] = 1e300
+            if fault == "node_error":
+                print("Error: boom, as Node prints it", file=sys.stderr)
+                for k in range(10):
+                    print("    at Socket.emit (node:events:%d:28)" % k, file=sys.stderr)
+                print("Node.js v20.20.2", file=sys.stderr)
+                sys.exit(1)
             if fault == "error":
                 sys.stdout.write(json.dumps({"type": "error", "message": "no solution for this pose"}) + "\n")
                 sys.stdout.flush()
                 continue
         sys.stdout.write(json.dumps({"type": "command", "qdot_rad_s": qdot}) + "\n")
     elif message["type"] == "end":
+        if fault == "linger":
+            time.sleep(30)
+        if fault == "exit3":
+            sys.exit(3)
         break
     sys.stdout.flush()
