@@ -33,7 +33,8 @@ depth_m = 0.08
 #[test]
 fn a_collision_is_flagged_where_the_rows_are_read_and_can_fail_the_sweep() {
     let dir = common::scratch("marks", "collision");
-    let path = common::cp7(&dir, "collide", "\"diffik\", \"cp-opt\"", FRAME, "[method]\ndiffik_null_gain = 0.0\n");
+    let path =
+        common::cp7(&dir, "collide", "\"diffik\", \"cp-opt\"", FRAME, "[method]\ndiffik_null_gain = 0.0\n");
     let out = dir.join("out");
     let args = ["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"];
     let (code, _, stderr) = harness(&args);
@@ -46,8 +47,9 @@ fn a_collision_is_flagged_where_the_rows_are_read_and_can_fail_the_sweep() {
     assert!(contacts > 100, "{contacts}");
     let flags = &diffik["flags"];
     assert!(
-        flags.starts_with(&format!("in contact with an obstacle at {contacts} recorded instants, first at t = "))
-            && flags.contains("segment")
+        flags.starts_with(&format!(
+            "in contact with an obstacle at {contacts} recorded instants, first at t = "
+        )) && flags.contains("segment")
             && flags.contains("link of cp7_joint")
             && flags.contains("obstacle part 'frame/"),
         "{flags}"
@@ -88,5 +90,8 @@ fn a_collision_is_flagged_where_the_rows_are_read_and_can_fail_the_sweep() {
     with.push("collisions");
     let (code, _, stderr) = harness(&with);
     assert_eq!(code, 2);
-    assert!(stderr.contains("unknown mark \"collisions\" for --fail-on; expected one of contact, limits"), "{stderr}");
+    assert!(
+        stderr.contains("unknown mark \"collisions\" for --fail-on; expected one of contact, limits"),
+        "{stderr}"
+    );
 }

@@ -33,6 +33,7 @@ fn an_error_figure_has_its_size_content_and_labels() {
     let data = GroupData {
         title: "test".into(),
         runs: vec![("cp".into(), &a), ("cp-opt".into(), &b)],
+        start_transient_s: vec![0.3, 0.0],
         scenario: None,
         layout: "none".into(),
         safety_mm: 20.0,

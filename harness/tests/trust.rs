@@ -336,7 +336,7 @@ fn the_summary_compares_methods_at_the_same_command_rate_after_the_start() {
     let (code, _, err) = sweep(&path, &out, &["--plot"]);
     assert_eq!(code, 0, "{err}");
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
-    assert!(html.contains("<th>best at T</th><th>its err_max after 1 s (whole circle)</th>"));
+    assert!(html.contains("<th>best at T</th><th>its err_max after the start (whole circle)</th>"));
     assert!(html.contains("<th>diffik at its servo tick (reference)</th>"));
     let row = html.lines().find(|l| l.contains("<td class=\"text\">rate (")).unwrap();
     let cells: Vec<&str> = row.split("<td").collect();

@@ -42,7 +42,7 @@ fn table5_md_bolds_the_best_row_at_the_command_rate_only() {
         .collect();
     let bold: Vec<&str> = rows.iter().copied().filter(|l| l.starts_with("| **")).collect();
     assert_eq!(bold.len(), 1, "one best row in the one table: {bold:?}");
-    assert_eq!(bold[0].matches("**").count(), 6, "method, max and max after 1 s: {}", bold[0]);
+    assert_eq!(bold[0].matches("**").count(), 6, "method, max and max after start: {}", bold[0]);
     // The 100 Hz resolved-rate controller tracks far better, but commands at its own rate.
     let servo = rows.iter().find(|l| l.starts_with("| diffik (ours) | ")).expect("diffik at its servo tick");
     assert!(!servo.contains("**"), "{servo}");

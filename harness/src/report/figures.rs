@@ -62,6 +62,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                 series: out.join(r["series"].as_str().unwrap_or_default()),
                 err_max_mm: r["metrics"]["err_max_mm"].as_f64(),
                 err_after_start_mm: r["metrics"]["err_max_after_start_mm"].as_f64(),
+                start_transient_s: r["start_transient_s"].as_f64(),
             }
         })
         .collect();
@@ -108,6 +109,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                     format!("{scenario}, {layout}, {mode}, T = {} s", crate::sweep::plan::fmt_period(t))
                 },
                 runs: group.iter().map(|r| (r.label.clone(), &series[&r.series])).collect(),
+                start_transient_s: group.iter().map(|r| r.start_transient_s.unwrap_or(0.0)).collect(),
                 scenario: sc,
                 layout: layout.clone(),
                 safety_mm,
@@ -130,7 +132,10 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
             figures.push(Figure {
                 section: section.clone(),
                 file: rel("error"),
-                caption: format!("Position error vs time, {}", data.title),
+                caption: format!(
+                    "Position error vs time, {} (a coloured vertical line: where that run's start transient, the drive's settling, ends)",
+                    data.title
+                ),
             });
             if data.runs.iter().any(|(l, _)| l.starts_with("cp")) {
                 both!(

@@ -87,7 +87,7 @@ fn reference<'a>(rows: &[&'a Row], method: &str) -> Option<&'a Row> {
 /// servo tick as a separate reference column; then the tunables without effect.
 fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
     let mut html = String::from(
-        "<h2 id=\"summary\">Summary</h2>\n<p class=\"note\">Methods compared at the same command rate: every step period T (cp, cp-opt, common, diffik at T); resolved-rate control at a servo tick of its own (control_tick_s, 0.01 s by default) is the reference column; external planners at their servo tick are references too, shown in their rows. Headline: the largest error after the first second (the start from rest at full path speed is the drive's, not the method's); the whole-circle largest error in parentheses. Flagged runs (a contact with an obstacle, joint limits reached or left, IK branch jumps) and failed runs are never the best; marked runs (inside the safety distance, clamped commands, a planner's process that ended badly) are results with a note.</p>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best at T</th><th>its err_max after 1 s (whole circle)</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik at T / cp-opt</th><th>diffik at its servo tick (reference)</th><th>failed</th><th>flagged</th><th>contacts</th><th>details</th></tr>\n",
+        "<h2 id=\"summary\">Summary</h2>\n<p class=\"note\">Methods compared at the same command rate: every step period T (cp, cp-opt, common, diffik at T); resolved-rate control at a servo tick of its own (control_tick_s, 0.01 s by default) is the reference column; external planners at their servo tick are references too, shown in their rows. Headline: the largest error after the start transient (the start from rest at full path speed is the drive's, not the method's: it ends where the drive has settled after the start step, runs.csv start_transient_s; at once for exact integration); the whole-circle largest error in parentheses. Flagged runs (a contact with an obstacle, joint limits reached or left, IK branch jumps) and failed runs are never the best; marked runs (inside the safety distance, clamped commands, a planner's process that ended badly) are results with a note.</p>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best at T</th><th>its err_max after the start (whole circle)</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik at T / cp-opt</th><th>diffik at its servo tick (reference)</th><th>failed</th><th>flagged</th><th>contacts</th><th>details</th></tr>\n",
     );
     let after = |r: &Row| num(r, "err_max_after_start_mm");
     let whole = |r: &Row| num(r, "err_max_mm");
@@ -304,7 +304,7 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
             let _ = write!(html, "<th>{k}</th>");
         }
         html.push_str(
-            "<th>max</th><th>after 1 s</th><th>mean</th><th>clearance</th><th>contacts</th><th>flags</th></tr>\n",
+            "<th>max</th><th>after start</th><th>mean</th><th>clearance</th><th>contacts</th><th>flags</th></tr>\n",
         );
         // The best at the table's command rate, as in the summary (after the start).
         let best = rows

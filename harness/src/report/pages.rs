@@ -79,4 +79,6 @@ pub struct RunInfo {
     /// Its largest error after the start transient [mm]: what Table 5 and the summary rank
     /// by, and so what the figures against the step period and the stiffness draw.
     pub err_after_start_mm: Option<f64>,
+    /// Where its start transient ends [s] (0 for exact integration; older summaries: none).
+    pub start_transient_s: Option<f64>,
 }

@@ -26,6 +26,8 @@ pub struct GroupData<'a> {
     pub title: String,
     /// (label, series) per method, in table order.
     pub runs: Vec<(String, &'a Series)>,
+    /// Where each run's start transient ends [s] (`runs`' order; 0: none).
+    pub start_transient_s: Vec<f64>,
     /// The scenario, for the teaching points, the circle and the obstacles.
     pub scenario: Option<&'a Scenario>,
     /// The layout's name.
@@ -241,6 +243,18 @@ pub fn draw_error<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDa
             .draw_series(std::iter::once(PathElement::new(vec![(t, 1e-4), (t, e_max * 2.0)], BLACK.mix(0.3))))
             .map_err(de)?;
     }
+    // Where each run's start transient (the drive's settling) ends: err_max_after_start_mm
+    // counts from there.
+    for (k, t) in g.start_transient_s.iter().enumerate() {
+        if *t > 0.0 {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(*t, 1e-4), (*t, e_max * 2.0)],
+                    colour(k).mix(0.7).stroke_width(1),
+                )))
+                .map_err(de)?;
+        }
+    }
     let mut drawn = Vec::new();
     for (k, (label, s)) in g.runs.iter().enumerate() {
         let c = colour(k);
@@ -366,7 +380,7 @@ pub fn draw_clearance<DB: DrawingBackend>(
     root.present().map_err(de)
 }
 
-/// Largest error after the first second (Table 5's `max after 1 s`) against the step
+/// Largest error after the start transient (Table 5's `max after start`) against the step
 /// period, one line per method, log scale.
 pub fn draw_err_vs_period<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -375,13 +389,13 @@ pub fn draw_err_vs_period<DB: DrawingBackend>(
 ) -> Result<(), Err> {
     draw_err_against(
         root,
-        &format!("Largest error after the first second against the step period: {title}"),
+        &format!("Largest error after the start transient against the step period: {title}"),
         "step period T [s]",
         lines,
     )
 }
 
-/// Largest error after the first second against the drive gain scale (K and D of the impedance drive, Kv and Ki of
+/// Largest error after the start transient against the drive gain scale (K and D of the impedance drive, Kv and Ki of
 /// the velocity loop, times the scale), one line per method, log scale.
 pub fn draw_err_vs_stiffness<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -390,7 +404,7 @@ pub fn draw_err_vs_stiffness<DB: DrawingBackend>(
 ) -> Result<(), Err> {
     draw_err_against(
         root,
-        &format!("Largest error after the first second against drive stiffness: {title}"),
+        &format!("Largest error after the start transient against drive stiffness: {title}"),
         "drive_gain_scale (x the robot's K, D)",
         lines,
     )
@@ -423,7 +437,7 @@ fn draw_err_against<DB: DrawingBackend>(
         .configure_mesh()
         .max_light_lines(1)
         .x_desc(x_desc)
-        .y_desc("err_max after 1 s [mm]")
+        .y_desc("err_max after start [mm]")
         .draw()
         .map_err(de)?;
     for (k, (label, pts)) in lines.iter().enumerate() {

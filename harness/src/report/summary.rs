@@ -56,6 +56,7 @@ pub fn summary(
                 "flags": r.metrics.as_ref().map(crate::run::metrics::Metrics::flags).unwrap_or_default(),
                 "marks": crate::run::summary::marks(r.metrics.as_ref()),
                 "counters": crate::run::summary::counters_json(&r.record, r.metrics.as_ref()),
+                "start_transient_s": r.metrics.as_ref().map(|_| r.record.start_transient_s),
                 "warnings": r.record.warnings,
                 "error": r.record.error,
             })

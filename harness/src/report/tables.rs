@@ -55,7 +55,7 @@ const STATS_COLUMNS: [&str; 11] = [
 /// Columns of `runs.csv` after the statistics: the run's yes/no answers, counters and status,
 /// and its time series (`series/NAME.csv`, relative to the output folder; a failed run's
 /// holds what it recorded until it failed).
-const RUN_TAIL: [&str; 19] = [
+const RUN_TAIL: [&str; 20] = [
     "completed",
     "collision_free",
     "limits_respected",
@@ -69,6 +69,7 @@ const RUN_TAIL: [&str; 19] = [
     "singular_commands",
     "clamped_commands",
     "safety_distance_mm",
+    "start_transient_s",
     "status",
     "flags",
     "marks",
@@ -79,7 +80,7 @@ const RUN_TAIL: [&str; 19] = [
 
 /// How many of [`RUN_TAIL`]'s cells a failed run leaves empty after `completed`: everything
 /// up to its status.
-const FAILED_EMPTY: usize = 12;
+const FAILED_EMPTY: usize = 13;
 
 /// Columns of `runs.csv`: one row per run. Every tunable of every method is a column of its
 /// own, holding the run's value where its method reads the key and empty where it does not.
@@ -241,6 +242,7 @@ pub fn write_runs_csv(
             r.record.singular_commands.to_string(),
             r.record.clamped_commands.to_string(),
             m.marks.safety_distance_mm.map_or_else(String::new, |v| fixed(v, 3)),
+            fixed(r.record.start_transient_s, 3),
             status,
             flags_cell(r),
             m.marks.marks().join("; ").replace('\n', " "),
@@ -444,7 +446,7 @@ pub fn write_table5(
     w.write_record(&header)?;
     let mut md =
         String::from("# Table 5: largest tool position error per segment between teaching points [mm]\n\n");
-    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after 1 s` without the start from rest (the circle starts at full speed, which no real drive follows at once), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model. `flags`: `contact N` = N recorded instants with a link in contact with an obstacle, `limits N` = N recorded instants with a joint at or outside its limits (held at its limit stop counts), `branch N` = N changes of the IK branch (such a run is flagged: not a plain result, see runs.csv `flags`); `safety C mm` = the smallest clearance C was inside the method's safety distance, `clamped N` = N joint commands clamped to the velocity limit, `process` = an external planner's process ended badly (such a run is marked: a result with something to know, see runs.csv `marks`); a failed run has no numbers, only its error. **Bold**: the best row of its plant at the table's command rate (smallest `max after 1 s`; resolved-rate control and external planners at their own servo tick are references, not contenders; flagged and failed rows are never the best; ties are all bold).\n");
+    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after start` without the start transient (the circle starts at full speed from rest, which no real drive follows at once; the transient ends where the drive has settled after the start step, runs.csv `start_transient_s`, measured by holding the first command on a copy of the plant; at once for exact integration), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model. `flags`: `contact N` = N recorded instants with a link in contact with an obstacle, `limits N` = N recorded instants with a joint at or outside its limits (held at its limit stop counts), `branch N` = N changes of the IK branch (such a run is flagged: not a plain result, see runs.csv `flags`); `safety C mm` = the smallest clearance C was inside the method's safety distance, `clamped N` = N joint commands clamped to the velocity limit, `process` = an external planner's process ended badly (such a run is marked: a result with something to know, see runs.csv `marks`); a failed run has no numbers, only its error. **Bold**: the best row of its plant at the table's command rate (smallest `max after start`; resolved-rate control and external planners at their own servo tick are references, not contenders; flagged and failed rows are never the best; ties are all bold).\n");
     if !effects.is_empty() {
         md.push_str("\nTunables given as lists (a tunable without effect is not a choice, whichever row is smallest):\n\n");
         for e in effects {
@@ -466,7 +468,7 @@ pub fn write_table5(
             let _ = write!(line, " {k} |");
             rule.push_str(" ---: |");
         }
-        line.push_str(" max | max after 1 s | mean | clearance | contacts | flags |");
+        line.push_str(" max | max after start | mean | clearance | contacts | flags |");
         rule.push_str(" ---: | ---: | ---: | ---: | ---: | --- |");
         let _ = writeln!(md, "{line}\n{rule}");
         let best = best_rows(&g.rows, g.period);

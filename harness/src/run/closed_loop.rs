@@ -105,6 +105,22 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
         }
     }
     record.completed = outcome.is_ok();
+    // The start transient: the drive's settling after the start step, on a copy of the plant.
+    if let (Plant::Physics(_), Some(first)) = (&plant, record.first_command) {
+        match super::settling::start_transient_s(model, spec.sim, &start.q, &JointVector::from(first)) {
+            Ok((s, warning)) => {
+                record.start_transient_s = s;
+                record.warnings.extend(warning);
+            }
+            Err(e) => {
+                record.start_transient_s = super::settling::PROBE_S - super::settling::FINAL_S;
+                record.warnings.push(format!(
+                    "the start transient's probe failed ({e:#}): err_max_after_start_mm counts from {} s",
+                    super::settling::PROBE_S - super::settling::FINAL_S
+                ));
+            }
+        }
+    }
     // Which link and which obstacle the marks name (the capsule model's nearest pair).
     for i in [&mut record.first_contact, &mut record.closest].into_iter().flatten() {
         if let Some((link, part, _)) = model.nearest_link_and_part(&JointVector::from(i.q), task.obstacles) {
@@ -236,6 +252,9 @@ fn simulate(
             record.psi_jumps += usize::from(command.psi_jump);
             record.singular_commands += usize::from(command.singular);
             qdot_cmd = command.qdot;
+            if k == 0 {
+                record.first_command = Some(qdot_cmd.into());
+            }
             // A sample recorded at this instant carries the command in force from it on.
             avoiding = command.avoiding;
             if let Some(last) = record.samples.last_mut()

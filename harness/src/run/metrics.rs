@@ -16,9 +16,11 @@ pub struct SegmentStats {
     pub err_rms_mm: f64,
     /// Mean position error [mm].
     pub err_mean_mm: f64,
-    /// Largest position error after the start transient (`t >= START_TRANSIENT_S`) [mm]:
-    /// the path starts at full speed from rest, which no real drive can follow, so with a
-    /// realistic plant the largest error is often set in the first tenth of a second.
+    /// Largest position error after the start transient (from the run's
+    /// `start_transient_s`, the drive's settling after the start step: `super::settling`;
+    /// 0 for exact integration) [mm]: the path starts at full speed from rest, which no real
+    /// drive can follow, so with a realistic plant the largest error is often set in the
+    /// first tenth of a second.
     pub err_max_after_start_mm: f64,
     /// Largest distance of the tool from the circle [mm].
     pub path_err_max_mm: f64,
@@ -33,19 +35,21 @@ pub struct SegmentStats {
     /// RMS of the measured joint speeds over the recorded instants and the joints [rad/s]: the
     /// "overall amplitude of angular velocities" of the paper's Fig. 18.
     pub joint_speed_rms_rad_s: f64,
-    /// Largest joint acceleration over one recording tick, after the start transient [rad/s^2].
+    /// Largest joint acceleration over one recording tick, after the start transient
+    /// (`err_max_after_start_mm`'s) and never over the first tick, the step from rest that
+    /// exact integration takes at once [rad/s^2].
     pub max_joint_accel_rad_s2: f64,
 }
 
 impl SegmentStats {
-    fn of(samples: &[&super::record::Sample]) -> Self {
+    fn of(samples: &[&super::record::Sample], start_s: f64) -> Self {
         let max =
             |f: &dyn Fn(&super::record::Sample) -> f64| samples.iter().map(|s| f(s)).fold(0.0, f64::max);
         let n = samples.len().max(1) as f64;
         let min_clearance = samples.iter().map(|x| x.clearance_m).fold(f64::INFINITY, f64::min);
         let accel = samples
             .windows(2)
-            .filter(|w| w[0].t_s >= START_TRANSIENT_S)
+            .filter(|w| w[0].t_s >= start_s && w[0].t_s > 0.0)
             .map(|w| ((w[1].qdot - w[0].qdot) / (w[1].t_s - w[0].t_s).max(1e-12)).amax())
             .fold(0.0, f64::max);
         Self {
@@ -54,7 +58,7 @@ impl SegmentStats {
             err_mean_mm: samples.iter().map(|x| x.err_m * 1e3).sum::<f64>() / n,
             err_max_after_start_mm: samples
                 .iter()
-                .filter(|x| x.t_s >= START_TRANSIENT_S)
+                .filter(|x| x.t_s >= start_s)
                 .map(|x| x.err_m * 1e3)
                 .fold(0.0, f64::max),
             path_err_max_mm: max(&|x| x.path_err_m * 1e3),
@@ -101,9 +105,6 @@ pub struct Metrics {
     pub marks: RunMarks,
 }
 
-/// Start-from-rest window left out of the acceleration metric and of `err_max_after_start_mm` [s].
-pub const START_TRANSIENT_S: f64 = 1.0;
-
 /// How close to a limit a joint counts as at it [rad]: a joint held by the simulator's limit
 /// constraint reads its limit to this, and no planner's deliberate approach comes closer.
 pub const LIMIT_TOLERANCE_RAD: f64 = 1e-6;
@@ -148,7 +149,8 @@ impl Metrics {
         }
         let model = task.model;
         let all: Vec<_> = record.samples.iter().collect();
-        let whole = SegmentStats::of(&all);
+        let start_s = record.start_transient_s;
+        let whole = SegmentStats::of(&all, start_s);
         let teaching_points = task.teaching_points;
         let segment_s = task.path.duration_s() / teaching_points as f64;
         let segments = (0..teaching_points)
@@ -160,7 +162,7 @@ impl Metrics {
                     .copied()
                     .filter(|x| x.t_s >= a - 1e-9 && (x.t_s < b - 1e-9 || (last && x.t_s <= b + 1e-9)))
                     .collect();
-                SegmentStats::of(&inside)
+                SegmentStats::of(&inside, start_s)
             })
             .collect();
         let place = |t: f64| task.path.place(t, teaching_points);

@@ -1,6 +1,6 @@
 //! One run: a method and a plant in the closed loop for one turn of the circle
 //! (`closed_loop`), what it records (`record`), the metrics of that (`metrics`), its cycles of the step
-//! period (`cycles`), what marks it (`marks`: contacts, the safety distance, clamped commands, the planner's process), its time series written and
+//! period (`cycles`), what marks it (`marks`: contacts, the safety distance, clamped commands, the planner's process), where its start transient ends (`settling`), its time series written and
 //! read back (`series`), and what `harness run` writes for it (`summary`).
 //!
 //! Does not: read scenario files (`crate::scenario` gives the task), decide which runs a sweep
@@ -12,4 +12,5 @@ pub mod marks;
 pub mod metrics;
 pub mod record;
 pub mod series;
+pub mod settling;
 pub mod summary;

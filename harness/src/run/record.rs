@@ -80,6 +80,13 @@ pub struct RunRecord {
     pub plan_time_s: f64,
     /// Control instants where psi had to jump.
     pub psi_jumps: usize,
+    /// When the start transient ended: the drive's settling after the start step
+    /// (`super::settling`), 0 for exact integration [s].
+    #[serde(default)]
+    pub start_transient_s: f64,
+    /// The first command (before the plant's velocity clamp) [rad/s].
+    #[serde(default)]
+    pub first_command: Option<[f64; planner::DOF]>,
     /// The safety distance the method kept [m] (`[method] safety_distance_m`): a run whose
     /// smallest clearance is below it is marked.
     #[serde(default)]

@@ -67,6 +67,7 @@ pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metric
         "flags": metrics.map(Metrics::flags).unwrap_or_default(),
         "marks": marks(metrics),
         "counters": counters_json(record, metrics),
+        "start_transient_s": metrics.map(|_| record.start_transient_s),
         "recorded_until_s": recorded_until_s,
         "plan_time_us": record.plan_time_s * 1e6,
         "wall_time_s": record.wall_time_s,

@@ -67,6 +67,7 @@ fn draw(sc: &Scenario, s: &Series) -> (Vec<u8>, Vec<(PixelArea, Rect)>) {
         let g = GroupData {
             title: "test".into(),
             runs: vec![("cp-opt".into(), s)],
+            start_transient_s: vec![0.0],
             scenario: Some(sc),
             layout: "box".into(),
             safety_mm: 10.0,
