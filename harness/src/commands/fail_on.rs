@@ -105,9 +105,10 @@ pub fn offending(results: &[RunResult], fail_on: &[FailOn]) -> Option<String> {
         })
         .collect();
     let more = if hits.len() > 3 { format!(" and {} more", hits.len() - 3) } else { String::new() };
+    let count =
+        if hits.len() == 1 { "1 run carries".to_string() } else { format!("{} runs carry", hits.len()) };
     Some(format!(
-        "{} runs carry a mark of --fail-on {}: {}{more} (their rows in runs.csv say what and where)",
-        hits.len(),
+        "{count} a mark of --fail-on {}: {}{more} (their rows in runs.csv say what and where)",
         fail_on.iter().map(|k| k.name()).collect::<Vec<_>>().join(","),
         names.join(", ")
     ))
