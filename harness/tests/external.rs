@@ -136,17 +136,9 @@ fn the_python_resolved_rate_planner_reproduces_diffik_within_five_percent() {
     let repo = common::repo();
     let extra =
         tables(&repo.join("clients/python/examples/rrc.py"), &repo.join("harness/tests/planners/faulty.py"));
-    let layouts = r#"[layouts.none]
-[[layouts.frame.frames]]
-name = "frame"
-centre_m = [0.5143383078907675, -0.021016250986559043, 0.46173579846871854]
-rpy_rad = [-0.2701000872578433, 1.2999730462836883, -2.90696311293128]
-outer_width_m = 0.6
-outer_height_m = 0.5
-bar_thickness_m = 0.06
-depth_m = 0.08"#;
+    let layouts = format!("[layouts.none]\n{}", common::PAPER_FRAME);
     let extra = format!("{extra}[method]\ndiffik_at_step_period = false\n[sim]\ndrive = \"impedance\"\n");
-    let scenario = common::cp7(&dir, "rrc", r#""diffik", "ext:rrc""#, layouts, &extra);
+    let scenario = common::cp7(&dir, "rrc", r#""diffik", "ext:rrc""#, &layouts, &extra);
     // The whole paper circle, with physics.
     let text = read(&scenario)
         .replace("speed_m_s = 0.05", "speed_m_s = 0.01")

@@ -10,8 +10,7 @@ mod common;
 
 use std::path::Path;
 
-use harness::run::closed_loop::{self, RunSpec};
-use harness::scenario::{Mode, Scenario};
+use harness::scenario::Scenario;
 
 /// Children of this process (pid, state), from /proc.
 fn children() -> Vec<(u32, String)> {
@@ -38,21 +37,7 @@ fn planner_table(name: &str, args: &str, extra: &str) -> String {
 }
 
 fn run_one(scenario: &Path, method: &str) -> harness::run::closed_loop::RunRecord {
-    let sc = Scenario::load(scenario).unwrap();
-    let task = sc.task("none").unwrap();
-    let method = method.parse().unwrap();
-    let (_, settings) = sc.method_settings_axis().into_iter().next().unwrap();
-    let (_, sim) = sc.sim_axis().into_iter().next().unwrap();
-    let spec = RunSpec {
-        task,
-        method,
-        settings,
-        sim,
-        mode: Mode::Kinematic,
-        record_tick_s: sc.record_tick_s(),
-        external: sc.launch(method, "none", "kinematic"),
-    };
-    closed_loop::run(&spec)
+    common::run_kinematic(scenario, method, "none")
 }
 
 /// The tests of this file one at a time, so that each sees only its own children.

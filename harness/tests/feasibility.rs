@@ -7,38 +7,10 @@
 
 mod common;
 
-use std::collections::BTreeMap;
-
-use common::{harness, repo, scratch};
+use common::{harness, scratch};
 
 fn o7_scenario(dir: &std::path::Path) -> std::path::PathBuf {
-    let path = dir.join("o7.toml");
-    std::fs::write(
-        &path,
-        format!(
-            r#"name = "o7"
-[robot]
-urdf = "{}"
-[task]
-centre_m = [0.6, 0.0, 0.05]
-radius_m = 0.1
-normal = [0.0, 0.0, 1.0]
-speed_m_s = 0.01
-tool_axis = "normal"
-[layouts.none]
-[[layouts.box.boxes]]
-name = "box"
-centre_m = [0.33, 0.12, 0.40]
-size_m = [0.1, 0.1, 0.1]
-[sweep]
-methods = ["common", "cp", "cp-opt"]
-modes = ["kinematic"]
-"#,
-            repo().join("harness/tests/robots/o7.urdf").display()
-        ),
-    )
-    .unwrap();
-    path
+    common::o7(dir, "o7", r#""common", "cp", "cp-opt""#, &format!("[layouts.none]\n{}", common::O7_BOX), "")
 }
 
 #[test]
@@ -61,12 +33,7 @@ fn an_arm_with_offsets_runs_every_method_inside_its_limits_and_its_map_is_drawn(
     let (code, _, stderr) =
         harness(&["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--plot"]);
     assert_eq!(code, 0, "{stderr}");
-    let mut reader = csv::Reader::from_path(out.join("runs.csv")).unwrap();
-    let header = reader.headers().unwrap().clone();
-    let rows: Vec<BTreeMap<String, String>> = reader
-        .records()
-        .map(|r| header.iter().zip(r.unwrap().iter()).map(|(h, v)| (h.to_string(), v.to_string())).collect())
-        .collect();
+    let rows = common::rows(&out.join("runs.csv"));
     assert_eq!(rows.len(), 6);
     for r in &rows {
         // common's knots keep the safety distance, its polynomials between them need not

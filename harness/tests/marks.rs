@@ -7,34 +7,18 @@
 
 mod common;
 
-use std::collections::BTreeMap;
-
-use common::harness;
-
-fn rows(path: &std::path::Path) -> Vec<BTreeMap<String, String>> {
-    let mut reader = csv::Reader::from_path(path).unwrap();
-    let header = reader.headers().unwrap().clone();
-    reader
-        .records()
-        .map(|r| header.iter().zip(r.unwrap().iter()).map(|(h, v)| (h.to_string(), v.to_string())).collect())
-        .collect()
-}
-
-const FRAME: &str = r#"[[layouts.frame.frames]]
-name = "frame"
-centre_m = [0.5143383078907675, -0.021016250986559043, 0.46173579846871854]
-rpy_rad = [-0.2701000872578433, 1.2999730462836883, -2.90696311293128]
-outer_width_m = 0.6
-outer_height_m = 0.5
-bar_thickness_m = 0.06
-depth_m = 0.08
-"#;
+use common::{PAPER_FRAME, harness, rows};
 
 #[test]
 fn a_collision_is_flagged_where_the_rows_are_read_and_can_fail_the_sweep() {
     let dir = common::scratch("marks", "collision");
-    let path =
-        common::cp7(&dir, "collide", "\"diffik\", \"cp-opt\"", FRAME, "[method]\ndiffik_null_gain = 0.0\n");
+    let path = common::cp7(
+        &dir,
+        "collide",
+        "\"diffik\", \"cp-opt\"",
+        PAPER_FRAME,
+        "[method]\ndiffik_null_gain = 0.0\n",
+    );
     let out = dir.join("out");
     let args = ["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"];
     let (code, _, stderr) = harness(&args);

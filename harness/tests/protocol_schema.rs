@@ -10,8 +10,6 @@
 mod common;
 
 use harness::external::protocol::schema;
-use harness::run::closed_loop::{self, RunSpec};
-use harness::scenario::{Mode, Scenario};
 
 fn schema_path() -> std::path::PathBuf {
     common::repo().join("docs/protocol.schema.json")
@@ -54,21 +52,7 @@ fn run_recorded(dir: &std::path::Path, name: &str, fault: &str, layout: &str) ->
     );
     let layouts = "[layouts.none]\n[[layouts.box.boxes]]\nname = \"post\"\ncentre_m = [0.30, 0.16, 0.30]\nsize_m = [0.06, 0.06, 0.30]\n";
     let scenario = common::cp7(dir, name, &format!("\"ext:{name}\""), layouts, &table);
-    let sc = Scenario::load(&scenario).unwrap();
-    let task = sc.task(layout).unwrap();
-    let method = format!("ext:{name}").parse().unwrap();
-    let (_, settings) = sc.method_settings_axis().into_iter().next().unwrap();
-    let (_, sim) = sc.sim_axis().into_iter().next().unwrap();
-    let spec = RunSpec {
-        task,
-        method,
-        settings,
-        sim,
-        mode: Mode::Kinematic,
-        record_tick_s: sc.record_tick_s(),
-        external: sc.launch(method, layout, "kinematic"),
-    };
-    let record = closed_loop::run(&spec);
+    let record = common::run_kinematic(&scenario, &format!("ext:{name}"), layout);
     assert_eq!(record.error.is_none(), fault != "error", "{name}: {:?}", record.error);
     std::fs::read_to_string(&log).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect()
 }

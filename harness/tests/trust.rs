@@ -5,20 +5,12 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{cp7, harness, repo, scratch};
+use common::{cp7, harness, repo, rows, scratch};
 
 fn sweep(target: &Path, out: &Path, extra: &[&str]) -> (i32, String, String) {
     let mut args = vec!["sweep", target.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"];
     args.extend_from_slice(extra);
     harness(&args)
-}
-
-fn rows(path: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let headers = r.headers().unwrap().clone();
-    r.records()
-        .map(|rec| headers.iter().zip(rec.unwrap().iter()).map(|(h, v)| (h.into(), v.into())).collect())
-        .collect()
 }
 
 fn json(path: &Path) -> serde_json::Value {
@@ -192,34 +184,13 @@ fn a_run_that_leaves_its_joint_limits_is_flagged_in_every_table_and_the_report()
     // rate control without its null-space task does not: on the test arm with offsets
     // (harness/tests/robots/o7.urdf) and a box beside its elbow it drives o7_w0 onto its stop.
     let dir = scratch("trust", "limits");
-    let path = dir.join("limits.toml");
-    std::fs::write(
-        &path,
-        format!(
-            r#"name = "limits"
-[robot]
-urdf = "{}"
-[task]
-centre_m = [0.6, 0.0, 0.05]
-radius_m = 0.1
-normal = [0.0, 0.0, 1.0]
-speed_m_s = 0.01
-tool_axis = "normal"
-[[layouts.box.boxes]]
-name = "box"
-centre_m = [0.33, 0.12, 0.40]
-size_m = [0.1, 0.1, 0.1]
-[sweep]
-methods = ["cp-opt", "diffik"]
-modes = ["kinematic"]
-[method]
-diffik_at_step_period = false
-diffik_null_gain = 0.0
-"#,
-            repo().join("harness/tests/robots/o7.urdf").display()
-        ),
-    )
-    .unwrap();
+    let path = common::o7(
+        &dir,
+        "limits",
+        r#""cp-opt", "diffik""#,
+        common::O7_BOX,
+        "[method]\ndiffik_at_step_period = false\ndiffik_null_gain = 0.0",
+    );
     let out = dir.join("out");
     let (code, _, err) = sweep(&path, &out, &["--plot"]);
     assert_eq!(code, 0, "a flagged run is not a failed one: {err}");

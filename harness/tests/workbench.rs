@@ -5,14 +5,7 @@ mod common;
 use common::{cp7, harness, repo, scratch};
 
 /// The paper's window, as a `[layouts.frame]` table.
-const FRAME: &str = r#"[[layouts.frame.frames]]
-name = "frame"
-centre_m = [0.5143383078907675, -0.021016250986559043, 0.46173579846871854]
-rpy_rad = [-0.2701000872578433, 1.2999730462836883, -2.90696311293128]
-outer_width_m = 0.6
-outer_height_m = 0.5
-bar_thickness_m = 0.06
-depth_m = 0.08"#;
+const FRAME: &str = common::PAPER_FRAME;
 
 /// cp7 on the paper's circle, kinematic, at 5 cm/s, every method at T = 0.75 s, `method` as
 /// its `[method]` table.

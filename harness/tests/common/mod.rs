@@ -19,6 +19,27 @@ pub fn harness(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// The rows of a CSV file (runs.csv, table5.csv, ...), each a map from column to cell.
+pub fn rows(path: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    let mut reader = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let header = reader.headers().unwrap().clone();
+    reader
+        .records()
+        .map(|r| header.iter().zip(r.unwrap().iter()).map(|(h, v)| (h.to_string(), v.to_string())).collect())
+        .collect()
+}
+
+/// The paper's window (`scenarios/paper.toml`'s layout `frame`), as a `[layouts.frame]` table.
+pub const PAPER_FRAME: &str = r#"[[layouts.frame.frames]]
+name = "frame"
+centre_m = [0.5143383078907675, -0.021016250986559043, 0.46173579846871854]
+rpy_rad = [-0.2701000872578433, 1.2999730462836883, -2.90696311293128]
+outer_width_m = 0.6
+outer_height_m = 0.5
+bar_thickness_m = 0.06
+depth_m = 0.08
+"#;
+
 /// A fresh, empty folder for test `group`'s case `name` (one per process).
 pub fn scratch(group: &str, name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("harness-{group}-{}-{name}", std::process::id()));
@@ -51,4 +72,61 @@ modes = ["kinematic"]
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
     path
+}
+
+/// The box beside the elbow's loop of the arm with offsets, as a `[layouts.box]` table: from
+/// the start at P1 alone, psi would close on o7_w0's limit later in the turn (issue 33).
+pub const O7_BOX: &str = r#"[[layouts.box.boxes]]
+name = "box"
+centre_m = [0.33, 0.12, 0.40]
+size_m = [0.1, 0.1, 0.1]
+"#;
+
+/// The test arm with shoulder, elbow and wrist offsets (`harness/tests/robots/o7.urdf`, no
+/// closed form) on a horizontal circle of 0.1 m, kinematic: `{methods}`, `{layouts}`, `{extra}`
+/// appended at the end, as [`cp7`].
+pub fn o7(dir: &Path, name: &str, methods: &str, layouts: &str, extra: &str) -> PathBuf {
+    let text = format!(
+        r#"name = "{name}"
+[robot]
+urdf = "{urdf}"
+[task]
+centre_m = [0.6, 0.0, 0.05]
+radius_m = 0.1
+normal = [0.0, 0.0, 1.0]
+speed_m_s = 0.01
+tool_axis = "normal"
+{layouts}
+[sweep]
+methods = [{methods}]
+modes = ["kinematic"]
+{extra}
+"#,
+        urdf = repo().join("harness/tests/robots/o7.urdf").display()
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// One kinematic run of `method` on `layout` of the scenario file at `scenario`, with the first
+/// value of every axis, in this process (so that a test sees the planner processes it starts).
+pub fn run_kinematic(scenario: &Path, method: &str, layout: &str) -> harness::run::closed_loop::RunRecord {
+    use harness::run::closed_loop::{self, RunSpec};
+    use harness::scenario::{Mode, Scenario};
+    let sc = Scenario::load(scenario).unwrap();
+    let task = sc.task(layout).unwrap();
+    let method = method.parse().unwrap();
+    let (_, settings) = sc.method_settings_axis().into_iter().next().unwrap();
+    let (_, sim) = sc.sim_axis().into_iter().next().unwrap();
+    let spec = RunSpec {
+        task,
+        method,
+        settings,
+        sim,
+        mode: Mode::Kinematic,
+        record_tick_s: sc.record_tick_s(),
+        external: sc.launch(method, layout, "kinematic"),
+    };
+    closed_loop::run(&spec)
 }
