@@ -91,17 +91,10 @@ pub fn offending(results: &[RunResult], fail_on: &[FailOn]) -> Option<String> {
         .iter()
         .take(3)
         .map(|(r, k)| {
-            format!(
-                "{} ({} {} {} {}: {})",
-                r.plan.id,
-                r.plan.method,
-                r.plan.layout,
-                r.plan.plant,
-                r.plan.variant,
-                k.name()
-            )
-            .replace("  ", " ")
-            .replace(" :", ":")
+            let method = r.plan.method.to_string();
+            let what = [method.as_str(), &r.plan.layout, &r.plan.plant, &r.plan.variant];
+            let what: Vec<&str> = what.into_iter().filter(|w| !w.is_empty()).collect();
+            format!("{} ({}: {})", r.plan.id, what.join(" "), k.name())
         })
         .collect();
     let more = if hits.len() > 3 { format!(" and {} more", hits.len() - 3) } else { String::new() };

@@ -89,6 +89,8 @@ pub struct Process {
     first_error: Arc<Mutex<Option<String>>>,
     /// Processes the planner left behind, named as they were killed.
     left_behind: Vec<String>,
+    /// Whether they were looked for (once a run: the look reads every process's environment).
+    swept: bool,
     command_line: String,
     child: Child,
     stdin: Option<ChildStdin>,
@@ -187,6 +189,7 @@ impl Process {
             token,
             first_error,
             left_behind: Vec::new(),
+            swept: false,
             command_line,
             child,
             stdin,
@@ -284,21 +287,22 @@ impl Process {
     }
 
     /// Kills and reaps every process the planner left behind (inside its process group or
-    /// outside it, found by its token), and names each: what a planner leaves running must not
-    /// outlive its run.
-    pub fn reap_descendants(&mut self) -> Vec<String> {
-        let mut out = Vec::new();
+    /// outside it, found by its token), and names each in `left_behind`: what a planner leaves
+    /// running must not outlive its run. Once: later calls do nothing.
+    fn reap_descendants(&mut self) {
+        if std::mem::replace(&mut self.swept, true) {
+            return;
+        }
         for (pid, cmd) in processes_with(&self.token, self.child.id()) {
             let _ = nix::sys::signal::kill(Pid::from_raw(pid), Signal::SIGKILL);
             // An orphan is the harness's child (the subreaper): reap it, so no zombie stays.
             let _ = nix::sys::wait::waitpid(Pid::from_raw(pid), None);
-            out.push(format!(
+            self.left_behind.push(format!(
                 "external planner {} left `{}` (pid {pid}) running after its run: killed",
                 self.name,
                 quote(&cmd)
             ));
         }
-        out
     }
 
     /// Whether the planner has not been seen to exit (nor been killed) yet.
@@ -312,8 +316,8 @@ impl Process {
         drop(self.stdin.take());
         let exit = self.reap_within(EXIT_GRACE);
         let clean = self.reaped.is_some_and(|s| s.success());
-        let left = self.reap_descendants();
-        self.left_behind.extend(left);
+        // Before the group is killed, so that what it left in its group is named too.
+        self.reap_descendants();
         self.kill_and_reap();
         (!clean).then(|| {
             let killed = if exit.starts_with("was still running") { " (the grace time): killed" } else { "" };
@@ -321,11 +325,11 @@ impl Process {
         })
     }
 
-    /// What [`Process::finish`] found left behind and killed (and anything since), once.
+    /// What the planner left behind and was killed: found by [`Process::finish`], or now
+    /// (after a fault, which killed the planner's group); once.
     pub fn take_left_behind(&mut self) -> Vec<String> {
-        let mut out = std::mem::take(&mut self.left_behind);
-        out.extend(self.reap_descendants());
-        out
+        self.reap_descendants();
+        std::mem::take(&mut self.left_behind)
     }
 
     /// Waits up to `wait` for the planner to exit; how it ended, or "is still running".
@@ -377,6 +381,6 @@ impl Drop for Process {
     fn drop(&mut self) {
         self.kill_and_reap();
         // A faulted run's leftovers go too (its fault message was written already).
-        let _ = self.reap_descendants();
+        self.reap_descendants();
     }
 }

@@ -78,10 +78,6 @@ const RUN_TAIL: [&str; 20] = [
     "series",
 ];
 
-/// How many of [`RUN_TAIL`]'s cells a failed run leaves empty after `completed`: everything
-/// up to its status.
-const FAILED_EMPTY: usize = 13;
-
 /// Columns of `runs.csv`: one row per run. Every tunable of every method is a column of its
 /// own, holding the run's value where its method reads the key and empty where it does not.
 pub fn runs_columns() -> Vec<&'static str> {
@@ -215,7 +211,9 @@ pub fn write_runs_csv(
         let Some(m) = &r.metrics else {
             row.extend(std::iter::repeat_n(String::new(), STATS_COLUMNS.len()));
             row.push("false".into());
-            row.extend(std::iter::repeat_n(String::new(), FAILED_EMPTY));
+            // Every cell between `completed` and `status` is empty.
+            let empty = RUN_TAIL.iter().position(|c| *c == "status").expect("runs.csv has a status") - 1;
+            row.extend(std::iter::repeat_n(String::new(), empty));
             row.extend([
                 status,
                 String::new(),
