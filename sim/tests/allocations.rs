@@ -77,9 +77,11 @@ fn issue_22_a_step_allocates_only_what_rapier_does() {
                 let floor = if drive == DriveKind::Ideal { floor_motors } else { floor_torques };
                 // A block of ours per step (or every hundredth step) would add 10 or more; what
                 // the margin admits is a buffer of rapier's or parry's growing once (the broad
-                // phase's tree, when a capsule's bound first moves out of its loose box).
+                // phase's tree, when a capsule's bound first moves out of its loose box). Such a
+                // growth can fall in the floor's own window too, so the margin runs both ways:
+                // on the CI machine the bare chain once took 7004 blocks and ours 7001.
                 assert!(
-                    ours >= floor && ours - floor < STEPS / 100,
+                    ours.abs_diff(floor) < STEPS / 100,
                     "{robot}, {drive:?}, {layout}: {ours} heap blocks over {STEPS} steps, rapier alone {floor}"
                 );
             }
