@@ -380,6 +380,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 progress: !quiet,
                 shard: shard.unwrap_or(Shard::WHOLE),
                 resume,
+                stop: None,
             };
             if list {
                 return commands::sweep::list(&args).map(Output::Text);
@@ -432,14 +433,15 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
         Command::Run { scenario, method, layout, step_period, via, mode, drive, out, set } => {
             commands::run::run(&commands::run::RunArgs {
                 scenario: &scenario,
-                method,
-                layout: &layout,
-                step_period,
-                via,
-                mode: mode.as_deref(),
-                drive: drive.as_deref(),
+                request: commands::run::RunRequest {
+                    step_period,
+                    via,
+                    mode: mode.as_deref(),
+                    drive: drive.as_deref(),
+                    set: &set,
+                    ..commands::run::RunRequest::new(method, &layout)
+                },
                 out: &out,
-                set: &set,
             })
             .map(Output::Json)
         }

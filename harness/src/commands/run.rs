@@ -1,12 +1,15 @@
 //! `harness run`: one run of a scenario, with its time series and summary.
 
 use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::AtomicBool;
 
 use anyhow::anyhow;
 use planner::methods::{MethodKind, ViaRule};
 use serde_json::{Value, json};
 
-use crate::run::closed_loop::{self, RunSpec};
+use crate::external::{ExternalSpec, InProcessPlanner};
+use crate::run::closed_loop::{self, RunRecord, RunSpec};
 use crate::run::metrics::Metrics;
 use crate::run::summary as output;
 use crate::scenario::Mode;
@@ -78,6 +81,16 @@ pub fn apply_set(
 pub struct RunArgs<'a> {
     /// The scenario file.
     pub scenario: &'a Path,
+    /// The run.
+    pub request: RunRequest<'a>,
+    /// Output folder.
+    pub out: &'a Path,
+}
+
+/// One run of a loaded scenario: the method, the layout, and what overrides the scenario's
+/// first values (`harness run`'s flags, the Python package's `Scenario.run` arguments).
+#[derive(Clone, Copy, Debug)]
+pub struct RunRequest<'a> {
     /// The method.
     pub method: MethodKind,
     /// The layout name.
@@ -90,58 +103,98 @@ pub struct RunArgs<'a> {
     pub mode: Option<&'a str>,
     /// Drive of the physics mode (default: the scenario's first).
     pub drive: Option<&'a str>,
-    /// Output folder.
-    pub out: &'a Path,
     /// `KEY=VALUE` tunables set on top of the scenario's `[method]` (`--set`).
     pub set: &'a [String],
+    /// A planner in this process for an `ext:NAME` method, and the spec it is run under (the
+    /// scenario's `[external.NAME]` or `ExternalSpec::in_process`).
+    pub in_process: Option<(&'a ExternalSpec, &'a Mutex<dyn InProcessPlanner>)>,
+    /// Copy an external planner's stderr to ours as it writes it.
+    pub echo_stderr: bool,
+    /// Set from outside to end the run between two physics steps (Ctrl-C in Python).
+    pub stop: Option<&'a AtomicBool>,
 }
 
-/// Runs one (method, layout, step period) of a scenario and writes it to `out`.
-/// Returns the summary; exit code 2 for bad input, 1 when the run itself failed.
+impl<'a> RunRequest<'a> {
+    /// `method` on `layout`, everything else the scenario's first.
+    pub fn new(method: MethodKind, layout: &'a str) -> Self {
+        Self {
+            method,
+            layout,
+            step_period: None,
+            via: None,
+            mode: None,
+            drive: None,
+            set: &[],
+            in_process: None,
+            echo_stderr: false,
+            stop: None,
+        }
+    }
+}
+
+/// One run in memory: what `harness run` writes (`summary.json`, the series from `record`).
+#[derive(Debug)]
+pub struct RunOutput {
+    /// Scenario, robot, layout, method, step period, mode, plant and tunables.
+    pub identity: Value,
+    /// Everything recorded.
+    pub record: RunRecord,
+    /// Its metrics (`None` when it failed).
+    pub metrics: Option<Metrics>,
+    /// `summary.json`.
+    pub summary: Value,
+    /// What the run took that was not asked for (the first value of a scenario's lists).
+    pub notes: Vec<String>,
+}
+
+/// Runs one (method, layout, step period) of a loaded scenario, in memory. A run that fails
+/// is an `Ok` output with its error in `record.error` and no metrics.
 ///
 /// # Errors
-/// `(exit code, error)`.
-pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
-    let RunArgs { scenario: scenario_path, method, layout, step_period, via, mode, drive, out, set } = *args;
-    let input = |e: anyhow::Error| (2u8, e);
-    let scenario = Scenario::load(scenario_path).map_err(input)?;
-    for w in &scenario.warnings {
-        eprintln!("harness: warning: {w}");
-    }
-    let mode = mode_of(&scenario, mode).map_err(input)?;
+/// Bad input: an unknown mode, drive, layout or tunable, a value out of range, an external
+/// method without its section.
+pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<RunOutput> {
+    let RunRequest { method, layout, step_period, via, mode, drive, set, in_process, echo_stderr, stop } =
+        *request;
+    let scenario_path = &scenario.path;
+    let mode_given = mode.is_some();
+    let mode = mode_of(scenario, mode)?;
     if let MethodKind::External(name) = method
         && scenario.external_of(method).is_none()
+        && in_process.is_none()
     {
-        return Err(input(anyhow!(
+        return Err(anyhow!(
             "--method {name}: {} has no [external.{}] section",
             scenario_path.display(),
             name.short()
-        )));
+        ));
     }
-    let task = scenario.task(layout).map_err(input)?;
+    let task = scenario.task(layout)?;
     let method_axis = scenario.method_settings_axis();
     let sim_axis = scenario.sim_axis();
     let task_axis = scenario.task_axis();
     // A scenario with lists is a sweep; one run takes the first value of each, and says so.
     let mode_label = format!("mode={}", mode.name());
-    let modes = if args.mode.is_none() { scenario.modes().len() } else { 1 };
+    let modes = if mode_given { 1 } else { scenario.modes().len() };
     let periods = scenario.step_periods_s();
+    let period_given = step_period.is_some();
     let step_period = step_period.unwrap_or(periods[0]);
     let period_label = format!("step_period_s={step_period}");
     let reads_period = !scenario.runs_free_of_step_period(method);
-    let period_count = if args.step_period.is_none() && reads_period { periods.len() } else { 1 };
+    let period_count = if !period_given && reads_period { periods.len() } else { 1 };
     let firsts: Vec<&str> = [&method_axis[0].0, &sim_axis[0].0, &task_axis[0].0, &mode_label, &period_label]
         .into_iter()
         .zip([method_axis.len(), sim_axis.len(), task_axis.len(), modes, period_count])
         .filter(|(label, n)| *n > 1 && !label.is_empty())
         .map(|(label, _)| label.as_str())
         .collect();
+    let mut notes = Vec::new();
     if !firsts.is_empty() {
-        eprintln!(
-            "harness: note: {} has lists; this run takes the first value of each ({}); `harness sweep` runs them all",
+        notes.push(format!(
+            "{} has lists; this run takes the first value of each ({}); `harness sweep` runs them all",
             scenario_path.display(),
             firsts.join(", ")
-        );
+        ));
     }
     let (_, mut settings) = method_axis.into_iter().next().expect("at least one combination");
     settings.step_period_s = step_period;
@@ -149,28 +202,36 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         settings.via = v;
     }
     for kv in set {
-        apply_set(method, &mut settings, kv).map_err(input)?;
+        apply_set(method, &mut settings, kv)?;
     }
     settings.validate().map_err(|(k, r)| {
         let flag =
             if set.iter().any(|kv| kv.split('=').next().map(str::trim) == Some(k)) { "--set " } else { "--" };
-        input(anyhow!("{flag}{k}: {r}"))
+        anyhow!("{flag}{k}: {r}")
     })?;
     let (_, mut sim) = sim_axis.into_iter().next().expect("at least one combination");
     if let Some(d) = drive {
-        sim.drive = parse_drive(d).map_err(input)?;
-        sim::Sim::new(&scenario.model, &[], sim).map_err(|e| input(anyhow!("--drive {d}: {e}")))?;
+        sim.drive = parse_drive(d)?;
+        sim::Sim::new(&scenario.model, &[], sim).map_err(|e| anyhow!("--drive {d}: {e}"))?;
     }
     let plant = crate::sweep::plan::plant_name(mode, sim.drive);
-    // One run is where a planner is debugged: its stderr goes to ours as it writes it.
-    let external =
-        scenario.launch(method, layout, &plant).map(|l| crate::external::Launch { echo_stderr: true, ..l });
+    let external = match in_process {
+        Some((spec, planner)) => Some(crate::external::Launch {
+            in_process: Some(planner),
+            ..scenario.launch_of(spec, method, layout, &plant)
+        }),
+        None => scenario.launch(method, layout, &plant),
+    }
+    .map(|l| crate::external::Launch { echo_stderr, ..l });
     // The layout's feasibility map, built once for the start and the method.
-    let map = scenario.feasibility(layout, &scenario.first_task(), &settings).map_err(input)?;
+    let map = scenario.feasibility(layout, &scenario.first_task(), &settings)?;
     let task = planner::methods::Task { map: Some(&map), ..task };
     let spec =
         RunSpec { task, method, settings, sim, mode, record_tick_s: scenario.record_tick_s(), external };
-    let record = closed_loop::run(&spec);
+    let record = match stop {
+        Some(stop) => closed_loop::run_until(&spec, stop),
+        None => closed_loop::run(&spec),
+    };
     let metrics = Metrics::of(&record, &task);
     let identity = json!({
         "scenario": scenario.name,
@@ -179,20 +240,41 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         "method": method.name(),
         "step_period_s": step_period,
         "mode": mode.name(),
-        "plant": crate::sweep::plan::plant_name(mode, sim.drive),
+        "plant": plant,
         "tunables": tunable_values(method, &settings),
     });
-    output::write_run(out, identity.clone(), &record, metrics.as_ref()).map_err(input)?;
-    let mut summary = output::summary_json(identity, &record, metrics.as_ref());
+    let mut summary = output::summary_json(identity.clone(), &record, metrics.as_ref());
     // Where the run started: the start every method takes (DESIGN 4.6; `harness layouts` prints
     // it per layout without running), or the scenario's pinned `start_psi_rad`.
     if let Some(first) = record.samples.first() {
         summary["start"] = super::fk::configuration(&scenario.model, &first.q);
         summary["start"]["pinned"] = json!(scenario.file.task.start_psi_rad.is_some());
     }
-    match &record.error {
+    Ok(RunOutput { identity, record, metrics, summary, notes })
+}
+
+/// Runs one (method, layout, step period) of a scenario and writes it to `out`.
+/// Returns the summary; exit code 2 for bad input, 1 when the run itself failed.
+///
+/// # Errors
+/// `(exit code, error)`.
+pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
+    let input = |e: anyhow::Error| (2u8, e);
+    let scenario = Scenario::load(args.scenario).map_err(input)?;
+    for w in &scenario.warnings {
+        eprintln!("harness: warning: {w}");
+    }
+    // One run is where a planner is debugged: its stderr goes to ours as it writes it.
+    let request = RunRequest { echo_stderr: true, ..args.request };
+    let o = execute(&scenario, &request).map_err(input)?;
+    for n in &o.notes {
+        eprintln!("harness: note: {n}");
+    }
+    let out = args.out;
+    output::write_run(out, o.identity, &o.record, o.metrics.as_ref()).map_err(input)?;
+    match &o.record.error {
         Some(e) => Err((1, anyhow!("run failed: {e} (partial results in {})", out.display()))),
-        None => Ok(summary),
+        None => Ok(o.summary),
     }
 }
 

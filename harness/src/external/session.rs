@@ -3,11 +3,11 @@
 //! (plan mode), and `end`. Every answer is checked (its type, seven finite joint values, the
 //! mode the scenario expects); a fault ends the run with a message naming the planner, what it
 //! was asked and what went wrong (the closed loop adds the time and the segment), and the last
-//! lines of its stderr; the process is killed and reaped. Does not: manage the process
-//! (`super::process`) or read the scenario (`super::spec`).
+//! lines of its stderr; the process is killed and reaped. Does not: reach the planner (a
+//! process or an object in this process: `super::channel`) or read the scenario
+//! (`super::spec`).
 
 use std::collections::BTreeMap;
-use std::path::Path;
 use std::time::Duration;
 
 use parry3d_f64::math::Pose as P3;
@@ -18,30 +18,14 @@ use planner::methods::{Command, Method, MethodSettings, Start, Task};
 use planner::obstacles::Part;
 use planner::{DOF, JointVector};
 
+use super::channel::Channel;
+pub use super::channel::Launch;
 use super::plan::Trajectory;
-use super::process::{Process, quote};
 use super::protocol::{
     BoxMsg, CommandMsg, End, FromPlanner, Hello, ObstaclesMsg, PROTOCOL_VERSION, PlannerMode, PoseMsg,
     ProximityMsg, RobotMsg, RunMsg, State, TaskMsg, TeachingPointMsg, TimingMsg, ToPlanner, TwistMsg, rows,
 };
-use super::spec::{ExternalSpec, Tick};
-
-/// What a run tells its external planner besides the task.
-#[derive(Clone, Copy, Debug)]
-pub struct Launch<'a> {
-    /// The planner.
-    pub spec: &'a ExternalSpec,
-    /// The URDF the harness loaded.
-    pub urdf: &'a Path,
-    /// The run's layout.
-    pub layout: &'a str,
-    /// The run's plant (`physics-impedance`, ...).
-    pub plant: &'a str,
-    /// The run's seed.
-    pub seed: u64,
-    /// Copy the planner's stderr to the harness's, line by line (`harness run`).
-    pub echo_stderr: bool,
-}
+use super::spec::Tick;
 
 enum Driven {
     Servo { tick: u64 },
@@ -51,7 +35,7 @@ enum Driven {
 /// An external planner behind the [`Method`] trait.
 pub struct ExternalMethod<'a> {
     task: Task<'a>,
-    process: Process,
+    channel: Channel<'a>,
     name: &'static str,
     period_s: f64,
     timeout: Duration,
@@ -168,18 +152,18 @@ impl<'a> ExternalMethod<'a> {
     /// # Errors
     /// The planner cannot be started, or faults before the run starts.
     pub fn start(
-        launch: &Launch<'_>,
+        launch: &Launch<'a>,
         task: Task<'a>,
         start: &Start,
         settings: &MethodSettings,
         physics_step_s: f64,
     ) -> planner::Result<Self> {
         let spec = launch.spec;
-        let mut process = Process::start(spec, launch.echo_stderr).map_err(fault)?;
+        let mut process = Channel::open(launch).map_err(fault)?;
         let timeout = Duration::from_secs_f64(spec.timeout_s);
         let hello = hello(launch, &task, start, settings, physics_step_s);
         process.send(&ToPlanner::Hello(&hello)).map_err(fault)?;
-        let ready = match receive(&mut process, "hello", timeout)? {
+        let ready = match process.receive("hello", timeout)? {
             FromPlanner::Ready(r) => r,
             other => return Err(unexpected(&mut process, "hello", &other, "ready")),
         };
@@ -203,7 +187,7 @@ impl<'a> ExternalMethod<'a> {
             }
             PlannerMode::Plan => {
                 let wait = Duration::from_secs_f64(spec.plan_timeout_s);
-                let msg = match receive(&mut process, "ready (its trajectory)", wait)? {
+                let msg = match process.receive("ready (its trajectory)", wait)? {
                     FromPlanner::Trajectory(t) => t,
                     other => {
                         return Err(unexpected(&mut process, "ready (its trajectory)", &other, "trajectory"));
@@ -225,7 +209,7 @@ impl<'a> ExternalMethod<'a> {
         };
         Ok(Self {
             task,
-            process,
+            channel: process,
             name: spec.name.as_str(),
             period_s,
             timeout,
@@ -255,15 +239,15 @@ impl<'a> ExternalMethod<'a> {
             .collect();
         let mut process = Vec::new();
         // A planner that faulted was killed and reaped already.
-        if self.process.is_running() {
+        if self.channel.is_running() {
             let end = End { completed, error, metrics };
-            if let Err(e) = self.process.send(&ToPlanner::End(&end)) {
+            if let Err(e) = self.channel.send(&ToPlanner::End(&end)) {
                 process.push(e);
-            } else if let Some(w) = self.process.finish() {
+            } else if let Some(w) = self.channel.finish() {
                 process.push(w);
             }
         }
-        process.extend(self.process.take_left_behind());
+        process.extend(self.channel.take_left_behind());
         (labels, process)
     }
 
@@ -310,19 +294,19 @@ impl<'a> ExternalMethod<'a> {
             proximity: near,
         };
         let asked = format!("state` (tick {tick}");
-        self.process.send(&ToPlanner::State(&state)).map_err(fault)?;
-        let msg: CommandMsg = match receive(&mut self.process, "state", self.timeout)? {
+        self.channel.send(&ToPlanner::State(&state)).map_err(fault)?;
+        let msg: CommandMsg = match self.channel.receive("state", self.timeout)? {
             FromPlanner::Command(c) => c,
-            other => return Err(unexpected(&mut self.process, &asked, &other, "command")),
+            other => return Err(unexpected(&mut self.channel, &asked, &other, "command")),
         };
         if msg.qdot_rad_s.len() != DOF {
             let n = msg.qdot_rad_s.len();
-            return Err(fault(self.process.fault(&format!(
+            return Err(fault(self.channel.fault(&format!(
                 "answered `state` (tick {tick}) with {n} joint velocities in qdot_rad_s, expected {DOF}"
             ))));
         }
         if let Some(i) = msg.qdot_rad_s.iter().position(|v| !v.is_finite()) {
-            return Err(fault(self.process.fault(&format!(
+            return Err(fault(self.channel.fault(&format!(
                 "answered `state` (tick {tick}) with qdot_rad_s[{i}] = {}, not finite",
                 msg.qdot_rad_s[i]
             ))));
@@ -342,53 +326,7 @@ impl<'a> ExternalMethod<'a> {
     }
 }
 
-/// The next message from the planner, parsed.
-fn receive(process: &mut Process, waiting_for: &str, timeout: Duration) -> planner::Result<FromPlanner> {
-    let line = process.receive_line(waiting_for, timeout).map_err(fault)?;
-    match serde_json::from_str::<FromPlanner>(&line) {
-        Ok(FromPlanner::Error { message }) => Err(fault(
-            process.fault(&format!("reported an error instead of answering `{waiting_for}`: {message}")),
-        )),
-        Ok(msg) => Ok(msg),
-        Err(e) => {
-            let value = serde_json::from_str::<serde_json::Value>(&line).ok();
-            let what = if let Some(key) = value.as_ref().and_then(null_number) {
-                format!(
-                    "answered `{waiting_for}` with null in {key} where a number belongs (JavaScript's JSON.stringify writes NaN and Infinity as null; every value must be a finite number): `{}`",
-                    quote(&line)
-                )
-            } else if value.is_some() {
-                format!(
-                    "answered `{waiting_for}` with a message the protocol does not have ({e}): `{}`",
-                    quote(&line)
-                )
-            } else if ["NaN", "Infinity"].iter().any(|w| line.contains(w)) {
-                format!(
-                    "answered `{waiting_for}` with NaN or Infinity, which JSON cannot carry (every value must be finite): `{}`",
-                    quote(&line)
-                )
-            } else {
-                format!("answered `{waiting_for}` with a line that is not JSON ({e}): `{}`", quote(&line))
-            };
-            Err(fault(process.fault(&what)))
-        }
-    }
-}
-
-/// The key of the first number array holding a `null` (`qdot_rad_s`, `q_rad`, `t_s`), where
-/// a JavaScript planner's NaN arrives.
-fn null_number(v: &serde_json::Value) -> Option<&'static str> {
-    fn has_null(v: &serde_json::Value) -> bool {
-        match v {
-            serde_json::Value::Null => true,
-            serde_json::Value::Array(a) => a.iter().any(has_null),
-            _ => false,
-        }
-    }
-    ["qdot_rad_s", "q_rad", "t_s"].into_iter().find(|k| v.get(k).is_some_and(|x| x.is_array() && has_null(x)))
-}
-
-fn unexpected(process: &mut Process, asked: &str, got: &FromPlanner, expected: &str) -> planner::Error {
+fn unexpected(process: &mut Channel<'_>, asked: &str, got: &FromPlanner, expected: &str) -> planner::Error {
     let asked = asked.trim_end_matches('`');
     fault(process.fault(&format!("answered `{asked}` with `{}`, expected `{expected}`", got.kind())))
 }

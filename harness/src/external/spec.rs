@@ -89,6 +89,32 @@ pub struct ExternalSpec {
 }
 
 impl ExternalSpec {
+    /// The spec of a planner in the harness's process (`super::in_process`) named `ext:NAME`
+    /// that no scenario declares: no command, asked every control tick, in the mode it asks
+    /// for, reading `control_tick_s`, with `proximity_m` and `params` as given.
+    ///
+    /// # Errors
+    /// A bad name, a name declared elsewhere with other tunables, a negative `proximity_m`.
+    pub fn in_process(short: &str, proximity_m: f64, params: serde_json::Value) -> anyhow::Result<Self> {
+        let name =
+            ExternalName::declare(short, &["control_tick_s".to_string()]).map_err(|e| anyhow!("{e}"))?;
+        if !(proximity_m >= 0.0 && proximity_m.is_finite()) {
+            bail!("proximity_m: must be a distance >= 0 m, got {proximity_m}");
+        }
+        Ok(ExternalSpec {
+            name,
+            command: Vec::new(),
+            cwd: PathBuf::from("."),
+            env: BTreeMap::new(),
+            timeout_s: 10.0,
+            plan_timeout_s: 120.0,
+            mode: None,
+            tick: Tick::Control,
+            proximity_m,
+            params,
+        })
+    }
+
     /// The command as one would type it (for messages).
     pub fn command_line(&self) -> String {
         self.command

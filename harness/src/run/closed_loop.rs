@@ -1,6 +1,7 @@
 //! The closed loop: a planning method and the simulator (or exact integration) together for
 //! one full circle, recorded at a fixed tick (DESIGN 5).
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use crate::external::{ExternalMethod, Launch};
@@ -46,16 +47,22 @@ enum Plant {
 /// Runs `spec` for one full turn of the circle. Failures end the run early and are kept in
 /// the record with everything recorded until then.
 pub fn run(spec: &RunSpec<'_>) -> RunRecord {
+    run_until(spec, &AtomicBool::new(false))
+}
+
+/// [`run`], ended early when `stop` is set (looked at every 10 ms of simulated time): the run
+/// is then failed with "interrupted" and `record.interrupted` (the Python package's Ctrl-C).
+pub fn run_until(spec: &RunSpec<'_>, stop: &AtomicBool) -> RunRecord {
     let wall = Instant::now();
     let mut record = RunRecord::default();
-    if let Err(e) = run_into(spec, &mut record) {
+    if let Err(e) = run_into(spec, &mut record, stop) {
         record.error = Some(format!("{e:#}"));
     }
     record.wall_time_s = wall.elapsed().as_secs_f64();
     record
 }
 
-fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
+fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> anyhow::Result<()> {
     let task = spec.task;
     let model = task.model;
     let planning = Instant::now();
@@ -89,7 +96,7 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord) -> anyhow::Result<()> {
             ticks: spec.sim.steps_per_drive_tick(),
         },
     };
-    let outcome = simulate(spec, method.as_method(), &mut plant, record);
+    let outcome = simulate(spec, method.as_method(), &mut plant, record, stop);
     match &plant {
         Plant::Physics(sim) => {
             let stats = sim.stats();
@@ -162,6 +169,7 @@ fn simulate(
     method: &mut (dyn Method + '_),
     plant: &mut Plant,
     record: &mut RunRecord,
+    stop: &AtomicBool,
 ) -> anyhow::Result<()> {
     let task = spec.task;
     let model = task.model;
@@ -177,8 +185,13 @@ fn simulate(
     // Only a method that keeps a safety distance is marked for coming inside it.
     record.safety_distance_m =
         if spec.method.reads("safety_distance_m") { spec.settings.safety_distance_m } else { 0.0 };
+    let stop_every = ((0.01 / dt).round() as u64).max(1);
     for k in 0..=total_steps {
         let t = k as f64 * dt;
+        if k % stop_every == 0 && stop.load(Ordering::Relaxed) {
+            record.interrupted = true;
+            anyhow::bail!("interrupted at t = {t:.3} s");
+        }
         // The true state is recorded; the method gets what the encoders read.
         let (q, qdot, tip, q_measured, qdot_measured): (
             JointVector,

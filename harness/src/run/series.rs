@@ -105,6 +105,37 @@ fn every(samples: &[Sample], tick_s: f64) -> impl Iterator<Item = &Sample> {
     samples.iter().enumerate().filter(move |(k, _)| k % every == 0 || *k == last).map(|(_, s)| s)
 }
 
+/// A run's series at every recorded tick, unrounded, column by column (the Python package's
+/// `Run.series`): name (units in it), width (1, 3 for a position, 7 for the joints) and values
+/// row-major. `clearance_mm` is NaN without obstacles, `tau_nm` NaN where the plant models no
+/// torques, `avoiding` 1 where the command in force was an avoidance move.
+pub fn arrays(samples: &[Sample]) -> Vec<(&'static str, usize, Vec<f64>)> {
+    type Get = fn(&Sample) -> Vec<f64>;
+    let columns: [(&'static str, usize, Get); 14] = [
+        ("t_s", 1, |s| vec![s.t_s]),
+        ("target_m", 3, |s| s.target_m.iter().copied().collect()),
+        ("actual_m", 3, |s| s.actual_m.iter().copied().collect()),
+        ("err_mm", 1, |s| vec![s.err_m * 1e3]),
+        ("path_err_mm", 1, |s| vec![s.path_err_m * 1e3]),
+        ("ori_err_deg", 1, |s| vec![s.ori_err_rad.to_degrees()]),
+        ("q_rad", planner::DOF, |s| s.q.iter().copied().collect()),
+        ("qdot_rad_s", planner::DOF, |s| s.qdot.iter().copied().collect()),
+        ("qdot_cmd_rad_s", planner::DOF, |s| s.qdot_cmd.iter().copied().collect()),
+        ("psi_rad", 1, |s| vec![s.psi_rad]),
+        ("clearance_mm", 1, |s| vec![if s.clearance_m.is_finite() { s.clearance_m * 1e3 } else { f64::NAN }]),
+        ("contacts", 1, |s| vec![s.contacts as f64]),
+        ("avoiding", 1, |s| vec![f64::from(u8::from(s.avoiding))]),
+        ("tau_nm", planner::DOF, |s| match &s.torque_nm {
+            Some(t) => t.iter().copied().collect(),
+            None => vec![f64::NAN; planner::DOF],
+        }),
+    ];
+    columns
+        .into_iter()
+        .map(|(name, width, get)| (name, width, samples.iter().flat_map(get).collect()))
+        .collect()
+}
+
 /// One run's time series as read back from `series/<run>.csv`.
 #[derive(Clone, Debug, Default)]
 pub struct Series {

@@ -22,6 +22,7 @@ pub mod study;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::external::{ExternalSpec, Launch};
 use anyhow::{Context, anyhow, bail};
 use planner::methods::{MethodKind, MethodSettings};
 use planner::obstacles::{LayoutSpec, Obstacle};
@@ -422,20 +423,20 @@ impl Scenario {
 
     /// How a run of `method` on `layout` and `plant` starts its planner, when it is external;
     /// the seed is fixed by the scenario file, the layout, the method and the plant.
-    pub fn launch<'a>(
+    pub fn launch<'a>(&'a self, method: MethodKind, layout: &'a str, plant: &'a str) -> Option<Launch<'a>> {
+        self.external_of(method).map(|spec| self.launch_of(spec, method, layout, plant))
+    }
+
+    /// [`Scenario::launch`] of the planner `spec` (an in-process one's, say) as `method`.
+    pub fn launch_of<'a>(
         &'a self,
-        method: MethodKind,
+        spec: &'a ExternalSpec,
+        m: MethodKind,
         layout: &'a str,
         plant: &'a str,
-    ) -> Option<crate::external::Launch<'a>> {
-        self.external_of(method).map(|spec| crate::external::Launch {
-            spec,
-            urdf: &self.urdf,
-            layout,
-            plant,
-            seed: fnv1a(format!("{:016x}/{layout}/{method}/{plant}", self.hash).as_bytes()),
-            echo_stderr: false,
-        })
+    ) -> Launch<'a> {
+        let seed = fnv1a(format!("{:016x}/{layout}/{m}/{plant}", self.hash).as_bytes());
+        Launch { spec, urdf: &self.urdf, layout, plant, seed, echo_stderr: false, in_process: None }
     }
 
     /// Whether `method`'s runs do not depend on the step period T: `common` (which tracks at

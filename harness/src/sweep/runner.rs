@@ -35,12 +35,26 @@ pub struct SweepArgs {
     pub shard: Shard,
     /// Skip the runs already complete in `out`.
     pub resume: bool,
+    /// Set from outside to stop the sweep as Ctrl-C does (the runs in progress finish, the
+    /// rest are not started, everything finished is written). `None`: the sweep installs a
+    /// Ctrl-C handler of its own (the CLI); the Python package passes its flag and keeps
+    /// SIGINT to Python.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 impl SweepArgs {
     /// A whole, fresh sweep of `target` into `out`.
     pub fn new(target: PathBuf, out: PathBuf, jobs: usize) -> Self {
-        Self { target, out, jobs, filter: None, progress: false, shard: Shard::WHOLE, resume: false }
+        Self {
+            target,
+            out,
+            jobs,
+            filter: None,
+            progress: false,
+            shard: Shard::WHOLE,
+            resume: false,
+            stop: None,
+        }
     }
 }
 
@@ -198,15 +212,21 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
         eprintln!("harness: resuming: {resumed} runs already complete, {} to run", todo.len());
     }
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = Arc::clone(&stop);
-        // A second sweep in the same process keeps the first handler; that is fine.
-        let _ = ctrlc::set_handler(move || {
-            eprintln!("\nharness: interrupted; finishing the runs in progress, then writing what is done");
-            stop.store(true, Ordering::Relaxed);
-        });
-    }
+    let stop = match &args.stop {
+        Some(stop) => Arc::clone(stop),
+        None => {
+            let stop = Arc::new(AtomicBool::new(false));
+            let flag = Arc::clone(&stop);
+            // A second sweep in the same process keeps the first handler; that is fine.
+            let _ = ctrlc::set_handler(move || {
+                eprintln!(
+                    "\nharness: interrupted; finishing the runs in progress, then writing what is done"
+                );
+                flag.store(true, Ordering::Relaxed);
+            });
+            stop
+        }
+    };
     let options = ExecuteOptions {
         jobs: args.jobs,
         out: args.out.clone(),

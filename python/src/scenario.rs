@@ -1,0 +1,361 @@
+//! `load` and `Scenario`: a scenario file loaded and validated as `harness` loads it, what is
+//! in it (robot, task, layouts with their classes and (t, psi) maps, methods, axes,
+//! tunables), and `Scenario.run`, which is `harness run` in memory.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::sync::atomic::AtomicBool;
+
+use harness::commands::run::{RunRequest, execute};
+use harness::external::{ExternalSpec, InProcessPlanner};
+use harness::scenario::Scenario as Loaded;
+use numpy::PyArray1;
+use numpy::ndarray::Array2;
+use planner::feasibility::Cell;
+use planner::methods::{MethodKind, ViaRule};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use serde_json::json;
+
+use crate::errors::{harness_error, to_py};
+use crate::interrupt::interruptible;
+use crate::planner_object::PyPlanner;
+use crate::run::Run;
+
+/// A scenario file, loaded and validated (errors name the file, the line and the key).
+#[pyclass(module = "cpharness", frozen)]
+pub struct Scenario {
+    inner: Loaded,
+}
+
+impl std::fmt::Debug for Scenario {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Scenario").field("path", &self.inner.path).finish()
+    }
+}
+
+/// Loads the scenario file at `path` as `harness` does. Raises FileNotFoundError (a missing
+/// file, or a URDF it names) or HarnessError, with the CLI's message.
+#[pyfunction]
+pub fn load(py: Python<'_>, path: PathBuf) -> PyResult<Scenario> {
+    let loaded = py.detach(|| Loaded::load(&path)).map_err(|e| to_py(&e))?;
+    Ok(Scenario { inner: loaded })
+}
+
+fn to_dict<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(pythonize::pythonize(py, v)?)
+}
+
+/// The in-process planner `planner` runs as `method` (`ext:NAME`): the scenario's
+/// `[external.NAME]` when it has one (its tick, tunables, params and mode, not its command),
+/// else a spec of its own; `proximity_m` and `params` given override either.
+fn in_process_spec(
+    sc: &Loaded,
+    method: MethodKind,
+    proximity_m: Option<f64>,
+    params: Option<serde_json::Value>,
+) -> anyhow::Result<ExternalSpec> {
+    let MethodKind::External(name) = method else {
+        anyhow::bail!(
+            "planner=: it runs as an external method (ext:NAME, default ext:python), not as {method}"
+        );
+    };
+    let mut spec = match sc.external_of(method) {
+        Some(s) => s.clone(),
+        None => ExternalSpec::in_process(name.short(), 0.0, json!({}))?,
+    };
+    if let Some(p) = proximity_m {
+        if !(p >= 0.0 && p.is_finite()) {
+            anyhow::bail!("proximity_m: must be a distance >= 0 m, got {p}");
+        }
+        spec.proximity_m = p;
+    }
+    if let Some(p) = params {
+        spec.params = p;
+    }
+    Ok(spec)
+}
+
+#[pymethods]
+impl Scenario {
+    /// The scenario's name (the file stem unless it says).
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    /// The file.
+    #[getter]
+    fn path(&self) -> PathBuf {
+        self.inner.path.clone()
+    }
+
+    /// The URDF as resolved.
+    #[getter]
+    fn urdf(&self) -> PathBuf {
+        self.inner.urdf.clone()
+    }
+
+    /// What loaded but deserves a word, each naming the file, line and key.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings.clone()
+    }
+
+    /// The robot as `harness robot` describes it.
+    #[getter]
+    fn robot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_dict(py, &harness::commands::robot::robot(&self.inner.model))
+    }
+
+    /// The circle (at the first speed): centre, radius, plane normal, speed, duration, tool
+    /// axis, and the teaching points' times.
+    #[getter]
+    fn task<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let c = &self.inner.path_circle;
+        let v = self.inner.first_task();
+        let n = c.frame.column(2);
+        to_dict(
+            py,
+            &json!({
+                "centre_m": [c.centre.x, c.centre.y, c.centre.z],
+                "radius_m": c.radius_m,
+                "normal": [n[0], n[1], n[2]],
+                "speed_m_s": c.speed_m_s,
+                "duration_s": c.duration_s(),
+                "tool_axis": format!("{:?}", c.tool_axis).to_lowercase(),
+                "tool_roll_rad": c.tool_roll_rad,
+                "teaching_points": v.teaching_points,
+                "teaching_times_s": c.teaching_times(v.teaching_points).into_iter().take(v.teaching_points).collect::<Vec<_>>(),
+            }),
+        )
+    }
+
+    /// Every layout's name, fixed and generated (`FAMILY#k`), in the sweep's order.
+    #[getter]
+    fn layouts(&self) -> Vec<String> {
+        self.inner.layout_names()
+    }
+
+    /// The methods of `[sweep] methods`.
+    #[getter]
+    fn methods(&self) -> Vec<&'static str> {
+        self.inner.methods().into_iter().map(MethodKind::name).collect()
+    }
+
+    /// The step periods T of the sweep [s].
+    #[getter]
+    fn step_periods_s(&self) -> Vec<f64> {
+        self.inner.step_periods_s()
+    }
+
+    /// The modes of the sweep (`physics`, `kinematic`).
+    #[getter]
+    fn modes(&self) -> Vec<&'static str> {
+        self.inner.modes().into_iter().map(|m| m.name()).collect()
+    }
+
+    /// The sweep's axes: every combination of the `[method]`, `[sim]` and `[task]` lists, as
+    /// the labels the tables use (`""` for the one combination of a table without lists).
+    #[getter]
+    fn axes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let labels = |v: Vec<String>| v;
+        to_dict(
+            py,
+            &json!({
+                "method": labels(self.inner.method_settings_axis().into_iter().map(|(l, _)| l).collect()),
+                "sim": labels(self.inner.sim_axis().into_iter().map(|(l, _)| l).collect()),
+                "task": labels(self.inner.task_axis().into_iter().map(|(l, _)| l).collect()),
+                "step_period_s": self.inner.step_periods_s(),
+                "modes": self.modes(),
+                "layouts": self.inner.layout_names(),
+                "methods": self.methods(),
+            }),
+        )
+    }
+
+    /// The tunables each method reads, with the values of the first `[method]` combination.
+    #[getter]
+    fn tunables<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let settings = self.inner.method_settings_axis().first().map(|(_, s)| *s).unwrap_or_default();
+        let per_method: serde_json::Map<String, serde_json::Value> = self
+            .inner
+            .methods()
+            .into_iter()
+            .map(|m| {
+                let values: serde_json::Map<String, serde_json::Value> =
+                    m.tunables().iter().map(|k| (k.to_string(), json!(settings.get(k)))).collect();
+                (m.name().to_string(), serde_json::Value::Object(values))
+            })
+            .collect();
+        to_dict(py, &serde_json::Value::Object(per_method))
+    }
+
+    /// Every layout with its class (free, blocking from where, infeasible and why), the start
+    /// the methods take and its obstacles, as `harness layouts` prints it (builds every fixed
+    /// layout's map).
+    fn describe_layouts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let path = self.inner.path.clone();
+        let v = py.detach(|| harness::commands::layouts::layouts(&path, None)).map_err(|e| to_py(&e))?;
+        to_dict(py, &v)
+    }
+
+    /// The (t, psi) feasibility map of `layout` (first task, first `[method]` combination's
+    /// safety distance): `t_s` (K), `psi_rad` (J), and per IK branch (`"s+e+w+"`, ...) the cells
+    /// as a K x J int8 array (`cells`: 0 feasible, 1 not reached from P1, 2 no IK, 3 a joint
+    /// limit, 4 an obstacle) and which joint or obstacle (`cause`, its index, -1 for none);
+    /// `joint_names` and `obstacle_names` name the indices; `startable` lists the branches
+    /// with a feasible psi at P1.
+    fn feasibility_map<'py>(&self, py: Python<'py>, layout: &str) -> PyResult<Bound<'py, PyDict>> {
+        let sc = &self.inner;
+        let settings = sc.method_settings_axis().first().map(|(_, s)| *s).unwrap_or_default();
+        let map = py.detach(|| sc.feasibility(layout, &sc.first_task(), &settings)).map_err(|e| to_py(&e))?;
+        let out = PyDict::new(py);
+        out.set_item("t_s", PyArray1::from_vec(py, map.times_s.clone()))?;
+        out.set_item("psi_rad", PyArray1::from_vec(py, map.psi_rad.clone()))?;
+        out.set_item("joint_names", map.joint_names.clone())?;
+        out.set_item("obstacle_names", map.obstacle_names.clone())?;
+        out.set_item("safety_distance_m", map.safety_distance_m)?;
+        let startable = py.detach(|| map.startable());
+        out.set_item("startable", startable.iter().map(ToString::to_string).collect::<Vec<_>>())?;
+        let branches = PyDict::new(py);
+        let (k, j) = (map.times_s.len(), map.psi_rad.len());
+        for b in planner::Branch::ALL {
+            let (mut cells, mut cause) = (Vec::with_capacity(k * j), Vec::with_capacity(k * j));
+            for kk in 0..k {
+                for jj in 0..j {
+                    let (c, i) = match map.cell(b, kk, jj) {
+                        Cell::Feasible => (0i8, -1i16),
+                        Cell::Unknown => (1, -1),
+                        Cell::NoIk => (2, -1),
+                        Cell::Limit(i) => (3, i16::from(i)),
+                        Cell::Obstacle(i) => (4, i16::from(i)),
+                    };
+                    cells.push(c);
+                    cause.push(i);
+                }
+            }
+            let shape =
+                |e: numpy::ndarray::ShapeError| pyo3::exceptions::PyRuntimeError::new_err(e.to_string());
+            let entry = PyDict::new(py);
+            entry.set_item(
+                "cells",
+                numpy::PyArray2::from_owned_array(py, Array2::from_shape_vec((k, j), cells).map_err(shape)?),
+            )?;
+            entry.set_item(
+                "cause",
+                numpy::PyArray2::from_owned_array(py, Array2::from_shape_vec((k, j), cause).map_err(shape)?),
+            )?;
+            branches.set_item(b.to_string(), entry)?;
+        }
+        out.set_item("branches", branches)?;
+        Ok(out)
+    }
+
+    /// One run, as `harness run SCENARIO --method M --layout L ...` runs it, in memory: the
+    /// scenario's first value of everything not given (`run.notes` says which lists it took
+    /// the first of). `set` holds tunables on top of `[method]` (`{"compensation_gain": 0.5}`
+    /// or `["compensation_gain=0.5"]`, as `--set`).
+    ///
+    /// `planner`: an object with `step(state)` (and optionally `reset(hello)` and
+    /// `end(end)`), given the external protocol's messages as dicts, in this process; the
+    /// run's method is then `ext:python`, or `method="ext:NAME"` (the scenario's
+    /// `[external.NAME]` gives its tick, tunables, params and mode, not its command).
+    /// `proximity_m` and `params` are `[external.NAME]`'s for such a planner.
+    ///
+    /// A run that fails is a Run with `status == "failed"` and its `error`; bad input raises
+    /// HarnessError; Ctrl-C ends the run and raises KeyboardInterrupt.
+    #[pyo3(signature = (*, method = None, layout = None, mode = None, drive = None, step_period_s = None, via = None, set = None, planner = None, proximity_m = None, params = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &self,
+        py: Python<'_>,
+        method: Option<&str>,
+        layout: Option<&str>,
+        mode: Option<&str>,
+        drive: Option<&str>,
+        step_period_s: Option<f64>,
+        via: Option<&str>,
+        set: Option<Bound<'_, PyAny>>,
+        planner: Option<Bound<'_, PyAny>>,
+        proximity_m: Option<f64>,
+        params: Option<Bound<'_, PyAny>>,
+    ) -> PyResult<Run> {
+        let sc = &self.inner;
+        let method_kind = match method {
+            Some(m) => m.parse::<MethodKind>().map_err(|e| harness_error(format!("method: {e}")))?,
+            None if planner.is_some() => {
+                MethodKind::External(planner::methods::ExternalName::parse("python").map_err(harness_error)?)
+            }
+            None => *sc.methods().first().ok_or_else(|| harness_error("the scenario has no methods"))?,
+        };
+        let names = sc.layout_names();
+        let layout = match layout {
+            Some(l) => l.to_string(),
+            None => names.first().cloned().ok_or_else(|| harness_error("the scenario has no layouts"))?,
+        };
+        let via =
+            via.map(|v| v.parse::<ViaRule>().map_err(|e| harness_error(format!("via: {e}")))).transpose()?;
+        let set: Vec<String> = match set {
+            None => Vec::new(),
+            Some(s) if s.is_instance_of::<PyDict>() => {
+                let d = s.cast::<PyDict>()?;
+                d.iter()
+                    .map(|(k, v)| {
+                        let value = if v.is_instance_of::<pyo3::types::PyBool>() {
+                            v.extract::<bool>()?.to_string()
+                        } else {
+                            v.str()?.to_string()
+                        };
+                        Ok(format!("{}={value}", k.str()?))
+                    })
+                    .collect::<PyResult<_>>()?
+            }
+            Some(s) if s.is_instance_of::<PyList>() || s.is_instance_of::<pyo3::types::PyTuple>() => {
+                s.extract()?
+            }
+            Some(s) => {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "set=: a dict of tunables or a list of \"KEY=VALUE\", not a {}",
+                    s.get_type().qualname()?
+                )));
+            }
+        };
+        let params: Option<serde_json::Value> = params.map(|p| pythonize::depythonize(&p)).transpose()?;
+        let object = planner.as_ref().map(PyPlanner::new).transpose()?;
+        let spec = match &object {
+            Some(_) => Some(in_process_spec(sc, method_kind, proximity_m, params).map_err(|e| to_py(&e))?),
+            None => None,
+        };
+        let cell: Option<Mutex<PyPlanner>> = object.map(Mutex::new);
+        let stop = AtomicBool::new(false);
+        let output = {
+            let in_process =
+                spec.as_ref().zip(cell.as_ref()).map(|(s, c)| (s, c as &Mutex<dyn InProcessPlanner>));
+            let request = RunRequest {
+                step_period: step_period_s,
+                via,
+                mode,
+                drive,
+                set: &set,
+                in_process,
+                echo_stderr: false,
+                stop: Some(&stop),
+                ..RunRequest::new(method_kind, &layout)
+            };
+            interruptible(py, &stop, || execute(sc, &request))?
+        };
+        let output = output.map_err(|e| to_py(&e))?;
+        Ok(Run::new(output))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<Scenario {} ({}): {} layouts, methods {}>",
+            self.inner.name,
+            self.inner.path.display(),
+            self.inner.layout_names().len(),
+            self.methods().join(", ")
+        )
+    }
+}
