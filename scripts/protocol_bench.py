@@ -7,9 +7,13 @@ at once (`rrc_client --hold` in Rust, a Python `Planner` that returns zeros), i.
 protocol itself costs (the state built, sent, read, answered, the answer read); and the wall
 time of a whole run of the Rust client, the Python resolved-rate example and the built-in
 diffik, alternately, best of --repeat; and the floor under all of it, a line of a state's size
-through a pipe to `cat` and back. Standard library only.
+through a pipe to `cat` and back. Where the `cpharness` package is installed (issue 35:
+`pip install ./python`), the same two Python planners also run as objects in this process
+(`Scenario.run(planner=...)`: the messages as dicts, no subprocess, no JSON). Standard library
+only (and cpharness, when there).
 
     python3 scripts/protocol_bench.py [--repeat 5]
+    target/ci-venv/bin/python scripts/protocol_bench.py [--repeat 5]   # with the in-process rows
 """
 
 import argparse
@@ -79,6 +83,37 @@ def run(scenario, method, layout):
     return summary["wall_time_s"], summary["plan_time_us"] / ticks
 
 
+def in_process(scenario, method, planner, layout):
+    """The run of a Python object as `method`'s planner, in this process (cpharness)."""
+    import cpharness
+
+    run = cpharness.load(scenario).run(method=method, planner=planner, layout=layout)
+    if run.error:
+        sys.exit("%s in process on %s failed: %s" % (method, layout, run.error))
+    ticks = round(62.832 / 0.01)
+    return run.summary["wall_time_s"], run.summary["plan_time_us"] / ticks
+
+
+def objects():
+    """The two Python planners as objects (None without cpharness)."""
+    try:
+        import cpharness  # noqa: F401
+    except ImportError:
+        return None
+    sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
+    sys.path.insert(0, os.path.join(ROOT, "clients", "python", "examples"))
+    from harness_client import Planner
+    from rrc import ResolvedRate
+
+    class Hold(Planner):
+        name = "hold"
+
+        def step(self, state):
+            return [0.0] * 7
+
+    return {"ext:py_hold": Hold, "ext:py_rrc": ResolvedRate}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
@@ -93,6 +128,9 @@ def main():
     with open(scenario, "w") as f:
         f.write(SCENARIO.format(root=ROOT, client=CLIENT, hold=hold))
     methods = ["ext:rs_hold", "ext:py_hold", "ext:rs_rrc", "ext:py_rrc", "diffik"]
+    made = objects()
+    if made:
+        methods[4:4] = ["in:py_hold", "in:py_rrc"]
     best = {}
     floor = float("inf")
     for _ in range(args.repeat):
@@ -101,7 +139,11 @@ def main():
         floor = min(floor, float(out.stdout))
         for layout in ["none", "frame"]:
             for m in methods:
-                wall, per_tick = run(scenario, m, layout)
+                if m.startswith("in:"):
+                    ext = "ext:" + m[3:]
+                    wall, per_tick = in_process(scenario, ext, made[ext](), layout)
+                else:
+                    wall, per_tick = run(scenario, m, layout)
                 w0, p0 = best.get((m, layout), (float("inf"), float("inf")))
                 best[(m, layout)] = (min(w0, wall), min(p0, per_tick))
     print("| planner | layout | command time per tick [us] | whole run [s] | run / diffik |")
@@ -111,6 +153,8 @@ def main():
         "ext:py_hold": "Python client, zero answer: the protocol alone",
         "ext:rs_rrc": "Rust client, resolved rate (`harness/examples/rrc_client.rs`)",
         "ext:py_rrc": "Python resolved rate (`clients/python/examples/rrc.py`)",
+        "in:py_hold": "Python object in process (`cpharness`), zero answer",
+        "in:py_rrc": "Python resolved rate in process (`cpharness`, rrc.py's object)",
         "diffik": "built-in `diffik` (in-process)",
     }
     for layout in ["none", "frame"]:

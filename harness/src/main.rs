@@ -50,7 +50,8 @@ enum Command {
         #[arg(long)]
         links: bool,
     },
-    /// Closed-form inverse kinematics with the redundancy parameter psi, as JSON.
+    /// Inverse kinematics with the redundancy parameter psi, as JSON: the closed form where
+    /// the robot has one, the numerical IK where not (`harness robot` says which).
     Ik {
         /// URDF file; its planner settings (`<name>.toml`) are found beside it.
         #[arg(long)]

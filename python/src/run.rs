@@ -172,13 +172,13 @@ impl Run {
             (Some(e), _) => format!("failed: {e}"),
             (None, v) => format!("{}, err_max {:.3} mm", self.status(), v.as_f64().unwrap_or(f64::NAN)),
         };
+        // The plant names the mode too (`kinematic`, `physics-impedance`).
         format!(
-            "<Run {} {} {} T={} s {} ({}): {result}>",
+            "<Run {} {} {} T={} s {}: {result}>",
             s("scenario"),
             s("method"),
             s("layout"),
             id["step_period_s"],
-            s("mode"),
             s("plant"),
         )
     }

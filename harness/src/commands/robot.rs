@@ -228,6 +228,33 @@ pub fn pretty(d: &Value) -> String {
             joints.join(", ")
         );
     }
+    let row = |v: &Value| -> String {
+        v.as_array().map_or_else(
+            || text(v),
+            |a| a.iter().map(|x| format!("{:.4}", num(x))).collect::<Vec<_>>().join(" "),
+        )
+    };
+    let dr = &d["drives"];
+    let _ = writeln!(
+        o,
+        "\nDrives of the simulator, per joint (armature {} kg m^2 added to every joint's inertia):",
+        num(&dr["armature_kg_m2"])
+    );
+    for (label, key, source) in [
+        ("impedance stiffness [N m/rad]", "impedance_stiffness_nm_rad", "impedance_stiffness"),
+        ("impedance damping [N m s/rad]", "impedance_damping_nm_s_rad", "impedance_damping"),
+        ("velocity PI gain [N m s/rad]", "velocity_gain_nm_s_rad", "velocity_gain"),
+        ("velocity PI integral [N m/rad]", "velocity_integral_gain_nm_rad", "velocity_integral_gain"),
+    ] {
+        let _ = writeln!(o, "    {label:<32} {}  ({})", row(&dr[key]), text(&dr["sources"][source]));
+    }
+    for (label, key) in [
+        ("velocity [rad/s]", "interface_velocity_limit_rad_s"),
+        ("acceleration [rad/s^2]", "interface_acceleration_limit_rad_s2"),
+        ("jerk [rad/s^3]", "interface_jerk_limit_rad_s3"),
+    ] {
+        let _ = writeln!(o, "    command interface {label:<22} {}", row(&dr[key]));
+    }
     let _ = writeln!(
         o,
         "\nIK branches are named s+-e+-w+-: the sign of the shoulder, elbow and wrist roots of the closed form (shoulder = the joints at the base end, wrist = at the tip end)."

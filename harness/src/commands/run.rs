@@ -182,9 +182,17 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
     let period_label = format!("step_period_s={step_period}");
     let reads_period = !scenario.runs_free_of_step_period(method);
     let period_count = if !period_given && reads_period { periods.len() } else { 1 };
-    let firsts: Vec<&str> = [&method_axis[0].0, &sim_axis[0].0, &task_axis[0].0, &mode_label, &period_label]
+    // Exact integration has no drive: a `[sim] drive` list is not a choice it took.
+    let kinematic = matches!(mode, Mode::Kinematic);
+    let sim_label = |l: &str| {
+        l.split(',').filter(|p| !(kinematic && p.starts_with("drive="))).collect::<Vec<_>>().join(",")
+    };
+    let sim_first = sim_label(&sim_axis[0].0);
+    let sim_count =
+        sim_axis.iter().map(|(l, _)| sim_label(l)).collect::<std::collections::BTreeSet<_>>().len();
+    let firsts: Vec<&str> = [&method_axis[0].0, &sim_first, &task_axis[0].0, &mode_label, &period_label]
         .into_iter()
-        .zip([method_axis.len(), sim_axis.len(), task_axis.len(), modes, period_count])
+        .zip([method_axis.len(), sim_count, task_axis.len(), modes, period_count])
         .filter(|(label, n)| *n > 1 && !label.is_empty())
         .map(|(label, _)| label.as_str())
         .collect();
