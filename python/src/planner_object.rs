@@ -35,6 +35,12 @@ impl PyPlanner {
     /// # Errors
     /// `TypeError` when it has none.
     pub fn new(object: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(class) = object.cast::<pyo3::types::PyType>() {
+            let name = class.name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "planner=: pass an instance ({name}()), not the class {name}"
+            )));
+        }
         // clients/python/harness_client.py's `Planner` names itself in `name`; any other
         // object by its class.
         let name = match object.getattr("name").and_then(|n| n.extract::<String>()) {
@@ -71,12 +77,15 @@ fn raised(py: Python<'_>, e: &PyErr) -> String {
 }
 
 /// A dict answer as the protocol's message, `kind` where it leaves out `"type"`.
-fn message(answer: &Bound<'_, PyAny>, kind: &str) -> PyResult<FromPlanner> {
-    let dict = answer.cast::<PyDict>()?.copy()?;
-    if !dict.contains("type")? {
-        dict.set_item("type", kind)?;
+fn message(answer: &Bound<'_, PyAny>, kind: &str) -> Result<FromPlanner, String> {
+    let text = |e: PyErr| e.to_string();
+    let dict = answer.cast::<PyDict>().map_err(|e| e.to_string())?.copy().map_err(text)?;
+    if !dict.contains("type").map_err(text)? {
+        dict.set_item("type", kind).map_err(text)?;
     }
-    Ok(pythonize::depythonize(dict.as_any())?)
+    // pythonize words a serde error as an exception (`Exception: unknown variant ...`).
+    pythonize::depythonize(dict.as_any())
+        .map_err(|e| e.to_string().trim_start_matches("Exception: ").to_string())
 }
 
 fn type_name(v: &Bound<'_, PyAny>) -> String {

@@ -290,6 +290,7 @@ impl Scenario {
             None => *sc.methods().first().ok_or_else(|| harness_error("the scenario has no methods"))?,
         };
         let names = sc.layout_names();
+        let layout_given = layout;
         let layout = match layout {
             Some(l) => l.to_string(),
             None => names.first().cloned().ok_or_else(|| harness_error("the scenario has no layouts"))?,
@@ -345,7 +346,16 @@ impl Scenario {
             };
             interruptible(py, &stop, || execute(sc, &request))?
         };
-        let output = output.map_err(|e| to_py(&e))?;
+        let mut output = output.map_err(|e| to_py(&e))?;
+        // What the harness's own notes cannot know: the method and layout were not given.
+        let defaulted =
+            |what: &str, value: &str| format!("no {what}= given: took {value}, the scenario's first");
+        if method.is_none() && planner.is_none() {
+            output.notes.push(defaulted("method", method_kind.name()));
+        }
+        if layout_given.is_none() {
+            output.notes.push(defaulted("layout", &layout));
+        }
         Ok(Run::new(output))
     }
 

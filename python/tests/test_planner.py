@@ -96,7 +96,7 @@ def test_a_plan_mode_planner_runs_in_process(root):
         (lambda s: [0.0] * 6, "6 joint velocities"),
         (lambda s: "fast", "returned a str"),
         (lambda s: [float("nan")] * 7, "not finite"),
-        (lambda s: {"qdot_rad_s": [0.0] * 7, "speed": 1}, "speed"),
+        (lambda s: {"qdot_rad_s": [0.0] * 7, "speed": 1}, "its command from step: unknown field `speed`"),
         (lambda s: 1 / 0, "raised ZeroDivisionError"),
     ],
 )
@@ -113,5 +113,7 @@ def test_a_planners_fault_is_a_failed_run_naming_it(root, answer, words):
 def test_an_object_without_step_is_refused(root):
     with pytest.raises(TypeError, match="step"):
         cpharness.load("scenarios/paper.toml").run(planner=object(), layout="none")
+    with pytest.raises(TypeError, match=r"pass an instance \(Zero\(\)\), not the class Zero"):
+        cpharness.load("scenarios/paper.toml").run(planner=Zero, layout="none")
     with pytest.raises(cpharness.HarnessError, match="ext:NAME"):
         cpharness.load("scenarios/paper.toml").run(planner=Zero(), method="cp", layout="none")

@@ -80,6 +80,11 @@ def test_set_and_defaults_are_the_clis(root, harness_bin, tmp_path):
     assert run.metrics["err_max_mm"] == summary["metrics"]["err_max_mm"]
     assert run.run["tunables"]["end_of_step_corrections"] == 2
     assert any("first value" in n for n in run.notes)
+    assert not any("drive=" in n for n in run.notes), "exact integration has no drive"
+    defaulted = sc.run(mode="kinematic")
+    assert defaulted.run["method"] == "common" and defaulted.run["layout"] == "none"
+    assert "no method= given: took common, the scenario's first" in defaulted.notes
+    assert "no layout= given: took none, the scenario's first" in defaulted.notes
 
 
 def test_a_missing_file_raises_naming_it(root):
@@ -99,6 +104,8 @@ def test_bad_input_raises_the_clis_line(root, harness_bin, tmp_path):
         sc.run(method="cp", layout="none", drive="hydraulic")
     with pytest.raises(cpharness.HarnessError, match="method"):
         sc.run(method="rrt", layout="none")
+    with pytest.raises(cpharness.HarnessError, match="--via: cp-opt does not read it"):
+        sc.run(method="cp-opt", layout="none", via="path")
     bad = tmp_path / "bad.toml"
     bad.write_text((root / PAPER).read_text().replace("speed_m_s", "speed_ms", 1))
     with pytest.raises(cpharness.HarnessError, match=r"bad.toml: line \d+.*speed_ms"):

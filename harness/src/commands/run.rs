@@ -207,6 +207,12 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
     let (_, mut settings) = method_axis.into_iter().next().expect("at least one combination");
     settings.step_period_s = step_period;
     if let Some(v) = via {
+        if !method.reads("via") {
+            return Err(anyhow!(
+                "--via: {method} does not read it (its tunables: {})",
+                method.tunables().join(", ")
+            ));
+        }
         settings.via = v;
     }
     for kv in set {

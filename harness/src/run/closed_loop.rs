@@ -87,6 +87,7 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
             let mut sim = Sim::new(model, task.obstacles, spec.sim)?;
             sim.set_joint_positions(&start.q)?;
             record.warnings.extend(sim.warnings().iter().cloned());
+            record.warnings.extend(heavy_start(model, &sim, &start.q));
             Plant::Physics(Box::new(sim))
         }
         Mode::Kinematic => Plant::Kinematic {
@@ -145,6 +146,32 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
         record.process_marks = process;
     }
     outcome
+}
+
+/// Share of a joint's URDF effort limit that holding the start against gravity may take
+/// before the run says so: beyond it the drive has little left to move the arm, and a
+/// torque-limited drive saturates as soon as the circle starts.
+pub const HEAVY_START_SHARE: f64 = 0.9;
+
+/// A warning per joint that needs more than [`HEAVY_START_SHARE`] of its effort limit to hold
+/// the start configuration against gravity (a heavy tool, a stretched-out start).
+fn heavy_start(model: &planner::Model, sim: &Sim, q: &JointVector) -> Vec<String> {
+    let hold = sim.rigid_body_model().gravity_torques(q, sim.params().gravity);
+    (0..planner::DOF)
+        .filter_map(|i| {
+            let effort = model.limits(i).effort;
+            let share = hold[i].abs() / effort;
+            (effort > 0.0 && effort.is_finite() && share > HEAVY_START_SHARE).then(|| {
+                format!(
+                    "joint {} needs {:.1} N m, {:.0}% of its effort limit {:.1} N m, to hold the start against gravity: the drive has little left to move it",
+                    model.joints()[i].name,
+                    hold[i].abs(),
+                    100.0 * share,
+                    effort
+                )
+            })
+        })
+        .collect()
 }
 
 /// The method of a run: built in, or a planner of the user's.
