@@ -88,6 +88,7 @@ fn model_from_urdf(robot: &urdf_rs::Robot, settings: &RobotSettings) -> Result<M
         });
         resolved.redundancy_joint = Some(chain.joints[r].name.clone());
     }
+    warnings.extend(mass_below_tip(robot, resolved.tip_link.as_deref().unwrap_or_default()));
     let mut model = Model::new(chain, &resolved)?;
     if settings.redundancy_joint.is_some() {
         warnings.extend(crate::infer::check_named_redundancy_joint(&model));
@@ -95,6 +96,33 @@ fn model_from_urdf(robot: &urdf_rs::Robot, settings: &RobotSettings) -> Result<M
     model.inferred = inferred;
     model.warnings = warnings;
     Ok(model)
+}
+
+/// A warning when links below the tip (a gripper and its fingers on a tip named in the
+/// settings) carry mass: the chain ends at the tip, so the simulator's bodies leave that mass
+/// out, and the drives would carry a lighter arm than the URDF's.
+fn mass_below_tip(robot: &urdf_rs::Robot, tip: &str) -> Option<String> {
+    let mut below: Vec<&str> = vec![tip];
+    let mut k = 0;
+    while k < below.len() && below.len() <= robot.links.len() {
+        let parent = below[k];
+        below.extend(robot.joints.iter().filter(|j| j.parent.link == parent).map(|j| j.child.link.as_str()));
+        k += 1;
+    }
+    let heavy: Vec<(&str, f64)> = robot
+        .links
+        .iter()
+        .filter(|l| below[1..].contains(&l.name.as_str()) && l.inertial.mass.value > 0.0)
+        .map(|l| (l.name.as_str(), l.inertial.mass.value))
+        .collect();
+    let total: f64 = heavy.iter().map(|(_, m)| m).sum();
+    (total > 0.0).then(|| {
+        let names: Vec<&str> = heavy.iter().map(|(n, _)| *n).collect();
+        format!(
+            "links below the tip link {tip} carry {total:.3} kg ({}), which the dynamics leave out (the chain ends at the tip): add it to {tip}'s <inertial> for the drives to carry it",
+            names.join(", ")
+        )
+    })
 }
 
 /// The tip link by the rule of `crate::infer`, and why.
@@ -486,6 +514,28 @@ mod tests {
         assert_eq!(c.joints[6].child.merged_links, vec!["panda_link7", "panda_link8"]);
         // No <inertial> tags in this file.
         assert!(c.joints.iter().all(|j| j.child.inertial.is_none()));
+    }
+
+    #[test]
+    fn mass_hanging_below_the_tip_is_warned_of_and_the_bundled_robots_have_none() {
+        let text = std::fs::read_to_string(robot_path("cp7.urdf")).unwrap();
+        let gripper = r#"<link name="gripper"><inertial><origin xyz="0 0 0.05"/><mass value="0.3"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
+<joint name="gripper_mount" type="fixed"><parent link="cp7_tool"/><child link="gripper"/></joint>
+<link name="finger"><inertial><mass value="0.05"/><inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial></link>
+<joint name="finger_joint" type="prismatic"><parent link="gripper"/><child link="finger"/><axis xyz="1 0 0"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>
+</robot>"#;
+        let with_gripper = text.replace("</robot>", gripper);
+        let robot = urdf_rs::read_from_string(&with_gripper).unwrap();
+        let w = mass_below_tip(&robot, "cp7_tool").expect("a warning");
+        assert!(w.starts_with("links below the tip link cp7_tool carry 0.350 kg (gripper, finger)"), "{w}");
+        for name in ["cp7.urdf", "kuka_iiwa.urdf", "franka_panda.urdf", "xarm7.urdf"] {
+            let model = load_robot(&robot_path(name)).unwrap();
+            assert!(
+                !model.warnings().iter().any(|w| w.contains("below the tip")),
+                "{name}: {:?}",
+                model.warnings()
+            );
+        }
     }
 
     #[test]
