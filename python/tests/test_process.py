@@ -1,5 +1,6 @@
 """The GIL is released while Rust runs, and Ctrl-C ends a run (KeyboardInterrupt) at once."""
 
+import csv
 import signal
 import subprocess
 import sys
@@ -55,3 +56,30 @@ def test_ctrl_c_ends_a_run_and_raises_keyboard_interrupt(root):
     out, _ = p.communicate(timeout=30)
     assert out.startswith("interrupted after"), out
     assert float(out.split()[-1]) < 2.0, out
+
+
+def test_ctrl_c_stops_a_sweep_and_keeps_its_finished_runs(root, tmp_path):
+    out = tmp_path / "sweep"
+    script = (
+        "import cpharness\n"
+        "print('ready', flush=True)\n"
+        "try:\n"
+        f"    cpharness.sweep('scenarios/ci/paper.toml', jobs=1, out={str(out)!r})\n"
+        "    print('finished', flush=True)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", script], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(6.0)
+    p.send_signal(signal.SIGINT)
+    stdout, _ = p.communicate(timeout=60)
+    assert stdout.strip() == "interrupted", stdout
+    with open(out / "runs.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    # The runs finished before Ctrl-C are written with their numbers; the rest are rows that
+    # say they were not started (36 runs in the whole sweep).
+    done = [r for r in rows if r["status"] == "ok"]
+    skipped = [r for r in rows if r["error"] == "interrupted before it started"]
+    assert len(rows) == 36 and done and skipped and len(done) + len(skipped) == 36, (len(done), len(skipped))
+    assert all(r["err_max_mm"] for r in done) and not any(r["err_max_mm"] for r in skipped)
