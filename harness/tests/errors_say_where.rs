@@ -25,21 +25,12 @@ speed_m_s = {speed}
 tool_axis = "normal"
 teaching_points = 8
 
-# A window no band of feasible psi gets cp7 past (the feasibility map closes the longest at
-# 75% of the circle; ci/families.toml's rand#0 has it).
-[[layouts.wall.frames]]
-name = "frame"
-centre_m = [0.5134593373591202, 0.03781211449278769, 0.4289123281630868]
-rpy_rad = [-1.3219924354466728, -0.7854055915526791, 2.150077340693764]
-outer_width_m = 0.6273634396542891
-outer_height_m = 0.4879213723685817
-bar_thickness_m = 0.06273039507055467
-depth_m = 0.09770477122564067
-
+{wall}
 [sweep]
 {sweep}
 "#,
-        urdf = urdf.display()
+        urdf = urdf.display(),
+        wall = common::WALL
     );
     let path = dir.join("where.toml");
     std::fs::write(&path, text).unwrap();

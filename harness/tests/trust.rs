@@ -17,7 +17,7 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-/// cp7 with a window no band of feasible psi gets it past (as in `errors_say_where.rs`),
+/// cp7 with a window no band of feasible psi gets it past (`common::WALL`),
 /// kinematic `cp`: a run that fails, saying where the longest band closes.
 fn xarm_wall(dir: &Path) -> PathBuf {
     let text = format!(
@@ -30,20 +30,13 @@ p2_m = [0.4994646902069464, 0.08619785339595142, 0.35401404210866827]
 p3_m = [0.5035210597785205, -0.08619785339595137, 0.370239520394965]
 speed_m_s = 0.01
 tool_axis = "normal"
-[[layouts.wall.frames]]
-name = "frame"
-centre_m = [0.5134593373591202, 0.03781211449278769, 0.4289123281630868]
-rpy_rad = [-1.3219924354466728, -0.7854055915526791, 2.150077340693764]
-outer_width_m = 0.6273634396542891
-outer_height_m = 0.4879213723685817
-bar_thickness_m = 0.06273039507055467
-depth_m = 0.09770477122564067
-[sweep]
+{wall}[sweep]
 methods = ["cp"]
 step_periods_s = [0.75]
 modes = ["kinematic"]
 "#,
-        urdf = repo().join("scenarios/robots/cp7.urdf").display()
+        urdf = repo().join("scenarios/robots/cp7.urdf").display(),
+        wall = common::WALL
     );
     let path = dir.join("wall.toml");
     std::fs::write(&path, text).unwrap();

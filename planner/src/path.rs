@@ -16,6 +16,16 @@ pub enum ToolAxis {
     Radial,
 }
 
+impl ToolAxis {
+    /// `normal` or `radial`, as scenario files and the external protocol write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ToolAxis::Normal => "normal",
+            ToolAxis::Radial => "radial",
+        }
+    }
+}
+
 /// A speed that is positive and finite.
 fn check_speed(speed_m_s: f64) -> Result<()> {
     if speed_m_s > 0.0 && speed_m_s.is_finite() {

@@ -21,6 +21,8 @@ use pyo3::types::{PyDict, PyString};
 pub struct PyPlanner {
     object: Py<PyAny>,
     name: String,
+    /// `mode = "plan"` with `plan(hello)`: harness_client's plan-mode `Planner`.
+    plans: bool,
 }
 
 impl std::fmt::Debug for PyPlanner {
@@ -58,7 +60,7 @@ impl PyPlanner {
                 "planner=: a {name} has no step(state) method (a planner has step(state) returning the joint velocities, and may have reset(hello) and end(end))"
             )));
         }
-        Ok(Self { object: object.clone().unbind(), name })
+        Ok(Self { object: object.clone().unbind(), name, plans })
     }
 }
 
@@ -171,9 +173,7 @@ impl InProcessPlanner for PyPlanner {
                         py.None().into_bound(py)
                     };
                     // harness_client's plan-mode `Planner`: reset(hello), then plan(hello).
-                    let plans =
-                        object.getattr("mode").and_then(|m| m.extract::<String>()).is_ok_and(|m| m == "plan");
-                    if plans && answer.is_none() {
+                    if self.plans && answer.is_none() {
                         let trajectory = call("plan")?;
                         if !trajectory.is_instance_of::<PyDict>() {
                             return Err(format!(

@@ -65,15 +65,18 @@ fn in_process_spec(
         None => ExternalSpec::in_process(name.short(), 0.0, json!({}))?,
     };
     if let Some(p) = proximity_m {
-        if !(p >= 0.0 && p.is_finite()) {
-            anyhow::bail!("proximity_m: must be a distance >= 0 m, got {p}");
-        }
-        spec.proximity_m = p;
+        spec.proximity_m =
+            harness::external::spec::check_proximity(p).map_err(|e| anyhow::anyhow!("proximity_m: {e}"))?;
     }
     if let Some(p) = params {
         spec.params = p;
     }
     Ok(spec)
+}
+
+/// The labels of one of a scenario's axes (`[method]`, `[sim]`, `[task]` combinations).
+fn labels<T>(axis: Vec<(String, T)>) -> Vec<String> {
+    axis.into_iter().map(|(l, _)| l).collect()
 }
 
 #[pymethods]
@@ -123,7 +126,7 @@ impl Scenario {
                 "normal": [n[0], n[1], n[2]],
                 "speed_m_s": c.speed_m_s,
                 "duration_s": c.duration_s(),
-                "tool_axis": format!("{:?}", c.tool_axis).to_lowercase(),
+                "tool_axis": c.tool_axis.name(),
                 "tool_roll_rad": c.tool_roll_rad,
                 "teaching_points": v.teaching_points,
                 "teaching_times_s": c.teaching_times(v.teaching_points).into_iter().take(v.teaching_points).collect::<Vec<_>>(),
@@ -159,13 +162,12 @@ impl Scenario {
     /// the labels the tables use (`""` for the one combination of a table without lists).
     #[getter]
     fn axes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let labels = |v: Vec<String>| v;
         to_dict(
             py,
             &json!({
-                "method": labels(self.inner.method_settings_axis().into_iter().map(|(l, _)| l).collect()),
-                "sim": labels(self.inner.sim_axis().into_iter().map(|(l, _)| l).collect()),
-                "task": labels(self.inner.task_axis().into_iter().map(|(l, _)| l).collect()),
+                "method": labels(self.inner.method_settings_axis()),
+                "sim": labels(self.inner.sim_axis()),
+                "task": labels(self.inner.task_axis()),
                 "step_period_s": self.inner.step_periods_s(),
                 "modes": self.modes(),
                 "layouts": self.inner.layout_names(),
@@ -182,11 +184,7 @@ impl Scenario {
             .inner
             .methods()
             .into_iter()
-            .map(|m| {
-                let values: serde_json::Map<String, serde_json::Value> =
-                    m.tunables().iter().map(|k| (k.to_string(), json!(settings.get(k)))).collect();
-                (m.name().to_string(), serde_json::Value::Object(values))
-            })
+            .map(|m| (m.name().to_string(), harness::commands::run::tunable_values(m, &settings)))
             .collect();
         to_dict(py, &serde_json::Value::Object(per_method))
     }

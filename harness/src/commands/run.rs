@@ -242,10 +242,8 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
     let task = planner::methods::Task { map: Some(&map), ..task };
     let spec =
         RunSpec { task, method, settings, sim, mode, record_tick_s: scenario.record_tick_s(), external };
-    let record = match stop {
-        Some(stop) => closed_loop::run_until(&spec, stop),
-        None => closed_loop::run(&spec),
-    };
+    let never = AtomicBool::new(false);
+    let record = closed_loop::run_until(&spec, stop.unwrap_or(&never));
     let metrics = Metrics::of(&record, &task);
     let identity = json!({
         "scenario": scenario.name,
@@ -293,7 +291,7 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
 }
 
 /// The values of the tunables `method` reads, as this run used them.
-fn tunable_values(method: MethodKind, s: &planner::methods::MethodSettings) -> Value {
+pub fn tunable_values(method: MethodKind, s: &planner::methods::MethodSettings) -> Value {
     Value::Object(method.tunables().iter().map(|k| (k.to_string(), json!(s.get(k)))).collect())
 }
 

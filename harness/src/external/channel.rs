@@ -73,17 +73,14 @@ impl<'a> Channel<'a> {
     pub fn send(&mut self, message: &ToPlanner<'_>) -> Result<(), String> {
         match self {
             Channel::Pipe(p) => p.send(message),
-            Channel::InProcess { planner, answers, faulted } => {
+            Channel::InProcess { planner, answers, .. } => {
                 let answered = planner.lock().unwrap_or_else(|e| e.into_inner()).answer(message);
                 match answered {
                     Ok(a) => {
                         answers.extend(a);
                         Ok(())
                     }
-                    Err(e) => {
-                        *faulted = true;
-                        Err(self.fault(&format!("{e} (answering `{}`)", message.kind())))
-                    }
+                    Err(e) => Err(self.fault(&format!("{e} (answering `{}`)", message.kind()))),
                 }
             }
         }

@@ -107,10 +107,7 @@ fn hello(
             normal: v3(path.frame.column(2).into_owned()),
             speed_m_s: path.speed_m_s,
             duration_s: path.duration_s(),
-            tool_axis: match path.tool_axis {
-                planner::path::ToolAxis::Normal => "normal".into(),
-                planner::path::ToolAxis::Radial => "radial".into(),
-            },
+            tool_axis: path.tool_axis.name().into(),
             teaching_points: path
                 .teaching_times(task.teaching_points)
                 .into_iter()

@@ -98,9 +98,7 @@ impl ExternalSpec {
     pub fn in_process(short: &str, proximity_m: f64, params: serde_json::Value) -> anyhow::Result<Self> {
         let name =
             ExternalName::declare(short, &["control_tick_s".to_string()]).map_err(|e| anyhow!("{e}"))?;
-        if !(proximity_m >= 0.0 && proximity_m.is_finite()) {
-            bail!("proximity_m: must be a distance >= 0 m, got {proximity_m}");
-        }
+        let proximity_m = check_proximity(proximity_m).map_err(|e| anyhow!("proximity_m: {e}"))?;
         Ok(ExternalSpec {
             name,
             command: Vec::new(),
@@ -123,6 +121,14 @@ impl ExternalSpec {
             .collect::<Vec<_>>()
             .join(" ")
     }
+}
+
+/// A `proximity_m` that can be one: a distance >= 0 m.
+///
+/// # Errors
+/// A negative or non-finite value, worded for the key's place to precede it.
+pub fn check_proximity(v: f64) -> Result<f64, String> {
+    if v >= 0.0 && v.is_finite() { Ok(v) } else { Err(format!("must be a distance >= 0 m, got {v}")) }
 }
 
 /// Where `program` would be found from `cwd`: a path (with a `/`) relative to `cwd`, or a name
@@ -194,13 +200,8 @@ pub fn resolve(
         plan_timeout_s: deadline("plan_timeout_s", section.plan_timeout_s, 120.0)?,
         mode: section.mode,
         tick: section.tick.unwrap_or(Tick::Control),
-        proximity_m: {
-            let v = section.proximity_m.unwrap_or(0.0);
-            if !(v >= 0.0 && v.is_finite()) {
-                bail!("{}: must be a distance >= 0 m, got {v}", at("proximity_m"));
-            }
-            v
-        },
+        proximity_m: check_proximity(section.proximity_m.unwrap_or(0.0))
+            .map_err(|e| anyhow!("{}: {e}", at("proximity_m")))?,
         params,
     })
 }

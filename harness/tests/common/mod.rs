@@ -40,6 +40,19 @@ bar_thickness_m = 0.06
 depth_m = 0.08
 "#;
 
+/// A window no band of feasible psi gets cp7 past on the paper's circle (the feasibility map
+/// closes the longest at 75% of the circle; ci/families.toml's rand#0 has it), as a
+/// `[layouts.wall]` table.
+pub const WALL: &str = r#"[[layouts.wall.frames]]
+name = "frame"
+centre_m = [0.5134593373591202, 0.03781211449278769, 0.4289123281630868]
+rpy_rad = [-1.3219924354466728, -0.7854055915526791, 2.150077340693764]
+outer_width_m = 0.6273634396542891
+outer_height_m = 0.4879213723685817
+bar_thickness_m = 0.06273039507055467
+depth_m = 0.09770477122564067
+"#;
+
 /// A fresh, empty folder for test `group`'s case `name` (one per process).
 pub fn scratch(group: &str, name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("harness-{group}-{}-{name}", std::process::id()));
@@ -48,30 +61,45 @@ pub fn scratch(group: &str, name: &str) -> PathBuf {
     dir
 }
 
-/// cp7 on the paper's circle, kinematic, at 5 cm/s (a short turn): `{methods}`, `{layouts}`,
-/// `{extra}` appended at the end (tables of its own).
-pub fn cp7(dir: &Path, name: &str, methods: &str, layouts: &str, extra: &str) -> PathBuf {
+/// A kinematic scenario `name` in `dir` for the robot at `urdf` (relative to the repository)
+/// and the `[task]` lines `task`: `{methods}`, `{layouts}`, `{extra}` appended at the end.
+fn kinematic(
+    dir: &Path,
+    name: &str,
+    urdf: &str,
+    task: &str,
+    methods: &str,
+    layouts: &str,
+    extra: &str,
+) -> PathBuf {
     let text = format!(
         r#"name = "{name}"
 [robot]
 urdf = "{urdf}"
 [task]
-p1_m = [0.6470142500145333, 0.0, 0.32574643749636667]
-p2_m = [0.4994646902069464, 0.08619785339595142, 0.35401404210866827]
-p3_m = [0.5035210597785205, -0.08619785339595137, 0.370239520394965]
-speed_m_s = 0.05
-tool_axis = "normal"
+{task}tool_axis = "normal"
 {layouts}
 [sweep]
 methods = [{methods}]
 modes = ["kinematic"]
 {extra}
 "#,
-        urdf = repo().join("scenarios/robots/cp7.urdf").display()
+        urdf = repo().join(urdf).display()
     );
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).unwrap();
     path
+}
+
+/// cp7 on the paper's circle, kinematic, at 5 cm/s (a short turn): `{methods}`, `{layouts}`,
+/// `{extra}` appended at the end (tables of its own).
+pub fn cp7(dir: &Path, name: &str, methods: &str, layouts: &str, extra: &str) -> PathBuf {
+    let task = "p1_m = [0.6470142500145333, 0.0, 0.32574643749636667]
+p2_m = [0.4994646902069464, 0.08619785339595142, 0.35401404210866827]
+p3_m = [0.5035210597785205, -0.08619785339595137, 0.370239520394965]
+speed_m_s = 0.05
+";
+    kinematic(dir, name, "scenarios/robots/cp7.urdf", task, methods, layouts, extra)
 }
 
 /// The box beside the elbow's loop of the arm with offsets, as a `[layouts.box]` table: from
@@ -86,47 +114,20 @@ size_m = [0.1, 0.1, 0.1]
 /// closed form) on a horizontal circle of 0.1 m, kinematic: `{methods}`, `{layouts}`, `{extra}`
 /// appended at the end, as [`cp7`].
 pub fn o7(dir: &Path, name: &str, methods: &str, layouts: &str, extra: &str) -> PathBuf {
-    let text = format!(
-        r#"name = "{name}"
-[robot]
-urdf = "{urdf}"
-[task]
-centre_m = [0.6, 0.0, 0.05]
+    let task = "centre_m = [0.6, 0.0, 0.05]
 radius_m = 0.1
 normal = [0.0, 0.0, 1.0]
 speed_m_s = 0.01
-tool_axis = "normal"
-{layouts}
-[sweep]
-methods = [{methods}]
-modes = ["kinematic"]
-{extra}
-"#,
-        urdf = repo().join("harness/tests/robots/o7.urdf").display()
-    );
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text).unwrap();
-    path
+";
+    kinematic(dir, name, "harness/tests/robots/o7.urdf", task, methods, layouts, extra)
 }
 
 /// One kinematic run of `method` on `layout` of the scenario file at `scenario`, with the first
-/// value of every axis, in this process (so that a test sees the planner processes it starts).
+/// value of every axis, in this process (so that a test sees the planner processes it starts):
+/// `harness run` in memory.
 pub fn run_kinematic(scenario: &Path, method: &str, layout: &str) -> harness::run::closed_loop::RunRecord {
-    use harness::run::closed_loop::{self, RunSpec};
-    use harness::scenario::{Mode, Scenario};
-    let sc = Scenario::load(scenario).unwrap();
-    let task = sc.task(layout).unwrap();
-    let method = method.parse().unwrap();
-    let (_, settings) = sc.method_settings_axis().into_iter().next().unwrap();
-    let (_, sim) = sc.sim_axis().into_iter().next().unwrap();
-    let spec = RunSpec {
-        task,
-        method,
-        settings,
-        sim,
-        mode: Mode::Kinematic,
-        record_tick_s: sc.record_tick_s(),
-        external: sc.launch(method, layout, "kinematic"),
-    };
-    closed_loop::run(&spec)
+    use harness::commands::run::{RunRequest, execute};
+    let sc = harness::scenario::Scenario::load(scenario).unwrap();
+    let request = RunRequest { mode: Some("kinematic"), ..RunRequest::new(method.parse().unwrap(), layout) };
+    execute(&sc, &request).unwrap().record
 }
