@@ -57,7 +57,24 @@ impl JointLimits {
     pub fn margin(&self, value: f64) -> f64 {
         (value - self.lower).min(self.upper - value)
     }
+
+    /// The range a search or a map samples a revolute joint's angle over [rad]: the whole
+    /// range between its limits when it is finite and at most [`SAMPLED_RANGE_MAX_RAD`] wide
+    /// (the PR2's upper-arm roll, [-3.9, 0.8], reaches past -pi, and -3.5 is not -3.5 + 2 pi
+    /// for the joint), else one turn, [-pi, pi], inside the limits (a continuous joint: every
+    /// angle is one of that turn's, a turn away).
+    pub fn sampled_range(&self) -> (f64, f64) {
+        let (lower, upper) = (self.lower, self.upper);
+        if lower.is_finite() && upper.is_finite() && upper - lower <= SAMPLED_RANGE_MAX_RAD {
+            (lower, upper)
+        } else {
+            (lower.max(-std::f64::consts::PI), upper.min(std::f64::consts::PI))
+        }
+    }
 }
+
+/// Widest joint range sampled as it is by [`JointLimits::sampled_range`] [rad]: two turns.
+pub const SAMPLED_RANGE_MAX_RAD: f64 = 4.0 * std::f64::consts::PI;
 
 /// Passive joint dynamics from the URDF `<dynamics>` tag (zero when absent).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -417,7 +417,7 @@ impl Model {
     ) -> Result<Cleared> {
         let mut ws = Kinematics::new(self);
         let limits = *self.limits(self.redundancy_joint());
-        let (lo, hi) = (limits.lower.max(-std::f64::consts::PI), limits.upper.min(std::f64::consts::PI));
+        let (lo, hi) = limits.sampled_range();
         let psi_prev = psi_prev.clamp(lo, hi);
         // At psi_prev: the full report (kept for the error message when nothing clears).
         let mut ik_error = None;

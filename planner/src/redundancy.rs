@@ -278,8 +278,7 @@ impl Model {
     /// The error of the middle grid sample when no psi on the grid gives a solution.
     pub fn ik_best_psi(&self, pose: &Pose, branch: Branch, search: PsiSearch) -> Result<Solution> {
         let limits = self.limits(self.redundancy_joint);
-        let lo = limits.lower.max(-std::f64::consts::PI);
-        let hi = limits.upper.min(std::f64::consts::PI);
+        let (lo, hi) = limits.sampled_range();
         // The numerical solver pays for every sample (and most for the branches that do not
         // exist): a grid of at most 10-degree steps, chained, then the same refinement.
         let n = if self.use_numeric { search.grid.clamp(3, 37) } else { search.grid.max(3) };

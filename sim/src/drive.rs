@@ -265,7 +265,12 @@ pub(crate) struct Drive {
     pub(crate) torque: JointVector,
     /// Ticks at which at least one joint's torque was clipped to its effort.
     pub(crate) saturations: u64,
-    /// Largest |torque| / effort over every joint and tick, before clipping.
+    /// Per joint, the ticks at which its torque was clipped.
+    pub(crate) saturated_ticks: [u64; DOF],
+    /// Drive ticks run.
+    pub(crate) ticks: u64,
+    /// Largest |torque| / effort over every joint and tick, before clipping (the ideal drive:
+    /// of the gravity torque it holds, [`Drive::hold`]).
     pub(crate) max_torque_ratio: f64,
 }
 
@@ -280,7 +285,23 @@ impl Drive {
             integral: JointVector::zeros(),
             torque: JointVector::zeros(),
             saturations: 0,
+            saturated_ticks: [0; DOF],
+            ticks: 0,
             max_torque_ratio: 0.0,
+        }
+    }
+
+    /// The ideal drive's tick: it moves the joints at the command whatever it takes, so only
+    /// what it would have needed is recorded: the gravity torque at `q` against the effort
+    /// (the steady part of a real drive's torque; the velocity steps an ideal source makes at
+    /// every command would take unbounded torque, and the inertial and Coriolis torques of
+    /// the harness's slow motions are a small fraction of gravity's).
+    pub(crate) fn hold(&mut self, gravity: &JointVector) {
+        self.ticks += 1;
+        for i in 0..DOF {
+            if self.effort[i] > 0.0 {
+                self.max_torque_ratio = self.max_torque_ratio.max(gravity[i].abs() / self.effort[i]);
+            }
         }
     }
 
@@ -319,11 +340,13 @@ impl Drive {
             DriveKind::Ideal | DriveKind::Passive => JointVector::zeros(),
         };
         let mut saturated = false;
+        self.ticks += 1;
         let torque = JointVector::from_fn(|i, _| {
             let ratio = raw[i].abs() / self.effort[i];
             self.max_torque_ratio = self.max_torque_ratio.max(ratio);
             if ratio > 1.0 {
                 saturated = true;
+                self.saturated_ticks[i] += 1;
                 raw[i].clamp(-self.effort[i], self.effort[i])
             } else {
                 raw[i]

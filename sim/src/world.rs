@@ -47,8 +47,13 @@ pub struct StepStats {
     pub jerk_limit_violations: u64,
     /// Drive ticks at which a torque drive clipped at least one joint's torque to its effort.
     pub torque_saturations: u64,
-    /// Largest |torque| / effort a torque drive asked for (`None` for the ideal and passive
-    /// drives, whose torques are not modelled).
+    /// Per joint, the drive ticks at which its torque was clipped.
+    pub saturated_ticks: [u64; planner::DOF],
+    /// Drive ticks run.
+    pub drive_ticks: u64,
+    /// Largest |torque| / effort a torque drive asked for; for the ideal drive, of the
+    /// gravity torque it held (what a real drive would have needed at least). `None` for the
+    /// passive drive.
     pub max_torque_ratio: Option<f64>,
     /// Joint-limit constraints left out of steps, the joint far from its limits (`activity`).
     pub limit_constraints_left_out: u64,
@@ -158,7 +163,10 @@ impl Sim {
             parts,
             last_body_from_tip: chain.last_body_from_tip,
             params,
-            stats: StepStats { max_torque_ratio: torque_drive.then_some(0.0), ..StepStats::default() },
+            stats: StepStats {
+                max_torque_ratio: (params.drive != DriveKind::Passive).then_some(0.0),
+                ..StepStats::default()
+            },
             warnings: built.warnings,
             total_mass_kg: built.total_mass_kg,
             bodies_model,
@@ -301,6 +309,9 @@ impl Sim {
         match self.params.drive {
             DriveKind::Passive => {}
             DriveKind::Ideal => {
+                let (q, _) = self.joint_state();
+                let gravity = self.bodies_model.gravity_torques(&q, self.params.gravity);
+                self.drive.hold(&gravity);
                 for (i, handle) in self.joints.iter().enumerate() {
                     let (mb, link) =
                         self.world.multibody_joints.get_mut(*handle).expect("joint handles stay valid");
@@ -371,6 +382,8 @@ impl Sim {
         self.stats.accel_limit_violations = self.monitor.accel_violations;
         self.stats.jerk_limit_violations = self.monitor.jerk_violations;
         self.stats.torque_saturations = self.drive.saturations;
+        self.stats.saturated_ticks = self.drive.saturated_ticks;
+        self.stats.drive_ticks = self.drive.ticks;
         self.stats.limit_constraints_left_out = self.activity.limit_constraints_left_out;
         if self.stats.max_torque_ratio.is_some() {
             self.stats.max_torque_ratio = Some(self.drive.max_torque_ratio);

@@ -17,7 +17,13 @@ pub enum FailOn {
     Limits,
     /// An IK branch change.
     Branch,
-    /// Any flag: contact, limits, branch.
+    /// A torque drive clipped its torque to the effort limit.
+    Saturated,
+    /// A joint's gravity torque beyond its effort limit.
+    Effort,
+    /// A tool error beyond the plausibility bound.
+    Implausible,
+    /// Any flag: contact, limits, branch, saturated, effort, implausible.
     Flagged,
     /// Inside the method's safety distance (or in contact).
     Safety,
@@ -30,10 +36,13 @@ pub enum FailOn {
 }
 
 /// The names `--fail-on` accepts, in the order the help lists them.
-pub const NAMES: [(&str, FailOn); 8] = [
+pub const NAMES: [(&str, FailOn); 11] = [
     ("contact", FailOn::Contact),
     ("limits", FailOn::Limits),
     ("branch", FailOn::Branch),
+    ("saturated", FailOn::Saturated),
+    ("effort", FailOn::Effort),
+    ("implausible", FailOn::Implausible),
     ("flagged", FailOn::Flagged),
     ("safety", FailOn::Safety),
     ("clamped", FailOn::Clamped),
@@ -61,6 +70,9 @@ impl FailOn {
             FailOn::Contact => contact,
             FailOn::Limits => m.limit_violations > 0,
             FailOn::Branch => m.branch_jumps > 0,
+            FailOn::Saturated => m.marks.saturated.is_some(),
+            FailOn::Effort => m.marks.over_effort.is_some(),
+            FailOn::Implausible => m.marks.implausible.is_some(),
             FailOn::Flagged => !m.flags().is_empty(),
             FailOn::Safety => contact || m.marks.inside_safety_distance.is_some(),
             FailOn::Clamped => m.marks.clamped_commands > 0,

@@ -30,6 +30,9 @@ pub struct RunSpec<'a> {
     pub record_tick_s: f64,
     /// How to start the planner when `method` is external (`ext:NAME`).
     pub external: Option<Launch<'a>>,
+    /// The largest plausible tool error [m] (`[task] plausible_error_m`; `None`:
+    /// [`super::record::PLAUSIBLE_SHARE_OF_RADIUS`] of the circle's radius).
+    pub plausible_error_m: Option<f64>,
 }
 
 enum Plant {
@@ -66,6 +69,8 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
     let task = spec.task;
     let model = task.model;
     let planning = Instant::now();
+    record.plausible_error_m =
+        spec.plausible_error_m.unwrap_or(super::record::PLAUSIBLE_SHARE_OF_RADIUS * task.path.radius_m);
     let start = methods::initial_configuration(&task, &spec.settings)?;
     let mut method = match (spec.method, &spec.external) {
         (MethodKind::External(_), Some(launch)) => Planner::External(Box::new(ExternalMethod::start(
@@ -87,7 +92,9 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
             let mut sim = Sim::new(model, task.obstacles, spec.sim)?;
             sim.set_joint_positions(&start.q)?;
             record.warnings.extend(sim.warnings().iter().cloned());
-            record.warnings.extend(heavy_start(model, &sim, &start.q));
+            let (heavy, over) = heavy_start(model, &sim, &start.q);
+            record.warnings.extend(heavy);
+            record.over_effort = over;
             Plant::Physics(Box::new(sim))
         }
         Mode::Kinematic => Plant::Kinematic {
@@ -106,6 +113,11 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
             record.jerk_limit_violations = stats.jerk_limit_violations;
             record.torque_saturations = stats.torque_saturations;
             record.max_torque_ratio = stats.max_torque_ratio;
+            record.drive_ticks = stats.drive_ticks;
+            record.saturated_joints = (0..planner::DOF)
+                .filter(|&i| stats.saturated_ticks[i] > 0)
+                .map(|i| format!("{} {}", model.joints()[i].name, stats.saturated_ticks[i]))
+                .collect();
         }
         Plant::Kinematic { monitor, .. } => {
             record.accel_limit_violations = monitor.accel_violations;
@@ -154,24 +166,35 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
 pub const HEAVY_START_SHARE: f64 = 0.9;
 
 /// A warning per joint that needs more than [`HEAVY_START_SHARE`] of its effort limit to hold
-/// the start configuration against gravity (a heavy tool, a stretched-out start).
-fn heavy_start(model: &planner::Model, sim: &Sim, q: &JointVector) -> Vec<String> {
+/// the start configuration against gravity (a heavy tool, a stretched-out start), and the
+/// joints that need more than all of it, with their share (`name 123%`: the run is flagged).
+fn heavy_start(model: &planner::Model, sim: &Sim, q: &JointVector) -> (Vec<String>, Vec<String>) {
     let hold = sim.rigid_body_model().gravity_torques(q, sim.params().gravity);
-    (0..planner::DOF)
-        .filter_map(|i| {
-            let effort = model.limits(i).effort;
-            let share = hold[i].abs() / effort;
-            (effort > 0.0 && effort.is_finite() && share > HEAVY_START_SHARE).then(|| {
-                format!(
-                    "joint {} needs {:.1} N m, {:.0}% of its effort limit {:.1} N m, to hold the start against gravity: the drive has little left to move it",
-                    model.joints()[i].name,
-                    hold[i].abs(),
-                    100.0 * share,
-                    effort
-                )
-            })
-        })
-        .collect()
+    let mut warnings = Vec::new();
+    let mut over = Vec::new();
+    for i in 0..planner::DOF {
+        let effort = model.limits(i).effort;
+        let share = hold[i].abs() / effort;
+        if !(effort > 0.0 && effort.is_finite() && share > HEAVY_START_SHARE) {
+            continue;
+        }
+        let name = &model.joints()[i].name;
+        warnings.push(format!(
+            "joint {name} needs {:.1} N m, {:.0}% of its effort limit {:.1} N m, to hold the start against gravity: {}",
+            hold[i].abs(),
+            100.0 * share,
+            effort,
+            if share > 1.0 {
+                "no drive of this robot can hold it (a counterbalance the URDF leaves out?); every physics run of it is flagged"
+            } else {
+                "the drive has little left to move it"
+            }
+        ));
+        if share > 1.0 {
+            over.push(format!("{name} {:.0}%", 100.0 * share));
+        }
+    }
+    (warnings, over)
 }
 
 /// The method of a run: built in, or a planner of the user's.

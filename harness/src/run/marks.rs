@@ -32,6 +32,17 @@ pub struct RunMarks {
     pub process: Vec<String>,
     /// The labels an external planner set on its commands, with their counts (informative).
     pub planner_labels: Vec<String>,
+    /// A torque drive clipped its torque: on how many ticks of how many, and which joints
+    /// (a flag: the arm did not get the torque the command needed).
+    pub saturated: Option<String>,
+    /// Drive ticks with a clipped torque (0 without saturation).
+    pub saturated_ticks: u64,
+    /// Joints whose gravity torque at the start, or (ideal drive) anywhere on the run,
+    /// exceeds their effort limit (a flag: no drive of the robot holds the arm there).
+    pub over_effort: Option<String>,
+    /// The tool error beyond the plausibility bound (a flag: the arm is not tracing the
+    /// circle, whatever the method; no such run can be the best).
+    pub implausible: Option<String>,
 }
 
 /// Which link and obstacle an instant names, and where on the path it lies.
@@ -46,7 +57,7 @@ fn at(i: &Instant, place: &dyn Fn(f64) -> String) -> String {
 impl RunMarks {
     /// The marks of `record`; `contacts` is the count of recorded instants in contact,
     /// `place` says where on the path a time lies.
-    pub fn of(record: &RunRecord, contacts: usize, place: &dyn Fn(f64) -> String) -> Self {
+    pub fn of(record: &RunRecord, contacts: usize, err_max_mm: f64, place: &dyn Fn(f64) -> String) -> Self {
         let first_contact = record.first_contact.as_ref().filter(|_| contacts > 0).map(|i| {
             format!("in contact with an obstacle at {contacts} recorded instants, first at {}", at(i, place))
         });
@@ -64,6 +75,34 @@ impl RunMarks {
                     at(c, place)
                 )
             });
+        let saturated = (record.torque_saturations > 0).then(|| {
+            format!(
+                "the drive saturated: torque clipped to the effort limit on {} of {} drive ticks ({:.1}%), joints {}",
+                record.torque_saturations,
+                record.drive_ticks,
+                100.0 * record.torque_saturations as f64 / record.drive_ticks.max(1) as f64,
+                record.saturated_joints.join(", ")
+            )
+        });
+        let over_effort = if !record.over_effort.is_empty() {
+            Some(format!(
+                "holding the start against gravity needs more than the effort limit of {} (no drive of this robot can; a counterbalance the URDF leaves out?)",
+                record.over_effort.join(", ")
+            ))
+        } else {
+            record.max_torque_ratio.filter(|r| *r > 1.0 && record.torque_saturations == 0 && record.drive_ticks > 0).map(|r| {
+                format!(
+                    "the gravity torque on the run's path reaches {:.0}% of a joint's effort limit (the ideal drive held it; a real one cannot)",
+                    100.0 * r
+                )
+            })
+        };
+        let bound_mm = record.plausible_error_m * 1e3;
+        let implausible = (bound_mm > 0.0 && err_max_mm > bound_mm).then(|| {
+            format!(
+                "implausible: the tool error reaches {err_max_mm:.1} mm, beyond the plausibility bound {bound_mm:.1} mm ([task] plausible_error_m): the arm is not tracing the circle"
+            )
+        });
         Self {
             first_contact,
             safety_distance_mm,
@@ -71,7 +110,17 @@ impl RunMarks {
             clamped_commands: record.clamped_commands,
             process: record.process_marks.clone(),
             planner_labels: record.planner_labels.clone(),
+            saturated,
+            saturated_ticks: record.torque_saturations,
+            over_effort,
+            implausible,
         }
+    }
+
+    /// The flags of the drive and the plausibility bound, one phrase each (they join
+    /// `super::metrics::Metrics::flags`).
+    pub fn flags(&self) -> Vec<String> {
+        [&self.saturated, &self.over_effort, &self.implausible].into_iter().flatten().cloned().collect()
     }
 
     /// The marks that do not flag the run, one phrase each: inside the safety distance,
@@ -92,6 +141,15 @@ impl RunMarks {
     /// `process`).
     pub fn tokens(&self, clearance_mm: Option<f64>) -> Vec<String> {
         let mut out = Vec::new();
+        if self.saturated.is_some() {
+            out.push(format!("saturated {}", self.saturated_ticks));
+        }
+        if self.over_effort.is_some() {
+            out.push("effort".to_string());
+        }
+        if self.implausible.is_some() {
+            out.push("implausible".to_string());
+        }
         if self.inside_safety_distance.is_some()
             && let Some(c) = clearance_mm
         {

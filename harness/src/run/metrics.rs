@@ -183,7 +183,7 @@ impl Metrics {
         }
         let (branch_jumps, first_branch_jump) = branch_jumps(model, &all, &place);
         let cycles = cycles_of(&all, record.cycle_s, task.path.duration_s());
-        let marks = RunMarks::of(record, whole.contacts, &place);
+        let marks = RunMarks::of(record, whole.contacts, whole.err_max_mm, &place);
         Some(Self {
             whole,
             collision_free: whole.contacts == 0,
@@ -211,6 +211,7 @@ impl Metrics {
         if let Some(first) = &self.first_branch_jump {
             out.push(format!("IK branch changed {} times, first: {first}", self.branch_jumps));
         }
+        out.extend(self.marks.flags());
         out
     }
 
@@ -268,7 +269,7 @@ pub const BRANCH_MARGIN: f64 = 0.02;
 
 /// The numbers of a run that a search may name as objective or constraint (`harness tune`):
 /// the columns of runs.csv's `all` row, each with whether it is a yes/no (read as 1 or 0).
-pub const RUN_METRICS: [(&str, bool); 27] = [
+pub const RUN_METRICS: [(&str, bool); 30] = [
     ("err_max_mm", false),
     ("err_rms_mm", false),
     ("err_mean_mm", false),
@@ -294,6 +295,9 @@ pub const RUN_METRICS: [(&str, bool); 27] = [
     ("limits_respected", true),
     ("safety_respected", true),
     ("process_clean", true),
+    ("drive_unsaturated", true),
+    ("within_effort", true),
+    ("plausible", true),
     ("flagged", true),
     ("marked", true),
 ];
@@ -339,6 +343,9 @@ pub fn run_metric(record: &RunRecord, metrics: Option<&Metrics>, name: &str) -> 
         "limits_respected" => yes(m.limits_respected),
         "safety_respected" => yes(m.marks.inside_safety_distance.is_none() && m.collision_free),
         "process_clean" => yes(m.marks.process.is_empty()),
+        "drive_unsaturated" => yes(m.marks.saturated.is_none()),
+        "within_effort" => yes(m.marks.over_effort.is_none()),
+        "plausible" => yes(m.marks.implausible.is_none()),
         "flagged" => yes(!m.flags().is_empty()),
         "marked" => yes(!m.marks.marks().is_empty()),
         _ => return None,

@@ -7,6 +7,11 @@ use nalgebra::Vector3;
 use planner::JointVector;
 use serde::{Deserialize, Serialize};
 
+/// The default bound of a plausible tool error, as a share of the circle's radius: an arm
+/// whose tool is a quarter of the radius off the circle is not tracing it (it fell, it was
+/// stopped, its planner does nothing), whatever the method.
+pub const PLAUSIBLE_SHARE_OF_RADIUS: f64 = 0.25;
+
 /// One recorded instant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sample {
@@ -120,8 +125,24 @@ pub struct RunRecord {
     pub jerk_limit_violations: u64,
     /// Drive ticks with at least one joint torque clipped to its effort (torque drives).
     pub torque_saturations: u64,
-    /// Largest |torque| / effort asked of a drive (torque drives only).
+    /// Largest |torque| / effort asked of a drive (torque drives; the ideal drive: of the
+    /// gravity torque it held, what a real drive would have needed at least).
     pub max_torque_ratio: Option<f64>,
+    /// Drive ticks of a physics run.
+    #[serde(default)]
+    pub drive_ticks: u64,
+    /// The joints whose torque a torque drive clipped, each with its ticks (`name N`).
+    #[serde(default)]
+    pub saturated_joints: Vec<String>,
+    /// The joints whose gravity torque at the start exceeds their URDF effort limit, each with
+    /// its share (`name 123%`): no drive of the robot can hold the arm there.
+    #[serde(default)]
+    pub over_effort: Vec<String>,
+    /// The largest tool error a run may have and still be a result of its method [m] (the
+    /// scenario's `[task] plausible_error_m`, by default [`PLAUSIBLE_SHARE_OF_RADIUS`] of
+    /// the circle's radius); 0: no bound (a record from before the bound).
+    #[serde(default)]
+    pub plausible_error_m: f64,
     /// Wall time of the run [s] (not part of any deterministic output).
     pub wall_time_s: f64,
 }

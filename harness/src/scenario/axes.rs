@@ -8,8 +8,8 @@ use anyhow::bail;
 use planner::methods::{MethodKind, MethodSettings};
 
 use super::schema::{
-    ClosureName, DriveName, InterfaceName, MethodSection, MotorModelName, OneOrMany, SimSection, TaskSection,
-    TaskVariant, ViaName,
+    ClosureName, DriveName, InterfaceName, MethodSection, MotorModelName, OneOrMany, SimSection,
+    StartRuleName, TaskSection, TaskVariant, ViaName,
 };
 
 /// Checks the `[method]` keys against the methods of the sweep: a key that no method of the
@@ -166,6 +166,9 @@ pub fn method_settings_axis_of(m: &MethodSection) -> Vec<(String, MethodSettings
     out = axis(out, "via", m.via.as_ref(), ViaName(d.via), |s, v| s.via = v.0);
     out = axis(out, "common_closure", m.common_closure.as_ref(), ClosureName(d.common_closure), |s, v| {
         s.common_closure = v.0
+    });
+    out = axis(out, "start_rule", m.start_rule.as_ref(), StartRuleName(d.start_rule), |s, v| {
+        s.start_rule = v.0
     });
     out = axis(out, "kp_per_s", m.kp_per_s.as_ref(), d.kp_per_s, |s, v| s.kp_per_s = v);
     out = axis(out, "diffik_kp_per_s", m.diffik_kp_per_s.as_ref(), d.diffik_kp_per_s, |s, v| {

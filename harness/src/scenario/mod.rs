@@ -319,6 +319,11 @@ impl Scenario {
             circle: &path_circle,
             safety_distance_m: first_settings.safety_distance_m,
         };
+        if let Some(e) = t.plausible_error_m
+            && !(e.is_finite() && e > 0.0)
+        {
+            bail!("{}: must be a positive length [m], got {e}", at("task", "plausible_error_m"));
+        }
         if let Some(psi) = t.start_psi_rad {
             let j = model.redundancy_joint();
             let l = model.limits(j);

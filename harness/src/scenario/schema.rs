@@ -112,6 +112,15 @@ impl<'de> Deserialize<'de> for ClosureName {
     }
 }
 
+/// A start rule in a scenario (`margin`, `limits`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StartRuleName(pub planner::methods::StartRule);
+impl<'de> Deserialize<'de> for StartRuleName {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        deserialize_from_str(d).map(StartRuleName)
+    }
+}
+
 /// `[robot]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -198,6 +207,10 @@ pub struct TaskSection {
     /// joint limits, moved to the nearest clear one when an obstacle is in the way).
     #[serde(default)]
     pub start_psi_rad: Option<f64>,
+    /// The largest tool error a run may have and still count as a result of its method [m]:
+    /// a run beyond it is flagged `implausible` (default: a quarter of the circle's radius).
+    #[serde(default)]
+    pub plausible_error_m: Option<f64>,
 }
 
 /// `[sweep]`.
@@ -254,6 +267,8 @@ pub struct MethodSection {
     pub via: Option<OneOrMany<ViaName>>,
     /// See [`MethodSettings::common_closure`].
     pub common_closure: Option<OneOrMany<ClosureName>>,
+    /// See [`MethodSettings::start_rule`].
+    pub start_rule: Option<OneOrMany<StartRuleName>>,
     /// See [`MethodSettings::kp_per_s`].
     pub kp_per_s: Option<OneOrMany<f64>>,
     /// See [`MethodSettings::diffik_kp_per_s`].
@@ -286,6 +301,7 @@ impl MethodSection {
             ("polynomial_degree", n(&self.polynomial_degree)),
             ("via", n(&self.via)),
             ("common_closure", n(&self.common_closure)),
+            ("start_rule", n(&self.start_rule)),
             ("kp_per_s", n(&self.kp_per_s)),
             ("diffik_kp_per_s", n(&self.diffik_kp_per_s)),
             ("diffik_damping", n(&self.diffik_damping)),

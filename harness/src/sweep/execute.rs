@@ -109,6 +109,7 @@ pub fn execute(
                         mode: plan.mode,
                         record_tick_s: sc.record_tick_s(),
                         external: sc.launch(plan.method, &plan.layout, &plan.plant),
+                        plausible_error_m: sc.file.task.plausible_error_m,
                     };
                     closed_loop::run(&spec)
                 };

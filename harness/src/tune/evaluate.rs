@@ -136,6 +136,7 @@ pub fn evaluate(
                     mode: run.mode,
                     record_tick_s: sc.record_tick_s(),
                     external: sc.launch(spec.method, &run.layout, &run.plant),
+                    plausible_error_m: sc.file.task.plausible_error_m,
                 };
                 let record = closed_loop::run(&spec);
                 let metrics = Metrics::of(&record, &task);

@@ -62,16 +62,28 @@ impl FeasibilityMap {
         self.cell(b, k, j) == Cell::Feasible
     }
 
-    /// Grows `row` (a set of samples of instant `k`) along psi through feasible samples.
-    fn grow(&self, b: Branch, k: usize, row: &mut [bool]) {
+    /// Whether samples `j` and `j + 1` of instant `k` are feasible and one IK family.
+    fn psi_joined(&self, b: Branch, k: usize, j: usize) -> bool {
+        self.branch_map(b).is_ok_and(|m| m.psi_joined[k * self.psi_rad.len() + j])
+    }
+
+    /// Whether instants `k` and `k + 1` of sample `j` are feasible and one IK family.
+    fn time_joined(&self, b: Branch, k: usize, j: usize) -> bool {
+        self.branch_map(b).is_ok_and(|m| m.time_joined[k * self.psi_rad.len() + j])
+    }
+
+    /// Grows `row` (a set of samples of instant `k`) along psi through feasible samples of
+    /// the same IK family, inside `within` when given.
+    fn grow(&self, b: Branch, k: usize, row: &mut [bool], within: Option<&[bool]>) {
         let n = row.len();
+        let allowed = |j: usize| within.is_none_or(|w| w[j]);
         for j in 1..n {
-            if row[j - 1] && !row[j] && self.feasible(b, k, j) {
+            if row[j - 1] && !row[j] && allowed(j) && self.psi_joined(b, k, j - 1) {
                 row[j] = true;
             }
         }
         for j in (0..n - 1).rev() {
-            if row[j + 1] && !row[j] && self.feasible(b, k, j) {
+            if row[j + 1] && !row[j] && allowed(j) && self.psi_joined(b, k, j) {
                 row[j] = true;
             }
         }
@@ -84,13 +96,13 @@ impl FeasibilityMap {
         for &j in seed {
             first[j] = self.feasible(b, 0, j);
         }
-        self.grow(b, 0, &mut first);
+        self.grow(b, 0, &mut first, None);
         let mut reach = vec![first];
         let mut last = 0;
         for k in 1..self.times_s.len() {
             let prev = &reach[k - 1];
-            let mut row: Vec<bool> = (0..n).map(|j| prev[j] && self.feasible(b, k, j)).collect();
-            self.grow(b, k, &mut row);
+            let mut row: Vec<bool> = (0..n).map(|j| prev[j] && self.time_joined(b, k - 1, j)).collect();
+            self.grow(b, k, &mut row, None);
             let any = row.iter().any(|x| *x);
             reach.push(row);
             if !any {
@@ -104,17 +116,9 @@ impl FeasibilityMap {
         // cross infeasible psi to get out.
         if last + 1 == self.times_s.len() {
             for k in (0..last).rev() {
-                let mut row: Vec<bool> = (0..n).map(|j| reach[k][j] && reach[k + 1][j]).collect();
-                for j in 1..n {
-                    if row[j - 1] && !row[j] && reach[k][j] {
-                        row[j] = true;
-                    }
-                }
-                for j in (0..n - 1).rev() {
-                    if row[j + 1] && !row[j] && reach[k][j] {
-                        row[j] = true;
-                    }
-                }
+                let mut row: Vec<bool> =
+                    (0..n).map(|j| reach[k][j] && reach[k + 1][j] && self.time_joined(b, k, j)).collect();
+                self.grow(b, k, &mut row, Some(&reach[k]));
                 reach[k] = row;
             }
         }
@@ -126,7 +130,8 @@ impl FeasibilityMap {
         band.last + 1 == self.times_s.len() && band.reach[0].iter().any(|x| *x)
     }
 
-    /// Every band that starts at P1: one per feasible interval of each branch at instant 0.
+    /// Every band that starts at P1: one per feasible interval of one IK family of each branch
+    /// at instant 0.
     pub fn start_bands(&self) -> Vec<Band> {
         let n = self.psi_rad.len();
         let mut out = Vec::new();
@@ -135,9 +140,10 @@ impl FeasibilityMap {
             while j < n {
                 if self.feasible(b, 0, j) {
                     let start = j;
-                    while j < n && self.feasible(b, 0, j) {
+                    while j + 1 < n && self.psi_joined(b, 0, j) {
                         j += 1;
                     }
+                    j += 1;
                     out.push(self.band_from(b, &(start..j).collect::<Vec<_>>()));
                 } else {
                     j += 1;
@@ -171,6 +177,118 @@ impl FeasibilityMap {
             }
         }
         best
+    }
+
+    /// The start with the largest psi margin over the whole turn: for every sample at P1 of
+    /// every band that runs around, the largest margin a psi from it can keep to the band's
+    /// edges (an excluded cell, a seam between IK families, the end of the joint's range) at
+    /// every instant of the turn while moving at most one psi sample per instant (the margin
+    /// of a psi path is its smallest distance to an edge, in samples, over the turn: a widest
+    /// path, found backwards from the end). Among the samples with the largest such margin,
+    /// the one whose psi, held, keeps the largest margin (what `cp` and `common` do until an
+    /// obstacle or a limit moves them), then the one `tie` rates highest (`None`: not a
+    /// candidate; the first of equals). `None` when no band runs around or no psi path of that
+    /// rate does.
+    pub fn choose_widest_start(&self, tie: &dyn Fn(&Band, usize) -> Option<(f64, f64)>) -> Option<MapStart> {
+        let bands: Vec<(Band, Vec<usize>)> = self
+            .start_bands()
+            .into_iter()
+            .filter(|b| self.runs_around(b))
+            .map(|b| {
+                let w = self.widest(&b);
+                (b, w)
+            })
+            .collect();
+        let top = bands.iter().flat_map(|(_, w)| w.iter().copied()).max().filter(|m| *m > 0)?;
+        let held: Vec<Vec<usize>> = bands.iter().map(|(b, _)| self.held_margins(b)).collect();
+        let top_held = bands
+            .iter()
+            .zip(&held)
+            .flat_map(|((_, w), h)| w.iter().zip(h).filter(|(w, _)| **w == top).map(|(_, h)| *h))
+            .max()
+            .unwrap_or(0);
+        let step = self.psi_rad[1] - self.psi_rad[0];
+        let mut best: Option<((f64, f64), MapStart)> = None;
+        for ((band, widest), held) in bands.iter().zip(&held) {
+            for j in (0..self.psi_rad.len()).filter(|&j| widest[j] == top && held[j] == top_held) {
+                let Some(t) = tie(band, j) else { continue };
+                if best.as_ref().is_none_or(|(b, _)| t.0 > b.0 || (t.0 == b.0 && t.1 > b.1)) {
+                    let start = MapStart {
+                        branch: band.branch,
+                        psi_rad: self.psi_rad[j],
+                        band: band.clone(),
+                        margin_rad: top as f64 * step,
+                    };
+                    best = Some((t, start));
+                }
+            }
+        }
+        best.map(|(_, s)| s)
+    }
+
+    /// Per psi sample at P1, the smallest distance in samples to an edge of `band` that the
+    /// sample, held, keeps over the whole turn (0: it leaves the band).
+    pub fn held_margins(&self, band: &Band) -> Vec<usize> {
+        let n = self.psi_rad.len();
+        let mut m = self.edge_distances(band.branch, 0, &band.reach[0]);
+        for k in 1..self.times_s.len() {
+            let d = self.edge_distances(band.branch, k, &band.reach[k]);
+            for j in 0..n {
+                m[j] = if self.time_joined(band.branch, k - 1, j) { m[j].min(d[j]) } else { 0 };
+            }
+        }
+        m
+    }
+
+    /// Per psi sample at P1, the widest margin a psi path from it keeps over the whole turn
+    /// on `band`, in samples (0: not on the band, or no such path at one sample per instant).
+    pub fn widest(&self, band: &Band) -> Vec<usize> {
+        let (n_t, n) = (self.times_s.len(), self.psi_rad.len());
+        let b = band.branch;
+        let mut v = self.edge_distances(b, n_t - 1, &band.reach[n_t - 1]);
+        for k in (0..n_t - 1).rev() {
+            let d = self.edge_distances(b, k, &band.reach[k]);
+            let mut here = vec![0; n];
+            for j in (0..n).filter(|&j| band.reach[k][j]) {
+                // Psi moves at most one sample within the instant, inside its run, then on.
+                let lower = (j > 0 && self.psi_joined(b, k, j - 1) && band.reach[k][j - 1]).then(|| j - 1);
+                let upper = (j + 1 < n && self.psi_joined(b, k, j) && band.reach[k][j + 1]).then_some(j + 1);
+                let onwards = [Some(j), lower, upper]
+                    .into_iter()
+                    .flatten()
+                    .filter(|&i| band.reach[k + 1][i] && self.time_joined(b, k, i))
+                    .map(|i| v[i])
+                    .max()
+                    .unwrap_or(0);
+                here[j] = d[j].min(onwards);
+            }
+            v = here;
+        }
+        v
+    }
+
+    /// Per sample of `row` (instant `k`), its distance in samples to the nearest edge of its
+    /// run (a sample outside `row`, a seam, the end of the range): 1 at the run's ends, 0
+    /// outside.
+    fn edge_distances(&self, b: Branch, k: usize, row: &[bool]) -> Vec<usize> {
+        let n = row.len();
+        let mut d = vec![0; n];
+        let mut j = 0;
+        while j < n {
+            if !row[j] {
+                j += 1;
+                continue;
+            }
+            let lo = j;
+            while j + 1 < n && row[j + 1] && self.psi_joined(b, k, j) {
+                j += 1;
+            }
+            for (i, di) in d.iter_mut().enumerate().take(j + 1).skip(lo) {
+                *di = (i - lo).min(j - i) + 1;
+            }
+            j += 1;
+        }
+        d
     }
 
     /// The sample of branch map `b` at P1 that stands for a start at `psi`: the nearest psi

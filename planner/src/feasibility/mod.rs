@@ -12,7 +12,8 @@
 //! that the tool moves at most [`MAX_ARC_STEP_M`] between two (2.5 mm with the closed-form
 //! IK, 5 mm with the numerical one, whose cells cost ten times more; at least [`MIN_TIMES`] in
 //! a turn); psi is sampled every [`PSI_STEP_RAD`] (5 or 7.5 degrees) over the redundancy
-//! joint's range (clamped to one turn). What it can miss: a feasible or blocked region narrower than one psi step, or
+//! joint's whole range (`JointLimits::sampled_range`: past +-pi where the joint allows it, one
+//! turn for a continuous joint). What it can miss: a feasible or blocked region narrower than one psi step, or
 //! one that opens and closes between two instants; a band is taken as continuous across two
 //! instants when its intervals share a psi sample. The methods refine what they take from the
 //! map with the exact check at the instant they need (`Model::solve_clear_near`).
@@ -75,6 +76,16 @@ pub struct Problem<'a> {
     pub teaching_points: usize,
 }
 
+/// Largest change of any joint between two neighbouring cells taken as one IK solution family
+/// without a closer look [rad]. A larger change is bisected (up to [`FAMILY_BISECTIONS`]
+/// times, solving at the midpoint from the nearer side): a family that moves fast but
+/// continuously splits into small steps, a seam between two families keeps its jump in one.
+pub const FAMILY_STEP_RAD: f64 = 0.25;
+
+/// Bisections of a neighbouring pair of cells with a large joint change ([`FAMILY_STEP_RAD`]):
+/// four, so a family may move up to 16 x 0.25 = 4 rad between two cells.
+pub const FAMILY_BISECTIONS: usize = 4;
+
 /// The map of one branch: `cells[k * psi.len() + j]` at instant `k`, psi sample `j`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BranchMap {
@@ -85,6 +96,12 @@ pub struct BranchMap {
     /// The IK solution of each evaluated cell that has one (a seed for the numerical IK where
     /// a method needs to land on the band: continuation cannot cross a gap in psi).
     pub solutions: Vec<Option<JointVector>>,
+    /// `psi_joined[k * psi.len() + j]`: cells (k, j) and (k, j + 1) are feasible and their
+    /// solutions one continuous family (a branch label can hold several: the numerical IK's
+    /// sign pattern, a joint wider than a turn that wraps). A band never crosses a seam.
+    pub psi_joined: Vec<bool>,
+    /// `time_joined[k * psi.len() + j]`: cells (k, j) and (k + 1, j), likewise.
+    pub time_joined: Vec<bool>,
 }
 
 /// What a map evaluates cells of: its own copies, so that a map outlives the task it was made
@@ -182,8 +199,7 @@ impl FeasibilityMap {
         let duration_s = task.path.duration_s();
         let kind = usize::from(model.ik_kind() == crate::model::IkKind::Numerical);
         let times_s = instants(duration_s, task.path.speed_m_s, task.teaching_points, MAX_ARC_STEP_M[kind]);
-        let l = model.limits(model.redundancy_joint());
-        let (lo, hi) = (l.lower.max(-std::f64::consts::PI), l.upper.min(std::f64::consts::PI));
+        let (lo, hi) = model.limits(model.redundancy_joint()).sampled_range();
         let n_psi = (((hi - lo) / PSI_STEP_RAD[kind]).ceil() as usize).max(2) + 1;
         let psi_rad: Vec<f64> = (0..n_psi).map(|j| lo + (hi - lo) * j as f64 / (n_psi - 1) as f64).collect();
         FeasibilityMap {
@@ -314,7 +330,88 @@ impl FeasibilityMap {
             }
             reach = row;
         }
-        Ok(BranchMap { branch, cells, solutions })
+        let (psi_joined, time_joined) = self.joins(branch, &cells, &solutions);
+        Ok(BranchMap { branch, cells, solutions, psi_joined, time_joined })
+    }
+
+    /// Which neighbouring feasible cells are one solution family ([`BranchMap::psi_joined`],
+    /// [`BranchMap::time_joined`]).
+    fn joins(
+        &self,
+        branch: Branch,
+        cells: &[Cell],
+        solutions: &[Option<JointVector>],
+    ) -> (Vec<bool>, Vec<bool>) {
+        let (n_t, n_psi) = (self.times_s.len(), self.psi_rad.len());
+        let solved = |i: usize| match (cells[i], &solutions[i]) {
+            (Cell::Feasible, Some(q)) => Some(q),
+            _ => None,
+        };
+        let mut psi_joined = vec![false; n_t * n_psi];
+        let mut time_joined = vec![false; n_t * n_psi];
+        for k in 0..n_t {
+            for j in 0..n_psi {
+                let i = k * n_psi + j;
+                let Some(qa) = solved(i) else { continue };
+                let here = (self.times_s[k], self.psi_rad[j]);
+                if j + 1 < n_psi
+                    && let Some(qb) = solved(i + 1)
+                {
+                    psi_joined[i] = self.one_family(branch, (here, qa), ((here.0, self.psi_rad[j + 1]), qb));
+                }
+                if k + 1 < n_t
+                    && let Some(qb) = solved(i + n_psi)
+                {
+                    time_joined[i] = self.one_family(branch, (here, qa), ((self.times_s[k + 1], here.1), qb));
+                }
+            }
+        }
+        (psi_joined, time_joined)
+    }
+
+    /// Whether the solutions `a.1` at (t, psi) `a.0` and `b.1` at `b.0` are one continuous
+    /// family on `branch`: no joint changes by more than [`FAMILY_STEP_RAD`] between them, or
+    /// the solution at the midpoint (solved from `a`'s) is one family with both halves,
+    /// bisected at most [`FAMILY_BISECTIONS`] times.
+    fn one_family(
+        &self,
+        branch: Branch,
+        a: ((f64, f64), &JointVector),
+        b: ((f64, f64), &JointVector),
+    ) -> bool {
+        let model = &self.context.model;
+        let jump = |x: &JointVector, y: &JointVector| {
+            (0..crate::chain::DOF)
+                .map(|i| {
+                    let d = y[i] - x[i];
+                    // A continuous joint's angles a turn apart are one position.
+                    if model.limits(i).lower.is_finite() { d.abs() } else { crate::math::wrap_pi(d).abs() }
+                })
+                .fold(0.0, f64::max)
+        };
+        fn bisect(
+            map: &FeasibilityMap,
+            branch: Branch,
+            a: ((f64, f64), JointVector),
+            b: ((f64, f64), JointVector),
+            depth: usize,
+            jump: &dyn Fn(&JointVector, &JointVector) -> f64,
+        ) -> bool {
+            if jump(&a.1, &b.1) <= FAMILY_STEP_RAD {
+                return true;
+            }
+            if depth == 0 {
+                return false;
+            }
+            let mid = (0.5 * (a.0.0 + b.0.0), 0.5 * (a.0.1 + b.0.1));
+            let pose = map.context.path.sample(mid.0).pose;
+            let Ok(q) = map.context.model.ik_from(&pose, mid.1, branch, Start::Continue(&a.1)) else {
+                return false;
+            };
+            bisect(map, branch, a, (mid, q), depth - 1, jump)
+                && bisect(map, branch, (mid, q), b, depth - 1, jump)
+        }
+        bisect(self, branch, (a.0, *a.1), (b.0, *b.1), FAMILY_BISECTIONS, &jump)
     }
 
     /// The cell of `branch` at instant `k`, psi sample `j` ([`Cell::NoIk`] on a branch with

@@ -89,7 +89,7 @@ pub fn workspace_samples(model: &Model) -> Vec<JointVector> {
         .map(|k| {
             JointVector::from_fn(|i, _| {
                 let l = model.limits(i);
-                let (lo, hi) = (l.lower.max(-std::f64::consts::PI), l.upper.min(std::f64::consts::PI));
+                let (lo, hi) = l.sampled_range();
                 // Keep a little off the limits, where every interval is cut by the limit itself.
                 let margin = 0.05 * (hi - lo);
                 lo + margin + (hi - lo - 2.0 * margin) * halton(k, BASES[i])

@@ -38,7 +38,7 @@ use crate::path::Circle;
 pub use external::ExternalName;
 pub use provenance::Addition;
 pub use psi_plan::PsiPlan;
-pub use start::initial_configuration;
+pub use start::{StartRule, initial_configuration};
 pub use tunable::{TunableKind, TunableValue};
 
 /// Which method.
@@ -62,8 +62,8 @@ impl MethodKind {
         [MethodKind::Common, MethodKind::Cp, MethodKind::CpOpt, MethodKind::DiffIk];
 
     /// The `[method]` tunables this method reads (scenario keys, as in [`MethodSettings`]);
-    /// the others do not change its runs. `safety_distance_m` is read by every method because
-    /// the start configuration is chosen clear of the obstacles by that distance.
+    /// the others do not change its runs. `safety_distance_m` and `start_rule` are read by
+    /// every method because the start configuration is chosen by them.
     ///
     /// With `end_of_step_corrections > 0` (ours, not the paper's: [`provenance`]) `cp-opt`'s
     /// velocity from `compensation_gain` and `acceleration_adjustment` is only a first guess
@@ -78,8 +78,11 @@ impl MethodKind {
                 "common_closure",
                 "kp_per_s",
                 "safety_distance_m",
+                "start_rule",
             ],
-            MethodKind::Cp => &["compensation_gain", "acceleration_adjustment", "safety_distance_m"],
+            MethodKind::Cp => {
+                &["compensation_gain", "acceleration_adjustment", "safety_distance_m", "start_rule"]
+            }
             MethodKind::CpOpt => &[
                 "compensation_gain",
                 "acceleration_adjustment",
@@ -88,6 +91,7 @@ impl MethodKind {
                 "psi_accel_max_rad_s2",
                 "lookahead_s",
                 "end_of_step_corrections",
+                "start_rule",
             ],
             MethodKind::DiffIk => &[
                 "control_tick_s",
@@ -97,6 +101,7 @@ impl MethodKind {
                 "diffik_null_gain",
                 "diffik_at_step_period",
                 "safety_distance_m",
+                "start_rule",
             ],
             MethodKind::External(name) => name.tunables(),
         }
@@ -104,7 +109,8 @@ impl MethodKind {
 
     /// Whether this method reads the `[method]` tunable `key` ([`MethodKind::tunables`]).
     pub fn reads(self, key: &str) -> bool {
-        self.tunables().contains(&key)
+        // An external planner starts where the harness's start rule puts it.
+        self.tunables().contains(&key) || (matches!(self, MethodKind::External(_)) && key == "start_rule")
     }
 
     /// The name used in scenario files and tables.
@@ -254,6 +260,9 @@ pub struct MethodSettings {
     pub via: ViaRule,
     /// How `common` closes the turn (default [`Closure::P1`]).
     pub common_closure: Closure,
+    /// How every method's start is chosen on the feasibility map when `[task] start_psi_rad`
+    /// does not pin it (default [`StartRule::Margin`]).
+    pub start_rule: StartRule,
     /// Position gain of `common`'s tracking loop [1/s] (default 5).
     pub kp_per_s: f64,
     /// Position and orientation gain of `diffik` [1/s] (default 10; at most `1 / tick` is used).
@@ -288,6 +297,7 @@ impl Default for MethodSettings {
             polynomial_degree: 5,
             via: ViaRule::Heuristic,
             common_closure: Closure::P1,
+            start_rule: StartRule::Margin,
             kp_per_s: 5.0,
             diffik_kp_per_s: 10.0,
             diffik_damping: 0.04,

@@ -1,16 +1,65 @@
-//! The configuration every method starts from (issue 33): chosen on the feasibility map for the
-//! whole turn, not at P1 alone. Among the branches and psi at P1 from which a band of feasible
-//! psi runs around the turn (`crate::feasibility::bands`), the one farthest from the joint
-//! limits at P1, refined exactly; a pinned `start_psi_rad` is checked against the map and
-//! refused, with where its band ends and which start works, when no band runs from it.
+//! The configuration every method starts from (issue 33, issue 39): chosen on the feasibility
+//! map for the whole turn, not at P1 alone. Two rules ([`StartRule`]): by default the start
+//! whose psi keeps the largest margin to the edges of its band over the whole turn
+//! (`FeasibilityMap::choose_widest_start`); the earlier rule, the start farthest from the joint
+//! limits at P1 whose band runs around, on request. A pinned `start_psi_rad` is checked
+//! against the map and refused, with where its band ends and which start works, when no band
+//! runs from it.
 
 use std::borrow::Cow;
 
 use super::{MethodSettings, Start, Task};
 use crate::error::{Error, Result};
 use crate::feasibility::FeasibilityMap;
-use crate::feasibility::bands::Band;
+use crate::feasibility::bands::{Band, MapStart};
 use crate::ik::Branch;
+
+/// How the start is chosen among the bands of feasible psi that run around the turn (the
+/// paper gives the joint angles at the teaching points in its lost Table 4, not a rule:
+/// docs/REPRODUCTION.md measures what the choice moves).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum StartRule {
+    /// The psi at P1 from which a psi path keeps the largest distance to the edges of its
+    /// band (excluded cells, IK family seams) over the whole turn, moving at most one map
+    /// sample per instant; among equals, the largest obstacle clearance of the method's model
+    /// at the teaching points, then the largest joint-limit margin there.
+    #[default]
+    Margin,
+    /// The rule before issue 39: per branch, the psi farthest from the joint limits at P1,
+    /// moved to the nearest clear one, the best by its limit margin at the teaching points
+    /// whose band runs around (a start on the edge of an obstacle's band when the obstacle is
+    /// near that psi).
+    Limits,
+}
+
+impl StartRule {
+    /// Every rule, in the order of their names.
+    pub const ALL: [StartRule; 2] = [StartRule::Margin, StartRule::Limits];
+
+    /// The name in scenario files (`[method] start_rule`).
+    pub fn name(self) -> &'static str {
+        match self {
+            StartRule::Margin => "margin",
+            StartRule::Limits => "limits",
+        }
+    }
+}
+
+impl std::fmt::Display for StartRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for StartRule {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        StartRule::ALL
+            .into_iter()
+            .find(|r| r.name() == s)
+            .ok_or_else(|| format!("unknown start rule {s:?}; expected one of margin, limits"))
+    }
+}
 
 /// The map of `task` for `settings`' safety distance: the one the task carries (built once per
 /// layout by the caller and shared by every run), or one built here.
@@ -49,7 +98,8 @@ fn exact_margin(task: &Task<'_>, settings: &MethodSettings, branch: Branch, psi:
     clear.then(|| model.limit_margin(&q))
 }
 
-/// The smallest joint-limit margin of the exact IK at the teaching points along `band` from
+/// The smallest obstacle clearance [m] (of the method's model; infinite without obstacles)
+/// and joint-limit margin [rad] of the exact IK at the teaching points along `band` from
 /// `psi0` at P1, psi followed as the methods follow it (held while clear, else from the band's
 /// nearest psi there to the nearest clear one, `Model::solve_clear_near`). `None` when a
 /// teaching point cannot be reached so.
@@ -59,74 +109,47 @@ fn along_band(
     map: &FeasibilityMap,
     band: &Band,
     psi0: f64,
-) -> Option<f64> {
+) -> Option<(f64, f64)> {
     let model = task.model;
     let options = settings.clearance();
     let mut psi = psi0;
-    let mut margin = f64::INFINITY;
-    let mut near: Option<crate::chain::JointVector> = None;
+    let (mut clearance, mut margin) = (f64::INFINITY, f64::INFINITY);
+    let mut near: Option<crate::chain::JointVector> = map.solution_near(band.branch, 0.0, psi0);
     for t in task.path.teaching_times(task.teaching_points.max(2)) {
         let c = clear_on_band(task, &options, map, Some(band), t, psi, band.branch, near.as_ref()).ok()?;
         margin = margin.min(model.limit_margin(&c.q));
+        clearance = clearance.min(c.report.min_clearance_m());
         (psi, near) = (c.psi, Some(c.q));
     }
-    Some(margin)
+    Some((clearance, margin))
 }
 
-/// The start configuration. Per branch, as before the map: the psi farthest from the joint
-/// limits at P1, moved to the nearest clear one, rated by the smallest limit margin at the
-/// teaching points with psi chained to the nearest clear one; the best whose band on the map
-/// runs around the whole turn wins. When none runs around, the map's own choice: among every psi sample
-/// at P1 whose band runs around, the one with the largest such margin, refined by
-/// golden-section search on the exact margin at P1 within one psi step. A pinned
-/// `start_psi_rad` must be clear as it is and have a band that runs around.
-///
-/// # Errors
-/// [`Error::Infeasible`] when no band runs around the turn (with where the longest closes and
-/// why), or when the pinned psi's does not (with where it ends and a start that works).
-pub fn initial_configuration(task: &Task<'_>, settings: &MethodSettings) -> Result<Start> {
-    let map = map_of(task, settings);
+/// The start by `settings.start_rule` on `map` (`None` when no band runs around the turn, or,
+/// for [`StartRule::Margin`], no psi path of its rate does): the map's sample, solved exactly.
+fn by_rule(task: &Task<'_>, settings: &MethodSettings, map: &FeasibilityMap) -> Option<Start> {
+    let pose0 = task.path.sample(0.0).pose;
+    match settings.start_rule {
+        StartRule::Margin => {
+            let s =
+                map.choose_widest_start(&|band, j| along_band(task, settings, map, band, map.psi_rad[j]))?;
+            // The map's own solution there (the numerical IK may land on another family).
+            let q = map
+                .solution_near(s.branch, 0.0, s.psi_rad)
+                .or_else(|| task.model.ik(&pose0, s.psi_rad, s.branch).ok())?;
+            Some(Start { q, branch: s.branch })
+        }
+        StartRule::Limits => limits_rule(task, settings, map),
+    }
+}
+
+/// [`StartRule::Limits`]: per branch, the psi farthest from the limits at P1, moved to the
+/// nearest clear one, and psi chained through the teaching points to the nearest clear psi;
+/// the candidates by their smallest limit margin there, best first; the first whose band on
+/// the map runs around the turn.
+fn limits_rule(task: &Task<'_>, settings: &MethodSettings, map: &FeasibilityMap) -> Option<Start> {
     let model = task.model;
     let pose0 = task.path.sample(0.0).pose;
     let options = settings.clearance();
-    let chosen = || map.choose_start(&|band, j| along_band(task, settings, &map, band, map.psi_rad[j]));
-    if let Some(psi) = task.start_psi_rad {
-        let mut best: Option<(f64, Start)> = None;
-        let mut ends = Vec::new();
-        for branch in Branch::ALL {
-            if exact_margin(task, settings, branch, psi).is_none() {
-                continue;
-            }
-            let Some(band) = map.band_at(branch, psi) else { continue };
-            if !map.runs_around(&band) {
-                ends.push(map.why_it_ends(&band).1);
-                continue;
-            }
-            let Some(m) = along_band(task, settings, &map, &band, psi) else { continue };
-            let q = model.ik(&pose0, psi, branch)?;
-            if best.as_ref().is_none_or(|(bm, _)| m > *bm) {
-                best = Some((m, Start { q, branch }));
-            }
-        }
-        return best.map(|(_, s)| s).ok_or_else(|| {
-            let instead = chosen().map_or_else(
-                || "no start runs around the turn on this layout".to_string(),
-                |s| format!("a start that works: psi = {:.3} rad on branch {}", s.psi_rad, s.branch),
-            );
-            let why = if ends.is_empty() {
-                "the arm at P1 is not clear of the obstacles or inside its limits at that psi on any branch"
-                    .to_string()
-            } else {
-                format!("its band closes {}", ends.join("; on another branch, "))
-            };
-            Error::Infeasible { reason: format!("start_psi_rad = {psi} rad: {why}; {instead}") }
-        });
-    }
-    // As before the map, per branch: the psi farthest from the limits at P1, moved to the
-    // nearest clear one, and psi chained through the teaching points to the nearest clear psi;
-    // the candidates by their smallest limit margin there, best first; the first whose band
-    // on the map runs around the turn is the start (its branch alone is mapped when it is the
-    // first).
     let mut candidates: Vec<(f64, Start)> = Vec::new();
     for branch in Branch::ALL {
         let Ok(far) = model.ik_best_psi(&pose0, branch, crate::redundancy::PsiSearch::default()) else {
@@ -138,17 +161,94 @@ pub fn initial_configuration(task: &Task<'_>, settings: &MethodSettings) -> Resu
     }
     candidates.sort_by(|a, b| b.0.total_cmp(&a.0));
     let r = model.redundancy_joint();
-    for (_, start) in &candidates {
-        if map.band_at(start.branch, start.q[r]).is_some_and(|band| map.runs_around(&band)) {
-            return Ok(*start);
-        }
+    candidates
+        .into_iter()
+        .map(|(_, s)| s)
+        .find(|s| map.band_at(s.branch, s.q[r]).is_some_and(|band| map.runs_around(&band)))
+}
+
+/// The map's own choice when the rule finds none: among every psi sample at P1 whose band
+/// runs around, the one with the largest limit margin along the teaching points.
+fn fallback(task: &Task<'_>, settings: &MethodSettings, map: &FeasibilityMap) -> Option<MapStart> {
+    map.choose_start(&|band, j| along_band(task, settings, map, band, map.psi_rad[j]).map(|(_, m)| m))
+}
+
+/// The start configuration: by `settings.start_rule` ([`StartRule`]) among the starts whose band
+/// on the map runs around the whole turn; when the rule finds none, the map's own choice
+/// (every psi sample at P1 whose band runs around, rated by its limit margin at the teaching
+/// points), refined by golden-section search on the exact margin at P1 within one psi step. A
+/// pinned `start_psi_rad` must be clear as it is and have a band that runs around.
+///
+/// # Errors
+/// [`Error::Infeasible`] when no band runs around the turn (with where the longest closes and
+/// why), or when the pinned psi's does not (with where it ends and a start that works).
+pub fn initial_configuration(task: &Task<'_>, settings: &MethodSettings) -> Result<Start> {
+    let map = map_of(task, settings);
+    if let Some(psi) = task.start_psi_rad {
+        return pinned(task, settings, &map, psi);
     }
-    let Some(start) = chosen() else {
+    if let Some(start) = by_rule(task, settings, &map) {
+        return Ok(start);
+    }
+    let Some(start) = fallback(task, settings, &map) else {
         return Err(Error::Infeasible { reason: map.verdict(None).reason() });
     };
-    // Refine within one psi step, inside the band's interval at P1.
+    refined(task, settings, &map, &start)
+}
+
+/// The start at a pinned psi: the branch whose band from it runs around with the largest
+/// limit margin at the teaching points, or the error that says where its band closes and
+/// which start works.
+fn pinned(task: &Task<'_>, settings: &MethodSettings, map: &FeasibilityMap, psi: f64) -> Result<Start> {
+    let pose0 = task.path.sample(0.0).pose;
+    let mut best: Option<(f64, Start)> = None;
+    let mut ends = Vec::new();
+    for branch in Branch::ALL {
+        if exact_margin(task, settings, branch, psi).is_none() {
+            continue;
+        }
+        let Some(band) = map.band_at(branch, psi) else { continue };
+        if !map.runs_around(&band) {
+            ends.push(map.why_it_ends(&band).1);
+            continue;
+        }
+        let Some((_, m)) = along_band(task, settings, map, &band, psi) else { continue };
+        let q = task.model.ik(&pose0, psi, branch)?;
+        if best.as_ref().is_none_or(|(bm, _)| m > *bm) {
+            best = Some((m, Start { q, branch }));
+        }
+    }
+    best.map(|(_, s)| s).ok_or_else(|| {
+        let r = task.model.redundancy_joint();
+        let works = Task { start_psi_rad: None, ..*task };
+        let instead = by_rule(&works, settings, map)
+            .map(|s| (s.q[r], s.branch))
+            .or_else(|| fallback(task, settings, map).map(|s| (s.psi_rad, s.branch)))
+            .map_or_else(
+                || "no start runs around the turn on this layout".to_string(),
+                |(psi, branch)| format!("a start that works: psi = {psi:.3} rad on branch {branch}"),
+            );
+        let why = if ends.is_empty() {
+            "the arm at P1 is not clear of the obstacles or inside its limits at that psi on any branch"
+                .to_string()
+        } else {
+            format!("its band closes {}", ends.join("; on another branch, "))
+        };
+        Error::Infeasible { reason: format!("start_psi_rad = {psi} rad: {why}; {instead}") }
+    })
+}
+
+/// `start` refined within one psi step, inside its band's interval at P1, by golden-section
+/// search on the exact limit margin at P1.
+fn refined(
+    task: &Task<'_>,
+    settings: &MethodSettings,
+    map: &FeasibilityMap,
+    start: &MapStart,
+) -> Result<Start> {
+    let pose0 = task.path.sample(0.0).pose;
     let step = map.psi_rad[1] - map.psi_rad[0];
-    let (lo_grid, hi_grid) = interval_around(&map, &start.band, start.psi_rad);
+    let (lo_grid, hi_grid) = interval_around(map, &start.band, start.psi_rad);
     let (mut a, mut b) = ((start.psi_rad - step).max(lo_grid), (start.psi_rad + step).min(hi_grid));
     let score = |psi: f64| exact_margin(task, settings, start.branch, psi).unwrap_or(f64::NEG_INFINITY);
     let (mut best_psi, mut best_m) = (start.psi_rad, score(start.psi_rad));
@@ -163,7 +263,7 @@ pub fn initial_configuration(task: &Task<'_>, settings: &MethodSettings) -> Resu
         }
         if m1 >= m2 { b = x2 } else { a = x1 }
     }
-    let q = model.ik(&pose0, best_psi, start.branch)?;
+    let q = task.model.ik(&pose0, best_psi, start.branch)?;
     Ok(Start { q, branch: start.branch })
 }
 

@@ -5,7 +5,7 @@
 
 use std::fmt;
 
-use super::{Closure, MethodSettings, ViaRule};
+use super::{Closure, MethodSettings, StartRule, ViaRule};
 
 /// What values a tunable takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,7 +97,7 @@ impl TunableValue {
 }
 
 /// Every tunable key (the step period excluded: it is a sweep axis of its own) and its kind.
-pub const TUNABLES: [(&str, TunableKind); 17] = [
+pub const TUNABLES: [(&str, TunableKind); 18] = [
     ("control_tick_s", TunableKind::Real),
     ("compensation_gain", TunableKind::Real),
     ("acceleration_adjustment", TunableKind::Bool),
@@ -109,6 +109,7 @@ pub const TUNABLES: [(&str, TunableKind); 17] = [
     ("polynomial_degree", TunableKind::Integer),
     ("via", TunableKind::Choice(&["heuristic", "rest", "path"])),
     ("common_closure", TunableKind::Choice(&["p1", "start"])),
+    ("start_rule", TunableKind::Choice(&["margin", "limits"])),
     ("kp_per_s", TunableKind::Real),
     ("diffik_kp_per_s", TunableKind::Real),
     ("diffik_damping", TunableKind::Real),
@@ -138,6 +139,7 @@ impl MethodSettings {
             "polynomial_degree" => Integer(i64::from(self.polynomial_degree)),
             "via" => Choice(self.via.name().to_string()),
             "common_closure" => Choice(self.common_closure.name().to_string()),
+            "start_rule" => Choice(self.start_rule.name().to_string()),
             "kp_per_s" => Real(self.kp_per_s),
             "diffik_kp_per_s" => Real(self.diffik_kp_per_s),
             "diffik_damping" => Real(self.diffik_damping),
@@ -175,6 +177,7 @@ impl MethodSettings {
             }
             ("via", Choice(v)) => self.via = v.parse::<ViaRule>()?,
             ("common_closure", Choice(v)) => self.common_closure = v.parse::<Closure>()?,
+            ("start_rule", Choice(v)) => self.start_rule = v.parse::<StartRule>()?,
             ("kp_per_s", Real(v)) => self.kp_per_s = *v,
             ("diffik_kp_per_s", Real(v)) => self.diffik_kp_per_s = *v,
             ("diffik_damping", Real(v)) => self.diffik_damping = *v,
