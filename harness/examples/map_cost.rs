@@ -67,6 +67,7 @@ fn main() {
                 mode: Mode::Kinematic,
                 record_tick_s: sc.record_tick_s(),
                 external: None,
+                plausible_error_m: None,
             };
             let started = Instant::now();
             let record = closed_loop::run(&spec);

@@ -399,7 +399,18 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
         }
         Command::Bless { out, golden } => commands::check::bless(&out, &golden).map(Output::Text),
         Command::Robot { robot, write_settings, pretty } => {
-            let model = commands::load_robot(&robot).map_err(input)?;
+            let model = match commands::load_robot(&robot) {
+                Ok(m) => m,
+                Err(e) if write_settings => {
+                    let path = commands::robot::write_partial_settings(&robot, &e).map_err(input)?;
+                    eprintln!(
+                        "wrote {} with the ambiguous keys commented: uncomment one base_link and tip_link pair and run again",
+                        path.display()
+                    );
+                    return Err(input(e));
+                }
+                Err(e) => return Err(input(e)),
+            };
             if write_settings {
                 let path = commands::robot::write_settings(&robot, &model).map_err(input)?;
                 eprintln!("wrote {}", path.display());

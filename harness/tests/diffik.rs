@@ -18,6 +18,7 @@ fn run(sc: &Scenario, settings: MethodSettings, mode: Mode, drive: sim::DriveKin
         mode,
         record_tick_s: 0.01,
         external: None,
+        plausible_error_m: None,
     });
     assert!(record.error.is_none(), "{:?}", record.error);
     Metrics::of(&record, &task).expect("a completed run has metrics")
@@ -27,13 +28,12 @@ fn run(sc: &Scenario, settings: MethodSettings, mode: Mode, drive: sim::DriveKin
 fn near_the_frame_the_null_space_task_keeps_diffik_clear_where_plain_dls_hits() {
     let sc =
         Scenario::load(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.toml")).unwrap();
-    let plain = run(
-        &sc,
-        MethodSettings { diffik_null_gain: 0.0, ..MethodSettings::default() },
-        Mode::Kinematic,
-        sim::DriveKind::Ideal,
-    );
-    let with_null = run(&sc, MethodSettings::default(), Mode::Kinematic, sim::DriveKind::Ideal);
+    // paper.toml's start (the rule that starts near the frame, as the paper's Fig. 15(a)).
+    let paper =
+        MethodSettings { start_rule: planner::methods::StartRule::Limits, ..MethodSettings::default() };
+    let plain =
+        run(&sc, MethodSettings { diffik_null_gain: 0.0, ..paper }, Mode::Kinematic, sim::DriveKind::Ideal);
+    let with_null = run(&sc, paper, Mode::Kinematic, sim::DriveKind::Ideal);
     assert!(plain.whole.contacts > 0, "plain damped least squares should hit the frame");
     let (a, b) = (plain.whole.min_clearance_mm.unwrap(), with_null.whole.min_clearance_mm.unwrap());
     assert!(
@@ -45,6 +45,6 @@ fn near_the_frame_the_null_space_task_keeps_diffik_clear_where_plain_dls_hits() 
     // Both track the circle to micrometres: the task lives in the null space.
     assert!(plain.whole.err_max_mm < 0.01 && with_null.whole.err_max_mm < 0.01);
     // On the impedance drive it stays clear too.
-    let physics = run(&sc, MethodSettings::default(), Mode::Physics, sim::DriveKind::Impedance);
+    let physics = run(&sc, paper, Mode::Physics, sim::DriveKind::Impedance);
     assert!(physics.collision_free, "{} contacts on the impedance drive", physics.whole.contacts);
 }

@@ -211,7 +211,14 @@ fn a_planner_that_ends_badly_completes_its_run_with_a_mark_and_leaves_no_process
         assert!(marks.contains(&format!("external planner ext:{fault} ")), "{fault}: {marks}");
         assert!(marks.contains(expected), "{fault}: {marks}\nshould contain {expected}");
         let metrics = harness::run::metrics::Metrics::of(&record, &task).unwrap();
-        assert_eq!(harness::run::summary::status(Some(&metrics)), "marked", "{fault}");
+        // These planners command zero velocity: the tool stays at P1 while the path goes
+        // round, which the plausibility bound flags (issue 39); the process marks stay.
+        assert_eq!(harness::run::summary::status(Some(&metrics)), "flagged", "{fault}");
+        assert!(
+            metrics.flags().iter().any(|f| f.starts_with("implausible")),
+            "{fault}: {:?}",
+            metrics.flags()
+        );
         assert!(metrics.marks.marks().iter().any(|m| m.contains(expected)), "{fault}");
         assert!(children().is_empty(), "{fault}: children left: {:?}", children());
         assert!(
@@ -225,8 +232,8 @@ fn a_planner_that_ends_badly_completes_its_run_with_a_mark_and_leaves_no_process
     assert!(record.completed, "{:?}", record.error);
     assert_eq!(record.clamped_commands, 1);
     let metrics = harness::run::metrics::Metrics::of(&record, &task).unwrap();
-    assert_eq!(harness::run::summary::status(Some(&metrics)), "marked");
-    assert_eq!(metrics.tokens(), vec!["clamped 1".to_string()]);
+    assert_eq!(harness::run::summary::status(Some(&metrics)), "flagged");
+    assert_eq!(metrics.tokens(), vec!["implausible".to_string(), "clamped 1".to_string()]);
 }
 
 #[test]

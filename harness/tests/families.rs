@@ -112,9 +112,13 @@ fn an_obstacle_on_the_start_pose_is_infeasible_with_its_reason() {
         }
         other => panic!("classified {other:?}"),
     }
-    // The paper's own frame needs psi to move; free space needs nothing.
+    // The paper's own frame needs psi to move from the start farthest from the limits (the
+    // paper's, `limits`); the start with the largest margin holds clear of it all along.
     let frame = sc.task("frame").unwrap();
-    assert!(matches!(classify(&frame, &MethodSettings::default()), Class::Blocking { .. }));
+    let limits =
+        MethodSettings { start_rule: planner::methods::StartRule::Limits, ..MethodSettings::default() };
+    assert!(matches!(classify(&frame, &limits), Class::Blocking { .. }));
+    assert_eq!(classify(&frame, &MethodSettings::default()), Class::Free);
     let none = sc.task("none").unwrap();
     assert_eq!(classify(&none, &MethodSettings::default()), Class::Free);
 }

@@ -17,7 +17,7 @@ fn a_collision_is_flagged_where_the_rows_are_read_and_can_fail_the_sweep() {
         "collide",
         "\"diffik\", \"cp-opt\"",
         PAPER_FRAME,
-        "[method]\ndiffik_null_gain = 0.0\n",
+        "[method]\ndiffik_null_gain = 0.0\n# The paper's start, near the frame.\nstart_rule = \"limits\"\n",
     );
     let out = dir.join("out");
     let args = ["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"];

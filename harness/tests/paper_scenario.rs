@@ -12,6 +12,11 @@ fn scenario() -> Scenario {
     Scenario::load(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.toml")).unwrap()
 }
 
+/// The scenario's own settings (its first combination): the paper's start rule, `limits`.
+fn paper_settings(sc: &Scenario) -> MethodSettings {
+    sc.method_settings_axis()[0].1
+}
+
 fn run(sc: &Scenario, layout: &str, method: MethodKind, settings: MethodSettings, mode: Mode) -> Metrics {
     let task = sc.task(layout).unwrap();
     let record = closed_loop::run(&RunSpec {
@@ -22,6 +27,7 @@ fn run(sc: &Scenario, layout: &str, method: MethodKind, settings: MethodSettings
         mode,
         record_tick_s: 0.01,
         external: None,
+        plausible_error_m: None,
     });
     assert!(record.error.is_none(), "{layout} {method}: {:?}", record.error);
     Metrics::of(&record, &task).expect("a completed run has metrics")
@@ -31,7 +37,7 @@ fn run(sc: &Scenario, layout: &str, method: MethodKind, settings: MethodSettings
 fn with_psi_held_the_arm_would_hit_the_frame_for_a_fifth_of_the_circle() {
     let sc = scenario();
     let task = sc.task("frame").unwrap();
-    let start = methods::initial_configuration(&task, &MethodSettings::default()).unwrap();
+    let start = methods::initial_configuration(&task, &paper_settings(&sc)).unwrap();
     let psi = start.q[sc.model.redundancy_joint()];
     let mut ws = Kinematics::new(&sc.model);
     let n = 400;
@@ -49,7 +55,7 @@ fn with_psi_held_the_arm_would_hit_the_frame_for_a_fifth_of_the_circle() {
 #[test]
 fn frame_layout_at_0_75_s_cp_opt_is_clear_six_times_better_and_smoother() {
     let sc = scenario();
-    let settings = MethodSettings::default();
+    let settings = paper_settings(&sc);
     let common = run(
         &sc,
         "frame",
@@ -79,7 +85,7 @@ fn frame_layout_at_0_75_s_cp_opt_is_clear_six_times_better_and_smoother() {
 fn free_layout_every_method_finishes_within_the_limits() {
     let sc = scenario();
     for method in MethodKind::ALL {
-        let m = run(&sc, "none", method, MethodSettings::default(), Mode::Physics);
+        let m = run(&sc, "none", method, paper_settings(&sc), Mode::Physics);
         assert!(m.limits_respected && m.branch_jumps == 0, "{method}: {:?}", m.flags());
         assert_eq!(m.segments.len(), 8);
     }
@@ -96,7 +102,7 @@ fn errors_of_cp_and_cp_opt_shrink_with_the_step_period() {
                     &sc,
                     "none",
                     method,
-                    MethodSettings { step_period_s: t, ..MethodSettings::default() },
+                    MethodSettings { step_period_s: t, ..paper_settings(&sc) },
                     Mode::Physics,
                 )
                 .whole
@@ -121,8 +127,7 @@ fn kinematic_mode_agrees_with_the_design_estimate_in_order_of_magnitude() {
         (MethodKind::CpOpt, ViaRule::Heuristic, 0.09),
     ];
     for (method, via, estimate) in cases {
-        let m =
-            run(&sc, "none", method, MethodSettings { via, ..MethodSettings::default() }, Mode::Kinematic);
+        let m = run(&sc, "none", method, MethodSettings { via, ..paper_settings(&sc) }, Mode::Kinematic);
         let decades = (m.whole.err_max_mm / estimate).log10().abs();
         assert!(decades < 1.0, "{method} {via}: {:.4} mm vs estimate {estimate} mm", m.whole.err_max_mm);
     }

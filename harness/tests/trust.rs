@@ -150,6 +150,10 @@ methods = ["common"]
 step_periods_s = [0.5]
 layouts = ["box"]
 modes = ["kinematic", "physics"]
+[method]
+# The start farthest from the limits, which the box pushes onto joint 2's (the margin
+# start keeps clear of it).
+start_rule = "limits"
 "#,
             urdf.display()
         ),
@@ -182,7 +186,7 @@ fn a_run_that_leaves_its_joint_limits_is_flagged_in_every_table_and_the_report()
         "limits",
         r#""cp-opt", "diffik""#,
         common::O7_BOX,
-        "[method]\ndiffik_at_step_period = false\ndiffik_null_gain = 0.0",
+        "[method]\ndiffik_at_step_period = false\ndiffik_null_gain = 0.0\nstart_rule = \"limits\"",
     );
     let out = dir.join("out");
     let (code, _, err) = sweep(&path, &out, &["--plot"]);

@@ -108,7 +108,8 @@ fn run_names_the_layouts_on_a_wrong_name_and_says_which_list_values_it_took() {
 fn layouts_classifies_fixed_layouts_and_prints_the_start() {
     let dir = scratch("workbench", "layouts");
     let frame = format!("[layouts.none]\n{FRAME}");
-    let file = cp7(&dir, "fixed", "\"cp-opt\"", &frame, "");
+    // The paper's start (`limits`), which the frame blocks.
+    let file = cp7(&dir, "fixed", "\"cp-opt\"", &frame, "[method]\nstart_rule = \"limits\"\n");
     let (code, stdout, stderr) = harness(&["layouts", file.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
@@ -523,7 +524,8 @@ fn layouts_warns_of_a_start_on_an_ik_branch_boundary() {
     let dir = scratch("workbench", "boundary");
     let text = format!(
         "[robot]\nurdf = \"{}\"\n[task]\ncentre_m = [0.5, 0.0, 0.4]\nradius_m = 0.08\nnormal = [0, {{}}, 0]\n\
-         speed_m_s = 0.02\nteaching_points = 6\ntool_axis = \"normal\"\n[layouts.none]\n",
+         speed_m_s = 0.02\nteaching_points = 6\ntool_axis = \"normal\"\n[layouts.none]\n\
+         [method]\nstart_rule = \"limits\"\n",
         repo().join("scenarios/robots/franka_panda.urdf").display()
     );
     let mut warned = Vec::new();

@@ -28,6 +28,17 @@ pub enum Error {
         #[source]
         source: urdf_rs::UrdfError,
     },
+    /// The URDF parses but its content is wrong (a loop in its tree, a name given twice, a
+    /// joint whose link is missing): the file, the line of the element, what is wrong.
+    #[error("{}{}: {message}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
+    UrdfContent {
+        /// The file.
+        path: PathBuf,
+        /// The line of the element at fault (`None` when it is about the whole file).
+        line: Option<usize>,
+        /// What is wrong.
+        message: String,
+    },
     /// The per-robot planner settings file is malformed (the message names line and key).
     #[error("{path}: {message}")]
     Settings {

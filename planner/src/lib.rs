@@ -42,6 +42,6 @@ pub use decompose::{Plane, PlaneRoll, Role};
 pub use error::{Error, Result};
 pub use fk::{Jacobian, Kinematics};
 pub use ik::Branch;
-pub use loader::{load_robot, load_robot_with, settings_path_for};
+pub use loader::{ChainChoice, load_robot, load_robot_with, settings_path_for, seven_joint_chains};
 pub use model::{ClearanceCheck, IkKind, Model};
 pub use settings::RobotSettings;

@@ -57,6 +57,42 @@ pub struct RobotSettings {
     /// is optional, and the simulator documents the default rule of each.
     #[serde(default)]
     pub drive: DriveSettings,
+    /// The file these settings were read from and its text, so that an error about a key
+    /// names the file and the key's line (`None` for settings made in code).
+    #[serde(skip)]
+    pub origin: Option<SettingsOrigin>,
+}
+
+/// Where a settings file came from.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SettingsOrigin {
+    /// The file.
+    pub path: std::path::PathBuf,
+    /// Its text.
+    pub text: String,
+}
+
+impl RobotSettings {
+    /// `error` blamed on the key of these settings that chose what failed (a `tip_link` or
+    /// `base_link` that is not a link or not above the other, a `redundancy_joint` or
+    /// `planes` entry that is not a chain joint): [`crate::Error::Settings`] with the file,
+    /// the key's line and the key; other errors, or settings made in code, as they are.
+    pub fn blame(&self, error: crate::Error) -> crate::Error {
+        use crate::Error;
+        let Some(origin) = &self.origin else { return error };
+        let named = |v: &Option<String>, x: &str| v.as_deref() == Some(x);
+        let key = match &error {
+            Error::MissingLink { link } if named(&self.tip_link, link) => "tip_link",
+            Error::MissingLink { link } if named(&self.base_link, link) => "base_link",
+            Error::NoChain { tip, .. } if named(&self.tip_link, tip) => "tip_link",
+            Error::NoChain { base, .. } if named(&self.base_link, base) => "base_link",
+            Error::MissingJoint { joint, .. } if named(&self.redundancy_joint, joint) => "redundancy_joint",
+            Error::MissingJoint { .. } | Error::Decomposition { .. } if self.planes.is_some() => "planes",
+            _ => return error,
+        };
+        let line = key_line(&origin.text, key).unwrap_or(0);
+        Error::Settings { path: origin.path.clone(), message: format!("line {line}, key `{key}`: {error}") }
+    }
 }
 
 /// `[drive]` of a robot settings file: per-joint gains of the simulated drives and limits of

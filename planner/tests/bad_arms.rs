@@ -48,9 +48,10 @@ fn eight_actuated_joints_name_the_count_and_the_extra_joint() {
     let e = error_of("eight", |t| {
         t.replace(
             "<joint name=\"cp7_tool_joint\" type=\"fixed\">",
-            "<joint name=\"cp7_tool_joint\" type=\"revolute\"><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/>",
+            "<joint name=\"cp7_tool_joint\" type=\"revolute\"><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"10\"/>",
         )
     });
+    // (10 N m, as the wrist above it: 1 N m at the end of the arm would read as a gripper's.)
     assert!(
         e.contains("8 actuated joints") && e.contains("cp7_tool_joint") && e.contains("expects 7"),
         "{e}"

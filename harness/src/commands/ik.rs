@@ -19,7 +19,7 @@ fn solution_json(model: &Model, s: &Solution) -> Value {
 /// branch, or every branch with `all`). With `only`, that branch alone.
 ///
 /// # Errors
-/// When no branch reaches the pose: the message of the first branch's failure.
+/// When no branch reaches the pose: every branch tried, each with its failure.
 pub fn ik(
     model: &Model,
     pose: &Pose,
@@ -29,15 +29,13 @@ pub fn ik(
 ) -> anyhow::Result<Value> {
     let mut solutions: Vec<Solution> = Vec::new();
     let wanted = |b: Branch| only.is_none_or(|o| o == b);
-    let mut first_error = None;
+    let mut errors: Vec<String> = Vec::new();
     match psi {
         Some(psi) => {
             for (branch, result) in model.ik_branches(pose, psi)?.into_iter().filter(|(b, _)| wanted(*b)) {
                 match result {
                     Ok(q) => solutions.push(Solution { q, psi, branch }),
-                    Err(e) => {
-                        first_error.get_or_insert(format!("{branch}: {e}"));
-                    }
+                    Err(e) => errors.push(format!("{branch}: {e}")),
                 }
             }
         }
@@ -45,15 +43,15 @@ pub fn ik(
             for branch in Branch::ALL.into_iter().filter(|b| wanted(*b)) {
                 match model.ik_best_psi(pose, branch, PsiSearch::default()) {
                     Ok(s) => solutions.push(s),
-                    Err(e) => {
-                        first_error.get_or_insert(format!("{branch}: {e}"));
-                    }
+                    Err(e) => errors.push(format!("{branch}: {e}")),
                 }
             }
         }
     }
     if solutions.is_empty() {
-        return Err(anyhow!(first_error.unwrap_or_default())).context("no IK solution");
+        let tried = if only.is_some() { "the branch asked for" } else { "every branch" };
+        return Err(anyhow!("{}", errors.join("; ")))
+            .context(format!("no IK solution on {tried} ({} tried)", errors.len()));
     }
     if !all {
         let best = solutions

@@ -121,6 +121,45 @@ pub fn write_settings(urdf: &std::path::Path, model: &Model) -> anyhow::Result<s
     Ok(path)
 }
 
+/// Writes the settings file of `urdf` when the robot does not load (`error`): the keys that
+/// choose the chain, commented, one pair for each chain of seven revolute joints the URDF has
+/// (`planner::seven_joint_chains`), and the error; an existing file is never overwritten.
+/// Returns the path and the error to report (the command still fails: nothing was inferred).
+pub fn write_partial_settings(
+    urdf: &std::path::Path,
+    error: &anyhow::Error,
+) -> anyhow::Result<std::path::PathBuf> {
+    let path = planner::settings_path_for(urdf);
+    if path.exists() {
+        bail!("{}: exists; not overwritten (remove it to infer again)", path.display());
+    }
+    let chains = planner::seven_joint_chains(urdf)?;
+    let mut text = format!(
+        "# Planner settings for {}, written by `harness robot --write-settings`: the robot did not load,\n\
+         # so nothing else was inferred. Why:\n# {}\n",
+        urdf.file_name().map_or_else(|| urdf.display().to_string(), |n| n.to_string_lossy().into_owned()),
+        format!("{error:#}").replace('\n', "\n# ")
+    );
+    if chains.is_empty() {
+        text.push_str(
+            "\n# No seven consecutive revolute arm joints in this URDF: give base_link and tip_link by hand.\n\
+             # base_link = \"\"\n# tip_link = \"\"\n",
+        );
+    } else {
+        text.push_str(
+            "\n# Ambiguous: base_link and tip_link. Uncomment one pair (each gives seven revolute joints):\n",
+        );
+        for c in &chains {
+            text.push_str(&format!(
+                "\n# {} ... {}\n# base_link = {:?}\n# tip_link = {:?}\n",
+                c.first_joint, c.last_joint, c.base_link, c.tip_link
+            ));
+        }
+    }
+    std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
+
 /// The simulated drives of `model`: the gains each torque drive uses (from the settings'
 /// `[drive]` or the rules of `sim::drive`, with their source and the inertias the rules used,
 /// with the default armature), and the command interface's limits.

@@ -190,11 +190,24 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
     let sim_first = sim_label(&sim_axis[0].0);
     let sim_count =
         sim_axis.iter().map(|(l, _)| sim_label(l)).collect::<std::collections::BTreeSet<_>>().len();
-    let firsts: Vec<&str> = [&method_axis[0].0, &sim_first, &task_axis[0].0, &mode_label, &period_label]
+    // What the request gives is not a first value the run took: its keys leave the note.
+    let given: Vec<String> = drive
+        .map(|d| format!("drive={d}"))
+        .into_iter()
+        .chain(via.map(|v| format!("via={v}")))
+        .chain(set.iter().map(|kv| kv.split('=').map(str::trim).collect::<Vec<_>>().join("=")))
+        .collect();
+    let given_key = |part: &str| {
+        let key = part.split('=').next().unwrap_or_default();
+        given.iter().any(|g| g.split('=').next() == Some(key))
+    };
+    let firsts: Vec<String> = [&method_axis[0].0, &sim_first, &task_axis[0].0, &mode_label, &period_label]
         .into_iter()
         .zip([method_axis.len(), sim_count, task_axis.len(), modes, period_count])
         .filter(|(label, n)| *n > 1 && !label.is_empty())
-        .map(|(label, _)| label.as_str())
+        .flat_map(|(label, _)| {
+            label.split(',').filter(|p| !given_key(p)).map(str::to_string).collect::<Vec<_>>()
+        })
         .collect();
     let mut notes = Vec::new();
     if !firsts.is_empty() {
@@ -203,6 +216,9 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
             scenario_path.display(),
             firsts.join(", ")
         ));
+    }
+    if !given.is_empty() {
+        notes.push(format!("this run was given {}", given.join(", ")));
     }
     let (_, mut settings) = method_axis.into_iter().next().expect("at least one combination");
     settings.step_period_s = step_period;

@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::style::{Err, colour, de, legend, legend_mark};
+use super::style::{Err, colour, de, legend_mark};
 use planner::feasibility::bands::Band;
 use planner::feasibility::{Cell, FeasibilityMap};
 
@@ -159,7 +159,23 @@ pub fn draw_psi_map<DB: DrawingBackend>(
             .label("start")
             .legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
     }
-    legend(&mut chart, Some(SeriesLabelPosition::UpperRight), Some(13))?;
+    // Clear of the traces and the start, which the map's colours under it are not worth.
+    let mut labels: Vec<String> = Vec::new();
+    if v.band.is_some() {
+        labels.push("the start's band".into());
+    }
+    if other_used {
+        labels.push("feasible, not reachable from the start".into());
+    }
+    labels.extend(used.keys().map(|cell| cell.describe(map)));
+    labels.extend(v.traces.iter().map(|(label, _)| label.clone()));
+    let mut drawn: Vec<Vec<(f64, f64)>> = v.traces.iter().map(|(_, pts)| pts.clone()).collect();
+    if let Some(psi) = v.start_psi_rad {
+        labels.push("start".into());
+        drawn.push(vec![(0.0, psi)]);
+    }
+    let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
+    super::legend::legend_clear_of(&mut chart, &labels, &drawn, Some(13))?;
     root.present().map_err(de)
 }
 

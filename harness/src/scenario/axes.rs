@@ -14,13 +14,16 @@ use super::schema::{
 
 /// Checks the `[method]` keys against the methods of the sweep: a key that no method of the
 /// sweep reads is refused (it would change nothing), a list that some of them do not read is
-/// a warning (their runs are not repeated per value). Returns the warnings.
+/// a warning (their runs are not repeated per value), except for the axis a `[study]` table
+/// varies (`study_axis`: the study compares the methods that read it with those that do not
+/// on purpose). Returns the warnings.
 ///
 /// # Errors
 /// The first key no method of the sweep reads, with its line.
 pub fn check_tunables(
     section: &MethodSection,
     methods: &[MethodKind],
+    study_axis: Option<&str>,
     at: &dyn Fn(&str, &str) -> String,
 ) -> anyhow::Result<Vec<String>> {
     let names = |ms: &[MethodKind]| ms.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ");
@@ -32,13 +35,13 @@ pub fn check_tunables(
             let wanted: Vec<&str> =
                 MethodKind::ALL.iter().filter(|m| m.reads(key)).map(|m| m.name()).collect();
             bail!(
-                "{}: no method of the sweep ({}) reads it; it is read by {} (each method's tunables: README.md, Numbers that cannot mislead)",
+                "{}: no method of the sweep ({}) reads it; it is read by {} (each method's tunables: scenarios/README.md, section \"Each method's tunables\")",
                 at("method", key),
                 names(methods),
                 wanted.join(", ")
             );
         }
-        if values > 1 && !others.is_empty() {
+        if values > 1 && !others.is_empty() && study_axis != Some(key) {
             warnings.push(format!(
                 "{}: the list applies to {} only; {} do not read it (their runs are not repeated per value)",
                 at("method", key),
@@ -223,7 +226,7 @@ fn axis<S: Copy, V: Clone + fmt::Debug>(
 /// Formats a scenario value for labels.
 pub fn fmt_value<T: fmt::Debug>(v: &T) -> String {
     let s = format!("{v:?}");
-    let inner = ["ViaName(", "ClosureName("].iter().find_map(|p| s.strip_prefix(p));
+    let inner = ["ViaName(", "ClosureName(", "StartRuleName("].iter().find_map(|p| s.strip_prefix(p));
     match inner.and_then(|r| r.strip_suffix(')')) {
         Some(inner) => inner.to_lowercase(),
         None => s.to_lowercase(),

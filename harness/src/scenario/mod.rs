@@ -18,6 +18,7 @@ pub mod random;
 pub mod schema;
 pub mod shift;
 pub mod study;
+mod task_checks;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -26,70 +27,11 @@ use crate::external::{ExternalSpec, Launch};
 use anyhow::{Context, anyhow, bail};
 use planner::methods::{MethodKind, MethodSettings};
 use planner::obstacles::{LayoutSpec, Obstacle};
-use planner::path::{Circle, ToolAxis};
+use planner::path::Circle;
 
 use self::axes::{check_tunables, method_settings_axis_of, sim_axis_of, task_axis_of};
 pub use self::schema::{Mode, TaskVariant};
-use self::schema::{ModeName, ScenarioFile, ToolAxisName};
-
-/// Instants of the circle checked for reach when a scenario loads (besides its teaching
-/// points).
-pub const REACH_SAMPLES: usize = 48;
-
-/// A configuration reaching each teaching point of the circle, or the first instant
-/// (teaching points and [`REACH_SAMPLES`] instants between them) where no branch and no psi
-/// within the limits reaches the pose: every method would fail or follow a circle it cannot
-/// reach there. Each instant is tried from the previous one's solution first (one Newton
-/// solve on arms without the closed form), then on a coarse psi grid on every branch.
-fn reach_along(
-    model: &planner::Model,
-    circle: &Circle,
-    teaching_points: usize,
-) -> Result<Vec<planner::JointVector>, (f64, planner::Error)> {
-    let teaching: Vec<f64> =
-        circle.teaching_times(teaching_points).into_iter().take(teaching_points).collect();
-    let mut at_teaching = Vec::new();
-    let duration = circle.duration_s();
-    let mut times: Vec<f64> =
-        (0..REACH_SAMPLES).map(|k| duration * k as f64 / REACH_SAMPLES as f64).collect();
-    times.extend(teaching.iter().copied());
-    times.sort_by(f64::total_cmp);
-    let limits = model.limits(model.redundancy_joint());
-    let (lo, hi) = (limits.lower.max(-std::f64::consts::PI), limits.upper.min(std::f64::consts::PI));
-    let grid: Vec<f64> = (0..7).map(|k| lo + (hi - lo) * (k as f64 + 0.5) / 7.0).collect();
-    let mut last: Option<(planner::Branch, f64, planner::JointVector)> = None;
-    for t in times {
-        let pose = circle.sample(t).pose;
-        let tracked = last.and_then(|(b, psi, q)| model.ik_near(&pose, psi, b, &q).ok().map(|q| (b, psi, q)));
-        if let Some(found) = tracked {
-            last = Some(found);
-            if teaching.contains(&t) {
-                at_teaching.push(found.2);
-            }
-            continue;
-        }
-        let mut first = None;
-        let found = planner::Branch::ALL.iter().find_map(|b| {
-            grid.iter().find_map(|psi| match model.ik(&pose, *psi, *b) {
-                Ok(q) => Some((*b, *psi, q)),
-                Err(e) => {
-                    first.get_or_insert(e);
-                    None
-                }
-            })
-        });
-        match found {
-            Some(f) => {
-                last = Some(f);
-                if teaching.contains(&t) {
-                    at_teaching.push(f.2);
-                }
-            }
-            None => return Err((t, first.expect("every branch was tried"))),
-        }
-    }
-    Ok(at_teaching)
-}
+use self::schema::{ModeName, ScenarioFile};
 
 /// What a scenario's runs depend on besides the harness: the file's bytes, and the bytes of
 /// every file an external planner's command names (its script or program), so that run ids
@@ -165,6 +107,83 @@ pub struct Scenario {
     pub maps: maps::MapCache,
 }
 
+/// The external planners of `file` (each resolved against `dir`) and the methods of its
+/// sweep; a method `ext:NAME` without its section is refused.
+fn externals_of(
+    file: &ScenarioFile,
+    dir: &Path,
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<(BTreeMap<String, ExternalSpec>, Vec<MethodKind>)> {
+    let mut externals = BTreeMap::new();
+    for (short, section) in &file.external {
+        let section_name = format!("external.{short}");
+        let spec = crate::external::spec::resolve(short, section, dir, &|key| at(&section_name, key))?;
+        externals.insert(short.clone(), spec);
+    }
+    let methods = methods_of(file, &externals);
+    for m in &methods {
+        if let MethodKind::External(name) = m
+            && !externals.contains_key(name.short())
+        {
+            bail!(
+                "{}: {name} has no [external.{}] section in this file (it says how to start the planner)",
+                at("sweep", "methods"),
+                name.short()
+            );
+        }
+    }
+    Ok((externals, methods))
+}
+
+/// The robot of `file`: its URDF (relative to `dir`) with the settings file it names, or the
+/// one beside the URDF.
+fn robot_of(
+    file: &ScenarioFile,
+    dir: &Path,
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<planner::Model> {
+    let urdf = dir.join(&file.robot.urdf);
+    match &file.robot.settings {
+        Some(s) => {
+            let settings =
+                planner::loader::read_settings(&dir.join(s)).with_context(|| at("robot", "settings"))?;
+            planner::load_robot_with(&urdf, &settings)
+        }
+        None => planner::load_robot(&urdf),
+    }
+    .with_context(|| at("robot", "urdf"))
+}
+
+/// A fixed obstacle in the base or on the tool's path fails every run the same way: refused
+/// here, with its name, instead (with the smallest safety distance asked for).
+fn refuse_blocking_obstacles(
+    file: &ScenarioFile,
+    entries: &BTreeMap<String, self::layouts::LayoutEntry>,
+    obstacles: &BTreeMap<String, Vec<Obstacle>>,
+    keep: &self::family::KeepOut<'_>,
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<()> {
+    let least_safety = method_settings_axis_of(&file.method)
+        .iter()
+        .map(|(_, s)| s.safety_distance_m)
+        .fold(f64::INFINITY, f64::min);
+    for (name, entry) in entries {
+        if !matches!(entry, self::layouts::LayoutEntry::Fixed(_)) {
+            continue;
+        }
+        for o in obstacles.get(name).into_iter().flatten() {
+            if let Some(why) = keep.blocks_every_run(o, least_safety) {
+                bail!(
+                    "{}: obstacle {:?} of layout {name:?}: {why}; no run could pass it",
+                    at(&format!("layouts.{name}"), "centre_m"),
+                    o.name
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 /// FNV-1a, 64 bit: a stable hash for ids and provenance (not for security).
 pub fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x100_0000_01b3))
@@ -215,91 +234,23 @@ impl Scenario {
             format!("{}:{}: [{section}] {key}", path.display(), line_of_key(&text, section, key))
         };
         let dir = path.parent().unwrap_or(Path::new("."));
-        let mut externals = BTreeMap::new();
-        for (short, section) in &file.external {
-            let section_name = format!("external.{short}");
-            let spec = crate::external::spec::resolve(short, section, dir, &|key| at(&section_name, key))?;
-            externals.insert(short.clone(), spec);
-        }
-        let methods = methods_of(&file, &externals);
-        for m in &methods {
-            if let MethodKind::External(name) = m
-                && !externals.contains_key(name.short())
-            {
-                bail!(
-                    "{}: {name} has no [external.{}] section in this file (it says how to start the planner)",
-                    at("sweep", "methods"),
-                    name.short()
-                );
-            }
-        }
-        let warnings = check_tunables(&file.method, &methods, &at)?;
+        let (externals, methods) = externals_of(&file, dir, &at)?;
+        let study_axis = file.study.as_ref().map(|s| s.axis.as_str());
+        let warnings = check_tunables(&file.method, &methods, study_axis, &at)?;
         if let Some(study) = &file.study {
             study.validate().map_err(|e| anyhow!("{}: {e}", at("study", "axis")))?;
         }
         let urdf = dir.join(&file.robot.urdf);
-        let model = match &file.robot.settings {
-            Some(s) => {
-                let settings =
-                    planner::loader::read_settings(&dir.join(s)).with_context(|| at("robot", "settings"))?;
-                planner::load_robot_with(&urdf, &settings)
-            }
-            None => planner::load_robot(&urdf),
-        }
-        .with_context(|| at("robot", "urdf"))?;
+        let model = robot_of(&file, dir, &at)?;
         let t = &file.task;
-        let axis = match t.tool_axis {
-            ToolAxisName::Normal => ToolAxis::Normal,
-            ToolAxisName::Radial => ToolAxis::Radial,
-        };
-        let mut circles = Vec::new();
-        if let Some(bad) = t.radius_scale.0.iter().find(|s| !(**s > 0.0 && s.is_finite())) {
-            bail!("{}: radius scales must be positive, got {bad}", at("task", "radius_scale"));
-        }
-        // In the order of `TaskVariant::circle`: speed major, radius scale minor.
-        for speed in &t.speed_m_s.0 {
-            if !(*speed > 0.0 && speed.is_finite()) {
-                bail!("{}: speeds must be positive, got {speed}", at("task", "speed_m_s"));
-            }
-            for scale in &t.radius_scale.0 {
-                circles.push(circle::circle_of(t, *speed, *scale, axis, &|key| at("task", key))?);
-            }
-        }
+        let (circles, teaching_configurations) = self::task_checks::circles(t, &model, &at)?;
         let path_circle = circles[0].clone();
-        // A circle the arm cannot follow is bad input, not a sweep of failed runs and of runs
-        // that report how far they got.
-        let teaching_configurations = reach_along(&model, &path_circle, t.teaching_points.0[0]).map_err(|(at_s, e)| {
-            // A redundancy joint that does not parameterise the self-motion reaches a pose
-            // only at an isolated psi: say so when it is the cause.
-            let hint = planner::infer::check_named_redundancy_joint(&model)
-                .map_or_else(String::new, |w| format!(" (likely because {w})"));
-            anyhow!(
-                "{}: the circle leaves the arm's reach at {}, with every branch and every psi within the limits: {e}{hint}",
-                at("task", circle::circle_key(t)),
-                path_circle.place(at_s, t.teaching_points.0[0])
-            )
-        })?;
         let mut warnings = warnings;
         warnings.extend(model.warnings().iter().map(|w| format!("{}: {w}", at("robot", "urdf"))));
         warnings.extend(
             planner::infer::check_redundancy_joint_along(&model, &teaching_configurations)
                 .map(|w| format!("{}: {w}", at("robot", "urdf"))),
         );
-        // A step longer than one turn would plan past the end of the path.
-        let shortest = circles.iter().map(Circle::duration_s).fold(f64::INFINITY, f64::min);
-        for period in file.sweep.iter().flat_map(|s| s.step_periods_s.iter().flatten()) {
-            if *period > shortest {
-                bail!(
-                    "{}: step period {period} s is longer than the circle's duration {shortest:.3} s",
-                    at("sweep", "step_periods_s")
-                );
-            }
-        }
-        for n in &t.teaching_points.0 {
-            if *n < 2 {
-                bail!("{}: must be at least 2, got {n}", at("task", "teaching_points"));
-            }
-        }
         if file.layouts.is_empty() {
             bail!(
                 "{}: at least one [layouts.NAME] table is needed (an empty one means no obstacles)",
@@ -319,24 +270,7 @@ impl Scenario {
             circle: &path_circle,
             safety_distance_m: first_settings.safety_distance_m,
         };
-        if let Some(e) = t.plausible_error_m
-            && !(e.is_finite() && e > 0.0)
-        {
-            bail!("{}: must be a positive length [m], got {e}", at("task", "plausible_error_m"));
-        }
-        if let Some(psi) = t.start_psi_rad {
-            let j = model.redundancy_joint();
-            let l = model.limits(j);
-            if !(psi.is_finite() && psi >= l.lower && psi <= l.upper) {
-                bail!(
-                    "{}: {psi} rad is outside the limits [{}, {}] of the redundancy joint {}",
-                    at("task", "start_psi_rad"),
-                    l.lower,
-                    l.upper,
-                    model.joints()[j].name
-                );
-            }
-        }
+        self::task_checks::check_task_keys(t, &model, &at)?;
         let built = self::layouts::build(
             &entries,
             &keep,
@@ -345,39 +279,11 @@ impl Scenario {
             &first_settings,
             &at,
         )?;
-        // A fixed obstacle in the base or on the tool's path fails every run the same way:
-        // refused here, with its name, instead (with the smallest safety distance asked for).
-        let least_safety = method_settings_axis_of(&file.method)
-            .iter()
-            .map(|(_, s)| s.safety_distance_m)
-            .fold(f64::INFINITY, f64::min);
-        for (name, entry) in &entries {
-            if !matches!(entry, self::layouts::LayoutEntry::Fixed(_)) {
-                continue;
-            }
-            for o in built.obstacles.get(name).into_iter().flatten() {
-                if let Some(why) = keep.blocks_every_run(o, least_safety) {
-                    bail!(
-                        "{}: obstacle {:?} of layout {name:?}: {why}; no run could pass it",
-                        at(&format!("layouts.{name}"), "centre_m"),
-                        o.name
-                    );
-                }
-            }
-        }
+        refuse_blocking_obstacles(&file, &entries, &built.obstacles, &keep, &at)?;
         let layouts = built.obstacles;
-        if let Some(sweep) = &file.sweep {
-            for l in sweep.layouts.iter().flatten() {
-                if !layouts.contains_key(l) && !built.families.contains_key(l) {
-                    bail!("{}: layout {l:?} is not defined", at("sweep", "layouts"));
-                }
-            }
-            for period in sweep.step_periods_s.iter().flatten() {
-                if !(*period > 0.0 && period.is_finite()) {
-                    bail!("{}: step periods must be positive, got {period}", at("sweep", "step_periods_s"));
-                }
-            }
-        }
+        let shortest = circles.iter().map(Circle::duration_s).fold(f64::INFINITY, f64::min);
+        let defined = |l: &str| layouts.contains_key(l) || built.families.contains_key(l);
+        self::task_checks::check_sweep(&file, shortest, &defined, &at)?;
         let name = file.name.clone().unwrap_or_else(|| {
             path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned())
         });
@@ -404,13 +310,19 @@ impl Scenario {
             let key = maps::key(&layout, first_variant.circle, first_variant.teaching_points, safety);
             scenario.maps.insert(key, map);
         }
-        for settings in scenario.method_settings_axis() {
+        scenario.check_axes(&at)?;
+        Ok(scenario)
+    }
+
+    /// Every combination of the `[method]` and `[sim]` lists checked: the settings in range,
+    /// each simulator built once, so that bad values and unstable drive gains are refused when
+    /// the file loads, with the key's line.
+    fn check_axes(&self, at: &dyn Fn(&str, &str) -> String) -> anyhow::Result<()> {
+        for settings in self.method_settings_axis() {
             settings.1.validate().map_err(|(key, reason)| anyhow!("{}: {reason}", at("method", key)))?;
         }
-        // Every combination of the simulator's settings is built once here, so that bad values
-        // and unstable drive gains are refused when the file loads, with the key's line.
-        for (_, params) in scenario.sim_axis() {
-            if let Err(e) = sim::Sim::new(&scenario.model, &[], params) {
+        for (_, params) in self.sim_axis() {
+            if let Err(e) = sim::Sim::new(&self.model, &[], params) {
                 let key = match &e {
                     sim::SimError::InvalidParameter { key, .. } => *key,
                     _ => "",
@@ -418,7 +330,7 @@ impl Scenario {
                 bail!("{}: {e}", at("sim", key));
             }
         }
-        Ok(scenario)
+        Ok(())
     }
 
     /// Methods of the sweep.

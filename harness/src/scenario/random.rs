@@ -117,6 +117,13 @@ fn check_range(what: &str, lo: f64, hi: f64, at: &dyn Fn(&str) -> String) -> any
     Ok(())
 }
 
+/// Most members a generated family may have (each is built and classified on its own
+/// feasibility map at load: a hundred thousand would take hours before the first run).
+pub const MAX_MEMBERS: usize = 10_000;
+
+/// Most obstacles of one kind a generated layout may draw.
+pub const MAX_OBSTACLES_PER_LAYOUT: usize = 100;
+
 impl RandomFamily {
     /// Checks counts and ranges; `at(key)` locates a key of the family for messages.
     ///
@@ -126,6 +133,13 @@ impl RandomFamily {
         if self.count == 0 {
             bail!("{}: must be at least 1", at("count"));
         }
+        if self.count > MAX_MEMBERS {
+            bail!(
+                "{}: {} layouts is more than a family may hold ({MAX_MEMBERS}: each is classified on its own map before anything runs); split the study into files",
+                at("count"),
+                self.count
+            );
+        }
         if self.boxes.is_empty() && self.frames.is_empty() {
             bail!(
                 "{}: the family draws no obstacles (give [[...random.boxes]] or [[...random.frames]])",
@@ -133,8 +147,12 @@ impl RandomFamily {
             );
         }
         for b in &self.boxes {
-            if b.count == 0 {
-                bail!("{}: boxes per layout must be at least 1", at("boxes.count"));
+            if b.count == 0 || b.count > MAX_OBSTACLES_PER_LAYOUT {
+                bail!(
+                    "{}: boxes per layout must be between 1 and {MAX_OBSTACLES_PER_LAYOUT}, got {}",
+                    at("boxes.count"),
+                    b.count
+                );
             }
             for i in 0..3 {
                 check_range("boxes.centre_min_m", b.centre_min_m[i], b.centre_max_m[i], at)?;
@@ -148,8 +166,12 @@ impl RandomFamily {
             }
         }
         for f in &self.frames {
-            if f.count == 0 {
-                bail!("{}: frames per layout must be at least 1", at("frames.count"));
+            if f.count == 0 || f.count > MAX_OBSTACLES_PER_LAYOUT {
+                bail!(
+                    "{}: frames per layout must be between 1 and {MAX_OBSTACLES_PER_LAYOUT}, got {}",
+                    at("frames.count"),
+                    f.count
+                );
             }
             for i in 0..3 {
                 check_range("frames.centre_min_m", f.centre_min_m[i], f.centre_max_m[i], at)?;

@@ -72,6 +72,44 @@ impl Param {
     pub fn is_log(&self) -> bool {
         matches!(self.domain, Domain::Range { log: true, .. })
     }
+
+    /// Where `v` lies at an end of a range: within [`EDGE_SHARE`] of it (in the range's own
+    /// coordinate, the log for `log` ranges), or on it for whole numbers; `None` inside, and
+    /// for choices. A best value at an end says the optimum may lie beyond the range.
+    pub fn at_edge(&self, v: &TunableValue) -> Option<&'static str> {
+        let Domain::Range { min, max, log, integer } = self.domain else { return None };
+        let x = self.number(v);
+        let (lo, hi, x) =
+            if log { (min.ln(), max.ln(), x.max(f64::MIN_POSITIVE).ln()) } else { (min, max, x) };
+        let tolerance = if integer { 0.0 } else { EDGE_SHARE * (hi - lo) };
+        if x <= lo + tolerance {
+            Some("lower")
+        } else if x >= hi - tolerance {
+            Some("upper")
+        } else {
+            None
+        }
+    }
+}
+
+/// How near an end of its range a best value counts as at it, as a share of the range.
+pub const EDGE_SHARE: f64 = 0.02;
+
+/// One note per parameter of `space` whose value in `values` lies at an end of its range
+/// ([`Param::at_edge`]): `KEY = V is at the upper end of its range [min, max]: ...`.
+pub fn edge_notes(space: &[Param], values: &[TunableValue]) -> Vec<String> {
+    space
+        .iter()
+        .zip(values)
+        .filter_map(|(p, v)| {
+            let end = p.at_edge(v)?;
+            let Domain::Range { min, max, .. } = p.domain else { return None };
+            Some(format!(
+                "{} = {v} is at the {end} end of its range [{min}, {max}]: the best may lie beyond it; widen the range to see",
+                p.key
+            ))
+        })
+        .collect()
 }
 
 /// The grid of one parameter: `n` values evenly spread over the range (in the log for `log`

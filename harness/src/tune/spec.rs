@@ -255,7 +255,10 @@ impl TuneSpec {
             anyhow!("{}: {}", path.display(), planner::settings::describe_toml_error(&text, &e))
         })?;
         let Some(t) = parsed.tune else {
-            bail!("{}: no [tune] table (scenarios/README.md, Tuning, says what it holds)", path.display());
+            bail!(
+                "{}: no [tune] table (scenarios/README.md, section \"The `[tune]` table\", says what it holds)",
+                path.display()
+            );
         };
         let at = |section: &str, key: &str| {
             format!("{}:{}: [{section}] {key}", path.display(), line_of_key(&text, section, key))

@@ -329,6 +329,10 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
                 o.metric, p.median_ratio, p.interval.0, p.interval.1, p.pairs, p.smaller, p.larger, NO_EFFECT
             );
         }
+        let edges = super::space::edge_notes(&spec.space, best.params.as_deref().unwrap_or_default());
+        for note in &edges {
+            let _ = writeln!(toml, "# {note}.");
+        }
         toml.push_str(&method_block(spec, best.params.as_deref().unwrap_or_default()));
         for other in checked.iter().skip(2) {
             let _ = write!(toml, "\n# Another point of the Pareto front, {}:\n", other.label);
@@ -363,11 +367,15 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
                 objectives_against(spec, &best.test, &defaults.test)
             ),
         };
-        let tail = if defaults_on_front {
-            "; the defaults already lie on the front of the training runs"
+        let mut tail = if defaults_on_front {
+            "; the defaults already lie on the front of the training runs".to_string()
         } else {
-            ""
+            String::new()
         };
+        for note in &edges {
+            tail.push_str("; ");
+            tail.push_str(note);
+        }
         TuneOutcome::Done { message: format!("{head}{tail}") }
     };
     let md = validation_md(spec, results, &front, &checked, &pairs, defaults_on_front, &outcome);

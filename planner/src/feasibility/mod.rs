@@ -201,7 +201,10 @@ impl FeasibilityMap {
         let times_s = instants(duration_s, task.path.speed_m_s, task.teaching_points, MAX_ARC_STEP_M[kind]);
         let (lo, hi) = model.limits(model.redundancy_joint()).sampled_range();
         let n_psi = (((hi - lo) / PSI_STEP_RAD[kind]).ceil() as usize).max(2) + 1;
-        let psi_rad: Vec<f64> = (0..n_psi).map(|j| lo + (hi - lo) * j as f64 / (n_psi - 1) as f64).collect();
+        // The ends exactly: the joint's limits (a sample past one would read as outside it).
+        let psi_rad: Vec<f64> = (0..n_psi)
+            .map(|j| if j + 1 == n_psi { hi } else { lo + (hi - lo) * j as f64 / (n_psi - 1) as f64 })
+            .collect();
         FeasibilityMap {
             times_s,
             psi_rad,

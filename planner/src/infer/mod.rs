@@ -12,7 +12,12 @@
 //!   Panda-like arm, the joint nearest the middle).
 //! - **Link radius** (`crate::loader`): the largest radius of the primitive collision shapes of
 //!   the moving links (a cylinder's or capsule's or sphere's radius, half the middle edge of a
-//!   box), else [`DEFAULT_LINK_RADIUS_M`] with a warning.
+//!   box; shapes under a centimetre are left out: a dummy on a tool frame), else
+//!   [`DEFAULT_LINK_RADIUS_M`] with a warning.
+//! - **Never an arm joint**: a joint whose name or child link's name says gripper, finger,
+//!   thumb, claw or jaw, or whose effort limit, the last of its branch, is below a fifth of the smallest of the arm joints
+//!   above it (`crate::loader::GRIPPER_EFFORT_SHARE`): the walk for the tip stops there, and a
+//!   chain with fewer than seven arm joints is refused, naming the joint.
 
 pub mod candidates;
 

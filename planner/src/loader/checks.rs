@@ -2,8 +2,6 @@
 //! origin, axis and limits finite and sensible, every link's inertial physical, the tip
 //! reachable from the base; each error names the joint or link.
 
-use std::collections::HashMap;
-
 use crate::error::{Error, Result};
 
 /// Refuses NaN and infinities in a joint's origin, axis and limits (they would load silently
@@ -75,25 +73,6 @@ pub(super) fn check_link_numbers(link: &urdf_rs::Link) -> Result<()> {
                 what: format!(
                     "link {}: collision geometry {dims:?} or its origin is not finite and non-negative",
                     link.name
-                ),
-            });
-        }
-    }
-    Ok(())
-}
-
-/// Refuses a URDF whose joints do not form a tree: a link that is the child of two joints
-/// closes a loop.
-pub(super) fn check_tree(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) -> Result<()> {
-    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
-    for j in &robot.joints {
-        if let Some(first) = parent_joint.insert(j.child.link.as_str(), j) {
-            return Err(Error::NoChain {
-                base: base.unwrap_or("?").to_owned(),
-                tip: tip.to_owned(),
-                reason: format!(
-                    "link {} is the child of joints {} and {} (a closed loop); the planner expects a kinematic tree",
-                    j.child.link, first.name, j.name
                 ),
             });
         }

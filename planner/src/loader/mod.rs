@@ -16,7 +16,13 @@ use crate::model::Model;
 use crate::settings::RobotSettings;
 
 mod checks;
-use checks::{check_joint_numbers, check_link_numbers, check_tree};
+mod inference;
+mod tree;
+use checks::{check_joint_numbers, check_link_numbers};
+pub use inference::MIN_SHAPE_RADIUS_M;
+use inference::{infer_link_radius, infer_tip, mass_below_tip, with_hint};
+pub use tree::GRIPPER_EFFORT_SHARE;
+use tree::Tree;
 
 /// The settings file that belongs to `urdf`: same folder, same stem, extension `.toml`.
 pub fn settings_path_for(urdf: &Path) -> PathBuf {
@@ -29,7 +35,10 @@ pub fn settings_path_for(urdf: &Path) -> PathBuf {
 /// [`Error::Io`] when it cannot be read, [`Error::Settings`] (with line and key) when invalid.
 pub fn read_settings(path: &Path) -> Result<RobotSettings> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
-    RobotSettings::from_toml(&text).map_err(|message| Error::Settings { path: path.to_owned(), message })
+    let mut settings = RobotSettings::from_toml(&text)
+        .map_err(|message| Error::Settings { path: path.to_owned(), message })?;
+    settings.origin = Some(crate::settings::SettingsOrigin { path: path.to_owned(), text });
+    Ok(settings)
 }
 
 /// Loads the robot at `urdf` with the settings file found beside it by name, or, when there is
@@ -38,10 +47,10 @@ pub fn read_settings(path: &Path) -> Result<RobotSettings> {
 /// # Errors
 /// Any error of [`read_settings`], [`load_robot_with`].
 pub fn load_robot(urdf: &Path) -> Result<Model> {
-    let robot = read_urdf(urdf)?;
+    let (robot, text) = read_urdf(urdf)?;
     let path = settings_path_for(urdf);
     let settings = if path.exists() { read_settings(&path)? } else { RobotSettings::default() };
-    model_from_urdf(&robot, &settings)
+    model_from_urdf(&robot, &Source { path: urdf, text: &text }, &settings)
 }
 
 /// Loads the robot at `urdf` with explicit settings.
@@ -50,27 +59,95 @@ pub fn load_robot(urdf: &Path) -> Result<Model> {
 /// [`Error::Io`], [`Error::Urdf`] for unreadable files; chain and decomposition errors of
 /// [`chain_from_urdf`] and [`Model::new`].
 pub fn load_robot_with(urdf: &Path, settings: &RobotSettings) -> Result<Model> {
-    model_from_urdf(&read_urdf(urdf)?, settings)
+    let (robot, text) = read_urdf(urdf)?;
+    model_from_urdf(&robot, &Source { path: urdf, text: &text }, settings)
 }
 
-fn read_urdf(urdf: &Path) -> Result<urdf_rs::Robot> {
+/// A chain of seven revolute arm joints a settings file can choose: its `base_link`,
+/// `tip_link`, and first and last joint.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ChainChoice {
+    /// The link above the first joint.
+    pub base_link: String,
+    /// The link below the last joint, followed down fixed joints.
+    pub tip_link: String,
+    /// The first arm joint.
+    pub first_joint: String,
+    /// The seventh.
+    pub last_joint: String,
+}
+
+/// Every chain of seven consecutive revolute arm joints of the URDF at `urdf` (no prismatic
+/// joint and no gripper's among them), in file order: what `base_link` and `tip_link` may
+/// choose when the inference cannot.
+///
+/// # Errors
+/// An unreadable or invalid URDF, or one whose tree is broken.
+pub fn seven_joint_chains(urdf: &Path) -> Result<Vec<ChainChoice>> {
+    let (robot, text) = read_urdf(urdf)?;
+    let source = Source { path: urdf, text: &text };
+    let tree = Tree::new(&robot).map_err(|e| Error::UrdfContent {
+        path: urdf.to_owned(),
+        line: e.element.as_ref().and_then(|(kind, name)| source.line_of(kind, name)),
+        message: e.message,
+    })?;
+    Ok(tree
+        .seven_joint_chains()
+        .into_iter()
+        .map(|(base_link, tip_link, first_joint, last_joint)| ChainChoice {
+            base_link,
+            tip_link,
+            first_joint,
+            last_joint,
+        })
+        .collect())
+}
+
+fn read_urdf(urdf: &Path) -> Result<(urdf_rs::Robot, String)> {
     let text = std::fs::read_to_string(urdf).map_err(|source| Error::Io { path: urdf.to_owned(), source })?;
-    urdf_rs::read_from_string(&text).map_err(|source| Error::Urdf { path: urdf.to_owned(), source })
+    let robot =
+        urdf_rs::read_from_string(&text).map_err(|source| Error::Urdf { path: urdf.to_owned(), source })?;
+    Ok((robot, text))
 }
 
-fn model_from_urdf(robot: &urdf_rs::Robot, settings: &RobotSettings) -> Result<Model> {
-    check_tree(robot, settings.base_link.as_deref(), settings.tip_link.as_deref().unwrap_or("?"))?;
+/// The URDF file a robot was read from and its text, for errors that name a line.
+struct Source<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl Source<'_> {
+    /// The 1-based line of the `kind` element (`joint`, `link`) named `name`: the last one
+    /// when `name` is given more than once (the second definition is the one at fault).
+    fn line_of(&self, kind: &str, name: &str) -> Option<usize> {
+        let patterns = [format!("<{kind} name=\"{name}\""), format!("<{kind} name='{name}'")];
+        let at = patterns.iter().filter_map(|p| self.text.rfind(p.as_str())).max()?;
+        Some(self.text[..at].matches('\n').count() + 1)
+    }
+}
+
+fn model_from_urdf(robot: &urdf_rs::Robot, source: &Source<'_>, settings: &RobotSettings) -> Result<Model> {
+    model_from_tree(robot, source, settings).map_err(|e| settings.blame(e))
+}
+
+fn model_from_tree(robot: &urdf_rs::Robot, source: &Source<'_>, settings: &RobotSettings) -> Result<Model> {
+    let tree = Tree::new(robot).map_err(|e| Error::UrdfContent {
+        path: source.path.to_owned(),
+        line: e.element.as_ref().and_then(|(kind, name)| source.line_of(kind, name)),
+        message: e.message,
+    })?;
     let mut inferred = Vec::new();
     let mut warnings = Vec::new();
     let tip = match &settings.tip_link {
         Some(t) => t.clone(),
         None => {
-            let (tip, why) = infer_tip(robot, settings.base_link.as_deref())?;
+            let (tip, why) = infer_tip(&tree, settings.base_link.as_deref())?;
             inferred.push(Inferred { key: "tip_link", value: format!("{tip:?}"), why });
             tip
         }
     };
-    let chain = chain_from_urdf(robot, settings.base_link.as_deref(), &tip)?;
+    let chain = chain_from_urdf(robot, settings.base_link.as_deref(), &tip)
+        .map_err(|e| with_hint(settings.blame(e), &tree))?;
     let mut resolved = settings.clone();
     resolved.tip_link = Some(tip);
     if settings.link_radius_m.is_none() {
@@ -89,183 +166,13 @@ fn model_from_urdf(robot: &urdf_rs::Robot, settings: &RobotSettings) -> Result<M
         resolved.redundancy_joint = Some(chain.joints[r].name.clone());
     }
     warnings.extend(mass_below_tip(robot, resolved.tip_link.as_deref().unwrap_or_default()));
-    let mut model = Model::new(chain, &resolved)?;
+    let mut model = Model::new(chain, &resolved).map_err(|e| with_hint(settings.blame(e), &tree))?;
     if settings.redundancy_joint.is_some() {
         warnings.extend(crate::infer::check_named_redundancy_joint(&model));
     }
     model.inferred = inferred;
     model.warnings = warnings;
     Ok(model)
-}
-
-/// A warning when links below the tip (a gripper and its fingers on a tip named in the
-/// settings) carry mass: the chain ends at the tip, so the simulator's bodies leave that mass
-/// out, and the drives would carry a lighter arm than the URDF's.
-fn mass_below_tip(robot: &urdf_rs::Robot, tip: &str) -> Option<String> {
-    let mut below: Vec<&str> = vec![tip];
-    let mut k = 0;
-    while k < below.len() && below.len() <= robot.links.len() {
-        let parent = below[k];
-        below.extend(robot.joints.iter().filter(|j| j.parent.link == parent).map(|j| j.child.link.as_str()));
-        k += 1;
-    }
-    let heavy: Vec<(&str, f64)> = robot
-        .links
-        .iter()
-        .filter(|l| below[1..].contains(&l.name.as_str()) && l.inertial.mass.value > 0.0)
-        .map(|l| (l.name.as_str(), l.inertial.mass.value))
-        .collect();
-    let total: f64 = heavy.iter().map(|(_, m)| m).sum();
-    (total > 0.0).then(|| {
-        let names: Vec<&str> = heavy.iter().map(|(n, _)| *n).collect();
-        format!(
-            "links below the tip link {tip} carry {total:.3} kg ({}), which the dynamics leave out (the chain ends at the tip): add it to {tip}'s <inertial> for the drives to carry it",
-            names.join(", ")
-        )
-    })
-}
-
-/// The tip link by the rule of `crate::infer`, and why.
-fn infer_tip(robot: &urdf_rs::Robot, base: Option<&str>) -> Result<(String, String)> {
-    let children = |link: &str| -> Vec<&urdf_rs::Joint> {
-        robot.joints.iter().filter(|j| j.parent.link == link).collect()
-    };
-    let is_child: std::collections::HashSet<&str> =
-        robot.joints.iter().map(|j| j.child.link.as_str()).collect();
-    let root = match base {
-        Some(b) => b.to_string(),
-        None => robot
-            .links
-            .iter()
-            .find(|l| !is_child.contains(l.name.as_str()))
-            .map(|l| l.name.clone())
-            .ok_or_else(|| Error::NoChain {
-                base: "?".into(),
-                tip: "?".into(),
-                reason: "the URDF has no root link (a cycle)".into(),
-            })?,
-    };
-    let actuated = |j: &urdf_rs::Joint| !matches!(j.joint_type, urdf_rs::JointType::Fixed);
-    // Whether an actuated joint lies below `link`.
-    fn leads_to_actuated(robot: &urdf_rs::Robot, link: &str, depth: usize) -> bool {
-        depth < 64
-            && robot.joints.iter().filter(|j| j.parent.link == link).any(|j| {
-                !matches!(j.joint_type, urdf_rs::JointType::Fixed)
-                    || leads_to_actuated(robot, &j.child.link, depth + 1)
-            })
-    }
-    let mut link = root.clone();
-    let mut count = 0;
-    for _ in 0..robot.joints.len() + 1 {
-        if count == crate::chain::DOF {
-            break;
-        }
-        let next: Vec<&urdf_rs::Joint> = children(&link)
-            .into_iter()
-            .filter(|j| actuated(j) || leads_to_actuated(robot, &j.child.link, 0))
-            .collect();
-        match next.as_slice() {
-            [] => break,
-            [j] => {
-                count += usize::from(actuated(j));
-                link = j.child.link.clone();
-            }
-            many => {
-                return Err(Error::NoChain {
-                    base: root,
-                    tip: "?".into(),
-                    reason: format!(
-                        "link {link} branches into {} before the {}th actuated joint, so the tip is ambiguous; give tip_link in the settings file",
-                        many.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", "),
-                        crate::chain::DOF
-                    ),
-                });
-            }
-        }
-    }
-    // More actuated joints further down an unbranched chain (an arm on a rail, an 8-joint
-    // arm) would be cut off silently: refuse instead (fingers branch, so they do not count).
-    let mut further = Vec::new();
-    let mut below = link.clone();
-    for _ in 0..robot.joints.len() {
-        match children(&below).as_slice() {
-            [j] => {
-                if actuated(j) {
-                    further.push(j.name.clone());
-                }
-                below = j.child.link.clone();
-            }
-            _ => break,
-        }
-    }
-    if !further.is_empty() {
-        return Err(Error::NoChain {
-            base: root.clone(),
-            tip: below,
-            reason: format!(
-                "the unbranched chain has {} actuated joints ({} after the {}th); the planner expects {}: give tip_link (and base_link) to evaluate seven of them",
-                count + further.len(),
-                further.join(", "),
-                crate::chain::DOF,
-                crate::chain::DOF
-            ),
-        });
-    }
-    let after = link.clone();
-    // Down fixed joints while unambiguous.
-    loop {
-        match children(&link).as_slice() {
-            [j] if !actuated(j) => link = j.child.link.clone(),
-            _ => break,
-        }
-    }
-    let why = if link == after {
-        format!("the child link of the {count}th actuated joint from {root}")
-    } else {
-        format!(
-            "the child link {after} of the {count}th actuated joint from {root}, followed down its fixed joints"
-        )
-    };
-    Ok((link, why))
-}
-
-/// The link radius by the rule of `crate::infer`, why, and a warning when defaulted.
-fn infer_link_radius(robot: &urdf_rs::Robot, chain: &Chain) -> (f64, String, Option<String>) {
-    let moving: std::collections::HashSet<&str> =
-        chain.joints.iter().flat_map(|j| j.child.merged_links.iter().map(String::as_str)).collect();
-    let mut best: Option<(f64, String)> = None;
-    for link in robot.links.iter().filter(|l| moving.contains(l.name.as_str())) {
-        for c in &link.collision {
-            let r = match &c.geometry {
-                urdf_rs::Geometry::Cylinder { radius, .. }
-                | urdf_rs::Geometry::Capsule { radius, .. }
-                | urdf_rs::Geometry::Sphere { radius } => *radius,
-                urdf_rs::Geometry::Box { size } => {
-                    let mut e = size.0;
-                    e.sort_by(f64::total_cmp);
-                    e[1] / 2.0
-                }
-                urdf_rs::Geometry::Mesh { .. } => continue,
-            };
-            if r > 0.0 && r.is_finite() && best.as_ref().is_none_or(|(b, _)| r > *b) {
-                best = Some((r, link.name.clone()));
-            }
-        }
-    }
-    match best {
-        Some((r, link)) => {
-            (r, format!("the largest primitive collision shape of the moving links ({link})"), None)
-        }
-        None => (
-            crate::infer::DEFAULT_LINK_RADIUS_M,
-            "the default: the moving links have no primitive collision shapes (meshes only)".into(),
-            Some(format!(
-                "{}: no primitive collision geometry on the moving links; link_radius_m defaults to {} m (give it in the settings file)",
-                robot.name,
-                crate::infer::DEFAULT_LINK_RADIUS_M
-            )),
-        ),
-    }
 }
 
 fn pose_from_urdf(origin: &urdf_rs::Pose) -> Pose {
@@ -343,7 +250,11 @@ impl BodyBuilder {
 /// [`Error::UnsupportedJoint`] for floating, planar or malformed joints on the chain.
 pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) -> Result<Chain> {
     let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
-    check_tree(robot, base, tip)?;
+    Tree::new(robot).map_err(|e| Error::NoChain {
+        base: base.unwrap_or("?").to_owned(),
+        tip: tip.to_owned(),
+        reason: e.message,
+    })?;
     let parent_joint: HashMap<&str, &urdf_rs::Joint> =
         robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
     let link =

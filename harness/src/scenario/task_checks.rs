@@ -1,0 +1,207 @@
+//! The checks of a scenario's `[task]` and `[sweep]` when it loads: the circles of every speed
+//! and radius scale (each turn inside [`TURN_S`], reachable all along), the teaching points,
+//! the pinned start and the plausibility bound, and the sweep's lists. Each error names the
+//! file, the line and the key. Does not: build layouts (`super::layouts`) or read the file
+//! (`super::Scenario::load`).
+
+use anyhow::{anyhow, bail};
+use planner::path::{Circle, ToolAxis};
+
+use super::circle;
+use super::schema::{ScenarioFile, TaskSection, ToolAxisName};
+
+/// The shortest and longest turn of the circle a scenario may ask for [s]: a shorter one is
+/// over before a drive moves, a longer one fills memory with its series.
+pub const TURN_S: (f64, f64) = (0.1, 1.0e5);
+
+/// Most teaching points a task may have.
+pub const MAX_TEACHING_POINTS: usize = 10_000;
+
+/// Instants of the circle checked for reach when a scenario loads (besides its teaching
+/// points).
+pub const REACH_SAMPLES: usize = 48;
+
+/// A configuration reaching each teaching point of the circle, or the first instant
+/// (teaching points and [`REACH_SAMPLES`] instants between them) where no branch and no psi
+/// within the limits reaches the pose: every method would fail or follow a circle it cannot
+/// reach there. Each instant is tried from the previous one's solution first (one Newton
+/// solve on arms without the closed form), then on a coarse psi grid on every branch.
+fn reach_along(
+    model: &planner::Model,
+    circle: &Circle,
+    teaching_points: usize,
+) -> Result<Vec<planner::JointVector>, (f64, planner::Error)> {
+    let teaching: Vec<f64> =
+        circle.teaching_times(teaching_points).into_iter().take(teaching_points).collect();
+    let mut at_teaching = Vec::new();
+    let duration = circle.duration_s();
+    let mut times: Vec<f64> =
+        (0..REACH_SAMPLES).map(|k| duration * k as f64 / REACH_SAMPLES as f64).collect();
+    times.extend(teaching.iter().copied());
+    times.sort_by(f64::total_cmp);
+    let (lo, hi) = model.limits(model.redundancy_joint()).sampled_range();
+    let grid: Vec<f64> = (0..7).map(|k| lo + (hi - lo) * (k as f64 + 0.5) / 7.0).collect();
+    let mut last: Option<(planner::Branch, f64, planner::JointVector)> = None;
+    for t in times {
+        let pose = circle.sample(t).pose;
+        let tracked = last.and_then(|(b, psi, q)| model.ik_near(&pose, psi, b, &q).ok().map(|q| (b, psi, q)));
+        if let Some(found) = tracked {
+            last = Some(found);
+            if teaching.contains(&t) {
+                at_teaching.push(found.2);
+            }
+            continue;
+        }
+        let mut first = None;
+        let found = planner::Branch::ALL.iter().find_map(|b| {
+            grid.iter().find_map(|psi| match model.ik(&pose, *psi, *b) {
+                Ok(q) => Some((*b, *psi, q)),
+                Err(e) => {
+                    first.get_or_insert(e);
+                    None
+                }
+            })
+        });
+        match found {
+            Some(f) => {
+                last = Some(f);
+                if teaching.contains(&t) {
+                    at_teaching.push(f.2);
+                }
+            }
+            None => return Err((t, first.expect("every branch was tried"))),
+        }
+    }
+    Ok(at_teaching)
+}
+
+/// The circles of `t` (speed major, radius scale minor: the order of
+/// `super::TaskVariant::circle`) and a configuration at each teaching point of the first.
+///
+/// # Errors
+/// A speed or scale out of range, a turn outside [`TURN_S`], teaching points outside
+/// [2, [`MAX_TEACHING_POINTS`]], a circle that leaves the arm's reach.
+pub(super) fn circles(
+    t: &TaskSection,
+    model: &planner::Model,
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<(Vec<Circle>, Vec<planner::JointVector>)> {
+    let axis = match t.tool_axis {
+        ToolAxisName::Normal => ToolAxis::Normal,
+        ToolAxisName::Radial => ToolAxis::Radial,
+    };
+    let mut circles = Vec::new();
+    if let Some(bad) = t.radius_scale.0.iter().find(|s| !(**s > 0.0 && s.is_finite())) {
+        bail!("{}: radius scales must be positive, got {bad}", at("task", "radius_scale"));
+    }
+    // In the order of `TaskVariant::circle`: speed major, radius scale minor.
+    for speed in &t.speed_m_s.0 {
+        if !(*speed > 0.0 && speed.is_finite()) {
+            bail!("{}: speeds must be positive, got {speed}", at("task", "speed_m_s"));
+        }
+        for scale in &t.radius_scale.0 {
+            let c = circle::circle_of(t, *speed, *scale, axis, &|key| at("task", key))?;
+            let d = c.duration_s();
+            if !(TURN_S.0..=TURN_S.1).contains(&d) {
+                bail!(
+                    "{}: at {speed} m/s a turn of the circle takes {d:.3e} s; the harness runs turns of {} s to {} s (a shorter one is over before a drive moves, a longer one fills memory with its series)",
+                    at("task", "speed_m_s"),
+                    TURN_S.0,
+                    TURN_S.1
+                );
+            }
+            circles.push(c);
+        }
+    }
+    for n in &t.teaching_points.0 {
+        if !(2..=MAX_TEACHING_POINTS).contains(n) {
+            bail!("{}: must be between 2 and {MAX_TEACHING_POINTS}, got {n}", at("task", "teaching_points"));
+        }
+    }
+    let path_circle = circles[0].clone();
+    // A circle the arm cannot follow is bad input, not a sweep of failed runs and of runs
+    // that report how far they got.
+    let teaching_configurations = reach_along(&model, &path_circle, t.teaching_points.0[0]).map_err(|(at_s, e)| {
+            // A redundancy joint that does not parameterise the self-motion reaches a pose
+            // only at an isolated psi: say so when it is the cause.
+            let hint = planner::infer::check_named_redundancy_joint(&model)
+                .map_or_else(String::new, |w| format!(" (likely because {w})"));
+            anyhow!(
+                "{}: the circle leaves the arm's reach at {}, with every branch and every psi within the limits: {e}{hint}",
+                at("task", circle::circle_key(t)),
+                path_circle.place(at_s, t.teaching_points.0[0])
+            )
+        })?;
+    Ok((circles, teaching_configurations))
+}
+
+/// The pinned start and the plausibility bound of `t`.
+///
+/// # Errors
+/// A bound that is not a positive length, a pinned psi outside the redundancy joint's limits.
+pub(super) fn check_task_keys(
+    t: &TaskSection,
+    model: &planner::Model,
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<()> {
+    if let Some(e) = t.plausible_error_m
+        && !(e.is_finite() && e > 0.0)
+    {
+        bail!("{}: must be a positive length [m], got {e}", at("task", "plausible_error_m"));
+    }
+    if let Some(psi) = t.start_psi_rad {
+        let j = model.redundancy_joint();
+        let l = model.limits(j);
+        if !(psi.is_finite() && psi >= l.lower && psi <= l.upper) {
+            bail!(
+                "{}: {psi} rad is outside the limits [{}, {}] of the redundancy joint {}",
+                at("task", "start_psi_rad"),
+                l.lower,
+                l.upper,
+                model.joints()[j].name
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The `[sweep]` lists: every layout named is `defined`, no list is empty, step periods are
+/// positive and no longer than the `shortest` turn (a longer step would plan past the end of
+/// the path).
+///
+/// # Errors
+/// The first list that is not so, with its line.
+pub(super) fn check_sweep(
+    file: &ScenarioFile,
+    shortest: f64,
+    defined: &dyn Fn(&str) -> bool,
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<()> {
+    for period in file.sweep.iter().flat_map(|s| s.step_periods_s.iter().flatten()) {
+        if *period > shortest {
+            bail!(
+                "{}: step period {period} s is longer than the circle's duration {shortest:.3} s",
+                at("sweep", "step_periods_s")
+            );
+        }
+    }
+    if let Some(sweep) = &file.sweep {
+        for l in sweep.layouts.iter().flatten() {
+            if !defined(l) {
+                bail!("{}: layout {l:?} is not defined", at("sweep", "layouts"));
+            }
+        }
+        if sweep.step_periods_s.as_ref().is_some_and(Vec::is_empty) {
+            bail!("{}: the list is empty; give at least one step period [s]", at("sweep", "step_periods_s"));
+        }
+        if sweep.methods.as_ref().is_some_and(Vec::is_empty) {
+            bail!("{}: the list is empty; give at least one method", at("sweep", "methods"));
+        }
+        for period in sweep.step_periods_s.iter().flatten() {
+            if !(*period > 0.0 && period.is_finite()) {
+                bail!("{}: step periods must be positive, got {period}", at("sweep", "step_periods_s"));
+            }
+        }
+    }
+    Ok(())
+}
