@@ -501,19 +501,39 @@ fn scene_draws_the_start_and_measures_what_the_run_measures() {
 
 #[test]
 fn the_readme_walkthrough_scenario_says_what_the_readme_says() {
-    // README "Your first scenario": the box moves the start psi, which is blocked right away
-    // (the start is the nearest clear psi, at the box's safety distance).
+    // docs/getting-started.md "Your first scenario": the margin start keeps the elbow away
+    // from the box (free, the same psi as without it); from the start farthest from the
+    // limits the box moves the start psi, which is blocked right away (the nearest clear psi,
+    // at the box's safety distance).
     let path = repo().join("docs/walkthrough/my_circle.toml");
-    let (code, stdout, stderr) = harness(&["layouts", path.to_str().unwrap()]);
-    assert_eq!(code, 0, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    let layout =
-        |name: &str| v["fixed"].as_array().unwrap().iter().find(|l| l["name"] == name).unwrap().clone();
-    let (free, boxed) = (layout("none"), layout("box"));
+    let layouts = |path: &std::path::Path| {
+        let (code, stdout, stderr) = harness(&["layouts", path.to_str().unwrap()]);
+        assert_eq!(code, 0, "{stderr}");
+        let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        let layout =
+            |name: &str| v["fixed"].as_array().unwrap().iter().find(|l| l["name"] == name).unwrap().clone();
+        (layout("none"), layout("box"))
+    };
+    let psi = |l: &serde_json::Value| l["start"]["psi_rad"].as_f64().unwrap();
+    let (free, boxed) = layouts(&path);
+    assert_eq!(free["classification"]["class"], "free");
+    assert_eq!(boxed["classification"]["class"], "free");
+    assert!((psi(&free) - 1.134).abs() < 5e-4 && (psi(&boxed) - 1.134).abs() < 5e-4, "{free} {boxed}");
+    // The file's second start rule, alone.
+    let dir = scratch("workbench", "walkthrough");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("start_rule = [\"margin\", \"limits\"]", "start_rule = \"limits\"")
+        .replace(
+            "../../scenarios/robots/kuka_iiwa.urdf",
+            &repo().join("scenarios/robots/kuka_iiwa.urdf").display().to_string(),
+        );
+    let limits = dir.join("my_circle.toml");
+    std::fs::write(&limits, text).unwrap();
+    let (free, boxed) = layouts(&limits);
     assert_eq!(free["classification"]["class"], "free");
     assert_eq!(boxed["classification"]["class"], "blocking");
     assert!(boxed["first_blocked_at"].as_str().unwrap().starts_with("t = 0.001 s, segment 1"), "{boxed}");
-    let psi = |l: &serde_json::Value| l["start"]["psi_rad"].as_f64().unwrap();
     assert!((psi(&free) - 1.571).abs() < 5e-4 && (psi(&boxed) - 1.811).abs() < 5e-4, "{free} {boxed}");
 }
 
