@@ -94,6 +94,39 @@ fn every_fault_is_a_failed_run_that_names_it_and_leaves_no_process() {
     assert!(children().is_empty(), "hang_hello: children left: {:?}", children());
 }
 
+/// Issue 40: reading a planner is bounded. A line past 16 MB fails the run at once (50 MB
+/// without a newline took minutes before), a second answer to one message is a protocol
+/// fault, bytes that are not text never reach a message as they are, a closed stdout says so.
+#[test]
+fn a_planner_that_floods_answers_twice_or_writes_bytes_fails_at_once_naming_it() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "bounded");
+    let faults = [
+        ("flood", "wrote more than 16 MB without a newline answering `state`"),
+        ("twice", "wrote a second line after answering `state`"),
+        ("binary", "answered `state` with a line that is not JSON"),
+        ("close_stdout", "closed its stdout before answering `state`"),
+    ];
+    let mut tables = String::new();
+    for (fault, _) in &faults {
+        tables.push_str(&planner_table(fault, &format!(", \"{fault}\""), ""));
+    }
+    let methods: Vec<String> = faults.iter().map(|(f, _)| format!("\"ext:{f}\"")).collect();
+    let scenario = common::cp7(&dir, "bounded", &methods.join(", "), "[layouts.none]", &tables);
+    for (fault, expected) in &faults {
+        let started = std::time::Instant::now();
+        let record = run_one(&scenario, &format!("ext:{fault}"));
+        let error = record.error.clone().unwrap_or_else(|| panic!("{fault}: the run did not fail"));
+        assert!(error.contains(expected), "{fault}: {error}\nshould contain {expected}");
+        assert!(!error.chars().any(char::is_control), "{fault}: a control character in {error:?}");
+        // timeout_s is 1 s in these tables: well within three of it.
+        assert!(started.elapsed().as_secs_f64() < 3.0, "{fault}: took {:?}", started.elapsed());
+        assert!(children().is_empty(), "{fault}: children left: {:?}", children());
+    }
+    let error = run_one(&scenario, "ext:binary").error.unwrap();
+    assert!(error.contains("\\u{0}") && error.contains("\\u{1b}"), "{error}");
+}
+
 #[test]
 fn a_planner_that_cannot_be_started_is_one_line_naming_the_command() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
@@ -185,12 +218,22 @@ fn detached_sleeps() -> Vec<u32> {
     out
 }
 
+/// Whether a `sleep SECONDS` runs now (a daemon whose environment holds no token).
+fn sleeping(seconds: &str) -> bool {
+    let cmd = format!("sleep\x00{seconds}\x00");
+    std::fs::read_dir("/proc").unwrap().flatten().any(|e| {
+        std::fs::read(e.path().join("cmdline")).is_ok_and(|c| c == cmd.as_bytes())
+            && std::fs::read_to_string(e.path().join("stat")).is_ok_and(|s| !s.contains(") Z "))
+    })
+}
+
 #[test]
 fn a_planner_that_ends_badly_completes_its_run_with_a_mark_and_leaves_no_process() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = common::scratch("external-faults", "marks");
     let cases = [
         ("detach", "left `sleep 1000`"),
+        ("scrub", "left `sleep 1001`"),
         ("linger", "was still running 2 s after `end` (the grace time): killed"),
         ("exit3", "exited with status 3 after `end`"),
     ];
@@ -226,6 +269,7 @@ fn a_planner_that_ends_badly_completes_its_run_with_a_mark_and_leaves_no_process
             "{fault}: a detached sleep outlived its run: {:?}",
             detached_sleeps()
         );
+        assert!(!sleeping("1001"), "{fault}: the daemon with a scrubbed environment outlived its run");
     }
     // One command of 1e300 rad/s: clamped to the limit, counted, marked.
     let record = run_one(&scenario, "ext:clamp");

@@ -20,6 +20,8 @@ pub fn merge(
     allow_failures: bool,
     fail_on: &[super::fail_on::FailOn],
 ) -> Result<String, Failure> {
+    // One writer per folder, held until the tables and figures are written.
+    let _lock = crate::sweep::output_dir::lock(out, "harness merge").map_err(|e| (2, e))?;
     let merged = crate::sweep::merge::merge(shards, out).map_err(|e| (1, e))?;
     crate::report::write_outputs(out, &merged.sweep).map_err(|e| (2, e))?;
     let mut text = crate::sweep::merge::describe(&merged.outcome, out);

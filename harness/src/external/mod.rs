@@ -15,6 +15,7 @@
 //! metrics (the closed loop hands it the run's metrics for `end`).
 
 pub mod channel;
+mod descendants;
 pub mod in_process;
 pub mod plan;
 pub mod process;

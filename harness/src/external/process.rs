@@ -32,6 +32,10 @@ pub const STDERR_TAIL_LINES: usize = 5;
 const QUOTE_CHARS: usize = 160;
 /// How long a planner may take to exit after `end` before it is killed.
 const EXIT_GRACE: Duration = Duration::from_secs(2);
+/// Longest answer line a planner may write [bytes]: a `command` of seven joints is under a
+/// kilobyte, a `plan` of a whole turn at the servo tick a few megabytes; a longer line is a
+/// planner that floods its stdout, and fails the run as soon as it passes this.
+pub const MAX_LINE_BYTES: usize = 16 << 20;
 
 /// The environment variable that carries a planner's token (its descendants inherit it).
 pub const TOKEN_VAR: &str = "CP_HARNESS_PLANNER";
@@ -65,15 +69,7 @@ fn processes_with(token: &str, except: u32) -> Vec<(i32, String)> {
             std::fs::read(format!("/proc/{pid}/environ"))
                 .is_ok_and(|env| env.split(|b| *b == 0).any(|kv| kv == needle.as_bytes()))
         })
-        .map(|pid| {
-            let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
-            let words: Vec<String> = cmd
-                .split(|b| *b == 0)
-                .filter(|w| !w.is_empty())
-                .map(|w| String::from_utf8_lossy(w).into_owned())
-                .collect();
-            (pid, words.join(" "))
-        })
+        .map(|pid| (pid, super::descendants::command_of(pid)))
         .collect();
     out.sort();
     out
@@ -91,12 +87,21 @@ pub struct Process {
     left_behind: Vec<String>,
     /// Whether they were looked for (once a run: the look reads every process's environment).
     swept: bool,
+    /// The planner's own cgroup, where the kernel lets the harness make one.
+    cgroup: Option<super::descendants::Cgroup>,
+    /// When the planner started [clock ticks since boot]: an orphan started before is not its.
+    started: u64,
     command_line: String,
     child: Child,
     stdin: Option<ChildStdin>,
     stdout: ChildStdout,
     /// Bytes read from stdout and not yet returned as a line.
     pending: Vec<u8>,
+    /// How much of `pending` holds no newline (searched already).
+    scanned: usize,
+    /// The message the last answer was to, empty before the first (a line before the next
+    /// message is sent answers it twice).
+    answered: String,
     stderr: Arc<Mutex<VecDeque<String>>>,
     readers: Vec<JoinHandle<()>>,
     reaped: Option<ExitStatus>,
@@ -106,11 +111,17 @@ pub struct Process {
 /// `text` cut to 160 characters (a stderr line or a malformed answer in a message).
 pub fn quote(text: &str) -> String {
     let text = text.trim_end();
-    if text.chars().count() <= QUOTE_CHARS {
-        text.to_string()
-    } else {
-        format!("{}...", text.chars().take(QUOTE_CHARS).collect::<String>())
+    let cut: String = text.chars().take(QUOTE_CHARS).collect();
+    // Control characters (NUL, escapes, bytes that were not UTF-8 and became U+FFFD stay
+    // visible as such) never reach a message, a CSV cell or a terminal as they are.
+    let mut out: String = cut
+        .chars()
+        .map(|c| if c.is_control() { format!("\\u{{{:x}}}", c as u32) } else { c.to_string() })
+        .collect();
+    if text.chars().count() > QUOTE_CHARS {
+        out.push_str(&format!("... ({} bytes in all)", text.len()));
     }
+    out
 }
 
 fn describe(status: ExitStatus) -> String {
@@ -158,6 +169,9 @@ impl Process {
                 spec.cwd.display()
             )
         })?;
+        super::descendants::register(child.id());
+        let cgroup = super::descendants::Cgroup::create(&token).filter(|c| c.adopt(child.id()));
+        let started = super::descendants::started(child.id());
         let stdin = child.stdin.take();
         let stdout = child.stdout.take().expect("stdout is piped");
         let stderr_pipe = child.stderr.take().expect("stderr is piped");
@@ -190,11 +204,15 @@ impl Process {
             first_error,
             left_behind: Vec::new(),
             swept: false,
+            cgroup,
+            started,
             command_line,
             child,
             stdin,
             stdout,
             pending: Vec::new(),
+            scanned: 0,
+            answered: String::new(),
             stderr,
             readers: vec![err_reader],
             reaped: None,
@@ -208,6 +226,12 @@ impl Process {
     /// The fault (the planner has exited or closed its stdin), as [`Process::fault`] words it.
     pub fn send(&mut self, message: &ToPlanner<'_>) -> Result<(), String> {
         let what = message.kind();
+        if !self.answered.is_empty() && self.has_output() {
+            let previous = std::mem::take(&mut self.answered);
+            return Err(self.fault(&format!(
+                "wrote a second line after answering `{previous}` (one answer a message: the protocol)"
+            )));
+        }
         self.line.clear();
         serde_json::to_writer(&mut self.line, message).expect("messages serialise");
         self.line.push(b'\n');
@@ -228,11 +252,23 @@ impl Process {
     /// The fault: no answer within the deadline, or the planner closed its stdout (exited).
     pub fn receive_line(&mut self, waiting_for: &str, timeout: Duration) -> Result<String, String> {
         let until = Instant::now() + timeout;
-        let mut chunk = [0u8; 8192];
+        let mut chunk = [0u8; 65536];
         loop {
-            if let Some(end) = self.pending.iter().position(|b| *b == b'\n') {
+            // Only the bytes not searched yet (a long line arrives in many chunks).
+            if let Some(at) = self.pending[self.scanned..].iter().position(|b| *b == b'\n') {
+                let end = self.scanned + at;
                 let line: Vec<u8> = self.pending.drain(..=end).collect();
+                self.scanned = 0;
+                self.answered.clear();
+                self.answered.push_str(waiting_for);
                 return Ok(String::from_utf8_lossy(&line).into_owned());
+            }
+            self.scanned = self.pending.len();
+            if self.pending.len() > MAX_LINE_BYTES {
+                return Err(self.fault(&format!(
+                    "wrote more than {} MB without a newline answering `{waiting_for}` (an answer is one line of at most that); killed",
+                    MAX_LINE_BYTES >> 20
+                )));
             }
             let left = until.saturating_duration_since(Instant::now());
             let ready = {
@@ -253,13 +289,30 @@ impl Process {
             match self.stdout.read(&mut chunk) {
                 Ok(0) => {
                     let exit = self.reap_within(Duration::from_secs(1));
-                    return Err(self.fault(&format!("it {exit} before answering `{waiting_for}`")));
+                    let how = if exit.starts_with("was still running") {
+                        format!(
+                            "it closed its stdout before answering `{waiting_for}` and {exit} after: killed"
+                        )
+                    } else {
+                        format!("it {exit} before answering `{waiting_for}`")
+                    };
+                    return Err(self.fault(&how));
                 }
                 Ok(n) => self.pending.extend_from_slice(&chunk[..n]),
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
                 Err(e) => return Err(self.fault(&format!("stdout could not be read ({e})"))),
             }
         }
+    }
+
+    /// Whether the planner's stdout holds bytes not read yet (or read and not returned).
+    fn has_output(&self) -> bool {
+        if !self.pending.is_empty() {
+            return true;
+        }
+        let mut fds = [PollFd::new(self.stdout.as_fd(), PollFlags::POLLIN)];
+        matches!(poll(&mut fds, PollTimeout::ZERO), Ok(n) if n > 0)
+            && fds[0].revents().is_some_and(|r| r.contains(PollFlags::POLLIN))
     }
 
     /// Kills the planner (if still running), reaps it and returns the fault message: the
@@ -286,14 +339,29 @@ impl Process {
         }
     }
 
-    /// Kills and reaps every process the planner left behind (inside its process group or
-    /// outside it, found by its token), and names each in `left_behind`: what a planner leaves
-    /// running must not outlive its run. Once: later calls do nothing.
+    /// Kills and reaps every process the planner left behind: inside its process group or
+    /// outside it, found by its token, as a member of its cgroup, or (where no cgroup could be
+    /// made, or the others found nothing) reparented to the harness out of its session while
+    /// no other planner runs; names each in `left_behind`: what a planner leaves running must
+    /// not outlive its run. Once: later calls do nothing.
     fn reap_descendants(&mut self) {
         if std::mem::replace(&mut self.swept, true) {
             return;
         }
-        for (pid, cmd) in processes_with(&self.token, self.child.id()) {
+        let me = self.child.id();
+        let mut found: Vec<i32> = processes_with(&self.token, me).into_iter().map(|(pid, _)| pid).collect();
+        if let Some(c) = &self.cgroup {
+            found.extend(
+                c.members().into_iter().filter(|p| *p as u32 != me && *p as u32 != std::process::id()),
+            );
+        }
+        if !super::descendants::others_running(me) {
+            found.extend(super::descendants::orphans(self.started).into_iter().filter(|p| *p as u32 != me));
+        }
+        found.sort_unstable();
+        found.dedup();
+        for pid in found {
+            let cmd = super::descendants::command_of(pid);
             let _ = nix::sys::signal::kill(Pid::from_raw(pid), Signal::SIGKILL);
             // An orphan is the harness's child (the subreaper): reap it, so no zombie stays.
             let _ = nix::sys::wait::waitpid(Pid::from_raw(pid), None);
@@ -351,6 +419,7 @@ impl Process {
     /// SIGKILL to the planner's process group, then wait for it and for the pipe readers
     /// (which end when the pipes close).
     fn kill_and_reap(&mut self) {
+        super::descendants::unregister(self.child.id());
         drop(self.stdin.take());
         if self.reaped.is_none() {
             let pid = Pid::from_raw(self.child.id() as i32);

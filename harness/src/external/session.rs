@@ -232,7 +232,9 @@ impl<'a> ExternalMethod<'a> {
         let labels: Vec<String> = self
             .other_labels
             .iter()
-            .map(|(label, n)| format!("{} labelled {n} commands `{label}`", self.name))
+            .map(|(label, n)| {
+                format!("{} labelled {n} commands `{}`", self.name, super::process::quote(label))
+            })
             .collect();
         let mut process = Vec::new();
         // A planner that faulted was killed and reaped already.

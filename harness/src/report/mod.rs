@@ -35,13 +35,41 @@ use std::path::Path;
 
 use crate::sweep::execute::Finished;
 
+/// The tables and summary [`write_outputs`] writes, removed again when one of them fails.
+const TABLES: [&str; 10] = [
+    "runs.csv",
+    "segments.csv",
+    "cycles.csv",
+    "table5.csv",
+    "table5.md",
+    "stats.csv",
+    "stats.md",
+    "study.csv",
+    "study.md",
+    "summary.json",
+];
+
 /// Writes the tables and `summary.json` of `results` into `out` (the sweep's and the merge's
-/// one writer, so that both give the same bytes).
+/// one writer, so that both give the same bytes). When a write fails (a full disk), the tables
+/// written so far are removed, so that no half set reads as a result; the run files and
+/// series stay, and `--resume` (or `harness merge`) writes the tables again.
 ///
 /// # Errors
-/// Unwritable files.
+/// Unwritable files, with the path and what to do.
 pub fn write_outputs(out: &Path, finished: &Finished) -> anyhow::Result<()> {
-    let Finished { results, scenarios, scenario_errors, shards } = finished;
+    write_tables(out, finished).map_err(|e| {
+        for name in TABLES {
+            let _ = std::fs::remove_file(out.join(name));
+        }
+        e.context(format!(
+            "the tables of {} were not written (the finished runs are kept: --resume writes them again)",
+            out.display()
+        ))
+    })
+}
+
+fn write_tables(out: &Path, finished: &Finished) -> anyhow::Result<()> {
+    let Finished { results, scenarios, scenario_errors, shards, .. } = finished;
     tables::write_runs_csv(&out.join("runs.csv"), &out.join("segments.csv"), results, scenarios)?;
     cycles::write_cycles_csv(&out.join("cycles.csv"), results, scenarios)?;
     let effects = tunables::effects(results, scenarios);

@@ -207,7 +207,7 @@ pub fn write_runs_csv(
     for r in results {
         let mut row = run_head(r, &scenarios[r.plan.scenario]);
         let status = crate::run::summary::status(r.metrics.as_ref()).to_string();
-        let error = r.record.error.clone().unwrap_or_default().replace('\n', " ");
+        let error = text_cell(r.record.error.as_deref().unwrap_or_default());
         let Some(m) = &r.metrics else {
             row.extend(std::iter::repeat_n(String::new(), STATS_COLUMNS.len()));
             row.push("false".into());
@@ -218,7 +218,7 @@ pub fn write_runs_csv(
                 status,
                 String::new(),
                 String::new(),
-                r.record.planner_labels.join("; "),
+                text_cell(&r.record.planner_labels.join("; ")),
                 error,
                 crate::sweep::plan::series_path(&r.plan),
             ]);
@@ -243,8 +243,8 @@ pub fn write_runs_csv(
             fixed(r.record.start_transient_s, 3),
             status,
             flags_cell(r),
-            m.marks.marks().join("; ").replace('\n', " "),
-            m.marks.planner_labels.join("; "),
+            text_cell(&m.marks.marks().join("; ")),
+            text_cell(&m.marks.planner_labels.join("; ")),
             error,
             crate::sweep::plan::series_path(&r.plan),
         ]);
@@ -487,7 +487,7 @@ pub fn write_table5(
             let Some(m) = &r.metrics else {
                 row.extend(std::iter::repeat_n(String::new(), max_segments + 7));
                 let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");
-                row.push(format!("FAILED: {e}"));
+                row.push(format!("FAILED: {}", text_cell(&e)));
                 row.push(at_rate);
                 for _ in 0..g.segments {
                     mdrow.push_str(" - |");
@@ -541,4 +541,16 @@ pub fn write_table5(
     w.flush()?;
     std::fs::write(md_path, md).with_context(|| format!("cannot write {}", md_path.display()))?;
     Ok(())
+}
+
+/// A text cell of runs.csv: one line, no control characters (a planner's bytes in an error or
+/// a label, a newline in a message), each written as `\u{..}`; CSV quotes the rest.
+pub fn text_cell(text: &str) -> String {
+    text.chars()
+        .map(|c| match c {
+            '\n' | '\r' | '\t' => " ".to_string(),
+            c if c.is_control() => format!("\\u{{{:x}}}", c as u32),
+            c => c.to_string(),
+        })
+        .collect()
 }

@@ -121,10 +121,10 @@ pub(super) fn circles(
     let path_circle = circles[0].clone();
     // A circle the arm cannot follow is bad input, not a sweep of failed runs and of runs
     // that report how far they got.
-    let teaching_configurations = reach_along(&model, &path_circle, t.teaching_points.0[0]).map_err(|(at_s, e)| {
+    let teaching_configurations = reach_along(model, &path_circle, t.teaching_points.0[0]).map_err(|(at_s, e)| {
             // A redundancy joint that does not parameterise the self-motion reaches a pose
             // only at an isolated psi: say so when it is the cause.
-            let hint = planner::infer::check_named_redundancy_joint(&model)
+            let hint = planner::infer::check_named_redundancy_joint(model)
                 .map_or_else(String::new, |w| format!(" (likely because {w})"));
             anyhow!(
                 "{}: the circle leaves the arm's reach at {}, with every branch and every psi within the limits: {e}{hint}",

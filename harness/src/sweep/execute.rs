@@ -39,6 +39,9 @@ pub struct Finished {
     pub scenario_errors: Vec<String>,
     /// The per-shard sections of `summary.json`.
     pub shards: Vec<serde_json::Value>,
+    /// The hold on the output folder, kept until the tables are written (`None`: the caller
+    /// holds it, or nobody writes).
+    pub lock: Option<super::output_dir::OutLock>,
 }
 
 /// Options of [`execute`].

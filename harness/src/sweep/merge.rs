@@ -194,7 +194,8 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
     merged.write(out)?;
     let failed = results.iter().filter(|r| r.metrics.is_none()).count();
     let outcome = MergeOutcome { runs: results.len(), shards: inputs.len(), duplicates, failed };
-    let sweep = Finished { results, scenarios, scenario_errors: first.scenario_errors.clone(), shards };
+    let sweep =
+        Finished { results, scenarios, scenario_errors: first.scenario_errors.clone(), shards, lock: None };
     Ok(Merged { sweep, outcome })
 }
 

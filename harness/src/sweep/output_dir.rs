@@ -8,9 +8,78 @@
 //! before drawing.
 
 use std::collections::BTreeSet;
-use std::path::Path;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use anyhow::{Context, bail};
+
+/// The lock file of an output folder: held (an OS file lock) by the one sweep, merge or plot
+/// that writes into the folder; its text names the holder.
+pub const LOCK_FILE: &str = ".harness.lock";
+
+/// One writer's hold on an output folder, released when dropped (or when the process ends,
+/// however it ends: the OS drops the lock with the file).
+#[derive(Debug)]
+pub struct OutLock {
+    _file: std::fs::File,
+    path: PathBuf,
+}
+
+impl OutLock {
+    /// The lock file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// Takes `out` for `what` (`harness sweep`, `harness merge`), creating it: a second writer
+/// into the same folder is refused at once, naming the holder, instead of two sweeps leaving
+/// one folder that matches neither.
+///
+/// # Errors
+/// The folder cannot be created or locked; another process holds it (its pid and command).
+pub fn lock(out: &Path, what: &str) -> anyhow::Result<OutLock> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let path = out.join(LOCK_FILE);
+    let mut file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            let holder = std::fs::read_to_string(&path).unwrap_or_default();
+            bail!(
+                "{}: another harness writes into this folder ({}); wait for it to finish or give another --out",
+                out.display(),
+                if holder.trim().is_empty() {
+                    "its holder did not say who it is".to_string()
+                } else {
+                    holder.trim().to_string()
+                }
+            );
+        }
+        Err(std::fs::TryLockError::Error(e)) => {
+            return Err(e).with_context(|| format!("cannot lock {}", path.display()));
+        }
+    }
+    let me = format!("{what}, pid {}, since {}", std::process::id(), unix_time());
+    file.set_len(0)
+        .and_then(|()| file.write_all(me.as_bytes()))
+        .and_then(|()| file.flush())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(OutLock { _file: file, path })
+}
+
+/// Seconds since 1970 (for the lock's note of when it was taken).
+fn unix_time() -> String {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or_else(|_| "?".into(), |d| format!("{} s after 1970", d.as_secs()))
+}
 
 /// Files a sweep writes at the top of its folder.
 pub const SWEEP_FILES: [&str; 9] = [

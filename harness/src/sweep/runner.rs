@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 
 use super::execute::{self, ExecuteOptions, Finished, RunResult};
 use super::manifest::{Manifest, Provenance, scenario_entries, shard_section};
@@ -173,7 +173,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
     let Loaded { scenarios, scenario_errors, all } = load(args, true)?;
     let run_ids: Vec<String> = all.iter().map(|p| p.id.clone()).collect();
     let plans = shard::select(all, &scenarios, args.shard);
-    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    let lock = super::output_dir::lock(&args.out, "harness sweep")?;
     // One sweep per folder: the previous sweep's outputs go (with --resume, but for the run
     // files and series of the runs this sweep reuses).
     if args.resume {
@@ -200,8 +200,17 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
     let mut done: Vec<Option<RunResult>> = vec![None; plans.len()];
     if args.resume {
         for (slot, plan) in done.iter_mut().zip(&plans) {
-            if let Some(run) = store::load_complete(&args.out, plan, scenarios[plan.scenario].hash) {
-                *slot = Some(RunResult { plan: plan.clone(), record: run.record, metrics: run.metrics });
+            match store::load_complete(&args.out, plan, scenarios[plan.scenario].hash) {
+                store::Stored::Complete(run) => {
+                    let run = *run;
+                    *slot = Some(RunResult { plan: plan.clone(), record: run.record, metrics: run.metrics });
+                }
+                store::Stored::Altered(path) => eprintln!(
+                    "harness: resume: {} does not match its checksum (edited or damaged since it was written): running {} again",
+                    path.display(),
+                    plan.key
+                ),
+                store::Stored::Missing => {}
             }
         }
     }
@@ -251,5 +260,5 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
         interrupted: stop.load(Ordering::Relaxed),
         wall_time_s,
     };
-    Ok((outcome, Finished { results, scenarios, scenario_errors, shards: vec![section] }))
+    Ok((outcome, Finished { results, scenarios, scenario_errors, shards: vec![section], lock: Some(lock) }))
 }

@@ -39,6 +39,10 @@ pub struct StoredRun {
     pub record: RunRecord,
     /// Its metrics (`None` when it failed).
     pub metrics: Option<Metrics>,
+    /// FNV-1a of the file's content without this field (16 hex digits): `--resume` reuses a
+    /// run file only when it still matches, so that an edited or damaged one runs again.
+    #[serde(default)]
+    pub checksum: String,
 }
 
 impl StoredRun {
@@ -51,7 +55,17 @@ impl StoredRun {
             scenario_hash: format!("{scenario_hash:016x}"),
             record: RunRecord { samples: Vec::new(), ..record.clone() },
             metrics: metrics.cloned(),
+            checksum: String::new(),
         }
+    }
+
+    /// The checksum of this run's content (every field but `checksum`).
+    pub fn content_checksum(&self) -> String {
+        let unsigned = Self { checksum: String::new(), ..self.clone() };
+        format!(
+            "{:016x}",
+            crate::scenario::fnv1a(serde_json::to_string(&unsigned).unwrap_or_default().as_bytes())
+        )
     }
 
     /// The part that must agree between two copies of the same run (everything but the
@@ -73,13 +87,14 @@ impl StoredRun {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let name = path.file_name().map_or_else(|| "file".into(), |n| n.to_string_lossy().into_owned());
     let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
-        f.write_all(bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-        f.sync_all().with_context(|| format!("cannot write {}", tmp.display()))?;
-    }
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))
+    let written = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
+        .and_then(|()| std::fs::rename(&tmp, path));
+    written.map_err(|e| {
+        // No temporary file is left behind (a full disk would keep filling up with them).
+        let _ = std::fs::remove_file(&tmp);
+        anyhow::Error::new(e).context(format!("cannot write {}", path.display()))
+    })
 }
 
 /// Path of a run's file in `out`.
@@ -94,20 +109,40 @@ pub fn run_path(out: &Path, id: &str) -> PathBuf {
 pub fn store(out: &Path, run: &StoredRun) -> anyhow::Result<()> {
     let dir = out.join(RUNS_DIR);
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let text = serde_json::to_string_pretty(run)? + "\n";
+    let signed = StoredRun { checksum: run.content_checksum(), ..run.clone() };
+    let text = serde_json::to_string_pretty(&signed)? + "\n";
     write_atomic(&run_path(out, &run.id), text.as_bytes())
 }
 
-/// The finished run of `plan` stored in `out`, if it is complete there: a readable run file
-/// of this harness version, for the same key and scenario hash, and its series file.
-pub fn load_complete(out: &Path, plan: &RunPlan, scenario_hash: u64) -> Option<StoredRun> {
-    let text = std::fs::read_to_string(run_path(out, &plan.id)).ok()?;
-    let run: StoredRun = serde_json::from_str(&text).ok()?;
-    let complete = run.harness_version == HARNESS_VERSION
+/// What `--resume` finds of a run in its folder.
+#[derive(Debug)]
+pub enum Stored {
+    /// A complete run of the same key, scenario and harness version, as written.
+    Complete(Box<StoredRun>),
+    /// A run file that no longer matches its checksum (edited, damaged): run again.
+    Altered(PathBuf),
+    /// None, or one of another version, key or scenario, or without its series.
+    Missing,
+}
+
+/// The finished run of `plan` stored in `out`: complete when its run file is readable, of
+/// this harness version, for the same key and scenario hash, matches its checksum, and its
+/// series file is there.
+pub fn load_complete(out: &Path, plan: &RunPlan, scenario_hash: u64) -> Stored {
+    let path = run_path(out, &plan.id);
+    let Ok(text) = std::fs::read_to_string(&path) else { return Stored::Missing };
+    let Ok(run) = serde_json::from_str::<StoredRun>(&text) else { return Stored::Altered(path) };
+    let same = run.harness_version == HARNESS_VERSION
         && run.key == plan.key
         && run.scenario_hash == format!("{scenario_hash:016x}")
         && out.join("series").join(series_name(plan)).is_file();
-    complete.then_some(run)
+    if !same {
+        return Stored::Missing;
+    }
+    if run.checksum != run.content_checksum() {
+        return Stored::Altered(path);
+    }
+    Stored::Complete(Box::new(run))
 }
 
 /// Every readable run file in `out/runs`, by id.

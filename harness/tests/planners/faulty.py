@@ -2,18 +2,23 @@
 ticks 0-2 with zero velocities); the fault tests check what the harness makes of each.
 
     python3 faulty.py crash|hang|garbage|wrong_joints|nan|early_exit|error|hang_hello|node_error
+    python3 faulty.py flood|twice|binary|close_stdout
 
 and, for the faults that let the run complete (the marks of issue 34):
 
-    python3 faulty.py detach|linger|exit3|clamp
+    python3 faulty.py detach|scrub|linger|exit3|clamp
 
 detach starts `sleep 1000` in a session of its own (outside the planner's process group) and
-leaves it; linger stays 30 s after `end`; exit3 exits with status 3 after `end`; clamp answers
+leaves it; scrub does the same with `sleep 1001` and an environment of its own (no token:
+only the planner's cgroup, or the harness as subreaper, can find it); linger stays 30 s after `end`; exit3 exits with status 3 after `end`; clamp answers
 tick 3 with 1e300 rad/s on joint 2. node_error prints an error as Node does (the message
-first, a stack of ten lines after) and exits with status 1.
+first, a stack of ten lines after) and exits with status 1. flood writes 50 MB without a
+newline; twice answers tick 3 twice; binary answers with NUL, an escape and bytes that are not
+UTF-8; close_stdout closes its stdout and keeps running.
 """
 
 import json
+import os
 import subprocess
 import sys
 import time
@@ -27,6 +32,8 @@ for line in sys.stdin:
             time.sleep(60)
         if fault == "detach":
             subprocess.Popen(["sleep", "1000"], start_new_session=True)
+        if fault == "scrub":
+            subprocess.Popen(["sleep", "1001"], start_new_session=True, env={"PATH": os.environ.get("PATH", "/bin")})
         sys.stdout.write(json.dumps({"type": "ready", "name": "faulty", "mode": "servo"}) + "\n")
     elif message["type"] == "state":
         qdot = [0.0] * 7
@@ -55,6 +62,21 @@ for line in sys.stdin:
                     print("    at Socket.emit (node:events:%d:28)" % k, file=sys.stderr)
                 print("Node.js v20.20.2", file=sys.stderr)
                 sys.exit(1)
+            if fault == "flood":
+                # 50 MB without a newline, then silence.
+                sys.stdout.write("x" * (50 << 20))
+                sys.stdout.flush()
+                time.sleep(60)
+            if fault == "twice":
+                sys.stdout.write(json.dumps({"type": "command", "qdot_rad_s": qdot}) + "\n")
+            if fault == "binary":
+                sys.stdout.buffer.write(b"\x00\x1b[31m\xff\xfe not json\n")
+                sys.stdout.flush()
+                continue
+            if fault == "close_stdout":
+                sys.stdout.close()
+                os.close(1)
+                time.sleep(60)
             if fault == "error":
                 sys.stdout.write(json.dumps({"type": "error", "message": "no solution for this pose"}) + "\n")
                 sys.stdout.flush()

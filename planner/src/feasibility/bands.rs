@@ -11,6 +11,10 @@
 use super::{Cell, FeasibilityMap};
 use crate::ik::Branch;
 
+/// How [`FeasibilityMap::choose_widest_start`] rates equal starts: `(band, psi sample)` to a
+/// pair compared in order (larger wins), `None` for a start that is no candidate.
+pub type TieBreak<'a> = dyn Fn(&Band, usize) -> Option<(f64, f64)> + 'a;
+
 /// The cells a band reaches, instant by instant, on one branch map.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Band {
@@ -189,7 +193,7 @@ impl FeasibilityMap {
     /// obstacle or a limit moves them), then the one `tie` rates highest (`None`: not a
     /// candidate; the first of equals). `None` when no band runs around or no psi path of that
     /// rate does.
-    pub fn choose_widest_start(&self, tie: &dyn Fn(&Band, usize) -> Option<(f64, f64)>) -> Option<MapStart> {
+    pub fn choose_widest_start(&self, tie: &TieBreak<'_>) -> Option<MapStart> {
         let bands: Vec<(Band, Vec<usize>)> = self
             .start_bands()
             .into_iter()

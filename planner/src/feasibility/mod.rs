@@ -512,3 +512,51 @@ pub(crate) fn evaluate(
     let i = task.obstacles.iter().position(|o| o.name == owner).unwrap_or(0);
     (Cell::Obstacle(i as u8), Some(q))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cp7_map() -> FeasibilityMap {
+        let model = crate::load_robot(
+            &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots/cp7.urdf"),
+        )
+        .unwrap();
+        let path = Circle::about(
+            nalgebra::Vector3::new(0.55, 0.0, 0.35),
+            0.1,
+            nalgebra::Vector3::new(0.25, 0.1, 1.0),
+            0.0,
+            0.01,
+            crate::path::ToolAxis::Normal,
+        )
+        .unwrap();
+        let task = Problem { model: &model, path: &path, obstacles: &[], teaching_points: 8 };
+        FeasibilityMap::build(&task, 0.02, 0.0)
+    }
+
+    #[test]
+    fn neighbouring_solutions_are_one_family_and_a_turn_apart_are_not() {
+        let map = cp7_map();
+        let branch = map.startable()[0];
+        let m = map.branch_map(branch).unwrap();
+        let n = map.psi_rad.len();
+        // Two feasible neighbours along psi at P1: one family, and the map joined them.
+        let j =
+            (0..n - 1).find(|&j| m.cells[j] == Cell::Feasible && m.cells[j + 1] == Cell::Feasible).unwrap();
+        let (qa, qb) = (m.solutions[j].unwrap(), m.solutions[j + 1].unwrap());
+        let a = ((0.0, map.psi_rad[j]), &qa);
+        assert!(map.one_family(branch, a, ((0.0, map.psi_rad[j + 1]), &qb)));
+        assert!(m.psi_joined[j]);
+        // The same pose with the first joint a turn on (a joint wider than a turn that
+        // wraps): the joints jump, and no bisection splits a jump into small steps.
+        let mut wrapped = qb;
+        wrapped[0] += std::f64::consts::TAU;
+        assert!(!map.one_family(branch, a, ((0.0, map.psi_rad[j + 1]), &wrapped)));
+        // Another branch's solution at the same cell is another family too.
+        let other = Branch::ALL.into_iter().find(|b| *b != branch && map.branch_map(*b).is_ok()).unwrap();
+        if let Some(q_other) = map.branch_map(other).unwrap().solutions[j + 1] {
+            assert!(!map.one_family(branch, a, ((0.0, map.psi_rad[j + 1]), &q_other)));
+        }
+    }
+}

@@ -57,6 +57,23 @@ pub(super) fn check_link_numbers(link: &urdf_rs::Link) -> Result<()> {
             ),
         });
     }
+    if i.mass.value > 0.0 {
+        // A body's inertia is positive semi-definite (zero: a point mass, as on many tool
+        // frames), and its principal moments satisfy the triangle inequality (no moment
+        // exceeds the sum of the other two).
+        let m = nalgebra::Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
+        let mut e: Vec<f64> = m.symmetric_eigenvalues().iter().copied().collect();
+        e.sort_by(f64::total_cmp);
+        let scale = e[2].abs().max(f64::MIN_POSITIVE);
+        if !(e[0] >= -1e-12 * scale) || e[2] > (e[0] + e[1]) * (1.0 + 1e-9) + 1e-12 * scale {
+            return Err(Error::InvalidInput {
+                what: format!(
+                    "link {}: its inertia (ixx {}, iyy {}, izz {}, ixy {}, ixz {}, iyz {}) is not a body's: principal moments {:.3e}, {:.3e}, {:.3e} kg m^2 must be >= 0 and none above the sum of the other two",
+                    link.name, t.ixx, t.iyy, t.izz, t.ixy, t.ixz, t.iyz, e[0], e[1], e[2]
+                ),
+            });
+        }
+    }
     for c in &link.collision {
         let dims: Vec<f64> = match &c.geometry {
             urdf_rs::Geometry::Box { size } => size.0.to_vec(),
@@ -78,4 +95,59 @@ pub(super) fn check_link_numbers(link: &urdf_rs::Link) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Deepest element nesting a URDF may have: a URDF is a handful of levels deep; a file nested
+/// thousands of levels deep would overflow the XML parser's stack (it recurses per level).
+pub const MAX_XML_DEPTH: usize = 256;
+
+/// The 1-based line where the elements of `text` nest deeper than [`MAX_XML_DEPTH`], if they
+/// do: a scan of the tags alone (comments, CDATA, processing instructions and declarations
+/// skipped, quoted attribute values respected), before the parser sees the file.
+pub(super) fn too_deep(text: &str) -> Option<usize> {
+    let b = text.as_bytes();
+    let (mut i, mut depth) = (0usize, 0usize);
+    let skip_to = |from: usize, end: &[u8]| -> usize {
+        b[from..].windows(end.len()).position(|w| w == end).map_or(b.len(), |p| from + p + end.len())
+    };
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &b[i..];
+        if rest.starts_with(b"<!--") {
+            i = skip_to(i + 4, b"-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = skip_to(i + 9, b"]]>");
+        } else if rest.starts_with(b"<?") {
+            i = skip_to(i + 2, b"?>");
+        } else if rest.starts_with(b"<!") {
+            i = skip_to(i + 2, b">");
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            i = skip_to(i + 2, b">");
+        } else {
+            // To the tag's end, past quoted values (which may hold '>').
+            let mut j = i + 1;
+            let mut quote: Option<u8> = None;
+            while j < b.len() {
+                match (quote, b[j]) {
+                    (None, b'"' | b'\'') => quote = Some(b[j]),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                j += 1;
+            }
+            if j == b.len() || b[j - 1] != b'/' {
+                depth += 1;
+                if depth > MAX_XML_DEPTH {
+                    return Some(text[..i].matches('\n').count() + 1);
+                }
+            }
+            i = j + 1;
+        }
+    }
+    None
 }

@@ -63,6 +63,29 @@ pub fn load_robot_with(urdf: &Path, settings: &RobotSettings) -> Result<Model> {
     model_from_urdf(&robot, &Source { path: urdf, text: &text }, settings)
 }
 
+/// A warning per chain joint whose URDF velocity or effort limit is 0, which URDF files use
+/// for "not given": a zero is read as no velocity limit (commands are not clamped) and the
+/// torque drives refuse a joint without an effort limit; said, with the line, never silent.
+fn zero_limits(chain: &Chain, source: &Source<'_>) -> Vec<String> {
+    let mut out = Vec::new();
+    for j in &chain.joints {
+        let at = source.line_of("joint", &j.name).map_or_else(String::new, |l| format!(" (line {l})"));
+        if j.limits.velocity == 0.0 {
+            out.push(format!(
+                "joint {}{at}: velocity limit 0 in the URDF, read as none: joint commands are not clamped to a limit; give the joint's real one",
+                j.name
+            ));
+        }
+        if j.limits.effort == 0.0 {
+            out.push(format!(
+                "joint {}{at}: effort limit 0 in the URDF, read as none: the torque drives (impedance, velocity_pi) refuse the joint; give its real one",
+                j.name
+            ));
+        }
+    }
+    out
+}
+
 /// A chain of seven revolute arm joints a settings file can choose: its `base_link`,
 /// `tip_link`, and first and last joint.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -105,6 +128,16 @@ pub fn seven_joint_chains(urdf: &Path) -> Result<Vec<ChainChoice>> {
 
 fn read_urdf(urdf: &Path) -> Result<(urdf_rs::Robot, String)> {
     let text = std::fs::read_to_string(urdf).map_err(|source| Error::Io { path: urdf.to_owned(), source })?;
+    if let Some(line) = checks::too_deep(&text) {
+        return Err(Error::UrdfContent {
+            path: urdf.to_owned(),
+            line: Some(line),
+            message: format!(
+                "elements nest deeper than {} levels here (a URDF is a few levels deep)",
+                checks::MAX_XML_DEPTH
+            ),
+        });
+    }
     let robot =
         urdf_rs::read_from_string(&text).map_err(|source| Error::Urdf { path: urdf.to_owned(), source })?;
     Ok((robot, text))
@@ -117,6 +150,22 @@ struct Source<'a> {
 }
 
 impl Source<'_> {
+    /// `e` with the file and the line of the joint or link it is about, when it is about one
+    /// (a joint's numbers or type, a link's inertial or shapes); other errors as they are.
+    fn place(&self, e: Error) -> Error {
+        let (kind, name, message) = match &e {
+            Error::UnsupportedJoint { joint, .. } => ("joint", joint.clone(), e.to_string()),
+            Error::InvalidInput { what } => {
+                match what.strip_prefix("link ").and_then(|r| r.split_once(':')) {
+                    Some((name, _)) => ("link", name.to_string(), what.clone()),
+                    None => return e,
+                }
+            }
+            _ => return e,
+        };
+        Error::UrdfContent { path: self.path.to_owned(), line: self.line_of(kind, &name), message }
+    }
+
     /// The 1-based line of the `kind` element (`joint`, `link`) named `name`: the last one
     /// when `name` is given more than once (the second definition is the one at fault).
     fn line_of(&self, kind: &str, name: &str) -> Option<usize> {
@@ -147,7 +196,7 @@ fn model_from_tree(robot: &urdf_rs::Robot, source: &Source<'_>, settings: &Robot
         }
     };
     let chain = chain_from_urdf(robot, settings.base_link.as_deref(), &tip)
-        .map_err(|e| with_hint(settings.blame(e), &tree))?;
+        .map_err(|e| with_hint(settings.blame(source.place(e)), &tree))?;
     let mut resolved = settings.clone();
     resolved.tip_link = Some(tip);
     if settings.link_radius_m.is_none() {
@@ -166,6 +215,7 @@ fn model_from_tree(robot: &urdf_rs::Robot, source: &Source<'_>, settings: &Robot
         resolved.redundancy_joint = Some(chain.joints[r].name.clone());
     }
     warnings.extend(mass_below_tip(robot, resolved.tip_link.as_deref().unwrap_or_default()));
+    warnings.extend(zero_limits(&chain, source));
     let mut model = Model::new(chain, &resolved).map_err(|e| with_hint(settings.blame(e), &tree))?;
     if settings.redundancy_joint.is_some() {
         warnings.extend(crate::infer::check_named_redundancy_joint(&model));
