@@ -519,10 +519,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Err((code, e)) => {
-            let message = format!("{e:#}");
-            // Reports (check) keep their lines; everything else is one line.
-            let message = if message.contains("check FAILED") { message } else { message.replace('\n', " ") };
-            eprintln!("harness: {message}");
+            eprintln!("harness: {}", commands::message_of(&e));
             ExitCode::from(code)
         }
     }

@@ -27,6 +27,13 @@ use anyhow::Context;
 /// answer or a check failed, 2 bad input or I/O) and the message.
 pub type Failure = (u8, anyhow::Error);
 
+/// A failure's message as `harness` prints it: one line (a check report keeps its lines), no
+/// word longer than `crate::scenario::EXCERPT_CHARS`.
+pub fn message_of(e: &anyhow::Error) -> String {
+    let message = format!("{e:#}");
+    if message.contains("check FAILED") { message } else { crate::scenario::excerpt(&message) }
+}
+
 /// Loads the robot at `urdf` with the settings file beside it, with the path in the error.
 ///
 /// # Errors

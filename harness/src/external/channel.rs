@@ -148,29 +148,44 @@ impl<'a> Channel<'a> {
 /// The next line of a process, parsed.
 fn receive_line(process: &mut Process, waiting_for: &str, timeout: Duration) -> planner::Result<FromPlanner> {
     let line = process.receive_line(waiting_for, timeout).map_err(fault)?;
-    match serde_json::from_str::<FromPlanner>(&line) {
+    parse_answer(&line, waiting_for).map_err(|what| fault(process.fault(&what)))
+}
+
+/// One answer line of a planner (to `waiting_for`) as a message, or what is wrong with it in
+/// words (a line that is not JSON, a message the protocol does not have, NaN or a JavaScript
+/// `null` where a number belongs), quoting the line at most 160 characters, control
+/// characters escaped. Pure: the protocol reader's fuzzed entry point.
+///
+/// # Errors
+/// The words of the fault.
+pub fn parse_answer(line: &str, waiting_for: &str) -> Result<FromPlanner, String> {
+    match serde_json::from_str::<FromPlanner>(line) {
         Ok(msg) => Ok(msg),
         Err(e) => {
-            let value = serde_json::from_str::<serde_json::Value>(&line).ok();
-            let what = if let Some(key) = value.as_ref().and_then(null_number) {
+            let value = serde_json::from_str::<serde_json::Value>(line).ok();
+            Err(if let Some(key) = value.as_ref().and_then(null_number) {
                 format!(
                     "answered `{waiting_for}` with null in {key} where a number belongs (JavaScript's JSON.stringify writes NaN and Infinity as null; every value must be a finite number): `{}`",
-                    quote(&line)
+                    quote(line)
                 )
             } else if value.is_some() {
                 format!(
-                    "answered `{waiting_for}` with a message the protocol does not have ({e}): `{}`",
-                    quote(&line)
+                    "answered `{waiting_for}` with a message the protocol does not have ({}): `{}`",
+                    quote(&e.to_string()),
+                    quote(line)
                 )
             } else if ["NaN", "Infinity"].iter().any(|w| line.contains(w)) {
                 format!(
                     "answered `{waiting_for}` with NaN or Infinity, which JSON cannot carry (every value must be finite): `{}`",
-                    quote(&line)
+                    quote(line)
                 )
             } else {
-                format!("answered `{waiting_for}` with a line that is not JSON ({e}): `{}`", quote(&line))
-            };
-            Err(fault(process.fault(&what)))
+                format!(
+                    "answered `{waiting_for}` with a line that is not JSON ({}): `{}`",
+                    quote(&e.to_string()),
+                    quote(line)
+                )
+            })
         }
     }
 }

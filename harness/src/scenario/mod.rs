@@ -107,6 +107,30 @@ pub struct Scenario {
     pub maps: maps::MapCache,
 }
 
+/// Longest run of non-space characters a message quotes whole [chars]: a value of 200 KB (a
+/// mutated file, a number printed in full) is cut to its head and tail with its length.
+pub const EXCERPT_CHARS: usize = 120;
+
+/// `message` on one line with every word longer than [`EXCERPT_CHARS`] cut to its first 60
+/// and last 20 characters and its length (`999...999 (200000 chars)`), so that no message
+/// echoes a huge value.
+pub fn excerpt(message: &str) -> String {
+    message
+        .replace('\n', " ")
+        .split(' ')
+        .map(|w| {
+            let n = w.chars().count();
+            if n <= EXCERPT_CHARS {
+                return w.to_string();
+            }
+            let head: String = w.chars().take(60).collect();
+            let tail: String = w.chars().skip(n - 20).collect();
+            format!("{head}...{tail} ({n} chars)")
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// The external planners of `file` (each resolved against `dir`) and the methods of its
 /// sweep; a method `ext:NAME` without its section is refused.
 fn externals_of(

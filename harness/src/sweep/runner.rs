@@ -110,7 +110,7 @@ fn load(args: &SweepArgs, report: bool) -> anyhow::Result<Loaded> {
                 scenarios.push(s);
             }
             Err(e) => {
-                let message = format!("{e:#}").replace('\n', " ");
+                let message = crate::scenario::excerpt(&format!("{e:#}"));
                 if report {
                     eprintln!("harness: scenario skipped: {message}");
                 }
