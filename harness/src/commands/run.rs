@@ -157,7 +157,6 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
     let RunRequest { method, layout, step_period, via, mode, drive, set, in_process, echo_stderr, stop } =
         *request;
     let scenario_path = &scenario.path;
-    let mode_given = mode.is_some();
     let mode = mode_of(scenario, mode)?;
     if let MethodKind::External(name) = method
         && scenario.external_of(method).is_none()
@@ -172,54 +171,9 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
     let task = scenario.task(layout)?;
     let method_axis = scenario.method_settings_axis();
     let sim_axis = scenario.sim_axis();
-    let task_axis = scenario.task_axis();
-    // A scenario with lists is a sweep; one run takes the first value of each, and says so.
-    let mode_label = format!("mode={}", mode.name());
-    let modes = if mode_given { 1 } else { scenario.modes().len() };
     let periods = scenario.step_periods_s();
-    let period_given = step_period.is_some();
+    let notes = notes_of(scenario, request, mode);
     let step_period = step_period.unwrap_or(periods[0]);
-    let period_label = format!("step_period_s={step_period}");
-    let reads_period = !scenario.runs_free_of_step_period(method);
-    let period_count = if !period_given && reads_period { periods.len() } else { 1 };
-    // Exact integration has no drive: a `[sim] drive` list is not a choice it took.
-    let kinematic = matches!(mode, Mode::Kinematic);
-    let sim_label = |l: &str| {
-        l.split(',').filter(|p| !(kinematic && p.starts_with("drive="))).collect::<Vec<_>>().join(",")
-    };
-    let sim_first = sim_label(&sim_axis[0].0);
-    let sim_count =
-        sim_axis.iter().map(|(l, _)| sim_label(l)).collect::<std::collections::BTreeSet<_>>().len();
-    // What the request gives is not a first value the run took: its keys leave the note.
-    let given: Vec<String> = drive
-        .map(|d| format!("drive={d}"))
-        .into_iter()
-        .chain(via.map(|v| format!("via={v}")))
-        .chain(set.iter().map(|kv| kv.split('=').map(str::trim).collect::<Vec<_>>().join("=")))
-        .collect();
-    let given_key = |part: &str| {
-        let key = part.split('=').next().unwrap_or_default();
-        given.iter().any(|g| g.split('=').next() == Some(key))
-    };
-    let firsts: Vec<String> = [&method_axis[0].0, &sim_first, &task_axis[0].0, &mode_label, &period_label]
-        .into_iter()
-        .zip([method_axis.len(), sim_count, task_axis.len(), modes, period_count])
-        .filter(|(label, n)| *n > 1 && !label.is_empty())
-        .flat_map(|(label, _)| {
-            label.split(',').filter(|p| !given_key(p)).map(str::to_string).collect::<Vec<_>>()
-        })
-        .collect();
-    let mut notes = Vec::new();
-    if !firsts.is_empty() {
-        notes.push(format!(
-            "{} has lists; this run takes the first value of each ({}); `harness sweep` runs them all",
-            scenario_path.display(),
-            firsts.join(", ")
-        ));
-    }
-    if !given.is_empty() {
-        notes.push(format!("this run was given {}", given.join(", ")));
-    }
     let (_, mut settings) = method_axis.into_iter().next().expect("at least one combination");
     settings.step_period_s = step_period;
     if let Some(v) = via {
@@ -287,6 +241,61 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
         summary["start"]["pinned"] = json!(scenario.file.task.start_psi_rad.is_some());
     }
     Ok(RunOutput { identity, record, metrics, summary, notes })
+}
+
+/// What one run of `scenario` for `request` took that was not asked for (the first value of
+/// each of the scenario's lists, which `harness sweep` would all run) and what it was given
+/// (`--drive`, `--via`, `--set`), one note each.
+fn notes_of(scenario: &Scenario, request: &RunRequest<'_>, mode: Mode) -> Vec<String> {
+    let RunRequest { method, step_period, via, drive, set, .. } = *request;
+    let method_axis = scenario.method_settings_axis();
+    let sim_axis = scenario.sim_axis();
+    let task_axis = scenario.task_axis();
+    let mode_label = format!("mode={}", mode.name());
+    let modes = if request.mode.is_some() { 1 } else { scenario.modes().len() };
+    let periods = scenario.step_periods_s();
+    let period_label = format!("step_period_s={}", step_period.unwrap_or(periods[0]));
+    let reads_period = !scenario.runs_free_of_step_period(method);
+    let period_count = if step_period.is_none() && reads_period { periods.len() } else { 1 };
+    // Exact integration has no drive: a `[sim] drive` list is not a choice it took.
+    let kinematic = matches!(mode, Mode::Kinematic);
+    let sim_label = |l: &str| {
+        l.split(',').filter(|p| !(kinematic && p.starts_with("drive="))).collect::<Vec<_>>().join(",")
+    };
+    let sim_first = sim_label(&sim_axis[0].0);
+    let sim_count =
+        sim_axis.iter().map(|(l, _)| sim_label(l)).collect::<std::collections::BTreeSet<_>>().len();
+    // What the request gives is not a first value the run took: its keys leave the note.
+    let given: Vec<String> = drive
+        .map(|d| format!("drive={d}"))
+        .into_iter()
+        .chain(via.map(|v| format!("via={v}")))
+        .chain(set.iter().map(|kv| kv.split('=').map(str::trim).collect::<Vec<_>>().join("=")))
+        .collect();
+    let given_key = |part: &str| {
+        let key = part.split('=').next().unwrap_or_default();
+        given.iter().any(|g| g.split('=').next() == Some(key))
+    };
+    let firsts: Vec<String> = [&method_axis[0].0, &sim_first, &task_axis[0].0, &mode_label, &period_label]
+        .into_iter()
+        .zip([method_axis.len(), sim_count, task_axis.len(), modes, period_count])
+        .filter(|(label, n)| *n > 1 && !label.is_empty())
+        .flat_map(|(label, _)| {
+            label.split(',').filter(|p| !given_key(p)).map(str::to_string).collect::<Vec<_>>()
+        })
+        .collect();
+    let mut notes = Vec::new();
+    if !firsts.is_empty() {
+        notes.push(format!(
+            "{} has lists; this run takes the first value of each ({}); `harness sweep` runs them all",
+            scenario.path.display(),
+            firsts.join(", ")
+        ));
+    }
+    if !given.is_empty() {
+        notes.push(format!("this run was given {}", given.join(", ")));
+    }
+    notes
 }
 
 /// Runs one (method, layout, step period) of a scenario and writes it to `out`.

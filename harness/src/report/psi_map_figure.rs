@@ -86,8 +86,6 @@ pub fn draw_psi_map<DB: DrawingBackend>(
         .build_cartesian_2d(t0..t1, p0..p1)
         .map_err(de)?;
     chart.configure_mesh().disable_mesh().x_desc("time [s]").y_desc("psi [rad]").draw().map_err(de)?;
-    let band_green = RGBColor(205, 238, 205);
-    let other_band = RGBColor(250, 243, 200);
     let mut other_used = false;
     let mut used: BTreeMap<Cell, RGBColor> = BTreeMap::new();
     for k in 0..n_t {
@@ -104,11 +102,7 @@ pub fn draw_psi_map<DB: DrawingBackend>(
             {
                 end += 1;
             }
-            let c = match (in_band, cell) {
-                (true, _) => band_green,
-                (false, Cell::Feasible) => other_band,
-                (false, _) => shade(cell),
-            };
+            let c = fill_of(in_band, cell);
             if cell != Cell::Feasible {
                 used.insert(cell, c);
             } else if !in_band {
@@ -128,14 +122,14 @@ pub fn draw_psi_map<DB: DrawingBackend>(
             .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
             .map_err(de)?
             .label("the start's band")
-            .legend(legend_mark(band_green.stroke_width(8)));
+            .legend(legend_mark(BAND_GREEN.stroke_width(8)));
     }
     if other_used {
         chart
             .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
             .map_err(de)?
             .label("feasible, not reachable from the start")
-            .legend(legend_mark(other_band.stroke_width(8)));
+            .legend(legend_mark(OTHER_BAND.stroke_width(8)));
     }
     for (cell, c) in &used {
         chart
@@ -160,6 +154,33 @@ pub fn draw_psi_map<DB: DrawingBackend>(
             .legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
     }
     // Clear of the traces and the start, which the map's colours under it are not worth.
+    let (labels, drawn) = legend_entries(v, map, &used, other_used);
+    let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
+    super::legend::legend_clear_of(&mut chart, &labels, &drawn, Some(13))?;
+    root.present().map_err(de)
+}
+
+/// The start's band, and what is feasible but not reachable from the start.
+const BAND_GREEN: RGBColor = RGBColor(205, 238, 205);
+const OTHER_BAND: RGBColor = RGBColor(250, 243, 200);
+
+/// The fill of a run of cells: the start's band, feasible elsewhere, or its cause's shade.
+fn fill_of(in_band: bool, cell: Cell) -> RGBColor {
+    match (in_band, cell) {
+        (true, _) => BAND_GREEN,
+        (false, Cell::Feasible) => OTHER_BAND,
+        (false, _) => shade(cell),
+    }
+}
+
+/// The legend's labels in the order the series were drawn, and what of the figure it must
+/// not cover: the traces and the start.
+fn legend_entries(
+    v: &PsiMapView<'_>,
+    map: &planner::feasibility::FeasibilityMap,
+    used: &BTreeMap<Cell, RGBColor>,
+    other_used: bool,
+) -> (Vec<String>, Vec<Vec<(f64, f64)>>) {
     let mut labels: Vec<String> = Vec::new();
     if v.band.is_some() {
         labels.push("the start's band".into());
@@ -174,9 +195,7 @@ pub fn draw_psi_map<DB: DrawingBackend>(
         labels.push("start".into());
         drawn.push(vec![(0.0, psi)]);
     }
-    let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
-    super::legend::legend_clear_of(&mut chart, &labels, &drawn, Some(13))?;
-    root.present().map_err(de)
+    (labels, drawn)
 }
 
 /// Draws the map of `task` (its own, or one built for `settings`) with the start the methods

@@ -123,34 +123,7 @@ pub(super) fn infer_tip(tree: &Tree<'_>, base: Option<&str>) -> Result<(String, 
         }
     }
     let count = arm.len();
-    // More actuated joints further down an unbranched chain (an arm on a rail, an 8-joint
-    // arm) would be cut off silently: refuse instead (fingers branch, and a gripper's joint
-    // does not count).
-    let mut further = Vec::new();
-    let mut below = link.clone();
-    for _ in 0..robot.joints.len() {
-        match tree.children(&below) {
-            [j] => {
-                if actuated(j) && tree.gripper_reason(j, &arm).is_none() {
-                    further.push(j.name.clone());
-                }
-                below = j.child.link.clone();
-            }
-            _ => break,
-        }
-    }
-    if !further.is_empty() {
-        return Err(refuse(
-            &below,
-            format!(
-                "the unbranched chain has {} actuated joints ({} after the {}th); the planner expects {}",
-                count + further.len(),
-                further.join(", "),
-                crate::chain::DOF,
-                crate::chain::DOF
-            ),
-        ));
-    }
+    refuse_joints_below(tree, &link, &arm).map_err(|(tip, reason)| refuse(&tip, reason))?;
     let after = link.clone();
     let link = tree.down_fixed(robot.links.iter().find(|l| l.name == link).map_or("", |l| l.name.as_str()));
     let link = if link.is_empty() { after.clone() } else { link.to_string() };
@@ -162,6 +135,42 @@ pub(super) fn infer_tip(tree: &Tree<'_>, base: Option<&str>) -> Result<(String, 
         )
     };
     Ok((link, why))
+}
+
+/// The unbranched chain below `link` (the seventh arm joint's child) must hold no more
+/// actuated joints but a gripper's: an arm on a rail, an 8-joint arm would be cut off silently.
+/// `Err((the last link, why))` when it does.
+fn refuse_joints_below(
+    tree: &Tree<'_>,
+    link: &str,
+    arm: &[&urdf_rs::Joint],
+) -> std::result::Result<(), (String, String)> {
+    let mut further = Vec::new();
+    let mut below = link.to_string();
+    for _ in 0..tree.robot().joints.len() {
+        match tree.children(&below) {
+            [j] => {
+                if actuated(j) && tree.gripper_reason(j, arm).is_none() {
+                    further.push(j.name.clone());
+                }
+                below = j.child.link.clone();
+            }
+            _ => break,
+        }
+    }
+    if further.is_empty() {
+        return Ok(());
+    }
+    Err((
+        below,
+        format!(
+            "the unbranched chain has {} actuated joints ({} after the {}th); the planner expects {}",
+            arm.len() + further.len(),
+            further.join(", "),
+            crate::chain::DOF,
+            crate::chain::DOF
+        ),
+    ))
 }
 
 /// Collision shapes narrower than this never set the inferred link radius [m].
