@@ -30,14 +30,9 @@ fn warnings(scenario: &std::path::Path, out: &std::path::Path) -> Vec<String> {
 fn a_start_held_at_more_than_90_percent_of_an_effort_limit_is_warned_of() {
     let dir = scratch("heavy_start", "tool");
     let robots = common::repo().join("scenarios/robots");
-    // A 30 kg tool on cp7's last link (0.3 kg in the URDF): holding the start takes joint 2
-    // beyond 90% of its 150 N m (12 kg takes 88%).
-    let urdf = std::fs::read_to_string(robots.join("cp7.urdf")).unwrap();
-    let last = urdf.rfind("<mass value=\"0.3\"/>").expect("cp7's last link mass");
-    let heavy =
-        format!("{}<mass value=\"30.0\"/>{}", &urdf[..last], &urdf[last + "<mass value=\"0.3\"/>".len()..]);
-    std::fs::write(dir.join("cp7.urdf"), heavy).unwrap();
-    std::fs::copy(robots.join("cp7.toml"), dir.join("cp7.toml")).unwrap();
+    // A 30 kg tool on cp7's last link: holding the start takes joint 2 beyond 90% of its
+    // 150 N m (12 kg takes 88%).
+    common::heavy_cp7(&dir);
     let plain = common::cp7(&dir, "plain", "\"cp\"", "[layouts.none]", "");
     let text = std::fs::read_to_string(&plain)
         .unwrap()

@@ -9,22 +9,10 @@ mod common;
 
 use common::{harness, rows, scratch};
 
-/// cp7 with a 30 kg tool in `dir`, and its settings beside it.
-fn heavy_cp7(dir: &std::path::Path) -> std::path::PathBuf {
-    let robots = common::repo().join("scenarios/robots");
-    let urdf = std::fs::read_to_string(robots.join("cp7.urdf")).unwrap();
-    let last = urdf.rfind("<mass value=\"0.3\"/>").expect("cp7's last link mass");
-    let heavy =
-        format!("{}<mass value=\"30.0\"/>{}", &urdf[..last], &urdf[last + "<mass value=\"0.3\"/>".len()..]);
-    std::fs::write(dir.join("cp7.urdf"), heavy).unwrap();
-    std::fs::copy(robots.join("cp7.toml"), dir.join("cp7.toml")).unwrap();
-    dir.join("cp7.urdf")
-}
-
 #[test]
 fn an_arm_its_drives_cannot_hold_is_flagged_on_every_physics_row() {
     let dir = scratch("heldout_verdicts", "heavy");
-    let urdf = heavy_cp7(&dir);
+    let urdf = common::heavy_cp7(&dir);
     let scenario = dir.join("heavy.toml");
     std::fs::write(
         &scenario,

@@ -131,3 +131,16 @@ pub fn run_kinematic(scenario: &Path, method: &str, layout: &str) -> harness::ru
     let request = RunRequest { mode: Some("kinematic"), ..RunRequest::new(method.parse().unwrap(), layout) };
     execute(&sc, &request).unwrap().record
 }
+
+/// cp7 with a 30 kg tool on its last link (0.3 kg in the URDF) written into `dir` with its
+/// settings beside it: holding the start takes joint 2 past its 150 N m effort limit.
+pub fn heavy_cp7(dir: &Path) -> PathBuf {
+    let robots = repo().join("scenarios/robots");
+    let urdf = std::fs::read_to_string(robots.join("cp7.urdf")).unwrap();
+    let last = urdf.rfind("<mass value=\"0.3\"/>").expect("cp7's last link mass");
+    let heavy =
+        format!("{}<mass value=\"30.0\"/>{}", &urdf[..last], &urdf[last + "<mass value=\"0.3\"/>".len()..]);
+    std::fs::write(dir.join("cp7.urdf"), heavy).unwrap();
+    std::fs::copy(robots.join("cp7.toml"), dir.join("cp7.toml")).unwrap();
+    dir.join("cp7.urdf")
+}
