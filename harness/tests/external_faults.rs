@@ -94,6 +94,28 @@ fn every_fault_is_a_failed_run_that_names_it_and_leaves_no_process() {
     assert!(children().is_empty(), "hang_hello: children left: {:?}", children());
 }
 
+/// Issue 40: without a cgroup (where the kernel offers none), a daemon that left the session
+/// and scrubbed its environment is still found: reparented to the harness, its subreaper.
+#[test]
+fn without_a_cgroup_the_subreaper_finds_a_scrubbed_daemon() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "nocgroup");
+    let table = planner_table("scrub", ", \"scrub\"", "");
+    let scenario = common::cp7(&dir, "scrub", "\"ext:scrub\"", "[layouts.none]", &table);
+    let out = dir.join("out");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", scenario.to_str().unwrap(), "--method", "ext:scrub", "--layout", "none", "--out"])
+        .arg(&out)
+        .env("CP_HARNESS_NO_CGROUP", "1")
+        .output()
+        .unwrap();
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout)
+        .unwrap_or_else(|_| panic!("{}", String::from_utf8_lossy(&output.stderr)));
+    let marks = summary["marks"].to_string();
+    assert!(marks.contains("left `sleep 1001`"), "{marks}");
+    assert!(!sleeping("1001"), "the daemon outlived its run");
+}
+
 /// Issue 40: reading a planner is bounded. A line past 16 MB fails the run at once (50 MB
 /// without a newline took minutes before), a second answer to one message is a protocol
 /// fault, bytes that are not text never reach a message as they are, a closed stdout says so.

@@ -15,6 +15,10 @@ static LIVE: Mutex<Vec<u32>> = Mutex::new(Vec::new());
 /// and the v1 `pids` controller's. Either needs write access (root, or a delegated subtree).
 const CGROUP_ROOTS: [&str; 3] = ["/sys/fs/cgroup/unified", "/sys/fs/cgroup/pids", "/sys/fs/cgroup"];
 
+/// Set (to anything) to run planners without a cgroup of their own, as where the kernel
+/// offers none: the token and the orphan scan alone find their leftovers.
+pub const NO_CGROUP_VAR: &str = "CP_HARNESS_NO_CGROUP";
+
 /// One planner's cgroup: its descendants stay members, whatever session or environment they
 /// make themselves.
 #[derive(Debug)]
@@ -26,6 +30,10 @@ impl Cgroup {
     /// A new cgroup named after `token`, or `None` where none can be made (no cgroup file
     /// system, no write access): the token and the orphan scan still find leftovers.
     pub(super) fn create(token: &str) -> Option<Self> {
+        // The fallback can be asked for, to try it where cgroups work (tests, diagnosis).
+        if std::env::var_os(NO_CGROUP_VAR).is_some() {
+            return None;
+        }
         for root in CGROUP_ROOTS {
             let root = PathBuf::from(root);
             if !root.join("cgroup.procs").exists() {

@@ -341,8 +341,8 @@ impl Process {
 
     /// Kills and reaps every process the planner left behind: inside its process group or
     /// outside it, found by its token, as a member of its cgroup, or (where no cgroup could be
-    /// made, or the others found nothing) reparented to the harness out of its session while
-    /// no other planner runs; names each in `left_behind`: what a planner leaves running must
+    /// made) reparented to the harness out of its session while no other planner runs; names
+    /// each in `left_behind`: what a planner leaves running must
     /// not outlive its run. Once: later calls do nothing.
     fn reap_descendants(&mut self) {
         if std::mem::replace(&mut self.swept, true) {
@@ -355,7 +355,11 @@ impl Process {
                 c.members().into_iter().filter(|p| *p as u32 != me && *p as u32 != std::process::id()),
             );
         }
-        if !super::descendants::others_running(me) {
+        // The orphan scan is the fallback where no cgroup could be made: a process reparented
+        // to the harness cannot be told from one of the host's own children in a session of
+        // their own (the Python package's user's), so it is asked only when the planner's
+        // cgroup cannot answer, and only while no other planner runs.
+        if self.cgroup.is_none() && !super::descendants::others_running(me) {
             found.extend(super::descendants::orphans(self.started).into_iter().filter(|p| *p as u32 != me));
         }
         found.sort_unstable();
