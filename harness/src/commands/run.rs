@@ -210,16 +210,7 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
     // The layout's feasibility map, built once for the start and the method.
     let map = scenario.feasibility(layout, &scenario.first_task(), &settings)?;
     let task = planner::methods::Task { map: Some(&map), ..task };
-    let spec = RunSpec {
-        task,
-        method,
-        settings,
-        sim,
-        mode,
-        record_tick_s: scenario.record_tick_s(),
-        external,
-        plausible_error_m: scenario.file.task.plausible_error_m,
-    };
+    let spec = RunSpec::of(scenario, task, method, settings, sim, mode, external);
     let never = AtomicBool::new(false);
     let record = closed_loop::run_until(&spec, stop.unwrap_or(&never));
     let metrics = Metrics::of(&record, &task);

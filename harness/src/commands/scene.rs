@@ -69,16 +69,7 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
             let (_, sim) = sc.sim_axis().into_iter().next().expect("at least one combination");
             let plant = crate::sweep::plan::plant_name(mode, sim.drive);
             let external = sc.launch(method, &layout, &plant);
-            let spec = RunSpec {
-                task,
-                method,
-                settings,
-                sim,
-                mode,
-                record_tick_s: sc.record_tick_s(),
-                external,
-                plausible_error_m: sc.file.task.plausible_error_m,
-            };
+            let spec = RunSpec::of(&sc, task, method, settings, sim, mode, external);
             let record = closed_loop::run(&spec);
             let t = t.unwrap_or(0.0);
             let duration = sc.path_circle.duration_s();

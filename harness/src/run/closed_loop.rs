@@ -35,6 +35,33 @@ pub struct RunSpec<'a> {
     pub plausible_error_m: Option<f64>,
 }
 
+impl<'a> RunSpec<'a> {
+    /// The run of `method` on `task` with `settings`, the simulator's `sim` and `mode`, and
+    /// what every run of the scenario `sc` shares: its recording tick and plausibility bound
+    /// (`[task] plausible_error_m`), and `external`, the launch of an `ext:NAME` method.
+    #[allow(clippy::too_many_arguments)] // one run's choices, each a sweep axis
+    pub fn of(
+        sc: &crate::scenario::Scenario,
+        task: Task<'a>,
+        method: MethodKind,
+        settings: MethodSettings,
+        sim: SimParams,
+        mode: Mode,
+        external: Option<Launch<'a>>,
+    ) -> Self {
+        Self {
+            task,
+            method,
+            settings,
+            sim,
+            mode,
+            record_tick_s: sc.record_tick_s(),
+            external,
+            plausible_error_m: sc.file.task.plausible_error_m,
+        }
+    }
+}
+
 enum Plant {
     Physics(Box<Sim>),
     /// Exact integration; the monitor counts the command stream's limit violations at the

@@ -104,16 +104,9 @@ pub fn execute(
                         ..RunRecord::default()
                     }
                 } else {
-                    let spec = RunSpec {
-                        task,
-                        method: plan.method,
-                        settings: plan.settings,
-                        sim: plan.sim,
-                        mode: plan.mode,
-                        record_tick_s: sc.record_tick_s(),
-                        external: sc.launch(plan.method, &plan.layout, &plan.plant),
-                        plausible_error_m: sc.file.task.plausible_error_m,
-                    };
+                    let external = sc.launch(plan.method, &plan.layout, &plan.plant);
+                    let spec =
+                        RunSpec::of(sc, task, plan.method, plan.settings, plan.sim, plan.mode, external);
                     closed_loop::run(&spec)
                 };
                 let metrics = Metrics::of(&record, &task);

@@ -128,16 +128,8 @@ pub fn evaluate(
             let outcome = if let Err((key, reason)) = settings.validate() {
                 RunOutcome { values: vec![None; names.len()], error: Some(format!("setting {key} {reason}")) }
             } else {
-                let spec = RunSpec {
-                    task,
-                    method: spec.method,
-                    settings,
-                    sim: run.sim,
-                    mode: run.mode,
-                    record_tick_s: sc.record_tick_s(),
-                    external: sc.launch(spec.method, &run.layout, &run.plant),
-                    plausible_error_m: sc.file.task.plausible_error_m,
-                };
+                let external = sc.launch(spec.method, &run.layout, &run.plant);
+                let spec = RunSpec::of(sc, task, spec.method, settings, run.sim, run.mode, external);
                 let record = closed_loop::run(&spec);
                 let metrics = Metrics::of(&record, &task);
                 RunOutcome {

@@ -125,8 +125,7 @@ pub(super) fn infer_tip(tree: &Tree<'_>, base: Option<&str>) -> Result<(String, 
     let count = arm.len();
     refuse_joints_below(tree, &link, &arm).map_err(|(tip, reason)| refuse(&tip, reason))?;
     let after = link.clone();
-    let link = tree.down_fixed(robot.links.iter().find(|l| l.name == link).map_or("", |l| l.name.as_str()));
-    let link = if link.is_empty() { after.clone() } else { link.to_string() };
+    let link = tree.down_fixed(&link);
     let why = if link == after {
         format!("the child link of the {count}th actuated joint from {root}")
     } else {

@@ -91,32 +91,22 @@ impl<'a> Tree<'a> {
         let roots: Vec<&str> =
             robot.links.iter().map(|l| l.name.as_str()).filter(|l| !parent.contains_key(l)).collect();
         // Every joint must be reached from a root; a joint that is not lies on a loop (each
-        // link has at most one parent, so a walk down from the roots visits each joint once).
-        let mut reached = 0;
+        // link has at most one parent, so a walk down from the roots visits each link once).
+        let mut seen: HashSet<&str> = roots.iter().copied().collect();
         let mut stack: Vec<&str> = roots.clone();
         while let Some(link) = stack.pop() {
             for j in children.get(link).into_iter().flatten() {
-                reached += 1;
+                seen.insert(j.child.link.as_str());
                 stack.push(j.child.link.as_str());
             }
         }
-        if reached < robot.joints.len() {
-            let mut on_loop: Vec<&str> = Vec::new();
-            let mut seen: HashSet<&str> = roots.iter().copied().collect();
-            let mut stack: Vec<&str> = roots.clone();
-            while let Some(link) = stack.pop() {
-                for j in children.get(link).into_iter().flatten() {
-                    if seen.insert(j.child.link.as_str()) {
-                        stack.push(j.child.link.as_str());
-                    }
-                }
-            }
-            for j in &robot.joints {
-                if !seen.contains(j.child.link.as_str()) {
-                    on_loop.push(j.name.as_str());
-                }
-            }
-            let first = on_loop.first().copied().unwrap_or_default();
+        let on_loop: Vec<&str> = robot
+            .joints
+            .iter()
+            .filter(|j| !seen.contains(j.child.link.as_str()))
+            .map(|j| j.name.as_str())
+            .collect();
+        if let Some(first) = on_loop.first() {
             return Err(fail(
                 format!(
                     "joints {} form a closed loop (each is below the others; no root link is above them); the planner expects a kinematic tree",
@@ -205,10 +195,9 @@ impl<'a> Tree<'a> {
                         next.push(j);
                         if next.len() >= DOF {
                             let first = next[next.len() - DOF];
-                            let tip = self.down_fixed(j.child.link.as_str());
                             let entry = (
                                 first.parent.link.clone(),
-                                tip.to_owned(),
+                                self.down_fixed(&j.child.link),
                                 first.name.clone(),
                                 j.name.clone(),
                             );
@@ -226,12 +215,12 @@ impl<'a> Tree<'a> {
 
     /// `link` followed down fixed joints while it has exactly one child joint and that is
     /// fixed.
-    pub(crate) fn down_fixed(&self, link: &'a str) -> &'a str {
+    pub(crate) fn down_fixed(&self, link: &str) -> String {
         let mut current = link;
         loop {
             match self.children(current) {
                 [j] if !actuated(j) => current = j.child.link.as_str(),
-                _ => return current,
+                _ => return current.to_owned(),
             }
         }
     }

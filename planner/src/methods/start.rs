@@ -21,8 +21,9 @@ use crate::ik::Branch;
 pub enum StartRule {
     /// The psi at P1 from which a psi path keeps the largest distance to the edges of its
     /// band (excluded cells, IK family seams) over the whole turn, moving at most one map
-    /// sample per instant; among equals, the largest obstacle clearance of the method's model
-    /// at the teaching points, then the largest joint-limit margin there.
+    /// sample per instant; among equals, the one whose psi, held, keeps the largest such
+    /// distance, then the largest obstacle clearance of the method's model at the teaching
+    /// points, then the largest joint-limit margin there.
     #[default]
     Margin,
     /// The rule before issue 39: per branch, the psi farthest from the joint limits at P1,
