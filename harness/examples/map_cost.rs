@@ -68,6 +68,7 @@ fn main() {
                 record_tick_s: sc.record_tick_s(),
                 external: None,
                 plausible_error_m: None,
+                geometry: None,
             };
             let started = Instant::now();
             let record = closed_loop::run(&spec);

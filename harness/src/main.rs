@@ -25,13 +25,21 @@ enum Command {
         /// when there is none.
         #[arg(long)]
         robot: PathBuf,
-        /// Write the settings file beside the URDF (`<name>.toml`) with what was inferred;
-        /// refuses to overwrite an existing one.
+        /// Write the settings file beside the URDF (`<name>.toml`) with what was inferred and
+        /// the pairs of links allowed to touch (`[collision] allowed`); an existing file keeps
+        /// everything it has and only gets the pairs it lacks.
         #[arg(long)]
         write_settings: bool,
         /// A readable page instead of JSON (the same facts, with what the fields mean).
         #[arg(long)]
         pretty: bool,
+        /// A folder that holds package folders, for the URDF's `package://` mesh paths
+        /// (repeatable; searched before `ROS_PACKAGE_PATH`).
+        #[arg(long = "package-path")]
+        package_paths: Vec<PathBuf>,
+        /// An SRDF whose `<disable_collisions>` are the pairs allowed to touch.
+        #[arg(long)]
+        srdf: Option<PathBuf>,
     },
     /// Forward kinematics: tip pose for joint values, as JSON.
     Fk {
@@ -256,6 +264,11 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "results/scene")]
         out: PathBuf,
+        /// Joint values q1,...,q7 [rad]: print every distance the verdict checks at them
+        /// (each moving link to each obstacle and body link, each self pair) as JSON instead
+        /// of drawing.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        q: Option<Vec<f64>>,
     },
     /// Draw the figures of a finished sweep (PNG and SVG under OUT/figures) and OUT/index.html.
     Plot {
@@ -344,7 +357,10 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
         Command::Layouts { scenario, plot } => {
             commands::layouts::layouts(&scenario, plot.as_deref()).map(Output::Json).map_err(input)
         }
-        Command::Scene { scenario, layout, method, t, step_period, mode, out } => {
+        Command::Scene { scenario, layout, q: Some(q), .. } => {
+            commands::distances::distances(&scenario, layout.as_deref(), &q).map(Output::Json)
+        }
+        Command::Scene { scenario, layout, method, t, step_period, mode, out, q: None } => {
             commands::scene::scene(&commands::scene::SceneArgs {
                 scenario: &scenario,
                 layout: layout.as_deref(),
@@ -398,7 +414,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             commands::check::check(&out, &golden, tol, json.as_ref(), junit.as_ref()).map(Output::Text)
         }
         Command::Bless { out, golden } => commands::check::bless(&out, &golden).map(Output::Text),
-        Command::Robot { robot, write_settings, pretty } => {
+        Command::Robot { robot, write_settings, pretty, package_paths, srdf } => {
             let model = match commands::load_robot(&robot) {
                 Ok(m) => m,
                 Err(e) if write_settings => {
@@ -411,11 +427,24 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 }
                 Err(e) => return Err(input(e)),
             };
+            let geometry = commands::collision::load(&robot, &model, &package_paths, srdf.as_deref());
             if write_settings {
-                let path = commands::robot::write_settings(&robot, &model).map_err(input)?;
+                let path = planner::settings_path_for(&robot);
+                if !path.exists() {
+                    commands::robot::write_settings(&robot, &model).map_err(input)?;
+                }
+                let geometry = geometry.as_ref().map_err(|e| input(anyhow::anyhow!("{e:#}")))?;
+                commands::collision::write_allowed(&path, geometry).map_err(input)?;
                 eprintln!("wrote {}", path.display());
             }
-            let description = commands::robot::robot(&model);
+            let mut description = commands::robot::robot(&model);
+            description["collision"] = match &geometry {
+                Ok(g) => commands::collision::describe(g),
+                Err(e) => {
+                    eprintln!("warning: {e:#}");
+                    serde_json::json!({ "error": format!("{e:#}") })
+                }
+            };
             if pretty {
                 return Ok(Output::Text(commands::robot::pretty(&description)));
             }

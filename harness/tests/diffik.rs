@@ -19,6 +19,7 @@ fn run(sc: &Scenario, settings: MethodSettings, mode: Mode, drive: sim::DriveKin
         record_tick_s: 0.01,
         external: None,
         plausible_error_m: None,
+        geometry: None,
     });
     assert!(record.error.is_none(), "{:?}", record.error);
     Metrics::of(&record, &task).expect("a completed run has metrics")

@@ -28,6 +28,7 @@ fn run(sc: &Scenario, method: MethodKind, mode: Mode, drive: DriveKind) -> (RunR
         record_tick_s: 0.01,
         external: None,
         plausible_error_m: None,
+        geometry: None,
     });
     assert!(record.error.is_none(), "{method} {drive:?}: {:?}", record.error);
     let metrics = Metrics::of(&record, &task).expect("a completed run has metrics");

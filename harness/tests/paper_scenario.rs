@@ -28,6 +28,7 @@ fn run(sc: &Scenario, layout: &str, method: MethodKind, settings: MethodSettings
         record_tick_s: 0.01,
         external: None,
         plausible_error_m: None,
+        geometry: None,
     });
     assert!(record.error.is_none(), "{layout} {method}: {:?}", record.error);
     Metrics::of(&record, &task).expect("a completed run has metrics")

@@ -7,9 +7,12 @@
 //!
 //! Dependencies and why:
 //! - `nalgebra`: the fixed-size vectors, rotations and small dense solves of robotics code;
-//! - `urdf-rs`: the URDF parser (only [`loader`] uses it);
+//! - `urdf-rs`: the URDF parser (only [`loader`] and [`geometry`] use it);
+//! - `stl_io`, `tobj`: the collision meshes' STL and OBJ files; `roxmltree`: an SRDF's
+//!   allowed pairs ([`geometry`]);
 //! - `parry2d-f64`: segment-polygon queries inside configuration planes; `parry3d-f64`: the
-//!   obstacle parts as parry cuboids for exact 3D distance queries (tests, simulator);
+//!   obstacle parts as parry cuboids and the robot's collision shapes (convex hulls of its
+//!   meshes) for exact 3D distance queries ([`geometry`], the simulator);
 //! - `serde` + `toml`: the per-robot settings file and obstacle layout tables;
 //! - `thiserror`: the crate's one error enum.
 //!
@@ -24,6 +27,7 @@ pub mod decompose;
 pub mod error;
 pub mod feasibility;
 pub mod fk;
+pub mod geometry;
 pub mod ik;
 pub mod infer;
 pub mod loader;

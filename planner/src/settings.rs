@@ -57,6 +57,10 @@ pub struct RobotSettings {
     /// is optional, and the simulator documents the default rule of each.
     #[serde(default)]
     pub drive: DriveSettings,
+    /// The robot's collision geometry (`[collision]`): the values of joints off the chain and
+    /// the pairs of links allowed to touch (`crate::geometry`).
+    #[serde(default)]
+    pub collision: CollisionSettings,
     /// The file these settings were read from and its text, so that an error about a key
     /// names the file and the key's line (`None` for settings made in code).
     #[serde(skip)]
@@ -93,6 +97,45 @@ impl RobotSettings {
         let line = key_line(&origin.text, key).unwrap_or(0);
         Error::Settings { path: origin.path.clone(), message: format!("line {line}, key `{key}`: {error}") }
     }
+}
+
+/// `[collision]` of a robot settings file. Every key is optional.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CollisionSettings {
+    /// Folders that hold package folders for the URDF's `package://` mesh paths, relative to
+    /// the settings file (searched after a scenario's `[robot] package_paths`).
+    #[serde(default)]
+    pub package_paths: Vec<std::path::PathBuf>,
+    /// Values of joints off the arm's chain (a head, the other arm, the fingers) [rad or m]
+    /// (default: 0, or the middle of the limits when they exclude 0).
+    #[serde(default)]
+    pub joints: std::collections::BTreeMap<String, f64>,
+    /// The pairs of links allowed to touch, never checked (default: computed, see
+    /// `crate::geometry::allowed`; `harness robot --write-settings` writes them here).
+    #[serde(default)]
+    pub allowed: Option<Vec<AllowedEntry>>,
+    /// Random configurations the computed pairs sample (default 10000).
+    #[serde(default)]
+    pub samples: Option<usize>,
+    /// Seed of that sampling (default 0).
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+/// One allowed pair: `{ links = ["a", "b"], reason = "Adjacent" }`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AllowedEntry {
+    /// The two links.
+    pub links: [String; 2],
+    /// Why (MoveIt's reasons: Adjacent, Default, Always, Never; or the user's).
+    #[serde(default = "given_reason")]
+    pub reason: String,
+}
+
+fn given_reason() -> String {
+    "Given".into()
 }
 
 /// `[drive]` of a robot settings file: per-joint gains of the simulated drives and limits of

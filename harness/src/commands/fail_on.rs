@@ -17,13 +17,15 @@ pub enum FailOn {
     Limits,
     /// An IK branch change.
     Branch,
+    /// Two links of the arm that may not touch in contact.
+    SelfContact,
     /// A torque drive clipped its torque to the effort limit.
     Saturated,
     /// A joint's gravity torque beyond its effort limit.
     Effort,
     /// A tool error beyond the plausibility bound.
     Implausible,
-    /// Any flag: contact, limits, branch, saturated, effort, implausible.
+    /// Any flag: contact, limits, branch, self, saturated, effort, implausible.
     Flagged,
     /// Inside the method's safety distance (or in contact).
     Safety,
@@ -36,10 +38,11 @@ pub enum FailOn {
 }
 
 /// The names `--fail-on` accepts, in the order the help lists them.
-pub const NAMES: [(&str, FailOn); 11] = [
+pub const NAMES: [(&str, FailOn); 12] = [
     ("contact", FailOn::Contact),
     ("limits", FailOn::Limits),
     ("branch", FailOn::Branch),
+    ("self", FailOn::SelfContact),
     ("saturated", FailOn::Saturated),
     ("effort", FailOn::Effort),
     ("implausible", FailOn::Implausible),
@@ -70,6 +73,7 @@ impl FailOn {
             FailOn::Contact => contact,
             FailOn::Limits => m.limit_violations > 0,
             FailOn::Branch => m.branch_jumps > 0,
+            FailOn::SelfContact => m.marks.self_contact.is_some(),
             FailOn::Saturated => m.marks.saturated.is_some(),
             FailOn::Effort => m.marks.over_effort.is_some(),
             FailOn::Implausible => m.marks.implausible.is_some(),

@@ -6,6 +6,8 @@
 pub mod args;
 pub mod check;
 pub mod clear;
+pub mod collision;
+pub mod distances;
 pub mod fail_on;
 pub mod fk;
 pub mod ik;

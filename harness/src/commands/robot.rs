@@ -81,6 +81,7 @@ pub fn robot(model: &Model) -> Value {
         "redundancy_joint": names[model.redundancy_joint()],
         "redundancy_joint_why": why,
         "redundancy_candidates": candidates,
+        "base_link": model.chain().base.link,
         "tip_link": model.chain().tip_link,
         "link_radius_m": model.link_radius_m(),
         "limits": limits,

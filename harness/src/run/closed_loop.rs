@@ -33,6 +33,8 @@ pub struct RunSpec<'a> {
     /// The largest plausible tool error [m] (`[task] plausible_error_m`; `None`:
     /// [`super::record::PLAUSIBLE_SHARE_OF_RADIUS`] of the circle's radius).
     pub plausible_error_m: Option<f64>,
+    /// The robot's collision geometry the verdict checks (`None`: the capsule model).
+    pub geometry: Option<&'a planner::geometry::RobotGeometry>,
 }
 
 impl<'a> RunSpec<'a> {
@@ -41,7 +43,7 @@ impl<'a> RunSpec<'a> {
     /// (`[task] plausible_error_m`), and `external`, the launch of an `ext:NAME` method.
     #[allow(clippy::too_many_arguments)] // one run's choices, each a sweep axis
     pub fn of(
-        sc: &crate::scenario::Scenario,
+        sc: &'a crate::scenario::Scenario,
         task: Task<'a>,
         method: MethodKind,
         settings: MethodSettings,
@@ -58,6 +60,7 @@ impl<'a> RunSpec<'a> {
             record_tick_s: sc.record_tick_s(),
             external,
             plausible_error_m: sc.file.task.plausible_error_m,
+            geometry: sc.geometry.as_deref(),
         }
     }
 }
@@ -168,9 +171,19 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
             }
         }
     }
-    // Which link and which obstacle the marks name (the capsule model's nearest pair).
+    // Which link and which obstacle the marks name: the verdict's nearest pair.
     for i in [&mut record.first_contact, &mut record.closest].into_iter().flatten() {
-        if let Some((link, part, _)) = model.nearest_link_and_part(&JointVector::from(i.q), task.obstacles) {
+        let q = JointVector::from(i.q);
+        let pair = match &spec.geometry {
+            Some(g) => g.verdict(model, &q, task.obstacles).nearest.map(|(l, o)| {
+                let what = if g.link(&o).is_some() { "the robot's own link" } else { "obstacle part" };
+                (format!("link {l}"), format!("{what} '{o}'"))
+            }),
+            None => model
+                .nearest_link_and_part(&q, task.obstacles)
+                .map(|(l, p, _)| (format!("link of {l}"), format!("obstacle part '{p}'"))),
+        };
+        if let Some((link, part)) = pair {
             (i.link, i.obstacle) = (Some(link), Some(part));
         }
     }
@@ -286,14 +299,27 @@ fn simulate(
         };
         if k % record_steps == 0 || k == total_steps {
             let target = task.path.sample(t).pose;
-            let (clearance_m, contacts, torque_nm) = match &*plant {
-                Plant::Physics(sim) => {
-                    let c = sim.clearances();
-                    (c.min_distance_m, c.contacts, sim.drive_torques())
+            let torque_nm = match &*plant {
+                Plant::Physics(sim) => sim.drive_torques(),
+                Plant::Kinematic { .. } => None,
+            };
+            let (clearance_m, contacts) = match (&spec.geometry, &*plant) {
+                (Some(g), _) => {
+                    // The robot as its URDF describes it, at the true joint state.
+                    let v = g.verdict(model, &q, task.obstacles);
+                    if let Some((a, b)) = v.own_contacts.first() {
+                        record.self_contacts += 1;
+                        record.first_self_contact.get_or_insert_with(|| (t, a.clone(), b.clone()));
+                    }
+                    (v.min_distance_m, v.contacts)
                 }
-                Plant::Kinematic { .. } => {
+                (None, Plant::Physics(sim)) => {
+                    let c = sim.clearances();
+                    (c.min_distance_m, c.contacts)
+                }
+                (None, Plant::Kinematic { .. }) => {
                     let c = model.capsule_clearance(model.kinematics(&q, &mut ws), task.obstacles);
-                    (c.min_distance_m, c.contacts, None)
+                    (c.min_distance_m, c.contacts)
                 }
             };
             let (err_m, ori_err_rad) = planner::math::pose_distance(&target, &tip);

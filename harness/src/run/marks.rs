@@ -43,12 +43,17 @@ pub struct RunMarks {
     /// The tool error beyond the plausibility bound (a flag: the arm is not tracing the
     /// circle, whatever the method; no such run can be the best).
     pub implausible: Option<String>,
+    /// Two links of the arm that may not touch were in contact (a flag): at how many
+    /// recorded instants, the first time and the pair.
+    pub self_contact: Option<String>,
+    /// Recorded instants with a self-contact (0 without).
+    pub self_contacts: u64,
 }
 
 /// Which link and obstacle an instant names, and where on the path it lies.
 fn at(i: &Instant, place: &dyn Fn(f64) -> String) -> String {
     let pair = match (&i.link, &i.obstacle) {
-        (Some(l), Some(o)) => format!(": link of {l} and obstacle part '{o}'"),
+        (Some(l), Some(o)) => format!(": {l} and {o}"),
         _ => String::new(),
     };
     format!("{}{pair}", place(i.t_s))
@@ -103,7 +108,17 @@ impl RunMarks {
                 "implausible: the tool error reaches {err_max_mm:.1} mm, beyond the plausibility bound {bound_mm:.1} mm ([task] plausible_error_m): the arm is not tracing the circle"
             )
         });
+        let self_contact =
+            record.first_self_contact.as_ref().filter(|_| record.self_contacts > 0).map(|(t, a, b)| {
+                format!(
+                    "the arm touched itself at {} recorded instants, first at {}: links {a} and {b}",
+                    record.self_contacts,
+                    place(*t)
+                )
+            });
         Self {
+            self_contact,
+            self_contacts: record.self_contacts,
             first_contact,
             safety_distance_mm,
             inside_safety_distance,
@@ -120,7 +135,11 @@ impl RunMarks {
     /// The flags of the drive and the plausibility bound, one phrase each (they join
     /// `super::metrics::Metrics::flags`).
     pub fn flags(&self) -> Vec<String> {
-        [&self.saturated, &self.over_effort, &self.implausible].into_iter().flatten().cloned().collect()
+        [&self.self_contact, &self.saturated, &self.over_effort, &self.implausible]
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect()
     }
 
     /// The marks that do not flag the run, one phrase each: inside the safety distance,
@@ -141,6 +160,9 @@ impl RunMarks {
     /// `process`).
     pub fn tokens(&self, clearance_mm: Option<f64>) -> Vec<String> {
         let mut out = Vec::new();
+        if self.self_contact.is_some() {
+            out.push(format!("self {}", self.self_contacts));
+        }
         if self.saturated.is_some() {
             out.push(format!("saturated {}", self.saturated_ticks));
         }

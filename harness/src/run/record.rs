@@ -35,9 +35,11 @@ pub struct Sample {
     pub qdot_cmd: JointVector,
     /// The redundancy parameter (angle of the redundancy joint) [rad].
     pub psi_rad: f64,
-    /// Smallest capsule-obstacle distance [m] (infinity without obstacles).
+    /// Smallest distance between the arm and an obstacle or the robot's fixed body [m]
+    /// (infinity without either): the robot's collision geometry, or the capsule model under
+    /// `[robot] collision = "capsules"`.
     pub clearance_m: f64,
-    /// Capsule-obstacle pairs in contact.
+    /// Shape-obstacle pairs in contact.
     pub contacts: usize,
     /// Whether the command in force from this instant on is shaped by obstacle avoidance
     /// (`planner::methods::Command::avoiding`).
@@ -57,10 +59,12 @@ pub struct Instant {
     pub q: [f64; planner::DOF],
     /// Smallest capsule-obstacle distance [m].
     pub clearance_m: f64,
-    /// The joint whose link is nearest an obstacle then (named after the run).
+    /// The link nearest an obstacle then, as the marks name it (`link panda_hand`, or under
+    /// the capsule model `link of JOINT`; named after the run).
     #[serde(default)]
     pub link: Option<String>,
-    /// The obstacle part nearest that link.
+    /// What it is nearest, as the marks name it (`obstacle part 'box'`, `the robot's own
+    /// link 'torso_lift_link'`).
     #[serde(default)]
     pub obstacle: Option<String>,
 }
@@ -102,6 +106,13 @@ pub struct RunRecord {
     /// The recorded instant of the smallest clearance.
     #[serde(default)]
     pub closest: Option<Instant>,
+    /// Recorded instants at which two links of the arm that may not touch were in contact
+    /// (the robot's collision geometry; 0 under the capsule model, which has no self-check).
+    #[serde(default)]
+    pub self_contacts: u64,
+    /// The first of them: the time and the two links.
+    #[serde(default)]
+    pub first_self_contact: Option<(f64, String, String)>,
     /// How an external planner's process ended when it did not end cleanly (a status other
     /// than 0 after `end`, lingering past the grace time, descendants left behind).
     #[serde(default)]

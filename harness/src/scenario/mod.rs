@@ -12,6 +12,7 @@ pub mod axes;
 pub mod circle;
 pub mod classify;
 pub mod family;
+pub mod geometry;
 pub mod layouts;
 pub mod maps;
 pub mod random;
@@ -105,6 +106,10 @@ pub struct Scenario {
     /// The (t, psi) feasibility maps, one per layout, task variant and safety distance, built
     /// once and shared by every run (`maps`).
     pub maps: maps::MapCache,
+    /// The robot's collision geometry, which the verdict checks (`None`: the capsule model,
+    /// `[robot] collision = "capsules"` or a URDF without shapes on the arm; said in
+    /// `warnings`).
+    pub geometry: Option<std::sync::Arc<planner::geometry::RobotGeometry>>,
 }
 
 /// Longest run of non-space characters a message quotes whole [chars]: a value of 200 KB (a
@@ -270,6 +275,7 @@ impl Scenario {
         let (circles, teaching_configurations) = self::task_checks::circles(t, &model, &at)?;
         let path_circle = circles[0].clone();
         let mut warnings = warnings;
+        let geometry = self::geometry::geometry_of(&file, dir, &model, &at, &mut warnings)?;
         warnings.extend(model.warnings().iter().map(|w| format!("{}: {w}", at("robot", "urdf"))));
         warnings.extend(
             planner::infer::check_redundancy_joint_along(&model, &teaching_configurations)
@@ -327,6 +333,7 @@ impl Scenario {
             externals,
             warnings,
             maps: maps::MapCache::default(),
+            geometry,
         };
         let first_variant = scenario.first_task();
         let safety = first_settings.clearance().safety_distance_m;

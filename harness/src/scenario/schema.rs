@@ -130,6 +130,29 @@ pub struct RobotSection {
     /// Planner settings file, relative to the scenario file (default: beside the URDF).
     #[serde(default)]
     pub settings: Option<PathBuf>,
+    /// Folders that hold package folders, for the URDF's `package://` mesh paths, relative to
+    /// the scenario file (searched before `ROS_PACKAGE_PATH`).
+    #[serde(default)]
+    pub package_paths: Vec<PathBuf>,
+    /// What the verdict checks: `urdf` (the default: the URDF's collision shapes) or
+    /// `capsules` (the methods' capsule model, on purpose; said in the notes).
+    #[serde(default)]
+    pub collision: CollisionModel,
+    /// An SRDF whose `<disable_collisions>` give the pairs of links allowed to touch,
+    /// relative to the scenario file (default: the settings file's, or computed).
+    #[serde(default)]
+    pub srdf: Option<PathBuf>,
+}
+
+/// `[robot] collision`: the geometry the verdict checks.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum CollisionModel {
+    /// The URDF's `<collision>` shapes (meshes as convex hulls), the whole robot.
+    #[default]
+    Urdf,
+    /// A capsule around every link segment of the chain (the methods' model).
+    Capsules,
 }
 
 /// Tool axis rule in a scenario.

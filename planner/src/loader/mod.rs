@@ -126,7 +126,7 @@ pub fn seven_joint_chains(urdf: &Path) -> Result<Vec<ChainChoice>> {
         .collect())
 }
 
-fn read_urdf(urdf: &Path) -> Result<(urdf_rs::Robot, String)> {
+pub(crate) fn read_urdf(urdf: &Path) -> Result<(urdf_rs::Robot, String)> {
     let text = std::fs::read_to_string(urdf).map_err(|source| Error::Io { path: urdf.to_owned(), source })?;
     if let Some(line) = checks::too_deep(&text) {
         return Err(Error::UrdfContent {
@@ -225,7 +225,7 @@ fn model_from_tree(robot: &urdf_rs::Robot, source: &Source<'_>, settings: &Robot
     Ok(model)
 }
 
-fn pose_from_urdf(origin: &urdf_rs::Pose) -> Pose {
+pub(crate) fn pose_from_urdf(origin: &urdf_rs::Pose) -> Pose {
     let [x, y, z] = origin.xyz.0;
     let [roll, pitch, yaw] = origin.rpy.0;
     // URDF: R = Rz(yaw) Ry(pitch) Rx(roll), which is nalgebra's from_euler_angles.

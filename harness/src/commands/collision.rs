@@ -1,0 +1,118 @@
+//! The robot's collision geometry as `harness robot` shows it (every link's shapes, the mesh
+//! files, the hulls' added volume, the allowed pairs) and the `[collision]` table that
+//! `harness robot --write-settings` writes.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use planner::geometry::{GeometryOptions, RobotGeometry, ShapeSource};
+use serde_json::{Value, json};
+
+/// The geometry of the URDF at `urdf` for `model`, with the package folders and SRDF given on
+/// the command line.
+///
+/// # Errors
+/// A mesh that cannot be found or read, a bad SRDF or settings table.
+pub fn load(
+    urdf: &Path,
+    model: &planner::Model,
+    package_paths: &[PathBuf],
+    srdf: Option<&Path>,
+) -> anyhow::Result<RobotGeometry> {
+    let options = GeometryOptions {
+        package_paths: package_paths.to_vec(),
+        srdf: srdf.map(Path::to_owned),
+        settings_file: None,
+    };
+    RobotGeometry::load(urdf, model, &options)
+        .with_context(|| format!("collision geometry of {}", urdf.display()))
+}
+
+/// The `collision` object of `harness robot`'s JSON.
+pub fn describe(geometry: &RobotGeometry) -> Value {
+    let links: Vec<Value> = geometry
+        .links
+        .iter()
+        .map(|l| {
+            let shapes: Vec<Value> = l.shapes.iter().map(|s| shape_json(&s.source)).collect();
+            json!({
+                "link": l.name,
+                "moves": l.moves(),
+                "shapes": shapes,
+            })
+        })
+        .collect();
+    let allowed: Vec<Value> =
+        geometry.allowed.iter().map(|(a, b, r)| json!({ "links": [a, b], "reason": r.name() })).collect();
+    json!({
+        "model": "urdf",
+        "links": links,
+        "mesh_files": geometry.mesh_files().iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "off_chain_joints": geometry.off_chain_joints.iter().map(|(n, v)| json!({ "joint": n, "value": v })).collect::<Vec<_>>(),
+        "allowed_pairs": allowed,
+        "self_pairs_checked": geometry.self_pairs().count(),
+        "body_pairs_checked": geometry.body_pairs().count(),
+        "notes": geometry.notes,
+    })
+}
+
+fn shape_json(source: &ShapeSource) -> Value {
+    match source {
+        ShapeSource::Primitive(kind) => json!({ "kind": kind }),
+        ShapeSource::Mesh { filename, path, vertices, hull_vertices, mesh_volume_m3, hull_volume_m3 } => {
+            json!({
+                "kind": "mesh (convex hull)",
+                "filename": filename,
+                "file": path.display().to_string(),
+                "vertices": vertices,
+                "hull_vertices": hull_vertices,
+                "mesh_volume_cm3": mesh_volume_m3.map(|v| v * 1e6),
+                "hull_volume_cm3": hull_volume_m3 * 1e6,
+                "hull_adds_percent": mesh_volume_m3.map(|v| 100.0 * (hull_volume_m3 / v - 1.0)),
+            })
+        }
+    }
+}
+
+/// Adds the allowed pairs to the settings file `path` as its `[collision] allowed` (a new
+/// file, a file without them, or one whose `[collision]` table has other keys); refuses when
+/// the file already lists pairs.
+///
+/// # Errors
+/// A file that already has `allowed`, or that cannot be read or written.
+pub fn write_allowed(path: &Path, geometry: &RobotGeometry) -> anyhow::Result<()> {
+    let text = if path.exists() {
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?
+    } else {
+        String::new()
+    };
+    let mut in_collision = false;
+    for line in text.lines().map(str::trim) {
+        if line.starts_with('[') {
+            in_collision = line == "[collision]";
+        } else if in_collision && line.starts_with("allowed") {
+            bail!(
+                "{}: [collision] allowed exists; not overwritten (remove it to compute the pairs again)",
+                path.display()
+            );
+        }
+    }
+    let block = format!(
+        "# The pairs of links allowed to touch (never checked), computed as MoveIt's Setup Assistant\n\
+         # does: {}.\n{}",
+        geometry.allowed.summary(),
+        geometry.allowed.to_toml()
+    );
+    let new = match text.lines().position(|l| l.trim() == "[collision]") {
+        Some(at) => {
+            let mut lines: Vec<&str> = text.lines().collect();
+            lines.insert(at + 1, block.trim_end());
+            lines.join("\n") + "\n"
+        }
+        None => format!(
+            "{text}{}\n[collision]\n{block}",
+            if text.is_empty() || text.ends_with('\n') { "" } else { "\n" }
+        ),
+    };
+    std::fs::write(path, new).with_context(|| format!("cannot write {}", path.display()))
+}

@@ -1,0 +1,51 @@
+//! `[robot] collision`, `package_paths` and `srdf`: the robot's collision geometry that the
+//! verdict checks, loaded beside the model (planner::geometry).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use planner::geometry::{GeometryOptions, RobotGeometry};
+
+use super::schema::{CollisionModel, ScenarioFile};
+
+/// The geometry of `file`'s robot, or `None` for the capsule model (on purpose, or because
+/// the URDF gives the arm no shapes); what deserves a word goes to `warnings`.
+///
+/// # Errors
+/// A mesh that cannot be found or read, a bad SRDF or `[collision]` table: named with the
+/// scenario's `[robot]` key.
+pub fn geometry_of(
+    file: &ScenarioFile,
+    dir: &Path,
+    model: &planner::Model,
+    at: &dyn Fn(&str, &str) -> String,
+    warnings: &mut Vec<String>,
+) -> anyhow::Result<Option<Arc<RobotGeometry>>> {
+    let robot = &file.robot;
+    if robot.collision == CollisionModel::Capsules {
+        warnings.push(format!(
+            "{}: capsules: the verdict (contacts, clearance, safety marks) checks the methods' capsule model of radius {} m around the chain's link segments, not the URDF's collision shapes, on purpose",
+            at("robot", "collision"),
+            model.link_radius_m()
+        ));
+        return Ok(None);
+    }
+    let options = GeometryOptions {
+        package_paths: robot.package_paths.iter().map(|p| dir.join(p)).collect(),
+        srdf: robot.srdf.as_ref().map(|p| dir.join(p)),
+        settings_file: robot.settings.as_ref().map(|p| dir.join(p)),
+    };
+    let urdf = dir.join(&robot.urdf);
+    let key = if robot.srdf.is_some() { "srdf" } else { "urdf" };
+    let geometry = RobotGeometry::load(&urdf, model, &options).with_context(|| at("robot", key))?;
+    if !geometry.links.iter().any(planner::geometry::Link::moves) {
+        warnings.push(format!(
+            "{}: the URDF gives the arm's links no <collision> shapes: the verdict checks the methods' capsule model (radius {} m) instead",
+            at("robot", "urdf"),
+            model.link_radius_m()
+        ));
+        return Ok(None);
+    }
+    Ok(Some(Arc::new(geometry)))
+}

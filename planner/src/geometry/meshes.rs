@@ -1,0 +1,163 @@
+//! Mesh files of a URDF's `<collision>` elements: where they are (ROS's rules for
+//! `package://`), what is in them (STL with stl_io, OBJ with tobj) and their convex hulls
+//! (parry).
+
+use std::path::{Path, PathBuf};
+
+use parry3d_f64::math::Vector as V3;
+
+use crate::error::{Error, Result};
+
+/// Where mesh files are looked for.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeshSearch {
+    /// The URDF's folder: relative mesh paths start here.
+    pub urdf_dir: PathBuf,
+    /// Folders that hold package folders (`[robot] package_paths`, then `ROS_PACKAGE_PATH`).
+    pub package_paths: Vec<PathBuf>,
+}
+
+impl MeshSearch {
+    /// The search of a URDF at `urdf` with the user's package folders, followed by the
+    /// entries of `ROS_PACKAGE_PATH` (as ROS resolves `package://`).
+    pub fn new(urdf: &Path, package_paths: &[PathBuf]) -> Self {
+        let mut paths = package_paths.to_vec();
+        if let Some(env) = std::env::var_os("ROS_PACKAGE_PATH") {
+            paths.extend(std::env::split_paths(&env).filter(|p| !p.as_os_str().is_empty()));
+        }
+        Self { urdf_dir: urdf.parent().map(Path::to_owned).unwrap_or_default(), package_paths: paths }
+    }
+
+    /// The file `filename` (as the URDF writes it) names, or an error naming the link, the
+    /// file and every folder searched.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] when no candidate exists.
+    pub fn resolve(&self, link: &str, filename: &str) -> Result<PathBuf> {
+        let candidates = self.candidates(filename);
+        if let Some(found) = candidates.iter().find(|p| p.is_file()) {
+            return Ok(found.clone());
+        }
+        let searched: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
+        let hint = if filename.starts_with("package://") {
+            " (name the folder that holds the package folder in [robot] package_paths, or in ROS_PACKAGE_PATH; or [robot] collision = \"capsules\")"
+        } else {
+            ""
+        };
+        Err(Error::InvalidInput {
+            what: format!(
+                "link {link}: collision mesh {filename:?} not found; searched {}{hint}",
+                if searched.is_empty() {
+                    "no folder (no package path is given)".to_string()
+                } else {
+                    searched.join(", ")
+                }
+            ),
+        })
+    }
+
+    /// Every path `filename` may be, in the order they are tried.
+    fn candidates(&self, filename: &str) -> Vec<PathBuf> {
+        if let Some(rest) = filename.strip_prefix("package://") {
+            let (package, inside) = rest.split_once('/').unwrap_or((rest, ""));
+            let mut out = Vec::new();
+            for folder in &self.package_paths {
+                out.push(folder.join(package).join(inside));
+                // A ROS_PACKAGE_PATH entry may be the package folder itself.
+                if folder.file_name().is_some_and(|n| n == package) {
+                    out.push(folder.join(inside));
+                }
+            }
+            out
+        } else if let Some(path) = filename.strip_prefix("file://") {
+            vec![PathBuf::from(path)]
+        } else if Path::new(filename).is_absolute() {
+            vec![PathBuf::from(filename)]
+        } else {
+            vec![self.urdf_dir.join(filename)]
+        }
+    }
+}
+
+/// A mesh's points and triangles as read, scaled.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeshData {
+    /// Vertices [m], in the mesh's frame, scaled.
+    pub vertices: Vec<V3>,
+    /// Triangles (indices into `vertices`).
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl MeshData {
+    /// The enclosed volume [m^3] by the divergence theorem (exact for a closed, consistently
+    /// oriented mesh; an open mesh's is an estimate), `None` when it comes out not positive.
+    pub fn volume_m3(&self) -> Option<f64> {
+        let v: f64 = self
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.vertices[i as usize]);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum();
+        (v.abs() > 0.0).then_some(v.abs())
+    }
+}
+
+/// Reads the mesh at `path` (STL or OBJ, by extension) and scales it.
+///
+/// # Errors
+/// [`Error::InvalidInput`] naming the link and the file for another format, an unreadable
+/// file or an empty mesh.
+pub fn read_mesh(link: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let fail = |why: String| Error::InvalidInput {
+        what: format!("link {link}: collision mesh {}: {why}", path.display()),
+    };
+    let mut mesh = match ext.as_str() {
+        "stl" => {
+            let mut file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
+            let m =
+                stl_io::read_stl(&mut file).map_err(|e| fail(format!("not a readable STL file ({e})")))?;
+            let vertices =
+                m.vertices.iter().map(|v| V3::new(v[0].into(), v[1].into(), v[2].into())).collect();
+            let triangles = m.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect();
+            MeshData { vertices, triangles }
+        }
+        "obj" => {
+            let options = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
+            let (models, _) =
+                tobj::load_obj(path, &options).map_err(|e| fail(format!("not a readable OBJ file ({e})")))?;
+            let mut out = MeshData::default();
+            for m in models {
+                let base = out.vertices.len() as u32;
+                out.vertices.extend(
+                    m.mesh.positions.chunks_exact(3).map(|p| V3::new(p[0].into(), p[1].into(), p[2].into())),
+                );
+                out.triangles
+                    .extend(m.mesh.indices.chunks_exact(3).map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+            }
+            out
+        }
+        other => {
+            return Err(fail(format!(
+                "format {:?} is not read (STL and OBJ are): convert it, or keep the capsule model with [robot] collision = \"capsules\"",
+                if other.is_empty() { "(none)".to_string() } else { format!(".{other}") }
+            )));
+        }
+    };
+    if mesh.vertices.is_empty() {
+        return Err(fail("the mesh has no vertices".into()));
+    }
+    let s = V3::new(scale[0], scale[1], scale[2]);
+    for v in &mut mesh.vertices {
+        *v *= s;
+    }
+    if scale.iter().product::<f64>() < 0.0 {
+        // A mirroring scale turns the triangles inside out; the volume's sign says so.
+        for t in &mut mesh.triangles {
+            t.swap(1, 2);
+        }
+    }
+    Ok(mesh)
+}

@@ -1,0 +1,338 @@
+//! The robot as its URDF describes it: every link's `<collision>` shapes, placed on the arm's
+//! chain or in the base frame, the pairs of links allowed to touch, and the distances between
+//! them and the obstacles. The verdict of a run (contacts, clearance, self-contacts) comes
+//! from here, not from the methods' capsule model (DESIGN 4.4).
+//!
+//! Shapes: boxes, cylinders, spheres and capsules as parry's primitives (exact), meshes (STL,
+//! OBJ) as parry convex hulls of their vertices. A hull covers a concave mesh's hollows: the
+//! volume each adds over its mesh is kept ([`Shape::source`]) and shown by `harness robot`, so
+//! that a user sees where the verdict is conservative. Coal (Pinocchio's collision library)
+//! is the reference: `scripts/geometry_check.py` compares every distance at random
+//! configurations with coal's between the same hulls.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use parry3d_f64::shape::SharedShape;
+
+use crate::chain::Pose;
+use crate::error::{Error, Result};
+use crate::model::Model;
+
+pub mod allowed;
+pub mod meshes;
+pub mod placement;
+pub mod query;
+
+pub use allowed::{AllowedPairs, AllowedReason};
+pub use placement::Anchor;
+
+/// Where a shape came from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ShapeSource {
+    /// A URDF primitive (`box`, `cylinder`, `sphere`, `capsule`).
+    Primitive(&'static str),
+    /// A mesh file, as its convex hull.
+    Mesh {
+        /// The file as the URDF names it.
+        filename: String,
+        /// The file it was found at.
+        path: PathBuf,
+        /// Vertices of the mesh and of its hull.
+        vertices: usize,
+        /// Vertices of the hull.
+        hull_vertices: usize,
+        /// The mesh's enclosed volume [m^3] (`None` for an open or flat mesh).
+        mesh_volume_m3: Option<f64>,
+        /// The hull's volume [m^3].
+        hull_volume_m3: f64,
+    },
+}
+
+/// One collision shape of a link.
+#[derive(Clone, Debug)]
+pub struct Shape {
+    /// The shape in its own frame.
+    pub shape: SharedShape,
+    /// Its frame in the link frame (the `<collision>` origin; a cylinder's or capsule's z
+    /// axis turned onto parry's y).
+    pub link_from_shape: Pose,
+    /// Centre of a sphere that holds the shape, in the link frame [m].
+    pub bound_centre: nalgebra::Vector3<f64>,
+    /// Its radius [m].
+    pub bound_radius_m: f64,
+    /// What it was made from.
+    pub source: ShapeSource,
+}
+
+/// A link with collision shapes.
+#[derive(Clone, Debug)]
+pub struct Link {
+    /// The URDF link name.
+    pub name: String,
+    /// What it is fixed to.
+    pub anchor: Anchor,
+    /// The link frame in the anchor's frame.
+    pub anchor_from_link: Pose,
+    /// Its shapes.
+    pub shapes: Vec<Shape>,
+}
+
+impl Link {
+    /// Whether the link moves with the arm.
+    pub fn moves(&self) -> bool {
+        matches!(self.anchor, Anchor::Body(_))
+    }
+}
+
+/// How to load a robot's geometry.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GeometryOptions {
+    /// Folders that hold package folders, for `package://` (`[robot] package_paths`);
+    /// `ROS_PACKAGE_PATH` is searched after them.
+    pub package_paths: Vec<PathBuf>,
+    /// An SRDF whose `<disable_collisions>` are the allowed pairs.
+    pub srdf: Option<PathBuf>,
+    /// The robot's settings file (its `[collision]` table): default beside the URDF.
+    pub settings_file: Option<PathBuf>,
+}
+
+/// The robot's collision geometry.
+#[derive(Clone, Debug)]
+pub struct RobotGeometry {
+    /// Links with shapes, in URDF order.
+    pub links: Vec<Link>,
+    /// The pairs allowed to touch (never checked).
+    pub allowed: AllowedPairs,
+    /// The joints off the chain and the values they are placed at.
+    pub off_chain_joints: Vec<(String, f64)>,
+    /// What the load says (where the allowed pairs came from, hulls that add much volume).
+    pub notes: Vec<String>,
+    /// Indices into `links` of the pairs checked: moving-moving (self) and moving-fixed.
+    pub(crate) self_pairs: Vec<(usize, usize)>,
+    pub(crate) body_pairs: Vec<(usize, usize)>,
+}
+
+/// A hull that adds more than this share of its mesh's volume is named in the notes.
+pub const HULL_NOTE_SHARE: f64 = 0.5;
+
+impl RobotGeometry {
+    /// Loads the collision geometry of the URDF at `urdf` for `model` (loaded from it).
+    ///
+    /// # Errors
+    /// An unreadable URDF or settings file, a mesh that cannot be found or read, a shape
+    /// that is not a solid, an SRDF or `[collision]` table that names unknown links.
+    pub fn load(urdf: &Path, model: &Model, options: &GeometryOptions) -> Result<Self> {
+        let (robot, _) = crate::loader::read_urdf(urdf)?;
+        let settings_path =
+            options.settings_file.clone().unwrap_or_else(|| crate::loader::settings_path_for(urdf));
+        let settings = if settings_path.exists() {
+            crate::loader::read_settings(&settings_path)?
+        } else {
+            crate::settings::RobotSettings::default()
+        };
+        let placement = placement::place(&robot, model, &settings.collision.joints)?;
+        let mut package_paths = options.package_paths.clone();
+        let settings_dir = settings_path.parent().unwrap_or(Path::new("."));
+        package_paths.extend(settings.collision.package_paths.iter().map(|p| settings_dir.join(p)));
+        let search = meshes::MeshSearch::new(urdf, &package_paths);
+        let mut cache: HashMap<(PathBuf, [u64; 3]), (SharedShape, ShapeSource)> = HashMap::new();
+        let mut links = Vec::new();
+        let mut notes = Vec::new();
+        for link in &robot.links {
+            let mut shapes = Vec::new();
+            for c in &link.collision {
+                shapes.push(shape_of(&link.name, c, &search, &mut cache)?);
+            }
+            if shapes.is_empty() {
+                continue;
+            }
+            let (anchor, anchor_from_link) = placement.links[&link.name];
+            links.push(Link { name: link.name.clone(), anchor, anchor_from_link, shapes });
+        }
+        notes.extend(hull_notes(&links));
+        let mut geometry = Self {
+            links,
+            allowed: AllowedPairs::default(),
+            off_chain_joints: placement.off_chain,
+            notes,
+            self_pairs: Vec::new(),
+            body_pairs: Vec::new(),
+        };
+        let (allowed, note) = allowed::resolve(&robot, model, &geometry, &settings, options.srdf.as_deref())?;
+        geometry.notes.push(note);
+        geometry.set_allowed(allowed);
+        Ok(geometry)
+    }
+
+    /// Sets the allowed pairs and, from them, the pairs that are checked.
+    pub fn set_allowed(&mut self, allowed: AllowedPairs) {
+        self.allowed = allowed;
+        let (mut own, mut body) = (Vec::new(), Vec::new());
+        for a in 0..self.links.len() {
+            for b in a + 1..self.links.len() {
+                let (la, lb) = (&self.links[a], &self.links[b]);
+                if self.allowed.contains(&la.name, &lb.name) || !(la.moves() || lb.moves()) {
+                    continue;
+                }
+                match (la.moves(), lb.moves()) {
+                    (true, true) => own.push((a, b)),
+                    (true, false) => body.push((a, b)),
+                    _ => body.push((b, a)),
+                }
+            }
+        }
+        (self.self_pairs, self.body_pairs) = (own, body);
+    }
+
+    /// The link named `name`.
+    pub fn link(&self, name: &str) -> Option<&Link> {
+        self.links.iter().find(|l| l.name == name)
+    }
+
+    /// The pairs of moving links checked against each other (names), in link order.
+    pub fn self_pairs(&self) -> impl Iterator<Item = (&str, &str)> {
+        self.self_pairs.iter().map(|&(a, b)| (self.links[a].name.as_str(), self.links[b].name.as_str()))
+    }
+
+    /// The (moving link, fixed link) pairs checked (names), in link order.
+    pub fn body_pairs(&self) -> impl Iterator<Item = (&str, &str)> {
+        self.body_pairs.iter().map(|&(a, b)| (self.links[a].name.as_str(), self.links[b].name.as_str()))
+    }
+
+    /// Every mesh file the shapes were read from, once each, in link order.
+    pub fn mesh_files(&self) -> Vec<&Path> {
+        let mut out: Vec<&Path> = Vec::new();
+        for s in self.links.iter().flat_map(|l| &l.shapes) {
+            if let ShapeSource::Mesh { path, .. } = &s.source
+                && !out.contains(&path.as_path())
+            {
+                out.push(path);
+            }
+        }
+        out
+    }
+}
+
+/// A note per mesh whose hull adds more than [`HULL_NOTE_SHARE`] of its volume.
+fn hull_notes(links: &[Link]) -> Vec<String> {
+    let mut out = Vec::new();
+    for l in links {
+        for s in &l.shapes {
+            if let ShapeSource::Mesh { filename, mesh_volume_m3: Some(v), hull_volume_m3, .. } = &s.source
+                && hull_volume_m3 / v - 1.0 > HULL_NOTE_SHARE
+            {
+                out.push(format!(
+                    "link {}: the convex hull of {filename} is {:.0}% larger than the mesh ({:.1} cm^3 added): the verdict is conservative there",
+                    l.name,
+                    100.0 * (hull_volume_m3 / v - 1.0),
+                    (hull_volume_m3 - v) * 1e6
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// The parry shape of one `<collision>` element.
+fn shape_of(
+    link: &str,
+    c: &urdf_rs::Collision,
+    search: &meshes::MeshSearch,
+    cache: &mut HashMap<(PathBuf, [u64; 3]), (SharedShape, ShapeSource)>,
+) -> Result<Shape> {
+    use urdf_rs::Geometry as G;
+    let bad = |why: String| Error::InvalidInput { what: format!("link {link}: collision {why}") };
+    // parry's cylinders and capsules run along y, the URDF's along z.
+    let z_to_y = Pose::from_parts(
+        nalgebra::Translation3::identity(),
+        nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+    );
+    let positive = |what: &str, v: f64| {
+        if v > 0.0 && v.is_finite() { Ok(v) } else { Err(bad(format!("{what} must be positive, got {v}"))) }
+    };
+    let origin = crate::loader::pose_from_urdf(&c.origin);
+    let (shape, turn, source) = match &c.geometry {
+        G::Box { size } => {
+            let [x, y, z] = size.0;
+            let h = [positive("box size", x)?, positive("box size", y)?, positive("box size", z)?];
+            (
+                SharedShape::cuboid(h[0] / 2.0, h[1] / 2.0, h[2] / 2.0),
+                Pose::identity(),
+                ShapeSource::Primitive("box"),
+            )
+        }
+        G::Cylinder { radius, length } => (
+            SharedShape::cylinder(
+                positive("cylinder length", *length)? / 2.0,
+                positive("cylinder radius", *radius)?,
+            ),
+            z_to_y,
+            ShapeSource::Primitive("cylinder"),
+        ),
+        G::Capsule { radius, length } => (
+            SharedShape::capsule_y(
+                positive("capsule length", *length)? / 2.0,
+                positive("capsule radius", *radius)?,
+            ),
+            z_to_y,
+            ShapeSource::Primitive("capsule"),
+        ),
+        G::Sphere { radius } => (
+            SharedShape::ball(positive("sphere radius", *radius)?),
+            Pose::identity(),
+            ShapeSource::Primitive("sphere"),
+        ),
+        G::Mesh { filename, scale } => {
+            let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
+            let path = search.resolve(link, filename)?;
+            let key = (path.clone(), scale.map(f64::to_bits));
+            let (shape, source) = match cache.get(&key) {
+                Some(hit) => hit.clone(),
+                None => {
+                    let hit = hull_of(link, filename, &path, scale)?;
+                    cache.insert(key, hit.clone());
+                    hit
+                }
+            };
+            (shape, Pose::identity(), source)
+        }
+    };
+    let link_from_shape = origin * turn;
+    let sphere = shape.compute_local_bounding_sphere();
+    let c = sphere.center;
+    Ok(Shape {
+        bound_centre: (link_from_shape * nalgebra::Point3::new(c.x, c.y, c.z)).coords,
+        bound_radius_m: sphere.radius,
+        shape,
+        link_from_shape,
+        source,
+    })
+}
+
+/// The convex hull of the mesh at `path`.
+fn hull_of(link: &str, filename: &str, path: &Path, scale: [f64; 3]) -> Result<(SharedShape, ShapeSource)> {
+    let mesh = meshes::read_mesh(link, path, scale)?;
+    let hull = parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(&mesh.vertices).ok_or_else(|| {
+        Error::InvalidInput {
+            what: format!(
+                "link {link}: collision mesh {}: its points are flat or degenerate, so it has no solid hull",
+                path.display()
+            ),
+        }
+    })?;
+    let hull_volume_m3 = parry3d_f64::shape::Shape::mass_properties(&hull, 1.0).mass();
+    let source = ShapeSource::Mesh {
+        filename: filename.to_owned(),
+        path: path.to_owned(),
+        vertices: mesh.vertices.len(),
+        hull_vertices: hull.points().len(),
+        mesh_volume_m3: mesh.volume_m3(),
+        hull_volume_m3,
+    };
+    Ok((SharedShape(Arc::new(hull)), source))
+}
+
+/// The values of the joints off the chain a settings file may set, by name.
+pub type JointValues = BTreeMap<String, f64>;

@@ -1,0 +1,235 @@
+//! Distances between the robot's shapes and the obstacles, and between its own links, at a
+//! configuration (parry: GJK between convex shapes, EPA for a penetration's depth).
+//!
+//! [`RobotGeometry::verdict`] is what a run records every instant: it skips a pair whose
+//! bounding spheres are farther apart than the nearest distance found so far (they can
+//! neither lower it nor touch), so that only the few near pairs get an exact query.
+//! [`RobotGeometry::distances`] answers every pair exactly (`harness scene --q`, the check
+//! against coal).
+
+use nalgebra::Vector3;
+use parry3d_f64::math::{Pose as P3, Rotation as R3, Vector as V3};
+
+use super::{Anchor, RobotGeometry};
+use crate::chain::{JointVector, Pose};
+use crate::model::Model;
+use crate::obstacles::{Obstacle, Part};
+
+/// A nalgebra pose as parry's.
+pub fn to_parry(p: &Pose) -> P3 {
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(&p.rotation);
+    let t = p.translation.vector;
+    P3::from_parts(V3::new(t.x, t.y, t.z), R3::from_xyzw(q.i, q.j, q.k, q.w))
+}
+
+/// Every shape placed at one configuration.
+#[derive(Clone, Debug, Default)]
+pub struct Placed {
+    /// Per link, per shape: its pose in the base frame.
+    pub poses: Vec<Vec<P3>>,
+    /// Per link, per shape: the centre of its bounding sphere in the base frame [m].
+    pub centres: Vec<Vec<Vector3<f64>>>,
+}
+
+/// Signed distance between two placed convex shapes [m]: positive apart, the penetration
+/// depth negated in contact.
+pub fn signed_distance(
+    p1: &P3,
+    s1: &dyn parry3d_f64::shape::Shape,
+    p2: &P3,
+    s2: &dyn parry3d_f64::shape::Shape,
+) -> f64 {
+    let d = parry3d_f64::query::distance(p1, s1, p2, s2).map_or(f64::INFINITY, |d| d.distance);
+    if d > 0.0 {
+        return d;
+    }
+    match parry3d_f64::query::contact(p1, s1, p2, s2, 0.0) {
+        Ok(Some(c)) => c.dist.min(0.0),
+        _ => 0.0,
+    }
+}
+
+/// The distances of one configuration, every checked pair.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Distances {
+    /// (moving link, obstacle: a layout part's name or a fixed link's, distance [m]).
+    pub obstacles: Vec<(String, String, f64)>,
+    /// (moving link, moving link, distance [m]) for every pair not allowed to touch.
+    pub own: Vec<(String, String, f64)>,
+}
+
+/// What a run records at one instant.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Verdict {
+    /// Smallest distance between a moving link and an obstacle or a fixed link [m]
+    /// (infinity when there is none).
+    pub min_distance_m: f64,
+    /// The moving link and the obstacle (part or fixed link) of `min_distance_m`.
+    pub nearest: Option<(String, String)>,
+    /// Number of (moving link shape, obstacle) pairs touching or penetrating.
+    pub contacts: usize,
+    /// Deepest penetration [m] (0 without contact).
+    pub deepest_penetration_m: f64,
+    /// Pairs of moving links in contact (names).
+    pub own_contacts: Vec<(String, String)>,
+}
+
+impl RobotGeometry {
+    /// Every shape's pose at `q`.
+    pub fn place(&self, model: &Model, q: &JointVector) -> Placed {
+        let bodies = super::placement::body_poses(model, q);
+        let mut out = Placed::default();
+        for l in &self.links {
+            let world_from_link = match l.anchor {
+                Anchor::Base => l.anchor_from_link,
+                Anchor::Body(k) => bodies[k] * l.anchor_from_link,
+            };
+            out.poses
+                .push(l.shapes.iter().map(|s| to_parry(&(world_from_link * s.link_from_shape))).collect());
+            out.centres.push(
+                l.shapes
+                    .iter()
+                    .map(|s| world_from_link * nalgebra::Point3::from(s.bound_centre))
+                    .map(|p| p.coords)
+                    .collect(),
+            );
+        }
+        out
+    }
+
+    /// Signed distance between links `a` and `b` [m] (the nearest of their shapes).
+    fn link_link(&self, placed: &Placed, a: usize, b: usize, prune_above: f64) -> f64 {
+        let mut best = f64::INFINITY;
+        for (i, sa) in self.links[a].shapes.iter().enumerate() {
+            for (j, sb) in self.links[b].shapes.iter().enumerate() {
+                let bound = (placed.centres[a][i] - placed.centres[b][j]).norm()
+                    - sa.bound_radius_m
+                    - sb.bound_radius_m;
+                if bound > best.min(prune_above) {
+                    continue;
+                }
+                let d = signed_distance(
+                    &placed.poses[a][i],
+                    sa.shape.as_ref(),
+                    &placed.poses[b][j],
+                    sb.shape.as_ref(),
+                );
+                best = best.min(d);
+            }
+        }
+        best
+    }
+
+    /// Signed distance between link `a` and a box part [m].
+    fn link_part(
+        &self,
+        placed: &Placed,
+        a: usize,
+        part: &Part,
+        cuboid: &(P3, parry3d_f64::shape::Cuboid),
+        prune_above: f64,
+    ) -> f64 {
+        let mut best = f64::INFINITY;
+        for (i, s) in self.links[a].shapes.iter().enumerate() {
+            let bound = (placed.centres[a][i] - part.centre).norm() - s.bound_radius_m - part.circumradius();
+            if bound > best.min(prune_above) {
+                continue;
+            }
+            best = best.min(signed_distance(&placed.poses[a][i], s.shape.as_ref(), &cuboid.0, &cuboid.1));
+        }
+        best
+    }
+
+    /// Every checked distance at `q`: each moving link to each obstacle part and to each
+    /// fixed link it may touch, and each pair of moving links not allowed to touch.
+    pub fn distances(&self, model: &Model, q: &JointVector, obstacles: &[Obstacle]) -> Distances {
+        let placed = self.place(model, q);
+        let parts: Vec<(&Part, _)> =
+            obstacles.iter().flat_map(|o| &o.parts).map(|p| (p, p.parry())).collect();
+        let mut out = Distances::default();
+        for (a, l) in self.links.iter().enumerate().filter(|(_, l)| l.moves()) {
+            for (part, cuboid) in &parts {
+                out.obstacles.push((
+                    l.name.clone(),
+                    part.name.clone(),
+                    self.link_part(&placed, a, part, cuboid, f64::INFINITY),
+                ));
+            }
+            for &(_, b) in self.body_pairs.iter().filter(|p| p.0 == a) {
+                out.obstacles.push((
+                    l.name.clone(),
+                    self.links[b].name.clone(),
+                    self.link_link(&placed, a, b, f64::INFINITY),
+                ));
+            }
+        }
+        for &(a, b) in &self.self_pairs {
+            out.own.push((
+                self.links[a].name.clone(),
+                self.links[b].name.clone(),
+                self.link_link(&placed, a, b, f64::INFINITY),
+            ));
+        }
+        out
+    }
+
+    /// What a run records at `q`: the nearest obstacle or fixed link, the contacts, the
+    /// pairs of moving links in contact.
+    pub fn verdict(&self, model: &Model, q: &JointVector, obstacles: &[Obstacle]) -> Verdict {
+        let placed = self.place(model, q);
+        let mut out = Verdict { min_distance_m: f64::INFINITY, ..Verdict::default() };
+        let mut nearest: Option<(usize, String)> = None;
+        let mut note = |out: &mut Verdict, a: usize, what: &str, d: f64| {
+            if d <= 0.0 {
+                out.contacts += 1;
+                out.deepest_penetration_m = out.deepest_penetration_m.max(-d);
+            }
+            if d < out.min_distance_m {
+                out.min_distance_m = d;
+                nearest = Some((a, what.to_owned()));
+            }
+        };
+        for part in obstacles.iter().flat_map(|o| &o.parts) {
+            let cuboid = part.parry();
+            for (a, _) in self.links.iter().enumerate().filter(|(_, l)| l.moves()) {
+                let d = self.link_part(&placed, a, part, &cuboid, out.min_distance_m.max(0.0));
+                note(&mut out, a, &part.name, d);
+            }
+        }
+        for &(a, b) in &self.body_pairs {
+            let d = self.link_link(&placed, a, b, out.min_distance_m.max(0.0));
+            note(&mut out, a, &self.links[b].name, d);
+        }
+        for &(a, b) in &self.self_pairs {
+            if self.link_link(&placed, a, b, 0.0) <= 0.0 {
+                out.own_contacts.push((self.links[a].name.clone(), self.links[b].name.clone()));
+            }
+        }
+        out.nearest = nearest.map(|(a, what)| (self.links[a].name.clone(), what));
+        out
+    }
+
+    /// Whether links `a` and `b` touch with the shapes placed (for the allowed pairs' sampling).
+    pub(crate) fn touching(&self, placed: &Placed, a: usize, b: usize) -> bool {
+        for (i, sa) in self.links[a].shapes.iter().enumerate() {
+            for (j, sb) in self.links[b].shapes.iter().enumerate() {
+                let bound = (placed.centres[a][i] - placed.centres[b][j]).norm()
+                    - sa.bound_radius_m
+                    - sb.bound_radius_m;
+                if bound > 0.0 {
+                    continue;
+                }
+                let hit = parry3d_f64::query::intersection_test(
+                    &placed.poses[a][i],
+                    sa.shape.as_ref(),
+                    &placed.poses[b][j],
+                    sb.shape.as_ref(),
+                );
+                if hit.is_ok_and(|h| h.intersecting) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+}

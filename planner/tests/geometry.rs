@@ -1,0 +1,100 @@
+//! The robot's collision geometry (planner::geometry) on the bundled Panda: its meshes found
+//! through the settings' package folder, the hand moving with the tip, the allowed pairs, and
+//! distances that agree with an independent placement. The check against coal is
+//! `scripts/geometry_check.py` (in CI).
+
+use std::path::{Path, PathBuf};
+
+use planner::geometry::{Anchor, GeometryOptions, RobotGeometry};
+use planner::obstacles::{BoxSpec, Obstacle};
+use planner::{JointVector, Model};
+
+fn robots() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots")
+}
+
+fn panda() -> (Model, RobotGeometry) {
+    let urdf = robots().join("franka_panda.urdf");
+    let model = planner::load_robot(&urdf).expect("panda loads");
+    let geometry = RobotGeometry::load(&urdf, &model, &GeometryOptions::default()).expect("panda geometry");
+    (model, geometry)
+}
+
+#[test]
+fn the_panda_hand_and_fingers_move_with_the_tip_and_link0_stays() {
+    let (model, g) = panda();
+    let anchor = |l: &str| g.link(l).unwrap_or_else(|| panic!("{l} has shapes")).anchor;
+    assert_eq!(anchor("panda_link0"), Anchor::Base);
+    for l in ["panda_hand", "panda_leftfinger", "panda_rightfinger"] {
+        assert_eq!(anchor(l), Anchor::Body(6), "{l}");
+    }
+    assert_eq!(g.mesh_files().len(), 10);
+    // The hand's frame is panda_link8's turned about z (panda_hand_joint): placed from the
+    // URDF tree on the chain's last body, its origin is the tip the planner's FK gives.
+    let q = JointVector::from_column_slice(&[0.3, -0.4, 0.2, -2.0, 0.1, 1.6, 0.7]);
+    let bodies = planner::geometry::placement::body_poses(&model, &q);
+    let hand = bodies[6] * g.link("panda_hand").expect("hand").anchor_from_link;
+    let tip = model.fk(&q);
+    assert!((hand.translation.vector - tip.translation.vector).norm() < 1e-12);
+    assert!((hand.rotation.matrix().column(2) - tip.rotation.matrix().column(2)).norm() < 1e-12);
+    // The allowed pairs include every joint's neighbours and never a pair that can touch at q.
+    assert!(g.allowed.contains("panda_link3", "panda_link4"));
+    assert!(g.allowed.contains("panda_hand", "panda_leftfinger"));
+    assert!(
+        g.self_pairs().any(|p| p == ("panda_link1", "panda_link7") || p == ("panda_link1", "panda_hand"))
+    );
+}
+
+#[test]
+fn a_box_around_the_hand_is_a_contact_of_the_hand_and_a_far_box_is_not() {
+    let (model, g) = panda();
+    let q = JointVector::from_column_slice(&[0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8]);
+    let tip = model.fk(&q).translation.vector;
+    // 8 cm beyond the flange along its z axis, where the hand is and the capsules are not.
+    let hand = model.fk(&q) * nalgebra::Point3::new(0.0, 0.0, 0.08);
+    let boxed = |centre: [f64; 3]| -> Obstacle {
+        BoxSpec { name: "b".into(), centre_m: centre, size_m: [0.04; 3], rpy_rad: [0.0; 3] }
+            .build()
+            .expect("a box")
+    };
+    let near = [boxed([hand.x, hand.y, hand.z])];
+    let v = g.verdict(&model, &q, &near);
+    assert!(v.contacts > 0, "the hand is inside the box: {v:?}");
+    let nearest = v.nearest.as_ref().map(|(l, _)| l.as_str());
+    assert!(matches!(nearest, Some("panda_hand" | "panda_leftfinger" | "panda_rightfinger")), "{v:?}");
+    let far = [boxed([tip.x + 1.0, tip.y, tip.z])];
+    let v = g.verdict(&model, &q, &far);
+    assert_eq!(v.contacts, 0);
+    // The verdict's pruned minimum is the exact minimum over every pair.
+    let d = g.distances(&model, &q, &far);
+    let exact = d.obstacles.iter().map(|e| e.2).fold(f64::INFINITY, f64::min);
+    assert_eq!(v.min_distance_m, exact);
+    assert!(exact > 0.3 && exact < 1.0, "{exact}");
+}
+
+#[test]
+fn a_mesh_that_is_not_found_names_the_link_the_file_and_the_folders() {
+    let urdf = robots().join("franka_panda.urdf");
+    let model = planner::load_robot(&urdf).expect("panda loads");
+    // A settings file without the package folder: the package cannot be found.
+    let dir = std::env::temp_dir().join(format!("geometry-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let settings = dir.join("bare.toml");
+    std::fs::write(&settings, "tip_link = \"panda_link8\"\n").unwrap();
+    let options = GeometryOptions {
+        package_paths: vec![dir.join("nowhere")],
+        settings_file: Some(settings),
+        ..GeometryOptions::default()
+    };
+    let e = RobotGeometry::load(&urdf, &model, &options).expect_err("no package folder").to_string();
+    assert!(e.contains("link panda_link0"), "{e}");
+    assert!(
+        e.contains("package://example-robot-data/robots/panda_description/meshes/collision/link0.stl"),
+        "{e}"
+    );
+    assert!(
+        e.contains("nowhere/example-robot-data/robots/panda_description/meshes/collision/link0.stl"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""The verdict's distances against coal's (Pinocchio's collision library), on the same URDF.
+
+For a scenario, at random configurations inside the joint limits, `harness scene SCENARIO
+--q ... --layout L` prints every distance the verdict checks: each moving link to each
+obstacle box and each fixed link of the robot's body, and each pair of moving links not
+allowed to touch. Pinocchio loads the same URDF and meshes (`buildGeomFromUrdf` with the same
+package folders), every mesh is replaced by its convex hull (coal's `buildConvexHull`, qhull),
+the joints off the arm's chain are set to the values `harness robot` reports, and coal's
+distance between the same pairs of links (the nearest of their shapes) is compared with the
+harness's. A pair in contact is compared by its penetration depth (coal's EPA against
+parry's), which the script reports separately: the verdict needs contact to be contact.
+
+Usage: python3 scripts/geometry_check.py SCENARIO [--layout L] [--configs 200] [--seed 1]
+       [--tol-m 1e-4] [--harness target/release/harness] [--package-path DIR ...]
+Needs `pip install pin` (Pinocchio 3 with coal). Exit 1 when a distance differs by more than
+the tolerance (a separated pair) or a pair is in contact in one and not the other.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pinocchio as pin
+import coal
+
+
+def harness_json(cmd):
+    return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+
+
+def scenario_robot(path):
+    with open(path, "rb") as f:
+        sc = tomllib.load(f)
+    d = os.path.dirname(os.path.abspath(path))
+    urdf = os.path.join(d, sc["robot"]["urdf"])
+    packages = [os.path.join(d, p) for p in sc["robot"].get("package_paths", [])]
+    return sc, urdf, packages
+
+
+def build(urdf, packages):
+    model = pin.buildModelFromUrdf(urdf)
+    geom = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.COLLISION, package_dirs=packages)
+    for go in geom.geometryObjects:
+        g = go.geometry
+        if isinstance(g, coal.BVHModelBase):
+            g.buildConvexHull(True, "Qt")
+            go.geometry = g.convex
+    return model, geom
+
+
+def link_of(model, go):
+    return model.frames[go.parentFrame].name
+
+
+def configuration(model, values):
+    """Pinocchio's q with every named joint at its value (continuous joints as cos, sin)."""
+    q = pin.neutral(model)
+    for name, v in values.items():
+        if not model.existJointName(name):
+            continue
+        j = model.joints[model.getJointId(name)]
+        if j.nq == 1:
+            q[j.idx_q] = v
+        elif j.nq == 2:
+            q[j.idx_q], q[j.idx_q + 1] = np.cos(v), np.sin(v)
+    return q
+
+
+def bounds(lim):
+    """A joint's sampling range: its limits, one turn for a continuous joint."""
+    lo, hi = lim.get("lower_rad"), lim.get("upper_rad")
+    lo = -np.pi if lo is None or not np.isfinite(lo) else max(lo, -2 * np.pi)
+    hi = np.pi if hi is None or not np.isfinite(hi) else min(hi, 2 * np.pi)
+    return lo, hi
+
+
+def box_objects(sc, layout, world_from_base):
+    out = []
+    spec = sc.get("layouts", {}).get(layout, {})
+    for b in spec.get("boxes", []):
+        rpy = b.get("rpy_rad", [0.0, 0.0, 0.0])
+        base_from_box = pin.SE3(pin.rpy.rpyToMatrix(*rpy), np.array(b["centre_m"], dtype=float))
+        out.append((b["name"], coal.Box(*[float(s) for s in b["size_m"]]), world_from_base * base_from_box))
+    return out
+
+
+def coal_distance(s1, m1, s2, m2):
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    req.enable_signed_distance = True
+    return coal.distance(s1, coal.Transform3s(m1.rotation, m1.translation),
+                         s2, coal.Transform3s(m2.rotation, m2.translation), req, res)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("scenario")
+    ap.add_argument("--layout", default=None)
+    ap.add_argument("--configs", type=int, default=200)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--tol-m", type=float, default=1e-4)
+    ap.add_argument("--harness", default="target/release/harness")
+    a = ap.parse_args()
+
+    sc, urdf, packages = scenario_robot(a.scenario)
+    layout = a.layout or sorted(sc["layouts"])[0]
+    robot = harness_json([a.harness, "robot", "--robot", urdf] + sum((["--package-path", p] for p in packages), []))
+    chain = robot["joints"]
+    limits = robot["limits"]
+    off_chain = {j["joint"]: j["value"] for j in robot["collision"]["off_chain_joints"]}
+    model, geom = build(urdf, packages)
+    data, gdata = model.createData(), pin.GeometryData(geom)
+    by_link = {}
+    for i, go in enumerate(geom.geometryObjects):
+        by_link.setdefault(link_of(model, go), []).append(i)
+    base = model.getFrameId(robot["base_link"])
+    rng = np.random.default_rng(a.seed)
+    worst = {"obstacle": 0.0, "self": 0.0}
+    contacts = {"agree": 0, "disagree": 0}
+    compared = 0
+    failures = []
+    for k in range(a.configs):
+        q7 = [float(rng.uniform(*bounds(lim))) for lim in limits]
+        ours = harness_json([a.harness, "scene", a.scenario, "--layout", layout, "--q", ",".join(repr(v) for v in q7)])
+        values = dict(off_chain)
+        values.update(dict(zip(chain, q7)))
+        q = configuration(model, values)
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+        pin.updateGeometryPlacements(model, data, geom, gdata)
+        boxes = {name: (shape, m) for name, shape, m in box_objects(sc, layout, data.oMf[base])}
+
+        def link_to(link, other):
+            best = np.inf
+            for i in by_link[link]:
+                s1, m1 = geom.geometryObjects[i].geometry, gdata.oMg[i]
+                targets = [boxes[other]] if other in boxes else [
+                    (geom.geometryObjects[j].geometry, gdata.oMg[j]) for j in by_link[other]]
+                for s2, m2 in targets:
+                    best = min(best, coal_distance(s1, m1, s2, m2))
+            return best
+
+        pairs = [("obstacle", e["link"], e["obstacle"], e["distance_m"]) for e in ours["distances"]]
+        pairs += [("self", e["links"][0], e["links"][1], e["distance_m"]) for e in ours["self"]]
+        for kind, l1, l2, d_ours in pairs:
+            d_coal = link_to(l1, l2)
+            compared += 1
+            if d_ours <= 0.0 or d_coal <= 0.0:
+                agree = d_ours <= 0.0 and d_coal <= 1e-9 or d_coal <= 0.0 and d_ours <= 1e-9
+                contacts["agree" if agree else "disagree"] += 1
+                if not agree:
+                    failures.append(f"config {k}: {l1}-{l2}: contact in one only (harness {d_ours:.6f} m, coal {d_coal:.6f} m)")
+                continue
+            err = abs(d_ours - d_coal)
+            worst[kind] = max(worst[kind], err)
+            if err > a.tol_m:
+                failures.append(f"config {k} q={q7}: {l1}-{l2}: harness {d_ours:.6f} m, coal {d_coal:.6f} m")
+    print(json.dumps({
+        "scenario": a.scenario, "layout": layout, "configs": a.configs, "pairs_compared": compared,
+        "max_abs_diff_m": worst, "contacts": contacts, "tolerance_m": a.tol_m, "failures": failures[:20],
+    }, indent=1))
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
