@@ -439,7 +439,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             }
             let mut description = commands::robot::robot(&model);
             description["collision"] = match &geometry {
-                Ok(g) => commands::collision::describe(g),
+                Ok(g) => commands::collision::describe(g, &model),
                 Err(e) => {
                     eprintln!("warning: {e:#}");
                     serde_json::json!({ "error": format!("{e:#}") })

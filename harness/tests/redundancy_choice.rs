@@ -48,7 +48,9 @@ fn variant_urdf(dir: &Path, name: &str, base: &str, joint: &str, from: &str, to:
     path
 }
 
-/// A scenario on `urdf` with the circle of the bundled scenario `base`, no obstacles, cp-opt.
+/// A scenario on `urdf` with the circle of the bundled scenario `base`, no obstacles, cp-opt; the
+/// capsule model checks it, since the URDF variants are copies in a temporary folder without
+/// their meshes (what is tested is the redundancy joint).
 fn scenario(dir: &Path, name: &str, urdf: &Path, base: &str) -> PathBuf {
     let text = std::fs::read_to_string(common::repo().join(format!("scenarios/{base}.toml"))).unwrap();
     let bundled: toml::Value = toml::from_str(&text).unwrap();
@@ -63,7 +65,7 @@ fn scenario(dir: &Path, name: &str, urdf: &Path, base: &str) -> PathBuf {
             .join(", ")
     };
     let text = format!(
-        "name = \"{name}\"\n[robot]\nurdf = \"{}\"\n[task]\np1_m = [{}]\np2_m = [{}]\np3_m = [{}]\nspeed_m_s = 0.01\ntool_axis = \"normal\"\n[layouts.none]\n[sweep]\nmethods = [\"cp-opt\"]\nmodes = [\"kinematic\"]\n",
+        "name = \"{name}\"\n[robot]\nurdf = \"{}\"\ncollision = \"capsules\"\n[task]\np1_m = [{}]\np2_m = [{}]\np3_m = [{}]\nspeed_m_s = 0.01\ntool_axis = \"normal\"\n[layouts.none]\n[sweep]\nmethods = [\"cp-opt\"]\nmodes = [\"kinematic\"]\n",
         urdf.display(),
         point("p1_m"),
         point("p2_m"),

@@ -202,6 +202,18 @@ impl Model {
         self.link_radius_m
     }
 
+    /// Replaces an inferred link radius by `radius_m`, inferred from the robot's collision
+    /// geometry for the reason `why` (`crate::geometry::coverage`); a radius the settings
+    /// give is kept.
+    pub fn set_inferred_link_radius(&mut self, radius_m: f64, why: String) {
+        let Some(entry) = self.inferred.iter_mut().find(|i| i.key == "link_radius_m") else { return };
+        entry.value = format!("{radius_m}");
+        entry.why = why;
+        self.link_radius_m = radius_m;
+        // The primitive-shape inference's warning is answered.
+        self.warnings.retain(|w| !w.contains("link_radius_m defaults to"));
+    }
+
     /// The settings inferred from the URDF because no settings file gave them, with why.
     pub fn inferred(&self) -> &[crate::settings::Inferred] {
         &self.inferred

@@ -32,7 +32,7 @@ fn the_panda_hand_and_fingers_move_with_the_tip_and_link0_stays() {
     // The hand's frame is panda_link8's turned about z (panda_hand_joint): placed from the
     // URDF tree on the chain's last body, its origin is the tip the planner's FK gives.
     let q = JointVector::from_column_slice(&[0.3, -0.4, 0.2, -2.0, 0.1, 1.6, 0.7]);
-    let bodies = planner::geometry::placement::body_poses(&model, &q);
+    let bodies = model.chain().body_poses(&q);
     let hand = bodies[6] * g.link("panda_hand").expect("hand").anchor_from_link;
     let tip = model.fk(&q);
     assert!((hand.translation.vector - tip.translation.vector).norm() < 1e-12);

@@ -29,7 +29,7 @@ pub fn load(
 }
 
 /// The `collision` object of `harness robot`'s JSON.
-pub fn describe(geometry: &RobotGeometry) -> Value {
+pub fn describe(geometry: &RobotGeometry, model: &planner::Model) -> Value {
     let links: Vec<Value> = geometry
         .links
         .iter()
@@ -53,6 +53,13 @@ pub fn describe(geometry: &RobotGeometry) -> Value {
         "self_pairs_checked": geometry.self_pairs().count(),
         "body_pairs_checked": geometry.body_pairs().count(),
         "notes": geometry.notes,
+        // How far each moving link reaches from the chain's link segments: the methods'
+        // capsules of radius link_radius_m cover it when needed_radius_m is not larger.
+        "capsule_coverage": geometry.coverage(model).iter().map(|c| json!({
+            "link": c.link,
+            "on_chain": c.on_chain,
+            "needed_radius_m": c.needed_radius_m,
+        })).collect::<Vec<_>>(),
     })
 }
 

@@ -271,6 +271,7 @@ fn simulate(
     let mut ws = Kinematics::new(model);
     let mut qdot_cmd = JointVector::zeros();
     let mut avoiding = false;
+    let mut placed = planner::geometry::query::Placed::default();
     record.cycle_s = spec.settings.step_period_s;
     // Only a method that keeps a safety distance is marked for coming inside it.
     record.safety_distance_m =
@@ -306,7 +307,7 @@ fn simulate(
             let (clearance_m, contacts) = match (&spec.geometry, &*plant) {
                 (Some(g), _) => {
                     // The robot as its URDF describes it, at the true joint state.
-                    let v = g.verdict(model, &q, task.obstacles);
+                    let v = g.verdict_in(model, &q, task.obstacles, &mut placed);
                     if let Some((a, b)) = v.own_contacts.first() {
                         record.self_contacts += 1;
                         record.first_self_contact.get_or_insert_with(|| (t, a.clone(), b.clone()));

@@ -270,12 +270,11 @@ impl Scenario {
             study.validate().map_err(|e| anyhow!("{}: {e}", at("study", "axis")))?;
         }
         let urdf = dir.join(&file.robot.urdf);
-        let model = robot_of(&file, dir, &at)?;
+        let mut model = robot_of(&file, dir, &at)?;
         let t = &file.task;
         let (circles, teaching_configurations) = self::task_checks::circles(t, &model, &at)?;
         let path_circle = circles[0].clone();
         let mut warnings = warnings;
-        let geometry = self::geometry::geometry_of(&file, dir, &model, &at, &mut warnings)?;
         warnings.extend(model.warnings().iter().map(|w| format!("{}: {w}", at("robot", "urdf"))));
         warnings.extend(
             planner::infer::check_redundancy_joint_along(&model, &teaching_configurations)
@@ -295,6 +294,14 @@ impl Scenario {
         let first_settings =
             method_settings_axis_of(&file.method).into_iter().next().map(|(_, s)| s).unwrap_or_default();
         first_settings.validate().map_err(|(key, reason)| anyhow!("{}: {reason}", at("method", key)))?;
+        let geometry = self::geometry::geometry_of(
+            &file,
+            dir,
+            &mut model,
+            first_settings.safety_distance_m,
+            &at,
+            &mut warnings,
+        )?;
         let keep = self::family::KeepOut {
             model: &model,
             circle: &path_circle,

@@ -21,6 +21,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 
 pub mod allowed;
+pub mod coverage;
 pub mod meshes;
 pub mod placement;
 pub mod query;
@@ -77,6 +78,10 @@ pub struct Link {
     pub anchor_from_link: Pose,
     /// Its shapes.
     pub shapes: Vec<Shape>,
+    /// Centre of a sphere that holds every shape, in the link frame [m].
+    pub bound_centre: nalgebra::Vector3<f64>,
+    /// Its radius [m].
+    pub bound_radius_m: f64,
 }
 
 impl Link {
@@ -149,7 +154,20 @@ impl RobotGeometry {
                 continue;
             }
             let (anchor, anchor_from_link) = placement.links[&link.name];
-            links.push(Link { name: link.name.clone(), anchor, anchor_from_link, shapes });
+            let centre =
+                shapes.iter().map(|s| s.bound_centre).sum::<nalgebra::Vector3<f64>>() / shapes.len() as f64;
+            let radius = shapes
+                .iter()
+                .map(|s| (s.bound_centre - centre).norm() + s.bound_radius_m)
+                .fold(0.0, f64::max);
+            links.push(Link {
+                name: link.name.clone(),
+                anchor,
+                anchor_from_link,
+                shapes,
+                bound_centre: centre,
+                bound_radius_m: radius,
+            });
         }
         notes.extend(hull_notes(&links));
         let mut geometry = Self {

@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 
 use nalgebra::{Rotation3, Translation3};
 
-use crate::chain::{JointType, JointVector, Pose};
+use crate::chain::Pose;
 use crate::error::{Error, Result};
 use crate::model::Model;
 
@@ -142,23 +142,4 @@ fn resolve_root_pose<'a>(
         let pose = above * origin * motion(&j.joint_type, j.axis.xyz.0, value);
         out.insert(j.child.link.as_str(), (pose, chain.or(anchor)));
     }
-}
-
-/// The pose of every chain body (the child link of each chain joint) in the base frame at
-/// `q`, composed from the chain's joint origins and axes.
-pub fn body_poses(model: &Model, q: &JointVector) -> [Pose; crate::chain::DOF] {
-    let mut out = [Pose::identity(); crate::chain::DOF];
-    let mut t = Pose::identity();
-    for (k, j) in model.joints().iter().enumerate() {
-        let axis = j.axis.into_inner();
-        let m = match j.joint_type {
-            JointType::Revolute => {
-                Pose::from_parts(Translation3::identity(), Rotation3::from_axis_angle(&j.axis, q[k]))
-            }
-            JointType::Prismatic => Pose::from_parts(Translation3::from(axis * q[k]), Rotation3::identity()),
-        };
-        t = t * j.parent_from_joint * m;
-        out[k] = t;
-    }
-    out
 }

@@ -29,6 +29,8 @@ pub struct Placed {
     pub poses: Vec<Vec<P3>>,
     /// Per link, per shape: the centre of its bounding sphere in the base frame [m].
     pub centres: Vec<Vec<Vector3<f64>>>,
+    /// Per link: the centre of the sphere that holds its shapes, in the base frame [m].
+    pub link_centres: Vec<Vector3<f64>>,
 }
 
 /// Signed distance between two placed convex shapes [m]: positive apart, the penetration
@@ -77,24 +79,42 @@ pub struct Verdict {
 impl RobotGeometry {
     /// Every shape's pose at `q`.
     pub fn place(&self, model: &Model, q: &JointVector) -> Placed {
-        let bodies = super::placement::body_poses(model, q);
         let mut out = Placed::default();
-        for l in &self.links {
+        self.place_into(model, q, &mut out);
+        out
+    }
+
+    /// [`Self::place`] into `out`, reusing its buffers (a run places the robot every
+    /// recorded instant).
+    pub fn place_into(&self, model: &Model, q: &JointVector, out: &mut Placed) {
+        let n = self.links.len();
+        out.poses.resize_with(n, Vec::new);
+        out.centres.resize_with(n, Vec::new);
+        out.link_centres.resize(n, Vector3::zeros());
+        let mut bodies = [Pose::identity(); crate::chain::DOF];
+        for (k, p) in model.chain().body_poses_iter(q).enumerate() {
+            bodies[k] = p;
+        }
+        for (i, l) in self.links.iter().enumerate() {
             let world_from_link = match l.anchor {
                 Anchor::Base => l.anchor_from_link,
                 Anchor::Body(k) => bodies[k] * l.anchor_from_link,
             };
-            out.poses
-                .push(l.shapes.iter().map(|s| to_parry(&(world_from_link * s.link_from_shape))).collect());
-            out.centres.push(
-                l.shapes
-                    .iter()
-                    .map(|s| world_from_link * nalgebra::Point3::from(s.bound_centre))
-                    .map(|p| p.coords)
-                    .collect(),
+            out.poses[i].clear();
+            out.poses[i].extend(l.shapes.iter().map(|s| to_parry(&(world_from_link * s.link_from_shape))));
+            out.centres[i].clear();
+            out.centres[i].extend(
+                l.shapes.iter().map(|s| (world_from_link * nalgebra::Point3::from(s.bound_centre)).coords),
             );
+            out.link_centres[i] = (world_from_link * nalgebra::Point3::from(l.bound_centre)).coords;
         }
-        out
+    }
+
+    /// A lower bound on the distance between links `a` and `b` [m] (their bounding spheres).
+    fn link_link_bound(&self, placed: &Placed, a: usize, b: usize) -> f64 {
+        (placed.link_centres[a] - placed.link_centres[b]).norm()
+            - self.links[a].bound_radius_m
+            - self.links[b].bound_radius_m
     }
 
     /// Signed distance between links `a` and `b` [m] (the nearest of their shapes).
@@ -131,7 +151,8 @@ impl RobotGeometry {
     ) -> f64 {
         let mut best = f64::INFINITY;
         for (i, s) in self.links[a].shapes.iter().enumerate() {
-            let bound = (placed.centres[a][i] - part.centre).norm() - s.bound_radius_m - part.circumradius();
+            let c = &placed.centres[a][i];
+            let bound = part.separation_lower_bound(c, c, s.bound_radius_m);
             if bound > best.min(prune_above) {
                 continue;
             }
@@ -176,36 +197,63 @@ impl RobotGeometry {
     /// What a run records at `q`: the nearest obstacle or fixed link, the contacts, the
     /// pairs of moving links in contact.
     pub fn verdict(&self, model: &Model, q: &JointVector, obstacles: &[Obstacle]) -> Verdict {
-        let placed = self.place(model, q);
+        self.verdict_in(model, q, obstacles, &mut Placed::default())
+    }
+
+    /// [`Self::verdict`] with the shapes placed into `placed` (reused across instants). A
+    /// link whose bounding sphere is farther from a part or link than the nearest distance
+    /// found so far (or than contact, for a self pair) gets no exact query.
+    pub fn verdict_in(
+        &self,
+        model: &Model,
+        q: &JointVector,
+        obstacles: &[Obstacle],
+        placed: &mut Placed,
+    ) -> Verdict {
+        self.place_into(model, q, placed);
+        let placed = &*placed;
         let mut out = Verdict { min_distance_m: f64::INFINITY, ..Verdict::default() };
-        let mut nearest: Option<(usize, String)> = None;
-        let mut note = |out: &mut Verdict, a: usize, what: &str, d: f64| {
+        let mut nearest: Option<(usize, &str)> = None;
+        // Counts a contact; whether `d` is the new nearest.
+        let note = |out: &mut Verdict, d: f64| -> bool {
             if d <= 0.0 {
                 out.contacts += 1;
                 out.deepest_penetration_m = out.deepest_penetration_m.max(-d);
             }
-            if d < out.min_distance_m {
+            let nearer = d < out.min_distance_m;
+            if nearer {
                 out.min_distance_m = d;
-                nearest = Some((a, what.to_owned()));
             }
+            nearer
         };
         for part in obstacles.iter().flat_map(|o| &o.parts) {
             let cuboid = part.parry();
-            for (a, _) in self.links.iter().enumerate().filter(|(_, l)| l.moves()) {
-                let d = self.link_part(&placed, a, part, &cuboid, out.min_distance_m.max(0.0));
-                note(&mut out, a, &part.name, d);
+            for (a, l) in self.links.iter().enumerate().filter(|(_, l)| l.moves()) {
+                let c = &placed.link_centres[a];
+                if part.separation_lower_bound(c, c, l.bound_radius_m) > out.min_distance_m.max(0.0) {
+                    continue;
+                }
+                let d = self.link_part(placed, a, part, &cuboid, out.min_distance_m.max(0.0));
+                if note(&mut out, d) {
+                    nearest = Some((a, part.name.as_str()));
+                }
             }
         }
         for &(a, b) in &self.body_pairs {
-            let d = self.link_link(&placed, a, b, out.min_distance_m.max(0.0));
-            note(&mut out, a, &self.links[b].name, d);
+            if self.link_link_bound(placed, a, b) > out.min_distance_m.max(0.0) {
+                continue;
+            }
+            let d = self.link_link(placed, a, b, out.min_distance_m.max(0.0));
+            if note(&mut out, d) {
+                nearest = Some((a, self.links[b].name.as_str()));
+            }
         }
         for &(a, b) in &self.self_pairs {
-            if self.link_link(&placed, a, b, 0.0) <= 0.0 {
+            if self.link_link_bound(placed, a, b) <= 0.0 && self.touching(placed, a, b) {
                 out.own_contacts.push((self.links[a].name.clone(), self.links[b].name.clone()));
             }
         }
-        out.nearest = nearest.map(|(a, what)| (self.links[a].name.clone(), what));
+        out.nearest = nearest.map(|(a, what)| (self.links[a].name.clone(), what.to_owned()));
         out
     }
 
