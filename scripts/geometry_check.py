@@ -8,7 +8,8 @@ allowed to touch. Pinocchio loads the same URDF and meshes (`buildGeomFromUrdf` 
 package folders), every mesh is replaced by its convex hull (coal's `buildConvexHull`, qhull),
 the joints off the arm's chain are set to the values `harness robot` reports, and coal's
 distance between the same pairs of links (the nearest of their shapes) is compared with the
-harness's. A pair in contact is compared by its penetration depth (coal's EPA against
+harness's. A link whose mesh the harness decomposed into convex parts (a concave mesh) is
+checked to lie between coal's hull distance and its distance to the mesh itself. A pair in contact is compared by its penetration depth (coal's EPA against
 parry's), which the script reports separately: the verdict needs contact to be contact.
 
 Usage: python3 scripts/geometry_check.py SCENARIO [--layout L] [--configs 200] [--seed 1]
@@ -42,12 +43,14 @@ def scenario_robot(path):
     return sc, urdf, packages
 
 
-def build(urdf, packages):
+def build(urdf, packages, hulls=True):
+    """Pinocchio's model and collision geometry; every mesh as its convex hull (`hulls`) or as
+    the mesh itself (a BVH)."""
     model = pin.buildModelFromUrdf(urdf)
     geom = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.COLLISION, package_dirs=packages)
     for go in geom.geometryObjects:
         g = go.geometry
-        if isinstance(g, coal.BVHModelBase):
+        if hulls and isinstance(g, coal.BVHModelBase):
             g.buildConvexHull(True, "Qt")
             go.geometry = g.convex
     return model, geom
@@ -113,7 +116,12 @@ def main():
     limits = robot["limits"]
     off_chain = {j["joint"]: j["value"] for j in robot["collision"]["off_chain_joints"]}
     model, geom = build(urdf, packages)
-    data, gdata = model.createData(), pin.GeometryData(geom)
+    _, mesh_geom = build(urdf, packages, hulls=False)
+    data, gdata, mesh_gdata = model.createData(), pin.GeometryData(geom), pin.GeometryData(mesh_geom)
+    # Links whose meshes the harness decomposed into convex parts: their distance lies between
+    # coal's hull distance and its mesh distance.
+    decomposed = {l["link"] for l in robot["collision"]["links"]
+                  if any(s.get("parts", 1) > 1 for s in l["shapes"])}
     by_link = {}
     for i, go in enumerate(geom.geometryObjects):
         by_link.setdefault(link_of(model, go), []).append(i)
@@ -121,6 +129,7 @@ def main():
     rng = np.random.default_rng(a.seed)
     worst = {"obstacle": 0.0, "self": 0.0}
     contacts = {"agree": 0, "disagree": 0}
+    bracketed = {"compared": 0, "outside": 0}
     compared = 0
     failures = []
     for k in range(a.configs):
@@ -132,14 +141,15 @@ def main():
         pin.forwardKinematics(model, data, q)
         pin.updateFramePlacements(model, data)
         pin.updateGeometryPlacements(model, data, geom, gdata)
+        pin.updateGeometryPlacements(model, data, mesh_geom, mesh_gdata)
         boxes = {name: (shape, m) for name, shape, m in box_objects(sc, layout, data.oMf[base])}
 
-        def link_to(link, other):
+        def link_to(link, other, g=geom, gd=gdata):
             best = np.inf
             for i in by_link[link]:
-                s1, m1 = geom.geometryObjects[i].geometry, gdata.oMg[i]
+                s1, m1 = g.geometryObjects[i].geometry, gd.oMg[i]
                 targets = [boxes[other]] if other in boxes else [
-                    (geom.geometryObjects[j].geometry, gdata.oMg[j]) for j in by_link[other]]
+                    (g.geometryObjects[j].geometry, gd.oMg[j]) for j in by_link[other]]
                 for s2, m2 in targets:
                     best = min(best, coal_distance(s1, m1, s2, m2))
             return best
@@ -149,6 +159,13 @@ def main():
         for kind, l1, l2, d_ours in pairs:
             d_coal = link_to(l1, l2)
             compared += 1
+            if l1 in decomposed or l2 in decomposed:
+                d_mesh = link_to(l1, l2, mesh_geom, mesh_gdata)
+                bracketed["compared"] += 1
+                if not (d_coal - a.tol_m <= d_ours <= max(d_mesh, 0.0) + a.tol_m):
+                    bracketed["outside"] += 1
+                    failures.append(f"config {k}: {l1}-{l2} (decomposed): harness {d_ours:.6f} m, coal hull {d_coal:.6f} m, mesh {d_mesh:.6f} m")
+                continue
             if d_ours <= 0.0 or d_coal <= 0.0:
                 agree = d_ours <= 0.0 and d_coal <= 1e-9 or d_coal <= 0.0 and d_ours <= 1e-9
                 contacts["agree" if agree else "disagree"] += 1
@@ -161,7 +178,7 @@ def main():
                 failures.append(f"config {k} q={q7}: {l1}-{l2}: harness {d_ours:.6f} m, coal {d_coal:.6f} m")
     print(json.dumps({
         "scenario": a.scenario, "layout": layout, "configs": a.configs, "pairs_compared": compared,
-        "max_abs_diff_m": worst, "contacts": contacts, "tolerance_m": a.tol_m, "failures": failures[:20],
+        "max_abs_diff_m": worst, "contacts": contacts, "decomposed_pairs": bracketed, "tolerance_m": a.tol_m, "failures": failures[:20],
     }, indent=1))
     sys.exit(1 if failures else 0)
 

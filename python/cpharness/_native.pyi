@@ -77,6 +77,8 @@ class Scenario:
     def tunables(self) -> Dict[str, Dict[str, Any]]: ...
     def describe_layouts(self) -> Dict[str, Any]:
         """Every layout's class, start and obstacles, as ``harness layouts`` prints them."""
+    def distances(self, q: Sequence[float], *, layout: Optional[str] = None) -> Dict[str, Any]:
+        """Every distance the verdict checks at ``q`` [rad], as ``harness scene --q`` prints it."""
     def feasibility_map(self, layout: str) -> Dict[str, Any]:
         """The (t, psi) map: ``t_s``, ``psi_rad``, per branch ``cells`` and ``cause`` (K x J)."""
     def run(

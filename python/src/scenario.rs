@@ -198,6 +198,22 @@ impl Scenario {
         to_dict(py, &v)
     }
 
+    /// Every distance the verdict checks at the joint values `q` [rad] in `layout` (default:
+    /// the first), from the robot's collision geometry, as `harness scene --q` prints it:
+    /// `distances` (each moving link to each obstacle part and body link) and `self` (each
+    /// pair of moving links not allowed to touch), in metres, negative or zero in contact.
+    #[pyo3(signature = (q, *, layout = None))]
+    fn distances<'py>(
+        &self,
+        py: Python<'py>,
+        q: Vec<f64>,
+        layout: Option<String>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let v = harness::commands::distances::distances_of(&self.inner, layout.as_deref(), &q)
+            .map_err(|e| harness_error(format!("{e:#}")))?;
+        to_dict(py, &v)
+    }
+
     /// The (t, psi) feasibility map of `layout` (first task, first `[method]` combination's
     /// safety distance): `t_s` (K), `psi_rad` (J), and per IK branch (`"s+e+w+"`, ...) the cells
     /// as a K x J int8 array (`cells`: 0 feasible, 1 not reached from P1, 2 no IK, 3 a joint

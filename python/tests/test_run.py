@@ -143,3 +143,18 @@ def test_robot_fk_ik_are_the_clis(root, harness_bin):
     with pytest.raises(FileNotFoundError, match="nothing.urdf"):
         cpharness.robot("nothing.urdf")
     assert not math.isnan(pose["psi_rad"])
+
+
+def test_issue_41_distances_are_harness_scene_q(root, harness_bin):
+    """Scenario.distances is `harness scene --q`: the same pairs and the same numbers."""
+    scenario = "scripts/geometry/panda_box.toml"
+    q = [0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.6]
+    ours = cpharness.load(scenario).distances(q, layout="box")
+    out = cli(harness_bin, "scene", scenario, "--layout", "box", "--q", ",".join(repr(v) for v in q)).stdout
+    theirs = json.loads(out)
+    assert ours["distances"] == theirs["distances"] and ours["self"] == theirs["self"]
+    links = {d["link"] for d in ours["distances"]}
+    assert "panda_hand" in links and "panda_leftfinger" in links
+    assert all(math.isfinite(d["distance_m"]) for d in ours["distances"])
+    with pytest.raises(cpharness.HarnessError, match="outside its limits"):
+        cpharness.load(scenario).distances([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], layout="box")

@@ -120,7 +120,12 @@ pub(crate) fn shell_missing_warning(robot: &str, missing: &[String]) -> Option<S
     })
 }
 
-pub(crate) fn build(model: &Model, obstacles: &[Obstacle], params: &SimParams) -> Result<Built, SimError> {
+pub(crate) fn build(
+    model: &Model,
+    obstacles: &[Obstacle],
+    params: &SimParams,
+    geometry: Option<&planner::geometry::RobotGeometry>,
+) -> Result<Built, SimError> {
     params.validate()?;
     let chain: &Chain = model.chain();
     let mut world = PhysicsWorld::new();
@@ -151,16 +156,31 @@ pub(crate) fn build(model: &Model, obstacles: &[Obstacle], params: &SimParams) -
             .additional_mass_properties(mass_properties(&inertial))
             .can_sleep(false);
         let handle = world.insert_body(rb);
-        if let Some(s) = segment {
-            let collider =
-                ColliderBuilder::capsule_from_endpoints(vec_to(&s.start_body), vec_to(&s.end_body), radius)
+        let groups = InteractionGroups::new(ARM_GROUP, OBSTACLE_GROUP, InteractionTestMode::And);
+        match geometry {
+            Some(g) => {
+                for l in g.links.iter().filter(|l| l.anchor == planner::geometry::Anchor::Body(i)) {
+                    for s in &l.shapes {
+                        let collider = ColliderBuilder::new(s.shape.clone())
+                            .position(pose_to(&(l.anchor_from_link * s.link_from_shape)))
+                            .density(0.0)
+                            .collision_groups(groups);
+                        world.colliders.insert_with_parent(collider, handle, &mut world.bodies);
+                    }
+                }
+            }
+            None => {
+                if let Some(s) = segment {
+                    let collider = ColliderBuilder::capsule_from_endpoints(
+                        vec_to(&s.start_body),
+                        vec_to(&s.end_body),
+                        radius,
+                    )
                     .density(0.0)
-                    .collision_groups(InteractionGroups::new(
-                        ARM_GROUP,
-                        OBSTACLE_GROUP,
-                        InteractionTestMode::And,
-                    ));
-            world.colliders.insert_with_parent(collider, handle, &mut world.bodies);
+                    .collision_groups(groups);
+                    world.colliders.insert_with_parent(collider, handle, &mut world.bodies);
+                }
+            }
         }
         bodies.push(handle);
     }

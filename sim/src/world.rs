@@ -118,7 +118,23 @@ impl Sim {
     /// [`SimError::InvalidParameter`] for out-of-range parameters;
     /// [`SimError::UnsupportedJoint`] for non-revolute joints.
     pub fn new(robot: &Model, obstacles: &[Obstacle], params: SimParams) -> Result<Self, SimError> {
-        let built = build(robot, obstacles, &params)?;
+        Self::with_geometry(robot, obstacles, params, None)
+    }
+
+    /// [`Sim::new`] with the arm's colliders made of the robot's collision geometry (every
+    /// shape of every moving link, on its body) instead of the link capsules, so that contacts
+    /// in physics happen where the real robot touches. The robot's fixed links are not
+    /// colliders: the verdict checks them (`planner::geometry`).
+    ///
+    /// # Errors
+    /// As [`Sim::new`].
+    pub fn with_geometry(
+        robot: &Model,
+        obstacles: &[Obstacle],
+        params: SimParams,
+        geometry: Option<&planner::geometry::RobotGeometry>,
+    ) -> Result<Self, SimError> {
+        let built = build(robot, obstacles, &params, geometry)?;
         let chain = robot.chain();
         let names: Vec<String> = chain.joints.iter().map(|j| j.name.clone()).collect();
         let tick = params.drive_tick_s();

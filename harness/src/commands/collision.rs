@@ -66,18 +66,27 @@ pub fn describe(geometry: &RobotGeometry, model: &planner::Model) -> Value {
 fn shape_json(source: &ShapeSource) -> Value {
     match source {
         ShapeSource::Primitive(kind) => json!({ "kind": kind }),
-        ShapeSource::Mesh { filename, path, vertices, hull_vertices, mesh_volume_m3, hull_volume_m3 } => {
-            json!({
-                "kind": "mesh (convex hull)",
-                "filename": filename,
-                "file": path.display().to_string(),
-                "vertices": vertices,
-                "hull_vertices": hull_vertices,
-                "mesh_volume_cm3": mesh_volume_m3.map(|v| v * 1e6),
-                "hull_volume_cm3": hull_volume_m3 * 1e6,
-                "hull_adds_percent": mesh_volume_m3.map(|v| 100.0 * (hull_volume_m3 / v - 1.0)),
-            })
-        }
+        ShapeSource::Mesh {
+            filename,
+            path,
+            vertices,
+            hull_vertices,
+            mesh_volume_m3,
+            hull_volume_m3,
+            parts,
+            shape_volume_m3,
+        } => json!({
+            "kind": if *parts > 1 { "mesh (convex decomposition)" } else { "mesh (convex hull)" },
+            "filename": filename,
+            "file": path.display().to_string(),
+            "vertices": vertices,
+            "hull_vertices": hull_vertices,
+            "parts": parts,
+            "mesh_volume_cm3": mesh_volume_m3.map(|v| v * 1e6),
+            "hull_volume_cm3": hull_volume_m3 * 1e6,
+            "shape_volume_cm3": shape_volume_m3 * 1e6,
+            "shape_adds_percent": mesh_volume_m3.map(|v| 100.0 * (shape_volume_m3 / v - 1.0)),
+        }),
     }
 }
 

@@ -119,7 +119,7 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
 
     let mut plant = match spec.mode {
         Mode::Physics => {
-            let mut sim = Sim::new(model, task.obstacles, spec.sim)?;
+            let mut sim = Sim::with_geometry(model, task.obstacles, spec.sim, spec.geometry)?;
             sim.set_joint_positions(&start.q)?;
             record.warnings.extend(sim.warnings().iter().cloned());
             let (heavy, over) = heavy_start(model, &sim, &start.q);

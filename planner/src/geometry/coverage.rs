@@ -26,6 +26,19 @@ pub struct LinkCoverage {
 /// Points whose convex hull is the shape (a mesh hull's vertices, a primitive's outline), in
 /// the shape's frame.
 pub fn outline_points(shape: &SharedShape) -> Vec<Vector3<f64>> {
+    if let Some(c) = shape.as_compound() {
+        return c
+            .shapes()
+            .iter()
+            .flat_map(|(pose, part)| {
+                let pose = *pose;
+                outline_points(part).into_iter().map(move |p| {
+                    let w = pose.transform_point(parry3d_f64::math::Vector::new(p.x, p.y, p.z));
+                    Vector3::new(w.x, w.y, w.z)
+                })
+            })
+            .collect();
+    }
     let pts = if let Some(c) = shape.as_convex_polyhedron() {
         c.points().to_vec()
     } else if let Some(b) = shape.as_cuboid() {

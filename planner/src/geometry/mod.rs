@@ -4,13 +4,16 @@
 //! from here, not from the methods' capsule model (DESIGN 4.4).
 //!
 //! Shapes: boxes, cylinders, spheres and capsules as parry's primitives (exact), meshes (STL,
-//! OBJ) as parry convex hulls of their vertices. A hull covers a concave mesh's hollows: the
-//! volume each adds over its mesh is kept ([`Shape::source`]) and shown by `harness robot`, so
+//! OBJ) as parry convex hulls of their vertices. A hull covers a concave mesh's hollows (the
+//! fork of a clevis, a base's hollow): where it adds more than [`DECOMPOSE_SHARE`] of a closed
+//! mesh's volume the mesh is decomposed into convex parts instead (parry's VHACD). The volume
+//! each shape adds over its mesh is kept ([`Shape::source`]) and shown by `harness robot`, so
 //! that a user sees where the verdict is conservative. Coal (Pinocchio's collision library)
 //! is the reference: `scripts/geometry_check.py` compares every distance at random
-//! configurations with coal's between the same hulls.
+//! configurations with coal's between the same hulls (for a decomposition: between coal's
+//! hull distance and its mesh distance).
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -34,13 +37,15 @@ pub use placement::Anchor;
 pub enum ShapeSource {
     /// A URDF primitive (`box`, `cylinder`, `sphere`, `capsule`).
     Primitive(&'static str),
-    /// A mesh file, as its convex hull.
+    /// A mesh file: its convex hull, or (when the hull adds more than [`DECOMPOSE_SHARE`] of
+    /// a closed mesh's volume) a convex decomposition of it (VHACD, parts hulls of the mesh's
+    /// own vertices).
     Mesh {
         /// The file as the URDF names it.
         filename: String,
         /// The file it was found at.
         path: PathBuf,
-        /// Vertices of the mesh and of its hull.
+        /// Vertices of the mesh.
         vertices: usize,
         /// Vertices of the hull.
         hull_vertices: usize,
@@ -48,6 +53,10 @@ pub enum ShapeSource {
         mesh_volume_m3: Option<f64>,
         /// The hull's volume [m^3].
         hull_volume_m3: f64,
+        /// Convex parts of the shape the checks use: 1 for the hull, more for a decomposition.
+        parts: usize,
+        /// The volume of the shape the checks use [m^3] (the hull's, or the parts' sum).
+        shape_volume_m3: f64,
     },
 }
 
@@ -119,8 +128,13 @@ pub struct RobotGeometry {
     pub(crate) body_pairs: Vec<(usize, usize)>,
 }
 
-/// A hull that adds more than this share of its mesh's volume is named in the notes.
-pub const HULL_NOTE_SHARE: f64 = 0.5;
+/// A mesh whose hull adds more than this share of its volume is decomposed into convex parts,
+/// and the notes say what the shape the checks use adds.
+pub const DECOMPOSE_SHARE: f64 = 0.5;
+
+/// The voxel resolution of the decompositions (parry's VHACD; its default, 64, takes three
+/// times as long for parts a few per cent tighter on the meshes tried).
+pub const DECOMPOSITION_RESOLUTION: u32 = 64;
 
 impl RobotGeometry {
     /// Loads the collision geometry of the URDF at `urdf` for `model` (loaded from it).
@@ -233,19 +247,37 @@ impl RobotGeometry {
     }
 }
 
-/// A note per mesh whose hull adds more than [`HULL_NOTE_SHARE`] of its volume.
+/// A note per mesh whose shape adds more than a tenth of its volume, and per decomposition.
 fn hull_notes(links: &[Link]) -> Vec<String> {
     let mut out = Vec::new();
     for l in links {
         for s in &l.shapes {
-            if let ShapeSource::Mesh { filename, mesh_volume_m3: Some(v), hull_volume_m3, .. } = &s.source
-                && hull_volume_m3 / v - 1.0 > HULL_NOTE_SHARE
-            {
+            let ShapeSource::Mesh {
+                filename,
+                mesh_volume_m3: Some(v),
+                hull_volume_m3,
+                parts,
+                shape_volume_m3,
+                ..
+            } = &s.source
+            else {
+                continue;
+            };
+            let added = shape_volume_m3 / v - 1.0;
+            if *parts > 1 {
+                out.push(format!(
+                    "link {}: {filename} is concave (its hull is {:.0}% larger): checked as {parts} convex parts, {:.0}% ({:.1} cm^3) larger than the mesh",
+                    l.name,
+                    100.0 * (hull_volume_m3 / v - 1.0),
+                    100.0 * added,
+                    (shape_volume_m3 - v) * 1e6
+                ));
+            } else if added > 0.1 {
                 out.push(format!(
                     "link {}: the convex hull of {filename} is {:.0}% larger than the mesh ({:.1} cm^3 added): the verdict is conservative there",
                     l.name,
-                    100.0 * (hull_volume_m3 / v - 1.0),
-                    (hull_volume_m3 - v) * 1e6
+                    100.0 * added,
+                    (shape_volume_m3 - v) * 1e6
                 ));
             }
         }
@@ -329,7 +361,8 @@ fn shape_of(
     })
 }
 
-/// The convex hull of the mesh at `path`.
+/// The shape of the mesh at `path`: its convex hull, or a convex decomposition where the hull
+/// adds more than [`DECOMPOSE_SHARE`] of the mesh's volume.
 fn hull_of(link: &str, filename: &str, path: &Path, scale: [f64; 3]) -> Result<(SharedShape, ShapeSource)> {
     let mesh = meshes::read_mesh(link, path, scale)?;
     let hull = parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(&mesh.vertices).ok_or_else(|| {
@@ -340,17 +373,35 @@ fn hull_of(link: &str, filename: &str, path: &Path, scale: [f64; 3]) -> Result<(
             ),
         }
     })?;
-    let hull_volume_m3 = parry3d_f64::shape::Shape::mass_properties(&hull, 1.0).mass();
+    let volume = |s: &dyn parry3d_f64::shape::Shape| s.mass_properties(1.0).mass();
+    let hull_volume_m3 = volume(&hull);
+    let mesh_volume_m3 = mesh.volume_m3();
+    let hull_vertices = hull.points().len();
+    let concave = mesh_volume_m3.is_some_and(|v| hull_volume_m3 / v - 1.0 > DECOMPOSE_SHARE);
+    let (shape, parts) = if concave {
+        let params = parry3d_f64::transformation::vhacd::VHACDParameters {
+            resolution: DECOMPOSITION_RESOLUTION,
+            ..Default::default()
+        };
+        let s = SharedShape::convex_decomposition_with_params(&mesh.vertices, &mesh.triangles, &params);
+        let n = s.as_compound().map_or(1, |c| c.shapes().len());
+        (s, n)
+    } else {
+        (SharedShape(Arc::new(hull)), 1)
+    };
+    let shape_volume_m3 = match shape.as_compound() {
+        Some(c) => c.shapes().iter().map(|(_, p)| volume(p.as_ref())).sum(),
+        None => hull_volume_m3,
+    };
     let source = ShapeSource::Mesh {
         filename: filename.to_owned(),
         path: path.to_owned(),
         vertices: mesh.vertices.len(),
-        hull_vertices: hull.points().len(),
-        mesh_volume_m3: mesh.volume_m3(),
+        hull_vertices,
+        mesh_volume_m3,
         hull_volume_m3,
+        parts,
+        shape_volume_m3,
     };
-    Ok((SharedShape(Arc::new(hull)), source))
+    Ok((shape, source))
 }
-
-/// The values of the joints off the chain a settings file may set, by name.
-pub type JointValues = BTreeMap<String, f64>;
