@@ -429,13 +429,8 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             };
             let geometry = commands::collision::load(&robot, &model, &package_paths, srdf.as_deref());
             if write_settings {
-                let path = planner::settings_path_for(&robot);
-                if !path.exists() {
-                    commands::robot::write_settings(&robot, &model).map_err(input)?;
-                }
-                let geometry = geometry.as_ref().map_err(|e| input(anyhow::anyhow!("{e:#}")))?;
-                commands::collision::write_allowed(&path, geometry).map_err(input)?;
-                eprintln!("wrote {}", path.display());
+                commands::collision::write_settings_with_pairs(&robot, &model, geometry.as_ref())
+                    .map_err(input)?;
             }
             let mut description = commands::robot::robot(&model);
             description["collision"] = match &geometry {

@@ -99,6 +99,13 @@ fn only_link_radius_in_the_settings_gives_the_same_tables() {
     std::fs::create_dir_all(dir.join("robots")).unwrap();
     std::fs::create_dir_all(dir.join("ci")).unwrap();
     std::fs::copy(repo().join("scenarios/robots/kuka_iiwa.urdf"), dir.join("robots/kuka_iiwa.urdf")).unwrap();
+    // Its collision meshes, which the URDF names relative to itself (the allowed pairs are
+    // computed, as the bundled settings' were).
+    std::fs::create_dir_all(dir.join("robots/meshes")).unwrap();
+    for e in std::fs::read_dir(repo().join("scenarios/robots/meshes")).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), dir.join("robots/meshes").join(e.file_name())).unwrap();
+    }
     let radius = setting(&repo().join("scenarios/robots/kuka_iiwa.toml"), "link_radius_m").unwrap();
     std::fs::write(dir.join("robots/kuka_iiwa.toml"), format!("link_radius_m = {radius}\n")).unwrap();
     std::fs::copy(repo().join("scenarios/ci/iiwa.toml"), dir.join("ci/iiwa.toml")).unwrap();

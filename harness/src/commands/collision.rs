@@ -90,6 +90,38 @@ fn shape_json(source: &ShapeSource) -> Value {
     }
 }
 
+/// `harness robot --write-settings`: a new settings file with what was inferred and, when the
+/// geometry loaded, the allowed pairs; an existing file gets the pairs it lacks and keeps
+/// everything else. Says on stderr what it wrote.
+///
+/// # Errors
+/// An existing file that already lists pairs, or whose pairs cannot be computed (the
+/// geometry did not load: its error is given); a file that cannot be written.
+pub fn write_settings_with_pairs(
+    urdf: &Path,
+    model: &planner::Model,
+    geometry: Result<&RobotGeometry, &anyhow::Error>,
+) -> anyhow::Result<()> {
+    let path = planner::settings_path_for(urdf);
+    if !path.exists() {
+        super::robot::write_settings(urdf, model)?;
+        match geometry {
+            Ok(g) => write_allowed(&path, g)?,
+            Err(e) => eprintln!("warning: {} has no [collision] allowed: {e:#}", path.display()),
+        }
+    } else {
+        let g = geometry.map_err(|e| {
+            anyhow::anyhow!(
+                "{}: exists; not overwritten, and its allowed pairs cannot be computed: {e:#}",
+                path.display()
+            )
+        })?;
+        write_allowed(&path, g)?;
+    }
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
 /// Adds the allowed pairs to the settings file `path` as its `[collision] allowed` (a new
 /// file, a file without them, or one whose `[collision]` table has other keys); refuses when
 /// the file already lists pairs.

@@ -2,7 +2,9 @@
 //! takes (or at time t of a method's run), the circle and the obstacles, as a picture in three
 //! projections (`scene.png`, `scene.svg`) and as the report's 3D replay page (`replay.html`);
 //! on stdout the configuration (joint values, tool pose, psi, branch), the links as `fk --links`
-//! prints them and, per obstacle, the nearest link segment and its distance, so that a box can be placed by looking and checked by number.
+//! prints them and, per obstacle, the nearest link and its distance as the verdict measures them
+//! (the URDF's collision shapes, or the capsule segment under the capsule model), so that a box
+//! can be placed by looking and checked by number; with `--q`, every distance (`super::distances`).
 
 use std::path::{Path, PathBuf};
 
@@ -114,12 +116,14 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
         notes.push("no obstacles in this layout".into());
     }
     for n in &nearest {
+        let from = match n["link"].as_str() {
+            Some(link) => format!("link {link} (its URDF collision shapes)"),
+            None => format!("the surface of link segment {} (plane {})", n["segment"], n["plane"]),
+        };
         notes.push(format!(
-            "{}: {:.3} m from the surface of link segment {} (plane {})",
+            "{}: {:.3} m from {from}",
             n["obstacle"].as_str().unwrap_or(""),
             n["distance_m"].as_f64().unwrap_or(f64::NAN),
-            n["segment"],
-            n["plane"]
         ));
     }
     std::fs::create_dir_all(args.out)
@@ -149,10 +153,31 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
     }))
 }
 
-/// Per obstacle part of `layout`, the link segment nearest to it at `q` (numbered from 1 as
-/// `links.segments` lists them, with its plane) and the distance from the link's surface (the
-/// capsule the obstacle checks use) to the part [m]; 0 when they touch.
+/// Per obstacle part of `layout`, the nearest link at `q` and its distance [m] as the verdict
+/// measures it: the robot's collision geometry (the moving link), or under the capsule model
+/// the link segment (numbered from 1 as `links.segments` lists them, with its plane) and the
+/// distance from its capsule's surface; 0 or less when they touch.
 fn nearest_links(sc: &Scenario, layout: &str, q: &planner::JointVector) -> Vec<Value> {
+    if let Some(g) = &sc.geometry {
+        let obstacles = sc.layouts.get(layout).map_or(&[][..], Vec::as_slice);
+        let d = g.distances(&sc.model, q, obstacles);
+        let parts = obstacles.iter().flat_map(|o| o.parts.iter());
+        return parts
+            .map(|part| {
+                let best = d.obstacles.iter().filter(|e| e.1 == part.name).min_by(|a, b| a.2.total_cmp(&b.2));
+                json!({
+                    "obstacle": part.name,
+                    "distance_m": best.map_or(f64::INFINITY, |e| e.2),
+                    "link": best.map(|e| e.0.clone()),
+                })
+            })
+            .collect();
+    }
+    capsule_nearest_links(sc, layout, q)
+}
+
+/// [`nearest_links`] under the capsule model.
+fn capsule_nearest_links(sc: &Scenario, layout: &str, q: &planner::JointVector) -> Vec<Value> {
     use parry3d_f64::math::{Pose as P3, Vector as V3};
     use parry3d_f64::shape::Capsule;
     let mut ws = planner::Kinematics::new(&sc.model);

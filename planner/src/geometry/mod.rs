@@ -25,6 +25,7 @@ use crate::model::Model;
 
 pub mod allowed;
 pub mod coverage;
+pub mod decomposition;
 pub mod meshes;
 pub mod placement;
 pub mod query;
@@ -379,11 +380,7 @@ fn hull_of(link: &str, filename: &str, path: &Path, scale: [f64; 3]) -> Result<(
     let hull_vertices = hull.points().len();
     let concave = mesh_volume_m3.is_some_and(|v| hull_volume_m3 / v - 1.0 > DECOMPOSE_SHARE);
     let (shape, parts) = if concave {
-        let params = parry3d_f64::transformation::vhacd::VHACDParameters {
-            resolution: DECOMPOSITION_RESOLUTION,
-            ..Default::default()
-        };
-        let s = SharedShape::convex_decomposition_with_params(&mesh.vertices, &mesh.triangles, &params);
+        let s = decomposition::decompose(&mesh.vertices, &mesh.triangles, DECOMPOSITION_RESOLUTION);
         let n = s.as_compound().map_or(1, |c| c.shapes().len());
         (s, n)
     } else {

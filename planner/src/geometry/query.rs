@@ -31,6 +31,26 @@ pub struct Placed {
     pub centres: Vec<Vec<Vector3<f64>>>,
     /// Per link: the centre of the sphere that holds its shapes, in the base frame [m].
     pub link_centres: Vec<Vector3<f64>>,
+    /// Per link: its frame at the previous placement (`None` before the first).
+    previous: Vec<Option<Pose>>,
+    /// Per link: how far any point of its bounding sphere may have moved since the previous
+    /// placement [m] (infinity at the first).
+    moved: Vec<f64>,
+    /// Lower bounds on the distances of the last verdict, per (part, link), body pair and
+    /// self pair, carried to the next as `bound - moved[a] - moved[b]` (conservative
+    /// advancement: a pair that was far cannot have come near faster than its links moved).
+    part_bounds: Vec<f64>,
+    body_bounds: Vec<f64>,
+    self_bounds: Vec<f64>,
+}
+
+/// How far any point within `radius` of `centre` (link frame) moves from `before` to `now`
+/// [m]: the centre's displacement plus the radius times the rotation's change (its Frobenius
+/// norm bounds the operator norm).
+fn motion_bound(before: &Pose, now: &Pose, centre: &Vector3<f64>, radius: f64) -> f64 {
+    let p = nalgebra::Point3::from(*centre);
+    let dc = (now * p - before * p).norm();
+    dc + radius * (now.rotation.matrix() - before.rotation.matrix()).norm()
 }
 
 /// Signed distance between two placed convex shapes [m]: positive apart, the penetration
@@ -91,6 +111,8 @@ impl RobotGeometry {
         out.poses.resize_with(n, Vec::new);
         out.centres.resize_with(n, Vec::new);
         out.link_centres.resize(n, Vector3::zeros());
+        out.previous.resize(n, None);
+        out.moved.resize(n, f64::INFINITY);
         let mut bodies = [Pose::identity(); crate::chain::DOF];
         for (k, p) in model.chain().body_poses_iter(q).enumerate() {
             bodies[k] = p;
@@ -107,6 +129,10 @@ impl RobotGeometry {
                 l.shapes.iter().map(|s| (world_from_link * nalgebra::Point3::from(s.bound_centre)).coords),
             );
             out.link_centres[i] = (world_from_link * nalgebra::Point3::from(l.bound_centre)).coords;
+            out.moved[i] = out.previous[i].as_ref().map_or(f64::INFINITY, |before| {
+                motion_bound(before, &world_from_link, &l.bound_centre, l.bound_radius_m)
+            });
+            out.previous[i] = Some(world_from_link);
         }
     }
 
@@ -211,7 +237,17 @@ impl RobotGeometry {
         placed: &mut Placed,
     ) -> Verdict {
         self.place_into(model, q, placed);
-        let placed = &*placed;
+        let n = self.links.len();
+        let parts: Vec<&Part> = obstacles.iter().flat_map(|o| &o.parts).collect();
+        for (bounds, len) in [
+            (&mut placed.part_bounds, parts.len() * n),
+            (&mut placed.body_bounds, self.body_pairs.len()),
+            (&mut placed.self_bounds, self.self_pairs.len()),
+        ] {
+            if bounds.len() != len {
+                *bounds = vec![f64::NEG_INFINITY; len];
+            }
+        }
         let mut out = Verdict { min_distance_m: f64::INFINITY, ..Verdict::default() };
         let mut nearest: Option<(usize, &str)> = None;
         // Counts a contact; whether `d` is the new nearest.
@@ -226,30 +262,62 @@ impl RobotGeometry {
             }
             nearer
         };
-        for part in obstacles.iter().flat_map(|o| &o.parts) {
-            let cuboid = part.parry();
+        // Every (link, part) and (link, fixed link) pair with a lower bound on its distance
+        // (bounding spheres, bevel planes, the last verdict's bound less the motion since),
+        // nearest first: once the nearest are measured, the rest are skipped by their bounds.
+        let mut order: Vec<(f64, usize)> = Vec::with_capacity(parts.len() * n + self.body_pairs.len());
+        for (p, part) in parts.iter().enumerate() {
             for (a, l) in self.links.iter().enumerate().filter(|(_, l)| l.moves()) {
                 let c = &placed.link_centres[a];
-                if part.separation_lower_bound(c, c, l.bound_radius_m) > out.min_distance_m.max(0.0) {
-                    continue;
-                }
-                let d = self.link_part(placed, a, part, &cuboid, out.min_distance_m.max(0.0));
+                let k = p * n + a;
+                let bound = part
+                    .separation_lower_bound(c, c, l.bound_radius_m)
+                    .max(placed.part_bounds[k] - placed.moved[a]);
+                placed.part_bounds[k] = bound;
+                order.push((bound, k));
+            }
+        }
+        let body_base = parts.len() * n;
+        for (k, &(a, b)) in self.body_pairs.iter().enumerate() {
+            let bound = self.link_link_bound(placed, a, b).max(placed.body_bounds[k] - placed.moved[a]);
+            placed.body_bounds[k] = bound;
+            order.push((bound, body_base + k));
+        }
+        order.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut cuboids: Vec<Option<(P3, parry3d_f64::shape::Cuboid)>> = vec![None; parts.len()];
+        for &(bound, key) in &order {
+            let above = out.min_distance_m.max(0.0);
+            if bound > above {
+                break;
+            }
+            if key < body_base {
+                let (p, a) = (key / n, key % n);
+                let cuboid = *cuboids[p].get_or_insert_with(|| parts[p].parry());
+                let d = self.link_part(placed, a, parts[p], &cuboid, above);
+                placed.part_bounds[key] = d.min(above);
                 if note(&mut out, d) {
-                    nearest = Some((a, part.name.as_str()));
+                    nearest = Some((a, parts[p].name.as_str()));
+                }
+            } else {
+                let k = key - body_base;
+                let (a, b) = self.body_pairs[k];
+                let d = self.link_link(placed, a, b, above);
+                placed.body_bounds[k] = d.min(above);
+                if note(&mut out, d) {
+                    nearest = Some((a, self.links[b].name.as_str()));
                 }
             }
         }
-        for &(a, b) in &self.body_pairs {
-            if self.link_link_bound(placed, a, b) > out.min_distance_m.max(0.0) {
+        for (k, &(a, b)) in self.self_pairs.iter().enumerate() {
+            let carried = placed.self_bounds[k] - placed.moved[a] - placed.moved[b];
+            let bound = self.link_link_bound(placed, a, b).max(carried);
+            if bound > 0.0 {
+                placed.self_bounds[k] = bound;
                 continue;
             }
-            let d = self.link_link(placed, a, b, out.min_distance_m.max(0.0));
-            if note(&mut out, d) {
-                nearest = Some((a, self.links[b].name.as_str()));
-            }
-        }
-        for &(a, b) in &self.self_pairs {
-            if self.link_link_bound(placed, a, b) <= 0.0 && self.touching(placed, a, b) {
+            let d = self.link_link(placed, a, b, f64::INFINITY);
+            placed.self_bounds[k] = d;
+            if d <= 0.0 {
                 out.own_contacts.push((self.links[a].name.clone(), self.links[b].name.clone()));
             }
         }
