@@ -1,4 +1,5 @@
-// The 3D replay of one table of a sweep: the arm of every method as its link capsules, the
+// The 3D replay of one table of a sweep: the arm of every method as its collision shapes (or
+// its link capsules under the capsule model), the robot's fixed body, the
 // obstacles, the target circle and its teaching points, and each method's tool trace, with
 // play/pause, speed, a time slider, a method selector (one arm, or all as ghosts) and an
 // orbiting camera. Data: window.REPLAY, written into the page by harness/src/report/replay.rs
@@ -38,9 +39,25 @@
   scene.add(grid);
   scene.add(new THREE.AxesHelper(0.15));
 
-  // Obstacles: every part an oriented box.
-  const obstacleMaterial = new THREE.MeshStandardMaterial({ color: 0x8a6d3b, transparent: true, opacity: 0.55 });
+  // Triangles (flat vertex and index lists) as a three.js geometry.
+  function triangles(vertices, indices) {
+    const g = new THREE.BufferGeometry();
+    g.setAttribute("position", new THREE.Float32BufferAttribute(vertices, 3));
+    g.setIndex(indices);
+    return g;
+  }
+  // A 4x4 row-major pose as a three.js matrix.
+  function matrix(p) {
+    return new THREE.Matrix4().set(...p);
+  }
+
+  // Obstacles: every part an oriented box, a mesh obstacle's pieces as themselves.
+  const obstacleMaterial = new THREE.MeshStandardMaterial({ color: 0x8a6d3b, transparent: true, opacity: 0.55, flatShading: true });
   for (const part of data.obstacles) {
+    if (part.vertices) {
+      scene.add(new THREE.Mesh(triangles(part.vertices, part.indices), obstacleMaterial));
+      continue;
+    }
     const [hx, hy, hz] = part.half_extents;
     const mesh = new THREE.Mesh(new THREE.BoxGeometry(2 * hx, 2 * hy, 2 * hz), obstacleMaterial);
     const r = part.rotation; // row-major 3x3
@@ -59,19 +76,43 @@
     scene.add(dot);
   }
 
-  // One arm per method: a capsule per link segment; and its tool trace.
+  // The robot's fixed collision shapes (its body, where the verdict checks them), once.
+  const shapes = data.chain.shapes || null;
+  const geometries = shapes ? shapes.map((s) => triangles(s.vertices, s.indices)) : [];
+  if (shapes) {
+    const bodyMaterial = new THREE.MeshStandardMaterial({ color: 0x999999, transparent: true, opacity: 0.6, flatShading: true });
+    shapes.forEach((s, k) => {
+      if (s.body !== null) return;
+      const mesh = new THREE.Mesh(geometries[k], bodyMaterial);
+      mesh.applyMatrix4(matrix(s.pose));
+      scene.add(mesh);
+    });
+  }
+
+  // One arm per method: its collision shapes (or a capsule per link segment, the capsule
+  // model); and its tool trace.
   const frames = data.t.length;
   const up = new THREE.Vector3(0, 1, 0);
   const arms = data.methods.map((method, k) => {
     const colour = palette[k % palette.length];
-    const material = new THREE.MeshStandardMaterial({ color: colour, transparent: true, opacity: 0.9 });
+    const material = new THREE.MeshStandardMaterial({ color: colour, transparent: true, opacity: 0.9, flatShading: !!shapes });
     const group = new THREE.Group();
-    const capsules = data.chain.segments.map((s) => {
+    const capsules = shapes ? [] : data.chain.segments.map((s) => {
       const length = Math.hypot(s.end[0] - s.start[0], s.end[1] - s.start[1], s.end[2] - s.start[2]);
       const mesh = new THREE.Mesh(new THREE.CapsuleGeometry(data.chain.radius, length, 4, 12), material);
       group.add(mesh);
       return { mesh, segment: s };
     });
+    const moving = [];
+    if (shapes) {
+      shapes.forEach((s, j) => {
+        if (s.body === null) return;
+        const mesh = new THREE.Mesh(geometries[j], material);
+        mesh.matrixAutoUpdate = false;
+        group.add(mesh);
+        moving.push({ mesh, shape: s });
+      });
+    }
     scene.add(group);
     const tips = [];
     for (let i = 0; i < frames; i++) {
@@ -82,11 +123,15 @@
     trace.setAttribute("position", new THREE.Float32BufferAttribute(tips, 3));
     const line = new THREE.Line(trace, new THREE.LineBasicMaterial({ color: colour }));
     scene.add(line);
-    return { method, group, capsules, material, line };
+    return { method, group, capsules, moving, material, line };
   });
 
   function pose(arm, i) {
     const { bodies } = fk.bodyPoses(data.chain, arm.method.q[i]);
+    for (const m of arm.moving) {
+      m.mesh.matrix.copy(matrix(fk.multiply(bodies[m.shape.body], m.shape.pose)));
+      m.mesh.matrixWorldNeedsUpdate = true;
+    }
     for (const c of arm.capsules) {
       const a = fk.apply(bodies[c.segment.body], c.segment.start);
       const b = fk.apply(bodies[c.segment.body], c.segment.end);

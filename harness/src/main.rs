@@ -432,14 +432,10 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 commands::collision::write_settings_with_pairs(&robot, &model, geometry.as_ref())
                     .map_err(input)?;
             }
-            let mut description = commands::robot::robot(&model);
-            description["collision"] = match &geometry {
-                Ok(g) => commands::collision::describe(g, &model),
-                Err(e) => {
-                    eprintln!("warning: {e:#}");
-                    serde_json::json!({ "error": format!("{e:#}") })
-                }
-            };
+            let (description, warning) = commands::collision::robot_with_collision(&model, &geometry);
+            if let Some(w) = warning {
+                eprintln!("warning: {w}");
+            }
             if pretty {
                 return Ok(Output::Text(commands::robot::pretty(&description)));
             }

@@ -531,25 +531,32 @@ impl Model {
         use parry3d_f64::math::{Pose as P3, Vector as V3};
         use parry3d_f64::shape::Capsule;
         let mut out = CapsuleClearance { min_distance_m: f64::INFINITY, ..CapsuleClearance::default() };
-        let parts: Vec<(&Part, (P3, parry3d_f64::shape::Cuboid))> =
-            obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| (p, p.parry())).collect();
+        // The parts' true shapes (a mesh piece, not the box the methods see): this is a verdict.
+        let parts: Vec<(&Part, (&P3, &dyn parry3d_f64::shape::Shape))> = obstacles
+            .iter()
+            .flat_map(|o| o.parts.iter())
+            .map(|p| {
+                let (pose, shape) = p.shape();
+                (p, (pose, shape.as_ref()))
+            })
+            .collect();
         let r = self.link_radius_m();
         for pts in &kin.plane_points {
             for w in pts.windows(2) {
                 let capsule =
                     Capsule::new(V3::new(w[0].x, w[0].y, w[0].z), V3::new(w[1].x, w[1].y, w[1].z), r);
-                for (part, (pose, cuboid)) in &parts {
+                for (part, (pose, shape)) in &parts {
                     // Far parts cannot lower the minimum nor touch: skip the exact query.
                     if part.distance_lower_bound(&w[0], &w[1], r) > out.min_distance_m.max(0.0) {
                         continue;
                     }
-                    let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, pose, cuboid)
+                    let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, pose, *shape)
                         .map_or(f64::INFINITY, |d| d.distance);
                     out.min_distance_m = out.min_distance_m.min(d);
                     if d <= 0.0 {
                         out.contacts += 1;
                         if let Ok(Some(c)) =
-                            parry3d_f64::query::contact(&P3::IDENTITY, &capsule, pose, cuboid, 0.0)
+                            parry3d_f64::query::contact(&P3::IDENTITY, &capsule, pose, *shape, 0.0)
                         {
                             out.deepest_penetration_m = out.deepest_penetration_m.max(-c.dist);
                         }
@@ -582,8 +589,8 @@ impl Model {
                 (pose * nalgebra::Point3::from(s.start_body), pose * nalgebra::Point3::from(s.end_body));
             let capsule = Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), self.link_radius_m());
             for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
-                let (part_pose, cuboid) = part.parry();
-                let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, &part_pose, &cuboid)
+                let (part_pose, shape) = part.shape();
+                let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, part_pose, shape.as_ref())
                     .map_or(f64::INFINITY, |d| d.distance);
                 if best.as_ref().is_none_or(|(_, _, bd)| d < *bd) {
                     best = Some((chain.joints[s.body].name.clone(), part.name.clone(), d));

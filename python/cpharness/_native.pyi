@@ -100,8 +100,8 @@ class Scenario:
 def load(path: _Path) -> Scenario:
     """Loads a scenario file; FileNotFoundError or HarnessError with the CLI's message."""
 
-def robot(urdf: _Path) -> Dict[str, Any]:
-    """``harness robot --robot URDF`` as a dict."""
+def robot(urdf: _Path, *, package_paths: Sequence[_Path] = ..., srdf: Optional[_Path] = None) -> Dict[str, Any]:
+    """``harness robot --robot URDF [--package-path P ...] [--srdf S]`` as a dict."""
 
 def fk(urdf: _Path, q: Sequence[float], *, links: bool = False) -> Dict[str, Any]:
     """``harness fk`` as a dict."""

@@ -15,15 +15,25 @@ fn value<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyA
     Ok(pythonize::pythonize(py, v)?)
 }
 
-/// The robot of a URDF as the planner sees it (`harness robot --robot URDF`): joints, limits,
-/// the redundancy joint, the IK kind, the drive gains, the tip; its settings file
+/// The robot of a URDF as the planner sees it (`harness robot --robot URDF [--package-path P]
+/// [--srdf S]`): joints, limits, the redundancy joint, the IK kind, the drive gains, the tip,
+/// and its collision geometry (`collision`: shapes, mesh files, allowed pairs, capsule
+/// coverage; `{"error": ...}` when the meshes cannot be found); its settings file
 /// (`<name>.toml` beside the URDF) is read when there is one, inferred when not.
 ///
 /// Raises FileNotFoundError or HarnessError with the CLI's message.
 #[pyfunction]
-pub fn robot(py: Python<'_>, urdf: PathBuf) -> PyResult<Bound<'_, PyAny>> {
-    let model = load(urdf)?;
-    value(py, &commands::robot::robot(&model))
+#[pyo3(signature = (urdf, *, package_paths = Vec::new(), srdf = None))]
+pub fn robot(
+    py: Python<'_>,
+    urdf: PathBuf,
+    package_paths: Vec<PathBuf>,
+    srdf: Option<PathBuf>,
+) -> PyResult<Bound<'_, PyAny>> {
+    let model = load(urdf.clone())?;
+    let geometry = commands::collision::load(&urdf, &model, &package_paths, srdf.as_deref());
+    let (description, _) = commands::collision::robot_with_collision(&model, &geometry);
+    value(py, &description)
 }
 
 /// Forward kinematics (`harness fk`): the tip pose for joint values `q` [rad] (7 of them), its

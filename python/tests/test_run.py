@@ -157,4 +157,4 @@ def test_issue_41_distances_are_harness_scene_q(root, harness_bin):
     assert "panda_hand" in links and "panda_leftfinger" in links
     assert all(math.isfinite(d["distance_m"]) for d in ours["distances"])
     with pytest.raises(cpharness.HarnessError, match="outside its limits"):
-        cpharness.load(scenario).distances([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], layout="box")
+        cpharness.load(scenario).distances([0.0, 0.0, 0.0, -3.5, 0.0, 0.0, 0.0], layout="box")

@@ -24,6 +24,13 @@
   horizontal is about 73 N m against 150 N m available).
   Inertials: thin-walled aluminium tubes (radius 0.05 m), I_axial = m r^2,
   I_transverse = m (r^2 / 2 + L^2 / 12), centre of mass at mid-link.
+  Collision (primitives, for the verdict and the physics): the tubes as cylinders of radius
+  0.05 m from the floor to J4, with a sphere of that radius in the joint housings J2, J3 and J4;
+  the wrist slimmer, as real wrists are built so that their joints reach their limits without
+  the arm touching itself: cylinders of radius 0.035 m from J4 to 0.04 m short of the wrist
+  centre and from J7 to the tool frame (a flange), a sphere of radius 0.045 m around the
+  wrist centre. All within the methods' capsules (radius 0.05 m around the joint-to-joint
+  segments), which end in a hemisphere beyond the tool frame where the arm ends flat.
 -->
 <robot name="cp7">
   <link name="cp7_base">
@@ -32,6 +39,10 @@
       <mass value="8.0"/>
       <inertia ixx="0.03227" ixy="0" ixz="0" iyy="0.03227" iyz="0" izz="0.0512"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.1"/></geometry>
+    </collision>
   </link>
   <link name="cp7_link1">
     <inertial>
@@ -39,6 +50,10 @@
       <mass value="4.0"/>
       <inertia ixx="0.01833" ixy="0" ixz="0" iyy="0.01833" iyz="0" izz="0.01"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0.1" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.2"/></geometry>
+    </collision>
   </link>
   <link name="cp7_link2">
     <inertial>
@@ -46,6 +61,14 @@
       <mass value="5.0"/>
       <inertia ixx="0.07292" ixy="0" ixz="0" iyy="0.07292" iyz="0" izz="0.0125"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0.0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0.2" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.4"/></geometry>
+    </collision>
   </link>
   <link name="cp7_link3">
     <inertial>
@@ -53,6 +76,14 @@
       <mass value="2.0"/>
       <inertia ixx="0.00625" ixy="0" ixz="0" iyy="0.00625" iyz="0" izz="0.005"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0.0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0.075" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.15"/></geometry>
+    </collision>
   </link>
   <link name="cp7_link3_twisted">
     <inertial>
@@ -60,6 +91,10 @@
       <mass value="1.5"/>
       <inertia ixx="0.0046875" ixy="0" ixz="0" iyy="0.0046875" iyz="0" izz="0.00375"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0.075" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.15"/></geometry>
+    </collision>
   </link>
   <link name="cp7_link4">
     <inertial>
@@ -67,6 +102,14 @@
       <mass value="2.0"/>
       <inertia ixx="0.0041667" ixy="0" ixz="0" iyy="0.0041667" iyz="0" izz="0.005"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0.0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.1"/></geometry>
+    </collision>
   </link>
   <link name="cp7_link5">
     <inertial>
@@ -74,6 +117,10 @@
       <mass value="1.5"/>
       <inertia ixx="0.003125" ixy="0" ixz="0" iyy="0.003125" iyz="0" izz="0.00375"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0.03" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.06"/></geometry>
+    </collision>
   </link>
   <link name="cp7_link6">
     <inertial>
@@ -81,6 +128,10 @@
       <mass value="1.0"/>
       <inertia ixx="0.001458" ixy="0" ixz="0" iyy="0.001458" iyz="0" izz="0.0025"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0.0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.045"/></geometry>
+    </collision>
   </link>
   <link name="cp7_link7">
     <inertial>
@@ -88,6 +139,10 @@
       <mass value="0.5"/>
       <inertia ixx="0.000729" ixy="0" ixz="0" iyy="0.000729" iyz="0" izz="0.00125"/>
     </inertial>
+    <collision>
+      <origin xyz="0 0 0.025" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.035" length="0.05"/></geometry>
+    </collision>
   </link>
   <link name="cp7_tool">
     <inertial>

@@ -138,6 +138,10 @@ pub(crate) fn build(
     let segments = chain.link_segments();
     let (zero_frames, _) = chain.zero_frames();
     let radius = model.link_radius_m();
+    let (fixed_filters, fixed_warning) = match geometry {
+        Some(g) => crate::robot_body::insert_fixed_links(&mut world.colliders, g, ARM_GROUP),
+        None => (Default::default(), None),
+    };
     let mut missing = Vec::new();
     let mut bodies = Vec::with_capacity(chain.joints.len());
     let mut total_mass_kg = 0.0;
@@ -160,6 +164,10 @@ pub(crate) fn build(
         match geometry {
             Some(g) => {
                 for l in g.links.iter().filter(|l| l.anchor == planner::geometry::Anchor::Body(i)) {
+                    // The obstacles, and the fixed links this link is not allowed to touch.
+                    let body = fixed_filters.get(&l.name).copied().unwrap_or(Group::empty());
+                    let groups =
+                        InteractionGroups::new(ARM_GROUP, OBSTACLE_GROUP | body, InteractionTestMode::And);
                     for s in &l.shapes {
                         let collider = ColliderBuilder::new(s.shape.clone())
                             .position(pose_to(&(l.anchor_from_link * s.link_from_shape)))
@@ -184,7 +192,8 @@ pub(crate) fn build(
         }
         bodies.push(handle);
     }
-    let warnings: Vec<String> = shell_missing_warning(&chain.robot, &missing).into_iter().collect();
+    let warnings: Vec<String> =
+        shell_missing_warning(&chain.robot, &missing).into_iter().chain(fixed_warning).collect();
 
     let model_choice = match params.motor_model {
         OurMotorModel::AccelerationBased => MotorModel::AccelerationBased,
@@ -249,13 +258,10 @@ pub(crate) fn build(
         }
     }
     for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
-        let h = part.half_extents;
-        let pose = Pose::from_parts(
-            Translation3::from(part.centre),
-            Rotation3::from_matrix_unchecked(part.rotation),
-        );
-        let collider = ColliderBuilder::cuboid(h.x, h.y, h.z)
-            .position(pose_to(&pose))
+        // The part's true shape: the box, or the mesh piece (not the box that holds it).
+        let (pose, shape) = part.shape();
+        let collider = ColliderBuilder::new(shape.clone())
+            .position(*pose)
             .collision_groups(InteractionGroups::new(OBSTACLE_GROUP, ARM_GROUP, InteractionTestMode::And));
         world.colliders.insert(collider);
     }

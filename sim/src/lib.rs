@@ -35,6 +35,7 @@ pub mod error;
 pub mod exercise;
 pub mod interface;
 pub mod params;
+mod robot_body;
 mod world;
 
 pub use drive::DriveGains;

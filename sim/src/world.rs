@@ -3,7 +3,7 @@
 use planner::obstacles::Obstacle;
 use planner::{JointLimits, JointVector, Model, Pose};
 use rapier3d_f64::parry::query;
-use rapier3d_f64::parry::shape::{Capsule as PCapsule, Cuboid};
+use rapier3d_f64::parry::shape::Capsule as PCapsule;
 use rapier3d_f64::prelude::*;
 
 use rand::{Rng, SeedableRng};
@@ -62,7 +62,8 @@ pub struct StepStats {
 struct ObstaclePart {
     name: String,
     pose: rapier3d_f64::math::Pose,
-    cuboid: Cuboid,
+    /// The part's true shape (a box, or a mesh piece).
+    shape: SharedShape,
     /// The planner's part, for the cheap distance bound that skips far pairs.
     part: planner::obstacles::Part,
 }
@@ -123,8 +124,9 @@ impl Sim {
 
     /// [`Sim::new`] with the arm's colliders made of the robot's collision geometry (every
     /// shape of every moving link, on its body) instead of the link capsules, so that contacts
-    /// in physics happen where the real robot touches. The robot's fixed links are not
-    /// colliders: the verdict checks them (`planner::geometry`).
+    /// in physics happen where the real robot touches; the robot's fixed links (its body) are
+    /// colliders too, touched by the moving links not allowed to touch them
+    /// (`robot_body`).
     ///
     /// # Errors
     /// As [`Sim::new`].
@@ -159,8 +161,8 @@ impl Sim {
             .iter()
             .flat_map(|o| o.parts.iter())
             .map(|p| {
-                let (pose, cuboid) = p.parry();
-                ObstaclePart { name: p.name.clone(), pose, cuboid, part: p.clone() }
+                let (pose, shape) = p.shape();
+                ObstaclePart { name: p.name.clone(), pose: *pose, shape: shape.clone(), part: p.clone() }
             })
             .collect();
         let activity = Activity::default();
@@ -518,7 +520,7 @@ impl Sim {
             let pose = *self.world.bodies[self.bodies[capsule.body]].position();
             let shape = PCapsule::new(vec_to(&capsule.start_body), vec_to(&capsule.end_body), radius);
             let part = &self.parts[p];
-            let d = query::distance(&pose, &shape, &part.pose, &part.cuboid)
+            let d = query::distance(&pose, &shape, &part.pose, part.shape.as_ref())
                 .map_or(f64::INFINITY, |d| d.distance);
             if d < out.min_distance_m || (d == out.min_distance_m && nearest.is_some_and(|n| (c, p) < n)) {
                 out.min_distance_m = d;
@@ -526,7 +528,7 @@ impl Sim {
             }
             if d <= 0.0 {
                 out.contacts += 1;
-                if let Ok(Some(k)) = query::contact(&pose, &shape, &part.pose, &part.cuboid, 0.0) {
+                if let Ok(Some(k)) = query::contact(&pose, &shape, &part.pose, part.shape.as_ref(), 0.0) {
                     out.deepest_penetration_m = out.deepest_penetration_m.max(-k.dist);
                 }
             }

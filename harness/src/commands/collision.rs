@@ -28,6 +28,22 @@ pub fn load(
         .with_context(|| format!("collision geometry of {}", urdf.display()))
 }
 
+/// `harness robot`'s description of `model` (loaded from `urdf`) with its `collision` entry:
+/// the geometry's description, or `{"error": ...}` when it cannot be loaded (the error is
+/// also returned, for a warning). Also the Python package's `robot`.
+pub fn robot_with_collision(
+    model: &planner::Model,
+    geometry: &anyhow::Result<RobotGeometry>,
+) -> (Value, Option<String>) {
+    let mut description = super::robot::robot(model);
+    let (collision, warning) = match geometry {
+        Ok(g) => (describe(g, model), None),
+        Err(e) => (json!({ "error": format!("{e:#}") }), Some(format!("{e:#}"))),
+    };
+    description["collision"] = collision;
+    (description, warning)
+}
+
 /// The `collision` object of `harness robot`'s JSON.
 pub fn describe(geometry: &RobotGeometry, model: &planner::Model) -> Value {
     let links: Vec<Value> = geometry

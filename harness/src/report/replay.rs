@@ -51,15 +51,49 @@ fn round(v: f64, decimals: i32) -> f64 {
     (v * s).round() / s
 }
 
+/// Vertices as a flat list, to 10 um.
+fn flat_vertices(v: &[parry3d_f64::math::Vector]) -> Value {
+    json!(v.iter().flat_map(|p| [round(p.x, 5), round(p.y, 5), round(p.z, 5)]).collect::<Vec<f64>>())
+}
+
+/// A pose as the page reads it: 4x4, row-major.
+fn matrix(p: &planner::Pose) -> Vec<f64> {
+    let h = p.to_homogeneous();
+    (0..4).flat_map(|r| (0..4).map(move |c| h[(r, c)])).collect()
+}
+
+/// The robot's collision shapes as the page draws them (what the verdict checks): each with
+/// its link, the body it moves with (`null`: fixed in the base frame), its frame in that
+/// body (or the base) and its triangles.
+fn shapes_json(geometry: &planner::geometry::RobotGeometry) -> Vec<Value> {
+    let mut out = Vec::new();
+    for link in &geometry.links {
+        let body = match link.anchor {
+            planner::geometry::Anchor::Body(k) => json!(k),
+            planner::geometry::Anchor::Base => Value::Null,
+        };
+        for s in &link.shapes {
+            let Some((v, i)) = planner::geometry::triangles::triangles(&s.shape) else { continue };
+            out.push(json!({
+                "link": link.name,
+                "body": body,
+                "pose": matrix(&(link.anchor_from_link * s.link_from_shape)),
+                "vertices": flat_vertices(&v),
+                "indices": i.concat(),
+            }));
+        }
+    }
+    out
+}
+
 /// The chain as the page's forward kinematics reads it: every joint's frame in its parent body
-/// (4x4, row-major) and axis, the tip's frame in the last body, the link capsules.
+/// (4x4, row-major) and axis, the tip's frame in the last body, the link capsules, and the
+/// robot's collision shapes when the verdict checks them (`shapes`; the page then draws
+/// those).
 pub fn chain_json(sc: &Scenario) -> Value {
     let chain = sc.model.chain();
-    let matrix = |p: &planner::Pose| {
-        let h = p.to_homogeneous();
-        (0..4).flat_map(|r| (0..4).map(move |c| h[(r, c)])).collect::<Vec<f64>>()
-    };
     json!({
+        "shapes": sc.geometry.as_deref().map(shapes_json),
         "joints": chain.joints.iter().map(|j| json!({
             "name": j.name,
             "origin": matrix(&j.parent_from_joint),
@@ -97,12 +131,22 @@ pub fn write_page(
         .flatten()
         .flat_map(|o| o.parts.iter())
         .map(|p| {
-            json!({
+            let mut part = json!({
                 "name": p.name,
                 "centre": [p.centre.x, p.centre.y, p.centre.z],
                 "rotation": (0..3).flat_map(|r| (0..3).map(move |c| p.rotation[(r, c)])).collect::<Vec<f64>>(),
                 "half_extents": [p.half_extents.x, p.half_extents.y, p.half_extents.z],
-            })
+            });
+            // A mesh piece is drawn as itself, not as the box the methods see.
+            if p.is_mesh_piece() {
+                let (pose, shape) = p.shape();
+                if let Some((v, i)) = planner::geometry::triangles::triangles(shape) {
+                    let placed: Vec<_> = v.iter().map(|x| pose * *x).collect();
+                    part["vertices"] = flat_vertices(&placed);
+                    part["indices"] = json!(i.concat());
+                }
+            }
+            part
         })
         .collect();
     let circle = &sc.path_circle;
@@ -173,7 +217,7 @@ pub fn write_page(
          .controls {{ display: flex; gap: 1em; align-items: center; flex-wrap: wrap; padding: 0.5em 1em; }}\n\
          #time {{ flex: 1; min-width: 300px; }}\n\
          </style>\n</head>\n<body>\n<header>{back}<strong>{title}</strong><br>\
-         Arms drawn as their link capsules; obstacles brown; the target circle and its teaching points black; one tool trace per method. Drag to orbit, scroll to zoom.<br><span id=\"readout\"></span></header>\n\
+         {arms}; obstacles brown; the target circle and its teaching points black; one tool trace per method. Drag to orbit, scroll to zoom.<br><span id=\"readout\"></span></header>\n\
          <canvas id=\"view\"></canvas>\n<div class=\"controls\">\n<button id=\"play\">play</button>\n\
          <label>speed <select id=\"speed\"><option value=\"1\">1x</option><option value=\"5\">5x</option><option value=\"10\" selected>10x</option><option value=\"30\">30x</option></select></label>\n\
          <input id=\"time\" type=\"range\" min=\"0\" max=\"0\" value=\"0\" step=\"1\" aria-label=\"time\">\n\
@@ -183,6 +227,11 @@ pub fn write_page(
          </body>\n</html>\n",
         title = esc(&page.title),
         back = back,
+        arms = if sc.geometry.is_some() {
+            "Arms drawn as their URDF collision shapes (what the verdict checks)"
+        } else {
+            "Arms drawn as their link capsules"
+        },
         data = serde_json::to_string(&data)?.replace("</", "<\\/"),
     );
     let path = out.join(file);

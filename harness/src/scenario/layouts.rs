@@ -25,11 +25,16 @@ pub enum LayoutEntry {
     Shift(ShiftFamily),
 }
 
-/// Parses one `[layouts.NAME]` value.
+/// Parses one `[layouts.NAME]` value; mesh files are relative to `dir` (the scenario's folder).
 ///
 /// # Errors
 /// Schema errors, with the section and key.
-pub fn parse_entry(name: &str, value: toml::Value, at: &Locate<'_>) -> anyhow::Result<LayoutEntry> {
+pub fn parse_entry(
+    name: &str,
+    value: toml::Value,
+    dir: &std::path::Path,
+    at: &Locate<'_>,
+) -> anyhow::Result<LayoutEntry> {
     let table =
         value.as_table().ok_or_else(|| anyhow!("{}: must be a table", at(&format!("layouts.{name}"), "")))?;
     let (random, shift) = (table.contains_key("random"), table.contains_key("shift"));
@@ -54,9 +59,11 @@ pub fn parse_entry(name: &str, value: toml::Value, at: &Locate<'_>) -> anyhow::R
             .map(LayoutEntry::Shift)
             .map_err(|e| anyhow!("{}: {}", at(&section, key_of(&e.to_string())), e.message_or_self()));
     }
-    LayoutSpec::deserialize(value).map(LayoutEntry::Fixed).map_err(|e| {
+    let mut spec = LayoutSpec::deserialize(value).map_err(|e| {
         anyhow!("{}: {}", at(&format!("layouts.{name}"), key_of(&e.to_string())), e.message_or_self())
-    })
+    })?;
+    spec.resolve_files(dir);
+    Ok(LayoutEntry::Fixed(spec))
 }
 
 /// The key a serde message is about (`unknown field `x``, `missing field `x``), if it names one.

@@ -288,7 +288,7 @@ impl Scenario {
         }
         let mut entries = BTreeMap::new();
         for (name, value) in &file.layouts {
-            entries.insert(name.clone(), self::layouts::parse_entry(name, value.clone(), &at)?);
+            entries.insert(name.clone(), self::layouts::parse_entry(name, value.clone(), dir, &at)?);
         }
         // Generated layouts are classified with the methods' first settings (safety distance).
         let first_settings =

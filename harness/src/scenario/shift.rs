@@ -112,6 +112,9 @@ impl ShiftFamily {
                 for f in &mut spec.frames {
                     f.centre_m = (Vector3::from(f.centre_m) + o).into();
                 }
+                for m in &mut spec.meshes {
+                    m.centre_m = (Vector3::from(m.centre_m) + o).into();
+                }
                 let obstacles = spec.build().map_err(|e| anyhow!("{}: {e}", at("base")))?;
                 Ok(Generated { name: format!("{name}#{k}"), spec, obstacles })
             })

@@ -104,16 +104,15 @@ impl MeshData {
     }
 }
 
-/// Reads the mesh at `path` (STL or OBJ, by extension) and scales it.
+/// Reads the mesh at `path` (STL or OBJ, by extension) and scales it; `what` begins an error
+/// message (`link L: collision mesh`, `obstacle "O": mesh`).
 ///
 /// # Errors
-/// [`Error::InvalidInput`] naming the link and the file for another format, an unreadable
-/// file or an empty mesh.
-pub fn read_mesh(link: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
+/// [`Error::InvalidInput`] naming `what` and the file for another format, an unreadable file
+/// or an empty mesh.
+pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let fail = |why: String| Error::InvalidInput {
-        what: format!("link {link}: collision mesh {}: {why}", path.display()),
-    };
+    let fail = |why: String| Error::InvalidInput { what: format!("{what} {}: {why}", path.display()) };
     let mut mesh = match ext.as_str() {
         "stl" => {
             let mut file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;

@@ -29,6 +29,7 @@ pub mod decomposition;
 pub mod meshes;
 pub mod placement;
 pub mod query;
+pub mod triangles;
 
 pub use allowed::{AllowedPairs, AllowedReason};
 pub use placement::Anchor;
@@ -365,11 +366,49 @@ fn shape_of(
 /// The shape of the mesh at `path`: its convex hull, or a convex decomposition where the hull
 /// adds more than [`DECOMPOSE_SHARE`] of the mesh's volume.
 fn hull_of(link: &str, filename: &str, path: &Path, scale: [f64; 3]) -> Result<(SharedShape, ShapeSource)> {
-    let mesh = meshes::read_mesh(link, path, scale)?;
+    let mesh = meshes::read_mesh(&format!("link {link}: collision mesh"), path, scale)?;
+    let solid = solid_of(&format!("link {link}: collision mesh"), path, &mesh)?;
+    let source = ShapeSource::Mesh {
+        filename: filename.to_owned(),
+        path: path.to_owned(),
+        vertices: mesh.vertices.len(),
+        hull_vertices: solid.hull_vertices,
+        mesh_volume_m3: solid.mesh_volume_m3,
+        hull_volume_m3: solid.hull_volume_m3,
+        parts: solid.parts,
+        shape_volume_m3: solid.shape_volume_m3,
+    };
+    Ok((solid.shape, source))
+}
+
+/// A mesh as the checks use it, and what that adds to it.
+#[derive(Clone, Debug)]
+pub struct Solid {
+    /// The convex hull, or a compound of convex parts (each at the identity pose).
+    pub shape: SharedShape,
+    /// Vertices of the hull.
+    pub hull_vertices: usize,
+    /// The mesh's enclosed volume [m^3] (`None` for an open or flat mesh).
+    pub mesh_volume_m3: Option<f64>,
+    /// The hull's volume [m^3].
+    pub hull_volume_m3: f64,
+    /// Convex parts of `shape`: 1 for the hull.
+    pub parts: usize,
+    /// The volume of `shape` [m^3].
+    pub shape_volume_m3: f64,
+}
+
+/// The solid the checks use for `mesh` (read from `path`; `what` begins an error message):
+/// its convex hull, or a convex decomposition where the hull adds more than
+/// [`DECOMPOSE_SHARE`] of a closed mesh's volume.
+///
+/// # Errors
+/// [`Error::InvalidInput`] for a flat or degenerate mesh.
+pub fn solid_of(what: &str, path: &Path, mesh: &meshes::MeshData) -> Result<Solid> {
     let hull = parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(&mesh.vertices).ok_or_else(|| {
         Error::InvalidInput {
             what: format!(
-                "link {link}: collision mesh {}: its points are flat or degenerate, so it has no solid hull",
+                "{what} {}: its points are flat or degenerate, so it has no solid hull",
                 path.display()
             ),
         }
@@ -390,15 +429,5 @@ fn hull_of(link: &str, filename: &str, path: &Path, scale: [f64; 3]) -> Result<(
         Some(c) => c.shapes().iter().map(|(_, p)| volume(p.as_ref())).sum(),
         None => hull_volume_m3,
     };
-    let source = ShapeSource::Mesh {
-        filename: filename.to_owned(),
-        path: path.to_owned(),
-        vertices: mesh.vertices.len(),
-        hull_vertices,
-        mesh_volume_m3,
-        hull_volume_m3,
-        parts,
-        shape_volume_m3,
-    };
-    Ok((shape, source))
+    Ok(Solid { shape, hull_vertices, mesh_volume_m3, hull_volume_m3, parts, shape_volume_m3 })
 }

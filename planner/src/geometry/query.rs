@@ -166,15 +166,10 @@ impl RobotGeometry {
         best
     }
 
-    /// Signed distance between link `a` and a box part [m].
-    fn link_part(
-        &self,
-        placed: &Placed,
-        a: usize,
-        part: &Part,
-        cuboid: &(P3, parry3d_f64::shape::Cuboid),
-        prune_above: f64,
-    ) -> f64 {
+    /// Signed distance between link `a` and an obstacle part [m] (its true shape: the box,
+    /// or the mesh piece its box holds, whose bevel planes still bound the distance).
+    fn link_part(&self, placed: &Placed, a: usize, part: &Part, prune_above: f64) -> f64 {
+        let (pose, shape) = part.shape();
         let mut best = f64::INFINITY;
         for (i, s) in self.links[a].shapes.iter().enumerate() {
             let c = &placed.centres[a][i];
@@ -182,7 +177,7 @@ impl RobotGeometry {
             if bound > best.min(prune_above) {
                 continue;
             }
-            best = best.min(signed_distance(&placed.poses[a][i], s.shape.as_ref(), &cuboid.0, &cuboid.1));
+            best = best.min(signed_distance(&placed.poses[a][i], s.shape.as_ref(), pose, shape.as_ref()));
         }
         best
     }
@@ -191,15 +186,14 @@ impl RobotGeometry {
     /// fixed link it may touch, and each pair of moving links not allowed to touch.
     pub fn distances(&self, model: &Model, q: &JointVector, obstacles: &[Obstacle]) -> Distances {
         let placed = self.place(model, q);
-        let parts: Vec<(&Part, _)> =
-            obstacles.iter().flat_map(|o| &o.parts).map(|p| (p, p.parry())).collect();
+        let parts: Vec<&Part> = obstacles.iter().flat_map(|o| &o.parts).collect();
         let mut out = Distances::default();
         for (a, l) in self.links.iter().enumerate().filter(|(_, l)| l.moves()) {
-            for (part, cuboid) in &parts {
+            for part in &parts {
                 out.obstacles.push((
                     l.name.clone(),
                     part.name.clone(),
-                    self.link_part(&placed, a, part, cuboid, f64::INFINITY),
+                    self.link_part(&placed, a, part, f64::INFINITY),
                 ));
             }
             for &(_, b) in self.body_pairs.iter().filter(|p| p.0 == a) {
@@ -284,7 +278,6 @@ impl RobotGeometry {
             order.push((bound, body_base + k));
         }
         order.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let mut cuboids: Vec<Option<(P3, parry3d_f64::shape::Cuboid)>> = vec![None; parts.len()];
         for &(bound, key) in &order {
             let above = out.min_distance_m.max(0.0);
             if bound > above {
@@ -292,8 +285,7 @@ impl RobotGeometry {
             }
             if key < body_base {
                 let (p, a) = (key / n, key % n);
-                let cuboid = *cuboids[p].get_or_insert_with(|| parts[p].parry());
-                let d = self.link_part(placed, a, parts[p], &cuboid, above);
+                let d = self.link_part(placed, a, parts[p], above);
                 placed.part_bounds[key] = d.min(above);
                 if note(&mut out, d) {
                     nearest = Some((a, parts[p].name.as_str()));

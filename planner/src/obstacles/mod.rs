@@ -18,10 +18,26 @@
 //! outer_height_m = 0.5            # along local y
 //! bar_thickness_m = 0.05          # width of each of the four bars, in the window plane
 //! depth_m = 0.05                  # along local z (the window's normal)
+//!
+//! [[meshes]]
+//! name = "fixture"
+//! file = "meshes/fixture.stl"     # STL or OBJ, relative to the scenario (or obstacle) file
+//! centre_m = [0.5, 0.2, 0.3]      # where the mesh's own origin goes
+//! rpy_rad = [0.0, 0.0, 0.0]       # optional
+//! scale = [0.001, 0.001, 0.001]   # optional (a mesh in mm), default 1
 //! ```
+//!
+//! A part is what the verdict and the physics measure ([`Part::shape`]: the box itself, or a
+//! mesh's convex hull or one of its convex pieces) and what the methods avoid ([`Part::parry`]
+//! and the bevel planes: the box, for a mesh piece the box that holds it in the mesh's frame).
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use parry3d_f64::shape::SharedShape;
 use serde::{Deserialize, Serialize};
+
+mod mesh;
+
+pub use mesh::MeshSpec;
 
 /// A box obstacle as written in a layout table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -70,10 +86,14 @@ pub struct LayoutSpec {
     /// Frame obstacles.
     #[serde(default)]
     pub frames: Vec<FrameSpec>,
+    /// Obstacles from mesh files.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub meshes: Vec<MeshSpec>,
 }
 
-/// One convex part of an obstacle: an oriented box.
-#[derive(Clone, Debug, PartialEq)]
+/// One convex part of an obstacle: an oriented box, or a convex piece of a mesh with the
+/// oriented box that holds it.
+#[derive(Clone, Debug)]
 pub struct Part {
     /// `obstacle` for a box, `obstacle/top` etc. for a frame's bars.
     pub name: String,
@@ -86,6 +106,24 @@ pub struct Part {
     /// Tangent planes of the box in the 26 face, edge and corner directions: unit normal in
     /// the base frame and offset `n . x <= offset` of the box itself (grow by adding h).
     bevel: [(Vector3<f64>, f64); 26],
+    /// The part's true shape and its pose in the base frame: the box, or the mesh piece.
+    shape: SharedShape,
+    shape_pose: parry3d_f64::math::Pose,
+    /// Whether the part is a mesh piece (its box then only holds it).
+    from_mesh: bool,
+}
+
+impl PartialEq for Part {
+    /// Equal boxes; for mesh pieces, the same points at the same pose too.
+    fn eq(&self, other: &Self) -> bool {
+        let points = |p: &Self| p.shape.as_convex_polyhedron().map(|c| c.points().to_vec());
+        self.name == other.name
+            && self.centre == other.centre
+            && self.rotation == other.rotation
+            && self.half_extents == other.half_extents
+            && self.from_mesh == other.from_mesh
+            && (!self.from_mesh || (self.shape_pose == other.shape_pose && points(self) == points(other)))
+    }
 }
 
 /// The 26 unit directions of a cube's faces, edges and corners.
@@ -132,7 +170,32 @@ impl Part {
             let n = rotation * m;
             (n, n.dot(&centre) + m.abs().dot(&half_extents))
         });
-        Self { name, centre, rotation, half_extents, bevel }
+        let h = half_extents;
+        let shape = SharedShape::cuboid(h.x, h.y, h.z);
+        let shape_pose = pose_of(&centre, &rotation);
+        Self { name, centre, rotation, half_extents, bevel, shape, shape_pose, from_mesh: false }
+    }
+
+    /// A mesh piece `shape` at `pose` (base frame), held by the box (`centre`, `rotation`,
+    /// `half_extents`) the methods see.
+    pub fn mesh_piece(
+        name: String,
+        (centre, rotation, half_extents): (Vector3<f64>, Matrix3<f64>, Vector3<f64>),
+        shape: SharedShape,
+        pose: parry3d_f64::math::Pose,
+    ) -> Self {
+        Self { shape, shape_pose: pose, from_mesh: true, ..Self::new(name, centre, rotation, half_extents) }
+    }
+
+    /// The part's true shape and its pose in the base frame, for the verdict and the physics:
+    /// the box, or the mesh piece it holds.
+    pub fn shape(&self) -> (&parry3d_f64::math::Pose, &SharedShape) {
+        (&self.shape_pose, &self.shape)
+    }
+
+    /// Whether the part is a piece of a mesh obstacle (the box only holds it).
+    pub fn is_mesh_piece(&self) -> bool {
+        self.from_mesh
     }
 
     /// The tangent planes of the box in 26 directions (see [`BEVEL_DIRECTIONS`]).
@@ -169,16 +232,24 @@ impl Part {
         (planes - radius).max(self.distance_lower_bound(a, b, radius))
     }
 
-    /// The box as a parry shape and its pose, for exact 3D queries.
+    /// The box as a parry shape and its pose, for the methods' exact 3D queries (for a mesh
+    /// piece, the box that holds it; [`Part::shape`] is the piece).
     pub fn parry(&self) -> (parry3d_f64::math::Pose, parry3d_f64::shape::Cuboid) {
         let h = self.half_extents;
-        let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.rotation));
-        let pose = parry3d_f64::math::Pose::from_parts(
-            parry3d_f64::math::Vector::new(self.centre.x, self.centre.y, self.centre.z),
-            parry3d_f64::math::Rotation::from_xyzw(q.i, q.j, q.k, q.w),
-        );
-        (pose, parry3d_f64::shape::Cuboid::new(parry3d_f64::math::Vector::new(h.x, h.y, h.z)))
+        (
+            pose_of(&self.centre, &self.rotation),
+            parry3d_f64::shape::Cuboid::new(parry3d_f64::math::Vector::new(h.x, h.y, h.z)),
+        )
     }
+}
+
+/// A centre and rotation as parry's pose.
+fn pose_of(centre: &Vector3<f64>, rotation: &Matrix3<f64>) -> parry3d_f64::math::Pose {
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*rotation));
+    parry3d_f64::math::Pose::from_parts(
+        parry3d_f64::math::Vector::new(centre.x, centre.y, centre.z),
+        parry3d_f64::math::Rotation::from_xyzw(q.i, q.j, q.k, q.w),
+    )
 }
 
 /// An obstacle: a name and its convex parts.
@@ -190,7 +261,7 @@ pub struct Obstacle {
     pub parts: Vec<Part>,
 }
 
-fn rotation(rpy: [f64; 3]) -> Matrix3<f64> {
+pub(crate) fn rotation(rpy: [f64; 3]) -> Matrix3<f64> {
     *Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).matrix()
 }
 
@@ -202,7 +273,7 @@ fn positive(name: &str, key: &str, v: f64) -> Result<(), String> {
     }
 }
 
-fn finite(name: &str, key: &str, v: &[f64]) -> Result<(), String> {
+pub(crate) fn finite(name: &str, key: &str, v: &[f64]) -> Result<(), String> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
@@ -283,13 +354,19 @@ impl FrameSpec {
 }
 
 impl LayoutSpec {
-    /// Every obstacle of the layout, boxes first.
+    /// Every obstacle of the layout, boxes first, then frames, then meshes.
     ///
     /// # Errors
     /// The first invalid obstacle's message; duplicate names are refused too.
     pub fn build(&self) -> Result<Vec<Obstacle>, String> {
         let mut out: Vec<Obstacle> = Vec::new();
-        for o in self.boxes.iter().map(BoxSpec::build).chain(self.frames.iter().map(FrameSpec::build)) {
+        let built = self
+            .boxes
+            .iter()
+            .map(BoxSpec::build)
+            .chain(self.frames.iter().map(FrameSpec::build))
+            .chain(self.meshes.iter().map(MeshSpec::build));
+        for o in built {
             let o = o?;
             if out.iter().any(|p| p.name == o.name) {
                 return Err(format!("obstacle name {:?} is used twice", o.name));
