@@ -98,3 +98,53 @@ fn a_mesh_that_is_not_found_names_the_link_the_file_and_the_folders() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `state.proximity`'s pairs (`RobotGeometry::proximity`) are the verdict's distances of the
+/// pairs nearer than the range, with nearest points on the link whose distance to the obstacle
+/// is that distance, at random configurations of the Panda beside a box.
+#[test]
+fn proximity_lists_the_verdicts_near_pairs_with_their_nearest_points() {
+    let (model, g) = panda();
+    let obstacles = [BoxSpec {
+        name: "b".into(),
+        centre_m: [0.45, 0.1, 0.35],
+        size_m: [0.2, 0.1, 0.3],
+        rpy_rad: [0.0, 0.0, 0.4],
+    }
+    .build()
+    .expect("a box")];
+    let (pose, cuboid) = obstacles[0].parts[0].parry();
+    let mut placed = Default::default();
+    let mut state: u64 = 7;
+    let mut listed = 0;
+    for _ in 0..200 {
+        let q = JointVector::from_iterator(model.joints().iter().map(|j| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+            j.limits.lower + u * (j.limits.upper - j.limits.lower)
+        }));
+        let within = 0.1;
+        let near = g.proximity(&model, &q, &obstacles, within, &mut placed);
+        let all = g.distances(&model, &q, &obstacles);
+        let expected: Vec<(&str, &str, f64)> = all
+            .obstacles
+            .iter()
+            .filter(|d| d.2 < within)
+            .map(|(l, o, d)| (l.as_str(), o.as_str(), *d))
+            .collect();
+        assert_eq!(near.len(), expected.len(), "the same pairs at {q:?}");
+        for (n, (link, obstacle, d)) in near.iter().zip(&expected) {
+            assert_eq!((g.links[n.link].name.as_str(), n.obstacle.as_str()), (*link, *obstacle));
+            assert!((n.distance_m - d).abs() < 1e-9, "{link}-{obstacle}: {} vs {d}", n.distance_m);
+            if n.distance_m > 1e-6 && n.obstacle == "b" {
+                // The nearest point is that far from the box, and the normal points at it.
+                let p = parry3d_f64::math::Vector::new(n.point_m.x, n.point_m.y, n.point_m.z);
+                let to_box = parry3d_f64::query::PointQuery::distance_to_point(&cuboid, &pose, p, true);
+                assert!((to_box - n.distance_m).abs() < 1e-6, "{link}: {to_box} vs {}", n.distance_m);
+                assert!((n.normal.norm() - 1.0).abs() < 1e-9);
+            }
+        }
+        listed += near.len();
+    }
+    assert!(listed > 20, "the box is near the arm often enough to test: {listed} pairs");
+}

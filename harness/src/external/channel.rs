@@ -32,6 +32,9 @@ pub struct Launch<'a> {
     /// A planner in this process that takes the place of `spec`'s command (the Python
     /// package's `planner=`); `spec` still gives its name, tick, tunables, params and mode.
     pub in_process: Option<&'a Mutex<dyn InProcessPlanner>>,
+    /// The robot's collision geometry, which `state.proximity` measures (`None`: the capsule
+    /// model's link capsules).
+    pub geometry: Option<&'a planner::geometry::RobotGeometry>,
 }
 
 /// The planner's end of a run: a process, or an object in this process.

@@ -209,26 +209,30 @@ pub struct State {
     /// Geometric Jacobian of the tool for `q_rad`, 6 rows (linear x, y, z [m/rad], angular x,
     /// y, z [rad/rad]) of 7, in the base frame.
     pub jacobian: [[f64; 7]; 6],
-    /// Smallest distance between a link capsule and an obstacle box for `q_rad` among the
-    /// pairs of `proximity` [m]; `null` when no pair is that near (or `proximity_m` is 0).
+    /// Smallest distance between the arm and an obstacle for `q_rad` among the pairs of
+    /// `proximity` [m]; `null` when no pair is that near (or `proximity_m` is 0).
     pub clearance_m: Option<f64>,
-    /// Every link capsule and obstacle box nearer than `[external.NAME] proximity_m`, nearest
-    /// points first found by parry3d (what `diffik`'s avoidance task reads).
+    /// Every (link, obstacle) pair nearer than `[external.NAME] proximity_m`, with their
+    /// nearest points found by parry3d: the robot's collision shapes against the obstacles'
+    /// parts and the robot's fixed links, as the verdict measures them (under the capsule
+    /// model, the link capsules against the obstacle boxes, what `diffik`'s avoidance reads).
     pub proximity: Vec<ProximityMsg>,
 }
 
-/// A link capsule near an obstacle box.
+/// A link near an obstacle.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct ProximityMsg {
-    /// Index of the joint that carries the capsule: joints 0 to `body` move it.
+    /// Index of the joint that carries the link: joints 0 to `body` move it.
     pub body: usize,
-    /// The box's name (`frame/top`).
+    /// The URDF link (`null` under the capsule model, whose capsules are the joints' links).
+    pub link: Option<String>,
+    /// The obstacle part's name (`frame/top`), or the robot's fixed link's.
     pub obstacle: String,
     /// Surface distance, negative when they overlap [m].
     pub distance_m: f64,
-    /// The capsule's nearest point [m].
+    /// The link's nearest point [m].
     pub point_m: [f64; 3],
-    /// Unit normal at that point, from the capsule towards the box.
+    /// Unit normal at that point, from the link towards the obstacle.
     pub normal: [f64; 3],
 }
 

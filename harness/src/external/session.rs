@@ -46,6 +46,9 @@ pub struct ExternalMethod<'a> {
     parts: Vec<(P3, Cuboid)>,
     part_of: Vec<&'a Part>,
     proximity_m: f64,
+    /// The robot's collision geometry, when `state.proximity` measures it, and its placement
+    /// buffer.
+    geometry: Option<(&'a planner::geometry::RobotGeometry, planner::geometry::query::Placed)>,
 }
 
 impl std::fmt::Debug for ExternalMethod<'_> {
@@ -216,6 +219,7 @@ impl<'a> ExternalMethod<'a> {
             parts: task.obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| p.parry()).collect(),
             part_of: task.obstacles.iter().flat_map(|o| o.parts.iter()).collect(),
             proximity_m: spec.proximity_m,
+            geometry: launch.geometry.map(|g| (g, Default::default())),
         })
     }
 
@@ -254,7 +258,23 @@ impl<'a> ExternalMethod<'a> {
         let model = self.task.model;
         let target = self.task.path.sample(t);
         let (tool, j) = model.fk_jacobian(q);
-        let near: Vec<ProximityMsg> = if self.proximity_m > 0.0 && !self.parts.is_empty() {
+        let near: Vec<ProximityMsg> = if let Some((geometry, placed)) = self.geometry.as_mut()
+            && self.proximity_m > 0.0
+        {
+            let obstacles = self.task.obstacles;
+            geometry
+                .proximity(model, q, obstacles, self.proximity_m, placed)
+                .into_iter()
+                .map(|n| ProximityMsg {
+                    body: n.body,
+                    link: Some(geometry.links[n.link].name.clone()),
+                    obstacle: n.obstacle,
+                    distance_m: n.distance_m,
+                    point_m: [n.point_m.x, n.point_m.y, n.point_m.z],
+                    normal: [n.normal.x, n.normal.y, n.normal.z],
+                })
+                .collect()
+        } else if self.proximity_m > 0.0 && !self.parts.is_empty() {
             let poses = model.chain().body_poses(q);
             let (radius, within) = (model.link_radius_m(), self.proximity_m);
             // The bevel-plane bound skips most far pairs without a query (a third of a Python
@@ -266,6 +286,7 @@ impl<'a> ExternalMethod<'a> {
                 .into_iter()
                 .map(|NearPair { body, part, contact: c }| ProximityMsg {
                     body,
+                    link: None,
                     obstacle: self.part_of[part].name.clone(),
                     distance_m: c.dist,
                     point_m: [c.point1.x, c.point1.y, c.point1.z],

@@ -391,7 +391,16 @@ impl Scenario {
         plant: &'a str,
     ) -> Launch<'a> {
         let seed = fnv1a(format!("{:016x}/{layout}/{m}/{plant}", self.hash).as_bytes());
-        Launch { spec, urdf: &self.urdf, layout, plant, seed, echo_stderr: false, in_process: None }
+        Launch {
+            spec,
+            urdf: &self.urdf,
+            layout,
+            plant,
+            seed,
+            echo_stderr: false,
+            in_process: None,
+            geometry: self.geometry.as_deref(),
+        }
     }
 
     /// Whether `method`'s runs do not depend on the step period T: `common` (which tracks at

@@ -28,6 +28,7 @@ pub mod coverage;
 pub mod decomposition;
 pub mod meshes;
 pub mod placement;
+pub mod proximity;
 pub mod query;
 pub mod triangles;
 
