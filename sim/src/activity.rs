@@ -16,7 +16,8 @@
 //! Measured and not done: switching the obstacles' colliders off while they are far. A frame
 //! out of reach costs rapier's broad phase about 0.1k instructions a step, and the cheapest
 //! distance bound that could decide it (a sphere bound per capsule and part, every step) cost
-//! 3k.
+//! 3k. The arm's mesh colliders are another matter (a hull's bounding box is recomputed from
+//! all its points every step): those are switched off while far (`robot_body::Gate`).
 
 use planner::JointLimits;
 use rapier3d_f64::prelude::*;

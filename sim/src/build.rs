@@ -34,6 +34,8 @@ pub(crate) struct Built {
     pub(crate) capsules: Vec<Capsule>,
     pub(crate) warnings: Vec<String>,
     pub(crate) total_mass_kg: f64,
+    /// The moving links' mesh colliders, switched off while far (`robot_body::Gate`).
+    pub(crate) gate: crate::robot_body::Gate,
 }
 
 /// Mass properties of a thin aluminium shell around a capsule (or a sphere for a body without
@@ -143,6 +145,7 @@ pub(crate) fn build(
         None => (Default::default(), None),
     };
     let mut missing = Vec::new();
+    let mut gated: Vec<(String, Vec<ColliderHandle>)> = Vec::new();
     let mut bodies = Vec::with_capacity(chain.joints.len());
     let mut total_mass_kg = 0.0;
     for (i, joint) in chain.joints.iter().enumerate() {
@@ -168,13 +171,15 @@ pub(crate) fn build(
                     let body = fixed_filters.get(&l.name).copied().unwrap_or(Group::empty());
                     let groups =
                         InteractionGroups::new(ARM_GROUP, OBSTACLE_GROUP | body, InteractionTestMode::And);
+                    let mut handles = Vec::new();
                     for s in &l.shapes {
                         let collider = ColliderBuilder::new(s.shape.clone())
                             .position(pose_to(&(l.anchor_from_link * s.link_from_shape)))
                             .density(0.0)
                             .collision_groups(groups);
-                        world.colliders.insert_with_parent(collider, handle, &mut world.bodies);
+                        handles.push(world.colliders.insert_with_parent(collider, handle, &mut world.bodies));
                     }
+                    gated.push((l.name.clone(), handles));
                 }
             }
             None => {
@@ -269,7 +274,11 @@ pub(crate) fn build(
         .iter()
         .map(|s| Capsule { body: s.body, start_body: s.start_body, end_body: s.end_body })
         .collect();
-    Ok(Built { world, bodies, joints, capsules, warnings, total_mass_kg })
+    let gate = match geometry {
+        Some(g) => crate::robot_body::Gate::new(g, gated, obstacles),
+        None => Default::default(),
+    };
+    Ok(Built { world, bodies, joints, capsules, warnings, total_mass_kg, gate })
 }
 
 #[cfg(test)]

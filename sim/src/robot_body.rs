@@ -55,3 +55,87 @@ pub(crate) fn insert_fixed_links(
     });
     (filters, warning)
 }
+
+/// Distance [m] beyond which a moving link's colliders are switched off: far more than a link
+/// moves in a step and than rapier's contact prediction distance, so that a collider is off
+/// only where it could have had no contact.
+const GATE_MARGIN_M: f64 = 0.05;
+
+/// A moving link's colliders and the sphere that holds its shapes (body frame).
+pub(crate) struct GatedLink {
+    pub(crate) body: usize,
+    pub(crate) colliders: Vec<ColliderHandle>,
+    pub(crate) centre_body: nalgebra::Vector3<f64>,
+    pub(crate) radius_m: f64,
+    /// The fixed links it may touch: their spheres' centres (base frame) and radii.
+    pub(crate) fixed: Vec<(nalgebra::Vector3<f64>, f64)>,
+    pub(crate) enabled: bool,
+}
+
+/// Switches a moving link's mesh colliders off while they are farther than [`GATE_MARGIN_M`]
+/// from every obstacle part and every fixed link they may touch, on before they come nearer.
+/// rapier recomputes a convex polyhedron's bounding box from all its points every step (a third
+/// of a physics run with the iiwa's meshes, callgrind); a collider that is off has no bounding
+/// box and no contacts, and it could have had none. The link's bounding sphere against a
+/// part's bevel planes decides, every step (a few hundred instructions).
+#[derive(Default)]
+pub(crate) struct Gate {
+    pub(crate) links: Vec<GatedLink>,
+    /// The obstacles' parts.
+    parts: Vec<planner::obstacles::Part>,
+}
+
+impl Gate {
+    /// The gate of `geometry`'s moving links, whose colliders are `colliders` (per link, in
+    /// link order), all on.
+    pub(crate) fn new(
+        geometry: &RobotGeometry,
+        colliders: Vec<(String, Vec<ColliderHandle>)>,
+        obstacles: &[planner::obstacles::Obstacle],
+    ) -> Self {
+        let fixed_sphere = |name: &str| {
+            geometry.link(name).map(|l| {
+                let c = l.anchor_from_link * nalgebra::Point3::from(l.bound_centre);
+                (c.coords, l.bound_radius_m)
+            })
+        };
+        let links = colliders
+            .into_iter()
+            .filter_map(|(name, handles)| {
+                let l = geometry.link(&name)?;
+                let Anchor::Body(body) = l.anchor else { return None };
+                let fixed =
+                    geometry.body_pairs().filter(|p| p.0 == name).filter_map(|p| fixed_sphere(p.1)).collect();
+                Some(GatedLink {
+                    body,
+                    colliders: handles,
+                    centre_body: (l.anchor_from_link * nalgebra::Point3::from(l.bound_centre)).coords,
+                    radius_m: l.bound_radius_m,
+                    fixed,
+                    enabled: true,
+                })
+            })
+            .collect();
+        Self { links, parts: obstacles.iter().flat_map(|o| o.parts.iter().cloned()).collect() }
+    }
+
+    /// Sets every gated link's colliders on or off for the coming step.
+    pub(crate) fn update(&mut self, world: &mut PhysicsWorld, bodies: &[RigidBodyHandle]) {
+        let parts = &self.parts;
+        for l in &mut self.links {
+            let pose = crate::convert::pose_from(world.bodies[bodies[l.body]].position());
+            let c = (pose * nalgebra::Point3::from(l.centre_body)).coords;
+            let reach = l.radius_m + GATE_MARGIN_M;
+            let near = parts.iter().any(|p| p.separation_lower_bound(&c, &c, reach) < 0.0)
+                || l.fixed.iter().any(|(f, r)| (c - f).norm() - r < reach);
+            if near != l.enabled {
+                l.enabled = near;
+                for h in &l.colliders {
+                    if let Some(co) = world.colliders.get_mut(*h) {
+                        co.set_enabled(near);
+                    }
+                }
+            }
+        }
+    }
+}

@@ -80,6 +80,8 @@ pub struct Sim {
     capsules: Vec<Capsule>,
     capsule_shape_radius: f64,
     parts: Vec<ObstaclePart>,
+    /// The mesh colliders switched off while far from everything they may touch.
+    gate: crate::robot_body::Gate,
     last_body_from_tip: Pose,
     params: SimParams,
     stats: StepStats,
@@ -186,6 +188,7 @@ impl Sim {
                 ..StepStats::default()
             },
             warnings: built.warnings,
+            gate: built.gate,
             total_mass_kg: built.total_mass_kg,
             bodies_model,
             gains,
@@ -394,6 +397,7 @@ impl Sim {
             self.drive_tick();
         }
         self.prepare_step();
+        self.gate.update(&mut self.world, &self.bodies);
         self.world.step();
         self.stats.steps += 1;
         self.stats.time_s = self.stats.steps as f64 * self.params.dt_s;
