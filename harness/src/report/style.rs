@@ -134,9 +134,13 @@ pub(crate) fn thin<T: Copy>(points: &[T], max: usize) -> Vec<T> {
 }
 
 /// The outline of an obstacle part projected on the base axes `a`, `b`: the convex hull of its
-/// corners.
+/// corners, or of a mesh piece's own points (not the box the methods see).
 pub(crate) fn part_outline(part: &planner::obstacles::Part, a: usize, b: usize) -> Vec<(f64, f64)> {
-    convex_hull(part_corners(part).iter().map(|c| (c[a], c[b])).collect())
+    let (pose, shape) = part.shape();
+    match shape.as_convex_polyhedron().filter(|_| part.is_mesh_piece()) {
+        Some(hull) => convex_hull(hull.points().iter().map(|p| pose * *p).map(|c| (c[a], c[b])).collect()),
+        None => convex_hull(part_corners(part).iter().map(|c| (c[a], c[b])).collect()),
+    }
 }
 
 /// The eight corners of a box part in the base frame [m].
