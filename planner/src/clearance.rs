@@ -532,31 +532,26 @@ impl Model {
         use parry3d_f64::shape::Capsule;
         let mut out = CapsuleClearance { min_distance_m: f64::INFINITY, ..CapsuleClearance::default() };
         // The parts' true shapes (a mesh piece, not the box the methods see): this is a verdict.
-        let parts: Vec<(&Part, (&P3, &dyn parry3d_f64::shape::Shape))> = obstacles
-            .iter()
-            .flat_map(|o| o.parts.iter())
-            .map(|p| {
-                let (pose, shape) = p.shape();
-                (p, (pose, shape.as_ref()))
-            })
-            .collect();
+        let parts: Vec<&Part> = obstacles.iter().flat_map(|o| o.parts.iter()).collect();
         let r = self.link_radius_m();
         for pts in &kin.plane_points {
             for w in pts.windows(2) {
                 let capsule =
                     Capsule::new(V3::new(w[0].x, w[0].y, w[0].z), V3::new(w[1].x, w[1].y, w[1].z), r);
-                for (part, (pose, shape)) in &parts {
+                for part in &parts {
                     // Far parts cannot lower the minimum nor touch: skip the exact query.
                     if part.distance_lower_bound(&w[0], &w[1], r) > out.min_distance_m.max(0.0) {
                         continue;
                     }
-                    let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, pose, *shape)
+                    let (pose, shape) = part.shape();
+                    let shape = shape.as_ref();
+                    let d = parry3d_f64::query::distance(&P3::IDENTITY, &capsule, pose, shape)
                         .map_or(f64::INFINITY, |d| d.distance);
                     out.min_distance_m = out.min_distance_m.min(d);
                     if d <= 0.0 {
                         out.contacts += 1;
                         if let Ok(Some(c)) =
-                            parry3d_f64::query::contact(&P3::IDENTITY, &capsule, pose, *shape, 0.0)
+                            parry3d_f64::query::contact(&P3::IDENTITY, &capsule, pose, shape, 0.0)
                         {
                             out.deepest_penetration_m = out.deepest_penetration_m.max(-c.dist);
                         }
