@@ -139,10 +139,12 @@ fn the_python_resolved_rate_planner_reproduces_diffik_within_five_percent() {
     let layouts = format!("[layouts.none]\n{}", common::PAPER_FRAME);
     let extra = format!("{extra}[method]\ndiffik_at_step_period = false\n[sim]\ndrive = \"impedance\"\n");
     let scenario = common::cp7(&dir, "rrc", r#""diffik", "ext:rrc""#, &layouts, &extra);
-    // The whole paper circle, with physics.
+    // The whole paper circle, with physics; the capsule model, so that `state.proximity` is
+    // what diffik's own avoidance reads (the port is held to it, not to the URDF's shapes).
     let text = read(&scenario)
         .replace("speed_m_s = 0.05", "speed_m_s = 0.01")
-        .replace("[\"kinematic\"]", "[\"physics\"]");
+        .replace("[\"kinematic\"]", "[\"physics\"]")
+        .replace("[robot]\n", "[robot]\ncollision = \"capsules\"\n");
     std::fs::write(&scenario, text).unwrap();
     let out = dir.join("out");
     let (code, _, stderr) = common::harness(&[

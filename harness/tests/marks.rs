@@ -34,7 +34,7 @@ fn a_collision_is_flagged_where_the_rows_are_read_and_can_fail_the_sweep() {
         flags.starts_with(&format!(
             "in contact with an obstacle at {contacts} recorded instants, first at t = "
         )) && flags.contains("segment")
-            && flags.contains("link of cp7_joint")
+            && flags.contains("link cp7_link")
             && flags.contains("obstacle part 'frame/"),
         "{flags}"
     );

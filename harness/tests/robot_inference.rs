@@ -59,11 +59,23 @@ fn robot_works_with_the_settings_files_hidden() {
                 "{why}"
             );
         }
-        // Meshes only: the documented default radius, with a warning.
         assert_eq!(v["link_radius_m"], 0.05, "{file}");
-        assert!(
-            v["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("link_radius_m"))
-        );
+        if file == "cp7" {
+            // Primitives (its tubes): the radius is theirs, said in the inferred keys.
+            let inferred = v["inferred"].as_array().unwrap();
+            let why = inferred.iter().find(|i| i["key"] == "link_radius_m").unwrap()["why"].as_str().unwrap();
+            assert!(why.contains("primitive collision shape"), "{why}");
+        } else {
+            // Meshes only: the documented default radius, with a warning.
+            assert!(
+                v["warnings"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|w| w.as_str().unwrap().contains("link_radius_m")),
+                "{file}"
+            );
+        }
     }
 }
 
