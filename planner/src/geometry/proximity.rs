@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 
 use super::RobotGeometry;
-use super::query::{Placed, signed_distance};
+use super::query::Placed;
 use crate::chain::JointVector;
 use crate::model::Model;
 use crate::obstacles::Obstacle;
@@ -36,11 +36,10 @@ fn nearest(
     within: f64,
 ) -> Option<(f64, Vector3<f64>, Vector3<f64>)> {
     let c = parry3d_f64::query::contact(p1, s1, p2, s2, within).ok().flatten()?;
-    // parry's contact distance is GJK's for separated shapes and EPA's depth in contact;
-    // the verdict's signed distance is the same quantity.
-    let d = if c.dist > 0.0 { c.dist } else { signed_distance(p1, s1, p2, s2).min(c.dist) };
+    // parry's contact distance is GJK's for separated shapes and EPA's depth in contact: the
+    // verdict's signed distance (`query::signed_distance`), from the same query.
     let v = |p: parry3d_f64::math::Vector| Vector3::new(p.x, p.y, p.z);
-    Some((d, v(c.point1), v(c.normal1)))
+    Some((c.dist, v(c.point1), v(c.normal1)))
 }
 
 impl RobotGeometry {

@@ -7,12 +7,12 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Matrix3, Vector3};
-use parry3d_f64::math::{Pose as P3, Rotation as R3, Vector as V3};
+use nalgebra::Vector3;
+use parry3d_f64::math::Pose as P3;
 use parry3d_f64::shape::SharedShape;
 use serde::{Deserialize, Serialize};
 
-use super::{Obstacle, Part, finite, rotation};
+use super::{Obstacle, Part, finite, pose_of, rotation};
 
 /// A mesh obstacle as written in a layout table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -61,7 +61,7 @@ impl MeshSpec {
         };
         let r = rotation(self.rpy_rad);
         let c = Vector3::from(self.centre_m);
-        let world = mesh_pose(&c, &r);
+        let world = pose_of(&c, &r);
         let several = pieces.len() > 1;
         let parts = pieces
             .into_iter()
@@ -79,14 +79,6 @@ impl MeshSpec {
     }
 }
 
-/// The mesh frame in the base frame.
-fn mesh_pose(centre: &Vector3<f64>, rotation: &Matrix3<f64>) -> P3 {
-    let q = nalgebra::UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(
-        *rotation,
-    ));
-    P3::from_parts(V3::new(centre.x, centre.y, centre.z), R3::from_xyzw(q.i, q.j, q.k, q.w))
-}
-
 impl super::LayoutSpec {
     /// Makes every mesh file relative to `dir` (the folder of the file that names it)
     /// absolute, so that the layout keeps its meshes wherever it is built or written.
@@ -102,6 +94,8 @@ impl super::LayoutSpec {
 
 #[cfg(test)]
 mod tests {
+    use parry3d_f64::math::Vector as V3;
+
     use super::*;
 
     /// A unit-cube OBJ at the origin (corners 0..1), written to a temporary file.

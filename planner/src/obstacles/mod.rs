@@ -244,7 +244,7 @@ impl Part {
 }
 
 /// A centre and rotation as parry's pose.
-fn pose_of(centre: &Vector3<f64>, rotation: &Matrix3<f64>) -> parry3d_f64::math::Pose {
+pub(crate) fn pose_of(centre: &Vector3<f64>, rotation: &Matrix3<f64>) -> parry3d_f64::math::Pose {
     let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*rotation));
     parry3d_f64::math::Pose::from_parts(
         parry3d_f64::math::Vector::new(centre.x, centre.y, centre.z),
