@@ -145,7 +145,7 @@ pub(crate) fn build(
         None => (Default::default(), None),
     };
     let mut missing = Vec::new();
-    let mut gated: Vec<(String, Vec<ColliderHandle>)> = Vec::new();
+    let mut gated = Vec::new();
     let mut bodies = Vec::with_capacity(chain.joints.len());
     let mut total_mass_kg = 0.0;
     for (i, joint) in chain.joints.iter().enumerate() {
@@ -163,25 +163,14 @@ pub(crate) fn build(
             .additional_mass_properties(mass_properties(&inertial))
             .can_sleep(false);
         let handle = world.insert_body(rb);
-        let groups = InteractionGroups::new(ARM_GROUP, OBSTACLE_GROUP, InteractionTestMode::And);
         match geometry {
-            Some(g) => {
-                for l in g.links.iter().filter(|l| l.anchor == planner::geometry::Anchor::Body(i)) {
-                    // The obstacles, and the fixed links this link is not allowed to touch.
-                    let body = fixed_filters.get(&l.name).copied().unwrap_or(Group::empty());
-                    let groups =
-                        InteractionGroups::new(ARM_GROUP, OBSTACLE_GROUP | body, InteractionTestMode::And);
-                    let mut handles = Vec::new();
-                    for s in &l.shapes {
-                        let collider = ColliderBuilder::new(s.shape.clone())
-                            .position(pose_to(&(l.anchor_from_link * s.link_from_shape)))
-                            .density(0.0)
-                            .collision_groups(groups);
-                        handles.push(world.colliders.insert_with_parent(collider, handle, &mut world.bodies));
-                    }
-                    gated.push((l.name.clone(), handles));
-                }
-            }
+            Some(g) => gated.extend(crate::robot_body::insert_moving_links(
+                &mut world,
+                g,
+                (i, handle),
+                &fixed_filters,
+                (ARM_GROUP, OBSTACLE_GROUP),
+            )),
             None => {
                 if let Some(s) = segment {
                     let collider = ColliderBuilder::capsule_from_endpoints(
@@ -190,7 +179,11 @@ pub(crate) fn build(
                         radius,
                     )
                     .density(0.0)
-                    .collision_groups(groups);
+                    .collision_groups(InteractionGroups::new(
+                        ARM_GROUP,
+                        OBSTACLE_GROUP,
+                        InteractionTestMode::And,
+                    ));
                     world.colliders.insert_with_parent(collider, handle, &mut world.bodies);
                 }
             }
@@ -200,6 +193,25 @@ pub(crate) fn build(
     let warnings: Vec<String> =
         shell_missing_warning(&chain.robot, &missing).into_iter().chain(fixed_warning).collect();
 
+    let joints = insert_joints(&mut world, chain, base, &bodies, params)?;
+    insert_obstacles(&mut world.colliders, obstacles);
+    let capsules = segments
+        .iter()
+        .map(|s| Capsule { body: s.body, start_body: s.start_body, end_body: s.end_body })
+        .collect();
+    let gate = crate::robot_body::Gate::new(gated, obstacles);
+    Ok(Built { world, bodies, joints, capsules, warnings, total_mass_kg, gate })
+}
+
+/// The chain's joints as one rapier multibody (base to the last body), each with its limits,
+/// an ideal drive's motor, the URDF's damping and friction, and the configured armature.
+fn insert_joints(
+    world: &mut PhysicsWorld,
+    chain: &Chain,
+    base: RigidBodyHandle,
+    bodies: &[RigidBodyHandle],
+    params: &SimParams,
+) -> Result<Vec<MultibodyJointHandle>, SimError> {
     let model_choice = match params.motor_model {
         OurMotorModel::AccelerationBased => MotorModel::AccelerationBased,
         OurMotorModel::ForceBased => MotorModel::ForceBased,
@@ -262,23 +274,19 @@ pub(crate) fn build(
             mb.frictions_mut()[offset + i] = friction;
         }
     }
+    Ok(joints)
+}
+
+/// Every obstacle part as a fixed collider of its true shape (the box, or the mesh piece, not
+/// the box that holds it), touched by the arm.
+fn insert_obstacles(colliders: &mut ColliderSet, obstacles: &[Obstacle]) {
     for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
-        // The part's true shape: the box, or the mesh piece (not the box that holds it).
         let (pose, shape) = part.shape();
         let collider = ColliderBuilder::new(shape.clone())
             .position(*pose)
             .collision_groups(InteractionGroups::new(OBSTACLE_GROUP, ARM_GROUP, InteractionTestMode::And));
-        world.colliders.insert(collider);
+        colliders.insert(collider);
     }
-    let capsules = segments
-        .iter()
-        .map(|s| Capsule { body: s.body, start_body: s.start_body, end_body: s.end_body })
-        .collect();
-    let gate = match geometry {
-        Some(g) => crate::robot_body::Gate::new(g, gated, obstacles),
-        None => Default::default(),
-    };
-    Ok(Built { world, bodies, joints, capsules, warnings, total_mass_kg, gate })
 }
 
 #[cfg(test)]

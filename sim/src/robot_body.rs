@@ -56,6 +56,51 @@ pub(crate) fn insert_fixed_links(
     (filters, warning)
 }
 
+/// Inserts the colliders of `geometry`'s links carried by body `body` (rigid body `parent`),
+/// which touch the obstacles (`groups.1`) and the fixed links `filters` gives them, and returns
+/// each link's colliders for the [`Gate`].
+pub(crate) fn insert_moving_links(
+    world: &mut PhysicsWorld,
+    geometry: &RobotGeometry,
+    (body, parent): (usize, RigidBodyHandle),
+    filters: &BTreeMap<String, Group>,
+    (arm, obstacles): (Group, Group),
+) -> Vec<GatedLink> {
+    let sphere =
+        |l: &planner::geometry::Link| (l.anchor_from_link * nalgebra::Point3::from(l.bound_centre)).coords;
+    let mut out = Vec::new();
+    for l in geometry.links.iter().filter(|l| l.anchor == Anchor::Body(body)) {
+        let fixed_bits = filters.get(&l.name).copied().unwrap_or(Group::empty());
+        let groups = InteractionGroups::new(arm, obstacles | fixed_bits, InteractionTestMode::And);
+        let colliders = l
+            .shapes
+            .iter()
+            .map(|s| {
+                let collider = ColliderBuilder::new(s.shape.clone())
+                    .position(pose_to(&(l.anchor_from_link * s.link_from_shape)))
+                    .density(0.0)
+                    .collision_groups(groups);
+                world.colliders.insert_with_parent(collider, parent, &mut world.bodies)
+            })
+            .collect();
+        let fixed = geometry
+            .body_pairs()
+            .filter(|p| p.0 == l.name)
+            .filter_map(|p| geometry.link(p.1))
+            .map(|f| (sphere(f), f.bound_radius_m))
+            .collect();
+        out.push(GatedLink {
+            body,
+            colliders,
+            centre_body: sphere(l),
+            radius_m: l.bound_radius_m,
+            fixed,
+            enabled: true,
+        });
+    }
+    out
+}
+
 /// Distance [m] beyond which a moving link's colliders are switched off: far more than a link
 /// moves in a step and than rapier's contact prediction distance, so that a collider is off
 /// only where it could have had no contact.
@@ -86,36 +131,8 @@ pub(crate) struct Gate {
 }
 
 impl Gate {
-    /// The gate of `geometry`'s moving links, whose colliders are `colliders` (per link, in
-    /// link order), all on.
-    pub(crate) fn new(
-        geometry: &RobotGeometry,
-        colliders: Vec<(String, Vec<ColliderHandle>)>,
-        obstacles: &[planner::obstacles::Obstacle],
-    ) -> Self {
-        let fixed_sphere = |name: &str| {
-            geometry.link(name).map(|l| {
-                let c = l.anchor_from_link * nalgebra::Point3::from(l.bound_centre);
-                (c.coords, l.bound_radius_m)
-            })
-        };
-        let links = colliders
-            .into_iter()
-            .filter_map(|(name, handles)| {
-                let l = geometry.link(&name)?;
-                let Anchor::Body(body) = l.anchor else { return None };
-                let fixed =
-                    geometry.body_pairs().filter(|p| p.0 == name).filter_map(|p| fixed_sphere(p.1)).collect();
-                Some(GatedLink {
-                    body,
-                    colliders: handles,
-                    centre_body: (l.anchor_from_link * nalgebra::Point3::from(l.bound_centre)).coords,
-                    radius_m: l.bound_radius_m,
-                    fixed,
-                    enabled: true,
-                })
-            })
-            .collect();
+    /// The gate of the moving links' colliders `links` (all on) among `obstacles`.
+    pub(crate) fn new(links: Vec<GatedLink>, obstacles: &[planner::obstacles::Obstacle]) -> Self {
         Self { links, parts: obstacles.iter().flat_map(|o| o.parts.iter().cloned()).collect() }
     }
 
