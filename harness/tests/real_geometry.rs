@@ -27,11 +27,10 @@ fn scenario(dir: &std::path::Path, name: &str, collision: &str, box_centre: [f64
     path
 }
 
-#[test]
-fn a_box_among_the_fingers_is_a_contact_of_the_real_robot_and_not_of_the_capsules() {
-    let dir = common::scratch("real-geometry", "fingers");
-    // The start the methods take without the box, and the point 85 mm beyond the flange.
-    let free = scenario(&dir, "free", "urdf", [2.0, 2.0, 2.0]);
+/// The Panda scenario `free` in `dir` (its box far away), the start the methods take in it and
+/// the point 85 mm beyond the flange there, among the fingers.
+fn free_start_and_fingers(dir: &std::path::Path) -> (std::path::PathBuf, Vec<f64>, nalgebra::Point3<f64>) {
+    let free = scenario(dir, "free", "urdf", [2.0, 2.0, 2.0]);
     let (code, stdout, stderr) = harness(&["layouts", free.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
     let layouts: serde_json::Value = serde_json::from_str(&stdout).unwrap();
@@ -39,6 +38,14 @@ fn a_box_among_the_fingers_is_a_contact_of_the_real_robot_and_not_of_the_capsule
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let model = planner::load_robot(&root.join("scenarios/robots/franka_panda.urdf")).unwrap();
     let p = model.fk(&planner::JointVector::from_column_slice(&q)) * nalgebra::Point3::new(0.0, 0.0, 0.085);
+    (free, q, p)
+}
+
+#[test]
+fn a_box_among_the_fingers_is_a_contact_of_the_real_robot_and_not_of_the_capsules() {
+    let dir = common::scratch("real-geometry", "fingers");
+    // The start the methods take without the box, and the point 85 mm beyond the flange.
+    let (_, _, p) = free_start_and_fingers(&dir);
     let centre = [p.x, p.y, p.z];
     for (collision, contact) in [("urdf", true), ("capsules", false)] {
         let path = scenario(&dir, collision, collision, centre);
@@ -98,15 +105,7 @@ fn slot_obj(dir: &std::path::Path) -> std::path::PathBuf {
 fn a_mesh_obstacle_is_checked_as_its_convex_pieces_in_scene_and_runs() {
     let dir = common::scratch("real-geometry", "mesh-obstacle");
     slot_obj(&dir);
-    let free = scenario(&dir, "free", "urdf", [2.0, 2.0, 2.0]);
-    let (code, stdout, stderr) = harness(&["layouts", free.to_str().unwrap()]);
-    assert_eq!(code, 0, "{stderr}");
-    let layouts: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    let q: Vec<f64> = serde_json::from_value(layouts["fixed"][0]["start"]["q_rad"].clone()).unwrap();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let model = planner::load_robot(&root.join("scenarios/robots/franka_panda.urdf")).unwrap();
-    let fingers =
-        model.fk(&planner::JointVector::from_column_slice(&q)) * nalgebra::Point3::new(0.0, 0.0, 0.085);
+    let (free, q, fingers) = free_start_and_fingers(&dir);
     // The slot around the fingers (its gap along the base y, the fingers' opening direction
     // is not assumed: the gap is wide enough for the hand either way), and shifted by 60 mm
     // along y so that one slab cuts through them.
@@ -168,15 +167,8 @@ fn a_mesh_obstacle_is_checked_as_its_convex_pieces_in_scene_and_runs() {
 #[test]
 fn a_fixed_link_of_the_robots_body_is_checked_and_is_a_physics_collider() {
     let dir = common::scratch("real-geometry", "body-post");
-    let free = scenario(&dir, "free", "urdf", [2.0, 2.0, 2.0]);
-    let (code, stdout, stderr) = harness(&["layouts", free.to_str().unwrap()]);
-    assert_eq!(code, 0, "{stderr}");
-    let layouts: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    let q: Vec<f64> = serde_json::from_value(layouts["fixed"][0]["start"]["q_rad"].clone()).unwrap();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let robots = root.join("scenarios/robots");
-    let model = planner::load_robot(&robots.join("franka_panda.urdf")).unwrap();
-    let p = model.fk(&planner::JointVector::from_column_slice(&q)) * nalgebra::Point3::new(0.0, 0.0, 0.085);
+    let (free, _, p) = free_start_and_fingers(&dir);
+    let robots = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots");
     // The URDF with a 20 mm post fixed to the base where the fingers start, and its settings
     // with the package folder made absolute.
     let urdf = std::fs::read_to_string(robots.join("franka_panda.urdf")).unwrap().replacen(

@@ -110,23 +110,11 @@ pub fn chain_json(sc: &Scenario) -> Value {
     })
 }
 
-/// Writes the page to `out/<file>`; `assets` is the relative path from the page to
-/// `out/assets/`, `report` the one to the report's index.html when the page belongs to one
-/// (a `harness scene` page stands alone, and a link back would lead nowhere).
-///
-/// # Errors
-/// I/O errors.
-pub fn write_page(
-    out: &Path,
-    file: &str,
-    assets: &str,
-    report: Option<&str>,
-    page: &TableView<'_>,
-) -> anyhow::Result<()> {
-    let sc = page.scenario;
-    let obstacles: Vec<Value> = sc
-        .layouts
-        .get(page.layout)
+/// The layout's obstacle parts as the page draws them: each box by its centre, rotation and
+/// half extents, a mesh piece by its own triangles (not the box the methods see).
+fn obstacles_json(sc: &Scenario, layout: &str) -> Vec<Value> {
+    sc.layouts
+        .get(layout)
         .into_iter()
         .flatten()
         .flat_map(|o| o.parts.iter())
@@ -148,7 +136,24 @@ pub fn write_page(
             }
             part
         })
-        .collect();
+        .collect()
+}
+
+/// Writes the page to `out/<file>`; `assets` is the relative path from the page to
+/// `out/assets/`, `report` the one to the report's index.html when the page belongs to one
+/// (a `harness scene` page stands alone, and a link back would lead nowhere).
+///
+/// # Errors
+/// I/O errors.
+pub fn write_page(
+    out: &Path,
+    file: &str,
+    assets: &str,
+    report: Option<&str>,
+    page: &TableView<'_>,
+) -> anyhow::Result<()> {
+    let sc = page.scenario;
+    let obstacles = obstacles_json(sc, page.layout);
     let circle = &sc.path_circle;
     let duration = circle.duration_s();
     let ring: Vec<[f64; 3]> = (0..180)
