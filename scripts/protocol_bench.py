@@ -52,6 +52,8 @@ command = ["python3", "{hold}"]
 [external.rs_rrc]
 command = ["{client}"]
 tunables = ["control_tick_s", "diffik_kp_per_s"]
+[external.np_zero]
+command = ["false"]
 [external.py_rrc]
 command = ["python3", "{root}/clients/python/examples/rrc.py"]
 proximity_m = 0.1
@@ -84,10 +86,14 @@ def run(scenario, method, layout):
 
 
 def in_process(scenario, method, planner, layout):
-    """The run of a Python object as `method`'s planner, in this process (cpharness)."""
+    """The run of a Python object as `method`'s planner, in this process (cpharness); with no
+    object, the built-in `method` run by cpharness in this process on the same plant."""
     import cpharness
 
-    run = cpharness.load(scenario).run(method=method, planner=planner, layout=layout)
+    if planner is None:
+        run = cpharness.load(scenario).run(method=method, layout=layout)
+    else:
+        run = cpharness.load(scenario).run(method=method, planner=planner, layout=layout)
     if run.error:
         sys.exit("%s in process on %s failed: %s" % (method, layout, run.error))
     ticks = round(62.832 / 0.01)
@@ -111,7 +117,18 @@ def objects():
         def step(self, state):
             return [0.0] * 7
 
-    return {"ext:py_hold": Hold, "ext:py_rrc": ResolvedRate}
+    import numpy
+
+    class NumpyZero:
+        """A plain object: the numpy state, filled in place; the answer an array it keeps."""
+
+        def __init__(self):
+            self.zero = numpy.zeros(7)
+
+        def step(self, state):
+            return self.zero
+
+    return {"ext:py_hold": Hold, "ext:py_rrc": ResolvedRate, "ext:np_zero": NumpyZero, "diffik": lambda: None}
 
 
 def main():
@@ -130,7 +147,7 @@ def main():
     methods = ["ext:rs_hold", "ext:py_hold", "ext:rs_rrc", "ext:py_rrc", "diffik"]
     made = objects()
     if made:
-        methods[4:4] = ["in:py_hold", "in:py_rrc"]
+        methods[4:4] = ["in:py_hold", "in:py_rrc", "in:np_zero", "in:diffik"]
     best = {}
     floor = float("inf")
     for _ in range(args.repeat):
@@ -140,7 +157,7 @@ def main():
         for layout in ["none", "frame"]:
             for m in methods:
                 if m.startswith("in:"):
-                    ext = "ext:" + m[3:]
+                    ext = "diffik" if m == "in:diffik" else "ext:" + m[3:]
                     wall, per_tick = in_process(scenario, ext, made[ext](), layout)
                 else:
                     wall, per_tick = run(scenario, m, layout)
@@ -155,6 +172,8 @@ def main():
         "ext:py_rrc": "Python resolved rate (`clients/python/examples/rrc.py`)",
         "in:py_hold": "Python object in process (`cpharness`), zero answer",
         "in:py_rrc": "Python resolved rate in process (`cpharness`, rrc.py's object)",
+        "in:np_zero": "Python object in process, numpy state, zero answer",
+        "in:diffik": "built-in `diffik`, run by `cpharness` in this process",
         "diffik": "built-in `diffik` (in-process)",
     }
     for layout in ["none", "frame"]:

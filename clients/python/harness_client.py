@@ -33,6 +33,9 @@ class Planner:
     version = "0"
     #: "servo": `step` is called every servo tick; "plan": `plan` is called once.
     mode = "servo"
+    #: Run in process by the cpharness package, `step` gets the state as the protocol's lists,
+    #: as over the pipe; "numpy" asks for numpy arrays filled in place (docs/python.md).
+    state_format = "lists"
 
     def reset(self, hello):
         """A new run: `hello` is the whole `hello` message as a dict."""

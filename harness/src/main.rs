@@ -398,6 +398,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 shard: shard.unwrap_or(Shard::WHOLE),
                 resume,
                 stop: None,
+                on_run: None,
             };
             if list {
                 return commands::sweep::list(&args).map(Output::Text);
@@ -406,7 +407,16 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
         }
         Command::Tune { file, out, trials, resume, worker, jobs, quiet } => {
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let args = commands::tune::TuneArgs { file, out, trials, resume, worker, jobs, progress: !quiet };
+            let args = commands::tune::TuneArgs {
+                file,
+                out,
+                trials,
+                resume,
+                worker,
+                jobs,
+                progress: !quiet,
+                stop: None,
+            };
             commands::tune::tune(&args).map(Output::Text)
         }
         Command::Check { out, golden, rel_tol, abs_tol_mm, json, junit } => {

@@ -8,9 +8,11 @@ package binds it: what a run or a sweep computes is exactly what ``harness run``
     import cpharness
     sc = cpharness.load("scenarios/paper.toml")
     run = sc.run(method="cp-opt", layout="frame", mode="kinematic", step_period_s=0.75)
-    run.metrics["err_max_mm"], run.series["t_s"], run.series["psi_rad"]
+    run.err_max_mm, run.series["t_s"], run.series["psi_rad"]
+    moved = sc.with_box("post2", name="post", centre_m=[0.3, 0.2, 0.3], size_m=[0.06, 0.06, 0.3])
     results = cpharness.sweep("scenarios/ci/paper.toml", jobs=2)
     results.runs          # runs.csv as a pandas DataFrame (a dict of lists without pandas)
+    cpharness.table5([run, moved.run(method="cp-opt", layout="post2")])
 
 Units are SI in the names (``err_max_mm``, ``step_period_s``, ``q_rad``). Errors are the CLI's
 one-line messages: ``FileNotFoundError`` for a missing file, :class:`HarnessError` (a
@@ -22,13 +24,51 @@ from __future__ import annotations
 
 import csv
 import os
+import shutil
 import tempfile
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
-from ._native import HarnessError, Run, Scenario, fk, ik, load, robot, sweep_into
+from . import _native
+from ._native import (
+    HarnessError,
+    Run,
+    RunFailed,
+    Scenario,
+    fk,
+    ik,
+    load,
+    loads,
+    robot,
+    sweep_into,
+    tune_into,
+    write_tables,
+)
 
-__all__ = ["HarnessError", "Results", "Run", "Scenario", "fk", "ik", "load", "robot", "sweep"]
+__all__ = [
+    "HarnessError",
+    "Results",
+    "Run",
+    "RunFailed",
+    "Scenario",
+    "TuneResults",
+    "__version__",
+    "fk",
+    "ik",
+    "load",
+    "loads",
+    "robot",
+    "segments",
+    "sweep",
+    "table5",
+    "tables",
+    "tune",
+]
+
+#: The package's version: the harness's.
+__version__: str = _native.version()
+
+Progress = Callable[[int, int, int], Any]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -64,7 +104,7 @@ def _cell(text: str) -> Any:
 
 
 class Results:
-    """A finished sweep: the tables ``harness sweep`` wrote into :attr:`out`, read back.
+    """A finished sweep: the tables ``harness sweep`` wrote, read back.
 
     ``runs`` (runs.csv, one row per run), ``segments`` (segments.csv, one row per run and
     teaching segment), ``table5`` (table5.csv, the paper's Table 5 and its flags), ``stats``
@@ -72,14 +112,34 @@ class Results:
     ``cycles`` (cycles.csv) are pandas DataFrames when pandas is installed, dicts of column
     lists when not. :attr:`outcome` holds the counts (runs, failed runs, refused scenario
     files, wall time). Failed runs do not raise: their rows have ``status == "failed"`` and
-    their ``error``.
+    their ``error``. :attr:`out` is the folder the files are in, or None when the sweep went
+    to a temporary folder, which is read into memory and removed (pass ``out=`` to keep the
+    files: series, figures, run files).
     """
 
-    def __init__(self, out: Path, outcome: Dict[str, Any]) -> None:
+    NAMES = ("runs", "segments", "table5", "stats", "cycles")
+
+    def __init__(self, out: Optional[Path], outcome: Dict[str, Any]) -> None:
         self.out = out
         self.outcome = outcome
+        self._kept: Dict[str, Any] = {}
+
+    @classmethod
+    def _read_and_remove(cls, folder: Path, outcome: Dict[str, Any]) -> "Results":
+        """The tables of ``folder`` in memory, the folder removed."""
+        kept = cls(folder, outcome)
+        tables = {name: kept._read(name + ".csv") for name in cls.NAMES}
+        shutil.rmtree(folder, ignore_errors=True)
+        results = cls(None, outcome)
+        results._kept = tables
+        return results
 
     def _read(self, name: str) -> Any:
+        stem = name[: -len(".csv")]
+        if stem in self._kept:
+            return self._kept[stem]
+        if self.out is None:
+            return _table_of_nothing()
         path = self.out / name
         if not path.exists():
             return _table_of_nothing()
@@ -112,10 +172,11 @@ class Results:
 
     def __repr__(self) -> str:
         o = self.outcome
+        where = f"in {self.out}" if self.out is not None else "(in memory; pass out= to keep the files)"
         return (
             f"<Results {o['runs']} runs, {o['failed_runs']} failed, "
             f"{o['failed_scenarios']} scenario files refused, {o['wall_time_s']:.1f} s "
-            f"with {o['jobs']} jobs in {self.out}>"
+            f"with {o['jobs']} jobs {where}>"
         )
 
 
@@ -127,26 +188,160 @@ def _table_of_nothing() -> Any:
     return pandas.DataFrame()
 
 
+def _progress_display(progress: Union[bool, Progress, None]) -> Optional[Progress]:
+    """``progress=True``: tqdm's ``auto`` bar (a widget in a notebook, text in a terminal) where
+    tqdm is installed, a line every tenth of the runs on stderr otherwise; a callable is called
+    as ``progress(done, total, failed)``."""
+    if progress is None or progress is False:
+        return None
+    if callable(progress):
+        return progress
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        import sys
+
+        def line(done: int, total: int, failed: int) -> None:
+            if done == total or done % max(1, total // 10) == 0:
+                print(f"cpharness: {done}/{total} runs, {failed} failed", file=sys.stderr, flush=True)
+
+        return line
+    bar: Dict[str, Any] = {}
+
+    def update(done: int, total: int, failed: int) -> None:
+        if "bar" not in bar:
+            bar["bar"] = tqdm(total=total, unit="run")
+        b = bar["bar"]
+        b.set_postfix(failed=failed, refresh=False)
+        b.update(done - b.n)
+        if done == total:
+            b.close()
+
+    return update
+
+
 def sweep(
-    path_or_dir: PathLike,
+    path_or_dir: Union[PathLike, Scenario],
     jobs: Optional[int] = None,
     filter: Optional[str] = None,
     out: Optional[PathLike] = None,
     *,
     plot: bool = False,
-    progress: bool = False,
+    progress: Union[bool, Progress, None] = False,
 ) -> Results:
-    """Runs ``harness sweep`` on a scenario file or a folder of them and returns its tables.
+    """Runs ``harness sweep`` on a scenario file, a folder of them or a :class:`Scenario`, and
+    returns its tables.
 
     ``jobs`` worker threads (default: every core); ``filter`` as ``--filter``
-    (``"method=cp*,layout=frame"``); ``out`` the output folder (default: a new temporary
-    folder, kept, named in ``Results.out``; an existing sweep folder is replaced as the CLI
-    replaces it); ``plot`` writes the figures and index.html too.
+    (``"method=cp*,layout=frame"``); ``out`` the output folder (an existing sweep folder is
+    replaced as the CLI replaces it; default: a temporary folder whose tables are read into
+    memory and which is then removed); ``plot`` writes the figures and index.html too (keep
+    them with ``out=``). ``progress=True`` shows a bar (tqdm's, a notebook widget where tqdm
+    is installed; lines on stderr otherwise); a callable is called after every run as
+    ``progress(done, total, failed)``.
 
     Raises HarnessError when nothing can run (no scenario loads, a filter matches nothing)
     and KeyboardInterrupt on Ctrl-C (the finished runs are written to ``out`` first).
     """
-    target = Path(path_or_dir)
+    temporary = out is None
     folder = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="cpharness-sweep-"))
-    outcome = sweep_into(str(target), str(folder), jobs=jobs, filter=filter, plot=plot, progress=progress)
+    # A Scenario object is swept as its TOML (every path absolute) in a folder of its own.
+    written = Path(tempfile.mkdtemp(prefix="cpharness-scenario-")) if isinstance(path_or_dir, Scenario) else None
+    try:
+        if isinstance(path_or_dir, Scenario) and written is not None:
+            target = written / f"{path_or_dir.name}.toml"
+            target.write_text(path_or_dir.to_toml())
+        else:
+            target = Path(path_or_dir)
+        display = _progress_display(progress)
+        outcome = sweep_into(str(target), str(folder), jobs=jobs, filter=filter, plot=plot, progress=display)
+    except BaseException:
+        if temporary:
+            shutil.rmtree(folder, ignore_errors=True)
+        raise
+    finally:
+        if written is not None:
+            shutil.rmtree(written, ignore_errors=True)
+    if temporary:
+        return Results._read_and_remove(folder, outcome)
     return Results(folder, outcome)
+
+
+def tables(runs: Sequence[Run], out: Optional[PathLike] = None) -> Results:
+    """The tables a sweep writes (runs.csv, segments.csv, table5.csv, cycles.csv, stats.csv,
+    summary.json) for any list of runs, by the harness's own writer: the same rows and columns
+    as a sweep's. ``out`` keeps the files (default: in memory only)."""
+    runs = list(runs)
+    folder = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="cpharness-tables-"))
+    try:
+        write_tables(runs, str(folder))
+    except BaseException:
+        if out is None:
+            shutil.rmtree(folder, ignore_errors=True)
+        raise
+    failed = sum(1 for r in runs if not r.ok)
+    outcome = {"runs": len(runs), "failed_runs": failed, "failed_scenarios": 0, "wall_time_s": 0.0, "jobs": 1}
+    if out is None:
+        return Results._read_and_remove(folder, outcome)
+    return Results(folder, outcome)
+
+
+def table5(runs: Sequence[Run]) -> Any:
+    """table5.csv of these runs (the paper's Table 5: per scenario, layout and step period, one
+    row per method and plant, the segments' largest errors): :func:`tables` ``(runs).table5``."""
+    return tables(runs).table5
+
+
+def segments(runs: Sequence[Run]) -> Any:
+    """segments.csv of these runs (one row per run and teaching segment)."""
+    return tables(runs).segments
+
+
+class TuneResults:
+    """A finished ``harness tune``: ``trials`` (trials.csv), ``pareto`` (pareto.csv, the front,
+    best first), ``validation`` (validation.csv, every test run of the defaults and of each
+    front point), ``best_toml`` (best.toml's text, None when no trial was feasible),
+    ``status`` (``done``, ``no_feasible``, ``left_to_others``) and its ``message``, and
+    ``out``, the folder with every file ``harness tune`` writes."""
+
+    def __init__(self, out: Path, outcome: Dict[str, Any]) -> None:
+        self.out = out
+        self.status: str = outcome["status"]
+        self.message: str = outcome["message"]
+        read = lambda name: _table(out / name) if (out / name).exists() else _table_of_nothing()  # noqa: E731
+        self.trials = read("trials.csv")
+        self.pareto = read("pareto.csv")
+        self.validation = read("validation.csv")
+        best = out / "best.toml"
+        self.best_toml: Optional[str] = best.read_text() if best.exists() else None
+
+    def __repr__(self) -> str:
+        return f"<TuneResults {self.status}: {self.message}>"
+
+
+def tune(
+    path: PathLike,
+    out: PathLike,
+    *,
+    trials: Optional[int] = None,
+    jobs: Optional[int] = None,
+    resume: bool = False,
+    progress: bool = False,
+) -> TuneResults:
+    """Runs ``harness tune PATH --out OUT`` (the scenario's ``[tune]`` table: the method, the
+    tunables' ranges, objectives and constraints, the training and test layouts) and returns
+    its tables. ``trials`` overrides the file's; ``resume`` continues the journal in ``out``;
+    ``progress`` prints a line per batch on stderr. Raises HarnessError for a refused tune
+    file, KeyboardInterrupt on Ctrl-C (``resume=True`` continues)."""
+    outcome = tune_into(str(path), str(out), trials=trials, jobs=jobs, resume=resume, progress=progress)
+    return TuneResults(Path(out), outcome)
+
+
+def _run_from_state(meta: str, samples: bytes) -> Run:
+    """A pickled run (pickle calls this)."""
+    return _native.run_from_state(meta, samples)
+
+
+def _scenario_from_state(text: str, base_dir: str, label: str, lines: bool) -> Scenario:
+    """A pickled scenario (pickle calls this)."""
+    return _native.scenario_from_state(text, base_dir, label, lines)

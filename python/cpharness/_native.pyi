@@ -1,7 +1,7 @@
 """Type stubs of cpharness's native module (the Rust bindings)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -11,13 +11,44 @@ _Path = Union[str, PathLike[str]]
 class HarnessError(ValueError):
     """What the harness refused, with the line `harness` would print (file, line, key)."""
 
+class RunFailed(RuntimeError):
+    """A failed run was asked for a result it does not have (``run.err_max_mm``)."""
+
+def version() -> str: ...
+
 class Run:
     """One run: status, metrics, flags, marks and error as summary.json has them, the
-    teaching segments, and the time series as numpy arrays."""
+    teaching segments, and the time series as numpy arrays. Pickles as plain data."""
 
     @property
     def metrics(self) -> Optional[Dict[str, Any]]:
         """The runs.csv metrics (``err_max_mm``, ...); None when the run failed."""
+    @property
+    def ok(self) -> bool:
+        """The run did not fail (it may still be flagged or marked)."""
+    def raise_for_status(self) -> "Run":
+        """The run itself, or ``RunFailed`` with its error."""
+    @property
+    def err_max_mm(self) -> float:
+        """Largest tool position error [mm]; ``RunFailed`` for a failed run (so are the others)."""
+    @property
+    def err_max_after_start_mm(self) -> float: ...
+    @property
+    def err_mean_mm(self) -> float: ...
+    @property
+    def err_rms_mm(self) -> float: ...
+    @property
+    def min_clearance_mm(self) -> float: ...
+    @property
+    def contacts(self) -> int: ...
+    @property
+    def limit_violations(self) -> int: ...
+    @property
+    def branch_jumps(self) -> int: ...
+    @property
+    def plan_time_us(self) -> float: ...
+    @property
+    def wall_time_s(self) -> float: ...
     @property
     def status(self) -> str:
         """``ok``, ``marked``, ``flagged`` or ``failed``."""
@@ -38,6 +69,9 @@ class Run:
     def summary(self) -> Dict[str, Any]:
         """``harness run``'s summary.json."""
     @property
+    def start(self) -> Optional[Dict[str, Any]]:
+        """Where the run started (joint values, tool pose, whether psi was pinned)."""
+    @property
     def segments(self) -> List[Dict[str, Any]]:
         """Per teaching segment, as segments.csv (``segment`` from 1)."""
     @property
@@ -47,6 +81,8 @@ class Run:
         (N x 7), ``psi_rad``, ``clearance_mm``, ``contacts``, ``avoiding``, ``tau_nm`` (N x 7)."""
     def to_pandas(self) -> Any:
         """The series as a pandas DataFrame with series.csv's column names."""
+    def save(self, folder: _Path) -> PathLike[str]:
+        """Writes what ``harness run --out FOLDER`` writes."""
 
 class Scenario:
     """A scenario file, loaded and validated."""
@@ -94,11 +130,49 @@ class Scenario:
         planner: Optional[Any] = None,
         proximity_m: Optional[float] = None,
         params: Optional[Dict[str, Any]] = None,
+        timeout_s: Optional[float] = None,
     ) -> Run:
         """One run, as ``harness run`` runs it, in memory."""
+    @staticmethod
+    def from_dict(d: Dict[str, Any], *, base_dir: Optional[_Path] = None) -> "Scenario":
+        """A scenario from a dict of its tables; relative paths from ``base_dir``."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The tables, every path absolute."""
+    def to_toml(self) -> str:
+        """The TOML text, every path absolute."""
+    def replace(self, **sections: Any) -> "Scenario":
+        """A new scenario with these top-level tables merged in (None removes a key)."""
+    def with_box(
+        self,
+        layout: str,
+        *,
+        name: str,
+        centre_m: Sequence[float],
+        size_m: Sequence[float],
+        rpy_rad: Optional[Sequence[float]] = None,
+    ) -> "Scenario":
+        """A new scenario with a box added to ``layout``."""
+    def with_frame(self, layout: str, **frame: Any) -> "Scenario":
+        """A new scenario with a frame (a ``[[layouts.NAME.frames]]`` table's keys) added."""
 
 def load(path: _Path) -> Scenario:
     """Loads a scenario file; FileNotFoundError or HarnessError with the CLI's message."""
+
+def loads(toml_text: str, *, base_dir: Optional[_Path] = None) -> Scenario:
+    """A scenario from TOML text; relative paths from ``base_dir``."""
+
+def scenario_from_state(text: str, dir: _Path, label: str, lines: bool) -> Scenario: ...
+def run_from_state(meta: str, rows: bytes) -> Run: ...
+def write_tables(runs: Sequence[Run], out: _Path) -> None: ...
+def tune_into(
+    file: _Path,
+    out: _Path,
+    *,
+    trials: Optional[int] = None,
+    jobs: Optional[int] = None,
+    resume: bool = False,
+    progress: bool = False,
+) -> Dict[str, Any]: ...
 
 def robot(urdf: _Path, *, package_paths: Sequence[_Path] = ..., srdf: Optional[_Path] = None) -> Dict[str, Any]:
     """``harness robot --robot URDF [--package-path P ...] [--srdf S]`` as a dict."""
@@ -124,6 +198,7 @@ def sweep_into(
     jobs: Optional[int] = None,
     filter: Optional[str] = None,
     plot: bool = False,
-    progress: bool = False,
+    progress: Optional[Callable[[int, int, int], Any]] = None,
+    bar: bool = False,
 ) -> Dict[str, Any]:
     """``harness sweep TARGET --out OUT``; the outcome's counts (cpharness.sweep reads the tables)."""

@@ -25,3 +25,10 @@ pub fn to_py(e: &anyhow::Error) -> PyErr {
 pub fn harness_error(line: impl Into<String>) -> PyErr {
     HarnessError::new_err(line.into())
 }
+
+pyo3::create_exception!(
+    cpharness,
+    RunFailed,
+    pyo3::exceptions::PyRuntimeError,
+    "A run that failed was asked for a result it does not have (`run.err_max_mm`, `run.raise_for_status()`): the message names the run and its error."
+);

@@ -25,8 +25,12 @@ pub fn interruptible<T: Send>(
     std::thread::scope(|s| {
         let (tx, rx) = mpsc::channel();
         s.spawn(move || {
+            // The worker holds a Python thread state for the whole work and releases the GIL
+            // at once: an in-process planner's every call then takes the GIL back on that
+            // state instead of making and freeing one per call (a tick's largest cost).
+            let done = Python::attach(|py| py.detach(work));
             // The receiver is gone only when the caller has already raised.
-            let _ = tx.send(work());
+            let _ = tx.send(done);
         });
         let mut rx = rx;
         loop {

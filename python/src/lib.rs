@@ -19,10 +19,13 @@
 mod errors;
 mod interrupt;
 mod kinematics;
+mod numpy_state;
 mod planner_object;
 mod run;
 mod scenario;
+mod scenario_data;
 mod sweep;
+mod tables;
 
 use pyo3::prelude::*;
 
@@ -30,13 +33,23 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _native {
     #[pymodule_export]
-    use super::errors::HarnessError;
+    use super::errors::{HarnessError, RunFailed};
     #[pymodule_export]
     use super::kinematics::{fk, ik, robot};
     #[pymodule_export]
-    use super::run::Run;
+    use super::run::{Run, run_from_state};
     #[pymodule_export]
-    use super::scenario::{Scenario, load};
+    use super::scenario::{Scenario, load, loads, scenario_from_state};
     #[pymodule_export]
-    use super::sweep::sweep_into;
+    use super::sweep::{sweep_into, tune_into};
+    #[pymodule_export]
+    use super::tables::write_tables;
+    #[pymodule_export]
+    use super::version;
+}
+
+/// The package's version: the harness's (`cpharness.__version__`).
+#[pyfunction]
+fn version() -> &'static str {
+    env!("CARGO_PKG_VERSION")
 }

@@ -14,8 +14,11 @@
 
 use harness::external::InProcessPlanner;
 use harness::external::protocol::{CommandMsg, FromPlanner, PlannerMode, Ready, ToPlanner};
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
+
+use crate::numpy_state::NumpyState;
 
 /// A Python planner object and its name (its class's).
 pub struct PyPlanner {
@@ -23,6 +26,9 @@ pub struct PyPlanner {
     name: String,
     /// `mode = "plan"` with `plan(hello)`: harness_client's plan-mode `Planner`.
     plans: bool,
+    /// The state as numpy arrays filled in place (`None`: as the protocol's lists, for a
+    /// planner that says `state_format = "lists"`).
+    numpy: Option<NumpyState>,
 }
 
 impl std::fmt::Debug for PyPlanner {
@@ -60,7 +66,24 @@ impl PyPlanner {
                 "planner=: a {name} has no step(state) method (a planner has step(state) returning the joint velocities, and may have reset(hello) and end(end))"
             )));
         }
-        Ok(Self { object: object.clone().unbind(), name, plans })
+        let format = match object.getattr("state_format") {
+            Ok(f) => f.extract::<String>().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(format!(
+                    "planner=: {name}.state_format must be \"numpy\" or \"lists\""
+                ))
+            })?,
+            Err(_) => "numpy".to_string(),
+        };
+        let numpy = match format.as_str() {
+            "numpy" => Some(NumpyState::new(object.py())?),
+            "lists" => None,
+            other => {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "planner=: {name}.state_format is {other:?}; \"numpy\" (arrays filled in place) or \"lists\" (the protocol's lists)"
+                )));
+            }
+        };
+        Ok(Self { object: object.clone().unbind(), name, plans, numpy })
     }
 }
 
@@ -142,15 +165,27 @@ impl PyPlanner {
         if answer.is_instance_of::<PyString>() {
             return Err("step returned a str; expected the 7 joint velocities or a command dict".into());
         }
-        match answer.extract::<Vec<f64>>() {
-            Ok(qdot_rad_s) => {
-                Ok(vec![FromPlanner::Command(CommandMsg { qdot_rad_s, labels: Default::default() })])
+        let qdot_rad_s = match answer.cast::<PyArrayDyn<f64>>() {
+            Ok(a) => {
+                let shape = a.shape().to_vec();
+                // (7,), and the column or row vectors (7, 1) and (1, 7) of linear algebra.
+                if shape.iter().filter(|&&d| d != 1).count() > 1 || shape.len() > 2 {
+                    let dims: Vec<String> = shape.iter().map(ToString::to_string).collect();
+                    return Err(format!(
+                        "step returned a numpy array of shape ({}); expected the 7 joint velocities [rad/s] (shape (7,))",
+                        dims.join(", ")
+                    ));
+                }
+                a.to_vec().unwrap_or_else(|_| a.to_owned_array().iter().copied().collect())
             }
-            Err(_) => Err(format!(
-                "step returned a {}; expected the 7 joint velocities [rad/s] (a list or a numpy array) or a command dict",
-                type_name(answer)
-            )),
-        }
+            Err(_) => answer.extract::<Vec<f64>>().map_err(|_| {
+                format!(
+                    "step returned a {}; expected the 7 joint velocities [rad/s] (a list, a tuple or a numpy array) or a command dict",
+                    type_name(answer)
+                )
+            })?,
+        };
+        Ok(vec![FromPlanner::Command(CommandMsg { qdot_rad_s, labels: Default::default() })])
     }
 }
 
@@ -162,7 +197,12 @@ impl InProcessPlanner for PyPlanner {
     fn answer(&mut self, msg: &ToPlanner<'_>) -> Result<Vec<FromPlanner>, String> {
         Python::attach(|py| {
             let object = self.object.bind(py);
-            let value = pythonize::pythonize(py, msg).map_err(|e| e.to_string())?;
+            let value = match (msg, &self.numpy) {
+                (ToPlanner::State(state), Some(numpy)) => {
+                    numpy.fill(py, state).map_err(|e| e.to_string())?.into_any()
+                }
+                _ => pythonize::pythonize(py, msg).map_err(|e| e.to_string())?,
+            };
             let call =
                 |method: &str| object.call_method1(method, (value.clone(),)).map_err(|e| raised(py, &e));
             match msg {

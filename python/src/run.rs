@@ -1,40 +1,204 @@
 //! `Run`: one run's outcome as `harness run` gives it (`summary.json`'s status, metrics,
 //! flags, marks and error; the segments of `segments.csv`), and its recorded series as numpy
 //! arrays at every recorded tick, unrounded (`series.csv` keeps a row every 50 ms, rounded).
+//!
+//! A run is plain data: it pickles (its record, metrics and samples, what it was asked and its
+//! scenario's text; no live handle), and an unpickled run rebuilds its scenario and its plan
+//! from them when a table or a save asks (`Run.save`, `cpharness.table5`).
 
-use harness::commands::run::RunOutput;
+use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
+
+use harness::commands::run::{RunOutput, RunRequest, prepare};
+use harness::run::closed_loop::RunRecord;
+use harness::run::metrics::Metrics;
+use harness::run::record::{SAMPLE_ROW, Sample};
+use harness::scenario::Scenario as Loaded;
+use harness::sweep::plan::RunPlan;
 use numpy::PyArray1;
 use numpy::ndarray::Array2;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::errors::{RunFailed, harness_error, to_py};
+
+/// What a run was asked, as plain data: enough to plan it again on its scenario.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Asked {
+    /// The method's name.
+    pub method: String,
+    /// The layout.
+    pub layout: String,
+    /// `step_period_s=` given.
+    pub step_period_s: Option<f64>,
+    /// `mode=` given.
+    pub mode: Option<String>,
+    /// `drive=` given.
+    pub drive: Option<String>,
+    /// `via=` given.
+    pub via: Option<String>,
+    /// `set=` as `KEY=VALUE`.
+    pub set: Vec<String>,
+    /// Whether a Python object was its planner.
+    pub in_process: bool,
+}
+
+/// A run's results, as plain data (what a pickle keeps beside the samples).
+#[derive(Serialize, Deserialize)]
+struct Data {
+    identity: Value,
+    record: RunRecord,
+    metrics: Option<Metrics>,
+    summary: Value,
+    notes: Vec<String>,
+    asked: Asked,
+    /// The scenario's text, folder, label and whether messages give lines.
+    source: crate::scenario_data::SourceState,
+}
 
 /// One run of a scenario: its status, metrics, flags, marks and error as `harness run`'s
 /// summary.json has them, its teaching segments, and its time series as numpy arrays.
 #[pyclass(module = "cpharness", frozen)]
 pub struct Run {
-    output: RunOutput,
+    data: Data,
+    scenario: OnceLock<Arc<Loaded>>,
+    plan: OnceLock<RunPlan>,
 }
 
 impl std::fmt::Debug for Run {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Run").field("run", &self.output.identity).finish()
+        f.debug_struct("Run").field("run", &self.data.identity).finish()
+    }
+}
+
+/// A planner that is never asked anything: an unpickled in-process run's plan is made again
+/// without its Python object.
+#[derive(Debug)]
+struct Absent;
+
+impl harness::external::InProcessPlanner for Absent {
+    fn describe(&self) -> String {
+        "a planner no longer here".into()
+    }
+    fn answer(
+        &mut self,
+        _: &harness::external::protocol::ToPlanner<'_>,
+    ) -> Result<Vec<harness::external::protocol::FromPlanner>, String> {
+        Err("not asked".into())
     }
 }
 
 impl Run {
-    /// Wraps a finished (or failed) run.
-    pub fn new(output: RunOutput) -> Self {
-        Self { output }
+    /// Wraps a finished (or failed) run of `scenario` for `asked`.
+    pub fn new(output: RunOutput, scenario: Arc<Loaded>, asked: Asked) -> Self {
+        let RunOutput { identity, record, metrics, summary, notes, plan } = output;
+        let source = crate::scenario_data::state_of(&scenario.source);
+        let data = Data { identity, record, metrics, summary, notes, asked, source };
+        Self { data, scenario: OnceLock::from(scenario), plan: OnceLock::from(plan) }
+    }
+
+    /// The run's scenario (loaded again from its text after unpickling).
+    pub fn scenario(&self, py: Python<'_>) -> PyResult<Arc<Loaded>> {
+        if let Some(s) = self.scenario.get() {
+            return Ok(Arc::clone(s));
+        }
+        let (text, dir, label, lines) = &self.data.source;
+        let loaded = crate::scenario_data::from_text(py, text, dir, label, *lines)?;
+        Ok(Arc::clone(self.scenario.get_or_init(|| loaded)))
+    }
+
+    /// The run as a sweep plans it (made again after unpickling).
+    pub fn plan(&self, py: Python<'_>) -> PyResult<RunPlan> {
+        if let Some(p) = self.plan.get() {
+            return Ok(p.clone());
+        }
+        let sc = self.scenario(py)?;
+        let a = &self.data.asked;
+        let method = a.method.parse().map_err(|e| harness_error(format!("method: {e}")))?;
+        let via =
+            a.via.as_deref().map(str::parse).transpose().map_err(|e| harness_error(format!("via: {e}")))?;
+        let absent = std::sync::Mutex::new(Absent);
+        let spec = harness::external::ExternalSpec::in_process("python", 0.0, serde_json::json!({}))
+            .map_err(|e| to_py(&e))?;
+        let request = RunRequest {
+            step_period: a.step_period_s,
+            via,
+            mode: a.mode.as_deref(),
+            drive: a.drive.as_deref(),
+            set: &a.set,
+            in_process: a
+                .in_process
+                .then_some((&spec, &absent as &std::sync::Mutex<dyn harness::external::InProcessPlanner>)),
+            ..RunRequest::new(method, &a.layout)
+        };
+        let prepared = prepare(&sc, &request).map_err(|e| to_py(&e))?;
+        Ok(self.plan.get_or_init(|| prepared.plan).clone())
+    }
+
+    /// Its record and metrics, for tables.
+    pub fn result(&self, py: Python<'_>) -> PyResult<harness::sweep::execute::RunResult> {
+        Ok(harness::sweep::execute::RunResult {
+            plan: self.plan(py)?,
+            record: RunRecord { samples: Vec::new(), ..self.data.record.clone() },
+            metrics: self.data.metrics.clone(),
+        })
+    }
+
+    /// The scenario's state, to group runs of one scenario in a table.
+    pub fn source(&self) -> &crate::scenario_data::SourceState {
+        &self.data.source
     }
 
     fn summary_item<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        Ok(pythonize::pythonize(py, &self.output.summary[key])?)
+        Ok(pythonize::pythonize(py, &self.data.summary[key])?)
     }
 
     /// The series' columns: name, width and values row-major.
     fn columns(&self) -> Vec<(&'static str, usize, Vec<f64>)> {
-        harness::run::series::arrays(&self.output.record.samples)
+        harness::run::series::arrays(&self.data.record.samples)
     }
+
+    /// Metric `key` of a run that did not fail.
+    fn metric(&self, key: &str) -> PyResult<f64> {
+        self.check()?;
+        self.data.summary["metrics"][key]
+            .as_f64()
+            .ok_or_else(|| harness_error(format!("the run has no metric {key}")))
+    }
+
+    fn check(&self) -> PyResult<()> {
+        match &self.data.record.error {
+            Some(e) => Err(RunFailed::new_err(format!("{}: {e}", self.describe()))),
+            None => Ok(()),
+        }
+    }
+
+    fn describe(&self) -> String {
+        let id = &self.data.identity;
+        let s = |k: &str| id[k].as_str().unwrap_or("?").to_string();
+        format!(
+            "{} {} {} T={} s {}",
+            s("scenario"),
+            s("method"),
+            s("layout"),
+            id["step_period_s"],
+            s("plant")
+        )
+    }
+}
+
+/// A run from its pickled state (`cpharness._run_from_state`).
+#[pyfunction]
+pub fn run_from_state(meta: &str, rows: &[u8]) -> PyResult<Run> {
+    let data: Data =
+        serde_json::from_str(meta).map_err(|e| harness_error(format!("not a pickled run: {e}")))?;
+    let mut data = data;
+    let numbers: Vec<f64> =
+        rows.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes"))).collect();
+    data.record.samples = numbers.chunks_exact(SAMPLE_ROW).filter_map(Sample::from_row).collect();
+    Ok(Run { data, scenario: OnceLock::new(), plan: OnceLock::new() })
 }
 
 /// `q_rad` of width 7 as series.csv names its columns: `q1_rad` ... `q7_rad`; `target_m` of
@@ -56,7 +220,8 @@ fn column_names(name: &str, width: usize) -> Vec<String> {
 #[pymethods]
 impl Run {
     /// The runs.csv metrics as a dict (`err_max_mm`, `err_rms_mm`, `min_clearance_mm`, ...),
-    /// or None when the run failed: a failed run has no metric.
+    /// or None when the run failed: a failed run has no metric (the typed attributes,
+    /// `run.err_max_mm`, raise `RunFailed` instead).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         self.summary_item(py, "metrics")
@@ -65,7 +230,7 @@ impl Run {
     /// `ok`, `marked`, `flagged` or `failed`.
     #[getter]
     fn status(&self) -> String {
-        self.output.summary["status"].as_str().unwrap_or("failed").to_string()
+        self.data.summary["status"].as_str().unwrap_or("failed").to_string()
     }
 
     /// What flags the run (`contact 12`, `limits 3`, `branch 1`): not a plain result.
@@ -83,31 +248,139 @@ impl Run {
     /// Why the run failed (the time, the segment, what went wrong), or None.
     #[getter]
     fn error(&self) -> Option<String> {
-        self.output.record.error.clone()
+        self.data.record.error.clone()
     }
 
     /// Warnings of the run (the simulator's, the start transient's probe).
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.output.record.warnings.clone()
+        self.data.record.warnings.clone()
     }
 
     /// What the run took without being asked (the first value of the scenario's lists).
     #[getter]
     fn notes(&self) -> Vec<String> {
-        self.output.notes.clone()
+        self.data.notes.clone()
     }
 
     /// The run's identity: scenario, robot, layout, method, step period, mode, plant, tunables.
     #[getter]
     fn run<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(pythonize::pythonize(py, &self.output.identity)?)
+        Ok(pythonize::pythonize(py, &self.data.identity)?)
     }
 
-    /// `harness run`'s summary.json as a dict (with the start configuration).
+    /// `harness run`'s summary.json as a dict, exactly the file's keys.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(pythonize::pythonize(py, &self.output.summary)?)
+        let mut summary = self.data.summary.clone();
+        if let Some(m) = summary.as_object_mut() {
+            m.remove("start");
+        }
+        Ok(pythonize::pythonize(py, &summary)?)
+    }
+
+    /// Where the run started: the joint values, the tool pose and whether the scenario pinned
+    /// psi, as `harness run` prints it (None when nothing was recorded).
+    #[getter]
+    fn start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.summary_item(py, "start")
+    }
+
+    /// Whether the run did not fail (it may still be flagged or marked: see `status`).
+    #[getter]
+    fn ok(&self) -> bool {
+        self.data.record.error.is_none()
+    }
+
+    /// The run itself when it did not fail; `RunFailed` with its error when it did.
+    fn raise_for_status(slf: Bound<'_, Self>) -> PyResult<Bound<'_, Self>> {
+        slf.get().check()?;
+        Ok(slf)
+    }
+
+    /// Largest tool position error over the whole circle [mm] (`RunFailed` for a failed run).
+    #[getter]
+    fn err_max_mm(&self) -> PyResult<f64> {
+        self.metric("err_max_mm")
+    }
+
+    /// Largest error after the start transient [mm].
+    #[getter]
+    fn err_max_after_start_mm(&self) -> PyResult<f64> {
+        self.metric("err_max_after_start_mm")
+    }
+
+    /// Time-average error [mm].
+    #[getter]
+    fn err_mean_mm(&self) -> PyResult<f64> {
+        self.metric("err_mean_mm")
+    }
+
+    /// Root-mean-square error [mm].
+    #[getter]
+    fn err_rms_mm(&self) -> PyResult<f64> {
+        self.metric("err_rms_mm")
+    }
+
+    /// Smallest clearance between the robot and an obstacle or its own body [mm] (NaN
+    /// without either).
+    #[getter]
+    fn min_clearance_mm(&self) -> PyResult<f64> {
+        self.check()?;
+        Ok(self.data.summary["metrics"]["min_clearance_mm"].as_f64().unwrap_or(f64::NAN))
+    }
+
+    /// Recorded instants with a link in contact with an obstacle.
+    #[getter]
+    fn contacts(&self) -> PyResult<u64> {
+        self.metric("contacts").map(|v| v as u64)
+    }
+
+    /// Recorded instants with a joint at or outside its limits.
+    #[getter]
+    fn limit_violations(&self) -> PyResult<u64> {
+        self.metric("limit_violations").map(|v| v as u64)
+    }
+
+    /// Changes of the IK branch.
+    #[getter]
+    fn branch_jumps(&self) -> PyResult<u64> {
+        self.metric("branch_jumps").map(|v| v as u64)
+    }
+
+    /// Time spent planning, per run [us] (method preparation plus every command).
+    #[getter]
+    fn plan_time_us(&self) -> f64 {
+        self.data.record.plan_time_s * 1e6
+    }
+
+    /// Wall time of the run [s].
+    #[getter]
+    fn wall_time_s(&self) -> f64 {
+        self.data.record.wall_time_s
+    }
+
+    /// Writes what `harness run --out FOLDER` writes (series.csv, cycles.csv, summary.json)
+    /// into `folder`; returns it.
+    fn save(&self, py: Python<'_>, folder: PathBuf) -> PyResult<PathBuf> {
+        let d = &self.data;
+        py.detach(|| {
+            harness::run::summary::write_run(&folder, d.identity.clone(), &d.record, d.metrics.as_ref())
+        })
+        .map_err(|e| to_py(&e))?;
+        Ok(folder)
+    }
+
+    /// Pickles as plain data: `cpharness._run_from_state(meta, samples)`.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<crate::scenario_data::Reduce<'py, (String, Bound<'py, PyBytes>)>> {
+        let rebuild = py.import("cpharness")?.getattr("_run_from_state")?;
+        let meta = serde_json::to_string(&self.data).map_err(|e| harness_error(e.to_string()))?;
+        let rows: Vec<u8> =
+            self.data.record.samples.iter().flat_map(|s| s.to_row()).flat_map(f64::to_le_bytes).collect();
+        Ok((rebuild, (meta, PyBytes::new(py, &rows))))
     }
 
     /// Per teaching segment, its statistics as segments.csv has them (a list of dicts, the
@@ -115,7 +388,7 @@ impl Run {
     #[getter]
     fn segments<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let rows: Vec<serde_json::Value> = self
-            .output
+            .data
             .metrics
             .iter()
             .flat_map(|m| m.segments.iter().enumerate())
@@ -166,20 +439,11 @@ impl Run {
     }
 
     fn __repr__(&self) -> String {
-        let id = &self.output.identity;
-        let s = |k: &str| id[k].as_str().unwrap_or("?").to_string();
-        let result = match (&self.output.record.error, &self.output.summary["metrics"]["err_max_mm"]) {
+        let result = match (&self.data.record.error, &self.data.summary["metrics"]["err_max_mm"]) {
             (Some(e), _) => format!("failed: {e}"),
             (None, v) => format!("{}, err_max {:.3} mm", self.status(), v.as_f64().unwrap_or(f64::NAN)),
         };
         // The plant names the mode too (`kinematic`, `physics-impedance`).
-        format!(
-            "<Run {} {} {} T={} s {}: {result}>",
-            s("scenario"),
-            s("method"),
-            s("layout"),
-            id["step_period_s"],
-            s("plant"),
-        )
+        format!("<Run {}: {result}>", self.describe())
     }
 }

@@ -3,8 +3,8 @@
 //! tunables), and `Scenario.run`, which is `harness run` in memory.
 
 use std::path::PathBuf;
-use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
 
 use harness::commands::run::{RunRequest, execute};
 use harness::external::{ExternalSpec, InProcessPlanner};
@@ -20,12 +20,13 @@ use serde_json::json;
 use crate::errors::{harness_error, to_py};
 use crate::interrupt::interruptible;
 use crate::planner_object::PyPlanner;
-use crate::run::Run;
+use crate::run::{Asked, Run};
+use crate::scenario_data as data;
 
 /// A scenario file, loaded and validated (errors name the file, the line and the key).
 #[pyclass(module = "cpharness", frozen)]
 pub struct Scenario {
-    inner: Loaded,
+    inner: Arc<Loaded>,
 }
 
 impl std::fmt::Debug for Scenario {
@@ -39,7 +40,41 @@ impl std::fmt::Debug for Scenario {
 #[pyfunction]
 pub fn load(py: Python<'_>, path: PathBuf) -> PyResult<Scenario> {
     let loaded = py.detach(|| Loaded::load(&path)).map_err(|e| to_py(&e))?;
-    Ok(Scenario { inner: loaded })
+    Ok(Scenario { inner: Arc::new(loaded) })
+}
+
+/// A scenario from TOML text, its relative paths from `base_dir` (default: the working
+/// folder); errors as a file's, naming `<string>` and the line.
+#[pyfunction]
+#[pyo3(signature = (toml_text, *, base_dir = None))]
+pub fn loads(py: Python<'_>, toml_text: &str, base_dir: Option<PathBuf>) -> PyResult<Scenario> {
+    let dir = data::base_dir(base_dir)?;
+    Ok(Scenario { inner: data::from_text(py, toml_text, &dir, "<string>", true)? })
+}
+
+/// A scenario from its pickled state (`cpharness._scenario_from_state`).
+#[pyfunction]
+pub fn scenario_from_state(
+    py: Python<'_>,
+    text: &str,
+    dir: PathBuf,
+    label: &str,
+    lines: bool,
+) -> PyResult<Scenario> {
+    Ok(Scenario { inner: data::from_text(py, text, &dir, label, lines)? })
+}
+
+/// `[x, y, z]` of a Python sequence, the argument named when it is not.
+fn xyz(name: &str, v: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
+    let values: Vec<f64> = v.extract().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "{name}: three numbers [x, y, z], not a {}",
+            v.get_type().qualname().map(|n| n.to_string()).unwrap_or_default()
+        ))
+    })?;
+    values.try_into().map_err(|v: Vec<f64>| {
+        pyo3::exceptions::PyValueError::new_err(format!("{name}: three numbers [x, y, z], got {}", v.len()))
+    })
 }
 
 fn to_dict<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
@@ -52,7 +87,7 @@ fn to_dict<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, P
 fn in_process_spec(
     sc: &Loaded,
     method: MethodKind,
-    proximity_m: Option<f64>,
+    (proximity_m, timeout_s): (Option<f64>, Option<f64>),
     params: Option<serde_json::Value>,
 ) -> anyhow::Result<ExternalSpec> {
     let MethodKind::External(name) = method else {
@@ -70,6 +105,13 @@ fn in_process_spec(
     }
     if let Some(p) = params {
         spec.params = p;
+    }
+    if let Some(t) = timeout_s {
+        if !(t > 0.0 && t.is_finite()) {
+            anyhow::bail!("timeout_s: the longest a call of the planner may take [s], > 0; got {t}");
+        }
+        spec.timeout_s = t;
+        spec.plan_timeout_s = t;
     }
     Ok(spec)
 }
@@ -176,7 +218,9 @@ impl Scenario {
         )
     }
 
-    /// The tunables each method reads, with the values of the first `[method]` combination.
+    /// The tunables each method reads: per method, per key, the value of the first `[method]`
+    /// combination (`value`), the `default`, the bounds (`min`, `max`, `min_exclusive`, `range`
+    /// in words) or `choices`, the `unit` and the `methods` that read it.
     #[getter]
     fn tunables<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let settings = self.inner.method_settings_axis().first().map(|(_, s)| *s).unwrap_or_default();
@@ -184,7 +228,7 @@ impl Scenario {
             .inner
             .methods()
             .into_iter()
-            .map(|m| (m.name().to_string(), harness::commands::run::tunable_values(m, &settings)))
+            .map(|m| (m.name().to_string(), harness::commands::run::tunable_info(m, &settings)))
             .collect();
         to_dict(py, &serde_json::Value::Object(per_method))
     }
@@ -193,8 +237,8 @@ impl Scenario {
     /// the methods take and its obstacles, as `harness layouts` prints it (builds every fixed
     /// layout's map).
     fn describe_layouts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let path = self.inner.path.clone();
-        let v = py.detach(|| harness::commands::layouts::layouts(&path, None)).map_err(|e| to_py(&e))?;
+        let sc = Arc::clone(&self.inner);
+        let v = py.detach(|| harness::commands::layouts::layouts_of(&sc, None)).map_err(|e| to_py(&e))?;
         to_dict(py, &v)
     }
 
@@ -279,7 +323,7 @@ impl Scenario {
     ///
     /// A run that fails is a Run with `status == "failed"` and its `error`; bad input raises
     /// HarnessError; Ctrl-C ends the run and raises KeyboardInterrupt.
-    #[pyo3(signature = (*, method = None, layout = None, mode = None, drive = None, step_period_s = None, via = None, set = None, planner = None, proximity_m = None, params = None))]
+    #[pyo3(signature = (*, method = None, layout = None, mode = None, drive = None, step_period_s = None, via = None, set = None, planner = None, proximity_m = None, params = None, timeout_s = None))]
     #[allow(clippy::too_many_arguments)]
     fn run(
         &self,
@@ -288,12 +332,13 @@ impl Scenario {
         layout: Option<&str>,
         mode: Option<&str>,
         drive: Option<&str>,
-        step_period_s: Option<f64>,
+        step_period_s: Option<Bound<'_, PyAny>>,
         via: Option<&str>,
         set: Option<Bound<'_, PyAny>>,
         planner: Option<Bound<'_, PyAny>>,
         proximity_m: Option<f64>,
         params: Option<Bound<'_, PyAny>>,
+        timeout_s: Option<f64>,
     ) -> PyResult<Run> {
         let sc = &self.inner;
         let method_kind = match method {
@@ -303,43 +348,30 @@ impl Scenario {
             }
             None => *sc.methods().first().ok_or_else(|| harness_error("the scenario has no methods"))?,
         };
-        let names = sc.layout_names();
         let layout_given = layout;
         let layout = match layout {
             Some(l) => l.to_string(),
-            None => names.first().cloned().ok_or_else(|| harness_error("the scenario has no layouts"))?,
+            None => sc
+                .layout_names()
+                .first()
+                .cloned()
+                .ok_or_else(|| harness_error("the scenario has no layouts"))?,
         };
+        let step_period_s = step_period_s.map(|v| number("step_period_s", &v)).transpose()?;
         let via =
             via.map(|v| v.parse::<ViaRule>().map_err(|e| harness_error(format!("via: {e}")))).transpose()?;
-        let set: Vec<String> = match set {
-            None => Vec::new(),
-            Some(s) if s.is_instance_of::<PyDict>() => {
-                let d = s.cast::<PyDict>()?;
-                d.iter()
-                    .map(|(k, v)| {
-                        let value = if v.is_instance_of::<pyo3::types::PyBool>() {
-                            v.extract::<bool>()?.to_string()
-                        } else {
-                            v.str()?.to_string()
-                        };
-                        Ok(format!("{}={value}", k.str()?))
-                    })
-                    .collect::<PyResult<_>>()?
-            }
-            Some(s) if s.is_instance_of::<PyList>() || s.is_instance_of::<pyo3::types::PyTuple>() => {
-                s.extract()?
-            }
-            Some(s) => {
-                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                    "set=: a dict of tunables or a list of \"KEY=VALUE\", not a {}",
-                    s.get_type().qualname()?
-                )));
-            }
-        };
+        let set = set_list(set)?;
         let params: Option<serde_json::Value> = params.map(|p| pythonize::depythonize(&p)).transpose()?;
         let object = planner.as_ref().map(PyPlanner::new).transpose()?;
         let spec = match &object {
-            Some(_) => Some(in_process_spec(sc, method_kind, proximity_m, params).map_err(|e| to_py(&e))?),
+            Some(_) => Some(
+                in_process_spec(sc, method_kind, (proximity_m, timeout_s), params).map_err(|e| to_py(&e))?,
+            ),
+            None if timeout_s.is_some() || proximity_m.is_some() => {
+                return Err(harness_error(
+                    "timeout_s= and proximity_m= are a planner='s (an external method's are in its [external.NAME])",
+                ));
+            }
             None => None,
         };
         let cell: Option<Mutex<PyPlanner>> = object.map(Mutex::new);
@@ -370,16 +402,147 @@ impl Scenario {
         if layout_given.is_none() {
             output.notes.push(defaulted("layout", &layout));
         }
-        Ok(Run::new(output))
+        let asked = Asked {
+            method: method_kind.name().to_string(),
+            layout,
+            step_period_s,
+            mode: mode.map(str::to_string),
+            drive: drive.map(str::to_string),
+            via: via.map(|v| v.name().to_string()),
+            set,
+            in_process: cell.is_some(),
+        };
+        Ok(Run::new(output, Arc::clone(&self.inner), asked))
+    }
+
+    /// A scenario from a dict of its tables (`{"robot": {...}, "task": {...}, "layouts":
+    /// {...}}`, as the TOML file has them), its relative paths from `base_dir` (default: the
+    /// working folder). The same checks and one-line messages as a file (`<dict>: [task]
+    /// p1_m: ...`).
+    #[staticmethod]
+    #[pyo3(signature = (d, *, base_dir = None))]
+    fn from_dict(py: Python<'_>, d: &Bound<'_, PyAny>, base_dir: Option<PathBuf>) -> PyResult<Self> {
+        let dir = data::base_dir(base_dir)?;
+        let text = data::dict_to_toml(d)?;
+        Ok(Self { inner: data::from_text(py, &text, &dir, "<dict>", false)? })
+    }
+
+    /// The scenario's tables as a dict, every path absolute (`Scenario.from_dict` of it gives
+    /// the same scenario, wherever it is saved).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_dict(py, &data::absolute_json(&self.inner)?)
+    }
+
+    /// The scenario as TOML text, every path absolute (write it to a file and `load` it, or
+    /// `harness sweep` it).
+    fn to_toml(&self) -> PyResult<String> {
+        data::absolute_toml(&self.inner)
+    }
+
+    /// A new scenario with these tables changed: each keyword is a top-level table (`task`,
+    /// `layouts`, `sweep`, `method`, `sim`, `robot`, `external`, `name`, ...), merged key by
+    /// key into the scenario's (a nested dict into its table; anything else replaces the
+    /// value; None removes the key). `sc.replace(task={"speed_m_s": 0.02})` keeps the
+    /// circle's points.
+    #[pyo3(signature = (**sections))]
+    fn replace(&self, py: Python<'_>, sections: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let patch: serde_json::Value = match sections {
+            Some(s) => {
+                pythonize::depythonize(s.as_any()).map_err(|e| harness_error(format!("<dict>: {e}")))?
+            }
+            None => serde_json::json!({}),
+        };
+        Ok(Self { inner: data::replaced(py, &self.inner, patch)? })
+    }
+
+    /// A new scenario with a box added to `layout` (made when missing): `centre_m` and
+    /// `size_m` (full edge lengths) [m], `rpy_rad` [rad] (default 0).
+    #[pyo3(signature = (layout, *, name, centre_m, size_m, rpy_rad = None))]
+    fn with_box(
+        &self,
+        py: Python<'_>,
+        layout: &str,
+        name: &str,
+        centre_m: &Bound<'_, PyAny>,
+        size_m: &Bound<'_, PyAny>,
+        rpy_rad: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let rpy = rpy_rad.map(|r| xyz("rpy_rad", r)).transpose()?.unwrap_or([0.0; 3]);
+        let entry = serde_json::json!({
+            "name": name, "centre_m": xyz("centre_m", centre_m)?, "size_m": xyz("size_m", size_m)?, "rpy_rad": rpy,
+        });
+        Ok(Self { inner: data::with_obstacle(py, &self.inner, layout, "boxes", entry)? })
+    }
+
+    /// A new scenario with a frame added to `layout` (made when missing): the keys of a
+    /// `[[layouts.NAME.frames]]` table (`name`, `centre_m`, `rpy_rad`, `outer_width_m`,
+    /// `outer_height_m`, `bar_thickness_m`, `depth_m`).
+    #[pyo3(signature = (layout, **frame))]
+    fn with_frame(&self, py: Python<'_>, layout: &str, frame: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let entry: serde_json::Value = match frame {
+            Some(f) => {
+                pythonize::depythonize(f.as_any()).map_err(|e| harness_error(format!("<dict>: {e}")))?
+            }
+            None => serde_json::json!({}),
+        };
+        Ok(Self { inner: data::with_obstacle(py, &self.inner, layout, "frames", entry)? })
+    }
+
+    /// Pickles as its text and folder: `cpharness._scenario_from_state(...)` loads it again.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<data::Reduce<'py, data::SourceState>> {
+        let rebuild = py.import("cpharness")?.getattr("_scenario_from_state")?;
+        Ok((rebuild, data::state_of(&self.inner.source)))
     }
 
     fn __repr__(&self) -> String {
         format!(
             "<Scenario {} ({}): {} layouts, methods {}>",
             self.inner.name,
-            self.inner.path.display(),
+            self.inner.source.shown(),
             self.inner.layout_names().len(),
             self.methods().join(", ")
         )
+    }
+}
+
+/// A number argument, the argument named when it is not one (`step_period_s="0.5"`).
+fn number(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
+    if v.is_instance_of::<pyo3::types::PyString>() || v.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{name}: a number [s], not a {} ({})",
+            v.get_type().qualname()?,
+            v.repr()?
+        )));
+    }
+    v.extract::<f64>().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "{name}: a number, not a {}",
+            v.get_type().qualname().map(|n| n.to_string()).unwrap_or_default()
+        ))
+    })
+}
+
+/// `set=` as `KEY=VALUE` strings: a dict of tunables or a list of such strings.
+fn set_list(set: Option<Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+    match set {
+        None => Ok(Vec::new()),
+        Some(s) if s.is_instance_of::<PyDict>() => {
+            let d = s.cast::<PyDict>()?;
+            d.iter()
+                .map(|(k, v)| {
+                    let value = if v.is_instance_of::<pyo3::types::PyBool>() {
+                        v.extract::<bool>()?.to_string()
+                    } else {
+                        v.str()?.to_string()
+                    };
+                    Ok(format!("{}={value}", k.str()?))
+                })
+                .collect()
+        }
+        Some(s) if s.is_instance_of::<PyList>() || s.is_instance_of::<pyo3::types::PyTuple>() => s.extract(),
+        Some(s) => Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "set=: a dict of tunables or a list of \"KEY=VALUE\", not a {}",
+            s.get_type().qualname()?
+        ))),
     }
 }

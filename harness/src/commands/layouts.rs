@@ -54,7 +54,15 @@ fn map_json(map: &planner::feasibility::FeasibilityMap) -> Value {
 /// # Errors
 /// A scenario that does not load.
 pub fn layouts(path: &Path, plot: Option<&Path>) -> anyhow::Result<Value> {
-    let sc = Scenario::load(path)?;
+    layouts_of(&Scenario::load(path)?, plot)
+}
+
+/// [`layouts`] of a loaded scenario (the Python package's `describe_layouts`, whose scenario
+/// may be no file).
+///
+/// # Errors
+/// A layout whose map cannot be built, an unwritable plot folder.
+pub fn layouts_of(sc: &Scenario, plot: Option<&Path>) -> anyhow::Result<Value> {
     let settings = sc.method_settings_axis().first().map(|(_, s)| *s).unwrap_or_default();
     if let Some(dir) = plot {
         std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
@@ -86,7 +94,7 @@ pub fn layouts(path: &Path, plot: Option<&Path>) -> anyhow::Result<Value> {
                 "name": l,
                 "classification": class,
                 "first_blocked_at": blocked_at,
-                "start": start_of(&sc, &task, &settings),
+                "start": start_of(sc, &task, &settings),
                 "map": map_json(&map),
                 "obstacles": sc.layout_specs.get(l),
             }))
@@ -108,7 +116,7 @@ pub fn layouts(path: &Path, plot: Option<&Path>) -> anyhow::Result<Value> {
                 "members": members.iter().map(|m| json!({
                     "name": m,
                     "classification": sc.classes.get(m),
-                    "start": sc.task(m).ok().map(|task| start_of(&sc, &task, &settings)),
+                    "start": sc.task(m).ok().map(|task| start_of(sc, &task, &settings)),
                     "obstacles": sc.layout_specs.get(m),
                 })).collect::<Vec<_>>(),
             })

@@ -145,18 +145,36 @@ pub struct RunOutput {
     pub summary: Value,
     /// What the run took that was not asked for (the first value of a scenario's lists).
     pub notes: Vec<String>,
+    /// The run as a sweep would plan it (its scenario index 0): its key, id and the settings
+    /// it ran with, for tables of runs made one by one.
+    pub plan: crate::sweep::plan::RunPlan,
 }
 
-/// Runs one (method, layout, step period) of a loaded scenario, in memory. A run that fails
-/// is an `Ok` output with its error in `record.error` and no metrics.
+/// What a run of a request is, before it runs: its mode, settings, simulator parameters,
+/// plant, its plan as a sweep names it, and the notes of what it took unasked.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// Physics or kinematic.
+    pub mode: crate::scenario::Mode,
+    /// The method's settings (step period and `--set` applied).
+    pub settings: planner::methods::MethodSettings,
+    /// The simulator's (drive applied).
+    pub sim: sim::SimParams,
+    /// `kinematic`, `physics`, `physics-impedance`, ...
+    pub plant: String,
+    /// The run as a sweep would plan it (scenario index 0).
+    pub plan: crate::sweep::plan::RunPlan,
+    /// What it took that was not asked for, and what it was given.
+    pub notes: Vec<String>,
+}
+
+/// Checks `request` against `scenario` and works out what the run will be, without running
+/// it (the Python package rebuilds an unpickled run's plan with it).
 ///
 /// # Errors
-/// Bad input: an unknown mode, drive, layout or tunable, a value out of range, an external
-/// method without its section.
-pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<RunOutput> {
-    let RunRequest { method, layout, step_period, via, mode, drive, set, in_process, echo_stderr, stop } =
-        *request;
-    let scenario_path = &scenario.path;
+/// As [`execute`].
+pub fn prepare(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<Prepared> {
+    let RunRequest { method, layout, step_period, via, mode, drive, set, in_process, .. } = *request;
     let mode = mode_of(scenario, mode)?;
     if let MethodKind::External(name) = method
         && scenario.external_of(method).is_none()
@@ -164,17 +182,15 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
     {
         return Err(anyhow!(
             "--method {name}: {} has no [external.{}] section",
-            scenario_path.display(),
+            scenario.source.shown(),
             name.short()
         ));
     }
-    let task = scenario.task(layout)?;
-    let method_axis = scenario.method_settings_axis();
-    let sim_axis = scenario.sim_axis();
-    let periods = scenario.step_periods_s();
+    scenario.task(layout)?;
     let notes = notes_of(scenario, request, mode);
-    let step_period = step_period.unwrap_or(periods[0]);
-    let (_, mut settings) = method_axis.into_iter().next().expect("at least one combination");
+    let step_period = step_period.unwrap_or(scenario.step_periods_s()[0]);
+    let (_, mut settings) =
+        scenario.method_settings_axis().into_iter().next().expect("at least one combination");
     settings.step_period_s = step_period;
     if let Some(v) = via {
         if !method.reads("via") {
@@ -193,12 +209,49 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
             if set.iter().any(|kv| kv.split('=').next().map(str::trim) == Some(k)) { "--set " } else { "--" };
         anyhow!("{flag}{k}: {r}")
     })?;
-    let (_, mut sim) = sim_axis.into_iter().next().expect("at least one combination");
+    let (_, mut sim) = scenario.sim_axis().into_iter().next().expect("at least one combination");
     if let Some(d) = drive {
         sim.drive = parse_drive(d)?;
         sim::Sim::new(&scenario.model, &[], sim).map_err(|e| anyhow!("--drive {d}: {e}"))?;
     }
     let plant = crate::sweep::plan::plant_name(mode, sim.drive);
+    let mut notes = notes;
+    let period_note = if scenario.runs_free_of_step_period(method) {
+        String::new()
+    } else {
+        format!(", step period {step_period} s")
+    };
+    notes.push(format!("this run: {method} on layout {layout}, plant {plant}{period_note}"));
+    // Named as the sweep names its runs, so that runs made one by one make tables too.
+    let period =
+        (!scenario.runs_free_of_step_period(method) && method != MethodKind::DiffIk).then_some(step_period);
+    let given: Vec<String> = via
+        .map(|v| format!("via={v}"))
+        .into_iter()
+        .chain(set.iter().map(|kv| kv.split('=').map(str::trim).collect::<Vec<_>>().join("=")))
+        .filter(|kv| kv.split('=').next().is_some_and(|k| method.reads(k)))
+        .collect();
+    let plan = crate::sweep::plan::RunPlan::new(
+        scenario,
+        0,
+        layout,
+        (method, period, settings),
+        (sim, scenario.first_task(), mode),
+        given.join(","),
+    );
+    Ok(Prepared { mode, settings, sim, plant, plan, notes })
+}
+
+/// Runs one (method, layout, step period) of a loaded scenario, in memory. A run that fails
+/// is an `Ok` output with its error in `record.error` and no metrics.
+///
+/// # Errors
+/// Bad input: an unknown mode, drive, layout or tunable, a value out of range, an external
+/// method without its section.
+pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<RunOutput> {
+    let RunRequest { method, layout, in_process, echo_stderr, stop, .. } = *request;
+    let Prepared { mode, settings, sim, plant, plan, notes } = prepare(scenario, request)?;
+    let task = scenario.task(layout)?;
     let external = match in_process {
         Some((spec, planner)) => Some(crate::external::Launch {
             in_process: Some(planner),
@@ -219,7 +272,7 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
         "robot": scenario.model.name(),
         "layout": layout,
         "method": method.name(),
-        "step_period_s": step_period,
+        "step_period_s": settings.step_period_s,
         "mode": mode.name(),
         "plant": plant,
         "tunables": tunable_values(method, &settings),
@@ -231,7 +284,7 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
         summary["start"] = super::fk::configuration(&scenario.model, &first.q);
         summary["start"]["pinned"] = json!(scenario.file.task.start_psi_rad.is_some());
     }
-    Ok(RunOutput { identity, record, metrics, summary, notes })
+    Ok(RunOutput { identity, record, metrics, summary, notes, plan })
 }
 
 /// What one run of `scenario` for `request` took that was not asked for (the first value of
@@ -267,9 +320,19 @@ fn notes_of(scenario: &Scenario, request: &RunRequest<'_>, mode: Mode) -> Vec<St
         let key = part.split('=').next().unwrap_or_default();
         given.iter().any(|g| g.split('=').next() == Some(key))
     };
-    let firsts: Vec<String> = [&method_axis[0].0, &sim_first, &task_axis[0].0, &mode_label, &period_label]
+    // Of the `[method]` lists, only the keys this method reads are a choice it took.
+    let relevant = |l: &str| {
+        l.split(',')
+            .filter(|p| p.split('=').next().is_some_and(|k| method.reads(k)))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let method_first = relevant(&method_axis[0].0);
+    let method_count =
+        method_axis.iter().map(|(l, _)| relevant(l)).collect::<std::collections::BTreeSet<_>>().len();
+    let firsts: Vec<String> = [&method_first, &sim_first, &task_axis[0].0, &mode_label, &period_label]
         .into_iter()
-        .zip([method_axis.len(), sim_count, task_axis.len(), modes, period_count])
+        .zip([method_count, sim_count, task_axis.len(), modes, period_count])
         .filter(|(label, n)| *n > 1 && !label.is_empty())
         .flat_map(|(label, _)| {
             label.split(',').filter(|p| !given_key(p)).map(str::to_string).collect::<Vec<_>>()
@@ -279,7 +342,7 @@ fn notes_of(scenario: &Scenario, request: &RunRequest<'_>, mode: Mode) -> Vec<St
     if !firsts.is_empty() {
         notes.push(format!(
             "{} has lists; this run takes the first value of each ({}); `harness sweep` runs them all",
-            scenario.path.display(),
+            scenario.source.shown(),
             firsts.join(", ")
         ));
     }
@@ -317,6 +380,44 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
 /// The values of the tunables `method` reads, as this run used them.
 pub fn tunable_values(method: MethodKind, s: &planner::methods::MethodSettings) -> Value {
     Value::Object(method.tunables().iter().map(|k| (k.to_string(), json!(s.get(k)))).collect())
+}
+
+/// Each tunable `method` reads, described: the value these settings give it, its default,
+/// its bounds (`min`, `max`, `range` in words) or `choices`, its unit and every method (of
+/// the built-in ones) that reads it (the Python package's `Scenario.tunables`).
+pub fn tunable_info(method: MethodKind, s: &planner::methods::MethodSettings) -> Value {
+    use planner::methods::tunable::{TunableKind, bounds_of, kind_of, unit_of};
+    let defaults = planner::methods::MethodSettings::default();
+    let info = |k: &str| {
+        let kind = kind_of(k);
+        let bounds = bounds_of(k);
+        json!({
+            "value": s.get(k),
+            "default": defaults.get(k),
+            "kind": match kind {
+                Some(TunableKind::Real) => "real",
+                Some(TunableKind::Integer) => "integer",
+                Some(TunableKind::Bool) => "bool",
+                Some(TunableKind::Choice(_)) => "choice",
+                None => "unknown",
+            },
+            "min": bounds.and_then(|b| b.min),
+            "min_exclusive": bounds.is_some_and(|b| b.min_exclusive),
+            "max": bounds.and_then(|b| b.max),
+            "range": match kind {
+                Some(TunableKind::Choice(names)) => names.join(", "),
+                Some(TunableKind::Bool) => "true, false".to_string(),
+                _ => bounds.map_or_else(String::new, |b| b.text.to_string()),
+            },
+            "choices": match kind {
+                Some(TunableKind::Choice(names)) => json!(names),
+                _ => Value::Null,
+            },
+            "unit": unit_of(k),
+            "methods": MethodKind::ALL.iter().filter(|m| m.reads(k)).map(|m| m.name()).collect::<Vec<_>>(),
+        })
+    };
+    Value::Object(method.tunables().iter().map(|k| (k.to_string(), info(k))).collect())
 }
 
 #[cfg(test)]

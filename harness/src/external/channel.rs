@@ -50,6 +50,9 @@ pub enum Channel<'a> {
         answers: VecDeque<FromPlanner>,
         /// Whether it faulted (nothing more is sent to it).
         faulted: bool,
+        /// How long it took to answer the last message (a call cannot be cut off; a late
+        /// answer is a fault once it comes, as a process's would be).
+        took: Duration,
     },
 }
 
@@ -64,7 +67,12 @@ impl<'a> Channel<'a> {
     /// The process cannot be started (one line naming the planner and its command).
     pub fn open(launch: &Launch<'a>) -> Result<Self, String> {
         match launch.in_process {
-            Some(planner) => Ok(Channel::InProcess { planner, answers: VecDeque::new(), faulted: false }),
+            Some(planner) => Ok(Channel::InProcess {
+                planner,
+                answers: VecDeque::new(),
+                faulted: false,
+                took: Duration::ZERO,
+            }),
             None => Ok(Channel::Pipe(Box::new(Process::start(launch.spec, launch.echo_stderr)?))),
         }
     }
@@ -76,8 +84,10 @@ impl<'a> Channel<'a> {
     pub fn send(&mut self, message: &ToPlanner<'_>) -> Result<(), String> {
         match self {
             Channel::Pipe(p) => p.send(message),
-            Channel::InProcess { planner, answers, .. } => {
+            Channel::InProcess { planner, answers, took, .. } => {
+                let asked = std::time::Instant::now();
                 let answered = planner.lock().unwrap_or_else(|e| e.into_inner()).answer(message);
+                *took = asked.elapsed();
                 match answered {
                     Ok(a) => {
                         answers.extend(a);
@@ -97,10 +107,20 @@ impl<'a> Channel<'a> {
     pub fn receive(&mut self, waiting_for: &str, timeout: Duration) -> planner::Result<FromPlanner> {
         let msg = match self {
             Channel::Pipe(p) => receive_line(p, waiting_for, timeout)?,
-            Channel::InProcess { answers, .. } => match answers.pop_front() {
-                Some(m) => m,
-                None => return Err(fault(self.fault(&format!("gave no answer to `{waiting_for}`")))),
-            },
+            Channel::InProcess { answers, took, .. } => {
+                if *took > timeout {
+                    let what = format!(
+                        "took {:.3} s to answer `{waiting_for}`, more than its timeout of {} s (timeout_s; a call in this process cannot be cut off, so the run ends when it returns)",
+                        took.as_secs_f64(),
+                        timeout.as_secs_f64()
+                    );
+                    return Err(fault(self.fault(&what)));
+                }
+                match answers.pop_front() {
+                    Some(m) => m,
+                    None => return Err(fault(self.fault(&format!("gave no answer to `{waiting_for}`")))),
+                }
+            }
         };
         match msg {
             FromPlanner::Error { message } => Err(fault(

@@ -4,8 +4,9 @@
 //! external planner's: the same `hello`, `state` and `end`, the same checks of every answer, the
 //! same failed row naming the planner when it faults.
 //!
-//! What it cannot have that a process has: a deadline (a call into the caller's code cannot be
-//! cut off; Ctrl-C still ends the run between ticks), a stderr tail and an exit status.
+//! What it cannot have that a process has: a deadline that cuts a call off (a call into the
+//! caller's code cannot be interrupted; an answer later than `timeout_s` fails the run once it
+//! comes, and Ctrl-C still ends the run between ticks), a stderr tail and an exit status.
 //! Does not: decide what is asked or check the answers (`super::session`).
 
 use super::protocol::{FromPlanner, ToPlanner};

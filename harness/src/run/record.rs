@@ -49,6 +49,62 @@ pub struct Sample {
     pub torque_nm: Option<JointVector>,
 }
 
+/// Numbers per sample in [`Sample::to_row`].
+pub const SAMPLE_ROW: usize = 43;
+
+impl Sample {
+    /// The sample as plain numbers, exactly (SI, in field order; the contacts count, the
+    /// avoidance switch and whether torques were modelled as 0/1-like numbers): what a pickled
+    /// run of the Python package keeps.
+    pub fn to_row(&self) -> [f64; SAMPLE_ROW] {
+        let mut row = [0.0; SAMPLE_ROW];
+        let torque = self.torque_nm.unwrap_or_else(JointVector::zeros);
+        let parts: [&[f64]; 12] = [
+            &[self.t_s],
+            self.target_m.as_slice(),
+            self.actual_m.as_slice(),
+            &[self.err_m, self.path_err_m, self.ori_err_rad],
+            self.q.as_slice(),
+            self.qdot.as_slice(),
+            self.qdot_cmd.as_slice(),
+            &[self.psi_rad, self.clearance_m],
+            &[self.contacts as f64],
+            &[f64::from(u8::from(self.avoiding))],
+            &[f64::from(u8::from(self.torque_nm.is_some()))],
+            torque.as_slice(),
+        ];
+        for (slot, v) in row.iter_mut().zip(parts.into_iter().flatten()) {
+            *slot = *v;
+        }
+        row
+    }
+
+    /// The sample of [`Sample::to_row`]'s numbers (`None` for a row of another length).
+    pub fn from_row(row: &[f64]) -> Option<Self> {
+        if row.len() != SAMPLE_ROW {
+            return None;
+        }
+        let v3 = |i: usize| Vector3::new(row[i], row[i + 1], row[i + 2]);
+        let j = |i: usize| JointVector::from_column_slice(&row[i..i + planner::DOF]);
+        Some(Self {
+            t_s: row[0],
+            target_m: v3(1),
+            actual_m: v3(4),
+            err_m: row[7],
+            path_err_m: row[8],
+            ori_err_rad: row[9],
+            q: j(10),
+            qdot: j(17),
+            qdot_cmd: j(24),
+            psi_rad: row[31],
+            clearance_m: row[32],
+            contacts: row[33] as usize,
+            avoiding: row[34] != 0.0,
+            torque_nm: (row[35] != 0.0).then(|| j(36)),
+        })
+    }
+}
+
 /// One instant a mark of a run names: when, the configuration (to name the link and the
 /// obstacle after the run), and the smallest clearance then [m].
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -156,4 +212,34 @@ pub struct RunRecord {
     pub plausible_error_m: f64,
     /// Wall time of the run [s] (not part of any deterministic output).
     pub wall_time_s: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sample_survives_its_row_to_the_bit() {
+        let j = |k: f64| JointVector::from_fn(|i, _| (i as f64 + 1.0) * k + 0.1);
+        let s = Sample {
+            t_s: 1.25,
+            target_m: Vector3::new(0.1, -0.2, 0.3),
+            actual_m: Vector3::new(0.1 + 1e-17, -0.2, 0.3 / 7.0),
+            err_m: 1.0 / 3.0,
+            path_err_m: 2e-9,
+            ori_err_rad: 0.01,
+            q: j(0.3),
+            qdot: j(-0.01),
+            qdot_cmd: j(0.02),
+            psi_rad: -1.5,
+            clearance_m: f64::INFINITY,
+            contacts: 3,
+            avoiding: true,
+            torque_nm: Some(j(4.0)),
+        };
+        assert_eq!(Sample::from_row(&s.to_row()), Some(s.clone()));
+        let plain = Sample { torque_nm: None, avoiding: false, ..s };
+        assert_eq!(Sample::from_row(&plain.to_row()), Some(plain));
+        assert_eq!(Sample::from_row(&[0.0; 5]), None);
+    }
 }

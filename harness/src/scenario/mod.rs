@@ -18,6 +18,7 @@ pub mod maps;
 pub mod random;
 pub mod schema;
 pub mod shift;
+pub mod source;
 pub mod study;
 mod task_checks;
 
@@ -110,6 +111,9 @@ pub struct Scenario {
     /// `[robot] collision = "capsules"` or a URDF without shapes on the arm; said in
     /// `warnings`).
     pub geometry: Option<std::sync::Arc<planner::geometry::RobotGeometry>>,
+    /// The text it was read from and the folder its relative paths start from (the Python
+    /// package's `to_dict`, `replace` and pickling read it: `source`).
+    pub source: source::Source,
 }
 
 /// Longest run of non-space characters a message quotes whole [chars]: a value of 200 KB (a
@@ -256,13 +260,27 @@ impl Scenario {
     pub fn load(path: &Path) -> anyhow::Result<Self> {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-        let file: ScenarioFile = toml::from_str(&text).map_err(|e| {
-            anyhow!("{}: {}", path.display(), planner::settings::describe_toml_error(&text, &e))
-        })?;
-        let at = |section: &str, key: &str| {
-            format!("{}:{}: [{section}] {key}", path.display(), line_of_key(&text, section, key))
-        };
         let dir = path.parent().unwrap_or(Path::new("."));
+        Self::parse(&source::Source { text, dir: dir.to_path_buf(), path: path.to_path_buf(), lines: true })
+    }
+
+    /// Reads and validates a scenario given as TOML text whose relative paths are relative to
+    /// `dir` (the Python package's `loads` and `Scenario.from_dict`); messages name `label`
+    /// (and the line, when `lines`) where a file's would name the file.
+    ///
+    /// # Errors
+    /// As [`Scenario::load`].
+    pub fn from_text(text: &str, dir: &Path, label: &str, lines: bool) -> anyhow::Result<Self> {
+        let dir = std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf());
+        Self::parse(&source::Source { text: text.to_string(), path: dir.join(label), dir, lines })
+    }
+
+    fn parse(src: &source::Source) -> anyhow::Result<Self> {
+        let (text, path, dir) = (&src.text, src.path.as_path(), src.dir.as_path());
+        let shown = src.shown();
+        let file: ScenarioFile = toml::from_str(text)
+            .map_err(|e| anyhow!("{shown}: {}", planner::settings::describe_toml_error(text, &e)))?;
+        let at = |section: &str, key: &str| src.at(section, key);
         let (externals, methods) = externals_of(&file, dir, &at)?;
         let study_axis = file.study.as_ref().map(|s| s.axis.as_str());
         let warnings = check_tunables(&file.method, &methods, study_axis, &at)?;
@@ -281,10 +299,7 @@ impl Scenario {
                 .map(|w| format!("{}: {w}", at("robot", "urdf"))),
         );
         if file.layouts.is_empty() {
-            bail!(
-                "{}: at least one [layouts.NAME] table is needed (an empty one means no obstacles)",
-                path.display()
-            );
+            bail!("{shown}: at least one [layouts.NAME] table is needed (an empty one means no obstacles)");
         }
         let mut entries = BTreeMap::new();
         for (name, value) in &file.layouts {
@@ -321,9 +336,7 @@ impl Scenario {
         let shortest = circles.iter().map(Circle::duration_s).fold(f64::INFINITY, f64::min);
         let defined = |l: &str| layouts.contains_key(l) || built.families.contains_key(l);
         self::task_checks::check_sweep(&file, shortest, &defined, &at)?;
-        let name = file.name.clone().unwrap_or_else(|| {
-            path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned())
-        });
+        let name = file.name.clone().unwrap_or_else(|| src.default_name());
         let scenario = Self {
             path: path.to_owned(),
             name,
@@ -336,11 +349,12 @@ impl Scenario {
             layout_specs: built.specs,
             families: built.families,
             classes: built.classes,
-            hash: fnv1a(&identity_bytes(&text, &externals)),
+            hash: fnv1a(&identity_bytes(text, &externals)),
             externals,
             warnings,
             maps: maps::MapCache::default(),
             geometry,
+            source: src.clone(),
         };
         let first_variant = scenario.first_task();
         let safety = first_settings.clearance().safety_distance_m;

@@ -44,6 +44,17 @@ pub struct Finished {
     pub lock: Option<super::output_dir::OutLock>,
 }
 
+/// Told after every finished run: how many are done, of how many, and how many failed (the
+/// Python package's progress display in a notebook).
+#[derive(Clone)]
+pub struct OnRun(pub Arc<dyn Fn(usize, usize, usize) + Send + Sync>);
+
+impl std::fmt::Debug for OnRun {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("OnRun")
+    }
+}
+
 /// Options of [`execute`].
 #[derive(Clone, Debug)]
 pub struct ExecuteOptions {
@@ -55,6 +66,8 @@ pub struct ExecuteOptions {
     pub progress: bool,
     /// Set to stop starting new runs (Ctrl-C).
     pub stop: Arc<AtomicBool>,
+    /// Told after every finished run.
+    pub on_run: Option<OnRun>,
 }
 
 /// Runs every plan in parallel; each run's series, then its run file (`run_store`), is written
@@ -85,7 +98,7 @@ pub fn execute(
         .progress_chars("=> "),
     );
     bar.set_message("0 failed");
-    let failed = AtomicUsize::new(0);
+    let (failed, finished) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let results = pool.install(|| {
         plans
             .par_iter()
@@ -141,6 +154,10 @@ pub fn execute(
                     bar.set_message(format!("{n} failed"));
                 }
                 bar.inc(1);
+                if let Some(OnRun(tell)) = &options.on_run {
+                    let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                    tell(n, plans.len(), failed.load(Ordering::Relaxed));
+                }
                 RunResult { plan: plan.clone(), record, metrics }
             })
             .collect::<Vec<_>>()

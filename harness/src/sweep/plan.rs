@@ -116,6 +116,46 @@ pub fn fmt_period(t: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
+impl RunPlan {
+    /// The run of `method` (at `period`, `None` for a run that does not depend on one, with
+    /// `settings`) on `layout` of scenario `sc` (index `si` of the sweep's), with simulator
+    /// parameters, task variant and mode, labelled `variant`: its plant, key and id as the
+    /// sweep names them (`harness run` and the Python package's runs are named the same way).
+    pub fn new(
+        sc: &Scenario,
+        si: usize,
+        layout: &str,
+        (method, period, settings): (MethodKind, Option<f64>, MethodSettings),
+        (sim, task, mode): (sim::SimParams, crate::scenario::TaskVariant, Mode),
+        variant: String,
+    ) -> Self {
+        let plant = plant_name(mode, sim.drive);
+        let t = period.map_or_else(|| "-".to_string(), fmt_period);
+        let key = format!(
+            "{}/{layout}/{}/{t}/{}/{}",
+            sc.name,
+            method.name(),
+            if variant.is_empty() { "default" } else { &variant },
+            plant
+        );
+        let id = format!("{:016x}", fnv1a(format!("{:016x}/{key}", sc.hash).as_bytes()));
+        RunPlan {
+            scenario: si,
+            layout: layout.to_string(),
+            method,
+            step_period_s: period,
+            settings,
+            sim,
+            task,
+            mode,
+            plant,
+            variant,
+            key,
+            id,
+        }
+    }
+}
+
 /// Expands the scenarios into their runs, deduplicated and sorted by key.
 pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
     let mut plans: Vec<RunPlan> = Vec::new();
@@ -177,46 +217,29 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
                                         }
                                         variant.push_str(&slabel.join(","));
                                     }
-                                    let plant = plant_name(mode, simp.drive);
-                                    let t = period.map_or_else(|| "-".to_string(), fmt_period);
-                                    let key = format!(
-                                        "{}/{layout}/{}/{t}/{}/{}",
-                                        sc.name,
-                                        method.name(),
-                                        if variant.is_empty() { "default" } else { &variant },
-                                        plant
+                                    let plan = RunPlan::new(
+                                        sc,
+                                        si,
+                                        &layout,
+                                        (method, period, settings),
+                                        (simp, task, mode),
+                                        variant,
                                     );
+                                    let t = period.map_or_else(|| "-".to_string(), fmt_period);
                                     let fields = [
                                         ("scenario", sc.name.clone()),
                                         ("robot", sc.model.name().to_string()),
                                         ("layout", layout.clone()),
                                         ("method", method.name().to_string()),
-                                        ("step_period_s", t.clone()),
-                                        ("variant", variant.clone()),
+                                        ("step_period_s", t),
+                                        ("variant", plan.variant.clone()),
                                         ("mode", mode.name().to_string()),
-                                        ("plant", plant.clone()),
+                                        ("plant", plan.plant.clone()),
                                     ];
-                                    if !filter.accepts(&fields) || plans.iter().any(|p| p.key == key) {
+                                    if !filter.accepts(&fields) || plans.iter().any(|p| p.key == plan.key) {
                                         continue;
                                     }
-                                    let id = format!(
-                                        "{:016x}",
-                                        fnv1a(format!("{:016x}/{key}", sc.hash).as_bytes())
-                                    );
-                                    plans.push(RunPlan {
-                                        scenario: si,
-                                        layout: layout.clone(),
-                                        method,
-                                        step_period_s: period,
-                                        settings,
-                                        sim: simp,
-                                        task,
-                                        mode,
-                                        plant,
-                                        variant,
-                                        key,
-                                        id,
-                                    });
+                                    plans.push(plan);
                                 }
                             }
                         }

@@ -40,6 +40,8 @@ pub struct SweepArgs {
     /// Ctrl-C handler of its own (the CLI); the Python package passes its flag and keeps
     /// SIGINT to Python.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Told after every finished run (the Python package's progress display).
+    pub on_run: Option<super::execute::OnRun>,
 }
 
 impl SweepArgs {
@@ -54,6 +56,7 @@ impl SweepArgs {
             shard: Shard::WHOLE,
             resume: false,
             stop: None,
+            on_run: None,
         }
     }
 }
@@ -241,6 +244,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
         out: args.out.clone(),
         progress: args.progress,
         stop: Arc::clone(&stop),
+        on_run: args.on_run.clone(),
     };
     let fresh = execute::execute(&todo, &scenarios, &options)?;
     let mut results: Vec<RunResult> = done.into_iter().flatten().chain(fresh).collect();

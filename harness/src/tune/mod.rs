@@ -55,6 +55,9 @@ pub struct TuneArgs {
     pub jobs: usize,
     /// One line per batch on stderr.
     pub progress: bool,
+    /// Set from outside to stop after the trials in progress (the Python package's Ctrl-C);
+    /// `None`: the tune installs its own Ctrl-C handler (the CLI).
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// Runs (this worker's share of) the tune of `args.file` into `args.out`.
@@ -96,8 +99,8 @@ pub fn tune(args: &TuneArgs) -> anyhow::Result<TuneOutcome> {
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.jobs.max(1)).build()?;
     let train = evaluate::runs_of(&spec, &spec.train);
-    let stop = Arc::new(AtomicBool::new(false));
-    {
+    let stop = args.stop.clone().unwrap_or_else(|| Arc::new(AtomicBool::new(false)));
+    if args.stop.is_none() {
         let stop = Arc::clone(&stop);
         let _ = ctrlc::set_handler(move || {
             eprintln!(

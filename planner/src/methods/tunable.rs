@@ -118,6 +118,54 @@ pub const TUNABLES: [(&str, TunableKind); 18] = [
     ("diffik_at_step_period", TunableKind::Bool),
 ];
 
+/// The numbers a real or whole tunable may take, as [`MethodSettings::validate`] checks them
+/// (a test holds the two together).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    /// Smallest value (`None`: unbounded).
+    pub min: Option<f64>,
+    /// Whether `min` itself is refused (`> 0` rather than `>= 0`).
+    pub min_exclusive: bool,
+    /// Largest value (`None`: unbounded).
+    pub max: Option<f64>,
+    /// In words, as messages say it (`> 0`, `[0, 2]`, `5 or 7`).
+    pub text: &'static str,
+}
+
+/// The bounds of tunable `key` (`None` for a switch, a choice or an unknown key).
+pub fn bounds_of(key: &str) -> Option<Bounds> {
+    let b = |min: f64, min_exclusive: bool, max: Option<f64>, text: &'static str| Bounds {
+        min: Some(min),
+        min_exclusive,
+        max,
+        text,
+    };
+    Some(match key {
+        "control_tick_s"
+        | "psi_rate_max_rad_s"
+        | "psi_accel_max_rad_s2"
+        | "lookahead_s"
+        | "diffik_kp_per_s"
+        | "diffik_influence_m" => b(0.0, true, None, "> 0"),
+        "compensation_gain" => b(0.0, false, Some(2.0), "[0, 2]"),
+        "end_of_step_corrections" => b(0.0, false, Some(10.0), "0 to 10"),
+        "safety_distance_m" | "kp_per_s" | "diffik_damping" | "diffik_null_gain" => {
+            b(0.0, false, None, ">= 0")
+        }
+        "polynomial_degree" => b(5.0, false, Some(7.0), "5 or 7"),
+        _ => return None,
+    })
+}
+
+/// The unit of tunable `key`, read off its name as every key carries it (`s`, `m`, `rad/s`,
+/// `rad/s^2`, `1/s`; `""` for a plain number, a switch or a choice).
+pub fn unit_of(key: &str) -> &'static str {
+    [("_rad_s2", "rad/s^2"), ("_rad_s", "rad/s"), ("_per_s", "1/s"), ("_s", "s"), ("_m", "m")]
+        .into_iter()
+        .find(|(suffix, _)| key.ends_with(suffix))
+        .map_or("", |(_, unit)| unit)
+}
+
 /// The kind of tunable `key`, or `None` when no method has such a tunable.
 pub fn kind_of(key: &str) -> Option<TunableKind> {
     TUNABLES.iter().find(|(k, _)| *k == key).map(|(_, kind)| *kind)
@@ -224,6 +272,39 @@ mod tests {
         );
         assert!(TunableValue::parse(TunableKind::Real, "fast").unwrap_err().contains("a number"));
         assert_eq!(TunableValue::Real(0.1).to_string(), "0.1");
+    }
+
+    #[test]
+    fn the_bounds_are_the_ones_validate_checks() {
+        for (key, kind) in TUNABLES {
+            let Some(b) = bounds_of(key) else {
+                assert!(matches!(kind, TunableKind::Bool | TunableKind::Choice(_)), "{key} has no bounds");
+                continue;
+            };
+            let step = if kind == TunableKind::Integer { 1.0 } else { 1e-9 };
+            let checks = |v: f64| {
+                let mut s = MethodSettings::default();
+                let value = if kind == TunableKind::Integer {
+                    TunableValue::Integer(v as i64)
+                } else {
+                    TunableValue::Real(v)
+                };
+                s.set(key, &value).is_ok() && s.validate().is_ok()
+            };
+            let min = b.min.expect("every bounded tunable has a least value");
+            if b.min_exclusive {
+                assert!(!checks(min) && checks(min + step), "{key}: > {min}");
+            } else {
+                assert!(checks(min) && !checks(min - step), "{key}: >= {min}");
+            }
+            match b.max {
+                Some(max) => assert!(checks(max) && !checks(max + step), "{key}: <= {max}"),
+                None => assert!(checks(1e6), "{key}: unbounded above"),
+            }
+        }
+        assert_eq!(unit_of("psi_accel_max_rad_s2"), "rad/s^2");
+        assert_eq!(unit_of("diffik_null_gain"), "");
+        assert_eq!(unit_of("kp_per_s"), "1/s");
     }
 
     #[test]
