@@ -5,6 +5,7 @@ the circle, cp-opt's and diffik's largest error after the start against the post
 """
 
 import sys
+from typing import Dict, List
 
 import matplotlib
 
@@ -16,7 +17,7 @@ import cpharness
 
 sc = cpharness.load("scenarios/paper.toml")
 xs = np.linspace(0.22, 0.38, 9)  # the post's centre x [m]; y, z and size as paper.toml's
-runs = {"cp-opt": [], "diffik": []}
+runs: Dict[str, List[cpharness.Run]] = {"cp-opt": [], "diffik": []}
 for x in xs:
     layout = f"post_x{x:.2f}"  # named by the position, so that Table 5 tells them apart
     moved = sc.with_box(layout, name="post", centre_m=[x, 0.16, 0.30], size_m=[0.06, 0.06, 0.30])
