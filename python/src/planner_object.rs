@@ -101,10 +101,30 @@ fn raised(py: Python<'_>, e: &PyErr) -> String {
     if value.is_empty() { format!("raised {kind}{at}") } else { format!("raised {kind}: {value}{at}") }
 }
 
+/// `v` with numpy arrays and scalars as Python lists and numbers (`.tolist()`), in dicts, lists
+/// and tuples too: a command dict may hold what the numpy state computed.
+fn plain<'py>(v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let py = v.py();
+    if let Ok(d) = v.cast::<PyDict>() {
+        let out = PyDict::new(py);
+        for (k, x) in d.iter() {
+            out.set_item(k, plain(&x)?)?;
+        }
+        return Ok(out.into_any());
+    }
+    if v.is_instance_of::<pyo3::types::PyList>() || v.is_instance_of::<pyo3::types::PyTuple>() {
+        let items = v.try_iter()?.map(|x| plain(&x?)).collect::<PyResult<Vec<_>>>()?;
+        return Ok(pyo3::types::PyList::new(py, items)?.into_any());
+    }
+    let numpy = v.get_type().module().is_ok_and(|m| m == "numpy");
+    if numpy && v.hasattr("tolist")? { v.call_method0("tolist") } else { Ok(v.clone()) }
+}
+
 /// A dict answer as the protocol's message, `kind` where it leaves out `"type"`.
 fn message(answer: &Bound<'_, PyAny>, kind: &str) -> Result<FromPlanner, String> {
     let text = |e: PyErr| e.to_string();
-    let dict = answer.cast::<PyDict>().map_err(|e| e.to_string())?.copy().map_err(text)?;
+    let plain = plain(answer).map_err(text)?;
+    let dict = plain.cast::<PyDict>().map_err(|e| e.to_string())?.copy().map_err(text)?;
     if !dict.contains("type").map_err(text)? {
         dict.set_item("type", kind).map_err(text)?;
     }

@@ -423,7 +423,8 @@ impl Run {
     }
 
     /// The series as a pandas DataFrame, one column per series.csv column (`t_s`, `q1_rad`,
-    /// ...), every recorded tick. Needs pandas.
+    /// ...) and `avoiding`, which series.csv has not (1 while an avoidance move is
+    /// commanded), every recorded tick. Needs pandas.
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let pandas = py.import("pandas").map_err(|_| {
             pyo3::exceptions::PyImportError::new_err("Run.to_pandas() needs pandas (pip install pandas); Run.series has the same columns as numpy arrays")

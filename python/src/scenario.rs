@@ -328,12 +328,12 @@ impl Scenario {
     fn run(
         &self,
         py: Python<'_>,
-        method: Option<&str>,
-        layout: Option<&str>,
-        mode: Option<&str>,
-        drive: Option<&str>,
+        method: Option<Bound<'_, PyAny>>,
+        layout: Option<Bound<'_, PyAny>>,
+        mode: Option<Bound<'_, PyAny>>,
+        drive: Option<Bound<'_, PyAny>>,
         step_period_s: Option<Bound<'_, PyAny>>,
-        via: Option<&str>,
+        via: Option<Bound<'_, PyAny>>,
         set: Option<Bound<'_, PyAny>>,
         planner: Option<Bound<'_, PyAny>>,
         proximity_m: Option<f64>,
@@ -341,6 +341,12 @@ impl Scenario {
         timeout_s: Option<f64>,
     ) -> PyResult<Run> {
         let sc = &self.inner;
+        let named = |name: &str, v: Option<Bound<'_, PyAny>>| v.map(|v| text(name, &v)).transpose();
+        let (method, layout, mode) =
+            (named("method", method)?, named("layout", layout)?, named("mode", mode)?);
+        let (drive, via) = (named("drive", drive)?, named("via", via)?);
+        let (method, layout, mode) = (method.as_deref(), layout.as_deref(), mode.as_deref());
+        let (drive, via) = (drive.as_deref(), via.as_deref());
         let method_kind = match method {
             Some(m) => m.parse::<MethodKind>().map_err(|e| harness_error(format!("method: {e}")))?,
             None if planner.is_some() => {
@@ -545,4 +551,14 @@ fn set_list(set: Option<Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
             s.get_type().qualname()?
         ))),
     }
+}
+
+/// A text argument, the argument named when it is not one (`layout=1`).
+fn text(name: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
+    v.extract::<String>().map_err(|_| {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "{name}: a str, not a {}",
+            v.get_type().qualname().map(|n| n.to_string()).unwrap_or_default()
+        ))
+    })
 }

@@ -92,6 +92,7 @@ def test_table5_of_ad_hoc_runs_has_a_sweeps_columns(root, tmp_path):
     t5 = cpharness.table5(runs)
     assert list(t5.columns) == list(swept.table5.columns)
     assert list(t5["method"]) == list(swept.table5["method"])
+    assert list(t5["run_id"]) == list(swept.table5["run_id"]), "the same runs, the same ids"
     assert np.allclose(t5["err_max_mm"], swept.table5["err_max_mm"], rtol=0, atol=0)
     segs = cpharness.segments(runs)
     assert list(segs.columns) == list(swept.segments.columns) and len(segs) == 16
@@ -188,6 +189,14 @@ def test_column_and_row_vectors_are_answers_and_other_shapes_say_theirs(root):
 
     for shape in [(7,), (7, 1), (1, 7)]:
         assert sc.run(planner=Shaped(shape), layout="none", mode="kinematic").ok, shape
+
+    class NumpyCommand:
+        def step(self, state):
+            return {"qdot_rad_s": np.zeros(7), "labels": {"singular": np.bool_(False)}}
+
+    assert sc.run(planner=NumpyCommand(), layout="none", mode="kinematic").ok, "numpy inside a command dict"
+    with pytest.raises(TypeError, match="layout: a str"):
+        sc.run(method="cp", layout=1)
     bad = sc.run(planner=Shaped((7, 2)), layout="none", mode="kinematic")
     assert "shape (7, 2)" in bad.error and "(7,)" in bad.error
 
@@ -220,6 +229,9 @@ def test_notes_say_what_the_run_used(root):
     assert any("plant physics-impedance" in n for n in run.notes), run.notes
     # cp reads no `via` and no `end_of_step_corrections`: paper.toml's lists of them are not its.
     assert not any("via=" in n or "end_of_step_corrections" in n for n in run.notes), run.notes
+    kinematic_run = sc.run(method="diffik", layout="none", mode="kinematic", drive="impedance", step_period_s=0.5)
+    assert any("drive= is not read by a kinematic run" in n for n in kinematic_run.notes), kinematic_run.notes
+    assert any("step_period_s= is not read by diffik" in n for n in kinematic_run.notes), kinematic_run.notes
 
 
 def test_tunables_say_default_range_unit_and_methods(root):

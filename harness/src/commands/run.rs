@@ -216,30 +216,88 @@ pub fn prepare(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
     }
     let plant = crate::sweep::plan::plant_name(mode, sim.drive);
     let mut notes = notes;
-    let period_note = if scenario.runs_free_of_step_period(method) {
-        String::new()
-    } else {
-        format!(", step period {step_period} s")
+    let reads_period = !scenario.runs_free_of_step_period(method) && method != MethodKind::DiffIk;
+    let period_note = match method {
+        _ if reads_period => format!(", step period {step_period} s"),
+        MethodKind::DiffIk => format!(", servo tick {} s", settings.control_tick_s),
+        _ => String::new(),
     };
     notes.push(format!("this run: {method} on layout {layout}, plant {plant}{period_note}"));
+    notes.extend(unread(method, request, mode, reads_period));
     // Named as the sweep names its runs, so that runs made one by one make tables too.
     let period =
         (!scenario.runs_free_of_step_period(method) && method != MethodKind::DiffIk).then_some(step_period);
-    let given: Vec<String> = via
-        .map(|v| format!("via={v}"))
-        .into_iter()
-        .chain(set.iter().map(|kv| kv.split('=').map(str::trim).collect::<Vec<_>>().join("=")))
-        .filter(|kv| kv.split('=').next().is_some_and(|k| method.reads(k)))
-        .collect();
     let plan = crate::sweep::plan::RunPlan::new(
         scenario,
         0,
         layout,
         (method, period, settings),
         (sim, scenario.first_task(), mode),
-        given.join(","),
+        variant_of(scenario, request, mode, &settings),
     );
     Ok(Prepared { mode, settings, sim, plant, plan, notes })
+}
+
+/// What the request gave that this run does not read, one note each (a sweep's switch given
+/// to one run, a drive to exact integration, a step period to a method at its servo tick).
+fn unread(method: MethodKind, request: &RunRequest<'_>, mode: Mode, reads_period: bool) -> Vec<String> {
+    let mut notes = Vec::new();
+    if request.drive.is_some() && mode == Mode::Kinematic {
+        notes.push("drive= is not read by a kinematic run: exact integration has no drive".to_string());
+    }
+    if request.step_period.is_some() && !reads_period {
+        notes.push(format!(
+            "step_period_s= is not read by {method}: it commands every servo tick (control_tick_s=T runs it at T)"
+        ));
+    }
+    if request.set.iter().any(|kv| kv.split('=').next().map(str::trim) == Some("diffik_at_step_period")) {
+        notes.push("diffik_at_step_period is a sweep's switch (whether it also runs diffik at every step period); one run runs at control_tick_s (control_tick_s=T runs it at T)".to_string());
+    }
+    notes
+}
+
+/// The variant label a sweep gives this run: the first `[method]` combination's keys the
+/// method reads with what `--via` and `--set` gave in their place, the task's first
+/// combination, and in physics the simulator's (not the drive, which the plant names); so
+/// that a run made alone has the key and id of the same run in a sweep.
+fn variant_of(
+    scenario: &Scenario,
+    request: &RunRequest<'_>,
+    mode: Mode,
+    s: &planner::methods::MethodSettings,
+) -> String {
+    let RunRequest { method, via, set, .. } = *request;
+    let key_of = |kv: &str| kv.split('=').next().unwrap_or_default().trim().to_string();
+    let mut parts: Vec<String> = scenario.method_settings_axis()[0]
+        .0
+        .split(',')
+        .filter(|p| !p.is_empty())
+        .map(str::to_string)
+        .collect();
+    let given = via.map(|_| "via".to_string()).into_iter().chain(set.iter().map(|kv| key_of(kv)));
+    for key in given.filter(|k| k != "diffik_at_step_period") {
+        let value = s.get(&key).map(|v| v.cell()).unwrap_or_default();
+        match parts.iter_mut().find(|p| key_of(p) == key) {
+            Some(p) => *p = format!("{key}={value}"),
+            None => parts.push(format!("{key}={value}")),
+        }
+    }
+    let relevant: Vec<String> = parts.into_iter().filter(|p| method.reads(&key_of(p))).collect();
+    let mut variant = [scenario.task_axis()[0].0.clone(), relevant.join(",")]
+        .into_iter()
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(",");
+    let sim_axis = scenario.sim_axis();
+    let sim: Vec<&str> =
+        sim_axis[0].0.split(',').filter(|kv| !kv.is_empty() && !kv.starts_with("drive=")).collect();
+    if mode == Mode::Physics && !sim.is_empty() {
+        if !variant.is_empty() {
+            variant.push(',');
+        }
+        variant.push_str(&sim.join(","));
+    }
+    variant
 }
 
 /// Runs one (method, layout, step period) of a loaded scenario, in memory. A run that fails

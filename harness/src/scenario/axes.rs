@@ -43,10 +43,11 @@ pub fn check_tunables(
         }
         if values > 1 && !others.is_empty() && study_axis != Some(key) {
             warnings.push(format!(
-                "{}: the list applies to {} only; {} do not read it (their runs are not repeated per value)",
+                "{}: the list applies to {} only; {} {} not read it (their runs are not repeated per value)",
                 at("method", key),
                 names(&readers),
-                names(&others)
+                names(&others),
+                if others.len() == 1 { "does" } else { "do" }
             ));
         }
     }

@@ -278,8 +278,8 @@ impl Scenario {
     fn parse(src: &source::Source) -> anyhow::Result<Self> {
         let (text, path, dir) = (&src.text, src.path.as_path(), src.dir.as_path());
         let shown = src.shown();
-        let file: ScenarioFile = toml::from_str(text)
-            .map_err(|e| anyhow!("{shown}: {}", planner::settings::describe_toml_error(text, &e)))?;
+        let file: ScenarioFile =
+            toml::from_str(text).map_err(|e| anyhow!("{shown}: {}", src.toml_error(&e)))?;
         let at = |section: &str, key: &str| src.at(section, key);
         let (externals, methods) = externals_of(&file, dir, &at)?;
         let study_axis = file.study.as_ref().map(|s| s.axis.as_str());

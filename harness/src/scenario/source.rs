@@ -36,11 +36,29 @@ impl Source {
 
     /// `file:line: [section] key` (`<dict>: [section] key` without lines).
     pub fn at(&self, section: &str, key: &str) -> String {
+        let key = if key.is_empty() { String::new() } else { format!(" {key}") };
         if self.lines {
-            let line = super::line_of_key(&self.text, section, key);
-            format!("{}:{line}: [{section}] {key}", self.shown())
+            let line = super::line_of_key(&self.text, section, key.trim());
+            format!("{}:{line}: [{section}]{key}", self.shown())
         } else {
-            format!("{}: [{section}] {key}", self.shown())
+            format!("{}: [{section}]{key}", self.shown())
+        }
+    }
+
+    /// A TOML parse error's words: the line and column of a text's, the key alone of a dict's
+    /// (whose lines are the writer's, not the user's).
+    pub fn toml_error(&self, e: &toml::de::Error) -> String {
+        let described = planner::settings::describe_toml_error(&self.text, e);
+        if self.lines {
+            return described;
+        }
+        // `line 41, column 1, key `task.speed`: unknown field` -> `key `task.speed`: unknown field`.
+        match described.strip_prefix("line ").and_then(|rest| rest.split_once(", column ")) {
+            Some((_, rest)) => {
+                let rest = rest.trim_start_matches(|c: char| c.is_ascii_digit());
+                rest.trim_start_matches([',', ':']).trim_start().to_string()
+            }
+            None => described,
         }
     }
 
@@ -52,7 +70,7 @@ impl Source {
     }
 
     /// The text as a TOML table with every path absolute: `[robot] urdf`, `settings`, `srdf`
-    /// and `package_paths`, every `[[layouts.NAME.meshes]] file`, and every `[external.NAME]`'s
+    /// and `package_paths`, every `[[layouts.NAME.meshes]] file`, `[tune] scenarios`, and every `[external.NAME]`'s
     /// `cwd` (written where it was left out, so that its command still starts where it did).
     ///
     /// # Errors
@@ -79,6 +97,9 @@ impl Source {
                     meshes.iter_mut().filter_map(|m| m.get_mut("file")).for_each(abs);
                 }
             }
+        }
+        if let Some(Value::Array(others)) = table.get_mut("tune").and_then(|t| t.get_mut("scenarios")) {
+            others.iter_mut().for_each(abs);
         }
         if let Some(Value::Table(externals)) = table.get_mut("external") {
             for section in externals.iter_mut().filter_map(|(_, v)| v.as_table_mut()) {
@@ -135,6 +156,10 @@ command = ["python3", "planner.py"]
         assert_eq!(src.at("task", "speed_m_s"), "/data/study/x.toml:7: [task] speed_m_s");
         let dict = Source { lines: false, path: "/data/study/<dict>".into(), ..src };
         assert_eq!(dict.at("task", "speed_m_s"), "<dict>: [task] speed_m_s");
+        assert_eq!(dict.at("layouts.x", ""), "<dict>: [layouts.x]");
+        let bad = Source { text: "[task]\nspeed = 1\n".into(), ..dict.clone() };
+        let e = toml::from_str::<super::super::schema::TaskSection>("speed = 1\n").unwrap_err();
+        assert!(!bad.toml_error(&e).contains("line"), "{}", bad.toml_error(&e));
         assert_eq!(dict.default_name(), "scenario");
     }
 }
