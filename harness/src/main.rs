@@ -169,9 +169,12 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
-        /// Also draw the figures and index.html (as `harness plot OUT`).
+        /// Also draw the figures (PNG) and index.html (as `harness plot OUT`).
         #[arg(long)]
         plot: bool,
+        /// Draw every figure as SVG too, beside its PNG (implies --plot).
+        #[arg(long)]
+        svg: bool,
         /// Run only shard K of N (`--shard 2/3`): a deterministic part of the run list,
         /// balanced by expected cost; merge the shards' folders with `harness merge`.
         #[arg(long)]
@@ -220,9 +223,12 @@ enum Command {
         /// Output folder of the merged sweep.
         #[arg(long)]
         out: PathBuf,
-        /// Also draw the figures and index.html.
+        /// Also draw the figures (PNG) and index.html.
         #[arg(long)]
         plot: bool,
+        /// Draw every figure as SVG too, beside its PNG (implies --plot).
+        #[arg(long)]
+        svg: bool,
         /// Exit with 0 even when runs failed (without it a failed run makes the status 1).
         #[arg(long)]
         allow_failures: bool,
@@ -274,6 +280,9 @@ enum Command {
     Plot {
         /// Sweep output folder.
         out: PathBuf,
+        /// Draw every figure as SVG too, beside its PNG.
+        #[arg(long)]
+        svg: bool,
     },
     /// Compare a sweep's tables (runs.csv, table5.csv, stats.csv) with the golden ones; exit 1
     /// with one line per problem on a regression, a missing or an extra run.
@@ -353,7 +362,7 @@ enum Output {
 fn run(cli: Cli) -> Result<Output, commands::Failure> {
     let input = |e: anyhow::Error| (2, e);
     match cli.command {
-        Command::Plot { out } => commands::plot::plot(&out).map(Output::Text),
+        Command::Plot { out, svg } => commands::plot::plot(&out, svg).map(Output::Text),
         Command::Layouts { scenario, plot } => {
             commands::layouts::layouts(&scenario, plot.as_deref()).map(Output::Json).map_err(input)
         }
@@ -372,8 +381,8 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             })
             .map(Output::Json)
         }
-        Command::Merge { shards, out, plot, allow_failures, fail_on } => {
-            commands::merge::merge(&shards, &out, plot, allow_failures, &fail_on).map(Output::Text)
+        Command::Merge { shards, out, plot, svg, allow_failures, fail_on } => {
+            commands::merge::merge(&shards, &out, plot, svg, allow_failures, &fail_on).map(Output::Text)
         }
         Command::Sweep {
             target,
@@ -384,6 +393,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             fail_on,
             quiet,
             plot,
+            svg,
             shard,
             resume,
             list,
@@ -403,7 +413,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             if list {
                 return commands::sweep::list(&args).map(Output::Text);
             }
-            commands::sweep::sweep(&args, plot, allow_failures, &fail_on).map(Output::Text)
+            commands::sweep::sweep(&args, plot, svg, allow_failures, &fail_on).map(Output::Text)
         }
         Command::Tune { file, out, trials, resume, worker, jobs, quiet } => {
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));

@@ -40,7 +40,7 @@ fn an_error_figure_has_its_size_content_and_labels() {
     };
     let dir = temp("one");
     let stem = dir.join("error");
-    render(&stem, (900, 450), |r| draw_error(r, &data), |r| draw_error(r, &data)).unwrap();
+    render(&stem, (900, 450), true, |r| draw_error(r, &data), |r| draw_error(r, &data)).unwrap();
     let img = image::open(dir.join("error.png")).unwrap().to_luma8();
     assert_eq!(img.dimensions(), (900, 450));
     let pixels: Vec<f64> = img.pixels().map(|p| f64::from(p.0[0])).collect();
@@ -76,8 +76,17 @@ fn plot_draws_every_run_of_a_sweep_and_an_index_page() {
     let (outcome, finished) = harness::sweep::runner::sweep(&args).unwrap();
     assert_eq!(outcome.failed_runs, 0);
     harness::report::write_outputs(&out, &finished).unwrap();
-    let n = harness::report::figures::plot(&out).unwrap();
+    // PNG only by default: each SVG is as large as its PNG and shows the same (issue 44).
+    let n = harness::report::figures::plot(&out, false).unwrap();
     assert!(n > 0);
+    assert!(!out.join("figures/ci-paper/none/kinematic/T0.75_error.svg").exists(), "SVG only on request");
+    let index = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(
+        index.contains("<a href=\"figures/ci-paper/none/kinematic/T0.75_error.png\">"),
+        "PNG-only figures link to their PNG"
+    );
+    let n_both = harness::report::figures::plot(&out, true).unwrap();
+    assert_eq!(n_both, 2 * n, "--svg adds one SVG beside every PNG");
     for layout in ["none", "frame"] {
         for tag in ["T0.75", "T0.25"] {
             for fig in ["path", "error", "joint_velocities"] {

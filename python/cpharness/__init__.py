@@ -226,7 +226,7 @@ def sweep(
     filter: Optional[str] = None,
     out: Optional[PathLike] = None,
     *,
-    plot: bool = False,
+    plot: Union[bool, str] = False,
     progress: Union[bool, Progress, None] = False,
 ) -> Results:
     """Runs ``harness sweep`` on a scenario file, a folder of them or a :class:`Scenario`, and
@@ -235,8 +235,8 @@ def sweep(
     ``jobs`` worker threads (default: every core); ``filter`` as ``--filter``
     (``"method=cp*,layout=frame"``); ``out`` the output folder (an existing sweep folder is
     replaced as the CLI replaces it; default: a temporary folder whose tables are read into
-    memory and which is then removed); ``plot`` writes the figures and index.html too (keep
-    them with ``out=``). ``progress=True`` shows a bar (tqdm's, a notebook widget where tqdm
+    memory and which is then removed); ``plot=True`` writes the figures (PNG) and index.html
+    too, ``plot="svg"`` SVG beside every PNG as well (keep them with ``out=``). ``progress=True`` shows a bar (tqdm's, a notebook widget where tqdm
     is installed; lines on stderr otherwise); a callable is called after every run as
     ``progress(done, total, failed)``.
 
@@ -254,7 +254,11 @@ def sweep(
         else:
             target = Path(path_or_dir)
         display = _progress_display(progress)
-        outcome = sweep_into(str(target), str(folder), jobs=jobs, filter=filter, plot=plot, progress=display)
+        if plot not in (False, True, "png", "svg"):
+            raise ValueError(f"plot: True (PNG figures), \"svg\" (PNG and SVG) or False, not {plot!r}")
+        outcome = sweep_into(
+            str(target), str(folder), jobs=jobs, filter=filter, plot=bool(plot), svg=plot == "svg", progress=display
+        )
     except BaseException:
         if temporary:
             shutil.rmtree(folder, ignore_errors=True)

@@ -198,6 +198,7 @@ def sweep_into(
     jobs: Optional[int] = None,
     filter: Optional[str] = None,
     plot: bool = False,
+    svg: bool = False,
     progress: Optional[Callable[[int, int, int], Any]] = None,
     bar: bool = False,
 ) -> Dict[str, Any]:

@@ -31,14 +31,14 @@ fn on_run(progress: Option<Py<PyAny>>) -> Option<OnRun> {
 }
 
 /// Runs the sweep of `target` (a scenario file or a folder of them) into `out` with `jobs`
-/// worker threads (default: every core), `filter` as `harness sweep --filter`, figures and
-/// index.html with `plot`; `progress(done, total, failed)` is called after every run (the
+/// worker threads (default: every core), `filter` as `harness sweep --filter`, figures (PNG)
+/// and index.html with `plot`, SVG beside them with `svg`; `progress(done, total, failed)` is called after every run (the
 /// CLI's bar on stderr with `bar`). Returns the outcome (runs, failed runs, refused scenario
 /// files, wall time). Failed runs do not raise: their rows say why. Ctrl-C stops it as the
 /// CLI's does (the runs in progress finish, everything finished is written) and raises
 /// KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (target, out, *, jobs = None, filter = None, plot = false, progress = None, bar = false))]
+#[pyo3(signature = (target, out, *, jobs = None, filter = None, plot = false, svg = false, progress = None, bar = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_into<'py>(
     py: Python<'py>,
@@ -47,6 +47,7 @@ pub fn sweep_into<'py>(
     jobs: Option<usize>,
     filter: Option<String>,
     plot: bool,
+    svg: bool,
     progress: Option<Py<PyAny>>,
     bar: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -62,7 +63,7 @@ pub fn sweep_into<'py>(
     let done = interruptible(py, &stop, || -> anyhow::Result<serde_json::Value> {
         let (o, finished) = runner::sweep(&args)?;
         harness::report::write_outputs(&args.out, &finished)?;
-        let figures = if plot { harness::report::figures::plot(&args.out)? } else { 0 };
+        let figures = if plot || svg { harness::report::figures::plot(&args.out, svg)? } else { 0 };
         Ok(serde_json::json!({
             "runs": o.runs,
             "resumed": o.resumed,

@@ -78,6 +78,7 @@ pub fn layouts_of(sc: &Scenario, plot: Option<&Path>) -> anyhow::Result<Value> {
             if let Some(dir) = plot {
                 crate::report::psi_map_figure::write_psi_map(
                     &dir.join(format!("{}_psi_map", crate::report::style::safe(l))),
+                    true,
                     &format!("{}, layout {l}", sc.name),
                     &task,
                     &settings,

@@ -17,6 +17,7 @@ pub fn merge(
     shards: &[PathBuf],
     out: &Path,
     plot: bool,
+    svg: bool,
     allow_failures: bool,
     fail_on: &[super::fail_on::FailOn],
 ) -> Result<String, Failure> {
@@ -25,8 +26,8 @@ pub fn merge(
     let merged = crate::sweep::merge::merge(shards, out).map_err(|e| (1, e))?;
     crate::report::write_outputs(out, &merged.sweep).map_err(|e| (2, e))?;
     let mut text = crate::sweep::merge::describe(&merged.outcome, out);
-    if plot {
-        let n = crate::report::figures::plot(out).map_err(|e| (2, e))?;
+    if plot || svg {
+        let n = crate::report::figures::plot(out, svg).map_err(|e| (2, e))?;
         text.push_str(&format!("; {n} figure files and {}", out.join("index.html").display()));
     }
     if merged.outcome.failed > 0 && !allow_failures {

@@ -5,12 +5,12 @@ use std::path::Path;
 
 use super::Failure;
 
-/// Draws the report of the sweep in `out`.
+/// Draws the report of the sweep in `out` (PNG figures, and SVG beside them when `svg`).
 ///
 /// # Errors
 /// Exit 2: not a finished sweep, or drawing and I/O errors.
-pub fn plot(out: &Path) -> Result<String, Failure> {
+pub fn plot(out: &Path, svg: bool) -> Result<String, Failure> {
     crate::sweep::output_dir::clear_report(out).map_err(|e| (2, e))?;
-    let n = crate::report::figures::plot(out).map_err(|e| (2, e))?;
+    let n = crate::report::figures::plot(out, svg).map_err(|e| (2, e))?;
     Ok(format!("{n} figure files and {}", out.join("index.html").display()))
 }

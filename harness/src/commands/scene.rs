@@ -131,8 +131,14 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
     let title = format!("Scene: {}, layout {layout}, {when}", sc.name);
     let data = SceneData { title: title.clone(), scenario: &sc, layout: &layout, q, trace, notes };
     let stem = args.out.join("scene");
-    crate::report::style::render(&stem, (1200, 900), |r| draw_scene(r, &data), |r| draw_scene(r, &data))
-        .map_err(input)?;
+    crate::report::style::render(
+        &stem,
+        (1200, 900),
+        true,
+        |r| draw_scene(r, &data),
+        |r| draw_scene(r, &data),
+    )
+    .map_err(input)?;
     crate::report::replay::write_assets(args.out).map_err(input)?;
     let label = args.method.map_or_else(|| "start".to_string(), |m| m.name().to_string());
     let view = TableView { title, scenario: &sc, layout: &layout, runs: vec![(label, &series)] };

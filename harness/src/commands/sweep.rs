@@ -24,14 +24,15 @@ pub fn list(args: &SweepArgs) -> Result<String, Failure> {
 pub fn sweep(
     args: &SweepArgs,
     plot: bool,
+    svg: bool,
     allow_failures: bool,
     fail_on: &[super::fail_on::FailOn],
 ) -> Result<String, Failure> {
     let input = |e: anyhow::Error| (2, e);
     let (o, finished) = runner::sweep(args).map_err(input)?;
     crate::report::write_outputs(&args.out, &finished).map_err(input)?;
-    let figures = if plot {
-        let n = crate::report::figures::plot(&args.out).map_err(input)?;
+    let figures = if plot || svg {
+        let n = crate::report::figures::plot(&args.out, svg).map_err(input)?;
         format!("; {n} figure files and {}", args.out.join("index.html").display())
     } else {
         String::new()

@@ -17,6 +17,7 @@ use crate::scenario::Scenario;
 /// over the layouts, and the paired scatter of `common` against `cp-opt` per layout.
 pub fn family_figures(
     out: &Path,
+    svg: bool,
     members: &[RunInfo],
     scenarios: &BTreeMap<String, Scenario>,
     figures: &mut Vec<Figure>,
@@ -69,7 +70,7 @@ pub fn family_figures(
                     safe(&plant)
                 )
             };
-            both!(&dir.join(format!("{tag}_ecdf")), (1000, 550), draw_ecdf, &title, &lines)?;
+            both!(&dir.join(format!("{tag}_ecdf")), (1000, 550), svg, draw_ecdf, &title, &lines)?;
             figures.push(Figure {
                 section: section.clone(),
                 file: rel("ecdf"),
@@ -78,7 +79,7 @@ pub fn family_figures(
             if let (Some(common), Some(opt)) = (by_method.get("common"), by_method.get("cp-opt")) {
                 let points: Vec<(f64, f64)> =
                     opt.iter().filter_map(|(layout, e)| common.get(layout).map(|c| (*e, *c))).collect();
-                both!(&dir.join(format!("{tag}_paired")), (700, 650), draw_paired, &title, &points)?;
+                both!(&dir.join(format!("{tag}_paired")), (700, 650), svg, draw_paired, &title, &points)?;
                 figures.push(Figure {
                     section: section.clone(),
                     file: rel("paired"),

@@ -19,12 +19,12 @@ use super::style::{both, safe, sorted_lines};
 use crate::run::series::{Series, read_series};
 use crate::scenario::Scenario;
 
-/// Draws every figure of the sweep in `out` into `out/figures/` and writes `out/index.html`.
-/// Returns the number of figures.
+/// Draws every figure of the sweep in `out` into `out/figures/` as PNG (and SVG beside each
+/// when `svg`) and writes `out/index.html`. Returns the number of figure files.
 ///
 /// # Errors
 /// Missing `summary.json`, unreadable series, drawing or I/O errors.
-pub fn plot(out: &Path) -> anyhow::Result<usize> {
+pub fn plot(out: &Path, svg: bool) -> anyhow::Result<usize> {
     let summary: Value = serde_json::from_str(
         &std::fs::read_to_string(out.join("summary.json"))
             .with_context(|| format!("{} has no summary.json: run `harness sweep` first", out.display()))?,
@@ -122,13 +122,13 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
             let rel = |name: &str| {
                 format!("figures/{}/{}/{}/{tag}_{name}", safe(&scenario), safe(&layout), safe(&mode))
             };
-            both!(&dir.join(format!("{tag}_path")), (1200, 900), draw_path, &data)?;
+            both!(&dir.join(format!("{tag}_path")), (1200, 900), svg, draw_path, &data)?;
             figures.push(Figure {
                 section: section.clone(),
                 file: rel("path"),
                 caption: format!("Target vs actual tool path, {}", data.title),
             });
-            both!(&dir.join(format!("{tag}_error")), (1100, 500), draw_error, &data)?;
+            both!(&dir.join(format!("{tag}_error")), (1100, 500), svg, draw_error, &data)?;
             figures.push(Figure {
                 section: section.clone(),
                 file: rel("error"),
@@ -141,6 +141,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                 both!(
                     &dir.join(format!("{tag}_joint_velocities")),
                     (1100, 700),
+                    svg,
                     draw_joint_velocities,
                     &data
                 )?;
@@ -159,6 +160,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                 both!(
                     &dir.join(format!("{tag}_cycles")),
                     (1100, height),
+                    svg,
                     draw_cycles,
                     &data.title,
                     &cycle_runs
@@ -170,7 +172,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                 });
             }
             if has_obstacles {
-                both!(&dir.join(format!("{tag}_clearance")), (1100, 500), draw_clearance, &data)?;
+                both!(&dir.join(format!("{tag}_clearance")), (1100, 500), svg, draw_clearance, &data)?;
                 figures.push(Figure {
                     section: section.clone(),
                     file: rel("clearance"),
@@ -214,7 +216,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
         if periods.len() > 1 {
             let lines = sorted_lines(lines);
             let title = format!("{scenario}, {layout}, {mode}");
-            both!(&dir.join("err_vs_period"), (1000, 550), draw_err_vs_period, &title, &lines)?;
+            both!(&dir.join("err_vs_period"), (1000, 550), svg, draw_err_vs_period, &title, &lines)?;
             figures.push(Figure {
                 section: section.clone(),
                 file: format!("figures/{}/{}/{}/err_vs_period", safe(&scenario), safe(&layout), safe(&mode)),
@@ -248,6 +250,7 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
                 both!(
                     &dir.join(format!("{tag}_err_vs_stiffness")),
                     (1000, 550),
+                    svg,
                     draw_err_vs_stiffness,
                     &title,
                     &lines
@@ -296,21 +299,21 @@ pub fn plot(out: &Path) -> anyhow::Result<usize> {
         let dir = out.join("figures").join(safe(&scenario)).join(safe(&layout));
         std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
         let title = format!("{scenario}, layout {layout}, {plant}");
-        super::psi_map_figure::write_psi_map(&dir.join("psi_map"), &title, &task, &settings, &traces)?;
+        super::psi_map_figure::write_psi_map(&dir.join("psi_map"), svg, &title, &task, &settings, &traces)?;
         figures.push(Figure {
             section: format!("{scenario}, layout {layout}, {plant}"),
             file: format!("figures/{}/{}/psi_map", safe(&scenario), safe(&layout)),
             caption: format!("Feasible psi over the turn and each run's psi, {title}"),
         });
     }
-    family_figures(out, &members, &scenarios, &mut figures)?;
+    family_figures(out, svg, &members, &scenarios, &mut figures)?;
     let studies = scenarios
         .iter()
         .filter_map(|(name, sc)| {
             sc.file.study.as_ref().map(|st| (name.clone(), (st.axis.clone(), st.paper_ratio)))
         })
         .collect();
-    super::study_figures::study_figures(out, &studies, &mut figures)?;
+    super::study_figures::study_figures(out, svg, &studies, &mut figures)?;
     super::index::write_index(out, &figures, &pages)?;
-    Ok(figures.len() * 2)
+    Ok(figures.len() * if svg { 2 } else { 1 })
 }

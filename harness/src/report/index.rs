@@ -16,6 +16,17 @@ use serde_json::Value;
 use super::pages::{Figure, TablePages};
 use super::style::{esc, safe};
 
+/// A figure of the report: its PNG, linked to its SVG when the sweep drew one (`--svg`), to
+/// itself otherwise.
+fn figure_html(out: &Path, f: &Figure) -> String {
+    let full = if out.join(format!("{}.svg", f.file)).exists() { "svg" } else { "png" };
+    format!(
+        "<figure><a href=\"{0}.{full}\"><img src=\"{0}.png\" alt=\"{1}\" loading=\"lazy\"></a><figcaption>{1}</figcaption></figure>\n",
+        f.file,
+        esc(&f.caption)
+    )
+}
+
 fn anchor(parts: &[&str]) -> String {
     parts.iter().map(|p| safe(p)).collect::<Vec<_>>().join("-")
 }
@@ -255,12 +266,7 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
         html.push_str("</table>\n");
         html.push_str("<div class=\"figs\">\n");
         for f in figures.iter().filter(|f| f.section.contains(", family ")) {
-            let _ = writeln!(
-                html,
-                "<figure><a href=\"{0}.svg\"><img src=\"{0}.png\" alt=\"{1}\" loading=\"lazy\"></a><figcaption>{1}</figcaption></figure>",
-                f.file,
-                esc(&f.caption)
-            );
+            html.push_str(&figure_html(out, f));
         }
         html.push_str("</div>\n");
     }
@@ -379,12 +385,7 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
         for f in figures.iter().filter(|f| {
             f.file.starts_with(&tagged) || (f.file.starts_with(&prefix) && f.file.ends_with("err_vs_period"))
         }) {
-            let _ = writeln!(
-                html,
-                "<figure><a href=\"{0}.svg\"><img src=\"{0}.png\" alt=\"{1}\" loading=\"lazy\"></a><figcaption>{1}</figcaption></figure>",
-                f.file,
-                esc(&f.caption)
-            );
+            html.push_str(&figure_html(out, f));
         }
         html.push_str("</div>\n</div>\n");
     }

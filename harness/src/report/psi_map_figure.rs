@@ -199,12 +199,13 @@ fn legend_entries(
 }
 
 /// Draws the map of `task` (its own, or one built for `settings`) with the start the methods
-/// take and `traces` to `<stem>.png` and `<stem>.svg`.
+/// take and `traces` to `<stem>.png` (and `<stem>.svg` when `svg`).
 ///
 /// # Errors
 /// Drawing or I/O errors.
 pub fn write_psi_map(
     stem: &std::path::Path,
+    svg: bool,
     title: &str,
     task: &planner::methods::Task<'_>,
     settings: &planner::methods::MethodSettings,
@@ -230,5 +231,5 @@ pub fn write_psi_map(
         start_psi_rad: start.map(|s| s.q[task.model.redundancy_joint()]),
         traces: traces.to_vec(),
     };
-    super::style::render(stem, (1100, 600), |r| draw_psi_map(r, &view), |r| draw_psi_map(r, &view))
+    super::style::render(stem, (1100, 600), svg, |r| draw_psi_map(r, &view), |r| draw_psi_map(r, &view))
 }

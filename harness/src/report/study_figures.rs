@@ -144,6 +144,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &StudyPlot) -> Res
 /// An unreadable `study.csv`, drawing or I/O errors.
 pub fn study_figures(
     out: &Path,
+    svg: bool,
     studies: &BTreeMap<String, (String, Option<[f64; 2]>)>,
     figures: &mut Vec<Figure>,
 ) -> anyhow::Result<()> {
@@ -183,7 +184,7 @@ pub fn study_figures(
             safe(&context).split('_').filter(|w| !w.is_empty()).map(str::to_string).collect();
         let stem = format!("{}_{}", safe(&scenario), words.join("_"));
         let plot = StudyPlot { title: format!("{choice}: {context}"), points, numeric, paper, axis };
-        both!(&dir.join(&stem), (1000, 550), draw, &plot)?;
+        both!(&dir.join(&stem), (1000, 550), svg, draw, &plot)?;
         figures.push(Figure {
             section: "Reproduction study".into(),
             file: format!("figures/study/{stem}"),

@@ -155,35 +155,37 @@ pub(crate) fn part_corners(part: &planner::obstacles::Part) -> [Vector3<f64>; 8]
     })
 }
 
-/// Renders `draw` to `<stem>.png` (size `size`) and `<stem>.svg`.
+/// Renders `draw` to `<stem>.png` (size `size`) and, when `svg`, to `<stem>.svg` too (the
+/// sweep's report writes SVG on request only: each is as large as its PNG and shows the same).
 ///
 /// # Errors
 /// Drawing or I/O errors.
 pub fn render(
     stem: &Path,
     size: (u32, u32),
+    svg: bool,
     draw: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), Err>,
     draw_svg: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), Err>,
 ) -> anyhow::Result<()> {
     register_font();
     // Not with_extension: stems carry step periods like "T0.75_path".
     let png = PathBuf::from(format!("{}.png", stem.display()));
-    let svg = PathBuf::from(format!("{}.svg", stem.display()));
     {
         let root = BitMapBackend::new(&png, size).into_drawing_area();
         draw(&root).with_context(|| format!("drawing {}", png.display()))?;
     }
-    {
+    if svg {
+        let svg = PathBuf::from(format!("{}.svg", stem.display()));
         let root = SVGBackend::new(&svg, size).into_drawing_area();
         draw_svg(&root).with_context(|| format!("drawing {}", svg.display()))?;
     }
     Ok(())
 }
 
-/// Renders a figure drawn by `$f` with the same arguments to PNG and SVG.
+/// Renders a figure drawn by `$f` with the same arguments to PNG, and to SVG when `$svg`.
 macro_rules! both {
-    ($stem:expr, $size:expr, $f:ident, $($arg:expr),*) => {
-        crate::report::style::render($stem, $size, |r| $f(r, $($arg),*), |r| $f(r, $($arg),*))
+    ($stem:expr, $size:expr, $svg:expr, $f:ident, $($arg:expr),*) => {
+        crate::report::style::render($stem, $size, $svg, |r| $f(r, $($arg),*), |r| $f(r, $($arg),*))
     };
 }
 pub(crate) use both;

@@ -333,16 +333,16 @@ pub fn write(
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut figures: Vec<(String, String)> = Vec::new();
     let defaults_train = checked.first().and_then(|c| c.train.objectives[0]);
-    both!(&dir.join("history"), (1000, 520), history, spec, results, defaults_train)?;
+    both!(&dir.join("history"), (1000, 520), true, history, spec, results, defaults_train)?;
     figures.push((
         "figures/history.svg".into(),
         "Objective per trial, feasible and not, with the running best and the defaults".into(),
     ));
     if spec.objectives.len() >= 2 {
-        both!(&dir.join("front"), (900, 650), front, spec, results, front_trials, checked)?;
+        both!(&dir.join("front"), (900, 650), true, front, spec, results, front_trials, checked)?;
         figures.push(("figures/front.svg".into(), "The Pareto front of the first two objectives on the training runs, its points and the defaults on the test runs".into()));
     } else {
-        both!(&dir.join("train_test"), (700, 650), train_test, spec, checked)?;
+        both!(&dir.join("train_test"), (700, 650), true, train_test, spec, checked)?;
         figures.push((
             "figures/train_test.svg".into(),
             "The defaults and the best setting: training value against held-out test value".into(),
@@ -350,7 +350,7 @@ pub fn write(
     }
     for k in 0..spec.space.len() {
         let stem = format!("slice_{}", safe(&spec.space[k].key));
-        both!(&dir.join(&stem), (700, 450), slice, spec, k, results)?;
+        both!(&dir.join(&stem), (700, 450), true, slice, spec, k, results)?;
         figures.push((
             format!("figures/{stem}.svg"),
             format!("{} against {}", spec.objectives[0].column(), spec.space[k].key),
