@@ -316,10 +316,12 @@ impl Scenario {
     /// or `["compensation_gain=0.5"]`, as `--set`).
     ///
     /// `planner`: an object with `step(state)` (and optionally `reset(hello)` and
-    /// `end(end)`), given the external protocol's messages as dicts, in this process; the
+    /// `end(end)`), given the external protocol's messages in this process (the state as numpy
+    /// arrays filled in place, `numpy_state`, or as lists for `state_format = "lists"`); the
     /// run's method is then `ext:python`, or `method="ext:NAME"` (the scenario's
     /// `[external.NAME]` gives its tick, tunables, params and mode, not its command).
-    /// `proximity_m` and `params` are `[external.NAME]`'s for such a planner.
+    /// `proximity_m`, `params` and `timeout_s` (the longest a call may take; a later answer
+    /// fails the run) are `[external.NAME]`'s for such a planner.
     ///
     /// A run that fails is a Run with `status == "failed"` and its `error`; bad input raises
     /// HarnessError; Ctrl-C ends the run and raises KeyboardInterrupt.
