@@ -1,6 +1,6 @@
 //! The `harness` command line. See `harness --help`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -398,7 +398,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             resume,
             list,
         } => {
-            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let jobs = commands::jobs_or_cores(jobs);
             let args = SweepArgs {
                 target,
                 out,
@@ -416,7 +416,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             commands::sweep::sweep(&args, plot, svg, allow_failures, &fail_on).map(Output::Text)
         }
         Command::Tune { file, out, trials, resume, worker, jobs, quiet } => {
-            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let jobs = commands::jobs_or_cores(jobs);
             let args = commands::tune::TuneArgs {
                 file,
                 out,
@@ -434,32 +434,71 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             commands::check::check(&out, &golden, tol, json.as_ref(), junit.as_ref()).map(Output::Text)
         }
         Command::Bless { out, golden } => commands::check::bless(&out, &golden).map(Output::Text),
+        Command::Run { scenario, method, layout, step_period, via, mode, drive, out, set } => {
+            commands::run::run(&commands::run::RunArgs {
+                scenario: &scenario,
+                request: commands::run::RunRequest {
+                    step_period,
+                    via,
+                    mode: mode.as_deref(),
+                    drive: drive.as_deref(),
+                    set: &set,
+                    ..commands::run::RunRequest::new(method, &layout)
+                },
+                out: &out,
+            })
+            .map(Output::Json)
+        }
+        tool @ (Command::Robot { .. }
+        | Command::Fk { .. }
+        | Command::Ik { .. }
+        | Command::Simcheck { .. }
+        | Command::Clear { .. }) => robot_tool(tool),
+    }
+}
+
+/// `harness robot`: the robot as the harness reads it, with its collision geometry (and its
+/// settings file written on request, commented where the chain is ambiguous).
+fn describe_robot(
+    robot: &Path,
+    write_settings: bool,
+    pretty: bool,
+    package_paths: &[PathBuf],
+    srdf: Option<&Path>,
+) -> Result<Output, commands::Failure> {
+    let input = |e: anyhow::Error| (2, e);
+    let model = match commands::load_robot(robot) {
+        Ok(m) => m,
+        Err(e) if write_settings => {
+            let path = commands::robot::write_partial_settings(robot, &e).map_err(input)?;
+            eprintln!(
+                "wrote {} with the ambiguous keys commented: uncomment one base_link and tip_link pair and run again",
+                path.display()
+            );
+            return Err(input(e));
+        }
+        Err(e) => return Err(input(e)),
+    };
+    let geometry = commands::collision::load(robot, &model, package_paths, srdf);
+    if write_settings {
+        commands::collision::write_settings_with_pairs(robot, &model, geometry.as_ref()).map_err(input)?;
+    }
+    let (description, warning) = commands::collision::robot_with_collision(&model, &geometry);
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
+    }
+    if pretty {
+        return Ok(Output::Text(commands::robot::pretty(&description)));
+    }
+    Ok(Output::Json(description))
+}
+
+/// The robot tools (`robot`, `fk`, `ik`, `simcheck`, `clear`): one robot, no scenario.
+fn robot_tool(command: Command) -> Result<Output, commands::Failure> {
+    let input = |e: anyhow::Error| (2, e);
+    match command {
         Command::Robot { robot, write_settings, pretty, package_paths, srdf } => {
-            let model = match commands::load_robot(&robot) {
-                Ok(m) => m,
-                Err(e) if write_settings => {
-                    let path = commands::robot::write_partial_settings(&robot, &e).map_err(input)?;
-                    eprintln!(
-                        "wrote {} with the ambiguous keys commented: uncomment one base_link and tip_link pair and run again",
-                        path.display()
-                    );
-                    return Err(input(e));
-                }
-                Err(e) => return Err(input(e)),
-            };
-            let geometry = commands::collision::load(&robot, &model, &package_paths, srdf.as_deref());
-            if write_settings {
-                commands::collision::write_settings_with_pairs(&robot, &model, geometry.as_ref())
-                    .map_err(input)?;
-            }
-            let (description, warning) = commands::collision::robot_with_collision(&model, &geometry);
-            if let Some(w) = warning {
-                eprintln!("warning: {w}");
-            }
-            if pretty {
-                return Ok(Output::Text(commands::robot::pretty(&description)));
-            }
-            Ok(Output::Json(description))
+            describe_robot(&robot, write_settings, pretty, &package_paths, srdf.as_deref())
         }
         Command::Fk { robot, q, ik_args, links } => {
             let model = commands::load_robot(&robot).map_err(input)?;
@@ -481,21 +520,6 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 .map(|b| b.parse::<planner::Branch>().map_err(|e| input(anyhow::anyhow!("--branch: {e}"))))
                 .transpose()?;
             commands::ik::ik(&model, &pose, psi, all, branch).map(Output::Json).map_err(|e| (1, e))
-        }
-        Command::Run { scenario, method, layout, step_period, via, mode, drive, out, set } => {
-            commands::run::run(&commands::run::RunArgs {
-                scenario: &scenario,
-                request: commands::run::RunRequest {
-                    step_period,
-                    via,
-                    mode: mode.as_deref(),
-                    drive: drive.as_deref(),
-                    set: &set,
-                    ..commands::run::RunRequest::new(method, &layout)
-                },
-                out: &out,
-            })
-            .map(Output::Json)
         }
         Command::Simcheck {
             robot,
@@ -545,6 +569,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 .map(Output::Json)
                 .map_err(|e| (1, e))
         }
+        _ => unreachable!("run() hands only the robot tools over"),
     }
 }
 

@@ -127,11 +127,9 @@ class Results:
     @classmethod
     def _read_and_remove(cls, folder: Path, outcome: Dict[str, Any]) -> "Results":
         """The tables of ``folder`` in memory, the folder removed."""
-        kept = cls(folder, outcome)
-        tables = {name: kept._read(name + ".csv") for name in cls.NAMES}
-        shutil.rmtree(folder, ignore_errors=True)
         results = cls(None, outcome)
-        results._kept = tables
+        results._kept = {name: _table_if_there(folder / f"{name}.csv") for name in cls.NAMES}
+        shutil.rmtree(folder, ignore_errors=True)
         return results
 
     def _read(self, name: str) -> Any:
@@ -140,10 +138,7 @@ class Results:
             return self._kept[stem]
         if self.out is None:
             return _table_of_nothing()
-        path = self.out / name
-        if not path.exists():
-            return _table_of_nothing()
-        return _table(path)
+        return _table_if_there(self.out / name)
 
     @property
     def runs(self) -> Any:
@@ -186,6 +181,11 @@ def _table_of_nothing() -> Any:
     except ImportError:
         return {}
     return pandas.DataFrame()
+
+
+def _table_if_there(path: Path) -> Any:
+    """The CSV at ``path`` as :func:`_table` reads it, an empty table when it was not written."""
+    return _table(path) if path.exists() else _table_of_nothing()
 
 
 def _progress_display(progress: Union[bool, Progress, None]) -> Optional[Progress]:
@@ -312,10 +312,9 @@ class TuneResults:
         self.out = out
         self.status: str = outcome["status"]
         self.message: str = outcome["message"]
-        read = lambda name: _table(out / name) if (out / name).exists() else _table_of_nothing()  # noqa: E731
-        self.trials = read("trials.csv")
-        self.pareto = read("pareto.csv")
-        self.validation = read("validation.csv")
+        self.trials = _table_if_there(out / "trials.csv")
+        self.pareto = _table_if_there(out / "pareto.csv")
+        self.validation = _table_if_there(out / "validation.csv")
         best = out / "best.toml"
         self.best_toml: Optional[str] = best.read_text() if best.exists() else None
 

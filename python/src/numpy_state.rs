@@ -65,10 +65,10 @@ fn proximity_dict<'py>(py: Python<'py>, pairs: &[ProximityMsg]) -> PyResult<Boun
     let d = PyDict::new(py);
     let n = pairs.len();
     let xyz = |f: fn(&ProximityMsg) -> [f64; 3]| -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let rows: Vec<Vec<f64>> = pairs.iter().map(|p| f(p).to_vec()).collect();
         if n == 0 {
             return Ok(PyArray2::zeros(py, [0, 3], false));
         }
+        let rows: Vec<Vec<f64>> = pairs.iter().map(|p| f(p).to_vec()).collect();
         Ok(PyArray2::from_vec2(py, &rows)?)
     };
     d.set_item("body", PyArray1::from_iter(py, pairs.iter().map(|p| p.body as i64)))?;

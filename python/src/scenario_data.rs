@@ -116,6 +116,11 @@ pub fn merge(base: &mut Value, patch: Value) {
 pub fn replaced(py: Python<'_>, sc: &Loaded, sections: Value) -> PyResult<Arc<Loaded>> {
     let mut tables = absolute_json(sc)?;
     merge(&mut tables, sections);
+    reload(py, sc, tables)
+}
+
+/// `tables` (a changed copy of `sc`'s) loaded as a new scenario from `sc`'s folder.
+fn reload(py: Python<'_>, sc: &Loaded, tables: Value) -> PyResult<Arc<Loaded>> {
     let text = json_to_toml(tables)?;
     from_text(py, &text, &sc.source.dir, "<dict>", false)
 }
@@ -148,6 +153,5 @@ pub fn with_obstacle(
     list.as_array_mut()
         .ok_or_else(|| harness_error(format!("layouts.{layout}.{kind} is not a list")))?
         .push(entry);
-    let text = json_to_toml(tables)?;
-    from_text(py, &text, &sc.source.dir, "<dict>", false)
+    reload(py, sc, tables)
 }

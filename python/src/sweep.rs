@@ -13,10 +13,6 @@ use pyo3::prelude::*;
 use crate::errors::to_py;
 use crate::interrupt::interruptible;
 
-fn jobs_or_cores(jobs: Option<usize>) -> usize {
-    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1)
-}
-
 /// `progress(done, total, failed)` called after every finished run, with the GIL; an exception
 /// it raises is printed once and the sweep goes on (a display must not end a sweep).
 fn on_run(progress: Option<Py<PyAny>>) -> Option<OnRun> {
@@ -52,7 +48,7 @@ pub fn sweep_into<'py>(
     bar: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let stop = Arc::new(AtomicBool::new(false));
-    let jobs = jobs_or_cores(jobs);
+    let jobs = harness::commands::jobs_or_cores(jobs).max(1);
     let args = SweepArgs {
         filter,
         progress: bar,
@@ -103,7 +99,7 @@ pub fn tune_into<'py>(
         trials,
         resume,
         worker: "python".into(),
-        jobs: jobs_or_cores(jobs),
+        jobs: harness::commands::jobs_or_cores(jobs).max(1),
         progress,
         stop: Some(Arc::clone(&stop)),
     };

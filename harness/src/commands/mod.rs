@@ -29,6 +29,11 @@ use anyhow::Context;
 /// answer or a check failed, 2 bad input or I/O) and the message.
 pub type Failure = (u8, anyhow::Error);
 
+/// Worker threads: `jobs` when given, else one per core.
+pub fn jobs_or_cores(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
 /// A failure's message as `harness` prints it: one line (a check report keeps its lines), no
 /// word longer than `crate::scenario::EXCERPT_CHARS`.
 pub fn message_of(e: &anyhow::Error) -> String {

@@ -282,22 +282,13 @@ fn variant_of(
             None => parts.push(format!("{key}={value}")),
         }
     }
-    let relevant: Vec<String> = parts.into_iter().filter(|p| method.reads(&key_of(p))).collect();
-    let mut variant = [scenario.task_axis()[0].0.clone(), relevant.join(",")]
-        .into_iter()
-        .filter(|l| !l.is_empty())
-        .collect::<Vec<_>>()
-        .join(",");
-    let sim_axis = scenario.sim_axis();
-    let sim: Vec<&str> =
-        sim_axis[0].0.split(',').filter(|kv| !kv.is_empty() && !kv.starts_with("drive=")).collect();
-    if mode == Mode::Physics && !sim.is_empty() {
-        if !variant.is_empty() {
-            variant.push(',');
-        }
-        variant.push_str(&sim.join(","));
-    }
-    variant
+    crate::sweep::plan::variant_label(
+        method,
+        mode,
+        &scenario.task_axis()[0].0,
+        &parts.join(","),
+        &scenario.sim_axis()[0].0,
+    )
 }
 
 /// Runs one (method, layout, step period) of a loaded scenario, in memory. A run that fails
@@ -379,12 +370,7 @@ fn notes_of(scenario: &Scenario, request: &RunRequest<'_>, mode: Mode) -> Vec<St
         given.iter().any(|g| g.split('=').next() == Some(key))
     };
     // Of the `[method]` lists, only the keys this method reads are a choice it took.
-    let relevant = |l: &str| {
-        l.split(',')
-            .filter(|p| p.split('=').next().is_some_and(|k| method.reads(k)))
-            .collect::<Vec<_>>()
-            .join(",")
-    };
+    let relevant = |l: &str| crate::sweep::plan::keep_relevant(method, l);
     let method_first = relevant(&method_axis[0].0);
     let method_count =
         method_axis.iter().map(|(l, _)| relevant(l)).collect::<std::collections::BTreeSet<_>>().len();

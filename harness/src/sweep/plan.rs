@@ -38,12 +38,32 @@ pub struct RunPlan {
     pub id: String,
 }
 
-fn keep_relevant(method: MethodKind, label: &str) -> String {
+/// The parts `key=value` of a `[method]` combination's label whose keys `method` reads.
+pub fn keep_relevant(method: MethodKind, label: &str) -> String {
     label
         .split(',')
         .filter(|kv| !kv.is_empty() && kv.split('=').next().is_some_and(|k| method.reads(k)))
         .collect::<Vec<_>>()
         .join(",")
+}
+
+/// A run's variant label from its task, `[method]` and `[sim]` combinations' labels: the
+/// task's first (its axes matter to every method), the `[method]` keys `method` reads, and in
+/// physics the simulator's keys but the drive (which the plant names).
+pub fn variant_label(method: MethodKind, mode: Mode, task: &str, settings: &str, sim: &str) -> String {
+    let mut variant = [task.to_string(), keep_relevant(method, settings)]
+        .into_iter()
+        .filter(|s| !s.is_empty())
+        .collect::<Vec<_>>()
+        .join(",");
+    let sim: Vec<&str> = sim.split(',').filter(|kv| !kv.is_empty() && !kv.starts_with("drive=")).collect();
+    if mode == Mode::Physics && !sim.is_empty() {
+        if !variant.is_empty() {
+            variant.push(',');
+        }
+        variant.push_str(&sim.join(","));
+    }
+    variant
 }
 
 /// A `--filter` expression: comma-separated `key=pattern` terms that must all match, where
@@ -200,23 +220,7 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
                         for (tlabel, task) in sc.task_axis() {
                             for (slabel, simp) in sc.sim_axis() {
                                 for mode in sc.modes() {
-                                    // The task's axes matter to every method, first in the label.
-                                    let mut variant = [tlabel.clone(), keep_relevant(method, &mlabel)]
-                                        .into_iter()
-                                        .filter(|s| !s.is_empty())
-                                        .collect::<Vec<_>>()
-                                        .join(",");
-                                    // The drive is the plant's name, not part of the variant.
-                                    let slabel: Vec<&str> = slabel
-                                        .split(',')
-                                        .filter(|kv| !kv.is_empty() && !kv.starts_with("drive="))
-                                        .collect();
-                                    if mode == Mode::Physics && !slabel.is_empty() {
-                                        if !variant.is_empty() {
-                                            variant.push(',');
-                                        }
-                                        variant.push_str(&slabel.join(","));
-                                    }
+                                    let variant = variant_label(method, mode, &tlabel, &mlabel, &slabel);
                                     let plan = RunPlan::new(
                                         sc,
                                         si,
