@@ -28,6 +28,11 @@ Needs `pip install mujoco` (4.0.1 measured) in the Python that runs it.
    repeats; it touches nothing) against MuJoCo stepping the iiwa through the same 62,832 steps
    with the impedance law alone, with a frame out of reach (no contact, like for like) and in
    reach (touched by the exercise: contacts solved), and rapier alone stepping as long.
+6. Before and after a change (`--before-examples DIR --before-harness PATH`: the step examples
+   and the harness built from the commit before it, e.g. in a `git worktree` with its own
+   CARGO_TARGET_DIR): items 4 and 5 measure the old binaries alternately with the new ones and
+   MuJoCo, so one run gives the speed-up and both ratios. `--alternating-only` skips the
+   criterion table (item 1).
 
 Our time per step is the fastest of criterion's samples, MuJoCo's the fastest of the repeats:
 on a shared machine the minimum is the figure that noise does not inflate.
@@ -205,14 +210,17 @@ def alternately(scene, drive, layout, steps, repeats, runs):
     return {name: min(times) for name, times in best_of.items()}
 
 
-def floors(scene, steps, repeats):
+def floors(scene, steps, repeats, before=None):
     """rapier's multibody alone (`sim::exercise::bare_chain`: seven revolute links, no
     colliders, limits or motors), measured alternately with our iiwa impedance step and
-    MuJoCo's [s per step]: what no change of ours can go below."""
-    return alternately(scene, "impedance", "free", steps, repeats, {
-        "rapier": [os.path.join(EXAMPLES, "rapier_multibody_cost"), str(steps)],
-        "impedance": [os.path.join(EXAMPLES, "exercise_steps"), scene["robot"], "impedance", "free", str(steps)],
-    })
+    MuJoCo's [s per step]: what no change of ours can go below. With `before` (a folder of
+    the old examples), the old binaries too (keys "rapier before", "impedance before")."""
+    runs = {}
+    for suffix, folder in [("", EXAMPLES)] + ([(" before", before)] if before else []):
+        runs["rapier" + suffix] = [os.path.join(folder, "rapier_multibody_cost"), str(steps)]
+        runs["impedance" + suffix] = [os.path.join(folder, "exercise_steps"), scene["robot"], "impedance",
+                                      "free", str(steps)]
+    return alternately(scene, "impedance", "free", steps, repeats, runs)
 
 
 def interleaved(scene, drive, layout, steps, repeats, extra=()):
@@ -222,15 +230,103 @@ def interleaved(scene, drive, layout, steps, repeats, extra=()):
     return best["ours"], best["mujoco"]
 
 
-def harness_run_s(harness, repeats, tmpdir):
-    times = []
+def harness_once_s(harness, tmpdir):
+    out = os.path.join(tmpdir, "run")
+    subprocess.run([harness, "run", os.path.join(ROOT, "scenarios/iiwa.toml"), "--method", "cp-opt",
+                    "--layout", "frame", "--drive", "impedance", "--out", out],
+                   check=True, capture_output=True)
+    return json.load(open(os.path.join(out, "summary.json")))["wall_time_s"]
+
+
+def whole_runs_s(harnesses, scene, steps, repeats, tmpdir):
+    """The harness runs (name -> binary) and MuJoCo's 62,832 steps with the frame out of
+    reach, one after the other `repeats` times, fastest of each [s] (key "mujoco")."""
+    times = {name: [] for name in [*harnesses, "mujoco"]}
     for _ in range(repeats):
-        out = os.path.join(tmpdir, "run")
-        subprocess.run([harness, "run", os.path.join(ROOT, "scenarios/iiwa.toml"), "--method", "cp-opt",
-                        "--layout", "frame", "--drive", "impedance", "--out", out],
-                       check=True, capture_output=True)
-        times.append(json.load(open(os.path.join(out, "summary.json")))["wall_time_s"])
-    return min(times)
+        for name, harness in harnesses.items():
+            times[name].append(harness_once_s(harness, tmpdir))
+        times["mujoco"].append(mujoco_run_s(scene, "far", "impedance", steps, tmpdir)[0])
+    return {name: min(t) for name, t in times.items()}
+
+
+def criterion_table(scenes, args, tmp):
+    """Our criterion step times against MuJoCo's, every robot, drive and layout (item 1)."""
+    lines = ["| robot | drive | layout | ours [us/step] | MuJoCo [us/step] | ours / MuJoCo |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for scene in scenes:
+        for drive in DRIVES:
+            for layout in LAYOUTS:
+                ours = our_step_s(f"{scene['robot']}_{drive}_{layout}")
+                theirs = best(lambda: mujoco_run_s(scene, layout, drive, args.steps, tmp)[0],
+                              args.repeats) / args.steps
+                ratio = f"{ours / theirs:.2f}x" if ours else "-"
+                ours_text = f"{ours * 1e6:.1f}" if ours else "-"
+                lines.append(f"| {scene['robot']} | {drive} | {layout} | {ours_text} | "
+                             f"{theirs * 1e6:.1f} | {ratio} |")
+                print(lines[-1], flush=True)
+    iiwa = next(s for s in scenes if s["robot"] == "iiwa")
+    lines += ["", "| measured alternately, 10 x 20,000 steps each (fastest) | ours [us/step] | "
+              "MuJoCo [us/step] | ours / MuJoCo |", "| --- | --- | --- | --- |"]
+    for drive, layout, extra in [("impedance", "free", ()), ("impedance", "free", ("everything_on",)),
+                                 ("impedance", "far", ()), ("ideal", "free", ()),
+                                 ("ideal", "free", ("everything_on",))]:
+        ours, theirs = interleaved(iiwa, drive, layout, 20000, 10, extra)
+        label = f"iiwa, {drive}, {layout}" + (", every limit on (as before)" if extra else "")
+        lines.append(f"| {label} | {ours * 1e6:.1f} | {theirs * 1e6:.1f} | {ours / theirs:.2f}x |")
+        print(lines[-1], flush=True)
+    return lines + [""]
+
+
+def floor_table(iiwa, before):
+    """Item 4 (and 6): rapier alone and our iiwa impedance step against MuJoCo's."""
+    f = floors(iiwa, 20000, 10, before)
+    goal = 2.0 * f["mujoco"]
+    lines = ["| floor: iiwa-sized multibodies, alternately x 10 (fastest) | us/step | / MuJoCo's "
+             "iiwa impedance step |", "| --- | --- | --- |",
+             f"| MuJoCo, iiwa, impedance, free | {f['mujoco'] * 1e6:.1f} | 1.00x |",
+             f"| the goal (2x MuJoCo) | {goal * 1e6:.1f} | 2.00x |"]
+    for suffix in [""] + ([" before"] if before else []):
+        lines += [f"| rapier alone{suffix}: 7-link multibody, no colliders, limits or motors "
+                  f"(rapier_multibody_cost) | {f['rapier' + suffix] * 1e6:.1f} | "
+                  f"{f['rapier' + suffix] / f['mujoco']:.2f}x |",
+                  f"| ours{suffix}, iiwa, impedance, free | {f['impedance' + suffix] * 1e6:.1f} | "
+                  f"{f['impedance' + suffix] / f['mujoco']:.2f}x |"]
+    if before:
+        lines += [f"| speed-up, rapier alone (before / after) | {f['rapier before'] / f['rapier']:.2f}x | |",
+                  f"| speed-up, our iiwa step (before / after) | "
+                  f"{f['impedance before'] / f['impedance']:.2f}x | |"]
+    print("\n".join(lines), flush=True)
+    return lines + [""]
+
+
+def whole_run_table(iiwa, args, tmp):
+    """Item 5 (and 6): the whole run against MuJoCo's steps, measured alternately."""
+    steps = 62832
+    repeats = min(args.repeats, 3)
+    harnesses = {"ours": args.harness}
+    if args.before_harness:
+        harnesses["ours before"] = args.before_harness
+    t = whole_runs_s(harnesses, iiwa, steps, repeats, tmp)
+    # The harness run touches nothing (contacts 0): MuJoCo with the frame out of reach is
+    # the like-for-like figure, with the near frame (touched, contacts solved) beside it.
+    mj_far = t["mujoco"]
+    mj_near = best(lambda: mujoco_run_s(iiwa, "near", "impedance", steps, tmp)[0], repeats)
+    bare = best(lambda: us_per_step([os.path.join(EXAMPLES, "rapier_multibody_cost"), str(steps)]),
+                repeats) * steps
+    command = "harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive impedance"
+    lines = ["| whole run (iiwa, impedance, 62,832 steps of 1 ms) | wall time [s] | / MuJoCo out of reach |",
+             "| --- | --- | --- |"]
+    for name, label in [("ours", "ours"), ("ours before", "ours before")]:
+        if name in t:
+            lines.append(f"| {label}: {command} (planner, recording and metrics included; no contact) | "
+                         f"{t[name]:.3f} | {t[name] / mj_far:.2f}x |")
+    lines += [f"| MuJoCo, a frame present but out of reach (no contact), measured alternately with the runs | "
+              f"{mj_far:.3f} | 1.00x |",
+              f"| MuJoCo, the frame in reach (touched, contacts solved) | {mj_near:.3f} | {mj_near / mj_far:.2f}x |",
+              f"| rapier alone stepping a 7-link multibody as long (no colliders, drive or planner; "
+              f"the floor) | {bare:.3f} | {bare / mj_far:.2f}x |"]
+    print("\n".join(lines), flush=True)
+    return lines
 
 
 def main():
@@ -239,69 +335,29 @@ def main():
     ap.add_argument("--steps", type=int, default=20000, help="MuJoCo steps per timing")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--harness", default=os.path.join(ROOT, "target/release/harness"))
+    ap.add_argument("--before-examples", help="folder of the step examples built before a change")
+    ap.add_argument("--before-harness", help="the harness built before a change")
+    ap.add_argument("--alternating-only", action="store_true", help="skip the criterion table")
     ap.add_argument("--out", default=os.path.join(CRITERION, "physics_vs_mujoco.md"))
     args = ap.parse_args()
     if not args.skip_cargo:
-        subprocess.run(["cargo", "bench", "-p", "sim", "--bench", "physics"], cwd=ROOT, check=True)
+        # With --alternating-only, a filter that matches no benchmark: the bench still writes
+        # physics_scenes.json (the arms for MuJoCo) before it times anything.
+        only_scenes = ["--", "physics_step/no-such-benchmark"] if args.alternating_only else []
+        subprocess.run(["cargo", "bench", "-p", "sim", "--bench", "physics", *only_scenes], cwd=ROOT, check=True)
         subprocess.run(["cargo", "build", "--release", "-p", "harness"], cwd=ROOT, check=True)
         for example in ("exercise_steps", "rapier_multibody_cost"):
             subprocess.run(["cargo", "build", "--release", "-p", "sim", "--example", example], cwd=ROOT, check=True)
     scenes = json.load(open(os.path.join(CRITERION, "physics_scenes.json")))
     lines = [f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; MuJoCo "
              f"{mujoco.__version__} from Python {platform.python_version()}; 1 ms physics step; "
-             f"ours: fastest criterion sample, MuJoCo: fastest of {args.repeats} x {args.steps} steps.", "",
-             "| robot | drive | layout | ours [us/step] | MuJoCo [us/step] | ours / MuJoCo |",
-             "| --- | --- | --- | --- | --- | --- |"]
+             f"ours: fastest criterion sample, MuJoCo: fastest of {args.repeats} x {args.steps} steps.", ""]
     with tempfile.TemporaryDirectory() as tmp:
-        for scene in scenes:
-            for drive in DRIVES:
-                for layout in LAYOUTS:
-                    ours = our_step_s(f"{scene['robot']}_{drive}_{layout}")
-                    theirs = best(lambda: mujoco_run_s(scene, layout, drive, args.steps, tmp)[0],
-                                  args.repeats) / args.steps
-                    ratio = f"{ours / theirs:.2f}x" if ours else "-"
-                    ours_text = f"{ours * 1e6:.1f}" if ours else "-"
-                    lines.append(f"| {scene['robot']} | {drive} | {layout} | {ours_text} | "
-                                 f"{theirs * 1e6:.1f} | {ratio} |")
-                    print(lines[-1], flush=True)
+        if not args.alternating_only:
+            lines += criterion_table(scenes, args, tmp)
         iiwa = next(s for s in scenes if s["robot"] == "iiwa")
-        lines += ["", "| measured alternately, 10 x 20,000 steps each (fastest) | ours [us/step] | "
-                  "MuJoCo [us/step] | ours / MuJoCo |", "| --- | --- | --- | --- |"]
-        for drive, layout, extra in [("impedance", "free", ()), ("impedance", "free", ("everything_on",)),
-                                     ("impedance", "far", ()), ("ideal", "free", ()),
-                                     ("ideal", "free", ("everything_on",))]:
-            ours, theirs = interleaved(iiwa, drive, layout, 20000, 10, extra)
-            label = f"iiwa, {drive}, {layout}" + (", every limit on (as before)" if extra else "")
-            lines.append(f"| {label} | {ours * 1e6:.1f} | {theirs * 1e6:.1f} | {ours / theirs:.2f}x |")
-            print(lines[-1], flush=True)
-        f = floors(iiwa, 20000, 10)
-        goal = 2.0 * f["mujoco"]
-        lines += ["", "| floor: iiwa-sized multibodies, alternately x 10 (fastest) | us/step | / MuJoCo's "
-                  "iiwa impedance step |", "| --- | --- | --- |",
-                  f"| MuJoCo, iiwa, impedance, free | {f['mujoco'] * 1e6:.1f} | 1.00x |",
-                  f"| the issue's goal (2x MuJoCo) | {goal * 1e6:.1f} | 2.00x |",
-                  f"| rapier alone: 7-link multibody, no colliders, limits or motors (rapier_multibody_cost) | "
-                  f"{f['rapier'] * 1e6:.1f} | {f['rapier'] / f['mujoco']:.2f}x |",
-                  f"| ours, iiwa, impedance, free | {f['impedance'] * 1e6:.1f} | {f['impedance'] / f['mujoco']:.2f}x |"]
-        print("\n".join(lines[-6:]), flush=True)
-        steps = 62832
-        repeats = min(args.repeats, 3)
-        ours_run = harness_run_s(args.harness, repeats, tmp)
-        # The harness run touches nothing (contacts 0): MuJoCo with the frame out of reach is
-        # the like-for-like figure, with the near frame (touched, contacts solved) beside it.
-        mj_far = best(lambda: mujoco_run_s(iiwa, "far", "impedance", steps, tmp)[0], repeats)
-        mj_near = best(lambda: mujoco_run_s(iiwa, "near", "impedance", steps, tmp)[0], repeats)
-        bare = best(lambda: us_per_step([os.path.join(EXAMPLES, "rapier_multibody_cost"), str(steps)]),
-                    repeats) * steps
-        lines += ["", "| whole run (iiwa, impedance, 62,832 steps of 1 ms) | wall time [s] | ours / it |",
-                  "| --- | --- | --- |",
-                  f"| ours: harness run scenarios/iiwa.toml --method cp-opt --layout frame --drive impedance"
-                  f" (planner, recording and metrics included; no contact) | {ours_run:.3f} | |",
-                  f"| MuJoCo, a frame present but out of reach (no contact) | {mj_far:.3f} | {ours_run / mj_far:.2f}x |",
-                  f"| MuJoCo, the frame in reach (touched, contacts solved) | {mj_near:.3f} | {ours_run / mj_near:.2f}x |",
-                  f"| rapier alone stepping a 7-link multibody as long (no colliders, drive or planner; "
-                  f"the floor) | {bare:.3f} | {ours_run / bare:.2f}x (it / MuJoCo out of reach: "
-                  f"{bare / mj_far:.2f}x) |"]
+        lines += floor_table(iiwa, args.before_examples)
+        lines += whole_run_table(iiwa, args, tmp)
     text = "\n".join(lines) + "\n"
     os.makedirs(os.path.dirname(args.out), exist_ok=True)
     open(args.out, "w").write(text)
