@@ -96,6 +96,7 @@ pub(crate) fn insert_moving_links(
             radius_m: l.bound_radius_m,
             fixed,
             enabled: true,
+            checked: None,
         });
     }
     out
@@ -106,6 +107,10 @@ pub(crate) fn insert_moving_links(
 /// only where it could have had no contact.
 const GATE_MARGIN_M: f64 = 0.05;
 
+/// Rounding allowance [m] of [`Gate::update`]'s skip rule: far above the rounding of the gap's
+/// arithmetic (metres of coordinates, unit normals), far below a link's motion in a step.
+const GATE_SLACK_M: f64 = 1e-9;
+
 /// A moving link's colliders and the sphere that holds its shapes (body frame).
 pub(crate) struct GatedLink {
     pub(crate) body: usize,
@@ -115,6 +120,9 @@ pub(crate) struct GatedLink {
     /// The fixed links it may touch: their spheres' centres (base frame) and radii.
     pub(crate) fixed: Vec<(nalgebra::Vector3<f64>, f64)>,
     pub(crate) enabled: bool,
+    /// Where the sphere's centre was (base frame) when its gap to everything it may touch was
+    /// last computed, and that gap [m] (see [`Gate::update`]).
+    pub(crate) checked: Option<(nalgebra::Vector3<f64>, f64)>,
 }
 
 /// Switches a moving link's mesh colliders off while they are farther than [`GATE_MARGIN_M`]
@@ -122,7 +130,11 @@ pub(crate) struct GatedLink {
 /// rapier recomputes a convex polyhedron's bounding box from all its points every step (a third
 /// of a physics run with the iiwa's meshes, callgrind); a collider that is off has no bounding
 /// box and no contacts, and it could have had none. The link's bounding sphere against a
-/// part's bevel planes decides, every step (a few hundred instructions).
+/// part's bevel planes decides. The gap it bounds (the least of the parts' separation bounds
+/// and the fixed spheres' distances) moves at most as far as the centre does (unit normals,
+/// distances to points), so while the centre has moved less than the gap's distance from the
+/// switching distance since the gap was computed, the decision cannot change and is not made
+/// again: the same decisions as checking every step, at a fraction of the cost.
 #[derive(Default)]
 pub(crate) struct Gate {
     pub(crate) links: Vec<GatedLink>,
@@ -143,6 +155,17 @@ impl Gate {
             let pose = crate::convert::pose_from(world.bodies[bodies[l.body]].position());
             let c = (pose * nalgebra::Point3::from(l.centre_body)).coords;
             let reach = l.radius_m + GATE_MARGIN_M;
+            if let Some((at, gap)) = l.checked
+                && (c - at).norm() + GATE_SLACK_M < (gap - reach).abs()
+            {
+                continue;
+            }
+            let gap = parts
+                .iter()
+                .map(|p| p.separation_lower_bound(&c, &c, 0.0))
+                .chain(l.fixed.iter().map(|(f, r)| (c - f).norm() - r))
+                .fold(f64::INFINITY, f64::min);
+            l.checked = Some((c, gap));
             let near = parts.iter().any(|p| p.separation_lower_bound(&c, &c, reach) < 0.0)
                 || l.fixed.iter().any(|(f, r)| (c - f).norm() - r < reach);
             if near != l.enabled {
