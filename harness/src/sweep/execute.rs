@@ -70,6 +70,22 @@ pub struct ExecuteOptions {
     pub on_run: Option<OnRun>,
 }
 
+/// The flag that stops a sweep or a tune after the work in progress: the caller's (the Python
+/// package keeps Ctrl-C for Python), or one set by a Ctrl-C handler that says `interrupted`
+/// (the CLI). A second handler in the same process is refused and the first kept: that is fine.
+pub fn stop_flag(given: Option<&Arc<AtomicBool>>, interrupted: &'static str) -> Arc<AtomicBool> {
+    if let Some(stop) = given {
+        return Arc::clone(stop);
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    let _ = ctrlc::set_handler(move || {
+        eprintln!("\nharness: interrupted; {interrupted}");
+        flag.store(true, Ordering::Relaxed);
+    });
+    stop
+}
+
 /// Runs every plan in parallel; each run's series, then its run file (`run_store`), is written
 /// atomically as soon as it finishes, so that a killed sweep keeps every finished run. Runs
 /// not started because of `stop` come back failed with "interrupted" and are not stored.

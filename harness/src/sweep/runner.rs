@@ -224,21 +224,8 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
         eprintln!("harness: resuming: {resumed} runs already complete, {} to run", todo.len());
     }
 
-    let stop = match &args.stop {
-        Some(stop) => Arc::clone(stop),
-        None => {
-            let stop = Arc::new(AtomicBool::new(false));
-            let flag = Arc::clone(&stop);
-            // A second sweep in the same process keeps the first handler; that is fine.
-            let _ = ctrlc::set_handler(move || {
-                eprintln!(
-                    "\nharness: interrupted; finishing the runs in progress, then writing what is done"
-                );
-                flag.store(true, Ordering::Relaxed);
-            });
-            stop
-        }
-    };
+    let stop =
+        execute::stop_flag(args.stop.as_ref(), "finishing the runs in progress, then writing what is done");
     let options = ExecuteOptions {
         jobs: args.jobs,
         out: args.out.clone(),

@@ -60,23 +60,6 @@ pub struct TuneArgs {
     pub stop: Option<Arc<AtomicBool>>,
 }
 
-/// The flag that stops the tune after the trials in progress: the caller's, or one set by a
-/// Ctrl-C handler of the tune's own (the CLI).
-fn stop_flag(args: &TuneArgs) -> Arc<AtomicBool> {
-    if let Some(stop) = &args.stop {
-        return Arc::clone(stop);
-    }
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&stop);
-    let _ = ctrlc::set_handler(move || {
-        eprintln!(
-            "\nharness: interrupted; finishing the trials in progress (harness tune --resume continues)"
-        );
-        flag.store(true, Ordering::Relaxed);
-    });
-    stop
-}
-
 /// Runs (this worker's share of) the tune of `args.file` into `args.out`.
 ///
 /// # Errors
@@ -116,7 +99,10 @@ pub fn tune(args: &TuneArgs) -> anyhow::Result<TuneOutcome> {
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.jobs.max(1)).build()?;
     let train = evaluate::runs_of(&spec, &spec.train);
-    let stop = stop_flag(args);
+    let stop = crate::sweep::execute::stop_flag(
+        args.stop.as_ref(),
+        "finishing the trials in progress (harness tune --resume continues)",
+    );
     if args.progress {
         eprintln!(
             "harness: tuning {} of {} ({} sampler, seed {}): {} trials of {} training runs each, in batches of {}",
