@@ -166,8 +166,9 @@ impl Gate {
                 .chain(l.fixed.iter().map(|(f, r)| (c - f).norm() - r))
                 .fold(f64::INFINITY, f64::min);
             l.checked = Some((c, gap));
-            let near = parts.iter().any(|p| p.separation_lower_bound(&c, &c, reach) < 0.0)
-                || l.fixed.iter().any(|(f, r)| (c - f).norm() - r < reach);
+            // The same test as each bound less `reach` below zero: rounding keeps the order of
+            // two numbers, so `x - reach < 0` exactly when `x < reach`.
+            let near = gap < reach;
             if near != l.enabled {
                 l.enabled = near;
                 for h in &l.colliders {
