@@ -60,6 +60,9 @@ pub struct TuneArgs {
     pub stop: Option<Arc<AtomicBool>>,
 }
 
+/// What a Ctrl-C of `harness tune` says it does.
+const INTERRUPTED: &str = "finishing the trials in progress (harness tune --resume continues)";
+
 /// Runs (this worker's share of) the tune of `args.file` into `args.out`.
 ///
 /// # Errors
@@ -99,10 +102,7 @@ pub fn tune(args: &TuneArgs) -> anyhow::Result<TuneOutcome> {
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(args.jobs.max(1)).build()?;
     let train = evaluate::runs_of(&spec, &spec.train);
-    let stop = crate::sweep::execute::stop_flag(
-        args.stop.as_ref(),
-        "finishing the trials in progress (harness tune --resume continues)",
-    );
+    let stop = crate::sweep::execute::stop_flag(args.stop.as_ref(), INTERRUPTED);
     if args.progress {
         eprintln!(
             "harness: tuning {} of {} ({} sampler, seed {}): {} trials of {} training runs each, in batches of {}",
