@@ -175,6 +175,10 @@ enum Command {
         /// Draw every figure as SVG too, beside its PNG (implies --plot).
         #[arg(long)]
         svg: bool,
+        /// The file format of the runs' time series under OUT/series (default: the scenario's
+        /// `[sweep] series`, else parquet).
+        #[arg(long, value_enum)]
+        series: Option<harness::run::series_file::SeriesFormat>,
         /// Run only shard K of N (`--shard 2/3`): a deterministic part of the run list,
         /// balanced by expected cost; merge the shards' folders with `harness merge`.
         #[arg(long)]
@@ -394,6 +398,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
             quiet,
             plot,
             svg,
+            series,
             shard,
             resume,
             list,
@@ -409,6 +414,7 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
                 resume,
                 stop: None,
                 on_run: None,
+                series,
             };
             if list {
                 return commands::sweep::list(&args).map(Output::Text);

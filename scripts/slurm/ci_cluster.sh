@@ -104,7 +104,7 @@ merged="$tmp/out/merged"
 for f in runs.csv segments.csv table5.csv table5.md; do
   cmp "$unsharded/$f" "$merged/$f" || { echo "ci_cluster: $f differs from the unsharded sweep" >&2; exit 1; }
 done
-for s in "$unsharded"/series/*.csv; do
+for s in "$unsharded"/series/*; do
   cmp "$s" "$merged/series/$(basename "$s")" || { echo "ci_cluster: series $(basename "$s") differs" >&2; exit 1; }
 done
 [ "$(ls "$unsharded/series" | wc -l)" = "$(ls "$merged/series" | wc -l)" ] || { echo "ci_cluster: series counts differ" >&2; exit 1; }

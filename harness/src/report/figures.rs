@@ -16,7 +16,8 @@ use super::run_figures::{
     draw_path,
 };
 use super::style::{both, safe, sorted_lines};
-use crate::run::series::{Series, read_series};
+use crate::run::series::Series;
+use crate::run::series_file::read_series;
 use crate::scenario::Scenario;
 
 /// Draws every figure of the sweep in `out` into `out/figures/` as PNG (and SVG beside each

@@ -9,32 +9,84 @@ use nalgebra::Vector3;
 
 use super::record::{RunRecord, Sample};
 
-/// Column names of a run's time series (units in the names).
-pub fn series_header() -> Vec<String> {
-    let mut h: Vec<String> = [
-        "t_s",
-        "target_x_m",
-        "target_y_m",
-        "target_z_m",
-        "actual_x_m",
-        "actual_y_m",
-        "actual_z_m",
-        "err_mm",
-        "path_err_mm",
-        "ori_err_deg",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    for prefix in ["q", "qdot", "qdot_cmd"] {
-        for i in 1..=planner::DOF {
-            let unit = if prefix == "q" { "rad" } else { "rad_s" };
-            h.push(format!("{prefix}{i}_{unit}"));
+/// A real column's value at a recorded instant (`None`: the CSV's cell is empty).
+pub type RealOf = Box<dyn Fn(&Sample) -> Option<f64> + Send + Sync>;
+
+/// How a series column's value is read off a recorded instant.
+pub enum ColumnValue {
+    /// A real number written with `decimals` places in the CSV; `None` where the CSV leaves the
+    /// cell empty (a clearance without obstacles, torques the plant does not model).
+    Real {
+        /// Decimal places of the CSV.
+        decimals: usize,
+        /// The value at an instant.
+        get: RealOf,
+    },
+    /// A count (the contacts).
+    Count(fn(&Sample) -> u64),
+}
+
+/// One column of a run's time series: its name (units in it) and its value. The CSV and the
+/// Parquet writers both write these, in this order, so the two files cannot disagree on a
+/// column.
+#[derive(Debug)]
+pub struct SeriesColumn {
+    /// Column name, units in it (`q1_rad`).
+    pub name: String,
+    /// How it is read and written.
+    pub value: ColumnValue,
+}
+
+impl std::fmt::Debug for ColumnValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ColumnValue::Real { decimals, .. } => write!(f, "Real {{ decimals: {decimals} }}"),
+            ColumnValue::Count(_) => write!(f, "Count"),
         }
     }
-    h.extend(["psi_rad", "clearance_mm", "contacts"].iter().map(|s| s.to_string()));
-    h.extend((1..=planner::DOF).map(|i| format!("tau{i}_nm")));
-    h
+}
+
+fn real(
+    name: impl Into<String>,
+    decimals: usize,
+    get: impl Fn(&Sample) -> Option<f64> + Send + Sync + 'static,
+) -> SeriesColumn {
+    SeriesColumn { name: name.into(), value: ColumnValue::Real { decimals, get: Box::new(get) } }
+}
+
+/// The columns of a run's time series: positions to 1 nm, angles to 1e-9 rad, errors to 1 nm,
+/// the clearance to 1 um, drive torques to 1e-6 N m.
+pub fn series_columns() -> Vec<SeriesColumn> {
+    let mut c = vec![real("t_s", 3, |s| Some(s.t_s))];
+    for (i, axis) in ["x", "y", "z"].into_iter().enumerate() {
+        c.push(real(format!("target_{axis}_m"), 9, move |s| Some(s.target_m[i])));
+    }
+    for (i, axis) in ["x", "y", "z"].into_iter().enumerate() {
+        c.push(real(format!("actual_{axis}_m"), 9, move |s| Some(s.actual_m[i])));
+    }
+    c.push(real("err_mm", 6, |s| Some(s.err_m * 1e3)));
+    c.push(real("path_err_mm", 6, |s| Some(s.path_err_m * 1e3)));
+    c.push(real("ori_err_deg", 6, |s| Some(s.ori_err_rad.to_degrees())));
+    type Joints = fn(&Sample) -> &planner::JointVector;
+    let joints: [(&str, &str, Joints); 3] =
+        [("q", "rad", |s| &s.q), ("qdot", "rad_s", |s| &s.qdot), ("qdot_cmd", "rad_s", |s| &s.qdot_cmd)];
+    for (prefix, unit, get) in joints {
+        for i in 0..planner::DOF {
+            c.push(real(format!("{prefix}{}_{unit}", i + 1), 9, move |s| Some(get(s)[i])));
+        }
+    }
+    c.push(real("psi_rad", 9, |s| Some(s.psi_rad)));
+    c.push(real("clearance_mm", 3, |s| s.clearance_m.is_finite().then_some(s.clearance_m * 1e3)));
+    c.push(SeriesColumn { name: "contacts".into(), value: ColumnValue::Count(|s| s.contacts as u64) });
+    for i in 0..planner::DOF {
+        c.push(real(format!("tau{}_nm", i + 1), 6, move |s| s.torque_nm.map(|t| t[i])));
+    }
+    c
+}
+
+/// Column names of a run's time series (units in the names).
+pub fn series_header() -> Vec<String> {
+    series_columns().into_iter().map(|c| c.name).collect()
 }
 
 /// Fixed-point text with `decimals` places (deterministic, and no 1e-17 noise digits).
@@ -66,31 +118,14 @@ pub const FAMILY_SERIES_TICK_S: f64 = 1.0;
 /// I/O errors.
 pub fn write_series_every(record: &RunRecord, out: impl Write, tick_s: f64) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_writer(out);
-    w.write_record(series_header())?;
+    let columns = series_columns();
+    w.write_record(columns.iter().map(|c| c.name.as_str()))?;
     for s in every(&record.samples, tick_s) {
-        let mut row: Vec<String> = vec![
-            fixed(s.t_s, 3),
-            fixed(s.target_m.x, 9),
-            fixed(s.target_m.y, 9),
-            fixed(s.target_m.z, 9),
-            fixed(s.actual_m.x, 9),
-            fixed(s.actual_m.y, 9),
-            fixed(s.actual_m.z, 9),
-            fixed(s.err_m * 1e3, 6),
-            fixed(s.path_err_m * 1e3, 6),
-            fixed(s.ori_err_rad.to_degrees(), 6),
-        ];
-        for v in [&s.q, &s.qdot, &s.qdot_cmd] {
-            row.extend(v.iter().map(|x| fixed(*x, 9)));
-        }
-        row.push(fixed(s.psi_rad, 9));
-        row.push(if s.clearance_m.is_finite() { fixed(s.clearance_m * 1e3, 3) } else { String::new() });
-        row.push(s.contacts.to_string());
-        match &s.torque_nm {
-            Some(tau) => row.extend(tau.iter().map(|x| fixed(*x, 6))),
-            None => row.extend(std::iter::repeat_n(String::new(), planner::DOF)),
-        }
-        w.write_record(&row)?;
+        let row = columns.iter().map(|c| match &c.value {
+            ColumnValue::Real { decimals, get } => get(s).map_or_else(String::new, |v| fixed(v, *decimals)),
+            ColumnValue::Count(get) => get(s).to_string(),
+        });
+        w.write_record(row)?;
     }
     w.flush()?;
     Ok(())
@@ -98,7 +133,7 @@ pub fn write_series_every(record: &RunRecord, out: impl Write, tick_s: f64) -> a
 
 /// The recorded instants a series keeps at `tick_s`: every k-th (k the tick over the recording
 /// tick) and the last.
-fn every(samples: &[Sample], tick_s: f64) -> impl Iterator<Item = &Sample> {
+pub fn every(samples: &[Sample], tick_s: f64) -> impl Iterator<Item = &Sample> {
     let tick = samples.get(1).map_or(tick_s, |s| s.t_s - samples[0].t_s).max(1e-9);
     let every = ((tick_s / tick).round() as usize).max(1);
     let last = samples.len().saturating_sub(1);
@@ -173,31 +208,64 @@ impl Series {
     }
 }
 
-/// Reads a series CSV.
+impl Series {
+    /// The series of the columns of a series file ([`read_csv_columns`],
+    /// `super::series_parquet::read_parquet_columns`), `path` naming it in errors.
+    ///
+    /// # Errors
+    /// A column missing.
+    pub fn from_columns(columns: &[(String, Vec<f64>)], path: &Path) -> anyhow::Result<Self> {
+        let col = |name: &str| {
+            columns
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, v)| v.as_slice())
+                .ok_or_else(|| anyhow!("{}: no column {name}", path.display()))
+        };
+        let xyz = |prefix: &str| -> anyhow::Result<[&[f64]; 3]> {
+            Ok([
+                col(&format!("{prefix}_x_m"))?,
+                col(&format!("{prefix}_y_m"))?,
+                col(&format!("{prefix}_z_m"))?,
+            ])
+        };
+        let joints = |prefix: &str, unit: &str| -> anyhow::Result<Vec<&[f64]>> {
+            (1..=planner::DOF).map(|i| col(&format!("{prefix}{i}_{unit}"))).collect()
+        };
+        let (t, target, actual) = (col("t_s")?, xyz("target")?, xyz("actual")?);
+        let (q, qdot) = (joints("q", "rad")?, joints("qdot", "rad_s")?);
+        let at = |c: &[f64], k: usize| c.get(k).copied().unwrap_or(f64::NAN);
+        let point = |c: &[&[f64]; 3], k: usize| Vector3::new(at(c[0], k), at(c[1], k), at(c[2], k));
+        Ok(Series {
+            t: t.to_vec(),
+            target: (0..t.len()).map(|k| point(&target, k)).collect(),
+            actual: (0..t.len()).map(|k| point(&actual, k)).collect(),
+            err_mm: col("err_mm")?.to_vec(),
+            q: (0..t.len()).map(|k| std::array::from_fn(|i| at(q[i], k))).collect(),
+            qdot: (0..t.len()).map(|k| std::array::from_fn(|i| at(qdot[i], k))).collect(),
+            clearance_mm: col("clearance_mm")?.to_vec(),
+        })
+    }
+}
+
+/// Every column of a series CSV, in the file's order: name and values, an empty or
+/// unreadable cell as NaN.
 ///
 /// # Errors
-/// Unreadable file or missing columns.
-pub fn read_series(path: &Path) -> anyhow::Result<Series> {
+/// An unreadable file.
+pub fn read_csv_columns(path: &Path) -> anyhow::Result<Vec<(String, Vec<f64>)>> {
     let mut r = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let h = r.headers()?.clone();
-    let col = |name: &str| {
-        h.iter().position(|c| c == name).ok_or_else(|| anyhow!("{}: no column {name}", path.display()))
-    };
-    let (t, tx, ax, err, clear) =
-        (col("t_s")?, col("target_x_m")?, col("actual_x_m")?, col("err_mm")?, col("clearance_mm")?);
-    let qd = col("qdot1_rad_s")?;
-    let q0 = col("q1_rad")?;
-    let mut s = Series::default();
+    let mut columns: Vec<(String, Vec<f64>)> = r
+        .headers()
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .iter()
+        .map(|h| (h.to_string(), Vec::new()))
+        .collect();
     for rec in r.records() {
-        let rec = rec?;
-        let f = |i: usize| rec.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN);
-        s.t.push(f(t));
-        s.target.push(Vector3::new(f(tx), f(tx + 1), f(tx + 2)));
-        s.actual.push(Vector3::new(f(ax), f(ax + 1), f(ax + 2)));
-        s.err_mm.push(f(err));
-        s.q.push(std::array::from_fn(|i| f(q0 + i)));
-        s.qdot.push(std::array::from_fn(|i| f(qd + i)));
-        s.clearance_mm.push(f(clear));
+        let rec = rec.with_context(|| format!("cannot read {}", path.display()))?;
+        for (k, (_, values)) in columns.iter_mut().enumerate() {
+            values.push(rec.get(k).and_then(|v| v.parse::<f64>().ok()).unwrap_or(f64::NAN));
+        }
     }
-    Ok(s)
+    Ok(columns)
 }

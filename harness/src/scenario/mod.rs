@@ -438,7 +438,12 @@ impl Scenario {
         }
     }
 
-    /// Step periods of the sweep [s].
+    /// The file format of the runs' time series (`[sweep] series`, default Parquet).
+    pub fn series_format(&self) -> crate::run::series_file::SeriesFormat {
+        self.file.sweep.as_ref().and_then(|s| s.series).unwrap_or_default()
+    }
+
+    /// Step periods of the sweep [s] (default [0.75]).
     pub fn step_periods_s(&self) -> Vec<f64> {
         self.file.sweep.as_ref().and_then(|s| s.step_periods_s.clone()).unwrap_or_else(|| vec![0.75])
     }

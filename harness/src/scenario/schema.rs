@@ -252,6 +252,10 @@ pub struct SweepSection {
     /// `physics` and/or `kinematic` (default physics).
     #[serde(default)]
     pub modes: Option<Vec<ModeName>>,
+    /// The file format of the runs' time series: `parquet` (default) or `csv`; a sweep's
+    /// `--series` overrides it.
+    #[serde(default)]
+    pub series: Option<crate::run::series_file::SeriesFormat>,
 }
 
 /// A mode name in a scenario.

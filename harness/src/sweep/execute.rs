@@ -143,14 +143,13 @@ pub fn execute(
                 if !record.interrupted {
                     // The series first, then the run file: a run file means a complete run.
                     let path = series_dir.join(series_name(plan));
-                    let mut bytes = Vec::new();
                     let tick = if sc.family_of(&plan.layout).is_some() {
                         crate::run::series::FAMILY_SERIES_TICK_S
                     } else {
                         crate::run::series::SERIES_TICK_S
                     };
-                    let written = crate::run::series::write_series_every(&record, &mut bytes, tick)
-                        .and_then(|()| super::store::write_atomic(&path, &bytes));
+                    let written = crate::run::series_file::series_bytes(plan.series_format, &record, tick)
+                        .and_then(|bytes| super::store::write_atomic(&path, &bytes));
                     match written {
                         Ok(()) => {
                             let stored =

@@ -93,6 +93,9 @@ pub struct Manifest {
     pub target: PathBuf,
     /// The `--filter` expression.
     pub filter: Option<String>,
+    /// The `--series` format, over the scenarios' `[sweep] series`.
+    #[serde(default)]
+    pub series: Option<crate::run::series_file::SeriesFormat>,
     /// The scenario files that loaded, in load order.
     pub scenarios: Vec<ScenarioEntry>,
     /// Messages of the scenario files that did not load.

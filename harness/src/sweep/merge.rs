@@ -63,9 +63,13 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
                 m.harness_version
             );
         }
-        if m.scenarios != first.scenarios || m.filter != first.filter || m.run_ids != first.run_ids {
+        if m.scenarios != first.scenarios
+            || m.filter != first.filter
+            || m.series != first.series
+            || m.run_ids != first.run_ids
+        {
             bail!(
-                "{} and {} were made from different scenario files, filters or run lists (scenario hashes {:?} against {:?})",
+                "{} and {} were made from different scenario files, filters, --series or run lists (scenario hashes {:?} against {:?})",
                 inputs[0].display(),
                 dir.display(),
                 first.scenarios.iter().map(|s| &s.hash).collect::<Vec<_>>(),
@@ -138,7 +142,8 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
         Some(f) => Filter::parse(f)?,
         None => Filter::default(),
     };
-    let plans: Vec<RunPlan> = expand(&scenarios, &filter);
+    let mut plans: Vec<RunPlan> = expand(&scenarios, &filter);
+    super::plan::set_series_format(&mut plans, first.series);
     let ids: Vec<&String> = plans.iter().map(|p| &p.id).collect();
     if ids != first.run_ids.iter().collect::<Vec<_>>() {
         bail!("the scenarios expand to another run list than the shards'; were they made by another build?");

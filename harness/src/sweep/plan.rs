@@ -5,6 +5,7 @@
 use anyhow::{anyhow, bail};
 use planner::methods::{MethodKind, MethodSettings};
 
+use crate::run::series_file::SeriesFormat;
 use crate::scenario::{Mode, Scenario, fnv1a};
 
 /// One run to do.
@@ -36,6 +37,9 @@ pub struct RunPlan {
     pub key: String,
     /// Stable id: FNV-1a of the scenario file and the key, 16 hex digits.
     pub id: String,
+    /// The file format of its time series (the scenario's `[sweep] series`, or the sweep's
+    /// `--series`); not part of the key: the same run in either file.
+    pub series_format: SeriesFormat,
 }
 
 /// The parts `key=value` of a `[method]` combination's label whose keys `method` reads.
@@ -172,6 +176,7 @@ impl RunPlan {
             variant,
             key,
             id,
+            series_format: sc.series_format(),
         }
     }
 }
@@ -256,18 +261,26 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
     plans
 }
 
+/// Gives every plan the series format `over` (a sweep's `--series`), if given, over its
+/// scenario's.
+pub fn set_series_format(plans: &mut [RunPlan], over: Option<SeriesFormat>) {
+    if let Some(format) = over {
+        plans.iter_mut().for_each(|p| p.series_format = format);
+    }
+}
+
 /// A run's time series relative to the output folder (`series/` + [`series_name`]), as
 /// runs.csv and summary.json name it.
 pub fn series_path(plan: &RunPlan) -> String {
     format!("series/{}", series_name(plan))
 }
 
-/// File name of a run's time series (from its key).
+/// File name of a run's time series (from its key; `.parquet` or `.csv` by its format).
 pub fn series_name(plan: &RunPlan) -> String {
     let safe: String = plan
         .key
         .chars()
         .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '-' || c == '=' { c } else { '_' })
         .collect();
-    format!("{safe}.csv")
+    format!("{safe}.{}", plan.series_format.extension())
 }

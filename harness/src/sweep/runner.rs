@@ -16,6 +16,7 @@ use super::manifest::{Manifest, Provenance, scenario_entries, shard_section};
 use super::plan::{self, Filter, RunPlan};
 use super::shard::{self, Shard};
 use super::store::{self, HARNESS_VERSION, StoredRun};
+use crate::run::series_file::SeriesFormat;
 use crate::scenario::Scenario;
 
 /// What `harness sweep` was asked to do.
@@ -42,6 +43,8 @@ pub struct SweepArgs {
     pub stop: Option<Arc<AtomicBool>>,
     /// Told after every finished run (the Python package's progress display).
     pub on_run: Option<super::execute::OnRun>,
+    /// `--series`: the file format of every run's series, over the scenarios' `[sweep] series`.
+    pub series: Option<SeriesFormat>,
 }
 
 impl SweepArgs {
@@ -57,6 +60,7 @@ impl SweepArgs {
             resume: false,
             stop: None,
             on_run: None,
+            series: None,
         }
     }
 }
@@ -121,7 +125,8 @@ fn load(args: &SweepArgs, report: bool) -> anyhow::Result<Loaded> {
             }
         }
     }
-    let all = plan::expand(&scenarios, &filter);
+    let mut all = plan::expand(&scenarios, &filter);
+    plan::set_series_format(&mut all, args.series);
     if all.is_empty() {
         // Nothing to run is an error, not an empty success, and the folder is left as it was.
         if scenarios.is_empty() {
@@ -190,6 +195,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
         harness_version: HARNESS_VERSION.to_string(),
         target: args.target.clone(),
         filter: args.filter.clone(),
+        series: args.series,
         scenarios: scenario_entries(&scenarios),
         scenario_errors: scenario_errors.clone(),
         shard: args.shard.to_string(),
