@@ -170,16 +170,37 @@ pub fn render(
     register_font();
     // Not with_extension: stems carry step periods like "T0.75_path".
     let png = PathBuf::from(format!("{}.png", stem.display()));
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
     {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
         draw(&root).with_context(|| format!("drawing {}", png.display()))?;
+        root.present().with_context(|| format!("drawing {}", png.display()))?;
     }
+    write_png(&png, &pixels, size)?;
     if svg {
         let svg = PathBuf::from(format!("{}.svg", stem.display()));
         let root = SVGBackend::new(&svg, size).into_drawing_area();
         draw_svg(&root).with_context(|| format!("drawing {}", svg.display()))?;
     }
     Ok(())
+}
+
+/// Writes RGB `pixels` of `size` as a PNG at zlib's default compression with adaptive filters:
+/// the same pixels as plotters' own `BitMapBackend::new` writes at its fast compression, in half
+/// the bytes (the bundled sweep's 333 figures: 42.2 MB -> 20.2 MB; `harness plot` of that sweep
+/// 23.5 -> 29.5 s; the best compression saves 1% more and takes 39 s).
+///
+/// # Errors
+/// I/O errors, with the path.
+fn write_png(path: &Path, pixels: &[u8], size: (u32, u32)) -> anyhow::Result<()> {
+    use image::ImageEncoder;
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    let file = std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut out = std::io::BufWriter::new(file);
+    PngEncoder::new_with_quality(&mut out, CompressionType::Default, FilterType::Adaptive)
+        .write_image(pixels, size.0, size.1, image::ColorType::Rgb8)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    std::io::Write::flush(&mut out).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Renders a figure drawn by `$f` with the same arguments to PNG, and to SVG when `$svg`.
