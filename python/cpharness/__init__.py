@@ -57,6 +57,7 @@ __all__ = [
     "ik",
     "load",
     "loads",
+    "read_series",
     "robot",
     "segments",
     "sweep",
@@ -165,6 +166,21 @@ class Results:
         """cycles.csv: one row per run and step-period cycle."""
         return self._read("cycles.csv")
 
+    def series(self, run_id: str) -> Any:
+        """The time series of run ``run_id`` (runs.csv's ``run_id``) as the sweep wrote it
+        (runs.csv's ``series`` column names the file: Parquet or CSV, a row every 50 ms at the
+        CSV's precision), read as :func:`read_series` reads it. Needs the sweep's folder: pass
+        ``out=`` to :func:`sweep` (a temporary folder is removed with its series)."""
+        if self.out is None:
+            raise HarnessError(
+                f"run {run_id}: the sweep went to a temporary folder, removed with its series; pass out= to sweep() to keep them"
+            )
+        runs = self.runs
+        ids, files = list(runs["run_id"]), list(runs["series"])
+        if run_id not in ids:
+            raise KeyError(f"no run {run_id!r} in {self.out / 'runs.csv'}")
+        return read_series(self.out / files[ids.index(run_id)])
+
     def __repr__(self) -> str:
         o = self.outcome
         where = f"in {self.out}" if self.out is not None else "(in memory; pass out= to keep the files)"
@@ -173,6 +189,24 @@ class Results:
             f"{o['failed_scenarios']} scenario files refused, {o['wall_time_s']:.1f} s "
             f"with {o['jobs']} jobs {where}>"
         )
+
+
+def read_series(path: PathLike) -> Any:
+    """A sweep's series file (``series/<key>.parquet``, or ``.csv`` from ``series="csv"``;
+    runs.csv's ``series`` column names it) read by the harness's own reader, so neither pyarrow
+    nor pandas is needed: a pandas DataFrame when pandas is installed, a dict of float numpy
+    arrays when not, the columns in the file's order (nulls and empty cells NaN; ``contacts``
+    integers in the DataFrame). ``pandas.read_parquet`` reads the Parquet files as well (with
+    pyarrow installed). :attr:`Run.series` is the unrounded series at every recorded tick."""
+    columns = _native.read_series_file(str(path))
+    try:
+        import pandas
+    except ImportError:
+        return columns
+    frame = pandas.DataFrame(columns)
+    if "contacts" in frame:
+        frame["contacts"] = frame["contacts"].astype("int64")
+    return frame
 
 
 def _table_of_nothing() -> Any:
@@ -227,6 +261,7 @@ def sweep(
     out: Optional[PathLike] = None,
     *,
     plot: Union[bool, str] = False,
+    series: Optional[str] = None,
     progress: Union[bool, Progress, None] = False,
 ) -> Results:
     """Runs ``harness sweep`` on a scenario file, a folder of them or a :class:`Scenario`, and
@@ -236,7 +271,9 @@ def sweep(
     (``"method=cp*,layout=frame"``); ``out`` the output folder (an existing sweep folder is
     replaced as the CLI replaces it; default: a temporary folder whose tables are read into
     memory and which is then removed); ``plot=True`` writes the figures (PNG) and index.html
-    too, ``plot="svg"`` SVG beside every PNG as well (keep them with ``out=``). ``progress=True`` shows a bar (tqdm's, a notebook widget where tqdm
+    too, ``plot="svg"`` SVG beside every PNG as well (keep them with ``out=``); ``series``
+    the runs' series files, ``"parquet"`` or ``"csv"`` (default: the scenarios' ``[sweep]
+    series``, else Parquet; :meth:`Results.series` reads either). ``progress=True`` shows a bar (tqdm's, a notebook widget where tqdm
     is installed; lines on stderr otherwise); a callable is called after every run as
     ``progress(done, total, failed)``.
 
@@ -257,7 +294,14 @@ def sweep(
         if plot not in (False, True, "png", "svg"):
             raise ValueError(f"plot: True (PNG figures), \"svg\" (PNG and SVG) or False, not {plot!r}")
         outcome = sweep_into(
-            str(target), str(folder), jobs=jobs, filter=filter, plot=bool(plot), svg=plot == "svg", progress=display
+            str(target),
+            str(folder),
+            jobs=jobs,
+            filter=filter,
+            plot=bool(plot),
+            svg=plot == "svg",
+            series=series,
+            progress=display,
         )
     except BaseException:
         if temporary:

@@ -199,7 +199,11 @@ def sweep_into(
     filter: Optional[str] = None,
     plot: bool = False,
     svg: bool = False,
+    series: Optional[str] = None,
     progress: Optional[Callable[[int, int, int], Any]] = None,
     bar: bool = False,
 ) -> Dict[str, Any]:
     """``harness sweep TARGET --out OUT``; the outcome's counts (cpharness.sweep reads the tables)."""
+
+def read_series_file(path: _Path) -> Dict[str, npt.NDArray[np.float64]]:
+    """A series file (.parquet or .csv) as float arrays, in the file's column order."""

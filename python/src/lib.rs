@@ -24,6 +24,7 @@ mod planner_object;
 mod run;
 mod scenario;
 mod scenario_data;
+mod series_file;
 mod sweep;
 mod tables;
 
@@ -40,6 +41,8 @@ mod _native {
     use super::run::{Run, run_from_state};
     #[pymodule_export]
     use super::scenario::{Scenario, load, loads, scenario_from_state};
+    #[pymodule_export]
+    use super::series_file::read_series_file;
     #[pymodule_export]
     use super::sweep::{sweep_into, tune_into};
     #[pymodule_export]

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
+use harness::run::series_file::SeriesFormat;
 use harness::sweep::execute::OnRun;
 use harness::sweep::runner::{self, SweepArgs};
 use pyo3::prelude::*;
@@ -28,13 +29,14 @@ fn on_run(progress: Option<Py<PyAny>>) -> Option<OnRun> {
 
 /// Runs the sweep of `target` (a scenario file or a folder of them) into `out` with `jobs`
 /// worker threads (default: every core), `filter` as `harness sweep --filter`, figures (PNG)
-/// and index.html with `plot`, SVG beside them with `svg`; `progress(done, total, failed)` is called after every run (the
+/// and index.html with `plot`, SVG beside them with `svg`, the series as `series` (`parquet`
+/// or `csv`; default the scenarios'); `progress(done, total, failed)` is called after every run (the
 /// CLI's bar on stderr with `bar`). Returns the outcome (runs, failed runs, refused scenario
 /// files, wall time). Failed runs do not raise: their rows say why. Ctrl-C stops it as the
 /// CLI's does (the runs in progress finish, everything finished is written) and raises
 /// KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (target, out, *, jobs = None, filter = None, plot = false, svg = false, progress = None, bar = false))]
+#[pyo3(signature = (target, out, *, jobs = None, filter = None, plot = false, svg = false, series = None, progress = None, bar = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_into<'py>(
     py: Python<'py>,
@@ -44,9 +46,18 @@ pub fn sweep_into<'py>(
     filter: Option<String>,
     plot: bool,
     svg: bool,
+    series: Option<String>,
     progress: Option<Py<PyAny>>,
     bar: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let series = match series.as_deref() {
+        None => None,
+        Some("parquet") => Some(SeriesFormat::Parquet),
+        Some("csv") => Some(SeriesFormat::Csv),
+        Some(other) => {
+            return Err(crate::errors::harness_error(format!("series: \"parquet\" or \"csv\", not {other:?}")));
+        }
+    };
     let stop = Arc::new(AtomicBool::new(false));
     let jobs = harness::commands::jobs_or_cores(jobs).max(1);
     let args = SweepArgs {
@@ -54,6 +65,7 @@ pub fn sweep_into<'py>(
         progress: bar,
         stop: Some(Arc::clone(&stop)),
         on_run: on_run(progress),
+        series,
         ..SweepArgs::new(target, out, jobs)
     };
     let done = interruptible(py, &stop, || -> anyhow::Result<serde_json::Value> {

@@ -4,7 +4,8 @@
 //!
 //! A run file holds the run's identity (id, key, the scenario file's hash, the harness
 //! version) and its record (without the samples, which are in `series/`) and metrics. It is
-//! written after the run's series, so a run file implies a complete series.
+//! written after the run's series, so a run file implies a complete series. It is JSON on one
+//! line.
 
 use std::collections::BTreeMap;
 use std::io::Write as _;
@@ -110,7 +111,9 @@ pub fn store(out: &Path, run: &StoredRun) -> anyhow::Result<()> {
     let dir = out.join(RUNS_DIR);
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let signed = StoredRun { checksum: run.content_checksum(), ..run.clone() };
-    let text = serde_json::to_string_pretty(&signed)? + "\n";
+    // One line: the store is read back by the sweep, merge and tools (jq pretty-prints it);
+    // indented, the bundled sweep's 892 run files were 32 MB, on one line 23 MB.
+    let text = serde_json::to_string(&signed)? + "\n";
     write_atomic(&run_path(out, &run.id), text.as_bytes())
 }
 
