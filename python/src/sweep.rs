@@ -55,7 +55,9 @@ pub fn sweep_into<'py>(
         Some("parquet") => Some(SeriesFormat::Parquet),
         Some("csv") => Some(SeriesFormat::Csv),
         Some(other) => {
-            return Err(crate::errors::harness_error(format!("series: \"parquet\" or \"csv\", not {other:?}")));
+            return Err(crate::errors::harness_error(format!(
+                "series: \"parquet\" or \"csv\", not {other:?}"
+            )));
         }
     };
     let stop = Arc::new(AtomicBool::new(false));

@@ -19,6 +19,10 @@ pub enum ColumnValue {
     Real {
         /// Decimal places of the CSV.
         decimals: usize,
+        /// Whether a binary file may put the CSV's cell on a binary grid
+        /// (`super::series_parquet::on_grid`); not the time, a key that must read 0.05, not
+        /// 0.0498046875.
+        grid: bool,
         /// The value at an instant.
         get: RealOf,
     },
@@ -40,7 +44,9 @@ pub struct SeriesColumn {
 impl std::fmt::Debug for ColumnValue {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ColumnValue::Real { decimals, .. } => write!(f, "Real {{ decimals: {decimals} }}"),
+            ColumnValue::Real { decimals, grid, .. } => {
+                write!(f, "Real {{ decimals: {decimals}, grid: {grid} }}")
+            }
             ColumnValue::Count(_) => write!(f, "Count"),
         }
     }
@@ -51,13 +57,14 @@ fn real(
     decimals: usize,
     get: impl Fn(&Sample) -> Option<f64> + Send + Sync + 'static,
 ) -> SeriesColumn {
-    SeriesColumn { name: name.into(), value: ColumnValue::Real { decimals, get: Box::new(get) } }
+    SeriesColumn { name: name.into(), value: ColumnValue::Real { decimals, grid: true, get: Box::new(get) } }
 }
 
 /// The columns of a run's time series: positions to 1 nm, angles to 1e-9 rad, errors to 1 nm,
 /// the clearance to 1 um, drive torques to 1e-6 N m.
 pub fn series_columns() -> Vec<SeriesColumn> {
-    let mut c = vec![real("t_s", 3, |s| Some(s.t_s))];
+    let time = ColumnValue::Real { decimals: 3, grid: false, get: Box::new(|s| Some(s.t_s)) };
+    let mut c = vec![SeriesColumn { name: "t_s".into(), value: time }];
     for (i, axis) in ["x", "y", "z"].into_iter().enumerate() {
         c.push(real(format!("target_{axis}_m"), 9, move |s| Some(s.target_m[i])));
     }
@@ -122,7 +129,9 @@ pub fn write_series_every(record: &RunRecord, out: impl Write, tick_s: f64) -> a
     w.write_record(columns.iter().map(|c| c.name.as_str()))?;
     for s in every(&record.samples, tick_s) {
         let row = columns.iter().map(|c| match &c.value {
-            ColumnValue::Real { decimals, get } => get(s).map_or_else(String::new, |v| fixed(v, *decimals)),
+            ColumnValue::Real { decimals, get, .. } => {
+                get(s).map_or_else(String::new, |v| fixed(v, *decimals))
+            }
             ColumnValue::Count(get) => get(s).to_string(),
         });
         w.write_record(row)?;

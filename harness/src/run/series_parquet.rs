@@ -3,8 +3,9 @@
 //! pandas' and polars' `read_parquet`, DuckDB and Arrow as they are.
 //!
 //! Each real column is `DOUBLE`, nullable exactly where the CSV leaves a cell empty (a clearance
-//! without obstacles, torques the plant does not model); `contacts` is `INT64`. A value is the
-//! CSV's cell put on a binary grid ([`on_grid`]): the multiples of the largest power of two not
+//! without obstacles, torques the plant does not model); `contacts` is `INT64`; the time is the
+//! CSV's cell as a double ([`as_printed`]: 0.05, a key to join and filter on). Every other value
+//! is the CSV's cell put on a binary grid ([`on_grid`]): the multiples of the largest power of two not
 //! above the CSV's last digit (2^-30 ~ 0.93e-9 where the CSV prints 1e-9, 2^-20 where it prints
 //! 1e-6, 2^-10 where it prints 1e-3). Printed at the CSV's decimals it is the CSV's cell, to the
 //! character; it is within one unit of that digit of the unrounded value; and its low mantissa
@@ -34,6 +35,15 @@ use super::series::{ColumnValue, every, series_columns};
 /// fraction of its time.
 const ZSTD_LEVEL: i32 = 3;
 
+/// `v` as the CSV prints it with `decimals` places, read back (the double nearest the decimal:
+/// what `pandas.read_csv` gives for the cell); NaN and infinities as they are, -0 as 0.
+pub fn as_printed(v: f64, decimals: usize) -> f64 {
+    if !v.is_finite() {
+        return v;
+    }
+    format!("{v:.decimals$}").parse::<f64>().unwrap_or(v) + 0.0
+}
+
 /// `v` as the CSV prints it with `decimals` places (`super::series::fixed`), put on the binary
 /// grid at least as fine as that (2^-b, b = ceil(decimals log2 10)); NaN and infinities as they
 /// are, -0 as 0. The grid point is within 2^-(b+1) < half a unit of the printed decimal, so it
@@ -42,7 +52,7 @@ pub fn on_grid(v: f64, decimals: usize) -> f64 {
     if !v.is_finite() {
         return v;
     }
-    let printed: f64 = format!("{v:.decimals$}").parse().unwrap_or(v);
+    let printed = as_printed(v, decimals);
     let bits = (decimals as f64 * std::f64::consts::LOG2_10).ceil() as i32;
     let scale = 2f64.powi(bits);
     // Scaling by a power of two is exact; only the rounding to an integer changes the value.
@@ -90,9 +100,10 @@ pub fn write_parquet_every(record: &RunRecord, out: impl Write + Send, tick_s: f
     for c in &columns {
         let mut column = group.next_column()?.ok_or_else(|| anyhow!("no column writer for {}", c.name))?;
         match &c.value {
-            ColumnValue::Real { decimals, get } => {
+            ColumnValue::Real { decimals, grid, get } => {
                 let cells: Vec<Option<f64>> = rows.iter().map(|s| get(s)).collect();
-                let values: Vec<f64> = cells.iter().flatten().map(|v| on_grid(*v, *decimals)).collect();
+                let put = |v: f64| if *grid { on_grid(v, *decimals) } else { as_printed(v, *decimals) };
+                let values: Vec<f64> = cells.iter().flatten().map(|v| put(*v)).collect();
                 let defined: Vec<i16> = cells.iter().map(|v| i16::from(v.is_some())).collect();
                 column.typed::<DoubleType>().write_batch(&values, Some(&defined), None)?;
             }
