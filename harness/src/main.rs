@@ -178,7 +178,7 @@ enum Command {
         /// The file format of the runs' time series under OUT/series (default: the scenario's
         /// `[sweep] series`, else parquet).
         #[arg(long, value_enum)]
-        series: Option<harness::run::series_file::SeriesFormat>,
+        series: Option<commands::sweep::SeriesFormat>,
         /// Run only shard K of N (`--shard 2/3`): a deterministic part of the run list,
         /// balanced by expected cost; merge the shards' folders with `harness merge`.
         #[arg(long)]

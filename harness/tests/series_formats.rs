@@ -125,9 +125,12 @@ fn the_scenario_key_chooses_and_resume_and_merge_follow_the_format() {
     let text = sweep(&sc, &out, &["--resume", "--series", "parquet"]);
     assert!(text.starts_with("8 runs, 0 failed"), "{text}");
     assert_eq!(extensions(&out), ["parquet"]);
-    // Resumed in the same format: nothing runs again.
+    // Resumed in the same format, or without --series (the folder's): nothing runs again.
     let text = sweep(&sc, &out, &["--resume", "--series", "parquet"]);
     assert!(text.starts_with("8 runs (8 resumed)"), "{text}");
+    let text = sweep(&sc, &out, &["--resume"]);
+    assert!(text.starts_with("8 runs (8 resumed)"), "{text}");
+    assert_eq!(extensions(&out), ["parquet"], "the folder's --series kept");
     // Shards in CSV merge to CSV; shards of two formats are refused.
     let (s1, s2) = (dir.join("s1"), dir.join("s2"));
     sweep(&sc, &s1, &["--shard", "1/2"]);
@@ -137,6 +140,17 @@ fn the_scenario_key_chooses_and_resume_and_merge_follow_the_format() {
         harness(&["merge", s1.to_str().unwrap(), s2.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
     assert_eq!(code, 0, "{text}");
     assert_eq!(extensions(&merged), ["csv"]);
+    // --series csv on a shard of a CSV scenario agrees with a shard given nothing.
+    let csv2 = dir.join("csv2");
+    sweep(&sc, &csv2, &["--shard", "2/2", "--series", "csv"]);
+    let (code, text) = harness(&[
+        "merge",
+        s1.to_str().unwrap(),
+        csv2.to_str().unwrap(),
+        "--out",
+        dir.join("m1").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{text}");
     let s3 = dir.join("s3");
     sweep(&sc, &s3, &["--shard", "2/2", "--series", "parquet"]);
     let (code, text) = harness(&[

@@ -175,11 +175,13 @@ class Results:
             raise HarnessError(
                 f"run {run_id}: the sweep went to a temporary folder, removed with its series; pass out= to sweep() to keep them"
             )
-        runs = self.runs
-        ids, files = list(runs["run_id"]), list(runs["series"])
-        if run_id not in ids:
-            raise KeyError(f"no run {run_id!r} in {self.out / 'runs.csv'}")
-        return read_series(self.out / files[ids.index(run_id)])
+        # runs.csv read as text: a data frame (or _table without pandas) may take an id of
+        # digits for a number.
+        with open(self.out / "runs.csv", newline="") as f:
+            for row in csv.DictReader(f):
+                if row["run_id"] == run_id:
+                    return read_series(self.out / row["series"])
+        raise KeyError(f"no run {run_id!r} in {self.out / 'runs.csv'}")
 
     def __repr__(self) -> str:
         o = self.outcome

@@ -20,8 +20,10 @@ def csv_cells(path):
 
 def printed(value, like):
     """``value`` printed as the CSV prints a cell like ``like`` (its decimals, no "-0")."""
-    if like == "":
-        return "" if math.isnan(value) else f"{value!r} where the CSV is empty"
+    if like in ("", "NaN"):
+        return like if math.isnan(value) else f"{value!r} where the CSV has {like!r}"
+    if like in ("inf", "-inf"):
+        return like if value == float(like) else repr(value)
     decimals = len(like.split(".")[1]) if "." in like else 0
     text = f"{value:.{decimals}f}"
     return text[1:] if text.startswith("-") and set(text[1:]) <= set("0.") else text

@@ -6,6 +6,8 @@
 use anyhow::anyhow;
 
 use super::Failure;
+/// The `--series` argument's type.
+pub use crate::run::series_file::SeriesFormat;
 use crate::sweep::runner::{self, SweepArgs};
 
 /// `--list`: the run ids (of the shard) and their count.

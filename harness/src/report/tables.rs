@@ -53,7 +53,7 @@ const STATS_COLUMNS: [&str; 11] = [
 ];
 
 /// Columns of `runs.csv` after the statistics: the run's yes/no answers, counters and status,
-/// and its time series (`series/NAME.csv`, relative to the output folder; a failed run's
+/// and its time series (`series/NAME.parquet` or `.csv`, relative to the output folder; a failed run's
 /// holds what it recorded until it failed).
 const RUN_TAIL: [&str; 20] = [
     "completed",

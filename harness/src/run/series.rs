@@ -180,7 +180,8 @@ pub fn arrays(samples: &[Sample]) -> Vec<(&'static str, usize, Vec<f64>)> {
         .collect()
 }
 
-/// One run's time series as read back from `series/<run>.csv`.
+/// One run's time series as read back from `series/<run>.parquet` or `.csv`
+/// (`super::series_file::read_series`): the columns the figures and the report draw.
 #[derive(Clone, Debug, Default)]
 pub struct Series {
     /// Time [s].

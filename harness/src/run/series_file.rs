@@ -5,41 +5,11 @@
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
+pub use crate::scenario::schema::SeriesFormat;
 
 use super::record::RunRecord;
 use super::series::{Series, read_csv_columns, write_series_every};
 use super::series_parquet::{read_parquet_columns, write_parquet_every};
-
-/// The file format of a sweep's time series.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum SeriesFormat {
-    /// Parquet, zstd-compressed (`series/<key>.parquet`).
-    #[default]
-    Parquet,
-    /// CSV text (`series/<key>.csv`), the values printed at fixed decimals.
-    Csv,
-}
-
-impl SeriesFormat {
-    /// The file extension, without the dot.
-    pub fn extension(self) -> &'static str {
-        match self {
-            SeriesFormat::Parquet => "parquet",
-            SeriesFormat::Csv => "csv",
-        }
-    }
-
-    /// The format of a file, by its extension.
-    pub fn of_path(path: &Path) -> Option<Self> {
-        match path.extension()?.to_str()? {
-            "parquet" => Some(SeriesFormat::Parquet),
-            "csv" => Some(SeriesFormat::Csv),
-            _ => None,
-        }
-    }
-}
 
 /// The time series of `record` in `format`, a row every `tick_s` [s].
 ///

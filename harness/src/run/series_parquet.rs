@@ -8,9 +8,10 @@
 //! is the CSV's cell put on a binary grid ([`on_grid`]): the multiples of the largest power of two not
 //! above the CSV's last digit (2^-30 ~ 0.93e-9 where the CSV prints 1e-9, 2^-20 where it prints
 //! 1e-6, 2^-10 where it prints 1e-3). Printed at the CSV's decimals it is the CSV's cell, to the
-//! character; it is within one unit of that digit of the unrounded value; and its low mantissa
-//! bits are zero, which the byte-stream-split encoding and zstd store in almost nothing (the
-//! bundled sweep's series: 189 MB as CSV, about 92 MB as unrounded doubles, about 45 MB so). The
+//! character (for magnitudes below 5.2e5 at 9 places, 2.7e8 at 6: [`on_grid`]); it is within
+//! one unit of that digit of the unrounded value; and its low mantissa bits are zero, which the
+//! byte-stream-split encoding and zstd store in almost nothing (the bundled sweep's series: 195
+//! MB as CSV, about 92 MB as unrounded doubles, 42.8 MB so). The
 //! unrounded values at every recorded tick are the Python package's `Run.series`.
 //!
 //! Does not: choose the format (`super::series_file`) or name the file (`crate::sweep::plan`).
@@ -47,7 +48,9 @@ pub fn as_printed(v: f64, decimals: usize) -> f64 {
 /// `v` as the CSV prints it with `decimals` places (`super::series::fixed`), put on the binary
 /// grid at least as fine as that (2^-b, b = ceil(decimals log2 10)); NaN and infinities as they
 /// are, -0 as 0. The grid point is within 2^-(b+1) < half a unit of the printed decimal, so it
-/// prints back as the same text (for |v| below about 1e5 at 9 places, 1e8 at 6).
+/// prints back as the same text while the printed decimal's own rounding to a double stays
+/// inside the margin: for |v| below 2^19 (5.2e5) at 9 places, 2^28 at 6, 2^37 at 3 (a diverged
+/// run's joint speeds can exceed the first: they may then print one unit off).
 pub fn on_grid(v: f64, decimals: usize) -> f64 {
     if !v.is_finite() {
         return v;
@@ -55,6 +58,11 @@ pub fn on_grid(v: f64, decimals: usize) -> f64 {
     let printed = as_printed(v, decimals);
     let bits = (decimals as f64 * std::f64::consts::LOG2_10).ceil() as i32;
     let scale = 2f64.powi(bits);
+    if printed.abs() * scale >= 2f64.powi(52) {
+        // Past 2^52 grid steps every double is on the grid already (and the product could
+        // overflow): the printed value as it is.
+        return printed;
+    }
     // Scaling by a power of two is exact; only the rounding to an integer changes the value.
     (printed * scale).round() / scale + 0.0
 }
@@ -132,10 +140,14 @@ pub fn read_parquet_columns(path: &Path) -> anyhow::Result<Vec<(String, Vec<f64>
     let mut columns: Vec<(String, Vec<f64>)> =
         schema.columns().iter().map(|c| (c.name().to_string(), Vec::new())).collect();
     for g in 0..reader.num_row_groups() {
-        let group = reader.get_row_group(g)?;
-        let rows = usize::try_from(group.metadata().num_rows())?;
+        let group = reader.get_row_group(g).with_context(|| format!("{}: row group {g}", path.display()))?;
+        let rows = usize::try_from(group.metadata().num_rows())
+            .with_context(|| format!("{}: row group {g}: a negative row count", path.display()))?;
         for (k, (name, values)) in columns.iter_mut().enumerate() {
-            let read = read_column(group.get_column_reader(k)?, rows)
+            let read = group
+                .get_column_reader(k)
+                .map_err(anyhow::Error::from)
+                .and_then(|reader| read_column(reader, rows))
                 .with_context(|| format!("{}: column {name}", path.display()))?;
             values.extend(read);
         }
@@ -201,7 +213,7 @@ mod tests {
         assert!(checked > 100_000);
         // Halfway cells of the CSV's rounding, where a grid of the value itself would print the
         // neighbouring digit.
-        for v in [0.0005, 0.0015, 1.2345, 2.000_000_000_5, -0.000_000_000_5] {
+        for v in [0.0005, 0.0015, 1.2345, 2.000_000_000_5, -0.000_000_000_5, 5.2e5 - 1e-9, 1e300, -7e15] {
             for decimals in [3, 6, 9] {
                 assert_eq!(fixed(on_grid(v, decimals), decimals), fixed(v, decimals), "{v} at {decimals}");
             }

@@ -439,7 +439,7 @@ impl Scenario {
     }
 
     /// The file format of the runs' time series (`[sweep] series`, default Parquet).
-    pub fn series_format(&self) -> crate::run::series_file::SeriesFormat {
+    pub fn series_format(&self) -> schema::SeriesFormat {
         self.file.sweep.as_ref().and_then(|s| s.series).unwrap_or_default()
     }
 

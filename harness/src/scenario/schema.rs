@@ -6,11 +6,11 @@
 use std::collections::BTreeMap;
 use std::fmt;
 use std::marker::PhantomData;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use planner::methods::{Closure, MethodKind, ViaRule};
-use serde::Deserialize;
 use serde::de::{self, Deserializer, IntoDeserializer, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize};
 
 /// How the commanded joint velocities move the arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -255,7 +255,38 @@ pub struct SweepSection {
     /// The file format of the runs' time series: `parquet` (default) or `csv`; a sweep's
     /// `--series` overrides it.
     #[serde(default)]
-    pub series: Option<crate::run::series_file::SeriesFormat>,
+    pub series: Option<SeriesFormat>,
+}
+
+/// The file format of a sweep's time series (`[sweep] series`, `--series`; written and read by
+/// `crate::run::series_file`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum SeriesFormat {
+    /// Parquet, zstd-compressed (`series/<key>.parquet`).
+    #[default]
+    Parquet,
+    /// CSV text (`series/<key>.csv`), the values printed at fixed decimals.
+    Csv,
+}
+
+impl SeriesFormat {
+    /// The file extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            SeriesFormat::Parquet => "parquet",
+            SeriesFormat::Csv => "csv",
+        }
+    }
+
+    /// The format of a file, by its extension.
+    pub fn of_path(path: &Path) -> Option<Self> {
+        match path.extension()?.to_str()? {
+            "parquet" => Some(SeriesFormat::Parquet),
+            "csv" => Some(SeriesFormat::Csv),
+            _ => None,
+        }
+    }
 }
 
 /// A mode name in a scenario.

@@ -17,6 +17,7 @@ use super::manifest::{Manifest, Provenance, shard_section};
 use super::plan::{Filter, RunPlan, expand, series_name};
 use super::shard::Shard;
 use super::store::{self, HARNESS_VERSION, StoredRun, write_atomic};
+use crate::run::series_file::SeriesFormat;
 use crate::scenario::Scenario;
 
 /// What `merge` did.
@@ -41,12 +42,52 @@ pub struct Merged {
     pub outcome: MergeOutcome,
 }
 
+/// The bytes of `plan`'s series in the shard folder `dir`; a missing file says so, and names the
+/// file of the other format when the shard has that.
+fn read_shard_series(dir: &Path, plan: &RunPlan) -> anyhow::Result<Vec<u8>> {
+    let from = dir.join("series").join(series_name(plan));
+    std::fs::read(&from).with_context(|| {
+        let other = from.with_extension(match plan.series_format {
+            SeriesFormat::Parquet => "csv",
+            SeriesFormat::Csv => "parquet",
+        });
+        let hint = if other.is_file() {
+            format!(
+                " (the shard has {}: swept by an older harness, or with another --series)",
+                other.display()
+            )
+        } else {
+            String::new()
+        };
+        format!("run {}: cannot read {}{hint}", plan.id, from.display())
+    })
+}
+
+/// Refuses shards whose runs' series are in different formats: each shard's `--series` over
+/// the scenarios' `[sweep] series`, run by run (a shard given `--series parquet` and one given
+/// nothing agree when the scenarios ask for Parquet).
+fn same_series_formats(plans: &[RunPlan], inputs: &[PathBuf], manifests: &[Manifest]) -> anyhow::Result<()> {
+    let formats = |m: &Manifest| -> Vec<SeriesFormat> {
+        plans.iter().map(|p| m.series.unwrap_or(p.series_format)).collect()
+    };
+    let wanted = formats(&manifests[0]);
+    if let Some((dir, _)) = inputs.iter().zip(manifests).find(|(_, m)| formats(m) != wanted) {
+        bail!(
+            "{} and {} wrote their runs' series in different formats (--series); sweep the shards with the same",
+            inputs[0].display(),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
 /// Merges the shard folders `inputs` into `out` (manifest, run files, series); the caller writes
 /// the tables from the returned results.
 ///
 /// # Errors
-/// Shards of different harness versions, scenario files or run lists; missing runs (listed);
-/// a run with different results in two shards; scenario files changed since; I/O errors.
+/// Shards of different harness versions, scenario files, run lists or series formats; missing
+/// runs (listed); a run with different results in two shards; scenario files changed since;
+/// I/O errors.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
     if inputs.is_empty() {
         bail!("merge needs at least one shard folder");
@@ -63,13 +104,9 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
                 m.harness_version
             );
         }
-        if m.scenarios != first.scenarios
-            || m.filter != first.filter
-            || m.series != first.series
-            || m.run_ids != first.run_ids
-        {
+        if m.scenarios != first.scenarios || m.filter != first.filter || m.run_ids != first.run_ids {
             bail!(
-                "{} and {} were made from different scenario files, filters, --series or run lists (scenario hashes {:?} against {:?})",
+                "{} and {} were made from different scenario files, filters or run lists (scenario hashes {:?} against {:?})",
                 inputs[0].display(),
                 dir.display(),
                 first.scenarios.iter().map(|s| &s.hash).collect::<Vec<_>>(),
@@ -143,6 +180,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
         None => Filter::default(),
     };
     let mut plans: Vec<RunPlan> = expand(&scenarios, &filter);
+    same_series_formats(&plans, inputs, &manifests)?;
     super::plan::set_series_format(&mut plans, first.series);
     let ids: Vec<&String> = plans.iter().map(|p| &p.id).collect();
     if ids != first.run_ids.iter().collect::<Vec<_>>() {
@@ -163,9 +201,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
     for plan in plans {
         let (k, run) = found.remove(&plan.id).expect("checked above");
         let name = series_name(&plan);
-        let from = inputs[k].join("series").join(&name);
-        let bytes = std::fs::read(&from)
-            .with_context(|| format!("run {}: cannot read {}", plan.id, from.display()))?;
+        let bytes = read_shard_series(&inputs[k], &plan)?;
         write_atomic(&out.join("series").join(&name), &bytes)?;
         store::store(out, &run)?;
         results.push((RunResult { plan, record: run.record.clone(), metrics: run.metrics.clone() }, k));

@@ -180,8 +180,14 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
     let started = Instant::now();
     let Loaded { scenarios, scenario_errors, all } = load(args, true)?;
     let run_ids: Vec<String> = all.iter().map(|p| p.id.clone()).collect();
-    let plans = shard::select(all, &scenarios, args.shard);
+    let mut plans = shard::select(all, &scenarios, args.shard);
     let lock = super::output_dir::lock(&args.out, "harness sweep")?;
+    // A resumed sweep keeps the --series its folder was swept with, unless given another.
+    let series = match args.series {
+        None if args.resume => Manifest::read(&args.out).ok().and_then(|m| m.series),
+        given => given,
+    };
+    plan::set_series_format(&mut plans, series);
     // One sweep per folder: the previous sweep's outputs go (with --resume, but for the run
     // files and series of the runs this sweep reuses).
     if args.resume {
@@ -195,7 +201,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
         harness_version: HARNESS_VERSION.to_string(),
         target: args.target.clone(),
         filter: args.filter.clone(),
-        series: args.series,
+        series,
         scenarios: scenario_entries(&scenarios),
         scenario_errors: scenario_errors.clone(),
         shard: args.shard.to_string(),
