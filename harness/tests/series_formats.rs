@@ -4,35 +4,31 @@
 //! refuses shards of two.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
+use common::{repo, scratch};
 use harness::run::series_file::{read_columns, read_series};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+mod common;
 
-fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("harness-series-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
+/// Runs the `harness` binary: its exit code and what it wrote on both streams.
 fn harness(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_harness")).args(args).output().unwrap();
-    let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
-    (out.status.code().unwrap(), text)
+    let (code, stdout, stderr) = common::harness(args);
+    (code, stdout + &stderr)
+}
+
+/// `harness merge A B --out OUT`.
+fn merge(a: &Path, b: &Path, out: &Path) -> (i32, String) {
+    harness(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", out.to_str().unwrap()])
 }
 
 /// The CI's paper scenario, fast and small: cp and cp-opt, both layouts, kinematic and the
 /// impedance drive (8 runs); `extra` appended to its `[sweep]` table.
 fn scenario(dir: &Path, extra: &str) -> PathBuf {
-    let text = std::fs::read_to_string(root().join("scenarios/ci/paper.toml"))
+    let text = std::fs::read_to_string(repo().join("scenarios/ci/paper.toml"))
         .unwrap()
         .replace(
             "urdf = \"../robots/cp7.urdf\"",
-            &format!("urdf = {:?}", root().join("scenarios/robots/cp7.urdf")),
+            &format!("urdf = {:?}", repo().join("scenarios/robots/cp7.urdf")),
         )
         .replace("speed_m_s = 0.01", "speed_m_s = 0.05")
         .replace("drive = [\"ideal\", \"impedance\"]", "drive = \"impedance\"")
@@ -70,7 +66,7 @@ fn extensions(out: &Path) -> Vec<String> {
 
 #[test]
 fn parquet_by_default_csv_on_request_and_both_read_back_alike() {
-    let dir = temp("formats");
+    let dir = scratch("series", "formats");
     let sc = scenario(&dir, "");
     let (parquet, csv) = (dir.join("parquet"), dir.join("csv"));
     sweep(&sc, &parquet, &[]);
@@ -116,7 +112,7 @@ fn parquet_by_default_csv_on_request_and_both_read_back_alike() {
 
 #[test]
 fn the_scenario_key_chooses_and_resume_and_merge_follow_the_format() {
-    let dir = temp("resume");
+    let dir = scratch("series", "resume");
     let sc = scenario(&dir, "series = \"csv\"");
     let out = dir.join("out");
     sweep(&sc, &out, &[]);
@@ -136,30 +132,17 @@ fn the_scenario_key_chooses_and_resume_and_merge_follow_the_format() {
     sweep(&sc, &s1, &["--shard", "1/2"]);
     sweep(&sc, &s2, &["--shard", "2/2"]);
     let merged = dir.join("merged");
-    let (code, text) =
-        harness(&["merge", s1.to_str().unwrap(), s2.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    let (code, text) = merge(&s1, &s2, &merged);
     assert_eq!(code, 0, "{text}");
     assert_eq!(extensions(&merged), ["csv"]);
     // --series csv on a shard of a CSV scenario agrees with a shard given nothing.
     let csv2 = dir.join("csv2");
     sweep(&sc, &csv2, &["--shard", "2/2", "--series", "csv"]);
-    let (code, text) = harness(&[
-        "merge",
-        s1.to_str().unwrap(),
-        csv2.to_str().unwrap(),
-        "--out",
-        dir.join("m1").to_str().unwrap(),
-    ]);
+    let (code, text) = merge(&s1, &csv2, &dir.join("m1"));
     assert_eq!(code, 0, "{text}");
     let s3 = dir.join("s3");
     sweep(&sc, &s3, &["--shard", "2/2", "--series", "parquet"]);
-    let (code, text) = harness(&[
-        "merge",
-        s1.to_str().unwrap(),
-        s3.to_str().unwrap(),
-        "--out",
-        dir.join("m2").to_str().unwrap(),
-    ]);
+    let (code, text) = merge(&s1, &s3, &dir.join("m2"));
     assert_ne!(code, 0, "{text}");
     assert!(text.contains("--series"), "{text}");
     let _ = std::fs::remove_dir_all(&dir);

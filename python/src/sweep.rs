@@ -52,13 +52,9 @@ pub fn sweep_into<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let series = match series.as_deref() {
         None => None,
-        Some("parquet") => Some(SeriesFormat::Parquet),
-        Some("csv") => Some(SeriesFormat::Csv),
-        Some(other) => {
-            return Err(crate::errors::harness_error(format!(
-                "series: \"parquet\" or \"csv\", not {other:?}"
-            )));
-        }
+        Some(name) => Some(SeriesFormat::named(name).ok_or_else(|| {
+            crate::errors::harness_error(format!("series: \"parquet\" or \"csv\", not {name:?}"))
+        })?),
     };
     let stop = Arc::new(AtomicBool::new(false));
     let jobs = harness::commands::jobs_or_cores(jobs).max(1);

@@ -91,11 +91,6 @@ pub fn series_columns() -> Vec<SeriesColumn> {
     c
 }
 
-/// Column names of a run's time series (units in the names).
-pub fn series_header() -> Vec<String> {
-    series_columns().into_iter().map(|c| c.name).collect()
-}
-
 /// Fixed-point text with `decimals` places (deterministic, and no 1e-17 noise digits).
 pub fn fixed(v: f64, decimals: usize) -> String {
     let s = format!("{v:.decimals$}");

@@ -30,7 +30,7 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::{ColumnPath, Type};
 
 use super::record::{RunRecord, Sample};
-use super::series::{ColumnValue, every, series_columns};
+use super::series::{ColumnValue, every, fixed, series_columns};
 
 /// zstd's level for the series: level 3 (zstd's default) is within 4% of level 9's size at a
 /// fraction of its time.
@@ -42,7 +42,7 @@ pub fn as_printed(v: f64, decimals: usize) -> f64 {
     if !v.is_finite() {
         return v;
     }
-    format!("{v:.decimals$}").parse::<f64>().unwrap_or(v) + 0.0
+    fixed(v, decimals).parse::<f64>().unwrap_or(v)
 }
 
 /// `v` as the CSV prints it with `decimals` places (`super::series::fixed`), put on the binary
@@ -80,12 +80,13 @@ fn schema_and_properties(
         .set_offset_index_disabled(true);
     for c in columns {
         let (physical, repetition) = match c.value {
-            ColumnValue::Real { .. } => (Physical::DOUBLE, Repetition::OPTIONAL),
+            ColumnValue::Real { .. } => {
+                props =
+                    props.set_column_encoding(ColumnPath::from(c.name.as_str()), Encoding::BYTE_STREAM_SPLIT);
+                (Physical::DOUBLE, Repetition::OPTIONAL)
+            }
             ColumnValue::Count(_) => (Physical::INT64, Repetition::REQUIRED),
         };
-        if matches!(c.value, ColumnValue::Real { .. }) {
-            props = props.set_column_encoding(ColumnPath::from(c.name.as_str()), Encoding::BYTE_STREAM_SPLIT);
-        }
         fields.push(Arc::new(
             Type::primitive_type_builder(&c.name, physical).with_repetition(repetition).build()?,
         ));

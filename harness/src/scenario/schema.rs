@@ -271,7 +271,10 @@ pub enum SeriesFormat {
 }
 
 impl SeriesFormat {
-    /// The file extension, without the dot.
+    /// Every format.
+    pub const ALL: [SeriesFormat; 2] = [SeriesFormat::Parquet, SeriesFormat::Csv];
+
+    /// The file extension, without the dot, which is also the format's name (`--series`).
     pub fn extension(self) -> &'static str {
         match self {
             SeriesFormat::Parquet => "parquet",
@@ -279,13 +282,14 @@ impl SeriesFormat {
         }
     }
 
+    /// The format named `name` (`parquet`, `csv`).
+    pub fn named(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|f| f.extension() == name)
+    }
+
     /// The format of a file, by its extension.
     pub fn of_path(path: &Path) -> Option<Self> {
-        match path.extension()?.to_str()? {
-            "parquet" => Some(SeriesFormat::Parquet),
-            "csv" => Some(SeriesFormat::Csv),
-            _ => None,
-        }
+        Self::named(path.extension()?.to_str()?)
     }
 }
 

@@ -47,11 +47,12 @@ pub struct Merged {
 fn read_shard_series(dir: &Path, plan: &RunPlan) -> anyhow::Result<Vec<u8>> {
     let from = dir.join("series").join(series_name(plan));
     std::fs::read(&from).with_context(|| {
-        let other = from.with_extension(match plan.series_format {
-            SeriesFormat::Parquet => "csv",
-            SeriesFormat::Csv => "parquet",
-        });
-        let hint = if other.is_file() {
+        let other = SeriesFormat::ALL
+            .into_iter()
+            .filter(|f| *f != plan.series_format)
+            .map(|f| from.with_extension(f.extension()))
+            .find(|p| p.is_file());
+        let hint = if let Some(other) = other {
             format!(
                 " (the shard has {}: swept by an older harness, or with another --series)",
                 other.display()

@@ -125,8 +125,7 @@ fn load(args: &SweepArgs, report: bool) -> anyhow::Result<Loaded> {
             }
         }
     }
-    let mut all = plan::expand(&scenarios, &filter);
-    plan::set_series_format(&mut all, args.series);
+    let all = plan::expand(&scenarios, &filter);
     if all.is_empty() {
         // Nothing to run is an error, not an empty success, and the folder is left as it was.
         if scenarios.is_empty() {
