@@ -473,7 +473,7 @@ fn describe_robot(
     srdf: Option<&Path>,
 ) -> Result<Output, commands::Failure> {
     let input = |e: anyhow::Error| (2, e);
-    let model = match commands::load_robot(robot) {
+    let mut model = match commands::load_robot(robot) {
         Ok(m) => m,
         Err(e) if write_settings => {
             let path = commands::robot::write_partial_settings(robot, &e).map_err(input)?;
@@ -485,7 +485,7 @@ fn describe_robot(
         }
         Err(e) => return Err(input(e)),
     };
-    let geometry = commands::collision::load(robot, &model, package_paths, srdf);
+    let geometry = commands::collision::load(robot, &mut model, package_paths, srdf);
     if write_settings {
         commands::collision::write_settings_with_pairs(robot, &model, geometry.as_ref()).map_err(input)?;
     }

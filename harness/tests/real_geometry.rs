@@ -1,7 +1,9 @@
 //! Issue 41: the verdict checks the robot as its URDF describes it. A small box just beyond
-//! the Panda's flange, where its fingers are and the methods' capsules are not: with the URDF's
-//! geometry the run is flagged with a contact of a finger (or the hand) in kinematic and in
-//! physics runs; with `[robot] collision = "capsules"` the same run reads clear.
+//! the Panda's flange, where its fingers are and the methods' capsules are not (the methods are
+//! told the capsules only here, `[robot] link_model = "capsules"`, so that they drive the
+//! fingers into it): with the URDF's geometry the run is flagged with a contact of a finger (or
+//! the hand) in kinematic and in physics runs; with `[robot] collision = "capsules"` the same
+//! run reads clear.
 
 mod common;
 
@@ -10,7 +12,7 @@ use common::{harness, rows};
 fn scenario(dir: &std::path::Path, name: &str, collision: &str, box_centre: [f64; 3]) -> std::path::PathBuf {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let text = format!(
-        "name = \"{name}\"\n[robot]\nurdf = \"{}\"\ncollision = \"{collision}\"\n\
+        "name = \"{name}\"\n[robot]\nurdf = \"{}\"\ncollision = \"{collision}\"\nlink_model = \"capsules\"\n\
          [task]\np1_m = [0.5970142500145332, 0.0, 0.32574643749636667]\n\
          p2_m = [0.44946469020694635, 0.08619785339595142, 0.35401404210866827]\n\
          p3_m = [0.4535210597785204, -0.08619785339595137, 0.370239520394965]\n\
@@ -211,7 +213,8 @@ fn a_fixed_link_of_the_robots_body_is_checked_and_is_a_physics_collider() {
     let physics = |n: &'static str| err[&(n, "physics".to_string())];
     let (free_e, body_e, cube_e) = (physics("free"), physics("body"), physics("cube"));
     // Measured: free 10.9 mm, the post 162 mm, the layout's box 145 mm (the methods see the
-    // box and not the post, so the two runs differ).
+    // post as they see the box, a part of the robot's body, but their capsules do not cover
+    // the fingers: both runs press them into it).
     assert!(body_e > 3.0 * free_e, "the post stops the fingers in physics: {body_e} mm vs free {free_e} mm");
     assert!(cube_e > 3.0 * free_e, "as the layout's box does: {cube_e} mm vs free {free_e} mm");
     std::fs::remove_dir_all(&dir).ok();

@@ -42,6 +42,9 @@ pub struct Kinematics {
     /// Per plane, the link polyline from its origin through its joint centres to its terminal
     /// [m]; consecutive points are the link segments the obstacle checks use.
     pub plane_points: Vec<Vec<Vector3<f64>>>,
+    /// Every chain body's pose in the base frame, filled only when the model has covered links
+    /// ([`Model::covers`]: their shapes are placed from them).
+    pub body_poses: [Pose; DOF],
 }
 
 impl Kinematics {
@@ -53,6 +56,7 @@ impl Kinematics {
             joint_points: [Vector3::zeros(); DOF],
             joint_axes: [Vector3::zeros(); DOF],
             plane_points: model.planes().iter().map(|p| Vec::with_capacity(p.elements.len() + 2)).collect(),
+            body_poses: [Pose::identity(); DOF],
         }
     }
 
@@ -71,6 +75,39 @@ trait Record {
 
 struct NoRecord;
 impl Record for NoRecord {}
+
+/// Which chain body carries each segment of every plane's polyline, recorded on the walk with
+/// the same merging of coincident points as [`Kinematics`]: a point's body is that of the
+/// segment that starts at it (the child of the joint centred there, else the body the walk is
+/// in: the previous joint's child, none before the first).
+struct SegmentBodyRecord {
+    points: Vec<Vec<(Vector3<f64>, Option<usize>)>>,
+    current: Option<usize>,
+}
+
+impl SegmentBodyRecord {
+    fn push(&mut self, k: usize, point: Vector3<f64>, body: Option<usize>) {
+        let pts = &mut self.points[k];
+        match pts.last_mut() {
+            Some(last) if (last.0 - point).norm() <= 1e-12 => last.1 = body.or(last.1),
+            _ => pts.push((point, body)),
+        }
+    }
+}
+
+impl Record for SegmentBodyRecord {
+    fn plane(&mut self, k: usize, _r: &Matrix3<f64>, t: &Vector3<f64>) {
+        self.points[k].clear();
+        self.points[k].push((*t, self.current));
+    }
+    fn joint(&mut self, k: usize, i: usize, point: Vector3<f64>, _axis: Vector3<f64>) {
+        self.current = Some(i);
+        self.push(k, point, Some(i));
+    }
+    fn terminal(&mut self, k: usize, point: Vector3<f64>) {
+        self.push(k, point, None);
+    }
+}
 
 /// Joint centres and axes only: what the Jacobian needs, without allocation.
 struct JointFrames {
@@ -138,10 +175,28 @@ impl Model {
         self.walk(q, sc, &mut NoRecord)
     }
 
-    /// Fills `ws` with every plane frame, joint centre and axis for `q` and returns it.
+    /// Fills `ws` with every plane frame, joint centre and axis (and the bodies' poses, for a
+    /// model with covered links) for `q` and returns it.
     pub fn kinematics<'w>(&self, q: &JointVector, ws: &'w mut Kinematics) -> &'w Kinematics {
         ws.tip = self.walk(q, &sin_cos_table(q), ws);
+        if !self.covers().is_empty() {
+            for (k, p) in self.chain.body_poses_iter(q).enumerate() {
+                ws.body_poses[k] = p;
+            }
+        }
         ws
+    }
+
+    /// Per plane, per segment of its polyline, the chain body that carries it (see
+    /// [`crate::links::SegmentBodies`]); the same structure at every configuration.
+    pub(crate) fn compute_segment_bodies(&self) -> crate::links::SegmentBodies {
+        let q = JointVector::zeros();
+        let mut rec = SegmentBodyRecord { points: vec![Vec::new(); self.planes().len()], current: None };
+        self.walk(&q, &sin_cos_table(&q), &mut rec);
+        rec.points
+            .into_iter()
+            .map(|pts| pts.iter().take(pts.len().saturating_sub(1)).map(|(_, b)| *b).collect())
+            .collect()
     }
 
     /// Geometric Jacobian for `q`: rows `[linear; angular]`, linear part of the tip origin,

@@ -30,6 +30,7 @@ pub mod fk;
 pub mod geometry;
 pub mod ik;
 pub mod infer;
+pub mod links;
 pub mod loader;
 pub mod math;
 pub mod methods;

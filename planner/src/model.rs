@@ -29,6 +29,10 @@ pub struct Model {
     pub(crate) inferred: Vec<crate::settings::Inferred>,
     /// Warnings of the inference.
     pub(crate) warnings: Vec<String>,
+    /// Per plane, per segment: the chain body that carries it (`crate::links`).
+    pub(crate) segment_bodies: crate::links::SegmentBodies,
+    /// The links the segments' capsules leave uncovered, with their shapes (`crate::links`).
+    pub(crate) covers: Vec<crate::links::Cover>,
 }
 
 /// The IK solver of a robot.
@@ -137,7 +141,10 @@ impl Model {
             numeric: crate::ik::NumericIk::default(),
             inferred: Vec::new(),
             warnings: Vec::new(),
+            segment_bodies: Vec::new(),
+            covers: Vec::new(),
         };
+        model.segment_bodies = model.compute_segment_bodies();
         let (_, points, axes) = model.joint_frames(&JointVector::zeros());
         model.numeric = crate::ik::NumericIk::new(&model.decomposition, redundancy_joint, &points, &axes);
         Ok(model)
@@ -200,6 +207,56 @@ impl Model {
     /// Capsule radius around every link segment [m].
     pub fn link_radius_m(&self) -> f64 {
         self.link_radius_m
+    }
+
+    /// The chain body that carries segment `segment` of plane `plane`'s polyline (`None`: a
+    /// piece of the base, or no such segment).
+    pub fn segment_body(&self, plane: usize, segment: usize) -> Option<usize> {
+        self.segment_bodies.get(plane).and_then(|s| s.get(segment).copied().flatten())
+    }
+
+    /// The links the segments' capsules leave uncovered, with their own shapes, which the
+    /// methods avoid with besides the segments (empty until [`Model::set_covers`]).
+    pub fn covers(&self) -> &[crate::links::Cover] {
+        &self.covers
+    }
+
+    /// The methods' link model as 3D shapes fixed in the chain's bodies: every link segment
+    /// of the chain as a capsule of the link radius, then every covered link's pieces (what
+    /// `diffik` and an external planner's proximity avoid with when the real shapes are not
+    /// at hand).
+    pub fn link_shapes(&self) -> Vec<crate::links::LinkShape> {
+        use parry3d_f64::math::Vector as V3;
+        let r = self.link_radius_m;
+        let v = |p: &nalgebra::Vector3<f64>| V3::new(p.x, p.y, p.z);
+        self.chain
+            .link_segments()
+            .into_iter()
+            .map(|s| crate::links::LinkShape {
+                body: s.body,
+                shape: parry3d_f64::shape::SharedShape::capsule(v(&s.start_body), v(&s.end_body), r),
+                body_from_shape: parry3d_f64::math::Pose::IDENTITY,
+                bound_centre: 0.5 * (s.start_body + s.end_body),
+                bound_radius_m: 0.5 * (s.end_body - s.start_body).norm() + r,
+                segment: Some((s.start_body, s.end_body, r)),
+            })
+            .chain(self.covers.iter().flat_map(|c| {
+                c.pieces.iter().map(|p| crate::links::LinkShape {
+                    body: c.body,
+                    shape: p.shape.clone(),
+                    body_from_shape: p.body_from_shape,
+                    bound_centre: p.bound_centre,
+                    bound_radius_m: p.bound_radius_m,
+                    segment: None,
+                })
+            }))
+            .collect()
+    }
+
+    /// Sets the covered links (`crate::geometry::RobotGeometry::covers` takes them from the
+    /// robot's collision shapes).
+    pub fn set_covers(&mut self, covers: Vec<crate::links::Cover>) {
+        self.covers = covers;
     }
 
     /// Replaces an inferred link radius by `radius_m`, inferred from the robot's collision

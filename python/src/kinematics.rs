@@ -30,8 +30,8 @@ pub fn robot(
     package_paths: Vec<PathBuf>,
     srdf: Option<PathBuf>,
 ) -> PyResult<Bound<'_, PyAny>> {
-    let model = load(urdf.clone())?;
-    let geometry = commands::collision::load(&urdf, &model, &package_paths, srdf.as_deref());
+    let mut model = load(urdf.clone())?;
+    let geometry = commands::collision::load(&urdf, &mut model, &package_paths, srdf.as_deref());
     let (description, _) = commands::collision::robot_with_collision(&model, &geometry);
     value(py, &description)
 }

@@ -287,7 +287,7 @@ impl Scenario {
                         Cell::Unknown => (1, -1),
                         Cell::NoIk => (2, -1),
                         Cell::Limit(i) => (3, i16::from(i)),
-                        Cell::Obstacle(i) => (4, i16::from(i)),
+                        Cell::Obstacle(i) => (4, i16::try_from(i).unwrap_or(i16::MAX)),
                     };
                     cells.push(c);
                     cause.push(i);

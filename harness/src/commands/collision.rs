@@ -9,13 +9,15 @@ use planner::geometry::{GeometryOptions, RobotGeometry, ShapeSource};
 use serde_json::{Value, json};
 
 /// The geometry of the URDF at `urdf` for `model`, with the package folders and SRDF given on
-/// the command line.
+/// the command line; `model`'s link model is fitted to it as a scenario's is
+/// (`RobotGeometry::fit_link_model`: the inferred radius, the covering capsules), so that
+/// `harness robot` and the scenarios describe the same methods' model.
 ///
 /// # Errors
 /// A mesh that cannot be found or read, a bad SRDF or settings table.
 pub fn load(
     urdf: &Path,
-    model: &planner::Model,
+    model: &mut planner::Model,
     package_paths: &[PathBuf],
     srdf: Option<&Path>,
 ) -> anyhow::Result<RobotGeometry> {
@@ -24,8 +26,12 @@ pub fn load(
         srdf: srdf.map(Path::to_owned),
         settings_file: None,
     };
-    RobotGeometry::load(urdf, model, &options)
-        .with_context(|| format!("collision geometry of {}", urdf.display()))
+    let geometry = RobotGeometry::load(urdf, model, &options)
+        .with_context(|| format!("collision geometry of {}", urdf.display()))?;
+    if geometry.links.iter().any(planner::geometry::Link::moves) {
+        geometry.fit_link_model(model, true);
+    }
+    Ok(geometry)
 }
 
 /// `harness robot`'s description of `model` (loaded from `urdf`) with its `collision` entry:
@@ -70,11 +76,24 @@ pub fn describe(geometry: &RobotGeometry, model: &planner::Model) -> Value {
         "body_pairs_checked": geometry.body_pairs().count(),
         "notes": geometry.notes,
         // How far each moving link reaches from the chain's link segments: the methods'
-        // capsules of radius link_radius_m cover it when needed_radius_m is not larger.
+        // capsules of radius link_radius_m cover it when needed_radius_m is not larger, and
+        // a covering capsule of its own does otherwise (uncovered_m: what is left, <= 0).
         "capsule_coverage": geometry.coverage(model).iter().map(|c| json!({
             "link": c.link,
             "on_chain": c.on_chain,
             "needed_radius_m": c.needed_radius_m,
+            "uncovered_m": c.uncovered_m,
+        })).collect::<Vec<_>>(),
+        // The links the methods see with their own shapes (checked in 3D), because the
+        // segments' capsules leave them uncovered.
+        "covered_links": model.covers().iter().map(|c| json!({
+            "link": c.link,
+            "body": model.joints()[c.body].child.link,
+            "pieces": c.pieces.len(),
+        })).collect::<Vec<_>>(),
+        "body_links": geometry.body_obstacles().unwrap_or_default().iter().map(|o| json!({
+            "link": o.name,
+            "pieces": o.parts.len(),
         })).collect::<Vec<_>>(),
     })
 }

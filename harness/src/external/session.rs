@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use parry3d_f64::math::Pose as P3;
 use parry3d_f64::shape::Cuboid;
-use planner::chain::LinkSegment;
+use planner::links::LinkShape;
 use planner::methods::diffik::{NearPair, near_pairs};
 use planner::methods::{Command, Method, MethodSettings, Start, Task};
 use planner::obstacles::Part;
@@ -41,7 +41,7 @@ pub struct ExternalMethod<'a> {
     timeout: Duration,
     driven: Driven,
     other_labels: BTreeMap<String, u64>,
-    segments: Vec<LinkSegment>,
+    links: Vec<LinkShape>,
     /// Every part of every obstacle, as parry3d shapes, and the part itself.
     parts: Vec<(P3, Cuboid)>,
     part_of: Vec<&'a Part>,
@@ -215,7 +215,7 @@ impl<'a> ExternalMethod<'a> {
             timeout,
             driven,
             other_labels: BTreeMap::new(),
-            segments: task.model.chain().link_segments(),
+            links: task.model.link_shapes(),
             parts: task.obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| p.parry()).collect(),
             part_of: task.obstacles.iter().flat_map(|o| o.parts.iter()).collect(),
             proximity_m: spec.proximity_m,
@@ -261,7 +261,7 @@ impl<'a> ExternalMethod<'a> {
         let near: Vec<ProximityMsg> = if let Some((geometry, placed)) = self.geometry.as_mut()
             && self.proximity_m > 0.0
         {
-            let obstacles = self.task.obstacles;
+            let obstacles = self.task.layout();
             geometry
                 .proximity(model, q, obstacles, self.proximity_m, placed)
                 .into_iter()
@@ -276,13 +276,15 @@ impl<'a> ExternalMethod<'a> {
                 .collect()
         } else if self.proximity_m > 0.0 && !self.parts.is_empty() {
             let poses = model.chain().body_poses(q);
-            let (radius, within) = (model.link_radius_m(), self.proximity_m);
+            let within = self.proximity_m;
             // The bevel-plane bound skips most far pairs without a query (a third of a Python
             // resolved-rate tick beside the frame).
-            let far = |k: usize, a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
-                self.part_of[k].separation_lower_bound(a, b, radius) >= within
+            let far = |k: usize, s: &LinkShape, centre: &nalgebra::Vector3<f64>| {
+                let part = self.part_of[k];
+                !part.checks_body(s.body)
+                    || part.separation_lower_bound(centre, centre, s.bound_radius_m) >= within
             };
-            near_pairs(model, &self.segments, &poses, &self.parts, within, far)
+            near_pairs(&self.links, &poses, &self.parts, within, far)
                 .into_iter()
                 .map(|NearPair { body, part, contact: c }| ProximityMsg {
                     body,

@@ -119,7 +119,7 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
 
     let mut plant = match spec.mode {
         Mode::Physics => {
-            let mut sim = Sim::with_geometry(model, task.obstacles, spec.sim, spec.geometry)?;
+            let mut sim = Sim::with_geometry(model, task.layout(), spec.sim, spec.geometry)?;
             sim.set_joint_positions(&start.q)?;
             record.warnings.extend(sim.warnings().iter().cloned());
             let (heavy, over) = heavy_start(model, &sim, &start.q);
@@ -175,12 +175,12 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
     for i in [&mut record.first_contact, &mut record.closest].into_iter().flatten() {
         let q = JointVector::from(i.q);
         let pair = match &spec.geometry {
-            Some(g) => g.verdict(model, &q, task.obstacles).nearest.map(|(l, o)| {
+            Some(g) => g.verdict(model, &q, task.layout()).nearest.map(|(l, o)| {
                 let what = if g.link(&o).is_some() { "the robot's own link" } else { "obstacle part" };
                 (format!("link {l}"), format!("{what} '{o}'"))
             }),
             None => model
-                .nearest_link_and_part(&q, task.obstacles)
+                .nearest_link_and_part(&q, task.layout())
                 .map(|(l, p, _)| (format!("link of {l}"), format!("obstacle part '{p}'"))),
         };
         if let Some((link, part)) = pair {
@@ -307,7 +307,7 @@ fn simulate(
             let (clearance_m, contacts) = match (&spec.geometry, &*plant) {
                 (Some(g), _) => {
                     // The robot as its URDF describes it, at the true joint state.
-                    let v = g.verdict_in(model, &q, task.obstacles, &mut placed);
+                    let v = g.verdict_in(model, &q, task.layout(), &mut placed);
                     if let Some((a, b)) = v.own_contacts.first() {
                         record.self_contacts += 1;
                         record.first_self_contact.get_or_insert_with(|| (t, a.clone(), b.clone()));
@@ -319,7 +319,7 @@ fn simulate(
                     (c.min_distance_m, c.contacts)
                 }
                 (None, Plant::Kinematic { .. }) => {
-                    let c = model.capsule_clearance(model.kinematics(&q, &mut ws), task.obstacles);
+                    let c = model.capsule_clearance(model.kinematics(&q, &mut ws), task.layout());
                     (c.min_distance_m, c.contacts)
                 }
             };

@@ -44,6 +44,16 @@ pub struct KeepOut<'a> {
     pub circle: &'a Circle,
     /// Safety distance of the methods [m].
     pub safety_distance_m: f64,
+    /// The robot's own body links as the methods see them (appended to every layout's
+    /// obstacles for its classification).
+    pub body: &'a [Obstacle],
+}
+
+impl KeepOut<'_> {
+    /// `obstacles` and the robot's body links after them: what the methods avoid on a layout.
+    pub fn world(&self, obstacles: &[Obstacle]) -> Vec<Obstacle> {
+        obstacles.iter().chain(self.body).cloned().collect()
+    }
 }
 
 impl KeepOut<'_> {

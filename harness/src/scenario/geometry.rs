@@ -7,7 +7,7 @@ use std::sync::Arc;
 use anyhow::Context as _;
 use planner::geometry::{GeometryOptions, RobotGeometry};
 
-use super::schema::{CollisionModel, ScenarioFile};
+use super::schema::{CollisionModel, LinkModel, ScenarioFile};
 
 /// The geometry of `file`'s robot, or `None` for the capsule model (on purpose, or because
 /// the URDF gives the arm no shapes); what deserves a word goes to `warnings`.
@@ -48,51 +48,26 @@ pub fn geometry_of(
         ));
         return Ok(None);
     }
-    let coverage = geometry.coverage(model);
-    if infer_radius(model, &coverage) {
+    let fitted = robot.link_model == LinkModel::Fitted;
+    if geometry.fit_link_model(model, fitted) {
         // The primitive-shape inference's word on the radius is answered.
         warnings.retain(|w| !w.contains("link_radius_m defaults to"));
     }
-    let r = model.link_radius_m();
-    let beyond: Vec<String> = coverage
+    let beyond: Vec<String> = geometry
+        .coverage(model)
         .iter()
-        .filter(|c| c.needed_radius_m - r > safety_distance_m)
-        .map(|c| format!("{} +{:.0} mm", c.link, (c.needed_radius_m - r) * 1e3))
+        .filter(|c| c.uncovered_m > safety_distance_m)
+        .map(|c| format!("{} +{:.0} mm", c.link, c.uncovered_m * 1e3))
         .collect();
     if !beyond.is_empty() {
         warnings.push(format!(
-            "{}: the methods' capsules (radius {r} m around the chain's link segments) leave parts of the real robot uncovered by more than the safety distance {:.0} mm: {}; the methods' avoidance may let them touch what it thinks is clear (the verdict checks the real shapes)",
-            at("robot", "urdf"),
+            "{}: the methods' link model (capsules of radius {} m around the chain's link segments{}) leaves parts of the real robot uncovered by more than the safety distance {:.0} mm: {}; the methods' avoidance may let them touch what it thinks is clear (the verdict checks the real shapes)",
+            at("robot", if fitted { "urdf" } else { "link_model" }),
+            model.link_radius_m(),
+            if fitted { "" } else { " only: [robot] link_model = \"capsules\"" },
             safety_distance_m * 1e3,
             beyond.join(", ")
         ));
     }
     Ok(Some(Arc::new(geometry)))
-}
-
-/// An inferred link radius (no settings value) becomes the median, over the chain's own
-/// links (not a hand's or tool's below the tip), of the smallest capsule radius that covers
-/// each link's shapes, rounded up to the millimetre. The methods plan with one radius: the
-/// largest would make them avoid with the bulk of the widest link everywhere (a PR2's shoulder
-/// housing needs 0.5 m), the median covers half the links and the warning names the rest.
-/// Whether it was inferred here.
-fn infer_radius(model: &mut planner::Model, coverage: &[planner::geometry::coverage::LinkCoverage]) -> bool {
-    let mut needed: Vec<f64> = coverage.iter().filter(|c| c.on_chain).map(|c| c.needed_radius_m).collect();
-    if needed.is_empty() || !model.inferred().iter().any(|i| i.key == "link_radius_m") {
-        return false;
-    }
-    needed.sort_by(f64::total_cmp);
-    let n = needed.len();
-    let median = if n % 2 == 1 { needed[n / 2] } else { 0.5 * (needed[n / 2 - 1] + needed[n / 2]) };
-    let r = (median * 1e3).ceil() / 1e3;
-    if !(r > 0.0) {
-        return false;
-    }
-    let why = format!(
-        "the median over the chain's {n} links of the smallest capsule radius around the link segments that holds each link's collision shapes ({:.3} to {:.3} m)",
-        needed[0],
-        needed[n - 1]
-    );
-    model.set_inferred_link_radius(r, why);
-    true
 }

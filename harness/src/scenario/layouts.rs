@@ -154,10 +154,11 @@ pub fn build(
         let classes: Vec<(Class, planner::feasibility::FeasibilityMap)> = members
             .par_iter()
             .map(|m| {
+                let world = keep.world(&m.obstacles);
                 let task = Task {
                     model: keep.model,
                     path: keep.circle,
-                    obstacles: &m.obstacles,
+                    obstacles: &world,
                     teaching_points,
                     start_psi_rad,
                     map: None,

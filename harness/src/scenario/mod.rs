@@ -90,6 +90,12 @@ pub struct Scenario {
     pub circles: Vec<Circle>,
     /// Built obstacle layouts by name, fixed and generated (`FAMILY#k`).
     pub layouts: BTreeMap<String, Vec<Obstacle>>,
+    /// What the methods avoid on each layout: its obstacles, then the robot's body links
+    /// (`body`), as [`planner::methods::Task::obstacles`] holds them.
+    pub worlds: BTreeMap<String, Vec<Obstacle>>,
+    /// The robot's own body links as the methods see them (the links off the arm's chain
+    /// that some link of the arm is checked against; empty for the capsule model).
+    pub body: Vec<Obstacle>,
     /// Every layout's obstacles as specs (generated ones as drawn).
     pub layout_specs: BTreeMap<String, LayoutSpec>,
     /// Generated families: name -> member layout names, in order.
@@ -317,10 +323,15 @@ impl Scenario {
             &at,
             &mut warnings,
         )?;
+        let body = match &geometry {
+            Some(g) => g.body_obstacles().map_err(|e| anyhow!("{}: {e}", at("robot", "urdf")))?,
+            None => Vec::new(),
+        };
         let keep = self::family::KeepOut {
             model: &model,
             circle: &path_circle,
             safety_distance_m: first_settings.safety_distance_m,
+            body: &body,
         };
         self::task_checks::check_task_keys(t, &model, &at)?;
         let built = self::layouts::build(
@@ -332,6 +343,7 @@ impl Scenario {
             &at,
         )?;
         refuse_blocking_obstacles(&file, &entries, &built.obstacles, &keep, &at)?;
+        let worlds = built.obstacles.iter().map(|(name, o)| (name.clone(), keep.world(o))).collect();
         let layouts = built.obstacles;
         let shortest = circles.iter().map(Circle::duration_s).fold(f64::INFINITY, f64::min);
         let defined = |l: &str| layouts.contains_key(l) || built.families.contains_key(l);
@@ -346,6 +358,8 @@ impl Scenario {
             path_circle,
             circles,
             layouts,
+            worlds,
+            body,
             layout_specs: built.specs,
             families: built.families,
             classes: built.classes,
@@ -538,7 +552,7 @@ impl Scenario {
         layout: &str,
         variant: &TaskVariant,
     ) -> anyhow::Result<planner::methods::Task<'_>> {
-        let obstacles = self.layouts.get(layout).ok_or_else(|| {
+        let obstacles = self.worlds.get(layout).ok_or_else(|| {
             let names: Vec<&str> = self.layouts.keys().map(String::as_str).collect();
             anyhow!("{}: no layout {layout:?}; the layouts are {}", self.path.display(), names.join(", "))
         })?;

@@ -142,6 +142,22 @@ pub struct RobotSection {
     /// relative to the scenario file (default: the settings file's, or computed).
     #[serde(default)]
     pub srdf: Option<PathBuf>,
+    /// What the methods are told about the arm's links: `fitted` (the default: the capsules
+    /// around the link segments, and the real shapes of every link they leave uncovered) or
+    /// `capsules` (the segments' capsules only, as the paper models the arm).
+    #[serde(default)]
+    pub link_model: LinkModel,
+}
+
+/// `[robot] link_model`: the methods' model of the arm's links (`planner::links`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum LinkModel {
+    /// The segments' capsules, and each link they leave uncovered by its own shapes.
+    #[default]
+    Fitted,
+    /// The segments' capsules only.
+    Capsules,
 }
 
 /// `[robot] collision`: the geometry the verdict checks.

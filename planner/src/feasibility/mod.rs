@@ -58,8 +58,9 @@ pub enum Cell {
     NoIk,
     /// Joint `i` (chain index) is outside its limits or within [`LIMIT_MARGIN_RAD`] of one.
     Limit(u8),
-    /// Obstacle `i` (index into the task's obstacles) is within the safety distance.
-    Obstacle(u8),
+    /// Obstacle `i` (index into the task's obstacles, the robot's body links among them) is
+    /// within the safety distance.
+    Obstacle(u16),
 }
 
 /// What a map is of: the robot, the circle, the obstacles and the teaching points (the
@@ -129,6 +130,8 @@ pub struct FeasibilityMap {
     pub joint_names: Vec<String>,
     /// Obstacle names.
     pub obstacle_names: Vec<String>,
+    /// How messages name each obstacle: `obstacle 'frame'`, `body link 'base_link'`.
+    pub obstacle_labels: Vec<String>,
     /// The safety distance the map was built for [m].
     pub safety_distance_m: f64,
     /// Teaching points of the task (for places in messages).
@@ -161,7 +164,7 @@ impl Cell {
             Cell::NoIk => "has no IK".into(),
             Cell::Limit(i) => format!("leaves {}'s limit", map.joint_names[i as usize]),
             Cell::Obstacle(i) => {
-                format!("comes within the safety distance of obstacle '{}'", map.obstacle_names[i as usize])
+                format!("comes within the safety distance of {}", map.obstacle_labels[i as usize])
             }
         }
     }
@@ -173,9 +176,7 @@ impl Cell {
             Cell::Unknown => "not reached from P1".into(),
             Cell::NoIk => "no IK".into(),
             Cell::Limit(i) => format!("{}'s limit", map.joint_names[i as usize]),
-            Cell::Obstacle(i) => {
-                format!("the safety distance of obstacle '{}'", map.obstacle_names[i as usize])
-            }
+            Cell::Obstacle(i) => format!("the safety distance of {}", map.obstacle_labels[i as usize]),
         }
     }
 }
@@ -210,6 +211,7 @@ impl FeasibilityMap {
             psi_rad,
             joint_names: model.joints().iter().map(|j| j.name.clone()).collect(),
             obstacle_names: task.obstacles.iter().map(|o| o.name.clone()).collect(),
+            obstacle_labels: task.obstacles.iter().map(crate::obstacles::Obstacle::described).collect(),
             safety_distance_m,
             teaching_points: task.teaching_points,
             duration_s,
@@ -510,7 +512,7 @@ pub(crate) fn evaluate(
     };
     let owner = part.split('/').next().unwrap_or_default();
     let i = task.obstacles.iter().position(|o| o.name == owner).unwrap_or(0);
-    (Cell::Obstacle(i as u8), Some(q))
+    (Cell::Obstacle(u16::try_from(i).unwrap_or(u16::MAX)), Some(q))
 }
 
 #[cfg(test)]

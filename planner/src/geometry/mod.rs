@@ -24,6 +24,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 
 pub mod allowed;
+pub mod body;
 pub mod coverage;
 pub mod decomposition;
 pub mod meshes;

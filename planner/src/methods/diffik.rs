@@ -20,9 +20,10 @@ use parry3d_f64::math::{Pose as P3, Vector as V3};
 use parry3d_f64::shape::{Capsule, Cuboid};
 
 use super::{Command, Method, MethodSettings, Start, Task};
-use crate::chain::{DOF, JointType, JointVector, LinkSegment, Pose};
+use crate::chain::{DOF, JointType, JointVector, Pose};
 use crate::error::Result;
 use crate::fk::Jacobian;
+use crate::links::LinkShape;
 use crate::math::rotation_error;
 use crate::model::Model;
 
@@ -45,12 +46,12 @@ pub fn damped_pseudo_inverse(j: &Jacobian, lambda_max: f64) -> (SMatrix<f64, DOF
     (j.transpose() * inv, lambda2 > 0.0)
 }
 
-/// A link capsule near an obstacle part: the body that carries the capsule (joints 0 to
-/// `body` move it), the part's index, and parry3d's contact (`point1` on the capsule,
-/// `normal1` from it towards the part, `dist` negative when they overlap).
+/// A shape of the methods' link model near an obstacle part: the body that carries it
+/// (joints 0 to `body` move it), the part's index, and parry3d's contact (`point1` on the
+/// link's shape, `normal1` from it towards the part, `dist` negative when they overlap).
 #[derive(Clone, Copy, Debug)]
 pub struct NearPair {
-    /// Body of the capsule.
+    /// Body of the link's shape.
     pub body: usize,
     /// Index of the part in the slice queried.
     pub part: usize,
@@ -58,30 +59,41 @@ pub struct NearPair {
     pub contact: parry3d_f64::query::Contact,
 }
 
-/// Every capsule of `segments` at the body `poses` (`Chain::body_poses`) and part of `parts`
-/// nearer than `within` [m], capsules in chain order and parts in slice order: what `diffik`'s
-/// avoidance task reads, and an external planner's `state.proximity`. `far(part, a, b)` may
-/// skip a pair without its exact query (a cheap bound says the capsule between `a` and `b`,
-/// base frame, is at least `within` from the part).
+/// Every shape of `links` (the methods' link model: [`Model::link_shapes`]) at the body
+/// `poses` (`Chain::body_poses`) and part of `parts` nearer than `within` [m], shapes in their
+/// order and parts in slice order: what `diffik`'s avoidance task reads, and an external
+/// planner's `state.proximity`. `skip(part, shape, centre)` leaves a pair out without its exact
+/// query: a part the shape's body is never checked against (a link of the robot's own body it
+/// may touch), or a cheap bound that says the shape, whose bounding sphere is centred at
+/// `centre` (base frame), is at least `within` from the part.
 pub fn near_pairs(
-    model: &Model,
-    segments: &[LinkSegment],
+    links: &[LinkShape],
     poses: &[Pose],
     parts: &[(P3, Cuboid)],
     within: f64,
-    far: impl Fn(usize, &Vector3<f64>, &Vector3<f64>) -> bool,
+    skip: impl Fn(usize, &LinkShape, &Vector3<f64>) -> bool,
 ) -> Vec<NearPair> {
     let mut out = Vec::new();
-    for s in segments {
+    for s in links {
         let pose = &poses[s.body];
-        let (a, b) = (pose * nalgebra::Point3::from(s.start_body), pose * nalgebra::Point3::from(s.end_body));
-        let capsule = Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), model.link_radius_m());
+        let centre = (pose * nalgebra::Point3::from(s.bound_centre)).coords;
+        // A segment's capsule between its ends in the base frame; a covered link's piece placed.
+        let (placed, capsule) = match s.segment {
+            Some((a, b, r)) => {
+                let (a, b) = (pose * nalgebra::Point3::from(a), pose * nalgebra::Point3::from(b));
+                (P3::IDENTITY, Some(Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), r)))
+            }
+            None => (crate::geometry::query::to_parry(pose) * s.body_from_shape, None),
+        };
+        let shape: &dyn parry3d_f64::shape::Shape = match &capsule {
+            Some(c) => c,
+            None => s.shape.as_ref(),
+        };
         for (part, (part_pose, cuboid)) in parts.iter().enumerate() {
-            if far(part, &a.coords, &b.coords) {
+            if skip(part, s, &centre) {
                 continue;
             }
-            if let Ok(Some(contact)) =
-                parry3d_f64::query::contact(&P3::IDENTITY, &capsule, part_pose, cuboid, within)
+            if let Ok(Some(contact)) = parry3d_f64::query::contact(&placed, shape, part_pose, cuboid, within)
             {
                 out.push(NearPair { body: s.body, part, contact });
             }
@@ -99,14 +111,17 @@ pub fn avoidance_velocity(
     influence_m: f64,
     gain: f64,
 ) -> JointVector {
-    avoidance(model, &model.chain().link_segments(), q, parts, influence_m, gain).0
+    avoidance(model, &model.link_shapes(), q, (parts, &|_, _| false), influence_m, gain).0
 }
+
+/// The parts' boxes and which (part, body) pairs are never checked.
+type PartsAndSkip<'p> = (&'p [(P3, Cuboid)], &'p dyn Fn(usize, usize) -> bool);
 
 fn avoidance(
     model: &Model,
-    segments: &[LinkSegment],
+    links: &[LinkShape],
     q: &JointVector,
-    parts: &[(P3, Cuboid)],
+    (parts, skip): PartsAndSkip<'_>,
     influence_m: f64,
     gain: f64,
 ) -> (JointVector, bool) {
@@ -120,7 +135,7 @@ fn avoidance(
     let axes: Vec<Vector3<f64>> =
         poses.iter().zip(&chain.joints).map(|(p, j)| p.rotation * j.axis.into_inner()).collect();
     for NearPair { body, contact, .. } in
-        near_pairs(model, segments, &poses, parts, influence_m, |_, _, _| false)
+        near_pairs(links, &poses, parts, influence_m, |part, s, _| skip(part, s.body))
     {
         // The clearance grows when the capsule's nearest point moves against its normal
         // (which points at the obstacle): d(distance)/dq_j = -n . (a_j x (p - o_j)).
@@ -160,15 +175,18 @@ fn avoidance(
 pub(crate) struct DiffIk<'a> {
     task: Task<'a>,
     settings: MethodSettings,
-    segments: Vec<LinkSegment>,
+    links: Vec<LinkShape>,
     parts: Vec<(P3, Cuboid)>,
+    part_of: Vec<&'a crate::obstacles::Part>,
 }
 
 impl<'a> DiffIk<'a> {
     pub(crate) fn new(task: Task<'a>, _start: Start, settings: MethodSettings) -> Result<Self> {
-        let segments = task.model.chain().link_segments();
-        let parts = task.obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| p.parry()).collect();
-        Ok(Self { task, settings, segments, parts })
+        let links = task.model.link_shapes();
+        let part_of: Vec<&crate::obstacles::Part> =
+            task.obstacles.iter().flat_map(|o| o.parts.iter()).collect();
+        let parts = part_of.iter().map(|p| p.parry()).collect();
+        Ok(Self { task, settings, links, parts, part_of })
     }
 }
 
@@ -188,8 +206,9 @@ impl Method for DiffIk<'_> {
         let w = target.angular_velocity + rotation_error(&target.pose, &actual) * kp;
         let twist = Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
         let (pinv, singular) = damped_pseudo_inverse(&j, s.diffik_damping);
+        let skip = |part: usize, body: usize| !self.part_of[part].checks_body(body);
         let (z, avoiding) =
-            avoidance(model, &self.segments, q, &self.parts, s.diffik_influence_m, s.diffik_null_gain);
+            avoidance(model, &self.links, q, (&self.parts, &skip), s.diffik_influence_m, s.diffik_null_gain);
         let null = z - pinv * (j * z);
         let mut qdot = pinv * twist + null;
         // One scale for the whole command, so that its direction is kept.

@@ -364,7 +364,8 @@ pub struct Task<'a> {
     pub model: &'a Model,
     /// The path.
     pub path: &'a Circle,
-    /// The obstacles of the layout.
+    /// The obstacles the methods avoid: the layout's, then the links of the robot's own body
+    /// (`crate::geometry::RobotGeometry::body_obstacles`; [`Obstacle::body_link`]).
     pub obstacles: &'a [Obstacle],
     /// Number of teaching points on the circle (the paper: eight).
     pub teaching_points: usize,
@@ -378,6 +379,14 @@ pub struct Task<'a> {
 }
 
 impl<'a> Task<'a> {
+    /// The layout's own obstacles: [`Task::obstacles`] up to the robot's body links that
+    /// follow them. What the physics and the verdict take: they check the body as the
+    /// robot's own links, with the allowed-collision matrix.
+    pub fn layout(&self) -> &'a [Obstacle] {
+        let n = self.obstacles.iter().position(|o| o.body_link).unwrap_or(self.obstacles.len());
+        &self.obstacles[..n]
+    }
+
     /// What the feasibility map of this task is of.
     pub fn problem(&self) -> crate::feasibility::Problem<'a> {
         crate::feasibility::Problem {

@@ -67,15 +67,12 @@ impl MeshSpec {
             .into_iter()
             .enumerate()
             .map(|(k, (local, shape))| {
-                let aabb = shape.compute_aabb(&local);
-                let (mid, half) = (aabb.center(), aabb.half_extents());
-                let mid = Vector3::new(mid.x, mid.y, mid.z);
-                let held = (c + r * mid, r, Vector3::new(half.x, half.y, half.z));
                 let name = if several { format!("{n}/{}", k + 1) } else { n.clone() };
-                Part::mesh_piece(name, held, shape, world * local)
+                Part::convex_piece(name, shape, world * local, r)
             })
-            .collect();
-        Ok(Obstacle { name: n.clone(), parts })
+            .collect::<Result<Vec<Part>, String>>()
+            .map_err(|e| format!("obstacle {n:?}: {e}"))?;
+        Ok(Obstacle { name: n.clone(), parts, body_link: false })
     }
 }
 

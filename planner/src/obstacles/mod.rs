@@ -111,6 +111,10 @@ pub struct Part {
     shape_pose: parry3d_f64::math::Pose,
     /// Whether the part is a mesh piece (its box then only holds it).
     from_mesh: bool,
+    /// Bit `k` set: the chain's body `k` is never checked against this part (a link of the
+    /// robot's own body that the allowed-collision matrix lets every link of body `k` touch,
+    /// [`crate::geometry::RobotGeometry::body_obstacles`]); 0 for a layout's obstacle.
+    skip_bodies: u8,
 }
 
 impl PartialEq for Part {
@@ -122,6 +126,7 @@ impl PartialEq for Part {
             && self.rotation == other.rotation
             && self.half_extents == other.half_extents
             && self.from_mesh == other.from_mesh
+            && self.skip_bodies == other.skip_bodies
             && (!self.from_mesh || (self.shape_pose == other.shape_pose && points(self) == points(other)))
     }
 }
@@ -173,18 +178,84 @@ impl Part {
         let h = half_extents;
         let shape = SharedShape::cuboid(h.x, h.y, h.z);
         let shape_pose = pose_of(&centre, &rotation);
-        Self { name, centre, rotation, half_extents, bevel, shape, shape_pose, from_mesh: false }
+        Self {
+            name,
+            centre,
+            rotation,
+            half_extents,
+            bevel,
+            shape,
+            shape_pose,
+            from_mesh: false,
+            skip_bodies: 0,
+        }
     }
 
-    /// A mesh piece `shape` at `pose` (base frame), held by the box (`centre`, `rotation`,
-    /// `half_extents`) the methods see.
-    pub fn mesh_piece(
+    /// A convex piece `shape` at `pose` (base frame): a mesh obstacle's piece, or a shape of
+    /// the robot's own body. The methods see the box that holds it along the axes of `frame`
+    /// (columns: the axes in the base frame) for their exact 3D queries, and its tangent planes
+    /// in the 26 directions of that box's faces, edges and corners (a 26-DOP of the piece,
+    /// which holds it and is far tighter than the box around a slanted or rounded piece) for
+    /// the in-plane sections and the cheap bounds.
+    ///
+    /// # Errors
+    /// A shape without a support function (a mesh or a compound: split it into its convex
+    /// pieces first), or non-finite extents, named by `name`.
+    pub fn convex_piece(
         name: String,
-        (centre, rotation, half_extents): (Vector3<f64>, Matrix3<f64>, Vector3<f64>),
         shape: SharedShape,
         pose: parry3d_f64::math::Pose,
-    ) -> Self {
-        Self { shape, shape_pose: pose, from_mesh: true, ..Self::new(name, centre, rotation, half_extents) }
+        frame: Matrix3<f64>,
+    ) -> Result<Self, String> {
+        let support = shape
+            .as_support_map()
+            .ok_or_else(|| format!("{name}: a convex piece must be convex (a primitive or a hull)"))?;
+        let (rotation, at) = (pose.rotation, pose.translation);
+        // The piece's support point in the base-frame direction `n`: its height along `n`.
+        let height = |n: &Vector3<f64>| {
+            let local = rotation.inverse() * parry3d_f64::math::Vector::new(n.x, n.y, n.z);
+            let p = rotation * support.local_support_point(local) + at;
+            n.dot(&Vector3::new(p.x, p.y, p.z))
+        };
+        let mut low = Vector3::zeros();
+        let mut high = Vector3::zeros();
+        for i in 0..3 {
+            let axis = frame.column(i).into_owned();
+            high[i] = height(&axis);
+            low[i] = -height(&-axis);
+        }
+        let half_extents = (high - low) * 0.5;
+        let centre = frame * ((high + low) * 0.5);
+        if !(half_extents.iter().chain(centre.iter()).all(|v| v.is_finite())) {
+            return Err(format!("{name}: the piece's extents are not finite"));
+        }
+        let bevel = BEVEL_DIRECTIONS.map(|m| {
+            let n = frame * Vector3::from(m);
+            (n, height(&n))
+        });
+        Ok(Self {
+            name,
+            centre,
+            rotation: frame,
+            half_extents,
+            bevel,
+            shape,
+            shape_pose: pose,
+            from_mesh: true,
+            skip_bodies: 0,
+        })
+    }
+
+    /// The part with the chain's bodies in `mask` (bit `k`: body `k`) never checked against
+    /// it (what the robot's allowed-collision matrix lets touch a link of its body).
+    pub fn skipping_bodies(self, mask: u8) -> Self {
+        Self { skip_bodies: mask, ..self }
+    }
+
+    /// Whether the chain's body `body` is checked against this part (every body is, but those
+    /// the allowed-collision matrix lets touch a link of the robot's own body).
+    pub fn checks_body(&self, body: usize) -> bool {
+        body >= 8 || self.skip_bodies & (1u8 << body) == 0
     }
 
     /// The part's true shape and its pose in the base frame, for the verdict and the physics:
@@ -255,10 +326,27 @@ pub(crate) fn pose_of(centre: &Vector3<f64>, rotation: &Matrix3<f64>) -> parry3d
 /// An obstacle: a name and its convex parts.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Obstacle {
-    /// Name from the layout table.
+    /// Name from the layout table (a body link's: the URDF link's).
     pub name: String,
     /// Convex parts (one for a box, four bars for a frame).
     pub parts: Vec<Part>,
+    /// Whether it is a link of the robot's own body (its base, torso, head, other arm: the
+    /// links off the arm's chain, at their fixed pose), which the methods avoid like a
+    /// layout's obstacle and the verdict checks as the robot's
+    /// ([`crate::geometry::RobotGeometry::body_obstacles`]).
+    pub body_link: bool,
+}
+
+impl Obstacle {
+    /// How messages name it: `obstacle 'frame'`, or `body link 'base_link'`.
+    pub fn described(&self) -> String {
+        describe(&self.name, self.body_link)
+    }
+}
+
+/// `obstacle 'NAME'`, or `body link 'NAME'` for a link of the robot's own body.
+pub fn describe(name: &str, body_link: bool) -> String {
+    if body_link { format!("body link '{name}'") } else { format!("obstacle '{name}'") }
 }
 
 pub(crate) fn rotation(rpy: [f64; 3]) -> Matrix3<f64> {
@@ -294,6 +382,7 @@ impl BoxSpec {
         }
         Ok(Obstacle {
             name: self.name.clone(),
+            body_link: false,
             parts: vec![Part::new(
                 self.name.clone(),
                 Vector3::from(self.centre_m),
@@ -331,6 +420,7 @@ impl FrameSpec {
         };
         Ok(Obstacle {
             name: n.clone(),
+            body_link: false,
             parts: vec![
                 bar("top", Vector3::new(0.0, 0.5 * (h - t), 0.0), Vector3::new(0.5 * w, 0.5 * t, 0.5 * d)),
                 bar(

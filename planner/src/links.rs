@@ -1,0 +1,88 @@
+//! The methods' model of the arm's links (DESIGN 3.5): the paper's link segments (joint
+//! centre to joint centre in each configuration plane) as capsules of the robot's one link
+//! radius, checked in the planes as the paper checks them, and, for every link whose real
+//! collision shapes reach beyond those capsules (a shoulder housing beside its joint, a
+//! hand), the link's own convex shapes ([`Cover`]), checked in 3D against the same obstacle
+//! parts (`crate::geometry::RobotGeometry::covers` makes them). The avoidance rule is the
+//! paper's either way (psi moves until every check is clear); the covers only tell the
+//! methods where the real arm is.
+//!
+//! Which chain body carries each segment of a plane's polyline ([`SegmentBodies`]) is what
+//! lets the allowed-collision matrix exempt a segment from a link of the robot's own body
+//! (`crate::obstacles::Part::checks_body`).
+
+use nalgebra::Vector3;
+use parry3d_f64::math::Pose as P3;
+use parry3d_f64::shape::SharedShape;
+
+/// One convex shape of a covered link, fixed in a chain body.
+#[derive(Clone, Debug)]
+pub struct CoverPiece {
+    /// The shape (a primitive, a mesh's hull or one of its convex pieces).
+    pub shape: SharedShape,
+    /// Its pose in the body frame.
+    pub body_from_shape: P3,
+    /// Centre of a sphere that holds it, in the body frame [m].
+    pub bound_centre: Vector3<f64>,
+    /// That sphere's radius [m].
+    pub bound_radius_m: f64,
+}
+
+/// A link of the arm (or of a hand or tool below the tip) that the segments' capsules leave
+/// uncovered, as the methods see it: its collision shapes, fixed in one of the chain's bodies.
+#[derive(Clone, Debug)]
+pub struct Cover {
+    /// The URDF link.
+    pub link: String,
+    /// The chain body it is fixed in (the child of chain joint `body`).
+    pub body: usize,
+    /// Its convex shapes.
+    pub pieces: Vec<CoverPiece>,
+}
+
+impl PartialEq for Cover {
+    /// The same link on the same body with pieces at the same poses and bounds (the shapes
+    /// themselves are the link's, read from the same files).
+    fn eq(&self, other: &Self) -> bool {
+        self.link == other.link
+            && self.body == other.body
+            && self.pieces.len() == other.pieces.len()
+            && self.pieces.iter().zip(&other.pieces).all(|(a, b)| {
+                a.body_from_shape == b.body_from_shape
+                    && a.bound_centre == b.bound_centre
+                    && a.bound_radius_m == b.bound_radius_m
+            })
+    }
+}
+
+/// A convex shape of the methods' link model in 3D, fixed in a chain body: a link segment's
+/// capsule (link radius), or a covered link's piece ([`crate::model::Model::link_shapes`]).
+#[derive(Clone, Debug)]
+pub struct LinkShape {
+    /// The chain body it is fixed in.
+    pub body: usize,
+    /// The shape.
+    pub shape: SharedShape,
+    /// Its pose in the body frame.
+    pub body_from_shape: P3,
+    /// Centre of a sphere that holds it, in the body frame [m].
+    pub bound_centre: Vector3<f64>,
+    /// That sphere's radius [m].
+    pub bound_radius_m: f64,
+    /// For a segment's capsule: its ends in the body frame and its radius (queried as the
+    /// capsule between the ends placed in the base frame, as the segment is).
+    pub segment: Option<(Vector3<f64>, Vector3<f64>, f64)>,
+}
+
+/// Per plane, per segment of its polyline (`crate::fk::Kinematics::plane_points`, consecutive
+/// points): the chain body that carries the segment, `None` for a piece of the base (a first
+/// plane whose origin is not a joint's centre).
+pub type SegmentBodies = Vec<Vec<Option<usize>>>;
+
+/// Distance from `p` to the segment `a`-`b` [m].
+pub fn segment_distance(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    let s = if len2 > 0.0 { ((p - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    (a + ab * s - p).norm()
+}
