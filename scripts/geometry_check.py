@@ -43,12 +43,26 @@ def scenario_robot(path):
     return sc, urdf, packages
 
 
+def collada_unit(path):
+    """A Collada document's `<asset><unit meter>` (1 without one)."""
+    import xml.etree.ElementTree as ET
+    for e in ET.parse(path).getroot().iter():
+        if e.tag.rsplit("}", 1)[-1] == "unit" and "meter" in e.attrib:
+            return float(e.attrib["meter"])
+    return 1.0
+
+
 def build(urdf, packages, hulls=True):
     """Pinocchio's model and collision geometry; every mesh as its convex hull (`hulls`) or as
-    the mesh itself (a BVH)."""
+    the mesh itself (a BVH). coal reads a Collada mesh without its `<unit meter>` (it skips the
+    document's root transform, where assimp puts it): such a mesh is read again at the unit as
+    its scale, as MoveIt and RViz read it (and the harness)."""
     model = pin.buildModelFromUrdf(urdf)
     geom = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.COLLISION, package_dirs=packages)
     for go in geom.geometryObjects:
+        if go.meshPath.lower().endswith(".dae") and collada_unit(go.meshPath) != 1.0:
+            scale = np.asarray(go.meshScale, dtype=float) * collada_unit(go.meshPath)
+            go.geometry = coal.MeshLoader().load(go.meshPath, scale)
         g = go.geometry
         if hulls and isinstance(g, coal.BVHModelBase):
             g.buildConvexHull(True, "Qt")

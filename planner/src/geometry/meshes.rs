@@ -104,7 +104,7 @@ impl MeshData {
     }
 }
 
-/// Reads the mesh at `path` (STL or OBJ, by extension) and scales it; `what` begins an error
+/// Reads the mesh at `path` (STL, OBJ or Collada, by extension) and scales it; `what` begins an error
 /// message (`link L: collision mesh`, `obstacle "O": mesh`).
 ///
 /// # Errors
@@ -138,9 +138,13 @@ pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
             }
             out
         }
+        "dae" => {
+            let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
+            super::collada::read(&String::from_utf8_lossy(&bytes)).map_err(fail)?
+        }
         other => {
             return Err(fail(format!(
-                "format {:?} is not read (STL and OBJ are): convert it, or keep the capsule model with [robot] collision = \"capsules\"",
+                "format {:?} is not read (STL, OBJ and Collada are): convert it, or keep the capsule model with [robot] collision = \"capsules\"",
                 if other.is_empty() { "(none)".to_string() } else { format!(".{other}") }
             )));
         }
@@ -159,4 +163,85 @@ pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
         }
     }
     Ok(mesh)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A Collada document of two boxes in millimetres (`<unit meter="0.001">`), `Y_UP`, each
+    /// geometry placed by its node: one translated by (10, 20, 30) mm, the other turned a
+    /// quarter about z inside a parent node translated by (0, 30, 500) mm (which does not
+    /// commute with the turn: the order of the two is seen).
+    fn two_boxes(up: &str) -> String {
+        let geometry = |id: &str, size: [u32; 3]| {
+            let mut p = String::new();
+            for i in 0..8 {
+                let c = [i & 1, (i >> 1) & 1, (i >> 2) & 1];
+                p.push_str(&format!("{} {} {} ", c[0] * size[0], c[1] * size[1], c[2] * size[2]));
+            }
+            format!(
+                "<geometry id=\"{id}\"><mesh><source id=\"{id}-p\"><float_array id=\"{id}-a\" count=\"24\">{p}</float_array>\
+                 <technique_common><accessor source=\"#{id}-a\" count=\"8\" stride=\"3\"><param name=\"X\" type=\"float\"/>\
+                 <param name=\"Y\" type=\"float\"/><param name=\"Z\" type=\"float\"/></accessor></technique_common></source>\
+                 <vertices id=\"{id}-v\"><input semantic=\"POSITION\" source=\"#{id}-p\"/></vertices>\
+                 <triangles count=\"12\"><input semantic=\"VERTEX\" source=\"#{id}-v\" offset=\"0\"/>\
+                 <p>0 2 1 1 2 3 4 5 6 5 7 6 0 1 4 1 5 4 2 6 3 3 6 7 0 4 2 2 4 6 1 3 5 3 7 5</p></triangles></mesh></geometry>"
+            )
+        };
+        format!(
+            "<?xml version=\"1.0\"?><COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" version=\"1.4.1\">\
+             <asset><unit name=\"millimeter\" meter=\"0.001\"/><up_axis>{up}</up_axis></asset>\
+             <library_geometries>{}{}</library_geometries>\
+             <library_visual_scenes><visual_scene id=\"s\">\
+             <node id=\"a\"><matrix>1 0 0 10 0 1 0 20 0 0 1 30 0 0 0 1</matrix><instance_geometry url=\"#ga\"/></node>\
+             <node id=\"p\"><translate>0 30 500</translate><node id=\"b\"><rotate>0 0 1 90</rotate>\
+             <instance_geometry url=\"#gb\"/></node></node>\
+             </visual_scene></library_visual_scenes><scene><instance_visual_scene url=\"#s\"/></scene></COLLADA>",
+            geometry("ga", [100, 200, 300]),
+            geometry("gb", [40, 20, 10])
+        )
+    }
+
+    #[test]
+    fn a_collada_document_is_every_geometry_placed_by_its_node_in_metres_whatever_its_up_axis() {
+        let dir = std::env::temp_dir().join(format!("collada-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut read = Vec::new();
+        for up in ["Y_UP", "Z_UP"] {
+            let path = dir.join(format!("boxes_{up}.DAE"));
+            std::fs::write(&path, two_boxes(up)).unwrap();
+            read.push(read_mesh("test", &path, [1.0, 1.0, 2.0]).unwrap());
+        }
+        let mesh = &read[0];
+        // 8 + 8 corners, merged from the parser's three per triangle; 24 triangles.
+        assert_eq!((mesh.vertices.len(), mesh.triangles.len()), (16, 24));
+        let bounds = |range: std::ops::Range<usize>| {
+            let v = &mesh.vertices[range];
+            let lo = v.iter().fold(V3::splat(f64::INFINITY), |a, p| a.min(*p));
+            let hi = v.iter().fold(V3::splat(f64::NEG_INFINITY), |a, p| a.max(*p));
+            (lo, hi)
+        };
+        let close = |a: V3, b: [f64; 3]| (a - V3::from_array(b)).length() < 1e-6;
+        // The first box: translated, in metres, z scaled by the URDF's 2.
+        let (lo, hi) = bounds(0..8);
+        assert!(close(lo, [0.01, 0.02, 0.06]) && close(hi, [0.11, 0.22, 0.66]), "{lo} {hi}");
+        // The second: turned a quarter about z (x -> y, y -> -x), then shifted by its parent.
+        let (lo, hi) = bounds(8..16);
+        assert!(close(lo, [-0.02, 0.03, 1.0]) && close(hi, [0.0, 0.07, 1.02]), "{lo} {hi}");
+        // The up axis changes nothing: the link frame is the document's frame.
+        assert_eq!(read[0], read[1]);
+        // Every geometry's volume, in cubic metres.
+        let v = mesh.volume_m3().unwrap();
+        assert!((v - 2.0 * (0.1 * 0.2 * 0.3 + 0.04 * 0.02 * 0.01)).abs() < 1e-9, "{v}");
+        // A document that is not Collada is named as unreadable.
+        std::fs::write(dir.join("bad.dae"), "<COLLADA version=\"1.4.1\"><library_geometries>").unwrap();
+        let err =
+            read_mesh("link x: collision mesh", &dir.join("bad.dae"), [1.0; 3]).unwrap_err().to_string();
+        assert!(
+            err.contains("link x: collision mesh") && err.contains("not a readable Collada file"),
+            "{err}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

@@ -4,7 +4,7 @@
 //! from here, not from the methods' capsule model (DESIGN 4.4).
 //!
 //! Shapes: boxes, cylinders, spheres and capsules as parry's primitives (exact), meshes (STL,
-//! OBJ) as parry convex hulls of their vertices. A hull covers a concave mesh's hollows (the
+//! OBJ, Collada) as parry convex hulls of their vertices. A hull covers a concave mesh's hollows (the
 //! fork of a clevis, a base's hollow): where it adds more than [`DECOMPOSE_SHARE`] of a closed
 //! mesh's volume the mesh is decomposed into convex parts instead (parry's VHACD). The volume
 //! each shape adds over its mesh is kept ([`Shape::source`]) and shown by `harness robot`, so
@@ -25,6 +25,7 @@ use crate::model::Model;
 
 pub mod allowed;
 pub mod body;
+pub mod collada;
 pub mod coverage;
 pub mod decomposition;
 pub mod meshes;
@@ -163,10 +164,17 @@ impl RobotGeometry {
         let mut cache: HashMap<(PathBuf, [u64; 3]), (SharedShape, ShapeSource)> = HashMap::new();
         let mut links = Vec::new();
         let mut notes = Vec::new();
+        // Every shape that cannot be used is named, not only the first: a package whose
+        // meshes are missing or in a format not read fails once, with all of them.
+        let mut unusable = Vec::new();
         for link in &robot.links {
             let mut shapes = Vec::new();
             for c in &link.collision {
-                shapes.push(shape_of(&link.name, c, &search, &mut cache)?);
+                match shape_of(&link.name, c, &search, &mut cache) {
+                    Ok(s) => shapes.push(s),
+                    Err(Error::InvalidInput { what }) => unusable.push(what),
+                    Err(e) => unusable.push(e.to_string()),
+                }
             }
             if shapes.is_empty() {
                 continue;
@@ -186,6 +194,15 @@ impl RobotGeometry {
                 bound_centre: centre,
                 bound_radius_m: radius,
             });
+        }
+        match unusable.len() {
+            0 => {}
+            1 => return Err(Error::InvalidInput { what: unusable.remove(0) }),
+            n => {
+                return Err(Error::InvalidInput {
+                    what: format!("{n} collision shapes cannot be used: {}", unusable.join("; ")),
+                });
+            }
         }
         notes.extend(hull_notes(&links));
         let mut geometry = Self {
