@@ -15,10 +15,11 @@ use crate::sweep::execute::RunResult;
 use crate::sweep::plan::fmt_period;
 
 /// Columns of `runs.csv` before the tunables: who the run is and what moved the arm.
-const RUN_HEAD: [&str; 18] = [
+const RUN_HEAD: [&str; 19] = [
     "run_id",
     "scenario",
     "robot",
+    "acm",
     "layout",
     "method",
     "method_label",
@@ -164,6 +165,7 @@ fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
         r.plan.id.clone(),
         sc.name.clone(),
         sc.model.name().to_string(),
+        sc.geometry.as_ref().map_or_else(|| "none (the capsule model)".to_string(), |g| g.acm.to_string()),
         r.plan.layout.clone(),
         r.plan.method.name().to_string(),
         method_label(r),

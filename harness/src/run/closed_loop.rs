@@ -99,6 +99,7 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
     let task = spec.task;
     let model = task.model;
     let planning = Instant::now();
+    record.acm = spec.geometry.map(|g| g.acm.to_string());
     record.plausible_error_m =
         spec.plausible_error_m.unwrap_or(super::record::PLAUSIBLE_SHARE_OF_RADIUS * task.path.radius_m);
     let start = methods::initial_configuration(&task, &spec.settings)?;

@@ -111,9 +111,13 @@ impl RunMarks {
         let self_contact =
             record.first_self_contact.as_ref().filter(|_| record.self_contacts > 0).map(|(t, a, b)| {
                 format!(
-                    "the arm touched itself at {} recorded instants, first at {}: links {a} and {b}",
+                    "the arm touched itself at {} recorded instants, first at {}: links {a} and {b}{}",
                     record.self_contacts,
-                    place(*t)
+                    place(*t),
+                    record
+                        .acm
+                        .as_ref()
+                        .map_or_else(String::new, |acm| format!(" (pairs allowed to touch: {acm})"))
                 )
             });
         Self {

@@ -169,6 +169,10 @@ pub struct RunRecord {
     /// The first of them: the time and the two links.
     #[serde(default)]
     pub first_self_contact: Option<(f64, String, String)>,
+    /// Where the pairs of links allowed to touch came from (`planner::geometry::AcmSource`),
+    /// named in the self-contact flag; `None` under the capsule model.
+    #[serde(default)]
+    pub acm: Option<String>,
     /// How an external planner's process ended when it did not end cleanly (a status other
     /// than 0 after `end`, lingering past the grace time, descendants left behind).
     #[serde(default)]

@@ -120,18 +120,62 @@ impl AllowedPairs {
     }
 }
 
+/// Where a robot's allowed pairs came from (runs.csv's `acm`, the self-contact flag).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum AcmSource {
+    /// The SRDF the scenario (or the command line) names.
+    Srdf(std::path::PathBuf),
+    /// The SRDF found in the robot's description package (`super::srdf::find`).
+    PackageSrdf(std::path::PathBuf),
+    /// The settings file's `[collision] allowed`.
+    Settings(String),
+    /// Computed as MoveIt's Setup Assistant does; the package's SRDFs when it has several of
+    /// this robot, none named after it (the user's call which).
+    Computed {
+        /// Random configurations sampled.
+        samples: usize,
+        /// Their seed.
+        seed: u64,
+        /// The package's SRDFs of the robot that were not taken.
+        several: Vec<std::path::PathBuf>,
+    },
+    /// None set yet (a geometry built by hand).
+    #[default]
+    Unset,
+}
+
+impl std::fmt::Display for AcmSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Srdf(p) => write!(f, "srdf {}", p.display()),
+            Self::PackageSrdf(p) => write!(f, "srdf {} (the package's)", p.display()),
+            Self::Settings(from) => write!(f, "settings {from}"),
+            Self::Computed { samples, seed, several } if several.is_empty() => {
+                write!(f, "computed ({samples} samples, seed {seed})")
+            }
+            Self::Computed { samples, seed, several } => write!(
+                f,
+                "computed ({samples} samples, seed {seed}; the package has SRDFs of this robot, {}: name one as [robot] srdf)",
+                several.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+            ),
+            Self::Unset => write!(f, "none"),
+        }
+    }
+}
+
 /// The allowed pairs of `geometry` and where they came from: the SRDF when one is named, the
-/// settings file's list when it has one, else computed.
+/// settings file's list when it has one, the SRDF of the URDF's package when it has one of
+/// this robot (`super::srdf`), else computed.
 ///
 /// # Errors
 /// An unreadable SRDF, or a pair naming a link the URDF does not have.
 pub(crate) fn resolve(
     robot: &urdf_rs::Robot,
-    model: &Model,
+    (urdf, model): (&Path, &Model),
     geometry: &RobotGeometry,
     settings: &RobotSettings,
     srdf: Option<&Path>,
-) -> Result<(AllowedPairs, String)> {
+) -> Result<(AllowedPairs, String, AcmSource)> {
     let links: HashSet<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
     let check = |a: &str, b: &str, place: &str| -> Result<()> {
         for l in [a, b] {
@@ -143,7 +187,7 @@ pub(crate) fn resolve(
         }
         Ok(())
     };
-    if let Some(path) = srdf {
+    let from_srdf = |path: &Path| -> Result<AllowedPairs> {
         let text =
             std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
         let pairs = srdf_pairs(&text)
@@ -153,8 +197,12 @@ pub(crate) fn resolve(
             check(a, b, &format!("{} <disable_collisions>", path.display()))?;
             out.insert(a, b, AllowedReason::parse(r));
         }
+        Ok(out)
+    };
+    if let Some(path) = srdf {
+        let out = from_srdf(path)?;
         let note = format!("allowed pairs: {} from {} ({})", out.len(), path.display(), out.summary());
-        return Ok((out, note));
+        return Ok((out, note, AcmSource::Srdf(path.to_owned())));
     }
     if let Some(list) = &settings.collision.allowed {
         let mut out = AllowedPairs::default();
@@ -167,17 +215,32 @@ pub(crate) fn resolve(
             .as_ref()
             .map_or_else(|| "the settings".to_string(), |o| o.path.display().to_string());
         let note = format!("allowed pairs: {} from {from} ({})", out.len(), out.summary());
-        return Ok((out, note));
+        return Ok((out, note, AcmSource::Settings(from)));
     }
+    let several = match super::srdf::find(urdf, &robot.name) {
+        super::srdf::PackageSrdf::Found(path) => {
+            let out = from_srdf(&path)?;
+            let note = format!(
+                "allowed pairs: {} from {}, the SRDF of the robot's package ({}); name another as [robot] srdf",
+                out.len(),
+                path.display(),
+                out.summary()
+            );
+            return Ok((out, note, AcmSource::PackageSrdf(path)));
+        }
+        super::srdf::PackageSrdf::Several(paths) => paths,
+        super::srdf::PackageSrdf::None => Vec::new(),
+    };
     let samples = settings.collision.samples.unwrap_or(DEFAULT_SAMPLES);
     let seed = settings.collision.seed.unwrap_or(0);
     let out = compute(robot, model, geometry, samples, seed);
+    let acm = AcmSource::Computed { samples, seed, several };
     let note = format!(
-        "allowed pairs: {} computed as MoveIt's Setup Assistant does ({}; {samples} random configurations, seed {seed}); `harness robot --write-settings` keeps them in the settings file",
+        "allowed pairs: {} computed as MoveIt's Setup Assistant does ({}; {acm}); `harness robot --write-settings` keeps them in the settings file",
         out.len(),
         out.summary()
     );
-    Ok((out, note))
+    Ok((out, note, acm))
 }
 
 /// `(link1, link2, reason)` of every `<disable_collisions>` of an SRDF.

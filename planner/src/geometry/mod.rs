@@ -32,9 +32,10 @@ pub mod meshes;
 pub mod placement;
 pub mod proximity;
 pub mod query;
+pub mod srdf;
 pub mod triangles;
 
-pub use allowed::{AllowedPairs, AllowedReason};
+pub use allowed::{AcmSource, AllowedPairs, AllowedReason};
 pub use placement::Anchor;
 
 /// Where a shape came from.
@@ -124,6 +125,8 @@ pub struct RobotGeometry {
     pub links: Vec<Link>,
     /// The pairs allowed to touch (never checked).
     pub allowed: AllowedPairs,
+    /// Where they came from.
+    pub acm: AcmSource,
     /// The joints off the chain and the values they are placed at.
     pub off_chain_joints: Vec<(String, f64)>,
     /// What the load says (where the allowed pairs came from, hulls that add much volume).
@@ -208,13 +211,16 @@ impl RobotGeometry {
         let mut geometry = Self {
             links,
             allowed: AllowedPairs::default(),
+            acm: AcmSource::Unset,
             off_chain_joints: placement.off_chain,
             notes,
             self_pairs: Vec::new(),
             body_pairs: Vec::new(),
         };
-        let (allowed, note) = allowed::resolve(&robot, model, &geometry, &settings, options.srdf.as_deref())?;
+        let (allowed, note, acm) =
+            allowed::resolve(&robot, (urdf, model), &geometry, &settings, options.srdf.as_deref())?;
         geometry.notes.push(note);
+        geometry.acm = acm;
         geometry.set_allowed(allowed);
         Ok(geometry)
     }
