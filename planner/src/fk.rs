@@ -43,7 +43,8 @@ pub struct Kinematics {
     /// [m]; consecutive points are the link segments the obstacle checks use.
     pub plane_points: Vec<Vec<Vector3<f64>>>,
     /// Every chain body's pose in the base frame, filled only when the model has covered links
-    /// ([`Model::covers`]: their shapes are placed from them).
+    /// or a self-check ([`Model::covers`], [`Model::self_check`]: their shapes are placed from
+    /// them).
     pub body_poses: [Pose; DOF],
 }
 
@@ -179,7 +180,7 @@ impl Model {
     /// model with covered links) for `q` and returns it.
     pub fn kinematics<'w>(&self, q: &JointVector, ws: &'w mut Kinematics) -> &'w Kinematics {
         ws.tip = self.walk(q, &sin_cos_table(q), ws);
-        if !self.covers().is_empty() {
+        if self.needs_body_poses() {
             for (k, p) in self.chain.body_poses_iter(q).enumerate() {
                 ws.body_poses[k] = p;
             }

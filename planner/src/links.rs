@@ -86,3 +86,86 @@ pub fn segment_distance(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) ->
     let s = if len2 > 0.0 { ((p - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
     (a + ab * s - p).norm()
 }
+
+/// One moving link of the arm in the methods' self-check: its shapes in its body's frame and
+/// a sphere (body frame) that holds them all.
+#[derive(Clone, Debug)]
+pub struct SelfLink {
+    /// The URDF link.
+    pub link: String,
+    /// The chain body it is fixed in.
+    pub body: usize,
+    /// Its convex shapes.
+    pub pieces: Vec<CoverPiece>,
+    /// Centre of the sphere that holds every piece, body frame [m].
+    pub bound_centre: Vector3<f64>,
+    /// Its radius [m].
+    pub bound_radius_m: f64,
+}
+
+/// The pairs of the arm's own links that the robot's allowed-collision matrix checks, with
+/// the links' real shapes: what the (t, psi) feasibility map counts besides the obstacles, so
+/// that a start or a band that drives the arm into itself is excluded like one that drives it
+/// into an obstacle (`crate::geometry::RobotGeometry::self_check` makes it).
+#[derive(Clone, Debug, Default)]
+pub struct SelfCheck {
+    /// The links that take part in a checked pair.
+    pub links: Vec<SelfLink>,
+    /// The checked pairs (indices into `links`).
+    pub pairs: Vec<(usize, usize)>,
+}
+
+impl PartialEq for SelfCheck {
+    /// The same links in the same pairs (their shapes are the links' own).
+    fn eq(&self, other: &Self) -> bool {
+        self.pairs == other.pairs
+            && self.links.len() == other.links.len()
+            && self.links.iter().zip(&other.links).all(|(a, b)| a.link == b.link && a.body == b.body)
+    }
+}
+
+impl SelfCheck {
+    /// The first checked pair (an index into `pairs`) whose links are nearer than `within`
+    /// [m] with the chain's bodies at `body_poses` (base frame); `None` when every pair keeps
+    /// it. A pair whose bounding spheres are that far apart is not queried.
+    pub fn first_within(&self, body_poses: &[crate::chain::Pose], within: f64) -> Option<usize> {
+        let centre = |l: &SelfLink| (body_poses[l.body] * nalgebra::Point3::from(l.bound_centre)).coords;
+        for (k, &(a, b)) in self.pairs.iter().enumerate() {
+            let (la, lb) = (&self.links[a], &self.links[b]);
+            if (centre(la) - centre(lb)).norm() - la.bound_radius_m - lb.bound_radius_m >= within {
+                continue;
+            }
+            let (pa, pb) = (
+                crate::geometry::query::to_parry(&body_poses[la.body]),
+                crate::geometry::query::to_parry(&body_poses[lb.body]),
+            );
+            for x in &la.pieces {
+                for y in &lb.pieces {
+                    let (cx, cy) = (
+                        (body_poses[la.body] * nalgebra::Point3::from(x.bound_centre)).coords,
+                        (body_poses[lb.body] * nalgebra::Point3::from(y.bound_centre)).coords,
+                    );
+                    if (cx - cy).norm() - x.bound_radius_m - y.bound_radius_m >= within {
+                        continue;
+                    }
+                    let d = crate::geometry::query::signed_distance(
+                        &(pa * x.body_from_shape),
+                        x.shape.as_ref(),
+                        &(pb * y.body_from_shape),
+                        y.shape.as_ref(),
+                    );
+                    if d < within {
+                        return Some(k);
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    /// `link_a and link_b` of pair `k`.
+    pub fn pair_name(&self, k: usize) -> String {
+        let (a, b) = self.pairs[k];
+        format!("{} and {}", self.links[a].link, self.links[b].link)
+    }
+}

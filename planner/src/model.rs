@@ -33,6 +33,8 @@ pub struct Model {
     pub(crate) segment_bodies: crate::links::SegmentBodies,
     /// The links the segments' capsules leave uncovered, with their shapes (`crate::links`).
     pub(crate) covers: Vec<crate::links::Cover>,
+    /// The arm's own pairs the allowed-collision matrix checks, for the feasibility map.
+    pub(crate) self_check: Option<std::sync::Arc<crate::links::SelfCheck>>,
 }
 
 /// The IK solver of a robot.
@@ -143,6 +145,7 @@ impl Model {
             warnings: Vec::new(),
             segment_bodies: Vec::new(),
             covers: Vec::new(),
+            self_check: None,
         };
         model.segment_bodies = model.compute_segment_bodies();
         let (_, points, axes) = model.joint_frames(&JointVector::zeros());
@@ -257,6 +260,21 @@ impl Model {
     /// robot's collision shapes).
     pub fn set_covers(&mut self, covers: Vec<crate::links::Cover>) {
         self.covers = covers;
+    }
+
+    /// The arm's own pairs the feasibility map checks (`None` until [`Model::set_self_check`]).
+    pub fn self_check(&self) -> Option<&crate::links::SelfCheck> {
+        self.self_check.as_deref()
+    }
+
+    /// Sets the arm's own pairs the feasibility map checks (`None`: none).
+    pub fn set_self_check(&mut self, check: Option<crate::links::SelfCheck>) {
+        self.self_check = check.filter(|c| !c.pairs.is_empty()).map(std::sync::Arc::new);
+    }
+
+    /// Whether [`Model::kinematics`] must fill the bodies' poses (covered links or a self-check).
+    pub(crate) fn needs_body_poses(&self) -> bool {
+        !self.covers.is_empty() || self.self_check.is_some()
     }
 
     /// Replaces an inferred link radius by `radius_m`, inferred from the robot's collision

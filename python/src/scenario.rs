@@ -261,9 +261,10 @@ impl Scenario {
     /// The (t, psi) feasibility map of `layout` (first task, first `[method]` combination's
     /// safety distance): `t_s` (K), `psi_rad` (J), and per IK branch (`"s+e+w+"`, ...) the cells
     /// as a K x J int8 array (`cells`: 0 feasible, 1 not reached from P1, 2 no IK, 3 a joint
-    /// limit, 4 an obstacle) and which joint or obstacle (`cause`, its index, -1 for none);
-    /// `joint_names` and `obstacle_names` name the indices; `startable` lists the branches
-    /// with a feasible psi at P1.
+    /// limit, 4 an obstacle (the robot's body links among them), 5 two of the arm's own links in contact)
+    /// and which joint, obstacle or pair (`cause`, its index, -1 for none); `joint_names`,
+    /// `obstacle_names` and `self_pairs` name the indices; `startable` lists the branches with
+    /// a feasible psi at P1.
     fn feasibility_map<'py>(&self, py: Python<'py>, layout: &str) -> PyResult<Bound<'py, PyDict>> {
         let sc = &self.inner;
         let settings = sc.method_settings_axis().first().map(|(_, s)| *s).unwrap_or_default();
@@ -273,6 +274,11 @@ impl Scenario {
         out.set_item("psi_rad", PyArray1::from_vec(py, map.psi_rad.clone()))?;
         out.set_item("joint_names", map.joint_names.clone())?;
         out.set_item("obstacle_names", map.obstacle_names.clone())?;
+        let pairs = sc.model.self_check().map_or(0, |c| c.pairs.len());
+        out.set_item(
+            "self_pairs",
+            (0..pairs).map(|i| map.self_pair_name(u16::try_from(i).unwrap_or(u16::MAX))).collect::<Vec<_>>(),
+        )?;
         out.set_item("safety_distance_m", map.safety_distance_m)?;
         let startable = py.detach(|| map.startable());
         out.set_item("startable", startable.iter().map(ToString::to_string).collect::<Vec<_>>())?;
@@ -288,6 +294,7 @@ impl Scenario {
                         Cell::NoIk => (2, -1),
                         Cell::Limit(i) => (3, i16::from(i)),
                         Cell::Obstacle(i) => (4, i16::try_from(i).unwrap_or(i16::MAX)),
+                        Cell::SelfContact(i) => (5, i16::try_from(i).unwrap_or(i16::MAX)),
                     };
                     cells.push(c);
                     cause.push(i);

@@ -46,6 +46,7 @@ fn shade(cell: Cell) -> RGBColor {
             ];
             LIMITS[i as usize % LIMITS.len()]
         }
+        Cell::SelfContact(_) => RGBColor(120, 70, 30),
         Cell::Obstacle(i) => {
             const REDS: [RGBColor; 4] = [
                 RGBColor(230, 90, 80),

@@ -61,6 +61,9 @@ pub enum Cell {
     /// Obstacle `i` (index into the task's obstacles, the robot's body links among them) is
     /// within the safety distance.
     Obstacle(u16),
+    /// The arm's own links of checked pair `i` (`crate::links::SelfCheck::pairs`) are nearer
+    /// each other than the margin a clear psi keeps (`ClearanceOptions::margin_m`, 1 mm).
+    SelfContact(u16),
 }
 
 /// What a map is of: the robot, the circle, the obstacles and the teaching points (the
@@ -166,6 +169,9 @@ impl Cell {
             Cell::Obstacle(i) => {
                 format!("comes within the safety distance of {}", map.obstacle_labels[i as usize])
             }
+            Cell::SelfContact(i) => {
+                format!("brings the arm's own links {} into contact", map.self_pair_name(i))
+            }
         }
     }
 
@@ -177,6 +183,7 @@ impl Cell {
             Cell::NoIk => "no IK".into(),
             Cell::Limit(i) => format!("{}'s limit", map.joint_names[i as usize]),
             Cell::Obstacle(i) => format!("the safety distance of {}", map.obstacle_labels[i as usize]),
+            Cell::SelfContact(i) => format!("the contact of {}", map.self_pair_name(i)),
         }
     }
 }
@@ -448,6 +455,11 @@ impl FeasibilityMap {
         self.times_s.partition_point(|s| *s < t - 1e-9).min(self.times_s.len() - 1)
     }
 
+    /// `link_a and link_b` of the arm's own checked pair `i` (a cause [`Cell::SelfContact`]).
+    pub fn self_pair_name(&self, i: u16) -> String {
+        self.context.model.self_check().map_or_else(|| format!("pair {i}"), |c| c.pair_name(i as usize))
+    }
+
     /// Where `t` is on the circle, as failures report it.
     pub fn place(&self, t: f64) -> String {
         let n = self.teaching_points.max(2);
@@ -503,10 +515,16 @@ pub(crate) fn evaluate(
     if closest.1 < LIMIT_MARGIN_RAD {
         return (Cell::Limit(closest.0 as u8), Some(q));
     }
-    if task.obstacles.is_empty() {
+    if task.obstacles.is_empty() && model.self_check().is_none() {
         return (Cell::Feasible, Some(q));
     }
     let kin = model.kinematics(&q, ws);
+    // The arm's own links: apart by the margin a clear psi keeps, not by the safety distance,
+    // which is the methods' allowance for obstacles they know less well (MoveIt pads
+    // self-collisions by nothing either).
+    if let Some(pair) = model.self_check().and_then(|c| c.first_within(&kin.body_poses, margin_m)) {
+        return (Cell::SelfContact(u16::try_from(pair).unwrap_or(u16::MAX)), Some(q));
+    }
     let Some(part) = model.first_blocking_part(kin, task.obstacles, safety_distance_m, margin_m) else {
         return (Cell::Feasible, Some(q));
     };

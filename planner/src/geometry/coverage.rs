@@ -128,29 +128,62 @@ impl RobotGeometry {
             if c.needed_radius_m - r <= COVER_TOLERANCE_M {
                 continue;
             }
-            let mut pieces = Vec::new();
-            for s in &l.shapes {
-                let pose = super::query::to_parry(&(l.anchor_from_link * s.link_from_shape));
-                let parts: Vec<(parry3d_f64::math::Pose, SharedShape)> = match s.shape.as_compound() {
-                    Some(compound) => {
-                        compound.shapes().iter().map(|(p, piece)| (pose * *p, piece.clone())).collect()
-                    }
-                    None => vec![(pose, s.shape.clone())],
-                };
-                for (body_from_shape, shape) in parts {
-                    let sphere = shape.compute_bounding_sphere(&body_from_shape);
-                    let c = sphere.center;
-                    pieces.push(CoverPiece {
-                        shape,
-                        body_from_shape,
-                        bound_centre: Vector3::new(c.x, c.y, c.z),
-                        bound_radius_m: sphere.radius,
-                    });
-                }
-            }
+            let pieces = Self::pieces_of(l);
             out.push(Cover { link: l.name.clone(), body, pieces });
         }
         out
+    }
+
+    /// Link `l`'s convex shapes (a decomposition's pieces one by one) in its body's frame.
+    fn pieces_of(l: &super::Link) -> Vec<CoverPiece> {
+        let mut pieces = Vec::new();
+        for s in &l.shapes {
+            let pose = super::query::to_parry(&(l.anchor_from_link * s.link_from_shape));
+            let parts: Vec<(parry3d_f64::math::Pose, SharedShape)> = match s.shape.as_compound() {
+                Some(compound) => {
+                    compound.shapes().iter().map(|(p, piece)| (pose * *p, piece.clone())).collect()
+                }
+                None => vec![(pose, s.shape.clone())],
+            };
+            for (body_from_shape, shape) in parts {
+                let sphere = shape.compute_bounding_sphere(&body_from_shape);
+                let c = sphere.center;
+                pieces.push(CoverPiece {
+                    shape,
+                    body_from_shape,
+                    bound_centre: Vector3::new(c.x, c.y, c.z),
+                    bound_radius_m: sphere.radius,
+                });
+            }
+        }
+        pieces
+    }
+
+    /// The pairs of moving links the allowed-collision matrix checks, with their shapes, for
+    /// the feasibility map (`None` without such pairs).
+    pub fn self_check(&self) -> Option<crate::links::SelfCheck> {
+        let mut check = crate::links::SelfCheck::default();
+        let mut index = std::collections::HashMap::new();
+        for &(a, b) in &self.self_pairs {
+            let mut at = |i: usize| {
+                *index.entry(i).or_insert_with(|| {
+                    let l = &self.links[i];
+                    let Anchor::Body(body) = l.anchor else { unreachable!("a self pair's links move") };
+                    let (t, p) = (l.anchor_from_link, &l.bound_centre);
+                    check.links.push(crate::links::SelfLink {
+                        link: l.name.clone(),
+                        body,
+                        pieces: Self::pieces_of(l),
+                        bound_centre: (t * nalgebra::Point3::from(*p)).coords,
+                        bound_radius_m: l.bound_radius_m,
+                    });
+                    check.links.len() - 1
+                })
+            };
+            let pair = (at(a), at(b));
+            check.pairs.push(pair);
+        }
+        (!check.pairs.is_empty()).then_some(check)
     }
 
     /// Fits the methods' link model to the robot's shapes: an inferred link radius (no
@@ -159,11 +192,14 @@ impl RobotGeometry {
     /// link's shapes, rounded up to the millimetre (the largest would make the methods avoid
     /// with the bulk of the widest link everywhere: a PR2's shoulder housing needs 0.5 m); then
     /// every link the segments' capsules leave uncovered gets its covering capsule
-    /// ([`RobotGeometry::covers`]) unless `covered` is false (the segments' capsules only, as
-    /// the paper models the arm). Returns whether the radius was inferred here.
+    /// ([`RobotGeometry::covers`]), and the arm's own pairs that the allowed-collision matrix
+    /// checks count in the feasibility map ([`RobotGeometry::self_check`]); neither when
+    /// `covered` is false (the segments' capsules only, as the paper models the arm). Returns
+    /// whether the radius was inferred here.
     pub fn fit_link_model(&self, model: &mut Model, covered: bool) -> bool {
         let inferred = self.infer_link_radius(model);
         model.set_covers(if covered { self.covers(model) } else { Vec::new() });
+        model.set_self_check(if covered { self.self_check() } else { None });
         inferred
     }
 
