@@ -8,9 +8,13 @@ allowed to touch. Pinocchio loads the same URDF and meshes (`buildGeomFromUrdf` 
 package folders), every mesh is replaced by its convex hull (coal's `buildConvexHull`, qhull),
 the joints off the arm's chain are set to the values `harness robot` reports, and coal's
 distance between the same pairs of links (the nearest of their shapes) is compared with the
-harness's. A link whose mesh the harness decomposed into convex parts (a concave mesh) is
-checked to lie between coal's hull distance and its distance to the mesh itself. A pair in contact is compared by its penetration depth (coal's EPA against
-parry's), which the script reports separately: the verdict needs contact to be contact.
+harness's. A pair nearer than 50 mm, which the harness measures on the meshes themselves, is
+compared with coal's distance between the meshes (its BVHs), and a contact there must be one of
+the meshes (`near_pairs_on_the_meshes`: the largest difference, the worst pessimism, contacts
+reported on meshes more than 1 mm apart; a mesh inside another, which coal's distance between
+the surfaces does not see, is confirmed by its winding number and counted as `contained`). A farther link whose mesh the harness decomposed into
+convex parts (a concave mesh) is checked to lie between coal's hull distance and its distance to
+the mesh itself. Contact must be contact in both.
 
 Usage: python3 scripts/geometry_check.py SCENARIO [--layout L] [--configs 200] [--seed 1]
        [--tol-m 1e-4] [--harness target/release/harness] [--package-path DIR ...]
@@ -30,6 +34,10 @@ import pinocchio as pin
 import coal
 
 
+# The harness measures a pair nearer than this on the meshes (planner::geometry::exact).
+REFINE_M = 0.05
+
+
 def harness_json(cmd):
     return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
 
@@ -40,7 +48,8 @@ def scenario_robot(path):
     d = os.path.dirname(os.path.abspath(path))
     urdf = os.path.join(d, sc["robot"]["urdf"])
     packages = [os.path.join(d, p) for p in sc["robot"].get("package_paths", [])]
-    return sc, urdf, packages
+    settings = sc["robot"].get("settings")
+    return sc, urdf, packages, settings and os.path.join(d, settings)
 
 
 def collada_unit(path):
@@ -106,6 +115,24 @@ def box_objects(sc, layout, world_from_base):
     return out
 
 
+def mesh_arrays(g):
+    """A coal BVH's vertices (n, 3) and triangles (m, 3), or None for another shape."""
+    if not isinstance(g, coal.BVHModelBase):
+        return None
+    v = np.asarray(g.vertices())
+    t = np.array([[g.tri_indices(i)[k] for k in range(3)] for i in range(g.num_tris)], dtype=int)
+    return v, t
+
+
+def winding_number(v, t, p):
+    """The winding number of the mesh (v, t) about p (1 inside a closed mesh, 0 outside)."""
+    a, b, c = v[t[:, 0]] - p, v[t[:, 1]] - p, v[t[:, 2]] - p
+    la, lb, lc = (np.linalg.norm(x, axis=1) for x in (a, b, c))
+    num = np.einsum("ij,ij->i", a, np.cross(b, c))
+    den = la * lb * lc + np.einsum("ij,ij->i", a, b) * lc + np.einsum("ij,ij->i", a, c) * lb + np.einsum("ij,ij->i", b, c) * la
+    return float(np.sum(2 * np.arctan2(num, den)) / (4 * np.pi))
+
+
 def coal_distance(s1, m1, s2, m2):
     req, res = coal.DistanceRequest(), coal.DistanceResult()
     req.enable_signed_distance = True
@@ -123,9 +150,10 @@ def main():
     ap.add_argument("--harness", default="target/release/harness")
     a = ap.parse_args()
 
-    sc, urdf, packages = scenario_robot(a.scenario)
+    sc, urdf, packages, settings = scenario_robot(a.scenario)
     layout = a.layout or sorted(sc["layouts"])[0]
-    robot = harness_json([a.harness, "robot", "--robot", urdf] + sum((["--package-path", p] for p in packages), []))
+    robot = harness_json([a.harness, "robot", "--robot", urdf] + sum((["--package-path", p] for p in packages), [])
+                         + (["--settings", settings] if settings else []))
     chain = robot["joints"]
     limits = robot["limits"]
     off_chain = {j["joint"]: j["value"] for j in robot["collision"]["off_chain_joints"]}
@@ -144,6 +172,7 @@ def main():
     worst = {"obstacle": 0.0, "self": 0.0}
     contacts = {"agree": 0, "disagree": 0}
     bracketed = {"compared": 0, "outside": 0}
+    near = {"compared": 0, "max_abs_diff_m": 0.0, "pessimism_m": 0.0, "contacts_on_meshes_apart": 0, "contained": 0}
     compared = 0
     failures = []
     for k in range(a.configs):
@@ -168,13 +197,57 @@ def main():
                     best = min(best, coal_distance(s1, m1, s2, m2))
             return best
 
+        def contained(link, other, g=mesh_geom, gd=mesh_gdata):
+            """Whether a mesh of `link` lies inside one of `other`'s (a vertex of it, by the
+            winding number): a contact that coal's distance between the surfaces does not see."""
+            if other in boxes:
+                return False
+            for i in by_link[link]:
+                mi = mesh_arrays(g.geometryObjects[i].geometry)
+                if mi is None:
+                    continue
+                p = gd.oMg[i].act(mi[0][0])
+                for j in by_link[other]:
+                    mj = mesh_arrays(g.geometryObjects[j].geometry)
+                    m = gd.oMg[j]
+                    if mj is not None and abs(winding_number(mj[0] @ m.rotation.T + m.translation, mj[1], p)) >= 0.5:
+                        return True
+            return False
+
         pairs = [("obstacle", e["link"], e["obstacle"], e["distance_m"]) for e in ours["distances"]]
         pairs += [("self", e["links"][0], e["links"][1], e["distance_m"]) for e in ours["self"]]
         for kind, l1, l2, d_ours in pairs:
             d_coal = link_to(l1, l2)
             compared += 1
-            if l1 in decomposed or l2 in decomposed:
+            decomposed_pair = l1 in decomposed or l2 in decomposed
+            # The harness measures a pair whose convex distance is below REFINE_M on the meshes
+            # themselves: such a pair is compared with coal's distance between the meshes.
+            # (a decomposed link's pieces are farther than coal's hull: its pair was measured
+            # on the meshes when the harness reports less than REFINE_M, else it may or may not
+            # have been, and lies between coal's hull and mesh distances either way).
+            refined = d_ours < REFINE_M if decomposed_pair else d_coal < REFINE_M - 1e-5
+            if refined or decomposed_pair:
                 d_mesh = link_to(l1, l2, mesh_geom, mesh_gdata)
+            if refined:
+                near["compared"] += 1
+                if d_ours <= 0.0 or d_mesh <= 0.0:
+                    agree = (d_ours <= 0.0 and d_mesh <= 1e-9) or (d_mesh <= 0.0 and d_ours <= 1e-9)
+                    if not agree and d_ours <= 0.0 and (contained(l1, l2) or contained(l2, l1)):
+                        near["contained"] += 1
+                        agree = True
+                    contacts["agree" if agree else "disagree"] += 1
+                    if not agree and d_ours <= 0.0 and d_mesh > 1e-3:
+                        near["contacts_on_meshes_apart"] += 1
+                    if not agree:
+                        failures.append(f"config {k}: {l1}-{l2}: contact in one only (harness {d_ours:.6f} m, coal's meshes {d_mesh:.6f} m)")
+                    continue
+                err = abs(d_ours - d_mesh)
+                near["max_abs_diff_m"] = max(near["max_abs_diff_m"], err)
+                near["pessimism_m"] = max(near["pessimism_m"], d_mesh - d_ours)
+                if err > a.tol_m:
+                    failures.append(f"config {k}: {l1}-{l2} (near, on the meshes): harness {d_ours:.6f} m, coal's meshes {d_mesh:.6f} m, hulls {d_coal:.6f} m")
+                continue
+            if decomposed_pair:
                 bracketed["compared"] += 1
                 if not (d_coal - a.tol_m <= d_ours <= max(d_mesh, 0.0) + a.tol_m):
                     bracketed["outside"] += 1
@@ -192,7 +265,8 @@ def main():
                 failures.append(f"config {k} q={q7}: {l1}-{l2}: harness {d_ours:.6f} m, coal {d_coal:.6f} m")
     print(json.dumps({
         "scenario": a.scenario, "layout": layout, "configs": a.configs, "pairs_compared": compared,
-        "max_abs_diff_m": worst, "contacts": contacts, "decomposed_pairs": bracketed, "tolerance_m": a.tol_m, "failures": failures[:20],
+        "max_abs_diff_m": worst, "contacts": contacts, "decomposed_pairs": bracketed,
+        "near_pairs_on_the_meshes": near, "tolerance_m": a.tol_m, "failures": failures[:20],
     }, indent=1))
     sys.exit(1 if failures else 0)
 

@@ -1,6 +1,6 @@
 //! The `harness` command line. See `harness --help`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -40,6 +40,10 @@ enum Command {
         /// An SRDF whose `<disable_collisions>` are the pairs allowed to touch.
         #[arg(long)]
         srdf: Option<PathBuf>,
+        /// The planner settings file, when it is not beside the URDF (a scenario's `[robot]
+        /// settings`).
+        #[arg(long)]
+        settings: Option<PathBuf>,
     },
     /// Forward kinematics: tip pose for joint values, as JSON.
     Fk {
@@ -463,48 +467,20 @@ fn run(cli: Cli) -> Result<Output, commands::Failure> {
     }
 }
 
-/// `harness robot`: the robot as the harness reads it, with its collision geometry (and its
-/// settings file written on request, commented where the chain is ambiguous).
-fn describe_robot(
-    robot: &Path,
-    write_settings: bool,
-    pretty: bool,
-    package_paths: &[PathBuf],
-    srdf: Option<&Path>,
-) -> Result<Output, commands::Failure> {
-    let input = |e: anyhow::Error| (2, e);
-    let mut model = match commands::load_robot(robot) {
-        Ok(m) => m,
-        Err(e) if write_settings => {
-            let path = commands::robot::write_partial_settings(robot, &e).map_err(input)?;
-            eprintln!(
-                "wrote {} with the ambiguous keys commented: uncomment one base_link and tip_link pair and run again",
-                path.display()
-            );
-            return Err(input(e));
-        }
-        Err(e) => return Err(input(e)),
-    };
-    let geometry = commands::collision::load(robot, &mut model, package_paths, srdf);
-    if write_settings {
-        commands::collision::write_settings_with_pairs(robot, &model, geometry.as_ref()).map_err(input)?;
-    }
-    let (description, warning) = commands::collision::robot_with_collision(&model, &geometry);
-    if let Some(w) = warning {
-        eprintln!("warning: {w}");
-    }
-    if pretty {
-        return Ok(Output::Text(commands::robot::pretty(&description)));
-    }
-    Ok(Output::Json(description))
-}
-
 /// The robot tools (`robot`, `fk`, `ik`, `simcheck`, `clear`): one robot, no scenario.
 fn robot_tool(command: Command) -> Result<Output, commands::Failure> {
     let input = |e: anyhow::Error| (2, e);
     match command {
-        Command::Robot { robot, write_settings, pretty, package_paths, srdf } => {
-            describe_robot(&robot, write_settings, pretty, &package_paths, srdf.as_deref())
+        Command::Robot { robot, write_settings, pretty, package_paths, srdf, settings } => {
+            let args = commands::robot::RobotArgs {
+                urdf: &robot,
+                settings: settings.as_deref(),
+                write_settings,
+                package_paths: &package_paths,
+                srdf: srdf.as_deref(),
+            };
+            let d = commands::robot::describe_command(&args)?;
+            Ok(if pretty { Output::Text(commands::robot::pretty(&d)) } else { Output::Json(d) })
         }
         Command::Fk { robot, q, ik_args, links } => {
             let model = commands::load_robot(&robot).map_err(input)?;

@@ -31,7 +31,7 @@ pub fn robot(
     srdf: Option<PathBuf>,
 ) -> PyResult<Bound<'_, PyAny>> {
     let mut model = load(urdf.clone())?;
-    let geometry = commands::collision::load(&urdf, &mut model, &package_paths, srdf.as_deref());
+    let geometry = commands::collision::load(&urdf, &mut model, &package_paths, srdf.as_deref(), None);
     let (description, _) = commands::collision::robot_with_collision(&model, &geometry);
     value(py, &description)
 }

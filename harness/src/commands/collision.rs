@@ -8,8 +8,8 @@ use anyhow::{Context, bail};
 use planner::geometry::{GeometryOptions, RobotGeometry, ShapeSource};
 use serde_json::{Value, json};
 
-/// The geometry of the URDF at `urdf` for `model`, with the package folders and SRDF given on
-/// the command line; `model`'s link model is fitted to it as a scenario's is
+/// The geometry of the URDF at `urdf` for `model`, with the package folders, SRDF and settings
+/// file given on the command line; `model`'s link model is fitted to it as a scenario's is
 /// (`RobotGeometry::fit_link_model`: the inferred radius, the covering capsules), so that
 /// `harness robot` and the scenarios describe the same methods' model.
 ///
@@ -20,11 +20,12 @@ pub fn load(
     model: &mut planner::Model,
     package_paths: &[PathBuf],
     srdf: Option<&Path>,
+    settings: Option<&Path>,
 ) -> anyhow::Result<RobotGeometry> {
     let options = GeometryOptions {
         package_paths: package_paths.to_vec(),
         srdf: srdf.map(Path::to_owned),
-        settings_file: None,
+        settings_file: settings.map(Path::to_owned),
     };
     let geometry = RobotGeometry::load(urdf, model, &options)
         .with_context(|| format!("collision geometry of {}", urdf.display()))?;
@@ -110,6 +111,7 @@ fn shape_json(source: &ShapeSource) -> Value {
             hull_volume_m3,
             parts,
             shape_volume_m3,
+            excess_m,
         } => json!({
             "kind": if *parts > 1 { "mesh (convex decomposition)" } else { "mesh (convex hull)" },
             "filename": filename,
@@ -121,6 +123,9 @@ fn shape_json(source: &ShapeSource) -> Value {
             "hull_volume_cm3": hull_volume_m3 * 1e6,
             "shape_volume_cm3": shape_volume_m3 * 1e6,
             "shape_adds_percent": mesh_volume_m3.map(|v| 100.0 * (shape_volume_m3 / v - 1.0)),
+            // How far beyond the mesh the convex checks see it (its largest gap to the mesh):
+            // the verdict measures pairs nearer than 50 mm on the mesh itself.
+            "shape_excess_mm": excess_m * 1e3,
         }),
     }
 }

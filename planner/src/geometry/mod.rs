@@ -4,14 +4,16 @@
 //! from here, not from the methods' capsule model (DESIGN 4.4).
 //!
 //! Shapes: boxes, cylinders, spheres and capsules as parry's primitives (exact), meshes (STL,
-//! OBJ, Collada) as parry convex hulls of their vertices. A hull covers a concave mesh's hollows (the
-//! fork of a clevis, a base's hollow): where it adds more than [`DECOMPOSE_SHARE`] of a closed
-//! mesh's volume the mesh is decomposed into convex parts instead (parry's VHACD). The volume
-//! each shape adds over its mesh is kept ([`Shape::source`]) and shown by `harness robot`, so
-//! that a user sees where the verdict is conservative. Coal (Pinocchio's collision library)
-//! is the reference: `scripts/geometry_check.py` compares every distance at random
-//! configurations with coal's between the same hulls (for a decomposition: between coal's
-//! hull distance and its mesh distance).
+//! OBJ, Collada) as parry convex hulls of their vertices. A hull covers a concave mesh's
+//! hollows (the fork of a clevis, a base's hollow): where it reaches more than
+//! [`DECOMPOSE_EXCESS_M`] beyond a closed mesh, the mesh is decomposed into convex parts instead
+//! (parry's VHACD). How much the shape adds over its mesh (volume, and the largest gap) is kept
+//! ([`Shape::source`]) and shown by `harness robot`. The convex shapes are what the physics
+//! collides and what the checks bound with; a pair that comes within
+//! [`exact::REFINE_BELOW_M`] is measured on the meshes themselves, so that a contact is one of
+//! the robot's meshes. Coal (Pinocchio's collision library) is the reference:
+//! `scripts/geometry_check.py` compares every distance at random configurations with coal's
+//! (between the same hulls, and between the meshes for near pairs).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -28,6 +30,7 @@ pub mod body;
 pub mod collada;
 pub mod coverage;
 pub mod decomposition;
+pub mod exact;
 pub mod meshes;
 pub mod placement;
 pub mod proximity;
@@ -43,9 +46,9 @@ pub use placement::Anchor;
 pub enum ShapeSource {
     /// A URDF primitive (`box`, `cylinder`, `sphere`, `capsule`).
     Primitive(&'static str),
-    /// A mesh file: its convex hull, or (when the hull adds more than [`DECOMPOSE_SHARE`] of
-    /// a closed mesh's volume) a convex decomposition of it (VHACD, parts hulls of the mesh's
-    /// own vertices).
+    /// A mesh file: its convex hull, or (when the hull reaches more than
+    /// [`DECOMPOSE_EXCESS_M`] beyond a closed mesh) a convex decomposition of it (VHACD, parts
+    /// hulls of the mesh's own vertices).
     Mesh {
         /// The file as the URDF names it.
         filename: String,
@@ -63,6 +66,10 @@ pub enum ShapeSource {
         parts: usize,
         /// The volume of the shape the checks use [m^3] (the hull's, or the parts' sum).
         shape_volume_m3: f64,
+        /// The largest distance from the surface of the shape the checks use to the mesh [m]
+        /// (`exact::excess_m`): how much larger than the mesh the convex checks see it (the
+        /// verdict measures near pairs on the mesh itself).
+        excess_m: f64,
     },
 }
 
@@ -80,6 +87,9 @@ pub struct Shape {
     pub bound_radius_m: f64,
     /// What it was made from.
     pub source: ShapeSource,
+    /// The mesh itself, for a mesh (in the shape's frame), which the verdict measures near
+    /// pairs on (`exact`).
+    pub mesh: Option<Arc<parry3d_f64::shape::TriMesh>>,
 }
 
 /// A link with collision shapes.
@@ -136,9 +146,10 @@ pub struct RobotGeometry {
     pub(crate) body_pairs: Vec<(usize, usize)>,
 }
 
-/// A mesh whose hull adds more than this share of its volume is decomposed into convex parts,
-/// and the notes say what the shape the checks use adds.
-pub const DECOMPOSE_SHARE: f64 = 0.5;
+/// A closed mesh whose hull reaches farther than this beyond it ([`exact::excess_m`]: a
+/// concave link's fork, a base's hollow) is decomposed into convex parts [m]; the notes say
+/// what the shape the checks use adds.
+pub const DECOMPOSE_EXCESS_M: f64 = 0.005;
 
 /// The voxel resolution of the decompositions (parry's VHACD; its default, 64, takes three
 /// times as long for parts a few per cent tighter on the meshes tried).
@@ -164,7 +175,7 @@ impl RobotGeometry {
         let settings_dir = settings_path.parent().unwrap_or(Path::new("."));
         package_paths.extend(settings.collision.package_paths.iter().map(|p| settings_dir.join(p)));
         let search = meshes::MeshSearch::new(urdf, &package_paths);
-        let mut cache: HashMap<(PathBuf, [u64; 3]), (SharedShape, ShapeSource)> = HashMap::new();
+        let mut cache: HashMap<(PathBuf, [u64; 3]), MeshShape> = HashMap::new();
         let mut links = Vec::new();
         let mut notes = Vec::new();
         // Every shape that cannot be used is named, not only the first: a package whose
@@ -317,7 +328,7 @@ fn shape_of(
     link: &str,
     c: &urdf_rs::Collision,
     search: &meshes::MeshSearch,
-    cache: &mut HashMap<(PathBuf, [u64; 3]), (SharedShape, ShapeSource)>,
+    cache: &mut HashMap<(PathBuf, [u64; 3]), MeshShape>,
 ) -> Result<Shape> {
     use urdf_rs::Geometry as G;
     let bad = |why: String| Error::InvalidInput { what: format!("link {link}: collision {why}") };
@@ -330,7 +341,7 @@ fn shape_of(
         if v > 0.0 && v.is_finite() { Ok(v) } else { Err(bad(format!("{what} must be positive, got {v}"))) }
     };
     let origin = crate::loader::pose_from_urdf(&c.origin);
-    let (shape, turn, source) = match &c.geometry {
+    let (shape, turn, source, mesh) = match &c.geometry {
         G::Box { size } => {
             let [x, y, z] = size.0;
             let h = [positive("box size", x)?, positive("box size", y)?, positive("box size", z)?];
@@ -338,6 +349,7 @@ fn shape_of(
                 SharedShape::cuboid(h[0] / 2.0, h[1] / 2.0, h[2] / 2.0),
                 Pose::identity(),
                 ShapeSource::Primitive("box"),
+                None,
             )
         }
         G::Cylinder { radius, length } => (
@@ -347,6 +359,7 @@ fn shape_of(
             ),
             z_to_y,
             ShapeSource::Primitive("cylinder"),
+            None,
         ),
         G::Capsule { radius, length } => (
             SharedShape::capsule_y(
@@ -355,17 +368,19 @@ fn shape_of(
             ),
             z_to_y,
             ShapeSource::Primitive("capsule"),
+            None,
         ),
         G::Sphere { radius } => (
             SharedShape::ball(positive("sphere radius", *radius)?),
             Pose::identity(),
             ShapeSource::Primitive("sphere"),
+            None,
         ),
         G::Mesh { filename, scale } => {
             let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
             let path = search.resolve(link, filename)?;
             let key = (path.clone(), scale.map(f64::to_bits));
-            let (shape, source) = match cache.get(&key) {
+            let (shape, source, mesh) = match cache.get(&key) {
                 Some(hit) => hit.clone(),
                 None => {
                     let hit = hull_of(link, filename, &path, scale)?;
@@ -373,7 +388,7 @@ fn shape_of(
                     hit
                 }
             };
-            (shape, Pose::identity(), source)
+            (shape, Pose::identity(), source, mesh)
         }
     };
     let link_from_shape = origin * turn;
@@ -385,12 +400,16 @@ fn shape_of(
         shape,
         link_from_shape,
         source,
+        mesh,
     })
 }
 
+/// A mesh file as the checks use it: the convex shape, where it came from, the mesh.
+type MeshShape = (SharedShape, ShapeSource, Option<Arc<parry3d_f64::shape::TriMesh>>);
+
 /// The shape of the mesh at `path`: its convex hull, or a convex decomposition where the hull
-/// adds more than [`DECOMPOSE_SHARE`] of the mesh's volume.
-fn hull_of(link: &str, filename: &str, path: &Path, scale: [f64; 3]) -> Result<(SharedShape, ShapeSource)> {
+/// reaches more than [`DECOMPOSE_EXCESS_M`] beyond a closed mesh.
+fn hull_of(link: &str, filename: &str, path: &Path, scale: [f64; 3]) -> Result<MeshShape> {
     let mesh = meshes::read_mesh(&format!("link {link}: collision mesh"), path, scale)?;
     let solid = solid_of(&format!("link {link}: collision mesh"), path, &mesh)?;
     let source = ShapeSource::Mesh {
@@ -402,8 +421,9 @@ fn hull_of(link: &str, filename: &str, path: &Path, scale: [f64; 3]) -> Result<(
         hull_volume_m3: solid.hull_volume_m3,
         parts: solid.parts,
         shape_volume_m3: solid.shape_volume_m3,
+        excess_m: solid.excess_m,
     };
-    Ok((solid.shape, source))
+    Ok((solid.shape, source, solid.mesh))
 }
 
 /// A mesh as the checks use it, and what that adds to it.
@@ -421,11 +441,15 @@ pub struct Solid {
     pub parts: usize,
     /// The volume of `shape` [m^3].
     pub shape_volume_m3: f64,
+    /// The largest distance from `shape`'s surface to the mesh [m] ([`exact::excess_m`]).
+    pub excess_m: f64,
+    /// The mesh itself (`None` for one parry cannot index), for the exact checks.
+    pub mesh: Option<Arc<parry3d_f64::shape::TriMesh>>,
 }
 
 /// The solid the checks use for `mesh` (read from `path`; `what` begins an error message):
-/// its convex hull, or a convex decomposition where the hull adds more than
-/// [`DECOMPOSE_SHARE`] of a closed mesh's volume.
+/// its convex hull, or a convex decomposition where the hull reaches more than
+/// [`DECOMPOSE_EXCESS_M`] beyond a closed mesh.
 ///
 /// # Errors
 /// [`Error::InvalidInput`] for a flat or degenerate mesh.
@@ -442,17 +466,33 @@ pub fn solid_of(what: &str, path: &Path, mesh: &meshes::MeshData) -> Result<Soli
     let hull_volume_m3 = volume(&hull);
     let mesh_volume_m3 = mesh.volume_m3();
     let hull_vertices = hull.points().len();
-    let concave = mesh_volume_m3.is_some_and(|v| hull_volume_m3 / v - 1.0 > DECOMPOSE_SHARE);
+    let trimesh = exact::trimesh_of(mesh);
+    let hull = SharedShape(Arc::new(hull));
+    let hull_excess = trimesh.as_ref().map_or(0.0, |m| exact::excess_m(&hull, m));
+    let concave = mesh_volume_m3.is_some() && hull_excess > DECOMPOSE_EXCESS_M;
     let (shape, parts) = if concave {
         let s = decomposition::decompose(&mesh.vertices, &mesh.triangles, DECOMPOSITION_RESOLUTION);
         let n = s.as_compound().map_or(1, |c| c.shapes().len());
         (s, n)
     } else {
-        (SharedShape(Arc::new(hull)), 1)
+        (hull, 1)
     };
     let shape_volume_m3 = match shape.as_compound() {
         Some(c) => c.shapes().iter().map(|(_, p)| volume(p.as_ref())).sum(),
         None => hull_volume_m3,
     };
-    Ok(Solid { shape, hull_vertices, mesh_volume_m3, hull_volume_m3, parts, shape_volume_m3 })
+    let excess_m = match (&trimesh, parts) {
+        (Some(m), p) if p > 1 => exact::excess_m(&shape, m),
+        _ => hull_excess,
+    };
+    Ok(Solid {
+        shape,
+        hull_vertices,
+        mesh_volume_m3,
+        hull_volume_m3,
+        parts,
+        shape_volume_m3,
+        excess_m,
+        mesh: trimesh,
+    })
 }

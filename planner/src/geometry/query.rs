@@ -5,7 +5,8 @@
 //! bounding spheres are farther apart than the nearest distance found so far (they can
 //! neither lower it nor touch), so that only the few near pairs get an exact query.
 //! [`RobotGeometry::distances`] answers every pair exactly (`harness scene --q`, the check
-//! against coal).
+//! against coal). Both measure a pair nearer than `exact::REFINE_BELOW_M` on the meshes
+//! themselves (a contact is a contact of the robot's meshes).
 
 use nalgebra::Vector3;
 use parry3d_f64::math::{Pose as P3, Rotation as R3, Vector as V3};
@@ -69,6 +70,11 @@ pub fn signed_distance(
         Ok(Some(c)) => c.dist.min(0.0),
         _ => 0.0,
     }
+}
+
+/// A placed shape as the exact check sees it.
+fn side<'a>(pose: &'a P3, s: &'a super::Shape) -> super::exact::Side<'a> {
+    super::exact::Side { pose, convex: s.shape.as_ref(), mesh: s.mesh.as_deref() }
 }
 
 /// The distances of one configuration, every checked pair.
@@ -154,12 +160,9 @@ impl RobotGeometry {
                 if bound > best.min(prune_above) {
                     continue;
                 }
-                let d = signed_distance(
-                    &placed.poses[a][i],
-                    sa.shape.as_ref(),
-                    &placed.poses[b][j],
-                    sb.shape.as_ref(),
-                );
+                let (pa, pb) = (&placed.poses[a][i], &placed.poses[b][j]);
+                let d = signed_distance(pa, sa.shape.as_ref(), pb, sb.shape.as_ref());
+                let d = super::exact::refine(&side(pa, sa), &side(pb, sb), d);
                 best = best.min(d);
             }
         }
@@ -177,7 +180,9 @@ impl RobotGeometry {
             if bound > best.min(prune_above) {
                 continue;
             }
-            best = best.min(signed_distance(&placed.poses[a][i], s.shape.as_ref(), pose, shape.as_ref()));
+            let d = signed_distance(&placed.poses[a][i], s.shape.as_ref(), pose, shape.as_ref());
+            let other = super::exact::Side { pose, convex: shape.as_ref(), mesh: None };
+            best = best.min(super::exact::refine(&side(&placed.poses[a][i], s), &other, d));
         }
         best
     }
