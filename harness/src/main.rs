@@ -472,14 +472,14 @@ fn robot_tool(command: Command) -> Result<Output, commands::Failure> {
     let input = |e: anyhow::Error| (2, e);
     match command {
         Command::Robot { robot, write_settings, pretty, package_paths, srdf, settings } => {
-            let args = commands::robot::RobotArgs {
+            let args = commands::collision::RobotArgs {
                 urdf: &robot,
                 settings: settings.as_deref(),
                 write_settings,
                 package_paths: &package_paths,
                 srdf: srdf.as_deref(),
             };
-            let d = commands::robot::describe_command(&args)?;
+            let d = commands::collision::describe_command(&args)?;
             Ok(if pretty { Output::Text(commands::robot::pretty(&d)) } else { Output::Json(d) })
         }
         Command::Fk { robot, q, ik_args, links } => {

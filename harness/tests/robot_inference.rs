@@ -61,10 +61,11 @@ fn robot_works_with_the_settings_files_hidden() {
         }
         assert_eq!(v["link_radius_m"], 0.05, "{file}");
         if file == "cp7" {
-            // Primitives (its tubes): the radius is theirs, said in the inferred keys.
+            // Primitives (its tubes): the radius is the one that covers them, fitted as a
+            // scenario fits it, said in the inferred keys.
             let inferred = v["inferred"].as_array().unwrap();
             let why = inferred.iter().find(|i| i["key"] == "link_radius_m").unwrap()["why"].as_str().unwrap();
-            assert!(why.contains("primitive collision shape"), "{why}");
+            assert!(why.contains("capsule radius around the link segments"), "{why}");
         } else {
             // Meshes only: the documented default radius, with a warning.
             assert!(
@@ -104,7 +105,8 @@ fn write_settings_writes_what_was_inferred_and_never_overwrites() {
 }
 
 /// The CI iiwa scenario with a settings file that holds only `link_radius_m`: the same
-/// tables, byte for byte, as with the bundled settings.
+/// tables, byte for byte, as with the bundled settings (runs.csv but for its `acm`, which says
+/// the pairs were computed here and read from the settings there).
 #[test]
 fn only_link_radius_in_the_settings_gives_the_same_tables() {
     let dir = scratch("radius");
@@ -130,8 +132,27 @@ fn only_link_radius_in_the_settings_gives_the_same_tables() {
         assert_eq!(code, 0, "{err}");
     }
     for table in ["table5.md", "runs.csv"] {
-        let a = std::fs::read_to_string(ours.join(table)).unwrap();
-        let b = std::fs::read_to_string(bundled.join(table)).unwrap();
+        let read = |dir: &std::path::Path| {
+            let text = std::fs::read_to_string(dir.join(table)).unwrap();
+            if table != "runs.csv" {
+                return text;
+            }
+            let mut r = csv::Reader::from_reader(text.as_bytes());
+            let acm = r.headers().unwrap().iter().position(|h| h == "acm").expect("runs.csv has acm");
+            r.records()
+                .map(|row| {
+                    row.unwrap()
+                        .iter()
+                        .enumerate()
+                        .filter(|(k, _)| *k != acm)
+                        .map(|(_, c)| c)
+                        .collect::<Vec<_>>()
+                        .join(",")
+                })
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
+        let (a, b) = (read(&ours), read(&bundled));
         assert!(!a.is_empty());
         assert_eq!(a, b, "{table}");
     }

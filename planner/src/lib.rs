@@ -40,6 +40,7 @@ pub mod path;
 pub mod poly;
 pub mod redundancy;
 pub mod settings;
+pub mod shapes;
 pub mod velocity;
 
 pub use chain::{Chain, DOF, JointDynamics, JointLimits, JointType, JointVector, LinkSegment, Pose};

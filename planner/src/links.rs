@@ -136,8 +136,8 @@ impl SelfCheck {
                 continue;
             }
             let (pa, pb) = (
-                crate::geometry::query::to_parry(&body_poses[la.body]),
-                crate::geometry::query::to_parry(&body_poses[lb.body]),
+                crate::shapes::to_parry(&body_poses[la.body]),
+                crate::shapes::to_parry(&body_poses[lb.body]),
             );
             for x in &la.pieces {
                 for y in &lb.pieces {
@@ -148,7 +148,7 @@ impl SelfCheck {
                     if (cx - cy).norm() - x.bound_radius_m - y.bound_radius_m >= within {
                         continue;
                     }
-                    let d = crate::geometry::query::signed_distance(
+                    let d = crate::shapes::signed_distance(
                         &(pa * x.body_from_shape),
                         x.shape.as_ref(),
                         &(pb * y.body_from_shape),

@@ -97,62 +97,6 @@ pub fn robot(model: &Model) -> Value {
     })
 }
 
-/// What `harness robot` is asked.
-#[derive(Clone, Copy, Debug)]
-pub struct RobotArgs<'a> {
-    /// The URDF.
-    pub urdf: &'a std::path::Path,
-    /// Its planner settings file, when not beside it.
-    pub settings: Option<&'a std::path::Path>,
-    /// Write the settings file beside the URDF.
-    pub write_settings: bool,
-    /// Folders of package folders, for `package://` meshes.
-    pub package_paths: &'a [std::path::PathBuf],
-    /// An SRDF to take the allowed pairs from.
-    pub srdf: Option<&'a std::path::Path>,
-}
-
-/// `harness robot`: the robot as the harness reads it, with its collision geometry (and its
-/// settings file written on request, commented where the chain is ambiguous).
-///
-/// # Errors
-/// A URDF or settings file that does not load (exit code 2), a settings file that cannot be
-/// written.
-pub fn describe_command(args: &RobotArgs<'_>) -> Result<Value, super::Failure> {
-    let input = |e: anyhow::Error| (2, e);
-    let loaded = match args.settings {
-        Some(s) => planner::loader::read_settings(s)
-            .with_context(|| format!("settings {}", s.display()))
-            .and_then(|settings| {
-                planner::load_robot_with(args.urdf, &settings)
-                    .with_context(|| format!("loading robot {}", args.urdf.display()))
-            }),
-        None => super::load_robot(args.urdf),
-    };
-    let mut model = match loaded {
-        Ok(m) => m,
-        Err(e) if args.write_settings => {
-            let path = write_partial_settings(args.urdf, &e).map_err(input)?;
-            eprintln!(
-                "wrote {} with the ambiguous keys commented: uncomment one base_link and tip_link pair and run again",
-                path.display()
-            );
-            return Err(input(e));
-        }
-        Err(e) => return Err(input(e)),
-    };
-    let geometry =
-        super::collision::load(args.urdf, &mut model, args.package_paths, args.srdf, args.settings);
-    if args.write_settings {
-        super::collision::write_settings_with_pairs(args.urdf, &model, geometry.as_ref()).map_err(input)?;
-    }
-    let (description, warning) = super::collision::robot_with_collision(&model, &geometry);
-    if let Some(w) = warning {
-        eprintln!("warning: {w}");
-    }
-    Ok(description)
-}
-
 /// Writes the settings file of `urdf` (beside it, `<name>.toml`) with the settings `model`
 /// inferred, each with its reason as a comment; an existing file is never overwritten.
 pub fn write_settings(urdf: &std::path::Path, model: &Model) -> anyhow::Result<std::path::PathBuf> {

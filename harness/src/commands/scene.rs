@@ -159,23 +159,30 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
     }))
 }
 
-/// Per obstacle part of `layout`, the nearest link at `q` and its distance [m] as the verdict
-/// measures it: the robot's collision geometry (the moving link), or under the capsule model
-/// the link segment (numbered from 1 as `links.segments` lists them, with its plane) and the
-/// distance from its capsule's surface; 0 or less when they touch.
+/// Per obstacle part of `layout`, then per link of the robot's own body, the nearest link at
+/// `q` and its distance [m] as the verdict measures it: the robot's collision geometry (the
+/// moving link), or under the capsule model the link segment (numbered from 1 as
+/// `links.segments` lists them, with its plane) and the distance from its capsule's surface; 0
+/// or less when they touch.
 fn nearest_links(sc: &Scenario, layout: &str, q: &planner::JointVector) -> Vec<Value> {
     if let Some(g) = &sc.geometry {
         let obstacles = sc.layouts.get(layout).map_or(&[][..], Vec::as_slice);
         let d = g.distances(&sc.model, q, obstacles);
-        let parts = obstacles.iter().flat_map(|o| o.parts.iter());
+        let parts = obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| (p.name.as_str(), false));
+        let body = sc.body.iter().map(|o| (o.name.as_str(), true));
         return parts
-            .map(|part| {
-                let best = d.obstacles.iter().filter(|e| e.1 == part.name).min_by(|a, b| a.2.total_cmp(&b.2));
-                json!({
-                    "obstacle": part.name,
+            .chain(body)
+            .map(|(name, body_link)| {
+                let best = d.obstacles.iter().filter(|e| e.1 == name).min_by(|a, b| a.2.total_cmp(&b.2));
+                let mut entry = json!({
+                    "obstacle": name,
                     "distance_m": best.map_or(f64::INFINITY, |e| e.2),
                     "link": best.map(|e| e.0.clone()),
-                })
+                });
+                if body_link {
+                    entry["body_link"] = json!(true);
+                }
+                entry
             })
             .collect();
     }

@@ -121,8 +121,10 @@ fn hello(
         },
         obstacles: ObstaclesMsg {
             safety_distance_m: settings.safety_distance_m,
+            // The layout's own: the robot's body reaches the planner as `state.proximity`
+            // (its real shapes, with the allowed-collision matrix), not as boxes.
             boxes: task
-                .obstacles
+                .layout()
                 .iter()
                 .flat_map(|o| {
                     o.parts.iter().map(|p| BoxMsg {

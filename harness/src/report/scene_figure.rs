@@ -33,6 +33,8 @@ const LINK: RGBColor = RGBColor(70, 110, 160);
 /// The capsules, opaque (overlapping translucent capsules would darken where they meet).
 const CAPSULE: RGBColor = RGBColor(178, 196, 220);
 const OBSTACLE: RGBColor = RGBColor(170, 120, 70);
+/// The robot's own body links (obstacles of every layout, for the methods and the verdict).
+const BODY: RGBColor = RGBColor(120, 120, 120);
 const TRACE: RGBColor = RGBColor(214, 39, 40);
 
 /// Draws the scene: three projections and the text panel.
@@ -58,6 +60,13 @@ pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneDa
         .collect();
     let parts: Vec<&planner::obstacles::Part> =
         d.scenario.layouts.get(d.layout).into_iter().flatten().flat_map(|o| o.parts.iter()).collect();
+    // The robot's body links, each labelled once (at its first piece).
+    let body: Vec<(&planner::obstacles::Part, Option<&str>)> = d
+        .scenario
+        .body
+        .iter()
+        .flat_map(|o| o.parts.iter().enumerate().map(move |(k, p)| (p, (k == 0).then_some(o.name.as_str()))))
+        .collect();
     let arm: Vec<Vector3<f64>> = std::iter::once(Vector3::zeros())
         .chain(kin.plane_points.iter().flatten().copied())
         .chain(kin.joint_points.iter().copied())
@@ -69,7 +78,8 @@ pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneDa
         .iter()
         .flat_map(|p| (0..3).flat_map(move |k| [-1.0, 1.0].map(|s| p + Vector3::ith(k, s * radius))));
     let focus: Vec<Vector3<f64>> = ring.iter().copied().chain(grown).collect();
-    let corners: Vec<Vector3<f64>> = parts.iter().flat_map(|p| part_corners(p)).collect();
+    let corners: Vec<Vector3<f64>> =
+        parts.iter().copied().chain(body.iter().map(|(p, _)| *p)).flat_map(part_corners).collect();
     let view = View::around(&focus, &corners, 0.1);
     let tool_z = kin.tip.rotation * Vector3::z() * 0.06;
     for (panel, (xl, yl, a, b)) in panels.iter().take(3).zip(PROJECTIONS) {
@@ -105,17 +115,23 @@ pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneDa
                 )
                 .map_err(de)?;
         }
-        for part in &parts {
+        let drawn = body
+            .iter()
+            .map(|(p, label)| (*p, BODY, *label))
+            .chain(parts.iter().map(|p| (*p, OBSTACLE, Some(p.name.as_str()))));
+        for (part, colour, label) in drawn {
             let hull = clip_polygon(&part_outline(part, a, b), &r);
             if hull.len() > 2 {
                 chart
-                    .draw_series(std::iter::once(Polygon::new(hull, OBSTACLE.mix(0.35).filled())))
+                    .draw_series(std::iter::once(Polygon::new(hull, colour.mix(0.35).filled())))
                     .map_err(de)?;
             }
-            if contains(&r, p2(&part.centre)) {
+            if let Some(label) = label
+                && contains(&r, p2(&part.centre))
+            {
                 chart
                     .draw_series(std::iter::once(Text::new(
-                        part.name.clone(),
+                        label.to_string(),
                         p2(&part.centre),
                         ("sans-serif", 12).into_font().color(&BLACK),
                     )))

@@ -226,7 +226,7 @@ fn heavy_start(model: &planner::Model, sim: &Sim, q: &JointVector) -> (Vec<Strin
             100.0 * share,
             effort,
             if share > 1.0 {
-                "no drive of this robot can hold it (a counterbalance the URDF leaves out?); every physics run of it is flagged"
+                "no drive of this robot can hold it (a counterbalance the URDF leaves out? `[sim] gravity = false` models one); every physics run of it is flagged"
             } else {
                 "the drive has little left to move it"
             }

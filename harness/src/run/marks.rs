@@ -91,7 +91,7 @@ impl RunMarks {
         });
         let over_effort = if !record.over_effort.is_empty() {
             Some(format!(
-                "holding the start against gravity needs more than the effort limit of {} (no drive of this robot can; a counterbalance the URDF leaves out?)",
+                "holding the start against gravity needs more than the effort limit of {} (no drive of this robot can; a counterbalance the URDF leaves out? [sim] gravity = false models one)",
                 record.over_effort.join(", ")
             ))
         } else {

@@ -35,19 +35,20 @@ fn reach_along(
         circle.teaching_times(teaching_points).into_iter().take(teaching_points).collect();
     let mut at_teaching = Vec::new();
     let duration = circle.duration_s();
-    let mut times: Vec<f64> =
-        (0..REACH_SAMPLES).map(|k| duration * k as f64 / REACH_SAMPLES as f64).collect();
-    times.extend(teaching.iter().copied());
-    times.sort_by(f64::total_cmp);
+    // Each teaching point once, even where it falls on a sample (t = 0 always does).
+    let mut times: Vec<(f64, bool)> =
+        (0..REACH_SAMPLES).map(|k| (duration * k as f64 / REACH_SAMPLES as f64, false)).collect();
+    times.extend(teaching.iter().map(|t| (*t, true)));
+    times.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let (lo, hi) = model.limits(model.redundancy_joint()).sampled_range();
     let grid: Vec<f64> = (0..7).map(|k| lo + (hi - lo) * (k as f64 + 0.5) / 7.0).collect();
     let mut last: Option<(planner::Branch, f64, planner::JointVector)> = None;
-    for t in times {
+    for (t, is_teaching) in times {
         let pose = circle.sample(t).pose;
         let tracked = last.and_then(|(b, psi, q)| model.ik_near(&pose, psi, b, &q).ok().map(|q| (b, psi, q)));
         if let Some(found) = tracked {
             last = Some(found);
-            if teaching.contains(&t) {
+            if is_teaching {
                 at_teaching.push(found.2);
             }
             continue;
@@ -65,7 +66,7 @@ fn reach_along(
         match found {
             Some(f) => {
                 last = Some(f);
-                if teaching.contains(&t) {
+                if is_teaching {
                     at_teaching.push(f.2);
                 }
             }

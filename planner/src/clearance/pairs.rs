@@ -273,7 +273,7 @@ impl Model {
             let body_pose = &kin.body_poses[cover.body];
             let plane = self.plane_of(cover.body);
             let link = kin.plane_points[plane].len().saturating_sub(1) + i;
-            let world_from_body = crate::geometry::query::to_parry(body_pose);
+            let world_from_body = crate::shapes::to_parry(body_pose);
             for piece in &cover.pieces {
                 let centre = (body_pose * nalgebra::Point3::from(piece.bound_centre)).coords;
                 let mut pose = None;
@@ -285,7 +285,7 @@ impl Model {
                     }
                     let pose = *pose.get_or_insert_with(|| world_from_body * piece.body_from_shape);
                     let (part_pose, shape) = part.shape();
-                    let d = crate::geometry::query::signed_distance(
+                    let d = crate::shapes::signed_distance(
                         &pose,
                         piece.shape.as_ref(),
                         part_pose,

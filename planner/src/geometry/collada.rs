@@ -19,16 +19,17 @@ use std::collections::HashMap;
 use nalgebra::{Matrix4, Rotation3, Unit, Vector3};
 use parry3d_f64::math::Vector as V3;
 
-use super::meshes::MeshData;
-
 type Result<T> = std::result::Result<T, String>;
+
+/// A mesh's vertices [m] and triangles (indices into them).
+pub type Triangles = (Vec<V3>, Vec<[u32; 3]>);
 
 /// The mesh of the Collada document `text`: every instanced geometry placed, in metres.
 ///
 /// # Errors
 /// A document that is not XML or not Collada, a transform that is not numbers, a node
 /// instancing a geometry the document does not have, a non-finite vertex.
-pub fn read(text: &str) -> Result<MeshData> {
+pub fn read(text: &str) -> Result<Triangles> {
     let doc = roxmltree::Document::parse(text).map_err(|e| format!("not a readable Collada file ({e})"))?;
     let root = doc.root_element();
     if !root.has_tag_name("COLLADA") {
@@ -45,7 +46,7 @@ pub fn read(text: &str) -> Result<MeshData> {
         }
         None => geometries.keys().map(|id| (id.clone(), Matrix4::identity())).collect(),
     };
-    let mut mesh = MeshData::default();
+    let mut mesh: Triangles = (Vec::new(), Vec::new());
     for (id, transform) in placed {
         let g = geometries
             .get(&id)
@@ -212,7 +213,7 @@ fn transform_of(e: roxmltree::Node<'_, '_>) -> Result<Option<Matrix4<f64>>> {
 
 /// Appends geometry `g` placed by `transform` to `mesh`, merging coincident vertices (the
 /// parser gives three per triangle).
-fn append(mesh: &mut MeshData, g: &mesh_loader::Mesh, transform: &Matrix4<f64>) -> Result<()> {
+fn append(mesh: &mut Triangles, g: &mesh_loader::Mesh, transform: &Matrix4<f64>) -> Result<()> {
     let mut index: HashMap<[u64; 3], u32> = HashMap::new();
     for face in &g.faces {
         let mut triangle = [0u32; 3];
@@ -228,13 +229,13 @@ fn append(mesh: &mut MeshData, g: &mesh_loader::Mesh, transform: &Matrix4<f64>) 
             if !p.iter().all(|c| c.is_finite()) {
                 return Err(format!("geometry {:?} has a vertex that is not finite: {v:?}", g.name));
             }
-            let next = mesh.vertices.len() as u32;
+            let next = mesh.0.len() as u32;
             triangle[k] = *index.entry([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).or_insert_with(|| {
-                mesh.vertices.push(V3::new(p.x, p.y, p.z));
+                mesh.0.push(V3::new(p.x, p.y, p.z));
                 next
             });
         }
-        mesh.triangles.push(triangle);
+        mesh.1.push(triangle);
     }
     Ok(())
 }

@@ -210,7 +210,7 @@ mod tests {
         let id = P3::IDENTITY;
         let measure = |at: V3| {
             let pose = P3::from_translation(at);
-            let convex = crate::geometry::query::signed_distance(&id, hull.as_ref(), &pose, &ball);
+            let convex = crate::shapes::signed_distance(&id, hull.as_ref(), &pose, &ball);
             let a = Side { pose: &id, convex: hull.as_ref(), mesh: Some(&m) };
             let b = Side { pose: &pose, convex: &ball, mesh: None };
             (convex, refine(&a, &b, convex))

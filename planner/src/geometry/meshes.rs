@@ -140,7 +140,9 @@ pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
         }
         "dae" => {
             let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
-            super::collada::read(&String::from_utf8_lossy(&bytes)).map_err(fail)?
+            let (vertices, triangles) =
+                super::collada::read(&String::from_utf8_lossy(&bytes)).map_err(fail)?;
+            MeshData { vertices, triangles }
         }
         other => {
             return Err(fail(format!(

@@ -9,19 +9,13 @@
 //! themselves (a contact is a contact of the robot's meshes).
 
 use nalgebra::Vector3;
-use parry3d_f64::math::{Pose as P3, Rotation as R3, Vector as V3};
+use parry3d_f64::math::Pose as P3;
 
 use super::{Anchor, RobotGeometry};
 use crate::chain::{JointVector, Pose};
 use crate::model::Model;
 use crate::obstacles::{Obstacle, Part};
-
-/// A nalgebra pose as parry's.
-pub fn to_parry(p: &Pose) -> P3 {
-    let q = nalgebra::UnitQuaternion::from_rotation_matrix(&p.rotation);
-    let t = p.translation.vector;
-    P3::from_parts(V3::new(t.x, t.y, t.z), R3::from_xyzw(q.i, q.j, q.k, q.w))
-}
+pub use crate::shapes::{signed_distance, to_parry};
 
 /// Every shape placed at one configuration.
 #[derive(Clone, Debug, Default)]
@@ -52,24 +46,6 @@ fn motion_bound(before: &Pose, now: &Pose, centre: &Vector3<f64>, radius: f64) -
     let p = nalgebra::Point3::from(*centre);
     let dc = (now * p - before * p).norm();
     dc + radius * (now.rotation.matrix() - before.rotation.matrix()).norm()
-}
-
-/// Signed distance between two placed convex shapes [m]: positive apart, the penetration
-/// depth negated in contact.
-pub fn signed_distance(
-    p1: &P3,
-    s1: &dyn parry3d_f64::shape::Shape,
-    p2: &P3,
-    s2: &dyn parry3d_f64::shape::Shape,
-) -> f64 {
-    let d = parry3d_f64::query::distance(p1, s1, p2, s2).map_or(f64::INFINITY, |d| d.distance);
-    if d > 0.0 {
-        return d;
-    }
-    match parry3d_f64::query::contact(p1, s1, p2, s2, 0.0) {
-        Ok(Some(c)) => c.dist.min(0.0),
-        _ => 0.0,
-    }
 }
 
 /// A placed shape as the exact check sees it.

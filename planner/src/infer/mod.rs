@@ -162,21 +162,25 @@ pub fn check_redundancy_joint_along(
         return None;
     }
     let scores = candidates::score_all(model, path, &|j| closed_form_admits(chain, j));
-    let (best, _) = candidates::choose(&scores, model.upper_arm_roll());
+    // The joint that parameterises the self-motion at the most of these points (a closed form
+    // first among equals): naming it silences this warning, so the advice never sends the
+    // user back and forth.
+    let best = scores.iter().filter(|c| candidates::parameterises(c) && c.joint != r).max_by(|a, b| {
+        a.share.total_cmp(&b.share).then(a.closed_form.cmp(&b.closed_form)).then(b.joint.cmp(&a.joint))
+    });
     Some(format!(
         "along this circle the redundancy joint {} parameterises the self-motion at only {:.0}% of the {} teaching points (interval > {} rad){}",
         named.name,
         100.0 * named.share,
         path.len(),
         candidates::PARAMETERISES_RAD,
-        if best == r {
-            String::new()
-        } else {
-            format!(
+        match best {
+            Some(b) => format!(
                 "; {} does at {:.0}%: name it as redundancy_joint in the robot's settings file",
-                scores[best].name,
-                100.0 * scores[best].share
-            )
+                b.name,
+                100.0 * b.share
+            ),
+            None => "; no other joint does at most of them".to_string(),
         }
     ))
 }

@@ -83,7 +83,7 @@ pub fn near_pairs(
                 let (a, b) = (pose * nalgebra::Point3::from(a), pose * nalgebra::Point3::from(b));
                 (P3::IDENTITY, Some(Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), r)))
             }
-            None => (crate::geometry::query::to_parry(pose) * s.body_from_shape, None),
+            None => (crate::shapes::to_parry(pose) * s.body_from_shape, None),
         };
         let shape: &dyn parry3d_f64::shape::Shape = match &capsule {
             Some(c) => c,
