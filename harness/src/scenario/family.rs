@@ -84,6 +84,34 @@ impl KeepOut<'_> {
         self.conflict(obstacle, fixed, r, r)
     }
 
+    /// Why the robot's own body link `link` is in the way of every run: a part the tool's body
+    /// is checked against within the link radius plus `safety_m` of the circle, where the tool
+    /// must pass (the base column is the body's own: not a conflict). `None` when none is.
+    pub fn body_blocks_every_run(&self, link: &Obstacle, safety_m: f64) -> Option<String> {
+        let tool = planner::DOF - 1;
+        let r = self.model.link_radius_m() + safety_m;
+        link.parts.iter().filter(|p| p.checks_body(tool)).find_map(|part| self.tube_conflict(part, r))
+    }
+
+    /// Where `part` comes within `tube_radius` of the circle, if it does.
+    fn tube_conflict(&self, part: &planner::obstacles::Part, tube_radius: f64) -> Option<String> {
+        let ball = Ball::new(tube_radius);
+        let duration = self.circle.duration_s();
+        let (pose, cuboid) = part.parry();
+        (0..TUBE_SAMPLES).find_map(|k| {
+            let t = duration * k as f64 / TUBE_SAMPLES as f64;
+            let x = self.circle.sample(t).pose.translation.vector;
+            let at = P3::from_translation(V3::new(x.x, x.y, x.z));
+            parry3d_f64::query::distance(&at, &ball, &pose, &cuboid).is_ok_and(|d| d.distance <= 0.0).then(|| {
+                format!(
+                    "{} comes within {tube_radius:.3} m of the circle at t = {t:.3} s ({:.0}% of the circle), where the tool must pass",
+                    part.name,
+                    100.0 * t / duration
+                )
+            })
+        })
+    }
+
     /// The first part of `obstacle` within `column_radius` of the base column (base origin to
     /// `column_end`) or within `tube_radius` of the circle, with where.
     fn conflict(
@@ -95,31 +123,18 @@ impl KeepOut<'_> {
     ) -> Option<String> {
         let shoulder = column_end;
         let column = Capsule::new(V3::ZERO, V3::new(shoulder.x, shoulder.y, shoulder.z), column_radius);
-        let ball = Ball::new(tube_radius);
-        let duration = self.circle.duration_s();
         obstacle.parts.iter().find_map(|part| {
             let (pose, cuboid) = part.parry();
-            let touches = |p: &P3, shape: &dyn parry3d_f64::shape::Shape| {
-                parry3d_f64::query::distance(p, shape, &pose, &cuboid).is_ok_and(|d| d.distance <= 0.0)
-            };
-            if touches(&P3::IDENTITY, &column) {
+            let in_column = parry3d_f64::query::distance(&P3::IDENTITY, &column, &pose, &cuboid)
+                .is_ok_and(|d| d.distance <= 0.0);
+            if in_column {
                 return Some(format!(
                     "{} overlaps the robot's base column (base to the shoulder at {:.3} m, within {column_radius:.3} m)",
                     part.name,
                     shoulder.norm()
                 ));
             }
-            (0..TUBE_SAMPLES).find_map(|k| {
-                let t = duration * k as f64 / TUBE_SAMPLES as f64;
-                let x = self.circle.sample(t).pose.translation.vector;
-                touches(&P3::from_translation(V3::new(x.x, x.y, x.z)), &ball).then(|| {
-                    format!(
-                        "{} comes within {tube_radius:.3} m of the circle at t = {t:.3} s ({:.0}% of the circle), where the tool must pass",
-                        part.name,
-                        100.0 * t / duration
-                    )
-                })
-            })
+            self.tube_conflict(part, tube_radius)
         })
     }
 }

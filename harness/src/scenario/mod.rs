@@ -193,8 +193,9 @@ fn robot_of(
     .with_context(|| at("robot", "urdf"))
 }
 
-/// A fixed obstacle in the base or on the tool's path fails every run the same way: refused
-/// here, with its name, instead (with the smallest safety distance asked for).
+/// A fixed obstacle in the base or on the tool's path fails every run the same way, and so
+/// does a link of the robot's own body on the tool's path: refused here, with its name, instead
+/// (with the smallest safety distance asked for).
 fn refuse_blocking_obstacles(
     file: &ScenarioFile,
     entries: &BTreeMap<String, self::layouts::LayoutEntry>,
@@ -206,6 +207,11 @@ fn refuse_blocking_obstacles(
         .iter()
         .map(|(_, s)| s.safety_distance_m)
         .fold(f64::INFINITY, f64::min);
+    for link in keep.body {
+        if let Some(why) = keep.body_blocks_every_run(link, least_safety) {
+            bail!("{}: {} of the robot: {why}; no run could pass it", at("robot", "urdf"), link.described());
+        }
+    }
     for (name, entry) in entries {
         if !matches!(entry, self::layouts::LayoutEntry::Fixed(_)) {
             continue;
