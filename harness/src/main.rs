@@ -480,7 +480,8 @@ fn robot_tool(command: Command) -> Result<Output, commands::Failure> {
                 srdf: srdf.as_deref(),
             };
             let d = commands::collision::describe_command(&args)?;
-            Ok(if pretty { Output::Text(commands::robot::pretty(&d)) } else { Output::Json(d) })
+            let page = || commands::robot::pretty(&d) + &commands::collision::pretty(&d["collision"]);
+            Ok(if pretty { Output::Text(page()) } else { Output::Json(d) })
         }
         Command::Fk { robot, q, ik_args, links } => {
             let model = commands::load_robot(&robot).map_err(input)?;

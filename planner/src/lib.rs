@@ -8,8 +8,9 @@
 //! Dependencies and why:
 //! - `nalgebra`: the fixed-size vectors, rotations and small dense solves of robotics code;
 //! - `urdf-rs`: the URDF parser (only [`loader`] and [`geometry`] use it);
-//! - `stl_io`, `tobj`: the collision meshes' STL and OBJ files; `roxmltree`: an SRDF's
-//!   allowed pairs ([`geometry`]);
+//! - `stl_io`, `tobj`, `mesh-loader`: the collision meshes' STL, OBJ and Collada files
+//!   (mesh-loader, openrr's, reads Collada's geometries; where they are is read here);
+//!   `roxmltree`: an SRDF's allowed pairs, a Collada document's scene ([`geometry`]);
 //! - `parry2d-f64`: segment-polygon queries inside configuration planes; `parry3d-f64`: the
 //!   obstacle parts as parry cuboids and the robot's collision shapes (convex hulls of its
 //!   meshes) for exact 3D distance queries ([`geometry`], the simulator);

@@ -128,6 +128,7 @@ pub fn describe(geometry: &RobotGeometry, model: &planner::Model) -> Value {
         "mesh_files": geometry.mesh_files().iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
         "off_chain_joints": geometry.off_chain_joints.iter().map(|(n, v)| json!({ "joint": n, "value": v })).collect::<Vec<_>>(),
         "allowed_pairs": allowed,
+        "acm": geometry.acm.to_string(),
         "self_pairs_checked": geometry.self_pairs().count(),
         "body_pairs_checked": geometry.body_pairs().count(),
         "notes": geometry.notes,
@@ -152,6 +153,66 @@ pub fn describe(geometry: &RobotGeometry, model: &planner::Model) -> Value {
             "pieces": o.parts.len(),
         })).collect::<Vec<_>>(),
     })
+}
+
+/// The `collision` object as `harness robot --pretty` prints it: every link's shapes with what
+/// the checks add to them (volume, and the largest gap to the mesh), the methods' model, the
+/// allowed pairs' source and the notes.
+pub fn pretty(c: &Value) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    if let Some(e) = c["error"].as_str() {
+        let _ =
+            writeln!(o, "\nCollision geometry: not loaded ({e}); the verdict checks the methods' capsules");
+        return o;
+    }
+    let _ = writeln!(
+        o,
+        "\nCollision geometry (the verdict's; meshes as hulls or convex pieces, pairs nearer than 50 mm measured on the meshes):"
+    );
+    let _ = writeln!(
+        o,
+        "    {:<28} {:<6} {:<30} {:>6} {:>10} {:>10}",
+        "link", "moves", "shape", "parts", "adds %", "excess mm"
+    );
+    for l in c["links"].as_array().into_iter().flatten() {
+        for s in l["shapes"].as_array().into_iter().flatten() {
+            let num = |k: &str| s[k].as_f64().map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
+            let _ = writeln!(
+                o,
+                "    {:<28} {:<6} {:<30} {:>6} {:>10} {:>10}",
+                l["link"].as_str().unwrap_or_default(),
+                if l["moves"].as_bool() == Some(true) { "yes" } else { "no" },
+                s["kind"].as_str().unwrap_or_default(),
+                s["parts"].as_u64().map_or_else(|| "-".to_string(), |n| n.to_string()),
+                num("shape_adds_percent"),
+                num("shape_excess_mm"),
+            );
+        }
+    }
+    let names = |k: &str| -> String {
+        let v: Vec<&str> = c[k].as_array().into_iter().flatten().filter_map(|e| e["link"].as_str()).collect();
+        if v.is_empty() { "none".into() } else { v.join(", ") }
+    };
+    let _ =
+        writeln!(o, "  the robot's body, obstacles of every layout for the methods: {}", names("body_links"));
+    let _ = writeln!(
+        o,
+        "  links the methods see by their own shapes (the capsules leave them uncovered): {}",
+        names("covered_links")
+    );
+    let _ = writeln!(
+        o,
+        "  allowed pairs: {} ({}); checked: {} self pairs, {} body pairs",
+        c["allowed_pairs"].as_array().map_or(0, Vec::len),
+        c["acm"].as_str().unwrap_or_default(),
+        c["self_pairs_checked"],
+        c["body_pairs_checked"]
+    );
+    for n in c["notes"].as_array().into_iter().flatten().filter_map(Value::as_str) {
+        let _ = writeln!(o, "  note: {n}");
+    }
+    o
 }
 
 fn shape_json(source: &ShapeSource) -> Value {

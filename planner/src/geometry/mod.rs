@@ -426,6 +426,17 @@ fn hull_of(link: &str, filename: &str, path: &Path, scale: [f64; 3]) -> Result<M
     Ok((solid.shape, source, solid.mesh))
 }
 
+/// Whether every one of `vertices` lies within [`HOLD_TOLERANCE_M`] of the pieces of
+/// `shape`: a decomposition the checks may use instead of the hull must hold the mesh (on a
+/// mesh that is not closed, the voxels VHACD fills can leave parts of it out, which would make
+/// the verdict miss contacts).
+fn holds(shape: &SharedShape, vertices: &[parry3d_f64::math::Vector]) -> bool {
+    vertices.iter().all(|v| shape.distance_to_local_point(*v, true) <= HOLD_TOLERANCE_M)
+}
+
+/// How far a mesh vertex may lie outside its decomposition's pieces [m].
+pub const HOLD_TOLERANCE_M: f64 = 1e-4;
+
 /// A mesh as the checks use it, and what that adds to it.
 #[derive(Clone, Debug)]
 pub struct Solid {
@@ -464,23 +475,31 @@ pub fn solid_of(what: &str, path: &Path, mesh: &meshes::MeshData) -> Result<Soli
     })?;
     let volume = |s: &dyn parry3d_f64::shape::Shape| s.mass_properties(1.0).mass();
     let hull_volume_m3 = volume(&hull);
-    let mesh_volume_m3 = mesh.volume_m3();
+    // A closed, consistently oriented mesh holds no more than its hull; a larger estimate is
+    // an open or inconsistent mesh's (its volume is not known).
+    let mesh_volume_m3 = mesh.volume_m3().filter(|v| *v <= hull_volume_m3 * (1.0 + 1e-6));
     let hull_vertices = hull.points().len();
     let trimesh = exact::trimesh_of(mesh);
     let hull = SharedShape(Arc::new(hull));
     let hull_excess = trimesh.as_ref().map_or(0.0, |m| exact::excess_m(&hull, m));
     let concave = mesh_volume_m3.is_some() && hull_excess > DECOMPOSE_EXCESS_M;
-    let (shape, parts) = if concave {
-        let s = decomposition::decompose(&mesh.vertices, &mesh.triangles, DECOMPOSITION_RESOLUTION);
-        let n = s.as_compound().map_or(1, |c| c.shapes().len());
-        (s, n)
-    } else {
-        (hull, 1)
+    let pieces = concave
+        .then(|| decomposition::decompose(&mesh.vertices, &mesh.triangles, DECOMPOSITION_RESOLUTION))
+        .filter(|s| holds(s, &mesh.vertices));
+    let (shape, parts) = match pieces {
+        Some(s) => {
+            let n = s.as_compound().map_or(1, |c| c.shapes().len());
+            (s, n)
+        }
+        None => (hull, 1),
     };
     let shape_volume_m3 = match shape.as_compound() {
         Some(c) => c.shapes().iter().map(|(_, p)| volume(p.as_ref())).sum(),
         None => hull_volume_m3,
     };
+    // The same for the pieces, which hold every vertex of the mesh (`holds`): a mesh volume
+    // above theirs is an inconsistent mesh's estimate.
+    let mesh_volume_m3 = mesh_volume_m3.filter(|v| *v <= shape_volume_m3 * (1.0 + 1e-6));
     let excess_m = match (&trimesh, parts) {
         (Some(m), p) if p > 1 => exact::excess_m(&shape, m),
         _ => hull_excess,
