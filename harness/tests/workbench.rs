@@ -501,10 +501,10 @@ fn scene_draws_the_start_and_measures_what_the_run_measures() {
 
 #[test]
 fn the_readme_walkthrough_scenario_says_what_the_readme_says() {
-    // docs/getting-started.md "Your first scenario": the margin start keeps the elbow away
-    // from the box (free, the same psi as without it); from the start farthest from the
-    // limits the box moves the start psi, which is blocked right away (the nearest clear psi,
-    // at the box's safety distance).
+    // docs/getting-started.md "Your first scenario": the margin start keeps the arm away from
+    // the box (free; without it the margin start is on another branch, farther from the
+    // robot's base); from the start farthest from the limits the box takes that branch's psi
+    // and the rule starts on the margin start's branch instead, free too.
     let path = repo().join("docs/walkthrough/my_circle.toml");
     let layouts = |path: &std::path::Path| {
         let (code, stdout, stderr) = harness(&["layouts", path.to_str().unwrap()]);
@@ -515,10 +515,12 @@ fn the_readme_walkthrough_scenario_says_what_the_readme_says() {
         (layout("none"), layout("box"))
     };
     let psi = |l: &serde_json::Value| l["start"]["psi_rad"].as_f64().unwrap();
+    let branch = |l: &serde_json::Value| l["start"]["branch"].as_str().unwrap().to_string();
     let (free, boxed) = layouts(&path);
     assert_eq!(free["classification"]["class"], "free");
     assert_eq!(boxed["classification"]["class"], "free");
-    assert!((psi(&free) - 1.134).abs() < 5e-4 && (psi(&boxed) - 1.134).abs() < 5e-4, "{free} {boxed}");
+    assert!((psi(&free) - 2.094).abs() < 5e-4 && branch(&free) == "s-e-w+", "{free}");
+    assert!((psi(&boxed) - 1.134).abs() < 5e-4 && branch(&boxed) == "s-e+w+", "{boxed}");
     // The file's second start rule, alone.
     let dir = scratch("workbench", "walkthrough");
     let text = std::fs::read_to_string(&path)
@@ -532,9 +534,9 @@ fn the_readme_walkthrough_scenario_says_what_the_readme_says() {
     std::fs::write(&limits, text).unwrap();
     let (free, boxed) = layouts(&limits);
     assert_eq!(free["classification"]["class"], "free");
-    assert_eq!(boxed["classification"]["class"], "blocking");
-    assert!(boxed["first_blocked_at"].as_str().unwrap().starts_with("t = 0.001 s, segment 1"), "{boxed}");
-    assert!((psi(&free) - 1.571).abs() < 5e-4 && (psi(&boxed) - 1.811).abs() < 5e-4, "{free} {boxed}");
+    assert_eq!(boxed["classification"]["class"], "free");
+    assert!((psi(&free) - 1.571).abs() < 5e-4 && branch(&free) == "s+e+w+", "{free}");
+    assert!((psi(&boxed) - 1.065).abs() < 5e-4 && branch(&boxed) == "s-e+w+", "{boxed}");
 }
 
 #[test]
