@@ -457,7 +457,13 @@ fn scene_draws_the_start_and_measures_what_the_run_measures() {
         .fold(f64::INFINITY, f64::min);
     let clearance_mm: f64 = first["clearance_mm"].parse().unwrap();
     assert!((nearest * 1e3 - clearance_mm).abs() < 6e-4, "scene {nearest} m, run {clearance_mm} mm");
-    assert_eq!(scene["obstacles"].as_array().unwrap().len(), 4, "the frame's four bars");
+    let (body, layout): (Vec<&serde_json::Value>, Vec<&serde_json::Value>) =
+        scene["obstacles"].as_array().unwrap().iter().partition(|o| o["body_link"] == true);
+    assert_eq!(layout.len(), 4, "the frame's four bars");
+    assert!(
+        body.iter().any(|o| o["obstacle"] == "lbr_iiwa_link_0"),
+        "the robot's base, a body link: {body:?}"
+    );
 
     // At an instant of a run, and refusals.
     let (code, stdout, stderr) = harness(&[
