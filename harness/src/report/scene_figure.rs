@@ -37,6 +37,35 @@ const OBSTACLE: RGBColor = RGBColor(170, 120, 70);
 const BODY: RGBColor = RGBColor(120, 120, 120);
 const TRACE: RGBColor = RGBColor(214, 39, 40);
 
+/// Draws every `(part, colour, label)` in the projection onto axes `a`, `b`: its outline
+/// clipped to `r`, filled, and its label (if any) at its centre when that is inside `r`.
+fn draw_parts<'p, DB: DrawingBackend, CT: plotters::coord::CoordTranslate<From = (f64, f64)>>(
+    chart: &mut ChartContext<'_, DB, CT>,
+    parts: impl Iterator<Item = (&'p planner::obstacles::Part, RGBColor, Option<&'p str>)>,
+    (a, b): (usize, usize),
+    r: &Rect,
+) -> Result<(), Err> {
+    for (part, colour, label) in parts {
+        let hull = clip_polygon(&part_outline(part, a, b), r);
+        if hull.len() > 2 {
+            chart.draw_series(std::iter::once(Polygon::new(hull, colour.mix(0.35).filled()))).map_err(de)?;
+        }
+        let centre = (part.centre[a], part.centre[b]);
+        if let Some(label) = label
+            && contains(r, centre)
+        {
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label.to_string(),
+                    centre,
+                    ("sans-serif", 12).into_font().color(&BLACK),
+                )))
+                .map_err(de)?;
+        }
+    }
+    Ok(())
+}
+
 /// Draws the scene: three projections and the text panel.
 ///
 /// # Errors
@@ -119,25 +148,7 @@ pub fn draw_scene<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &SceneDa
             .iter()
             .map(|(p, label)| (*p, BODY, *label))
             .chain(parts.iter().map(|p| (*p, OBSTACLE, Some(p.name.as_str()))));
-        for (part, colour, label) in drawn {
-            let hull = clip_polygon(&part_outline(part, a, b), &r);
-            if hull.len() > 2 {
-                chart
-                    .draw_series(std::iter::once(Polygon::new(hull, colour.mix(0.35).filled())))
-                    .map_err(de)?;
-            }
-            if let Some(label) = label
-                && contains(&r, p2(&part.centre))
-            {
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        label.to_string(),
-                        p2(&part.centre),
-                        ("sans-serif", 12).into_font().color(&BLACK),
-                    )))
-                    .map_err(de)?;
-            }
-        }
+        draw_parts(&mut chart, drawn, (a, b), &r)?;
         // Segment by segment: a wide polyline folding back on itself (a circle seen edge-on)
         // fills hollow, and a 1-pixel one breaks into dots where it is nearly flat.
         for w in ring.windows(2) {
