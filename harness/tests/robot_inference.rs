@@ -157,3 +157,41 @@ fn only_link_radius_in_the_settings_gives_the_same_tables() {
         assert_eq!(a, b, "{table}");
     }
 }
+
+/// Issue 50: `harness robot` fits the methods' link model as a scenario does. The iiwa with its
+/// meshes and no settings file: the radius inferred from the collision shapes (the median of
+/// the links' covering radii) is the same in `harness robot` and in a scenario's `harness
+/// scene`, and so are the links the capsules leave uncovered.
+#[test]
+fn robot_and_a_scenario_fit_the_same_link_model() {
+    let dir = scratch("fitted");
+    std::fs::copy(repo().join("scenarios/robots/kuka_iiwa.urdf"), dir.join("kuka_iiwa.urdf")).unwrap();
+    std::fs::create_dir_all(dir.join("meshes")).unwrap();
+    for e in std::fs::read_dir(repo().join("scenarios/robots/meshes")).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), dir.join("meshes").join(e.file_name())).unwrap();
+    }
+    let urdf = dir.join("kuka_iiwa.urdf");
+    let (code, out, err) = harness(&["robot", "--robot", urdf.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let robot: Value = serde_json::from_str(&out).unwrap();
+    let inferred = robot["inferred"].as_array().unwrap();
+    let why = inferred.iter().find(|i| i["key"] == "link_radius_m").unwrap()["why"].as_str().unwrap();
+    assert!(why.contains("capsule radius around the link segments"), "{why}");
+    assert!(!robot["collision"]["covered_links"].as_array().unwrap().is_empty(), "{robot}");
+    let scenario = dir.join("s.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            "[robot]\nurdf = \"{}\"\n[task]\ncentre_m = [0.55, 0.0, 0.35]\nradius_m = 0.1\nnormal = [0, 0, 1]\n\
+             speed_m_s = 0.02\ntool_axis = \"normal\"\n[layouts.none]\n",
+            urdf.display()
+        ),
+    )
+    .unwrap();
+    let (code, out, err) = harness(&["scene", scenario.to_str().unwrap(), "--layout", "none"]);
+    assert_eq!(code, 0, "{err}");
+    let scene: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(scene["links"]["link_radius_m"], robot["link_radius_m"], "{}", scene["links"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
