@@ -16,8 +16,15 @@ the surfaces does not see, is confirmed by its winding number and counted as `co
 convex parts (a concave mesh) is checked to lie between coal's hull distance and its distance to
 the mesh itself. Contact must be contact in both.
 
+`--coal-urdf FILE` gives coal another description of the same robot (the same links, the same
+solids in other files) to read instead: the Collada check (scripts/geometry/collada_robot.py)
+compares the harness on the .dae robot with coal on the STL robot it was written from, because
+coal 3's assimp loader indexes the triangles of a mesh under a nested `<node>` against the wrong
+vertices (on that robot's link1 the mesh coal builds has 4.3 times the STL's surface area, its
+vertices right), so its mesh distances there are not a reference.
+
 Usage: python3 scripts/geometry_check.py SCENARIO [--layout L] [--configs 200] [--seed 1]
-       [--tol-m 1e-4] [--harness target/release/harness] [--package-path DIR ...]
+       [--tol-m 1e-4] [--harness target/release/harness] [--coal-urdf FILE [--coal-package-path DIR ...]]
 Needs `pip install pin` (Pinocchio 3 with coal). Exit 1 when a distance differs by more than
 the tolerance (a separated pair) or a pair is in contact in one and not the other.
 """
@@ -148,6 +155,8 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--tol-m", type=float, default=1e-4)
     ap.add_argument("--harness", default="target/release/harness")
+    ap.add_argument("--coal-urdf", default=None, help="the same robot in other files, for coal to read")
+    ap.add_argument("--coal-package-path", action="append", default=[], help="a package folder of --coal-urdf")
     a = ap.parse_args()
 
     sc, urdf, packages, settings = scenario_robot(a.scenario)
@@ -157,8 +166,9 @@ def main():
     chain = robot["joints"]
     limits = robot["limits"]
     off_chain = {j["joint"]: j["value"] for j in robot["collision"]["off_chain_joints"]}
-    model, geom = build(urdf, packages)
-    _, mesh_geom = build(urdf, packages, hulls=False)
+    reference = a.coal_urdf or urdf
+    model, geom = build(reference, packages + a.coal_package_path)
+    _, mesh_geom = build(reference, packages + a.coal_package_path, hulls=False)
     data, gdata, mesh_gdata = model.createData(), pin.GeometryData(geom), pin.GeometryData(mesh_geom)
     # Links whose meshes the harness decomposed into convex parts: their distance lies between
     # coal's hull distance and its mesh distance.
