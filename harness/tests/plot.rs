@@ -36,7 +36,7 @@ fn an_error_figure_has_its_size_content_and_labels() {
         start_transient_s: vec![0.3, 0.0],
         scenario: None,
         layout: "none".into(),
-        safety_mm: 20.0,
+        safety_mm: vec![20.0],
     };
     let dir = temp("one");
     let stem = dir.join("error");

@@ -228,8 +228,18 @@ fn ctrl_c_keeps_what_finished() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Let the first run finish (about 2-5 s each), then interrupt.
-    std::thread::sleep(std::time::Duration::from_secs(6));
+    // Interrupt once the first run has finished: its run file is written (the store writes
+    // each finished run to runs/<id>.json, renamed into place whole).
+    let started = std::time::Instant::now();
+    let first_run = || {
+        std::fs::read_dir(out.join("runs")).is_ok_and(|d| {
+            d.filter_map(Result::ok).any(|e| e.path().extension().is_some_and(|x| x == "json"))
+        })
+    };
+    while !first_run() {
+        assert!(started.elapsed() < std::time::Duration::from_secs(120), "no run finished in 120 s");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
     let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(status.success());
     let output = child.wait_with_output().unwrap();

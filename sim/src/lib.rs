@@ -43,3 +43,8 @@ pub use dynamics::RigidBodyModel;
 pub use error::SimError;
 pub use params::{DriveKind, Interface, MotorModel, SimParams};
 pub use world::{Clearance, Sim, StepStats};
+
+/// The version of rapier3d-f64 the simulator is built with (the workspace pins it exactly:
+/// the golden tables depend on its multibody), as summaries record it. `sim/tests/version.rs`
+/// holds it to Cargo.lock's.
+pub const RAPIER_VERSION: &str = "0.36.1";

@@ -64,6 +64,7 @@ pub fn plot(out: &Path, svg: bool) -> anyhow::Result<usize> {
                 err_max_mm: r["metrics"]["err_max_mm"].as_f64(),
                 err_after_start_mm: r["metrics"]["err_max_after_start_mm"].as_f64(),
                 start_transient_s: r["start_transient_s"].as_f64(),
+                safety_mm: r["metrics"]["safety_distance_mm"].as_f64(),
             }
         })
         .collect();
@@ -94,7 +95,6 @@ pub fn plot(out: &Path, svg: bool) -> anyhow::Result<usize> {
         periods.sort_by(|a, b| b.total_cmp(a));
         periods.dedup();
         let sc = scenarios.get(&scenario);
-        let safety_mm = 20.0;
         let section = format!("{scenario}, layout {layout}, {mode}");
         let dir = out.join("figures").join(safe(&scenario)).join(safe(&layout)).join(safe(&mode));
         std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -103,6 +103,9 @@ pub fn plot(out: &Path, svg: bool) -> anyhow::Result<usize> {
             let mut group: Vec<&RunInfo> =
                 mine.iter().copied().filter(|r| r.period.is_none() || r.period == Some(t)).collect();
             group.sort_by(|a, b| a.label.cmp(&b.label));
+            let mut safety_mm: Vec<f64> = group.iter().filter_map(|r| r.safety_mm).collect();
+            safety_mm.sort_by(f64::total_cmp);
+            safety_mm.dedup();
             let data = GroupData {
                 title: if t.is_nan() {
                     format!("{scenario}, {layout}, {mode}")

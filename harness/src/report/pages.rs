@@ -81,4 +81,7 @@ pub struct RunInfo {
     pub err_after_start_mm: Option<f64>,
     /// Where its start transient ends [s] (0 for exact integration; older summaries: none).
     pub start_transient_s: Option<f64>,
+    /// The safety distance its method keeps [mm] (`None`: a method without one, or a failed
+    /// run).
+    pub safety_mm: Option<f64>,
 }

@@ -32,8 +32,9 @@ pub struct GroupData<'a> {
     pub scenario: Option<&'a Scenario>,
     /// The layout's name.
     pub layout: String,
-    /// Safety distance [mm].
-    pub safety_mm: f64,
+    /// The safety distances the group's runs keep [mm], each once, increasing (empty when
+    /// none of its methods keeps one).
+    pub safety_mm: Vec<f64>,
 }
 
 /// Points drawn per curve of a path figure.
@@ -339,7 +340,7 @@ pub fn draw_clearance<DB: DrawingBackend>(
         .iter()
         .flat_map(|(_, s)| s.clearance_mm.iter().copied())
         .filter(|v| v.is_finite())
-        .fold(g.safety_mm * 2.0, f64::max);
+        .fold(g.safety_mm.iter().copied().fold(10.0, f64::max) * 2.0, f64::max);
     let mut chart = ChartBuilder::on(root)
         .margin(12)
         .caption(format!("Clearance to the obstacles: {}", g.title), ("sans-serif", 20))
@@ -354,15 +355,23 @@ pub fn draw_clearance<DB: DrawingBackend>(
         .y_desc("link-obstacle distance [mm]")
         .draw()
         .map_err(de)?;
-    chart
-        .draw_series(std::iter::once(PathElement::new(
-            vec![(0.0, g.safety_mm), (t_end, g.safety_mm)],
-            BLACK.stroke_width(2),
-        )))
-        .map_err(de)?
-        .label("safety distance")
-        .legend(legend_mark(BLACK.stroke_width(2)));
-    let mut drawn = vec![vec![(0.0, g.safety_mm), (t_end, g.safety_mm)]];
+    // Each safety distance the runs keep, as they kept it (a list of them is an axis).
+    let mut drawn = Vec::new();
+    let mut labels: Vec<String> = Vec::new();
+    for &d in &g.safety_mm {
+        let label = if g.safety_mm.len() == 1 {
+            "safety distance".to_string()
+        } else {
+            format!("safety distance {d} mm")
+        };
+        chart
+            .draw_series(std::iter::once(PathElement::new(vec![(0.0, d), (t_end, d)], BLACK.stroke_width(2))))
+            .map_err(de)?
+            .label(label.as_str())
+            .legend(legend_mark(BLACK.stroke_width(2)));
+        drawn.push(vec![(0.0, d), (t_end, d)]);
+        labels.push(label);
+    }
     for (k, (label, s)) in g.runs.iter().enumerate() {
         let c = colour(k);
         let line: Vec<(f64, f64)> =
@@ -375,7 +384,7 @@ pub fn draw_clearance<DB: DrawingBackend>(
         drawn.push(line);
     }
     let labels: Vec<&str> =
-        std::iter::once("safety distance").chain(g.runs.iter().map(|(l, _)| l.as_str())).collect();
+        labels.iter().map(String::as_str).chain(g.runs.iter().map(|(l, _)| l.as_str())).collect();
     legend_clear_of(&mut chart, &labels, &drawn, None)?;
     root.present().map_err(de)
 }

@@ -64,7 +64,7 @@ pub fn summary(
         .collect();
     json!({
         "harness_version": env!("CARGO_PKG_VERSION"),
-        "rapier3d_f64": "0.36.1",
+        "rapier3d_f64": sim::RAPIER_VERSION,
         "runs_total": results.len(),
         "runs_failed": results.iter().filter(|r| r.metrics.is_none()).count(),
         "runs_flagged": results.iter().filter(|r| crate::run::summary::status(r.metrics.as_ref()) == "flagged").count(),

@@ -70,7 +70,7 @@ fn draw(sc: &Scenario, s: &Series) -> (Vec<u8>, Vec<(PixelArea, Rect)>) {
             start_transient_s: vec![0.0],
             scenario: Some(sc),
             layout: "box".into(),
-            safety_mm: 10.0,
+            safety_mm: vec![10.0],
         };
         draw_path_areas(&root, &g).unwrap()
     };
