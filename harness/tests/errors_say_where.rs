@@ -52,7 +52,7 @@ fn a_failed_run_says_when_and_where_and_keeps_the_table_square() {
     assert!(err.contains("runs failed") && err.contains("--allow-failures"), "{err}");
     let table = std::fs::read_to_string(out.join("table5.md")).unwrap();
     let header = table.lines().find(|l| l.starts_with("| method")).unwrap();
-    let failed = table.lines().find(|l| l.contains("FAILED")).expect("a failed row");
+    let failed = table.lines().find(|l| l.contains(" failed | ")).expect("a failed row");
     let cells = |l: &str| l.trim().trim_matches('|').split('|').count();
     assert_eq!(cells(failed), cells(header), "{failed}");
     assert!(failed.contains("t = 47.1 s, segment 7 (75% of the circle)"), "{failed}");

@@ -149,6 +149,27 @@ fn a_planner_that_floods_answers_twice_or_writes_bytes_fails_at_once_naming_it()
     assert!(error.contains("\\u{0}") && error.contains("\\u{1b}"), "{error}");
 }
 
+/// Issue 53: a planner that never reads its stdin, sent a hello larger than a pipe holds
+/// (200 kB of params), held the harness in `write_all` forever; the write is bounded by the
+/// same `timeout_s` as an answer, and the run fails naming it.
+#[test]
+fn a_planner_that_does_not_read_fails_its_run_within_its_timeout() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "deaf");
+    let blob = "x".repeat(200_000);
+    let table = planner_table("deaf", ", \"deaf\"", &format!("params = {{ blob = \"{blob}\" }}"));
+    let scenario = common::cp7(&dir, "deaf", "\"ext:deaf\"", "[layouts.none]", &table);
+    let started = std::time::Instant::now();
+    let record = run_one(&scenario, "ext:deaf");
+    let error = record.error.unwrap_or_else(|| panic!("the run did not fail"));
+    assert!(
+        error.contains("could not be sent `hello`") && error.contains("within 1 s (timeout_s)"),
+        "{error}"
+    );
+    assert!(started.elapsed().as_secs_f64() < 4.0, "took {:?}", started.elapsed());
+    assert!(children().is_empty(), "children left: {:?}", children());
+}
+
 #[test]
 fn a_planner_that_cannot_be_started_is_one_line_naming_the_command() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
@@ -278,7 +299,11 @@ fn a_planner_that_ends_badly_completes_its_run_with_a_mark_and_leaves_no_process
         let metrics = harness::run::metrics::Metrics::of(&record, &task).unwrap();
         // These planners command zero velocity: the tool stays at P1 while the path goes
         // round, which the plausibility bound flags (issue 39); the process marks stay.
-        assert_eq!(harness::run::summary::status(Some(&metrics)), "flagged", "{fault}");
+        assert_eq!(
+            harness::run::summary::RunStatus::of(Some(&metrics)),
+            harness::run::summary::RunStatus::Flagged,
+            "{fault}"
+        );
         assert!(
             metrics.flags().iter().any(|f| f.starts_with("implausible")),
             "{fault}: {:?}",
@@ -298,7 +323,10 @@ fn a_planner_that_ends_badly_completes_its_run_with_a_mark_and_leaves_no_process
     assert!(record.completed, "{:?}", record.error);
     assert_eq!(record.clamped_commands, 1);
     let metrics = harness::run::metrics::Metrics::of(&record, &task).unwrap();
-    assert_eq!(harness::run::summary::status(Some(&metrics)), "flagged");
+    assert_eq!(
+        harness::run::summary::RunStatus::of(Some(&metrics)),
+        harness::run::summary::RunStatus::Flagged
+    );
     assert_eq!(metrics.tokens(), vec!["implausible".to_string(), "clamped 1".to_string()]);
 }
 

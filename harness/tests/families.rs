@@ -139,6 +139,12 @@ fn bad_family_specifications_name_the_file_the_line_and_the_key() {
             ),
             "centre_min_m",
         ),
+        // Issue 53: a step of 1 nm over 2 m was two billion layouts, allocated before a word.
+        (
+            "tiny_step.toml",
+            ("distances_m = [-0.02, 0.0, 0.02]", "from_m = -1.0\nto_m = 1.0\nstep_m = 1e-9"),
+            "step_m",
+        ),
     ] {
         let path = scenario(&dir, file, |t| {
             assert!(t.contains(edit.0), "{file}: the edit does not apply");
@@ -196,4 +202,17 @@ fn speed_and_teaching_points_lists_are_task_axes_labelled_in_the_tables() {
     assert_eq!(segments("speed_m_s=0.04,teaching_points=8"), 8);
     let table = std::fs::read_to_string(out.join("table5.md")).unwrap();
     assert!(table.contains("cp-opt [speed_m_s=0.08,teaching_points=4]"), "{table}");
+}
+
+/// Issue 53: a shift family of more layouts than a family may hold is refused, whether a
+/// list or a grid gives them.
+#[test]
+fn a_shift_family_beyond_the_member_cap_is_refused() {
+    let dir = temp("cap");
+    let list = vec!["0.001"; harness::scenario::random::MAX_MEMBERS + 1].join(", ");
+    let path = scenario(&dir, "list.toml", |t| {
+        t.replace("distances_m = [-0.02, 0.0, 0.02]", &format!("distances_m = [{list}]"))
+    });
+    let err = format!("{:#}", Scenario::load(&path).unwrap_err());
+    assert!(err.contains("list.toml") && err.contains("more than a family may hold"), "{err}");
 }

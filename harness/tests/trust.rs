@@ -82,7 +82,7 @@ fn a_failed_run_has_no_metric_and_no_boolean_that_reads_as_success() {
     let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
     let row = md.lines().find(|l| l.starts_with("| cp |")).unwrap();
     assert!(
-        row.contains("| FAILED | - | - | - | - | error: infeasible: no band of feasible psi"),
+        row.contains("| failed | - | - | - | - | error: infeasible: no band of feasible psi"),
         "the message in the text column: {row}"
     );
     // `harness run`: exit 1, metrics null, no top-level copies.
@@ -254,8 +254,10 @@ fn a_change_of_ik_branch_is_counted_with_its_time() {
     let first = m.first_branch_jump.unwrap();
     assert!(first.contains(&format!("{here} to {flipped} at t = 10.000 s, segment 2")), "{first}");
     assert_eq!(
-        harness::run::summary::status(Some(&harness::run::metrics::Metrics::of(&record, &task).unwrap())),
-        "flagged"
+        harness::run::summary::RunStatus::of(Some(
+            &harness::run::metrics::Metrics::of(&record, &task).unwrap()
+        )),
+        harness::run::summary::RunStatus::Flagged
     );
 }
 

@@ -27,6 +27,7 @@ pub mod clearance;
 pub mod decompose;
 pub mod error;
 pub mod feasibility;
+pub mod files;
 pub mod fk;
 pub mod geometry;
 pub mod ik;

@@ -117,8 +117,8 @@ fn in_process_spec(
 }
 
 /// The labels of one of a scenario's axes (`[method]`, `[sim]`, `[task]` combinations).
-fn labels<T>(axis: Vec<(String, T)>) -> Vec<String> {
-    axis.into_iter().map(|(l, _)| l).collect()
+fn labels<T>(axis: Vec<(harness::scenario::Variant, T)>) -> Vec<String> {
+    axis.into_iter().map(|(l, _)| l.label()).collect()
 }
 
 #[pymethods]

@@ -107,8 +107,8 @@ pub fn offending(results: &[RunResult], fail_on: &[FailOn]) -> Option<String> {
         .iter()
         .take(3)
         .map(|(r, k)| {
-            let method = r.plan.method.to_string();
-            let what = [method.as_str(), &r.plan.layout, &r.plan.plant, &r.plan.variant];
+            let (method, variant) = (r.plan.method.to_string(), r.plan.variant.label());
+            let what = [method.as_str(), &r.plan.layout, &r.plan.plant, &variant];
             let what: Vec<&str> = what.into_iter().filter(|w| !w.is_empty()).collect();
             format!("{} ({}: {})", r.plan.id, what.join(" "), k.name())
         })

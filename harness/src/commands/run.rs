@@ -9,11 +9,12 @@ use planner::methods::{MethodKind, ViaRule};
 use serde_json::{Value, json};
 
 use crate::external::{ExternalSpec, InProcessPlanner};
-use crate::run::closed_loop::{self, RunRecord, RunSpec};
+use crate::run::closed_loop::RunRecord;
 use crate::run::metrics::Metrics;
+use crate::run::pipeline;
 use crate::run::summary as output;
 use crate::scenario::Mode;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, Variant};
 
 /// Parses a mode name.
 ///
@@ -265,29 +266,22 @@ fn variant_of(
     request: &RunRequest<'_>,
     mode: Mode,
     s: &planner::methods::MethodSettings,
-) -> String {
+) -> Variant {
     let RunRequest { method, via, set, .. } = *request;
+    // The keys of `--set KEY=VALUE` (the user's words; the values are read from `s`).
     let key_of = |kv: &str| kv.split('=').next().unwrap_or_default().trim().to_string();
-    let mut parts: Vec<String> = scenario.method_settings_axis()[0]
-        .0
-        .split(',')
-        .filter(|p| !p.is_empty())
-        .map(str::to_string)
-        .collect();
+    let mut parts = scenario.method_settings_axis().swap_remove(0).0;
     let given = via.map(|_| "via".to_string()).into_iter().chain(set.iter().map(|kv| key_of(kv)));
     for key in given.filter(|k| k != "diffik_at_step_period") {
         let value = s.get(&key).map(|v| v.cell()).unwrap_or_default();
-        match parts.iter_mut().find(|p| key_of(p) == key) {
-            Some(p) => *p = format!("{key}={value}"),
-            None => parts.push(format!("{key}={value}")),
-        }
+        parts = parts.set(&key, value);
     }
     crate::sweep::plan::variant_label(
         method,
         mode,
-        &scenario.task_axis()[0].0,
-        &parts.join(","),
-        &scenario.sim_axis()[0].0,
+        &scenario.task_axis().swap_remove(0).0,
+        &parts,
+        &scenario.sim_axis().swap_remove(0).0,
     )
 }
 
@@ -299,23 +293,20 @@ fn variant_of(
 /// method without its section.
 pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<RunOutput> {
     let RunRequest { method, layout, in_process, echo_stderr, stop, .. } = *request;
-    let Prepared { mode, settings, sim, plant, plan, notes } = prepare(scenario, request)?;
-    let task = scenario.task(layout)?;
-    let external = match in_process {
-        Some((spec, planner)) => Some(crate::external::Launch {
-            in_process: Some(planner),
-            ..scenario.launch_of(spec, method, layout, &plant)
-        }),
-        None => scenario.launch(method, layout, &plant),
-    }
-    .map(|l| crate::external::Launch { echo_stderr, ..l });
-    // The layout's feasibility map, built once for the start and the method.
-    let map = scenario.feasibility(layout, &scenario.first_task(), &settings)?;
-    let task = planner::methods::Task { map: Some(&map), ..task };
-    let spec = RunSpec::of(scenario, task, method, settings, sim, mode, external);
+    let Prepared { mode, settings, plant, plan, notes, .. } = prepare(scenario, request)?;
+    let key = plan.run_key();
+    let run = pipeline::prepare(scenario, &key)?.with_launch(|launch| {
+        match in_process {
+            Some((spec, planner)) => Some(crate::external::Launch {
+                in_process: Some(planner),
+                ..scenario.launch_of(spec, method, layout, &key.plant)
+            }),
+            None => launch,
+        }
+        .map(|l| crate::external::Launch { echo_stderr, ..l })
+    });
     let never = AtomicBool::new(false);
-    let record = closed_loop::run_until(&spec, stop.unwrap_or(&never));
-    let metrics = Metrics::of(&record, &task);
+    let (record, metrics) = run.execute(stop.unwrap_or(&never));
     let identity = json!({
         "scenario": scenario.name,
         "robot": scenario.model.name(),
@@ -344,33 +335,27 @@ fn notes_of(scenario: &Scenario, request: &RunRequest<'_>, mode: Mode) -> Vec<St
     let method_axis = scenario.method_settings_axis();
     let sim_axis = scenario.sim_axis();
     let task_axis = scenario.task_axis();
-    let mode_label = format!("mode={}", mode.name());
+    let mode_label = Variant::new().with("mode", mode.name().to_string());
     let modes = if request.mode.is_some() { 1 } else { scenario.modes().len() };
     let periods = scenario.step_periods_s();
-    let period_label = format!("step_period_s={}", step_period.unwrap_or(periods[0]));
+    let period_label = Variant::new().with("step_period_s", step_period.unwrap_or(periods[0]).to_string());
     let reads_period = !scenario.runs_free_of_step_period(method);
     let period_count = if step_period.is_none() && reads_period { periods.len() } else { 1 };
     // Exact integration has no drive: a `[sim] drive` list is not a choice it took.
     let kinematic = matches!(mode, Mode::Kinematic);
-    let sim_label = |l: &str| {
-        l.split(',').filter(|p| !(kinematic && p.starts_with("drive="))).collect::<Vec<_>>().join(",")
-    };
+    let sim_label = |l: &Variant| if kinematic { l.without("drive") } else { l.clone() };
     let sim_first = sim_label(&sim_axis[0].0);
     let sim_count =
         sim_axis.iter().map(|(l, _)| sim_label(l)).collect::<std::collections::BTreeSet<_>>().len();
     // What the request gives is not a first value the run took: its keys leave the note.
-    let given: Vec<String> = drive
-        .map(|d| format!("drive={d}"))
+    let given: Vec<&str> = drive
+        .map(|_| "drive")
         .into_iter()
-        .chain(via.map(|v| format!("via={v}")))
-        .chain(set.iter().map(|kv| kv.split('=').map(str::trim).collect::<Vec<_>>().join("=")))
+        .chain(via.map(|_| "via"))
+        .chain(set.iter().map(|kv| kv.split('=').next().unwrap_or_default().trim()))
         .collect();
-    let given_key = |part: &str| {
-        let key = part.split('=').next().unwrap_or_default();
-        given.iter().any(|g| g.split('=').next() == Some(key))
-    };
     // Of the `[method]` lists, only the keys this method reads are a choice it took.
-    let relevant = |l: &str| crate::sweep::plan::keep_relevant(method, l);
+    let relevant = |l: &Variant| crate::sweep::plan::keep_relevant(method, l);
     let method_first = relevant(&method_axis[0].0);
     let method_count =
         method_axis.iter().map(|(l, _)| relevant(l)).collect::<std::collections::BTreeSet<_>>().len();
@@ -379,7 +364,12 @@ fn notes_of(scenario: &Scenario, request: &RunRequest<'_>, mode: Mode) -> Vec<St
         .zip([method_count, sim_count, task_axis.len(), modes, period_count])
         .filter(|(label, n)| *n > 1 && !label.is_empty())
         .flat_map(|(label, _)| {
-            label.split(',').filter(|p| !given_key(p)).map(str::to_string).collect::<Vec<_>>()
+            label
+                .without_keys(&given)
+                .settings()
+                .iter()
+                .map(|s| format!("{}={}", s.key, s.value))
+                .collect::<Vec<_>>()
         })
         .collect();
     let mut notes = Vec::new();

@@ -16,7 +16,8 @@ use serde_json::{Value, json};
 use super::Failure;
 use crate::report::pages::TableView;
 use crate::report::scene_figure::{SceneData, draw_scene};
-use crate::run::closed_loop::{self, RunSpec};
+use crate::run::closed_loop;
+use crate::run::pipeline::{self, RunKey};
 use crate::run::series::Series;
 use crate::scenario::Scenario;
 
@@ -70,9 +71,11 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
             let mode = super::run::mode_of(&sc, args.mode).map_err(input)?;
             let (_, sim) = sc.sim_axis().into_iter().next().expect("at least one combination");
             let plant = crate::sweep::plan::plant_name(mode, sim.drive);
-            let external = sc.launch(method, &layout, &plant);
-            let spec = RunSpec::of(&sc, task, method, settings, sim, mode, external);
-            let record = closed_loop::run(&spec);
+            let key =
+                RunKey { layout: layout.clone(), task: sc.first_task(), method, settings, sim, mode, plant };
+            let (record, _) = pipeline::prepare(&sc, &key)
+                .map_err(input)?
+                .execute(&std::sync::atomic::AtomicBool::new(false));
             let t = t.unwrap_or(0.0);
             let duration = sc.path_circle.duration_s();
             if !(0.0..=duration + 1e-9).contains(&t) {

@@ -106,6 +106,45 @@ pub struct Process {
     readers: Vec<JoinHandle<()>>,
     reaped: Option<ExitStatus>,
     line: Vec<u8>,
+    /// How long a message may wait for the planner to read it (its `timeout_s`).
+    write_timeout: Duration,
+}
+
+/// Writes all of `bytes` to the non-blocking `stdin`, waiting in `poll` while the pipe is full,
+/// for at most `timeout` in all: a planner that does not read its stdin fails its run instead
+/// of holding the harness.
+fn write_within(stdin: &mut ChildStdin, bytes: &[u8], timeout: Duration) -> std::io::Result<()> {
+    let until = Instant::now() + timeout;
+    let mut rest = bytes;
+    while !rest.is_empty() {
+        match stdin.write(rest) {
+            Ok(0) => return Err(std::io::Error::from(std::io::ErrorKind::WriteZero)),
+            Ok(n) => rest = &rest[n..],
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                let left = until.saturating_duration_since(Instant::now());
+                let mut fds = [PollFd::new(stdin.as_fd(), PollFlags::POLLOUT)];
+                let wait = PollTimeout::try_from(left).unwrap_or(PollTimeout::MAX);
+                match poll(&mut fds, wait) {
+                    Ok(0) => {
+                        return Err(std::io::Error::new(
+                            std::io::ErrorKind::TimedOut,
+                            format!(
+                                "it read {} of its {} bytes within {} s (timeout_s)",
+                                bytes.len() - rest.len(),
+                                bytes.len(),
+                                timeout.as_secs_f64()
+                            ),
+                        ));
+                    }
+                    Ok(_) | Err(nix::errno::Errno::EINTR) => {}
+                    Err(e) => return Err(e.into()),
+                }
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
 }
 
 /// `text` cut to 160 characters (a stderr line or a malformed answer in a message).
@@ -173,6 +212,14 @@ impl Process {
         let cgroup = super::descendants::Cgroup::create(&token).filter(|c| c.adopt(child.id()));
         let started = super::descendants::started(child.id());
         let stdin = child.stdin.take();
+        if let Some(s) = &stdin {
+            // Writes that would block wait in `poll` with the timeout (`write_within`).
+            let flags = nix::fcntl::fcntl(s, nix::fcntl::FcntlArg::F_GETFL)
+                .map_err(|e| format!("{command_line}: {e}"))?;
+            let flags = nix::fcntl::OFlag::from_bits_retain(flags) | nix::fcntl::OFlag::O_NONBLOCK;
+            nix::fcntl::fcntl(s, nix::fcntl::FcntlArg::F_SETFL(flags))
+                .map_err(|e| format!("{command_line}: {e}"))?;
+        }
         let stdout = child.stdout.take().expect("stdout is piped");
         let stderr_pipe = child.stderr.take().expect("stderr is piped");
         let stderr = Arc::new(Mutex::new(VecDeque::new()));
@@ -217,6 +264,7 @@ impl Process {
             readers: vec![err_reader],
             reaped: None,
             line: Vec::new(),
+            write_timeout: Duration::from_secs_f64(spec.timeout_s),
         })
     }
 
@@ -236,7 +284,7 @@ impl Process {
         serde_json::to_writer(&mut self.line, message).expect("messages serialise");
         self.line.push(b'\n');
         let written = match self.stdin.as_mut() {
-            Some(stdin) => stdin.write_all(&self.line).and_then(|()| stdin.flush()),
+            Some(stdin) => write_within(stdin, &self.line, self.write_timeout),
             None => Err(std::io::Error::other("stdin closed")),
         };
         written.map_err(|e| {

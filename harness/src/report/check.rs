@@ -11,6 +11,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::run::summary::RunStatus;
 use anyhow::{Context, bail};
 
 /// Tolerances of [`check`].
@@ -241,11 +242,11 @@ fn new_contacts(file: &'static str, row: &str, g: &Row, n: &Row, problems: &mut 
 
 /// `ok` unless the run failed or was flagged (older golden files have no `status`: a run
 /// without an error reads as `ok`).
-fn run_status(r: &Row) -> String {
-    match r.get("status") {
-        Some(s) if !s.is_empty() => s.clone(),
-        _ if r.get("error").is_some_and(|e| !e.is_empty()) => "failed".into(),
-        _ => "ok".into(),
+fn run_status(r: &Row) -> RunStatus {
+    match r.get("status").and_then(|s| RunStatus::of_cell(s)) {
+        Some(s) => s,
+        None if r.get("error").is_some_and(|e| !e.is_empty()) => RunStatus::Failed,
+        None => RunStatus::Ok,
     }
 }
 
@@ -258,13 +259,13 @@ fn check_runs(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Probl
     for (k, g) in &old_runs {
         let (Some(g), Some(n)) = (g.first(), new_runs.get(k).and_then(|n| n.first())) else { continue };
         let (gs, ns) = (run_status(g), run_status(n));
-        if gs != "failed" && ns != gs {
-            let detail = if ns == "failed" { n.get("error") } else { n.get("flags") };
+        if gs != RunStatus::Failed && ns != gs {
+            let detail = if ns == RunStatus::Failed { n.get("error") } else { n.get("flags") };
             problems.push(Problem {
                 file: "runs.csv",
                 row: k.clone(),
                 column: "status".into(),
-                golden: gs,
+                golden: gs.to_string(),
                 new: format!("{ns}: {}", detail.cloned().unwrap_or_default()),
                 allowed: "same".into(),
             });
@@ -366,16 +367,14 @@ fn check_table5(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Pro
     presence("table5.csv", "row", &old_rows, &new_rows, problems);
     for (k, g) in &old_rows {
         let (Some(g), Some(n)) = (g.first(), new_rows.get(k).and_then(|n| n.first())) else { continue };
-        let status = |r: &Row| {
-            r.get("status").map(|s| s.split(':').next().unwrap_or("").to_string()).unwrap_or_default()
-        };
+        let status = |r: &Row| r.get("status").and_then(|s| RunStatus::of_cell(s));
         let (gs, ns) = (status(g), status(n));
-        if gs != "FAILED" && ns != gs {
+        if gs != Some(RunStatus::Failed) && ns != gs {
             problems.push(Problem {
                 file: "table5.csv",
                 row: k.clone(),
                 column: "status".into(),
-                golden: gs,
+                golden: gs.map(|s| s.to_string()).unwrap_or_default(),
                 new: n.get("status").cloned().unwrap_or_default(),
                 allowed: "same".into(),
             });

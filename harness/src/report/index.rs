@@ -15,6 +15,7 @@ use serde_json::Value;
 
 use super::pages::{Figure, TablePages};
 use super::style::{esc, safe};
+use crate::run::summary::RunStatus;
 
 /// A figure of the report: its PNG, linked to its SVG when the sweep drew one (`--svg`), to
 /// itself otherwise.
@@ -56,8 +57,13 @@ fn cell(v: &str) -> String {
     }
 }
 
+/// The status a row's `status` cell states.
+fn status_of(r: &Row) -> Option<RunStatus> {
+    r.get("status").and_then(|s| RunStatus::of_cell(s))
+}
+
 fn is_ok(r: &Row) -> bool {
-    r.get("status").is_some_and(|s| s == "ok" || s.starts_with("marked"))
+    status_of(r).is_some_and(RunStatus::is_result)
 }
 
 /// The method of a row label (`cp-opt [compensation_gain=0.5]` -> `cp-opt`).
@@ -144,9 +150,8 @@ fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
             || "-".to_string(),
             |r| format!("{:.3} ({:.3})", after(r).unwrap_or(f64::NAN), whole(r).unwrap_or(f64::NAN)),
         );
-        let failed = rows.iter().filter(|r| r.get("status").is_some_and(|s| s.starts_with("FAILED"))).count();
-        let flagged =
-            rows.iter().filter(|r| r.get("status").is_some_and(|s| s.starts_with("flagged"))).count();
+        let failed = rows.iter().filter(|r| status_of(r) == Some(RunStatus::Failed)).count();
+        let flagged = rows.iter().filter(|r| status_of(r) == Some(RunStatus::Flagged)).count();
         let contacts: f64 = rows.iter().filter_map(|r| num(r, "contacts")).sum();
         let id = anchor(&[sc, layout, plant, period]);
         let class = if failed > 0 {
@@ -319,9 +324,10 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
             .filter_map(|r| num(r, "err_max_after_start_mm"))
             .fold(f64::INFINITY, f64::min);
         for r in rows {
-            let failed = r.get("status").is_some_and(|s| s.starts_with("FAILED"));
-            let flagged = r.get("status").is_some_and(|s| s.starts_with("flagged"));
-            let marked = r.get("status").is_some_and(|s| s.starts_with("marked"));
+            let status = status_of(r);
+            let failed = status == Some(RunStatus::Failed);
+            let flagged = status == Some(RunStatus::Flagged);
+            let marked = status == Some(RunStatus::Marked);
             let contact = num(r, "contacts").is_some_and(|c| c > 0.0);
             let class = if failed {
                 " class=\"failed\""
@@ -352,7 +358,8 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
                         .is_some_and(|v| v <= best + super::tunables::NO_EFFECT_MM);
                 let flags = r
                     .get("status")
-                    .and_then(|s| s.strip_prefix("flagged: ").or_else(|| s.strip_prefix("marked: ")))
+                    .filter(|_| flagged || marked)
+                    .and_then(|s| s.split_once(": ").map(|(_, why)| why))
                     .unwrap_or("-");
                 let _ = write!(
                     html,

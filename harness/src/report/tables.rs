@@ -10,6 +10,7 @@ use anyhow::Context;
 
 use crate::run::metrics::SegmentStats;
 use crate::run::series::fixed;
+use crate::run::summary::RunStatus;
 use crate::scenario::Scenario;
 use crate::sweep::execute::RunResult;
 use crate::sweep::plan::fmt_period;
@@ -143,11 +144,11 @@ fn cell_text(text: &str, head: usize, tail: usize) -> String {
 /// (its marks).
 fn status_cell(flags: &[String], marks: &[String]) -> String {
     let text = if !flags.is_empty() {
-        format!("flagged: {}", flags.join("; "))
+        format!("{}: {}", RunStatus::Flagged, flags.join("; "))
     } else if !marks.is_empty() {
-        format!("marked: {}", marks.join("; "))
+        format!("{}: {}", RunStatus::Marked, marks.join("; "))
     } else {
-        "ok".into()
+        RunStatus::Ok.to_string()
     };
     text.replace('\n', " ")
 }
@@ -165,11 +166,16 @@ fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
         r.plan.id.clone(),
         sc.name.clone(),
         sc.model.name().to_string(),
-        sc.geometry.as_ref().map_or_else(|| "none (the capsule model)".to_string(), |g| g.acm.to_string()),
+        // Its files named from the scenario's folder, as the run records name them: the same
+        // words however the scenario was given (a sharded sweep's nodes give absolute paths).
+        sc.geometry.as_ref().map_or_else(
+            || "none (the capsule model)".to_string(),
+            |g| g.acm.shown_from(sc.path.parent().unwrap_or(Path::new(""))),
+        ),
         r.plan.layout.clone(),
         r.plan.method.name().to_string(),
         method_label(r),
-        r.plan.variant.clone(),
+        r.plan.variant.label(),
         source(r).name().to_string(),
         ours_cell(r),
         r.plan.mode.name().to_string(),
@@ -208,7 +214,7 @@ pub fn write_runs_csv(
     seg.write_record(segments_columns())?;
     for r in results {
         let mut row = run_head(r, &scenarios[r.plan.scenario]);
-        let status = crate::run::summary::status(r.metrics.as_ref()).to_string();
+        let status = RunStatus::of(r.metrics.as_ref()).to_string();
         let error = text_cell(r.record.error.as_deref().unwrap_or_default());
         let Some(m) = &r.metrics else {
             row.extend(std::iter::repeat_n(String::new(), STATS_COLUMNS.len()));
@@ -393,13 +399,15 @@ fn groups<'a>(results: &'a [RunResult], scenarios: &'a [Scenario]) -> Vec<Group<
     for g in &mut out {
         // The paper's rows first, then ours, then external planners.
         g.rows.sort_by(|a, b| {
-            (source(a), a.plan.method, &a.plan.variant, plant_order(&a.plan.plant), &a.plan.plant).cmp(&(
-                source(b),
-                b.plan.method,
-                &b.plan.variant,
-                plant_order(&b.plan.plant),
-                &b.plan.plant,
-            ))
+            (source(a), a.plan.method, a.plan.variant.label(), plant_order(&a.plan.plant), &a.plan.plant).cmp(
+                &(
+                    source(b),
+                    b.plan.method,
+                    b.plan.variant.label(),
+                    plant_order(&b.plan.plant),
+                    &b.plan.plant,
+                ),
+            )
         });
     }
     out
@@ -489,7 +497,7 @@ pub fn write_table5(
             let Some(m) = &r.metrics else {
                 row.extend(std::iter::repeat_n(String::new(), max_segments + 7));
                 let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");
-                row.push(format!("FAILED: {}", text_cell(&e)));
+                row.push(format!("{}: {}", RunStatus::Failed, text_cell(&e)));
                 row.push(at_rate);
                 for _ in 0..g.segments {
                     mdrow.push_str(" - |");
@@ -498,7 +506,8 @@ pub fn write_table5(
                 // row keeps the header's column count.
                 let _ = writeln!(
                     mdrow,
-                    " FAILED | - | - | - | - | error: {} |",
+                    " {} | - | - | - | - | error: {} |",
+                    RunStatus::Failed,
                     cell_text(&e, ERROR_CELL_HEAD, ERROR_CELL_TAIL)
                 );
                 w.write_record(&row)?;

@@ -88,19 +88,6 @@ impl Effect {
     }
 }
 
-/// The variant without `key` and the value of `key` in it.
-fn split_variant(variant: &str, key: &str) -> (String, Option<String>) {
-    let mut rest = Vec::new();
-    let mut value = None;
-    for kv in variant.split(',').filter(|kv| !kv.is_empty()) {
-        match kv.split_once('=') {
-            Some((k, v)) if k == key => value = Some(v.to_string()),
-            _ => rest.push(kv),
-        }
-    }
-    (rest.join(","), value)
-}
-
 /// The effect of every `[method]` list on every method of the sweep that reads it.
 pub fn effects(results: &[RunResult], scenarios: &[Scenario]) -> Vec<Effect> {
     let mut out = Vec::new();
@@ -114,8 +101,8 @@ pub fn effects(results: &[RunResult], scenarios: &[Scenario]) -> Vec<Effect> {
                 let mut values: Vec<String> = Vec::new();
                 for r in results.iter().filter(|r| r.plan.scenario == si && r.plan.method == method) {
                     let Some(m) = &r.metrics else { continue };
-                    let (rest, value) = split_variant(&r.plan.variant, key);
-                    let Some(value) = value else { continue };
+                    let Some(value) = r.plan.variant.get(key).map(str::to_string) else { continue };
+                    let rest = r.plan.variant.without(key).label();
                     if !values.contains(&value) {
                         values.push(value);
                     }

@@ -35,6 +35,9 @@ pub struct RunSpec<'a> {
     pub plausible_error_m: Option<f64>,
     /// The robot's collision geometry the verdict checks (`None`: the capsule model).
     pub geometry: Option<&'a planner::geometry::RobotGeometry>,
+    /// The scenario's folder, which the record names the files of its allowed pairs from
+    /// (`None`: as they were given).
+    pub scenario_dir: Option<&'a std::path::Path>,
 }
 
 impl<'a> RunSpec<'a> {
@@ -61,6 +64,7 @@ impl<'a> RunSpec<'a> {
             external,
             plausible_error_m: sc.file.task.plausible_error_m,
             geometry: sc.geometry.as_deref(),
+            scenario_dir: sc.path.parent(),
         }
     }
 }
@@ -99,7 +103,8 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
     let task = spec.task;
     let model = task.model;
     let planning = Instant::now();
-    record.acm = spec.geometry.map(|g| g.acm.to_string());
+    record.acm =
+        spec.geometry.map(|g| spec.scenario_dir.map_or_else(|| g.acm.to_string(), |d| g.acm.shown_from(d)));
     record.plausible_error_m =
         spec.plausible_error_m.unwrap_or(super::record::PLAUSIBLE_SHARE_OF_RADIUS * task.path.radius_m);
     let start = methods::initial_configuration(&task, &spec.settings)?;

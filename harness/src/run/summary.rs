@@ -10,16 +10,69 @@ use super::metrics::Metrics;
 use super::record::RunRecord;
 use super::series::write_series;
 
-/// `ok`, `flagged` (completed, but it touched an obstacle, left the joint limits or jumped
-/// IK branches: [`Metrics::flags`]: not a plain result of the method), `marked` (completed,
-/// with something a reader must know: inside the safety distance, clamped commands, a
-/// planner's process that ended badly: `RunMarks::marks`) or `failed` (no metrics).
-pub fn status(metrics: Option<&Metrics>) -> &'static str {
-    match metrics {
-        None => "failed",
-        Some(m) if !m.flags().is_empty() => "flagged",
-        Some(m) if !m.marks.marks().is_empty() => "marked",
-        Some(_) => "ok",
+/// A run's status, spelled one way wherever it shows (runs.csv, table5.csv, summary.json, the
+/// report page, `--fail-on`, Python): `ok`, `marked` (completed, with something a reader must
+/// know: inside the safety distance, clamped commands, a planner's process that ended badly:
+/// `RunMarks::marks`), `flagged` (completed, but it touched an obstacle, left the joint limits
+/// or jumped IK branches: [`Metrics::flags`]: not a plain result of the method) or `failed` (no
+/// metrics).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunStatus {
+    /// A plain result.
+    Ok,
+    /// A result with something to know.
+    Marked,
+    /// Not a plain result of the method.
+    Flagged,
+    /// No result.
+    Failed,
+}
+
+impl RunStatus {
+    /// Every status, from the best.
+    pub const ALL: [RunStatus; 4] = [RunStatus::Ok, RunStatus::Marked, RunStatus::Flagged, RunStatus::Failed];
+
+    /// The status of a run with `metrics` (`None`: it failed).
+    pub fn of(metrics: Option<&Metrics>) -> Self {
+        match metrics {
+            None => Self::Failed,
+            Some(m) if !m.flags().is_empty() => Self::Flagged,
+            Some(m) if !m.marks.marks().is_empty() => Self::Marked,
+            Some(_) => Self::Ok,
+        }
+    }
+
+    /// Its one spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Ok => "ok",
+            Self::Marked => "marked",
+            Self::Flagged => "flagged",
+            Self::Failed => "failed",
+        }
+    }
+
+    /// The status a status cell of runs.csv or table5.csv states (`flagged: contact 3` is
+    /// flagged; a failed row's cell holds its error after `failed: `); `FAILED` is how
+    /// table5.csv spelled it before (golden files); `None` for an empty or unknown cell.
+    pub fn of_cell(cell: &str) -> Option<Self> {
+        let word = cell.split(':').next().unwrap_or_default().trim();
+        if word == "FAILED" {
+            return Some(Self::Failed);
+        }
+        Self::ALL.into_iter().find(|s| s.name() == word)
+    }
+
+    /// Whether the run has a result a reader may take as the method's (`ok` or `marked`).
+    pub fn is_result(self) -> bool {
+        matches!(self, Self::Ok | Self::Marked)
+    }
+}
+
+impl std::fmt::Display for RunStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -61,7 +114,7 @@ pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metric
     let recorded_until_s = record.samples.last().map(|s| s.t_s);
     json!({
         "run": identity,
-        "status": status(metrics),
+        "status": RunStatus::of(metrics),
         "completed": record.completed,
         "metrics": metrics_json(metrics),
         "flags": metrics.map(Metrics::flags).unwrap_or_default(),
@@ -98,4 +151,22 @@ pub fn write_run(
     let text = serde_json::to_string_pretty(&summary_json(identity, record, metrics))?;
     std::fs::write(&summary, text + "\n").with_context(|| format!("cannot write {}", summary.display()))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RunStatus;
+
+    #[test]
+    fn a_status_has_one_spelling_in_display_serde_and_cells() {
+        for s in RunStatus::ALL {
+            assert_eq!(serde_json::to_value(s).unwrap(), serde_json::json!(s.to_string()));
+            assert_eq!(serde_json::from_value::<RunStatus>(serde_json::json!(s.name())).unwrap(), s);
+            assert_eq!(RunStatus::of_cell(&format!("{s}: why")), Some(s));
+            assert_eq!(RunStatus::of_cell(s.name()), Some(s));
+        }
+        assert_eq!(RunStatus::of_cell("FAILED: planner exited"), Some(RunStatus::Failed));
+        assert_eq!(RunStatus::of_cell(""), None);
+        assert_eq!(RunStatus::of_cell("fine"), None);
+    }
 }

@@ -11,6 +11,7 @@ use super::schema::{
     ClosureName, DriveName, InterfaceName, MethodSection, MotorModelName, OneOrMany, SimSection,
     StartRuleName, TaskSection, TaskVariant, ViaName,
 };
+use super::variant::Variant;
 
 /// Checks the `[method]` keys against the methods of the sweep: a key that no method of the
 /// sweep reads is refused (it would change nothing), a list that some of them do not read is
@@ -55,13 +56,13 @@ pub fn check_tunables(
 }
 
 /// Every combination of the `[sim]` lists of `m`, labelled like [`method_settings_axis_of`].
-pub fn sim_axis_of(m: &SimSection) -> Vec<(String, sim::SimParams)> {
+pub fn sim_axis_of(m: &SimSection) -> Vec<(Variant, sim::SimParams)> {
     let d = sim::SimParams::default();
     let model_name = |v: sim::MotorModel| match v {
         sim::MotorModel::AccelerationBased => MotorModelName::Acceleration,
         sim::MotorModel::ForceBased => MotorModelName::Force,
     };
-    let mut out = vec![(Vec::new(), d)];
+    let mut out = vec![(Variant::new(), d)];
     out = axis(out, "physics_step_s", m.physics_step_s.as_ref(), d.dt_s, |s, v| s.dt_s = v);
     out = axis(out, "solver_iterations", m.solver_iterations.as_ref(), d.solver_iterations, |s, v| {
         s.solver_iterations = v
@@ -90,26 +91,26 @@ pub fn sim_axis_of(m: &SimSection) -> Vec<(String, sim::SimParams)> {
     });
     out = axis(out, "noise_seed", m.noise_seed.as_ref(), d.noise_seed, |s, v| s.noise_seed = v);
     out = axis(out, "drive_gain_scale", m.drive_gain_scale.as_ref(), d.gain_scale, |s, v| s.gain_scale = v);
-    out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
+    out
 }
 
 /// Every combination of the `[task]` lists, with a label of the keys that vary
 /// (`speed_m_s=0.02,teaching_points=4`; empty when nothing varies).
-pub fn task_axis_of(t: &TaskSection) -> Vec<(String, TaskVariant)> {
+pub fn task_axis_of(t: &TaskSection) -> Vec<(Variant, TaskVariant)> {
     let mut out = Vec::new();
     let scales = &t.radius_scale.0;
     for (si, speed) in t.speed_m_s.0.iter().enumerate() {
         for (ki, scale) in scales.iter().enumerate() {
             for n in &t.teaching_points.0 {
-                let mut label = Vec::new();
+                let mut label = Variant::new();
                 if t.speed_m_s.0.len() > 1 {
-                    label.push(format!("speed_m_s={}", fmt_value(speed)));
+                    label = label.with("speed_m_s", fmt_value(speed));
                 }
                 if scales.len() > 1 {
-                    label.push(format!("radius_scale={}", fmt_value(scale)));
+                    label = label.with("radius_scale", fmt_value(scale));
                 }
                 if t.teaching_points.0.len() > 1 {
-                    label.push(format!("teaching_points={n}"));
+                    label = label.with("teaching_points", n.to_string());
                 }
                 let variant = TaskVariant {
                     circle: si * scales.len() + ki,
@@ -117,7 +118,7 @@ pub fn task_axis_of(t: &TaskSection) -> Vec<(String, TaskVariant)> {
                     radius_scale: *scale,
                     teaching_points: *n,
                 };
-                out.push((label.join(","), variant));
+                out.push((label, variant));
             }
         }
     }
@@ -127,9 +128,9 @@ pub fn task_axis_of(t: &TaskSection) -> Vec<(String, TaskVariant)> {
 /// Every combination of the `[method]` lists of `m`, with a label of the keys that vary
 /// (`via=rest,compensation_gain=0.5`; empty when nothing varies). The step period is set per
 /// run.
-pub fn method_settings_axis_of(m: &MethodSection) -> Vec<(String, MethodSettings)> {
+pub fn method_settings_axis_of(m: &MethodSection) -> Vec<(Variant, MethodSettings)> {
     let d = MethodSettings::default();
-    let mut out = vec![(Vec::new(), d)];
+    let mut out = vec![(Variant::new(), d)];
     out =
         axis(out, "control_tick_s", m.control_tick_s.as_ref(), d.control_tick_s, |s, v| s.control_tick_s = v);
     out = axis(out, "compensation_gain", m.compensation_gain.as_ref(), d.compensation_gain, |s, v| {
@@ -190,18 +191,18 @@ pub fn method_settings_axis_of(m: &MethodSection) -> Vec<(String, MethodSettings
     for (_, s) in &mut out {
         s.diffik_at_step_period = at_period;
     }
-    out.into_iter().map(|(l, s)| (l.join(","), s)).collect()
+    out
 }
 
 /// Multiplies `combinations` by the values of one key (its default when the key is absent);
 /// a key with several values adds `key=value` to the labels.
 fn axis<S: Copy, V: Clone + fmt::Debug>(
-    combinations: Vec<(Vec<String>, S)>,
+    combinations: Vec<(Variant, S)>,
     key: &str,
     values: Option<&OneOrMany<V>>,
     default: V,
     set: impl Fn(&mut S, V),
-) -> Vec<(Vec<String>, S)> {
+) -> Vec<(Variant, S)> {
     let values = values.cloned().unwrap_or_else(|| OneOrMany::one(default));
     let varies = values.0.len() > 1;
     combinations
@@ -213,10 +214,7 @@ fn axis<S: Copy, V: Clone + fmt::Debug>(
                 .map(|v| {
                     let mut s = s;
                     set(&mut s, v.clone());
-                    let mut labels = labels.clone();
-                    if varies {
-                        labels.push(format!("{key}={}", fmt_value(v)));
-                    }
+                    let labels = if varies { labels.clone().with(key, fmt_value(v)) } else { labels.clone() };
                     (labels, s)
                 })
                 .collect::<Vec<_>>()

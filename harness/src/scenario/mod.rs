@@ -21,6 +21,7 @@ pub mod shift;
 pub mod source;
 pub mod study;
 mod task_checks;
+pub mod variant;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -34,6 +35,7 @@ use planner::path::Circle;
 use self::axes::{check_tunables, method_settings_axis_of, sim_axis_of, task_axis_of};
 pub use self::schema::{Mode, TaskVariant};
 use self::schema::{ModeName, ScenarioFile};
+pub use self::variant::Variant;
 
 /// What a scenario's runs depend on besides the harness: the file's bytes, and the bytes of
 /// every file an external planner's command names (its script or program), so that run ids
@@ -270,8 +272,8 @@ impl Scenario {
     /// Unreadable file, TOML or schema errors (unknown keys, wrong types), impossible values
     /// (collinear circle points, bad obstacles, settings out of range), unloadable robot.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let text = planner::files::read_text(path, planner::files::TEXT_LIMIT)
+            .with_context(|| format!("cannot read {}", path.display()))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         Self::parse(&source::Source { text, dir: dir.to_path_buf(), path: path.to_path_buf(), lines: true })
     }
@@ -521,18 +523,18 @@ impl Scenario {
     /// Every combination of the `[method]` lists, with a label of the keys that vary
     /// (`via=rest,compensation_gain=0.5`; empty when nothing varies). The step period is set
     /// per run.
-    pub fn method_settings_axis(&self) -> Vec<(String, MethodSettings)> {
+    pub fn method_settings_axis(&self) -> Vec<(Variant, MethodSettings)> {
         method_settings_axis_of(&self.file.method)
     }
 
     /// Every combination of the `[sim]` lists, labelled like [`Self::method_settings_axis`].
-    pub fn sim_axis(&self) -> Vec<(String, sim::SimParams)> {
+    pub fn sim_axis(&self) -> Vec<(Variant, sim::SimParams)> {
         sim_axis_of(&self.file.sim)
     }
 
     /// Every combination of the `[task]` lists, with a label of the keys that vary
     /// (`speed_m_s=0.02,teaching_points=4`; empty when nothing varies).
-    pub fn task_axis(&self) -> Vec<(String, TaskVariant)> {
+    pub fn task_axis(&self) -> Vec<(Variant, TaskVariant)> {
         task_axis_of(&self.file.task)
     }
 

@@ -10,6 +10,7 @@ use planner::obstacles::LayoutSpec;
 use serde::Deserialize;
 
 use super::family::Generated;
+use super::random::MAX_MEMBERS;
 
 /// A shift direction: a vector, or the base layout's first frame normal.
 #[derive(Clone, Debug, Deserialize)]
@@ -89,8 +90,16 @@ impl ShiftFamily {
                                 at("step_m")
                             );
                         }
-                        let n = ((to - from) / step + 1e-9).floor() as usize;
-                        (0..=n).map(|k| from + k as f64 * step).collect()
+                        // Counted before anything is allocated: a tiny step would ask for
+                        // billions of layouts.
+                        let n = ((to - from) / step + 1e-9).floor();
+                        if !(n < MAX_MEMBERS as f64) {
+                            bail!(
+                                "{}: from_m = {from} to to_m = {to} in steps of {step} m is {n:.0} layouts, more than a family may hold ({MAX_MEMBERS}: each is classified on its own map before anything runs); take a larger step_m",
+                                at("step_m")
+                            );
+                        }
+                        (0..=n as usize).map(|k| from + k as f64 * step).collect()
                     }
                     _ => bail!("{}: give `distances_m`, or `from_m`, `to_m` and `step_m`", at("direction")),
                 };
@@ -100,6 +109,13 @@ impl ShiftFamily {
         };
         if offsets.is_empty() {
             bail!("{}: the family is empty", at("base"));
+        }
+        if offsets.len() > MAX_MEMBERS {
+            bail!(
+                "{}: {} layouts is more than a family may hold ({MAX_MEMBERS}: each is classified on its own map before anything runs); split the study into files",
+                at("base"),
+                offsets.len()
+            );
         }
         offsets
             .iter()

@@ -11,8 +11,9 @@ use anyhow::{Context, bail};
 use rayon::prelude::*;
 
 use super::plan::{RunPlan, series_name};
-use crate::run::closed_loop::{self, RunRecord, RunSpec};
+use crate::run::closed_loop::RunRecord;
 use crate::run::metrics::Metrics;
+use crate::run::pipeline;
 use crate::scenario::Scenario;
 
 /// A finished (or failed, or skipped) run.
@@ -120,25 +121,21 @@ pub fn execute(
             .par_iter()
             .map(|plan| {
                 let sc = &scenarios[plan.scenario];
-                let map =
-                    sc.feasibility(&plan.layout, &plan.task, &plan.settings).expect("layouts were validated");
-                let task = planner::methods::Task {
-                    map: Some(&map),
-                    ..sc.task_variant(&plan.layout, &plan.task).expect("layouts were validated")
-                };
-                let record = if options.stop.load(Ordering::Relaxed) {
-                    RunRecord {
+                let key = plan.run_key();
+                let (record, metrics) = if options.stop.load(Ordering::Relaxed) {
+                    let record = RunRecord {
                         error: Some("interrupted before it started".into()),
                         interrupted: true,
                         ..RunRecord::default()
-                    }
+                    };
+                    (record, None)
                 } else {
-                    let external = sc.launch(plan.method, &plan.layout, &plan.plant);
-                    let spec =
-                        RunSpec::of(sc, task, plan.method, plan.settings, plan.sim, plan.mode, external);
-                    closed_loop::run(&spec)
+                    // Ctrl-C stops the sweep from starting runs; the runs in progress finish.
+                    match pipeline::prepare(sc, &key) {
+                        Ok(run) => run.execute(&AtomicBool::new(false)),
+                        Err(e) => (RunRecord { error: Some(format!("{e:#}")), ..RunRecord::default() }, None),
+                    }
                 };
-                let metrics = Metrics::of(&record, &task);
                 let mut record = record;
                 if !record.interrupted {
                     // The series first, then the run file: a run file means a complete run.
@@ -193,7 +190,9 @@ pub fn scenario_files(target: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let entries = std::fs::read_dir(target).with_context(|| format!("cannot read {}", target.display()))?;
     let mut files: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "toml"))
+        // Not only regular files: a FIFO or a device named `*.toml` is refused by the load,
+        // with its reason, rather than skipped without a word.
+        .filter(|p| !p.is_dir() && p.extension().is_some_and(|x| x == "toml"))
         .collect();
     files.sort();
     if files.is_empty() {

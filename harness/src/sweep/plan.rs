@@ -6,7 +6,7 @@ use anyhow::{anyhow, bail};
 use planner::methods::{MethodKind, MethodSettings};
 
 use crate::run::series_file::SeriesFormat;
-use crate::scenario::{Mode, Scenario, fnv1a};
+use crate::scenario::{Mode, Scenario, Variant, fnv1a};
 
 /// One run to do.
 #[derive(Clone, Debug)]
@@ -31,8 +31,9 @@ pub struct RunPlan {
     /// What moved the arm: `kinematic`, `physics` (the ideal drive) or `physics-<drive>`
     /// (`physics-impedance`, `physics-velocity_pi`); one column of Table 5.
     pub plant: String,
-    /// The settings that vary and matter for this method, `key=value,...` (may be empty).
-    pub variant: String,
+    /// The settings that vary and matter for this method (its label `key=value,...` may be
+    /// empty).
+    pub variant: Variant,
     /// Readable unique key: scenario/layout/method/T/variant/mode; the sort order.
     pub key: String,
     /// Stable id: FNV-1a of the scenario file and the key, 16 hex digits.
@@ -42,32 +43,38 @@ pub struct RunPlan {
     pub series_format: SeriesFormat,
 }
 
-/// The parts `key=value` of a `[method]` combination's label whose keys `method` reads.
-pub fn keep_relevant(method: MethodKind, label: &str) -> String {
-    label
-        .split(',')
-        .filter(|kv| !kv.is_empty() && kv.split('=').next().is_some_and(|k| method.reads(k)))
-        .collect::<Vec<_>>()
-        .join(",")
+impl RunPlan {
+    /// What the run is, as the run pipeline takes it (`crate::run::pipeline`).
+    pub fn run_key(&self) -> crate::run::pipeline::RunKey {
+        crate::run::pipeline::RunKey {
+            layout: self.layout.clone(),
+            task: self.task,
+            method: self.method,
+            settings: self.settings,
+            sim: self.sim,
+            mode: self.mode,
+            plant: self.plant.clone(),
+        }
+    }
 }
 
-/// A run's variant label from its task, `[method]` and `[sim]` combinations' labels: the
-/// task's first (its axes matter to every method), the `[method]` keys `method` reads, and in
+/// The settings of a `[method]` combination's variant that `method` reads.
+pub fn keep_relevant(method: MethodKind, settings: &Variant) -> Variant {
+    settings.only(|k| method.reads(k))
+}
+
+/// A run's variant from its task, `[method]` and `[sim]` combinations' variants: the task's
+/// first (its axes matter to every method), the `[method]` keys `method` reads, and in
 /// physics the simulator's keys but the drive (which the plant names).
-pub fn variant_label(method: MethodKind, mode: Mode, task: &str, settings: &str, sim: &str) -> String {
-    let mut variant = [task.to_string(), keep_relevant(method, settings)]
-        .into_iter()
-        .filter(|s| !s.is_empty())
-        .collect::<Vec<_>>()
-        .join(",");
-    let sim: Vec<&str> = sim.split(',').filter(|kv| !kv.is_empty() && !kv.starts_with("drive=")).collect();
-    if mode == Mode::Physics && !sim.is_empty() {
-        if !variant.is_empty() {
-            variant.push(',');
-        }
-        variant.push_str(&sim.join(","));
-    }
-    variant
+pub fn variant_label(
+    method: MethodKind,
+    mode: Mode,
+    task: &Variant,
+    settings: &Variant,
+    sim: &Variant,
+) -> Variant {
+    let variant = task.clone().then(&keep_relevant(method, settings));
+    if mode == Mode::Physics { variant.then(&sim.without("drive")) } else { variant }
 }
 
 /// A `--filter` expression: comma-separated `key=pattern` terms that must all match, where
@@ -151,7 +158,7 @@ impl RunPlan {
         layout: &str,
         (method, period, settings): (MethodKind, Option<f64>, MethodSettings),
         (sim, task, mode): (sim::SimParams, crate::scenario::TaskVariant, Mode),
-        variant: String,
+        variant: Variant,
     ) -> Self {
         let plant = plant_name(mode, sim.drive);
         let t = period.map_or_else(|| "-".to_string(), fmt_period);
@@ -159,7 +166,7 @@ impl RunPlan {
             "{}/{layout}/{}/{t}/{}/{}",
             sc.name,
             method.name(),
-            if variant.is_empty() { "default" } else { &variant },
+            if variant.is_empty() { "default".to_string() } else { variant.label() },
             plant
         );
         let id = format!("{:016x}", fnv1a(format!("{:016x}/{key}", sc.hash).as_bytes()));
@@ -184,6 +191,9 @@ impl RunPlan {
 /// Expands the scenarios into their runs, deduplicated and sorted by key.
 pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
     let mut plans: Vec<RunPlan> = Vec::new();
+    // The keys planned so far: a run that differs only in what its method does not read is
+    // planned once (a set, so that a long list plans in linear time).
+    let mut keys = std::collections::HashSet::new();
     for (si, sc) in scenarios.iter().enumerate() {
         for layout in sc.layout_names() {
             // Generated layouts classified infeasible are not run (they are counted in the
@@ -212,14 +222,9 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
                                     continue;
                                 }
                                 settings.control_tick_s = t;
-                                let rest: Vec<&str> = mlabel
-                                    .split(',')
-                                    .filter(|kv| !kv.is_empty() && !kv.starts_with("control_tick_s="))
-                                    .collect();
-                                mlabel = std::iter::once(format!("control_tick_s={}", fmt_period(t)))
-                                    .chain(rest.iter().map(|s| s.to_string()))
-                                    .collect::<Vec<_>>()
-                                    .join(",");
+                                mlabel = Variant::new()
+                                    .with("control_tick_s", fmt_period(t))
+                                    .then(&mlabel.without("control_tick_s"));
                             }
                         }
                         for (tlabel, task) in sc.task_axis() {
@@ -241,11 +246,11 @@ pub fn expand(scenarios: &[Scenario], filter: &Filter) -> Vec<RunPlan> {
                                         ("layout", layout.clone()),
                                         ("method", method.name().to_string()),
                                         ("step_period_s", t),
-                                        ("variant", plan.variant.clone()),
+                                        ("variant", plan.variant.label()),
                                         ("mode", mode.name().to_string()),
                                         ("plant", plan.plant.clone()),
                                     ];
-                                    if !filter.accepts(&fields) || plans.iter().any(|p| p.key == plan.key) {
+                                    if !filter.accepts(&fields) || !keys.insert(plan.key.clone()) {
                                         continue;
                                     }
                                     plans.push(plan);

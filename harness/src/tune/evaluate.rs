@@ -5,6 +5,7 @@
 //! single-threaded and deterministic, so a batch's numbers do not depend on the thread count.
 //! Does not: choose values (`super::sampler`) or store them (`super::journal`).
 
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use planner::methods::{MethodKind, TunableValue};
@@ -12,8 +13,8 @@ use rayon::prelude::*;
 
 use super::spec::{LayoutRef, TuneSpec};
 use super::trials::TrialResult;
-use crate::run::closed_loop::{self, RunSpec};
-use crate::run::metrics::{Metrics, run_metric};
+use crate::run::metrics::run_metric;
+use crate::run::pipeline::{self, RunKey};
 use crate::scenario::{Mode, TaskVariant};
 use crate::sweep::plan::{fmt_period, plant_name};
 
@@ -42,6 +43,7 @@ pub struct TuneRun {
 /// variant of its scenario, in a fixed order.
 pub fn runs_of(spec: &TuneSpec, layouts: &[LayoutRef]) -> Vec<TuneRun> {
     let mut out = Vec::new();
+    let mut keys = std::collections::HashSet::new();
     for l in layouts {
         let sc = &spec.scenarios[l.scenario];
         let periods: Vec<Option<f64>> = match spec.method {
@@ -54,18 +56,14 @@ pub fn runs_of(spec: &TuneSpec, layouts: &[LayoutRef]) -> Vec<TuneRun> {
                 for mode in sc.modes() {
                     for (tlabel, task) in sc.task_axis() {
                         let plant = plant_name(mode, simp.drive);
-                        let variant: Vec<&str> = [tlabel.as_str(), slabel.as_str()]
-                            .into_iter()
-                            .flat_map(|s| s.split(','))
-                            .filter(|kv| !kv.is_empty() && !kv.starts_with("drive="))
-                            .collect();
+                        let variant = tlabel.clone().then(&slabel).without("drive");
                         let t = period.map_or_else(|| "-".to_string(), fmt_period);
                         let mut key = format!("{}/{}/{t}/{plant}", sc.name, l.layout);
                         if !variant.is_empty() {
                             key.push('/');
-                            key.push_str(&variant.join(","));
+                            key.push_str(&variant.label());
                         }
-                        if out.iter().any(|r: &TuneRun| r.key == key) {
+                        if !keys.insert(key.clone()) {
                             continue;
                         }
                         out.push(TuneRun {
@@ -120,21 +118,23 @@ pub fn evaluate(
             if let Some(t) = run.period {
                 settings.step_period_s = t;
             }
-            let map = sc.feasibility(&run.layout, &run.task, &settings).expect("layouts were checked");
-            let task = planner::methods::Task {
-                map: Some(&map),
-                ..sc.task_variant(&run.layout, &run.task).expect("layouts were checked")
+            let key = RunKey {
+                layout: run.layout.clone(),
+                task: run.task,
+                method: spec.method,
+                settings,
+                sim: run.sim,
+                mode: run.mode,
+                plant: run.plant.clone(),
             };
-            let outcome = if let Err((key, reason)) = settings.validate() {
-                RunOutcome { values: vec![None; names.len()], error: Some(format!("setting {key} {reason}")) }
-            } else {
-                let external = sc.launch(spec.method, &run.layout, &run.plant);
-                let spec = RunSpec::of(sc, task, spec.method, settings, run.sim, run.mode, external);
-                let record = closed_loop::run(&spec);
-                let metrics = Metrics::of(&record, &task);
-                RunOutcome {
-                    values: names.iter().map(|n| run_metric(&record, metrics.as_ref(), n)).collect(),
-                    error: record.error.map(|e| e.replace('\n', " ")),
+            let outcome = match pipeline::prepare(sc, &key) {
+                Err(e) => RunOutcome { values: vec![None; names.len()], error: Some(format!("{e:#}")) },
+                Ok(prepared) => {
+                    let (record, metrics) = prepared.execute(&AtomicBool::new(false));
+                    RunOutcome {
+                        values: names.iter().map(|n| run_metric(&record, metrics.as_ref(), n)).collect(),
+                        error: record.error.map(|e| e.replace('\n', " ")),
+                    }
                 }
             };
             (outcome, started.elapsed().as_secs_f64())

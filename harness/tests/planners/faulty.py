@@ -2,7 +2,7 @@
 ticks 0-2 with zero velocities); the fault tests check what the harness makes of each.
 
     python3 faulty.py crash|hang|garbage|wrong_joints|nan|early_exit|error|hang_hello|node_error
-    python3 faulty.py flood|twice|binary|close_stdout
+    python3 faulty.py flood|twice|binary|close_stdout|deaf
 
 and, for the faults that let the run complete (the marks of issue 34):
 
@@ -14,7 +14,7 @@ only the planner's cgroup, or the harness as subreaper, can find it); linger sta
 tick 3 with 1e300 rad/s on joint 2. node_error prints an error as Node does (the message
 first, a stack of ten lines after) and exits with status 1. flood writes 50 MB without a
 newline; twice answers tick 3 twice; binary answers with NUL, an escape and bytes that are not
-UTF-8; close_stdout closes its stdout and keeps running.
+UTF-8; close_stdout closes its stdout and keeps running; deaf never reads its stdin.
 """
 
 import json
@@ -25,6 +25,8 @@ import time
 
 fault = sys.argv[1]
 print("faulty.py: starting, fault = %s" % fault, file=sys.stderr)
+if fault == "deaf":
+    time.sleep(60)
 for line in sys.stdin:
     message = json.loads(line)
     if message["type"] == "hello":

@@ -163,6 +163,31 @@ impl std::fmt::Display for AcmSource {
     }
 }
 
+impl AcmSource {
+    /// As [`Display`](std::fmt::Display) writes it, each file named relative to `dir` when it
+    /// lies in it (the scenario's folder: the same words whether the harness was given the
+    /// scenario by a relative or an absolute path, as a sharded sweep's nodes are).
+    pub fn shown_from(&self, dir: &std::path::Path) -> String {
+        let rel = |p: &std::path::Path| {
+            p.strip_prefix(dir).map_or_else(|_| p.to_owned(), std::path::Path::to_owned)
+        };
+        match self {
+            Self::Srdf(p) => Self::Srdf(rel(p)).to_string(),
+            Self::PackageSrdf(p) => Self::PackageSrdf(rel(p)).to_string(),
+            Self::Settings(from) => {
+                Self::Settings(rel(std::path::Path::new(from)).display().to_string()).to_string()
+            }
+            Self::Computed { samples, seed, several } => Self::Computed {
+                samples: *samples,
+                seed: *seed,
+                several: several.iter().map(|p| rel(p)).collect(),
+            }
+            .to_string(),
+            Self::Unset => self.to_string(),
+        }
+    }
+}
+
 /// The allowed pairs of `geometry` and where they came from: the SRDF when one is named, the
 /// settings file's list when it has one, the SRDF of the URDF's package when it has one of
 /// this robot (`super::srdf`), else computed.
@@ -188,8 +213,8 @@ pub(crate) fn resolve(
         Ok(())
     };
     let from_srdf = |path: &Path| -> Result<AllowedPairs> {
-        let text =
-            std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+        let text = crate::files::read_text(path, crate::files::TEXT_LIMIT)
+            .map_err(|e| Error::Io { path: path.to_owned(), source: e.into_io() })?;
         let pairs = srdf_pairs(&text)
             .map_err(|e| Error::InvalidInput { what: format!("{}: {e}", path.display()) })?;
         let mut out = AllowedPairs::default();

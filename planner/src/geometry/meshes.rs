@@ -113,11 +113,13 @@ impl MeshData {
 pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     let fail = |why: String| Error::InvalidInput { what: format!("{what} {}: {why}", path.display()) };
+    // Bounded and checked first: a FIFO or a device given as a mesh is refused, not read.
+    let bytes =
+        crate::files::read_bounded(path, crate::files::MESH_LIMIT).map_err(|e| fail(e.to_string()))?;
     let mut mesh = match ext.as_str() {
         "stl" => {
-            let mut file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
-            let m =
-                stl_io::read_stl(&mut file).map_err(|e| fail(format!("not a readable STL file ({e})")))?;
+            let m = stl_io::read_stl(&mut std::io::Cursor::new(&bytes))
+                .map_err(|e| fail(format!("not a readable STL file ({e})")))?;
             let vertices =
                 m.vertices.iter().map(|v| V3::new(v[0].into(), v[1].into(), v[2].into())).collect();
             let triangles = m.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect();
@@ -125,8 +127,11 @@ pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
         }
         "obj" => {
             let options = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
-            let (models, _) =
-                tobj::load_obj(path, &options).map_err(|e| fail(format!("not a readable OBJ file ({e})")))?;
+            // Materials are not read (the checks need the shape only).
+            let (models, _) = tobj::load_obj_buf(&mut std::io::Cursor::new(&bytes), &options, |_| {
+                Err(tobj::LoadError::OpenFileFailed)
+            })
+            .map_err(|e| fail(format!("not a readable OBJ file ({e})")))?;
             let mut out = MeshData::default();
             for m in models {
                 let base = out.vertices.len() as u32;
@@ -139,7 +144,6 @@ pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
             out
         }
         "dae" => {
-            let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
             let (vertices, triangles) =
                 super::collada::read(&String::from_utf8_lossy(&bytes)).map_err(fail)?;
             MeshData { vertices, triangles }

@@ -4,6 +4,9 @@
 
 use crate::error::{Error, Result};
 
+/// The largest |limit| a joint may give [rad or m].
+pub const LIMIT_BOUND: f64 = 1e6;
+
 /// Refuses NaN and infinities in a joint's origin, axis and limits (they would load silently
 /// and poison every pose), naming the joint and the attribute.
 pub(super) fn check_joint_numbers(j: &urdf_rs::Joint) -> Result<()> {
@@ -29,6 +32,19 @@ pub(super) fn check_joint_numbers(j: &urdf_rs::Joint) -> Result<()> {
             j.joint_type == urdf_rs::JointType::Continuous || (l.lower.is_finite() && l.upper.is_finite());
         if !finite_limits {
             return Err(bad("limit lower/upper", &[l.lower, l.upper]));
+        }
+        // A range this wide is no joint's (the samplers' widths and midpoints overflow near
+        // 1e308): a joint that turns without limits is `type="continuous"`.
+        if j.joint_type != urdf_rs::JointType::Continuous
+            && (l.lower.abs() > LIMIT_BOUND || l.upper.abs() > LIMIT_BOUND)
+        {
+            return Err(Error::UnsupportedJoint {
+                joint: j.name.clone(),
+                reason: format!(
+                    "limit lower = {:e}, upper = {:e} lie beyond +-{LIMIT_BOUND:e} (rad or m): no joint moves that far; one that turns without limits is type=\"continuous\"",
+                    l.lower, l.upper
+                ),
+            });
         }
         if !(l.velocity.is_finite() && l.velocity >= 0.0 && l.effort.is_finite() && l.effort >= 0.0) {
             return Err(Error::UnsupportedJoint {
@@ -150,4 +166,26 @@ pub(super) fn too_deep(text: &str) -> Option<usize> {
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn joint(lower: &str, upper: &str) -> urdf_rs::Joint {
+        let text = format!(
+            r#"<robot name="r"><link name="a"/><link name="b"/><joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="{lower}" upper="{upper}" effort="1" velocity="1"/></joint></robot>"#
+        );
+        urdf_rs::read_from_string(&text).unwrap().joints.remove(0)
+    }
+
+    #[test]
+    fn limits_beyond_a_million_are_refused_naming_the_joint_and_continuous() {
+        for (lo, hi) in [("-9e307", "9e307"), ("-1e308", "1e308"), ("-1e200", "1e200"), ("0", "2e6")] {
+            let e = check_joint_numbers(&joint(lo, hi)).unwrap_err().to_string();
+            assert!(e.contains("j1") && e.contains("continuous") && e.contains("beyond"), "{e}");
+        }
+        check_joint_numbers(&joint("-6.2832", "6.2832")).unwrap();
+        check_joint_numbers(&joint("-1e6", "1e6")).unwrap();
+    }
 }

@@ -34,7 +34,8 @@ pub fn settings_path_for(urdf: &Path) -> PathBuf {
 /// # Errors
 /// [`Error::Io`] when it cannot be read, [`Error::Settings`] (with line and key) when invalid.
 pub fn read_settings(path: &Path) -> Result<RobotSettings> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+    let text = crate::files::read_text(path, crate::files::TEXT_LIMIT)
+        .map_err(|e| Error::Io { path: path.to_owned(), source: e.into_io() })?;
     let mut settings = RobotSettings::from_toml(&text)
         .map_err(|message| Error::Settings { path: path.to_owned(), message })?;
     settings.origin = Some(crate::settings::SettingsOrigin { path: path.to_owned(), text });
@@ -127,7 +128,8 @@ pub fn seven_joint_chains(urdf: &Path) -> Result<Vec<ChainChoice>> {
 }
 
 pub(crate) fn read_urdf(urdf: &Path) -> Result<(urdf_rs::Robot, String)> {
-    let text = std::fs::read_to_string(urdf).map_err(|source| Error::Io { path: urdf.to_owned(), source })?;
+    let text = crate::files::read_text(urdf, crate::files::TEXT_LIMIT)
+        .map_err(|e| Error::Io { path: urdf.to_owned(), source: e.into_io() })?;
     if let Some(line) = checks::too_deep(&text) {
         return Err(Error::UrdfContent {
             path: urdf.to_owned(),
