@@ -221,4 +221,18 @@ fn a_killed_sweep_resumes_with_only_its_unfinished_runs() {
     // Resuming a complete folder runs nothing.
     let stdout = sweep(&s, &out, &["--jobs", "2", "--resume"]);
     assert!(stdout.contains("12 runs (12 resumed)"), "{stdout}");
+    // Issue 53: a truncated series and one with a flipped byte are not trusted: their runs
+    // run again, and the outputs are the clean sweep's.
+    let mut series: Vec<_> =
+        std::fs::read_dir(out.join("series")).unwrap().flatten().map(|e| e.path()).collect();
+    series.sort();
+    let bytes = read(&series[0]);
+    std::fs::write(&series[0], &bytes[..bytes.len() / 2]).unwrap();
+    let mut flipped = read(&series[1]);
+    let mid = flipped.len() / 2;
+    flipped[mid] ^= 0x01;
+    std::fs::write(&series[1], &flipped).unwrap();
+    let stdout = sweep(&s, &out, &["--jobs", "2", "--resume"]);
+    assert!(stdout.contains("12 runs (10 resumed)"), "{stdout}");
+    assert_same_outputs(&clean, &out);
 }

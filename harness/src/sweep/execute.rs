@@ -146,11 +146,12 @@ pub fn execute(
                         crate::run::series::SERIES_TICK_S
                     };
                     let written = crate::run::series_file::series_bytes(plan.series_format, &record, tick)
-                        .and_then(|bytes| super::store::write_atomic(&path, &bytes));
+                        .and_then(|bytes| super::store::write_atomic(&path, &bytes).map(|()| bytes));
                     match written {
-                        Ok(()) => {
+                        Ok(bytes) => {
                             let stored =
-                                super::store::StoredRun::new(plan, sc.hash, &record, metrics.as_ref());
+                                super::store::StoredRun::new(plan, sc.hash, &record, metrics.as_ref())
+                                    .with_series(&bytes);
                             if let Err(e) = super::store::store(&options.out, &stored) {
                                 record.warnings.push(format!("run file not written: {e:#}"));
                             }

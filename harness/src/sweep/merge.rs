@@ -203,6 +203,13 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
         let (k, run) = found.remove(&plan.id).expect("checked above");
         let name = series_name(&plan);
         let bytes = read_shard_series(&inputs[k], &plan)?;
+        if !run.series_checksum.is_empty() && run.series_checksum != store::series_checksum(&bytes) {
+            bail!(
+                "{}: the series of {} does not match its run file's checksum (truncated, edited or damaged since the shard wrote it); run the shard again with --resume",
+                inputs[k].join("series").join(&name).display(),
+                plan.key
+            );
+        }
         write_atomic(&out.join("series").join(&name), &bytes)?;
         store::store(out, &run)?;
         results.push((RunResult { plan, record: run.record.clone(), metrics: run.metrics.clone() }, k));

@@ -220,7 +220,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
                     *slot = Some(RunResult { plan: plan.clone(), record: run.record, metrics: run.metrics });
                 }
                 store::Stored::Altered(path) => eprintln!(
-                    "harness: resume: {} does not match its checksum (edited or damaged since it was written): running {} again",
+                    "harness: resume: {} does not match its checksum (edited, truncated or damaged since it was written): running {} again",
                     path.display(),
                     plan.key
                 ),

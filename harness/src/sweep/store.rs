@@ -40,6 +40,11 @@ pub struct StoredRun {
     pub record: RunRecord,
     /// Its metrics (`None` when it failed).
     pub metrics: Option<Metrics>,
+    /// FNV-1a of its series file's bytes (16 hex digits; empty in a run file written before
+    /// it was kept): `--resume` reuses a run only when its series still matches, so that a
+    /// truncated, edited or damaged series runs again.
+    #[serde(default)]
+    pub series_checksum: String,
     /// FNV-1a of the file's content without this field (16 hex digits): `--resume` reuses a
     /// run file only when it still matches, so that an edited or damaged one runs again.
     #[serde(default)]
@@ -56,8 +61,15 @@ impl StoredRun {
             scenario_hash: format!("{scenario_hash:016x}"),
             record: RunRecord { samples: Vec::new(), ..record.clone() },
             metrics: metrics.cloned(),
+            series_checksum: String::new(),
             checksum: String::new(),
         }
+    }
+
+    /// This run with the checksum of its series file's `bytes`.
+    #[must_use]
+    pub fn with_series(self, bytes: &[u8]) -> Self {
+        Self { series_checksum: series_checksum(bytes), ..self }
     }
 
     /// The checksum of this run's content (every field but `checksum`).
@@ -98,6 +110,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     })
 }
 
+/// The checksum a run file keeps of its series file's bytes.
+pub fn series_checksum(bytes: &[u8]) -> String {
+    format!("{:016x}", crate::scenario::fnv1a(bytes))
+}
+
 /// Path of a run's file in `out`.
 pub fn run_path(out: &Path, id: &str) -> PathBuf {
     out.join(RUNS_DIR).join(format!("{id}.json"))
@@ -122,7 +139,8 @@ pub fn store(out: &Path, run: &StoredRun) -> anyhow::Result<()> {
 pub enum Stored {
     /// A complete run of the same key, scenario and harness version, as written.
     Complete(Box<StoredRun>),
-    /// A run file that no longer matches its checksum (edited, damaged): run again.
+    /// A run file, or its series file, that no longer matches its checksum (edited, damaged,
+    /// truncated), or a series without one: run again.
     Altered(PathBuf),
     /// None, or one of another version, key or scenario, or without its series.
     Missing,
@@ -130,20 +148,27 @@ pub enum Stored {
 
 /// The finished run of `plan` stored in `out`: complete when its run file is readable, of
 /// this harness version, for the same key and scenario hash, matches its checksum, and its
-/// series file is there.
+/// series file is there with the bytes the run file's checksum names.
 pub fn load_complete(out: &Path, plan: &RunPlan, scenario_hash: u64) -> Stored {
     let path = run_path(out, &plan.id);
     let Ok(text) = std::fs::read_to_string(&path) else { return Stored::Missing };
     let Ok(run) = serde_json::from_str::<StoredRun>(&text) else { return Stored::Altered(path) };
+    let series = out.join("series").join(series_name(plan));
     let same = run.harness_version == HARNESS_VERSION
         && run.key == plan.key
         && run.scenario_hash == format!("{scenario_hash:016x}")
-        && out.join("series").join(series_name(plan)).is_file();
+        && series.is_file();
     if !same {
         return Stored::Missing;
     }
     if run.checksum != run.content_checksum() {
         return Stored::Altered(path);
+    }
+    let series_bytes = planner::files::read_bounded(&series, 1 << 32).ok();
+    if run.series_checksum.is_empty()
+        || series_bytes.map(|b| series_checksum(&b)) != Some(run.series_checksum.clone())
+    {
+        return Stored::Altered(series);
     }
     Stored::Complete(Box::new(run))
 }
