@@ -76,3 +76,26 @@ fn an_invalid_speed_names_speed_m_s() {
     let (_, _, err) = harness(&["layouts", path.to_str().unwrap()]);
     assert!(err.contains("[task] speed_m_s") && !err.contains("p1_m"), "{err}");
 }
+
+/// Issue 53: an infinite point and a huge radius scale were blamed on `speed_m_s`, a box a
+/// kilometre away "overlaps the robot's base column"; each names its own key.
+#[test]
+fn absurd_numbers_are_blamed_on_their_own_keys() {
+    let cases = [
+        ("inf_point", ("p1_m = [0.6470142500145333", "p1_m = [inf"), "[task] p1_m"),
+        ("scale", ("teaching_points = 8", "teaching_points = 8\nradius_scale = 1e6"), "[task] radius_scale"),
+        ("far_box", ("centre_m = [0.5134593373591202", "centre_m = [1e300"), "centre_m"),
+    ];
+    for (name, (from, to), key) in cases {
+        let path = scenario(name, "methods = [\"cp\"]", "0.01");
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains(from), "{name}: the edit does not apply");
+        std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+        let (code, _, err) = harness(&["layouts", path.to_str().unwrap()]);
+        assert_ne!(code, 0, "{name}: {err}");
+        assert!(
+            err.contains(key) && !err.contains("speed_m_s") && !err.contains("base column"),
+            "{name}: {err}"
+        );
+    }
+}

@@ -109,6 +109,16 @@ fn a_loop_in_the_tree_is_refused_at_once_with_the_joint_and_its_line() {
     let err = planner::load_robot(&write(&dir, "twice", &twice, "")).unwrap_err().to_string();
     let line = twice.lines().count() - 1;
     assert!(err.contains(&format!("twice.urdf:{line}: link \"cp7_link3\" is defined twice")), "{err}");
+    // Issue 53: a link no joint holds is a second root (it loaded as an obstacle at the origin).
+    let orphan = cp7_text().replace("</robot>", "<link name=\"stray\"/>\n</robot>");
+    let err = planner::load_robot(&write(&dir, "orphan", &orphan, "")).unwrap_err().to_string();
+    let line = orphan.lines().count() - 1;
+    assert!(
+        err.contains(&format!("orphan.urdf:{line}:"))
+            && err.contains("2 root links")
+            && err.contains("stray"),
+        "{err}"
+    );
 }
 
 #[test]

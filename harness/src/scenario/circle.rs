@@ -11,6 +11,10 @@ use planner::path::{Circle, ToolAxis};
 
 use super::schema::TaskSection;
 
+/// How far from the base a task's point may be [m]: beyond it a number is a typo or a unit
+/// error, not a task.
+pub const TASK_EXTENT_M: f64 = 1000.0;
+
 /// The key that places the circle in messages about it: `p1_m`, or `centre_m` in the centre
 /// form.
 pub fn circle_key(t: &TaskSection) -> &'static str {
@@ -37,6 +41,17 @@ pub fn circle_of(
         ("normal", t.normal.is_some()),
         ("start_angle_rad", t.start_angle_rad.is_some()),
     ];
+    // Each number where it is written: an infinite point or a huge scale was blamed on the
+    // speed by the circle's own checks.
+    let centre = [("centre_m", t.centre_m)];
+    for (key, p) in points.iter().chain(&centre) {
+        if let Some(p) = p.filter(|p| !p.iter().all(|v| v.is_finite() && v.abs() <= TASK_EXTENT_M)) {
+            bail!("{}: {p:?} must be finite coordinates within {TASK_EXTENT_M} m of the base", at(key));
+        }
+    }
+    if !(radius_scale.is_finite() && radius_scale > 0.0) {
+        bail!("{}: {radius_scale} must be a positive number", at("radius_scale"));
+    }
     let given_point = points.iter().find(|(_, p)| p.is_some()).map(|(k, _)| *k);
     let given_centre = centre_form.iter().find(|(_, g)| *g).map(|(k, _)| *k);
     let circle = match (given_point, given_centre) {
@@ -86,5 +101,13 @@ pub fn circle_of(
             .map_err(|e| anyhow!("{}: {e}", at(key)))?
         }
     };
+    if circle.radius_m > TASK_EXTENT_M {
+        let key = if radius_scale == 1.0 { circle_key(t) } else { "radius_scale" };
+        bail!(
+            "{}: the circle's radius would be {:.3e} m, beyond {TASK_EXTENT_M} m: no arm reaches that",
+            at(key),
+            circle.radius_m
+        );
+    }
     Ok(circle.with_tool_roll(t.tool_roll_rad.unwrap_or(0.0)))
 }

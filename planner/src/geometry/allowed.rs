@@ -215,7 +215,7 @@ pub(crate) fn resolve(
     let from_srdf = |path: &Path| -> Result<AllowedPairs> {
         let text = crate::files::read_text(path, crate::files::TEXT_LIMIT)
             .map_err(|e| Error::Io { path: path.to_owned(), source: e.into_io() })?;
-        let pairs = srdf_pairs(&text)
+        let pairs = srdf_pairs(&text, &robot.name)
             .map_err(|e| Error::InvalidInput { what: format!("{}: {e}", path.display()) })?;
         let mut out = AllowedPairs::default();
         for (a, b, r) in &pairs {
@@ -269,15 +269,27 @@ pub(crate) fn resolve(
 }
 
 /// `(link1, link2, reason)` of every `<disable_collisions>` of an SRDF.
-fn srdf_pairs(text: &str) -> std::result::Result<Vec<(String, String, String)>, String> {
+fn srdf_pairs(text: &str, robot: &str) -> std::result::Result<Vec<(String, String, String)>, String> {
     let doc = roxmltree::Document::parse(text).map_err(|e| format!("not a readable SRDF ({e})"))?;
+    // MoveIt refuses an SRDF of another robot than the URDF's: its pairs name another arm.
+    let root = doc.root_element();
+    if let Some(name) = root.attribute("name").filter(|n| *n != robot) {
+        let line = doc.text_pos_at(root.range().start).row;
+        return Err(format!("line {line}: the SRDF is of robot {name:?}, the URDF of {robot:?}"));
+    }
     let mut out = Vec::new();
     for n in doc.descendants().filter(|n| n.has_tag_name("disable_collisions")) {
         let line = doc.text_pos_at(n.range().start).row;
         let (Some(a), Some(b)) = (n.attribute("link1"), n.attribute("link2")) else {
             return Err(format!("line {line}: <disable_collisions> needs link1 and link2"));
         };
+        if a == b {
+            return Err(format!("line {line}: <disable_collisions> pairs link {a:?} with itself"));
+        }
         out.push((a.to_owned(), b.to_owned(), n.attribute("reason").unwrap_or("Given").to_owned()));
+    }
+    if out.is_empty() {
+        return Err("it has no <disable_collisions>: every pair of links would be checked, adjacent ones included, which touch at their joints (generate the pairs with MoveIt's Setup Assistant, or name no SRDF to have them computed)".into());
     }
     Ok(out)
 }
@@ -386,4 +398,30 @@ fn adjacent(robot: &urdf_rs::Robot, geometry: &RobotGeometry) -> Vec<(String, St
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::srdf_pairs;
+
+    /// Issue 53: an SRDF of another robot, a link paired with itself, or no pairs at all were
+    /// taken as they were; each is refused with its line.
+    #[test]
+    fn an_srdf_of_another_robot_a_self_pair_or_no_pairs_is_refused() {
+        let doc = |name: &str, pairs: &str| {
+            format!("<?xml version=\"1.0\"?>\n<robot name=\"{name}\">\n{pairs}</robot>\n")
+        };
+        let pair = |a: &str, b: &str| {
+            format!("  <disable_collisions link1=\"{a}\" link2=\"{b}\" reason=\"Adjacent\"/>\n")
+        };
+        let good = doc("arm", &pair("l1", "l2"));
+        assert_eq!(srdf_pairs(&good, "arm").unwrap(), vec![("l1".into(), "l2".into(), "Adjacent".into())]);
+        let e = srdf_pairs(&good, "other").unwrap_err();
+        assert!(e.contains("line 2") && e.contains("\"arm\"") && e.contains("\"other\""), "{e}");
+        let e =
+            srdf_pairs(&doc("arm", &format!("{}{}", pair("l1", "l2"), pair("l3", "l3"))), "arm").unwrap_err();
+        assert!(e.contains("line 4") && e.contains("\"l3\" with itself"), "{e}");
+        let e = srdf_pairs(&doc("arm", ""), "arm").unwrap_err();
+        assert!(e.contains("no <disable_collisions>"), "{e}");
+    }
 }

@@ -38,6 +38,15 @@ impl MeshSearch {
         if let Some(found) = candidates.iter().find(|p| p.is_file()) {
             return Ok(found.clone());
         }
+        // Something is there but no file (a directory, a device, a FIFO, a loop of links):
+        // the read says what it is, rather than "not found".
+        let there = |p: &&PathBuf| {
+            p.symlink_metadata().is_ok()
+                && !matches!(std::fs::metadata(p), Err(e) if e.kind() == std::io::ErrorKind::NotFound)
+        };
+        if let Some(found) = candidates.iter().find(there) {
+            return Ok(found.clone());
+        }
         let searched: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
         let hint = if filename.starts_with("package://") {
             " (name the folder that holds the package folder in [robot] package_paths, or in ROS_PACKAGE_PATH; or [robot] collision = \"capsules\")"
@@ -104,6 +113,9 @@ impl MeshData {
     }
 }
 
+/// The farthest a mesh vertex may lie from its mesh's origin [m].
+pub const MESH_EXTENT_M: f64 = 100.0;
+
 /// Reads the mesh at `path` (STL, OBJ or Collada, by extension) and scales it; `what` begins an error
 /// message (`link L: collision mesh`, `obstacle "O": mesh`).
 ///
@@ -113,6 +125,9 @@ impl MeshData {
 pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     let fail = |why: String| Error::InvalidInput { what: format!("{what} {}: {why}", path.display()) };
+    if !scale.iter().all(|s| s.is_finite() && *s != 0.0) {
+        return Err(fail(format!("scale {scale:?} must be three finite, non-zero factors")));
+    }
     // Bounded and checked first: a FIFO or a device given as a mesh is refused, not read.
     let bytes =
         crate::files::read_bounded(path, crate::files::MESH_LIMIT).map_err(|e| fail(e.to_string()))?;
@@ -161,6 +176,20 @@ pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
     let s = V3::new(scale[0], scale[1], scale[2]);
     for v in &mut mesh.vertices {
         *v *= s;
+    }
+    // A vertex that is not a number, or farther than any robot or work cell reaches, is a
+    // broken file or a unit error: refused here rather than called flat, or loaded as a
+    // kilometre-wide hull.
+    if let Some((i, v)) = mesh.vertices.iter().enumerate().find(|(_, v)| !(v.length() <= MESH_EXTENT_M)) {
+        let why = if v.is_finite() {
+            format!("more than {MESH_EXTENT_M} m from the mesh's origin")
+        } else {
+            "not a finite number".to_string()
+        };
+        return Err(fail(format!(
+            "vertex {i} is at [{}, {}, {}] m (after the scale), {why}: check the file's units and the scale",
+            v.x, v.y, v.z
+        )));
     }
     if scale.iter().product::<f64>() < 0.0 {
         // A mirroring scale turns the triangles inside out; the volume's sign says so.
@@ -248,6 +277,34 @@ mod tests {
             err.contains("link x: collision mesh") && err.contains("not a readable Collada file"),
             "{err}"
         );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// Issue 53: a NaN or a 3e38 m vertex, a 1e30 or NaN scale were "flat or degenerate" or
+    /// loaded as a hull of that size; each is refused naming the vertex or the scale.
+    #[test]
+    fn vertices_that_are_not_numbers_or_too_far_and_bad_scales_are_refused() {
+        let dir = std::env::temp_dir().join(format!("mesh-bounds-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let obj = |name: &str, far: &str| {
+            let path = dir.join(name);
+            std::fs::write(
+                &path,
+                format!("v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv {far} 0 0.1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"),
+            )
+            .unwrap();
+            path
+        };
+        for (name, far, scale, expect) in [
+            ("nan.obj", "nan", [1.0; 3], "vertex 3 is at [NaN"),
+            ("far.obj", "3e38", [1.0; 3], "more than 100 m"),
+            ("scaled.obj", "0", [1e30, 1.0, 1.0], "more than 100 m"),
+            ("nan_scale.obj", "0", [f64::NAN, 1.0, 1.0], "must be three finite"),
+        ] {
+            let e = read_mesh("obstacle \"o\": mesh", &obj(name, far), scale).unwrap_err().to_string();
+            assert!(e.contains(name) && e.contains(expect), "{name}: {e}");
+        }
+        assert_eq!(read_mesh("ok", &obj("ok.obj", "0"), [1.0; 3]).unwrap().vertices.len(), 4);
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -46,11 +46,12 @@ pub(super) fn check_joint_numbers(j: &urdf_rs::Joint) -> Result<()> {
                 ),
             });
         }
-        if !(l.velocity.is_finite() && l.velocity >= 0.0 && l.effort.is_finite() && l.effort >= 0.0) {
+        let sane = |v: f64| v.is_finite() && (0.0..=LIMIT_BOUND).contains(&v);
+        if !(sane(l.velocity) && sane(l.effort)) {
             return Err(Error::UnsupportedJoint {
                 joint: j.name.clone(),
                 reason: format!(
-                    "limit velocity = {} and effort = {} must be finite and >= 0",
+                    "limit velocity = {:e} and effort = {:e} must be finite, >= 0 and at most {LIMIT_BOUND:e} (no drive gives more; the drive rules would compute infinite gains)",
                     l.velocity, l.effort
                 ),
             });
@@ -187,5 +188,10 @@ mod tests {
         }
         check_joint_numbers(&joint("-6.2832", "6.2832")).unwrap();
         check_joint_numbers(&joint("-1e6", "1e6")).unwrap();
+        let effort = joint("-1", "1");
+        let huge =
+            urdf_rs::Joint { limit: urdf_rs::JointLimit { effort: 1e308, ..effort.limit.clone() }, ..effort };
+        let e = check_joint_numbers(&huge).unwrap_err().to_string();
+        assert!(e.contains("j1") && e.contains("effort = 1e308"), "{e}");
     }
 }

@@ -118,6 +118,18 @@ impl<'a> Tree<'a> {
         if roots.is_empty() {
             return Err(fail("the URDF has no root link (every link is a joint's child)".into(), None));
         }
+        // One tree, as urdfdom requires: a second root would be a link hanging nowhere (its
+        // pose unknown), which the body model would otherwise place at the origin.
+        if let [first, second, ..] = roots[..] {
+            return Err(fail(
+                format!(
+                    "the URDF has {} root links ({}): a URDF is one tree; attach {second} to the rest with a joint, or remove it (the first root is {first})",
+                    roots.len(),
+                    roots.join(", ")
+                ),
+                Some(("link", second)),
+            ));
+        }
         Ok(Self { robot, children, roots })
     }
 

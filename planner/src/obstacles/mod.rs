@@ -353,19 +353,26 @@ pub(crate) fn rotation(rpy: [f64; 3]) -> Matrix3<f64> {
     *Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).matrix()
 }
 
+/// The largest number an obstacle's place, size or angles may hold [m, rad]: a work cell is
+/// not a kilometre across; a larger value is a typo or a unit error (it was called "overlaps
+/// the robot's base column").
+pub const OBSTACLE_EXTENT: f64 = 1000.0;
+
 fn positive(name: &str, key: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 {
+    if v.is_finite() && v > 0.0 && v <= OBSTACLE_EXTENT {
         Ok(())
     } else {
-        Err(format!("obstacle {name:?}: `{key}` must be a positive length [m], got {v}"))
+        Err(format!(
+            "obstacle {name:?}: `{key}` must be a positive length [m] up to {OBSTACLE_EXTENT}, got {v}"
+        ))
     }
 }
 
 pub(crate) fn finite(name: &str, key: &str, v: &[f64]) -> Result<(), String> {
-    if v.iter().all(|x| x.is_finite()) {
+    if v.iter().all(|x| x.is_finite() && x.abs() <= OBSTACLE_EXTENT) {
         Ok(())
     } else {
-        Err(format!("obstacle {name:?}: `{key}` must be finite, got {v:?}"))
+        Err(format!("obstacle {name:?}: `{key}` must be finite and within +-{OBSTACLE_EXTENT}, got {v:?}"))
     }
 }
 
