@@ -115,7 +115,8 @@ pub fn execute(
         .progress_chars("=> "),
     );
     bar.set_message("0 failed");
-    let (failed, finished) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let (failed, finished, unstored) = (AtomicUsize::new(0), AtomicUsize::new(0), AtomicUsize::new(0));
+    let first_unstored = std::sync::Mutex::new(None::<String>);
     let results = pool.install(|| {
         plans
             .par_iter()
@@ -137,29 +138,17 @@ pub fn execute(
                     }
                 };
                 let mut record = record;
-                if !record.interrupted {
-                    // The series first, then the run file: a run file means a complete run.
-                    let path = series_dir.join(series_name(plan));
-                    let tick = if sc.family_of(&plan.layout).is_some() {
-                        crate::run::series::FAMILY_SERIES_TICK_S
-                    } else {
-                        crate::run::series::SERIES_TICK_S
-                    };
-                    let written = crate::run::series_file::series_bytes(plan.series_format, &record, tick)
-                        .and_then(|bytes| super::store::write_atomic(&path, &bytes).map(|()| bytes));
-                    match written {
-                        Ok(bytes) => {
-                            let stored =
-                                super::store::StoredRun::new(plan, sc.hash, &record, metrics.as_ref())
-                                    .with_series(&bytes);
-                            if let Err(e) = super::store::store(&options.out, &stored) {
-                                record.warnings.push(format!("run file not written: {e:#}"));
-                            }
-                        }
-                        Err(e) => {
-                            record.warnings.push(format!("series not written to {}: {e:#}", path.display()))
-                        }
+                if !record.interrupted
+                    && let Err(e) = store_run(plan, sc, &record, metrics.as_ref(), &options.out)
+                {
+                    // A full disk (or a file-size limit) keeps failing: no new run starts,
+                    // and the sweep ends with the count of runs it could not keep.
+                    if unstored.fetch_add(1, Ordering::Relaxed) == 0 {
+                        eprintln!("\nharness: {e}; no new runs start (the runs written before are kept)");
+                        *first_unstored.lock().unwrap_or_else(|p| p.into_inner()) = Some(e.clone());
                     }
+                    options.stop.store(true, Ordering::Relaxed);
+                    record.warnings.push(e);
                 }
                 record.samples = Vec::new();
                 if record.error.is_some() {
@@ -176,7 +165,40 @@ pub fn execute(
             .collect::<Vec<_>>()
     });
     bar.finish();
+    let lost = unstored.load(Ordering::Relaxed);
+    if lost > 0 {
+        let why = first_unstored.into_inner().unwrap_or_else(|p| p.into_inner()).unwrap_or_default();
+        let kept = results.iter().filter(|r| !r.record.interrupted).count() - lost;
+        bail!(
+            "{lost} finished runs could not be written to {} ({why}), {kept} were, and no new run started after the first failure; free space and run again with --resume (it runs what is not kept)",
+            options.out.display()
+        );
+    }
     Ok(results)
+}
+
+/// Writes a finished run's series, then its run file (a run file means a complete run).
+///
+/// # Errors
+/// What could not be written, with the path.
+fn store_run(
+    plan: &RunPlan,
+    sc: &Scenario,
+    record: &RunRecord,
+    metrics: Option<&Metrics>,
+    out: &Path,
+) -> Result<(), String> {
+    let path = out.join("series").join(series_name(plan));
+    let tick = if sc.family_of(&plan.layout).is_some() {
+        crate::run::series::FAMILY_SERIES_TICK_S
+    } else {
+        crate::run::series::SERIES_TICK_S
+    };
+    let bytes = crate::run::series_file::series_bytes(plan.series_format, record, tick)
+        .and_then(|bytes| super::store::write_atomic(&path, &bytes).map(|()| bytes))
+        .map_err(|e| format!("series not written: {e:#}"))?;
+    let stored = super::store::StoredRun::new(plan, sc.hash, record, metrics).with_series(&bytes);
+    super::store::store(out, &stored).map_err(|e| format!("run file not written: {e:#}"))
 }
 
 /// The scenario files of `target`: the file itself, or every `*.toml` directly in the folder

@@ -177,6 +177,10 @@ pub fn list(args: &SweepArgs) -> anyhow::Result<String> {
 /// No scenario files, a bad filter, or unwritable outputs.
 pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
     let started = Instant::now();
+    // A file-size limit (`ulimit -f`) then fails a write with EFBIG, which the store reports,
+    // instead of killing the sweep with SIGXFSZ (blocked here, before the workers start: they
+    // inherit the mask).
+    let _ = nix::sys::signal::SigSet::from(nix::sys::signal::Signal::SIGXFSZ).thread_block();
     let Loaded { scenarios, scenario_errors, all } = load(args, true)?;
     let run_ids: Vec<String> = all.iter().map(|p| p.id.clone()).collect();
     let mut plans = shard::select(all, &scenarios, args.shard);

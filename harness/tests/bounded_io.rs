@@ -1,4 +1,4 @@
-//! Issue 53: an input that is not a regular file (a FIFO, `/dev/zero`, a directory) is refused
+//! Issue 53: reads and writes bounded. An input that is not a regular file (a FIFO, `/dev/zero`, a directory) is refused
 //! with what it is and where it was named, never read (a FIFO blocked the harness forever,
 //! `/dev/zero` was read until the kernel killed it); a `*.toml` in a swept folder that is one
 //! is counted as a skipped scenario with its reason, and the folder's other scenarios run.
@@ -64,4 +64,38 @@ fn a_fifo_named_toml_in_a_swept_folder_is_a_skipped_scenario_with_its_reason() {
     assert!(err.contains("bad.toml") && err.contains("FIFO"), "{err}");
     let rows = common::rows(&out.join("runs.csv"));
     assert!(!rows.is_empty() && rows.iter().all(|r| r["scenario"] == "good"), "{rows:?}");
+}
+
+/// Issue 53: a file-size limit (as a full disk does) killed the sweep with SIGXFSZ, or the
+/// sweep went on computing and said the finished runs were kept while few were; now the first
+/// failed write stops new runs and the sweep ends non-zero naming what was not written.
+#[test]
+fn a_sweep_that_cannot_write_stops_starting_runs_and_says_what_was_not_kept() {
+    let dir = common::scratch("bounded-io", "full");
+    let scenario = common::cp7(
+        &dir,
+        "full",
+        "\"common\", \"cp\", \"cp-opt\"",
+        "[layouts.none]",
+        "step_periods_s = [0.75, 1.5]",
+    );
+    let out = dir.join("out");
+    let bin = env!("CARGO_BIN_EXE_harness");
+    // 8 KB a file: the run files and the series are larger.
+    let run = format!(
+        "ulimit -f 8; exec {bin} sweep {} --out {} --quiet --jobs 1",
+        scenario.display(),
+        out.display()
+    );
+    let done = Command::new("bash").arg("-c").arg(&run).output().unwrap();
+    let err = String::from_utf8_lossy(&done.stderr);
+    assert!(
+        done.status.code().is_some_and(|c| c != 0),
+        "not killed by SIGXFSZ, a failure: {:?} {err}",
+        done.status
+    );
+    assert!(
+        err.contains("could not be written") && err.contains("--resume") && err.contains("no new run"),
+        "{err}"
+    );
 }
