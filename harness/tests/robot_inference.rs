@@ -189,7 +189,15 @@ fn robot_and_a_scenario_fit_the_same_link_model() {
         ),
     )
     .unwrap();
-    let (code, out, err) = harness(&["scene", scenario.to_str().unwrap(), "--layout", "none"]);
+    let picture = dir.join("scene");
+    let (code, out, err) = harness(&[
+        "scene",
+        scenario.to_str().unwrap(),
+        "--layout",
+        "none",
+        "--out",
+        picture.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let scene: Value = serde_json::from_str(&out).unwrap();
     assert_eq!(scene["links"]["link_radius_m"], robot["link_radius_m"], "{}", scene["links"]);
