@@ -59,10 +59,7 @@ fn folders(urdf: &Path, pkg: Option<&Path>) -> Vec<PathBuf> {
 /// Whether the SRDF at `path` is of `robot` (its `<robot name>`) and allows some pair. Files
 /// larger than 16 MB are not read (no SRDF is).
 fn of_robot(path: &Path, robot: &str) -> bool {
-    if std::fs::metadata(path).map_or(true, |m| !m.is_file() || m.len() > 16 << 20) {
-        return false;
-    }
-    let Ok(text) = std::fs::read_to_string(path) else { return false };
+    let Ok(text) = crate::files::read_text(path, 16 << 20) else { return false };
     let Ok(doc) = roxmltree::Document::parse(&text) else { return false };
     let root = doc.root_element();
     root.has_tag_name("robot")
