@@ -5,8 +5,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::sweep::summary_file::SweepSummary;
 use anyhow::Context;
-use serde_json::Value;
 
 use super::cycle_figures::draw_cycles;
 use super::family_figures::family_figures;
@@ -26,46 +26,41 @@ use crate::scenario::Scenario;
 /// # Errors
 /// Missing `summary.json`, unreadable series, drawing or I/O errors.
 pub fn plot(out: &Path, svg: bool) -> anyhow::Result<usize> {
-    let summary: Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("summary.json"))
-            .with_context(|| format!("{} has no summary.json: run `harness sweep` first", out.display()))?,
-    )?;
+    let summary = SweepSummary::read(out)?;
     let mut scenarios: BTreeMap<String, Scenario> = BTreeMap::new();
-    for s in summary["scenarios"].as_array().into_iter().flatten() {
-        let (Some(name), Some(path)) = (s["name"].as_str(), s["path"].as_str()) else { continue };
-        if let Ok(sc) = Scenario::load(Path::new(path)) {
-            scenarios.insert(name.to_string(), sc);
+    for s in &summary.scenarios {
+        if let Ok(sc) = Scenario::load(&s.path) {
+            scenarios.insert(s.name.clone(), sc);
         }
     }
-    let runs: Vec<RunInfo> = summary["runs"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .filter(|r| r["error"].is_null())
-        .map(|r| {
-            let method = r["method"].as_str().unwrap_or_default().to_string();
-            let variant = r["variant"].as_str().unwrap_or_default();
-            RunInfo {
-                id: r["id"].as_str().unwrap_or_default().to_string(),
-                scenario: r["scenario"].as_str().unwrap_or_default().to_string(),
-                layout: r["layout"].as_str().unwrap_or_default().to_string(),
-                // Table 5's label (what of it is ours included); older summaries have none.
-                label: r["label"].as_str().map_or_else(
-                    || if variant.is_empty() { method.clone() } else { format!("{method} [{variant}]") },
-                    str::to_string,
-                ),
-                plant: r["plant"].as_str().or_else(|| r["mode"].as_str()).unwrap_or_default().to_string(),
-                gain_scale: variant
-                    .split(',')
-                    .find_map(|kv| kv.strip_prefix("drive_gain_scale="))
-                    .and_then(|v| v.parse().ok()),
-                period: r["step_period_s"].as_f64(),
-                series: out.join(r["series"].as_str().unwrap_or_default()),
-                err_max_mm: r["metrics"]["err_max_mm"].as_f64(),
-                err_after_start_mm: r["metrics"]["err_max_after_start_mm"].as_f64(),
-                start_transient_s: r["start_transient_s"].as_f64(),
-                safety_mm: r["metrics"]["safety_distance_mm"].as_f64(),
-            }
+    let runs: Vec<RunInfo> = summary
+        .runs
+        .iter()
+        .filter(|r| r.error.is_none())
+        .map(|r| RunInfo {
+            id: r.id.clone(),
+            scenario: r.scenario.clone(),
+            layout: r.layout.clone(),
+            // Table 5's label (what of it is ours included); older summaries have none.
+            label: if !r.label.is_empty() {
+                r.label.clone()
+            } else if r.variant.is_empty() {
+                r.method.clone()
+            } else {
+                format!("{} [{}]", r.method, r.variant)
+            },
+            plant: if r.plant.is_empty() { r.mode.clone() } else { r.plant.clone() },
+            gain_scale: r.varied_number("drive_gain_scale"),
+            stiffness_line: match r.variant.without("drive_gain_scale") {
+                rest if rest.is_empty() => r.method.clone(),
+                rest => format!("{} [{rest}]", r.method),
+            },
+            period: r.step_period_s,
+            series: out.join(&r.series),
+            err_max_mm: r.metrics.as_ref().map(|m| m.whole.err_max_mm),
+            err_after_start_mm: r.metrics.as_ref().map(|m| m.whole.err_max_after_start_mm),
+            start_transient_s: r.start_transient_s,
+            safety_mm: r.metrics.as_ref().and_then(|m| m.marks.safety_distance_mm),
         })
         .collect();
     // Generated layouts get the family figures, not figures of their own.
@@ -232,18 +227,7 @@ pub fn plot(out: &Path, svg: bool) -> anyhow::Result<usize> {
             let mut lines: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
             for r in mine.iter().filter(|r| r.period.is_none() || r.period == Some(*t)) {
                 let (Some(scale), Some(e)) = (r.gain_scale, r.err_after_start_mm) else { continue };
-                let label = r.label.split(" [").next().unwrap_or_default().to_string();
-                let rest: Vec<&str> = r
-                    .label
-                    .split_once(" [")
-                    .map(|(_, v)| {
-                        v.trim_end_matches(']')
-                            .split(',')
-                            .filter(|kv| !kv.starts_with("drive_gain_scale="))
-                            .collect()
-                    })
-                    .unwrap_or_default();
-                let label = if rest.is_empty() { label } else { format!("{label} [{}]", rest.join(",")) };
+                let label = r.stiffness_line.clone();
                 lines.entry(label).or_default().push((scale, e));
             }
             if lines.values().any(|p| p.len() > 1) {

@@ -10,8 +10,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::sweep::summary_file::{EffectEntry, ShardSection, SweepSummary};
 use anyhow::Context;
-use serde_json::Value;
 
 use super::pages::{Figure, TablePages};
 use super::style::{esc, safe};
@@ -102,7 +102,7 @@ fn reference<'a>(rows: &[&'a Row], method: &str) -> Option<&'a Row> {
 /// (cp, cp-opt, common, diffik at T) by the largest error after the start transient (the
 /// whole-circle error beside it), ties named as ties, the ratios to cp-opt, and diffik at its
 /// servo tick as a separate reference column; then the tunables without effect.
-fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
+fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: Option<&SweepSummary>) -> String {
     let mut html = String::from(
         "<h2 id=\"summary\">Summary</h2>\n<p class=\"note\">Methods compared at the same command rate: every step period T (cp, cp-opt, common, diffik at T); resolved-rate control at a servo tick of its own (control_tick_s, 0.01 s by default) is the reference column; external planners at their servo tick are references too, shown in their rows. Headline: the largest error after the start transient (the start from rest at full path speed is the drive's, not the method's: it ends where the drive has settled after the start step, runs.csv start_transient_s; at once for exact integration); the whole-circle largest error in parentheses. Flagged runs (a contact with an obstacle, joint limits reached or left, IK branch jumps) and failed runs are never the best; marked runs (inside the safety distance, clamped commands, a planner's process that ended badly) are results with a note.</p>\n<table>\n<tr><th>scenario (robot)</th><th>layout</th><th>plant</th><th>T [s]</th><th>best at T</th><th>its err_max after the start (whole circle)</th><th>common / cp-opt</th><th>cp / cp-opt</th><th>diffik at T / cp-opt</th><th>diffik at its servo tick (reference)</th><th>failed</th><th>flagged</th><th>contacts</th><th>details</th></tr>\n",
     );
@@ -177,20 +177,18 @@ fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
         );
     }
     html.push_str("</table>\n");
-    let none: Vec<&Value> =
-        summary["tunables"].as_array().into_iter().flatten().filter(|e| e["effect"] == "none").collect();
+    let none: Vec<&EffectEntry> =
+        summary.into_iter().flat_map(|s| &s.tunables).filter(|e| e.effect == EffectEntry::NONE).collect();
     if !none.is_empty() {
         html.push_str("<p class=\"note\">Tunables without effect (their values give the same results; no setting of them is better):</p>\n<ul class=\"note\">\n");
         for e in none {
-            let values: Vec<&str> =
-                e["values"].as_array().into_iter().flatten().filter_map(|v| v.as_str()).collect();
             let _ = writeln!(
                 html,
                 "<li><code>{}</code> ({}) on {} in {}</li>",
-                esc(e["key"].as_str().unwrap_or("")),
-                esc(&values.join(", ")),
-                esc(e["method"].as_str().unwrap_or("")),
-                esc(e["scenario"].as_str().unwrap_or(""))
+                esc(&e.key),
+                esc(&e.values.join(", ")),
+                esc(&e.method),
+                esc(&e.scenario)
             );
         }
         html.push_str("</ul>\n");
@@ -198,35 +196,8 @@ fn summary_table(groups: &[(TableKey, Vec<&Row>)], summary: &Value) -> String {
     html
 }
 
-/// Writes `index.html` for the sweep in `out` from its tables, `summary.json`, the figures and
-/// the table pages.
-///
-/// # Errors
-/// I/O errors.
-pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyhow::Result<()> {
-    let table5 = read_csv(&out.join("table5.csv"));
-    let stats = read_csv(&out.join("stats.csv"));
-    let summary: Value = std::fs::read_to_string(out.join("summary.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok())
-        .unwrap_or(Value::Null);
-    // Table-5 groups: (scenario, robot, layout, plant, period) -> rows, in table5.csv order.
-    let mut groups: Vec<(TableKey, Vec<&Row>)> = Vec::new();
-    for r in &table5 {
-        let key = (
-            r["scenario"].clone(),
-            r["robot"].clone(),
-            r["layout"].clone(),
-            r["plant"].clone(),
-            r["step_period_s"].clone(),
-        );
-        match groups.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, rows)) => rows.push(r),
-            None => groups.push((key, vec![r])),
-        }
-    }
-    let mut html = String::from(
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>cp-harness report</title>\n<style>\n\
+/// The page's head, style and opening words.
+const HEAD: &str = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>cp-harness report</title>\n<style>\n\
          body { font-family: sans-serif; margin: 2em; max-width: 1500px; }\n\
          table { border-collapse: collapse; margin: 0.5em 0 1em; font-size: 0.85em; }\n\
          th, td { border: 1px solid #bbb; padding: 0.2em 0.45em; text-align: right; }\n\
@@ -240,47 +211,97 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
          footer { margin-top: 3em; color: #555; font-size: 0.85em; border-top: 1px solid #ccc; }\n\
          </style>\n</head>\n<body>\n<h1>Sweep report</h1>\n\
          <p class=\"note\">Errors in mm (time-synchronous |s(t) - x(t)|); ratios are each method's largest error over cp-opt's in the same table (above 1: cp-opt is better). \
-         Tables: <a href=\"table5.md\">table5.md</a>, <a href=\"table5.csv\">table5.csv</a>, <a href=\"runs.csv\">runs.csv</a>, <a href=\"stats.md\">stats.md</a>, <a href=\"summary.json\">summary.json</a>.</p>\n",
-    );
+         Tables: <a href=\"table5.md\">table5.md</a>, <a href=\"table5.csv\">table5.csv</a>, <a href=\"runs.csv\">runs.csv</a>, <a href=\"stats.md\">stats.md</a>, <a href=\"summary.json\">summary.json</a>.</p>\n";
+
+/// Writes `index.html` for the sweep in `out` from its tables, `summary.json`, the figures and
+/// the table pages.
+///
+/// # Errors
+/// I/O errors.
+pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyhow::Result<()> {
+    let table5 = read_csv(&out.join("table5.csv"));
+    let stats = read_csv(&out.join("stats.csv"));
+    // A folder whose summary cannot be read still gets its tables' page, without provenance.
+    let summary = SweepSummary::read(out).ok();
+    let groups = table_groups(&table5);
+    let mut html = String::from(HEAD);
     // The answer first.
-    html.push_str(&summary_table(&groups, &summary));
+    html.push_str(&summary_table(&groups, summary.as_ref()));
     if !stats.is_empty() {
-        html.push_str("<h2 id=\"families\">Layout families</h2>\n<p class=\"note\">Medians over the layouts of each family (infeasible layouts not run; details in <a href=\"stats.md\">stats.md</a>).</p>\n<table>\n<tr><th>scenario</th><th>family</th><th>plant</th><th>T [s]</th><th>method</th><th>run</th><th>free/blocking/infeasible</th><th>success</th><th>median err_max [95% CI]</th><th>p90</th><th>ratio to cp-opt (p10)</th><th>contacts</th></tr>\n");
-        for r in &stats {
-            let class = if num(r, "contacts").is_some_and(|c| c > 0.0) { " class=\"contact\"" } else { "" };
-            let _ = writeln!(
-                html,
-                "<tr{class}><td class=\"text\">{}</td><td class=\"text\">{}</td><td class=\"text\">{}</td><td>{}</td><td class=\"text\">{}</td><td>{}</td><td>{}</td><td>{:.0}%</td><td>{} [{}, {}]</td><td>{}</td><td>{} ({})</td><td>{}</td></tr>",
-                esc(&r["scenario"]),
-                esc(&r["family"]),
-                esc(&r["plant"]),
-                esc(&r["step_period_s"]),
-                esc(&r["method"]),
-                esc(&r["run"]),
-                esc(&r["free_blocking_infeasible"]),
-                num(r, "success_rate").unwrap_or(0.0) * 100.0,
-                cell(&r["err_max_median_mm"]),
-                cell(&r["err_max_median_ci_low_mm"]),
-                cell(&r["err_max_median_ci_high_mm"]),
-                cell(&r["err_max_p90_mm"]),
-                cell(&r["ratio_to_cp_opt_median"]),
-                cell(&r["ratio_to_cp_opt_p10"]),
-                esc(&r["contacts"]),
-            );
-        }
-        html.push_str("</table>\n");
-        html.push_str("<div class=\"figs\">\n");
-        for f in figures.iter().filter(|f| f.section.contains(", family ")) {
-            html.push_str(&figure_html(out, f));
-        }
-        html.push_str("</div>\n");
+        html.push_str(&families_section(out, &stats, figures));
     }
-    // Table of contents.
-    html.push_str("<h2>Contents</h2>\n<nav>\n<ul>\n<li><a href=\"#summary\">Summary</a></li>\n");
-    if !stats.is_empty() {
+    html.push_str(&contents(&groups, !stats.is_empty()));
+    for (key, rows) in &groups {
+        html.push_str(&table_section(out, key, rows, figures, pages));
+    }
+    html.push_str(&footer(summary.as_ref()));
+    html.push_str("</body>\n</html>\n");
+    let path = out.join("index.html");
+    std::fs::write(&path, html).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Table-5 groups: (scenario, robot, layout, plant, period) -> rows, in table5.csv order.
+fn table_groups(table5: &[Row]) -> Vec<(TableKey, Vec<&Row>)> {
+    let mut groups: Vec<(TableKey, Vec<&Row>)> = Vec::new();
+    for r in table5 {
+        let key = (
+            r["scenario"].clone(),
+            r["robot"].clone(),
+            r["layout"].clone(),
+            r["plant"].clone(),
+            r["step_period_s"].clone(),
+        );
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, rows)) => rows.push(r),
+            None => groups.push((key, vec![r])),
+        }
+    }
+    groups
+}
+
+/// The layout families' medians and their figures.
+fn families_section(out: &Path, stats: &[Row], figures: &[Figure]) -> String {
+    let mut html = String::new();
+    html.push_str("<h2 id=\"families\">Layout families</h2>\n<p class=\"note\">Medians over the layouts of each family (infeasible layouts not run; details in <a href=\"stats.md\">stats.md</a>).</p>\n<table>\n<tr><th>scenario</th><th>family</th><th>plant</th><th>T [s]</th><th>method</th><th>run</th><th>free/blocking/infeasible</th><th>success</th><th>median err_max [95% CI]</th><th>p90</th><th>ratio to cp-opt (p10)</th><th>contacts</th></tr>\n");
+    for r in stats {
+        let class = if num(r, "contacts").is_some_and(|c| c > 0.0) { " class=\"contact\"" } else { "" };
+        let _ = writeln!(
+            html,
+            "<tr{class}><td class=\"text\">{}</td><td class=\"text\">{}</td><td class=\"text\">{}</td><td>{}</td><td class=\"text\">{}</td><td>{}</td><td>{}</td><td>{:.0}%</td><td>{} [{}, {}]</td><td>{}</td><td>{} ({})</td><td>{}</td></tr>",
+            esc(&r["scenario"]),
+            esc(&r["family"]),
+            esc(&r["plant"]),
+            esc(&r["step_period_s"]),
+            esc(&r["method"]),
+            esc(&r["run"]),
+            esc(&r["free_blocking_infeasible"]),
+            num(r, "success_rate").unwrap_or(0.0) * 100.0,
+            cell(&r["err_max_median_mm"]),
+            cell(&r["err_max_median_ci_low_mm"]),
+            cell(&r["err_max_median_ci_high_mm"]),
+            cell(&r["err_max_p90_mm"]),
+            cell(&r["ratio_to_cp_opt_median"]),
+            cell(&r["ratio_to_cp_opt_p10"]),
+            esc(&r["contacts"]),
+        );
+    }
+    html.push_str("</table>\n");
+    html.push_str("<div class=\"figs\">\n");
+    for f in figures.iter().filter(|f| f.section.contains(", family ")) {
+        html.push_str(&figure_html(out, f));
+    }
+    html.push_str("</div>\n");
+    html
+}
+
+/// The table of contents.
+fn contents(groups: &[(TableKey, Vec<&Row>)], families: bool) -> String {
+    let mut html =
+        String::from("<h2>Contents</h2>\n<nav>\n<ul>\n<li><a href=\"#summary\">Summary</a></li>\n");
+    if families {
         html.push_str("<li><a href=\"#families\">Layout families</a></li>\n");
     }
-    for ((sc, _, layout, plant, period), _) in &groups {
+    for ((sc, _, layout, plant, period), _) in groups {
         let _ = writeln!(
             html,
             "<li><a href=\"#{}\">{}, {}, {}, T = {} s</a></li>",
@@ -292,132 +313,139 @@ pub fn write_index(out: &Path, figures: &[Figure], pages: &[TablePages]) -> anyh
         );
     }
     html.push_str("</ul>\n</nav>\n");
-    for ((sc, robot, layout, plant, period), rows) in &groups {
-        let id = anchor(&[sc, layout, plant, period]);
-        let _ = writeln!(
-            html,
-            "<h2 id=\"{id}\">{} ({}), layout {}, {}, T = {} s</h2>\n<div class=\"section\">\n<div class=\"table\">",
-            esc(sc),
-            esc(robot),
-            esc(layout),
-            esc(plant),
-            esc(period)
-        );
-        let segs: Vec<String> =
-            rows[0].keys().filter(|k| k.starts_with("seg") && k.ends_with("_err_max_mm")).cloned().collect();
-        let mut segs = segs;
-        segs.sort_by_key(|k| {
-            k.trim_start_matches("seg").trim_end_matches("_err_max_mm").parse::<usize>().unwrap_or(0)
-        });
-        let used: Vec<&String> = segs.iter().filter(|k| rows.iter().any(|r| !r[*k].is_empty())).collect();
-        html.push_str("<table>\n<tr><th>method</th>");
-        for k in 1..=used.len() {
-            let _ = write!(html, "<th>{k}</th>");
-        }
-        html.push_str(
-            "<th>max</th><th>after start</th><th>mean</th><th>clearance</th><th>contacts</th><th>flags</th></tr>\n",
-        );
-        // The best at the table's command rate, as in the summary (after the start).
-        let best = rows
-            .iter()
-            .filter(|r| is_ok(r) && !is_reference(r))
-            .filter_map(|r| num(r, "err_max_after_start_mm"))
-            .fold(f64::INFINITY, f64::min);
-        for r in rows {
-            let status = status_of(r);
-            let failed = status == Some(RunStatus::Failed);
-            let flagged = status == Some(RunStatus::Flagged);
-            let marked = status == Some(RunStatus::Marked);
-            let contact = num(r, "contacts").is_some_and(|c| c > 0.0);
-            let class = if failed {
-                " class=\"failed\""
-            } else if flagged {
-                " class=\"flagged\""
-            } else if contact {
-                " class=\"contact\""
-            } else if marked {
-                " class=\"marked\""
-            } else {
-                ""
-            };
-            let _ = write!(html, "<tr{class}><td>{}</td>", esc(&r["method"]));
-            if failed {
-                let _ = write!(
-                    html,
-                    "<td class=\"text\" colspan=\"{}\">{}</td>",
-                    used.len() + 6,
-                    esc(&r["status"])
-                );
-            } else {
-                for k in &used {
-                    let _ = write!(html, "<td>{}</td>", cell(&r[*k]));
-                }
-                let is_best = is_ok(r)
-                    && !is_reference(r)
-                    && num(r, "err_max_after_start_mm")
-                        .is_some_and(|v| v <= best + super::tunables::NO_EFFECT_MM);
-                let flags = r
-                    .get("status")
-                    .filter(|_| flagged || marked)
-                    .and_then(|s| s.split_once(": ").map(|(_, why)| why))
-                    .unwrap_or("-");
-                let _ = write!(
-                    html,
-                    "<td>{}</td><td{}>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"text\">{}</td>",
-                    cell(&r["err_max_mm"]),
-                    if is_best { " class=\"best\"" } else { "" },
-                    cell(&r["err_max_after_start_mm"]),
-                    cell(&r["err_mean_mm"]),
-                    cell(&r["min_clearance_mm"]),
-                    esc(&r["contacts"]),
-                    esc(flags)
-                );
-            }
-            html.push_str("</tr>\n");
-        }
-        html.push_str("</table>\n");
-        if let Some(p) = pages
-            .iter()
-            .find(|p| p.scenario == *sc && p.layout == *layout && p.plant == *plant && p.period == *period)
-        {
-            let _ = writeln!(
-                html,
-                "<p><a href=\"{}\">3D replay</a> &middot; <a href=\"{1}.svg\">the arm at the teaching points</a> (SVG)</p>",
-                p.replay, p.strip
-            );
-        }
-        html.push_str("</div>\n<div class=\"figs\">\n");
-        let prefix = format!("figures/{}/{}/{}/", safe(sc), safe(layout), safe(plant));
-        let tagged = format!("{prefix}T{period}_");
-        for f in figures.iter().filter(|f| {
-            f.file.starts_with(&tagged) || (f.file.starts_with(&prefix) && f.file.ends_with("err_vs_period"))
-        }) {
-            html.push_str(&figure_html(out, f));
-        }
-        html.push_str("</div>\n</div>\n");
-    }
-    // Provenance.
-    let shard = &summary["shards"][0];
-    let machine = &shard["machine"];
+    html
+}
+
+/// One table's section: its rows (segment errors, the whole circle, clearance, flags), its
+/// replay and strip links, and its figures.
+fn table_section(
+    out: &Path,
+    key: &TableKey,
+    rows: &[&Row],
+    figures: &[Figure],
+    pages: &[TablePages],
+) -> String {
+    let (sc, robot, layout, plant, period) = key;
+    let mut html = String::new();
+    let id = anchor(&[sc, layout, plant, period]);
     let _ = writeln!(
         html,
-        "<footer>git revision {}; command <code>{}</code>; started {}; machine {} ({} {}, {} CPUs), {} threads; harness {}, rapier3d-f64 {}.</footer>",
-        esc(shard["git_revision"].as_str().unwrap_or("unknown")),
-        esc(&shard["command_line"].as_array().map_or_else(String::new, |a| a
-            .iter()
-            .filter_map(|v| v.as_str())
-            .collect::<Vec<_>>()
-            .join(" "))),
-        esc(shard["started_utc"].as_str().unwrap_or("unknown")),
-        esc(machine["hostname"].as_str().unwrap_or("unknown")),
-        esc(machine["os"].as_str().unwrap_or("")),
-        esc(machine["arch"].as_str().unwrap_or("")),
-        machine["cpus"].as_u64().unwrap_or(0),
-        shard["jobs"].as_u64().unwrap_or(0),
-        esc(summary["harness_version"].as_str().unwrap_or("")),
-        esc(summary["rapier3d_f64"].as_str().unwrap_or("")),
+        "<h2 id=\"{id}\">{} ({}), layout {}, {}, T = {} s</h2>\n<div class=\"section\">\n<div class=\"table\">",
+        esc(sc),
+        esc(robot),
+        esc(layout),
+        esc(plant),
+        esc(period)
     );
-    html.push_str("</body>\n</html>\n");
-    let path = out.join("index.html");
-    std::fs::write(&path, html).with_context(|| format!("cannot write {}", path.display()))
+    let mut segs: Vec<String> =
+        rows[0].keys().filter(|k| k.starts_with("seg") && k.ends_with("_err_max_mm")).cloned().collect();
+    segs.sort_by_key(|k| {
+        k.trim_start_matches("seg").trim_end_matches("_err_max_mm").parse::<usize>().unwrap_or(0)
+    });
+    let used: Vec<&String> = segs.iter().filter(|k| rows.iter().any(|r| !r[*k].is_empty())).collect();
+    html.push_str("<table>\n<tr><th>method</th>");
+    for k in 1..=used.len() {
+        let _ = write!(html, "<th>{k}</th>");
+    }
+    html.push_str("<th>max</th><th>after start</th><th>mean</th><th>clearance</th><th>contacts</th><th>flags</th></tr>\n");
+    // The best at the table's command rate, as in the summary (after the start).
+    let best = rows
+        .iter()
+        .filter(|r| is_ok(r) && !is_reference(r))
+        .filter_map(|r| num(r, "err_max_after_start_mm"))
+        .fold(f64::INFINITY, f64::min);
+    for r in rows {
+        html.push_str(&table_row(r, &used, best));
+    }
+    html.push_str("</table>\n");
+    if let Some(p) = pages
+        .iter()
+        .find(|p| p.scenario == *sc && p.layout == *layout && p.plant == *plant && p.period == *period)
+    {
+        let _ = writeln!(
+            html,
+            "<p><a href=\"{}\">3D replay</a> &middot; <a href=\"{1}.svg\">the arm at the teaching points</a> (SVG)</p>",
+            p.replay, p.strip
+        );
+    }
+    html.push_str("</div>\n<div class=\"figs\">\n");
+    let prefix = format!("figures/{}/{}/{}/", safe(sc), safe(layout), safe(plant));
+    let tagged = format!("{prefix}T{period}_");
+    for f in figures.iter().filter(|f| {
+        f.file.starts_with(&tagged) || (f.file.starts_with(&prefix) && f.file.ends_with("err_vs_period"))
+    }) {
+        html.push_str(&figure_html(out, f));
+    }
+    html.push_str("</div>\n</div>\n");
+    html
+}
+
+/// One method's row of a table, coloured by its status, the best after the start in bold.
+fn table_row(r: &Row, used: &[&String], best: f64) -> String {
+    let mut html = String::new();
+    let status = status_of(r);
+    let failed = status == Some(RunStatus::Failed);
+    let flagged = status == Some(RunStatus::Flagged);
+    let marked = status == Some(RunStatus::Marked);
+    let contact = num(r, "contacts").is_some_and(|c| c > 0.0);
+    let class = if failed {
+        " class=\"failed\""
+    } else if flagged {
+        " class=\"flagged\""
+    } else if contact {
+        " class=\"contact\""
+    } else if marked {
+        " class=\"marked\""
+    } else {
+        ""
+    };
+    let _ = write!(html, "<tr{class}><td>{}</td>", esc(&r["method"]));
+    if failed {
+        let _ = write!(html, "<td class=\"text\" colspan=\"{}\">{}</td>", used.len() + 6, esc(&r["status"]));
+    } else {
+        for k in used {
+            let _ = write!(html, "<td>{}</td>", cell(&r[*k]));
+        }
+        let is_best = is_ok(r)
+            && !is_reference(r)
+            && num(r, "err_max_after_start_mm").is_some_and(|v| v <= best + super::tunables::NO_EFFECT_MM);
+        let flags = r
+            .get("status")
+            .filter(|_| flagged || marked)
+            .and_then(|s| s.split_once(": ").map(|(_, why)| why))
+            .unwrap_or("-");
+        let _ = write!(
+            html,
+            "<td>{}</td><td{}>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"text\">{}</td>",
+            cell(&r["err_max_mm"]),
+            if is_best { " class=\"best\"" } else { "" },
+            cell(&r["err_max_after_start_mm"]),
+            cell(&r["err_mean_mm"]),
+            cell(&r["min_clearance_mm"]),
+            esc(&r["contacts"]),
+            esc(flags)
+        );
+    }
+    html.push_str("</tr>\n");
+    html
+}
+
+/// The provenance: the first shard's revision, command, start and machine, and the versions.
+fn footer(summary: Option<&SweepSummary>) -> String {
+    let shard = summary.and_then(SweepSummary::own_shard);
+    let machine = shard.map(|s| s.machine.clone()).unwrap_or_default();
+    let text = |f: &dyn Fn(&ShardSection) -> String, none: &str| shard.map_or_else(|| none.to_string(), f);
+    format!(
+        "<footer>git revision {}; command <code>{}</code>; started {}; machine {} ({} {}, {} CPUs), {} threads; harness {}, rapier3d-f64 {}.</footer>\n",
+        esc(&text(&|s| s.git_revision.clone(), "unknown")),
+        esc(&text(&|s| s.command_line.join(" "), "")),
+        esc(&text(&|s| s.started_utc.clone(), "unknown")),
+        esc(if machine.hostname.is_empty() { "unknown" } else { &machine.hostname }),
+        esc(&machine.os),
+        esc(&machine.arch),
+        machine.cpus,
+        shard.map_or(0, |s| s.jobs),
+        esc(summary.map_or("", |s| s.harness_version.as_str())),
+        esc(summary.map_or("", |s| s.rapier3d_f64.as_str())),
+    )
 }

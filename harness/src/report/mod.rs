@@ -77,9 +77,9 @@ fn write_tables(out: &Path, finished: &Finished) -> anyhow::Result<()> {
     let stats = stats::write(&out.join("stats.csv"), &out.join("stats.md"), results, scenarios)?;
     study::write(&out.join("study.csv"), &out.join("study.md"), results, scenarios)?;
     let mut summary = summary::summary(results, scenarios, scenario_errors, shards);
-    summary["families"] = stats::families_json(scenarios);
-    summary["stats"] = stats;
-    summary["tunables"] = effects.iter().map(tunables::Effect::json).collect();
+    summary.families = stats::families_json(scenarios);
+    summary.stats = stats;
+    summary.tunables = effects.iter().map(tunables::Effect::entry).collect();
     let path = out.join("summary.json");
-    crate::sweep::store::write_atomic(&path, (serde_json::to_string_pretty(&summary)? + "\n").as_bytes())
+    crate::sweep::store::write_atomic(&path, summary.to_json()?.as_bytes())
 }

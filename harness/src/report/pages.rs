@@ -72,6 +72,8 @@ pub struct RunInfo {
     pub period: Option<f64>,
     /// The `drive_gain_scale` of the run's variant, when it varies.
     pub gain_scale: Option<f64>,
+    /// Its line in the figure against the stiffness: the method and the rest of its variant.
+    pub stiffness_line: String,
     /// Its series file.
     pub series: PathBuf,
     /// Its largest error [mm].

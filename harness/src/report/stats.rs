@@ -17,10 +17,10 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::sweep::summary_file::{FamilyEntry, FamilyMember, StatsEntry};
 use anyhow::Context;
 use planner::methods::MethodKind;
 use rand::{Rng, SeedableRng};
-use serde_json::{Value, json};
 
 use super::tables::method_label;
 use crate::run::series::fixed;
@@ -215,7 +215,7 @@ pub fn write(
     md_path: &Path,
     results: &[RunResult],
     scenarios: &[Scenario],
-) -> anyhow::Result<Value> {
+) -> anyhow::Result<Vec<StatsEntry>> {
     let rows = compute(results, scenarios);
     let mut w =
         csv::Writer::from_path(csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?;
@@ -296,46 +296,52 @@ pub fn write(
             r.errors.last().map_or_else(|| "-".to_string(), |v| format!("{v:.3}")),
             r.contacts
         );
-        json_rows.push(json!({
-            "scenario": r.scenario, "family": r.family, "plant": r.plant, "step_period_s": r.step_period_s,
-            "method": r.method, "layouts": r.layouts, "run": r.run, "infeasible": r.infeasible, "failed": r.failed,
-            "success_rate": r.success_rate,
-            "err_max_median_mm": (!r.errors.is_empty()).then(|| quantile(&r.errors, 0.5)),
-            "err_max_median_ci_mm": r.median_ci.map(|(a, b)| [a, b]),
-            "err_max_p90_mm": (!r.errors.is_empty()).then(|| quantile(&r.errors, 0.9)),
-            "err_max_max_mm": r.errors.last(),
-            "ratio_to_cp_opt_median": (!r.ratios.is_empty()).then(|| quantile(&r.ratios, 0.5)),
-            "ratio_to_cp_opt_p10": (!r.ratios.is_empty()).then(|| quantile(&r.ratios, 0.1)),
-            "min_clearance_p10_mm": (!r.clearances.is_empty()).then(|| quantile(&r.clearances, 0.1)),
-            "contacts": r.contacts,
-        }));
+        json_rows.push(StatsEntry {
+            scenario: r.scenario.clone(),
+            family: r.family.clone(),
+            plant: r.plant.clone(),
+            step_period_s: r.step_period_s,
+            method: r.method.clone(),
+            layouts: r.layouts,
+            run: r.run,
+            infeasible: r.infeasible,
+            failed: r.failed,
+            success_rate: r.success_rate,
+            err_max_median_mm: (!r.errors.is_empty()).then(|| quantile(&r.errors, 0.5)),
+            err_max_median_ci_mm: r.median_ci.map(|(a, b)| [a, b]),
+            err_max_p90_mm: (!r.errors.is_empty()).then(|| quantile(&r.errors, 0.9)),
+            err_max_max_mm: r.errors.last().copied(),
+            ratio_to_cp_opt_median: (!r.ratios.is_empty()).then(|| quantile(&r.ratios, 0.5)),
+            ratio_to_cp_opt_p10: (!r.ratios.is_empty()).then(|| quantile(&r.ratios, 0.1)),
+            min_clearance_p10_mm: (!r.clearances.is_empty()).then(|| quantile(&r.clearances, 0.1)),
+            contacts: r.contacts,
+        });
     }
     if rows.is_empty() {
         md.push_str("\nNo layout families in this sweep.\n");
     }
     w.flush()?;
     std::fs::write(md_path, md).with_context(|| format!("cannot write {}", md_path.display()))?;
-    Ok(Value::Array(json_rows))
+    Ok(json_rows)
 }
 
 /// The `families` section of `summary.json`: every family's class counts and every member's
 /// class (with the reason for the infeasible ones).
-pub fn families_json(scenarios: &[Scenario]) -> Value {
-    Value::Array(
-        scenarios
-            .iter()
-            .flat_map(|sc| {
-                sc.families.iter().map(move |(name, members)| {
-                    json!({
-                        "scenario": sc.name,
-                        "family": name,
-                        "layouts": members.len(),
-                        "members": members.iter().map(|m| json!({ "name": m, "classification": sc.classes.get(m) })).collect::<Vec<_>>(),
-                    })
-                })
+pub fn families_json(scenarios: &[Scenario]) -> Vec<FamilyEntry> {
+    scenarios
+        .iter()
+        .flat_map(|sc| {
+            sc.families.iter().map(move |(name, members)| FamilyEntry {
+                scenario: sc.name.clone(),
+                family: name.clone(),
+                layouts: members.len(),
+                members: members
+                    .iter()
+                    .map(|m| FamilyMember { name: m.clone(), classification: sc.classes.get(m).cloned() })
+                    .collect(),
             })
-            .collect(),
-    )
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -11,7 +11,7 @@
 
 use std::collections::BTreeMap;
 
-use serde_json::{Value, json};
+use crate::sweep::summary_file::EffectEntry;
 
 use crate::scenario::Scenario;
 use crate::sweep::execute::RunResult;
@@ -68,23 +68,24 @@ impl Effect {
         }
     }
 
-    /// As JSON for `summary.json`.
-    pub fn json(&self) -> Value {
-        json!({
-            "scenario": self.scenario,
-            "method": self.method,
-            "key": self.key,
-            "values": self.values,
-            "groups": self.groups,
-            "spread_mm": self.spread_mm,
-            "effect": if self.unjudged() {
-                "unknown"
-            } else if self.none() {
-                "none"
-            } else {
-                "changes results"
-            },
-        })
+    /// As `summary.json` gives it.
+    pub fn entry(&self) -> EffectEntry {
+        let effect = if self.unjudged() {
+            EffectEntry::UNKNOWN
+        } else if self.none() {
+            EffectEntry::NONE
+        } else {
+            EffectEntry::CHANGES
+        };
+        EffectEntry {
+            scenario: self.scenario.clone(),
+            method: self.method.clone(),
+            key: self.key.clone(),
+            values: self.values.clone(),
+            groups: self.groups,
+            spread_mm: self.spread_mm,
+            effect: effect.to_string(),
+        }
     }
 }
 

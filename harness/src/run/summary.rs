@@ -81,20 +81,40 @@ pub fn marks(metrics: Option<&Metrics>) -> Vec<String> {
     metrics.map(|m| m.marks.marks()).unwrap_or_default()
 }
 
-/// The run's counters (psi jumps, clamps, torques, interface violations) as JSON, or `null`
-/// each for a failed run, whose counts cover only the part that ran.
-pub fn counters_json(record: &RunRecord, metrics: Option<&Metrics>) -> Value {
-    let done = metrics.is_some();
-    let v = |x: Value| if done { x } else { Value::Null };
-    json!({
-        "psi_jumps": v(json!(record.psi_jumps)),
-        "singular_commands": v(json!(record.singular_commands)),
-        "clamped_commands": v(json!(record.clamped_commands)),
-        "max_torque_ratio": v(json!(record.max_torque_ratio)),
-        "torque_saturations": v(json!(record.torque_saturations)),
-        "accel_limit_violations": v(json!(record.accel_limit_violations)),
-        "jerk_limit_violations": v(json!(record.jerk_limit_violations)),
-    })
+/// A run's counters, `None` each for a failed run, whose counts cover only the part that ran.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Counters {
+    /// Changes of psi beyond the jump threshold.
+    pub psi_jumps: Option<usize>,
+    /// Commands near a singularity.
+    pub singular_commands: Option<usize>,
+    /// Commands clamped to the joints' speeds.
+    pub clamped_commands: Option<u64>,
+    /// Largest torque over the effort limit, as a ratio.
+    pub max_torque_ratio: Option<f64>,
+    /// Ticks with a torque at its limit.
+    pub torque_saturations: Option<u64>,
+    /// Commands beyond the interface's acceleration limits.
+    pub accel_limit_violations: Option<u64>,
+    /// Commands beyond the interface's jerk limits.
+    pub jerk_limit_violations: Option<u64>,
+}
+
+/// The run's counters (psi jumps, clamps, torques, interface violations), or `None` each for a
+/// failed run, whose counts cover only the part that ran.
+pub fn counters(record: &RunRecord, metrics: Option<&Metrics>) -> Counters {
+    if metrics.is_none() {
+        return Counters::default();
+    }
+    Counters {
+        psi_jumps: Some(record.psi_jumps),
+        singular_commands: Some(record.singular_commands),
+        clamped_commands: Some(record.clamped_commands),
+        max_torque_ratio: record.max_torque_ratio,
+        torque_saturations: Some(record.torque_saturations),
+        accel_limit_violations: Some(record.accel_limit_violations),
+        jerk_limit_violations: Some(record.jerk_limit_violations),
+    }
 }
 
 /// A run's metrics as the summaries give them: everything but the cycles, which are
@@ -119,7 +139,7 @@ pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metric
         "metrics": metrics_json(metrics),
         "flags": metrics.map(Metrics::flags).unwrap_or_default(),
         "marks": marks(metrics),
-        "counters": counters_json(record, metrics),
+        "counters": counters(record, metrics),
         "start_transient_s": metrics.map(|_| record.start_transient_s),
         "recorded_until_s": recorded_until_s,
         "plan_time_us": record.plan_time_s * 1e6,

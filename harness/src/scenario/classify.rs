@@ -6,10 +6,10 @@
 
 use planner::feasibility::bands::Verdict;
 use planner::methods::{MethodSettings, Task};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How a layout stands before any run.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "class", rename_all = "lowercase")]
 pub enum Class {
     /// The start psi stays feasible all along the path.

@@ -102,9 +102,68 @@ impl fmt::Display for Variant {
     }
 }
 
+/// Written as its label: the files keep the form they always had.
+impl serde::Serialize for Variant {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+/// Read from its label, the one place a label is read: a setting starts after a comma that is
+/// followed by a key (`[a-z0-9_]+`) and `=`, so that a value holding commas (`[0.1, 0.2]`)
+/// stays whole.
+impl<'de> serde::Deserialize<'de> for Variant {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let label = String::deserialize(d)?;
+        Variant::of_label(&label)
+            .ok_or_else(|| serde::de::Error::custom(format!("not a variant label: {label:?}")))
+    }
+}
+
+impl Variant {
+    /// The variant a label states (`None` when a part has no `key=`).
+    fn of_label(label: &str) -> Option<Self> {
+        let is_key = |k: &str| !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        let mut starts = vec![0];
+        for (i, _) in label.match_indices(',') {
+            let rest = &label[i + 1..];
+            if rest.split_once('=').is_some_and(|(k, _)| is_key(k)) {
+                starts.push(i + 1);
+            }
+        }
+        let mut out = Variant::new();
+        if label.is_empty() {
+            return Some(out);
+        }
+        for (n, &a) in starts.iter().enumerate() {
+            let b = starts.get(n + 1).map_or(label.len(), |&b| b - 1);
+            let (k, v) = label[a..b].split_once('=')?;
+            if !is_key(k) {
+                return None;
+            }
+            out = out.with(k, v.to_string());
+        }
+        Some(out)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::Variant;
+
+    #[test]
+    fn a_variant_reads_back_from_its_label() {
+        for v in [
+            Variant::new(),
+            Variant::new().with("via", "rest".into()),
+            Variant::new().with("offsets", "[0.1, 0.2]".into()).with("drive_gain_scale", "2".into()),
+        ] {
+            let text = serde_json::to_string(&v).unwrap();
+            assert_eq!(text, format!("\"{}\"", v.label()));
+            assert_eq!(serde_json::from_str::<Variant>(&text).unwrap(), v);
+        }
+        assert!(serde_json::from_str::<Variant>("\"novalue\"").is_err());
+    }
 
     #[test]
     fn a_label_is_derived_and_keys_are_picked_on_the_list() {

@@ -39,7 +39,7 @@ pub struct Finished {
     /// Messages of the scenario files that did not load.
     pub scenario_errors: Vec<String>,
     /// The per-shard sections of `summary.json`.
-    pub shards: Vec<serde_json::Value>,
+    pub shards: Vec<super::summary_file::ShardSection>,
     /// The hold on the output folder, kept until the tables are written (`None`: the caller
     /// holds it, or nobody writes).
     pub lock: Option<super::output_dir::OutLock>,

@@ -4,14 +4,13 @@
 //! (git revision, command line, machine, threads, UTC start), which goes to the per-shard
 //! section of `summary.json`.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
-use serde_json::{Value, json};
 
 use super::store::{StoredRun, write_atomic};
+use super::summary_file::{ShardSection, Timing};
 use crate::scenario::Scenario;
 
 /// Name of the manifest file in an output folder.
@@ -36,12 +35,26 @@ pub struct Provenance {
     /// The command line.
     pub command_line: Vec<String>,
     /// Host name, OS, architecture, logical CPUs.
-    pub machine: Value,
+    pub machine: Machine,
     /// Worker threads.
     pub jobs: usize,
     /// When the shard started, UTC (`2026-12-14T03:20:00Z`).
     #[serde(default)]
     pub started_utc: String,
+}
+
+/// The machine a shard ran on. The fields are in alphabetical order: the manifest writes them
+/// in this order, as it did when this was an ordered JSON map.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Machine {
+    /// `x86_64`, `aarch64`.
+    pub arch: String,
+    /// Logical CPUs.
+    pub cpus: usize,
+    /// Host name.
+    pub hostname: String,
+    /// `linux`, `macos`.
+    pub os: String,
 }
 
 /// `secs` since the Unix epoch as an ISO 8601 UTC time (civil-from-days, Hinnant's algorithm).
@@ -70,12 +83,12 @@ impl Provenance {
         Self {
             git_revision: git_revision(),
             command_line: std::env::args().collect(),
-            machine: json!({
-                "hostname": hostname,
-                "os": std::env::consts::OS,
-                "arch": std::env::consts::ARCH,
-                "cpus": std::thread::available_parallelism().map_or(1, |n| n.get()),
-            }),
+            machine: Machine {
+                hostname,
+                os: std::env::consts::OS.to_string(),
+                arch: std::env::consts::ARCH.to_string(),
+                cpus: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            },
             jobs,
             started_utc: utc(std::time::SystemTime::now()
                 .duration_since(std::time::UNIX_EPOCH)
@@ -150,28 +163,26 @@ pub fn shard_section(
     wall_time_s: Option<f64>,
     resumed: usize,
     runs: &[&StoredRun],
-) -> Value {
-    let timings: BTreeMap<&str, Value> = runs
+) -> ShardSection {
+    let timings = runs
         .iter()
         .map(|r| {
-            (
-                r.id.as_str(),
-                json!({ "wall_time_s": r.record.wall_time_s, "plan_time_us": r.record.plan_time_s * 1e6 }),
-            )
+            let t = Timing { wall_time_s: r.record.wall_time_s, plan_time_us: r.record.plan_time_s * 1e6 };
+            (r.id.clone(), t)
         })
         .collect();
-    json!({
-        "shard": manifest.shard,
-        "git_revision": manifest.provenance.git_revision,
-        "command_line": manifest.provenance.command_line,
-        "machine": manifest.provenance.machine,
-        "jobs": manifest.provenance.jobs,
-        "started_utc": manifest.provenance.started_utc,
-        "wall_time_s": wall_time_s,
-        "runs": manifest.shard_run_ids.len(),
-        "resumed": resumed,
-        "timings": timings,
-    })
+    ShardSection {
+        shard: manifest.shard.clone(),
+        git_revision: manifest.provenance.git_revision.clone(),
+        command_line: manifest.provenance.command_line.clone(),
+        machine: manifest.provenance.machine.clone(),
+        jobs: manifest.provenance.jobs,
+        started_utc: manifest.provenance.started_utc.clone(),
+        wall_time_s,
+        runs: manifest.shard_run_ids.len(),
+        resumed,
+        timings,
+    }
 }
 
 /// `git rev-parse HEAD` of the working directory, or `unknown`.

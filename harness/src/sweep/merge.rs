@@ -10,7 +10,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use serde_json::Value;
 
 use super::execute::{Finished, RunResult};
 use super::manifest::{Manifest, Provenance, shard_section};
@@ -218,12 +217,11 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
     // it contributed.
     let mut shards = Vec::new();
     for (k, (dir, m)) in inputs.iter().zip(&manifests).enumerate() {
-        let summary: Option<Value> = std::fs::read_to_string(dir.join("summary.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok());
-        let own = summary.as_ref().and_then(|s| s["shards"].as_array()).and_then(|a| a.first()).cloned();
-        let wall = own.as_ref().and_then(|s| s["wall_time_s"].as_f64());
-        let resumed = own.as_ref().and_then(|s| s["resumed"].as_u64()).unwrap_or(0) as usize;
+        // A shard that stopped before its summary has no wall time; its runs are all there.
+        let summary = super::summary_file::SweepSummary::read(dir).ok();
+        let own = summary.as_ref().and_then(super::summary_file::SweepSummary::own_shard);
+        let wall = own.and_then(|s| s.wall_time_s);
+        let resumed = own.map_or(0, |s| s.resumed);
         let stored: Vec<StoredRun> = results
             .iter()
             .filter(|(_, j)| *j == k)

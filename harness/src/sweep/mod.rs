@@ -1,6 +1,6 @@
 //! A sweep: the plan (scenarios expanded into runs, filters, run ids: `plan`), its execution in
 //! parallel (`execute`), shards (`shard`), the crash-safe store of finished runs and resume
-//! (`store`), manifests and provenance (`manifest`), the merge of shard folders (`merge`), the
+//! (`store`), manifests and provenance (`manifest`), the merge of shard folders (`merge`), its `summary.json` as one type (`summary_file`), the
 //! output folder it owns (`output_dir`), and the whole sequence for `harness sweep`
 //! (`runner`).
 //!
@@ -16,3 +16,4 @@ pub mod plan;
 pub mod runner;
 pub mod shard;
 pub mod store;
+pub mod summary_file;
