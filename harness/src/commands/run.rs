@@ -58,13 +58,13 @@ pub fn apply_set(
     settings: &mut planner::methods::MethodSettings,
     kv: &str,
 ) -> anyhow::Result<()> {
-    use planner::methods::tunable::{TUNABLES, kind_of};
+    use planner::methods::tunable::{keys, kind_of};
     let (key, value) = kv.split_once('=').ok_or_else(|| anyhow!("--set {kv:?} is not KEY=VALUE"))?;
     let key = key.trim();
     let Some(kind) = kind_of(key) else {
         return Err(anyhow!(
             "--set {key}: unknown tunable; the tunables are {}",
-            TUNABLES.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
+            keys().collect::<Vec<_>>().join(", ")
         ));
     };
     if !method.reads(key) {

@@ -181,7 +181,7 @@ pub fn resolve(
     };
     for key in &section.tunables {
         if tunable::kind_of(key).is_none() {
-            let known: Vec<&str> = tunable::TUNABLES.iter().map(|(k, _)| *k).collect();
+            let known: Vec<&str> = tunable::keys().collect();
             bail!("{}: {key:?} is not a [method] key; expected some of {}", at("tunables"), known.join(", "));
         }
     }

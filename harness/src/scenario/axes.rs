@@ -8,8 +8,7 @@ use anyhow::bail;
 use planner::methods::{MethodKind, MethodSettings};
 
 use super::schema::{
-    ClosureName, DriveName, InterfaceName, MethodSection, MotorModelName, OneOrMany, SimSection,
-    StartRuleName, TaskSection, TaskVariant, ViaName,
+    DriveName, InterfaceName, MethodSection, MotorModelName, OneOrMany, SimSection, TaskSection, TaskVariant,
 };
 use super::variant::Variant;
 
@@ -126,70 +125,23 @@ pub fn task_axis_of(t: &TaskSection) -> Vec<(Variant, TaskVariant)> {
 }
 
 /// Every combination of the `[method]` lists of `m`, with a label of the keys that vary
-/// (`via=rest,compensation_gain=0.5`; empty when nothing varies). The step period is set per
-/// run.
+/// (`via=rest,compensation_gain=0.5`; empty when nothing varies), key by key in the table's
+/// order (`planner::methods::settings::DESCRIPTORS`). The step period is set per run.
 pub fn method_settings_axis_of(m: &MethodSection) -> Vec<(Variant, MethodSettings)> {
-    let d = MethodSettings::default();
-    let mut out = vec![(Variant::new(), d)];
-    out =
-        axis(out, "control_tick_s", m.control_tick_s.as_ref(), d.control_tick_s, |s, v| s.control_tick_s = v);
-    out = axis(out, "compensation_gain", m.compensation_gain.as_ref(), d.compensation_gain, |s, v| {
-        s.compensation_gain = v
-    });
-    out = axis(
-        out,
-        "acceleration_adjustment",
-        m.acceleration_adjustment.as_ref(),
-        d.acceleration_adjustment,
-        |s, v| {
-            s.acceleration_adjustment = v;
-        },
-    );
-    out = axis(out, "psi_rate_max_rad_s", m.psi_rate_max_rad_s.as_ref(), d.psi_rate_max_rad_s, |s, v| {
-        s.psi_rate_max_rad_s = v
-    });
-    out =
-        axis(out, "psi_accel_max_rad_s2", m.psi_accel_max_rad_s2.as_ref(), d.psi_accel_max_rad_s2, |s, v| {
-            s.psi_accel_max_rad_s2 = v;
-        });
-    out = axis(out, "lookahead_s", m.lookahead_s.as_ref(), d.lookahead_s, |s, v| s.lookahead_s = v);
-    out = axis(
-        out,
-        "end_of_step_corrections",
-        m.end_of_step_corrections.as_ref(),
-        d.end_of_step_corrections,
-        |s, v| {
-            s.end_of_step_corrections = v;
-        },
-    );
-    out = axis(out, "safety_distance_m", m.safety_distance_m.as_ref(), d.safety_distance_m, |s, v| {
-        s.safety_distance_m = v
-    });
-    out = axis(out, "polynomial_degree", m.polynomial_degree.as_ref(), d.polynomial_degree, |s, v| {
-        s.polynomial_degree = v
-    });
-    out = axis(out, "via", m.via.as_ref(), ViaName(d.via), |s, v| s.via = v.0);
-    out = axis(out, "common_closure", m.common_closure.as_ref(), ClosureName(d.common_closure), |s, v| {
-        s.common_closure = v.0
-    });
-    out = axis(out, "start_rule", m.start_rule.as_ref(), StartRuleName(d.start_rule), |s, v| {
-        s.start_rule = v.0
-    });
-    out = axis(out, "kp_per_s", m.kp_per_s.as_ref(), d.kp_per_s, |s, v| s.kp_per_s = v);
-    out = axis(out, "diffik_kp_per_s", m.diffik_kp_per_s.as_ref(), d.diffik_kp_per_s, |s, v| {
-        s.diffik_kp_per_s = v
-    });
-    out =
-        axis(out, "diffik_damping", m.diffik_damping.as_ref(), d.diffik_damping, |s, v| s.diffik_damping = v);
-    out = axis(out, "diffik_influence_m", m.diffik_influence_m.as_ref(), d.diffik_influence_m, |s, v| {
-        s.diffik_influence_m = v
-    });
-    out = axis(out, "diffik_null_gain", m.diffik_null_gain.as_ref(), d.diffik_null_gain, |s, v| {
-        s.diffik_null_gain = v
-    });
-    let at_period = m.diffik_at_step_period.unwrap_or(d.diffik_at_step_period);
-    for (_, s) in &mut out {
-        s.diffik_at_step_period = at_period;
+    let mut out = vec![(Variant::new(), MethodSettings::default())];
+    for d in planner::methods::settings::DESCRIPTORS {
+        let Some(values) = m.values(d.key) else { continue };
+        let varies = values.len() > 1;
+        out = out
+            .into_iter()
+            .flat_map(|(labels, s)| {
+                values.iter().map(move |v| {
+                    let mut s = s;
+                    s.set(d.key, v).expect("the section holds values of the key's kind");
+                    (if varies { labels.clone().with(d.key, v.label()) } else { labels.clone() }, s)
+                })
+            })
+            .collect();
     }
     out
 }
@@ -225,9 +177,5 @@ fn axis<S: Copy, V: Clone + fmt::Debug>(
 /// Formats a scenario value for labels.
 pub fn fmt_value<T: fmt::Debug>(v: &T) -> String {
     let s = format!("{v:?}");
-    let inner = ["ViaName(", "ClosureName(", "StartRuleName("].iter().find_map(|p| s.strip_prefix(p));
-    match inner.and_then(|r| r.strip_suffix(')')) {
-        Some(inner) => inner.to_lowercase(),
-        None => s.to_lowercase(),
-    }
+    s.to_lowercase()
 }

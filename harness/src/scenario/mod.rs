@@ -15,6 +15,7 @@ pub mod family;
 pub mod geometry;
 pub mod layouts;
 pub mod maps;
+pub mod method_section;
 pub mod random;
 pub mod schema;
 pub mod shift;

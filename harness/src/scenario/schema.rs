@@ -8,7 +8,7 @@ use std::fmt;
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 
-use planner::methods::{Closure, MethodKind, ViaRule};
+use planner::methods::MethodKind;
 use serde::de::{self, Deserializer, IntoDeserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
@@ -91,33 +91,6 @@ pub struct MethodName(pub MethodKind);
 impl<'de> Deserialize<'de> for MethodName {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         deserialize_from_str(d).map(MethodName)
-    }
-}
-
-/// A via rule name in a scenario (`heuristic`, `rest`, `path`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct ViaName(pub ViaRule);
-impl<'de> Deserialize<'de> for ViaName {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        deserialize_from_str(d).map(ViaName)
-    }
-}
-
-/// A closure name of `common` in a scenario (`p1`, `start`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct ClosureName(pub Closure);
-impl<'de> Deserialize<'de> for ClosureName {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        deserialize_from_str(d).map(ClosureName)
-    }
-}
-
-/// A start rule in a scenario (`margin`, `limits`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct StartRuleName(pub planner::methods::StartRule);
-impl<'de> Deserialize<'de> for StartRuleName {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        deserialize_from_str(d).map(StartRuleName)
     }
 }
 
@@ -319,79 +292,7 @@ pub enum ModeName {
     Kinematic,
 }
 
-/// `[method]`: the tunables of the methods; every key may be a list (a sweep axis).
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MethodSection {
-    /// See [`MethodSettings::control_tick_s`].
-    pub control_tick_s: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::compensation_gain`].
-    pub compensation_gain: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::acceleration_adjustment`].
-    pub acceleration_adjustment: Option<OneOrMany<bool>>,
-    /// See [`MethodSettings::psi_rate_max_rad_s`].
-    pub psi_rate_max_rad_s: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::psi_accel_max_rad_s2`].
-    pub psi_accel_max_rad_s2: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::lookahead_s`].
-    pub lookahead_s: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::end_of_step_corrections`].
-    pub end_of_step_corrections: Option<OneOrMany<usize>>,
-    /// See [`MethodSettings::safety_distance_m`].
-    pub safety_distance_m: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::polynomial_degree`].
-    pub polynomial_degree: Option<OneOrMany<u8>>,
-    /// See [`MethodSettings::via`].
-    pub via: Option<OneOrMany<ViaName>>,
-    /// See [`MethodSettings::common_closure`].
-    pub common_closure: Option<OneOrMany<ClosureName>>,
-    /// See [`MethodSettings::start_rule`].
-    pub start_rule: Option<OneOrMany<StartRuleName>>,
-    /// See [`MethodSettings::kp_per_s`].
-    pub kp_per_s: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::diffik_kp_per_s`].
-    pub diffik_kp_per_s: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::diffik_damping`].
-    pub diffik_damping: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::diffik_influence_m`].
-    pub diffik_influence_m: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::diffik_null_gain`].
-    pub diffik_null_gain: Option<OneOrMany<f64>>,
-    /// See [`MethodSettings::diffik_at_step_period`].
-    pub diffik_at_step_period: Option<bool>,
-}
-
-impl MethodSection {
-    /// The keys written in the section, each with its number of values (a list is an axis).
-    pub fn given(&self) -> Vec<(&'static str, usize)> {
-        fn n<T>(v: &Option<OneOrMany<T>>) -> Option<usize> {
-            v.as_ref().map(|v| v.0.len())
-        }
-        [
-            ("control_tick_s", n(&self.control_tick_s)),
-            ("compensation_gain", n(&self.compensation_gain)),
-            ("acceleration_adjustment", n(&self.acceleration_adjustment)),
-            ("psi_rate_max_rad_s", n(&self.psi_rate_max_rad_s)),
-            ("psi_accel_max_rad_s2", n(&self.psi_accel_max_rad_s2)),
-            ("lookahead_s", n(&self.lookahead_s)),
-            ("end_of_step_corrections", n(&self.end_of_step_corrections)),
-            ("safety_distance_m", n(&self.safety_distance_m)),
-            ("polynomial_degree", n(&self.polynomial_degree)),
-            ("via", n(&self.via)),
-            ("common_closure", n(&self.common_closure)),
-            ("start_rule", n(&self.start_rule)),
-            ("kp_per_s", n(&self.kp_per_s)),
-            ("diffik_kp_per_s", n(&self.diffik_kp_per_s)),
-            ("diffik_damping", n(&self.diffik_damping)),
-            ("diffik_influence_m", n(&self.diffik_influence_m)),
-            ("diffik_null_gain", n(&self.diffik_null_gain)),
-            ("diffik_at_step_period", self.diffik_at_step_period.map(|_| 1)),
-        ]
-        .into_iter()
-        .filter_map(|(k, n)| n.map(|n| (k, n)))
-        .collect()
-    }
-}
+pub use super::method_section::MethodSection;
 
 /// Motor model name in a scenario.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]

@@ -293,7 +293,7 @@ impl TuneSpec {
             let Some(kind) = tunable::kind_of(key) else {
                 bail!(
                     "{where_}: unknown parameter; the tunables are {}",
-                    tunable::TUNABLES.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
+                    tunable::keys().collect::<Vec<_>>().join(", ")
                 );
             };
             if !method.reads(key) {

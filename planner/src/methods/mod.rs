@@ -21,6 +21,7 @@ pub mod diffik;
 pub mod external;
 pub mod provenance;
 mod psi_plan;
+pub mod settings;
 pub mod start;
 pub mod tunable;
 
@@ -38,6 +39,7 @@ use crate::path::Circle;
 pub use external::ExternalName;
 pub use provenance::Addition;
 pub use psi_plan::PsiPlan;
+pub use settings::MethodSettings;
 pub use start::{StartRule, initial_configuration};
 pub use tunable::{TunableKind, TunableValue};
 
@@ -70,39 +72,17 @@ impl MethodKind {
     /// that the correction lands on the path, and their effect falls below a micrometre (the
     /// sweep reports such tunables as "no effect").
     pub fn tunables(self) -> &'static [&'static str] {
+        static BUILT_IN: std::sync::OnceLock<[Vec<&'static str>; 4]> = std::sync::OnceLock::new();
+        let lists = BUILT_IN.get_or_init(|| {
+            MethodKind::ALL.map(|m| {
+                settings::DESCRIPTORS.iter().filter(|d| d.read_by(m.name())).map(|d| d.key).collect()
+            })
+        });
         match self {
-            MethodKind::Common => &[
-                "control_tick_s",
-                "polynomial_degree",
-                "via",
-                "common_closure",
-                "kp_per_s",
-                "safety_distance_m",
-                "start_rule",
-            ],
-            MethodKind::Cp => {
-                &["compensation_gain", "acceleration_adjustment", "safety_distance_m", "start_rule"]
-            }
-            MethodKind::CpOpt => &[
-                "compensation_gain",
-                "acceleration_adjustment",
-                "safety_distance_m",
-                "psi_rate_max_rad_s",
-                "psi_accel_max_rad_s2",
-                "lookahead_s",
-                "end_of_step_corrections",
-                "start_rule",
-            ],
-            MethodKind::DiffIk => &[
-                "control_tick_s",
-                "diffik_kp_per_s",
-                "diffik_damping",
-                "diffik_influence_m",
-                "diffik_null_gain",
-                "diffik_at_step_period",
-                "safety_distance_m",
-                "start_rule",
-            ],
+            MethodKind::Common => &lists[0],
+            MethodKind::Cp => &lists[1],
+            MethodKind::CpOpt => &lists[2],
+            MethodKind::DiffIk => &lists[3],
             MethodKind::External(name) => name.tunables(),
         }
     }
@@ -229,128 +209,7 @@ impl FromStr for Closure {
     }
 }
 
-/// Every tunable of the methods, with its default. Scenario keys carry the same names.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MethodSettings {
-    /// Step period T of `cp` and `cp-opt` [s] (default 0.75, the paper's).
-    pub step_period_s: f64,
-    /// Control tick of `common`'s tracking loop and of `diffik` [s] (default 0.01).
-    pub control_tick_s: f64,
-    /// Gain on the error at the interpolation point (paper Fig. 8): the command adds
-    /// `gain * error / T` (default 1.0).
-    pub compensation_gain: f64,
-    /// Command the mean velocity over the step, `s' + T/2 s''` (paper Fig. 9; default true).
-    pub acceleration_adjustment: bool,
-    /// Bound on the planned psi rate of `cp-opt` [rad/s] (default 0.2).
-    pub psi_rate_max_rad_s: f64,
-    /// Bound on the planned psi acceleration of `cp-opt` [rad/s^2] (default 0.1).
-    pub psi_accel_max_rad_s2: f64,
-    /// How far ahead `cp-opt` starts moving psi towards an obstacle's requirement [s]
-    /// (default 10).
-    pub lookahead_s: f64,
-    /// Correction iterations of `cp-opt`'s end-of-step landing of `FK(q + qdot T)` on the path
-    /// (default 0: the paper describes no such step; ours, opt-in and labelled, [`provenance`]).
-    pub end_of_step_corrections: usize,
-    /// Distance kept between link surfaces and obstacles by the in-plane check [m]
-    /// (default 0.02).
-    pub safety_distance_m: f64,
-    /// Degree of `common`'s polynomials, 5 or 7 (default 5).
-    pub polynomial_degree: u8,
-    /// Via-point rule of `common` (default heuristic).
-    pub via: ViaRule,
-    /// How `common` closes the turn (default [`Closure::P1`]).
-    pub common_closure: Closure,
-    /// How every method's start is chosen on the feasibility map when `[task] start_psi_rad`
-    /// does not pin it (default [`StartRule::Margin`]).
-    pub start_rule: StartRule,
-    /// Position gain of `common`'s tracking loop [1/s] (default 5).
-    pub kp_per_s: f64,
-    /// Position and orientation gain of `diffik` [1/s] (default 10; at most `1 / tick` is used).
-    pub diffik_kp_per_s: f64,
-    /// Largest damping `lambda_max` of `diffik`'s least-squares inverse, reached at a singular
-    /// configuration (default 0.04; the damping is zero while the smallest singular value of the
-    /// Jacobian stays above [`diffik::SINGULAR_REGION`]).
-    pub diffik_damping: f64,
-    /// Distance from an obstacle within which `diffik`'s null-space task pushes a link away [m]
-    /// (default 0.1).
-    pub diffik_influence_m: f64,
-    /// Joint speed of `diffik`'s null-space task at full activation (a link touching an
-    /// obstacle, a joint at its limit) [rad/s] (default 0.5; 0 turns the task off).
-    pub diffik_null_gain: f64,
-    /// Also run `diffik` with its tick at every step period of the sweep, beside the servo
-    /// rate `control_tick_s` (default true).
-    pub diffik_at_step_period: bool,
-}
-
-impl Default for MethodSettings {
-    fn default() -> Self {
-        Self {
-            step_period_s: 0.75,
-            control_tick_s: 0.01,
-            compensation_gain: 1.0,
-            acceleration_adjustment: true,
-            psi_rate_max_rad_s: 0.2,
-            psi_accel_max_rad_s2: 0.1,
-            lookahead_s: 10.0,
-            end_of_step_corrections: 0,
-            safety_distance_m: 0.02,
-            polynomial_degree: 5,
-            via: ViaRule::Heuristic,
-            common_closure: Closure::P1,
-            start_rule: StartRule::Margin,
-            kp_per_s: 5.0,
-            diffik_kp_per_s: 10.0,
-            diffik_damping: 0.04,
-            diffik_influence_m: 0.1,
-            diffik_null_gain: 0.5,
-            diffik_at_step_period: true,
-        }
-    }
-}
-
 impl MethodSettings {
-    /// Checks ranges; the message names the scenario key.
-    ///
-    /// # Errors
-    /// `(key, reason)` of the first setting out of range.
-    pub fn validate(&self) -> std::result::Result<(), (&'static str, String)> {
-        let positive = |key: &'static str, v: f64| {
-            if v > 0.0 && v.is_finite() { Ok(()) } else { Err((key, format!("must be positive, got {v}"))) }
-        };
-        positive("step_period_s", self.step_period_s)?;
-        positive("control_tick_s", self.control_tick_s)?;
-        positive("psi_rate_max_rad_s", self.psi_rate_max_rad_s)?;
-        positive("psi_accel_max_rad_s2", self.psi_accel_max_rad_s2)?;
-        positive("lookahead_s", self.lookahead_s)?;
-        if !(self.compensation_gain >= 0.0 && self.compensation_gain <= 2.0) {
-            return Err(("compensation_gain", format!("must be in [0, 2], got {}", self.compensation_gain)));
-        }
-        if !(self.safety_distance_m >= 0.0 && self.safety_distance_m.is_finite()) {
-            return Err(("safety_distance_m", format!("must be >= 0, got {}", self.safety_distance_m)));
-        }
-        if !(self.kp_per_s >= 0.0 && self.kp_per_s.is_finite()) {
-            return Err(("kp_per_s", format!("must be >= 0, got {}", self.kp_per_s)));
-        }
-        positive("diffik_kp_per_s", self.diffik_kp_per_s)?;
-        positive("diffik_influence_m", self.diffik_influence_m)?;
-        if !(self.diffik_damping >= 0.0 && self.diffik_damping.is_finite()) {
-            return Err(("diffik_damping", format!("must be >= 0, got {}", self.diffik_damping)));
-        }
-        if !(self.diffik_null_gain >= 0.0 && self.diffik_null_gain.is_finite()) {
-            return Err(("diffik_null_gain", format!("must be >= 0 rad/s, got {}", self.diffik_null_gain)));
-        }
-        if self.polynomial_degree != 5 && self.polynomial_degree != 7 {
-            return Err(("polynomial_degree", format!("must be 5 or 7, got {}", self.polynomial_degree)));
-        }
-        if self.end_of_step_corrections > 10 {
-            return Err((
-                "end_of_step_corrections",
-                format!("must be at most 10, got {}", self.end_of_step_corrections),
-            ));
-        }
-        Ok(())
-    }
-
     /// The in-plane check options these settings imply.
     pub fn clearance(&self) -> ClearanceOptions {
         ClearanceOptions { safety_distance_m: self.safety_distance_m, ..ClearanceOptions::default() }

@@ -5,7 +5,7 @@
 
 use std::fmt;
 
-use super::{Closure, MethodSettings, StartRule, ViaRule};
+pub use super::settings::{DESCRIPTORS, Tunable, descriptor};
 
 /// What values a tunable takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -61,6 +61,16 @@ impl fmt::Display for TunableValue {
 }
 
 impl TunableValue {
+    /// As a run's label writes it (`compensation_gain=0.5`, `via=rest`): reals in Rust's
+    /// shortest round-trip form (`1.0`, `1e-7`), names unquoted.
+    pub fn label(&self) -> String {
+        match self {
+            TunableValue::Real(v) => format!("{v:?}").to_lowercase(),
+            TunableValue::Choice(name) => name.clone(),
+            v => v.to_string(),
+        }
+    }
+
     /// As a CSV cell: numbers and switches as [`fmt::Display`] writes them, names unquoted.
     pub fn cell(&self) -> String {
         match self {
@@ -96,28 +106,6 @@ impl TunableValue {
     }
 }
 
-/// Every tunable key (the step period excluded: it is a sweep axis of its own) and its kind.
-pub const TUNABLES: [(&str, TunableKind); 18] = [
-    ("control_tick_s", TunableKind::Real),
-    ("compensation_gain", TunableKind::Real),
-    ("acceleration_adjustment", TunableKind::Bool),
-    ("psi_rate_max_rad_s", TunableKind::Real),
-    ("psi_accel_max_rad_s2", TunableKind::Real),
-    ("lookahead_s", TunableKind::Real),
-    ("end_of_step_corrections", TunableKind::Integer),
-    ("safety_distance_m", TunableKind::Real),
-    ("polynomial_degree", TunableKind::Integer),
-    ("via", TunableKind::Choice(&["heuristic", "rest", "path"])),
-    ("common_closure", TunableKind::Choice(&["p1", "start"])),
-    ("start_rule", TunableKind::Choice(&["margin", "limits"])),
-    ("kp_per_s", TunableKind::Real),
-    ("diffik_kp_per_s", TunableKind::Real),
-    ("diffik_damping", TunableKind::Real),
-    ("diffik_influence_m", TunableKind::Real),
-    ("diffik_null_gain", TunableKind::Real),
-    ("diffik_at_step_period", TunableKind::Bool),
-];
-
 /// The numbers a real or whole tunable may take, as [`MethodSettings::validate`] checks them
 /// (a test holds the two together).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,33 +116,30 @@ pub struct Bounds {
     pub min_exclusive: bool,
     /// Largest value (`None`: unbounded).
     pub max: Option<f64>,
+    /// The only whole numbers allowed within those (empty: every one).
+    pub only: &'static [i64],
     /// In words, as messages say it (`> 0`, `[0, 2]`, `5 or 7`).
     pub text: &'static str,
 }
 
+impl Bounds {
+    /// Whether `x` is within them (a number that is not finite never is).
+    pub fn holds(&self, x: f64) -> bool {
+        let above = match self.min {
+            Some(m) if self.min_exclusive => x > m,
+            Some(m) => x >= m,
+            None => true,
+        };
+        x.is_finite()
+            && above
+            && self.max.is_none_or(|m| x <= m)
+            && (self.only.is_empty() || self.only.iter().any(|&v| v as f64 == x))
+    }
+}
+
 /// The bounds of tunable `key` (`None` for a switch, a choice or an unknown key).
 pub fn bounds_of(key: &str) -> Option<Bounds> {
-    let b = |min: f64, min_exclusive: bool, max: Option<f64>, text: &'static str| Bounds {
-        min: Some(min),
-        min_exclusive,
-        max,
-        text,
-    };
-    Some(match key {
-        "control_tick_s"
-        | "psi_rate_max_rad_s"
-        | "psi_accel_max_rad_s2"
-        | "lookahead_s"
-        | "diffik_kp_per_s"
-        | "diffik_influence_m" => b(0.0, true, None, "> 0"),
-        "compensation_gain" => b(0.0, false, Some(2.0), "[0, 2]"),
-        "end_of_step_corrections" => b(0.0, false, Some(10.0), "0 to 10"),
-        "safety_distance_m" | "kp_per_s" | "diffik_damping" | "diffik_null_gain" => {
-            b(0.0, false, None, ">= 0")
-        }
-        "polynomial_degree" => b(5.0, false, Some(7.0), "5 or 7"),
-        _ => return None,
-    })
+    descriptor(key).and_then(|d| d.bounds)
 }
 
 /// The unit of tunable `key`, read off its name as every key carries it (`s`, `m`, `rad/s`,
@@ -168,84 +153,22 @@ pub fn unit_of(key: &str) -> &'static str {
 
 /// The kind of tunable `key`, or `None` when no method has such a tunable.
 pub fn kind_of(key: &str) -> Option<TunableKind> {
-    TUNABLES.iter().find(|(k, _)| *k == key).map(|(_, kind)| *kind)
+    descriptor(key).map(|d| d.kind)
 }
 
-impl MethodSettings {
-    /// The value of tunable `key`, or `None` for an unknown key.
-    pub fn get(&self, key: &str) -> Option<TunableValue> {
-        use TunableValue::{Bool, Choice, Integer, Real};
-        Some(match key {
-            "control_tick_s" => Real(self.control_tick_s),
-            "compensation_gain" => Real(self.compensation_gain),
-            "acceleration_adjustment" => Bool(self.acceleration_adjustment),
-            "psi_rate_max_rad_s" => Real(self.psi_rate_max_rad_s),
-            "psi_accel_max_rad_s2" => Real(self.psi_accel_max_rad_s2),
-            "lookahead_s" => Real(self.lookahead_s),
-            "end_of_step_corrections" => Integer(self.end_of_step_corrections as i64),
-            "safety_distance_m" => Real(self.safety_distance_m),
-            "polynomial_degree" => Integer(i64::from(self.polynomial_degree)),
-            "via" => Choice(self.via.name().to_string()),
-            "common_closure" => Choice(self.common_closure.name().to_string()),
-            "start_rule" => Choice(self.start_rule.name().to_string()),
-            "kp_per_s" => Real(self.kp_per_s),
-            "diffik_kp_per_s" => Real(self.diffik_kp_per_s),
-            "diffik_damping" => Real(self.diffik_damping),
-            "diffik_influence_m" => Real(self.diffik_influence_m),
-            "diffik_null_gain" => Real(self.diffik_null_gain),
-            "diffik_at_step_period" => Bool(self.diffik_at_step_period),
-            _ => return None,
-        })
-    }
-
-    /// Sets tunable `key` to `value` (not range-checked: [`MethodSettings::validate`] does).
-    ///
-    /// # Errors
-    /// An unknown key, or a value of the wrong kind for it (a real for an integer key, an
-    /// unknown `via` name, a negative count).
-    pub fn set(&mut self, key: &str, value: &TunableValue) -> Result<(), String> {
-        use TunableValue::{Bool, Choice, Integer, Real};
-        let wrong = || match kind_of(key) {
-            Some(kind) => format!("{key} cannot take {value}: {kind} expected"),
-            None => format!("{key} is not a tunable"),
-        };
-        match (key, value) {
-            ("control_tick_s", Real(v)) => self.control_tick_s = *v,
-            ("compensation_gain", Real(v)) => self.compensation_gain = *v,
-            ("acceleration_adjustment", Bool(v)) => self.acceleration_adjustment = *v,
-            ("psi_rate_max_rad_s", Real(v)) => self.psi_rate_max_rad_s = *v,
-            ("psi_accel_max_rad_s2", Real(v)) => self.psi_accel_max_rad_s2 = *v,
-            ("lookahead_s", Real(v)) => self.lookahead_s = *v,
-            ("end_of_step_corrections", Integer(v)) => {
-                self.end_of_step_corrections = usize::try_from(*v).map_err(|_| wrong())?;
-            }
-            ("safety_distance_m", Real(v)) => self.safety_distance_m = *v,
-            ("polynomial_degree", Integer(v)) => {
-                self.polynomial_degree = u8::try_from(*v).map_err(|_| wrong())?;
-            }
-            ("via", Choice(v)) => self.via = v.parse::<ViaRule>()?,
-            ("common_closure", Choice(v)) => self.common_closure = v.parse::<Closure>()?,
-            ("start_rule", Choice(v)) => self.start_rule = v.parse::<StartRule>()?,
-            ("kp_per_s", Real(v)) => self.kp_per_s = *v,
-            ("diffik_kp_per_s", Real(v)) => self.diffik_kp_per_s = *v,
-            ("diffik_damping", Real(v)) => self.diffik_damping = *v,
-            ("diffik_influence_m", Real(v)) => self.diffik_influence_m = *v,
-            ("diffik_null_gain", Real(v)) => self.diffik_null_gain = *v,
-            ("diffik_at_step_period", Bool(v)) => self.diffik_at_step_period = *v,
-            _ if kind_of(key).is_none() => return Err(format!("{key} is not a tunable")),
-            _ => return Err(wrong()),
-        }
-        Ok(())
-    }
+/// Every tunable key, in the table's order.
+pub fn keys() -> impl Iterator<Item = &'static str> {
+    DESCRIPTORS.iter().map(|d| d.key)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::methods::MethodSettings;
 
     #[test]
     fn every_tunable_reads_back_what_was_set() {
-        for (key, kind) in TUNABLES {
+        for &Tunable { key, kind, .. } in DESCRIPTORS {
             let mut s = MethodSettings::default();
             let value = match kind {
                 TunableKind::Real => TunableValue::Real(0.123),
@@ -276,7 +199,7 @@ mod tests {
 
     #[test]
     fn the_bounds_are_the_ones_validate_checks() {
-        for (key, kind) in TUNABLES {
+        for &Tunable { key, kind, .. } in DESCRIPTORS {
             let Some(b) = bounds_of(key) else {
                 assert!(matches!(kind, TunableKind::Bool | TunableKind::Choice(_)), "{key} has no bounds");
                 continue;
