@@ -239,6 +239,217 @@ fn expand_layouts(sc: &Scenario, names: &[String], at: &str) -> anyhow::Result<V
     Ok(out)
 }
 
+/// The search space: every `[tune.space]` entry, a tunable `method` reads (`at` names a key's
+/// line).
+fn space_of(
+    entries: &BTreeMap<String, ParamSection>,
+    method: MethodKind,
+    defaults: &planner::methods::MethodSettings,
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<Vec<Param>> {
+    let mut space = Vec::new();
+    for (key, p) in entries {
+        let where_ = at("tune.space", key);
+        let Some(kind) = tunable::kind_of(key) else {
+            bail!(
+                "{where_}: unknown parameter; the tunables are {}",
+                tunable::keys().collect::<Vec<_>>().join(", ")
+            );
+        };
+        if !method.reads(key) {
+            bail!("{where_}: {method} does not read it (its tunables: {})", method.tunables().join(", "));
+        }
+        space.push(param_of(key, kind, p, method, defaults, &where_)?);
+    }
+    if space.is_empty() {
+        bail!("{}: nothing to search: [tune.space] is empty", at("tune.space", ""));
+    }
+    Ok(space)
+}
+
+/// One `[tune.space]` entry as a search parameter: a range (log, whole numbers) or choices,
+/// every end of it a setting `method` accepts on top of `defaults`.
+fn param_of(
+    key: &str,
+    kind: TunableKind,
+    p: &ParamSection,
+    method: MethodKind,
+    defaults: &planner::methods::MethodSettings,
+    where_: &str,
+) -> anyhow::Result<Param> {
+    let domain = match (&p.choices, &p.min, &p.max) {
+        (Some(choices), None, None) => {
+            if choices.is_empty() {
+                bail!("{where_}: choices is empty");
+            }
+            let values = choices
+                .iter()
+                .map(|c| value_of(kind, c).ok_or_else(|| anyhow!("{where_}: choice {c} is not {kind}")))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            Domain::Choices(values)
+        }
+        (None, Some(lo), Some(hi)) => {
+            let (Some(min), Some(max)) = (number(lo), number(hi)) else {
+                bail!("{where_}: min and max must be numbers");
+            };
+            if matches!(kind, TunableKind::Bool | TunableKind::Choice(_)) {
+                bail!("{where_}: takes {kind:?} values; give choices = [...], not a range");
+            }
+            // Whole numbers only: always for integer keys, on request for real ones
+            // (`lookahead_s` in whole seconds, say).
+            let integer = p.integer || kind == TunableKind::Integer;
+            if integer {
+                for (name, v) in [("min", min), ("max", max)] {
+                    if v.fract() != 0.0 {
+                        bail!("{where_}: {name} {v} is not a whole number (the values are whole numbers)");
+                    }
+                }
+            }
+            if !(min < max) {
+                bail!("{where_}: min {min} is not below max {max}");
+            }
+            if p.log && min <= 0.0 {
+                bail!("{where_}: log = true needs min > 0, got min = {min}");
+            }
+            Domain::Range { min, max, log: p.log, integer }
+        }
+        (None, None, None) if kind == TunableKind::Bool => {
+            Domain::Choices(vec![TunableValue::Bool(false), TunableValue::Bool(true)])
+        }
+        _ => bail!("{where_}: give either min and max (with log, integer) or choices"),
+    };
+    let param = Param { key: key.to_string(), kind, domain };
+    // Every end of the range (every choice) must be a setting the method accepts.
+    let ends: Vec<TunableValue> = match &param.domain {
+        Domain::Range { .. } => vec![param.at(0.0), param.at(1.0 - 1e-12)],
+        Domain::Choices(c) => c.clone(),
+    };
+    for v in ends {
+        let mut s = *defaults;
+        s.set(key, &v).map_err(|e| anyhow!("{where_}: {e}"))?;
+        if let Err((k, reason)) = s.validate() {
+            bail!("{where_}: {v} is outside what {method} accepts: {k} {reason}");
+        }
+    }
+    Ok(param)
+}
+
+/// The `[[tune.objectives]]` of the file at `path` (at least one; `at` names the key).
+fn objectives_of(
+    list: &[ObjectiveSection],
+    path: &Path,
+    text: &str,
+    at: &str,
+) -> anyhow::Result<Vec<Objective>> {
+    if list.is_empty() {
+        bail!("{at}: at least one objective");
+    }
+    let mut objectives = Vec::new();
+    for (k, o) in list.iter().enumerate() {
+        let here = |key: &str| {
+            format!(
+                "{}:{}: [[tune.objectives]] #{} {key}",
+                path.display(),
+                line_of_nth(text, "tune.objectives", k, key),
+                k + 1
+            )
+        };
+        objectives.push(objective_of(o, &here)?);
+    }
+    Ok(objectives)
+}
+
+/// One `[[tune.objectives]]` entry; `here` names its key's line.
+fn objective_of(o: &ObjectiveSection, here: &dyn Fn(&str) -> String) -> anyhow::Result<Objective> {
+    if !is_run_metric(&o.metric) {
+        bail!(
+            "{}: unknown metric {:?}; the metrics are {}",
+            here("metric"),
+            o.metric,
+            RUN_METRICS.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
+        );
+    }
+    let aggregate = match o.aggregate.as_str() {
+        "median" => Aggregate::Median,
+        "p90" => Aggregate::P90,
+        "max" => Aggregate::Max,
+        "mean" => Aggregate::Mean,
+        other => {
+            bail!("{}: unknown aggregate {other:?}; expected median, p90, max or mean", here("aggregate"))
+        }
+    };
+    let maximize = match o.direction.as_str() {
+        "minimize" => false,
+        "maximize" => true,
+        other => {
+            bail!("{}: unknown direction {other:?}; expected minimize or maximize", here("direction"))
+        }
+    };
+    Ok(Objective { metric: o.metric.clone(), aggregate, maximize })
+}
+
+/// The defaults of the tune: each scenario's `[method]`, one value a key.
+fn defaults_of(scenarios: &[Scenario]) -> anyhow::Result<Vec<planner::methods::MethodSettings>> {
+    // Each scenario's [method] is the defaults: one value per key.
+    let mut defaults = Vec::new();
+    for sc in scenarios {
+        if let Some((key, _)) = sc.file.method.given().into_iter().find(|(_, n)| *n > 1) {
+            let sc_text = std::fs::read_to_string(&sc.path).unwrap_or_default();
+            bail!(
+                "{}:{}: [method] {key}: a tune file's [method] holds the defaults, one value a key; a list is a sweep axis (search ranges go in [tune.space])",
+                sc.path.display(),
+                line_of_key(&sc_text, "method", key)
+            );
+        }
+        defaults.push(sc.method_settings_axis()[0].1);
+    }
+
+    Ok(defaults)
+}
+
+/// The layouts `names` name in every scenario (a family by its members), without repeats:
+/// those to run, and every one named (the infeasible ones counted into `infeasible` and left
+/// out of the first); `at` names the key's line.
+fn layout_set(
+    scenarios: &[Scenario],
+    names: &[String],
+    at: &str,
+    infeasible: &mut usize,
+) -> anyhow::Result<(Vec<LayoutRef>, Vec<LayoutRef>)> {
+    let mut out = Vec::new();
+    let mut named = Vec::new();
+    for (si, sc) in scenarios.iter().enumerate() {
+        for layout in expand_layouts(sc, names, at)? {
+            let r = LayoutRef { scenario: si, layout };
+            if named.contains(&r) {
+                continue;
+            }
+            named.push(r.clone());
+            if sc.is_infeasible(&r.layout) {
+                *infeasible += 1;
+                continue;
+            }
+            out.push(r);
+        }
+    }
+    if out.is_empty() {
+        bail!("{at}: no layout to run (empty, or every layout named is classified infeasible)");
+    }
+    Ok((out, named))
+}
+
+/// The sampler named `name`; `at` names its line.
+fn sampler_of(name: &str, at: &str) -> anyhow::Result<SamplerKind> {
+    Ok(match name {
+        "grid" => SamplerKind::Grid,
+        "random" => SamplerKind::Random,
+        "tpe" => SamplerKind::Tpe,
+        other => {
+            bail!("{}: unknown sampler {other:?}; expected grid, random or tpe", at)
+        }
+    })
+}
+
 impl TuneSpec {
     /// Reads the scenario file at `path` with its `[tune]` table, and the scenario files that
     /// table names.
@@ -274,135 +485,11 @@ impl TuneSpec {
             scenarios.push(sc);
         }
         // Each scenario's [method] is the defaults: one value per key.
-        let mut defaults = Vec::new();
-        for sc in &scenarios {
-            if let Some((key, _)) = sc.file.method.given().into_iter().find(|(_, n)| *n > 1) {
-                let sc_text = std::fs::read_to_string(&sc.path).unwrap_or_default();
-                bail!(
-                    "{}:{}: [method] {key}: a tune file's [method] holds the defaults, one value a key; a list is a sweep axis (search ranges go in [tune.space])",
-                    sc.path.display(),
-                    line_of_key(&sc_text, "method", key)
-                );
-            }
-            defaults.push(sc.method_settings_axis()[0].1);
-        }
+        let defaults = defaults_of(&scenarios)?;
 
-        let mut space = Vec::new();
-        for (key, p) in &t.space {
-            let where_ = at("tune.space", key);
-            let Some(kind) = tunable::kind_of(key) else {
-                bail!(
-                    "{where_}: unknown parameter; the tunables are {}",
-                    tunable::keys().collect::<Vec<_>>().join(", ")
-                );
-            };
-            if !method.reads(key) {
-                bail!("{where_}: {method} does not read it (its tunables: {})", method.tunables().join(", "));
-            }
-            let domain = match (&p.choices, &p.min, &p.max) {
-                (Some(choices), None, None) => {
-                    if choices.is_empty() {
-                        bail!("{where_}: choices is empty");
-                    }
-                    let values = choices
-                        .iter()
-                        .map(|c| {
-                            value_of(kind, c).ok_or_else(|| anyhow!("{where_}: choice {c} is not {kind}"))
-                        })
-                        .collect::<anyhow::Result<Vec<_>>>()?;
-                    Domain::Choices(values)
-                }
-                (None, Some(lo), Some(hi)) => {
-                    let (Some(min), Some(max)) = (number(lo), number(hi)) else {
-                        bail!("{where_}: min and max must be numbers");
-                    };
-                    if matches!(kind, TunableKind::Bool | TunableKind::Choice(_)) {
-                        bail!("{where_}: takes {kind:?} values; give choices = [...], not a range");
-                    }
-                    // Whole numbers only: always for integer keys, on request for real ones
-                    // (`lookahead_s` in whole seconds, say).
-                    let integer = p.integer || kind == TunableKind::Integer;
-                    if integer {
-                        for (name, v) in [("min", min), ("max", max)] {
-                            if v.fract() != 0.0 {
-                                bail!(
-                                    "{where_}: {name} {v} is not a whole number (the values are whole numbers)"
-                                );
-                            }
-                        }
-                    }
-                    if !(min < max) {
-                        bail!("{where_}: min {min} is not below max {max}");
-                    }
-                    if p.log && min <= 0.0 {
-                        bail!("{where_}: log = true needs min > 0, got min = {min}");
-                    }
-                    Domain::Range { min, max, log: p.log, integer }
-                }
-                (None, None, None) if kind == TunableKind::Bool => {
-                    Domain::Choices(vec![TunableValue::Bool(false), TunableValue::Bool(true)])
-                }
-                _ => bail!("{where_}: give either min and max (with log, integer) or choices"),
-            };
-            let param = Param { key: key.clone(), kind, domain };
-            // Every end of the range (every choice) must be a setting the method accepts.
-            let ends: Vec<TunableValue> = match &param.domain {
-                Domain::Range { .. } => vec![param.at(0.0), param.at(1.0 - 1e-12)],
-                Domain::Choices(c) => c.clone(),
-            };
-            for v in ends {
-                let mut s = defaults[0];
-                s.set(key, &v).map_err(|e| anyhow!("{where_}: {e}"))?;
-                if let Err((k, reason)) = s.validate() {
-                    bail!("{where_}: {v} is outside what {method} accepts: {k} {reason}");
-                }
-            }
-            space.push(param);
-        }
-        if space.is_empty() {
-            bail!("{}: nothing to search: [tune.space] is empty", at("tune.space", ""));
-        }
+        let space = space_of(&t.space, method, &defaults[0], &at)?;
 
-        if t.objectives.is_empty() {
-            bail!("{}: at least one objective", at("tune", "objectives"));
-        }
-        let mut objectives = Vec::new();
-        for (k, o) in t.objectives.iter().enumerate() {
-            let here = |key: &str| {
-                format!(
-                    "{}:{}: [[tune.objectives]] #{} {key}",
-                    path.display(),
-                    line_of_nth(&text, "tune.objectives", k, key),
-                    k + 1
-                )
-            };
-            if !is_run_metric(&o.metric) {
-                bail!(
-                    "{}: unknown metric {:?}; the metrics are {}",
-                    here("metric"),
-                    o.metric,
-                    RUN_METRICS.iter().map(|(k, _)| *k).collect::<Vec<_>>().join(", ")
-                );
-            }
-            let aggregate = match o.aggregate.as_str() {
-                "median" => Aggregate::Median,
-                "p90" => Aggregate::P90,
-                "max" => Aggregate::Max,
-                "mean" => Aggregate::Mean,
-                other => bail!(
-                    "{}: unknown aggregate {other:?}; expected median, p90, max or mean",
-                    here("aggregate")
-                ),
-            };
-            let maximize = match o.direction.as_str() {
-                "minimize" => false,
-                "maximize" => true,
-                other => {
-                    bail!("{}: unknown direction {other:?}; expected minimize or maximize", here("direction"))
-                }
-            };
-            objectives.push(Objective { metric: o.metric.clone(), aggregate, maximize });
-        }
+        let objectives = objectives_of(&t.objectives, path, &text, &at("tune", "objectives"))?;
         let constraints = t
             .constraints
             .iter()
@@ -410,30 +497,8 @@ impl TuneSpec {
             .collect::<anyhow::Result<Vec<_>>>()?;
 
         let mut infeasible_left_out = 0;
-        let mut set = |names: &[String], key: &str| -> anyhow::Result<(Vec<LayoutRef>, Vec<LayoutRef>)> {
-            let mut out = Vec::new();
-            let mut named = Vec::new();
-            for (si, sc) in scenarios.iter().enumerate() {
-                for layout in expand_layouts(sc, names, &at("tune", key))? {
-                    let r = LayoutRef { scenario: si, layout };
-                    if named.contains(&r) {
-                        continue;
-                    }
-                    named.push(r.clone());
-                    if sc.is_infeasible(&r.layout) {
-                        infeasible_left_out += 1;
-                        continue;
-                    }
-                    out.push(r);
-                }
-            }
-            if out.is_empty() {
-                bail!(
-                    "{}: no layout to run (empty, or every layout named is classified infeasible)",
-                    at("tune", key)
-                );
-            }
-            Ok((out, named))
+        let mut set = |names: &[String], key: &str| {
+            layout_set(&scenarios, names, &at("tune", key), &mut infeasible_left_out)
         };
         let (train, train_named) = set(&t.train_layouts, "train_layouts")?;
         let (test, test_named) = set(&t.test_layouts, "test_layouts")?;
@@ -446,14 +511,7 @@ impl TuneSpec {
             );
         }
 
-        let sampler = match t.sampler.as_str() {
-            "grid" => SamplerKind::Grid,
-            "random" => SamplerKind::Random,
-            "tpe" => SamplerKind::Tpe,
-            other => {
-                bail!("{}: unknown sampler {other:?}; expected grid, random or tpe", at("tune", "sampler"))
-            }
-        };
+        let sampler = sampler_of(&t.sampler, &at("tune", "sampler"))?;
         if t.batch_size == 0 {
             bail!("{}: must be at least 1", at("tune", "batch_size"));
         }
