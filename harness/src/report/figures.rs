@@ -200,9 +200,8 @@ impl Plotting<'_> {
         };
         let tag =
             if t.is_nan() { "all".to_string() } else { format!("T{}", crate::sweep::plan::fmt_period(t)) };
-        let rel = |name: &str| {
-            format!("figures/{}/{}/{}/{tag}_{name}", safe(&scenario), safe(&layout), safe(&mode))
-        };
+        let rel =
+            |name: &str| format!("figures/{}/{}/{}/{tag}_{name}", safe(scenario), safe(&layout), safe(&mode));
         both!(&dir.join(format!("{tag}_path")), (1200, 900), svg, draw_path, &data)?;
         figures.push(Figure {
             section: section.clone(),
@@ -260,7 +259,7 @@ impl Plotting<'_> {
         }
         // The table's 3D replay and static strip.
         if let (Some(sc), false) = (sc, t.is_nan()) {
-            let stem = table_stem(&scenario, &layout, &mode, &tag);
+            let stem = table_stem(scenario, &layout, &mode, &tag);
             let replay_file = format!("replay/{stem}.html");
             let view = TableView {
                 title: data.title.clone(),

@@ -11,10 +11,10 @@ use anyhow::Context;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::checked::Checked;
 use super::space::Domain;
 use super::spec::TuneSpec;
 use super::trials::TrialResult;
-use super::validate::Checked;
 use crate::report::style::{Err, both, colour, de, esc, legend, legend_mark, range, safe};
 
 const RED: RGBColor = RGBColor(214, 39, 40);

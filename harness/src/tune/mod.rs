@@ -15,6 +15,8 @@
 //! (`crate::sweep`); it runs the closed loop itself (`crate::run`) on the scenarios' layouts
 //! (`crate::scenario`).
 
+pub mod best;
+pub mod checked;
 pub mod evaluate;
 pub mod figures;
 pub mod journal;

@@ -11,146 +11,19 @@ use anyhow::Context;
 use planner::methods::TunableValue;
 use serde_json::json;
 
-use super::evaluate::{RunOutcome, TuneRun, evaluate, runs_of, summarise};
+use super::checked::{
+    Checked, Paired, beaten, column_values, defaults_win, fmt, method_block, paired, same_point,
+};
+use super::evaluate::{TuneRun, evaluate, runs_of, summarise};
 use super::outcome::TuneOutcome;
 use super::spec::TuneSpec;
 use super::trials::{self, TrialResult, ranked_front};
-use crate::report::stats::{bootstrap_median_interval, quantile};
+use crate::report::stats::quantile;
 use crate::scenario::fnv1a;
 
 /// Points of the front run on the test layouts (the front's best on the first objective
 /// first).
 pub const MAX_VALIDATED: usize = 8;
-
-/// One setting on one set of layouts.
-#[derive(Clone, Debug)]
-pub struct Checked {
-    /// `defaults` or `trial N`.
-    pub label: String,
-    /// The trial's values (`None`: the defaults).
-    pub params: Option<Vec<TunableValue>>,
-    /// Its result on the training layouts.
-    pub train: TrialResult,
-    /// Its result on the test layouts.
-    pub test: TrialResult,
-    /// Its test runs.
-    pub test_runs: Vec<RunOutcome>,
-}
-
-/// The paired comparison of a setting with the defaults on the test runs, for one metric.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Paired {
-    /// Runs where both have a value.
-    pub pairs: usize,
-    /// Median of setting / defaults over the pairs.
-    pub median_ratio: f64,
-    /// 95% percentile-bootstrap interval of that median.
-    pub interval: (f64, f64),
-    /// Pairs where the setting's value is smaller by more than [`NO_EFFECT`].
-    pub smaller: usize,
-    /// Pairs where it is larger by more than [`NO_EFFECT`].
-    pub larger: usize,
-}
-
-/// Setting `c` against the defaults `d` on the metric in column `k`.
-pub fn paired(d: &[RunOutcome], c: &[RunOutcome], k: usize, seed: u64) -> Option<Paired> {
-    let both: Vec<(f64, f64)> = d
-        .iter()
-        .zip(c)
-        .filter_map(|(a, b)| match (a.values[k], b.values[k]) {
-            (Some(x), Some(y)) if x.abs() > 1e-12 && x.is_finite() && y.is_finite() => Some((x, y)),
-            _ => None,
-        })
-        .collect();
-    let ratios: Vec<f64> = both.iter().map(|(x, y)| y / x).collect();
-    if ratios.is_empty() {
-        return None;
-    }
-    let mut sorted = ratios.clone();
-    sorted.sort_by(f64::total_cmp);
-    Some(Paired {
-        pairs: ratios.len(),
-        median_ratio: quantile(&sorted, 0.5),
-        interval: bootstrap_median_interval(&ratios, seed),
-        smaller: both.iter().filter(|(x, y)| *y < x - NO_EFFECT).count(),
-        larger: both.iter().filter(|(x, y)| *y > x + NO_EFFECT).count(),
-    })
-}
-
-fn column_values(outcomes: &[RunOutcome], k: usize) -> Vec<f64> {
-    let mut v: Vec<f64> = outcomes.iter().filter_map(|o| o.values[k]).filter(|x| x.is_finite()).collect();
-    v.sort_by(f64::total_cmp);
-    v
-}
-
-fn fmt(v: Option<f64>) -> String {
-    v.map_or_else(|| "-".into(), |x| format!("{x:.3}"))
-}
-
-/// The `[method]` block of a setting, ready to paste into a scenario.
-pub fn method_block(spec: &TuneSpec, params: &[TunableValue]) -> String {
-    let mut s = String::from("[method]\n");
-    for (p, v) in spec.space.iter().zip(params) {
-        let _ = writeln!(s, "{} = {v}", p.key);
-    }
-    s
-}
-
-/// Whether the defaults, feasible on the training runs, are at least as good there on the
-/// first objective as the best trial: then they are what to keep.
-fn defaults_win(spec: &TuneSpec, defaults: &Checked, best: &Checked) -> bool {
-    let o = &spec.objectives[0];
-    defaults.train.feasible
-        && match (defaults.train.objectives[0], best.train.objectives[0]) {
-            (Some(d), Some(b)) => o.signed(b) >= o.signed(d) - NO_EFFECT,
-            _ => false,
-        }
-}
-
-/// How much better than the defaults a trial must be, in the metric's unit, to count as better
-/// (the sweep's "no effect" tolerance, `crate::report::tunables::NO_EFFECT_MM`): trials that
-/// differ from the defaults by rounding are not a recommendation.
-pub const NO_EFFECT: f64 = crate::report::tunables::NO_EFFECT_MM;
-
-/// Whether a feasible trial beats `d` beyond the tolerance: no objective worse by more than
-/// [`NO_EFFECT`], one better by more.
-fn beaten(spec: &TuneSpec, d: &TrialResult, results: &[TrialResult]) -> bool {
-    results.iter().filter(|t| t.feasible).any(|t| {
-        let mut better = false;
-        for (k, o) in spec.objectives.iter().enumerate() {
-            let (Some(x), Some(y)) = (t.objectives[k], d.objectives[k]) else { return false };
-            let (x, y) = (o.signed(x), o.signed(y));
-            if x > y + NO_EFFECT {
-                return false;
-            }
-            better |= x < y - NO_EFFECT;
-        }
-        better
-    })
-}
-
-/// Whether two trials' objectives agree within [`NO_EFFECT`] (the same point of the front).
-fn same_point(a: &TrialResult, b: &TrialResult) -> bool {
-    a.objectives.iter().zip(&b.objectives).all(|(x, y)| match (x, y) {
-        (Some(x), Some(y)) => (x - y).abs() <= NO_EFFECT,
-        _ => false,
-    })
-}
-
-/// Every objective of `c` against the defaults' on the `set` runs (`p90_x 1.2 (defaults 1.3)`).
-fn objectives_against(spec: &TuneSpec, c: &TrialResult, d: &TrialResult) -> String {
-    spec.objectives
-        .iter()
-        .enumerate()
-        .map(|(k, o)| format!("{} {} (defaults {})", o.column(), fmt(c.objectives[k]), fmt(d.objectives[k])))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// `block` with every line commented out (`# [method]`).
-fn commented(block: &str) -> String {
-    block.lines().map(|line| format!("# {line}\n")).collect()
-}
 
 /// Why no trial is feasible, constraint by constraint.
 fn infeasible_reasons(spec: &TuneSpec, results: &[TrialResult]) -> String {
@@ -268,115 +141,9 @@ pub fn finish(spec: &TuneSpec, out: &Path, results: &[TrialResult]) -> anyhow::R
             message: format!("no trial met the constraints: {}", infeasible_reasons(spec, results)),
         }
     } else if defaults_win(spec, defaults, &checked[1]) {
-        let best = &checked[1];
-        let o = &spec.objectives[0];
-        let values: Vec<TunableValue> = spec
-            .space
-            .iter()
-            .map(|p| spec.defaults[0].get(&p.key).expect("space keys are tunables"))
-            .collect();
-        // The same figures in best.toml and in the message.
-        let figures = format!(
-            "{}; the best trial, {}: {}; on the held-out test runs {} and {}",
-            fmt(defaults.train.objectives[0]),
-            best.label,
-            fmt(best.train.objectives[0]),
-            fmt(defaults.test.objectives[0]),
-            fmt(best.test.objectives[0]),
-        );
-        let mut toml = format!(
-            "# harness tune {}: no feasible trial of {} ({} sampler, seed {}) beats the defaults on {} of the training runs\n# (defaults {figures}): keep the defaults.\n# Their values of the searched keys ({}):\n",
-            spec.path.display(),
-            spec.trials,
-            spec.sampler.name(),
-            spec.seed,
-            o.column(),
-            spec.scenarios[0].name,
-        );
-        toml.push_str(&method_block(spec, &values));
-        let _ = write!(toml, "\n# The best trial, {}:\n", best.label);
-        toml.push_str(&commented(&method_block(spec, best.params.as_deref().unwrap_or_default())));
-        std::fs::write(&best_path, toml).with_context(|| format!("cannot write {}", best_path.display()))?;
-        TuneOutcome::Done {
-            message: format!(
-                "the defaults are the best setting found: no feasible trial of {} beats their {} on the training runs ({figures}); best.toml keeps them",
-                spec.trials,
-                o.column(),
-            ),
-        }
+        super::best::keep_defaults(spec, &checked, &best_path)?
     } else {
-        let best = &checked[1];
-        let o = &spec.objectives[0];
-        let mut toml = format!(
-            "# harness tune {}: {} of {} ({} sampler, seed {}), the best on {} of the training runs among the feasible trials.\n# On the {} training runs: {} (defaults {}); on the {} held-out test runs: {} (defaults {}).\n",
-            spec.path.display(),
-            best.label,
-            spec.trials,
-            spec.sampler.name(),
-            spec.seed,
-            o.column(),
-            best.train.runs,
-            fmt(best.train.objectives[0]),
-            fmt(defaults.train.objectives[0]),
-            best.test.runs,
-            fmt(best.test.objectives[0]),
-            fmt(defaults.test.objectives[0]),
-        );
-        if let Some(Some(p)) = pairs.first() {
-            let _ = writeln!(
-                toml,
-                "# Paired on the test runs, {} / defaults: median {:.3}, 95% bootstrap interval [{:.3}, {:.3}] over {} runs ({} smaller, {} larger by more than {}).",
-                o.metric, p.median_ratio, p.interval.0, p.interval.1, p.pairs, p.smaller, p.larger, NO_EFFECT
-            );
-        }
-        let edges = super::space::edge_notes(&spec.space, best.params.as_deref().unwrap_or_default());
-        for note in &edges {
-            let _ = writeln!(toml, "# {note}.");
-        }
-        toml.push_str(&method_block(spec, best.params.as_deref().unwrap_or_default()));
-        for other in checked.iter().skip(2) {
-            let _ = write!(toml, "\n# Another point of the Pareto front, {}:\n", other.label);
-            toml.push_str(&commented(&method_block(spec, other.params.as_deref().unwrap_or_default())));
-        }
-        std::fs::write(&best_path, toml).with_context(|| format!("cannot write {}", best_path.display()))?;
-        let same = |p: &Paired| {
-            if p.pairs > 1 && p.interval.0 == p.interval.1 {
-                "; every pair gives the same ratio: the test layouts do not tell the settings apart"
-            } else {
-                ""
-            }
-        };
-        let head = match pairs.first() {
-            Some(Some(p)) => format!(
-                "{}: on the held-out test runs {}; paired ratio of {} to the defaults {:.3}, 95% interval [{:.3}, {:.3}] over {} runs ({} smaller, {} larger by more than {} in its unit){}",
-                best.label,
-                objectives_against(spec, &best.test, &defaults.test),
-                o.metric,
-                p.median_ratio,
-                p.interval.0,
-                p.interval.1,
-                p.pairs,
-                p.smaller,
-                p.larger,
-                NO_EFFECT,
-                same(p)
-            ),
-            _ => format!(
-                "{}: on the held-out test runs {}",
-                best.label,
-                objectives_against(spec, &best.test, &defaults.test)
-            ),
-        };
-        let mut tail = if defaults_on_front {
-            "; the defaults already lie on the front of the training runs".to_string()
-        } else {
-            String::new()
-        };
-        for note in &edges {
-            tail.push_str("; ");
-            tail.push_str(note);
-        }
-        TuneOutcome::Done { message: format!("{head}{tail}") }
+        super::best::adopt_best(spec, &checked, &pairs, defaults_on_front, &best_path)?
     };
     let md = validation_md(spec, results, &front, &checked, &pairs, defaults_on_front, &outcome);
     std::fs::write(out.join("validation.md"), &md)
