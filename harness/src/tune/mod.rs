@@ -122,72 +122,102 @@ pub fn tune(args: &TuneArgs) -> anyhow::Result<TuneOutcome> {
             return Ok(TuneOutcome::Interrupted);
         }
         let asked = Instant::now();
-        let batch = journal.locked(&spec, |state, _, appends| {
-            // A restarted worker first finishes what it had claimed, with the values it drew.
-            let mine: Vec<(usize, Vec<planner::methods::TunableValue>)> = state
-                .claims
-                .iter()
-                .filter(|(i, (w, _))| {
-                    *w == args.worker && !state.results.contains_key(i) && **i < spec.trials
-                })
-                .map(|(i, (_, p))| (*i, p.clone()))
-                .collect();
-            if !mine.is_empty() {
-                return Ok(mine);
-            }
-            let next = state.claims.keys().next_back().map_or(0, |k| k + 1);
-            if next >= spec.trials {
-                return Ok(Vec::new());
-            }
-            let count = spec.batch_size.min(spec.trials - next);
-            let finished: Vec<TrialResult> = state.results.values().cloned().collect();
-            let params = sampler::ask(&spec, next, count, &finished);
-            let claimed: Vec<(usize, Vec<planner::methods::TunableValue>)> =
-                params.into_iter().enumerate().map(|(k, p)| (next + k, p)).collect();
-            for (i, p) in &claimed {
-                appends.claim(&spec, *i, &args.worker, p);
-            }
-            Ok(claimed)
-        })?;
+        let batch = claim_batch(&journal, &spec, &args.worker)?;
         if batch.is_empty() {
             break;
         }
-        let ask_s = asked.elapsed().as_secs_f64();
-        let configs: Vec<Option<Vec<planner::methods::TunableValue>>> =
-            batch.iter().map(|(_, p)| Some(p.clone())).collect();
-        let evaluated = pool.install(|| evaluate::evaluate(&spec, &train, &configs));
-        let written = Instant::now();
-        let results: Vec<TrialResult> = batch
-            .iter()
-            .zip(evaluated)
-            .map(|((i, p), (outcomes, wall))| {
-                let mut r = evaluate::summarise(&spec, *i, p.clone(), &train, &outcomes);
-                r.run_time_s = wall;
-                r.worker = args.worker.clone();
-                r
-            })
-            .collect();
-        journal.locked(&spec, |_, _, appends| {
-            let write_s = written.elapsed().as_secs_f64();
-            for r in &results {
-                let mut r = r.clone();
-                r.overhead_s = (ask_s + write_s) / batch.len() as f64;
-                appends.result(&spec, &r);
-            }
-            Ok(())
-        })?;
-        if args.progress {
-            let first = batch.first().map_or(0, |b| b.0);
-            let feasible = results.iter().filter(|r| r.feasible).count();
-            eprintln!(
-                "harness: trials {first}..{} of {} done ({feasible} feasible)",
-                first + batch.len() - 1,
-                spec.trials
-            );
-        }
+        run_batch(&journal, &spec, args, &pool, &train, &batch, asked.elapsed().as_secs_f64())?;
     }
-    // Every trial claimed: the last worker to finish writes the outputs, once.
-    let state = journal.locked(&spec, |state, _, appends| {
+    finalise(&journal, &spec, args, &pool)
+}
+
+/// A trial's parameter values.
+type Params = Vec<planner::methods::TunableValue>;
+
+/// The trials `worker` runs next, claimed in the journal: its own unfinished claims first (a
+/// restarted worker finishes what it had claimed, with the values it drew), else the next
+/// batch the sampler asks for; empty when every trial is claimed.
+fn claim_batch(journal: &Journal, spec: &TuneSpec, worker: &str) -> anyhow::Result<Vec<(usize, Params)>> {
+    journal.locked(spec, |state, _, appends| {
+        let mine: Vec<(usize, Params)> = state
+            .claims
+            .iter()
+            .filter(|(i, (w, _))| *w == worker && !state.results.contains_key(i) && **i < spec.trials)
+            .map(|(i, (_, p))| (*i, p.clone()))
+            .collect();
+        if !mine.is_empty() {
+            return Ok(mine);
+        }
+        let next = state.claims.keys().next_back().map_or(0, |k| k + 1);
+        if next >= spec.trials {
+            return Ok(Vec::new());
+        }
+        let count = spec.batch_size.min(spec.trials - next);
+        let finished: Vec<TrialResult> = state.results.values().cloned().collect();
+        let params = sampler::ask(spec, next, count, &finished);
+        let claimed: Vec<(usize, Params)> =
+            params.into_iter().enumerate().map(|(k, p)| (next + k, p)).collect();
+        for (i, p) in &claimed {
+            appends.claim(spec, *i, worker, p);
+        }
+        Ok(claimed)
+    })
+}
+
+/// Runs a claimed batch on the training runs and appends its results to the journal (with the
+/// share of the time spent asking and writing); `ask_s` is the time the claim took.
+fn run_batch(
+    journal: &Journal,
+    spec: &TuneSpec,
+    args: &TuneArgs,
+    pool: &rayon::ThreadPool,
+    train: &[evaluate::TuneRun],
+    batch: &[(usize, Params)],
+    ask_s: f64,
+) -> anyhow::Result<()> {
+    let configs: Vec<Option<Params>> = batch.iter().map(|(_, p)| Some(p.clone())).collect();
+    let evaluated = pool.install(|| evaluate::evaluate(spec, train, &configs));
+    let written = Instant::now();
+    let results: Vec<TrialResult> = batch
+        .iter()
+        .zip(evaluated)
+        .map(|((i, p), (outcomes, wall))| {
+            let mut r = evaluate::summarise(spec, *i, p.clone(), train, &outcomes);
+            r.run_time_s = wall;
+            r.worker = args.worker.clone();
+            r
+        })
+        .collect();
+    journal.locked(spec, |_, _, appends| {
+        let write_s = written.elapsed().as_secs_f64();
+        for r in &results {
+            let mut r = r.clone();
+            r.overhead_s = (ask_s + write_s) / batch.len() as f64;
+            appends.result(spec, &r);
+        }
+        Ok(())
+    })?;
+    if args.progress {
+        let first = batch.first().map_or(0, |b| b.0);
+        let feasible = results.iter().filter(|r| r.feasible).count();
+        eprintln!(
+            "harness: trials {first}..{} of {} done ({feasible} feasible)",
+            first + batch.len() - 1,
+            spec.trials
+        );
+    }
+    Ok(())
+}
+
+/// Once every trial is claimed: the last worker to finish writes the outputs, once; the others
+/// say who does, or which trials still run elsewhere.
+fn finalise(
+    journal: &Journal,
+    spec: &TuneSpec,
+    args: &TuneArgs,
+    pool: &rayon::ThreadPool,
+) -> anyhow::Result<TuneOutcome> {
+    let state = journal.locked(spec, |state, _, appends| {
         let done = (0..spec.trials).all(|i| state.results.contains_key(&i));
         let take = done && state.finalised_by.as_ref().is_none_or(|w| *w == args.worker);
         if take && state.finalised_by.is_none() {
@@ -221,11 +251,10 @@ pub fn tune(args: &TuneArgs) -> anyhow::Result<TuneOutcome> {
         });
     }
     let results: Vec<TrialResult> = (0..spec.trials).filter_map(|i| state.results.get(&i).cloned()).collect();
-    let done = pool
-        .install(|| validate::finish(&spec, &args.out, &results))
-        .context("writing the tune's outputs")?;
-    let front = trials::ranked_front(&spec, &results);
-    figures::write(&args.out, &spec, &results, &front, &done.checked, &done.markdown)
+    let done =
+        pool.install(|| validate::finish(spec, &args.out, &results)).context("writing the tune's outputs")?;
+    let front = trials::ranked_front(spec, &results);
+    figures::write(&args.out, spec, &results, &front, &done.checked, &done.markdown)
         .context("drawing the tune's figures")?;
     Ok(done.outcome)
 }

@@ -194,57 +194,10 @@ fn write_validation_csv(
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
-fn validation_md(
-    spec: &TuneSpec,
-    results: &[TrialResult],
-    front: &[&TrialResult],
-    checked: &[Checked],
-    pairs: &[Option<Paired>],
-    defaults_on_front: bool,
-    outcome: &TuneOutcome,
-) -> String {
-    let names = spec.metric_names();
+/// "What should I set": the outcome, the best block when it is to be taken, and whether the
+/// defaults lie on the front.
+fn advice_md(spec: &TuneSpec, checked: &[Checked], defaults_on_front: bool, outcome: &TuneOutcome) -> String {
     let mut s = String::new();
-    let _ =
-        writeln!(s, "# Tune of {} on {}: validation on held-out layouts\n", spec.method, spec.path.display());
-    let layouts = |refs: &[super::spec::LayoutRef]| {
-        let mut by: Vec<String> = Vec::new();
-        for (si, sc) in spec.scenarios.iter().enumerate() {
-            let n = refs.iter().filter(|r| r.scenario == si).count();
-            if n > 0 {
-                by.push(format!("{n} of {} ({})", sc.name, sc.model.name()));
-            }
-        }
-        by.join(", ")
-    };
-    let _ = writeln!(
-        s,
-        "{} sampler, seed {}, {} trials in batches of {}; {} feasible. Training layouts: {}; test layouts: {} (never overlapping{}).\n",
-        spec.sampler.name(),
-        spec.seed,
-        spec.trials,
-        spec.batch_size,
-        results.iter().filter(|t| t.feasible).count(),
-        layouts(&spec.train),
-        layouts(&spec.test),
-        if spec.infeasible_left_out > 0 {
-            format!("; {} generated layouts classified infeasible left out", spec.infeasible_left_out)
-        } else {
-            String::new()
-        }
-    );
-    let constraints: Vec<&str> = spec.constraints.iter().map(|c| c.text.as_str()).collect();
-    let _ = writeln!(
-        s,
-        "Objectives: {}. Constraints on every training run: {} (and every run completes: a trial with a failed run has no objective).\n",
-        spec.objectives
-            .iter()
-            .map(|o| format!("{} {}", if o.maximize { "maximise" } else { "minimise" }, o.column()))
-            .collect::<Vec<_>>()
-            .join(", "),
-        if constraints.is_empty() { "none".to_string() } else { constraints.join(", ") },
-    );
     let _ = writeln!(s, "## What should I set\n");
     match outcome {
         TuneOutcome::Done { message } => {
@@ -270,7 +223,14 @@ fn validation_md(
         }
         _ => {}
     }
-    let _ = writeln!(s, "## Defaults and the front, on training and test runs\n");
+    s
+}
+
+/// The defaults and the front's points on the training and test runs: objectives, medians and
+/// 90th percentiles, the constraints met and the paired ratio.
+fn front_table_md(spec: &TuneSpec, checked: &[Checked], pairs: &[Option<Paired>]) -> String {
+    let names = spec.metric_names();
+    let mut s = String::new();
     let mut header = vec!["setting".to_string(), "set".into(), "runs".into(), "failed".into()];
     for o in &spec.objectives {
         header.push(o.column());
@@ -328,6 +288,62 @@ fn validation_md(
             let _ = writeln!(s, "| {} |", row.join(" | "));
         }
     }
+    s
+}
+
+#[allow(clippy::too_many_arguments)]
+fn validation_md(
+    spec: &TuneSpec,
+    results: &[TrialResult],
+    front: &[&TrialResult],
+    checked: &[Checked],
+    pairs: &[Option<Paired>],
+    defaults_on_front: bool,
+    outcome: &TuneOutcome,
+) -> String {
+    let mut s = String::new();
+    let _ =
+        writeln!(s, "# Tune of {} on {}: validation on held-out layouts\n", spec.method, spec.path.display());
+    let layouts = |refs: &[super::spec::LayoutRef]| {
+        let mut by: Vec<String> = Vec::new();
+        for (si, sc) in spec.scenarios.iter().enumerate() {
+            let n = refs.iter().filter(|r| r.scenario == si).count();
+            if n > 0 {
+                by.push(format!("{n} of {} ({})", sc.name, sc.model.name()));
+            }
+        }
+        by.join(", ")
+    };
+    let _ = writeln!(
+        s,
+        "{} sampler, seed {}, {} trials in batches of {}; {} feasible. Training layouts: {}; test layouts: {} (never overlapping{}).\n",
+        spec.sampler.name(),
+        spec.seed,
+        spec.trials,
+        spec.batch_size,
+        results.iter().filter(|t| t.feasible).count(),
+        layouts(&spec.train),
+        layouts(&spec.test),
+        if spec.infeasible_left_out > 0 {
+            format!("; {} generated layouts classified infeasible left out", spec.infeasible_left_out)
+        } else {
+            String::new()
+        }
+    );
+    let constraints: Vec<&str> = spec.constraints.iter().map(|c| c.text.as_str()).collect();
+    let _ = writeln!(
+        s,
+        "Objectives: {}. Constraints on every training run: {} (and every run completes: a trial with a failed run has no objective).\n",
+        spec.objectives
+            .iter()
+            .map(|o| format!("{} {}", if o.maximize { "maximise" } else { "minimise" }, o.column()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        if constraints.is_empty() { "none".to_string() } else { constraints.join(", ") },
+    );
+    s.push_str(&advice_md(spec, checked, defaults_on_front, outcome));
+    let _ = writeln!(s, "## Defaults and the front, on training and test runs\n");
+    s.push_str(&front_table_md(spec, checked, pairs));
     let _ = writeln!(
         s,
         "\nOn the training runs the tuner keeps each trial's aggregates only (the medians and 90th percentiles per run are for the test runs, in validation.csv)."
