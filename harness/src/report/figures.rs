@@ -259,25 +259,35 @@ impl Plotting<'_> {
         }
         // The table's 3D replay and static strip.
         if let (Some(sc), false) = (sc, t.is_nan()) {
-            let stem = table_stem(scenario, &layout, &mode, &tag);
-            let replay_file = format!("replay/{stem}.html");
-            let view = TableView {
-                title: data.title.clone(),
-                scenario: sc,
-                layout: &layout,
-                runs: data.runs.clone(),
-            };
-            super::replay::write_page(out, &replay_file, "../assets", Some("../index.html"), &view)?;
-            super::strip::write_strip(out, &stem, &view)?;
-            self.pages.push(TablePages {
-                scenario: scenario.to_string(),
-                layout: layout.clone(),
-                plant: mode.clone(),
-                period: crate::sweep::plan::fmt_period(t),
-                replay: replay_file,
-                strip: format!("strips/{stem}"),
-            });
+            self.table_pages(g, sc, &data, &tag, t)?;
         }
+        Ok(())
+    }
+
+    /// The 3D replay page and the static strip of one table (step period `t`, tag `tag`).
+    fn table_pages(
+        &mut self,
+        g: &Group<'_>,
+        sc: &Scenario,
+        data: &GroupData<'_>,
+        tag: &str,
+        t: f64,
+    ) -> anyhow::Result<()> {
+        let (scenario, layout, mode) = (g.scenario, g.layout, g.mode);
+        let out = self.out;
+        let stem = table_stem(scenario, layout, mode, tag);
+        let replay_file = format!("replay/{stem}.html");
+        let view = TableView { title: data.title.clone(), scenario: sc, layout, runs: data.runs.clone() };
+        super::replay::write_page(out, &replay_file, "../assets", Some("../index.html"), &view)?;
+        super::strip::write_strip(out, &stem, &view)?;
+        self.pages.push(TablePages {
+            scenario: scenario.to_string(),
+            layout: layout.to_string(),
+            plant: mode.to_string(),
+            period: crate::sweep::plan::fmt_period(t),
+            replay: replay_file,
+            strip: format!("strips/{stem}"),
+        });
         Ok(())
     }
 

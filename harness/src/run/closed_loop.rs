@@ -141,6 +141,42 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
         },
     };
     let outcome = simulate(spec, method.as_method(), &mut plant, record, stop);
+    collect_counters(&plant, model, record);
+    record.completed = outcome.is_ok();
+    // The start transient: the drive's settling after the start step, on a copy of the plant.
+    if let (Plant::Physics(_), Some(first)) = (&plant, record.first_command) {
+        match super::settling::start_transient_s(model, spec.sim, &start.q, &JointVector::from(first)) {
+            Ok((s, warning)) => {
+                record.start_transient_s = s;
+                record.warnings.extend(warning);
+            }
+            Err(e) => {
+                record.start_transient_s = super::settling::PROBE_S - super::settling::FINAL_S;
+                record.warnings.push(format!(
+                    "the start transient's probe failed ({e:#}): err_max_after_start_mm counts from {} s",
+                    super::settling::PROBE_S - super::settling::FINAL_S
+                ));
+            }
+        }
+    }
+    // Which link and which obstacle the marks name: the verdict's nearest pair.
+    name_mark_pairs(spec, record);
+    if let Planner::External(external) = &mut method {
+        // The planner hears how its run went, with the metrics runs.csv will have (none for a
+        // failed run).
+        let error = outcome.as_ref().err().map(|e| format!("{e:#}"));
+        let metrics = crate::run::metrics::Metrics::of(record, &task)
+            .map(|m| serde_json::to_value(m).expect("metrics serialise"));
+        let (labels, process) = external.end(record.completed, error, metrics);
+        record.planner_labels = labels;
+        record.process_marks = process;
+    }
+    outcome
+}
+
+/// The plant's counters, whether or not the run completed: the simulator's command interface
+/// and drives, or the exact integration's interface monitor.
+fn collect_counters(plant: &Plant, model: &planner::Model, record: &mut RunRecord) {
     match &plant {
         Plant::Physics(sim) => {
             let stats = sim.stats();
@@ -160,24 +196,12 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
             record.jerk_limit_violations = monitor.jerk_violations;
         }
     }
-    record.completed = outcome.is_ok();
-    // The start transient: the drive's settling after the start step, on a copy of the plant.
-    if let (Plant::Physics(_), Some(first)) = (&plant, record.first_command) {
-        match super::settling::start_transient_s(model, spec.sim, &start.q, &JointVector::from(first)) {
-            Ok((s, warning)) => {
-                record.start_transient_s = s;
-                record.warnings.extend(warning);
-            }
-            Err(e) => {
-                record.start_transient_s = super::settling::PROBE_S - super::settling::FINAL_S;
-                record.warnings.push(format!(
-                    "the start transient's probe failed ({e:#}): err_max_after_start_mm counts from {} s",
-                    super::settling::PROBE_S - super::settling::FINAL_S
-                ));
-            }
-        }
-    }
-    // Which link and which obstacle the marks name: the verdict's nearest pair.
+}
+
+/// The link and the obstacle (or the robot's own link) of the first contact and the closest
+/// instant: the verdict's nearest pair, or the plant's capsules without a verdict.
+fn name_mark_pairs(spec: &RunSpec<'_>, record: &mut RunRecord) {
+    let (task, model) = (spec.task, spec.task.model);
     for i in [&mut record.first_contact, &mut record.closest].into_iter().flatten() {
         let q = JointVector::from(i.q);
         let pair = match &spec.geometry {
@@ -193,17 +217,6 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
             (i.link, i.obstacle) = (Some(link), Some(part));
         }
     }
-    if let Planner::External(external) = &mut method {
-        // The planner hears how its run went, with the metrics runs.csv will have (none for a
-        // failed run).
-        let error = outcome.as_ref().err().map(|e| format!("{e:#}"));
-        let metrics = crate::run::metrics::Metrics::of(record, &task)
-            .map(|m| serde_json::to_value(m).expect("metrics serialise"));
-        let (labels, process) = external.end(record.completed, error, metrics);
-        record.planner_labels = labels;
-        record.process_marks = process;
-    }
-    outcome
 }
 
 /// Share of a joint's URDF effort limit that holding the start against gravity may take
@@ -289,91 +302,16 @@ fn simulate(
             record.interrupted = true;
             anyhow::bail!("interrupted at t = {t:.3} s");
         }
-        // The true state is recorded; the method gets what the encoders read.
-        let (q, qdot, tip, q_measured, qdot_measured): (
-            JointVector,
-            JointVector,
-            Pose,
-            JointVector,
-            JointVector,
-        ) = match &*plant {
-            Plant::Physics(sim) => {
-                let (q, qdot) = sim.joint_state();
-                let measured = sim.measured_joint_state();
-                (q, qdot, sim.tip_pose(), measured.0, measured.1)
-            }
-            Plant::Kinematic { q, qdot, .. } => (*q, *qdot, model.fk(q), *q, *qdot),
-        };
+        let state = State::of(plant, model);
         if k % record_steps == 0 || k == total_steps {
-            let target = task.path.sample(t).pose;
-            let torque_nm = match &*plant {
-                Plant::Physics(sim) => sim.drive_torques(),
-                Plant::Kinematic { .. } => None,
-            };
-            let (clearance_m, contacts) = match (&spec.geometry, &*plant) {
-                (Some(g), _) => {
-                    // The robot as its URDF describes it, at the true joint state.
-                    let v = g.verdict_in(model, &q, task.layout(), &mut placed);
-                    if let Some((a, b)) = v.own_contacts.first() {
-                        record.self_contacts += 1;
-                        record.first_self_contact.get_or_insert_with(|| (t, a.clone(), b.clone()));
-                    }
-                    (v.min_distance_m, v.contacts)
-                }
-                (None, Plant::Physics(sim)) => {
-                    let c = sim.clearances();
-                    (c.min_distance_m, c.contacts)
-                }
-                (None, Plant::Kinematic { .. }) => {
-                    let c = model.capsule_clearance(model.kinematics(&q, &mut ws), task.layout());
-                    (c.min_distance_m, c.contacts)
-                }
-            };
-            let (err_m, ori_err_rad) = planner::math::pose_distance(&target, &tip);
-            let at =
-                || super::record::Instant { t_s: t, q: q.into(), clearance_m, link: None, obstacle: None };
-            if contacts > 0 && record.first_contact.is_none() {
-                record.first_contact = Some(at());
-            }
-            if clearance_m.is_finite() && record.closest.as_ref().is_none_or(|c| clearance_m < c.clearance_m)
-            {
-                record.closest = Some(at());
-            }
-            record.samples.push(Sample {
-                t_s: t,
-                target_m: target.translation.vector,
-                actual_m: tip.translation.vector,
-                err_m,
-                path_err_m: task.path.distance_to(&tip.translation.vector),
-                ori_err_rad,
-                q,
-                qdot,
-                qdot_cmd,
-                psi_rad: q[model.redundancy_joint()],
-                clearance_m,
-                contacts,
-                avoiding,
-                torque_nm,
-            });
+            let sample = Tick { t, state: &state, qdot_cmd, avoiding };
+            record_sample(spec, plant, record, &sample, &mut ws, &mut placed);
         }
         if k == total_steps {
             break;
         }
         if k % period_steps == 0 {
-            let started = Instant::now();
-            let command = method.command_measured(t, &q_measured, &qdot_measured).map_err(|e| {
-                // A method holding its command for a step plans for the step's end: say both.
-                let step = method.period_s();
-                let planning = if step >= 0.05 {
-                    format!(" (planning the step to t = {:.3} s)", t + step)
-                } else {
-                    String::new()
-                };
-                anyhow::anyhow!("{}{planning}: {e}", task.path.place(t, task.teaching_points))
-            })?;
-            record.plan_time_s += started.elapsed().as_secs_f64();
-            record.psi_jumps += usize::from(command.psi_jump);
-            record.singular_commands += usize::from(command.singular);
+            let command = command_at(spec, method, record, t, &state)?;
             qdot_cmd = command.qdot;
             if k == 0 {
                 record.first_command = Some(qdot_cmd.into());
@@ -385,30 +323,178 @@ fn simulate(
             {
                 last.avoiding = avoiding;
             }
-            match plant {
-                Plant::Physics(sim) => {
-                    sim.command(&qdot_cmd)?;
-                }
-                Plant::Kinematic { .. } => {
-                    for i in 0..planner::DOF {
-                        let was_clamped;
-                        (qdot_cmd[i], was_clamped) = model.limits(i).clamp_velocity(qdot_cmd[i]);
-                        record.clamped_commands += u64::from(was_clamped);
-                    }
-                }
+            send(plant, model, record, &mut qdot_cmd)?;
+        }
+        advance(plant, spec, t, k, &qdot_cmd)?;
+    }
+    Ok(())
+}
+
+/// The plant at an instant: the true state, recorded, and what the encoders read, which the
+/// method gets.
+struct State {
+    q: JointVector,
+    qdot: JointVector,
+    tip: Pose,
+    q_measured: JointVector,
+    qdot_measured: JointVector,
+}
+
+impl State {
+    fn of(plant: &Plant, model: &planner::Model) -> Self {
+        match plant {
+            Plant::Physics(sim) => {
+                let (q, qdot) = sim.joint_state();
+                let (q_measured, qdot_measured) = sim.measured_joint_state();
+                Self { q, qdot, tip: sim.tip_pose(), q_measured, qdot_measured }
+            }
+            Plant::Kinematic { q, qdot, .. } => {
+                Self { q: *q, qdot: *qdot, tip: model.fk(q), q_measured: *q, qdot_measured: *qdot }
             }
         }
-        match plant {
-            Plant::Physics(sim) => sim
-                .step()
-                .map_err(|e| anyhow::anyhow!("{}: {e}", task.path.place(t, task.teaching_points)))?,
-            Plant::Kinematic { q, qdot, monitor, ticks } => {
-                if k % *ticks == 0 {
-                    monitor.observe(&qdot_cmd);
-                }
-                *q += qdot_cmd * dt;
-                *qdot = qdot_cmd;
+    }
+}
+
+/// One recorded instant: its time, the plant's state and the command in force.
+struct Tick<'a> {
+    t: f64,
+    state: &'a State,
+    qdot_cmd: JointVector,
+    avoiding: bool,
+}
+
+/// Records one sample: the target, the tool, the errors, the clearance and contacts by the
+/// verdict (the robot as its package describes it) or the plant, the first contact and the
+/// closest instant.
+fn record_sample(
+    spec: &RunSpec<'_>,
+    plant: &Plant,
+    record: &mut RunRecord,
+    tick: &Tick<'_>,
+    ws: &mut Kinematics,
+    placed: &mut planner::geometry::query::Placed,
+) {
+    let (task, model, t) = (spec.task, spec.task.model, tick.t);
+    let State { q, qdot, tip, .. } = *tick.state;
+    let target = task.path.sample(t).pose;
+    let torque_nm = match plant {
+        Plant::Physics(sim) => sim.drive_torques(),
+        Plant::Kinematic { .. } => None,
+    };
+    let (clearance_m, contacts) = match (&spec.geometry, plant) {
+        (Some(g), _) => {
+            // The robot as its URDF describes it, at the true joint state.
+            let v = g.verdict_in(model, &q, task.layout(), placed);
+            if let Some((a, b)) = v.own_contacts.first() {
+                record.self_contacts += 1;
+                record.first_self_contact.get_or_insert_with(|| (t, a.clone(), b.clone()));
             }
+            (v.min_distance_m, v.contacts)
+        }
+        (None, Plant::Physics(sim)) => {
+            let c = sim.clearances();
+            (c.min_distance_m, c.contacts)
+        }
+        (None, Plant::Kinematic { .. }) => {
+            let c = model.capsule_clearance(model.kinematics(&q, ws), task.layout());
+            (c.min_distance_m, c.contacts)
+        }
+    };
+    let (err_m, ori_err_rad) = planner::math::pose_distance(&target, &tip);
+    let at = || super::record::Instant { t_s: t, q: q.into(), clearance_m, link: None, obstacle: None };
+    if contacts > 0 && record.first_contact.is_none() {
+        record.first_contact = Some(at());
+    }
+    if clearance_m.is_finite() && record.closest.as_ref().is_none_or(|c| clearance_m < c.clearance_m) {
+        record.closest = Some(at());
+    }
+    record.samples.push(Sample {
+        t_s: t,
+        target_m: target.translation.vector,
+        actual_m: tip.translation.vector,
+        err_m,
+        path_err_m: task.path.distance_to(&tip.translation.vector),
+        ori_err_rad,
+        q,
+        qdot,
+        qdot_cmd: tick.qdot_cmd,
+        psi_rad: q[model.redundancy_joint()],
+        clearance_m,
+        contacts,
+        avoiding: tick.avoiding,
+        torque_nm,
+    });
+}
+
+/// The method's command at `t` from the measured state, timed and counted; an error names the
+/// place on the path (and the step's end for a method that holds its command for a step).
+fn command_at(
+    spec: &RunSpec<'_>,
+    method: &mut (dyn Method + '_),
+    record: &mut RunRecord,
+    t: f64,
+    state: &State,
+) -> anyhow::Result<planner::methods::Command> {
+    let task = spec.task;
+    let started = Instant::now();
+    let command = method.command_measured(t, &state.q_measured, &state.qdot_measured).map_err(|e| {
+        let step = method.period_s();
+        let planning = if step >= 0.05 {
+            format!(" (planning the step to t = {:.3} s)", t + step)
+        } else {
+            String::new()
+        };
+        anyhow::anyhow!("{}{planning}: {e}", task.path.place(t, task.teaching_points))
+    })?;
+    record.plan_time_s += started.elapsed().as_secs_f64();
+    record.psi_jumps += usize::from(command.psi_jump);
+    record.singular_commands += usize::from(command.singular);
+    Ok(command)
+}
+
+/// Hands the command to the plant: the simulator's command interface, or, integrated exactly,
+/// each joint's speed clamped to its limit (counted).
+fn send(
+    plant: &mut Plant,
+    model: &planner::Model,
+    record: &mut RunRecord,
+    qdot_cmd: &mut JointVector,
+) -> anyhow::Result<()> {
+    match plant {
+        Plant::Physics(sim) => {
+            sim.command(qdot_cmd)?;
+        }
+        Plant::Kinematic { .. } => {
+            for i in 0..planner::DOF {
+                let was_clamped;
+                (qdot_cmd[i], was_clamped) = model.limits(i).clamp_velocity(qdot_cmd[i]);
+                record.clamped_commands += u64::from(was_clamped);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One physics step, or one exact integration step (the interface monitor watching the
+/// commands at its drive tick).
+fn advance(
+    plant: &mut Plant,
+    spec: &RunSpec<'_>,
+    t: f64,
+    k: u64,
+    qdot_cmd: &JointVector,
+) -> anyhow::Result<()> {
+    let task = spec.task;
+    match plant {
+        Plant::Physics(sim) => {
+            sim.step().map_err(|e| anyhow::anyhow!("{}: {e}", task.path.place(t, task.teaching_points)))?;
+        }
+        Plant::Kinematic { q, qdot, monitor, ticks } => {
+            if k.is_multiple_of(*ticks) {
+                monitor.observe(qdot_cmd);
+            }
+            *q += qdot_cmd * spec.sim.dt_s;
+            *qdot = *qdot_cmd;
         }
     }
     Ok(())
