@@ -154,17 +154,25 @@ pub fn decompose(chain: &Chain, planes_override: Option<&[Vec<String>]>) -> Resu
             joint_type: j.joint_type,
         })
         .collect();
-    let name = |i: usize| chain.joints[i].name.clone();
-    let fail = |i: usize, reason: String| Error::Decomposition { joint: name(i), reason };
 
     let starts_plane = match planes_override {
         Some(groups) => Some(override_starts(chain, groups)?),
         None => None,
     };
+    let planes = group_into_planes(chain, &lines, starts_plane.as_deref())?;
+    let frames_zero = plane_frames_zero(&planes);
+    Ok(in_plane_coordinates(&planes, &lines, &frames_zero, &tip_zero))
+}
 
+/// Walks the joints base -> tip and groups them into planes: each joint joins the open plane
+/// when it fits there (and the override, `starts_plane`, does not start a new one), else
+/// opens the next plane; refused, naming the joint, when it can do neither.
+fn group_into_planes(chain: &Chain, lines: &[Line], starts_plane: Option<&[bool]>) -> Result<Vec<Building>> {
+    let name = |i: usize| chain.joints[i].name.clone();
+    let fail = |i: usize, reason: String| Error::Decomposition { joint: name(i), reason };
     let mut planes: Vec<Building> = Vec::new();
     for i in 0..lines.len() {
-        let forced = starts_plane.as_ref().map(|s| s[i]);
+        let forced = starts_plane.map(|s| s[i]);
         let fits = match planes.last_mut() {
             Some(cur) if forced != Some(true) => fits_in_plane(cur, &lines[i]),
             Some(_) => Err("the plane override starts a new plane here".into()),
@@ -192,8 +200,12 @@ pub fn decompose(chain: &Chain, planes_override: Option<&[Vec<String>]>) -> Resu
             }
         }
     }
+    Ok(planes)
+}
 
-    // Frames, elements and terminals in plane coordinates.
+/// Every plane's frame at q = 0 in the base frame: z along the roll axis, y along the normal
+/// (for a plane whose normal no swing fixed, the default after the previous plane's).
+fn plane_frames_zero(planes: &[Building]) -> Vec<Pose> {
     let mut frames_zero = Vec::with_capacity(planes.len());
     for (k, p) in planes.iter().enumerate() {
         let normal = match p.normal {
@@ -205,12 +217,23 @@ pub fn decompose(chain: &Chain, planes_override: Option<&[Vec<String>]>) -> Resu
         let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, p.z]));
         frames_zero.push(Pose::from_parts(p.origin.into(), r));
     }
+    frames_zero
+}
+
+/// The finished decomposition: elements and terminals in plane coordinates, fixed twists'
+/// angles from the frames on either side, and every joint's role and plane.
+fn in_plane_coordinates(
+    planes: &[Building],
+    lines: &[Line],
+    frames_zero: &[Pose],
+    tip_zero: &Pose,
+) -> Decomposition {
     let mut roles = vec![Role::Swing; lines.len()];
     let mut plane_of = vec![0; lines.len()];
     let mut out = Vec::with_capacity(planes.len());
     for (k, p) in planes.iter().enumerate() {
         let f = &frames_zero[k];
-        let next = frames_zero.get(k + 1).unwrap_or(&tip_zero);
+        let next = frames_zero.get(k + 1).unwrap_or(tip_zero);
         if let PlaneRoll::Joint(j) = p.roll {
             roles[j] = Role::Roll;
             plane_of[j] = k;
@@ -249,7 +272,7 @@ pub fn decompose(chain: &Chain, planes_override: Option<&[Vec<String>]>) -> Resu
             terminal_rotation: f.rotation.matrix().transpose() * next.rotation.matrix(),
         });
     }
-    Ok(Decomposition { planes: out, roles, plane_of })
+    Decomposition { planes: out, roles, plane_of }
 }
 
 /// For each joint, whether the override starts a new plane there.

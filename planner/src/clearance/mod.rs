@@ -219,12 +219,12 @@ impl Model {
         let limits = *self.limits(self.redundancy_joint());
         let (lo, hi) = limits.sampled_range();
         let psi_prev = psi_prev.clamp(lo, hi);
-        // At psi_prev: the full report (kept for the error message when nothing clears).
-        let mut ik_error = None;
-        let mut worst = None;
+        let mut search =
+            ClearSearch { model: self, pose, branch, obstacles, options, near, worst: None, ik_error: None };
         // The numerical IK follows the posture along psi: each direction of the search seeds
         // with its last solution (the closed form ignores seeds).
         let mut start_q = None;
+        // At psi_prev: the full report (kept for the error message when nothing clears).
         match self.clear_at(pose, psi_prev, branch, obstacles, options, &mut ws, near) {
             Ok((q, report))
                 if report.min_clearance_m() >= options.margin_m
@@ -233,34 +233,11 @@ impl Model {
                 return Ok(Cleared { q, psi: psi_prev, report });
             }
             Ok((q, report)) => {
-                worst = report.worst().cloned();
+                search.worst = report.worst().cloned();
                 start_q = Some(q);
             }
-            Err(e) => ik_error = Some(e),
+            Err(e) => search.ik_error = Some(e),
         }
-        // Elsewhere only "clear or not", which stops at the first blocking pair.
-        let mut evaluate = |psi: f64,
-                            seed: Option<&JointVector>,
-                            ws: &mut Kinematics|
-         -> (bool, Option<JointVector>) {
-            let solved = self.ik_from(pose, psi, branch, seed.map_or(Start::Quick(near), Start::Continue));
-            match solved {
-                Ok(q) => {
-                    let kin = self.kinematics(&q, ws);
-                    let clear = self.limit_margin(&q) >= options.limit_margin_rad
-                        && self.is_clear(kin, obstacles, options.safety_distance_m, options.margin_m);
-                    if !clear && worst.is_none() {
-                        worst =
-                            self.check_clearance(kin, obstacles, options.safety_distance_m).worst().cloned();
-                    }
-                    (clear, Some(q))
-                }
-                Err(e) => {
-                    ik_error.get_or_insert(e);
-                    (false, None)
-                }
-            }
-        };
         let step = options.grid_step_rad.max(1e-6);
         let steps = ((hi - lo) / step).ceil() as usize + 1;
         let mut chain = [start_q, start_q];
@@ -272,23 +249,14 @@ impl Model {
                     continue;
                 }
                 let psi = psi.clamp(lo, hi);
-                let (clear, q) = evaluate(psi, chain[side].as_ref(), &mut ws);
+                let (clear, q) = search.evaluate(psi, chain[side].as_ref(), &mut ws);
                 if q.is_some() {
                     chain[side] = q;
                 }
                 if clear {
                     let blocked = psi_prev + dir * step * (k - 1) as f64;
                     // Nearer of the two sides after bisection: bisect both, keep the nearer.
-                    let (mut a, mut b, mut qb) = (blocked, psi, q);
-                    while (b - a).abs() > options.tolerance_rad {
-                        let mid = 0.5 * (a + b);
-                        let (clear, q) = evaluate(mid, qb.as_ref(), &mut ws);
-                        if clear {
-                            (b, qb) = (mid, q);
-                        } else {
-                            a = mid;
-                        }
-                    }
+                    let (a, b, qb) = search.bisect(blocked, psi, q, &mut ws);
                     if found.as_ref().is_none_or(|(_, c, _)| (b - psi_prev).abs() < (c - psi_prev).abs()) {
                         found = Some((a, b, qb));
                     }
@@ -300,14 +268,89 @@ impl Model {
                 return Ok(Cleared { q, psi, report });
             }
         }
-        match worst {
-            Some(w) => Err(Error::Blocked {
+        Err(search.failure())
+    }
+}
+
+/// The psi search of [`Model::solve_clear_near`]: its fixed inputs and what the checks away
+/// from the previous psi have found, for the error when no psi clears.
+struct ClearSearch<'a> {
+    model: &'a Model,
+    pose: &'a Pose,
+    branch: Branch,
+    obstacles: &'a [Obstacle],
+    options: &'a ClearanceOptions,
+    near: Option<&'a JointVector>,
+    /// The worst pair at the previous psi, or else at the first blocked psi.
+    worst: Option<Interference>,
+    /// The first IK error.
+    ik_error: Option<Error>,
+}
+
+impl ClearSearch<'_> {
+    /// Whether `psi` is clear (IK seeded by `seed`, or quick from `near`), and the IK solution
+    /// there. Away from the previous psi only "clear or not", which stops at the first blocking
+    /// pair; the full report only for the first blocked psi when none is kept yet.
+    fn evaluate(
+        &mut self,
+        psi: f64,
+        seed: Option<&JointVector>,
+        ws: &mut Kinematics,
+    ) -> (bool, Option<JointVector>) {
+        let (model, options, obstacles) = (self.model, self.options, self.obstacles);
+        let solved =
+            model.ik_from(self.pose, psi, self.branch, seed.map_or(Start::Quick(self.near), Start::Continue));
+        match solved {
+            Ok(q) => {
+                let kin = model.kinematics(&q, ws);
+                let clear = model.limit_margin(&q) >= options.limit_margin_rad
+                    && model.is_clear(kin, obstacles, options.safety_distance_m, options.margin_m);
+                if !clear && self.worst.is_none() {
+                    self.worst =
+                        model.check_clearance(kin, obstacles, options.safety_distance_m).worst().cloned();
+                }
+                (clear, Some(q))
+            }
+            Err(e) => {
+                self.ik_error.get_or_insert(e);
+                (false, None)
+            }
+        }
+    }
+
+    /// Bisects between the blocked psi `blocked` and the clear psi `clear` (solution `q`) to
+    /// `tolerance_rad`: the final (blocked, clear) bracket and the solution at its clear end.
+    fn bisect(
+        &mut self,
+        blocked: f64,
+        clear: f64,
+        q: Option<JointVector>,
+        ws: &mut Kinematics,
+    ) -> (f64, f64, Option<JointVector>) {
+        let (mut a, mut b, mut qb) = (blocked, clear, q);
+        while (b - a).abs() > self.options.tolerance_rad {
+            let mid = 0.5 * (a + b);
+            let (clear, q) = self.evaluate(mid, qb.as_ref(), ws);
+            if clear {
+                (b, qb) = (mid, q);
+            } else {
+                a = mid;
+            }
+        }
+        (a, b, qb)
+    }
+
+    /// The error when no psi clears: the obstacle part and plane still in the way, else the
+    /// IK error (the branch reaches the pose at no psi checked).
+    fn failure(self) -> Error {
+        match self.worst {
+            Some(w) => Error::Blocked {
                 obstacle: w.obstacle,
                 plane: w.plane + 1,
-                joint: self.joints()[self.redundancy_joint()].name.clone(),
+                joint: self.model.joints()[self.model.redundancy_joint()].name.clone(),
                 clearance_m: w.clearance_m,
-            }),
-            None => Err(ik_error.unwrap_or(Error::InvalidInput { what: "empty psi range".into() })),
+            },
+            None => self.ik_error.unwrap_or(Error::InvalidInput { what: "empty psi range".into() }),
         }
     }
 }

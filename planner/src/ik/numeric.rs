@@ -379,59 +379,30 @@ impl NumericIk {
         }
         let mut base = near.copied().unwrap_or_else(JointVector::zeros);
         base[p] = psi;
-        let mut best_miss = f64::INFINITY;
-        let mut outside: Option<Error> = None;
-        let mut tried = 0;
-        let reached_pose = std::cell::Cell::new(false);
-        let near_seed = near.map(|_| base);
-        let cold = || self.seeds(model, target, branch, &base, thorough);
-        let mut attempt = |seed: JointVector| -> Option<JointVector> {
-            tried += 1;
-            let (mut q, mut miss) = self.newton(model, target, seed);
-            best_miss = best_miss.min(miss);
-            // Converged on another branch: flip the differing flags (the closed form's
-            // symmetries, exact on an ideal S-R-S arm, a close seed on one with offsets).
-            for _ in 0..4 {
-                if miss > 1e-10 {
-                    return None;
-                }
-                reached_pose.set(true);
-                self.wrap(model, &mut q, near);
-                let found = self.branch_of(model, &q);
-                if found == branch {
-                    break;
-                }
-                // The flip may turn a joint next to the redundancy joint's place by pi, or the
-                // redundancy joint itself: psi is held where it was asked.
-                let mut flipped = self.flip(q, found, branch);
-                flipped[p] = psi;
-                (q, miss) = self.newton(model, target, flipped);
-                best_miss = best_miss.min(miss);
-            }
-            if miss > 1e-10 {
-                return None;
-            }
-            if self.branch_of(model, &q) != branch {
-                return None;
-            }
-            if let Some(e) = self.limit_violation(model, &q) {
-                outside.get_or_insert(e);
-                return None;
-            }
-            Some(q)
+        let mut search = Search {
+            model,
+            target,
+            psi,
+            branch,
+            near,
+            best_miss: f64::INFINITY,
+            outside: None,
+            tried: 0,
+            reached_pose: false,
         };
+        let near_seed = near.map(|_| base);
         if let Some(seed) = near_seed
-            && let Some(q) = attempt(seed)
+            && let Some(q) = self.attempt(&mut search, seed)
         {
             return Ok(q);
         }
-        for (k, seed) in cold().into_iter().enumerate() {
-            if let Some(q) = attempt(seed) {
+        for (k, seed) in self.seeds(model, target, branch, &base, thorough).into_iter().enumerate() {
+            if let Some(q) = self.attempt(&mut search, seed) {
                 return Ok(q);
             }
             // Reachability at this psi does not depend on the seed: when half the seeds reach
             // the pose on no branch at all, the rest will not either.
-            if k + 1 == UNREACHABLE_AFTER && !reached_pose.get() {
+            if k + 1 == UNREACHABLE_AFTER && !search.reached_pose {
                 break;
             }
         }
@@ -439,22 +410,95 @@ impl NumericIk {
         // a fixed quasi-random (Halton) set over the limits follows, when the pose is within
         // reach at this psi (on the xArm 7 a branch can hold a second solution inside the
         // limits when the first found lies outside).
-        let halton_seeds = if thorough && reached_pose.get() { HALTON_SEEDS } else { 0 };
+        let halton_seeds = if thorough && search.reached_pose { HALTON_SEEDS } else { 0 };
         for k in 1..=halton_seeds {
-            let mut seed = base;
-            for (d, &i) in self.free.iter().enumerate() {
-                let l = model.limits(i);
-                let (lo, hi) = (l.lower.max(-std::f64::consts::PI), l.upper.min(std::f64::consts::PI));
-                seed[i] = lo + (hi - lo) * halton(k, PRIMES[d]);
-            }
-            if let Some(q) = attempt(seed) {
+            if let Some(q) = self.attempt(&mut search, self.halton_seed(model, &base, k)) {
                 return Ok(q);
             }
         }
-        // The residual is named only when the pose was not reached: solutions that reach it on
-        // other branches are not "does not reach".
-        Err(outside.unwrap_or_else(|| Error::Unreachable {
-            condition: if reached_pose.get() {
+        Err(search.exhausted())
+    }
+
+    /// Newton from `seed` for the search's pose, psi and branch: the solution when it
+    /// converges on the branch inside the limits, `None` otherwise (what it learned kept in
+    /// `search` for the error when no seed succeeds).
+    fn attempt(&self, search: &mut Search<'_>, seed: JointVector) -> Option<JointVector> {
+        let (model, target, psi, branch) = (search.model, search.target, search.psi, search.branch);
+        let p = model.redundancy_joint();
+        search.tried += 1;
+        let (mut q, mut miss) = self.newton(model, target, seed);
+        search.best_miss = search.best_miss.min(miss);
+        // Converged on another branch: flip the differing flags (the closed form's
+        // symmetries, exact on an ideal S-R-S arm, a close seed on one with offsets).
+        for _ in 0..4 {
+            if miss > 1e-10 {
+                return None;
+            }
+            search.reached_pose = true;
+            self.wrap(model, &mut q, search.near);
+            let found = self.branch_of(model, &q);
+            if found == branch {
+                break;
+            }
+            // The flip may turn a joint next to the redundancy joint's place by pi, or the
+            // redundancy joint itself: psi is held where it was asked.
+            let mut flipped = self.flip(q, found, branch);
+            flipped[p] = psi;
+            (q, miss) = self.newton(model, target, flipped);
+            search.best_miss = search.best_miss.min(miss);
+        }
+        if miss > 1e-10 {
+            return None;
+        }
+        if self.branch_of(model, &q) != branch {
+            return None;
+        }
+        if let Some(e) = self.limit_violation(model, &q) {
+            search.outside.get_or_insert(e);
+            return None;
+        }
+        Some(q)
+    }
+
+    /// The `k`-th quasi-random (Halton) seed: `base` with every solved joint spread over its
+    /// limits (cut to one turn).
+    fn halton_seed(&self, model: &Model, base: &JointVector, k: usize) -> JointVector {
+        let mut seed = *base;
+        for (d, &i) in self.free.iter().enumerate() {
+            let l = model.limits(i);
+            let (lo, hi) = (l.lower.max(-std::f64::consts::PI), l.upper.min(std::f64::consts::PI));
+            seed[i] = lo + (hi - lo) * halton(k, PRIMES[d]);
+        }
+        seed
+    }
+}
+
+/// One request of [`NumericIk::solve`] and what its attempts have found so far, for the
+/// error when none succeeds.
+struct Search<'a> {
+    model: &'a Model,
+    target: &'a Pose,
+    psi: f64,
+    branch: Branch,
+    near: Option<&'a JointVector>,
+    /// Smallest pose error of any Newton run.
+    best_miss: f64,
+    /// The first solution on the branch found outside the limits.
+    outside: Option<Error>,
+    /// Seeds tried.
+    tried: usize,
+    /// Whether some seed reached the pose (on any branch).
+    reached_pose: bool,
+}
+
+impl Search<'_> {
+    /// The error when every seed failed: the limit a solution on the branch violates, else
+    /// why the pose was not reached on the branch. The residual is named only when the pose
+    /// was not reached: solutions that reach it on other branches are not "does not reach".
+    fn exhausted(self) -> Error {
+        let Search { psi, branch, best_miss, tried, reached_pose, .. } = self;
+        self.outside.unwrap_or_else(|| Error::Unreachable {
+            condition: if reached_pose {
                 format!(
                     "numerical IK: at psi = {psi:.6} rad every solution found from {tried} seeds lies on another branch than {branch}"
                 )
@@ -464,6 +508,6 @@ impl NumericIk {
                      (closest {best_miss:.3e})"
                 )
             },
-        }))
+        })
     }
 }

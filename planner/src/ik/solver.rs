@@ -268,14 +268,8 @@ impl IkSolver {
         want: impl Fn(Branch) -> bool,
         mut emit: impl FnMut(Branch, Result<Raw>),
     ) {
-        let psi_joint = &joints[self.psi];
-        if !psi_joint.limits.contains(psi) {
-            let err = || Error::JointLimit {
-                joint: psi_joint.name.clone(),
-                value_rad: psi,
-                min_rad: psi_joint.limits.lower,
-                max_rad: psi_joint.limits.upper,
-            };
+        if !joints[self.psi].limits.contains(psi) {
+            let err = || self.psi_limit_error(joints, psi);
             Branch::ALL.into_iter().filter(|&b| want(b)).for_each(|b| emit(b, Err(err())));
             return;
         }
@@ -286,7 +280,7 @@ impl IkSolver {
             Layout::ShoulderFirst => Branch { shoulder: triple, elbow, wrist: pair },
         };
         let signs = [true, false];
-        let [a0, a1, a2, a3, a4, a5] = c.axes;
+        let [a0, a1, a2, ..] = c.axes;
 
         // Step 1, the in-plane triangle: the distance between the pair point and the triple
         // point fixes the middle joint.
@@ -346,34 +340,58 @@ impl IkSolver {
                     if !want(b) {
                         continue;
                     }
-                    let result = subproblem::two_axes(&a3.w, &a4.w, &a5.w, &(rw * a5.w), triple)
-                        .and_then(|wr| {
-                            let r34 = wr.first.matrix(&a3.w) * wr.second.matrix(&a4.w);
-                            let v = perpendicular_to(&a5.w);
-                            let (last, c5) = subproblem::rotate_onto_conditioned(
-                                &a5.w,
-                                &v,
-                                &(r34.transpose() * (rw * v)),
-                            )?;
-                            Ok((
-                                [sh.first, sh.second, e.angle, wr.first, wr.second, last],
-                                wr.separation.min(c5),
-                            ))
-                        })
-                        .map_err(|_| Error::Singular {
-                            condition: format!(
-                                "axes of joints {} and {} are aligned (wrist singularity)",
-                                name(3),
-                                name(5)
-                            ),
-                        })
-                        .and_then(|(angles, wrist_sep)| {
-                            let q = self.assemble(joints, psi, &angles.map(|a| a.angle()))?;
-                            Ok(Raw { q, conditioning: e.separation * sh.separation * wrist_sep })
-                        });
-                    emit(b, result);
+                    emit(b, self.solve_triple(joints, psi, &c.axes, &rw, &e, &sh, triple));
                 }
             }
+        }
+    }
+
+    /// Step 3 of [`IkSolver::solve`], the triple: subproblem 2 on the last axis, subproblem 1
+    /// for the last joint, after the elbow (`elbow`) and the pair (`pair`) are solved; `rw` is
+    /// the rotation the triple must produce. Its own function so that `solve` reads as the
+    /// three steps' loops.
+    #[allow(clippy::too_many_arguments)] // private: the solve's intermediate results
+    fn solve_triple(
+        &self,
+        joints: &[ChainJoint],
+        psi: f64,
+        axes: &[Axis; 6],
+        rw: &Matrix3<f64>,
+        elbow: &subproblem::AtDistance,
+        pair: &subproblem::TwoAxes,
+        triple: bool,
+    ) -> Result<Raw> {
+        let [_, _, _, a3, a4, a5] = axes;
+        subproblem::two_axes(&a3.w, &a4.w, &a5.w, &(rw * a5.w), triple)
+            .and_then(|wr| {
+                let r34 = wr.first.matrix(&a3.w) * wr.second.matrix(&a4.w);
+                let v = perpendicular_to(&a5.w);
+                let (last, c5) =
+                    subproblem::rotate_onto_conditioned(&a5.w, &v, &(r34.transpose() * (rw * v)))?;
+                Ok(([pair.first, pair.second, elbow.angle, wr.first, wr.second, last], wr.separation.min(c5)))
+            })
+            .map_err(|_| Error::Singular {
+                condition: format!(
+                    "axes of joints {} and {} are aligned (wrist singularity)",
+                    joints[self.robot_joint(3)].name,
+                    joints[self.robot_joint(5)].name
+                ),
+            })
+            .and_then(|(angles, wrist_sep)| {
+                let q = self.assemble(joints, psi, &angles.map(|a| a.angle()))?;
+                Ok(Raw { q, conditioning: elbow.separation * pair.separation * wrist_sep })
+            })
+    }
+
+    /// The error of a psi outside the redundancy joint's limits, given for every wanted
+    /// branch (no branch is solved there).
+    fn psi_limit_error(&self, joints: &[ChainJoint], psi: f64) -> Error {
+        let psi_joint = &joints[self.psi];
+        Error::JointLimit {
+            joint: psi_joint.name.clone(),
+            value_rad: psi,
+            min_rad: psi_joint.limits.lower,
+            max_rad: psi_joint.limits.upper,
         }
     }
 

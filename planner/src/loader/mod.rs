@@ -7,9 +7,9 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Matrix3, Rotation3, Translation3, Unit, Vector3};
+use nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
 
-use crate::chain::{Body, Chain, ChainJoint, Inertial, JointDynamics, JointLimits, JointType, Pose};
+use crate::chain::{Body, Chain, ChainJoint, Inertial, JointLimits, Pose};
 use crate::error::{Error, Result};
 use crate::infer::Inferred;
 use crate::model::Model;
@@ -17,10 +17,12 @@ use crate::settings::RobotSettings;
 
 mod checks;
 mod inference;
+mod joint;
 mod tree;
 use checks::{check_joint_numbers, check_link_numbers};
 pub use inference::MIN_SHAPE_RADIUS_M;
 use inference::{infer_link_radius, infer_tip, mass_below_tip, with_hint};
+use joint::{chain_joint_type, joint_axis, joint_dynamics, joint_range, refuse_mimic};
 pub use tree::GRIPPER_EFFORT_SHARE;
 use tree::Tree;
 
@@ -309,25 +311,48 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) ->
     })?;
     let parent_joint: HashMap<&str, &urdf_rs::Joint> =
         robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
-    let link =
-        |name: &str| links.get(name).copied().ok_or_else(|| Error::MissingLink { link: name.to_owned() });
-    link(tip)?;
+    link_named(&links, tip)?;
     let base_name = match base {
         Some(b) => {
-            link(b)?;
+            link_named(&links, b)?;
             b.to_owned()
         }
-        None => {
-            // The root: the link that is no joint's child, found by walking up from the tip.
-            let mut current = tip;
-            while let Some(j) = parent_joint.get(current) {
-                current = j.parent.link.as_str();
-            }
-            current.to_owned()
-        }
+        None => root_above(&parent_joint, tip).to_owned(),
     };
+    let path = joints_between(robot, &parent_joint, &base_name, tip)?;
+    for j in &path {
+        check_joint_numbers(j)?;
+        for name in [j.parent.link.as_str(), j.child.link.as_str()] {
+            check_link_numbers(link_named(&links, name)?)?;
+        }
+    }
+    assemble_chain(robot, &links, path, &base_name, tip)
+}
 
-    // Walk up from the tip to the base.
+/// The link named `name`, or [`Error::MissingLink`]: every link lookup of the chain
+/// extraction goes through here so that a dangling name is reported the same way.
+fn link_named<'a>(links: &HashMap<&str, &'a urdf_rs::Link>, name: &str) -> Result<&'a urdf_rs::Link> {
+    links.get(name).copied().ok_or_else(|| Error::MissingLink { link: name.to_owned() })
+}
+
+/// The root above `tip`: the link that is no joint's child, found by walking up from the tip
+/// (the base when the settings name none).
+fn root_above<'a>(parent_joint: &HashMap<&str, &'a urdf_rs::Joint>, tip: &'a str) -> &'a str {
+    let mut current = tip;
+    while let Some(j) = parent_joint.get(current) {
+        current = j.parent.link.as_str();
+    }
+    current
+}
+
+/// The joints from `base_name` down to `tip`, base first, found by walking up from the tip;
+/// refused when the walk ends at a root other than the base or goes round a cycle.
+fn joints_between<'a>(
+    robot: &urdf_rs::Robot,
+    parent_joint: &HashMap<&str, &'a urdf_rs::Joint>,
+    base_name: &str,
+    tip: &str,
+) -> Result<Vec<&'a urdf_rs::Joint>> {
     let mut path = Vec::new();
     let mut current = tip;
     while current != base_name {
@@ -336,7 +361,7 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) ->
                 reason: format!(
                     "the tip {tip} is not below the base {base_name}: walking up from the tip ends at the root {current}"
                 ),
-                base: base_name,
+                base: base_name.to_owned(),
                 tip: tip.to_owned(),
             });
         };
@@ -344,85 +369,42 @@ pub fn chain_from_urdf(robot: &urdf_rs::Robot, base: Option<&str>, tip: &str) ->
         current = j.parent.link.as_str();
         if path.len() > robot.joints.len() {
             return Err(Error::NoChain {
-                base: base_name,
+                base: base_name.to_owned(),
                 tip: tip.to_owned(),
                 reason: "the joint graph has a cycle".into(),
             });
         }
     }
     path.reverse();
-    for j in &path {
-        check_joint_numbers(j)?;
-        for name in [j.parent.link.as_str(), j.child.link.as_str()] {
-            check_link_numbers(link(name)?)?;
-        }
-    }
+    Ok(path)
+}
 
-    let mut body = BodyBuilder::new(link(&base_name)?);
+/// Builds the [`Chain`] along `path` (base first): fixed joints fold into the pending origin
+/// and merge their links into the current body; each actuated joint finishes the body above
+/// it and opens the next.
+fn assemble_chain(
+    robot: &urdf_rs::Robot,
+    links: &HashMap<&str, &urdf_rs::Link>,
+    path: Vec<&urdf_rs::Joint>,
+    base_name: &str,
+    tip: &str,
+) -> Result<Chain> {
+    let mut body = BodyBuilder::new(link_named(links, base_name)?);
     let mut base_body = None;
     let mut pending = Pose::identity();
     let mut joints: Vec<ChainJoint> = Vec::new();
     for j in path {
         let origin = pose_from_urdf(&j.origin);
-        let child = link(&j.child.link)?;
-        let joint_type = match j.joint_type {
-            urdf_rs::JointType::Fixed => {
-                pending *= origin;
-                body.add(child, &pending);
-                continue;
-            }
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointType::Revolute,
-            urdf_rs::JointType::Prismatic => JointType::Prismatic,
-            ref other => {
-                return Err(Error::UnsupportedJoint {
-                    joint: j.name.clone(),
-                    reason: format!(
-                        "type {other:?} in the arm chain; the planner expects revolute (or continuous) joints between base and tip"
-                    ),
-                });
-            }
+        let child = link_named(links, &j.child.link)?;
+        let Some(joint_type) = chain_joint_type(j)? else {
+            pending *= origin;
+            body.add(child, &pending);
+            continue;
         };
-        if let Some(m) = &j.mimic {
-            return Err(Error::UnsupportedJoint {
-                joint: j.name.clone(),
-                reason: format!(
-                    "is a mimic joint (follows {}) in the arm chain; the planner expects independent revolute joints",
-                    m.joint
-                ),
-            });
-        }
-        let axis = Vector3::from(j.axis.xyz.0);
-        // Scaled by its largest component first, so that huge values cannot overflow the norm.
-        let axis = if axis.amax() > 0.0 { axis / axis.amax() } else { axis };
-        let Some(axis) = Unit::try_new(axis, 1e-9) else {
-            return Err(Error::UnsupportedJoint {
-                joint: j.name.clone(),
-                reason: "axis has zero length".into(),
-            });
-        };
-        let (lower, upper) = if j.joint_type == urdf_rs::JointType::Continuous {
-            (f64::NEG_INFINITY, f64::INFINITY)
-        } else {
-            (j.limit.lower, j.limit.upper)
-        };
-        if !(lower <= upper) {
-            return Err(Error::UnsupportedJoint {
-                joint: j.name.clone(),
-                reason: format!("lower limit {lower} above upper limit {upper}"),
-            });
-        }
-        let dynamics = match &j.dynamics {
-            Some(d) => JointDynamics { damping: d.damping, friction: d.friction },
-            None => JointDynamics::default(),
-        };
-        for (what, value) in [("damping", dynamics.damping), ("friction", dynamics.friction)] {
-            if !(value >= 0.0 && value.is_finite()) {
-                return Err(Error::UnsupportedJoint {
-                    joint: j.name.clone(),
-                    reason: format!("<dynamics {what}> must be a finite value >= 0, got {value}"),
-                });
-            }
-        }
+        refuse_mimic(j)?;
+        let axis = joint_axis(j)?;
+        let (lower, upper) = joint_range(j)?;
+        let dynamics = joint_dynamics(j)?;
         let finished = std::mem::replace(&mut body, BodyBuilder::new(child)).finish();
         match joints.last_mut() {
             Some(prev) => prev.child = finished,

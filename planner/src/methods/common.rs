@@ -26,110 +26,14 @@ fn unwrap_near(value: f64, reference: f64, lower: f64, upper: f64) -> f64 {
 impl Common {
     pub(crate) fn new(task: Task<'_>, start: Start, settings: MethodSettings) -> Result<Self> {
         let model = task.model;
-        let options = settings.clearance();
         let n_points = task.teaching_points.max(2);
         let times = task.path.teaching_times(n_points);
-        // IK at the teaching points, each clear, psi chained from the previous one; the last
-        // knot closes the turn: P1 reached from the last teaching point in the same way
-        // (`Closure::P1`), or the start configuration (`Closure::Start`).
-        // Psi chained on the start's band of the feasibility map: held while the band holds it,
-        // else its nearest psi there, refined by the exact check (so every knot is inside the
-        // limits, on the band the start lies on).
-        let map = super::start::map_of(&task, &settings);
-        let band = super::start::band_of(&map, model, &start);
-        let mut knots_q: Vec<JointVector> = vec![start.q];
-        let mut psi = start.q[model.redundancy_joint()];
         let closes_at_p1 = settings.common_closure == Closure::P1;
-        let solved = if closes_at_p1 { n_points + 1 } else { n_points };
-        for (k, t) in times.iter().enumerate().take(solved).skip(1) {
-            let near = knots_q.last().copied();
-            let c = super::start::clear_on_band(
-                &task,
-                &options,
-                &map,
-                band.as_ref(),
-                *t,
-                psi,
-                start.branch,
-                near.as_ref(),
-            )
-            .map_err(|e| e.at(|| task.path.teaching_place(k % n_points, n_points)))?;
-            psi = c.psi;
-            let prev = knots_q.last().expect("not empty");
-            let q = JointVector::from_fn(|i, _| {
-                let l = model.limits(i);
-                unwrap_near(c.q[i], prev[i], l.lower, l.upper)
-            });
-            knots_q.push(q);
-        }
-        if !closes_at_p1 {
-            knots_q.push(start.q);
-        }
-        let dt = times[1] - times[0];
-        let p = model.redundancy_joint();
-        let n_knots = knots_q.len();
-        // Psi rate at knot k along the teaching points (zero where psi is held between them):
-        // central differences inside; at the ends, across the closure when the turn returns to
-        // its start (a periodic sequence), one-sided when it closes at P1 (the turn ends where
-        // it ends).
-        let psi_rate = |k: usize| {
-            if closes_at_p1 {
-                let (a, b) = (k.saturating_sub(1), (k + 1).min(n_knots - 1));
-                (knots_q[b][p] - knots_q[a][p]) / ((b - a) as f64 * dt)
-            } else {
-                let (a, b) =
-                    (knots_q[(k + n_knots - 2) % (n_knots - 1)][p], knots_q[(k + 1) % (n_knots - 1)][p]);
-                (b - a) / (2.0 * dt)
-            }
-        };
-        // Via velocities and accelerations from the path: the derivative of the IK map that
-        // produced the knots (psi following the knots), so that they agree with the knots.
-        let options = crate::velocity::DistributeOptions::default();
-        let path_vel_acc = |k: usize| -> Result<(JointVector, JointVector)> {
-            let s = task.path.sample(times[k]);
-            let q = knots_q[k];
-            let twist = Vector6::new(
-                s.velocity.x,
-                s.velocity.y,
-                s.velocity.z,
-                s.angular_velocity.x,
-                s.angular_velocity.y,
-                s.angular_velocity.z,
-            );
-            let qd = model.distribute(&q, &twist, psi_rate(k), &options)?.qdot;
-            // Jdot qdot by central differences of J along qdot.
-            let h = 1e-6;
-            let jdot_qd = (model.jacobian(&(q + qd * h)) - model.jacobian(&(q - qd * h))) * qd / (2.0 * h);
-            let acc =
-                Vector6::new(s.acceleration.x, s.acceleration.y, s.acceleration.z, 0.0, 0.0, 0.0) - jdot_qd;
-            Ok((qd, model.distribute(&q, &acc, 0.0, &options)?.qdot))
-        };
-        let n = knots_q.len();
-        let mut vias: Vec<(JointVector, JointVector)> = Vec::with_capacity(n);
-        for k in 0..n {
-            vias.push(match settings.via {
-                ViaRule::Rest => (JointVector::zeros(), JointVector::zeros()),
-                ViaRule::Path => path_vel_acc(if closes_at_p1 { k } else { k % n_points })?,
-                ViaRule::Heuristic => {
-                    if k == 0 || k == n - 1 {
-                        path_vel_acc(if closes_at_p1 { k } else { 0 })?
-                    } else {
-                        let (a, b, c) = (knots_q[k - 1], knots_q[k], knots_q[k + 1]);
-                        ((c - a) / (2.0 * dt), (c - b * 2.0 + a) / (dt * dt))
-                    }
-                }
-            });
-        }
-        let segments = (0..n - 1)
-            .map(|k| {
-                std::array::from_fn(|i| {
-                    let a = Knot { q: knots_q[k][i], qd: vias[k].0[i], qdd: vias[k].1[i] };
-                    let b = Knot { q: knots_q[k + 1][i], qd: vias[k + 1].0[i], qdd: vias[k + 1].1[i] };
-                    Segment::new(a, b, dt, settings.polynomial_degree)
-                })
-            })
-            .collect();
-        Ok(Self { segments, segment_s: dt, settings, psi_joint: model.redundancy_joint() })
+        let knots_q = teaching_knots(&task, &start, &settings, &times, n_points, closes_at_p1)?;
+        let knots = KnotSequence { q: knots_q, dt: times[1] - times[0], closes_at_p1 };
+        let vias = knots.vias(&task, &times, settings.via, n_points)?;
+        let segments = knots.segments(&vias, settings.polynomial_degree);
+        Ok(Self { segments, segment_s: knots.dt, settings, psi_joint: model.redundancy_joint() })
     }
 
     /// Desired joint positions and velocities at `t`.
@@ -144,6 +48,147 @@ impl Common {
             qd[i] = e.qd;
         }
         (q, qd)
+    }
+}
+
+/// The joint positions at the teaching points, the start first: IK at each teaching point,
+/// each clear, psi chained from the previous one; the last knot closes the turn: P1 reached
+/// from the last teaching point in the same way (`Closure::P1`), or the start configuration
+/// (`Closure::Start`). Apart from `Common::new` because it is the method's obstacle-aware part.
+fn teaching_knots(
+    task: &Task<'_>,
+    start: &Start,
+    settings: &MethodSettings,
+    times: &[f64],
+    n_points: usize,
+    closes_at_p1: bool,
+) -> Result<Vec<JointVector>> {
+    let model = task.model;
+    let options = settings.clearance();
+    // Psi chained on the start's band of the feasibility map: held while the band holds it,
+    // else its nearest psi there, refined by the exact check (so every knot is inside the
+    // limits, on the band the start lies on).
+    let map = super::start::map_of(task, settings);
+    let band = super::start::band_of(&map, model, start);
+    let mut knots_q: Vec<JointVector> = vec![start.q];
+    let mut psi = start.q[model.redundancy_joint()];
+    let solved = if closes_at_p1 { n_points + 1 } else { n_points };
+    for (k, t) in times.iter().enumerate().take(solved).skip(1) {
+        let near = knots_q.last().copied();
+        let c = super::start::clear_on_band(
+            task,
+            &options,
+            &map,
+            band.as_ref(),
+            *t,
+            psi,
+            start.branch,
+            near.as_ref(),
+        )
+        .map_err(|e| e.at(|| task.path.teaching_place(k % n_points, n_points)))?;
+        psi = c.psi;
+        let prev = knots_q.last().expect("not empty");
+        let q = JointVector::from_fn(|i, _| {
+            let l = model.limits(i);
+            unwrap_near(c.q[i], prev[i], l.lower, l.upper)
+        });
+        knots_q.push(q);
+    }
+    if !closes_at_p1 {
+        knots_q.push(start.q);
+    }
+    Ok(knots_q)
+}
+
+/// The knots of the polynomials (one per teaching point and the closing one), their spacing
+/// in time and how the turn closes: what the via velocities and accelerations are derived from.
+struct KnotSequence {
+    q: Vec<JointVector>,
+    dt: f64,
+    closes_at_p1: bool,
+}
+
+impl KnotSequence {
+    /// Psi rate at knot k along the teaching points (zero where psi is held between them):
+    /// central differences inside; at the ends, across the closure when the turn returns to
+    /// its start (a periodic sequence), one-sided when it closes at P1 (the turn ends where
+    /// it ends).
+    fn psi_rate(&self, p: usize, k: usize) -> f64 {
+        let (knots_q, dt, n_knots) = (&self.q, self.dt, self.q.len());
+        if self.closes_at_p1 {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(n_knots - 1));
+            (knots_q[b][p] - knots_q[a][p]) / ((b - a) as f64 * dt)
+        } else {
+            let (a, b) = (knots_q[(k + n_knots - 2) % (n_knots - 1)][p], knots_q[(k + 1) % (n_knots - 1)][p]);
+            (b - a) / (2.0 * dt)
+        }
+    }
+
+    /// Via velocity and acceleration at knot `k` from the path: the derivative of the IK map
+    /// that produced the knots (psi following the knots), so that they agree with the knots.
+    fn path_vel_acc(&self, task: &Task<'_>, times: &[f64], k: usize) -> Result<(JointVector, JointVector)> {
+        let model = task.model;
+        let options = crate::velocity::DistributeOptions::default();
+        let s = task.path.sample(times[k]);
+        let q = self.q[k];
+        let twist = Vector6::new(
+            s.velocity.x,
+            s.velocity.y,
+            s.velocity.z,
+            s.angular_velocity.x,
+            s.angular_velocity.y,
+            s.angular_velocity.z,
+        );
+        let qd = model.distribute(&q, &twist, self.psi_rate(model.redundancy_joint(), k), &options)?.qdot;
+        // Jdot qdot by central differences of J along qdot.
+        let h = 1e-6;
+        let jdot_qd = (model.jacobian(&(q + qd * h)) - model.jacobian(&(q - qd * h))) * qd / (2.0 * h);
+        let acc = Vector6::new(s.acceleration.x, s.acceleration.y, s.acceleration.z, 0.0, 0.0, 0.0) - jdot_qd;
+        Ok((qd, model.distribute(&q, &acc, 0.0, &options)?.qdot))
+    }
+
+    /// Via velocity and acceleration at every knot, by the settings' `via` rule.
+    fn vias(
+        &self,
+        task: &Task<'_>,
+        times: &[f64],
+        via: ViaRule,
+        n_points: usize,
+    ) -> Result<Vec<(JointVector, JointVector)>> {
+        let (knots_q, dt, closes_at_p1) = (&self.q, self.dt, self.closes_at_p1);
+        let n = knots_q.len();
+        let mut vias: Vec<(JointVector, JointVector)> = Vec::with_capacity(n);
+        for k in 0..n {
+            vias.push(match via {
+                ViaRule::Rest => (JointVector::zeros(), JointVector::zeros()),
+                ViaRule::Path => {
+                    self.path_vel_acc(task, times, if closes_at_p1 { k } else { k % n_points })?
+                }
+                ViaRule::Heuristic => {
+                    if k == 0 || k == n - 1 {
+                        self.path_vel_acc(task, times, if closes_at_p1 { k } else { 0 })?
+                    } else {
+                        let (a, b, c) = (knots_q[k - 1], knots_q[k], knots_q[k + 1]);
+                        ((c - a) / (2.0 * dt), (c - b * 2.0 + a) / (dt * dt))
+                    }
+                }
+            });
+        }
+        Ok(vias)
+    }
+
+    /// One polynomial per joint between consecutive knots, through their vias.
+    fn segments(&self, vias: &[(JointVector, JointVector)], degree: u8) -> Vec<[Segment; DOF]> {
+        let knots_q = &self.q;
+        (0..knots_q.len() - 1)
+            .map(|k| {
+                std::array::from_fn(|i| {
+                    let a = Knot { q: knots_q[k][i], qd: vias[k].0[i], qdd: vias[k].1[i] };
+                    let b = Knot { q: knots_q[k + 1][i], qd: vias[k + 1].0[i], qdd: vias[k + 1].1[i] };
+                    Segment::new(a, b, self.dt, degree)
+                })
+            })
+            .collect()
     }
 }
 
