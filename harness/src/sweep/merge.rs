@@ -16,6 +16,7 @@ use super::manifest::{Manifest, Provenance, shard_section};
 use super::plan::{Filter, RunPlan, expand, series_name};
 use super::shard::Shard;
 use super::store::{self, HARNESS_VERSION, StoredRun, write_atomic};
+use super::summary_file::ShardSection;
 use crate::run::series_file::SeriesFormat;
 use crate::scenario::Scenario;
 
@@ -94,7 +95,58 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
     }
     let manifests: Vec<Manifest> = inputs.iter().map(|d| Manifest::read(d)).collect::<anyhow::Result<_>>()?;
     let first = &manifests[0];
-    for (dir, m) in inputs.iter().zip(&manifests) {
+    same_sweep(inputs, &manifests)?;
+    // Every run, from the shard that has it; a run in two shards must agree.
+    let (mut found, duplicates) = runs_of_shards(inputs, &manifests)?;
+    // The scenarios again, unchanged, and the same run list from them.
+    let scenarios = unchanged_scenarios(first)?;
+    let filter = match &first.filter {
+        Some(f) => Filter::parse(f)?,
+        None => Filter::default(),
+    };
+    let mut plans: Vec<RunPlan> = expand(&scenarios, &filter);
+    same_series_formats(&plans, inputs, &manifests)?;
+    super::plan::set_series_format(&mut plans, first.series);
+    let ids: Vec<&String> = plans.iter().map(|p| &p.id).collect();
+    if ids != first.run_ids.iter().collect::<Vec<_>>() {
+        bail!("the scenarios expand to another run list than the shards'; were they made by another build?");
+    }
+    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if let Some(dir) = inputs.iter().find(|d| same(d, out)) {
+        bail!("--out {} is one of the shards' folders; merge into another folder", dir.display());
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    super::output_dir::clear(out, None)?;
+    std::fs::create_dir_all(out.join("series"))
+        .with_context(|| format!("cannot create {}", out.display()))?;
+    let results = copy_runs(inputs, out, plans, &mut found)?;
+    let shards = shard_sections(inputs, &manifests, &results, &scenarios);
+    let results: Vec<RunResult> = results.into_iter().map(|(r, _)| r).collect();
+    let merged = Manifest {
+        shard: Shard::WHOLE.to_string(),
+        shard_run_ids: first.run_ids.clone(),
+        provenance: Provenance::here(0),
+        ..first.clone()
+    };
+    merged.write(out)?;
+    let failed = results.iter().filter(|r| r.metrics.is_none()).count();
+    let outcome = MergeOutcome { runs: results.len(), shards: inputs.len(), duplicates, failed };
+    let sweep =
+        Finished { results, scenarios, scenario_errors: first.scenario_errors.clone(), shards, lock: None };
+    Ok(Merged { sweep, outcome })
+}
+
+/// Every run by id, with the index of the shard it came from.
+type Found = BTreeMap<String, (usize, StoredRun)>;
+
+/// The shards are of one sweep: one harness version (this one), the same scenario files,
+/// filter and run list.
+fn same_sweep(inputs: &[PathBuf], manifests: &[Manifest]) -> anyhow::Result<()> {
+    let first = &manifests[0];
+    for (dir, m) in inputs.iter().zip(manifests) {
         if m.harness_version != first.harness_version {
             bail!(
                 "{} was made by harness {} and {} by harness {}; merge shards of one version",
@@ -117,7 +169,14 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
     if first.harness_version != HARNESS_VERSION {
         bail!("the shards were made by harness {}, this is {HARNESS_VERSION}", first.harness_version);
     }
-    // Every run, from the shard that has it; a run in two shards must agree.
+    Ok(())
+}
+
+/// Every run of the sweep from the shard that has it (its index), and how many were found
+/// twice; a run in two shards must have the same results, and none may be missing (the
+/// missing ones are listed with the shard that should have them).
+fn runs_of_shards(inputs: &[PathBuf], manifests: &[Manifest]) -> anyhow::Result<(Found, usize)> {
+    let first = &manifests[0];
     let mut found: BTreeMap<String, (usize, StoredRun)> = BTreeMap::new();
     let mut duplicates = 0;
     for (k, dir) in inputs.iter().enumerate() {
@@ -160,7 +219,11 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
             if missing.len() > 20 { ", ..." } else { "" }
         );
     }
-    // The scenarios again, unchanged, and the same run list from them.
+    Ok((found, duplicates))
+}
+
+/// The sweep's scenario files loaded again, each still of the hash the shards ran.
+fn unchanged_scenarios(first: &Manifest) -> anyhow::Result<Vec<Scenario>> {
     let mut scenarios = Vec::new();
     for entry in &first.scenarios {
         let sc = Scenario::load(&entry.path)
@@ -175,28 +238,17 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
         }
         scenarios.push(sc);
     }
-    let filter = match &first.filter {
-        Some(f) => Filter::parse(f)?,
-        None => Filter::default(),
-    };
-    let mut plans: Vec<RunPlan> = expand(&scenarios, &filter);
-    same_series_formats(&plans, inputs, &manifests)?;
-    super::plan::set_series_format(&mut plans, first.series);
-    let ids: Vec<&String> = plans.iter().map(|p| &p.id).collect();
-    if ids != first.run_ids.iter().collect::<Vec<_>>() {
-        bail!("the scenarios expand to another run list than the shards'; were they made by another build?");
-    }
-    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    };
-    if let Some(dir) = inputs.iter().find(|d| same(d, out)) {
-        bail!("--out {} is one of the shards' folders; merge into another folder", dir.display());
-    }
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    super::output_dir::clear(out, None)?;
-    std::fs::create_dir_all(out.join("series"))
-        .with_context(|| format!("cannot create {}", out.display()))?;
+    Ok(scenarios)
+}
+
+/// Copies every run's file and series into `out` (each series checked against its run
+/// file's checksum), in plan order, with the index of the shard it came from.
+fn copy_runs(
+    inputs: &[PathBuf],
+    out: &Path,
+    plans: Vec<RunPlan>,
+    found: &mut Found,
+) -> anyhow::Result<Vec<(RunResult, usize)>> {
     let mut results = Vec::with_capacity(plans.len());
     for plan in plans {
         let (k, run) = found.remove(&plan.id).expect("checked above");
@@ -213,10 +265,19 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
         store::store(out, &run)?;
         results.push((RunResult { plan, record: run.record.clone(), metrics: run.metrics.clone() }, k));
     }
-    // The per-shard section: each shard's provenance and wall time, and the timings of the runs
-    // it contributed.
+    Ok(results)
+}
+
+/// The per-shard sections of the merged summary: each shard's provenance and wall time, and
+/// the timings of the runs it contributed.
+fn shard_sections(
+    inputs: &[PathBuf],
+    manifests: &[Manifest],
+    results: &[(RunResult, usize)],
+    scenarios: &[Scenario],
+) -> Vec<ShardSection> {
     let mut shards = Vec::new();
-    for (k, (dir, m)) in inputs.iter().zip(&manifests).enumerate() {
+    for (k, (dir, m)) in inputs.iter().zip(manifests).enumerate() {
         // A shard that stopped before its summary has no wall time; its runs are all there.
         let summary = super::summary_file::SweepSummary::read(dir).ok();
         let own = summary.as_ref().and_then(super::summary_file::SweepSummary::own_shard);
@@ -231,19 +292,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Merged> {
             .collect();
         shards.push(shard_section(m, wall, resumed, &stored.iter().collect::<Vec<_>>()));
     }
-    let results: Vec<RunResult> = results.into_iter().map(|(r, _)| r).collect();
-    let merged = Manifest {
-        shard: Shard::WHOLE.to_string(),
-        shard_run_ids: first.run_ids.clone(),
-        provenance: Provenance::here(0),
-        ..first.clone()
-    };
-    merged.write(out)?;
-    let failed = results.iter().filter(|r| r.metrics.is_none()).count();
-    let outcome = MergeOutcome { runs: results.len(), shards: inputs.len(), duplicates, failed };
-    let sweep =
-        Finished { results, scenarios, scenario_errors: first.scenario_errors.clone(), shards, lock: None };
-    Ok(Merged { sweep, outcome })
+    shards
 }
 
 /// A one-line description of a merge for the command line.
