@@ -196,8 +196,6 @@ fn drives(model: &Model) -> Value {
 /// what the less obvious fields mean.
 pub fn pretty(d: &Value) -> String {
     use std::fmt::Write as _;
-    let text = |v: &Value| v.as_str().map_or_else(|| v.to_string(), str::to_string);
-    let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
     let mut o = String::new();
     let _ = writeln!(
         o,
@@ -234,6 +232,31 @@ pub fn pretty(d: &Value) -> String {
             if c["parameterises"].as_bool() == Some(true) { "parameterises" } else { "" }
         );
     }
+    o.push_str(&joints_section(d));
+    o.push_str(&planes_section(d));
+    o.push_str(&drives_section(d));
+    let _ = writeln!(
+        o,
+        "\nIK branches are named s+-e+-w+-: the sign of the shoulder, elbow and wrist roots of the closed form (shoulder = the joints at the base end, wrist = at the tip end)."
+    );
+    o.push_str(&notes_section(d));
+    o
+}
+
+/// A JSON value as text (a string without its quotes).
+fn text(v: &Value) -> String {
+    v.as_str().map_or_else(|| v.to_string(), str::to_string)
+}
+
+/// A JSON number (`NaN` for anything else).
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+/// The joints' limits, damping and friction, one line a joint.
+fn joints_section(d: &Value) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
     let _ = writeln!(o, "\nJoints (limits from the URDF; damping and friction from <dynamics>):");
     let _ = writeln!(
         o,
@@ -253,6 +276,13 @@ pub fn pretty(d: &Value) -> String {
             num(&j["friction_nm"])
         );
     }
+    o
+}
+
+/// The configuration planes: kind, bias and joints.
+fn planes_section(d: &Value) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
     let _ = writeln!(
         o,
         "\nConfiguration planes (a roll joint, then the swing joints whose axes stay normal to the plane; real = every joint centre in the plane, virtual = offset sideways by bias):"
@@ -268,6 +298,13 @@ pub fn pretty(d: &Value) -> String {
             joints.join(", ")
         );
     }
+    o
+}
+
+/// The simulator's drive gains and the command interface's limits, per joint.
+fn drives_section(d: &Value) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
     let row = |v: &Value| -> String {
         v.as_array().map_or_else(
             || text(v),
@@ -295,10 +332,13 @@ pub fn pretty(d: &Value) -> String {
     ] {
         let _ = writeln!(o, "    command interface {label:<22} {}", row(&dr[key]));
     }
-    let _ = writeln!(
-        o,
-        "\nIK branches are named s+-e+-w+-: the sign of the shoulder, elbow and wrist roots of the closed form (shoulder = the joints at the base end, wrist = at the tip end)."
-    );
+    o
+}
+
+/// What was inferred (not in a settings file) and the warnings.
+fn notes_section(d: &Value) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
     for (label, key) in [("Inferred (not in a settings file)", "inferred"), ("Warnings", "warnings")] {
         let items = d[key].as_array().cloned().unwrap_or_default();
         if !items.is_empty() {
