@@ -66,69 +66,11 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
             (start.q, Vec::new(), one_frame(start.q, p1), "the start".to_string())
         }
         (Some(_), None) => return Err(input(anyhow!("--t needs --method: the run whose instant to draw"))),
-        (t, Some(method)) => {
-            settings.step_period_s = args.step_period.unwrap_or_else(|| sc.step_periods_s()[0]);
-            let mode = super::run::mode_of(&sc, args.mode).map_err(input)?;
-            let (_, sim) = sc.sim_axis().into_iter().next().expect("at least one combination");
-            let plant = crate::sweep::plan::plant_name(mode, sim.drive);
-            let key =
-                RunKey { layout: layout.clone(), task: sc.first_task(), method, settings, sim, mode, plant };
-            let (record, _) = pipeline::prepare(&sc, &key)
-                .map_err(input)?
-                .execute(&std::sync::atomic::AtomicBool::new(false));
-            let t = t.unwrap_or(0.0);
-            let duration = sc.path_circle.duration_s();
-            if !(0.0..=duration + 1e-9).contains(&t) {
-                return Err(input(anyhow!("--t {t}: the circle runs from t = 0 to {duration:.3} s")));
-            }
-            let last = record.samples.last().map_or(f64::NEG_INFINITY, |s| s.t_s);
-            if t > last + 1e-9 {
-                let why = record.error.clone().unwrap_or_default();
-                return Err((1, anyhow!("--t {t}: the {method} run ended at t = {last:.3} s: {why}")));
-            }
-            let upto: Vec<&closed_loop::Sample> =
-                record.samples.iter().take_while(|s| s.t_s <= t + 1e-9).collect();
-            let at = upto.last().copied().unwrap_or(&record.samples[0]);
-            let label = format!("{method}, t = {:.3} s", at.t_s);
-            (
-                at.q,
-                upto.iter().map(|s| s.actual_m).collect(),
-                Series::of(&record.samples, REPLAY_TICK_S),
-                label,
-            )
-        }
+        (t, Some(method)) => run_instant(args, &sc, &layout, &mut settings, method, t)?,
     };
     let fk = super::fk::fk(&sc.model, q.as_slice()).map_err(input)?;
     let nearest = nearest_links(&sc, &layout, &q);
-    let mut notes = vec![
-        format!("{} ({}), layout {layout}, {when}", sc.name, sc.model.name()),
-        format!(
-            "psi = {:.4} rad ({}), branch {}",
-            fk["psi_rad"].as_f64().unwrap_or(f64::NAN),
-            fk["redundancy_joint"].as_str().unwrap_or(""),
-            fk["branch"].as_str().unwrap_or("-")
-        ),
-        format!("q [rad] = {}", q.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(", ")),
-        format!(
-            "link radius {:.3} m; safety distance {:.3} m",
-            sc.model.link_radius_m(),
-            settings.safety_distance_m
-        ),
-    ];
-    if nearest.is_empty() {
-        notes.push("no obstacles in this layout".into());
-    }
-    for n in &nearest {
-        let from = match n["link"].as_str() {
-            Some(link) => format!("link {link} (its URDF collision shapes)"),
-            None => format!("the surface of link segment {} (plane {})", n["segment"], n["plane"]),
-        };
-        notes.push(format!(
-            "{}: {:.3} m from {from}",
-            n["obstacle"].as_str().unwrap_or(""),
-            n["distance_m"].as_f64().unwrap_or(f64::NAN),
-        ));
-    }
+    let notes = scene_notes(&sc, &layout, &when, &q, &fk, &nearest, settings.safety_distance_m);
     std::fs::create_dir_all(args.out)
         .map_err(|e| input(anyhow!("cannot create {}: {e}", args.out.display())))?;
     let title = format!("Scene: {}, layout {layout}, {when}", sc.name);
@@ -160,6 +102,92 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
         "obstacles": nearest,
         "files": files,
     }))
+}
+
+/// What the scene draws of an instant: the configuration, the tool's trace up to it, the
+/// replay's series and the words for when it is.
+type Instant = (planner::JointVector, Vec<nalgebra::Vector3<f64>>, Series, String);
+
+/// The configuration, the tool's trace, the replay's series and the words for "when" of the
+/// `method` run at `t` (0 when not given): the run executed as the sweep would.
+fn run_instant(
+    args: &SceneArgs<'_>,
+    sc: &Scenario,
+    layout: &str,
+    settings: &mut planner::methods::MethodSettings,
+    method: planner::methods::MethodKind,
+    t: Option<f64>,
+) -> Result<Instant, Failure> {
+    let input = |e: anyhow::Error| (2u8, e);
+    let layout = layout.to_string();
+    settings.step_period_s = args.step_period.unwrap_or_else(|| sc.step_periods_s()[0]);
+    let mode = super::run::mode_of(sc, args.mode).map_err(input)?;
+    let (_, sim) = sc.sim_axis().into_iter().next().expect("at least one combination");
+    let plant = crate::sweep::plan::plant_name(mode, sim.drive);
+    let key = RunKey {
+        layout: layout.clone(),
+        task: sc.first_task(),
+        method,
+        settings: *settings,
+        sim,
+        mode,
+        plant,
+    };
+    let (record, _) =
+        pipeline::prepare(sc, &key).map_err(input)?.execute(&std::sync::atomic::AtomicBool::new(false));
+    let t = t.unwrap_or(0.0);
+    let duration = sc.path_circle.duration_s();
+    if !(0.0..=duration + 1e-9).contains(&t) {
+        return Err(input(anyhow!("--t {t}: the circle runs from t = 0 to {duration:.3} s")));
+    }
+    let last = record.samples.last().map_or(f64::NEG_INFINITY, |s| s.t_s);
+    if t > last + 1e-9 {
+        let why = record.error.clone().unwrap_or_default();
+        return Err((1, anyhow!("--t {t}: the {method} run ended at t = {last:.3} s: {why}")));
+    }
+    let upto: Vec<&closed_loop::Sample> = record.samples.iter().take_while(|s| s.t_s <= t + 1e-9).collect();
+    let at = upto.last().copied().unwrap_or(&record.samples[0]);
+    let label = format!("{method}, t = {:.3} s", at.t_s);
+    Ok((at.q, upto.iter().map(|s| s.actual_m).collect(), Series::of(&record.samples, REPLAY_TICK_S), label))
+}
+
+/// The words beside the scene: scenario, psi and branch, q, the link radius and safety
+/// distance, and each obstacle's distance from its nearest link.
+fn scene_notes(
+    sc: &Scenario,
+    layout: &str,
+    when: &str,
+    q: &planner::JointVector,
+    fk: &Value,
+    nearest: &[Value],
+    safety_distance_m: f64,
+) -> Vec<String> {
+    let mut notes = vec![
+        format!("{} ({}), layout {layout}, {when}", sc.name, sc.model.name()),
+        format!(
+            "psi = {:.4} rad ({}), branch {}",
+            fk["psi_rad"].as_f64().unwrap_or(f64::NAN),
+            fk["redundancy_joint"].as_str().unwrap_or(""),
+            fk["branch"].as_str().unwrap_or("-")
+        ),
+        format!("q [rad] = {}", q.iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>().join(", ")),
+        format!("link radius {:.3} m; safety distance {:.3} m", sc.model.link_radius_m(), safety_distance_m),
+    ];
+    if nearest.is_empty() {
+        notes.push("no obstacles in this layout".into());
+    }
+    for n in nearest {
+        let from = match n["link"].as_str() {
+            Some(link) => format!("link {link} (its URDF collision shapes)"),
+            None => format!("the surface of link segment {} (plane {})", n["segment"], n["plane"]),
+        };
+        notes.push(format!(
+            "{}: {:.3} m from {from}",
+            n["obstacle"].as_str().unwrap_or(""),
+            n["distance_m"].as_f64().unwrap_or(f64::NAN),
+        ));
+    }
+    notes
 }
 
 /// Per obstacle part of `layout`, then per link of the robot's own body, the nearest link at
