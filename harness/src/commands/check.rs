@@ -31,8 +31,18 @@ pub fn check(
         write(path, report.junit())?;
     }
     let text = report.text();
-    if report.passed() { Ok(text.trim_end().to_string()) } else { Err((1, anyhow!("{}", text.trim_end()))) }
+    if report.passed() {
+        Ok(text.trim_end().to_string())
+    } else {
+        Err((1, CheckFailed(text.trim_end().to_string()).into()))
+    }
 }
+
+/// A regression check that found problems: its report, every line of it (the error printer
+/// keeps them, where other messages become one line).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct CheckFailed(pub String);
 
 /// Makes the tables of `out` the golden ones in `golden`.
 ///

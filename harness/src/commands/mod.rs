@@ -38,7 +38,11 @@ pub fn jobs_or_cores(jobs: Option<usize>) -> usize {
 /// word longer than `crate::scenario::EXCERPT_CHARS`.
 pub fn message_of(e: &anyhow::Error) -> String {
     let message = format!("{e:#}");
-    if message.contains("check FAILED") { message } else { crate::scenario::excerpt(&message) }
+    if e.downcast_ref::<check::CheckFailed>().is_some() {
+        message
+    } else {
+        crate::scenario::excerpt(&message)
+    }
 }
 
 /// Loads the robot at `urdf` with the settings file beside it, with the path in the error.
