@@ -8,6 +8,15 @@ use harness::commands;
 use harness::sweep::runner::SweepArgs;
 use harness::sweep::shard::Shard;
 
+/// `--series`: one of the formats' names, listed in `--help` (the library's type knows no
+/// command line).
+fn series_format() -> impl clap::builder::TypedValueParser<Value = commands::sweep::SeriesFormat> {
+    use clap::builder::TypedValueParser as _;
+    use commands::sweep::SeriesFormat;
+    clap::builder::PossibleValuesParser::new(SeriesFormat::ALL.map(SeriesFormat::extension))
+        .map(|name| SeriesFormat::named(&name).expect("a listed name"))
+}
+
 /// Simulation-in-the-loop evaluation of configuration-plane trajectory planning.
 #[derive(Debug, Parser)]
 #[command(version, about)]
@@ -181,7 +190,7 @@ enum Command {
         svg: bool,
         /// The file format of the runs' time series under OUT/series (default: the scenario's
         /// `[sweep] series`, else parquet).
-        #[arg(long, value_enum)]
+        #[arg(long, value_parser = series_format())]
         series: Option<commands::sweep::SeriesFormat>,
         /// Run only shard K of N (`--shard 2/3`): a deterministic part of the run list,
         /// balanced by expected cost; merge the shards' folders with `harness merge`.

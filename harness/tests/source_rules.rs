@@ -251,3 +251,17 @@ fn the_report_merge_and_tuner_read_summaries_through_their_type() {
     }
     assert!(untyped.is_empty(), "summary.json read without its type:\n{}", untyped.join("\n"));
 }
+
+#[test]
+fn clap_is_only_in_the_binary() {
+    let root = common::repo().join("harness/src");
+    let mut files = Vec::new();
+    rust_files(&root, &mut files);
+    let library: Vec<String> = files
+        .iter()
+        .filter(|p| !p.ends_with("main.rs"))
+        .filter(|p| blank(&std::fs::read_to_string(p).unwrap()).contains("clap::"))
+        .map(|p| p.display().to_string())
+        .collect();
+    assert!(library.is_empty(), "the library names clap (parse the command line in main.rs): {library:?}");
+}

@@ -249,7 +249,7 @@ pub struct SweepSection {
 
 /// The file format of a sweep's time series (`[sweep] series`, `--series`; written and read by
 /// `crate::run::series_file`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SeriesFormat {
     /// Parquet, zstd-compressed (`series/<key>.parquet`).
