@@ -69,7 +69,7 @@ fn main() {
                 external: None,
                 plausible_error_m: None,
                 geometry: None,
-                scenario_dir: None,
+                acm: None,
             };
             let started = Instant::now();
             let record = closed_loop::run(&spec);

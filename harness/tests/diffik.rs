@@ -20,7 +20,7 @@ fn run(sc: &Scenario, settings: MethodSettings, mode: Mode, drive: sim::DriveKin
         external: None,
         plausible_error_m: None,
         geometry: None,
-        scenario_dir: None,
+        acm: None,
     });
     assert!(record.error.is_none(), "{:?}", record.error);
     Metrics::of(&record, &task).expect("a completed run has metrics")

@@ -29,7 +29,7 @@ fn run(sc: &Scenario, method: MethodKind, mode: Mode, drive: DriveKind) -> (RunR
         external: None,
         plausible_error_m: None,
         geometry: None,
-        scenario_dir: None,
+        acm: None,
     });
     assert!(record.error.is_none(), "{method} {drive:?}: {:?}", record.error);
     let metrics = Metrics::of(&record, &task).expect("a completed run has metrics");

@@ -29,7 +29,7 @@ fn run(sc: &Scenario, layout: &str, method: MethodKind, settings: MethodSettings
         external: None,
         plausible_error_m: None,
         geometry: None,
-        scenario_dir: None,
+        acm: None,
     });
     assert!(record.error.is_none(), "{layout} {method}: {:?}", record.error);
     Metrics::of(&record, &task).expect("a completed run has metrics")

@@ -116,7 +116,7 @@ fn the_inferred_joint_parameterises_the_self_motion_and_cp_opt_follows_the_circl
             external: None,
             plausible_error_m: None,
             geometry: None,
-            scenario_dir: None,
+            acm: None,
         });
         assert!(record.error.is_none(), "{name}: {:?}", record.error);
         let m = Metrics::of(&record, &task).expect("completed");

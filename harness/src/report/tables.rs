@@ -166,12 +166,7 @@ fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
         r.plan.id.clone(),
         sc.name.clone(),
         sc.model.name().to_string(),
-        // Its files named from the scenario's folder, as the run records name them: the same
-        // words however the scenario was given (a sharded sweep's nodes give absolute paths).
-        sc.geometry.as_ref().map_or_else(
-            || "none (the capsule model)".to_string(),
-            |g| g.acm.shown_from(sc.path.parent().unwrap_or(Path::new(""))),
-        ),
+        sc.acm_shown().unwrap_or_else(|| "none (the capsule model)".to_string()),
         r.plan.layout.clone(),
         r.plan.method.name().to_string(),
         method_label(r),

@@ -14,7 +14,7 @@ pub use super::record::{RunRecord, Sample};
 pub use crate::scenario::Mode;
 
 /// Everything one run needs.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct RunSpec<'a> {
     /// Robot, path, obstacles, teaching points.
     pub task: Task<'a>,
@@ -35,9 +35,9 @@ pub struct RunSpec<'a> {
     pub plausible_error_m: Option<f64>,
     /// The robot's collision geometry the verdict checks (`None`: the capsule model).
     pub geometry: Option<&'a planner::geometry::RobotGeometry>,
-    /// The scenario's folder, which the record names the files of its allowed pairs from
-    /// (`None`: as they were given).
-    pub scenario_dir: Option<&'a std::path::Path>,
+    /// Where the verdict's allowed pairs came from, as runs.csv's `acm` column says it
+    /// (`crate::scenario::Scenario::acm_shown`; `None` without a collision geometry).
+    pub acm: Option<String>,
 }
 
 impl<'a> RunSpec<'a> {
@@ -64,7 +64,7 @@ impl<'a> RunSpec<'a> {
             external,
             plausible_error_m: sc.file.task.plausible_error_m,
             geometry: sc.geometry.as_deref(),
-            scenario_dir: sc.path.parent(),
+            acm: sc.acm_shown(),
         }
     }
 }
@@ -103,8 +103,7 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
     let task = spec.task;
     let model = task.model;
     let planning = Instant::now();
-    record.acm =
-        spec.geometry.map(|g| spec.scenario_dir.map_or_else(|| g.acm.to_string(), |d| g.acm.shown_from(d)));
+    record.acm = spec.acm.clone();
     record.plausible_error_m =
         spec.plausible_error_m.unwrap_or(super::record::PLAUSIBLE_SHARE_OF_RADIUS * task.path.radius_m);
     let start = methods::initial_configuration(&task, &spec.settings)?;

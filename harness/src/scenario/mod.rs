@@ -516,6 +516,13 @@ impl Scenario {
         )
     }
 
+    /// Where the verdict's allowed pairs came from, each file named from the scenario's folder:
+    /// the same words however the scenario was given (a sharded sweep's nodes give absolute
+    /// paths); runs.csv's `acm` column and every run's record (`None`: the capsule model).
+    pub fn acm_shown(&self) -> Option<String> {
+        self.geometry.as_ref().map(|g| g.acm.shown_from(self.path.parent().unwrap_or(Path::new(""))))
+    }
+
     /// Recording tick [s].
     pub fn record_tick_s(&self) -> f64 {
         self.file.sim.record_tick_s.unwrap_or(0.01)
