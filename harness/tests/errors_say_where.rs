@@ -99,3 +99,15 @@ fn absurd_numbers_are_blamed_on_their_own_keys() {
         );
     }
 }
+
+/// Issue 53: a document whose root is not `<robot>` was refused for "no chain from a to a".
+#[test]
+fn a_document_that_is_not_a_urdf_says_so() {
+    let dir = common::scratch("errors", "notrobot");
+    let path = dir.join("notrobot.urdf");
+    std::fs::write(&path, "<?xml version=\"1.0\"?>\n<notrobot name=\"x\"><link name=\"a\"/></notrobot>\n")
+        .unwrap();
+    let (code, _, err) = harness(&["robot", "--robot", path.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("notrobot.urdf:2: the root element is <notrobot>, not <robot>"), "{err}");
+}

@@ -142,6 +142,18 @@ pub(crate) fn read_urdf(urdf: &Path) -> Result<(urdf_rs::Robot, String)> {
             ),
         });
     }
+    // urdf-rs reads any root element as a robot: another document would be refused later for
+    // a missing chain, which does not say what is wrong.
+    if let Ok(doc) = roxmltree::Document::parse(&text) {
+        let root = doc.root_element();
+        if root.tag_name().name() != "robot" {
+            return Err(Error::UrdfContent {
+                path: urdf.to_owned(),
+                line: Some(doc.text_pos_at(root.range().start).row as usize),
+                message: format!("the root element is <{}>, not <robot>: not a URDF", root.tag_name().name()),
+            });
+        }
+    }
     let robot =
         urdf_rs::read_from_string(&text).map_err(|source| Error::Urdf { path: urdf.to_owned(), source })?;
     Ok((robot, text))
