@@ -111,3 +111,30 @@ fn a_document_that_is_not_a_urdf_says_so() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("notrobot.urdf:2: the root element is <notrobot>, not <robot>"), "{err}");
 }
+
+/// Issue 53: a `[collision] joints` value that is not a number, or beyond its joint's limits,
+/// was taken (a finger placed where it cannot go); it is refused with the joint and its limits.
+#[test]
+fn an_off_chain_joint_value_outside_its_limits_is_refused() {
+    let repo = common::repo();
+    let robots = repo.join("scenarios/robots");
+    for (value, says) in
+        [("0.5", "= 0.5: outside the joint's limits [0, 0.04]"), ("nan", "= NaN: not a number")]
+    {
+        let dir = common::scratch("errors", &format!("fingers-{value}"));
+        std::fs::copy(robots.join("franka_panda.urdf"), dir.join("franka_panda.urdf")).unwrap();
+        let settings = std::fs::read_to_string(robots.join("franka_panda.toml")).unwrap().replace(
+            "package_paths = [\"packages\"]",
+            &format!(
+                "package_paths = [{:?}]\njoints = {{ panda_finger_joint1 = {value} }}",
+                robots.join("packages").display().to_string()
+            ),
+        );
+        std::fs::write(dir.join("franka_panda.toml"), settings).unwrap();
+        let (_, out, err) = harness(&["robot", "--robot", dir.join("franka_panda.urdf").to_str().unwrap()]);
+        assert!(
+            out.contains(&format!("[collision] joints: \\\"panda_finger_joint1\\\" {says}")),
+            "{value}: {out} {err}"
+        );
+    }
+}

@@ -81,6 +81,7 @@ pub(crate) fn place(
             });
         }
     }
+    check_values(robot, given)?;
     let parent: HashMap<&str, &urdf_rs::Joint> =
         robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
     // Every link's pose relative to its tree's root at the chain's zero and off-chain defaults,
@@ -110,6 +111,26 @@ pub(crate) fn place(
         .map(|j| (j.name.clone(), default_value(j, given)))
         .collect();
     Ok(Placement { links, off_chain })
+}
+
+/// Every `[collision] joints` value is a number within its joint's URDF limits (a continuous
+/// joint's any finite angle), so that the body the methods and the verdict see is one the
+/// robot can take.
+fn check_values(robot: &urdf_rs::Robot, given: &BTreeMap<String, f64>) -> Result<()> {
+    for (name, &v) in given {
+        let Some(j) = robot.joints.iter().find(|j| j.name == *name) else { continue };
+        let bad =
+            |why: String| Error::InvalidInput { what: format!("[collision] joints: {name:?} = {v}: {why}") };
+        if !v.is_finite() {
+            return Err(bad("not a number".into()));
+        }
+        let bounded = !matches!(j.joint_type, urdf_rs::JointType::Continuous | urdf_rs::JointType::Fixed);
+        let (lo, hi) = (j.limit.lower, j.limit.upper);
+        if bounded && lo < hi && !(lo..=hi).contains(&v) {
+            return Err(bad(format!("outside the joint's limits [{lo}, {hi}] in the URDF")));
+        }
+    }
+    Ok(())
 }
 
 /// Fills `out[link]` (and its ancestors'): pose relative to the root, deepest chain joint.
