@@ -1,5 +1,5 @@
 //! The report: what a finished sweep becomes for people and for tools. `runs.csv` and Table 5
-//! (`tables`), `cycles.csv` (`cycles`), the sensitivity studies (`study`), `summary.json` (`summary`), the statistics over layout families (`stats`), the
+//! (`tables`, its fixed text in `table5_text`), `cycles.csv` (`cycles`), the sensitivity studies (`study`), `summary.json` (`summary`), the statistics over layout families (`stats`), the
 //! effect of every tunable list (`tunables`), the figures (`figures` draws them with the shared
 //! style of `style` and their legends placed by `legend`, the run figures of `run_figures` and the family figures of
 //! `family_figures`), `index.html` (`index`), the replay pages (`replay`) and strips (`strip`),
@@ -28,6 +28,7 @@ pub mod study;
 pub mod study_figures;
 pub mod style;
 pub mod summary;
+pub mod table5_text;
 pub mod tables;
 pub mod tunables;
 

@@ -8,7 +8,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::legend::legend_clear_of;
-use super::plot_area::{PROJECTIONS, Rect, View, chart, clip_polygon, clip_polyline, contains, data_area};
+use super::plot_area::{
+    Chart, PROJECTIONS, Rect, View, chart, clip_polygon, clip_polyline, contains, data_area,
+};
 use super::style::{Err, colour, de, legend_mark, part_corners, part_outline, range, thin};
 use crate::run::series::Series;
 use crate::scenario::Scenario;
@@ -58,13 +60,36 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
     title.titled(&format!("Tool path: {}", g.title), ("sans-serif", 22)).map_err(de)?;
     let panels = rest.split_evenly((2, 2));
     let Some((_, first)) = g.runs.first() else { return Ok(areas) };
-    let parts: Vec<&planner::obstacles::Part> = g
-        .scenario
+    let parts = layout_parts(g);
+    let teaching = teaching_positions(g);
+    let corners: Vec<Vector3<f64>> = parts.iter().flat_map(|p| part_corners(p)).collect();
+    let focus: Vec<Vector3<f64>> = first.target.iter().chain(&teaching).copied().collect();
+    let view = View::around(&focus, &corners, 0.25);
+    for (panel, projection) in panels.iter().zip(PROJECTIONS) {
+        areas.push(draw_projection(panel, &view, projection, g, first, &parts, &teaching)?);
+    }
+    // The circle's plane, radial deviation x50.
+    let panel = &panels[3];
+    if let Some(sc) = g.scenario {
+        areas.push(draw_circle_plane(panel, sc, g, first, &parts, &teaching)?);
+    }
+    root.present().map_err(de)?;
+    Ok(areas)
+}
+
+/// The obstacle parts of the group's layout, so that every panel draws the same ones (none
+/// without a scenario).
+fn layout_parts<'a>(g: &GroupData<'a>) -> Vec<&'a planner::obstacles::Part> {
+    g.scenario
         .and_then(|s| s.layouts.get(&g.layout))
         .map(|o| o.iter().flat_map(|o| o.parts.iter()).collect())
-        .unwrap_or_default();
-    let teaching: Vec<Vector3<f64>> = g
-        .scenario
+        .unwrap_or_default()
+}
+
+/// The teaching points' positions on the circle [m], marked in every panel (none without a
+/// scenario).
+fn teaching_positions(g: &GroupData<'_>) -> Vec<Vector3<f64>> {
+    g.scenario
         .map(|s| {
             s.path_circle
                 .teaching_times(s.first_task().teaching_points)
@@ -72,143 +97,163 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
                 .map(|t| s.path_circle.sample(*t).pose.translation.vector)
                 .collect()
         })
-        .unwrap_or_default();
-    let corners: Vec<Vector3<f64>> = parts.iter().flat_map(|p| part_corners(p)).collect();
-    let focus: Vec<Vector3<f64>> = first.target.iter().chain(&teaching).copied().collect();
-    let view = View::around(&focus, &corners, 0.25);
-    for (panel, (xl, yl, a, b)) in panels.iter().zip(PROJECTIONS) {
-        let area = data_area(panel.dim_in_pixel());
-        let r = view.rect(a, b, area);
-        let mut chart = chart(panel, &r, (xl, yl), None)?;
-        areas.push((chart.plotting_area().get_pixel_range(), r.clone()));
-        for part in &parts {
-            let hull = clip_polygon(&part_outline(part, a, b), &r);
-            if hull.len() > 2 {
-                chart
-                    .draw_series(std::iter::once(Polygon::new(
-                        hull,
-                        RGBColor(200, 200, 200).mix(0.5).filled(),
-                    )))
-                    .map_err(de)?;
-            }
-        }
-        let project = |points: &[Vector3<f64>]| {
-            clip_polyline(thin(points, PATH_POINTS).iter().map(|p| (p[a], p[b])), &r)
-        };
-        let mut lines: Vec<(String, ShapeStyle, Vec<Polyline>)> =
-            vec![("target".to_string(), BLACK.stroke_width(1), project(&first.target))];
-        for (k, (label, s)) in g.runs.iter().enumerate() {
-            lines.push((label.clone(), colour(k).stroke_width(2), project(&s.actual)));
-        }
-        for (label, style, pieces) in &lines {
-            // The first piece carries the legend entry (an empty one when the line is nowhere
-            // inside the panel, so that the legend still names every run).
-            let first = pieces.first().map_or(&[][..], Vec::as_slice);
+        .unwrap_or_default()
+}
+
+/// One axis-plane projection of the path figure: obstacles, target and actual paths clipped to
+/// the panel's range, teaching points, and (top view only) the legend; returns the panel's
+/// plot area in pixels and in metres.
+fn draw_projection<DB: DrawingBackend>(
+    panel: &DrawingArea<DB, Shift>,
+    view: &View,
+    (xl, yl, a, b): (&str, &str, usize, usize),
+    g: &GroupData<'_>,
+    first: &Series,
+    parts: &[&planner::obstacles::Part],
+    teaching: &[Vector3<f64>],
+) -> Result<(PixelArea, Rect), Err> {
+    let area = data_area(panel.dim_in_pixel());
+    let r = view.rect(a, b, area);
+    let mut chart = chart(panel, &r, (xl, yl), None)?;
+    let pixels = (chart.plotting_area().get_pixel_range(), r.clone());
+    for part in parts {
+        let hull = clip_polygon(&part_outline(part, a, b), &r);
+        if hull.len() > 2 {
             chart
-                .draw_series(LineSeries::new(first.iter().copied(), *style))
-                .map_err(de)?
-                .label(label.as_str())
-                .legend(legend_mark(*style));
-            for piece in pieces.iter().skip(1) {
-                chart.draw_series(LineSeries::new(piece.iter().copied(), *style)).map_err(de)?;
-            }
-        }
-        chart
-            .draw_series(
-                teaching
-                    .iter()
-                    .map(|p| (p[a], p[b]))
-                    .filter(|p| contains(&r, *p))
-                    .map(|p| Circle::new(p, 4, BLACK.filled())),
-            )
-            .map_err(de)?;
-        if a == 0 && b == 1 {
-            // What the legend should not cover: the paths, the obstacles' outlines and the
-            // teaching points (a point counts as much as a short stretch of line).
-            let hulls: Vec<Polyline> = parts
-                .iter()
-                .map(|part| clip_polygon(&part_outline(part, a, b), &r))
-                .filter_map(|mut hull| {
-                    hull.push(*hull.first()?);
-                    Some(hull)
-                })
-                .collect();
-            let shown: Vec<(f64, f64)> =
-                teaching.iter().map(|p| (p[a], p[b])).filter(|p| contains(&r, *p)).collect();
-            let drawn: Vec<&[(f64, f64)]> = lines
-                .iter()
-                .flat_map(|(_, _, pieces)| pieces.iter().map(Vec::as_slice))
-                .chain(hulls.iter().map(Vec::as_slice))
-                .chain(shown.iter().flat_map(|p| std::iter::repeat_n(std::slice::from_ref(p), 10)))
-                .collect();
-            let labels: Vec<&str> = lines.iter().map(|(l, _, _)| l.as_str()).collect();
-            legend_clear_of(&mut chart, &labels, &drawn, Some(13))?;
-        }
-    }
-    // The circle's plane, radial deviation x50.
-    let panel = &panels[3];
-    if let Some(sc) = g.scenario {
-        let c = &sc.path_circle;
-        let (x1, y1, z1) =
-            (c.frame.column(0).into_owned(), c.frame.column(1).into_owned(), c.frame.column(2).into_owned());
-        let to_plane = |p: &Vector3<f64>| {
-            let d = p - c.centre;
-            let (u, v) = (d.dot(&x1), d.dot(&y1));
-            let rho = (u * u + v * v).sqrt().max(1e-12);
-            // Deviations beyond +-0.6 R after magnification sit on the edge rings.
-            let scaled = (c.radius_m + 50.0 * (rho - c.radius_m)).clamp(0.4 * c.radius_m, 1.6 * c.radius_m);
-            (u / rho * scaled, v / rho * scaled)
-        };
-        let lim = c.radius_m * 1.6;
-        // The caption above, then the same metres per pixel on both axes (a square range on
-        // a wide panel drew the circle as an ellipse).
-        let body = panel
-            .titled("circle plane, radial deviation x50 (clipped at +-0.6 R)", ("sans-serif", 14))
-            .map_err(de)?;
-        let plane_view = View { centre: Vector3::zeros(), half_m: Vector3::new(lim, lim, lim) };
-        let square: Rect = plane_view.rect(0, 1, data_area(body.dim_in_pixel()));
-        let mut chart = chart(&body, &square, ("X1 [m]", "Y1 [m]"), None)?;
-        areas.push((chart.plotting_area().get_pixel_range(), square.clone()));
-        // Obstacle sections with the circle's plane (frame: x = X1, y = normal, z = -Y1).
-        let plane = planner::Pose::from_parts(
-            c.centre.into(),
-            Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x1, z1, -y1])),
-        );
-        for part in &parts {
-            if let Some(poly) = planner::clearance::section(part, 0.0, &plane) {
-                let pts: Vec<(f64, f64)> = poly.iter().map(|p: &Vector2<f64>| (p.x, -p.y)).collect();
-                let pts = clip_polygon(&pts, &square);
-                if pts.len() < 3 {
-                    continue;
-                }
-                chart
-                    .draw_series(std::iter::once(Polygon::new(
-                        pts,
-                        RGBColor(200, 200, 200).mix(0.7).filled(),
-                    )))
-                    .map_err(de)?;
-            }
-        }
-        chart
-            .draw_series(LineSeries::new(
-                thin(&first.target, PATH_POINTS).iter().map(to_plane),
-                BLACK.stroke_width(1),
-            ))
-            .map_err(de)?;
-        for (k, (_, s)) in g.runs.iter().enumerate() {
-            chart
-                .draw_series(LineSeries::new(
-                    thin(&s.actual, PATH_POINTS).iter().map(to_plane),
-                    colour(k).stroke_width(2),
-                ))
+                .draw_series(std::iter::once(Polygon::new(hull, RGBColor(200, 200, 200).mix(0.5).filled())))
                 .map_err(de)?;
         }
+    }
+    let project =
+        |points: &[Vector3<f64>]| clip_polyline(thin(points, PATH_POINTS).iter().map(|p| (p[a], p[b])), &r);
+    let mut lines: Vec<(String, ShapeStyle, Vec<Polyline>)> =
+        vec![("target".to_string(), BLACK.stroke_width(1), project(&first.target))];
+    for (k, (label, s)) in g.runs.iter().enumerate() {
+        lines.push((label.clone(), colour(k).stroke_width(2), project(&s.actual)));
+    }
+    for (label, style, pieces) in &lines {
+        // The first piece carries the legend entry (an empty one when the line is nowhere
+        // inside the panel, so that the legend still names every run).
+        let first = pieces.first().map_or(&[][..], Vec::as_slice);
         chart
-            .draw_series(teaching.iter().map(|p| Circle::new(to_plane(p), 4, BLACK.filled())))
+            .draw_series(LineSeries::new(first.iter().copied(), *style))
+            .map_err(de)?
+            .label(label.as_str())
+            .legend(legend_mark(*style));
+        for piece in pieces.iter().skip(1) {
+            chart.draw_series(LineSeries::new(piece.iter().copied(), *style)).map_err(de)?;
+        }
+    }
+    chart
+        .draw_series(
+            teaching
+                .iter()
+                .map(|p| (p[a], p[b]))
+                .filter(|p| contains(&r, *p))
+                .map(|p| Circle::new(p, 4, BLACK.filled())),
+        )
+        .map_err(de)?;
+    if a == 0 && b == 1 {
+        legend_clear_of_path(&mut chart, &lines, parts, teaching, &r)?;
+    }
+    Ok(pixels)
+}
+
+/// The top view's legend, placed where it covers least of what is drawn: the paths, the
+/// obstacles' outlines and the teaching points (a point counts as much as a short stretch of
+/// line).
+fn legend_clear_of_path<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    lines: &[(String, ShapeStyle, Vec<Polyline>)],
+    parts: &[&planner::obstacles::Part],
+    teaching: &[Vector3<f64>],
+    r: &Rect,
+) -> Result<(), Err> {
+    let (a, b) = (0, 1);
+    let hulls: Vec<Polyline> = parts
+        .iter()
+        .map(|part| clip_polygon(&part_outline(part, a, b), r))
+        .filter_map(|mut hull| {
+            hull.push(*hull.first()?);
+            Some(hull)
+        })
+        .collect();
+    let shown: Vec<(f64, f64)> = teaching.iter().map(|p| (p[a], p[b])).filter(|p| contains(r, *p)).collect();
+    let drawn: Vec<&[(f64, f64)]> = lines
+        .iter()
+        .flat_map(|(_, _, pieces)| pieces.iter().map(Vec::as_slice))
+        .chain(hulls.iter().map(Vec::as_slice))
+        .chain(shown.iter().flat_map(|p| std::iter::repeat_n(std::slice::from_ref(p), 10)))
+        .collect();
+    let labels: Vec<&str> = lines.iter().map(|(l, _, _)| l.as_str()).collect();
+    legend_clear_of(chart, &labels, &drawn, Some(13))
+}
+
+/// The fourth panel: the paths in the circle's plane with the radial deviation magnified 50
+/// times, and the obstacles' sections with that plane; returns its plot area in pixels and in
+/// metres.
+fn draw_circle_plane<DB: DrawingBackend>(
+    panel: &DrawingArea<DB, Shift>,
+    sc: &Scenario,
+    g: &GroupData<'_>,
+    first: &Series,
+    parts: &[&planner::obstacles::Part],
+    teaching: &[Vector3<f64>],
+) -> Result<(PixelArea, Rect), Err> {
+    let c = &sc.path_circle;
+    let (x1, y1, z1) =
+        (c.frame.column(0).into_owned(), c.frame.column(1).into_owned(), c.frame.column(2).into_owned());
+    let to_plane = |p: &Vector3<f64>| {
+        let d = p - c.centre;
+        let (u, v) = (d.dot(&x1), d.dot(&y1));
+        let rho = (u * u + v * v).sqrt().max(1e-12);
+        // Deviations beyond +-0.6 R after magnification sit on the edge rings.
+        let scaled = (c.radius_m + 50.0 * (rho - c.radius_m)).clamp(0.4 * c.radius_m, 1.6 * c.radius_m);
+        (u / rho * scaled, v / rho * scaled)
+    };
+    let lim = c.radius_m * 1.6;
+    // The caption above, then the same metres per pixel on both axes (a square range on
+    // a wide panel drew the circle as an ellipse).
+    let body = panel
+        .titled("circle plane, radial deviation x50 (clipped at +-0.6 R)", ("sans-serif", 14))
+        .map_err(de)?;
+    let plane_view = View { centre: Vector3::zeros(), half_m: Vector3::new(lim, lim, lim) };
+    let square: Rect = plane_view.rect(0, 1, data_area(body.dim_in_pixel()));
+    let mut chart = chart(&body, &square, ("X1 [m]", "Y1 [m]"), None)?;
+    let pixels = (chart.plotting_area().get_pixel_range(), square.clone());
+    // Obstacle sections with the circle's plane (frame: x = X1, y = normal, z = -Y1).
+    let plane = planner::Pose::from_parts(
+        c.centre.into(),
+        Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x1, z1, -y1])),
+    );
+    for part in parts {
+        if let Some(poly) = planner::clearance::section(part, 0.0, &plane) {
+            let pts: Vec<(f64, f64)> = poly.iter().map(|p: &Vector2<f64>| (p.x, -p.y)).collect();
+            let pts = clip_polygon(&pts, &square);
+            if pts.len() < 3 {
+                continue;
+            }
+            chart
+                .draw_series(std::iter::once(Polygon::new(pts, RGBColor(200, 200, 200).mix(0.7).filled())))
+                .map_err(de)?;
+        }
+    }
+    chart
+        .draw_series(LineSeries::new(
+            thin(&first.target, PATH_POINTS).iter().map(to_plane),
+            BLACK.stroke_width(1),
+        ))
+        .map_err(de)?;
+    for (k, (_, s)) in g.runs.iter().enumerate() {
+        chart
+            .draw_series(LineSeries::new(
+                thin(&s.actual, PATH_POINTS).iter().map(to_plane),
+                colour(k).stroke_width(2),
+            ))
             .map_err(de)?;
     }
-    root.present().map_err(de)?;
-    Ok(areas)
+    chart.draw_series(teaching.iter().map(|p| Circle::new(to_plane(p), 4, BLACK.filled()))).map_err(de)?;
+    Ok(pixels)
 }
 
 fn teaching_instants(g: &GroupData<'_>) -> Vec<f64> {

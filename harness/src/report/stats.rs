@@ -228,94 +228,14 @@ pub fn write(
     let mut json_rows = Vec::new();
     for r in &rows {
         let period = fmt_period(r.step_period_s);
-        let (lo, hi) =
-            r.median_ci.map_or((String::new(), String::new()), |(a, b)| (fixed(a, 6), fixed(b, 6)));
-        w.write_record([
-            r.scenario.clone(),
-            r.robot.clone(),
-            r.family.clone(),
-            r.plant.clone(),
-            period.clone(),
-            r.method.clone(),
-            r.layouts.to_string(),
-            r.run.to_string(),
-            r.infeasible.to_string(),
-            r.failed.to_string(),
-            fixed(r.success_rate, 4),
-            q_or_empty(&r.errors, 0.5, 6),
-            lo,
-            hi,
-            q_or_empty(&r.errors, 0.9, 6),
-            r.errors.last().map_or_else(String::new, |v| fixed(*v, 6)),
-            q_or_empty(&r.ratios, 0.5, 4),
-            q_or_empty(&r.ratios, 0.1, 4),
-            r.ratios.len().to_string(),
-            q_or_empty(&r.clearances, 0.1, 3),
-            r.contacts.to_string(),
-            r.classes.clone(),
-        ])?;
+        w.write_record(csv_record(r, &period))?;
         let group = format!("{}/{}/{}/{period}", r.scenario, r.family, r.plant);
         if group != current {
-            let _ = writeln!(
-                md,
-                "\n## {} ({}), family `{}`, {}, T = {period} s\n\n{} layouts: {} free, {} blocking, {} infeasible (not run).\n",
-                r.scenario,
-                r.robot,
-                r.family,
-                r.plant,
-                r.layouts,
-                r.classes.split('/').next().unwrap_or(""),
-                r.classes.split('/').nth(1).unwrap_or(""),
-                r.classes.split('/').nth(2).unwrap_or("")
-            );
-            md.push_str("| method | run | success | median [95% CI] | p90 | max | ratio to cp-opt, median (p10) | clearance p10 | contacts |\n");
-            md.push_str("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+            write_group_heading(&mut md, r, &period);
             current = group;
         }
-        let q3 =
-            |v: &[f64], q: f64| if v.is_empty() { "-".to_string() } else { format!("{:.3}", quantile(v, q)) };
-        let ci = r.median_ci.map_or_else(String::new, |(a, b)| format!(" [{a:.3}, {b:.3}]"));
-        let ratio = if r.ratios.is_empty() || r.method == "cp-opt" {
-            "-".to_string()
-        } else {
-            format!("{:.2} ({:.2})", quantile(&r.ratios, 0.5), quantile(&r.ratios, 0.1))
-        };
-        let clearance = if r.clearances.is_empty() {
-            "-".to_string()
-        } else {
-            format!("{:.1}", quantile(&r.clearances, 0.1))
-        };
-        let _ = writeln!(
-            md,
-            "| {} | {} | {:.0}% | {}{ci} | {} | {} | {ratio} | {clearance} | {} |",
-            r.method,
-            r.run,
-            r.success_rate * 100.0,
-            q3(&r.errors, 0.5),
-            q3(&r.errors, 0.9),
-            r.errors.last().map_or_else(|| "-".to_string(), |v| format!("{v:.3}")),
-            r.contacts
-        );
-        json_rows.push(StatsEntry {
-            scenario: r.scenario.clone(),
-            family: r.family.clone(),
-            plant: r.plant.clone(),
-            step_period_s: r.step_period_s,
-            method: r.method.clone(),
-            layouts: r.layouts,
-            run: r.run,
-            infeasible: r.infeasible,
-            failed: r.failed,
-            success_rate: r.success_rate,
-            err_max_median_mm: (!r.errors.is_empty()).then(|| quantile(&r.errors, 0.5)),
-            err_max_median_ci_mm: r.median_ci.map(|(a, b)| [a, b]),
-            err_max_p90_mm: (!r.errors.is_empty()).then(|| quantile(&r.errors, 0.9)),
-            err_max_max_mm: r.errors.last().copied(),
-            ratio_to_cp_opt_median: (!r.ratios.is_empty()).then(|| quantile(&r.ratios, 0.5)),
-            ratio_to_cp_opt_p10: (!r.ratios.is_empty()).then(|| quantile(&r.ratios, 0.1)),
-            min_clearance_p10_mm: (!r.clearances.is_empty()).then(|| quantile(&r.clearances, 0.1)),
-            contacts: r.contacts,
-        });
+        write_md_row(&mut md, r);
+        json_rows.push(json_entry(r));
     }
     if rows.is_empty() {
         md.push_str("\nNo layout families in this sweep.\n");
@@ -323,6 +243,107 @@ pub fn write(
     w.flush()?;
     std::fs::write(md_path, md).with_context(|| format!("cannot write {}", md_path.display()))?;
     Ok(json_rows)
+}
+
+/// A row's cells of `stats.csv`, in [`STATS_COLUMNS`]' order (`period` printed as the tables
+/// print it).
+fn csv_record(r: &StatsRow, period: &str) -> [String; 22] {
+    let (lo, hi) = r.median_ci.map_or((String::new(), String::new()), |(a, b)| (fixed(a, 6), fixed(b, 6)));
+    [
+        r.scenario.clone(),
+        r.robot.clone(),
+        r.family.clone(),
+        r.plant.clone(),
+        period.to_string(),
+        r.method.clone(),
+        r.layouts.to_string(),
+        r.run.to_string(),
+        r.infeasible.to_string(),
+        r.failed.to_string(),
+        fixed(r.success_rate, 4),
+        q_or_empty(&r.errors, 0.5, 6),
+        lo,
+        hi,
+        q_or_empty(&r.errors, 0.9, 6),
+        r.errors.last().map_or_else(String::new, |v| fixed(*v, 6)),
+        q_or_empty(&r.ratios, 0.5, 4),
+        q_or_empty(&r.ratios, 0.1, 4),
+        r.ratios.len().to_string(),
+        q_or_empty(&r.clearances, 0.1, 3),
+        r.contacts.to_string(),
+        r.classes.clone(),
+    ]
+}
+
+/// The heading and column header of a new (scenario, family, plant, step period) table in
+/// `stats.md`, with the family's class counts.
+fn write_group_heading(md: &mut String, r: &StatsRow, period: &str) {
+    let _ = writeln!(
+        md,
+        "\n## {} ({}), family `{}`, {}, T = {period} s\n\n{} layouts: {} free, {} blocking, {} infeasible (not run).\n",
+        r.scenario,
+        r.robot,
+        r.family,
+        r.plant,
+        r.layouts,
+        r.classes.split('/').next().unwrap_or(""),
+        r.classes.split('/').nth(1).unwrap_or(""),
+        r.classes.split('/').nth(2).unwrap_or("")
+    );
+    md.push_str("| method | run | success | median [95% CI] | p90 | max | ratio to cp-opt, median (p10) | clearance p10 | contacts |\n");
+    md.push_str("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+}
+
+/// A row's line of `stats.md`: its numbers rounded for reading, `-` where there are none.
+fn write_md_row(md: &mut String, r: &StatsRow) {
+    let q3 =
+        |v: &[f64], q: f64| if v.is_empty() { "-".to_string() } else { format!("{:.3}", quantile(v, q)) };
+    let ci = r.median_ci.map_or_else(String::new, |(a, b)| format!(" [{a:.3}, {b:.3}]"));
+    let ratio = if r.ratios.is_empty() || r.method == "cp-opt" {
+        "-".to_string()
+    } else {
+        format!("{:.2} ({:.2})", quantile(&r.ratios, 0.5), quantile(&r.ratios, 0.1))
+    };
+    let clearance = if r.clearances.is_empty() {
+        "-".to_string()
+    } else {
+        format!("{:.1}", quantile(&r.clearances, 0.1))
+    };
+    let _ = writeln!(
+        md,
+        "| {} | {} | {:.0}% | {}{ci} | {} | {} | {ratio} | {clearance} | {} |",
+        r.method,
+        r.run,
+        r.success_rate * 100.0,
+        q3(&r.errors, 0.5),
+        q3(&r.errors, 0.9),
+        r.errors.last().map_or_else(|| "-".to_string(), |v| format!("{v:.3}")),
+        r.contacts
+    );
+}
+
+/// A row's entry in `summary.json`'s `stats` section: the same numbers unrounded.
+fn json_entry(r: &StatsRow) -> StatsEntry {
+    StatsEntry {
+        scenario: r.scenario.clone(),
+        family: r.family.clone(),
+        plant: r.plant.clone(),
+        step_period_s: r.step_period_s,
+        method: r.method.clone(),
+        layouts: r.layouts,
+        run: r.run,
+        infeasible: r.infeasible,
+        failed: r.failed,
+        success_rate: r.success_rate,
+        err_max_median_mm: (!r.errors.is_empty()).then(|| quantile(&r.errors, 0.5)),
+        err_max_median_ci_mm: r.median_ci.map(|(a, b)| [a, b]),
+        err_max_p90_mm: (!r.errors.is_empty()).then(|| quantile(&r.errors, 0.9)),
+        err_max_max_mm: r.errors.last().copied(),
+        ratio_to_cp_opt_median: (!r.ratios.is_empty()).then(|| quantile(&r.ratios, 0.5)),
+        ratio_to_cp_opt_p10: (!r.ratios.is_empty()).then(|| quantile(&r.ratios, 0.1)),
+        min_clearance_p10_mm: (!r.clearances.is_empty()).then(|| quantile(&r.clearances, 0.1)),
+        contacts: r.contacts,
+    }
 }
 
 /// The `families` section of `summary.json`: every family's class counts and every member's

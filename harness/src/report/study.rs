@@ -298,115 +298,132 @@ pub fn markdown(rows: &[StudyRow], scenarios: &[Scenario]) -> String {
     let studies: Vec<(&Scenario, &StudySection)> =
         scenarios.iter().filter_map(|s| s.file.study.as_ref().map(|st| (s, st))).collect();
     for (sc, st) in &studies {
-        let mine: Vec<&StudyRow> = rows.iter().filter(|r| r.scenario == sc.name).collect();
-        let at_default: Vec<&&StudyRow> =
-            mine.iter().filter(|r| st.default.as_deref() == Some(r.value.as_str())).collect();
-        let default_cell = if at_default.is_empty() {
-            "-".to_string()
-        } else {
-            at_default
-                .iter()
-                .map(|r| {
-                    let [a, b] = r.ratios();
-                    format!(
-                        "{}, {}",
-                        ratio_text(a, r.flagged[0] || r.flagged[1]),
-                        ratio_text(b, r.flagged[0] || r.flagged[2])
-                    )
-                })
-                .collect::<Vec<_>>()
-                .join("; ")
-        };
-        // The values (and where) at which a ratio lies within the paper's claim.
-        let several = mine.iter().map(|r| &r.context).collect::<BTreeSet<_>>().len() > 1;
-        let within = |k: usize| -> String {
-            let Some([lo, hi]) = st.paper_ratio else { return "-".into() };
-            let hits: Vec<String> = mine
-                .iter()
-                .filter(|r| r.ratios()[k].is_some_and(|v| v >= lo && v <= hi))
-                .map(|r| if several { format!("{} ({})", r.value, r.context) } else { r.value.clone() })
-                .collect();
-            if hits.is_empty() { "none".into() } else { hits.join(", ") }
-        };
-        let _ = writeln!(
-            md,
-            "| {} | \"{}\" | {} | {} | {} | {} | {} | {}; {} |",
-            st.choice,
-            st.paper.replace('|', "/"),
-            st.ours.replace('|', "/"),
-            st.whose.name(),
-            span(mine.iter().map(|r| r.ratios()[0])),
-            span(mine.iter().map(|r| r.ratios()[1])),
-            default_cell,
-            within(0),
-            within(1)
-        );
+        write_summary_row(&mut md, rows, sc, st);
     }
     for (sc, st) in &studies {
-        let _ = writeln!(md, "\n### {} (`{}`, axis `{}`)\n", st.choice, sc.name, st.axis);
-        md.push_str("| value | where | common | cp | cp-opt | common [mm] | cp [mm] | cp-opt [mm] | common / cp | common / cp-opt |\n| --- | --- | --- | --- | --- | ---: | ---: | ---: | ---: | ---: |\n");
-        for r in rows.iter().filter(|r| r.scenario == sc.name) {
-            let [a, b] = r.ratios();
-            let err = |k: usize| {
-                r.errors_mm[k].map_or_else(
-                    || "failed".into(),
-                    |e| {
-                        if r.flagged[k] { format!("{e:.3} (flagged)") } else { format!("{e:.3}") }
-                    },
+        write_choice_table(&mut md, rows, sc, st);
+    }
+    for (sc, _) in studies.iter().filter(|(_, st)| st.cycles) {
+        write_cycles_table(&mut md, rows, sc);
+    }
+    md
+}
+
+/// One choice's row of the summary table: the paper's words, ours, whose, the ratios' range,
+/// their values at our default and where they lie within the paper's claim.
+fn write_summary_row(md: &mut String, rows: &[StudyRow], sc: &Scenario, st: &StudySection) {
+    let mine: Vec<&StudyRow> = rows.iter().filter(|r| r.scenario == sc.name).collect();
+    let at_default: Vec<&&StudyRow> =
+        mine.iter().filter(|r| st.default.as_deref() == Some(r.value.as_str())).collect();
+    let default_cell = if at_default.is_empty() {
+        "-".to_string()
+    } else {
+        at_default
+            .iter()
+            .map(|r| {
+                let [a, b] = r.ratios();
+                format!(
+                    "{}, {}",
+                    ratio_text(a, r.flagged[0] || r.flagged[1]),
+                    ratio_text(b, r.flagged[0] || r.flagged[2])
                 )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    // The values (and where) at which a ratio lies within the paper's claim.
+    let several = mine.iter().map(|r| &r.context).collect::<BTreeSet<_>>().len() > 1;
+    let within = |k: usize| -> String {
+        let Some([lo, hi]) = st.paper_ratio else { return "-".into() };
+        let hits: Vec<String> = mine
+            .iter()
+            .filter(|r| r.ratios()[k].is_some_and(|v| v >= lo && v <= hi))
+            .map(|r| if several { format!("{} ({})", r.value, r.context) } else { r.value.clone() })
+            .collect();
+        if hits.is_empty() { "none".into() } else { hits.join(", ") }
+    };
+    let _ = writeln!(
+        md,
+        "| {} | \"{}\" | {} | {} | {} | {} | {} | {}; {} |",
+        st.choice,
+        st.paper.replace('|', "/"),
+        st.ours.replace('|', "/"),
+        st.whose.name(),
+        span(mine.iter().map(|r| r.ratios()[0])),
+        span(mine.iter().map(|r| r.ratios()[1])),
+        default_cell,
+        within(0),
+        within(1)
+    );
+}
+
+/// One choice's own table: per value and context, the three runs, their errors and the two
+/// ratios, our default marked.
+fn write_choice_table(md: &mut String, rows: &[StudyRow], sc: &Scenario, st: &StudySection) {
+    let _ = writeln!(md, "\n### {} (`{}`, axis `{}`)\n", st.choice, sc.name, st.axis);
+    md.push_str("| value | where | common | cp | cp-opt | common [mm] | cp [mm] | cp-opt [mm] | common / cp | common / cp-opt |\n| --- | --- | --- | --- | --- | ---: | ---: | ---: | ---: | ---: |\n");
+    for r in rows.iter().filter(|r| r.scenario == sc.name) {
+        let [a, b] = r.ratios();
+        let err = |k: usize| {
+            r.errors_mm[k].map_or_else(
+                || "failed".into(),
+                |e| {
+                    if r.flagged[k] { format!("{e:.3} (flagged)") } else { format!("{e:.3}") }
+                },
+            )
+        };
+        let mark = if st.default.as_deref() == Some(r.value.as_str()) { " (default)" } else { "" };
+        let _ = writeln!(
+            md,
+            "| {}{mark} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.value,
+            r.context,
+            r.labels[0],
+            r.labels[1],
+            r.labels[2],
+            err(0),
+            err(1),
+            err(2),
+            ratio_text(a, r.flagged[0] || r.flagged[1]),
+            ratio_text(b, r.flagged[0] || r.flagged[2]),
+        );
+    }
+}
+
+/// The cycles and joint speeds of a study that asks for them (the paper's Fig. 15 and Fig.
+/// 18), one line per run.
+fn write_cycles_table(md: &mut String, rows: &[StudyRow], sc: &Scenario) {
+    let _ = writeln!(
+        md,
+        "\n### Cycles and joint speeds (`{}`, the paper's Fig. 15 and Fig. 18)\n\nPer run: the cycles of the step period in which obstacle avoidance moved psi and the others, the median of their largest errors, and the joint speeds' RMS and peak over the turn.\n",
+        sc.name
+    );
+    md.push_str("| value | where | method | avoidance cycles | other cycles | median err, avoidance [mm] | median err, others [mm] | joint speed RMS [rad/s] | peak [rad/s] |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n");
+    let mut seen = BTreeSet::new();
+    for r in rows.iter().filter(|r| r.scenario == sc.name) {
+        for k in 0..3 {
+            // A run that does not depend on the axis pairs with every value: once is enough.
+            if !seen.insert((r.context.clone(), r.ids[k].clone())) {
+                continue;
+            }
+            let Some(d) = r.digests[k] else {
+                let _ = writeln!(md, "| {} | {} | {} | failed | | | | | |", r.value, r.context, r.labels[k]);
+                continue;
             };
-            let mark = if st.default.as_deref() == Some(r.value.as_str()) { " (default)" } else { "" };
+            let med = |v: Option<f64>| v.map_or_else(|| "-".into(), |e| format!("{e:.3}"));
             let _ = writeln!(
                 md,
-                "| {}{mark} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {:.4} | {:.4} |",
                 r.value,
                 r.context,
-                r.labels[0],
-                r.labels[1],
-                r.labels[2],
-                err(0),
-                err(1),
-                err(2),
-                ratio_text(a, r.flagged[0] || r.flagged[1]),
-                ratio_text(b, r.flagged[0] || r.flagged[2]),
+                r.labels[k],
+                d.cycles[0],
+                d.cycles[1],
+                med(d.median_err_mm[0]),
+                med(d.median_err_mm[1]),
+                d.joint_speed_rms_rad_s,
+                d.joint_speed_max_rad_s
             );
         }
     }
-    for (sc, _) in studies.iter().filter(|(_, st)| st.cycles) {
-        let _ = writeln!(
-            md,
-            "\n### Cycles and joint speeds (`{}`, the paper's Fig. 15 and Fig. 18)\n\nPer run: the cycles of the step period in which obstacle avoidance moved psi and the others, the median of their largest errors, and the joint speeds' RMS and peak over the turn.\n",
-            sc.name
-        );
-        md.push_str("| value | where | method | avoidance cycles | other cycles | median err, avoidance [mm] | median err, others [mm] | joint speed RMS [rad/s] | peak [rad/s] |\n| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n");
-        let mut seen = BTreeSet::new();
-        for r in rows.iter().filter(|r| r.scenario == sc.name) {
-            for k in 0..3 {
-                // A run that does not depend on the axis pairs with every value: once is enough.
-                if !seen.insert((r.context.clone(), r.ids[k].clone())) {
-                    continue;
-                }
-                let Some(d) = r.digests[k] else {
-                    let _ =
-                        writeln!(md, "| {} | {} | {} | failed | | | | | |", r.value, r.context, r.labels[k]);
-                    continue;
-                };
-                let med = |v: Option<f64>| v.map_or_else(|| "-".into(), |e| format!("{e:.3}"));
-                let _ = writeln!(
-                    md,
-                    "| {} | {} | {} | {} | {} | {} | {} | {:.4} | {:.4} |",
-                    r.value,
-                    r.context,
-                    r.labels[k],
-                    d.cycles[0],
-                    d.cycles[1],
-                    med(d.median_err_mm[0]),
-                    med(d.median_err_mm[1]),
-                    d.joint_speed_rms_rad_s,
-                    d.joint_speed_max_rad_s
-                );
-            }
-        }
-    }
-    md
 }

@@ -32,11 +32,11 @@ struct StudyPlot {
     axis: String,
 }
 
+/// Draws one study figure: common's ratios against the axis on a log scale, with the
+/// paper's claimed range.
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &StudyPlot) -> Result<(), Err> {
     root.fill(&WHITE).map_err(de)?;
-    let x_of =
-        |k: usize, pt: &Point| if p.numeric { pt.value.parse::<f64>().unwrap_or(k as f64) } else { k as f64 };
-    let xs: Vec<f64> = p.points.iter().enumerate().map(|(k, pt)| x_of(k, pt)).collect();
+    let xs: Vec<f64> = p.points.iter().enumerate().map(|(k, pt)| x_of(p.numeric, k, pt)).collect();
     let (xlo, xhi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
     let pad = if p.numeric { ((xhi - xlo) * 0.08).max(1e-3) } else { 0.5 };
     let ys = p
@@ -86,7 +86,27 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &StudyPlot) -> Res
         mesh.x_labels(names.len() * 4 + 1).x_label_formatter(&category);
     }
     mesh.draw().map_err(de)?;
-    let (x0, x1) = (xlo - pad, xhi + pad);
+    draw_ratio_lines(&mut chart, p, (xlo - pad, xhi + pad))?;
+    root.present().map_err(de)
+}
+
+/// Where a point sits on the x axis: its value on a numeric axis, its index on a named one.
+fn x_of(numeric: bool, k: usize, pt: &Point) -> f64 {
+    if numeric { pt.value.parse::<f64>().unwrap_or(k as f64) } else { k as f64 }
+}
+
+/// The paper's claimed range as two lines across `x0..x1`, then common's ratios over cp and
+/// cp-opt (lines on a numeric axis, points alone on a named one), and the legend where it
+/// covers least of them.
+fn draw_ratio_lines<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    p: &StudyPlot,
+    (x0, x1): (f64, f64),
+) -> Result<(), Err>
+where
+    DB: DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate<From = (f64, f64)>,
+{
     let mut drawn: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut labels: Vec<String> = Vec::new();
     if let Some([lo, hi]) = p.paper {
@@ -110,7 +130,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &StudyPlot) -> Res
             .points
             .iter()
             .enumerate()
-            .filter_map(|(i, pt)| pt.ratios[k].map(|r| (x_of(i, pt), r)))
+            .filter_map(|(i, pt)| pt.ratios[k].map(|r| (x_of(p.numeric, i, pt), r)))
             .collect();
         let style = c.stroke_width(2);
         if p.numeric {
@@ -132,8 +152,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &StudyPlot) -> Res
     }
     let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
     let drawn: Vec<&[(f64, f64)]> = drawn.iter().map(Vec::as_slice).collect();
-    legend_clear_of(&mut chart, &labels, &drawn, None)?;
-    root.present().map_err(de)
+    legend_clear_of(chart, &labels, &drawn, None)
 }
 
 /// Draws the study figures of `out/study.csv` (if the sweep had studies) into

@@ -8,6 +8,7 @@ use std::path::Path;
 
 use anyhow::Context;
 
+use super::table5_text::{table5_header, table5_preamble};
 use crate::run::metrics::SegmentStats;
 use crate::run::series::fixed;
 use crate::run::summary::RunStatus;
@@ -430,121 +431,13 @@ pub fn write_table5(
     let max_segments = groups.iter().map(|g| g.segments).max().unwrap_or(8);
     let mut w =
         csv::Writer::from_path(csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?;
-    let mut header: Vec<String> =
-        ["scenario", "robot", "layout", "step_period_s", "method", "source", "plant", "run_id"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-    header.extend((1..=max_segments).map(|k| format!("seg{k}_err_max_mm")));
-    header.extend(
-        [
-            "err_max_mm",
-            "err_max_after_start_mm",
-            "err_mean_mm",
-            "min_clearance_mm",
-            "contacts",
-            "limit_violations",
-            "branch_jumps",
-            "status",
-            "at_step_period",
-        ]
-        .iter()
-        .map(|s| s.to_string()),
-    );
-    w.write_record(&header)?;
-    let mut md =
-        String::from("# Table 5: largest tool position error per segment between teaching points [mm]\n\n");
-    md.push_str("Time-synchronous error |s(t) - x(t)|; `max` over the whole circle, `max after start` without the start transient (the circle starts at full speed from rest, which no real drive follows at once; the transient ends where the drive has settled after the start step, runs.csv `start_transient_s`, measured by holding the first command on a copy of the plant; at once for exact integration), `mean` its time average; clearance in mm (3D, link surfaces to obstacles). Plant: `kinematic` = exact integration of the commands, `physics` = rapier with the ideal drive, `physics-<drive>` = rapier with that drive model. `flags`: `contact N` = N recorded instants with a link in contact with an obstacle, `limits N` = N recorded instants with a joint at or outside its limits (held at its limit stop counts), `branch N` = N changes of the IK branch (such a run is flagged: not a plain result, see runs.csv `flags`); `safety C mm` = the smallest clearance C was inside the method's safety distance, `clamped N` = N joint commands clamped to the velocity limit, `process` = an external planner's process ended badly (such a run is marked: a result with something to know, see runs.csv `marks`); a failed run has no numbers, only its error. **Bold**: the best row of its plant at the table's command rate (smallest `max after start`; resolved-rate control and external planners at their own servo tick are references, not contenders; flagged and failed rows are never the best; ties are all bold).\n");
-    if !effects.is_empty() {
-        md.push_str("\nTunables given as lists (a tunable without effect is not a choice, whichever row is smallest):\n\n");
-        for e in effects {
-            let _ = writeln!(md, "- {}", e.describe());
-        }
-    }
+    w.write_record(table5_header(max_segments))?;
+    let mut md = table5_preamble(effects);
     for g in &groups {
-        let _ = writeln!(
-            md,
-            "\n## {} ({}), layout `{}`, T = {} s\n",
-            g.scenario,
-            g.robot,
-            g.layout,
-            fmt_period(g.period),
-        );
-        let mut line = String::from("| method | plant |");
-        let mut rule = String::from("| --- | --- |");
-        for k in 1..=g.segments {
-            let _ = write!(line, " {k} |");
-            rule.push_str(" ---: |");
-        }
-        line.push_str(" max | max after start | mean | clearance | contacts | flags |");
-        rule.push_str(" ---: | ---: | ---: | ---: | ---: | --- |");
-        let _ = writeln!(md, "{line}\n{rule}");
+        write_table5_heading(&mut md, g);
         let best = best_rows(&g.rows, g.period);
         for (index, r) in g.rows.iter().enumerate() {
-            let bold = |text: String| if best.contains(&index) { format!("**{text}**") } else { text };
-            let mut row = vec![
-                g.scenario.to_string(),
-                g.robot.to_string(),
-                g.layout.to_string(),
-                fmt_period(g.period),
-                method_label(r),
-                source(r).name().to_string(),
-                r.plan.plant.clone(),
-                r.plan.id.clone(),
-            ];
-            let at_rate = at_table_rate(r, g.period).to_string();
-            let mut mdrow = format!("| {} | {} |", bold(method_label(r)), r.plan.plant);
-            let Some(m) = &r.metrics else {
-                row.extend(std::iter::repeat_n(String::new(), max_segments + 7));
-                let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");
-                row.push(format!("{}: {}", RunStatus::Failed, text_cell(&e)));
-                row.push(at_rate);
-                for _ in 0..g.segments {
-                    mdrow.push_str(" - |");
-                }
-                // No number in any column; the message in the last (text) column, so that the
-                // row keeps the header's column count.
-                let _ = writeln!(
-                    mdrow,
-                    " {} | - | - | - | - | error: {} |",
-                    RunStatus::Failed,
-                    cell_text(&e, ERROR_CELL_HEAD, ERROR_CELL_TAIL)
-                );
-                w.write_record(&row)?;
-                md.push_str(&mdrow);
-                continue;
-            };
-            for k in 0..max_segments {
-                row.push(m.segments.get(k).map_or_else(String::new, |s| fixed(s.err_max_mm, 6)));
-                if k < g.segments {
-                    let shown =
-                        m.segments.get(k).map_or_else(String::new, |s| format!("{:.3}", s.err_max_mm));
-                    let _ = write!(mdrow, " {shown} |");
-                }
-            }
-            let flags = m.flags();
-            row.extend([
-                fixed(m.whole.err_max_mm, 6),
-                fixed(m.whole.err_max_after_start_mm, 6),
-                fixed(m.whole.err_mean_mm, 6),
-                m.whole.min_clearance_mm.map_or_else(String::new, |v| fixed(v, 3)),
-                m.whole.contacts.to_string(),
-                m.limit_violations.to_string(),
-                m.branch_jumps.to_string(),
-                status_cell(&flags, &m.marks.marks()),
-                at_rate,
-            ]);
-            let marks = m.tokens();
-            let c = m.whole.min_clearance_mm.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
-            let _ = writeln!(
-                mdrow,
-                " {} | {} | {:.3} | {c} | {} | {} |",
-                bold(format!("{:.3}", m.whole.err_max_mm)),
-                bold(format!("{:.3}", m.whole.err_max_after_start_mm)),
-                m.whole.err_mean_mm,
-                m.whole.contacts,
-                if marks.is_empty() { "-".to_string() } else { marks.join(", ") }
-            );
+            let (row, mdrow) = table5_row(g, r, best.contains(&index), max_segments);
             w.write_record(&row)?;
             md.push_str(&mdrow);
         }
@@ -552,6 +445,121 @@ pub fn write_table5(
     w.flush()?;
     std::fs::write(md_path, md).with_context(|| format!("cannot write {}", md_path.display()))?;
     Ok(())
+}
+
+/// One table's heading and column header in `table5.md`, with as many segment columns as the
+/// table has segments.
+fn write_table5_heading(md: &mut String, g: &Group<'_>) {
+    let _ = writeln!(
+        md,
+        "\n## {} ({}), layout `{}`, T = {} s\n",
+        g.scenario,
+        g.robot,
+        g.layout,
+        fmt_period(g.period),
+    );
+    let mut line = String::from("| method | plant |");
+    let mut rule = String::from("| --- | --- |");
+    for k in 1..=g.segments {
+        let _ = write!(line, " {k} |");
+        rule.push_str(" ---: |");
+    }
+    line.push_str(" max | max after start | mean | clearance | contacts | flags |");
+    rule.push_str(" ---: | ---: | ---: | ---: | ---: | --- |");
+    let _ = writeln!(md, "{line}\n{rule}");
+}
+
+/// One run's row of `table5.csv` and of `table5.md` (`best`: its numbers in bold), so that the
+/// two files always say the same.
+fn table5_row(g: &Group<'_>, r: &RunResult, best: bool, max_segments: usize) -> (Vec<String>, String) {
+    let bold = |text: String| if best { format!("**{text}**") } else { text };
+    let mut row = vec![
+        g.scenario.to_string(),
+        g.robot.to_string(),
+        g.layout.to_string(),
+        fmt_period(g.period),
+        method_label(r),
+        source(r).name().to_string(),
+        r.plan.plant.clone(),
+        r.plan.id.clone(),
+    ];
+    let at_rate = at_table_rate(r, g.period).to_string();
+    let mut mdrow = format!("| {} | {} |", bold(method_label(r)), r.plan.plant);
+    match &r.metrics {
+        None => push_failed_cells(&mut row, &mut mdrow, r, g.segments, max_segments, at_rate),
+        Some(m) => push_metric_cells(&mut row, &mut mdrow, m, g.segments, max_segments, at_rate, bold),
+    }
+    (row, mdrow)
+}
+
+/// A failed run's cells: no number in any column, the error in the last (text) column, so that
+/// the row keeps the header's column count.
+fn push_failed_cells(
+    row: &mut Vec<String>,
+    mdrow: &mut String,
+    r: &RunResult,
+    segments: usize,
+    max_segments: usize,
+    at_rate: String,
+) {
+    row.extend(std::iter::repeat_n(String::new(), max_segments + 7));
+    let e = r.record.error.clone().unwrap_or_default().replace(['\n', '|'], " ");
+    row.push(format!("{}: {}", RunStatus::Failed, text_cell(&e)));
+    row.push(at_rate);
+    for _ in 0..segments {
+        mdrow.push_str(" - |");
+    }
+    // No number in any column; the message in the last (text) column, so that the
+    // row keeps the header's column count.
+    let _ = writeln!(
+        mdrow,
+        " {} | - | - | - | - | error: {} |",
+        RunStatus::Failed,
+        cell_text(&e, ERROR_CELL_HEAD, ERROR_CELL_TAIL)
+    );
+}
+
+/// A completed run's cells: the segments' and the whole circle's errors, clearance, counts and
+/// flags (the Markdown's errors through `bold`).
+fn push_metric_cells(
+    row: &mut Vec<String>,
+    mdrow: &mut String,
+    m: &crate::run::metrics::Metrics,
+    segments: usize,
+    max_segments: usize,
+    at_rate: String,
+    bold: impl Fn(String) -> String,
+) {
+    for k in 0..max_segments {
+        row.push(m.segments.get(k).map_or_else(String::new, |s| fixed(s.err_max_mm, 6)));
+        if k < segments {
+            let shown = m.segments.get(k).map_or_else(String::new, |s| format!("{:.3}", s.err_max_mm));
+            let _ = write!(mdrow, " {shown} |");
+        }
+    }
+    let flags = m.flags();
+    row.extend([
+        fixed(m.whole.err_max_mm, 6),
+        fixed(m.whole.err_max_after_start_mm, 6),
+        fixed(m.whole.err_mean_mm, 6),
+        m.whole.min_clearance_mm.map_or_else(String::new, |v| fixed(v, 3)),
+        m.whole.contacts.to_string(),
+        m.limit_violations.to_string(),
+        m.branch_jumps.to_string(),
+        status_cell(&flags, &m.marks.marks()),
+        at_rate,
+    ]);
+    let marks = m.tokens();
+    let c = m.whole.min_clearance_mm.map_or_else(|| "-".to_string(), |v| format!("{v:.1}"));
+    let _ = writeln!(
+        mdrow,
+        " {} | {} | {:.3} | {c} | {} | {} |",
+        bold(format!("{:.3}", m.whole.err_max_mm)),
+        bold(format!("{:.3}", m.whole.err_max_after_start_mm)),
+        m.whole.err_mean_mm,
+        m.whole.contacts,
+        if marks.is_empty() { "-".to_string() } else { marks.join(", ") }
+    );
 }
 
 /// A text cell of runs.csv: one line, no control characters (a planner's bytes in an error or
