@@ -342,3 +342,26 @@ fn the_stderr_tail_keeps_the_message_a_node_error_prints_first() {
     assert!(error.len() < 2000, "bounded: {} characters", error.len());
     assert!(children().is_empty(), "children left: {:?}", children());
 }
+
+/// Issue 53: a planner that sets a new label on every command (900,000 in a long run) listed
+/// every one in its run's marks, one runs.csv cell of 36 MB; the first of them are listed, with
+/// their number.
+#[test]
+fn a_planner_with_a_label_a_tick_is_listed_in_part() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "labels");
+    let tables = planner_table("labels", ", \"labels\"", "");
+    let scenario = common::cp7(&dir, "labels", "\"ext:labels\"", "[layouts.none]", &tables);
+    let record = run_one(&scenario, "ext:labels");
+    assert!(record.completed, "{:?}", record.error);
+    let n = harness::external::session::MAX_LABELS;
+    assert_eq!(record.planner_labels.len(), n + 1, "{:?}", record.planner_labels.last());
+    assert!(
+        record.planner_labels[0].contains("labelled 1 commands `label_000000`"),
+        "{}",
+        record.planner_labels[0]
+    );
+    let last = record.planner_labels.last().unwrap();
+    assert!(last.contains("different labels; the first 20 by name are listed"), "{last}");
+    assert!(children().is_empty(), "children left: {:?}", children());
+}

@@ -12,7 +12,7 @@
 mod common;
 
 use harness::scenario::axes::method_settings_axis_of;
-use harness::scenario::schema::MethodSection;
+use harness::scenario::method_section::MethodSection;
 use planner::methods::settings::{DESCRIPTORS, markdown_table};
 use planner::methods::{MethodKind, TunableKind, TunableValue};
 

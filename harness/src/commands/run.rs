@@ -58,7 +58,7 @@ pub fn apply_set(
     settings: &mut planner::methods::MethodSettings,
     kv: &str,
 ) -> anyhow::Result<()> {
-    use planner::methods::tunable::{keys, kind_of};
+    use planner::methods::settings::{keys, kind_of};
     let (key, value) = kv.split_once('=').ok_or_else(|| anyhow!("--set {kv:?} is not KEY=VALUE"))?;
     let key = key.trim();
     let Some(kind) = kind_of(key) else {
@@ -420,7 +420,9 @@ pub fn tunable_values(method: MethodKind, s: &planner::methods::MethodSettings) 
 /// its bounds (`min`, `max`, `range` in words) or `choices`, its unit and every method (of
 /// the built-in ones) that reads it (the Python package's `Scenario.tunables`).
 pub fn tunable_info(method: MethodKind, s: &planner::methods::MethodSettings) -> Value {
-    use planner::methods::tunable::{TunableKind, bounds_of, kind_of, unit_of};
+    use planner::methods::TunableKind;
+    use planner::methods::settings::{bounds_of, kind_of};
+    use planner::methods::tunable::unit_of;
     let defaults = planner::methods::MethodSettings::default();
     let info = |k: &str| {
         let kind = kind_of(k);

@@ -32,6 +32,10 @@ enum Driven {
     Plan { trajectory: Trajectory, kp_per_s: f64 },
 }
 
+/// Labels of a planner's own listed per run: a planner that sets a new label every tick
+/// (900,000 of them, one runs.csv cell of 36 MB) gets the first of them and their count.
+pub const MAX_LABELS: usize = 20;
+
 /// An external planner behind the [`Method`] trait.
 pub struct ExternalMethod<'a> {
     task: Task<'a>,
@@ -235,13 +239,21 @@ impl<'a> ExternalMethod<'a> {
         error: Option<String>,
         metrics: Option<serde_json::Value>,
     ) -> (Vec<String>, Vec<String>) {
-        let labels: Vec<String> = self
+        let mut labels: Vec<String> = self
             .other_labels
             .iter()
+            .take(MAX_LABELS)
             .map(|(label, n)| {
                 format!("{} labelled {n} commands `{}`", self.name, super::process::quote(label))
             })
             .collect();
+        if self.other_labels.len() > MAX_LABELS {
+            labels.push(format!(
+                "{} set {} different labels; the first {MAX_LABELS} by name are listed",
+                self.name,
+                self.other_labels.len()
+            ));
+        }
         let mut process = Vec::new();
         // A planner that faulted was killed and reaped already.
         if self.channel.is_running() {

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail};
-use planner::methods::{ExternalName, tunable};
+use planner::methods::{ExternalName, settings};
 use serde::Deserialize;
 
 use super::protocol::PlannerMode;
@@ -180,8 +180,8 @@ pub fn resolve(
         }
     };
     for key in &section.tunables {
-        if tunable::kind_of(key).is_none() {
-            let known: Vec<&str> = tunable::keys().collect();
+        if settings::kind_of(key).is_none() {
+            let known: Vec<&str> = settings::keys().collect();
             bail!("{}: {key:?} is not a [method] key; expected some of {}", at("tunables"), known.join(", "));
         }
     }

@@ -86,7 +86,7 @@ const RUN_TAIL: [&str; 20] = [
 pub fn runs_columns() -> Vec<&'static str> {
     RUN_HEAD
         .into_iter()
-        .chain(planner::methods::tunable::keys())
+        .chain(planner::methods::settings::keys())
         .chain(STATS_COLUMNS)
         .chain(RUN_TAIL)
         .collect()
@@ -184,7 +184,7 @@ fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
         fixed(sc.circles[r.plan.task.circle].radius_m, 6),
         r.plan.task.teaching_points.to_string(),
     ];
-    for key in planner::methods::tunable::keys() {
+    for key in planner::methods::settings::keys() {
         let value = r.plan.method.reads(key).then(|| r.plan.settings.get(key)).flatten();
         row.push(value.map_or_else(String::new, |v| v.cell()));
     }

@@ -7,8 +7,9 @@ use std::fmt;
 use anyhow::bail;
 use planner::methods::{MethodKind, MethodSettings};
 
+use super::method_section::MethodSection;
 use super::schema::{
-    DriveName, InterfaceName, MethodSection, MotorModelName, OneOrMany, SimSection, TaskSection, TaskVariant,
+    DriveName, InterfaceName, MotorModelName, OneOrMany, SimSection, TaskSection, TaskVariant,
 };
 use super::variant::Variant;
 

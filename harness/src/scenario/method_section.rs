@@ -11,7 +11,7 @@ use planner::methods::{TunableKind, TunableValue};
 use serde::Deserialize;
 use serde::de::{self, DeserializeSeed, Deserializer, MapAccess, Visitor};
 
-use super::schema::OneOrMany;
+use super::one_or_many::OneOrMany;
 
 /// `[method]`: every key given, with its values (a list is a sweep axis), in the table's order.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -5,11 +5,10 @@
 
 use std::collections::BTreeMap;
 use std::fmt;
-use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 
 use planner::methods::MethodKind;
-use serde::de::{self, Deserializer, IntoDeserializer, SeqAccess, Visitor};
+use serde::de::{self, Deserializer};
 use serde::{Deserialize, Serialize};
 
 /// How the commanded joint velocities move the arm.
@@ -31,52 +30,7 @@ impl Mode {
     }
 }
 
-/// One value or a list of values (a sweep axis).
-#[derive(Clone, Debug, PartialEq)]
-pub struct OneOrMany<T>(pub Vec<T>);
-
-impl<T> OneOrMany<T> {
-    pub(crate) fn one(v: T) -> Self {
-        Self(vec![v])
-    }
-}
-
-impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V<T>(PhantomData<T>);
-        macro_rules! scalar {
-            ($name:ident, $ty:ty) => {
-                fn $name<E: de::Error>(self, v: $ty) -> Result<Self::Value, E> {
-                    T::deserialize(v.into_deserializer()).map(|x| OneOrMany(vec![x]))
-                }
-            };
-        }
-        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
-            type Value = OneOrMany<T>;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a value or a non-empty list of values")
-            }
-            scalar!(visit_bool, bool);
-            scalar!(visit_i64, i64);
-            scalar!(visit_u64, u64);
-            scalar!(visit_f64, f64);
-            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
-                T::deserialize(v.into_deserializer()).map(|x| OneOrMany(vec![x]))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
-                let mut out = Vec::new();
-                while let Some(x) = seq.next_element()? {
-                    out.push(x);
-                }
-                if out.is_empty() {
-                    return Err(de::Error::custom("an empty list gives no runs"));
-                }
-                Ok(OneOrMany(out))
-            }
-        }
-        d.deserialize_any(V(PhantomData))
-    }
-}
+pub use super::one_or_many::OneOrMany;
 
 fn deserialize_from_str<'de, D: Deserializer<'de>, T: std::str::FromStr<Err = String>>(
     d: D,
@@ -292,8 +246,6 @@ pub enum ModeName {
     Kinematic,
 }
 
-pub use super::method_section::MethodSection;
-
 /// Motor model name in a scenario.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
@@ -405,7 +357,7 @@ pub struct ScenarioFile {
     pub sweep: Option<SweepSection>,
     /// Method tunables.
     #[serde(default)]
-    pub method: MethodSection,
+    pub method: super::method_section::MethodSection,
     /// Simulator parameters.
     #[serde(default)]
     pub sim: SimSection,

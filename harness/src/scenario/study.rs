@@ -71,7 +71,7 @@ impl StudySection {
     /// The axis is neither a run field nor a tunable, in words.
     pub fn validate(&self) -> Result<(), String> {
         if STUDY_AXES.contains(&self.axis.as_str())
-            || planner::methods::tunable::kind_of(&self.axis).is_some()
+            || planner::methods::settings::kind_of(&self.axis).is_some()
         {
             Ok(())
         } else {

@@ -9,8 +9,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
-use super::store::{StoredRun, write_atomic};
-use super::summary_file::{ShardSection, Timing};
+use super::store::write_atomic;
 use crate::scenario::Scenario;
 
 /// Name of the manifest file in an output folder.
@@ -154,35 +153,6 @@ pub fn scenario_entries(scenarios: &[Scenario]) -> Vec<ScenarioEntry> {
             hash: format!("{:016x}", s.hash),
         })
         .collect()
-}
-
-/// The per-shard section of `summary.json` for one shard: its provenance, wall time, run
-/// counts and the timings of its runs.
-pub fn shard_section(
-    manifest: &Manifest,
-    wall_time_s: Option<f64>,
-    resumed: usize,
-    runs: &[&StoredRun],
-) -> ShardSection {
-    let timings = runs
-        .iter()
-        .map(|r| {
-            let t = Timing { wall_time_s: r.record.wall_time_s, plan_time_us: r.record.plan_time_s * 1e6 };
-            (r.id.clone(), t)
-        })
-        .collect();
-    ShardSection {
-        shard: manifest.shard.clone(),
-        git_revision: manifest.provenance.git_revision.clone(),
-        command_line: manifest.provenance.command_line.clone(),
-        machine: manifest.provenance.machine.clone(),
-        jobs: manifest.provenance.jobs,
-        started_utc: manifest.provenance.started_utc.clone(),
-        wall_time_s,
-        runs: manifest.shard_run_ids.len(),
-        resumed,
-        timings,
-    }
 }
 
 /// `git rev-parse HEAD` of the working directory, or `unknown`.

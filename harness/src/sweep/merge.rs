@@ -12,11 +12,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 
 use super::execute::{Finished, RunResult};
-use super::manifest::{Manifest, Provenance, shard_section};
+use super::manifest::{Manifest, Provenance};
 use super::plan::{Filter, RunPlan, expand, series_name};
 use super::shard::Shard;
 use super::store::{self, HARNESS_VERSION, StoredRun, write_atomic};
-use super::summary_file::ShardSection;
+use super::summary_file::{ShardSection, shard_section};
 use crate::run::series_file::SeriesFormat;
 use crate::scenario::Scenario;
 

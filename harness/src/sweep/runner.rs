@@ -12,10 +12,11 @@ use std::time::Instant;
 use anyhow::bail;
 
 use super::execute::{self, ExecuteOptions, Finished, RunResult};
-use super::manifest::{Manifest, Provenance, scenario_entries, shard_section};
+use super::manifest::{Manifest, Provenance, scenario_entries};
 use super::plan::{self, Filter, RunPlan};
 use super::shard::{self, Shard};
 use super::store::{self, HARNESS_VERSION, StoredRun};
+use super::summary_file::shard_section;
 use crate::run::series_file::SeriesFormat;
 use crate::scenario::Scenario;
 

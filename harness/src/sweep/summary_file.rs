@@ -15,7 +15,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::manifest::ScenarioEntry;
+use super::manifest::{Manifest, ScenarioEntry};
+use super::store::StoredRun;
 use crate::run::metrics::Metrics;
 pub use crate::run::summary::Counters;
 use crate::run::summary::RunStatus;
@@ -267,6 +268,35 @@ impl SweepSummary {
     /// This folder's own shard section (the first).
     pub fn own_shard(&self) -> Option<&ShardSection> {
         self.shards.first()
+    }
+}
+
+/// The per-shard section of `summary.json` for one shard: its provenance, wall time, run
+/// counts and the timings of its runs.
+pub fn shard_section(
+    manifest: &Manifest,
+    wall_time_s: Option<f64>,
+    resumed: usize,
+    runs: &[&StoredRun],
+) -> ShardSection {
+    let timings = runs
+        .iter()
+        .map(|r| {
+            let t = Timing { wall_time_s: r.record.wall_time_s, plan_time_us: r.record.plan_time_s * 1e6 };
+            (r.id.clone(), t)
+        })
+        .collect();
+    ShardSection {
+        shard: manifest.shard.clone(),
+        git_revision: manifest.provenance.git_revision.clone(),
+        command_line: manifest.provenance.command_line.clone(),
+        machine: manifest.provenance.machine.clone(),
+        jobs: manifest.provenance.jobs,
+        started_utc: manifest.provenance.started_utc.clone(),
+        wall_time_s,
+        runs: manifest.shard_run_ids.len(),
+        resumed,
+        timings,
     }
 }
 

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow, bail};
-use planner::methods::{MethodKind, MethodSettings, TunableKind, TunableValue, tunable};
+use planner::methods::{MethodKind, MethodSettings, TunableKind, TunableValue, settings};
 use serde::Deserialize;
 
 use super::objective::{Aggregate, Constraint, Objective};
@@ -250,10 +250,10 @@ fn space_of(
     let mut space = Vec::new();
     for (key, p) in entries {
         let where_ = at("tune.space", key);
-        let Some(kind) = tunable::kind_of(key) else {
+        let Some(kind) = settings::kind_of(key) else {
             bail!(
                 "{where_}: unknown parameter; the tunables are {}",
-                tunable::keys().collect::<Vec<_>>().join(", ")
+                settings::keys().collect::<Vec<_>>().join(", ")
             );
         };
         if !method.reads(key) {

@@ -6,12 +6,13 @@ ticks 0-2 with zero velocities); the fault tests check what the harness makes of
 
 and, for the faults that let the run complete (the marks of issue 34):
 
-    python3 faulty.py detach|scrub|linger|exit3|clamp
+    python3 faulty.py detach|scrub|linger|exit3|clamp|labels
 
 detach starts `sleep 1000` in a session of its own (outside the planner's process group) and
 leaves it; scrub does the same with `sleep 1001` and an environment of its own (no token:
 only the planner's cgroup, or the harness as subreaper, can find it); linger stays 30 s after `end`; exit3 exits with status 3 after `end`; clamp answers
-tick 3 with 1e300 rad/s on joint 2. node_error prints an error as Node does (the message
+tick 3 with 1e300 rad/s on joint 2; labels sets a label of its own, a new one, on every
+command. node_error prints an error as Node does (the message
 first, a stack of ten lines after) and exits with status 1. flood writes 50 MB without a
 newline; twice answers tick 3 twice; binary answers with NUL, an escape and bytes that are not
 UTF-8; close_stdout closes its stdout and keeps running; deaf never reads its stdin.
@@ -83,7 +84,10 @@ for line in sys.stdin:
                 sys.stdout.write(json.dumps({"type": "error", "message": "no solution for this pose"}) + "\n")
                 sys.stdout.flush()
                 continue
-        sys.stdout.write(json.dumps({"type": "command", "qdot_rad_s": qdot}) + "\n")
+        command = {"type": "command", "qdot_rad_s": qdot}
+        if fault == "labels":
+            command["labels"] = {"label_%06d" % message["tick"]: True}
+        sys.stdout.write(json.dumps(command) + "\n")
     elif message["type"] == "end":
         if fault == "linger":
             time.sleep(30)

@@ -241,6 +241,21 @@ tunables! {
     diffik_at_step_period: bool = true, None, axis false, read by ["diffik"];
 }
 
+/// The bounds of tunable `key` (`None` for a switch, a choice or an unknown key).
+pub fn bounds_of(key: &str) -> Option<Bounds> {
+    descriptor(key).and_then(|d| d.bounds)
+}
+
+/// The kind of tunable `key`, or `None` when no method has such a tunable.
+pub fn kind_of(key: &str) -> Option<TunableKind> {
+    descriptor(key).map(|d| d.kind)
+}
+
+/// Every tunable key, in the table's order.
+pub fn keys() -> impl Iterator<Item = &'static str> {
+    DESCRIPTORS.iter().map(|d| d.key)
+}
+
 /// The descriptor of tunable `key` (`None` when no method has such a tunable).
 pub fn descriptor(key: &str) -> Option<&'static Tunable> {
     DESCRIPTORS.iter().find(|d| d.key == key)

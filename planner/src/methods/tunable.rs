@@ -5,8 +5,6 @@
 
 use std::fmt;
 
-pub use super::settings::{DESCRIPTORS, Tunable, descriptor};
-
 /// What values a tunable takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TunableKind {
@@ -137,11 +135,6 @@ impl Bounds {
     }
 }
 
-/// The bounds of tunable `key` (`None` for a switch, a choice or an unknown key).
-pub fn bounds_of(key: &str) -> Option<Bounds> {
-    descriptor(key).and_then(|d| d.bounds)
-}
-
 /// The unit of tunable `key`, read off its name as every key carries it (`s`, `m`, `rad/s`,
 /// `rad/s^2`, `1/s`; `""` for a plain number, a switch or a choice).
 pub fn unit_of(key: &str) -> &'static str {
@@ -151,20 +144,11 @@ pub fn unit_of(key: &str) -> &'static str {
         .map_or("", |(_, unit)| unit)
 }
 
-/// The kind of tunable `key`, or `None` when no method has such a tunable.
-pub fn kind_of(key: &str) -> Option<TunableKind> {
-    descriptor(key).map(|d| d.kind)
-}
-
-/// Every tunable key, in the table's order.
-pub fn keys() -> impl Iterator<Item = &'static str> {
-    DESCRIPTORS.iter().map(|d| d.key)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::methods::MethodSettings;
+    use crate::methods::settings::{DESCRIPTORS, Tunable, bounds_of, kind_of};
 
     #[test]
     fn every_tunable_reads_back_what_was_set() {
