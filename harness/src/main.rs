@@ -59,6 +59,10 @@ enum Command {
         /// URDF file; its planner settings (`<name>.toml`) are found beside it.
         #[arg(long)]
         robot: PathBuf,
+        /// The planner settings file, when it is not beside the URDF (a scenario's `[robot]
+        /// settings`: a package one cannot write into, a robot with two arms).
+        #[arg(long)]
+        settings: Option<PathBuf>,
         /// Joint values q1,...,q7 [rad].
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
         q: Vec<f64>,
@@ -77,6 +81,10 @@ enum Command {
         /// URDF file; its planner settings (`<name>.toml`) are found beside it.
         #[arg(long)]
         robot: PathBuf,
+        /// The planner settings file, when it is not beside the URDF (a scenario's `[robot]
+        /// settings`: a package one cannot write into, a robot with two arms).
+        #[arg(long)]
+        settings: Option<PathBuf>,
         /// Tip position x,y,z in the base frame [m].
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
         position: Vec<f64>,
@@ -100,6 +108,10 @@ enum Command {
         /// URDF file; its planner settings (`<name>.toml`) are found beside it.
         #[arg(long)]
         robot: PathBuf,
+        /// The planner settings file, when it is not beside the URDF (a scenario's `[robot]
+        /// settings`: a package one cannot write into, a robot with two arms).
+        #[arg(long)]
+        settings: Option<PathBuf>,
         /// Obstacle layout table (TOML: `[[boxes]]`, `[[frames]]`; see scenarios/README.md).
         #[arg(long)]
         obstacles: PathBuf,
@@ -337,6 +349,10 @@ enum Command {
         /// URDF file; its planner settings (`<name>.toml`) are found beside it.
         #[arg(long)]
         robot: PathBuf,
+        /// The planner settings file, when it is not beside the URDF (a scenario's `[robot]
+        /// settings`: a package one cannot write into, a robot with two arms).
+        #[arg(long)]
+        settings: Option<PathBuf>,
         /// Length of the exercise [s].
         #[arg(long, default_value_t = 10.0)]
         seconds: f64,
@@ -492,8 +508,8 @@ fn robot_tool(command: Command) -> Result<Output, commands::Failure> {
             let page = || commands::robot::pretty(&d) + &commands::collision::pretty(&d["collision"]);
             Ok(if pretty { Output::Text(page()) } else { Output::Json(d) })
         }
-        Command::Fk { robot, q, ik_args, links } => {
-            let model = commands::load_robot(&robot).map_err(input)?;
+        Command::Fk { robot, settings, q, ik_args, links } => {
+            let model = commands::load_robot_with(&robot, settings.as_deref()).map_err(input)?;
             if ik_args {
                 commands::fk::ik_args(&model, &q).map(Output::Text).map_err(input)
             } else {
@@ -505,8 +521,8 @@ fn robot_tool(command: Command) -> Result<Output, commands::Failure> {
                 Ok(Output::Json(out))
             }
         }
-        Command::Ik { robot, position, rotation, psi, all, branch } => {
-            let model = commands::load_robot(&robot).map_err(input)?;
+        Command::Ik { robot, settings, position, rotation, psi, all, branch } => {
+            let model = commands::load_robot_with(&robot, settings.as_deref()).map_err(input)?;
             let pose = commands::args::pose_from_args(&position, &rotation).map_err(input)?;
             let branch = branch
                 .map(|b| b.parse::<planner::Branch>().map_err(|e| input(anyhow::anyhow!("--branch: {e}"))))
@@ -515,6 +531,7 @@ fn robot_tool(command: Command) -> Result<Output, commands::Failure> {
         }
         Command::Simcheck {
             robot,
+            settings,
             seconds,
             passive,
             q0,
@@ -525,7 +542,7 @@ fn robot_tool(command: Command) -> Result<Output, commands::Failure> {
             no_joint_dynamics,
             out,
         } => {
-            let model = commands::load_robot(&robot).map_err(input)?;
+            let model = commands::load_robot_with(&robot, settings.as_deref()).map_err(input)?;
             let params = sim::SimParams {
                 armature_kg_m2: armature,
                 dt_s: physics_step,
@@ -549,8 +566,17 @@ fn robot_tool(command: Command) -> Result<Output, commands::Failure> {
             }
             commands::simcheck::simcheck(&model, seconds, params).map(Output::Json).map_err(|e| (1, e))
         }
-        Command::Clear { robot, obstacles, position, rotation, psi_prev, branch, safety_distance_m } => {
-            let model = commands::load_robot(&robot).map_err(input)?;
+        Command::Clear {
+            robot,
+            settings,
+            obstacles,
+            position,
+            rotation,
+            psi_prev,
+            branch,
+            safety_distance_m,
+        } => {
+            let model = commands::load_robot_with(&robot, settings.as_deref()).map_err(input)?;
             let obstacles = commands::args::read_obstacles(&obstacles).map_err(input)?;
             let pose = commands::args::pose_from_args(&position, &rotation).map_err(input)?;
             let options = planner::clearance::ClearanceOptions {

@@ -58,15 +58,7 @@ pub struct RobotArgs<'a> {
 /// written.
 pub fn describe_command(args: &RobotArgs<'_>) -> Result<Value, super::Failure> {
     let input = |e: anyhow::Error| (2, e);
-    let loaded = match args.settings {
-        Some(s) => planner::loader::read_settings(s)
-            .with_context(|| format!("settings {}", s.display()))
-            .and_then(|settings| {
-                planner::load_robot_with(args.urdf, &settings)
-                    .with_context(|| format!("loading robot {}", args.urdf.display()))
-            }),
-        None => super::load_robot(args.urdf),
-    };
+    let loaded = super::load_robot_with(args.urdf, args.settings);
     let mut model = match loaded {
         Ok(m) => m,
         Err(e) if args.write_settings => {

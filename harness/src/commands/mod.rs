@@ -45,6 +45,17 @@ pub fn message_of(e: &anyhow::Error) -> String {
     }
 }
 
+/// Loads the robot at `urdf` with the settings file `settings` (`None`: the one beside it),
+/// with the paths in the error.
+///
+/// # Errors
+/// An unreadable settings file, or whatever [`planner::load_robot`] reports.
+pub fn load_robot_with(urdf: &Path, settings: Option<&Path>) -> anyhow::Result<planner::Model> {
+    let Some(s) = settings else { return load_robot(urdf) };
+    let settings = planner::loader::read_settings(s).with_context(|| format!("settings {}", s.display()))?;
+    planner::load_robot_with(urdf, &settings).with_context(|| format!("loading robot {}", urdf.display()))
+}
+
 /// Loads the robot at `urdf` with the settings file beside it, with the path in the error.
 ///
 /// # Errors
