@@ -8,13 +8,10 @@ use harness::commands;
 use harness::sweep::runner::SweepArgs;
 use harness::sweep::shard::Shard;
 
-/// `--series`: one of the formats' names, listed in `--help` (the library's type knows no
-/// command line).
+/// `--series`: a format's name, listed in `--help` (the library knows no command line).
 fn series_format() -> impl clap::builder::TypedValueParser<Value = commands::sweep::SeriesFormat> {
-    use clap::builder::TypedValueParser as _;
-    use commands::sweep::SeriesFormat;
-    clap::builder::PossibleValuesParser::new(SeriesFormat::ALL.map(SeriesFormat::extension))
-        .map(|name| SeriesFormat::named(&name).expect("a listed name"))
+    use {clap::builder::TypedValueParser as _, commands::sweep::SeriesFormat as F};
+    clap::builder::PossibleValuesParser::new(F::ALL.map(F::extension)).map(|n| F::named(&n).expect("listed"))
 }
 
 /// Simulation-in-the-loop evaluation of configuration-plane trajectory planning.
@@ -59,8 +56,7 @@ enum Command {
         /// URDF file; its planner settings (`<name>.toml`) are found beside it.
         #[arg(long)]
         robot: PathBuf,
-        /// The planner settings file, when it is not beside the URDF (a scenario's `[robot]
-        /// settings`: a package one cannot write into, a robot with two arms).
+        /// The planner settings file, when it is not beside the URDF (`[robot] settings`).
         #[arg(long)]
         settings: Option<PathBuf>,
         /// Joint values q1,...,q7 [rad].
@@ -81,8 +77,7 @@ enum Command {
         /// URDF file; its planner settings (`<name>.toml`) are found beside it.
         #[arg(long)]
         robot: PathBuf,
-        /// The planner settings file, when it is not beside the URDF (a scenario's `[robot]
-        /// settings`: a package one cannot write into, a robot with two arms).
+        /// The planner settings file, when it is not beside the URDF (`[robot] settings`).
         #[arg(long)]
         settings: Option<PathBuf>,
         /// Tip position x,y,z in the base frame [m].
@@ -108,8 +103,7 @@ enum Command {
         /// URDF file; its planner settings (`<name>.toml`) are found beside it.
         #[arg(long)]
         robot: PathBuf,
-        /// The planner settings file, when it is not beside the URDF (a scenario's `[robot]
-        /// settings`: a package one cannot write into, a robot with two arms).
+        /// The planner settings file, when it is not beside the URDF (`[robot] settings`).
         #[arg(long)]
         settings: Option<PathBuf>,
         /// Obstacle layout table (TOML: `[[boxes]]`, `[[frames]]`; see scenarios/README.md).
@@ -160,9 +154,8 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "results/run")]
         out: PathBuf,
-        /// A tunable on top of the scenario's `[method]`, `KEY=VALUE` (repeatable:
-        /// `--set compensation_gain=0.5 --set end_of_step_corrections=0`); the summary's
-        /// `run.tunables` lists every value used.
+        /// A tunable on top of the scenario's `[method]`, `KEY=VALUE` (repeatable: `--set
+        /// compensation_gain=0.5 --set end_of_step_corrections=0`); `run.tunables` lists all.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
@@ -299,9 +292,8 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "results/scene")]
         out: PathBuf,
-        /// Joint values q1,...,q7 [rad]: print every distance the verdict checks at them
-        /// (each moving link to each obstacle and body link, each self pair) as JSON instead
-        /// of drawing.
+        /// Joint values q1,...,q7 [rad]: print every distance the verdict checks at them (each
+        /// moving link to each obstacle and body link, each self pair) as JSON, not a drawing.
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         q: Option<Vec<f64>>,
     },
@@ -349,8 +341,7 @@ enum Command {
         /// URDF file; its planner settings (`<name>.toml`) are found beside it.
         #[arg(long)]
         robot: PathBuf,
-        /// The planner settings file, when it is not beside the URDF (a scenario's `[robot]
-        /// settings`: a package one cannot write into, a robot with two arms).
+        /// The planner settings file, when it is not beside the URDF (`[robot] settings`).
         #[arg(long)]
         settings: Option<PathBuf>,
         /// Length of the exercise [s].
