@@ -225,22 +225,62 @@ fn the_harness_wings_call_only_downward_and_no_two_files_import_each_other() {
 }
 
 /// Issue 33: the planner's files import one way too (the model and the inference of its
-/// settings imported each other, with fk.rs in the loop), and none is above the size limit.
+/// settings imported each other, with fk.rs in the loop), and none is above the size limit;
+/// the same for the robot crate's (issue 51).
 #[test]
-fn the_planners_files_import_one_way() {
-    let root = common::repo().join("planner/src");
+fn the_planners_and_the_robots_files_import_one_way() {
+    for (krate, least_edges) in [("planner", 30), ("robot", 15)] {
+        let root = common::repo().join(krate).join("src");
+        let mut files = BTreeMap::new();
+        sources(&root, &root, &mut files);
+        let graph = edges(&files);
+        assert!(
+            graph.values().map(BTreeSet::len).sum::<usize>() > least_edges,
+            "the checker reads the {krate}'s imports: {graph:?}"
+        );
+        assert_eq!(circle(&graph), None, "an import circle in the {krate} crate");
+        let long: Vec<String> = files
+            .iter()
+            .filter(|(_, t)| t.lines().count() > MAX_LINES)
+            .map(|(f, t)| format!("{f}: {} lines", t.lines().count()))
+            .collect();
+        assert!(long.is_empty(), "{krate} files above {MAX_LINES} lines: {long:?}");
+    }
+}
+
+/// The `[dependencies]` of a workspace crate's manifest that are workspace crates.
+fn workspace_dependencies(krate: &str) -> BTreeSet<String> {
+    let manifest = std::fs::read_to_string(common::repo().join(krate).join("Cargo.toml")).unwrap();
+    let table: toml::Table = manifest.parse().unwrap();
+    let deps = table.get("dependencies").and_then(|d| d.as_table()).cloned().unwrap_or_default();
+    ["robot", "planner", "sim", "harness"]
+        .into_iter()
+        .filter(|c| deps.contains_key(*c))
+        .map(String::from)
+        .collect()
+}
+
+/// Issue 51: the robot (its URDF, settings, chain, collision geometry, allowed pairs,
+/// obstacles) is a crate of its own below the planner: it depends on no other crate of the
+/// workspace and names none in its code, while the planner, the simulator and the harness
+/// build on it.
+#[test]
+fn the_robot_crate_is_below_the_planner() {
+    assert!(workspace_dependencies("robot").is_empty(), "{:?}", workspace_dependencies("robot"));
+    for krate in ["planner", "sim", "harness"] {
+        assert!(workspace_dependencies(krate).contains("robot"), "{krate} does not build on robot");
+    }
+    assert!(!workspace_dependencies("planner").contains("sim"), "the planner depends on the simulator");
+    let root = common::repo().join("robot/src");
     let mut files = BTreeMap::new();
     sources(&root, &root, &mut files);
-    let graph = edges(&files);
-    assert!(
-        graph.values().map(BTreeSet::len).sum::<usize>() > 30,
-        "the checker reads the imports: {graph:?}"
-    );
-    assert_eq!(circle(&graph), None, "an import circle in the planner");
-    let long: Vec<String> = files
-        .iter()
-        .filter(|(_, t)| t.lines().count() > MAX_LINES)
-        .map(|(f, t)| format!("{f}: {} lines", t.lines().count()))
-        .collect();
-    assert!(long.is_empty(), "planner files above {MAX_LINES} lines: {long:?}");
+    assert!(files.contains_key("geometry/mod.rs") && files.contains_key("urdf/mod.rs"), "{:?}", files.keys());
+    for (file, text) in &files {
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            for upper in ["planner::", "sim::", "harness::"] {
+                assert!(!code.contains(upper), "robot/src/{file}:{}: names {upper}: {line}", n + 1);
+            }
+        }
+    }
 }

@@ -8,7 +8,7 @@
 mod common;
 
 use common::{harness, repo, rows, scratch};
-use planner::obstacles::FrameSpec;
+use robot::obstacles::FrameSpec;
 
 /// The frame of `scenarios/ci/paper.toml`.
 fn frame() -> FrameSpec {

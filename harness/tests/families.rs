@@ -10,7 +10,7 @@ use common::{harness, repo as root};
 use harness::scenario::Scenario;
 use harness::scenario::classify::{Class, classify};
 use planner::methods::{MethodSettings, Task};
-use planner::obstacles::BoxSpec;
+use robot::obstacles::BoxSpec;
 
 fn temp(name: &str) -> PathBuf {
     common::scratch("families", name)

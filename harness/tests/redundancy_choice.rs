@@ -97,7 +97,7 @@ fn the_inferred_joint_parameterises_the_self_motion_and_cp_opt_follows_the_circl
         // The unmodified arms keep the joints of their settings files.
         if joint.is_empty() {
             let settings =
-                planner::loader::read_settings(&common::repo().join(format!("scenarios/robots/{base}.toml")))
+                robot::settings::read_settings(&common::repo().join(format!("scenarios/robots/{base}.toml")))
                     .unwrap();
             if let Some(named) = settings.redundancy_joint {
                 assert_eq!(chosen.name, named, "{name}: the inference changed");

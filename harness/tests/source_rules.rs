@@ -199,7 +199,7 @@ mod tests {
 fn no_library_function_is_over_100_lines() {
     let repo = common::repo();
     let mut files = Vec::new();
-    for crate_dir in ["planner/src", "sim/src", "harness/src", "python/src"] {
+    for crate_dir in ["robot/src", "planner/src", "sim/src", "harness/src", "python/src"] {
         rust_files(&repo.join(crate_dir), &mut files);
     }
     let mut long = Vec::new();

@@ -8,9 +8,9 @@ use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use k::InverseKinematicsSolver;
-use planner::math::pose_distance;
 use planner::{Branch, JointVector, Model, Pose};
 use rand::{Rng, SeedableRng};
+use robot::math::pose_distance;
 
 const POSES: usize = 1000;
 const TOL: f64 = 1e-9;

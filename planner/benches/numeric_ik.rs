@@ -9,9 +9,9 @@ use std::hint::black_box;
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use planner::math::pose_distance;
 use planner::{Branch, JointVector, Model, Pose};
 use rand::{Rng, SeedableRng};
+use robot::math::pose_distance;
 
 const POSES: usize = 10_000;
 

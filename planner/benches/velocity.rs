@@ -8,10 +8,10 @@ use std::path::PathBuf;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 use planner::clearance::ClearanceOptions;
-use planner::obstacles::{FrameSpec, Obstacle};
 use planner::velocity::DistributeOptions;
 use planner::{Branch, JointVector, Kinematics, Model, Pose};
 use rand::{Rng, SeedableRng};
+use robot::obstacles::{FrameSpec, Obstacle};
 
 fn load(file: &str) -> Model {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots").join(file);

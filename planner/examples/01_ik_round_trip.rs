@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use planner::math::pose_distance;
+use robot::math::pose_distance;
 
 fn main() -> Result<(), planner::Error> {
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots/cp7.urdf");

@@ -18,8 +18,8 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use crate::chain::{Chain, JointType, Pose};
 use crate::error::{Error, Result};
+use robot::chain::{Chain, JointType, Pose};
 
 /// Tolerance of the parallel / perpendicular axis tests [rad]: real URDFs write right angles
 /// rounded (1.5708, 1.57079632679), which are off by up to a few 1e-6 rad; no design angle

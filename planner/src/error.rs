@@ -1,86 +1,18 @@
-//! The one error type of the planner crate.
+//! The one error type of the planner crate; the robot's own errors are [`robot::Error`], carried
+//! in [`Error::Robot`].
 
-use std::path::PathBuf;
-
-/// Everything that can go wrong in the planner: loading a robot, decomposing it into
-/// configuration planes, and solving its kinematics.
+/// Everything that can go wrong in the planner: loading a robot (its files: [`Error::Robot`]),
+/// decomposing it into configuration planes, and solving its kinematics.
 ///
 /// Variants carry the numbers and names a user needs to act (which joint, which value, which
 /// limit); none of them is ever replaced by a NaN or a silent fallback.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A robot file could not be read.
-    #[error("cannot read {path}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// What the operating system said.
-        #[source]
-        source: std::io::Error,
-    },
-    /// The URDF parser rejected the file.
-    #[error("{path}: invalid URDF")]
-    Urdf {
-        /// The file.
-        path: PathBuf,
-        /// The parser's error.
-        #[source]
-        source: urdf_rs::UrdfError,
-    },
-    /// The URDF parses but its content is wrong (a loop in its tree, a name given twice, a
-    /// joint whose link is missing): the file, the line of the element, what is wrong.
-    #[error("{}{}: {message}", path.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
-    UrdfContent {
-        /// The file.
-        path: PathBuf,
-        /// The line of the element at fault (`None` when it is about the whole file).
-        line: Option<usize>,
-        /// What is wrong.
-        message: String,
-    },
-    /// The per-robot planner settings file is malformed (the message names line and key).
-    #[error("{path}: {message}")]
-    Settings {
-        /// The settings file.
-        path: PathBuf,
-        /// The TOML parser's message, with line, column and key.
-        message: String,
-    },
-    /// A link named in the settings does not exist in the URDF.
-    #[error("link {link:?} not found in the URDF")]
-    MissingLink {
-        /// The missing link name.
-        link: String,
-    },
-    /// A joint named in the settings does not exist in the chain.
-    #[error("joint {joint:?} is not an actuated joint of the chain {base} -> {tip}")]
-    MissingJoint {
-        /// The missing joint name.
-        joint: String,
-        /// Base link of the chain.
-        base: String,
-        /// Tip link of the chain.
-        tip: String,
-    },
-    /// The tip link is not below the base link.
-    #[error("no chain from {base} to {tip}: {reason}")]
-    NoChain {
-        /// Base link.
-        base: String,
-        /// Tip link.
-        tip: String,
-        /// Why.
-        reason: String,
-    },
-    /// A joint type the planner cannot model.
-    #[error("joint {joint}: {reason}")]
-    UnsupportedJoint {
-        /// The joint.
-        joint: String,
-        /// Why it is refused.
-        reason: String,
-    },
+    /// Reading or describing the robot failed (its files, its chain, its joints, its
+    /// collision geometry): [`robot::Error`], as it says it.
+    #[error(transparent)]
+    Robot(#[from] robot::Error),
     /// The chain has a number of actuated joints the planner is not built for.
     #[error(
         "chain {base} -> {tip} has {found} actuated joints ({joints}); the planner expects {expected} revolute joints"

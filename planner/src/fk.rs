@@ -3,10 +3,10 @@
 
 use nalgebra::{Matrix3, Matrix6xX, Rotation3, SMatrix, Vector3};
 
-use crate::chain::{DOF, JointType, JointVector, Pose};
 use crate::decompose::PlaneRoll;
-use crate::math::{SinCosTable, post_rotate_z, rotation_about_sc, sin_cos_table};
 use crate::model::Model;
+use robot::chain::{DOF, JointType, JointVector, Pose};
+use robot::math::{SinCosTable, post_rotate_z, rotation_about_sc, sin_cos_table};
 
 /// Geometric Jacobian, rows `[linear; angular]`, of the tip origin in the base frame.
 pub type Jacobian = SMatrix<f64, 6, DOF>;

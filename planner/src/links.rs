@@ -3,13 +3,13 @@
 //! radius, checked in the planes as the paper checks them, and, for every link whose real
 //! collision shapes reach beyond those capsules (a shoulder housing beside its joint, a
 //! hand), the link's own convex shapes ([`Cover`]), checked in 3D against the same obstacle
-//! parts (`crate::geometry::RobotGeometry::covers` makes them). The avoidance rule is the
+//! parts (`robot::geometry::RobotGeometry::covers` makes them). The avoidance rule is the
 //! paper's either way (psi moves until every check is clear); the covers only tell the
 //! methods where the real arm is.
 //!
 //! Which chain body carries each segment of a plane's polyline ([`SegmentBodies`]) is what
 //! lets the allowed-collision matrix exempt a segment from a link of the robot's own body
-//! (`crate::obstacles::Part::checks_body`).
+//! (`robot::obstacles::Part::checks_body`).
 
 use nalgebra::Vector3;
 use parry3d_f64::math::Pose as P3;
@@ -106,7 +106,7 @@ pub struct SelfLink {
 /// The pairs of the arm's own links that the robot's allowed-collision matrix checks, with
 /// the links' real shapes: what the (t, psi) feasibility map counts besides the obstacles, so
 /// that a start or a band that drives the arm into itself is excluded like one that drives it
-/// into an obstacle (`crate::geometry::RobotGeometry::self_check` makes it).
+/// into an obstacle (`robot::geometry::RobotGeometry::self_check` makes it).
 #[derive(Clone, Debug, Default)]
 pub struct SelfCheck {
     /// The links that take part in a checked pair.
@@ -128,7 +128,7 @@ impl SelfCheck {
     /// The first checked pair (an index into `pairs`) whose links are nearer than `within`
     /// [m] with the chain's bodies at `body_poses` (base frame); `None` when every pair keeps
     /// it. A pair whose bounding spheres are that far apart is not queried.
-    pub fn first_within(&self, body_poses: &[crate::chain::Pose], within: f64) -> Option<usize> {
+    pub fn first_within(&self, body_poses: &[robot::chain::Pose], within: f64) -> Option<usize> {
         let centre = |l: &SelfLink| (body_poses[l.body] * nalgebra::Point3::from(l.bound_centre)).coords;
         for (k, &(a, b)) in self.pairs.iter().enumerate() {
             let (la, lb) = (&self.links[a], &self.links[b]);
@@ -136,8 +136,8 @@ impl SelfCheck {
                 continue;
             }
             let (pa, pb) = (
-                crate::shapes::to_parry(&body_poses[la.body]),
-                crate::shapes::to_parry(&body_poses[lb.body]),
+                robot::shapes::to_parry(&body_poses[la.body]),
+                robot::shapes::to_parry(&body_poses[lb.body]),
             );
             for x in &la.pieces {
                 for y in &lb.pieces {
@@ -148,7 +148,7 @@ impl SelfCheck {
                     if (cx - cy).norm() - x.bound_radius_m - y.bound_radius_m >= within {
                         continue;
                     }
-                    let d = crate::shapes::signed_distance(
+                    let d = robot::shapes::signed_distance(
                         &(pa * x.body_from_shape),
                         x.shape.as_ref(),
                         &(pb * y.body_from_shape),

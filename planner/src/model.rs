@@ -1,11 +1,11 @@
 //! The kinematic model of one arm: chain, configuration planes, limits. Built once, never
 //! mutated.
 
-use crate::chain::{Chain, ChainJoint, DOF, JointLimits, JointVector, Pose};
 use crate::decompose::{Decomposition, Plane, Role, decompose};
 use crate::error::{Error, Result};
 use crate::ik::IkSolver;
-use crate::settings::{DriveSettings, RobotSettings};
+use robot::chain::{Chain, ChainJoint, DOF, JointLimits, JointVector, Pose};
+use robot::settings::{DriveSettings, RobotSettings};
 
 /// Kinematic model of one serial 7-DOF arm, decomposed into configuration planes.
 #[derive(Clone, Debug)]
@@ -26,7 +26,7 @@ pub struct Model {
     /// joint per plane.
     pub(crate) planes_unavailable: Option<String>,
     /// The settings inferred because no settings file gave them (`crate::infer`).
-    pub(crate) inferred: Vec<crate::settings::Inferred>,
+    pub(crate) inferred: Vec<robot::settings::Inferred>,
     /// Warnings of the inference.
     pub(crate) warnings: Vec<String>,
     /// Per plane, per segment: the chain body that carries it (`crate::links`).
@@ -92,23 +92,24 @@ impl Model {
                 expected: DOF,
             });
         }
-        if let Some(j) = chain.joints.iter().find(|j| j.joint_type == crate::chain::JointType::Prismatic) {
-            return Err(Error::UnsupportedJoint {
+        if let Some(j) = chain.joints.iter().find(|j| j.joint_type == robot::chain::JointType::Prismatic) {
+            return Err(robot::Error::UnsupportedJoint {
                 joint: j.name.clone(),
                 reason: format!(
                     "is prismatic; the planner expects {DOF} revolute (or continuous) joints between {} and {} (psi is an angle)",
                     chain.base.link, chain.tip_link
                 ),
-            });
+            }
+            .into());
         }
         let redundancy_joint = match &settings.redundancy_joint {
-            Some(name) => {
-                chain.joints.iter().position(|j| j.name == *name).ok_or_else(|| Error::MissingJoint {
+            Some(name) => chain.joints.iter().position(|j| j.name == *name).ok_or_else(|| {
+                robot::Error::MissingJoint {
                     joint: name.clone(),
                     base: chain.base.link.clone(),
                     tip: chain.tip_link.clone(),
-                })?
-            }
+                }
+            })?,
             // The inference needs a model to score the candidates (`crate::infer`), so it runs
             // above this one: `crate::loader` resolves the joint before building the model.
             None => {
@@ -120,7 +121,7 @@ impl Model {
                 });
             }
         };
-        let link_radius_m = settings.link_radius_m.unwrap_or(crate::settings::DEFAULT_LINK_RADIUS_M);
+        let link_radius_m = settings.link_radius_m.unwrap_or(robot::settings::DEFAULT_LINK_RADIUS_M);
         // Chains no rule covers still load, one joint per plane, with the reason kept.
         let (decomposition, planes_unavailable) = match decompose(&chain, settings.planes.as_deref()) {
             Ok(d) => (d, None),
@@ -256,7 +257,7 @@ impl Model {
             .collect()
     }
 
-    /// Sets the covered links (`crate::geometry::RobotGeometry::covers` takes them from the
+    /// Sets the covered links (`robot::geometry::RobotGeometry::covers` takes them from the
     /// robot's collision shapes).
     pub fn set_covers(&mut self, covers: Vec<crate::links::Cover>) {
         self.covers = covers;
@@ -278,7 +279,7 @@ impl Model {
     }
 
     /// Replaces an inferred link radius by `radius_m`, inferred from the robot's collision
-    /// geometry for the reason `why` (`crate::geometry::coverage`); a radius the settings
+    /// geometry for the reason `why` (`robot::geometry::coverage`); a radius the settings
     /// give is kept.
     pub fn set_inferred_link_radius(&mut self, radius_m: f64, why: String) {
         let Some(entry) = self.inferred.iter_mut().find(|i| i.key == "link_radius_m") else { return };
@@ -290,7 +291,7 @@ impl Model {
     }
 
     /// The settings inferred from the URDF because no settings file gave them, with why.
-    pub fn inferred(&self) -> &[crate::settings::Inferred] {
+    pub fn inferred(&self) -> &[robot::settings::Inferred] {
         &self.inferred
     }
 

@@ -3,8 +3,8 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use crate::chain::Pose;
 use crate::error::{Error, Result};
+use robot::chain::Pose;
 
 /// How the tool is oriented along the circle; the tool axis stays perpendicular to the
 /// tangent either way.

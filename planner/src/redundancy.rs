@@ -3,11 +3,11 @@
 
 use nalgebra::Vector6;
 
-use crate::chain::{JointVector, Pose};
 use crate::error::{Error, Result};
 use crate::fk::{others, without_column};
 use crate::ik::{Branch, IkSolver, Raw};
 use crate::model::Model;
+use robot::chain::{JointVector, Pose};
 
 /// One IK solution.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -106,7 +106,7 @@ impl Model {
         start: Start<'_>,
     ) -> Result<JointVector> {
         let q = self.ik_unchecked(pose, psi, branch, start)?;
-        match (0..crate::chain::DOF).find(|&i| !self.limits(i).contains(q[i])) {
+        match (0..robot::chain::DOF).find(|&i| !self.limits(i).contains(q[i])) {
             None => Ok(q),
             Some(i) => {
                 let l = self.limits(i);
@@ -203,7 +203,7 @@ impl Model {
         }
         let mut q = raw.q;
         if defect_error > 1e-10 {
-            let sc = crate::math::sin_cos_table(&q);
+            let sc = robot::math::sin_cos_table(&q);
             let defect = self.fk_sc(&q, &sc) * solver.fk_ideal(&sc).inverse();
             let corrected = defect.inverse() * pose;
             let mut next = None;
@@ -231,7 +231,7 @@ impl Model {
     /// form's own rounding is amplified (acos near +-1), and this recovers the digits.
     fn polish(&self, q: JointVector, target: &Pose) -> (JointVector, f64) {
         let p = self.redundancy_joint;
-        let error = |tip: &Pose| crate::math::pose_error(target, tip);
+        let error = |tip: &Pose| robot::math::pose_error(target, tip);
         let mut best = q;
         let (tip, mut j) = self.fk_jacobian(&q);
         let mut e = error(&tip);
@@ -350,9 +350,9 @@ impl Model {
         // `q` to rounding error without the exact-chain corrections: this runs at every
         // recorded instant of a run.
         let solver = self.ik.as_ref().ok()?;
-        let pose = solver.fk_ideal(&crate::math::sin_cos_table(q));
+        let pose = solver.fk_ideal(&robot::math::sin_cos_table(q));
         let distance = |s: &JointVector| {
-            (0..crate::chain::DOF).map(|i| crate::math::wrap_pi(s[i] - q[i]).abs()).fold(0.0, f64::max)
+            (0..robot::chain::DOF).map(|i| robot::math::wrap_pi(s[i] - q[i]).abs()).fold(0.0, f64::max)
         };
         if let Some(h) = hint {
             let mut same = false;
@@ -437,7 +437,7 @@ mod tests {
                     let l = model.limits(i);
                     l.lower + (l.upper - l.lower) * x
                 });
-                let pose = solver.fk_ideal(&crate::math::sin_cos_table(&q));
+                let pose = solver.fk_ideal(&robot::math::sin_cos_table(&q));
                 let mut nearest = f64::INFINITY;
                 solver.solve(
                     model.joints(),

@@ -10,9 +10,9 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
-use crate::chain::JointVector;
 use crate::error::{Error, Result};
 use crate::model::Model;
+use robot::chain::JointVector;
 
 /// Options of [`Model::distribute`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,7 +51,7 @@ fn kappa6(a: &Matrix6<f64>) -> f64 {
 }
 
 /// Columns: the angular velocity of each joint in `joints` per unit rate.
-fn a_pos_angular(axes: &[Vector3<f64>; crate::chain::DOF], joints: &[usize; 3]) -> Matrix3<f64> {
+fn a_pos_angular(axes: &[Vector3<f64>; robot::chain::DOF], joints: &[usize; 3]) -> Matrix3<f64> {
     Matrix3::from_columns(&[axes[joints[0]], axes[joints[1]], axes[joints[2]]])
 }
 

@@ -124,6 +124,6 @@ fn continuous_joints_are_revolute_joints_without_limits() {
     let s = model
         .ik(&pose, q[p], model.branch_of(&q))
         .or_else(|_| model.ik_all(&pose, q[p]).map(|v| v.first().map(|s| s.q).expect("a solution")));
-    let (dp, dr) = planner::math::pose_distance(&model.fk(&s.unwrap()), &pose);
+    let (dp, dr) = robot::math::pose_distance(&model.fk(&s.unwrap()), &pose);
     assert!(dp < 1e-9 && dr < 1e-9);
 }

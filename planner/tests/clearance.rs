@@ -6,11 +6,11 @@ use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
 use parry3d_f64::math::Vector as V3;
 use parry3d_f64::shape::Segment;
 use planner::clearance::{ClearanceOptions, section};
-use planner::obstacles::{FrameSpec, Obstacle, Part};
 use planner::{Branch, Kinematics, Model};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, RngAlgorithm, RngSeed};
 use rand::Rng;
+use robot::obstacles::{FrameSpec, Obstacle, Part};
 
 /// Exact 3D distance [m] between a link segment (the capsule's axis) and a part.
 fn distance_3d(a: &Vector3<f64>, b: &Vector3<f64>, part: &Part) -> f64 {
@@ -245,7 +245,7 @@ fn solve_clear_finds_the_nearest_clear_psi() {
     assert!(clear_in_3d(&model, &q0, &obstacles) < 0.0, "psi = 0 must collide");
     let cleared = model.solve_clear(&pose, 0.0, branch, &obstacles, &options).unwrap();
     assert!(clear_in_3d(&model, &cleared.q, &obstacles) >= 0.0, "the result must be clear in 3D");
-    let (dm, drad) = planner::math::pose_distance(&model.fk(&cleared.q), &pose);
+    let (dm, drad) = robot::math::pose_distance(&model.fk(&cleared.q), &pose);
     assert!(dm < 1e-9 && drad < 1e-9);
     assert!(cleared.report.min_clearance_m() >= options.margin_m);
     // No clear psi on a fine grid is nearer than the one found (up to the bisection tolerance).
@@ -283,7 +283,7 @@ fn unclearable_layouts_name_the_obstacle_and_plane() {
     let q0 = model.ik(&pose, 0.0, branch).unwrap();
     let mut ws = Kinematics::new(&model);
     let elbow = model.kinematics(&q0, &mut ws).joint_points[2];
-    let blob = planner::obstacles::BoxSpec {
+    let blob = robot::obstacles::BoxSpec {
         name: "blob".into(),
         centre_m: elbow.into(),
         size_m: [0.5, 0.5, 0.5],

@@ -69,7 +69,7 @@ fn panda_planes_carry_the_offsets() {
 
 #[test]
 fn a_plane_override_that_contradicts_the_geometry_names_the_joint() {
-    let mut settings = planner::loader::read_settings(&common::robot_path("kuka_iiwa.toml")).unwrap();
+    let mut settings = robot::settings::read_settings(&common::robot_path("kuka_iiwa.toml")).unwrap();
     settings.planes = Some(vec![
         (1..=3).map(|i| format!("lbr_iiwa_joint_{i}")).collect(),
         (4..=7).map(|i| format!("lbr_iiwa_joint_{i}")).collect(),
@@ -81,7 +81,7 @@ fn a_plane_override_that_contradicts_the_geometry_names_the_joint() {
 
 #[test]
 fn a_matching_override_gives_the_same_planes() {
-    let mut settings = planner::loader::read_settings(&common::robot_path("cp7.toml")).unwrap();
+    let mut settings = robot::settings::read_settings(&common::robot_path("cp7.toml")).unwrap();
     settings.planes = Some(vec![
         vec!["cp7_joint1".into(), "cp7_joint2".into(), "cp7_joint3".into()],
         vec!["cp7_joint4".into()],
@@ -104,7 +104,7 @@ fn an_undecomposable_chain_is_refused_with_the_joint_and_reason() {
         <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
     </robot>"#;
     let robot = urdf_rs::read_from_string(urdf).unwrap();
-    let chain = planner::loader::chain_from_urdf(&robot, None, "l2").unwrap();
+    let chain = robot::urdf::chain_from_urdf(&robot, None, "l2").unwrap();
     let err = planner::decompose::decompose(&chain, None).unwrap_err();
     let msg = err.to_string();
     assert!(msg.contains("joint s1"), "{msg}");

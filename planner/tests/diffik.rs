@@ -8,8 +8,8 @@ use nalgebra::Vector6;
 use planner::JointVector;
 use planner::methods::diffik::{SINGULAR_REGION, avoidance_velocity, damped_pseudo_inverse};
 use planner::methods::{self, MethodKind, MethodSettings, Task};
-use planner::obstacles::BoxSpec;
 use planner::path::{Circle, ToolAxis};
+use robot::obstacles::BoxSpec;
 
 #[test]
 fn away_from_singularities_j_qdot_equals_the_twist_null_space_included() {
@@ -91,7 +91,7 @@ fn far_from_obstacles_and_limits_diffik_is_the_plain_damped_least_squares_soluti
     let (actual, j) = model.fk_jacobian(&q);
     let kp = settings.diffik_kp_per_s.min(1.0 / settings.control_tick_s);
     let v = target.velocity + (target.pose.translation.vector - actual.translation.vector) * kp;
-    let w = target.angular_velocity + planner::math::rotation_error(&target.pose, &actual) * kp;
+    let w = target.angular_velocity + robot::math::rotation_error(&target.pose, &actual) * kp;
     let (pinv, _) = damped_pseudo_inverse(&j, settings.diffik_damping);
     let plain = pinv * Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
     assert!((command.qdot - plain).amax() < 1e-15, "{:?} vs {plain:?}", command.qdot);

@@ -9,10 +9,10 @@ mod common;
 use nalgebra::Vector3;
 use planner::feasibility::{Cell, FeasibilityMap};
 use planner::methods::{MethodSettings, Task};
-use planner::obstacles::{BoxSpec, FrameSpec, Obstacle};
 use planner::path::{Circle, ToolAxis};
 use planner::{Branch, Kinematics, Model};
 use rand::Rng;
+use robot::obstacles::{BoxSpec, FrameSpec, Obstacle};
 
 fn o7() -> Model {
     planner::load_robot(

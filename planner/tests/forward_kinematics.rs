@@ -5,8 +5,8 @@
 mod common;
 
 use nalgebra::{Matrix3, Vector3};
-use planner::math::rotation_angle_between;
 use planner::{DOF, JointVector, Kinematics};
+use robot::math::rotation_angle_between;
 
 const SAMPLES: usize = 1000;
 

@@ -1,13 +1,13 @@
-//! The robot's collision geometry (planner::geometry) on the bundled Panda: its meshes found
+//! The robot's collision geometry (robot::geometry) on the bundled Panda: its meshes found
 //! through the settings' package folder, the hand moving with the tip, the allowed pairs, and
 //! distances that agree with an independent placement. The check against coal is
 //! `scripts/geometry_check.py` (in CI).
 
 use std::path::{Path, PathBuf};
 
-use planner::geometry::{Anchor, GeometryOptions, RobotGeometry};
-use planner::obstacles::{BoxSpec, Obstacle};
 use planner::{JointVector, Model};
+use robot::geometry::{Anchor, GeometryOptions, RobotGeometry};
+use robot::obstacles::{BoxSpec, Obstacle};
 
 fn robots() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots")
@@ -16,7 +16,8 @@ fn robots() -> PathBuf {
 fn panda() -> (Model, RobotGeometry) {
     let urdf = robots().join("franka_panda.urdf");
     let model = planner::load_robot(&urdf).expect("panda loads");
-    let geometry = RobotGeometry::load(&urdf, &model, &GeometryOptions::default()).expect("panda geometry");
+    let geometry =
+        RobotGeometry::load(&urdf, model.chain(), &GeometryOptions::default()).expect("panda geometry");
     (model, geometry)
 }
 
@@ -58,15 +59,15 @@ fn a_box_around_the_hand_is_a_contact_of_the_hand_and_a_far_box_is_not() {
             .expect("a box")
     };
     let near = [boxed([hand.x, hand.y, hand.z])];
-    let v = g.verdict(&model, &q, &near);
+    let v = g.verdict(model.chain(), &q, &near);
     assert!(v.contacts > 0, "the hand is inside the box: {v:?}");
     let nearest = v.nearest.as_ref().map(|(l, _)| l.as_str());
     assert!(matches!(nearest, Some("panda_hand" | "panda_leftfinger" | "panda_rightfinger")), "{v:?}");
     let far = [boxed([tip.x + 1.0, tip.y, tip.z])];
-    let v = g.verdict(&model, &q, &far);
+    let v = g.verdict(model.chain(), &q, &far);
     assert_eq!(v.contacts, 0);
     // The verdict's pruned minimum is the exact minimum over every pair.
-    let d = g.distances(&model, &q, &far);
+    let d = g.distances(model.chain(), &q, &far);
     let exact = d.obstacles.iter().map(|e| e.2).fold(f64::INFINITY, f64::min);
     assert_eq!(v.min_distance_m, exact);
     assert!(exact > 0.3 && exact < 1.0, "{exact}");
@@ -86,7 +87,7 @@ fn a_mesh_that_is_not_found_names_the_link_the_file_and_the_folders() {
         settings_file: Some(settings),
         ..GeometryOptions::default()
     };
-    let e = RobotGeometry::load(&urdf, &model, &options).expect_err("no package folder").to_string();
+    let e = RobotGeometry::load(&urdf, model.chain(), &options).expect_err("no package folder").to_string();
     assert!(e.contains("link panda_link0"), "{e}");
     assert!(
         e.contains("package://example-robot-data/robots/panda_description/meshes/collision/link0.stl"),
@@ -124,8 +125,8 @@ fn proximity_lists_the_verdicts_near_pairs_with_their_nearest_points() {
             j.limits.lower + u * (j.limits.upper - j.limits.lower)
         }));
         let within = 0.1;
-        let near = g.proximity(&model, &q, &obstacles, within, &mut placed);
-        let all = g.distances(&model, &q, &obstacles);
+        let near = g.proximity(model.chain(), &q, &obstacles, within, &mut placed);
+        let all = g.distances(model.chain(), &q, &obstacles);
         let expected: Vec<(&str, &str, f64)> = all
             .obstacles
             .iter()

@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 
 use planner::feasibility::FeasibilityMap;
 use planner::methods::{MethodSettings, StartRule, Task};
-use planner::obstacles::{BoxSpec, Obstacle};
 use planner::path::{Circle, ToolAxis};
+use robot::obstacles::{BoxSpec, Obstacle};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("planner-heldout-{}-{name}", std::process::id()));

@@ -3,8 +3,8 @@
 mod common;
 
 use nalgebra::{Translation3, Vector3};
-use planner::math::pose_distance;
 use planner::{Branch, DOF, Error, Pose};
+use robot::math::pose_distance;
 
 const SAMPLES: usize = 10_000;
 

@@ -32,7 +32,7 @@ fn xarm7_has_no_closed_form_and_says_why() {
 fn xarm7_round_trips_ten_thousand_poses() {
     let model = load("xarm7.urdf");
     let p = model.redundancy_joint();
-    let wrap = planner::math::wrap_pi;
+    let wrap = robot::math::wrap_pi;
     let mut r = rng(13);
     let (mut failed, mut worst_pose, mut other, mut tracking_worst, mut folds) = (0, 0.0f64, 0, 0.0f64, 0);
     let n = 10_000;
@@ -42,7 +42,7 @@ fn xarm7_round_trips_ten_thousand_poses() {
         let branch = model.branch_of(&q);
         match model.ik(&pose, q[p], branch) {
             Ok(s) => {
-                let (dp, dr) = planner::math::pose_distance(&model.fk(&s), &pose);
+                let (dp, dr) = robot::math::pose_distance(&model.fk(&s), &pose);
                 worst_pose = worst_pose.max(dp.max(dr));
                 other += usize::from((s - q).map(wrap).amax() > 1e-6);
             }
@@ -164,7 +164,7 @@ fn an_arm_without_configuration_planes_loads_one_joint_per_plane() {
         worst_fk = worst_fk.max(dp).max(dr);
         match numeric.ik(&ours, q[p], numeric.branch_of(&q)) {
             Ok(s) => {
-                let (dp, dr) = planner::math::pose_distance(&model.fk(&s), &ours);
+                let (dp, dr) = robot::math::pose_distance(&model.fk(&s), &ours);
                 worst_ik = worst_ik.max(dp.max(dr));
                 // At the psi asked for (a flip of the joints beside the redundancy joint once
                 // returned psi + pi, with the pose right).

@@ -15,7 +15,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner::Model;
-use planner::obstacles::Obstacle;
+use robot::obstacles::Obstacle;
 use serde_json::{Value, json};
 use sim::exercise::{command_at as exercise, frame_in_reach, frame_out_of_reach, mid_range};
 use sim::{DriveKind, Sim, SimParams};

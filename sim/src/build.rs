@@ -1,10 +1,10 @@
 //! Building the rapier world from the planner's chain (what rapier3d-urdf does for f32).
 
 use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
-use planner::chain::{Body, Chain, Inertial, JointType, LinkSegment};
-use planner::obstacles::Obstacle;
 use planner::{Model, Pose};
 use rapier3d_f64::prelude::*;
+use robot::chain::{Body, Chain, Inertial, JointType, LinkSegment};
+use robot::obstacles::Obstacle;
 
 use crate::convert::{pose_to, vec_to};
 use crate::error::SimError;
@@ -126,7 +126,7 @@ pub(crate) fn build(
     model: &Model,
     obstacles: &[Obstacle],
     params: &SimParams,
-    geometry: Option<&planner::geometry::RobotGeometry>,
+    geometry: Option<&robot::geometry::RobotGeometry>,
 ) -> Result<Built, SimError> {
     params.validate()?;
     let chain: &Chain = model.chain();

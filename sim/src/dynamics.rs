@@ -7,8 +7,8 @@
 //! also what the tests hold rapier against (energy, holding still).
 
 use nalgebra::{SMatrix, Vector3};
-use planner::chain::{Chain, Inertial, JointType};
 use planner::{DOF, JointVector, Model};
+use robot::chain::{Chain, Inertial, JointType};
 
 use crate::build::{body_inertial_or_shell, shell_missing_warning};
 

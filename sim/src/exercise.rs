@@ -2,9 +2,9 @@
 //! a mid-range start, sinusoidal joint velocity commands, and a frame obstacle in reach; and
 //! [`bare_chain`], rapier alone, the floor that the simulator's step is held against.
 
-use planner::obstacles::{FrameSpec, Obstacle};
 use planner::{JointVector, Model};
 use rapier3d_f64::prelude::*;
+use robot::obstacles::{FrameSpec, Obstacle};
 
 /// Start of the exercise: 0.2 rad above the middle of every joint's range [rad].
 pub fn mid_range(model: &Model) -> JointVector {

@@ -2,13 +2,13 @@
 //! the physics world, so that an arm pushed into its own body is stopped there as it would
 //! be: each fixed link gets a collision group of its own, and a moving link's colliders touch
 //! only the fixed links it is not allowed to touch (the pairs the verdict checks,
-//! `planner::geometry`): an allowed pair (the shoulder on the torso it is mounted on) would
+//! `robot::geometry`): an allowed pair (the shoulder on the torso it is mounted on) would
 //! otherwise be in contact from the start.
 
 use std::collections::BTreeMap;
 
-use planner::geometry::{Anchor, RobotGeometry};
 use rapier3d_f64::prelude::*;
+use robot::geometry::{Anchor, RobotGeometry};
 
 use crate::convert::pose_to;
 
@@ -67,7 +67,7 @@ pub(crate) fn insert_moving_links(
     (arm, obstacles): (Group, Group),
 ) -> Vec<GatedLink> {
     let sphere =
-        |l: &planner::geometry::Link| (l.anchor_from_link * nalgebra::Point3::from(l.bound_centre)).coords;
+        |l: &robot::geometry::Link| (l.anchor_from_link * nalgebra::Point3::from(l.bound_centre)).coords;
     let mut out = Vec::new();
     for l in geometry.links.iter().filter(|l| l.anchor == Anchor::Body(body)) {
         let fixed_bits = filters.get(&l.name).copied().unwrap_or(Group::empty());
@@ -139,12 +139,12 @@ pub(crate) struct GatedLink {
 pub(crate) struct Gate {
     pub(crate) links: Vec<GatedLink>,
     /// The obstacles' parts.
-    parts: Vec<planner::obstacles::Part>,
+    parts: Vec<robot::obstacles::Part>,
 }
 
 impl Gate {
     /// The gate of the moving links' colliders `links` (all on) among `obstacles`.
-    pub(crate) fn new(links: Vec<GatedLink>, obstacles: &[planner::obstacles::Obstacle]) -> Self {
+    pub(crate) fn new(links: Vec<GatedLink>, obstacles: &[robot::obstacles::Obstacle]) -> Self {
         Self { links, parts: obstacles.iter().flat_map(|o| o.parts.iter().cloned()).collect() }
     }
 

@@ -1,10 +1,10 @@
 //! The simulation itself: state, commands, steps and clearance measurements.
 
-use planner::obstacles::Obstacle;
 use planner::{JointLimits, JointVector, Model, Pose};
 use rapier3d_f64::parry::query;
 use rapier3d_f64::parry::shape::Capsule as PCapsule;
 use rapier3d_f64::prelude::*;
+use robot::obstacles::Obstacle;
 
 use rand::{Rng, SeedableRng};
 
@@ -65,7 +65,7 @@ struct ObstaclePart {
     /// The part's true shape (a box, or a mesh piece).
     shape: SharedShape,
     /// The planner's part, for the cheap distance bound that skips far pairs.
-    part: planner::obstacles::Part,
+    part: robot::obstacles::Part,
 }
 
 /// A physics simulation of one arm among obstacles.
@@ -136,7 +136,7 @@ impl Sim {
         robot: &Model,
         obstacles: &[Obstacle],
         params: SimParams,
-        geometry: Option<&planner::geometry::RobotGeometry>,
+        geometry: Option<&robot::geometry::RobotGeometry>,
     ) -> Result<Self, SimError> {
         let built = build(robot, obstacles, &params, geometry)?;
         let chain = robot.chain();

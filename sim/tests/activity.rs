@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use planner::obstacles::Obstacle;
 use planner::{JointVector, Model};
+use robot::obstacles::Obstacle;
 use sim::exercise::{command_at, frame_in_reach, frame_out_of_reach, mid_range};
 use sim::{DriveKind, Sim, SimParams};
 

@@ -32,10 +32,10 @@ fn link_poses_equal_planner_fk() {
             assert!((q_sim - q).amax() < 1e-12, "{file}: state {q_sim:?} vs {q:?}");
             assert_eq!(qdot.amax(), 0.0);
             for (i, (ours, theirs)) in model.chain().body_poses(&q).iter().zip(sim.link_poses()).enumerate() {
-                let (dm, drad) = planner::math::pose_distance(ours, &theirs);
+                let (dm, drad) = robot::math::pose_distance(ours, &theirs);
                 assert!(dm < 1e-9 && drad < 1e-9, "{file} body {i}: {dm:e} m {drad:e} rad");
             }
-            let (dm, drad) = planner::math::pose_distance(&model.fk(&q), &sim.tip_pose());
+            let (dm, drad) = robot::math::pose_distance(&model.fk(&q), &sim.tip_pose());
             assert!(dm < 1e-9 && drad < 1e-9, "{file} tip: {dm:e} m {drad:e} rad");
         }
     }

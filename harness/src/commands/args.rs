@@ -48,10 +48,10 @@ pub fn pose_from_args(position: &[f64], rotation: &[f64]) -> anyhow::Result<Pose
 ///
 /// # Errors
 /// Unreadable file, or a message with the file, line and key of the first problem.
-pub fn read_obstacles(path: &std::path::Path) -> anyhow::Result<Vec<planner::obstacles::Obstacle>> {
+pub fn read_obstacles(path: &std::path::Path) -> anyhow::Result<Vec<robot::obstacles::Obstacle>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut spec: planner::obstacles::LayoutSpec = toml::from_str(&text)
-        .map_err(|e| anyhow!("{}: {}", path.display(), planner::settings::describe_toml_error(&text, &e)))?;
+    let mut spec: robot::obstacles::LayoutSpec = toml::from_str(&text)
+        .map_err(|e| anyhow!("{}: {}", path.display(), robot::settings::describe_toml_error(&text, &e)))?;
     spec.resolve_files(path.parent().unwrap_or(std::path::Path::new(".")));
     spec.build().map_err(|e| anyhow!("{}: {e}", path.display()))
 }

@@ -13,7 +13,7 @@ use serde_json::{Value, json};
 pub fn clear(
     model: &Model,
     pose: &Pose,
-    obstacles: &[planner::obstacles::Obstacle],
+    obstacles: &[robot::obstacles::Obstacle],
     psi_prev: f64,
     branch: Option<Branch>,
     options: &planner::clearance::ClearanceOptions,

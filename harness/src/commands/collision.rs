@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use planner::geometry::{GeometryOptions, RobotGeometry, ShapeSource};
+use robot::geometry::{GeometryOptions, RobotGeometry, ShapeSource};
 use serde_json::{Value, json};
 
 /// The geometry of the URDF at `urdf` for `model`, with the package folders, SRDF and settings
@@ -27,10 +27,10 @@ pub fn load(
         srdf: srdf.map(Path::to_owned),
         settings_file: settings.map(Path::to_owned),
     };
-    let geometry = RobotGeometry::load(urdf, model, &options)
+    let geometry = RobotGeometry::load(urdf, model.chain(), &options)
         .with_context(|| format!("collision geometry of {}", urdf.display()))?;
-    if geometry.links.iter().any(planner::geometry::Link::moves) {
-        geometry.fit_link_model(model, true);
+    if geometry.links.iter().any(robot::geometry::Link::moves) {
+        planner::link_fit::fit_link_model(&geometry, model, true);
     }
     Ok(geometry)
 }
@@ -127,7 +127,7 @@ pub fn describe(geometry: &RobotGeometry, model: &planner::Model) -> Value {
         // How far each moving link reaches from the chain's link segments: the methods'
         // capsules of radius link_radius_m cover it when needed_radius_m is not larger, and
         // a covering capsule of its own does otherwise (uncovered_m: what is left, <= 0).
-        "capsule_coverage": geometry.coverage(model).iter().map(|c| json!({
+        "capsule_coverage": planner::link_fit::coverage(geometry, model).iter().map(|c| json!({
             "link": c.link,
             "on_chain": c.on_chain,
             "needed_radius_m": c.needed_radius_m,
@@ -250,7 +250,7 @@ pub fn write_settings_with_pairs(
     model: &planner::Model,
     geometry: Result<&RobotGeometry, &anyhow::Error>,
 ) -> anyhow::Result<()> {
-    let path = planner::settings_path_for(urdf);
+    let path = robot::settings::settings_path_for(urdf);
     if !path.exists() {
         super::robot::write_settings(urdf, model)?;
         match geometry {

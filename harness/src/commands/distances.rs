@@ -61,7 +61,7 @@ pub fn distances_of(sc: &Scenario, layout: Option<&str>, q: &[f64]) -> anyhow::R
             sc.path.display()
         );
     };
-    let d = geometry.distances(model, &q, obstacles);
+    let d = geometry.distances(model.chain(), &q, obstacles);
     let entries: Vec<Value> =
         d.obstacles.iter().map(|(l, o, m)| json!({ "link": l, "obstacle": o, "distance_m": m })).collect();
     let own: Vec<Value> = d.own.iter().map(|(a, b, m)| json!({ "links": [a, b], "distance_m": m })).collect();

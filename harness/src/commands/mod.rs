@@ -52,7 +52,8 @@ pub fn message_of(e: &anyhow::Error) -> String {
 /// An unreadable settings file, or whatever [`planner::load_robot`] reports.
 pub fn load_robot_with(urdf: &Path, settings: Option<&Path>) -> anyhow::Result<planner::Model> {
     let Some(s) = settings else { return load_robot(urdf) };
-    let settings = planner::loader::read_settings(s).with_context(|| format!("settings {}", s.display()))?;
+    let settings =
+        ::robot::settings::read_settings(s).with_context(|| format!("settings {}", s.display()))?;
     planner::load_robot_with(urdf, &settings).with_context(|| format!("loading robot {}", urdf.display()))
 }
 

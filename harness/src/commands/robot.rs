@@ -100,7 +100,7 @@ pub fn robot(model: &Model) -> Value {
 /// Writes the settings file of `urdf` (beside it, `<name>.toml`) with the settings `model`
 /// inferred, each with its reason as a comment; an existing file is never overwritten.
 pub fn write_settings(urdf: &std::path::Path, model: &Model) -> anyhow::Result<std::path::PathBuf> {
-    let path = planner::settings_path_for(urdf);
+    let path = robot::settings::settings_path_for(urdf);
     if path.exists() {
         bail!("{}: exists; not overwritten (remove it to infer again)", path.display());
     }
@@ -130,7 +130,7 @@ pub fn write_partial_settings(
     urdf: &std::path::Path,
     error: &anyhow::Error,
 ) -> anyhow::Result<std::path::PathBuf> {
-    let path = planner::settings_path_for(urdf);
+    let path = robot::settings::settings_path_for(urdf);
     if path.exists() {
         bail!("{}: exists; not overwritten (remove it to infer again)", path.display());
     }

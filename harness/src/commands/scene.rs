@@ -198,7 +198,7 @@ fn scene_notes(
 fn nearest_links(sc: &Scenario, layout: &str, q: &planner::JointVector) -> Vec<Value> {
     if let Some(g) = &sc.geometry {
         let obstacles = sc.layouts.get(layout).map_or(&[][..], Vec::as_slice);
-        let d = g.distances(&sc.model, q, obstacles);
+        let d = g.distances(sc.model.chain(), q, obstacles);
         let parts = obstacles.iter().flat_map(|o| o.parts.iter()).map(|p| (p.name.as_str(), false));
         let body = sc.body.iter().map(|o| (o.name.as_str(), true));
         return parts

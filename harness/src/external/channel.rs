@@ -34,7 +34,7 @@ pub struct Launch<'a> {
     pub in_process: Option<&'a Mutex<dyn InProcessPlanner>>,
     /// The robot's collision geometry, which `state.proximity` measures (`None`: the capsule
     /// model's link capsules).
-    pub geometry: Option<&'a planner::geometry::RobotGeometry>,
+    pub geometry: Option<&'a robot::geometry::RobotGeometry>,
 }
 
 /// The planner's end of a run: a process, or an object in this process.

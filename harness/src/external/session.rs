@@ -15,8 +15,8 @@ use parry3d_f64::shape::Cuboid;
 use planner::links::LinkShape;
 use planner::methods::diffik::{NearPair, near_pairs};
 use planner::methods::{Command, Method, MethodSettings, Start, Task};
-use planner::obstacles::Part;
 use planner::{DOF, JointVector};
+use robot::obstacles::Part;
 
 use super::channel::Channel;
 pub use super::channel::Launch;
@@ -52,7 +52,7 @@ pub struct ExternalMethod<'a> {
     proximity_m: f64,
     /// The robot's collision geometry, when `state.proximity` measures it, and its placement
     /// buffer.
-    geometry: Option<(&'a planner::geometry::RobotGeometry, planner::geometry::query::Placed)>,
+    geometry: Option<(&'a robot::geometry::RobotGeometry, robot::geometry::query::Placed)>,
 }
 
 impl std::fmt::Debug for ExternalMethod<'_> {
@@ -277,7 +277,7 @@ impl<'a> ExternalMethod<'a> {
         {
             let obstacles = self.task.layout();
             geometry
-                .proximity(model, q, obstacles, self.proximity_m, placed)
+                .proximity(model.chain(), q, obstacles, self.proximity_m, placed)
                 .into_iter()
                 .map(|n| ProximityMsg {
                     body: n.body,

@@ -65,15 +65,15 @@ fn matrix(p: &planner::Pose) -> Vec<f64> {
 /// The robot's collision shapes as the page draws them (what the verdict checks): each with
 /// its link, the body it moves with (`null`: fixed in the base frame), its frame in that
 /// body (or the base) and its triangles.
-fn shapes_json(geometry: &planner::geometry::RobotGeometry) -> Vec<Value> {
+fn shapes_json(geometry: &robot::geometry::RobotGeometry) -> Vec<Value> {
     let mut out = Vec::new();
     for link in &geometry.links {
         let body = match link.anchor {
-            planner::geometry::Anchor::Body(k) => json!(k),
-            planner::geometry::Anchor::Base => Value::Null,
+            robot::geometry::Anchor::Body(k) => json!(k),
+            robot::geometry::Anchor::Base => Value::Null,
         };
         for s in &link.shapes {
-            let Some((v, i)) = planner::geometry::triangles::triangles(&s.shape) else { continue };
+            let Some((v, i)) = robot::geometry::triangles::triangles(&s.shape) else { continue };
             out.push(json!({
                 "link": link.name,
                 "body": body,
@@ -128,7 +128,7 @@ fn obstacles_json(sc: &Scenario, layout: &str) -> Vec<Value> {
             // A mesh piece is drawn as itself, not as the box the methods see.
             if p.is_mesh_piece() {
                 let (pose, shape) = p.shape();
-                if let Some((v, i)) = planner::geometry::triangles::triangles(shape) {
+                if let Some((v, i)) = robot::geometry::triangles::triangles(shape) {
                     let placed: Vec<_> = v.iter().map(|x| pose * *x).collect();
                     part["vertices"] = flat_vertices(&placed);
                     part["indices"] = json!(i.concat());

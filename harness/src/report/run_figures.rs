@@ -79,7 +79,7 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
 
 /// The obstacle parts of the group's layout, so that every panel draws the same ones (none
 /// without a scenario).
-fn layout_parts<'a>(g: &GroupData<'a>) -> Vec<&'a planner::obstacles::Part> {
+fn layout_parts<'a>(g: &GroupData<'a>) -> Vec<&'a robot::obstacles::Part> {
     g.scenario
         .and_then(|s| s.layouts.get(&g.layout))
         .map(|o| o.iter().flat_map(|o| o.parts.iter()).collect())
@@ -109,7 +109,7 @@ fn draw_projection<DB: DrawingBackend>(
     (xl, yl, a, b): (&str, &str, usize, usize),
     g: &GroupData<'_>,
     first: &Series,
-    parts: &[&planner::obstacles::Part],
+    parts: &[&robot::obstacles::Part],
     teaching: &[Vector3<f64>],
 ) -> Result<(PixelArea, Rect), Err> {
     let area = data_area(panel.dim_in_pixel());
@@ -165,7 +165,7 @@ fn draw_projection<DB: DrawingBackend>(
 fn legend_clear_of_path<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     lines: &[(String, ShapeStyle, Vec<Polyline>)],
-    parts: &[&planner::obstacles::Part],
+    parts: &[&robot::obstacles::Part],
     teaching: &[Vector3<f64>],
     r: &Rect,
 ) -> Result<(), Err> {
@@ -197,7 +197,7 @@ fn draw_circle_plane<DB: DrawingBackend>(
     sc: &Scenario,
     g: &GroupData<'_>,
     first: &Series,
-    parts: &[&planner::obstacles::Part],
+    parts: &[&robot::obstacles::Part],
     teaching: &[Vector3<f64>],
 ) -> Result<(PixelArea, Rect), Err> {
     let c = &sc.path_circle;

@@ -43,7 +43,7 @@ const TRACE: RGBColor = RGBColor(214, 39, 40);
 /// clipped to `r`, filled, and its label (if any) at its centre when that is inside `r`.
 fn draw_parts<'p, DB: DrawingBackend, CT: plotters::coord::CoordTranslate<From = (f64, f64)>>(
     chart: &mut ChartContext<'_, DB, CT>,
-    parts: impl Iterator<Item = (&'p planner::obstacles::Part, RGBColor, Option<&'p str>)>,
+    parts: impl Iterator<Item = (&'p robot::obstacles::Part, RGBColor, Option<&'p str>)>,
     (a, b): (usize, usize),
     r: &Rect,
 ) -> Result<(), Err> {
@@ -99,9 +99,9 @@ struct SceneGeometry<'a> {
     /// The teaching points, P1 first.
     teaching: Vec<Vector3<f64>>,
     /// The layout's obstacle parts.
-    parts: Vec<&'a planner::obstacles::Part>,
+    parts: Vec<&'a robot::obstacles::Part>,
     /// The robot's body links, each labelled once (at its first piece).
-    body: Vec<(&'a planner::obstacles::Part, Option<&'a str>)>,
+    body: Vec<(&'a robot::obstacles::Part, Option<&'a str>)>,
     /// The link radius [m].
     radius: f64,
     /// The tool axis, drawn 6 cm long from the tip [m].
@@ -123,10 +123,10 @@ fn scene_geometry<'a>(d: &SceneData<'a>) -> (SceneGeometry<'a>, View) {
         .iter()
         .map(|t| circle.sample(*t).pose.translation.vector)
         .collect();
-    let parts: Vec<&planner::obstacles::Part> =
+    let parts: Vec<&robot::obstacles::Part> =
         d.scenario.layouts.get(d.layout).into_iter().flatten().flat_map(|o| o.parts.iter()).collect();
     // The robot's body links, each labelled once (at its first piece).
-    let body: Vec<(&planner::obstacles::Part, Option<&str>)> = d
+    let body: Vec<(&robot::obstacles::Part, Option<&str>)> = d
         .scenario
         .body
         .iter()

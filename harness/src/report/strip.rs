@@ -55,7 +55,7 @@ pub fn draw_strip<DB: DrawingBackend>(
         )
         .map_err(de)?;
     let sc = strip.scenario;
-    let parts: Vec<&planner::obstacles::Part> = sc
+    let parts: Vec<&robot::obstacles::Part> = sc
         .layouts
         .get(strip.layout)
         .map(|o| o.iter().flat_map(|o| o.parts.iter()).collect())
@@ -121,7 +121,7 @@ fn draw_view<DB: DrawingBackend>(
     panel: &DrawingArea<DB, Shift>,
     caption: String,
     (a, b, xl, yl): (usize, usize, &str, &str),
-    parts: &[&planner::obstacles::Part],
+    parts: &[&robot::obstacles::Part],
     ring: &[Vector3<f64>],
     arms: &RowArms,
     colour: RGBColor,

@@ -135,7 +135,7 @@ pub(crate) fn thin<T: Copy>(points: &[T], max: usize) -> Vec<T> {
 
 /// The outline of an obstacle part projected on the base axes `a`, `b`: the convex hull of its
 /// corners, or of a mesh piece's own points (not the box the methods see).
-pub(crate) fn part_outline(part: &planner::obstacles::Part, a: usize, b: usize) -> Vec<(f64, f64)> {
+pub(crate) fn part_outline(part: &robot::obstacles::Part, a: usize, b: usize) -> Vec<(f64, f64)> {
     let (pose, shape) = part.shape();
     match shape.as_convex_polyhedron().filter(|_| part.is_mesh_piece()) {
         Some(hull) => convex_hull(hull.points().iter().map(|p| pose * *p).map(|c| (c[a], c[b])).collect()),
@@ -144,7 +144,7 @@ pub(crate) fn part_outline(part: &planner::obstacles::Part, a: usize, b: usize) 
 }
 
 /// The eight corners of a box part in the base frame [m].
-pub(crate) fn part_corners(part: &planner::obstacles::Part) -> [Vector3<f64>; 8] {
+pub(crate) fn part_corners(part: &robot::obstacles::Part) -> [Vector3<f64>; 8] {
     std::array::from_fn(|k| {
         let s = Vector3::new(
             if k & 1 == 0 { -1.0 } else { 1.0 },

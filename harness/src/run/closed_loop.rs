@@ -34,7 +34,7 @@ pub struct RunSpec<'a> {
     /// [`super::record::PLAUSIBLE_SHARE_OF_RADIUS`] of the circle's radius).
     pub plausible_error_m: Option<f64>,
     /// The robot's collision geometry the verdict checks (`None`: the capsule model).
-    pub geometry: Option<&'a planner::geometry::RobotGeometry>,
+    pub geometry: Option<&'a robot::geometry::RobotGeometry>,
     /// Where the verdict's allowed pairs came from, as runs.csv's `acm` column says it
     /// (`crate::scenario::Scenario::acm_shown`; `None` without a collision geometry).
     pub acm: Option<String>,
@@ -204,7 +204,7 @@ fn name_mark_pairs(spec: &RunSpec<'_>, record: &mut RunRecord) {
     for i in [&mut record.first_contact, &mut record.closest].into_iter().flatten() {
         let q = JointVector::from(i.q);
         let pair = match &spec.geometry {
-            Some(g) => g.verdict(model, &q, task.layout()).nearest.map(|(l, o)| {
+            Some(g) => g.verdict(model.chain(), &q, task.layout()).nearest.map(|(l, o)| {
                 let what = if g.link(&o).is_some() { "the robot's own link" } else { "obstacle part" };
                 (format!("link {l}"), format!("{what} '{o}'"))
             }),
@@ -289,7 +289,7 @@ fn simulate(
     let mut ws = Kinematics::new(model);
     let mut qdot_cmd = JointVector::zeros();
     let mut avoiding = false;
-    let mut placed = planner::geometry::query::Placed::default();
+    let mut placed = robot::geometry::query::Placed::default();
     record.cycle_s = spec.settings.step_period_s;
     // Only a method that keeps a safety distance is marked for coming inside it.
     record.safety_distance_m =
@@ -371,7 +371,7 @@ fn record_sample(
     record: &mut RunRecord,
     tick: &Tick<'_>,
     ws: &mut Kinematics,
-    placed: &mut planner::geometry::query::Placed,
+    placed: &mut robot::geometry::query::Placed,
 ) {
     let (task, model, t) = (spec.task, spec.task.model, tick.t);
     let State { q, qdot, tip, .. } = *tick.state;
@@ -383,7 +383,7 @@ fn record_sample(
     let (clearance_m, contacts) = match (&spec.geometry, plant) {
         (Some(g), _) => {
             // The robot as its URDF describes it, at the true joint state.
-            let v = g.verdict_in(model, &q, task.layout(), placed);
+            let v = g.verdict_in(model.chain(), &q, task.layout(), placed);
             if let Some((a, b)) = v.own_contacts.first() {
                 record.self_contacts += 1;
                 record.first_self_contact.get_or_insert_with(|| (t, a.clone(), b.clone()));
@@ -399,7 +399,7 @@ fn record_sample(
             (c.min_distance_m, c.contacts)
         }
     };
-    let (err_m, ori_err_rad) = planner::math::pose_distance(&target, &tip);
+    let (err_m, ori_err_rad) = robot::math::pose_distance(&target, &tip);
     let at = || super::record::Instant { t_s: t, q: q.into(), clearance_m, link: None, obstacle: None };
     if contacts > 0 && record.first_contact.is_none() {
         record.first_contact = Some(at());

@@ -169,7 +169,7 @@ pub struct RunRecord {
     /// The first of them: the time and the two links.
     #[serde(default)]
     pub first_self_contact: Option<(f64, String, String)>,
-    /// Where the pairs of links allowed to touch came from (`planner::geometry::AcmSource`),
+    /// Where the pairs of links allowed to touch came from (`robot::geometry::AcmSource`),
     /// named in the self-contact flag; `None` under the capsule model.
     #[serde(default)]
     pub acm: Option<String>,

@@ -13,8 +13,8 @@
 use nalgebra::Vector3;
 use parry3d_f64::math::{Pose as P3, Vector as V3};
 use parry3d_f64::shape::{Ball, Capsule};
-use planner::obstacles::{LayoutSpec, Obstacle};
 use planner::path::Circle;
+use robot::obstacles::{LayoutSpec, Obstacle};
 
 /// Draws of one obstacle before its region is declared unable to hold it.
 pub const MAX_DRAWS: usize = 1000;
@@ -94,7 +94,7 @@ impl KeepOut<'_> {
     }
 
     /// Where `part` comes within `tube_radius` of the circle, if it does.
-    fn tube_conflict(&self, part: &planner::obstacles::Part, tube_radius: f64) -> Option<String> {
+    fn tube_conflict(&self, part: &robot::obstacles::Part, tube_radius: f64) -> Option<String> {
         let ball = Ball::new(tube_radius);
         let duration = self.circle.duration_s();
         let (pose, cuboid) = part.parry();

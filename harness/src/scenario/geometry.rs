@@ -1,11 +1,11 @@
 //! `[robot] collision`, `package_paths` and `srdf`: the robot's collision geometry that the
-//! verdict checks, loaded beside the model (planner::geometry).
+//! verdict checks, loaded beside the model (robot::geometry).
 
 use std::path::Path;
 use std::sync::Arc;
 
 use anyhow::Context as _;
-use planner::geometry::{GeometryOptions, RobotGeometry};
+use robot::geometry::{GeometryOptions, RobotGeometry};
 
 use super::schema::{CollisionModel, LinkModel, ScenarioFile};
 
@@ -39,8 +39,8 @@ pub fn geometry_of(
     };
     let urdf = dir.join(&robot.urdf);
     let key = if robot.srdf.is_some() { "srdf" } else { "urdf" };
-    let geometry = RobotGeometry::load(&urdf, model, &options).with_context(|| at("robot", key))?;
-    if !geometry.links.iter().any(planner::geometry::Link::moves) {
+    let geometry = RobotGeometry::load(&urdf, model.chain(), &options).with_context(|| at("robot", key))?;
+    if !geometry.links.iter().any(robot::geometry::Link::moves) {
         warnings.push(format!(
             "{}: the URDF gives the arm's links no <collision> shapes: the verdict checks the methods' capsule model (radius {} m) instead",
             at("robot", "urdf"),
@@ -49,12 +49,11 @@ pub fn geometry_of(
         return Ok(None);
     }
     let fitted = robot.link_model == LinkModel::Fitted;
-    if geometry.fit_link_model(model, fitted) {
+    if planner::link_fit::fit_link_model(&geometry, model, fitted) {
         // The primitive-shape inference's word on the radius is answered.
         warnings.retain(|w| !w.contains("link_radius_m defaults to"));
     }
-    let beyond: Vec<String> = geometry
-        .coverage(model)
+    let beyond: Vec<String> = planner::link_fit::coverage(&geometry, model)
         .iter()
         .filter(|c| c.uncovered_m > safety_distance_m)
         .map(|c| format!("{} +{:.0} mm", c.link, c.uncovered_m * 1e3))

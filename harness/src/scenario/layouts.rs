@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use anyhow::{anyhow, bail};
 use planner::methods::{MethodSettings, Task};
-use planner::obstacles::{LayoutSpec, Obstacle};
+use robot::obstacles::{LayoutSpec, Obstacle};
 use serde::Deserialize;
 
 use super::classify::{Class, classify};

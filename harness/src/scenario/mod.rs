@@ -32,8 +32,8 @@ use std::path::{Path, PathBuf};
 use crate::external::{ExternalSpec, Launch};
 use anyhow::{Context, anyhow, bail};
 use planner::methods::{MethodKind, MethodSettings};
-use planner::obstacles::{LayoutSpec, Obstacle};
 use planner::path::Circle;
+use robot::obstacles::{LayoutSpec, Obstacle};
 
 use self::axes::{check_tunables, method_settings_axis_of, sim_axis_of, task_axis_of};
 pub use self::schema::{Mode, TaskVariant};
@@ -122,7 +122,7 @@ pub struct Scenario {
     /// The robot's collision geometry, which the verdict checks (`None`: the capsule model,
     /// `[robot] collision = "capsules"` or a URDF without shapes on the arm; said in
     /// `warnings`).
-    pub geometry: Option<std::sync::Arc<planner::geometry::RobotGeometry>>,
+    pub geometry: Option<std::sync::Arc<robot::geometry::RobotGeometry>>,
     /// The text it was read from and the folder its relative paths start from (the Python
     /// package's `to_dict`, `replace` and pickling read it: `source`).
     pub source: source::Source,
@@ -167,7 +167,7 @@ fn robot_of(
     match &file.robot.settings {
         Some(s) => {
             let settings =
-                planner::loader::read_settings(&dir.join(s)).with_context(|| at("robot", "settings"))?;
+                robot::settings::read_settings(&dir.join(s)).with_context(|| at("robot", "settings"))?;
             planner::load_robot_with(&urdf, &settings)
         }
         None => planner::load_robot(&urdf),
@@ -218,7 +218,7 @@ impl Scenario {
     /// Unreadable file, TOML or schema errors (unknown keys, wrong types), impossible values
     /// (collinear circle points, bad obstacles, settings out of range), unloadable robot.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
-        let text = planner::files::read_text(path, planner::files::TEXT_LIMIT)
+        let text = robot::files::read_text(path, robot::files::TEXT_LIMIT)
             .with_context(|| format!("cannot read {}", path.display()))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         Self::parse(&source::Source { text, dir: dir.to_path_buf(), path: path.to_path_buf(), lines: true })

@@ -5,9 +5,9 @@
 
 use anyhow::bail;
 use nalgebra::{Rotation3, Unit, Vector3};
-use planner::obstacles::{BoxSpec, FrameSpec, LayoutSpec, Obstacle};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
+use robot::obstacles::{BoxSpec, FrameSpec, LayoutSpec, Obstacle};
 use serde::Deserialize;
 
 use super::family::{Generated, KeepOut, MAX_DRAWS};

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use anyhow::{anyhow, bail};
 use nalgebra::{Rotation3, Vector3};
-use planner::obstacles::LayoutSpec;
+use robot::obstacles::LayoutSpec;
 use serde::Deserialize;
 
 use super::family::Generated;

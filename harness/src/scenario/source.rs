@@ -48,7 +48,7 @@ impl Source {
     /// A TOML parse error's words: the line and column of a text's, the key alone of a dict's
     /// (whose lines are the writer's, not the user's).
     pub fn toml_error(&self, e: &toml::de::Error) -> String {
-        let described = planner::settings::describe_toml_error(&self.text, e);
+        let described = robot::settings::describe_toml_error(&self.text, e);
         if self.lines {
             return described;
         }

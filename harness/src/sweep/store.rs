@@ -164,7 +164,7 @@ pub fn load_complete(out: &Path, plan: &RunPlan, scenario_hash: u64) -> Stored {
     if run.checksum != run.content_checksum() {
         return Stored::Altered(path);
     }
-    let series_bytes = planner::files::read_bounded(&series, 1 << 32).ok();
+    let series_bytes = robot::files::read_bounded(&series, 1 << 32).ok();
     if run.series_checksum.is_empty()
         || series_bytes.map(|b| series_checksum(&b)) != Some(run.series_checksum.clone())
     {

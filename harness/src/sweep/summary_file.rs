@@ -249,7 +249,7 @@ impl SweepSummary {
     /// A missing file, or one that is not a sweep's summary, named.
     pub fn read(dir: &Path) -> anyhow::Result<Self> {
         let path = dir.join("summary.json");
-        let text = planner::files::read_text(&path, planner::files::TEXT_LIMIT).map_err(|e| {
+        let text = robot::files::read_text(&path, robot::files::TEXT_LIMIT).map_err(|e| {
             anyhow::anyhow!("{} cannot be read ({e}): run `harness sweep` first", path.display())
         })?;
         serde_json::from_str(&text)

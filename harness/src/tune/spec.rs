@@ -463,7 +463,7 @@ impl TuneSpec {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
         let parsed: TuneFile = toml::from_str(&text).map_err(|e| {
-            anyhow!("{}: {}", path.display(), planner::settings::describe_toml_error(&text, &e))
+            anyhow!("{}: {}", path.display(), robot::settings::describe_toml_error(&text, &e))
         })?;
         let Some(t) = parsed.tune else {
             bail!(

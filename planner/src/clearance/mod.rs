@@ -16,13 +16,13 @@ mod pairs;
 
 pub use pairs::{COVER_REPORT_M, section};
 
-use crate::chain::{JointVector, Pose};
 use crate::error::{Error, Result};
 use crate::fk::Kinematics;
 use crate::ik::Branch;
 use crate::model::Model;
-use crate::obstacles::{Obstacle, Part};
 use crate::redundancy::Start;
+use robot::chain::{JointVector, Pose};
+use robot::obstacles::{Obstacle, Part};
 
 /// Options of the interference check and of [`Model::solve_clear`].
 #[derive(Clone, Copy, Debug, PartialEq)]

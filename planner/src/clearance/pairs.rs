@@ -11,10 +11,10 @@ use parry2d_f64::math::{Pose as Pose2, Vector as V2};
 use parry2d_f64::shape::{ConvexPolygon, Segment};
 
 use super::Interference;
-use crate::chain::Pose;
 use crate::fk::Kinematics;
 use crate::model::Model;
-use crate::obstacles::{Obstacle, Part};
+use robot::chain::Pose;
+use robot::obstacles::{Obstacle, Part};
 
 /// How far beyond the safety distance a covered link's pair is still reported by a full check
 /// (`clear_beyond = None`) [m]: a pair farther apart changes no decision (the in-plane pairs
@@ -273,7 +273,7 @@ impl Model {
             let body_pose = &kin.body_poses[cover.body];
             let plane = self.plane_of(cover.body);
             let link = kin.plane_points[plane].len().saturating_sub(1) + i;
-            let world_from_body = crate::shapes::to_parry(body_pose);
+            let world_from_body = robot::shapes::to_parry(body_pose);
             for piece in &cover.pieces {
                 let centre = (body_pose * nalgebra::Point3::from(piece.bound_centre)).coords;
                 let mut pose = None;
@@ -285,7 +285,7 @@ impl Model {
                     }
                     let pose = *pose.get_or_insert_with(|| world_from_body * piece.body_from_shape);
                     let (part_pose, shape) = part.shape();
-                    let d = crate::shapes::signed_distance(
+                    let d = robot::shapes::signed_distance(
                         &pose,
                         piece.shape.as_ref(),
                         part_pose,

@@ -23,14 +23,14 @@
 
 pub mod bands;
 
-use crate::chain::JointVector;
 use crate::error::Error;
 use crate::fk::Kinematics;
 use crate::ik::Branch;
 use crate::model::Model;
-use crate::obstacles::Obstacle;
 use crate::path::Circle;
 use crate::redundancy::Start;
+use robot::chain::JointVector;
+use robot::obstacles::Obstacle;
 
 /// Margin the map keeps from every joint limit [rad]: a cell closer than this to a limit is
 /// excluded for that limit (the metrics count a joint within 1e-6 rad of a limit as at it).
@@ -218,7 +218,7 @@ impl FeasibilityMap {
             psi_rad,
             joint_names: model.joints().iter().map(|j| j.name.clone()).collect(),
             obstacle_names: task.obstacles.iter().map(|o| o.name.clone()).collect(),
-            obstacle_labels: task.obstacles.iter().map(crate::obstacles::Obstacle::described).collect(),
+            obstacle_labels: task.obstacles.iter().map(robot::obstacles::Obstacle::described).collect(),
             safety_distance_m,
             teaching_points: task.teaching_points,
             duration_s,
@@ -268,7 +268,7 @@ impl FeasibilityMap {
         // Seeds of the numerical IK: the neighbouring cells' solutions (the closed form ignores
         // them).
         let mut solutions: Vec<Option<JointVector>> = vec![None; n_t * n_psi];
-        let poses: Vec<crate::chain::Pose> = self.times_s.iter().map(|t| ctx.path.sample(*t).pose).collect();
+        let poses: Vec<robot::chain::Pose> = self.times_s.iter().map(|t| ctx.path.sample(*t).pose).collect();
         let mut eval =
             |k: usize, j: usize, cells: &mut Vec<Cell>, solutions: &mut Vec<Option<JointVector>>| {
                 let i = k * n_psi + j;
@@ -393,11 +393,11 @@ impl FeasibilityMap {
     ) -> bool {
         let model = &self.context.model;
         let jump = |x: &JointVector, y: &JointVector| {
-            (0..crate::chain::DOF)
+            (0..robot::chain::DOF)
                 .map(|i| {
                     let d = y[i] - x[i];
                     // A continuous joint's angles a turn apart are one position.
-                    if model.limits(i).lower.is_finite() { d.abs() } else { crate::math::wrap_pi(d).abs() }
+                    if model.limits(i).lower.is_finite() { d.abs() } else { robot::math::wrap_pi(d).abs() }
                 })
                 .fold(0.0, f64::max)
         };
@@ -472,7 +472,7 @@ impl FeasibilityMap {
 #[allow(clippy::too_many_arguments)] // one cell's inputs, passed through from the loop
 pub(crate) fn evaluate(
     task: &Problem<'_>,
-    pose: &crate::chain::Pose,
+    pose: &robot::chain::Pose,
     psi: f64,
     branch: Branch,
     seeds: &[&JointVector],
@@ -508,7 +508,7 @@ pub(crate) fn evaluate(
         }
         Err(_) => return (Cell::NoIk, None),
     };
-    let closest = (0..crate::chain::DOF)
+    let closest = (0..robot::chain::DOF)
         .map(|i| (i, model.limits(i).margin(q[i])))
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .expect("seven joints");

@@ -19,12 +19,12 @@
 use nalgebra::{Matrix6, Vector3};
 
 use super::Branch;
-use crate::chain::{DOF, JointType, JointVector, Pose};
 use crate::decompose::{Decomposition, Role};
 use crate::error::{Error, Result};
 use crate::fk::{others, without_column};
-use crate::math::wrap_pi;
 use crate::model::Model;
+use robot::chain::{DOF, JointType, JointVector, Pose};
+use robot::math::wrap_pi;
 
 /// Pose error below which Newton has converged (position [m] and rotation [rad] combined).
 const CONVERGED: f64 = 1e-13;
@@ -242,7 +242,7 @@ impl NumericIk {
 
     /// Damped Newton from `seed` (psi held); the converged q and its pose error.
     fn newton(&self, model: &Model, target: &Pose, seed: JointVector) -> (JointVector, f64) {
-        let error = |tip: &Pose| crate::math::pose_error(target, tip);
+        let error = |tip: &Pose| robot::math::pose_error(target, tip);
         let mut q = seed;
         let (tip, mut j) = model.fk_jacobian(&q);
         let mut e = error(&tip);

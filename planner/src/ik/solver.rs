@@ -4,9 +4,9 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::Branch;
 use super::subproblem::{self, Failure};
-use crate::chain::{ChainJoint, DOF, JointType, JointVector, Pose};
 use crate::error::{Error, Result};
-use crate::math::{rotation_about, wrap_into};
+use robot::chain::{ChainJoint, DOF, JointType, JointVector, Pose};
+use robot::math::{rotation_about, wrap_into};
 
 /// Largest miss [m] between axes that must meet in one point.
 const INTERSECTION_TOL: f64 = 1e-8;
@@ -209,11 +209,11 @@ impl IkSolver {
 
     /// Tip pose of the idealised chain (see `ideal0`) by the product of exponentials:
     /// the forward map the closed form inverts exactly.
-    pub(crate) fn fk_ideal(&self, sc: &crate::math::SinCosTable) -> Pose {
+    pub(crate) fn fk_ideal(&self, sc: &robot::math::SinCosTable) -> Pose {
         let mut r = Matrix3::identity();
         let mut t = Vector3::zeros();
         for (a, &(s, c)) in self.ideal0.iter().zip(sc.iter()) {
-            let ri = crate::math::rotation_about_sc(&a.w, s, c);
+            let ri = robot::math::rotation_about_sc(&a.w, s, c);
             let ti = a.p - ri * a.p;
             t += r * ti;
             r *= ri;
@@ -445,7 +445,7 @@ impl IkSolver {
             let l = &joints[i].limits;
             q[i] = wrap_into(theta, l.lower, l.upper).ok_or_else(|| Error::JointLimit {
                 joint: joints[i].name.clone(),
-                value_rad: crate::math::wrap_pi(theta),
+                value_rad: robot::math::wrap_pi(theta),
                 min_rad: l.lower,
                 max_rad: l.upper,
             })?;

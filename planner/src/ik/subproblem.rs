@@ -7,7 +7,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::math::rotation_about_sc;
+use robot::math::rotation_about_sc;
 
 /// Why a subproblem has no (unique) answer.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -178,7 +178,7 @@ pub fn at_distance(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::rotation_about;
+    use robot::math::rotation_about;
 
     fn unit(x: f64, y: f64, z: f64) -> Vector3<f64> {
         Vector3::new(x, y, z).normalize()

@@ -24,9 +24,9 @@
 //! iiwa's upper-arm roll J3 88% (its elbow J4 0%), cp7's J4 75%, the xArm 7's J3 78%, the
 //! Panda's J7 53% (its J3 84%, without the closed form).
 
-use crate::chain::{DOF, JointVector};
 use crate::fk::{others, without_column};
 use crate::model::Model;
+use robot::chain::{DOF, JointVector};
 
 /// Samples over the workspace.
 pub const SAMPLES: usize = 32;
@@ -141,7 +141,7 @@ fn travel(model: &Model, q0: &JointVector, r: usize, dir: f64, reach_m: f64) -> 
         }
         let mut converged = false;
         for _ in 0..8 {
-            let e = crate::math::pose_error(&target, &model.fk(&next));
+            let e = robot::math::pose_error(&target, &model.fk(&next));
             if e.norm() < 1e-10 {
                 converged = true;
                 break;

@@ -21,11 +21,11 @@
 
 pub mod candidates;
 
-use crate::chain::Chain;
 use crate::decompose::{PlaneRoll, decompose};
 use crate::ik::IkSolver;
+use robot::chain::Chain;
 
-pub use crate::settings::{DEFAULT_LINK_RADIUS_M, Inferred};
+pub use robot::settings::{DEFAULT_LINK_RADIUS_M, Inferred};
 
 /// The second configuration plane's roll joint (the upper-arm roll of an S-R-S arm), if the
 /// chain decomposes and that plane has one.
@@ -45,10 +45,10 @@ pub fn upper_arm_roll(chain: &Chain, planes: Option<&[Vec<String>]>) -> Option<u
 /// When no provisional model can be built (the chain's own errors).
 pub fn redundancy_joint(
     chain: &Chain,
-    settings: &crate::settings::RobotSettings,
+    settings: &robot::settings::RobotSettings,
 ) -> crate::error::Result<(usize, String)> {
     let (r0, _) = structural_redundancy_joint(chain, settings.planes.as_deref());
-    let provisional = crate::settings::RobotSettings {
+    let provisional = robot::settings::RobotSettings {
         redundancy_joint: Some(chain.joints[r0].name.clone()),
         ..settings.clone()
     };
@@ -150,7 +150,7 @@ pub fn redundancy_candidates(model: &crate::model::Model) -> Vec<candidates::Can
 /// does best there.
 pub fn check_redundancy_joint_along(
     model: &crate::model::Model,
-    path: &[crate::chain::JointVector],
+    path: &[robot::chain::JointVector],
 ) -> Option<String> {
     if path.is_empty() {
         return None;

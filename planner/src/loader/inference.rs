@@ -2,33 +2,37 @@
 //! says the rules): the tip link, the link radius, and the warnings and hints of the chain
 //! (mass hanging below the tip, the base and tip links that give seven revolute joints).
 
-use super::tree::{Tree, actuated, chain_hint};
-use crate::chain::Chain;
+use robot::Error as RobotError;
+use robot::chain::Chain;
+use robot::urdf::{Tree, actuated, chain_hint};
+
 use crate::error::{Error, Result};
 
 /// A chain error with the keys that choose the chain and the values that would give seven
 /// revolute joints ([`chain_hint`]); other errors as they are.
 pub(super) fn with_hint(e: Error, tree: &Tree<'_>) -> Error {
     match e {
-        Error::Settings { path, message } => {
-            Error::Settings { path, message: format!("{message}; {}", chain_hint(tree)) }
+        Error::Robot(RobotError::Settings { path, message }) => {
+            RobotError::Settings { path, message: format!("{message}; {}", chain_hint(tree)) }.into()
         }
-        Error::NoChain { base, tip, reason } => {
-            Error::NoChain { base, tip, reason: format!("{reason}; {}", chain_hint(tree)) }
+        Error::Robot(RobotError::NoChain { base, tip, reason }) => {
+            RobotError::NoChain { base, tip, reason: format!("{reason}; {}", chain_hint(tree)) }.into()
         }
-        Error::MissingLink { link } => Error::NoChain {
+        Error::Robot(RobotError::MissingLink { link }) => RobotError::NoChain {
             base: "?".into(),
             tip: "?".into(),
             reason: format!("link {link:?} not found in the URDF; {}", chain_hint(tree)),
-        },
-        Error::DofMismatch { joints, base, tip, found, expected } => Error::NoChain {
+        }
+        .into(),
+        Error::DofMismatch { joints, base, tip, found, expected } => RobotError::NoChain {
             reason: format!(
                 "the chain has {found} actuated joints ({joints}); the planner expects {expected} revolute joints; {}",
                 chain_hint(tree)
             ),
             base,
             tip,
-        },
+        }
+        .into(),
         other => other,
     }
 }
@@ -66,21 +70,24 @@ pub(super) fn infer_tip(tree: &Tree<'_>, base: Option<&str>) -> Result<(String, 
     let robot = tree.robot();
     let root = match base {
         Some(b) => b.to_string(),
-        None => tree.roots.first().map(|r| (*r).to_string()).ok_or_else(|| Error::NoChain {
+        None => tree.roots.first().map(|r| (*r).to_string()).ok_or_else(|| RobotError::NoChain {
             base: "?".into(),
             tip: "?".into(),
             reason: "the URDF has no root link (a cycle)".into(),
         })?,
     };
-    let refuse = |tip: &str, reason: String| Error::NoChain {
-        base: root.clone(),
-        tip: tip.into(),
-        reason: format!("{reason}; {}", chain_hint(tree)),
+    let refuse = |tip: &str, reason: String| -> Error {
+        RobotError::NoChain {
+            base: root.clone(),
+            tip: tip.into(),
+            reason: format!("{reason}; {}", chain_hint(tree)),
+        }
+        .into()
     };
     let mut link = root.clone();
     let mut arm: Vec<&urdf_rs::Joint> = Vec::new();
     for _ in 0..robot.joints.len() + 1 {
-        if arm.len() == crate::chain::DOF {
+        if arm.len() == robot::chain::DOF {
             break;
         }
         let next: Vec<&urdf_rs::Joint> = tree
@@ -102,7 +109,7 @@ pub(super) fn infer_tip(tree: &Tree<'_>, base: Option<&str>) -> Result<(String, 
                                 arm.len(),
                                 names.join(", "),
                                 j.name,
-                                crate::chain::DOF
+                                robot::chain::DOF
                             ),
                         ));
                     }
@@ -116,7 +123,7 @@ pub(super) fn infer_tip(tree: &Tree<'_>, base: Option<&str>) -> Result<(String, 
                     format!(
                         "link {link} branches into {} before the {}th actuated joint, so the tip is ambiguous",
                         many.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", "),
-                        crate::chain::DOF
+                        robot::chain::DOF
                     ),
                 ));
             }
@@ -166,8 +173,8 @@ fn refuse_joints_below(
             "the unbranched chain has {} actuated joints ({} after the {}th); the planner expects {}",
             arm.len() + further.len(),
             further.join(", "),
-            crate::chain::DOF,
-            crate::chain::DOF
+            robot::chain::DOF,
+            robot::chain::DOF
         ),
     ))
 }

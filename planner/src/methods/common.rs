@@ -3,9 +3,9 @@
 use nalgebra::Vector6;
 
 use super::{Closure, Command, Method, MethodSettings, Start, Task, ViaRule};
-use crate::chain::{DOF, JointVector};
 use crate::error::Result;
 use crate::poly::{Knot, Segment};
+use robot::chain::{DOF, JointVector};
 
 /// Joint-space interpolation through obstacle-aware IK at the teaching points.
 pub(crate) struct Common {

@@ -3,12 +3,12 @@
 use nalgebra::Vector6;
 
 use super::{Command, Method, MethodSettings, PsiPlan, Start, Task};
-use crate::chain::JointVector;
 use crate::error::Result;
 use crate::fk::Kinematics;
 use crate::ik::Branch;
-use crate::math::rotation_error;
 use crate::velocity::DistributeOptions;
+use robot::chain::JointVector;
+use robot::math::rotation_error;
 
 /// Velocity planning between interpolation points, distributed over the configuration planes.
 pub(crate) struct ConfigurationPlane<'a> {

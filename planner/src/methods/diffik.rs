@@ -20,12 +20,12 @@ use parry3d_f64::math::{Pose as P3, Vector as V3};
 use parry3d_f64::shape::{Capsule, Cuboid};
 
 use super::{Command, Method, MethodSettings, Start, Task};
-use crate::chain::{DOF, JointType, JointVector, Pose};
 use crate::error::Result;
 use crate::fk::Jacobian;
 use crate::links::LinkShape;
-use crate::math::rotation_error;
 use crate::model::Model;
+use robot::chain::{DOF, JointType, JointVector, Pose};
+use robot::math::rotation_error;
 
 /// Smallest singular value below which the damping starts (`epsilon` of the rule).
 pub const SINGULAR_REGION: f64 = 0.04;
@@ -83,7 +83,7 @@ pub fn near_pairs(
                 let (a, b) = (pose * nalgebra::Point3::from(a), pose * nalgebra::Point3::from(b));
                 (P3::IDENTITY, Some(Capsule::new(V3::new(a.x, a.y, a.z), V3::new(b.x, b.y, b.z), r)))
             }
-            None => (crate::shapes::to_parry(pose) * s.body_from_shape, None),
+            None => (robot::shapes::to_parry(pose) * s.body_from_shape, None),
         };
         let shape: &dyn parry3d_f64::shape::Shape = match &capsule {
             Some(c) => c,
@@ -177,13 +177,13 @@ pub(crate) struct DiffIk<'a> {
     settings: MethodSettings,
     links: Vec<LinkShape>,
     parts: Vec<(P3, Cuboid)>,
-    part_of: Vec<&'a crate::obstacles::Part>,
+    part_of: Vec<&'a robot::obstacles::Part>,
 }
 
 impl<'a> DiffIk<'a> {
     pub(crate) fn new(task: Task<'a>, _start: Start, settings: MethodSettings) -> Result<Self> {
         let links = task.model.link_shapes();
-        let part_of: Vec<&crate::obstacles::Part> =
+        let part_of: Vec<&robot::obstacles::Part> =
             task.obstacles.iter().flat_map(|o| o.parts.iter()).collect();
         let parts = part_of.iter().map(|p| p.parry()).collect();
         Ok(Self { task, settings, links, parts, part_of })

@@ -28,13 +28,13 @@ pub mod tunable;
 use std::fmt;
 use std::str::FromStr;
 
-use crate::chain::JointVector;
 use crate::clearance::ClearanceOptions;
 use crate::error::{Error, Result};
 use crate::ik::Branch;
 use crate::model::Model;
-use crate::obstacles::Obstacle;
 use crate::path::Circle;
+use robot::chain::JointVector;
+use robot::obstacles::Obstacle;
 
 pub use external::ExternalName;
 pub use provenance::Addition;
@@ -224,7 +224,7 @@ pub struct Task<'a> {
     /// The path.
     pub path: &'a Circle,
     /// The obstacles the methods avoid: the layout's, then the links of the robot's own body
-    /// (`crate::geometry::RobotGeometry::body_obstacles`; [`Obstacle::body_link`]).
+    /// (`robot::geometry::RobotGeometry::body_obstacles`; [`Obstacle::body_link`]).
     pub obstacles: &'a [Obstacle],
     /// Number of teaching points on the circle (the paper: eight).
     pub teaching_points: usize,

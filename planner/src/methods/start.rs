@@ -115,7 +115,7 @@ fn along_band(
     let options = settings.clearance();
     let mut psi = psi0;
     let (mut clearance, mut margin) = (f64::INFINITY, f64::INFINITY);
-    let mut near: Option<crate::chain::JointVector> = map.solution_near(band.branch, 0.0, psi0);
+    let mut near: Option<robot::chain::JointVector> = map.solution_near(band.branch, 0.0, psi0);
     for t in task.path.teaching_times(task.teaching_points.max(2)) {
         let c = clear_on_band(task, &options, map, Some(band), t, psi, band.branch, near.as_ref()).ok()?;
         margin = margin.min(model.limit_margin(&c.q));
@@ -284,7 +284,7 @@ pub fn clear_on_band(
     t: f64,
     psi_prev: f64,
     branch: Branch,
-    near: Option<&crate::chain::JointVector>,
+    near: Option<&robot::chain::JointVector>,
 ) -> Result<crate::clearance::Cleared> {
     let model = task.model;
     let pose = task.path.sample(t).pose;
@@ -368,7 +368,7 @@ pub fn verdict(task: &Task<'_>, settings: &MethodSettings) -> crate::feasibility
             let options = settings.clearance();
             let mut ws = crate::fk::Kinematics::new(task.model);
             let mut seed = Some(start.q);
-            let mut check = |t: f64, seed: Option<&crate::chain::JointVector>| {
+            let mut check = |t: f64, seed: Option<&robot::chain::JointVector>| {
                 let pose = task.path.sample(t).pose;
                 crate::feasibility::evaluate(
                     &task.problem(),

@@ -24,7 +24,8 @@ const HAND_WORDS: [&str; 2] = ["hand", "palm"];
 pub const GRIPPER_EFFORT_SHARE: f64 = 0.2;
 
 /// A URDF's tree, checked.
-pub(crate) struct Tree<'a> {
+#[derive(Debug)]
+pub struct Tree<'a> {
     robot: &'a urdf_rs::Robot,
     children: HashMap<&'a str, Vec<&'a urdf_rs::Joint>>,
     /// Links no joint has as child, in file order.
@@ -34,7 +35,7 @@ pub(crate) struct Tree<'a> {
 /// What is wrong with a tree: the message, and the element it is about (`joint`/`link` and
 /// its name) for the file's line.
 #[derive(Debug)]
-pub(crate) struct TreeError {
+pub struct TreeError {
     /// The one-line message.
     pub message: String,
     /// The element the message is about: (`joint` or `link`, name).
@@ -51,7 +52,7 @@ impl<'a> Tree<'a> {
     /// # Errors
     /// A duplicate link or joint name, a joint whose parent or child link is missing or is
     /// itself, a link that is the child of two joints, joints on a closed loop.
-    pub(crate) fn new(robot: &'a urdf_rs::Robot) -> Result<Self, TreeError> {
+    pub fn new(robot: &'a urdf_rs::Robot) -> Result<Self, TreeError> {
         let mut links: HashSet<&str> = HashSet::new();
         for l in &robot.links {
             if !links.insert(l.name.as_str()) {
@@ -134,12 +135,12 @@ impl<'a> Tree<'a> {
     }
 
     /// The joints whose parent is `link`, in file order.
-    pub(crate) fn children(&self, link: &str) -> &[&'a urdf_rs::Joint] {
+    pub fn children(&self, link: &str) -> &[&'a urdf_rs::Joint] {
         self.children.get(link).map_or(&[], Vec::as_slice)
     }
 
     /// Whether an actuated joint lies below `link`.
-    pub(crate) fn leads_to_actuated(&self, link: &str) -> bool {
+    pub fn leads_to_actuated(&self, link: &str) -> bool {
         let mut stack = vec![link];
         while let Some(l) = stack.pop() {
             for j in self.children(l) {
@@ -156,7 +157,7 @@ impl<'a> Tree<'a> {
     /// it (`above`): its name or its child link's says so, or it is the last actuated joint of
     /// its branch and its effort limit is below [`GRIPPER_EFFORT_SHARE`] of the smallest
     /// effort above it. `None`: an arm joint.
-    pub(crate) fn gripper_reason(&self, j: &urdf_rs::Joint, above: &[&urdf_rs::Joint]) -> Option<String> {
+    pub fn gripper_reason(&self, j: &urdf_rs::Joint, above: &[&urdf_rs::Joint]) -> Option<String> {
         let says = |name: &str, words: &[&'static str]| {
             let lower = name.to_ascii_lowercase();
             words.iter().find(|w| lower.contains(*w)).copied()
@@ -189,7 +190,7 @@ impl<'a> Tree<'a> {
     /// parent of its first joint), its tip link (the child of its last, followed down fixed
     /// joints while a link has one child) and its first and last joint; each once, in file
     /// order. What the chain errors suggest for `base_link` and `tip_link`.
-    pub(crate) fn seven_joint_chains(&self) -> Vec<(String, String, String, String)> {
+    pub fn seven_joint_chains(&self) -> Vec<(String, String, String, String)> {
         let mut out: Vec<(String, String, String, String)> = Vec::new();
         // Depth-first over the tree, carrying the actuated joints since the last break
         // (a prismatic or gripper's joint).
@@ -227,7 +228,7 @@ impl<'a> Tree<'a> {
 
     /// `link` followed down fixed joints while it has exactly one child joint and that is
     /// fixed.
-    pub(crate) fn down_fixed(&self, link: &str) -> String {
+    pub fn down_fixed(&self, link: &str) -> String {
         let mut current = link;
         loop {
             match self.children(current) {
@@ -238,19 +239,19 @@ impl<'a> Tree<'a> {
     }
 
     /// The URDF.
-    pub(crate) fn robot(&self) -> &'a urdf_rs::Robot {
+    pub fn robot(&self) -> &'a urdf_rs::Robot {
         self.robot
     }
 }
 
 /// Whether `j` moves (every type but fixed).
-pub(crate) fn actuated(j: &urdf_rs::Joint) -> bool {
+pub fn actuated(j: &urdf_rs::Joint) -> bool {
     !matches!(j.joint_type, urdf_rs::JointType::Fixed)
 }
 
 /// What every chain error adds: the keys that choose the chain, and the values that give seven
 /// revolute arm joints in this URDF (at most four), or that none do.
-pub(crate) fn chain_hint(tree: &Tree<'_>) -> String {
+pub fn chain_hint(tree: &Tree<'_>) -> String {
     let chains = tree.seven_joint_chains();
     if chains.is_empty() {
         return format!(

@@ -67,10 +67,11 @@ pub(super) fn check_link_numbers(link: &urdf_rs::Link) -> Result<()> {
     let values = [i.mass.value, t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
     let origin = i.origin.xyz.0.into_iter().chain(i.origin.rpy.0);
     if !(values.iter().all(|v| v.is_finite()) && origin.clone().all(f64::is_finite)) || i.mass.value < 0.0 {
-        return Err(Error::InvalidInput {
+        return Err(Error::BadLink {
+            link: link.name.clone(),
             what: format!(
-                "link {}: inertial (mass {}, inertia or origin) is not finite or the mass is negative",
-                link.name, i.mass.value
+                "inertial (mass {}, inertia or origin) is not finite or the mass is negative",
+                i.mass.value
             ),
         });
     }
@@ -83,10 +84,11 @@ pub(super) fn check_link_numbers(link: &urdf_rs::Link) -> Result<()> {
         e.sort_by(f64::total_cmp);
         let scale = e[2].abs().max(f64::MIN_POSITIVE);
         if !(e[0] >= -1e-12 * scale) || e[2] > (e[0] + e[1]) * (1.0 + 1e-9) + 1e-12 * scale {
-            return Err(Error::InvalidInput {
+            return Err(Error::BadLink {
+                link: link.name.clone(),
                 what: format!(
-                    "link {}: its inertia (ixx {}, iyy {}, izz {}, ixy {}, ixz {}, iyz {}) is not a body's: principal moments {:.3e}, {:.3e}, {:.3e} kg m^2 must be >= 0 and none above the sum of the other two",
-                    link.name, t.ixx, t.iyy, t.izz, t.ixy, t.ixz, t.iyz, e[0], e[1], e[2]
+                    "its inertia (ixx {}, iyy {}, izz {}, ixy {}, ixz {}, iyz {}) is not a body's: principal moments {:.3e}, {:.3e}, {:.3e} kg m^2 must be >= 0 and none above the sum of the other two",
+                    t.ixx, t.iyy, t.izz, t.ixy, t.ixz, t.iyz, e[0], e[1], e[2]
                 ),
             });
         }
@@ -103,11 +105,9 @@ pub(super) fn check_link_numbers(link: &urdf_rs::Link) -> Result<()> {
         };
         let pose = c.origin.xyz.0.into_iter().chain(c.origin.rpy.0);
         if !(dims.iter().all(|v| v.is_finite() && *v >= 0.0) && pose.clone().all(f64::is_finite)) {
-            return Err(Error::InvalidInput {
-                what: format!(
-                    "link {}: collision geometry {dims:?} or its origin is not finite and non-negative",
-                    link.name
-                ),
+            return Err(Error::BadLink {
+                link: link.name.clone(),
+                what: format!("collision geometry {dims:?} or its origin is not finite and non-negative"),
             });
         }
     }

@@ -13,9 +13,9 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::Path;
 
 use super::RobotGeometry;
+use crate::chain::Chain;
 use crate::chain::{DOF, JointVector};
 use crate::error::{Error, Result};
-use crate::model::Model;
 use crate::settings::RobotSettings;
 
 /// Random configurations sampled when nothing gives the pairs (the Setup Assistant's
@@ -196,7 +196,7 @@ impl AcmSource {
 /// An unreadable SRDF, or a pair naming a link the URDF does not have.
 pub(crate) fn resolve(
     robot: &urdf_rs::Robot,
-    (urdf, model): (&Path, &Model),
+    (urdf, chain): (&Path, &Chain),
     geometry: &RobotGeometry,
     settings: &RobotSettings,
     srdf: Option<&Path>,
@@ -258,7 +258,7 @@ pub(crate) fn resolve(
     };
     let samples = settings.collision.samples.unwrap_or(DEFAULT_SAMPLES);
     let seed = settings.collision.seed.unwrap_or(0);
-    let out = compute(robot, model, geometry, samples, seed);
+    let out = compute(robot, chain, geometry, samples, seed);
     let acm = AcmSource::Computed { samples, seed, several };
     let note = format!(
         "allowed pairs: {} computed as MoveIt's Setup Assistant does ({}; {acm}); `harness robot --write-settings` keeps them in the settings file",
@@ -311,7 +311,7 @@ impl SplitMix64 {
 /// The Setup Assistant's default matrix over `samples` random configurations of the chain.
 pub fn compute(
     robot: &urdf_rs::Robot,
-    model: &Model,
+    chain: &Chain,
     geometry: &RobotGeometry,
     samples: usize,
     seed: u64,
@@ -334,10 +334,10 @@ pub fn compute(
         v
     };
     let default_q = JointVector::from_fn(|i, _| {
-        let l = model.limits(i);
+        let l = &chain.joints[i].limits;
         if l.lower <= 0.0 && 0.0 <= l.upper { 0.0 } else { 0.5 * (l.lower + l.upper) }
     });
-    let placed = geometry.place(model, &default_q);
+    let placed = geometry.place(chain, &default_q);
     for (a, b) in candidates(&out) {
         if geometry.touching(&placed, a, b) {
             out.insert(&geometry.links[a].name, &geometry.links[b].name, AllowedReason::Default);
@@ -346,10 +346,10 @@ pub fn compute(
     let pairs = candidates(&out);
     let mut hits = vec![0usize; pairs.len()];
     let mut rng = SplitMix64(seed);
-    let ranges: [(f64, f64); DOF] = std::array::from_fn(|i| model.limits(i).sampled_range());
+    let ranges: [(f64, f64); DOF] = std::array::from_fn(|i| chain.joints[i].limits.sampled_range());
     for _ in 0..samples {
         let q = JointVector::from_fn(|i, _| ranges[i].0 + rng.next_unit() * (ranges[i].1 - ranges[i].0));
-        let placed = geometry.place(model, &q);
+        let placed = geometry.place(chain, &q);
         for (k, &(a, b)) in pairs.iter().enumerate() {
             if geometry.touching(&placed, a, b) {
                 hits[k] += 1;

@@ -6,9 +6,9 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 
 use nalgebra::{Rotation3, Translation3};
 
+use crate::chain::Chain;
 use crate::chain::Pose;
 use crate::error::{Error, Result};
-use crate::model::Model;
 
 /// What a link is fixed to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -53,7 +53,7 @@ pub(crate) struct Placement {
     pub off_chain: Vec<(String, f64)>,
 }
 
-/// Places every link of `robot` relative to the chain of `model` (joints off the chain at
+/// Places every link of `robot` relative to `chain` (joints off the chain at
 /// their default values or `given`'s).
 ///
 /// # Errors
@@ -61,11 +61,11 @@ pub(crate) struct Placement {
 /// arm's chain.
 pub(crate) fn place(
     robot: &urdf_rs::Robot,
-    model: &Model,
+    chain: &Chain,
     given: &BTreeMap<String, f64>,
 ) -> Result<Placement> {
     let chain_joints: HashMap<&str, usize> =
-        model.joints().iter().enumerate().map(|(k, j)| (j.name.as_str(), k)).collect();
+        chain.joints.iter().enumerate().map(|(k, j)| (j.name.as_str(), k)).collect();
     let names: HashSet<&str> = robot.joints.iter().map(|j| j.name.as_str()).collect();
     for name in given.keys() {
         if !names.contains(name.as_str()) || chain_joints.contains_key(name.as_str()) {
@@ -90,7 +90,7 @@ pub(crate) fn place(
     for link in &robot.links {
         resolve_root_pose(link.name.as_str(), &parent, &chain_joints, given, &mut root_pose);
     }
-    let chain = model.chain();
+
     let frame_of = |link: &str| root_pose.get(link).map(|p| p.0).unwrap_or_else(Pose::identity);
     let base = frame_of(&chain.base.link);
     let mut links = HashMap::new();
@@ -159,7 +159,7 @@ fn resolve_root_pose<'a>(
         let (above, anchor) = out[j.parent.link.as_str()];
         let chain = chain_joints.get(j.name.as_str()).copied();
         let value = if chain.is_some() { 0.0 } else { default_value(j, given) };
-        let origin = crate::loader::pose_from_urdf(&j.origin);
+        let origin = crate::urdf::pose_from_urdf(&j.origin);
         let pose = above * origin * motion(&j.joint_type, j.axis.xyz.0, value);
         out.insert(j.child.link.as_str(), (pose, chain.or(anchor)));
     }

@@ -12,8 +12,8 @@ use nalgebra::Vector3;
 use parry3d_f64::math::Pose as P3;
 
 use super::{Anchor, RobotGeometry};
+use crate::chain::Chain;
 use crate::chain::{JointVector, Pose};
-use crate::model::Model;
 use crate::obstacles::{Obstacle, Part};
 pub use crate::shapes::{signed_distance, to_parry};
 
@@ -80,15 +80,15 @@ pub struct Verdict {
 
 impl RobotGeometry {
     /// Every shape's pose at `q`.
-    pub fn place(&self, model: &Model, q: &JointVector) -> Placed {
+    pub fn place(&self, chain: &Chain, q: &JointVector) -> Placed {
         let mut out = Placed::default();
-        self.place_into(model, q, &mut out);
+        self.place_into(chain, q, &mut out);
         out
     }
 
     /// [`Self::place`] into `out`, reusing its buffers (a run places the robot every
     /// recorded instant).
-    pub fn place_into(&self, model: &Model, q: &JointVector, out: &mut Placed) {
+    pub fn place_into(&self, chain: &Chain, q: &JointVector, out: &mut Placed) {
         let n = self.links.len();
         out.poses.resize_with(n, Vec::new);
         out.centres.resize_with(n, Vec::new);
@@ -96,7 +96,7 @@ impl RobotGeometry {
         out.previous.resize(n, None);
         out.moved.resize(n, f64::INFINITY);
         let mut bodies = [Pose::identity(); crate::chain::DOF];
-        for (k, p) in model.chain().body_poses_iter(q).enumerate() {
+        for (k, p) in chain.body_poses_iter(q).enumerate() {
             bodies[k] = p;
         }
         for (i, l) in self.links.iter().enumerate() {
@@ -165,8 +165,8 @@ impl RobotGeometry {
 
     /// Every checked distance at `q`: each moving link to each obstacle part and to each
     /// fixed link it may touch, and each pair of moving links not allowed to touch.
-    pub fn distances(&self, model: &Model, q: &JointVector, obstacles: &[Obstacle]) -> Distances {
-        let placed = self.place(model, q);
+    pub fn distances(&self, chain: &Chain, q: &JointVector, obstacles: &[Obstacle]) -> Distances {
+        let placed = self.place(chain, q);
         let parts: Vec<&Part> = obstacles.iter().flat_map(|o| &o.parts).collect();
         let mut out = Distances::default();
         for (a, l) in self.links.iter().enumerate().filter(|(_, l)| l.moves()) {
@@ -197,8 +197,8 @@ impl RobotGeometry {
 
     /// What a run records at `q`: the nearest obstacle or fixed link, the contacts, the
     /// pairs of moving links in contact.
-    pub fn verdict(&self, model: &Model, q: &JointVector, obstacles: &[Obstacle]) -> Verdict {
-        self.verdict_in(model, q, obstacles, &mut Placed::default())
+    pub fn verdict(&self, chain: &Chain, q: &JointVector, obstacles: &[Obstacle]) -> Verdict {
+        self.verdict_in(chain, q, obstacles, &mut Placed::default())
     }
 
     /// [`Self::verdict`] with the shapes placed into `placed` (reused across instants). A
@@ -206,12 +206,12 @@ impl RobotGeometry {
     /// found so far (or than contact, for a self pair) gets no exact query.
     pub fn verdict_in(
         &self,
-        model: &Model,
+        chain: &Chain,
         q: &JointVector,
         obstacles: &[Obstacle],
         placed: &mut Placed,
     ) -> Verdict {
-        self.place_into(model, q, placed);
+        self.place_into(chain, q, placed);
         let n = self.links.len();
         let parts: Vec<&Part> = obstacles.iter().flat_map(|o| &o.parts).collect();
         for (bounds, len) in [

@@ -1,6 +1,6 @@
-//! parry at the planner's boundary: a nalgebra pose as parry's, and the signed distance of two
-//! placed convex shapes, which the methods' checks (`crate::clearance`, `crate::links`) and the
-//! verdict (`crate::geometry`) share. Imports nothing of the crate but the pose type, so that
+//! parry at the robot's boundary: a nalgebra pose as parry's, and the signed distance of two
+//! placed convex shapes, which the methods' checks (`planner::clearance`, `planner::links`) and
+//! the verdict (`crate::geometry`) share. Imports nothing of the crate but the pose type, so that
 //! every module may use it.
 
 use parry3d_f64::math::{Pose as P3, Rotation as R3, Vector as V3};

@@ -6,8 +6,8 @@ use nalgebra::Vector3;
 
 use super::RobotGeometry;
 use super::query::Placed;
+use crate::chain::Chain;
 use crate::chain::JointVector;
-use crate::model::Model;
 use crate::obstacles::Obstacle;
 
 /// A moving link near an obstacle part or a fixed link of the robot.
@@ -48,13 +48,13 @@ impl RobotGeometry {
     /// parts before fixed links. `placed` is reused across calls.
     pub fn proximity(
         &self,
-        model: &Model,
+        chain: &Chain,
         q: &JointVector,
         obstacles: &[Obstacle],
         within: f64,
         placed: &mut Placed,
     ) -> Vec<Near> {
-        self.place_into(model, q, placed);
+        self.place_into(chain, q, placed);
         let mut out = Vec::new();
         for (a, l) in self.links.iter().enumerate() {
             let super::Anchor::Body(body) = l.anchor else { continue };

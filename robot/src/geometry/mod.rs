@@ -21,14 +21,13 @@ use std::sync::Arc;
 
 use parry3d_f64::shape::SharedShape;
 
+use crate::chain::Chain;
 use crate::chain::Pose;
 use crate::error::{Error, Result};
-use crate::model::Model;
 
 pub mod allowed;
 pub mod body;
 pub mod collada;
-pub mod coverage;
 pub mod decomposition;
 pub mod exact;
 pub mod meshes;
@@ -156,21 +155,26 @@ pub const DECOMPOSE_EXCESS_M: f64 = 0.005;
 pub const DECOMPOSITION_RESOLUTION: u32 = 64;
 
 impl RobotGeometry {
-    /// Loads the collision geometry of the URDF at `urdf` for `model` (loaded from it).
+    /// The pairs of moving links checked against each other (indices into [`Self::links`]).
+    pub fn self_pair_indices(&self) -> &[(usize, usize)] {
+        &self.self_pairs
+    }
+
+    /// Loads the collision geometry of the URDF at `urdf` around `chain` (read from it).
     ///
     /// # Errors
     /// An unreadable URDF or settings file, a mesh that cannot be found or read, a shape
     /// that is not a solid, an SRDF or `[collision]` table that names unknown links.
-    pub fn load(urdf: &Path, model: &Model, options: &GeometryOptions) -> Result<Self> {
-        let (robot, _) = crate::loader::read_urdf(urdf)?;
+    pub fn load(urdf: &Path, chain: &Chain, options: &GeometryOptions) -> Result<Self> {
+        let (robot, _) = crate::urdf::read_urdf(urdf)?;
         let settings_path =
-            options.settings_file.clone().unwrap_or_else(|| crate::loader::settings_path_for(urdf));
+            options.settings_file.clone().unwrap_or_else(|| crate::settings::settings_path_for(urdf));
         let settings = if settings_path.exists() {
-            crate::loader::read_settings(&settings_path)?
+            crate::settings::read_settings(&settings_path)?
         } else {
             crate::settings::RobotSettings::default()
         };
-        let placement = placement::place(&robot, model, &settings.collision.joints)?;
+        let placement = placement::place(&robot, chain, &settings.collision.joints)?;
         let mut package_paths = options.package_paths.clone();
         let settings_dir = settings_path.parent().unwrap_or(Path::new("."));
         package_paths.extend(settings.collision.package_paths.iter().map(|p| settings_dir.join(p)));
@@ -229,7 +233,7 @@ impl RobotGeometry {
             body_pairs: Vec::new(),
         };
         let (allowed, note, acm) =
-            allowed::resolve(&robot, (urdf, model), &geometry, &settings, options.srdf.as_deref())?;
+            allowed::resolve(&robot, (urdf, chain), &geometry, &settings, options.srdf.as_deref())?;
         geometry.notes.push(note);
         geometry.acm = acm;
         geometry.set_allowed(allowed);
@@ -340,7 +344,7 @@ fn shape_of(
     let positive = |what: &str, v: f64| {
         if v > 0.0 && v.is_finite() { Ok(v) } else { Err(bad(format!("{what} must be positive, got {v}"))) }
     };
-    let origin = crate::loader::pose_from_urdf(&c.origin);
+    let origin = crate::urdf::pose_from_urdf(&c.origin);
     let (shape, turn, source, mesh) = match &c.geometry {
         G::Box { size } => {
             let [x, y, z] = size.0;

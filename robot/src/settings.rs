@@ -3,7 +3,7 @@
 //! `scenarios/robots/cp7.urdf` has its settings in `scenarios/robots/cp7.toml`:
 //!
 //! ```toml
-//! tip_link = "cp7_tool"              # planner tip link (default: inferred, `crate::infer`)
+//! tip_link = "cp7_tool"              # planner tip link (default: inferred, `planner::infer`)
 //! redundancy_joint = "cp7_joint4"    # joint whose angle is psi (default: inferred)
 //! link_radius_m = 0.05               # capsule radius of every link [m] (default: inferred)
 //! # base_link = "cp7_base"           # optional; default: the URDF's root link
@@ -14,7 +14,11 @@
 //! impedance_stiffness_nm_rad = [...] # one value per joint; defaults: `sim::drive` docs)
 //! ```
 
+use std::path::{Path, PathBuf};
+
 use serde::Deserialize;
+
+use crate::error::{Error, Result};
 
 /// Link radius used when the URDF has no primitive collision shapes on the moving links [m].
 pub const DEFAULT_LINK_RADIUS_M: f64 = 0.05;
@@ -31,7 +35,7 @@ pub struct Inferred {
 }
 
 /// Settings the planner needs beyond the URDF. Unknown keys are errors. Every key is optional:
-/// what a file (or a missing file) leaves out is inferred from the URDF (`crate::infer`), and
+/// what a file (or a missing file) leaves out is inferred from the URDF (`planner::infer`), and
 /// what it names overrides the inference.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -74,29 +78,6 @@ pub struct SettingsOrigin {
     pub path: std::path::PathBuf,
     /// Its text.
     pub text: String,
-}
-
-impl RobotSettings {
-    /// `error` blamed on the key of these settings that chose what failed (a `tip_link` or
-    /// `base_link` that is not a link or not above the other, a `redundancy_joint` or
-    /// `planes` entry that is not a chain joint): [`crate::Error::Settings`] with the file,
-    /// the key's line and the key; other errors, or settings made in code, as they are.
-    pub fn blame(&self, error: crate::Error) -> crate::Error {
-        use crate::Error;
-        let Some(origin) = &self.origin else { return error };
-        let named = |v: &Option<String>, x: &str| v.as_deref() == Some(x);
-        let key = match &error {
-            Error::MissingLink { link } if named(&self.tip_link, link) => "tip_link",
-            Error::MissingLink { link } if named(&self.base_link, link) => "base_link",
-            Error::NoChain { tip, .. } if named(&self.tip_link, tip) => "tip_link",
-            Error::NoChain { base, .. } if named(&self.base_link, base) => "base_link",
-            Error::MissingJoint { joint, .. } if named(&self.redundancy_joint, joint) => "redundancy_joint",
-            Error::MissingJoint { .. } | Error::Decomposition { .. } if self.planes.is_some() => "planes",
-            _ => return error,
-        };
-        let line = key_line(&origin.text, key).unwrap_or(0);
-        Error::Settings { path: origin.path.clone(), message: format!("line {line}, key `{key}`: {error}") }
-    }
 }
 
 /// `[collision]` of a robot settings file. Every key is optional.
@@ -254,6 +235,24 @@ pub fn key_line(text: &str, key: &str) -> Option<usize> {
             l.strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('='))
         })
         .map(|i| i + 1)
+}
+
+/// The settings file that belongs to `urdf`: same folder, same stem, extension `.toml`.
+pub fn settings_path_for(urdf: &Path) -> PathBuf {
+    urdf.with_extension("toml")
+}
+
+/// Reads the settings file at `path`.
+///
+/// # Errors
+/// [`Error::Io`] when it cannot be read, [`Error::Settings`] (with line and key) when invalid.
+pub fn read_settings(path: &Path) -> Result<RobotSettings> {
+    let text = crate::files::read_text(path, crate::files::TEXT_LIMIT)
+        .map_err(|e| Error::Io { path: path.to_owned(), source: e.into_io() })?;
+    let mut settings = RobotSettings::from_toml(&text)
+        .map_err(|message| Error::Settings { path: path.to_owned(), message })?;
+    settings.origin = Some(crate::settings::SettingsOrigin { path: path.to_owned(), text });
+    Ok(settings)
 }
 
 #[cfg(test)]
