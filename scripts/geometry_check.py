@@ -41,7 +41,7 @@ import pinocchio as pin
 import coal
 
 
-# The harness measures a pair nearer than this on the meshes (planner::geometry::exact).
+# The harness measures a pair nearer than this on the meshes (robot::geometry::exact).
 REFINE_M = 0.05
 
 
