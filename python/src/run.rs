@@ -13,6 +13,7 @@ use harness::commands::run::{RunOutput, RunRequest, prepare};
 use harness::run::closed_loop::RunRecord;
 use harness::run::metrics::Metrics;
 use harness::run::record::{SAMPLE_ROW, Sample};
+use harness::run::summary::RunSummary;
 use harness::scenario::Scenario as Loaded;
 use harness::sweep::plan::RunPlan;
 use numpy::PyArray1;
@@ -20,7 +21,6 @@ use numpy::ndarray::Array2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 
 use crate::errors::{RunFailed, harness_error, to_py};
 
@@ -48,10 +48,10 @@ pub struct Asked {
 /// A run's results, as plain data (what a pickle keeps beside the samples).
 #[derive(Serialize, Deserialize)]
 struct Data {
-    identity: Value,
     record: RunRecord,
     metrics: Option<Metrics>,
-    summary: Value,
+    /// `harness run`'s summary, with the run's identity and start.
+    summary: RunSummary,
     notes: Vec<String>,
     asked: Asked,
     /// The scenario's text, folder, label and whether messages give lines.
@@ -69,7 +69,7 @@ pub struct Run {
 
 impl std::fmt::Debug for Run {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Run").field("run", &self.data.identity).finish()
+        f.debug_struct("Run").field("run", &self.data.summary.run).finish()
     }
 }
 
@@ -93,9 +93,9 @@ impl harness::external::InProcessPlanner for Absent {
 impl Run {
     /// Wraps a finished (or failed) run of `scenario` for `asked`.
     pub fn new(output: RunOutput, scenario: Arc<Loaded>, asked: Asked) -> Self {
-        let RunOutput { identity, record, metrics, summary, notes, plan } = output;
+        let RunOutput { record, metrics, summary, notes, plan } = output;
         let source = crate::scenario_data::state_of(&scenario.source);
-        let data = Data { identity, record, metrics, summary, notes, asked, source };
+        let data = Data { record, metrics, summary, notes, asked, source };
         Self { data, scenario: OnceLock::from(scenario), plan: OnceLock::from(plan) }
     }
 
@@ -151,21 +151,19 @@ impl Run {
         &self.data.source
     }
 
-    fn summary_item<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        Ok(pythonize::pythonize(py, &self.data.summary[key])?)
-    }
-
     /// The series' columns: name, width and values row-major.
     fn columns(&self) -> Vec<(&'static str, usize, Vec<f64>)> {
         harness::run::series::arrays(&self.data.record.samples)
     }
 
-    /// Metric `key` of a run that did not fail.
-    fn metric(&self, key: &str) -> PyResult<f64> {
+    /// A metric of a run that did not fail.
+    fn metric<T>(&self, of: impl FnOnce(&Metrics) -> T) -> PyResult<T> {
         self.check()?;
-        self.data.summary["metrics"][key]
-            .as_f64()
-            .ok_or_else(|| harness_error(format!("the run has no metric {key}")))
+        self.data
+            .metrics
+            .as_ref()
+            .map(of)
+            .ok_or_else(|| harness_error(format!("{}: no metrics", self.describe())))
     }
 
     fn check(&self) -> PyResult<()> {
@@ -176,16 +174,8 @@ impl Run {
     }
 
     fn describe(&self) -> String {
-        let id = &self.data.identity;
-        let s = |k: &str| id[k].as_str().unwrap_or("?").to_string();
-        format!(
-            "{} {} {} T={} s {}",
-            s("scenario"),
-            s("method"),
-            s("layout"),
-            id["step_period_s"],
-            s("plant")
-        )
+        let id = &self.data.summary.run;
+        format!("{} {} {} T={} s {}", id.scenario, id.method, id.layout, id.step_period_s, id.plant)
     }
 }
 
@@ -224,25 +214,25 @@ impl Run {
     /// `run.err_max_mm`, raise `RunFailed` instead).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.summary_item(py, "metrics")
+        Ok(pythonize::pythonize(py, &self.data.summary.metrics)?)
     }
 
     /// `ok`, `marked`, `flagged` or `failed`.
     #[getter]
     fn status(&self) -> String {
-        self.data.summary["status"].as_str().unwrap_or("failed").to_string()
+        self.data.summary.status.to_string()
     }
 
     /// What flags the run (`contact 12`, `limits 3`, `branch 1`): not a plain result.
     #[getter]
     fn flags<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.summary_item(py, "flags")
+        Ok(pythonize::pythonize(py, &self.data.summary.flags)?)
     }
 
     /// What marks the run (inside the safety distance, clamped commands, a planner's process).
     #[getter]
     fn marks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.summary_item(py, "marks")
+        Ok(pythonize::pythonize(py, &self.data.summary.marks)?)
     }
 
     /// Why the run failed (the time, the segment, what went wrong), or None.
@@ -266,24 +256,21 @@ impl Run {
     /// The run's identity: scenario, robot, layout, method, step period, mode, plant, tunables.
     #[getter]
     fn run<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(pythonize::pythonize(py, &self.data.identity)?)
+        Ok(pythonize::pythonize(py, &self.data.summary.run)?)
     }
 
     /// `harness run`'s summary.json as a dict, exactly the file's keys.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let mut summary = self.data.summary.clone();
-        if let Some(m) = summary.as_object_mut() {
-            m.remove("start");
-        }
-        Ok(pythonize::pythonize(py, &summary)?)
+        let summary = harness::run::summary::RunSummary { start: None, ..self.data.summary.clone() };
+        Ok(pythonize::pythonize(py, &summary.to_json())?)
     }
 
     /// Where the run started: the joint values, the tool pose and whether the scenario pinned
     /// psi, as `harness run` prints it (None when nothing was recorded).
     #[getter]
     fn start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.summary_item(py, "start")
+        Ok(pythonize::pythonize(py, &self.data.summary.start)?)
     }
 
     /// Whether the run did not fail (it may still be flagged or marked: see `status`).
@@ -301,25 +288,25 @@ impl Run {
     /// Largest tool position error over the whole circle [mm] (`RunFailed` for a failed run).
     #[getter]
     fn err_max_mm(&self) -> PyResult<f64> {
-        self.metric("err_max_mm")
+        self.metric(|m| m.whole.err_max_mm)
     }
 
     /// Largest error after the start transient [mm].
     #[getter]
     fn err_max_after_start_mm(&self) -> PyResult<f64> {
-        self.metric("err_max_after_start_mm")
+        self.metric(|m| m.whole.err_max_after_start_mm)
     }
 
     /// Time-average error [mm].
     #[getter]
     fn err_mean_mm(&self) -> PyResult<f64> {
-        self.metric("err_mean_mm")
+        self.metric(|m| m.whole.err_mean_mm)
     }
 
     /// Root-mean-square error [mm].
     #[getter]
     fn err_rms_mm(&self) -> PyResult<f64> {
-        self.metric("err_rms_mm")
+        self.metric(|m| m.whole.err_rms_mm)
     }
 
     /// Smallest clearance between the robot and an obstacle or its own body [mm] (NaN
@@ -327,25 +314,25 @@ impl Run {
     #[getter]
     fn min_clearance_mm(&self) -> PyResult<f64> {
         self.check()?;
-        Ok(self.data.summary["metrics"]["min_clearance_mm"].as_f64().unwrap_or(f64::NAN))
+        self.metric(|m| m.whole.min_clearance_mm.unwrap_or(f64::NAN))
     }
 
     /// Recorded instants with a link in contact with an obstacle.
     #[getter]
     fn contacts(&self) -> PyResult<u64> {
-        self.metric("contacts").map(|v| v as u64)
+        self.metric(|m| m.whole.contacts as u64)
     }
 
     /// Recorded instants with a joint at or outside its limits.
     #[getter]
     fn limit_violations(&self) -> PyResult<u64> {
-        self.metric("limit_violations").map(|v| v as u64)
+        self.metric(|m| m.limit_violations as u64)
     }
 
     /// Changes of the IK branch.
     #[getter]
     fn branch_jumps(&self) -> PyResult<u64> {
-        self.metric("branch_jumps").map(|v| v as u64)
+        self.metric(|m| m.branch_jumps as u64)
     }
 
     /// Time spent planning, per run [us] (method preparation plus every command).
@@ -364,10 +351,8 @@ impl Run {
     /// into `folder`; returns it.
     fn save(&self, py: Python<'_>, folder: PathBuf) -> PyResult<PathBuf> {
         let d = &self.data;
-        py.detach(|| {
-            harness::run::summary::write_run(&folder, d.identity.clone(), &d.record, d.metrics.as_ref())
-        })
-        .map_err(|e| to_py(&e))?;
+        py.detach(|| harness::run::summary::write_run(&folder, &d.summary, &d.record, d.metrics.as_ref()))
+            .map_err(|e| to_py(&e))?;
         Ok(folder)
     }
 
@@ -440,9 +425,12 @@ impl Run {
     }
 
     fn __repr__(&self) -> String {
-        let result = match (&self.data.record.error, &self.data.summary["metrics"]["err_max_mm"]) {
+        let result = match (&self.data.record.error, &self.data.metrics) {
             (Some(e), _) => format!("failed: {e}"),
-            (None, v) => format!("{}, err_max {:.3} mm", self.status(), v.as_f64().unwrap_or(f64::NAN)),
+            (None, m) => {
+                let err_max = m.as_ref().map_or(f64::NAN, |m| m.whole.err_max_mm);
+                format!("{}, err_max {err_max:.3} mm", self.status())
+            }
         };
         // The plant names the mode too (`kinematic`, `physics-impedance`).
         format!("<Run {}: {result}>", self.describe())

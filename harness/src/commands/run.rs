@@ -136,14 +136,12 @@ impl<'a> RunRequest<'a> {
 /// One run in memory: what `harness run` writes (`summary.json`, the series from `record`).
 #[derive(Debug)]
 pub struct RunOutput {
-    /// Scenario, robot, layout, method, step period, mode, plant and tunables.
-    pub identity: Value,
     /// Everything recorded.
     pub record: RunRecord,
     /// Its metrics (`None` when it failed).
     pub metrics: Option<Metrics>,
-    /// `summary.json`.
-    pub summary: Value,
+    /// `summary.json`, and where the run started.
+    pub summary: output::RunSummary,
     /// What the run took that was not asked for (the first value of a scenario's lists).
     pub notes: Vec<String>,
     /// The run as a sweep would plan it (its scenario index 0): its key, id and the settings
@@ -307,24 +305,25 @@ pub fn execute(scenario: &Scenario, request: &RunRequest<'_>) -> anyhow::Result<
     });
     let never = AtomicBool::new(false);
     let (record, metrics) = run.execute(stop.unwrap_or(&never));
-    let identity = json!({
-        "scenario": scenario.name,
-        "robot": scenario.model.name(),
-        "layout": layout,
-        "method": method.name(),
-        "step_period_s": settings.step_period_s,
-        "mode": mode.name(),
-        "plant": plant,
-        "tunables": tunable_values(method, &settings),
-    });
-    let mut summary = output::summary_json(identity.clone(), &record, metrics.as_ref());
+    let identity = output::RunIdentity {
+        scenario: scenario.name.clone(),
+        robot: scenario.model.name().to_string(),
+        layout: layout.to_string(),
+        method: method.name().to_string(),
+        step_period_s: settings.step_period_s,
+        mode: mode.name().to_string(),
+        plant: plant.to_string(),
+        tunables: tunable_values(method, &settings),
+    };
+    let mut summary = output::RunSummary::of(identity, &record, metrics.as_ref());
     // Where the run started: the start every method takes (DESIGN 4.6; `harness layouts` prints
     // it per layout without running), or the scenario's pinned `start_psi_rad`.
-    if let Some(first) = record.samples.first() {
-        summary["start"] = super::fk::configuration(&scenario.model, &first.q);
-        summary["start"]["pinned"] = json!(scenario.file.task.start_psi_rad.is_some());
-    }
-    Ok(RunOutput { identity, record, metrics, summary, notes, plan })
+    summary.start = record.samples.first().map(|first| {
+        let mut start = super::fk::configuration(&scenario.model, &first.q);
+        start["pinned"] = json!(scenario.file.task.start_psi_rad.is_some());
+        start
+    });
+    Ok(RunOutput { record, metrics, summary, notes, plan })
 }
 
 /// What one run of `scenario` for `request` took that was not asked for (the first value of
@@ -404,16 +403,19 @@ pub fn run(args: &RunArgs<'_>) -> Result<Value, (u8, anyhow::Error)> {
         eprintln!("harness: note: {n}");
     }
     let out = args.out;
-    output::write_run(out, o.identity, &o.record, o.metrics.as_ref()).map_err(input)?;
+    output::write_run(out, &o.summary, &o.record, o.metrics.as_ref()).map_err(input)?;
     match &o.record.error {
         Some(e) => Err((1, anyhow!("run failed: {e} (partial results in {})", out.display()))),
-        None => Ok(o.summary),
+        None => Ok(o.summary.to_json()),
     }
 }
 
 /// The values of the tunables `method` reads, as this run used them.
-pub fn tunable_values(method: MethodKind, s: &planner::methods::MethodSettings) -> Value {
-    Value::Object(method.tunables().iter().map(|k| (k.to_string(), json!(s.get(k)))).collect())
+pub fn tunable_values(
+    method: MethodKind,
+    s: &planner::methods::MethodSettings,
+) -> serde_json::Map<String, Value> {
+    method.tunables().iter().map(|k| (k.to_string(), json!(s.get(k)))).collect()
 }
 
 /// Each tunable `method` reads, described: the value these settings give it, its default,

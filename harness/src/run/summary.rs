@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use anyhow::Context;
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::metrics::Metrics;
 use super::record::RunRecord;
@@ -128,34 +128,99 @@ pub fn metrics_json(metrics: Option<&Metrics>) -> Value {
     v
 }
 
-/// The summary of one run: its identity, status, metrics (`null` when it failed), flags,
-/// counters, timings and error.
-pub fn summary_json(identity: Value, record: &RunRecord, metrics: Option<&Metrics>) -> Value {
-    let recorded_until_s = record.samples.last().map(|s| s.t_s);
-    json!({
-        "run": identity,
-        "status": RunStatus::of(metrics),
-        "completed": record.completed,
-        "metrics": metrics_json(metrics),
-        "flags": metrics.map(Metrics::flags).unwrap_or_default(),
-        "marks": marks(metrics),
-        "counters": counters(record, metrics),
-        "start_transient_s": metrics.map(|_| record.start_transient_s),
-        "recorded_until_s": recorded_until_s,
-        "plan_time_us": record.plan_time_s * 1e6,
-        "wall_time_s": record.wall_time_s,
-        "warnings": record.warnings,
-        "error": record.error,
-    })
+/// Who a run is: the identity `harness run`'s summary.json and the Python package's `Run.run`
+/// give (the fields in the file's order, alphabetical).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunIdentity {
+    /// The layout's name.
+    pub layout: String,
+    /// The method's name.
+    pub method: String,
+    /// `kinematic` or `physics`.
+    pub mode: String,
+    /// The plant (`kinematic`, `physics-impedance`, ...).
+    pub plant: String,
+    /// The robot's name.
+    pub robot: String,
+    /// The scenario's name.
+    pub scenario: String,
+    /// The step period [s].
+    pub step_period_s: f64,
+    /// The values of the tunables the method reads, as the run used them.
+    pub tunables: serde_json::Map<String, Value>,
 }
 
-/// Writes `series.csv`, `cycles.csv` (a completed run's) and `summary.json` of one run into `dir`.
+/// The summary of one run (`harness run`'s summary.json): its identity, status, metrics
+/// (`null` when it failed), flags, counters, timings and error. Written through a JSON value,
+/// whose maps are ordered by key, so that nested tables keep the file's alphabetical order.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunSummary {
+    /// Whether the run went round the whole path.
+    pub completed: bool,
+    /// Its counters (`None` each for a failed run).
+    pub counters: Counters,
+    /// Why it failed.
+    pub error: Option<String>,
+    /// What flags it (`contact 12`, `limits 3`, `branch 1`).
+    pub flags: Vec<String>,
+    /// Its marks (the safety distance, clamped commands, the planner's labels).
+    pub marks: Vec<String>,
+    /// Its metrics without the cycles ([`metrics_json`]), `null` when it failed.
+    pub metrics: Value,
+    /// Planning time [us].
+    pub plan_time_us: f64,
+    /// The last recorded instant [s].
+    pub recorded_until_s: Option<f64>,
+    /// Who the run is.
+    pub run: RunIdentity,
+    /// Where it started (`harness run`'s printed summary; not in the file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<Value>,
+    /// The start's transient [s] (a completed run's).
+    pub start_transient_s: Option<f64>,
+    /// Its status.
+    pub status: RunStatus,
+    /// Its warnings.
+    pub warnings: Vec<String>,
+    /// Wall time of the run [s].
+    pub wall_time_s: f64,
+}
+
+impl RunSummary {
+    /// The summary of the run `identity` that gave `record` and `metrics`.
+    pub fn of(identity: RunIdentity, record: &RunRecord, metrics: Option<&Metrics>) -> Self {
+        RunSummary {
+            completed: record.completed,
+            counters: counters(record, metrics),
+            error: record.error.clone(),
+            flags: metrics.map(Metrics::flags).unwrap_or_default(),
+            marks: marks(metrics),
+            metrics: metrics_json(metrics),
+            plan_time_us: record.plan_time_s * 1e6,
+            recorded_until_s: record.samples.last().map(|s| s.t_s),
+            run: identity,
+            start: None,
+            start_transient_s: metrics.map(|_| record.start_transient_s),
+            status: RunStatus::of(metrics),
+            warnings: record.warnings.clone(),
+            wall_time_s: record.wall_time_s,
+        }
+    }
+
+    /// As JSON, its tables ordered by key as the file has them.
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).expect("a run summary serialises")
+    }
+}
+
+/// Writes `series.csv`, `cycles.csv` (a completed run's) and `summary.json` (`summary` without
+/// its start, which only the printed summary gives) of one run into `dir`.
 ///
 /// # Errors
 /// I/O errors, with the path.
 pub fn write_run(
     dir: &Path,
-    identity: Value,
+    summary: &RunSummary,
     record: &RunRecord,
     metrics: Option<&Metrics>,
 ) -> anyhow::Result<()> {
@@ -167,9 +232,10 @@ pub fn write_run(
     if let Some(m) = metrics {
         super::cycles::write_run_cycles_csv(&dir.join("cycles.csv"), &m.cycles)?;
     }
-    let summary = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&summary_json(identity, record, metrics))?;
-    std::fs::write(&summary, text + "\n").with_context(|| format!("cannot write {}", summary.display()))?;
+    let path = dir.join("summary.json");
+    let file_summary = RunSummary { start: None, ..summary.clone() };
+    let text = serde_json::to_string_pretty(&file_summary.to_json())?;
+    std::fs::write(&path, text + "\n").with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())
 }
 
