@@ -218,6 +218,8 @@ fn no_library_function_is_over_100_lines() {
     assert!(long.is_empty(), "functions over {MAX_FUNCTION_LINES} lines:\n{}", long.join("\n"));
 }
 
+/// Issue 51: summary.json, a run's summary and the tuner's journal are read through their
+/// types (`SweepSummary`, `RunSummary`, `JournalLine`), never by looking up keys in a JSON value.
 #[test]
 fn the_report_merge_and_tuner_read_summaries_through_their_type() {
     let repo = common::repo().join("harness/src");
@@ -226,12 +228,10 @@ fn the_report_merge_and_tuner_read_summaries_through_their_type() {
         rust_files(&repo.join(dir), &mut files);
     }
     files.push(repo.join("sweep/merge.rs"));
+    // The Python package's run reads `harness run`'s summary through its type too.
+    files.push(common::repo().join("python/src/run.rs"));
     let mut untyped = Vec::new();
     for path in &files {
-        // The tuner's own journal of trials (not runs) is read line by line as JSON.
-        if path.ends_with("tune/journal.rs") || path.ends_with("tune/trials.rs") {
-            continue;
-        }
         let text = std::fs::read_to_string(path).unwrap();
         let code = blank(&text);
         for pattern in ["Value = serde_json::from", "from_str::<Value>", "from_str::<serde_json::Value>"] {
@@ -239,7 +239,7 @@ fn the_report_merge_and_tuner_read_summaries_through_their_type() {
                 untyped.push(format!("{}: {pattern}", path.display()));
             }
         }
-        for pattern in ["summary[\"", "summary.get(\""] {
+        for pattern in ["summary[\"", "summary.get(\"", "[\"metrics\"]", "and_then(Value::as_"] {
             if text.contains(pattern) {
                 untyped.push(format!("{}: {pattern}", path.display()));
             }

@@ -10,12 +10,11 @@ use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, anyhow, bail};
-use planner::methods::TunableValue;
-use serde_json::{Value, json};
-
+use super::journal_line::{Claim, Final, Header, JournalLine};
 use super::spec::TuneSpec;
 use super::trials::{TrialResult, params_from_json, params_json};
+use anyhow::{Context, anyhow, bail};
+use planner::methods::TunableValue;
 
 /// The files a tune writes in its folder (removed when a tune starts afresh).
 pub const OUTPUT_FILES: [&str; 9] = [
@@ -50,37 +49,35 @@ pub struct State {
 /// Lines to append, collected while the lock is held.
 #[derive(Debug, Default)]
 pub struct Appends {
-    lines: Vec<Value>,
+    lines: Vec<JournalLine>,
 }
 
 impl Appends {
     /// A claim of trial `trial` by `worker` with `params`.
     pub fn claim(&mut self, spec: &TuneSpec, trial: usize, worker: &str, params: &[TunableValue]) {
-        self.lines.push(
-            json!({"kind": "claim", "trial": trial, "worker": worker, "params": params_json(spec, params)}),
-        );
+        let params = params_json(spec, params);
+        self.lines.push(JournalLine::Claim(Claim { params, trial, worker: worker.to_string() }));
     }
     /// A finished trial.
     pub fn result(&mut self, spec: &TuneSpec, r: &TrialResult) {
-        self.lines.push(r.to_json(spec));
+        self.lines.push(JournalLine::Result(r.to_line(spec)));
     }
     /// `worker` writes the outputs.
     pub fn finalise(&mut self, worker: &str) {
-        self.lines.push(json!({"kind": "final", "worker": worker}));
+        self.lines.push(JournalLine::Final(Final { worker: worker.to_string() }));
     }
 }
 
-fn header(spec: &TuneSpec) -> Value {
-    json!({
-        "kind": "tune",
-        "file": spec.path.display().to_string(),
-        "hash": format!("{:016x}", spec.hash),
-        "method": spec.method.name(),
-        "sampler": spec.sampler.name(),
-        "seed": spec.seed,
-        "batch_size": spec.batch_size,
-        "harness_version": crate::sweep::store::HARNESS_VERSION,
-    })
+fn header(spec: &TuneSpec) -> Header {
+    Header {
+        batch_size: spec.batch_size,
+        file: spec.path.display().to_string(),
+        harness_version: crate::sweep::store::HARNESS_VERSION.to_string(),
+        hash: format!("{:016x}", spec.hash),
+        method: spec.method.name().to_string(),
+        sampler: spec.sampler.name().to_string(),
+        seed: spec.seed,
+    }
 }
 
 impl Journal {
@@ -109,20 +106,24 @@ impl Journal {
         let journal = Self { path };
         let expected = header(spec);
         journal.locked(spec, |_, lines, appends| {
-            match lines.first() {
-                None => appends.lines.push(expected.clone()),
-                Some(h) if h.get("hash") == expected.get("hash") && h.get("harness_version") == expected.get("harness_version") => {}
-                Some(h) => bail!(
-                    "{} belongs to another tune ({} with hash {}, harness {}); this one is {} with hash {}: use another --out, or leave out --resume to start afresh",
-                    journal.path.display(),
-                    h.get("file").and_then(Value::as_str).unwrap_or("?"),
-                    h.get("hash").and_then(Value::as_str).unwrap_or("?"),
-                    h.get("harness_version").and_then(Value::as_str).unwrap_or("?"),
-                    spec.path.display(),
-                    expected["hash"].as_str().unwrap_or("?"),
-                ),
-            }
-            Ok(())
+            let found = match lines.first() {
+                None => {
+                    appends.lines.push(JournalLine::Header(expected.clone()));
+                    return Ok(());
+                }
+                Some(JournalLine::Header(h)) if h.continues(&expected) => return Ok(()),
+                Some(JournalLine::Header(h)) => [h.file.as_str(), &h.hash, &h.harness_version],
+                Some(_) => ["?"; 3],
+            };
+            bail!(
+                "{} belongs to another tune ({} with hash {}, harness {}); this one is {} with hash {}: use another --out, or leave out --resume to start afresh",
+                journal.path.display(),
+                found[0],
+                found[1],
+                found[2],
+                spec.path.display(),
+                expected.hash,
+            )
         })?;
         Ok(journal)
     }
@@ -134,7 +135,7 @@ impl Journal {
     pub fn locked<R>(
         &self,
         spec: &TuneSpec,
-        f: impl FnOnce(&mut State, &[Value], &mut Appends) -> anyhow::Result<R>,
+        f: impl FnOnce(&mut State, &[JournalLine], &mut Appends) -> anyhow::Result<R>,
     ) -> anyhow::Result<R> {
         let mut file = OpenOptions::new()
             .create(true)
@@ -152,7 +153,7 @@ impl Journal {
         &self,
         spec: &TuneSpec,
         file: &mut File,
-        f: impl FnOnce(&mut State, &[Value], &mut Appends) -> anyhow::Result<R>,
+        f: impl FnOnce(&mut State, &[JournalLine], &mut Appends) -> anyhow::Result<R>,
     ) -> anyhow::Result<R> {
         let mut text = String::new();
         file.seek(SeekFrom::Start(0))?;
@@ -162,7 +163,7 @@ impl Journal {
         let mut state = State::default();
         let all: Vec<&str> = text.lines().collect();
         for (i, line) in all.iter().enumerate() {
-            let v: Value = match serde_json::from_str(line) {
+            let v: JournalLine = match serde_json::from_str(line) {
                 Ok(v) => v,
                 // A worker killed while writing leaves its last line torn; nothing was lost but
                 // that line (the trial is claimed and runs again, or is claimed anew).
@@ -170,24 +171,17 @@ impl Journal {
                 Err(e) => bail!("{}:{}: not a journal line: {e}", self.path.display(), i + 1),
             };
             let at = |e: anyhow::Error| anyhow!("{}:{}: {e:#}", self.path.display(), i + 1);
-            match v.get("kind").and_then(Value::as_str) {
-                Some("claim") => {
-                    let trial = v
-                        .get("trial")
-                        .and_then(Value::as_u64)
-                        .ok_or_else(|| at(anyhow!("claim without trial")))?;
-                    let worker = v.get("worker").and_then(Value::as_str).unwrap_or("").to_string();
-                    let params = params_from_json(spec, &v["params"]).map_err(at)?;
-                    state.claims.insert(trial as usize, (worker, params));
+            match &v {
+                JournalLine::Claim(c) => {
+                    let params = params_from_json(spec, &c.params).map_err(at)?;
+                    state.claims.insert(c.trial, (c.worker.clone(), params));
                 }
-                Some("result") => {
-                    let r = TrialResult::from_json(spec, &v).map_err(at)?;
+                JournalLine::Result(line) => {
+                    let r = TrialResult::from_line(spec, line).map_err(at)?;
                     state.results.insert(r.trial, r);
                 }
-                Some("final") => {
-                    state.finalised_by = v.get("worker").and_then(Value::as_str).map(String::from);
-                }
-                _ => {}
+                JournalLine::Final(f) => state.finalised_by = Some(f.worker.clone()),
+                JournalLine::Header(_) | JournalLine::Other => {}
             }
             lines.push(v);
         }
@@ -199,7 +193,7 @@ impl Journal {
                 bytes.push(b'\n');
             }
             for l in &appends.lines {
-                bytes.extend(serde_json::to_vec(l)?);
+                bytes.extend(l.to_bytes()?);
                 bytes.push(b'\n');
             }
             file.write_all(&bytes).with_context(|| format!("cannot append to {}", self.path.display()))?;

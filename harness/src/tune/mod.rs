@@ -20,6 +20,7 @@ pub mod checked;
 pub mod evaluate;
 pub mod figures;
 pub mod journal;
+pub mod journal_line;
 pub mod objective;
 pub mod outcome;
 pub mod sampler;

@@ -6,8 +6,9 @@ use std::path::Path;
 
 use anyhow::{Context, anyhow};
 use planner::methods::TunableValue;
-use serde_json::{Value, json};
+use serde_json::{Map, Value, json};
 
+use super::journal_line::ResultLine;
 use super::space::Param;
 use super::spec::TuneSpec;
 
@@ -56,15 +57,15 @@ pub fn value_from_json(p: &Param, v: &Value) -> Option<TunableValue> {
 }
 
 /// The parameters as a JSON object by key.
-pub fn params_json(spec: &TuneSpec, params: &[TunableValue]) -> Value {
-    Value::Object(spec.space.iter().zip(params).map(|(p, v)| (p.key.clone(), json!(v))).collect())
+pub fn params_json(spec: &TuneSpec, params: &[TunableValue]) -> Map<String, Value> {
+    spec.space.iter().zip(params).map(|(p, v)| (p.key.clone(), json!(v))).collect()
 }
 
 /// The parameters from a JSON object by key.
 ///
 /// # Errors
 /// A key of the space missing or of the wrong kind.
-pub fn params_from_json(spec: &TuneSpec, v: &Value) -> anyhow::Result<Vec<TunableValue>> {
+pub fn params_from_json(spec: &TuneSpec, v: &Map<String, Value>) -> anyhow::Result<Vec<TunableValue>> {
     spec.space
         .iter()
         .map(|p| {
@@ -77,43 +78,41 @@ pub fn params_from_json(spec: &TuneSpec, v: &Value) -> anyhow::Result<Vec<Tunabl
 
 impl TrialResult {
     /// The journal's line of this result.
-    pub fn to_json(&self, spec: &TuneSpec) -> Value {
-        json!({
-            "kind": "result",
-            "trial": self.trial,
-            "params": params_json(spec, &self.params),
-            "objectives": self.objectives,
-            "violations": self.violations,
-            "broken": self.broken,
-            "runs": self.runs,
-            "failed_runs": self.failed_runs,
-            "note": self.note,
-            "feasible": self.feasible,
-            "run_time_s": self.run_time_s,
-            "overhead_s": self.overhead_s,
-            "worker": self.worker,
-        })
+    pub fn to_line(&self, spec: &TuneSpec) -> ResultLine {
+        ResultLine {
+            broken: self.broken.clone(),
+            failed_runs: self.failed_runs,
+            feasible: self.feasible,
+            note: self.note.clone(),
+            objectives: self.objectives.clone(),
+            overhead_s: self.overhead_s,
+            params: params_json(spec, &self.params),
+            run_time_s: self.run_time_s,
+            runs: self.runs,
+            trial: self.trial,
+            violations: self.violations.clone(),
+            worker: self.worker.clone(),
+        }
     }
 
-    /// Reads a journal line back.
+    /// A journal line read back, its parameters by the space of `spec`.
     ///
     /// # Errors
-    /// Fields missing or of the wrong type.
-    pub fn from_json(spec: &TuneSpec, v: &Value) -> anyhow::Result<Self> {
-        let get = |k: &str| v.get(k).ok_or_else(|| anyhow!("field {k} missing"));
+    /// A parameter of the space missing or of the wrong kind.
+    pub fn from_line(spec: &TuneSpec, line: &ResultLine) -> anyhow::Result<Self> {
         Ok(Self {
-            trial: get("trial")?.as_u64().ok_or_else(|| anyhow!("trial is not a count"))? as usize,
-            params: params_from_json(spec, get("params")?)?,
-            objectives: serde_json::from_value(get("objectives")?.clone())?,
-            violations: serde_json::from_value(get("violations")?.clone())?,
-            broken: v.get("broken").map_or_else(|| Ok(Vec::new()), |b| serde_json::from_value(b.clone()))?,
-            runs: serde_json::from_value(get("runs")?.clone())?,
-            failed_runs: serde_json::from_value(get("failed_runs")?.clone())?,
-            note: serde_json::from_value(get("note")?.clone())?,
-            feasible: serde_json::from_value(get("feasible")?.clone())?,
-            run_time_s: serde_json::from_value(get("run_time_s")?.clone())?,
-            overhead_s: serde_json::from_value(get("overhead_s")?.clone())?,
-            worker: serde_json::from_value(get("worker")?.clone())?,
+            trial: line.trial,
+            params: params_from_json(spec, &line.params)?,
+            objectives: line.objectives.clone(),
+            violations: line.violations.clone(),
+            broken: line.broken.clone(),
+            runs: line.runs,
+            failed_runs: line.failed_runs,
+            note: line.note.clone(),
+            feasible: line.feasible,
+            run_time_s: line.run_time_s,
+            overhead_s: line.overhead_s,
+            worker: line.worker.clone(),
         })
     }
 }
