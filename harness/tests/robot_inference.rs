@@ -179,6 +179,11 @@ fn robot_and_a_scenario_fit_the_same_link_model() {
     let why = inferred.iter().find(|i| i["key"] == "link_radius_m").unwrap()["why"].as_str().unwrap();
     assert!(why.contains("capsule radius around the link segments"), "{why}");
     assert!(!robot["collision"]["covered_links"].as_array().unwrap().is_empty(), "{robot}");
+    // Meshes only: the loader's radius defaulted, and said so; the fit to the meshes answers it.
+    let unfitted = planner::load_robot(&urdf).unwrap();
+    let said = unfitted.radius_warning().expect("the default radius is warned of").to_string();
+    assert!(unfitted.warnings().contains(&said), "{:?}", unfitted.warnings());
+    assert!(!robot["warnings"].to_string().contains("link_radius_m defaults to"), "{}", robot["warnings"]);
     let scenario = dir.join("s.toml");
     std::fs::write(
         &scenario,
@@ -199,6 +204,7 @@ fn robot_and_a_scenario_fit_the_same_link_model() {
         picture.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("link_radius_m defaults to"), "{err}");
     let scene: Value = serde_json::from_str(&out).unwrap();
     assert_eq!(scene["links"]["link_radius_m"], robot["link_radius_m"], "{}", scene["links"]);
     std::fs::remove_dir_all(&dir).ok();

@@ -29,6 +29,9 @@ pub struct Model {
     pub(crate) inferred: Vec<robot::settings::Inferred>,
     /// Warnings of the inference.
     pub(crate) warnings: Vec<String>,
+    /// The one of them that says the link radius defaulted (no primitive shapes on the
+    /// moving links), which a radius fitted to the meshes answers.
+    pub(crate) radius_warning: Option<String>,
     /// Per plane, per segment: the chain body that carries it (`crate::links`).
     pub(crate) segment_bodies: crate::links::SegmentBodies,
     /// The links the segments' capsules leave uncovered, with their shapes (`crate::links`).
@@ -144,6 +147,7 @@ impl Model {
             numeric: crate::ik::NumericIk::default(),
             inferred: Vec::new(),
             warnings: Vec::new(),
+            radius_warning: None,
             segment_bodies: Vec::new(),
             covers: Vec::new(),
             self_check: None,
@@ -287,7 +291,15 @@ impl Model {
         entry.why = why;
         self.link_radius_m = radius_m;
         // The primitive-shape inference's warning is answered.
-        self.warnings.retain(|w| !w.contains("link_radius_m defaults to"));
+        if let Some(answered) = self.radius_warning.take() {
+            self.warnings.retain(|w| *w != answered);
+        }
+    }
+
+    /// The warning that the link radius defaulted, while no radius fitted to the robot's
+    /// meshes has answered it ([`Model::set_inferred_link_radius`]).
+    pub fn radius_warning(&self) -> Option<&str> {
+        self.radius_warning.as_deref()
     }
 
     /// The settings inferred from the URDF because no settings file gave them, with why.

@@ -49,9 +49,11 @@ pub fn geometry_of(
         return Ok(None);
     }
     let fitted = robot.link_model == LinkModel::Fitted;
+    // The scenario gives the model's warnings with the place (`Scenario::load`).
+    let radius_warning = model.radius_warning().map(|w| format!("{}: {w}", at("robot", "urdf")));
     if planner::link_fit::fit_link_model(&geometry, model, fitted) {
         // The primitive-shape inference's word on the radius is answered.
-        warnings.retain(|w| !w.contains("link_radius_m defaults to"));
+        warnings.retain(|w| Some(w) != radius_warning.as_ref());
     }
     let beyond: Vec<String> = planner::link_fit::coverage(&geometry, model)
         .iter()

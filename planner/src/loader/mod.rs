@@ -73,6 +73,7 @@ fn model_from_tree(robot: &urdf_rs::Robot, source: &Source<'_>, settings: &Robot
     })?;
     let mut inferred = Vec::new();
     let mut warnings = Vec::new();
+    let mut radius_warning = None;
     let tip = match &settings.tip_link {
         Some(t) => t.clone(),
         None => {
@@ -88,7 +89,8 @@ fn model_from_tree(robot: &urdf_rs::Robot, source: &Source<'_>, settings: &Robot
     if settings.link_radius_m.is_none() {
         let (r, why, warning) = infer_link_radius(robot, &chain);
         inferred.push(Inferred { key: "link_radius_m", value: format!("{r}"), why });
-        warnings.extend(warning);
+        warnings.extend(warning.clone());
+        radius_warning = warning;
         resolved.link_radius_m = Some(r);
     }
     if settings.redundancy_joint.is_none() && chain.joints.len() == robot::chain::DOF {
@@ -108,6 +110,7 @@ fn model_from_tree(robot: &urdf_rs::Robot, source: &Source<'_>, settings: &Robot
     }
     model.inferred = inferred;
     model.warnings = warnings;
+    model.radius_warning = radius_warning;
     Ok(model)
 }
 
