@@ -365,3 +365,61 @@ fn a_planner_with_a_label_a_tick_is_listed_in_part() {
     assert!(last.contains("different labels; the first 20 by name are listed"), "{last}");
     assert!(children().is_empty(), "children left: {:?}", children());
 }
+
+/// The processes (anywhere on the machine) whose command line holds `token`.
+fn processes_with(token: &str) -> Vec<u32> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().filter_map(Result::ok) {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else { continue };
+        let Ok(cmdline) = std::fs::read(entry.path().join("cmdline")) else { continue };
+        if String::from_utf8_lossy(&cmdline).contains(token) {
+            out.push(pid);
+        }
+    }
+    out
+}
+
+/// Issue 53: SIGTERM (and Ctrl-C) end a sweep whose planner hangs at once, not after its
+/// `timeout_s`: the wait for the planner gives up, the planner is killed, and its run is
+/// interrupted (not stored: a resume runs it again), not failed.
+#[test]
+fn sigterm_ends_a_sweep_waiting_on_a_hung_planner_at_once_and_leaves_no_planner() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "sigterm");
+    let token = format!("sigterm-token-{}", std::process::id());
+    let faulty = common::repo().join("harness/tests/planners/faulty.py");
+    let table = format!(
+        "[external.hang]\ncommand = [\"python3\", \"{}\", \"hang\", \"{token}\"]\ntimeout_s = 30.0\n",
+        faulty.display()
+    );
+    let scenario = common::cp7(&dir, "sigterm", "\"ext:hang\"", "[layouts.none]", &table);
+    let out = dir.join("out");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["sweep", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while processes_with(&token).is_empty() {
+        assert!(started.elapsed() < std::time::Duration::from_secs(60), "the planner never started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // The planner hangs at its third tick, a few milliseconds after it starts.
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let signalled = std::time::Instant::now();
+    let status =
+        std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    let took = signalled.elapsed();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(took < std::time::Duration::from_secs(5), "the sweep took {took:?} to stop: {stderr}");
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("(interrupted)") && stderr.contains("--resume"), "{stderr}");
+    assert!(processes_with(&token).is_empty(), "planners left: {:?}", processes_with(&token));
+    let runs = std::fs::read_dir(out.join("runs")).map_or(0, |d| d.count());
+    assert_eq!(runs, 0, "the interrupted run was stored");
+    let table = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    assert!(table.contains("interrupted while waiting for its answer to `state`"), "{table}");
+}

@@ -218,10 +218,18 @@ fn check_fails_on_lowered_golden_errors_and_new_contacts() {
     assert!(stderr.contains("contacts"), "{stderr}");
 }
 
+/// Ctrl-C (SIGINT), and SIGTERM as Slurm's scancel or a shutdown sends it (issue 53), stop the
+/// sweep after the runs in progress, with every run's row.
 #[test]
-fn ctrl_c_keeps_what_finished() {
+fn ctrl_c_and_sigterm_keep_what_finished() {
+    for signal in ["-INT", "-TERM"] {
+        interrupted_keeps_what_finished(signal);
+    }
+}
+
+fn interrupted_keeps_what_finished(signal: &str) {
     let scenario = root().join("scenarios/ci/paper.toml");
-    let out = temp("interrupt");
+    let out = temp(&format!("interrupt{signal}"));
     let child = Command::new(env!("CARGO_BIN_EXE_harness"))
         .args(["sweep", scenario.to_str().unwrap(), "--out", out.to_str().unwrap(), "--jobs", "1", "--quiet"])
         .stdout(std::process::Stdio::piped())
@@ -240,13 +248,13 @@ fn ctrl_c_keeps_what_finished() {
         assert!(started.elapsed() < std::time::Duration::from_secs(120), "no run finished in 120 s");
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
-    let status = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let status = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
     assert!(status.success());
     let output = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     // An interrupted sweep is not a success (issue 19): exit 1, what finished written.
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("(interrupted)") && stderr.contains("--resume"), "{stderr}");
+    assert_eq!(output.status.code(), Some(1), "{signal}: {stderr}");
+    assert!(stderr.contains("(interrupted)") && stderr.contains("--resume"), "{signal}: {stderr}");
     let runs = String::from_utf8(read(out.join("runs.csv"))).unwrap();
     let all_rows: Vec<&str> = runs.lines().skip(1).collect();
     let (_, list, _) = harness(&["sweep", scenario.to_str().unwrap(), "--list"]);

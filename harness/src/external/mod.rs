@@ -17,6 +17,7 @@
 pub mod channel;
 mod descendants;
 pub mod in_process;
+pub mod interrupt;
 pub mod plan;
 pub mod process;
 pub mod protocol;

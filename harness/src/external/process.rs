@@ -123,9 +123,17 @@ fn write_within(stdin: &mut ChildStdin, bytes: &[u8], timeout: Duration) -> std:
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
             Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                 let left = until.saturating_duration_since(Instant::now());
+                if super::interrupt::requested() {
+                    return Err(std::io::Error::new(
+                        std::io::ErrorKind::Interrupted,
+                        "the harness was interrupted",
+                    ));
+                }
                 let mut fds = [PollFd::new(stdin.as_fd(), PollFlags::POLLOUT)];
-                let wait = PollTimeout::try_from(left).unwrap_or(PollTimeout::MAX);
+                let wait =
+                    PollTimeout::try_from(left.min(super::interrupt::SLICE)).unwrap_or(PollTimeout::MAX);
                 match poll(&mut fds, wait) {
+                    Ok(0) if !left.is_zero() => {}
                     Ok(0) => {
                         return Err(std::io::Error::new(
                             std::io::ErrorKind::TimedOut,
@@ -319,15 +327,23 @@ impl Process {
                 )));
             }
             let left = until.saturating_duration_since(Instant::now());
+            if super::interrupt::requested() {
+                return Err(self
+                    .fault(&format!("interrupted while waiting for its answer to `{waiting_for}`; killed")));
+            }
             let ready = {
                 let mut fds = [PollFd::new(self.stdout.as_fd(), PollFlags::POLLIN)];
-                let wait = PollTimeout::try_from(left).unwrap_or(PollTimeout::MAX);
+                let wait =
+                    PollTimeout::try_from(left.min(super::interrupt::SLICE)).unwrap_or(PollTimeout::MAX);
                 match poll(&mut fds, wait) {
                     Ok(n) => n > 0,
                     Err(nix::errno::Errno::EINTR) => continue,
                     Err(e) => return Err(self.fault(&format!("stdout could not be polled ({e})"))),
                 }
             };
+            if !ready && !left.is_zero() {
+                continue;
+            }
             if !ready {
                 return Err(self.fault(&format!(
                     "no answer to `{waiting_for}` within {} s (timeout_s); killed",

@@ -94,6 +94,9 @@ pub fn run_until(spec: &RunSpec<'_>, stop: &AtomicBool) -> RunRecord {
     let mut record = RunRecord::default();
     if let Err(e) = run_into(spec, &mut record, stop) {
         record.error = Some(format!("{e:#}"));
+        // A run that fails once the harness was asked to stop (a planner's wait given up,
+        // `crate::external::interrupt`) is interrupted, not failed: a resume runs it again.
+        record.interrupted |= stop.load(Ordering::Relaxed) || crate::external::interrupt::requested();
     }
     record.wall_time_s = wall.elapsed().as_secs_f64();
     record

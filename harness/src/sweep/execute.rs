@@ -83,6 +83,7 @@ pub fn stop_flag(given: Option<&Arc<AtomicBool>>, interrupted: &'static str) -> 
     let _ = ctrlc::set_handler(move || {
         eprintln!("\nharness: interrupted; {interrupted}");
         flag.store(true, Ordering::Relaxed);
+        crate::external::interrupt::request();
     });
     stop
 }
