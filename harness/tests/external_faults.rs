@@ -60,6 +60,12 @@ fn every_fault_is_a_failed_run_that_names_it_and_leaves_no_process() {
         ("wrong_joints", vec!["answered `state` (tick 3) with 6 joint velocities in qdot_rad_s, expected 7"]),
         ("nan", vec!["answered `state` with NaN or Infinity, which JSON cannot carry", "NaN"]),
         ("early_exit", vec!["exited with status 0 before answering `state`", "about to early_exit"]),
+        (
+            "keep_stdout",
+            vec![
+                "exited with status 0 without answering `state`, and a process it started kept its stdout open for 1 s",
+            ],
+        ),
         ("error", vec!["reported an error instead of answering `state`: no solution for this pose"]),
     ];
     let mut tables = String::new();

@@ -345,10 +345,20 @@ impl Process {
                 continue;
             }
             if !ready {
-                return Err(self.fault(&format!(
-                    "no answer to `{waiting_for}` within {} s (timeout_s); killed",
-                    timeout.as_secs_f64()
-                )));
+                // The planner itself may be gone while a process it started holds its stdout.
+                let exited = self.reap_within(Duration::ZERO);
+                let why = if exited.starts_with("was still running") {
+                    format!(
+                        "no answer to `{waiting_for}` within {} s (timeout_s); killed",
+                        timeout.as_secs_f64()
+                    )
+                } else {
+                    format!(
+                        "{exited} without answering `{waiting_for}`, and a process it started kept its stdout open for {} s (timeout_s); killed",
+                        timeout.as_secs_f64()
+                    )
+                };
+                return Err(self.fault(&why));
             }
             match self.stdout.read(&mut chunk) {
                 Ok(0) => {
@@ -382,6 +392,8 @@ impl Process {
     /// Kills the planner (if still running), reaps it and returns the fault message: the
     /// planner, its command, `what`, and the last lines of its stderr.
     pub fn fault(&mut self, what: &str) -> String {
+        // What it started goes with it, reaped (the harness is their subreaper: no zombie).
+        self.reap_descendants();
         self.kill_and_reap();
         let tail = self.stderr_tail();
         format!("external planner {} (`{}`): {what}; {tail}", self.name, self.command_line)

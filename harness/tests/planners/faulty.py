@@ -1,7 +1,7 @@
 """A planner that misbehaves on purpose, one way per argument, at servo tick 3 (after answering
 ticks 0-2 with zero velocities); the fault tests check what the harness makes of each.
 
-    python3 faulty.py crash|hang|garbage|wrong_joints|nan|early_exit|error|hang_hello|node_error
+    python3 faulty.py crash|hang|garbage|wrong_joints|nan|early_exit|keep_stdout|error|hang_hello|node_error
     python3 faulty.py flood|twice|binary|close_stdout|deaf
 
 and, for the faults that let the run complete (the marks of issue 34):
@@ -56,6 +56,10 @@ for line in sys.stdin:
             if fault == "nan":
                 qdot[2] = float("nan")
             if fault == "early_exit":
+                sys.exit(0)
+            if fault == "keep_stdout":
+                # A child that inherits stdout and outlives the planner.
+                subprocess.Popen(["sleep", "30"])
                 sys.exit(0)
             if fault == "clamp":
                 qdot[2] = 1e300
