@@ -122,6 +122,43 @@ fn without_a_cgroup_the_subreaper_finds_a_scrubbed_daemon() {
     assert!(!sleeping("1001"), "the daemon outlived its run");
 }
 
+/// Issue 53: the same fallback with two planners at once (`--jobs 2`): every daemon ends with
+/// the sweep, and one that started while both ran is named with both (never as the other's
+/// alone).
+#[test]
+fn without_a_cgroup_two_planners_at_once_leave_no_daemon_and_share_the_blame() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "nocgroup2");
+    let tables = planner_table("one", ", \"scrub\"", "") + &planner_table("two", ", \"scrub\"", "");
+    let scenario = common::cp7(&dir, "scrub2", "\"ext:one\", \"ext:two\"", "[layouts.none]", &tables);
+    let out = dir.join("out");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["sweep", scenario.to_str().unwrap(), "--quiet", "--jobs", "2", "--allow-failures", "--out"])
+        .arg(&out)
+        .env("CP_HARNESS_NO_CGROUP", "1")
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(!sleeping("1001"), "a daemon outlived the sweep");
+    let table = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let named = table.matches("left `sleep 1001`").count();
+    assert_eq!(named, 2, "each daemon named once: {table}");
+    for line in table.lines().filter(|l| l.contains("left `sleep 1001`")) {
+        let own = if line.contains(",ext:one,") { "ext:one" } else { "ext:two" };
+        let other = if own == "ext:one" { "ext:two" } else { "ext:one" };
+        // Named as this row's planner's, or as either's when both ran.
+        for mark in line.split("; ").filter(|m| m.contains("left `sleep 1001`")) {
+            assert!(
+                mark.contains(&format!("external planner {own} left"))
+                    || mark.contains(&format!(
+                        "external planner {own} (or {other}, which also ran when it started) left"
+                    )),
+                "{mark}"
+            );
+        }
+    }
+}
+
 /// Issue 40: reading a planner is bounded. A line past 16 MB fails the run at once (50 MB
 /// without a newline took minutes before), a second answer to one message is a protocol
 /// fault, bytes that are not text never reach a message as they are, a closed stdout says so.

@@ -8,8 +8,24 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-/// The planners running now (their pids): their own children, not leftovers.
-static LIVE: Mutex<Vec<u32>> = Mutex::new(Vec::new());
+/// A planner of this process, running or ended, that an orphan may be left by.
+#[derive(Debug)]
+struct Planner {
+    pid: u32,
+    name: String,
+    /// When it started [clock ticks since boot].
+    started: u64,
+    /// When it ended (its leftovers were looked for), `None` while it runs.
+    ended: Option<u64>,
+}
+
+/// The planners running now and those that ended while one that started before them still
+/// ran: whose orphans a process reparented to the harness may be (the no-cgroup fallback).
+static PLANNERS: Mutex<Vec<Planner>> = Mutex::new(Vec::new());
+
+/// The kernel's clock ticks per second in `/proc` (`USER_HZ`, 100 on every architecture Linux
+/// runs the harness on).
+const TICKS_PER_S: f64 = 100.0;
 
 /// Where the harness makes its planners' cgroups, tried in order: the unified (v2) hierarchy
 /// and the v1 `pids` controller's. Either needs write access (root, or a delegated subtree).
@@ -72,20 +88,61 @@ impl Drop for Cgroup {
     }
 }
 
-/// Records a planner as running (its pid is no leftover while it runs).
-pub(super) fn register(pid: u32) {
-    LIVE.lock().unwrap_or_else(|e| e.into_inner()).push(pid);
+/// Now [clock ticks since boot], from `/proc/uptime` (0 when it cannot be read).
+fn now_ticks() -> u64 {
+    let uptime = std::fs::read_to_string("/proc/uptime").unwrap_or_default();
+    let seconds: f64 = uptime.split_whitespace().next().and_then(|s| s.parse().ok()).unwrap_or(0.0);
+    (seconds * TICKS_PER_S).ceil() as u64
 }
 
-/// Records a planner as ended.
+/// Records planner `name` (process `pid`, started at `started`) as running: its pid is no
+/// leftover, and an orphan started while it runs may be its.
+pub(super) fn register(pid: u32, name: &str, started: u64) {
+    let mut planners = PLANNERS.lock().unwrap_or_else(|e| e.into_inner());
+    planners.push(Planner { pid, name: name.to_string(), started, ended: None });
+}
+
+/// Records a planner as ended, and forgets the ended planners no running one overlaps (no
+/// orphan a later scan looks at can be theirs).
 pub(super) fn unregister(pid: u32) {
-    LIVE.lock().unwrap_or_else(|e| e.into_inner()).retain(|p| *p != pid);
+    let mut planners = PLANNERS.lock().unwrap_or_else(|e| e.into_inner());
+    end(&mut planners, pid);
+    let oldest_running = planners.iter().filter(|p| p.ended.is_none()).map(|p| p.started).min();
+    planners
+        .retain(|p| p.ended.is_none() || oldest_running.is_some_and(|o| p.ended.is_some_and(|e| e + 1 >= o)));
 }
 
-/// Whether another planner than `except` is running now (an orphan cannot then be told apart
-/// by its parent alone).
-pub(super) fn others_running(except: u32) -> bool {
-    LIVE.lock().unwrap_or_else(|e| e.into_inner()).iter().any(|p| *p != except)
+fn end(planners: &mut [Planner], pid: u32) {
+    let now = now_ticks();
+    for p in planners.iter_mut().filter(|p| p.pid == pid && p.ended.is_none()) {
+        p.ended = Some(now);
+    }
+}
+
+/// The orphans (see [`orphans`]) planner `pid` answers for as it ends, each with the other
+/// planners that ran when it started: those started while it ran whose other possible parents
+/// have all ended. One that a planner still running may have left waits for that planner's
+/// end, so that of two planners ending at once, the second takes it (the planner is recorded
+/// as ended here, under the same lock).
+pub(super) fn claim_orphans(pid: u32) -> Vec<(i32, Vec<String>)> {
+    let mut planners = PLANNERS.lock().unwrap_or_else(|e| e.into_inner());
+    end(&mut planners, pid);
+    let Some(since) = planners.iter().find(|p| p.pid == pid).map(|p| p.started) else { return Vec::new() };
+    let known: Vec<u32> = planners.iter().map(|p| p.pid).collect();
+    let mut out = Vec::new();
+    for orphan in orphans(since, &known) {
+        let born = stat_of(orphan).map_or(0, |(_, _, t)| t);
+        // A tick of slack each way: `/proc` counts in whole ticks.
+        let parents: Vec<&Planner> = planners
+            .iter()
+            .filter(|p| p.started <= born + 1 && p.ended.is_none_or(|e| e + 1 >= born))
+            .collect();
+        if parents.iter().any(|p| p.pid != pid && p.ended.is_none()) {
+            continue;
+        }
+        out.push((orphan, parents.iter().filter(|p| p.pid != pid).map(|p| p.name.clone()).collect()));
+    }
+    out
 }
 
 /// The command line of process `pid` (its arguments joined by spaces).
@@ -115,13 +172,13 @@ pub(super) fn started(pid: u32) -> u64 {
 }
 
 /// Processes reparented to the harness (it is the subreaper of its planners) that are not a
-/// running planner, left the harness's session and started no earlier than `since` (the
+/// planner (`known`), left the harness's session and started no earlier than `since` (the
 /// planner's start): a planner's daemon whose parents exited. A process the harness's host
 /// started before (the Python package's user's own daemons) is not one.
-pub(super) fn orphans(since: u64) -> Vec<i32> {
+fn orphans(since: u64, known: &[u32]) -> Vec<i32> {
     let me = std::process::id() as i32;
     let Some((_, my_session, _)) = stat_of(me) else { return Vec::new() };
-    let live = LIVE.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    let live = known;
     let Ok(dir) = std::fs::read_dir("/proc") else { return Vec::new() };
     let mut out: Vec<i32> = dir
         .flatten()

@@ -89,8 +89,6 @@ pub struct Process {
     swept: bool,
     /// The planner's own cgroup, where the kernel lets the harness make one.
     cgroup: Option<super::descendants::Cgroup>,
-    /// When the planner started [clock ticks since boot]: an orphan started before is not its.
-    started: u64,
     command_line: String,
     child: Child,
     stdin: Option<ChildStdin>,
@@ -216,9 +214,9 @@ impl Process {
                 spec.cwd.display()
             )
         })?;
-        super::descendants::register(child.id());
-        let cgroup = super::descendants::Cgroup::create(&token).filter(|c| c.adopt(child.id()));
         let started = super::descendants::started(child.id());
+        super::descendants::register(child.id(), &spec.name.to_string(), started);
+        let cgroup = super::descendants::Cgroup::create(&token).filter(|c| c.adopt(child.id()));
         let stdin = child.stdin.take();
         if let Some(s) = &stdin {
             // Writes that would block wait in `poll` with the timeout (`write_within`).
@@ -260,7 +258,6 @@ impl Process {
             left_behind: Vec::new(),
             swept: false,
             cgroup,
-            started,
             command_line,
             child,
             stdin,
@@ -417,7 +414,7 @@ impl Process {
 
     /// Kills and reaps every process the planner left behind: inside its process group or
     /// outside it, found by its token, as a member of its cgroup, or (where no cgroup could be
-    /// made) reparented to the harness out of its session while no other planner runs; names
+    /// made) reparented to the harness out of its session while it ran; names
     /// each in `left_behind`: what a planner leaves running must
     /// not outlive its run. Once: later calls do nothing.
     fn reap_descendants(&mut self) {
@@ -434,9 +431,14 @@ impl Process {
         // The orphan scan is the fallback where no cgroup could be made: a process reparented
         // to the harness cannot be told from one of the host's own children in a session of
         // their own (the Python package's user's), so it is asked only when the planner's
-        // cgroup cannot answer, and only while no other planner runs.
-        if self.cgroup.is_none() && !super::descendants::others_running(me) {
-            found.extend(super::descendants::orphans(self.started).into_iter().filter(|p| *p as u32 != me));
+        // cgroup cannot answer; an orphan is this planner's to end when it started while this
+        // one ran and no other planner that ran then still runs (`descendants::claim_orphans`).
+        let mut shared = std::collections::HashMap::new();
+        if self.cgroup.is_none() {
+            for (pid, others) in super::descendants::claim_orphans(me) {
+                found.push(pid);
+                shared.insert(pid, others);
+            }
         }
         found.sort_unstable();
         found.dedup();
@@ -445,9 +447,14 @@ impl Process {
             let _ = nix::sys::signal::kill(Pid::from_raw(pid), Signal::SIGKILL);
             // An orphan is the harness's child (the subreaper): reap it, so no zombie stays.
             let _ = nix::sys::wait::waitpid(Pid::from_raw(pid), None);
+            let who = match shared.get(&pid) {
+                Some(others) if !others.is_empty() => {
+                    format!("{} (or {}, which also ran when it started)", self.name, others.join(", "))
+                }
+                _ => self.name.to_string(),
+            };
             self.left_behind.push(format!(
-                "external planner {} left `{}` (pid {pid}) running after its run: killed",
-                self.name,
+                "external planner {who} left `{}` (pid {pid}) running after its run: killed",
                 quote(&cmd)
             ));
         }
