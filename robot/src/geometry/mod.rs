@@ -34,6 +34,7 @@ pub mod meshes;
 pub mod placement;
 pub mod proximity;
 pub mod query;
+pub mod shells;
 pub mod srdf;
 pub mod triangles;
 

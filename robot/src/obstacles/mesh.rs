@@ -1,7 +1,9 @@
 //! Obstacles from mesh files (`[[meshes]]` in a layout table): a workpiece, a fixture, a
 //! scanned cell. The verdict and the physics use the mesh as the robot's meshes are used
 //! (its convex hull, or convex pieces where the hull adds more than half a closed mesh's
-//! volume: [`crate::geometry::solid_of`]); the methods, which reason about boxes, get each
+//! volume: [`crate::geometry::solid_of`]), each closed shell of a mesh of several as a solid of
+//! its own and a cavity as free space (a bin's walls, an enclosure:
+//! [`crate::geometry::shells`]); the methods, which reason about boxes, get each
 //! piece's bounding box in the mesh's frame (larger than the piece: the methods stay clear of
 //! more than the verdict measures, never less).
 
@@ -54,10 +56,11 @@ impl MeshSpec {
         let what = format!("obstacle {n:?}: mesh");
         let mesh =
             crate::geometry::meshes::read_mesh(&what, &self.file, self.scale).map_err(|e| e.to_string())?;
-        let solid = crate::geometry::solid_of(&what, &self.file, &mesh).map_err(|e| e.to_string())?;
-        let pieces: Vec<(P3, SharedShape)> = match solid.shape.as_compound() {
+        let shape =
+            crate::geometry::shells::obstacle_shape(&what, &self.file, &mesh).map_err(|e| e.to_string())?;
+        let pieces: Vec<(P3, SharedShape)> = match shape.as_compound() {
             Some(c) => c.shapes().iter().map(|(p, s)| (*p, s.clone())).collect(),
-            None => vec![(P3::IDENTITY, solid.shape.clone())],
+            None => vec![(P3::IDENTITY, shape.clone())],
         };
         let r = rotation(self.rpy_rad);
         let c = Vector3::from(self.centre_m);
