@@ -42,7 +42,7 @@ type Row = BTreeMap<String, String>;
 
 fn read_rows(path: &Path) -> anyhow::Result<Vec<Row>> {
     let mut r = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let headers = r.headers()?.clone();
+    let headers = r.headers().with_context(|| format!("{}: malformed header", path.display()))?.clone();
     let mut out = Vec::new();
     for rec in r.records() {
         let rec = rec.with_context(|| format!("{}: malformed row", path.display()))?;

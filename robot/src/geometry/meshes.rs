@@ -186,9 +186,13 @@ pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
         } else {
             "not a finite number".to_string()
         };
+        // Short even for a 1e38: a number of forty digits says nothing more.
+        let short = |c: f64| if c.abs() < 1e6 { format!("{c}") } else { format!("{c:.3e}") };
         return Err(fail(format!(
             "vertex {i} is at [{}, {}, {}] m (after the scale), {why}: check the file's units and the scale",
-            v.x, v.y, v.z
+            short(v.x),
+            short(v.y),
+            short(v.z)
         )));
     }
     if scale.iter().product::<f64>() < 0.0 {

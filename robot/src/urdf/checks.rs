@@ -4,8 +4,17 @@
 
 use crate::error::{Error, Result};
 
-/// The largest |limit| a joint may give [rad or m].
+/// The largest |velocity| and effort limit a joint may give [rad/s or m/s, N m or N].
 pub const LIMIT_BOUND: f64 = 1e6;
+
+/// The largest |lower| and |upper| position limit a joint may give [rad or m]: no arm's joint
+/// turns 160 times round or slides a kilometre (one without limits is `type="continuous"`).
+pub const POSITION_LIMIT_BOUND: f64 = 1e3;
+
+/// The farthest an origin (a joint's, a link's inertial or collision shape's) may lie from its
+/// frame [m]: a robot is metres across, and a kilometre-long link is a typo (1e308 made every
+/// pose infinite).
+pub const ORIGIN_BOUND_M: f64 = 1e3;
 
 /// Refuses NaN and infinities in a joint's origin, axis and limits (they would load silently
 /// and poison every pose), naming the joint and the attribute.
@@ -18,6 +27,14 @@ pub(super) fn check_joint_numbers(j: &urdf_rs::Joint) -> Result<()> {
     let rpy = j.origin.rpy.0;
     if !xyz.iter().all(|v| v.is_finite()) {
         return Err(bad("origin xyz", &xyz));
+    }
+    if xyz.iter().any(|v| v.abs() > ORIGIN_BOUND_M) {
+        return Err(Error::UnsupportedJoint {
+            joint: j.name.clone(),
+            reason: format!(
+                "origin xyz = {xyz:?} lies beyond {ORIGIN_BOUND_M:e} m of its parent link: no robot is that large"
+            ),
+        });
     }
     if !rpy.iter().all(|v| v.is_finite()) {
         return Err(bad("origin rpy", &rpy));
@@ -36,12 +53,22 @@ pub(super) fn check_joint_numbers(j: &urdf_rs::Joint) -> Result<()> {
         // A range this wide is no joint's (the samplers' widths and midpoints overflow near
         // 1e308): a joint that turns without limits is `type="continuous"`.
         if j.joint_type != urdf_rs::JointType::Continuous
-            && (l.lower.abs() > LIMIT_BOUND || l.upper.abs() > LIMIT_BOUND)
+            && (l.lower.abs() > POSITION_LIMIT_BOUND || l.upper.abs() > POSITION_LIMIT_BOUND)
         {
             return Err(Error::UnsupportedJoint {
                 joint: j.name.clone(),
                 reason: format!(
-                    "limit lower = {:e}, upper = {:e} lie beyond +-{LIMIT_BOUND:e} (rad or m): no joint moves that far; one that turns without limits is type=\"continuous\"",
+                    "limit lower = {:e}, upper = {:e} lie beyond +-{POSITION_LIMIT_BOUND:e} (rad or m): no joint moves that far; one that turns without limits is type=\"continuous\"",
+                    l.lower, l.upper
+                ),
+            });
+        }
+        // urdf-rs reads a missing <limit> as lower = upper = 0: a joint that cannot move.
+        if j.joint_type != urdf_rs::JointType::Continuous && !(l.lower < l.upper) {
+            return Err(Error::UnsupportedJoint {
+                joint: j.name.clone(),
+                reason: format!(
+                    "limit lower = {}, upper = {} leave it no range (no <limit> element reads as 0 and 0): give its limits, or make it type=\"fixed\" or \"continuous\"",
                     l.lower, l.upper
                 ),
             });
@@ -110,6 +137,25 @@ pub(super) fn check_link_numbers(link: &urdf_rs::Link) -> Result<()> {
                 what: format!("collision geometry {dims:?} or its origin is not finite and non-negative"),
             });
         }
+        let far = dims.iter().chain(&c.origin.xyz.0).any(|v| v.abs() > ORIGIN_BOUND_M);
+        if far {
+            return Err(Error::BadLink {
+                link: link.name.clone(),
+                what: format!(
+                    "collision geometry {dims:?} at {:?} reaches beyond {ORIGIN_BOUND_M:e} m: no link is that large",
+                    c.origin.xyz.0
+                ),
+            });
+        }
+    }
+    if i.origin.xyz.0.iter().any(|v| v.abs() > ORIGIN_BOUND_M) {
+        return Err(Error::BadLink {
+            link: link.name.clone(),
+            what: format!(
+                "inertial origin {:?} lies beyond {ORIGIN_BOUND_M:e} m of the link",
+                i.origin.xyz.0
+            ),
+        });
     }
     Ok(())
 }
@@ -181,13 +227,21 @@ mod tests {
     }
 
     #[test]
-    fn limits_beyond_a_million_are_refused_naming_the_joint_and_continuous() {
-        for (lo, hi) in [("-9e307", "9e307"), ("-1e308", "1e308"), ("-1e200", "1e200"), ("0", "2e6")] {
+    fn limits_beyond_a_thousand_or_without_range_are_refused_naming_the_joint() {
+        for (lo, hi) in [("-9e307", "9e307"), ("-1e308", "1e308"), ("-1e200", "1e200"), ("0", "2e3")] {
             let e = check_joint_numbers(&joint(lo, hi)).unwrap_err().to_string();
             assert!(e.contains("j1") && e.contains("continuous") && e.contains("beyond"), "{e}");
         }
+        for (lo, hi) in [("0", "0"), ("1", "-1")] {
+            let e = check_joint_numbers(&joint(lo, hi)).unwrap_err().to_string();
+            assert!(e.contains("j1") && e.contains("no range"), "{e}");
+        }
         check_joint_numbers(&joint("-6.2832", "6.2832")).unwrap();
-        check_joint_numbers(&joint("-1e6", "1e6")).unwrap();
+        check_joint_numbers(&joint("-1e3", "1e3")).unwrap();
+        let mut far = joint("-1", "1");
+        far.origin.xyz.0 = [0.0, 0.0, 1e308];
+        let e = check_joint_numbers(&far).unwrap_err().to_string();
+        assert!(e.contains("j1") && e.contains("origin xyz") && e.contains("beyond"), "{e}");
         let effort = joint("-1", "1");
         let huge =
             urdf_rs::Joint { limit: urdf_rs::JointLimit { effort: 1e308, ..effort.limit.clone() }, ..effort };
