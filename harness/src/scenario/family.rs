@@ -127,22 +127,20 @@ impl KeepOut<'_> {
             let (pose, cuboid) = part.parry();
             let in_column = parry3d_f64::query::distance(&P3::IDENTITY, &column, &pose, &cuboid)
                 .is_ok_and(|d| d.distance <= 0.0);
+            // A mesh's piece is judged by itself, not by the box around it that the methods
+            // avoid (a bin's floor piece that takes in the foot of a wall has a box that reaches
+            // over the whole floor): the verdict measures the piece, and a box that blocks the
+            // methods shows in their runs.
+            let in_column = in_column
+                && (!part.is_mesh_piece() || {
+                    let (shape_pose, shape) = part.shape();
+                    parry3d_f64::query::distance(&P3::IDENTITY, &column, shape_pose, shape.as_ref())
+                        .map_or(true, |d| d.distance <= 0.0)
+                });
             if in_column {
-                // A mesh's piece: the methods avoid the box around it, which may reach where
-                // the piece does not (a bin's floor piece that takes in the foot of a wall).
-                let (shape_pose, shape) = part.shape();
-                let apart = parry3d_f64::query::distance(&P3::IDENTITY, &column, shape_pose, shape.as_ref())
-                    .map_or(0.0, |d| d.distance);
-                let what = if part.is_mesh_piece() && apart > 0.0 {
-                    format!(
-                        "the box around {} (what the methods avoid; the piece itself is {apart:.3} m outside the column: give the mesh's walls as closed shells of their own, or place it farther)",
-                        part.name
-                    )
-                } else {
-                    part.name.clone()
-                };
                 return Some(format!(
-                    "{what} overlaps the robot's base column (base to the shoulder at {:.3} m, within {column_radius:.3} m)",
+                    "{} overlaps the robot's base column (base to the shoulder at {:.3} m, within {column_radius:.3} m)",
+                    part.name,
                     shoulder.norm()
                 ));
             }
