@@ -279,12 +279,14 @@ fn srdf_pairs(text: &str, robot: &str) -> std::result::Result<Vec<(String, Strin
     }
     let mut out = Vec::new();
     for n in doc.descendants().filter(|n| n.has_tag_name("disable_collisions")) {
-        let line = doc.text_pos_at(n.range().start).row;
+        // Only for a message: finding a line scans the text from its start, which for every
+        // pair of a 200,000-pair file took minutes.
+        let line = || doc.text_pos_at(n.range().start).row;
         let (Some(a), Some(b)) = (n.attribute("link1"), n.attribute("link2")) else {
-            return Err(format!("line {line}: <disable_collisions> needs link1 and link2"));
+            return Err(format!("line {}: <disable_collisions> needs link1 and link2", line()));
         };
         if a == b {
-            return Err(format!("line {line}: <disable_collisions> pairs link {a:?} with itself"));
+            return Err(format!("line {}: <disable_collisions> pairs link {a:?} with itself", line()));
         }
         out.push((a.to_owned(), b.to_owned(), n.attribute("reason").unwrap_or("Given").to_owned()));
     }
@@ -403,6 +405,19 @@ fn adjacent(robot: &urdf_rs::Robot, geometry: &RobotGeometry) -> Vec<(String, St
 #[cfg(test)]
 mod tests {
     use super::srdf_pairs;
+
+    /// Issue 53: an SRDF of 200,000 pairs (a generator's duplicates) is read in one pass;
+    /// finding each pair's line made it quadratic (more than a minute).
+    #[test]
+    fn an_srdf_of_many_pairs_is_read_in_one_pass() {
+        let pair = "  <disable_collisions link1=\"a\" link2=\"b\" reason=\"Adjacent\"/>\n";
+        let text = format!("<robot name=\"r\">\n{}</robot>\n", pair.repeat(200_000));
+        let pairs = srdf_pairs(&text, "r").unwrap();
+        assert_eq!(pairs.len(), 200_000);
+        let bad =
+            format!("<robot name=\"r\">\n{}  <disable_collisions link1=\"a\"/>\n</robot>\n", pair.repeat(3));
+        assert_eq!(srdf_pairs(&bad, "r").unwrap_err(), "line 5: <disable_collisions> needs link1 and link2");
+    }
 
     /// Issue 53: an SRDF of another robot, a link paired with itself, or no pairs at all were
     /// taken as they were; each is refused with its line.
