@@ -143,10 +143,11 @@ impl SimParams {
     /// # Errors
     /// [`SimError::InvalidParameter`] naming the parameter.
     pub fn validate(&self) -> Result<(), SimError> {
-        if !(self.dt_s > 0.0 && self.dt_s <= 0.1) {
+        // Below 10 us a turn is hundreds of millions of steps (1e-12 s ran for hours).
+        if !(self.dt_s >= 1e-5 && self.dt_s <= 0.1) {
             return Err(SimError::InvalidParameter {
                 key: "physics_step_s",
-                reason: format!("must be in (0, 0.1] s, got {}", self.dt_s),
+                reason: format!("must be in [1e-5, 0.1] s, got {}", self.dt_s),
             });
         }
         if self.solver_iterations == 0 || self.solver_iterations > 1000 {

@@ -15,6 +15,9 @@ use super::schema::{ScenarioFile, TaskSection, ToolAxisName};
 pub const TURN_S: (f64, f64) = (0.1, 1.0e5);
 
 /// Most teaching points a task may have.
+/// The shortest step period a sweep may ask for [s]: the servo tick.
+pub const MIN_STEP_PERIOD_S: f64 = 1e-3;
+
 pub const MAX_TEACHING_POINTS: usize = 10_000;
 
 /// Instants of the circle checked for reach when a scenario loads (besides its teaching
@@ -199,8 +202,12 @@ pub(super) fn check_sweep(
             bail!("{}: the list is empty; give at least one method", at("sweep", "methods"));
         }
         for period in sweep.step_periods_s.iter().flatten() {
-            if !(*period > 0.0 && period.is_finite()) {
-                bail!("{}: step periods must be positive, got {period}", at("sweep", "step_periods_s"));
+            // Below the servo tick a step is no step (1e-9 s asked for 700 GB of cycles).
+            if !(*period >= MIN_STEP_PERIOD_S && period.is_finite()) {
+                bail!(
+                    "{}: step periods must be at least {MIN_STEP_PERIOD_S} s (the servo tick), got {period}",
+                    at("sweep", "step_periods_s")
+                );
             }
         }
     }

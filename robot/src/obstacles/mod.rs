@@ -450,13 +450,24 @@ impl FrameSpec {
     }
 }
 
+/// The most obstacles one layout may hold (boxes, frames and meshes together).
+pub const MAX_OBSTACLES: usize = 10_000;
+
 impl LayoutSpec {
     /// Every obstacle of the layout, boxes first, then frames, then meshes.
     ///
     /// # Errors
-    /// The first invalid obstacle's message; duplicate names are refused too.
+    /// The first invalid obstacle's message; duplicate names and more than
+    /// [`MAX_OBSTACLES`] obstacles are refused too.
     pub fn build(&self) -> Result<Vec<Obstacle>, String> {
+        let count = self.boxes.len() + self.frames.len() + self.meshes.len();
+        if count > MAX_OBSTACLES {
+            return Err(format!(
+                "{count} obstacles, more than a layout may hold ({MAX_OBSTACLES}: every run checks every one of them at every step)"
+            ));
+        }
         let mut out: Vec<Obstacle> = Vec::new();
+        let mut names = std::collections::HashSet::new();
         let built = self
             .boxes
             .iter()
@@ -465,7 +476,7 @@ impl LayoutSpec {
             .chain(self.meshes.iter().map(MeshSpec::build));
         for o in built {
             let o = o?;
-            if out.iter().any(|p| p.name == o.name) {
+            if !names.insert(o.name.clone()) {
                 return Err(format!("obstacle name {:?} is used twice", o.name));
             }
             out.push(o);
@@ -477,6 +488,23 @@ impl LayoutSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_layout_of_more_than_the_cap_is_refused_with_it() {
+        let one = BoxSpec {
+            name: String::new(),
+            centre_m: [0.5, 0.0, 0.3],
+            size_m: [0.01, 0.01, 0.01],
+            rpy_rad: [0.0; 3],
+        };
+        let many = |n: usize| LayoutSpec {
+            boxes: (0..n).map(|k| BoxSpec { name: format!("b{k}"), ..one.clone() }).collect(),
+            ..LayoutSpec::default()
+        };
+        assert_eq!(many(MAX_OBSTACLES).build().unwrap().len(), MAX_OBSTACLES);
+        let e = many(MAX_OBSTACLES + 1).build().unwrap_err();
+        assert!(e.contains("10001 obstacles") && e.contains("10000"), "{e}");
+    }
 
     fn frame() -> FrameSpec {
         FrameSpec {
