@@ -148,6 +148,9 @@ fn find_program(program: &str, cwd: &Path) -> Option<PathBuf> {
 /// Resolves `[external.NAME]` of the scenario in `dir`; `at(key)` locates a key for messages.
 ///
 /// # Errors
+/// The longest `timeout_s` or `plan_timeout_s` a planner may be given [s]: a day.
+pub const MAX_DEADLINE_S: f64 = 86_400.0;
+
 /// A bad name, an empty command, a command not found, a deadline that is not positive, a
 /// tunable that is not a `[method]` key, or the name declared elsewhere with other tunables.
 pub fn resolve(
@@ -173,10 +176,15 @@ pub fn resolve(
     }
     let deadline = |key: &str, v: Option<f64>, default: f64| -> anyhow::Result<f64> {
         let v = v.unwrap_or(default);
-        if v > 0.0 && v.is_finite() {
+        // A day at most: a deadline of 1e19 s overflowed the clock (a panic).
+        if v > 0.0 && v <= MAX_DEADLINE_S {
             Ok(v)
         } else {
-            bail!("{}: must be a positive number of seconds, got {v}", at(key))
+            let shown = if v.abs() < 1e6 { format!("{v}") } else { format!("{v:e}") };
+            bail!(
+                "{}: must be a positive number of seconds, at most {MAX_DEADLINE_S} (a day), got {shown}",
+                at(key)
+            )
         }
     };
     for key in &section.tunables {
