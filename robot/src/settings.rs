@@ -164,20 +164,41 @@ impl RobotSettings {
     /// A one-line message with line, column and key when the text is not valid settings.
     pub fn from_toml(text: &str) -> Result<Self, String> {
         let settings: Self = toml::from_str(text).map_err(|e| describe_toml_error(text, &e))?;
+        // A capsule wider than a few metres is no link's (1e308 was blamed on the layouts).
         if let Some(r) = settings.link_radius_m
-            && !(r.is_finite() && r > 0.0)
+            && !(r.is_finite() && r > 0.0 && r <= MAX_LINK_RADIUS_M)
         {
             let line = key_line(text, "link_radius_m").unwrap_or(0);
-            return Err(format!("line {line}: key `link_radius_m` must be a positive length [m], got {r}"));
+            return Err(format!(
+                "line {line}: key `link_radius_m` must be a positive length of at most {MAX_LINK_RADIUS_M} m, got {}",
+                short(r)
+            ));
         }
         for (key, values) in settings.drive.entries() {
-            if let Some(v) = values.iter().flatten().find(|v| !(v.is_finite() && **v > 0.0)) {
+            if let Some(v) =
+                values.iter().flatten().find(|v| !(v.is_finite() && **v > 0.0 && **v <= MAX_DRIVE_VALUE))
+            {
                 let line = key_line(text, key).unwrap_or(0);
-                return Err(format!("line {line}: key `drive.{key}`: every value must be positive, got {v}"));
+                return Err(format!(
+                    "line {line}: key `drive.{key}`: every value must be positive and at most {MAX_DRIVE_VALUE:e}, got {}",
+                    short(*v)
+                ));
             }
         }
         Ok(settings)
     }
+}
+
+/// The widest link capsule a settings file may give [m].
+pub const MAX_LINK_RADIUS_M: f64 = 2.0;
+
+/// The largest drive setting (a stiffness, a gain, a limit) a settings file may give: no drive
+/// has more, and larger ones made the drives' arithmetic overflow.
+pub const MAX_DRIVE_VALUE: f64 = 1e9;
+
+/// `v` as a message shows it: plainly, or with an exponent when it has more digits than sense.
+fn short(v: f64) -> String {
+    if v.abs() < 1e6 { format!("{v}") } else { format!("{v:e}") }
 }
 
 /// One-line description of a TOML deserialisation error:

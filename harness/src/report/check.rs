@@ -41,7 +41,9 @@ pub const GOLDEN_FILES: [&str; 4] = ["runs.csv", "segments.csv", "table5.csv", "
 type Row = BTreeMap<String, String>;
 
 fn read_rows(path: &Path) -> anyhow::Result<Vec<Row>> {
-    let mut r = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = robot::files::read_text(path, robot::files::TEXT_LIMIT)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    let mut r = csv::Reader::from_reader(text.as_bytes());
     let headers = r.headers().with_context(|| format!("{}: malformed header", path.display()))?.clone();
     let mut out = Vec::new();
     for rec in r.records() {
@@ -111,13 +113,14 @@ fn num(r: &Row, c: &str) -> Option<f64> {
 /// # Errors
 /// A golden folder without `runs.csv`, or unreadable files.
 pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<Report> {
-    if !golden.join("runs.csv").is_file() {
+    // Present but not a file (a FIFO, a directory): read, and refused with what it is.
+    if !golden.join("runs.csv").exists() {
         bail!(
             "{} has no runs.csv: not a golden folder (make one with `harness bless OUT --golden DIR`)",
             golden.display()
         );
     }
-    if !out.join("runs.csv").is_file() {
+    if !out.join("runs.csv").exists() {
         bail!(
             "{} has no runs.csv: not a sweep output folder (run `harness sweep ... --out {}` first)",
             out.display(),
@@ -132,10 +135,10 @@ pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<Report
         problems: Vec::new(),
     };
     for file in GOLDEN_FILES {
-        if !golden.join(file).is_file() {
+        if !golden.join(file).exists() {
             continue;
         }
-        if !out.join(file).is_file() {
+        if !out.join(file).exists() {
             report.problems.push(Problem {
                 file,
                 row: String::new(),

@@ -269,13 +269,7 @@ impl Scenario {
         let first_settings =
             method_settings_axis_of(&file.method).into_iter().next().map(|(_, s)| s).unwrap_or_default();
         first_settings.validate().map_err(|(key, reason)| anyhow!("{}: {reason}", at("method", key)))?;
-        // The simulator's settings too, before anything runs (a kinematic run steps at the
-        // physics step as well).
-        for (_, params) in sim_axis_of(&file.sim) {
-            if let Err(sim::SimError::InvalidParameter { key, reason }) = params.validate() {
-                bail!("{}: {reason}", at("sim", key));
-            }
-        }
+        self::task_checks::check_steps(&file, &at)?;
         let geometry = self::geometry::geometry_of(
             &file,
             dir,

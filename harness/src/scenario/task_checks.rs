@@ -213,3 +213,37 @@ pub(super) fn check_sweep(
     }
     Ok(())
 }
+
+/// The simulator's settings checked before anything runs (a kinematic run steps at the physics
+/// step too), and the ticks against the step they run on: a recording or control tick shorter
+/// than the physics step would run at the step while runs.csv said otherwise.
+///
+/// # Errors
+/// The key and the values.
+pub fn check_steps(file: &ScenarioFile, at: &dyn Fn(&str, &str) -> String) -> anyhow::Result<()> {
+    let sims = super::axes::sim_axis_of(&file.sim);
+    for (_, params) in &sims {
+        if let Err(sim::SimError::InvalidParameter { key, reason }) = params.validate() {
+            bail!("{}: {reason}", at("sim", key));
+        }
+    }
+    let coarsest = sims.iter().map(|(_, p)| p.dt_s).fold(0.0, f64::max);
+    if let Some(r) = file.sim.record_tick_s
+        && !(r >= coarsest && r <= 10.0)
+    {
+        bail!(
+            "{}: must be between the physics step ({coarsest} s) and 10 s, got {r}",
+            at("sim", "record_tick_s")
+        );
+    }
+    for (_, settings) in super::axes::method_settings_axis_of(&file.method) {
+        let tick = settings.control_tick_s;
+        if tick < coarsest {
+            bail!(
+                "{}: {tick} s is shorter than the physics step ({coarsest} s), which it would run at; give at least that",
+                at("method", "control_tick_s")
+            );
+        }
+    }
+    Ok(())
+}

@@ -129,8 +129,13 @@ impl Manifest {
     /// A missing or unreadable manifest, named.
     pub fn read(dir: &Path) -> anyhow::Result<Self> {
         let path = dir.join(MANIFEST);
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("{} has no {MANIFEST}: not a sweep output folder", dir.display()))?;
+        let text = match robot::files::read_text(&path, robot::files::TEXT_LIMIT) {
+            Ok(text) => text,
+            Err(robot::files::ReadError::Io(e)) if e.kind() == std::io::ErrorKind::NotFound => {
+                anyhow::bail!("{} has no {MANIFEST}: not a sweep output folder", dir.display())
+            }
+            Err(e) => anyhow::bail!("cannot read {}: {e}", path.display()),
+        };
         serde_json::from_str(&text).with_context(|| format!("{}: not a manifest", path.display()))
     }
 

@@ -46,7 +46,7 @@ pub struct Merged {
 /// file of the other format when the shard has that.
 fn read_shard_series(dir: &Path, plan: &RunPlan) -> anyhow::Result<Vec<u8>> {
     let from = dir.join("series").join(series_name(plan));
-    std::fs::read(&from).with_context(|| {
+    robot::files::read_bounded(&from, robot::files::MESH_LIMIT).map_err(|e| e.into_io()).with_context(|| {
         let other = SeriesFormat::ALL
             .into_iter()
             .filter(|f| *f != plan.series_format)

@@ -151,7 +151,7 @@ pub enum Stored {
 /// series file is there with the bytes the run file's checksum names.
 pub fn load_complete(out: &Path, plan: &RunPlan, scenario_hash: u64) -> Stored {
     let path = run_path(out, &plan.id);
-    let Ok(text) = std::fs::read_to_string(&path) else { return Stored::Missing };
+    let Ok(text) = robot::files::read_text(&path, robot::files::TEXT_LIMIT) else { return Stored::Missing };
     let Ok(run) = serde_json::from_str::<StoredRun>(&text) else { return Stored::Altered(path) };
     let series = out.join("series").join(series_name(plan));
     let same = run.harness_version == HARNESS_VERSION
@@ -188,8 +188,8 @@ pub fn read_all(out: &Path) -> anyhow::Result<BTreeMap<String, StoredRun>> {
         if !is_run {
             continue;
         }
-        let text =
-            std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        let text = robot::files::read_text(&path, robot::files::TEXT_LIMIT)
+            .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
         let run: StoredRun =
             serde_json::from_str(&text).with_context(|| format!("{}: not a run file", path.display()))?;
         runs.insert(run.id.clone(), run);
