@@ -123,9 +123,12 @@ impl<'a> Channel<'a> {
             }
         };
         match msg {
-            FromPlanner::Error { message } => Err(fault(
-                self.fault(&format!("reported an error instead of answering `{waiting_for}`: {message}")),
-            )),
+            // Quoted (cut at 2000 characters, control characters escaped): a planner's 10 MB
+            // message went whole into runs.csv, summary.json and the run file.
+            FromPlanner::Error { message } => Err(fault(self.fault(&format!(
+                "reported an error instead of answering `{waiting_for}`: {}",
+                super::process::quote_long(&message)
+            )))),
             msg => Ok(msg),
         }
     }

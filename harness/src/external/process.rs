@@ -155,15 +155,28 @@ fn write_within(stdin: &mut ChildStdin, bytes: &[u8], timeout: Duration) -> std:
 
 /// `text` cut to 160 characters (a stderr line or a malformed answer in a message).
 pub fn quote(text: &str) -> String {
+    quote_within(text, QUOTE_CHARS)
+}
+
+/// A planner's own message (its `error`) as it goes into a run's row: [`quote`] at
+/// [`MESSAGE_CHARS`] characters.
+pub fn quote_long(text: &str) -> String {
+    quote_within(text, MESSAGE_CHARS)
+}
+
+/// The most characters of a planner's own message a run's row keeps.
+pub const MESSAGE_CHARS: usize = 2000;
+
+fn quote_within(text: &str, chars: usize) -> String {
     let text = text.trim_end();
-    let cut: String = text.chars().take(QUOTE_CHARS).collect();
+    let cut: String = text.chars().take(chars).collect();
     // Control characters (NUL, escapes, bytes that were not UTF-8 and became U+FFFD stay
     // visible as such) never reach a message, a CSV cell or a terminal as they are.
     let mut out: String = cut
         .chars()
         .map(|c| if c.is_control() { format!("\\u{{{:x}}}", c as u32) } else { c.to_string() })
         .collect();
-    if text.chars().count() > QUOTE_CHARS {
+    if text.chars().count() > chars {
         out.push_str(&format!("... ({} bytes in all)", text.len()));
     }
     out
@@ -538,5 +551,23 @@ impl Drop for Process {
         self.kill_and_reap();
         // A faulted run's leftovers go too (its fault message was written already).
         self.reap_descendants();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{MESSAGE_CHARS, quote_long};
+
+    /// Issue 53: a planner's 10 MB error message went whole into every output; it is cut.
+    #[test]
+    fn a_planners_long_message_is_cut_and_says_how_long_it_was() {
+        let message = "x".repeat(10 << 20);
+        let q = quote_long(&message);
+        assert!(
+            q.len() < MESSAGE_CHARS + 40 && q.ends_with("... (10485760 bytes in all)"),
+            "{}",
+            &q[q.len() - 40..]
+        );
+        assert_eq!(quote_long("no solution\n"), "no solution");
     }
 }

@@ -233,6 +233,13 @@ pub(crate) fn resolve(
         let mut out = AllowedPairs::default();
         for e in list {
             check(&e.links[0], &e.links[1], "[collision] allowed")?;
+            if e.links[0] == e.links[1] {
+                let file =
+                    settings.origin.as_ref().map_or_else(String::new, |o| format!("{}: ", o.path.display()));
+                return Err(Error::InvalidInput {
+                    what: format!("{file}[collision] allowed: a pair of link {:?} with itself", e.links[0]),
+                });
+            }
             out.insert(&e.links[0], &e.links[1], AllowedReason::parse(&e.reason));
         }
         let from = settings
@@ -273,6 +280,13 @@ fn srdf_pairs(text: &str, robot: &str) -> std::result::Result<Vec<(String, Strin
     let doc = roxmltree::Document::parse(text).map_err(|e| format!("not a readable SRDF ({e})"))?;
     // MoveIt refuses an SRDF of another robot than the URDF's: its pairs name another arm.
     let root = doc.root_element();
+    if !root.has_tag_name("robot") {
+        let line = doc.text_pos_at(root.range().start).row;
+        return Err(format!(
+            "line {line}: the root element is <{}>, not <robot>: not an SRDF",
+            root.tag_name().name()
+        ));
+    }
     if let Some(name) = root.attribute("name").filter(|n| *n != robot) {
         let line = doc.text_pos_at(root.range().start).row;
         return Err(format!("line {line}: the SRDF is of robot {name:?}, the URDF of {robot:?}"));
@@ -417,6 +431,11 @@ mod tests {
         let bad =
             format!("<robot name=\"r\">\n{}  <disable_collisions link1=\"a\"/>\n</robot>\n", pair.repeat(3));
         assert_eq!(srdf_pairs(&bad, "r").unwrap_err(), "line 5: <disable_collisions> needs link1 and link2");
+        let foo = format!("<foo name=\"r\">\n{pair}</foo>\n");
+        assert_eq!(
+            srdf_pairs(&foo, "r").unwrap_err(),
+            "line 1: the root element is <foo>, not <robot>: not an SRDF"
+        );
     }
 
     /// Issue 53: an SRDF of another robot, a link paired with itself, or no pairs at all were

@@ -171,7 +171,11 @@ pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
         }
     };
     if mesh.vertices.is_empty() {
-        return Err(fail("the mesh has no vertices".into()));
+        // Readers keep only the vertices of faces: a file of points alone comes out empty.
+        return Err(fail("the mesh has no faces (triangles), or no vertices in them".into()));
+    }
+    if mesh.triangles.is_empty() {
+        return Err(fail(format!("the mesh has {} vertices but no faces (triangles)", mesh.vertices.len())));
     }
     let s = V3::new(scale[0], scale[1], scale[2]);
     for v in &mut mesh.vertices {

@@ -11,6 +11,9 @@ pub const LIMIT_BOUND: f64 = 1e6;
 /// turns 160 times round or slides a kilometre (one without limits is `type="continuous"`).
 pub const POSITION_LIMIT_BOUND: f64 = 1e3;
 
+/// The largest mass [kg] (and inertia [kg m^2]) a link may have.
+pub const MAX_MASS_KG: f64 = 1e6;
+
 /// The farthest an origin (a joint's, a link's inertial or collision shape's) may lie from its
 /// frame [m]: a robot is metres across, and a kilometre-long link is a typo (1e308 made every
 /// pose infinite).
@@ -93,6 +96,18 @@ pub(super) fn check_link_numbers(link: &urdf_rs::Link) -> Result<()> {
     let t = &i.inertia;
     let values = [i.mass.value, t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
     let origin = i.origin.xyz.0.into_iter().chain(i.origin.rpy.0);
+    // A link of more than a thousand tonnes, or inertias to match, is a typo (1e308 kg
+    // loaded and only flagged an effort of inf% in physics).
+    if values.iter().any(|v| v.abs() > MAX_MASS_KG) {
+        return Err(Error::BadLink {
+            link: link.name.clone(),
+            what: format!(
+                "inertial (mass {:e} kg, inertia up to {:e} kg m^2) beyond {MAX_MASS_KG:e} kg: no link is that heavy",
+                i.mass.value,
+                values[1..].iter().fold(0.0f64, |m, v| m.max(v.abs()))
+            ),
+        });
+    }
     if !(values.iter().all(|v| v.is_finite()) && origin.clone().all(f64::is_finite)) || i.mass.value < 0.0 {
         return Err(Error::BadLink {
             link: link.name.clone(),
@@ -241,6 +256,10 @@ mod tests {
         let mut far = joint("-1", "1");
         far.origin.xyz.0 = [0.0, 0.0, 1e308];
         let e = check_joint_numbers(&far).unwrap_err().to_string();
+        let heavy = r#"<robot name="r"><link name="a"><inertial><mass value="1e308"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>"#;
+        let link = urdf_rs::read_from_string(heavy).unwrap().links.remove(0);
+        let m = check_link_numbers(&link).unwrap_err().to_string();
+        assert!(m.contains("link a") && m.contains("no link is that heavy"), "{m}");
         assert!(e.contains("j1") && e.contains("origin xyz") && e.contains("beyond"), "{e}");
         let effort = joint("-1", "1");
         let huge =
