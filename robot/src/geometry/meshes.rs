@@ -97,18 +97,24 @@ pub struct MeshData {
     pub triangles: Vec<[u32; 3]>,
 }
 
+/// The signed volume [m^3] `triangles` of `vertices` enclose, by the divergence theorem:
+/// positive when they face outward, negative for an inward-facing shell (a cavity); exact for
+/// a closed, consistently oriented surface, an estimate for an open one.
+pub fn signed_volume_m3(vertices: &[V3], triangles: &[[u32; 3]]) -> f64 {
+    triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| vertices[i as usize]);
+            a.dot(b.cross(c)) / 6.0
+        })
+        .sum()
+}
+
 impl MeshData {
     /// The enclosed volume [m^3] by the divergence theorem (exact for a closed, consistently
     /// oriented mesh; an open mesh's is an estimate), `None` when it comes out not positive.
     pub fn volume_m3(&self) -> Option<f64> {
-        let v: f64 = self
-            .triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| self.vertices[i as usize]);
-                a.dot(b.cross(c)) / 6.0
-            })
-            .sum();
+        let v = signed_volume_m3(&self.vertices, &self.triangles);
         (v.abs() > 0.0).then_some(v.abs())
     }
 }

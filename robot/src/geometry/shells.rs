@@ -15,7 +15,7 @@ use std::sync::Arc;
 use parry3d_f64::math::{Pose as P3, Vector as V3};
 use parry3d_f64::shape::{ConvexPolyhedron, Shape, SharedShape};
 
-use super::meshes::MeshData;
+use super::meshes::{MeshData, signed_volume_m3};
 use crate::error::{Error, Result};
 
 /// A cavity with more face planes than this is refused (its solid would be that many pieces).
@@ -71,13 +71,7 @@ fn shells_of(mesh: &MeshData) -> Vec<Shell> {
                 }
             }
             let closed = edges.values().all(|n| *n == 2);
-            let signed_volume_m3 = triangles
-                .iter()
-                .map(|t| {
-                    let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
-                    a.dot(b.cross(c)) / 6.0
-                })
-                .sum();
+            let signed_volume_m3 = signed_volume_m3(&mesh.vertices, &triangles);
             Shell { triangles, closed, signed_volume_m3 }
         })
         .collect()
@@ -114,6 +108,10 @@ pub fn obstacle_shape(what: &str, path: &Path, mesh: &MeshData) -> Result<Shared
     let fail = |why: String| Error::InvalidInput { what: format!("{what} {}: {why}", path.display()) };
     let (solids, cavities): (Vec<&Shell>, Vec<&Shell>) =
         shells.iter().partition(|s| s.signed_volume_m3 > 0.0);
+    // Each solid's own mesh and hull, made once for the cavities' search and the pieces.
+    let solid_meshes: Vec<MeshData> = solids.iter().map(|s| sub_mesh(mesh, &s.triangles)).collect();
+    let hulls: Vec<Option<ConvexPolyhedron>> =
+        solid_meshes.iter().map(|m| ConvexPolyhedron::from_convex_hull(&m.vertices)).collect();
     let mut cavity_of: Vec<Option<MeshData>> = vec![None; solids.len()];
     for (k, cavity) in cavities.iter().enumerate() {
         let inner = sub_mesh(mesh, &cavity.triangles);
@@ -121,11 +119,11 @@ pub fn obstacle_shape(what: &str, path: &Path, mesh: &MeshData) -> Result<Shared
         // The smallest solid whose hull holds the cavity.
         let holder = solids
             .iter()
+            .zip(&hulls)
             .enumerate()
-            .filter_map(|(i, s)| {
-                let hull = ConvexPolyhedron::from_convex_hull(&sub_mesh(mesh, &s.triangles).vertices)?;
+            .filter_map(|(i, (s, hull))| {
                 use parry3d_f64::query::PointQuery;
-                hull.contains_local_point(probe).then_some((i, s.signed_volume_m3))
+                hull.as_ref()?.contains_local_point(probe).then_some((i, s.signed_volume_m3))
             })
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(i, _)| i)
@@ -137,8 +135,8 @@ pub fn obstacle_shape(what: &str, path: &Path, mesh: &MeshData) -> Result<Shared
         }
     }
     let mut pieces: Vec<(P3, SharedShape)> = Vec::new();
-    for (solid, cavity) in solids.iter().zip(&cavity_of) {
-        let shape = super::solid_of(what, path, &sub_mesh(mesh, &solid.triangles))?.shape;
+    for (solid_mesh, cavity) in solid_meshes.iter().zip(&cavity_of) {
+        let shape = super::solid_of(what, path, solid_mesh)?.shape;
         let parts: Vec<(P3, SharedShape)> = match shape.as_compound() {
             Some(c) => c.shapes().to_vec(),
             None => vec![(P3::IDENTITY, shape.clone())],
@@ -158,15 +156,7 @@ fn cut_around(
     parts: &[(P3, SharedShape)],
     inner: &MeshData,
 ) -> std::result::Result<Vec<(P3, SharedShape)>, String> {
-    let volume: f64 = inner
-        .triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| inner.vertices[i as usize]);
-            a.dot(b.cross(c)) / 6.0
-        })
-        .sum::<f64>()
-        .abs();
+    let volume = signed_volume_m3(&inner.vertices, &inner.triangles).abs();
     let hull = ConvexPolyhedron::from_convex_hull(&inner.vertices).ok_or("its cavity is flat")?;
     let hull_volume = hull.mass_properties(1.0).mass();
     if hull_volume > volume * (1.0 + 1e-6) + 1e-12 {
