@@ -262,8 +262,7 @@ impl Run {
     /// `harness run`'s summary.json as a dict, exactly the file's keys.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let summary = harness::run::summary::RunSummary { start: None, ..self.data.summary.clone() };
-        Ok(pythonize::pythonize(py, &summary.to_json())?)
+        Ok(pythonize::pythonize(py, &self.data.summary.file_json())?)
     }
 
     /// Where the run started: the joint values, the tool pose and whether the scenario pinned

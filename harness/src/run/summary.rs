@@ -211,6 +211,11 @@ impl RunSummary {
     pub fn to_json(&self) -> Value {
         serde_json::to_value(self).expect("a run summary serialises")
     }
+
+    /// As `summary.json` has it: without the start, which only the printed summary gives.
+    pub fn file_json(&self) -> Value {
+        RunSummary { start: None, ..self.clone() }.to_json()
+    }
 }
 
 /// Writes `series.csv`, `cycles.csv` (a completed run's) and `summary.json` (`summary` without
@@ -233,8 +238,7 @@ pub fn write_run(
         super::cycles::write_run_cycles_csv(&dir.join("cycles.csv"), &m.cycles)?;
     }
     let path = dir.join("summary.json");
-    let file_summary = RunSummary { start: None, ..summary.clone() };
-    let text = serde_json::to_string_pretty(&file_summary.to_json())?;
+    let text = serde_json::to_string_pretty(&summary.file_json())?;
     std::fs::write(&path, text + "\n").with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())
 }

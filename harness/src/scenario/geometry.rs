@@ -9,6 +9,11 @@ use robot::geometry::{GeometryOptions, RobotGeometry};
 
 use super::schema::{CollisionModel, LinkModel, ScenarioFile};
 
+/// A warning of the robot's model as the scenario gives it: with the place of `[robot] urdf`.
+pub fn urdf_warning(at: &dyn Fn(&str, &str) -> String, warning: &str) -> String {
+    format!("{}: {warning}", at("robot", "urdf"))
+}
+
 /// The geometry of `file`'s robot, or `None` for the capsule model (on purpose, or because
 /// the URDF gives the arm no shapes); what deserves a word goes to `warnings`.
 ///
@@ -49,8 +54,7 @@ pub fn geometry_of(
         return Ok(None);
     }
     let fitted = robot.link_model == LinkModel::Fitted;
-    // The scenario gives the model's warnings with the place (`Scenario::load`).
-    let radius_warning = model.radius_warning().map(|w| format!("{}: {w}", at("robot", "urdf")));
+    let radius_warning = model.radius_warning().map(|w| urdf_warning(at, w));
     if planner::link_fit::fit_link_model(&geometry, model, fitted) {
         // The primitive-shape inference's word on the radius is answered.
         warnings.retain(|w| Some(w) != radius_warning.as_ref());

@@ -253,10 +253,10 @@ impl Scenario {
         let (circles, teaching_configurations) = self::task_checks::circles(t, &model, &at)?;
         let path_circle = circles[0].clone();
         let mut warnings = warnings;
-        warnings.extend(model.warnings().iter().map(|w| format!("{}: {w}", at("robot", "urdf"))));
+        warnings.extend(model.warnings().iter().map(|w| self::geometry::urdf_warning(&at, w)));
         warnings.extend(
             planner::infer::check_redundancy_joint_along(&model, &teaching_configurations)
-                .map(|w| format!("{}: {w}", at("robot", "urdf"))),
+                .map(|w| self::geometry::urdf_warning(&at, &w)),
         );
         if file.layouts.is_empty() {
             bail!("{shown}: at least one [layouts.NAME] table is needed (an empty one means no obstacles)");
