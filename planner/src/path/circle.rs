@@ -1,8 +1,9 @@
-//! The task path: a spatial circle through three points, traversed at constant speed
+//! The paper's task path: a spatial circle through three points, traversed at constant speed
 //! (paper section 5, DESIGN 4.1).
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+use super::PathSample;
 use crate::error::{Error, Result};
 use robot::chain::Pose;
 
@@ -51,19 +52,6 @@ pub struct Circle {
     /// Rotation of the tool about its own z axis, added to the rule's orientation [rad]
     /// (0: tool x along X1 for [`ToolAxis::Normal`], along the normal for [`ToolAxis::Radial`]).
     pub tool_roll_rad: f64,
-}
-
-/// Where the path is at one instant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PathSample {
-    /// Target tool pose.
-    pub pose: Pose,
-    /// Linear velocity [m/s].
-    pub velocity: Vector3<f64>,
-    /// Linear acceleration [m/s^2].
-    pub acceleration: Vector3<f64>,
-    /// Angular velocity of the tool frame [rad/s].
-    pub angular_velocity: Vector3<f64>,
 }
 
 impl Circle {
