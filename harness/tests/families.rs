@@ -91,7 +91,7 @@ fn runs_and_infeasible_layouts_add_up_to_the_family() {
 #[test]
 fn an_obstacle_on_the_start_pose_is_infeasible_with_its_reason() {
     let sc = Scenario::load(&root().join("scenarios/paper.toml")).unwrap();
-    let p1 = sc.path_circle.sample(0.0).pose.translation.vector;
+    let p1 = sc.task_path.sample(0.0).pose.translation.vector;
     let on_start =
         BoxSpec { name: "on_start".into(), centre_m: p1.into(), size_m: [0.08; 3], rpy_rad: [0.0; 3] }
             .build()
@@ -99,7 +99,7 @@ fn an_obstacle_on_the_start_pose_is_infeasible_with_its_reason() {
     let obstacles = vec![on_start];
     let task = Task {
         model: &sc.model,
-        path: &sc.path_circle,
+        path: &sc.task_path,
         obstacles: &obstacles,
         teaching_points: 8,
         start_psi_rad: None,

@@ -59,7 +59,8 @@ fn far_from_obstacles_and_limits_diffik_is_the_plain_damped_least_squares_soluti
         0.01,
         ToolAxis::Normal,
     )
-    .unwrap();
+    .unwrap()
+    .into();
     let far = BoxSpec { name: "far".into(), centre_m: [5.0, 5.0, 5.0], size_m: [0.2; 3], rpy_rad: [0.0; 3] }
         .build()
         .unwrap();

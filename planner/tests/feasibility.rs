@@ -9,7 +9,7 @@ mod common;
 use nalgebra::Vector3;
 use planner::feasibility::{Cell, FeasibilityMap};
 use planner::methods::{MethodSettings, Task};
-use planner::path::{Circle, ToolAxis};
+use planner::path::{Circle, Path, ToolAxis};
 use planner::{Branch, Kinematics, Model};
 use rand::Rng;
 use robot::obstacles::{BoxSpec, FrameSpec, Obstacle};
@@ -21,9 +21,10 @@ fn o7() -> Model {
     .unwrap()
 }
 
-fn o7_circle() -> Circle {
+fn o7_circle() -> Path {
     Circle::about(Vector3::new(0.6, 0.0, 0.05), 0.1, Vector3::new(0.0, 0.0, 1.0), 0.0, 0.01, ToolAxis::Normal)
         .unwrap()
+        .into()
 }
 
 fn o7_box() -> Vec<Obstacle> {
@@ -34,7 +35,7 @@ fn o7_box() -> Vec<Obstacle> {
     ]
 }
 
-fn paper_circle() -> Circle {
+fn paper_circle() -> Path {
     Circle::through(
         Vector3::new(0.6470142500145333, 0.0, 0.32574643749636667),
         Vector3::new(0.4994646902069464, 0.08619785339595142, 0.35401404210866827),
@@ -43,6 +44,7 @@ fn paper_circle() -> Circle {
         ToolAxis::Normal,
     )
     .unwrap()
+    .into()
 }
 
 fn frame(centre: [f64; 3], rpy: [f64; 3], width: f64, height: f64, bar: f64, depth: f64) -> Obstacle {
@@ -59,7 +61,7 @@ fn frame(centre: [f64; 3], rpy: [f64; 3], width: f64, height: f64, bar: f64, dep
     .unwrap()
 }
 
-fn task<'a>(model: &'a Model, path: &'a Circle, obstacles: &'a [Obstacle]) -> Task<'a> {
+fn task<'a>(model: &'a Model, path: &'a Path, obstacles: &'a [Obstacle]) -> Task<'a> {
     Task { model, path, obstacles, teaching_points: 8, start_psi_rad: None, map: None }
 }
 

@@ -155,7 +155,7 @@ fn wide_cp7(dir: &Path) -> planner::Model {
     planner::load_robot(&write(dir, "wide", &urdf, &settings)).unwrap()
 }
 
-fn paper_circle() -> Circle {
+fn paper_circle() -> planner::path::Path {
     Circle::through(
         nalgebra::Vector3::new(0.6470142500145333, 0.0, 0.32574643749636667),
         nalgebra::Vector3::new(0.4994646902069464, 0.08619785339595142, 0.35401404210866827),
@@ -164,6 +164,7 @@ fn paper_circle() -> Circle {
         ToolAxis::Normal,
     )
     .unwrap()
+    .into()
 }
 
 #[test]

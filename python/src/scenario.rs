@@ -153,25 +153,63 @@ impl Scenario {
         to_dict(py, &harness::commands::robot::robot(&self.inner.model))
     }
 
-    /// The circle (at the first speed): centre, radius, plane normal, speed, duration, tool
-    /// axis, and the teaching points' times.
+    /// The task path (at the first speed): its kind, length, centre (the circle's, or the
+    /// middle of another path's bounding box), the circle's radius and plane normal (None on
+    /// other paths), speed, duration, tool axis, and the teaching points' times.
     #[getter]
     fn task<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let c = &self.inner.path_circle;
+        let c = &self.inner.task_path;
         let v = self.inner.first_task();
-        let n = c.frame.column(2);
+        let centre = c.centre();
+        let normal = c.circle().map(|c| {
+            let n = c.frame.column(2);
+            [n[0], n[1], n[2]]
+        });
         to_dict(
             py,
             &json!({
-                "centre_m": [c.centre.x, c.centre.y, c.centre.z],
-                "radius_m": c.radius_m,
-                "normal": [n[0], n[1], n[2]],
-                "speed_m_s": c.speed_m_s,
+                "path": c.kind(),
+                "length_m": c.length_m(),
+                "centre_m": [centre.x, centre.y, centre.z],
+                "radius_m": c.radius_m(),
+                "normal": normal,
+                "speed_m_s": c.speed_m_s(),
                 "duration_s": c.duration_s(),
-                "tool_axis": c.tool_axis.name(),
-                "tool_roll_rad": c.tool_roll_rad,
+                "tool_axis": c.tool_axis_name(),
+                "tool_roll_rad": self.inner.file.task.tool_roll_rad.unwrap_or(0.0),
                 "teaching_points": v.teaching_points,
                 "teaching_times_s": c.teaching_times(v.teaching_points).into_iter().take(v.teaching_points).collect::<Vec<_>>(),
+            }),
+        )
+    }
+
+    /// The task path sampled at `n` instants from start to end (default 200): a dict of
+    /// `t_s` (n), `position_m`, `velocity_m_s`, `acceleration_m_s2`, `angular_velocity_rad_s`
+    /// (n x 3 each) and `rotation` (n x 3 x 3), as lists numpy takes with `np.asarray`.
+    #[pyo3(signature = (n = 200))]
+    fn sample_path<'py>(&self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyAny>> {
+        let c = &self.inner.task_path;
+        let n = n.max(2);
+        let t: Vec<f64> = (0..n).map(|k| c.duration_s() * k as f64 / (n - 1) as f64).collect();
+        let samples: Vec<_> = t.iter().map(|t| c.sample(*t)).collect();
+        let v3 = |v: &planner::path::Vector3<f64>| [v.x, v.y, v.z];
+        let rot = |s: &planner::path::PathSample| {
+            let m = s.pose.rotation.matrix();
+            [
+                [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+                [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+                [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+            ]
+        };
+        to_dict(
+            py,
+            &json!({
+                "t_s": t,
+                "position_m": samples.iter().map(|s| v3(&s.pose.translation.vector)).collect::<Vec<_>>(),
+                "velocity_m_s": samples.iter().map(|s| v3(&s.velocity)).collect::<Vec<_>>(),
+                "acceleration_m_s2": samples.iter().map(|s| v3(&s.acceleration)).collect::<Vec<_>>(),
+                "angular_velocity_rad_s": samples.iter().map(|s| v3(&s.angular_velocity)).collect::<Vec<_>>(),
+                "rotation": samples.iter().map(rot).collect::<Vec<_>>(),
             }),
         )
     }

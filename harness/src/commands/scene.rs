@@ -62,7 +62,7 @@ pub fn scene(args: &SceneArgs<'_>) -> Result<Value, Failure> {
             let start = planner::methods::initial_configuration(&task, &settings).map_err(|e| {
                 (1, anyhow!("{}, layout {layout}: no start configuration: {e}", args.scenario.display()))
             })?;
-            let p1 = sc.path_circle.sample(0.0).pose.translation.vector;
+            let p1 = sc.task_path.sample(0.0).pose.translation.vector;
             (start.q, Vec::new(), one_frame(start.q, p1), "the start".to_string())
         }
         (Some(_), None) => return Err(input(anyhow!("--t needs --method: the run whose instant to draw"))),
@@ -136,7 +136,7 @@ fn run_instant(
     let (record, _) =
         pipeline::prepare(sc, &key).map_err(input)?.execute(&std::sync::atomic::AtomicBool::new(false));
     let t = t.unwrap_or(0.0);
-    let duration = sc.path_circle.duration_s();
+    let duration = sc.task_path.duration_s();
     if !(0.0..=duration + 1e-9).contains(&t) {
         return Err(input(anyhow!("--t {t}: the circle runs from t = 0 to {duration:.3} s")));
     }

@@ -9,8 +9,14 @@ use std::collections::BTreeMap;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// The protocol version `hello` carries; a planner written for another refuses it.
-pub const PROTOCOL_VERSION: u32 = 1;
+/// The protocol version `hello` carries for a path other than the circle; a planner written
+/// for another refuses it. Version 2 added `task.path` and `task.length_m` and made the
+/// circle's own fields (`radius_m`, `normal`) null on other paths.
+pub const PROTOCOL_VERSION: u32 = 2;
+
+/// The version `hello` carries on the paper's circle: every version-1 field is there as it
+/// was (the additions of version 2 too), so a planner written for version 1 keeps working.
+pub const CIRCLE_PROTOCOL_VERSION: u32 = 1;
 
 /// A pose in the robot's base frame.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -68,20 +74,26 @@ pub struct TeachingPointMsg {
     pub pose: PoseMsg,
 }
 
-/// `hello.task`: the circle to follow.
+/// `hello.task`: the path to follow.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct TaskMsg {
-    /// Centre [m].
+    /// `circle`, `line`, `arc`, `segments` or `file` (version 2).
+    pub path: String,
+    /// Arc length of the path [m] (version 2).
+    pub length_m: f64,
+    /// The circle's centre; on another path the middle of its bounding box [m].
     pub centre_m: [f64; 3],
-    /// Radius [m].
-    pub radius_m: f64,
-    /// Unit normal; the circle runs counter-clockwise about it.
-    pub normal: [f64; 3],
-    /// Speed along the circle [m/s].
+    /// The circle's radius [m]; null on another path.
+    pub radius_m: Option<f64>,
+    /// The circle's unit normal (it runs counter-clockwise about it); null on another path.
+    pub normal: Option<[f64; 3]>,
+    /// Speed along the circle; the cruise speed of another path [m/s].
     pub speed_m_s: f64,
-    /// One full turn [s].
+    /// One full turn; the whole path from rest to rest [s].
     pub duration_s: f64,
-    /// `normal` (tool z against the circle's normal) or `radial` (tool z towards the centre).
+    /// The tool rule: on the circle `normal` (tool z against the circle's normal) or `radial`
+    /// (tool z towards the centre); on another path `fixed`, `normal`, `radial`, `seam` or
+    /// `file`. Every `state` carries the target pose it gives.
     pub tool_axis: String,
     /// The teaching points P1..Pn (P1 at t = 0, where the run starts).
     pub teaching_points: Vec<TeachingPointMsg>,
@@ -139,7 +151,8 @@ pub struct RunMsg {
 /// harness -> planner, first: everything about the run.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct Hello {
-    /// The protocol version (1, [`PROTOCOL_VERSION`]).
+    /// The protocol version: [`CIRCLE_PROTOCOL_VERSION`] (1) on the circle, else
+    /// [`PROTOCOL_VERSION`] (2).
     pub protocol: u32,
     /// Which run.
     pub run: RunMsg,

@@ -22,8 +22,9 @@ use super::channel::Channel;
 pub use super::channel::Launch;
 use super::plan::Trajectory;
 use super::protocol::{
-    BoxMsg, CommandMsg, End, FromPlanner, Hello, ObstaclesMsg, PROTOCOL_VERSION, PlannerMode, PoseMsg,
-    ProximityMsg, RobotMsg, RunMsg, State, TaskMsg, TeachingPointMsg, TimingMsg, ToPlanner, TwistMsg, rows,
+    BoxMsg, CIRCLE_PROTOCOL_VERSION, CommandMsg, End, FromPlanner, Hello, ObstaclesMsg, PROTOCOL_VERSION,
+    PlannerMode, PoseMsg, ProximityMsg, RobotMsg, RunMsg, State, TaskMsg, TeachingPointMsg, TimingMsg,
+    ToPlanner, TwistMsg, rows,
 };
 use super::spec::Tick;
 
@@ -86,7 +87,7 @@ fn hello(
         })
         .collect();
     Hello {
-        protocol: PROTOCOL_VERSION,
+        protocol: if path.circle().is_some() { CIRCLE_PROTOCOL_VERSION } else { PROTOCOL_VERSION },
         run: RunMsg {
             method: launch.spec.name.to_string(),
             layout: launch.layout.into(),
@@ -109,12 +110,14 @@ fn hello(
             link_radius_m: model.link_radius_m(),
         },
         task: TaskMsg {
-            centre_m: v3(path.centre),
-            radius_m: path.radius_m,
-            normal: v3(path.frame.column(2).into_owned()),
-            speed_m_s: path.speed_m_s,
+            path: path.kind().into(),
+            length_m: path.length_m(),
+            centre_m: v3(path.centre()),
+            radius_m: path.radius_m(),
+            normal: path.circle().map(|c| v3(c.frame.column(2).into_owned())),
+            speed_m_s: path.speed_m_s(),
             duration_s: path.duration_s(),
-            tool_axis: path.tool_axis.name().into(),
+            tool_axis: path.tool_axis_name().into(),
             teaching_points: path
                 .teaching_times(task.teaching_points)
                 .into_iter()

@@ -154,7 +154,7 @@ pub fn write_page(
 ) -> anyhow::Result<()> {
     let sc = page.scenario;
     let obstacles = obstacles_json(sc, page.layout);
-    let circle = &sc.path_circle;
+    let circle = &sc.task_path;
     let duration = circle.duration_s();
     let ring: Vec<[f64; 3]> = (0..180)
         .map(|k| {
@@ -198,12 +198,13 @@ pub fn write_page(
             })
         })
         .collect();
+    let centre = circle.centre();
     let data = json!({
         "title": page.title,
         "chain": chain_json(sc),
         "obstacles": obstacles,
         "circle": ring,
-        "centre": [circle.centre.x, circle.centre.y, circle.centre.z],
+        "centre": [centre.x, centre.y, centre.z],
         "teaching_points": teaching,
         "t": t,
         "q_unit_rad": Q_UNIT_RAD,

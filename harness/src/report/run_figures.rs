@@ -70,8 +70,9 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
     }
     // The circle's plane, radial deviation x50.
     let panel = &panels[3];
-    if let Some(sc) = g.scenario {
-        areas.push(draw_circle_plane(panel, sc, g, first, &parts, &teaching)?);
+    // The fourth panel is the circle's own plane; another path has none.
+    if let Some(circle) = g.scenario.and_then(|sc| sc.task_path.circle()) {
+        areas.push(draw_circle_plane(panel, circle, g, first, &parts, &teaching)?);
     }
     root.present().map_err(de)?;
     Ok(areas)
@@ -91,10 +92,10 @@ fn layout_parts<'a>(g: &GroupData<'a>) -> Vec<&'a robot::obstacles::Part> {
 fn teaching_positions(g: &GroupData<'_>) -> Vec<Vector3<f64>> {
     g.scenario
         .map(|s| {
-            s.path_circle
+            s.task_path
                 .teaching_times(s.first_task().teaching_points)
                 .iter()
-                .map(|t| s.path_circle.sample(*t).pose.translation.vector)
+                .map(|t| s.task_path.sample(*t).pose.translation.vector)
                 .collect()
         })
         .unwrap_or_default()
@@ -194,13 +195,12 @@ fn legend_clear_of_path<'a, DB: DrawingBackend + 'a>(
 /// metres.
 fn draw_circle_plane<DB: DrawingBackend>(
     panel: &DrawingArea<DB, Shift>,
-    sc: &Scenario,
+    c: &planner::path::Circle,
     g: &GroupData<'_>,
     first: &Series,
     parts: &[&robot::obstacles::Part],
     teaching: &[Vector3<f64>],
 ) -> Result<(PixelArea, Rect), Err> {
-    let c = &sc.path_circle;
     let (x1, y1, z1) =
         (c.frame.column(0).into_owned(), c.frame.column(1).into_owned(), c.frame.column(2).into_owned());
     let to_plane = |p: &Vector3<f64>| {
@@ -257,7 +257,7 @@ fn draw_circle_plane<DB: DrawingBackend>(
 }
 
 fn teaching_instants(g: &GroupData<'_>) -> Vec<f64> {
-    g.scenario.map(|s| s.path_circle.teaching_times(s.first_task().teaching_points)).unwrap_or_default()
+    g.scenario.map(|s| s.task_path.teaching_times(s.first_task().teaching_points)).unwrap_or_default()
 }
 
 /// Position error against time, one line per method, teaching instants marked (Figs. 14, 15).

@@ -114,7 +114,7 @@ fn scene_geometry<'a>(d: &SceneData<'a>) -> (SceneGeometry<'a>, View) {
     let model = &d.scenario.model;
     let mut ws = planner::Kinematics::new(model);
     let kin = model.kinematics(&d.q, &mut ws).clone();
-    let circle = &d.scenario.path_circle;
+    let circle = &d.scenario.task_path;
     let ring: Vec<Vector3<f64>> = (0..=180)
         .map(|k| circle.sample(circle.duration_s() * f64::from(k) / 180.0).pose.translation.vector)
         .collect();

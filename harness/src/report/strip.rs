@@ -60,7 +60,7 @@ pub fn draw_strip<DB: DrawingBackend>(
         .get(strip.layout)
         .map(|o| o.iter().flat_map(|o| o.parts.iter()).collect())
         .unwrap_or_default();
-    let circle = &sc.path_circle;
+    let circle = &sc.task_path;
     let ring: Vec<Vector3<f64>> = (0..=120)
         .map(|k| circle.sample(circle.duration_s() * k as f64 / 120.0).pose.translation.vector)
         .collect();

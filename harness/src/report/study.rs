@@ -102,7 +102,7 @@ fn axis_value(r: &RunResult, sc: &Scenario, axis: &str) -> Option<(String, Optio
     let num = |v: f64, shown: String| Some((shown, Some(v)));
     match axis {
         "radius_m" => {
-            let radius = sc.circles[r.plan.task.circle].radius_m;
+            let radius = sc.task_paths[r.plan.task.path].radius_m()?;
             num(radius, format!("{radius:.3}"))
         }
         "speed_m_s" => num(r.plan.task.speed_m_s, format!("{}", r.plan.task.speed_m_s)),
@@ -133,7 +133,7 @@ fn context(r: &RunResult, axis: &str) -> [Option<String>; 5] {
         keep("layout", r.plan.layout.clone()),
         keep("plant", r.plan.plant.clone()),
         if axis == "step_period_s" { None } else { r.plan.step_period_s.map(fmt_period) },
-        keep("radius_m", r.plan.task.circle.to_string()),
+        keep("radius_m", r.plan.task.path.to_string()),
         keep("teaching_points", r.plan.task.teaching_points.to_string()),
     ]
 }

@@ -181,7 +181,7 @@ fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
         when_physics(format!("{}", r.plan.sim.dt_s)),
         period_cell(r),
         format!("{}", r.plan.task.speed_m_s),
-        fixed(sc.circles[r.plan.task.circle].radius_m, 6),
+        sc.task_paths[r.plan.task.path].radius_m().map_or_else(String::new, |r| fixed(r, 6)),
         r.plan.task.teaching_points.to_string(),
     ];
     for key in planner::methods::settings::keys() {

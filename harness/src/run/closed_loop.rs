@@ -108,7 +108,7 @@ fn run_into(spec: &RunSpec<'_>, record: &mut RunRecord, stop: &AtomicBool) -> an
     let planning = Instant::now();
     record.acm = spec.acm.clone();
     record.plausible_error_m =
-        spec.plausible_error_m.unwrap_or(super::record::PLAUSIBLE_SHARE_OF_RADIUS * task.path.radius_m);
+        spec.plausible_error_m.unwrap_or_else(|| super::record::default_plausible_error_m(task.path));
     let start = methods::initial_configuration(&task, &spec.settings)?;
     let mut method = match (spec.method, &spec.external) {
         (MethodKind::External(_), Some(launch)) => Planner::External(Box::new(ExternalMethod::start(

@@ -12,6 +12,26 @@ use serde::{Deserialize, Serialize};
 /// stopped, its planner does nothing), whatever the method.
 pub const PLAUSIBLE_SHARE_OF_RADIUS: f64 = 0.25;
 
+/// The default bound of a plausible tool error on a path other than the circle [m]: 25 mm,
+/// or a quarter of its shortest line or arc when that is smaller (blends, which a corner's
+/// radius makes as short as it likes, do not count).
+pub const PLAUSIBLE_ERROR_M: f64 = 0.025;
+
+/// The bound of a plausible tool error on `path` when the scenario gives none [m]: a quarter
+/// of the circle's radius ([`PLAUSIBLE_SHARE_OF_RADIUS`]), else [`PLAUSIBLE_ERROR_M`] or a
+/// quarter of the shortest line or arc.
+pub fn default_plausible_error_m(path: &planner::path::Path) -> f64 {
+    match path.radius_m() {
+        Some(r) => PLAUSIBLE_SHARE_OF_RADIUS * r,
+        None => path
+            .pieces()
+            .iter()
+            .filter(|p| p.kind != planner::path::PieceKind::Blend)
+            .map(|p| p.length_m / 4.0)
+            .fold(PLAUSIBLE_ERROR_M, f64::min),
+    }
+}
+
 /// One recorded instant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sample {

@@ -98,24 +98,34 @@ pub fn sim_axis_of(m: &SimSection) -> Vec<(Variant, sim::SimParams)> {
 /// (`speed_m_s=0.02,teaching_points=4`; empty when nothing varies).
 pub fn task_axis_of(t: &TaskSection) -> Vec<(Variant, TaskVariant)> {
     let mut out = Vec::new();
+    // The minor axis: the radius scale on the circle, the acceleration on another path.
+    let circle = t.path == super::schema::PathName::Circle;
     let scales = &t.radius_scale.0;
+    let accels: Vec<Option<f64>> =
+        t.accel_m_s2.as_ref().map_or_else(|| vec![None], |a| a.0.iter().map(|x| Some(*x)).collect());
+    let minors = if circle { scales.len() } else { accels.len() };
     for (si, speed) in t.speed_m_s.0.iter().enumerate() {
-        for (ki, scale) in scales.iter().enumerate() {
+        for ki in 0..minors {
+            let (scale, accel) = if circle { (scales[ki], None) } else { (1.0, accels[ki]) };
             for n in &t.teaching_points.0 {
                 let mut label = Variant::new();
                 if t.speed_m_s.0.len() > 1 {
                     label = label.with("speed_m_s", fmt_value(speed));
                 }
-                if scales.len() > 1 {
-                    label = label.with("radius_scale", fmt_value(scale));
+                if circle && scales.len() > 1 {
+                    label = label.with("radius_scale", fmt_value(&scale));
+                }
+                if let Some(a) = accel.filter(|_| accels.len() > 1) {
+                    label = label.with("accel_m_s2", fmt_value(&a));
                 }
                 if t.teaching_points.0.len() > 1 {
                     label = label.with("teaching_points", n.to_string());
                 }
                 let variant = TaskVariant {
-                    circle: si * scales.len() + ki,
+                    path: si * minors + ki,
                     speed_m_s: *speed,
-                    radius_scale: *scale,
+                    radius_scale: scale,
+                    accel_m_s2: accel,
                     teaching_points: *n,
                 };
                 out.push((label, variant));

@@ -13,7 +13,7 @@
 use nalgebra::Vector3;
 use parry3d_f64::math::{Pose as P3, Vector as V3};
 use parry3d_f64::shape::{Ball, Capsule};
-use planner::path::Circle;
+use planner::path::Path;
 use robot::obstacles::{LayoutSpec, Obstacle};
 
 /// Draws of one obstacle before its region is declared unable to hold it.
@@ -41,7 +41,7 @@ pub struct KeepOut<'a> {
     /// The robot.
     pub model: &'a planner::Model,
     /// The target circle.
-    pub circle: &'a Circle,
+    pub circle: &'a Path,
     /// Safety distance of the methods [m].
     pub safety_distance_m: f64,
     /// The robot's own body links as the methods see them (appended to every layout's

@@ -17,12 +17,14 @@ pub mod layouts;
 pub mod maps;
 pub mod method_section;
 pub mod one_or_many;
+pub mod path_file;
 pub mod random;
 pub mod schema;
 pub mod shift;
 pub mod source;
 pub mod study;
 mod task_checks;
+pub mod task_path;
 pub mod text;
 pub mod variant;
 
@@ -32,7 +34,7 @@ use std::path::{Path, PathBuf};
 use crate::external::{ExternalSpec, Launch};
 use anyhow::{Context, anyhow, bail};
 use planner::methods::{MethodKind, MethodSettings};
-use planner::path::Circle;
+use planner::path::Path as TaskPath;
 use robot::obstacles::{LayoutSpec, Obstacle};
 
 use self::axes::{check_tunables, method_settings_axis_of, sim_axis_of, task_axis_of};
@@ -90,10 +92,10 @@ pub struct Scenario {
     /// The URDF path as resolved.
     pub urdf: PathBuf,
     /// The circle at the first speed (geometry, figures, the classification of layouts).
-    pub path_circle: Circle,
+    pub task_path: TaskPath,
     /// The circle at every speed of `[task] speed_m_s` and radius scale of `radius_scale`, in
     /// the order of [`TaskVariant::circle`].
-    pub circles: Vec<Circle>,
+    pub task_paths: Vec<TaskPath>,
     /// Built obstacle layouts by name, fixed and generated (`FAMILY#k`).
     pub layouts: BTreeMap<String, Vec<Obstacle>>,
     /// What the methods avoid on each layout: its obstacles, then the robot's body links
@@ -250,8 +252,8 @@ impl Scenario {
         let urdf = dir.join(&file.robot.urdf);
         let mut model = robot_of(&file, dir, &at)?;
         let t = &file.task;
-        let (circles, teaching_configurations) = self::task_checks::circles(t, &model, &at)?;
-        let path_circle = circles[0].clone();
+        let (circles, teaching_configurations) = self::task_checks::paths(t, dir, &model, &at)?;
+        let task_path = circles[0].clone();
         let mut warnings = warnings;
         warnings.extend(model.warnings().iter().map(|w| self::geometry::urdf_warning(&at, w)));
         warnings.extend(
@@ -284,7 +286,7 @@ impl Scenario {
         };
         let keep = self::family::KeepOut {
             model: &model,
-            circle: &path_circle,
+            circle: &task_path,
             safety_distance_m: first_settings.safety_distance_m,
             body: &body,
         };
@@ -300,7 +302,7 @@ impl Scenario {
         refuse_blocking_obstacles(&file, &entries, &built.obstacles, &keep, &at)?;
         let worlds = built.obstacles.iter().map(|(name, o)| (name.clone(), keep.world(o))).collect();
         let layouts = built.obstacles;
-        let shortest = circles.iter().map(Circle::duration_s).fold(f64::INFINITY, f64::min);
+        let shortest = circles.iter().map(TaskPath::duration_s).fold(f64::INFINITY, f64::min);
         let defined = |l: &str| layouts.contains_key(l) || built.families.contains_key(l);
         self::task_checks::check_sweep(&file, shortest, &defined, &at)?;
         let name = file.name.clone().unwrap_or_else(|| src.default_name());
@@ -310,8 +312,8 @@ impl Scenario {
             file,
             model,
             urdf,
-            path_circle,
-            circles,
+            task_path,
+            task_paths: circles,
             layouts,
             worlds,
             body,
@@ -328,7 +330,7 @@ impl Scenario {
         let first_variant = scenario.first_task();
         let safety = first_settings.clearance().safety_distance_m;
         for (layout, map) in built.maps {
-            let key = maps::key(&layout, first_variant.circle, first_variant.teaching_points, safety);
+            let key = maps::key(&layout, first_variant.path, first_variant.teaching_points, safety);
             scenario.maps.insert(key, map);
         }
         scenario.check_axes(&at)?;
@@ -520,7 +522,7 @@ impl Scenario {
         })?;
         Ok(planner::methods::Task {
             model: &self.model,
-            path: &self.circles[variant.circle],
+            path: &self.task_paths[variant.path],
             obstacles,
             teaching_points: variant.teaching_points,
             start_psi_rad: self.file.task.start_psi_rad,
@@ -541,7 +543,7 @@ impl Scenario {
     ) -> anyhow::Result<maps::MapHandle> {
         let task = self.task_variant(layout, variant)?;
         let options = settings.clearance();
-        let key = maps::key(layout, variant.circle, variant.teaching_points, options.safety_distance_m);
+        let key = maps::key(layout, variant.path, variant.teaching_points, options.safety_distance_m);
         Ok(self.maps.get(key, || {
             planner::feasibility::FeasibilityMap::build(
                 &task.problem(),

@@ -216,7 +216,7 @@ impl RandomFamily {
         let mut rng = Pcg64::seed_from_u64(self.seed);
         let offset = |rel: RelativeTo| match rel {
             RelativeTo::Base => Vector3::zeros(),
-            RelativeTo::Circle => keep.circle.centre,
+            RelativeTo::Circle => keep.circle.centre(),
         };
         let mut out = Vec::with_capacity(self.count);
         for k in 0..self.count {

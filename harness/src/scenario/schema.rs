@@ -102,10 +102,54 @@ pub enum CollisionModel {
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum ToolAxisName {
-    /// Tool z along -n.
+    /// Tool z along -n (the circle's or the planar path's normal).
     Normal,
-    /// Tool z towards the centre.
+    /// Tool z towards the centre (a circle or one arc).
     Radial,
+    /// One orientation in the base frame (`tool_rpy_rad`; default tool z down).
+    Fixed,
+    /// The welding convention: tool x along the travel, tool z against `surface_normal_m`,
+    /// tilted by `work_angle_rad` and `travel_angle_rad`.
+    Seam,
+}
+
+/// The kind of the task path (`[task] path`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PathName {
+    /// The paper's circle (the default).
+    #[default]
+    Circle,
+    /// A straight line `from_m` -> `to_m`.
+    Line,
+    /// An open arc `p1_m` -> `p3_m` through `via_m` or about `centre_m`.
+    Arc,
+    /// `start_m` and `[[task.segments]]`.
+    Segments,
+    /// The polyline of a CSV file's points.
+    File,
+}
+
+/// One `[[task.segments]]` entry: a line (`line = true`) or an arc (`arc_via_m` or
+/// `arc_centre_m`) to `to_m`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentSection {
+    /// `true`: a straight line to `to_m`.
+    #[serde(default)]
+    pub line: Option<bool>,
+    /// A point the arc passes through [m].
+    #[serde(default)]
+    pub arc_via_m: Option<[f64; 3]>,
+    /// The arc's centre [m] (the shorter way round).
+    #[serde(default)]
+    pub arc_centre_m: Option<[f64; 3]>,
+    /// Where the segment ends [m].
+    pub to_m: [f64; 3],
+    /// Blend radius at the corner where this segment ends [m] (default `[task]
+    /// blend_radius_m`).
+    #[serde(default)]
+    pub blend_radius_m: Option<f64>,
 }
 
 fn default_radius_scale() -> OneOrMany<f64> {
@@ -119,12 +163,14 @@ fn default_teaching_points() -> OneOrMany<usize> {
 /// One combination of the `[task]` lists: a speed and a number of teaching points.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskVariant {
-    /// Index into [`Scenario::circles`].
-    pub circle: usize,
-    /// Speed along the circle [m/s].
+    /// Index into [`super::Scenario::task_paths`].
+    pub path: usize,
+    /// Speed along the path [m/s].
     pub speed_m_s: f64,
     /// Factor on the circle's radius, about its centre (`[task] radius_scale`, default 1).
     pub radius_scale: f64,
+    /// Acceleration of another path's speed profile (`[task] accel_m_s2`) [m/s^2].
+    pub accel_m_s2: Option<f64>,
     /// Teaching points.
     pub teaching_points: usize,
 }
@@ -164,8 +210,55 @@ pub struct TaskSection {
     /// circle (docs/REPRODUCTION.md).
     #[serde(default = "default_radius_scale")]
     pub radius_scale: OneOrMany<f64>,
-    /// `normal` or `radial`.
-    pub tool_axis: ToolAxisName,
+    /// `normal` or `radial` on the circle (required there); `fixed` (the default elsewhere),
+    /// `normal`, `radial` (one arc) or `seam` on other paths.
+    #[serde(default)]
+    pub tool_axis: Option<ToolAxisName>,
+    /// The path's kind (default `circle`).
+    #[serde(default)]
+    pub path: PathName,
+    /// A line's start [m].
+    #[serde(default)]
+    pub from_m: Option<[f64; 3]>,
+    /// A line's end [m].
+    #[serde(default)]
+    pub to_m: Option<[f64; 3]>,
+    /// A point on an arc between `p1_m` and `p3_m` [m].
+    #[serde(default)]
+    pub via_m: Option<[f64; 3]>,
+    /// Where a `segments` path starts [m].
+    #[serde(default)]
+    pub start_m: Option<[f64; 3]>,
+    /// The legs of a `segments` path.
+    #[serde(default)]
+    pub segments: Option<Vec<SegmentSection>>,
+    /// A `file` path's CSV (`x_m,y_m,z_m` and optionally `roll_rad,pitch_rad,yaw_rad`),
+    /// relative to the scenario.
+    #[serde(default)]
+    pub file: Option<String>,
+    /// Radius of the fillet at every corner (0: the tool stops there) [m].
+    #[serde(default)]
+    pub blend_radius_m: Option<f64>,
+    /// Whether a `segments` or `file` path returns to its start.
+    #[serde(default)]
+    pub closed: Option<bool>,
+    /// Acceleration of the trapezoidal speed profile [m/s^2]; a list is an axis. Required for
+    /// open paths and paths with sharp corners.
+    #[serde(default)]
+    pub accel_m_s2: Option<OneOrMany<f64>>,
+    /// The tool's roll, pitch and yaw in the base frame for `tool_axis = "fixed"` (URDF rpy)
+    /// [rad] (default [pi, 0, 0]: tool z down).
+    #[serde(default)]
+    pub tool_rpy_rad: Option<[f64; 3]>,
+    /// The workpiece surface's normal for `tool_axis = "seam"`.
+    #[serde(default)]
+    pub surface_normal_m: Option<[f64; 3]>,
+    /// The seam's work angle: tool z tilted from -surface normal about the travel [rad].
+    #[serde(default)]
+    pub work_angle_rad: Option<f64>,
+    /// The seam's travel angle, push positive, drag negative [rad].
+    #[serde(default)]
+    pub travel_angle_rad: Option<f64>,
     /// Teaching points on the circle (default 8, the paper's); a list is an axis.
     #[serde(default = "default_teaching_points")]
     pub teaching_points: OneOrMany<usize>,

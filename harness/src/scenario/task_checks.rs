@@ -5,10 +5,10 @@
 //! (`super::Scenario::load`).
 
 use anyhow::{anyhow, bail};
-use planner::path::{Circle, ToolAxis};
+use planner::path::{Path, ToolAxis};
 
 use super::circle;
-use super::schema::{ScenarioFile, TaskSection, ToolAxisName};
+use super::schema::{PathName, ScenarioFile, TaskSection, ToolAxisName};
 
 /// The shortest and longest turn of the circle a scenario may ask for [s]: a shorter one is
 /// over before a drive moves, a longer one fills memory with its series.
@@ -31,7 +31,7 @@ pub const REACH_SAMPLES: usize = 48;
 /// solve on arms without the closed form), then on a coarse psi grid on every branch.
 fn reach_along(
     model: &planner::Model,
-    circle: &Circle,
+    circle: &Path,
     teaching_points: usize,
 ) -> Result<Vec<planner::JointVector>, (f64, planner::Error)> {
     let teaching: Vec<f64> =
@@ -79,37 +79,42 @@ fn reach_along(
     Ok(at_teaching)
 }
 
-/// The circles of `t` (speed major, radius scale minor: the order of
-/// `super::TaskVariant::circle`) and a configuration at each teaching point of the first.
+/// The paths of `t` (speed major, then radius scale on the circle or acceleration on another
+/// path: the order of `super::TaskVariant::path`) and a configuration at each teaching point
+/// of the first; `dir` is the scenario's folder.
 ///
 /// # Errors
-/// A speed or scale out of range, a turn outside [`TURN_S`], teaching points outside
-/// [2, [`MAX_TEACHING_POINTS`]], a circle that leaves the arm's reach.
-pub(super) fn circles(
+/// A speed, scale or acceleration out of range, a path outside [`TURN_S`], teaching points
+/// outside [2, [`MAX_TEACHING_POINTS`]], a path that leaves the arm's reach.
+pub(super) fn paths(
     t: &TaskSection,
+    dir: &std::path::Path,
     model: &planner::Model,
     at: &dyn Fn(&str, &str) -> String,
-) -> anyhow::Result<(Vec<Circle>, Vec<planner::JointVector>)> {
-    let axis = match t.tool_axis {
-        ToolAxisName::Normal => ToolAxis::Normal,
-        ToolAxisName::Radial => ToolAxis::Radial,
-    };
+) -> anyhow::Result<(Vec<Path>, Vec<planner::JointVector>)> {
     let mut circles = Vec::new();
     if let Some(bad) = t.radius_scale.0.iter().find(|s| !(**s > 0.0 && s.is_finite())) {
         bail!("{}: radius scales must be positive, got {bad}", at("task", "radius_scale"));
     }
-    // In the order of `TaskVariant::circle`: speed major, radius scale minor.
+    let accels = minor_accels(t, at)?;
+    // In the order of `TaskVariant::path`: speed major, radius scale or acceleration minor.
     for speed in &t.speed_m_s.0 {
         if !(*speed > 0.0 && speed.is_finite()) {
             bail!("{}: speeds must be positive, got {speed}", at("task", "speed_m_s"));
         }
-        for scale in &t.radius_scale.0 {
-            let c = circle::circle_of(t, *speed, *scale, axis, &|key| at("task", key))?;
+        let minors = if t.path == PathName::Circle { t.radius_scale.0.len() } else { accels.len() };
+        for m in 0..minors {
+            let c = if t.path == PathName::Circle {
+                Path::Circle(circle_of_task(t, *speed, t.radius_scale.0[m], at)?)
+            } else {
+                Path::Pieces(super::task_path::path_of(t, dir, *speed, accels[m], &|key| at("task", key))?)
+            };
             let d = c.duration_s();
             if !(TURN_S.0..=TURN_S.1).contains(&d) {
                 bail!(
-                    "{}: at {speed} m/s a turn of the circle takes {d:.3e} s; the harness runs turns of {} s to {} s (a shorter one is over before a drive moves, a longer one fills memory with its series)",
+                    "{}: at {speed} m/s the {} takes {d:.3e} s; the harness runs paths of {} s to {} s (a shorter one is over before a drive moves, a longer one fills memory with its series)",
                     at("task", "speed_m_s"),
+                    if t.path == PathName::Circle { "turn of the circle" } else { "path" },
                     TURN_S.0,
                     TURN_S.1
                 );
@@ -122,21 +127,51 @@ pub(super) fn circles(
             bail!("{}: must be between 2 and {MAX_TEACHING_POINTS}, got {n}", at("task", "teaching_points"));
         }
     }
-    let path_circle = circles[0].clone();
+    let task_path = circles[0].clone();
     // A circle the arm cannot follow is bad input, not a sweep of failed runs and of runs
     // that report how far they got.
-    let teaching_configurations = reach_along(model, &path_circle, t.teaching_points.0[0]).map_err(|(at_s, e)| {
+    let teaching_configurations = reach_along(model, &task_path, t.teaching_points.0[0]).map_err(|(at_s, e)| {
             // A redundancy joint that does not parameterise the self-motion reaches a pose
             // only at an isolated psi: say so when it is the cause.
             let hint = planner::infer::check_named_redundancy_joint(model)
                 .map_or_else(String::new, |w| format!(" (likely because {w})"));
             anyhow!(
-                "{}: the circle leaves the arm's reach at {}, with every branch and every psi within the limits: {e}{hint}",
-                at("task", circle::circle_key(t)),
-                path_circle.place(at_s, t.teaching_points.0[0])
+                "{}: the {} leaves the arm's reach at {}, with every branch and every psi within the limits: {e}{hint}",
+                at("task", if t.path == PathName::Circle { circle::circle_key(t) } else { "path" }),
+                if t.path == PathName::Circle { "circle" } else { "path" },
+                task_path.place(at_s, t.teaching_points.0[0])
             )
         })?;
     Ok((circles, teaching_configurations))
+}
+
+/// The circle of `t` at `speed` and radius `scale`.
+fn circle_of_task(
+    t: &TaskSection,
+    speed: f64,
+    scale: f64,
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<planner::path::Circle> {
+    let axis = match t.tool_axis {
+        Some(ToolAxisName::Normal) => ToolAxis::Normal,
+        Some(ToolAxisName::Radial) => ToolAxis::Radial,
+        Some(other) => bail!(
+            "{}: {other:?} is a rule of the other paths; the circle takes \"normal\" or \"radial\"",
+            at("task", "tool_axis")
+        ),
+        None => bail!("{}: missing; the circle takes \"normal\" or \"radial\"", at("task", "tool_axis")),
+    };
+    super::task_path::check_keys(t, &|key| at("task", key))?;
+    circle::circle_of(t, speed, scale, axis, &|key| at("task", key))
+}
+
+/// The accelerations of a path other than the circle (`[None]` when none is given), checked.
+fn minor_accels(t: &TaskSection, at: &dyn Fn(&str, &str) -> String) -> anyhow::Result<Vec<Option<f64>>> {
+    let Some(list) = &t.accel_m_s2 else { return Ok(vec![None]) };
+    if let Some(bad) = list.0.iter().find(|a| !(**a > 0.0 && a.is_finite())) {
+        bail!("{}: accelerations must be positive, got {bad}", at("task", "accel_m_s2"));
+    }
+    Ok(list.0.iter().map(|a| Some(*a)).collect())
 }
 
 /// The pinned start and the plausibility bound of `t`.

@@ -58,7 +58,7 @@ pub const KINEMATIC_COST: f64 = 0.2;
 /// Expected cost of a run, in physics steps: the path's duration over the physics step,
 /// times [`KINEMATIC_COST`] for kinematic runs.
 pub fn expected_cost(plan: &RunPlan, scenarios: &[Scenario]) -> f64 {
-    let steps = scenarios[plan.scenario].circles[plan.task.circle].duration_s() / plan.sim.dt_s;
+    let steps = scenarios[plan.scenario].task_paths[plan.task.path].duration_s() / plan.sim.dt_s;
     match plan.mode {
         Mode::Physics => steps,
         Mode::Kinematic => steps * KINEMATIC_COST,

@@ -27,7 +27,7 @@ use crate::error::Error;
 use crate::fk::Kinematics;
 use crate::ik::Branch;
 use crate::model::Model;
-use crate::path::Circle;
+use crate::path::Path;
 use crate::redundancy::Start;
 use robot::chain::JointVector;
 use robot::obstacles::Obstacle;
@@ -73,7 +73,7 @@ pub struct Problem<'a> {
     /// The robot.
     pub model: &'a Model,
     /// The circle.
-    pub path: &'a Circle,
+    pub path: &'a Path,
     /// The obstacles.
     pub obstacles: &'a [Obstacle],
     /// Teaching points (for places in messages).
@@ -113,7 +113,7 @@ pub struct BranchMap {
 #[derive(Clone, Debug)]
 struct Context {
     model: Model,
-    path: Circle,
+    path: Path,
     obstacles: Vec<Obstacle>,
     teaching_points: usize,
     margin_m: f64,
@@ -145,16 +145,6 @@ pub struct FeasibilityMap {
     /// Per branch ([`Branch::index`]): its map, `Err(causes at P1)` when nothing is feasible
     /// there on it.
     maps: [std::sync::OnceLock<std::result::Result<BranchMap, Vec<Cell>>>; 8],
-}
-
-/// The instants of the map for a circle of `duration_s` at `speed_m_s` with `teaching_points`,
-/// at most `arc_step_m` of tool travel apart.
-fn instants(duration_s: f64, speed_m_s: f64, teaching_points: usize, arc_step_m: f64) -> Vec<f64> {
-    let per_segment = ((duration_s * speed_m_s / teaching_points.max(1) as f64) / arc_step_m)
-        .ceil()
-        .max((MIN_TIMES as f64 / teaching_points.max(1) as f64).ceil()) as usize;
-    let n = per_segment * teaching_points.max(1);
-    (0..=n).map(|k| duration_s * k as f64 / n as f64).collect()
 }
 
 impl Cell {
@@ -206,7 +196,7 @@ impl FeasibilityMap {
         let model = task.model;
         let duration_s = task.path.duration_s();
         let kind = usize::from(model.ik_kind() == crate::model::IkKind::Numerical);
-        let times_s = instants(duration_s, task.path.speed_m_s, task.teaching_points, MAX_ARC_STEP_M[kind]);
+        let times_s = task.path.map_instants(task.teaching_points, MAX_ARC_STEP_M[kind], MIN_TIMES);
         let (lo, hi) = model.limits(model.redundancy_joint()).sampled_range();
         let n_psi = (((hi - lo) / PSI_STEP_RAD[kind]).ceil() as usize).max(2) + 1;
         // The ends exactly: the joint's limits (a sample past one would read as outside it).
@@ -460,8 +450,11 @@ impl FeasibilityMap {
         self.context.model.self_check().map_or_else(|| format!("pair {i}"), |c| c.pair_name(i as usize))
     }
 
-    /// Where `t` is on the circle, as failures report it.
+    /// Where `t` is on the path, as failures report it.
     pub fn place(&self, t: f64) -> String {
+        if self.context.path.circle().is_none() {
+            return self.context.path.place(t, self.teaching_points);
+        }
         let n = self.teaching_points.max(2);
         let segment = ((t / self.duration_s * n as f64).floor() as usize + 1).clamp(1, n);
         format!("t = {t:.1} s, segment {segment} ({:.0}% of the circle)", 100.0 * t / self.duration_s)
@@ -542,15 +535,17 @@ mod tests {
             &std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/robots/cp7.urdf"),
         )
         .unwrap();
-        let path = Circle::about(
-            nalgebra::Vector3::new(0.55, 0.0, 0.35),
-            0.1,
-            nalgebra::Vector3::new(0.25, 0.1, 1.0),
-            0.0,
-            0.01,
-            crate::path::ToolAxis::Normal,
-        )
-        .unwrap();
+        let path = Path::from(
+            crate::path::Circle::about(
+                nalgebra::Vector3::new(0.55, 0.0, 0.35),
+                0.1,
+                nalgebra::Vector3::new(0.25, 0.1, 1.0),
+                0.0,
+                0.01,
+                crate::path::ToolAxis::Normal,
+            )
+            .unwrap(),
+        );
         let task = Problem { model: &model, path: &path, obstacles: &[], teaching_points: 8 };
         FeasibilityMap::build(&task, 0.02, 0.0)
     }

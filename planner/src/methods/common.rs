@@ -11,6 +11,8 @@ use robot::chain::{DOF, JointVector};
 pub(crate) struct Common {
     segments: Vec<[Segment; DOF]>,
     segment_s: f64,
+    /// The knots' times when they are not equally spaced (a rest-to-rest path).
+    knot_times: Option<Vec<f64>>,
     settings: MethodSettings,
     psi_joint: usize,
 }
@@ -28,18 +30,31 @@ impl Common {
         let model = task.model;
         let n_points = task.teaching_points.max(2);
         let times = task.path.teaching_times(n_points);
-        let closes_at_p1 = settings.common_closure == Closure::P1;
+        // An open path ends where it ends: its last knot is the IK at the end, as the P1
+        // closure's is at P1.
+        let closes_at_p1 = settings.common_closure == Closure::P1 || !task.path.closed();
         let knots_q = teaching_knots(&task, &start, &settings, &times, n_points, closes_at_p1)?;
-        let knots = KnotSequence { q: knots_q, dt: times[1] - times[0], closes_at_p1 };
+        let uniform = task.path.uniform_knots();
+        let knots =
+            KnotSequence { q: knots_q, dt: times[1] - times[0], times: times.clone(), uniform, closes_at_p1 };
         let vias = knots.vias(&task, &times, settings.via, n_points)?;
         let segments = knots.segments(&vias, settings.polynomial_degree);
-        Ok(Self { segments, segment_s: knots.dt, settings, psi_joint: model.redundancy_joint() })
+        let knot_times = (!uniform).then_some(times);
+        Ok(Self { segments, segment_s: knots.dt, knot_times, settings, psi_joint: model.redundancy_joint() })
     }
 
     /// Desired joint positions and velocities at `t`.
     fn desired(&self, t: f64) -> (JointVector, JointVector) {
-        let k = ((t / self.segment_s).floor().max(0.0) as usize).min(self.segments.len() - 1);
-        let s = (t - k as f64 * self.segment_s).clamp(0.0, self.segment_s);
+        let (k, s) = match &self.knot_times {
+            None => {
+                let k = ((t / self.segment_s).floor().max(0.0) as usize).min(self.segments.len() - 1);
+                (k, (t - k as f64 * self.segment_s).clamp(0.0, self.segment_s))
+            }
+            Some(times) => {
+                let k = times.partition_point(|x| *x <= t).saturating_sub(1).min(self.segments.len() - 1);
+                (k, (t - times[k]).clamp(0.0, times[k + 1] - times[k]))
+            }
+        };
         let mut q = JointVector::zeros();
         let mut qd = JointVector::zeros();
         for i in 0..DOF {
@@ -105,10 +120,23 @@ fn teaching_knots(
 struct KnotSequence {
     q: Vec<JointVector>,
     dt: f64,
+    /// The knots' times, used instead of `dt` when they are not equally spaced.
+    times: Vec<f64>,
+    uniform: bool,
     closes_at_p1: bool,
 }
 
 impl KnotSequence {
+    /// Time from knot `a` to knot `b` (`a <= b`) [s].
+    fn span(&self, a: usize, b: usize) -> f64 {
+        if self.uniform { (b - a) as f64 * self.dt } else { self.times[b] - self.times[a] }
+    }
+
+    /// Duration of segment `k` (from knot k to k + 1) [s].
+    fn segment_s(&self, k: usize) -> f64 {
+        if self.uniform { self.dt } else { self.times[k + 1] - self.times[k] }
+    }
+
     /// Psi rate at knot k along the teaching points (zero where psi is held between them):
     /// central differences inside; at the ends, across the closure when the turn returns to
     /// its start (a periodic sequence), one-sided when it closes at P1 (the turn ends where
@@ -117,7 +145,14 @@ impl KnotSequence {
         let (knots_q, dt, n_knots) = (&self.q, self.dt, self.q.len());
         if self.closes_at_p1 {
             let (a, b) = (k.saturating_sub(1), (k + 1).min(n_knots - 1));
-            (knots_q[b][p] - knots_q[a][p]) / ((b - a) as f64 * dt)
+            (knots_q[b][p] - knots_q[a][p]) / self.span(a, b)
+        } else if !self.uniform {
+            // Across the closure: the knot before the start is the one before the end.
+            let last = n_knots - 1;
+            let (a, b) = ((k + n_knots - 2) % last, (k + 1) % last);
+            let before = if k == 0 { self.span(last - 1, last) } else { self.span(k - 1, k) };
+            let after = if k == last { self.span(0, 1) } else { self.span(k, k + 1) };
+            (knots_q[b][p] - knots_q[a][p]) / (before + after)
         } else {
             let (a, b) = (knots_q[(k + n_knots - 2) % (n_knots - 1)][p], knots_q[(k + 1) % (n_knots - 1)][p]);
             (b - a) / (2.0 * dt)
@@ -169,7 +204,12 @@ impl KnotSequence {
                         self.path_vel_acc(task, times, if closes_at_p1 { k } else { 0 })?
                     } else {
                         let (a, b, c) = (knots_q[k - 1], knots_q[k], knots_q[k + 1]);
-                        ((c - a) / (2.0 * dt), (c - b * 2.0 + a) / (dt * dt))
+                        if self.uniform {
+                            ((c - a) / (2.0 * dt), (c - b * 2.0 + a) / (dt * dt))
+                        } else {
+                            let (h1, h2) = (self.segment_s(k - 1), self.segment_s(k));
+                            ((c - a) / (h1 + h2), ((c - b) / h2 - (b - a) / h1) * (2.0 / (h1 + h2)))
+                        }
                     }
                 }
             });
@@ -185,7 +225,7 @@ impl KnotSequence {
                 std::array::from_fn(|i| {
                     let a = Knot { q: knots_q[k][i], qd: vias[k].0[i], qdd: vias[k].1[i] };
                     let b = Knot { q: knots_q[k + 1][i], qd: vias[k + 1].0[i], qdd: vias[k + 1].1[i] };
-                    Segment::new(a, b, self.dt, degree)
+                    Segment::new(a, b, self.segment_s(k), degree)
                 })
             })
             .collect()

@@ -32,7 +32,7 @@ use crate::clearance::ClearanceOptions;
 use crate::error::{Error, Result};
 use crate::ik::Branch;
 use crate::model::Model;
-use crate::path::Circle;
+use crate::path::Path;
 use robot::chain::JointVector;
 use robot::obstacles::Obstacle;
 
@@ -222,7 +222,7 @@ pub struct Task<'a> {
     /// The robot.
     pub model: &'a Model,
     /// The path.
-    pub path: &'a Circle,
+    pub path: &'a Path,
     /// The obstacles the methods avoid: the layout's, then the links of the robot's own body
     /// (`robot::geometry::RobotGeometry::body_obstacles`; [`Obstacle::body_link`]).
     pub obstacles: &'a [Obstacle],

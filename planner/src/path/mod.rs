@@ -9,7 +9,7 @@ pub mod orientation;
 mod piecewise;
 pub mod timing;
 
-use nalgebra::Vector3;
+pub use nalgebra::Vector3;
 
 pub use circle::{Circle, ToolAxis};
 pub use geometry::{Leg, Piece, PieceKind};
@@ -50,6 +50,14 @@ impl Path {
         match self {
             Path::Circle(_) => "circle",
             Path::Pieces(p) => p.kind(),
+        }
+    }
+
+    /// The tool rule as scenarios write it (`normal`, `radial`, `fixed`, `seam`, `file`).
+    pub fn tool_axis_name(&self) -> &'static str {
+        match self {
+            Path::Circle(c) => c.tool_axis.name(),
+            Path::Pieces(p) => p.tool_axis_name(),
         }
     }
 

@@ -62,6 +62,7 @@ pub struct PiecewisePath {
     roll: Rotation3<f64>,
     closed: bool,
     speed_m_s: f64,
+    tool_name: &'static str,
 }
 
 fn bad(what: String) -> Error {
@@ -105,6 +106,19 @@ fn plane_normal(pieces: &[Piece]) -> Result<Vector3<f64>> {
         }
     }
     Ok(n)
+}
+
+impl ToolRule {
+    /// `fixed`, `normal`, `radial`, `seam` or `file` (orientations from the path's file).
+    pub fn name(&self) -> &'static str {
+        match self {
+            ToolRule::Fixed(_) => "fixed",
+            ToolRule::Normal => "normal",
+            ToolRule::Radial => "radial",
+            ToolRule::Seam(..) => "seam",
+            ToolRule::AtPoints(_) => "file",
+        }
+    }
 }
 
 impl PiecewisePath {
@@ -195,12 +209,18 @@ impl PiecewisePath {
             roll: Rotation3::from_axis_angle(&Vector3::z_axis(), spec.tool_roll_rad),
             closed: spec.closed,
             speed_m_s: spec.speed_m_s,
+            tool_name: spec.tool.name(),
         })
     }
 
     /// `line`, `arc`, `segments` or `file`.
     pub fn kind(&self) -> &'static str {
         self.kind
+    }
+
+    /// The tool rule's name ([`ToolRule::name`]).
+    pub fn tool_axis_name(&self) -> &'static str {
+        self.tool_name
     }
 
     /// The pieces, in order.

@@ -38,7 +38,7 @@ fn scenario(name: &str, normal: [f64; 3]) -> Scenario {
 /// The target of `sc`'s circle every 50 ms, and an "actual" path 0.2 mm off it with two
 /// samples a metre away (a blow-up), which must not be drawn outside the axes.
 fn series(sc: &Scenario) -> Series {
-    let c = &sc.path_circle;
+    let c = &sc.task_path;
     let t: Vec<f64> = (0..).map(|k| f64::from(k) * 0.05).take_while(|t| *t <= c.duration_s()).collect();
     let target: Vec<Vector3<f64>> = t.iter().map(|t| c.sample(*t).pose.translation.vector).collect();
     let mut actual: Vec<Vector3<f64>> =
