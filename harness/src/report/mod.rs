@@ -17,6 +17,7 @@ pub mod figures;
 pub mod index;
 pub mod legend;
 pub mod pages;
+pub mod pieces;
 pub mod plot_area;
 pub mod psi_map_figure;
 pub mod replay;
@@ -37,9 +38,10 @@ use std::path::Path;
 use crate::sweep::execute::Finished;
 
 /// The tables and summary [`write_outputs`] writes, removed again when one of them fails.
-const TABLES: [&str; 10] = [
+const TABLES: [&str; 11] = [
     "runs.csv",
     "segments.csv",
+    "pieces.csv",
     "cycles.csv",
     "table5.csv",
     "table5.md",
@@ -75,6 +77,8 @@ fn write_tables(out: &Path, finished: &Finished) -> anyhow::Result<()> {
     cycles::write_cycles_csv(&out.join("cycles.csv"), results, scenarios)?;
     let effects = tunables::effects(results, scenarios);
     tables::write_table5(&out.join("table5.csv"), &out.join("table5.md"), results, scenarios, &effects)?;
+    pieces::write_pieces_csv(&out.join("pieces.csv"), results, scenarios)?;
+    pieces::append_piece_tables(&out.join("table5.md"), results, scenarios)?;
     let stats = stats::write(&out.join("stats.csv"), &out.join("stats.md"), results, scenarios)?;
     study::write(&out.join("study.csv"), &out.join("study.md"), results, scenarios)?;
     let mut summary = summary::summary(results, scenarios, scenario_errors, shards);

@@ -17,7 +17,7 @@ use crate::sweep::execute::RunResult;
 use crate::sweep::plan::fmt_period;
 
 /// Columns of `runs.csv` before the tunables: who the run is and what moved the arm.
-const RUN_HEAD: [&str; 19] = [
+const RUN_HEAD: [&str; 22] = [
     "run_id",
     "scenario",
     "robot",
@@ -34,8 +34,11 @@ const RUN_HEAD: [&str; 19] = [
     "interface",
     "physics_step_s",
     "step_period_s",
+    "path",
     "speed_m_s",
+    "accel_m_s2",
     "radius_m",
+    "path_length_m",
     "teaching_points",
 ];
 
@@ -118,7 +121,7 @@ fn stats_cells(s: &SegmentStats) -> Vec<String> {
 
 /// The run's step period; empty for a run that does not depend on one (`common`, and
 /// `diffik` at its own servo tick), which Table 5 shows in the table of every step period.
-fn period_cell(r: &RunResult) -> String {
+pub fn period_cell(r: &RunResult) -> String {
     r.plan.step_period_s.map_or_else(String::new, fmt_period)
 }
 
@@ -163,6 +166,7 @@ pub fn flags_cell(r: &RunResult) -> String {
 fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
     let physics = r.plan.mode == crate::scenario::Mode::Physics;
     let when_physics = |cell: String| if physics { cell } else { String::new() };
+    let path = &sc.task_paths[r.plan.task.path];
     let mut row = vec![
         r.plan.id.clone(),
         sc.name.clone(),
@@ -180,8 +184,11 @@ fn run_head(r: &RunResult, sc: &Scenario) -> Vec<String> {
         when_physics(r.plan.sim.interface.name().to_string()),
         when_physics(format!("{}", r.plan.sim.dt_s)),
         period_cell(r),
+        path.kind().to_string(),
         format!("{}", r.plan.task.speed_m_s),
-        sc.task_paths[r.plan.task.path].radius_m().map_or_else(String::new, |r| fixed(r, 6)),
+        r.plan.task.accel_m_s2.map_or_else(String::new, |a| format!("{a}")),
+        path.radius_m().map_or_else(String::new, |r| fixed(r, 6)),
+        fixed(path.length_m(), 6),
         r.plan.task.teaching_points.to_string(),
     ];
     for key in planner::methods::settings::keys() {

@@ -98,6 +98,10 @@ pub struct Metrics {
     pub first_branch_jump: Option<String>,
     /// Per teaching segment.
     pub segments: Vec<SegmentStats>,
+    /// Per piece of a path other than the circle (lines, arcs, blends; `pieces.csv`): the
+    /// samples whose target lies on the piece. Empty on the circle.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pieces: Vec<SegmentStats>,
     /// Per cycle of the run's step period (the paper's Fig. 15: the error cycle by cycle).
     pub cycles: Vec<CycleStats>,
     /// Contacts, the safety distance, clamped commands, the planner's process and labels.
@@ -152,19 +156,34 @@ impl Metrics {
         let start_s = record.start_transient_s;
         let whole = SegmentStats::of(&all, start_s);
         let teaching_points = task.teaching_points;
+        // Teaching segments equally long in time on the circle (and at constant speed), else
+        // between the teaching instants.
         let segment_s = task.path.duration_s() / teaching_points as f64;
+        let knots = task.path.teaching_times(teaching_points);
+        let bounds = |k: usize| {
+            if task.path.uniform_knots() {
+                (k as f64 * segment_s, (k + 1) as f64 * segment_s)
+            } else {
+                (knots[k], knots[k + 1])
+            }
+        };
+        let stretch = |a: f64, b: f64, last: bool| {
+            let inside: Vec<_> = all
+                .iter()
+                .copied()
+                .filter(|x| x.t_s >= a - 1e-9 && (x.t_s < b - 1e-9 || (last && x.t_s <= b + 1e-9)))
+                .collect();
+            SegmentStats::of(&inside, start_s)
+        };
         let segments = (0..teaching_points)
             .map(|k| {
-                let (a, b) = (k as f64 * segment_s, (k + 1) as f64 * segment_s);
-                let last = k + 1 == teaching_points;
-                let inside: Vec<_> = all
-                    .iter()
-                    .copied()
-                    .filter(|x| x.t_s >= a - 1e-9 && (x.t_s < b - 1e-9 || (last && x.t_s <= b + 1e-9)))
-                    .collect();
-                SegmentStats::of(&inside, start_s)
+                let (a, b) = bounds(k);
+                stretch(a, b, k + 1 == teaching_points)
             })
             .collect();
+        let spans = task.path.piece_spans_s();
+        let pieces =
+            spans.windows(2).enumerate().map(|(k, w)| stretch(w[0], w[1], k + 2 == spans.len())).collect();
         let place = |t: f64| task.path.place(t, teaching_points);
         let mut limit_violations = 0;
         let mut first_limit_violation = None;
@@ -193,6 +212,7 @@ impl Metrics {
             branch_jumps,
             first_branch_jump,
             segments,
+            pieces,
             cycles,
             marks,
         })

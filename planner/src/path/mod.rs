@@ -188,6 +188,20 @@ impl Path {
         }
     }
 
+    /// The times at which the target enters each piece, and the end (`pieces + 1` values;
+    /// none for the circle) [s].
+    pub fn piece_spans_s(&self) -> Vec<f64> {
+        match self {
+            Path::Circle(_) => Vec::new(),
+            Path::Pieces(p) => {
+                let mut t: Vec<f64> =
+                    (0..p.pieces().len()).map(|k| p.timing().time_at(p.piece_start_m(k))).collect();
+                t.push(p.duration_s());
+                t
+            }
+        }
+    }
+
     /// The instants of the feasibility map: `teaching_points` segments each cut so that the
     /// tool moves at most `arc_step_m` between two instants, and at least `min_times` in all.
     pub fn map_instants(&self, teaching_points: usize, arc_step_m: f64, min_times: usize) -> Vec<f64> {
