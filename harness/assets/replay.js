@@ -66,10 +66,11 @@
     scene.add(mesh);
   }
 
-  // The target circle and its teaching points.
+  // The target path (a closed loop unless `closed` is false) and its teaching points.
   const circle = new THREE.BufferGeometry();
   circle.setAttribute("position", new THREE.Float32BufferAttribute(data.circle.flat(), 3));
-  scene.add(new THREE.LineLoop(circle, new THREE.LineBasicMaterial({ color: 0x000000 })));
+  const PathLine = data.closed === false ? THREE.Line : THREE.LineLoop;
+  scene.add(new PathLine(circle, new THREE.LineBasicMaterial({ color: 0x000000 })));
   for (const p of data.teaching_points) {
     const dot = new THREE.Mesh(new THREE.SphereGeometry(0.006, 12, 8), new THREE.MeshBasicMaterial({ color: 0x000000 }));
     dot.position.set(p[0], p[1], p[2]);

@@ -139,6 +139,22 @@ fn obstacles_json(sc: &Scenario, layout: &str) -> Vec<Value> {
         .collect()
 }
 
+/// The task path as the page draws it: 180 points along it (by time) and the teaching points,
+/// rounded to the micrometre.
+fn path_points(sc: &Scenario) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let path = &sc.task_path;
+    let duration = path.duration_s();
+    let at = |t: f64| {
+        let x = path.sample(t).pose.translation.vector;
+        [round(x.x, 6), round(x.y, 6), round(x.z, 6)]
+    };
+    // A closed path's loop closes itself; an open one ends at its end.
+    let last = if path.closed() { 179 } else { 180 };
+    let ring = (0..=last).map(|k| at(duration * k as f64 / 180.0)).collect();
+    let teaching = path.teaching_times(sc.first_task().teaching_points).iter().map(|t| at(*t)).collect();
+    (ring, teaching)
+}
+
 /// Writes the page to `out/<file>`; `assets` is the relative path from the page to
 /// `out/assets/`, `report` the one to the report's index.html when the page belongs to one
 /// (a `harness scene` page stands alone, and a link back would lead nowhere).
@@ -155,21 +171,7 @@ pub fn write_page(
     let sc = page.scenario;
     let obstacles = obstacles_json(sc, page.layout);
     let circle = &sc.task_path;
-    let duration = circle.duration_s();
-    let ring: Vec<[f64; 3]> = (0..180)
-        .map(|k| {
-            let x = circle.sample(duration * k as f64 / 180.0).pose.translation.vector;
-            [round(x.x, 6), round(x.y, 6), round(x.z, 6)]
-        })
-        .collect();
-    let teaching: Vec<[f64; 3]> = circle
-        .teaching_times(sc.first_task().teaching_points)
-        .iter()
-        .map(|t| {
-            let x = circle.sample(*t).pose.translation.vector;
-            [round(x.x, 6), round(x.y, 6), round(x.z, 6)]
-        })
-        .collect();
+    let (ring, teaching) = path_points(sc);
     // The shortest series sets the frames (all runs of a table share the circle).
     let frames = page.runs.iter().map(|(_, s)| s.t.len()).min().unwrap_or(0);
     let t: Vec<f64> = page
@@ -199,7 +201,7 @@ pub fn write_page(
         })
         .collect();
     let centre = circle.centre();
-    let data = json!({
+    let mut data = json!({
         "title": page.title,
         "chain": chain_json(sc),
         "obstacles": obstacles,
@@ -211,6 +213,10 @@ pub fn write_page(
         "err_unit_mm": ERR_UNIT_MM,
         "methods": methods,
     });
+    // Only an open path says so: a circle's page is as it was.
+    if !circle.closed() {
+        data["closed"] = json!(false);
+    }
     let back = report.map_or_else(String::new, |r| format!("<a href=\"{r}\">&larr; report</a> &middot; "));
     let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
     let mut html = String::new();
