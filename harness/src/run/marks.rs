@@ -61,8 +61,15 @@ fn at(i: &Instant, place: &dyn Fn(f64) -> String) -> String {
 
 impl RunMarks {
     /// The marks of `record`; `contacts` is the count of recorded instants in contact,
-    /// `place` says where on the path a time lies.
-    pub fn of(record: &RunRecord, contacts: usize, err_max_mm: f64, place: &dyn Fn(f64) -> String) -> Self {
+    /// `place` says where on the path a time lies, `path_kind` is the path's kind (`circle`,
+    /// `line`, ...: `planner::path::Path::kind`).
+    pub fn of(
+        record: &RunRecord,
+        contacts: usize,
+        err_max_mm: f64,
+        place: &dyn Fn(f64) -> String,
+        path_kind: &str,
+    ) -> Self {
         let first_contact = record.first_contact.as_ref().filter(|_| contacts > 0).map(|i| {
             format!("in contact with an obstacle at {contacts} recorded instants, first at {}", at(i, place))
         });
@@ -105,7 +112,8 @@ impl RunMarks {
         let bound_mm = record.plausible_error_m * 1e3;
         let implausible = (bound_mm > 0.0 && err_max_mm > bound_mm).then(|| {
             format!(
-                "implausible: the tool error reaches {err_max_mm:.1} mm, beyond the plausibility bound {bound_mm:.1} mm ([task] plausible_error_m): the arm is not tracing the circle"
+                "implausible: the tool error reaches {err_max_mm:.1} mm, beyond the plausibility bound {bound_mm:.1} mm ([task] plausible_error_m): the arm is not tracing the {}",
+                if path_kind == "circle" { "circle" } else { "path" }
             )
         });
         let self_contact =

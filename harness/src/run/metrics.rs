@@ -202,7 +202,7 @@ impl Metrics {
         }
         let (branch_jumps, first_branch_jump) = branch_jumps(model, &all, &place);
         let cycles = cycles_of(&all, record.cycle_s, task.path.duration_s());
-        let marks = RunMarks::of(record, whole.contacts, whole.err_max_mm, &place);
+        let marks = RunMarks::of(record, whole.contacts, whole.err_max_mm, &place, task.path.kind());
         Some(Self {
             whole,
             collision_free: whole.contacts == 0,
