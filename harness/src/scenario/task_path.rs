@@ -183,7 +183,7 @@ fn shape_of(t: &TaskSection, dir: &Path, at: &dyn Fn(&str) -> String) -> anyhow:
         PathName::File => {
             let name = t.file.as_deref().ok_or_else(|| anyhow!("{}: missing", at("file")))?;
             let file = dir.join(name);
-            let shown = format!("{} ({name})", at("file"));
+            let shown = format!("{}: {name}", at("file"));
             let points = super::path_file::read(&file, &shown)?;
             let legs = points.points[1..].iter().map(|p| Leg::Line { to: *p }).collect::<Vec<_>>();
             let radii = vec![blend; legs.len() + 1];

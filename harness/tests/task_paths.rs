@@ -1,0 +1,132 @@
+//! Paths other than the circle (issue 52): a polyline from a CSV on a robot of its own runs
+//! every method on both plants and writes pieces.csv; every bad input is refused in one line
+//! that names the file, the line and the key, and the piece or corner.
+
+mod common;
+
+use common::{harness, repo, rows, scratch};
+
+/// A scenario `name` in `dir` on `urdf` with the `[task]` lines `task` (any path keys).
+fn scenario(dir: &std::path::Path, name: &str, urdf: &str, task: &str, modes: &str) -> std::path::PathBuf {
+    let text = format!(
+        r#"name = "{name}"
+[robot]
+urdf = "{urdf}"
+[task]
+{task}
+teaching_points = 6
+[layouts.none]
+[sweep]
+methods = ["common", "cp", "cp-opt", "diffik"]
+step_periods_s = [0.75]
+modes = [{modes}]
+"#,
+        urdf = repo().join(urdf).display()
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_polyline_from_a_csv_runs_every_method_on_both_plants_with_its_pieces() {
+    let dir = scratch("task_paths", "csv");
+    // Three legs, the orientation from the file at each point (tool z down, turning 0.3 rad
+    // about it along the way).
+    std::fs::write(
+        dir.join("seam.csv"),
+        "x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad\n0.55,0.10,0.40,3.14159,0,0\n0.60,-0.05,0.40,3.14159,0,0.1\n0.50,-0.12,0.42,3.14159,0,0.2\n0.48,0.0,0.46,3.14159,0,0.3\n",
+    )
+    .unwrap();
+    let path = scenario(
+        &dir,
+        "csv",
+        "scenarios/robots/kuka_iiwa.urdf",
+        "path = \"file\"\nfile = \"seam.csv\"\nblend_radius_m = 0.01\nspeed_m_s = 0.03\naccel_m_s2 = 0.1\nplausible_error_m = 0.05",
+        "\"kinematic\", \"physics\"",
+    );
+    let out = dir.join("out");
+    let (code, _, stderr) =
+        harness(&["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, 0, "{stderr}");
+    let runs = rows(&out.join("runs.csv"));
+    assert_eq!(runs.len(), 10, "five method rows on two plants");
+    for r in &runs {
+        assert_eq!(r["status"], "ok", "{}: {}", r["method_label"], r["flags"]);
+        assert_eq!(r["path"], "file");
+        assert_eq!(r["radius_m"], "", "a radius only for circles");
+        let length: f64 = r["path_length_m"].parse().unwrap();
+        assert!(length > 0.3 && length < 0.4, "{length}");
+    }
+    let pieces = rows(&out.join("pieces.csv"));
+    // Three lines and two blends per run.
+    assert_eq!(pieces.len(), 10 * 5);
+    let kinds: Vec<&str> = pieces.iter().take(5).map(|p| p["kind"].as_str()).collect();
+    assert_eq!(kinds, ["line", "blend", "line", "blend", "line"]);
+    let total: f64 = pieces.iter().take(5).map(|p| p["length_m"].parse::<f64>().unwrap()).sum();
+    assert!((total - runs[0]["path_length_m"].parse::<f64>().unwrap()).abs() < 1e-5);
+    let md = std::fs::read_to_string(out.join("table5.md")).unwrap();
+    assert!(md.contains("# Per piece") && md.contains("2 blend"), "{md}");
+}
+
+#[test]
+fn every_bad_path_is_refused_in_one_line_naming_its_place() {
+    let dir = scratch("task_paths", "bad");
+    std::fs::write(dir.join("short.csv"), "0.5,0,0.3\n0.5,0.1\n").unwrap();
+    std::fs::write(dir.join("one.csv"), "x_m,y_m,z_m\n0.5,0,0.3\n").unwrap();
+    std::fs::write(dir.join("nan.csv"), "0.5,0,0.3\n0.5,0.1,NaN\n").unwrap();
+    let line = "path = \"line\"\nfrom_m = [0.5, 0.1, 0.3]\nto_m = [0.5, -0.1, 0.3]\nspeed_m_s = 0.02";
+    let bent = "path = \"segments\"\nstart_m = [0.5, 0.1, 0.3]\nsegments = [{ line = true, to_m = [0.5, -0.1, 0.3] }, { line = true, to_m = [0.4, -0.1, 0.35] }, { line = true, to_m = [0.4, 0.0, 0.45] }]\nspeed_m_s = 0.02\naccel_m_s2 = 0.1";
+    let cases: Vec<(String, &str, &str)> = vec![
+        (
+            "path = \"line\"\nfrom_m = [0.5, 0.1, 0.3]\nto_m = [0.5, 0.1, 0.3]\nspeed_m_s = 0.02\naccel_m_s2 = 0.1".into(),
+            "[task] to_m",
+            "piece 1 (line): a line of zero length",
+        ),
+        (
+            "path = \"arc\"\np1_m = [0.5, 0.1, 0.3]\nvia_m = [0.5, 0.0, 0.3]\np3_m = [0.5, -0.1, 0.3]\nspeed_m_s = 0.02\naccel_m_s2 = 0.1".into(),
+            "[task] p3_m",
+            "collinear",
+        ),
+        (
+            format!("{bent}\nblend_radius_m = 0.5"),
+            "[task] segments",
+            "corner 1 (between piece 1 and piece 2)",
+        ),
+        (format!("{bent}\nblend_radius_m = 0.5"), "[task] segments", "the largest radius that fits is"),
+        (format!("{bent}\ntool_axis = \"normal\""), "[task] segments", "leaves the plane"),
+        (format!("{line}\naccel_m_s2 = 0.1\ntool_axis = \"radial\""), "[task] tool_axis", "radial"),
+        (line.into(), "[task] accel_m_s2", "starts and ends at rest"),
+        (
+            "path = \"file\"\nfile = \"short.csv\"\nspeed_m_s = 0.02\naccel_m_s2 = 0.1".into(),
+            "short.csv:2",
+            "2 values",
+        ),
+        (
+            "path = \"file\"\nfile = \"one.csv\"\nspeed_m_s = 0.02\naccel_m_s2 = 0.1".into(),
+            "one.csv",
+            "at least two",
+        ),
+        (
+            "path = \"file\"\nfile = \"nan.csv\"\nspeed_m_s = 0.02\naccel_m_s2 = 0.1".into(),
+            "nan.csv:2",
+            "finite",
+        ),
+        (format!("{line}\naccel_m_s2 = 0.1\np2_m = [0.5, 0, 0.3]"), "[task] p2_m", "belongs to path = \"circle\""),
+        (
+            "path = \"line\"\nfrom_m = [0.5, 0.1, 0.3]\nto_m = [2.5, 0.1, 0.3]\nspeed_m_s = 0.02\naccel_m_s2 = 0.1".into(),
+            "[task] path",
+            "leaves the arm's reach at t = ",
+        ),
+    ];
+    for (k, (task, place, says)) in cases.iter().enumerate() {
+        let path = scenario(&dir, &format!("bad{k}"), "scenarios/robots/cp7.urdf", task, "\"kinematic\"");
+        let (code, _, stderr) =
+            harness(&["run", path.to_str().unwrap(), "--method", "cp", "--layout", "none"]);
+        assert_ne!(code, 0, "{task}");
+        assert!(stderr.contains(place) && stderr.contains(says), "case {k}: {task}\n{stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
+        let file = format!("bad{k}.toml:");
+        assert!(stderr.contains(&file) || stderr.contains(".csv"), "names the file: {stderr}");
+    }
+}
