@@ -118,7 +118,7 @@ class Results:
     files: series, figures, run files).
     """
 
-    NAMES = ("runs", "segments", "table5", "stats", "cycles")
+    NAMES = ("runs", "segments", "table5", "stats", "cycles", "pieces")
 
     def __init__(self, out: Optional[Path], outcome: Dict[str, Any]) -> None:
         self.out = out
@@ -150,6 +150,12 @@ class Results:
     def segments(self) -> Any:
         """segments.csv: one row per run and teaching segment."""
         return self._read("segments.csv")
+
+    @property
+    def pieces(self) -> Any:
+        """pieces.csv: one row per run and piece of a path other than the circle (line, arc,
+        blend), with its length and the error and clearance there; empty for circles."""
+        return self._read("pieces.csv")
 
     @property
     def table5(self) -> Any:

@@ -99,6 +99,9 @@ class Scenario:
     def robot(self) -> Dict[str, Any]: ...
     @property
     def task(self) -> Dict[str, Any]: ...
+    def sample_path(self, n: int = 200) -> Dict[str, Any]:
+        """The task path at ``n`` instants: ``t_s``, ``position_m``, ``velocity_m_s``,
+        ``acceleration_m_s2``, ``angular_velocity_rad_s`` (n x 3) and ``rotation`` (n x 3 x 3)."""
     @property
     def layouts(self) -> List[str]: ...
     @property
