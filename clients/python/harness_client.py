@@ -1,4 +1,4 @@
-"""The Python side of the harness's external planner protocol (docs/PROTOCOL.md, version 1).
+"""The Python side of the harness's external planner protocol (docs/PROTOCOL.md, versions 1 and 2).
 
 Standard library only. Subclass `Planner`, then call `serve(MyPlanner())`:
 
@@ -22,7 +22,9 @@ import sys
 import traceback
 from operator import mul
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
+#: The versions this client reads: 1 (the circle) and 2 (any path; `task.path`, `task.length_m`).
+PROTOCOLS = (1, 2)
 
 
 class Planner:
@@ -73,9 +75,9 @@ def serve(planner, stdin=None, stdout=None):
             message = json.loads(line)
             kind = message.get("type")
             if kind == "hello":
-                if message.get("protocol") != PROTOCOL_VERSION:
+                if message.get("protocol") not in PROTOCOLS:
                     raise RuntimeError(
-                        "harness speaks protocol %r, this client %d" % (message.get("protocol"), PROTOCOL_VERSION)
+                        "harness speaks protocol %r, this client %r" % (message.get("protocol"), PROTOCOLS)
                     )
                 planner.reset(message)
                 _send(out, "ready", {"name": planner.name, "version": str(planner.version), "mode": planner.mode})

@@ -92,3 +92,41 @@ fn every_message_of_real_runs_validates_against_the_schema() {
         assert!(schemas.validate(m, index).is_err(), "the schema takes {m}");
     }
 }
+
+#[test]
+fn hello_says_the_path_and_keeps_version_1_on_the_circle() {
+    let dir = common::scratch("protocol-schema", "paths");
+    let (schemas, index) = compiled();
+    // The circle: version 1, every version-1 field a number.
+    let circle = run_recorded(&dir, "circle", "servo", "none");
+    let hello = &circle[0];
+    assert_eq!(hello["protocol"], 1);
+    assert_eq!(hello["task"]["path"], "circle");
+    assert!(hello["task"]["radius_m"].is_f64() && hello["task"]["normal"].is_array());
+    // A line: version 2, the circle's own fields null, the path and its length said.
+    let recorder = common::repo().join("harness/tests/planners/recorder.py");
+    let log = dir.join("line.jsonl");
+    let text = format!(
+        "name = \"line\"\n[robot]\nurdf = \"{}\"\n[task]\npath = \"line\"\nfrom_m = [0.55, 0.1, 0.35]\nto_m = [0.55, -0.1, 0.35]\nspeed_m_s = 0.05\naccel_m_s2 = 0.2\n[layouts.none]\n[sweep]\nmethods = [\"ext:line\"]\nmodes = [\"kinematic\"]\n[external.line]\ncommand = [\"python3\", \"{}\", \"servo\", \"{}\"]\n",
+        common::repo().join("scenarios/robots/cp7.urdf").display(),
+        recorder.display(),
+        log.display()
+    );
+    let scenario = dir.join("line.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let record = common::run_kinematic(&scenario, "ext:line", "none");
+    assert!(record.error.is_none(), "{:?}", record.error);
+    let messages: Vec<serde_json::Value> =
+        std::fs::read_to_string(&log).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let hello = &messages[0];
+    assert_eq!(hello["protocol"], 2);
+    assert_eq!(hello["task"]["path"], "line");
+    assert!((hello["task"]["length_m"].as_f64().unwrap() - 0.2).abs() < 1e-12);
+    assert!(hello["task"]["radius_m"].is_null() && hello["task"]["normal"].is_null());
+    assert_eq!(hello["task"]["tool_axis"], "fixed");
+    for m in &messages {
+        if let Err(e) = schemas.validate(m, index) {
+            panic!("a `{}` message does not validate: {e:#}\n{m}", m["type"]);
+        }
+    }
+}
