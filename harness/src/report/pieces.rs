@@ -14,6 +14,10 @@ use super::tables::{method_label, period_cell};
 use crate::scenario::Scenario;
 use crate::sweep::execute::RunResult;
 
+/// Most pieces a per-piece table in table5.md shows (a column each); a path with more (a CAD
+/// polyline) is said in one line, its pieces in pieces.csv.
+pub const MAX_TABLE_PIECES: usize = 16;
+
 /// Columns of `pieces.csv`.
 pub const PIECES_COLUMNS: [&str; 13] = [
     "run_id",
@@ -100,7 +104,15 @@ pub fn append_piece_tables(md: &Path, results: &[RunResult], scenarios: &[Scenar
             .collect();
         let pieces = sc.task_paths[rows[0].plan.task.path].pieces();
         let shown = if period.is_empty() { "-" } else { period.as_str() };
-        text.push_str(&format!("\n## {}, layout `{layout}`, T = {shown} s\n\n| method | plant |", sc.name));
+        text.push_str(&format!("\n## {}, layout `{layout}`, T = {shown} s\n\n", sc.name));
+        if pieces.len() > MAX_TABLE_PIECES {
+            text.push_str(&format!(
+                "The path has {} pieces, more than a table shows ({MAX_TABLE_PIECES}): pieces.csv has each.\n",
+                pieces.len()
+            ));
+            continue;
+        }
+        text.push_str("| method | plant |");
         for (k, p) in pieces.iter().enumerate() {
             text.push_str(&format!(" {} {} ({:.0} mm) |", k + 1, p.kind.name(), p.length_m * 1e3));
         }

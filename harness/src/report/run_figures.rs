@@ -263,7 +263,12 @@ fn teaching_instants(g: &GroupData<'_>) -> Vec<f64> {
 /// Position error against time, one line per method, teaching instants marked (Figs. 14, 15).
 pub fn draw_error<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupData<'_>) -> Result<(), Err> {
     root.fill(&WHITE).map_err(de)?;
+    // Against time on the circle (the paper's figures), against arc length on another path
+    // (where a welding engineer reads a seam's error: at which point of it).
+    let along = g.scenario.map(|s| &s.task_path).filter(|p| p.circle().is_none());
+    let x = |t: f64| along.map_or(t, |p| p.arc_length_at(t));
     let t_end = g.runs.iter().flat_map(|(_, s)| s.t.last().copied()).fold(1.0, f64::max);
+    let x_end = if along.is_some() { x(t_end).max(1e-3) } else { t_end };
     let e_max = g
         .runs
         .iter()
@@ -275,16 +280,16 @@ pub fn draw_error<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDa
         .caption(format!("Position error: {}", g.title), ("sans-serif", 20))
         .x_label_area_size(36)
         .y_label_area_size(64)
-        .build_cartesian_2d(0.0..t_end, (1e-4f64..e_max * 2.0).log_scale())
+        .build_cartesian_2d(0.0..x_end, (1e-4f64..e_max * 2.0).log_scale())
         .map_err(de)?;
     chart
         .configure_mesh()
         .max_light_lines(1)
-        .x_desc("time [s]")
+        .x_desc(if along.is_some() { "arc length along the path [m]" } else { "time [s]" })
         .y_desc("|s(t) - x(t)| [mm]")
         .draw()
         .map_err(de)?;
-    for t in teaching_instants(g) {
+    for t in teaching_instants(g).into_iter().map(x) {
         chart
             .draw_series(std::iter::once(PathElement::new(vec![(t, 1e-4), (t, e_max * 2.0)], BLACK.mix(0.3))))
             .map_err(de)?;
@@ -295,7 +300,7 @@ pub fn draw_error<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDa
         if *t > 0.0 {
             chart
                 .draw_series(std::iter::once(PathElement::new(
-                    vec![(*t, 1e-4), (*t, e_max * 2.0)],
+                    vec![(x(*t), 1e-4), (x(*t), e_max * 2.0)],
                     colour(k).mix(0.7).stroke_width(1),
                 )))
                 .map_err(de)?;
@@ -304,7 +309,7 @@ pub fn draw_error<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, g: &GroupDa
     let mut drawn = Vec::new();
     for (k, (label, s)) in g.runs.iter().enumerate() {
         let c = colour(k);
-        let line: Vec<(f64, f64)> = s.t.iter().zip(&s.err_mm).map(|(t, e)| (*t, e.max(1e-4))).collect();
+        let line: Vec<(f64, f64)> = s.t.iter().zip(&s.err_mm).map(|(t, e)| (x(*t), e.max(1e-4))).collect();
         chart
             .draw_series(LineSeries::new(line.iter().copied(), c.stroke_width(2)))
             .map_err(de)?

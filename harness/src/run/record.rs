@@ -14,7 +14,8 @@ pub const PLAUSIBLE_SHARE_OF_RADIUS: f64 = 0.25;
 
 /// The default bound of a plausible tool error on a path other than the circle [m]: 25 mm,
 /// or a quarter of its shortest line or arc when that is smaller (blends, which a corner's
-/// radius makes as short as it likes, do not count).
+/// radius makes as short as it likes, do not count, nor the legs of a `file` path: a CAD
+/// export's points are its tessellation, a fraction of a millimetre apart, not the task's legs).
 pub const PLAUSIBLE_ERROR_M: f64 = 0.025;
 
 /// The bound of a plausible tool error on `path` when the scenario gives none [m]: a quarter
@@ -23,6 +24,7 @@ pub const PLAUSIBLE_ERROR_M: f64 = 0.025;
 pub fn default_plausible_error_m(path: &planner::path::Path) -> f64 {
     match path.radius_m() {
         Some(r) => PLAUSIBLE_SHARE_OF_RADIUS * r,
+        None if path.kind() == "file" => PLAUSIBLE_ERROR_M,
         None => path
             .pieces()
             .iter()

@@ -180,6 +180,14 @@ impl Path {
         }
     }
 
+    /// How far along the path the target is at `t` [m].
+    pub fn arc_length_at(&self, t: f64) -> f64 {
+        match self {
+            Path::Circle(c) => c.speed_m_s * t.clamp(0.0, c.duration_s()),
+            Path::Pieces(p) => p.timing().at(t).0,
+        }
+    }
+
     /// The piece (0-based) the tool's target is on at `t`; `None` for the circle.
     pub fn piece_at(&self, t: f64) -> Option<usize> {
         match self {
