@@ -90,11 +90,11 @@ fn every_bad_path_is_refused_in_one_line_naming_its_place() {
         ),
         (
             format!("{bent}\nblend_radius_m = 0.5"),
-            "[task] segments",
+            "[task] blend_radius_m",
             "corner 1 (between piece 1 and piece 2)",
         ),
-        (format!("{bent}\nblend_radius_m = 0.5"), "[task] segments", "the largest radius that fits is"),
-        (format!("{bent}\ntool_axis = \"normal\""), "[task] segments", "leaves the plane"),
+        (format!("{bent}\nblend_radius_m = 0.5"), "[task] blend_radius_m", "at every blended corner alike"),
+        (format!("{bent}\ntool_axis = \"normal\""), "[task] tool_axis", "leaves the plane"),
         (format!("{line}\naccel_m_s2 = 0.1\ntool_axis = \"radial\""), "[task] tool_axis", "radial"),
         (line.into(), "[task] accel_m_s2", "starts and ends at rest"),
         (

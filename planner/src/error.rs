@@ -107,6 +107,15 @@ pub enum Error {
         /// Where and why, with the time, segment and causes.
         reason: String,
     },
+    /// A path cannot be built as given (`crate::path`): which part of its description is at
+    /// fault, so that a scenario reader names the key, and what, naming the piece or corner.
+    #[error("invalid path: {what}")]
+    InvalidPath {
+        /// The part of the description at fault.
+        part: crate::path::PathPart,
+        /// What was wrong, with the piece or corner.
+        what: String,
+    },
     /// An input contains NaN or infinity, or is otherwise not a valid value.
     #[error("invalid input: {what}")]
     InvalidInput {

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use anyhow::{anyhow, bail};
 use nalgebra::{Rotation3, Vector3};
-use planner::path::{Leg, PathSpec, PiecewisePath, ToolRule};
+use planner::path::{Leg, PathPart, PathSpec, PiecewisePath, ToolRule};
 
 use super::circle::TASK_EXTENT_M;
 use super::schema::{PathName, TaskSection, ToolAxisName};
@@ -120,8 +120,9 @@ fn radius(r: Option<f64>, key: &str, at: &dyn Fn(&str) -> String) -> anyhow::Res
     Ok(r)
 }
 
-/// The start, legs and corner radii of `t`, and the file's orientations.
-type Shape = (Vector3<f64>, Vec<Leg>, Vec<f64>, Option<Vec<Rotation3<f64>>>);
+/// The start, legs, corner radii (and whether each was given for its corner alone) of `t`,
+/// and the file's orientations.
+type Shape = (Vector3<f64>, Vec<Leg>, Vec<(f64, bool)>, Option<Vec<Rotation3<f64>>>);
 
 fn shape_of(t: &TaskSection, dir: &Path, at: &dyn Fn(&str) -> String) -> anyhow::Result<Shape> {
     let kind = kind_name(t.path);
@@ -174,8 +175,8 @@ fn shape_of(t: &TaskSection, dir: &Path, at: &dyn Fn(&str) -> String) -> anyhow:
                     }
                 });
                 radii.push(match s.blend_radius_m {
-                    Some(r) => radius(Some(r), "blend_radius_m", &|k| here(k))?,
-                    None => blend,
+                    Some(r) => (radius(Some(r), "blend_radius_m", &|k| here(k))?, true),
+                    None => (blend, false),
                 });
             }
             (start, legs, radii, None)
@@ -186,7 +187,7 @@ fn shape_of(t: &TaskSection, dir: &Path, at: &dyn Fn(&str) -> String) -> anyhow:
             let shown = format!("{}: {name}", at("file"));
             let points = super::path_file::read(&file, &shown)?;
             let legs = points.points[1..].iter().map(|p| Leg::Line { to: *p }).collect::<Vec<_>>();
-            let radii = vec![blend; legs.len() + 1];
+            let radii = vec![(blend, false); legs.len() + 1];
             (points.points[0], legs, radii, points.rotations)
         }
         PathName::Circle => bail!("{}: the circle is read by its own rules", at("path")),
@@ -249,7 +250,8 @@ pub fn path_of(
     at: &dyn Fn(&str) -> String,
 ) -> anyhow::Result<PiecewisePath> {
     check_keys(t, at)?;
-    let (start, legs, blend_radii_m, rotations) = shape_of(t, dir, at)?;
+    let (start, legs, radii, rotations) = shape_of(t, dir, at)?;
+    let (blend_radii_m, blend_required) = radii.into_iter().unzip();
     let closed = t.closed.unwrap_or(false);
     if accel_m_s2.is_none() && !closed {
         bail!(
@@ -270,14 +272,16 @@ pub fn path_of(
         start,
         legs,
         blend_radii_m,
+        blend_required,
         closed,
         speed_m_s,
         accel_m_s2,
         tool,
         tool_roll_rad: t.tool_roll_rad.unwrap_or(0.0),
     };
-    // The planner names the piece or corner; the key says which part of [task] it came from.
-    let key = match t.path {
+    // The planner names the piece or corner and which part of the description is at fault;
+    // the key says where in [task] that part is written.
+    let shape_key = match t.path {
         PathName::Segments => "segments",
         PathName::File => "file",
         PathName::Line => "to_m",
@@ -285,7 +289,17 @@ pub fn path_of(
         PathName::Circle => "path",
     };
     PiecewisePath::new(&spec).map_err(|e| match e {
-        planner::Error::InvalidInput { what } => anyhow!("{}: {what}", at(key)),
-        other => anyhow!("{}: {other}", at(key)),
+        planner::Error::InvalidPath { part, what } => {
+            let key = match part {
+                PathPart::Shape => shape_key,
+                PathPart::Blend if t.blend_radius_m.is_some() => "blend_radius_m",
+                PathPart::Blend => shape_key,
+                PathPart::Tool => "tool_axis",
+                PathPart::Speed => "speed_m_s",
+                PathPart::Acceleration => "accel_m_s2",
+            };
+            anyhow!("{}: {what}", at(key))
+        }
+        other => anyhow!("{}: {other}", at(shape_key)),
     })
 }

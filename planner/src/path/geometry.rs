@@ -16,7 +16,9 @@ pub const MIN_PIECE_M: f64 = 1e-6;
 
 /// Largest turn at a join that still counts as smooth [rad]: below it the pieces are tangent
 /// and the tool need neither a blend nor a stop there.
-pub const SMOOTH_TURN_RAD: f64 = 1e-6;
+/// (1e-4 rad: a CAD export's coordinates to seven decimals make a tangent join turn by about
+/// 1e-6 rad; the speed's direction then jumps by 1e-4 of the speed, which no drive notices.)
+pub const SMOOTH_TURN_RAD: f64 = 1e-4;
 
 /// What a piece of the path is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -237,7 +239,26 @@ fn arc_centre(a: Vector3<f64>, centre: Vector3<f64>, b: Vector3<f64>, place: &st
 }
 
 fn bad(what: String) -> Error {
-    Error::InvalidInput { what }
+    Error::InvalidPath { part: super::PathPart::Shape, what }
+}
+
+fn bad_blend(what: String) -> Error {
+    Error::InvalidPath { part: super::PathPart::Blend, what }
+}
+
+/// The largest radius that fits every blended corner alike: per line, its length over the sum
+/// of tan(turn / 2) of its blended ends.
+fn uniform_fit(raw: &[Piece], tangent: &[f64], turn: &[f64], closed: bool) -> f64 {
+    let (n, corners) = (raw.len(), tangent.len());
+    let share = |k: usize| if tangent[k] > 0.0 { (turn[k] / 2.0).tan() } else { 0.0 };
+    (0..n)
+        .filter(|&i| raw[i].kind == PieceKind::Line)
+        .map(|i| {
+            let start = if i > 0 || closed { share((i + corners - 1) % corners) } else { 0.0 };
+            let end = if i < corners { share(i) } else { 0.0 };
+            if start + end > 0.0 { raw[i].length_m / (start + end) } else { f64::INFINITY }
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The legs' pieces before blending, each checked, named "piece k" (1-based) in messages.
@@ -291,15 +312,21 @@ fn fillet(a: &Piece, b: &Piece, radius_m: f64) -> (Piece, f64) {
 
 /// The pieces with each corner `k` (between piece k and k + 1, 0-based; for a closed path
 /// the last corner is between the last piece and the first) rounded by `radii[k]`; a zero
-/// radius, or a corner where the pieces are tangent, keeps the corner. Returns the pieces
-/// and, per piece, whether the tool must stop at its end (a sharp corner), and the arc
+/// radius, or a corner where the pieces are tangent, keeps the corner, and so does a corner at
+/// an arc unless `required[k]` (its radius was given for that corner alone). Returns the
+/// pieces and, per piece, whether the tool must stop at its end (a sharp corner), and the arc
 /// length of each corner along the result (the middle of its blend).
 ///
 /// # Errors
-/// A blend at a corner with an arc (only corners between two lines are rounded), at a
-/// reversal, or one whose tangent length exceeds what its lines leave: each names the corner
-/// and, for the last, the largest radius that fits.
-pub fn blended(raw: &[Piece], radii: &[f64], closed: bool) -> Result<(Vec<Piece>, Vec<bool>, Vec<f64>)> {
+/// A blend required at a corner with an arc (only corners between two lines are rounded), one
+/// at a reversal, or one whose tangent length exceeds what its lines leave: each names the
+/// corner and, for the last, the largest radius that fits there and at every corner alike.
+pub fn blended(
+    raw: &[Piece],
+    radii: &[f64],
+    required: &[bool],
+    closed: bool,
+) -> Result<(Vec<Piece>, Vec<bool>, Vec<f64>)> {
     let n = raw.len();
     let corners = if closed { n } else { n.saturating_sub(1) };
     let next = |k: usize| (k + 1) % n;
@@ -315,12 +342,16 @@ pub fn blended(raw: &[Piece], radii: &[f64], closed: bool) -> Result<(Vec<Piece>
         }
         let place = format!("corner {} (between piece {} and piece {})", k + 1, k + 1, next(k) + 1);
         if a.kind != PieceKind::Line || b.kind != PieceKind::Line {
-            return Err(bad(format!(
-                "{place}: a blend rounds a corner between two lines only; this one has an arc (make the pieces tangent there, or give it blend radius 0 to stop at it)"
+            if !required.get(k).copied().unwrap_or(false) {
+                continue;
+            }
+            return Err(bad_blend(format!(
+                "{place}: the pieces turn by {:.4} deg there and a blend rounds a corner between two lines only (an arc must join tangentially, within {SMOOTH_TURN_RAD} rad, or the tool stops at the corner: blend radius 0)",
+                turn[k].to_degrees()
             )));
         }
         if turn[k] > std::f64::consts::PI - 1e-6 {
-            return Err(bad(format!(
+            return Err(bad_blend(format!(
                 "{place}: the path turns back on itself there; no blend rounds a reversal"
             )));
         }
@@ -337,14 +368,15 @@ pub fn blended(raw: &[Piece], radii: &[f64], closed: bool) -> Result<(Vec<Piece>
         if tangent[k] > room + 1e-12 {
             let r = radii[k];
             let fits = room.max(0.0) / (turn[k] / 2.0).tan();
-            return Err(bad(format!(
-                "corner {} (between piece {} and piece {}): blend radius {r} m needs {:.6} m of each line, the lines leave {:.6} m; the largest radius that fits is {:.6} m",
+            return Err(bad_blend(format!(
+                "corner {} (between piece {} and piece {}): blend radius {r} m needs {:.6} m of each line, the lines leave {:.6} m; the largest radius that fits there, the other corners as given, is {:.6} m, and at every blended corner alike {:.6} m",
                 k + 1,
                 k + 1,
                 next(k) + 1,
                 tangent[k],
                 room.max(0.0),
-                fits
+                fits,
+                uniform_fit(raw, &tangent, &turn, closed)
             )));
         }
     }
@@ -397,7 +429,7 @@ mod tests {
             &[Leg::Line { to: v(0.2, 0.0, 0.0) }, Leg::Line { to: v(0.2, 0.1, 0.05) }],
         )
         .unwrap();
-        let (pieces, stops, _) = blended(&raw, &[0.02], false).unwrap();
+        let (pieces, stops, _) = blended(&raw, &[0.02], &[], false).unwrap();
         assert_eq!(
             pieces.iter().map(|p| p.kind).collect::<Vec<_>>(),
             [PieceKind::Line, PieceKind::Blend, PieceKind::Line]
@@ -419,11 +451,44 @@ mod tests {
     fn a_corner_without_a_blend_is_a_stop_and_a_blend_too_large_names_what_fits() {
         let legs = [Leg::Line { to: v(0.1, 0.0, 0.0) }, Leg::Line { to: v(0.1, 0.1, 0.0) }];
         let raw = raw_pieces(Vector3::zeros(), &legs).unwrap();
-        let (_, stops, _) = blended(&raw, &[0.0], false).unwrap();
+        let (_, stops, _) = blended(&raw, &[0.0], &[], false).unwrap();
         assert_eq!(stops, [true, false]);
-        let err = blended(&raw, &[0.5], false).unwrap_err().to_string();
-        assert!(err.contains("corner 1") && err.contains("largest radius that fits is 0.100000 m"), "{err}");
-        assert!(blended(&raw, &[0.1], false).is_ok(), "the largest radius fits");
+        let err = blended(&raw, &[0.5], &[], false).unwrap_err().to_string();
+        assert!(
+            err.contains("corner 1") && err.contains("the other corners as given, is 0.100000 m"),
+            "{err}"
+        );
+        assert!(blended(&raw, &[0.1], &[], false).is_ok(), "the largest radius fits");
+    }
+
+    #[test]
+    fn the_largest_radius_at_every_corner_alike_is_the_tightest_lines() {
+        // Legs of 0.10, 0.15 and 0.10 m with two right-angle corners: the middle line takes
+        // r at each end, so 0.075 m is the largest common radius, 0.15 - r the largest at one
+        // corner while the other keeps r.
+        let legs = [
+            Leg::Line { to: v(0.1, 0.0, 0.0) },
+            Leg::Line { to: v(0.1, 0.15, 0.0) },
+            Leg::Line { to: v(0.0, 0.15, 0.0) },
+        ];
+        let raw = raw_pieces(Vector3::zeros(), &legs).unwrap();
+        let err = blended(&raw, &[0.12, 0.12], &[], false).unwrap_err().to_string();
+        assert!(err.contains("at every blended corner alike 0.075000 m"), "{err}");
+        assert!(blended(&raw, &[0.075, 0.075], &[], false).is_ok());
+        assert!(blended(&raw, &[0.0751, 0.0751], &[], false).is_err());
+    }
+
+    #[test]
+    fn a_corner_at_an_arc_is_a_stop_unless_its_blend_was_asked_for() {
+        let legs = [
+            Leg::Line { to: v(0.1, 0.0, 0.0) },
+            Leg::ArcVia { via: v(0.2, 0.05, 0.0), to: v(0.1, 0.1, 0.0) },
+        ];
+        let raw = raw_pieces(Vector3::zeros(), &legs).unwrap();
+        let (pieces, stops, _) = blended(&raw, &[0.01], &[false], false).unwrap();
+        assert_eq!((pieces.len(), stops[0]), (2, true), "the path's one radius leaves it a stop");
+        let err = blended(&raw, &[0.01], &[true], false).unwrap_err().to_string();
+        assert!(err.contains("corner 1") && err.contains("turn by"), "{err}");
     }
 
     #[test]

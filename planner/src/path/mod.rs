@@ -16,6 +16,21 @@ pub use geometry::{Leg, Piece, PieceKind};
 pub use piecewise::{PathSpec, PiecewisePath, ToolRule};
 use robot::chain::Pose;
 
+/// Which part of a path's description an [`crate::Error::InvalidPath`] is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PathPart {
+    /// Its points, legs and pieces.
+    Shape,
+    /// A corner's blend radius.
+    Blend,
+    /// The tool's orientation rule.
+    Tool,
+    /// The cruise speed.
+    Speed,
+    /// The acceleration of the speed profile.
+    Acceleration,
+}
+
 /// Where the path is at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PathSample {

@@ -55,9 +55,10 @@ fn seam_frame(n: &Vector3<f64>, local: &Local) -> ([Vector3<f64>; 3], [Vector3<f
 impl Orientation {
     /// The seam rule with `work_angle_rad` and `travel_angle_rad` (push positive).
     pub fn seam(surface_normal: Vector3<f64>, work_angle_rad: f64, travel_angle_rad: f64) -> Result<Self> {
-        let n = surface_normal
-            .try_normalize(1e-12)
-            .ok_or_else(|| Error::InvalidInput { what: "the surface normal must not be zero".into() })?;
+        let n = surface_normal.try_normalize(1e-12).ok_or_else(|| Error::InvalidPath {
+            part: super::PathPart::Tool,
+            what: "the surface normal must not be zero".into(),
+        })?;
         let tilt = Rotation3::from_axis_angle(&Vector3::x_axis(), work_angle_rad)
             * Rotation3::from_axis_angle(&Vector3::y_axis(), travel_angle_rad);
         Ok(Orientation::Seam { surface_normal: n, tilt })
@@ -75,7 +76,8 @@ impl Orientation {
                 for j in 0..=steps {
                     let t = p.at(p.length_m * f64::from(j) / f64::from(steps)).tangent;
                     if t.cross(surface_normal).norm() < 1e-3 {
-                        return Err(Error::InvalidInput {
+                        return Err(Error::InvalidPath {
+                            part: super::PathPart::Tool,
                             what: format!(
                                 "piece {} ({}): the travel runs along the surface normal there, so the seam frame (tool x along the travel, tool z against the normal) is undefined",
                                 i + 1,

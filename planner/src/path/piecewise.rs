@@ -3,10 +3,10 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use super::PathSample;
 use super::geometry::{self, Leg, Piece, PieceKind};
 use super::orientation::Orientation;
 use super::timing::Timing;
+use super::{PathPart, PathSample};
 use crate::error::{Error, Result};
 use robot::chain::Pose;
 
@@ -37,6 +37,10 @@ pub struct PathSpec {
     /// Blend radius at each corner (between leg k and k + 1; for a closed path the last is
     /// where it returns to its start) [m]; missing entries are 0.
     pub blend_radii_m: Vec<f64>,
+    /// Per corner, whether its radius was given for it alone (a segment's own
+    /// `blend_radius_m`): such a blend at a corner with an arc is an error, where the path's
+    /// one radius leaves that corner a stop. Missing entries are false.
+    pub blend_required: Vec<bool>,
     /// Whether the path returns to its start (a line back is added when it does not end there).
     pub closed: bool,
     /// Cruise speed [m/s].
@@ -65,8 +69,8 @@ pub struct PiecewisePath {
     tool_name: &'static str,
 }
 
-fn bad(what: String) -> Error {
-    Error::InvalidInput { what }
+fn bad(part: PathPart, what: String) -> Error {
+    Error::InvalidPath { part, what }
 }
 
 /// The normal of the plane all `pieces` lie in (pointing up the base z axis where it can).
@@ -77,6 +81,7 @@ fn plane_normal(pieces: &[Piece]) -> Result<Vector3<f64>> {
     });
     let Some(mut n) = candidate else {
         return Err(bad(
+            PathPart::Tool,
             "tool_axis = \"normal\" needs a path that spans a plane; this one is a straight line (give tool_axis = \"fixed\" or \"seam\")".into(),
         ));
     };
@@ -97,12 +102,15 @@ fn plane_normal(pieces: &[Piece]) -> Result<Vector3<f64>> {
             .map(|x| (x - origin).dot(&n).abs())
             .fold(0.0, f64::max);
         if off > 1e-6 * scale.max(1.0) {
-            return Err(bad(format!(
-                "piece {} ({}): leaves the plane of the path by {:.3} mm, so tool_axis = \"normal\" has no plane to be normal to",
-                i + 1,
-                p.kind.name(),
-                off * 1e3
-            )));
+            return Err(bad(
+                PathPart::Tool,
+                format!(
+                    "piece {} ({}): leaves the plane of the path by {:.3} mm, so tool_axis = \"normal\" has no plane to be normal to",
+                    i + 1,
+                    p.kind.name(),
+                    off * 1e3
+                ),
+            ));
         }
     }
     Ok(n)
@@ -131,10 +139,16 @@ impl PiecewisePath {
     pub fn new(spec: &PathSpec) -> Result<Self> {
         let positive = |x: f64| x > 0.0 && x.is_finite();
         if !positive(spec.speed_m_s) {
-            return Err(bad(format!("the speed must be positive, got {} m/s", spec.speed_m_s)));
+            return Err(bad(
+                PathPart::Speed,
+                format!("the speed must be positive, got {} m/s", spec.speed_m_s),
+            ));
         }
         if let Some(a) = spec.accel_m_s2.filter(|a| !positive(*a)) {
-            return Err(bad(format!("the acceleration must be positive, got {a} m/s^2")));
+            return Err(bad(
+                PathPart::Acceleration,
+                format!("the acceleration must be positive, got {a} m/s^2"),
+            ));
         }
         let mut legs = spec.legs.clone();
         let end = geometry::raw_pieces(spec.start, &legs)?.last().map_or(spec.start, Piece::end);
@@ -143,9 +157,10 @@ impl PiecewisePath {
         }
         let raw = geometry::raw_pieces(spec.start, &legs)?;
         if raw.is_empty() {
-            return Err(bad("the path has no piece".into()));
+            return Err(bad(PathPart::Shape, "the path has no piece".into()));
         }
-        let (pieces, stops, corner_s) = geometry::blended(&raw, &spec.blend_radii_m, spec.closed)?;
+        let (pieces, stops, corner_s) =
+            geometry::blended(&raw, &spec.blend_radii_m, &spec.blend_required, spec.closed)?;
         let mut starts_m = Vec::with_capacity(pieces.len());
         let mut s = 0.0;
         let mut stretches = Vec::new();
@@ -170,7 +185,7 @@ impl PiecewisePath {
             } else {
                 "an open path starts and ends at rest".to_string()
             };
-            return Err(bad(format!("{why}: give accel_m_s2 for its speed profile")));
+            return Err(bad(PathPart::Acceleration, format!("{why}: give accel_m_s2 for its speed profile")));
         }
         let timing = Timing::new(&stretches, spec.speed_m_s, spec.accel_m_s2);
         let orientation = match &spec.tool {
@@ -187,10 +202,13 @@ impl PiecewisePath {
             }
             ToolRule::Radial => {
                 if pieces.len() != 1 || pieces[0].kind != PieceKind::Arc {
-                    return Err(bad(format!(
-                        "tool_axis = \"radial\" points the tool at an arc's centre; this {} path has no single centre (give \"fixed\", \"normal\" or \"seam\")",
-                        spec.kind
-                    )));
+                    return Err(bad(
+                        PathPart::Tool,
+                        format!(
+                            "tool_axis = \"radial\" points the tool at an arc's centre; this {} path has no single centre (give \"fixed\", \"normal\" or \"seam\")",
+                            spec.kind
+                        ),
+                    ));
                 }
                 Orientation::Radial { normal: pieces[0].normal() }
             }

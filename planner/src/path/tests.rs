@@ -16,6 +16,7 @@ fn spec(kind: &'static str, legs: Vec<Leg>, tool: ToolRule) -> PathSpec {
         legs,
         // The second corner of the seam legs meets an arc: a stop there.
         blend_radii_m: vec![0.015, 0.0, 0.015],
+        blend_required: vec![],
         closed: false,
         speed_m_s: 0.02,
         accel_m_s2: Some(0.05),
