@@ -89,18 +89,47 @@ pub fn append_piece_tables(md: &Path, results: &[RunResult], scenarios: &[Scenar
     let mut text = String::from(
         "\n# Per piece: largest tool position error on each piece of the path [mm]\n\nPieces as pieces.csv numbers them (line, arc, blend: the fillet that rounds a corner); a failed run has no numbers.\n",
     );
+    // As Table 5 groups them: per scenario, layout and step period, a run that does not
+    // depend on the period (common, diffik at its own tick) in the table of every period.
+    let mut periods: std::collections::BTreeMap<(usize, &str), Vec<String>> =
+        std::collections::BTreeMap::new();
+    for r in results {
+        let p = period_cell(r);
+        let list = periods.entry((r.plan.scenario, r.plan.layout.as_str())).or_default();
+        if !p.is_empty() && !list.contains(&p) {
+            list.push(p);
+        }
+    }
     let mut groups: Vec<(usize, &str, String)> = Vec::new();
     for r in results {
-        let key = (r.plan.scenario, r.plan.layout.as_str(), period_cell(r));
-        if !scenarios[key.0].task_paths[r.plan.task.path].pieces().is_empty() && !groups.contains(&key) {
-            groups.push(key);
+        if scenarios[r.plan.scenario].task_paths[r.plan.task.path].pieces().is_empty() {
+            continue;
+        }
+        let all = &periods[&(r.plan.scenario, r.plan.layout.as_str())];
+        let mine = period_cell(r);
+        let keys = if !mine.is_empty() {
+            vec![mine]
+        } else if all.is_empty() {
+            vec![String::new()]
+        } else {
+            all.clone()
+        };
+        for period in keys {
+            let key = (r.plan.scenario, r.plan.layout.as_str(), period);
+            if !groups.contains(&key) {
+                groups.push(key);
+            }
         }
     }
     for (scenario, layout, period) in &groups {
         let sc = &scenarios[*scenario];
         let rows: Vec<&RunResult> = results
             .iter()
-            .filter(|r| r.plan.scenario == *scenario && r.plan.layout == *layout && period_cell(r) == *period)
+            .filter(|r| r.plan.scenario == *scenario && r.plan.layout == *layout)
+            .filter(|r| {
+                let p = period_cell(r);
+                p == *period || p.is_empty()
+            })
             .collect();
         let pieces = sc.task_paths[rows[0].plan.task.path].pieces();
         let shown = if period.is_empty() { "-" } else { period.as_str() };
