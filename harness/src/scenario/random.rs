@@ -19,7 +19,9 @@ pub enum RelativeTo {
     /// The robot base frame (default).
     #[default]
     Base,
-    /// The target circle's centre (base-frame axes).
+    /// The target circle's centre (base-frame axes); on another path (`"path"` says the
+    /// same) the middle of its bounding box.
+    #[serde(alias = "path")]
     Circle,
 }
 
