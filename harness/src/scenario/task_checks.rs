@@ -102,12 +102,18 @@ pub(super) fn paths(
         if !(*speed > 0.0 && speed.is_finite()) {
             bail!("{}: speeds must be positive, got {speed}", at("task", "speed_m_s"));
         }
-        let minors = if t.path == PathName::Circle { t.radius_scale.0.len() } else { accels.len() };
-        for m in 0..minors {
-            let c = if t.path == PathName::Circle {
-                Path::Circle(circle_of_task(t, *speed, t.radius_scale.0[m], at)?)
+        let circle = t.path == PathName::Circle;
+        let minors: Vec<(f64, Option<f64>)> = if circle {
+            t.radius_scale.0.iter().map(|s| (*s, None)).collect()
+        } else {
+            accels.iter().map(|a| (1.0, *a)).collect()
+        };
+        for (scale, accel) in minors {
+            let c = if circle {
+                Path::Circle(circle_of_task(t, *speed, scale, at)?)
             } else {
-                Path::Pieces(super::task_path::path_of(t, dir, *speed, accels[m], &|key| at("task", key))?)
+                let path = super::task_path::path_of(t, dir, *speed, accel, &|key| at("task", key))?;
+                Path::Pieces(Box::new(path))
             };
             let d = c.duration_s();
             if !(TURN_S.0..=TURN_S.1).contains(&d) {

@@ -50,7 +50,7 @@ pub enum Path {
     /// The paper's circle, one turn at constant speed.
     Circle(Circle),
     /// Lines, arcs and blends (`line`, `arc`, `segments`, `file`).
-    Pieces(PiecewisePath),
+    Pieces(Box<PiecewisePath>),
 }
 
 impl From<Circle> for Path {

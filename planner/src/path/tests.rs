@@ -72,7 +72,7 @@ fn paths() -> Vec<Path> {
     ];
     specs
         .iter()
-        .map(|s| Path::Pieces(PiecewisePath::new(s).unwrap_or_else(|e| panic!("{}: {e}", s.kind))))
+        .map(|s| Path::Pieces(Box::new(PiecewisePath::new(s).unwrap_or_else(|e| panic!("{}: {e}", s.kind)))))
         .collect()
 }
 
