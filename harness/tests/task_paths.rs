@@ -70,6 +70,25 @@ fn a_polyline_from_a_csv_runs_every_method_on_both_plants_with_its_pieces() {
 }
 
 #[test]
+fn a_seam_with_a_surface_normal_per_leg_turns_the_torch_between_them() {
+    // A weld along a plate (normal up), then up a slope (normal tilted 30 deg): the torch
+    // turns from one normal to the other through the blend.
+    let dir = scratch("task_paths", "normals");
+    let task = "path = \"segments\"\nstart_m = [0.6, 0.1, 0.4]\nsegments = [{ line = true, to_m = [0.6, -0.05, 0.4], surface_normal_m = [0, 0, 1] }, { line = true, to_m = [0.5, -0.05, 0.45], surface_normal_m = [-0.5, 0, 0.866] }]\nblend_radius_m = 0.01\nspeed_m_s = 0.02\naccel_m_s2 = 0.1\ntool_axis = \"seam\"\nwork_angle_rad = 0.3\ntool_roll_rad = -1.5707963267948966\nplausible_error_m = 0.05";
+    let path = scenario(&dir, "normals", "scenarios/robots/kuka_iiwa.urdf", task, "\"kinematic\"");
+    let out = dir.join("out");
+    let (code, _, stderr) =
+        harness(&["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, 0, "{stderr}");
+    let runs = rows(&out.join("runs.csv"));
+    let diffik = runs.iter().find(|r| r["method_label"] == "diffik (ours)").unwrap();
+    assert_eq!(diffik["status"], "ok", "{}", diffik["flags"]);
+    // The torch turns by about 90 degrees in the 16 mm blend (0.8 s): resolved-rate control
+    // lags it by under a degree.
+    assert!(diffik["ori_err_max_deg"].parse::<f64>().unwrap() < 1.0, "it follows the turning torch");
+}
+
+#[test]
 fn every_bad_path_is_refused_in_one_line_naming_its_place() {
     let dir = scratch("task_paths", "bad");
     std::fs::write(dir.join("short.csv"), "0.5,0,0.3\n0.5,0.1\n").unwrap();
@@ -113,6 +132,11 @@ fn every_bad_path_is_refused_in_one_line_naming_its_place() {
             "finite",
         ),
         (format!("{line}\naccel_m_s2 = 0.1\np2_m = [0.5, 0, 0.3]"), "[task] p2_m", "belongs to path = \"circle\""),
+        (
+            bent.replace("{ line = true, to_m = [0.5, -0.1, 0.3] }", "{ line = true, to_m = [0.5, -0.1, 0.3], surface_normal_m = [0, 0, 1] }"),
+            "[task] segments (segment 1)",
+            "belongs to tool_axis = \"seam\"",
+        ),
         (
             "path = \"line\"\nfrom_m = [0.5, 0.1, 0.3]\nto_m = [2.5, 0.1, 0.3]\nspeed_m_s = 0.02\naccel_m_s2 = 0.1".into(),
             "[task] path",

@@ -150,6 +150,10 @@ pub struct SegmentSection {
     /// blend_radius_m`).
     #[serde(default)]
     pub blend_radius_m: Option<f64>,
+    /// The workpiece surface's normal along this segment, for `tool_axis = "seam"` (default
+    /// `[task] surface_normal_m`); through the blend after it the normal turns to the next's.
+    #[serde(default)]
+    pub surface_normal_m: Option<[f64; 3]>,
 }
 
 fn default_radius_scale() -> OneOrMany<f64> {

@@ -94,6 +94,12 @@ pub fn check_keys(t: &TaskSection, at: &dyn Fn(&str) -> String) -> anyhow::Resul
             bail!("{}: belongs to tool_axis = \"seam\"", at(key));
         }
     }
+    let segments = t.segments.as_deref().unwrap_or_default();
+    if let Some(i) =
+        segments.iter().position(|s| s.surface_normal_m.is_some()).filter(|_| rule != ToolAxisName::Seam)
+    {
+        bail!("{} (segment {}): surface_normal_m belongs to tool_axis = \"seam\"", at("segments"), i + 1);
+    }
     Ok(())
 }
 
@@ -220,19 +226,42 @@ fn tool_of(
         ToolAxisName::Normal => ToolRule::Normal,
         ToolAxisName::Radial => ToolRule::Radial,
         ToolAxisName::Seam => {
-            let n = t.surface_normal_m.ok_or_else(|| {
-                anyhow!("{}: missing; tool_axis = \"seam\" needs it", at("surface_normal_m"))
-            })?;
             let (w, v) = (t.work_angle_rad.unwrap_or(0.0), t.travel_angle_rad.unwrap_or(0.0));
-            if ![n[0], n[1], n[2], w, v].iter().all(|x| x.is_finite()) || Vector3::from(n).norm() < 1e-12 {
-                bail!(
-                    "{}: the surface normal and the angles must be finite, the normal not zero",
-                    at("surface_normal_m")
-                );
+            if ![w, v].iter().all(|x| x.is_finite()) {
+                bail!("{}: the work and travel angles must be finite", at("work_angle_rad"));
             }
-            ToolRule::Seam(Vector3::from(n), w, v)
+            ToolRule::Seam(seam_normals(t, at)?, w, v)
         }
     })
+}
+
+/// The seam's surface normals: `[task] surface_normal_m` for the whole path, or one per leg
+/// when a segment gives its own (the others take the task's).
+fn seam_normals(t: &TaskSection, at: &dyn Fn(&str) -> String) -> anyhow::Result<Vec<Vector3<f64>>> {
+    let check = |n: [f64; 3], place: String| {
+        if !n.iter().all(|x| x.is_finite()) || Vector3::from(n).norm() < 1e-12 {
+            bail!("{place}: the surface normal must be finite and not zero");
+        }
+        Ok(Vector3::from(n))
+    };
+    let segments = t.segments.as_deref().unwrap_or_default();
+    if !segments.iter().any(|s| s.surface_normal_m.is_some()) {
+        let n = t
+            .surface_normal_m
+            .ok_or_else(|| anyhow!("{}: missing; tool_axis = \"seam\" needs it", at("surface_normal_m")))?;
+        return Ok(vec![check(n, at("surface_normal_m"))?]);
+    }
+    segments
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let place = format!("{} (segment {}: surface_normal_m)", at("segments"), i + 1);
+            let n = s.surface_normal_m.or(t.surface_normal_m).ok_or_else(|| {
+                anyhow!("{place}: missing; give it, or [task] surface_normal_m for the segments without one")
+            })?;
+            check(n, place)
+        })
+        .collect()
 }
 
 /// The path of `t` at `speed_m_s` and `accel_m_s2`; `dir` is the scenario's folder (for

@@ -310,6 +310,20 @@ fn fillet(a: &Piece, b: &Piece, radius_m: f64) -> (Piece, f64) {
     (Piece::arc(PieceKind::Blend, from + m * radius_m, from, d1, alpha), tangent_m)
 }
 
+/// The pieces of a path after its corners are blended ([`blended`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Blended {
+    /// The pieces in order.
+    pub pieces: Vec<Piece>,
+    /// Per piece, whether the tool stops at its end (a sharp corner inside the path).
+    pub stops: Vec<bool>,
+    /// Per corner, its arc length along the pieces (the middle of its blend) [m].
+    pub corner_s: Vec<f64>,
+    /// Per piece, the legs (0-based) it joins: `(k, k)` for a leg's own piece, `(k, k + 1)`
+    /// (or back to 0 on a closed path) for the blend between them.
+    pub legs: Vec<(usize, usize)>,
+}
+
 /// The pieces with each corner `k` (between piece k and k + 1, 0-based; for a closed path
 /// the last corner is between the last piece and the first) rounded by `radii[k]`; a zero
 /// radius, or a corner where the pieces are tangent, keeps the corner, and so does a corner at
@@ -321,12 +335,7 @@ fn fillet(a: &Piece, b: &Piece, radius_m: f64) -> (Piece, f64) {
 /// A blend required at a corner with an arc (only corners between two lines are rounded), one
 /// at a reversal, or one whose tangent length exceeds what its lines leave: each names the
 /// corner and, for the last, the largest radius that fits there and at every corner alike.
-pub fn blended(
-    raw: &[Piece],
-    radii: &[f64],
-    required: &[bool],
-    closed: bool,
-) -> Result<(Vec<Piece>, Vec<bool>, Vec<f64>)> {
+pub fn blended(raw: &[Piece], radii: &[f64], required: &[bool], closed: bool) -> Result<Blended> {
     let n = raw.len();
     let corners = if closed { n } else { n.saturating_sub(1) };
     let next = |k: usize| (k + 1) % n;
@@ -382,6 +391,7 @@ pub fn blended(
     }
     let mut pieces = Vec::with_capacity(2 * n);
     let mut stops = Vec::with_capacity(2 * n);
+    let mut legs = Vec::with_capacity(2 * n);
     let mut corner_s = vec![0.0; corners];
     let mut s = 0.0;
     for (k, p) in raw.iter().enumerate() {
@@ -398,6 +408,7 @@ pub fn blended(
             s += piece.length_m;
             pieces.push(piece);
             stops.push(sharp);
+            legs.push((k, k));
         } else if let Some(last) = stops.last_mut() {
             *last |= sharp;
         }
@@ -407,11 +418,12 @@ pub fn blended(
             s += blend.length_m;
             pieces.push(blend);
             stops.push(false);
+            legs.push((k, next(k)));
         } else if k < corners {
             corner_s[k] = s;
         }
     }
-    Ok((pieces, stops, corner_s))
+    Ok(Blended { pieces, stops, corner_s, legs })
 }
 
 #[cfg(test)]
@@ -429,7 +441,7 @@ mod tests {
             &[Leg::Line { to: v(0.2, 0.0, 0.0) }, Leg::Line { to: v(0.2, 0.1, 0.05) }],
         )
         .unwrap();
-        let (pieces, stops, _) = blended(&raw, &[0.02], &[], false).unwrap();
+        let Blended { pieces, stops, .. } = blended(&raw, &[0.02], &[], false).unwrap();
         assert_eq!(
             pieces.iter().map(|p| p.kind).collect::<Vec<_>>(),
             [PieceKind::Line, PieceKind::Blend, PieceKind::Line]
@@ -451,7 +463,7 @@ mod tests {
     fn a_corner_without_a_blend_is_a_stop_and_a_blend_too_large_names_what_fits() {
         let legs = [Leg::Line { to: v(0.1, 0.0, 0.0) }, Leg::Line { to: v(0.1, 0.1, 0.0) }];
         let raw = raw_pieces(Vector3::zeros(), &legs).unwrap();
-        let (_, stops, _) = blended(&raw, &[0.0], &[], false).unwrap();
+        let stops = blended(&raw, &[0.0], &[], false).unwrap().stops;
         assert_eq!(stops, [true, false]);
         let err = blended(&raw, &[0.5], &[], false).unwrap_err().to_string();
         assert!(
@@ -485,7 +497,7 @@ mod tests {
             Leg::ArcVia { via: v(0.2, 0.05, 0.0), to: v(0.1, 0.1, 0.0) },
         ];
         let raw = raw_pieces(Vector3::zeros(), &legs).unwrap();
-        let (pieces, stops, _) = blended(&raw, &[0.01], &[false], false).unwrap();
+        let Blended { pieces, stops, .. } = blended(&raw, &[0.01], &[false], false).unwrap();
         assert_eq!((pieces.len(), stops[0]), (2, true), "the path's one radius leaves it a stop");
         let err = blended(&raw, &[0.01], &[true], false).unwrap_err().to_string();
         assert!(err.contains("corner 1") && err.contains("turn by"), "{err}");

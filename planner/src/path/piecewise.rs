@@ -19,8 +19,9 @@ pub enum ToolRule {
     Normal,
     /// Tool z towards the centre (one arc).
     Radial,
-    /// The welding convention: surface normal, work angle, travel angle [rad].
-    Seam(Vector3<f64>, f64, f64),
+    /// The welding convention: the surface normal (one for the whole path, or one per leg:
+    /// a closing leg takes the last one's), the work angle and the travel angle [rad].
+    Seam(Vec<Vector3<f64>>, f64, f64),
     /// Orientations at the path's points (a file's rows), 0-based point index.
     AtPoints(Vec<(usize, Rotation3<f64>)>),
 }
@@ -159,13 +160,13 @@ impl PiecewisePath {
         if raw.is_empty() {
             return Err(bad(PathPart::Shape, "the path has no piece".into()));
         }
-        let (pieces, stops, corner_s) =
-            geometry::blended(&raw, &spec.blend_radii_m, &spec.blend_required, spec.closed)?;
+        let blended = geometry::blended(&raw, &spec.blend_radii_m, &spec.blend_required, spec.closed)?;
+        let (pieces, stops) = (&blended.pieces, &blended.stops);
         let mut starts_m = Vec::with_capacity(pieces.len());
         let mut s = 0.0;
         let mut stretches = Vec::new();
         let mut stretch_start = 0.0;
-        for (p, stop) in pieces.iter().zip(&stops) {
+        for (p, stop) in pieces.iter().zip(stops) {
             starts_m.push(s);
             s += p.length_m;
             if *stop {
@@ -188,38 +189,12 @@ impl PiecewisePath {
             return Err(bad(PathPart::Acceleration, format!("{why}: give accel_m_s2 for its speed profile")));
         }
         let timing = Timing::new(&stretches, spec.speed_m_s, spec.accel_m_s2);
-        let orientation = match &spec.tool {
-            ToolRule::Fixed(r) => Orientation::Fixed(*r),
-            ToolRule::Normal => {
-                let n = plane_normal(&pieces)?;
-                let x = pieces[0].at(0.0).tangent;
-                let z = -n;
-                Orientation::Fixed(Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[
-                    x,
-                    z.cross(&x),
-                    z,
-                ])))
-            }
-            ToolRule::Radial => {
-                if pieces.len() != 1 || pieces[0].kind != PieceKind::Arc {
-                    return Err(bad(
-                        PathPart::Tool,
-                        format!(
-                            "tool_axis = \"radial\" points the tool at an arc's centre; this {} path has no single centre (give \"fixed\", \"normal\" or \"seam\")",
-                            spec.kind
-                        ),
-                    ));
-                }
-                Orientation::Radial { normal: pieces[0].normal() }
-            }
-            ToolRule::Seam(n, work, travel) => Orientation::seam(*n, *work, *travel)?,
-            ToolRule::AtPoints(points) => Orientation::Keys(keys_at_points(points, &corner_s, s, legs.len())),
-        };
-        orientation.check(&pieces)?;
+        let orientation = orientation_of(spec, &blended, s, legs.len())?;
+        orientation.check(pieces)?;
         let bounds = pieces.iter().map(Piece::bound).collect();
         Ok(Self {
             kind: spec.kind,
-            pieces,
+            pieces: blended.pieces,
             starts_m,
             bounds,
             timing,
@@ -287,7 +262,8 @@ impl PiecewisePath {
         let k = self.piece_at_s(s);
         let piece = &self.pieces[k];
         let local = piece.at((s - self.starts_m[k]).min(piece.length_m));
-        let (rotation, rate) = self.orientation.at(s, piece, &local);
+        let sigma = (s - self.starts_m[k]).min(piece.length_m);
+        let (rotation, rate) = self.orientation.at(s, k, sigma, piece, &local);
         PathSample {
             pose: Pose::from_parts(local.position.into(), rotation * self.roll),
             velocity: local.tangent * sd,
@@ -344,6 +320,59 @@ impl PiecewisePath {
         }
         best
     }
+}
+
+/// The orientation rule of `spec` on its blended pieces (`length_m` long, from `legs` legs).
+fn orientation_of(
+    spec: &PathSpec,
+    blended: &geometry::Blended,
+    length_m: f64,
+    legs: usize,
+) -> Result<Orientation> {
+    let pieces = &blended.pieces;
+    Ok(match &spec.tool {
+        ToolRule::Fixed(r) => Orientation::Fixed(*r),
+        ToolRule::Normal => {
+            let n = plane_normal(pieces)?;
+            let x = pieces[0].at(0.0).tangent;
+            let z = -n;
+            Orientation::Fixed(Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[
+                x,
+                z.cross(&x),
+                z,
+            ])))
+        }
+        ToolRule::Radial => {
+            if pieces.len() != 1 || pieces[0].kind != PieceKind::Arc {
+                return Err(bad(
+                    PathPart::Tool,
+                    format!(
+                        "tool_axis = \"radial\" points the tool at an arc's centre; this {} path has no single centre (give \"fixed\", \"normal\" or \"seam\")",
+                        spec.kind
+                    ),
+                ));
+            }
+            Orientation::Radial { normal: pieces[0].normal() }
+        }
+        ToolRule::Seam(normals, work, travel) => {
+            if normals.is_empty() || (normals.len() > 1 && normals.len() != spec.legs.len()) {
+                return Err(bad(
+                    PathPart::Tool,
+                    format!(
+                        "{} surface normals for {} legs: give one, or one per leg",
+                        normals.len(),
+                        spec.legs.len()
+                    ),
+                ));
+            }
+            let leg = |k: usize| normals[k.min(normals.len() - 1)];
+            let per_piece: Vec<_> = blended.legs.iter().map(|(a, b)| (leg(*a), leg(*b))).collect();
+            Orientation::seam(&per_piece, *work, *travel)?
+        }
+        ToolRule::AtPoints(points) => {
+            Orientation::Keys(keys_at_points(points, &blended.corner_s, length_m, legs))
+        }
+    })
 }
 
 /// The arc length of each point's orientation: the path's start, each corner (the middle of

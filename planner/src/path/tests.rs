@@ -62,9 +62,15 @@ fn paths() -> Vec<Path> {
         spec(
             "segments",
             seam_legs().into_iter().take(2).collect(),
-            ToolRule::Seam(v(0.0, 0.3, 1.0), 0.7, 0.17),
+            ToolRule::Seam(vec![v(0.0, 0.3, 1.0)], 0.7, 0.17),
         ),
         spec("segments", seam_legs(), ToolRule::Fixed(down)),
+        // A surface normal per leg: turned from one to the next over the blend between them.
+        spec(
+            "segments",
+            seam_legs().into_iter().take(2).collect(),
+            ToolRule::Seam(vec![v(0.0, 0.0, 1.0), v(0.5, 0.0, 1.0)], 0.6, -0.1),
+        ),
         spec("file", flat, keys),
         closed,
         closed_rest,
@@ -152,7 +158,8 @@ fn pieces_join_tangentially_and_open_paths_rest_at_both_ends() {
 fn the_seam_frame_is_the_documented_construction() {
     let n = v(0.0, 0.3, 1.0).normalize();
     let (work, travel) = (0.7, 0.17);
-    let path = PiecewisePath::new(&spec("segments", seam_legs(), ToolRule::Seam(n, work, travel))).unwrap();
+    let path =
+        PiecewisePath::new(&spec("segments", seam_legs(), ToolRule::Seam(vec![n], work, travel))).unwrap();
     for k in 0..50 {
         let t = path.duration_s() * f64::from(k) / 49.0;
         let s = path.sample(t);
@@ -176,6 +183,23 @@ fn the_seam_frame_is_the_documented_construction() {
 }
 
 #[test]
+fn a_normal_per_leg_holds_on_its_leg_and_turns_over_the_blend() {
+    let (n1, n2) = (v(0.0, 0.0, 1.0), v(0.5, 0.0, 1.0).normalize());
+    let mut s =
+        spec("segments", seam_legs().into_iter().take(2).collect(), ToolRule::Seam(vec![n1, n2], 0.0, 0.0));
+    s.tool_roll_rad = 0.0;
+    let path = PiecewisePath::new(&s).unwrap();
+    let z_against = |t: f64, n: Vector3<f64>| {
+        let x = path.sample(t).pose.rotation * Vector3::x();
+        let z = path.sample(t).pose.rotation * Vector3::z();
+        (z + (n - x * n.dot(&x)).normalize()).norm()
+    };
+    assert!(z_against(0.5, n1) < 1e-12, "leg 1 against its own normal");
+    assert!(z_against(path.duration_s() - 0.5, n2) < 1e-12, "leg 2 against its own");
+    assert_eq!(path.pieces().len(), 3);
+}
+
+#[test]
 fn rules_that_do_not_fit_the_path_are_refused_naming_the_piece() {
     let down = Rotation3::identity();
     let line = spec("line", vec![Leg::Line { to: v(0.4, 0.1, 0.5) }], ToolRule::Normal);
@@ -192,7 +216,7 @@ fn rules_that_do_not_fit_the_path_are_refused_naming_the_piece() {
     let zero = spec("line", vec![Leg::Line { to: v(0.5, -0.1, 0.3) }], ToolRule::Fixed(down));
     assert!(PiecewisePath::new(&zero).unwrap_err().to_string().contains("zero length"));
     let along =
-        spec("line", vec![Leg::Line { to: v(0.5, -0.1, 0.5) }], ToolRule::Seam(Vector3::z(), 0.0, 0.0));
+        spec("line", vec![Leg::Line { to: v(0.5, -0.1, 0.5) }], ToolRule::Seam(vec![Vector3::z()], 0.0, 0.0));
     assert!(PiecewisePath::new(&along).unwrap_err().to_string().contains("along the surface normal"));
 }
 
