@@ -434,7 +434,9 @@ pub fn write_table5(
     let mut w =
         csv::Writer::from_path(csv_path).with_context(|| format!("cannot write {}", csv_path.display()))?;
     w.write_record(table5_header(max_segments))?;
-    let mut md = table5_preamble(effects);
+    let other_paths =
+        results.iter().any(|r| scenarios[r.plan.scenario].task_paths[r.plan.task.path].circle().is_none());
+    let mut md = table5_preamble(effects, other_paths);
     for g in &groups {
         write_table5_heading(&mut md, g);
         let best = best_rows(&g.rows, g.period);
