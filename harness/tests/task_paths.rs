@@ -133,6 +133,15 @@ fn every_bad_path_is_refused_in_one_line_naming_its_place() {
         ),
         (format!("{line}\naccel_m_s2 = 0.1\np2_m = [0.5, 0, 0.3]"), "[task] p2_m", "belongs to path = \"circle\""),
         (
+            // Four legs and three blends: seven pieces for six teaching points.
+            format!(
+                "{}\nblend_radius_m = 0.01\nteaching_points_at = \"pieces\"",
+                bent.replace("to_m = [0.4, 0.0, 0.45] }]", "to_m = [0.4, 0.0, 0.45] }, { line = true, to_m = [0.45, 0.05, 0.45] }]")
+            ),
+            "[task] teaching_points",
+            "the path has 7 pieces",
+        ),
+        (
             bent.replace("{ line = true, to_m = [0.5, -0.1, 0.3] }", "{ line = true, to_m = [0.5, -0.1, 0.3], surface_normal_m = [0, 0, 1] }"),
             "[task] segments (segment 1)",
             "belongs to tool_axis = \"seam\"",

@@ -113,6 +113,18 @@ pub enum ToolAxisName {
     Seam,
 }
 
+/// Where the teaching points lie on a path other than the circle (`[task] teaching_points_at`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum TeachingAt {
+    /// Equally spaced over arc length from the start (the default, as on the circle).
+    #[default]
+    Equal,
+    /// Every piece's ends among them (the corners and the blends' ends), the rest spread over
+    /// the pieces by their lengths; the count stays `teaching_points`.
+    Pieces,
+}
+
 /// The kind of the task path (`[task] path`).
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
@@ -263,6 +275,9 @@ pub struct TaskSection {
     /// The seam's travel angle, push positive, drag negative [rad].
     #[serde(default)]
     pub travel_angle_rad: Option<f64>,
+    /// `equal` (default) or `pieces`: every piece's ends are teaching points too.
+    #[serde(default)]
+    pub teaching_points_at: Option<TeachingAt>,
     /// Teaching points on the circle (default 8, the paper's); a list is an axis.
     #[serde(default = "default_teaching_points")]
     pub teaching_points: OneOrMany<usize>,

@@ -29,6 +29,7 @@ const SHAPE_KEYS: &[(&str, &[PathName])] = &[
     ("blend_radius_m", &[PathName::Segments, PathName::File]),
     ("closed", &[PathName::Segments, PathName::File]),
     ("accel_m_s2", &[PathName::Line, PathName::Arc, PathName::Segments, PathName::File]),
+    ("teaching_points_at", &[PathName::Line, PathName::Arc, PathName::Segments, PathName::File]),
 ];
 
 /// The name `[task] path` gives the kind.
@@ -61,6 +62,7 @@ fn given(t: &TaskSection, key: &str) -> bool {
         "blend_radius_m" => t.blend_radius_m.is_some(),
         "closed" => t.closed.is_some(),
         "accel_m_s2" => t.accel_m_s2.is_some(),
+        "teaching_points_at" => t.teaching_points_at.is_some(),
         _ => false,
     }
 }
@@ -307,6 +309,7 @@ pub fn path_of(
         accel_m_s2,
         tool,
         tool_roll_rad: t.tool_roll_rad.unwrap_or(0.0),
+        knots_at_pieces: t.teaching_points_at == Some(super::schema::TeachingAt::Pieces),
     };
     // The planner names the piece or corner and which part of the description is at fault;
     // the key says where in [task] that part is written.
@@ -317,7 +320,7 @@ pub fn path_of(
         PathName::Arc => "p3_m",
         PathName::Circle => "path",
     };
-    PiecewisePath::new(&spec).map_err(|e| match e {
+    let path = PiecewisePath::new(&spec).map_err(|e| match e {
         planner::Error::InvalidPath { part, what } => {
             let key = match part {
                 PathPart::Shape => shape_key,
@@ -330,5 +333,13 @@ pub fn path_of(
             anyhow!("{}: {what}", at(key))
         }
         other => anyhow!("{}: {other}", at(shape_key)),
-    })
+    })?;
+    let fewest = path.min_teaching_points();
+    if let Some(n) = t.teaching_points.0.iter().find(|n| **n < fewest) {
+        bail!(
+            "{}: {n} with teaching_points_at = \"pieces\": the path has {fewest} pieces, each of whose ends is a teaching point; give at least {fewest}",
+            at("teaching_points")
+        );
+    }
+    Ok(path)
 }

@@ -167,7 +167,7 @@ impl Path {
     pub fn uniform_knots(&self) -> bool {
         match self {
             Path::Circle(_) => true,
-            Path::Pieces(p) => !p.timing().rest_to_rest(),
+            Path::Pieces(p) => !p.timing().rest_to_rest() && !p.knots_at_pieces(),
         }
     }
 

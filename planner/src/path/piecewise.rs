@@ -52,6 +52,10 @@ pub struct PathSpec {
     pub tool: ToolRule,
     /// The tool's turn about its own z axis after the rule [rad].
     pub tool_roll_rad: f64,
+    /// Whether each piece's ends are teaching points too (`teaching_points_at = "pieces"`,
+    /// Boryga and Grabos' baseline through the corners): the count stays the scenario's, the
+    /// rest spread over the pieces by their lengths.
+    pub knots_at_pieces: bool,
 }
 
 /// A general path, ready to sample.
@@ -68,6 +72,7 @@ pub struct PiecewisePath {
     closed: bool,
     speed_m_s: f64,
     tool_name: &'static str,
+    knots_at_pieces: bool,
 }
 
 fn bad(part: PathPart, what: String) -> Error {
@@ -203,6 +208,7 @@ impl PiecewisePath {
             closed: spec.closed,
             speed_m_s: spec.speed_m_s,
             tool_name: spec.tool.name(),
+            knots_at_pieces: spec.knots_at_pieces,
         })
     }
 
@@ -276,9 +282,55 @@ impl PiecewisePath {
     /// start, the last the path's end (its start again when it is closed) [s].
     pub fn teaching_times(&self, n: usize) -> Vec<f64> {
         let (length, duration) = (self.length_m(), self.duration_s());
+        if self.knots_at_pieces {
+            let mut knots: Vec<f64> =
+                self.knots_through_pieces(n).iter().map(|s| self.timing.time_at(*s)).collect();
+            if let Some(last) = knots.last_mut() {
+                *last = duration;
+            }
+            return knots;
+        }
         (0..=n)
             .map(|k| if k == n { duration } else { self.timing.time_at(length * k as f64 / n as f64) })
             .collect()
+    }
+
+    /// Whether each piece's ends are teaching points ([`PathSpec::knots_at_pieces`]).
+    pub fn knots_at_pieces(&self) -> bool {
+        self.knots_at_pieces
+    }
+
+    /// The `n + 1` knots' arc lengths with every piece's ends among them: the pieces' ends
+    /// first, the `n - pieces` others given to the pieces by the largest remainder of their
+    /// share of the length, each piece cut equally (a piece gets none when `n` is less than the
+    /// pieces: the caller refuses that, [`PiecewisePath::min_teaching_points`]).
+    fn knots_through_pieces(&self, n: usize) -> Vec<f64> {
+        let pieces = self.pieces.len();
+        let spare = n.saturating_sub(pieces);
+        let length = self.length_m();
+        let share: Vec<f64> = self.pieces.iter().map(|p| spare as f64 * p.length_m / length).collect();
+        let mut extra: Vec<usize> = share.iter().map(|x| x.floor() as usize).collect();
+        let mut order: Vec<usize> = (0..pieces).collect();
+        order.sort_by(|a, b| {
+            (share[*b] - share[*b].floor()).total_cmp(&(share[*a] - share[*a].floor())).then(a.cmp(b))
+        });
+        let given: usize = extra.iter().sum();
+        for k in order.into_iter().take(spare - given) {
+            extra[k] += 1;
+        }
+        let mut knots = Vec::with_capacity(n + 1);
+        for (k, p) in self.pieces.iter().enumerate() {
+            let cuts = extra[k] + 1;
+            knots.extend((0..cuts).map(|j| self.starts_m[k] + p.length_m * j as f64 / cuts as f64));
+        }
+        knots.push(length);
+        knots
+    }
+
+    /// The fewest teaching points the path takes with [`PathSpec::knots_at_pieces`]: one per
+    /// piece.
+    pub fn min_teaching_points(&self) -> usize {
+        if self.knots_at_pieces { self.pieces.len() } else { 2 }
     }
 
     /// Where `t` lies, in words: "t = 12.300 s, segment 3, piece 2 (line), 37% of the path,

@@ -22,6 +22,7 @@ fn spec(kind: &'static str, legs: Vec<Leg>, tool: ToolRule) -> PathSpec {
         accel_m_s2: Some(0.05),
         tool,
         tool_roll_rad: 0.3,
+        knots_at_pieces: false,
     }
 }
 
@@ -197,6 +198,25 @@ fn a_normal_per_leg_holds_on_its_leg_and_turns_over_the_blend() {
     assert!(z_against(0.5, n1) < 1e-12, "leg 1 against its own normal");
     assert!(z_against(path.duration_s() - 0.5, n2) < 1e-12, "leg 2 against its own");
     assert_eq!(path.pieces().len(), 3);
+}
+
+#[test]
+fn teaching_points_at_the_pieces_include_every_piece_end_and_keep_the_count() {
+    let mut s = spec("segments", seam_legs(), ToolRule::Fixed(Rotation3::identity()));
+    s.knots_at_pieces = true;
+    let path = PiecewisePath::new(&s).unwrap();
+    let pieces = path.pieces().len();
+    assert_eq!(path.min_teaching_points(), pieces);
+    for n in [pieces, pieces + 1, 12, 40] {
+        let times = path.teaching_times(n);
+        assert_eq!(times.len(), n + 1, "n = {n}");
+        assert!(times.windows(2).all(|w| w[0] < w[1]), "increasing");
+        for k in 0..pieces {
+            let t = path.timing().time_at(path.piece_start_m(k));
+            assert!(times.iter().any(|x| (x - t).abs() < 1e-9), "piece {} starts at a knot", k + 1);
+        }
+        assert_eq!(times[n], path.duration_s());
+    }
 }
 
 #[test]
