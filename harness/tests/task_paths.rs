@@ -163,3 +163,37 @@ fn every_bad_path_is_refused_in_one_line_naming_its_place() {
         assert!(stderr.contains(&file) || stderr.contains(".csv"), "names the file: {stderr}");
     }
 }
+
+#[test]
+fn check_compares_pieces_piece_by_piece() {
+    let dir = scratch("task_paths", "check");
+    let task = "path = \"segments\"\nstart_m = [0.55, 0.1, 0.42]\nsegments = [{ line = true, to_m = [0.55, 0.1, 0.32] }, { line = true, to_m = [0.5, -0.05, 0.42] }]\nblend_radius_m = 0.02\nspeed_m_s = 0.03\naccel_m_s2 = 0.1\nplausible_error_m = 0.05";
+    let path = scenario(&dir, "chk", "scenarios/robots/cp7.urdf", task, "\"kinematic\"");
+    let out = dir.join("out");
+    let (code, _, stderr) =
+        harness(&["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, 0, "{stderr}");
+    let golden = dir.join("golden");
+    assert_eq!(harness(&["bless", out.to_str().unwrap(), "--golden", golden.to_str().unwrap()]).0, 0);
+    assert!(golden.join("pieces.csv").is_file(), "bless keeps pieces.csv");
+    let check = || harness(&["check", out.to_str().unwrap(), "--golden", golden.to_str().unwrap()]);
+    let (code, stdout, _) = check();
+    assert_eq!(code, 0);
+    assert!(stdout.contains("pieces (pieces.csv)"), "{stdout}");
+    // A golden blend edited to a micrometre: the new sweep's error there grew.
+    let text = std::fs::read_to_string(golden.join("pieces.csv")).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let col = header.iter().position(|h| *h == "err_max_mm").unwrap();
+    let row = lines.iter().position(|l| l.contains(",2,blend,")).unwrap();
+    let mut cells: Vec<String> = lines[row].split(',').map(str::to_string).collect();
+    cells[col] = "0.001000".into();
+    lines[row] = cells.join(",");
+    std::fs::write(golden.join("pieces.csv"), lines.join("\n") + "\n").unwrap();
+    let (code, _, err) = check();
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("pieces.csv") && err.contains("piece 2 (blend)") && err.contains("err_max_mm"),
+        "{err}"
+    );
+}

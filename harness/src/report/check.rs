@@ -1,6 +1,7 @@
 //! `harness check` and `harness bless`: a sweep's tables against the golden ones (DESIGN 6.3).
 //!
-//! `bless` copies [`GOLDEN_FILES`] and `check` compares every one of them: `runs.csv` run by
+//! `bless` copies [`GOLDEN_FILES`] and `check` compares every one of them (`pieces.csv` piece
+//! by piece, where the sweep has paths other than the circle): `runs.csv` run by
 //! run (a missing or an extra run is one line), `segments.csv` segment by segment of the runs
 //! both sweeps have, `table5.csv` row by row
 //! (an edited golden Table 5 is caught), `stats.csv` family by family. The report is text for
@@ -36,7 +37,7 @@ impl Tolerance {
 }
 
 /// Files `bless` copies and `check` compares.
-pub const GOLDEN_FILES: [&str; 4] = ["runs.csv", "segments.csv", "table5.csv", "stats.csv"];
+pub const GOLDEN_FILES: [&str; 5] = ["runs.csv", "segments.csv", "pieces.csv", "table5.csv", "stats.csv"];
 
 type Row = BTreeMap<String, String>;
 
@@ -62,6 +63,8 @@ const RUN_KEY: [&str; 7] = ["scenario", "layout", "method", "variant", "mode", "
 /// Identity of a row of `segments.csv`: the run's id (which hashes its scenario file and key)
 /// and the segment.
 const SEGMENT_KEY: [&str; 2] = ["run_id", "segment"];
+/// Identity of a row of `pieces.csv`: the run's id and the piece of its path.
+const PIECE_KEY: [&str; 2] = ["run_id", "piece"];
 /// Identity of a row of `table5.csv`.
 const TABLE5_KEY: [&str; 5] = ["scenario", "layout", "step_period_s", "method", "plant"];
 /// Identity of a row of `stats.csv`.
@@ -160,7 +163,8 @@ pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<Report
         }
         let compared = match file {
             "runs.csv" => check_runs(&old, &new, tol, &mut report.problems),
-            "segments.csv" => check_segments(&old, &new, tol, &mut report.problems),
+            "segments.csv" => check_parts(Parts::SEGMENTS, &old, &new, tol, &mut report.problems),
+            "pieces.csv" => check_parts(Parts::PIECES, &old, &new, tol, &mut report.problems),
             "table5.csv" => check_table5(&old, &new, tol, &mut report.problems),
             _ => check_stats(&old, &new, tol, &mut report.problems),
         };
@@ -285,35 +289,57 @@ fn check_runs(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Probl
     old_runs.into_keys().collect()
 }
 
-/// Segment by segment: an error that grew, or a contact that appeared. A segment missing or
-/// extra is reported only where its run is in both sweeps (a missing run is one line, in
-/// runs.csv); a run that now fails has no segments and is reported there too.
-fn check_segments(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Problem>) -> Vec<String> {
-    let (old_rows, new_rows) = (grouped(old, &SEGMENT_KEY), grouped(new, &SEGMENT_KEY));
+/// The per-run parts a file holds row by row: teaching segments (`segments.csv`) or the
+/// pieces of a path other than the circle (`pieces.csv`).
+#[derive(Clone, Copy)]
+struct Parts {
+    file: &'static str,
+    what: &'static str,
+    key: &'static [&'static str; 2],
+}
+
+impl Parts {
+    const SEGMENTS: Parts = Parts { file: "segments.csv", what: "segment", key: &SEGMENT_KEY };
+    const PIECES: Parts = Parts { file: "pieces.csv", what: "piece", key: &PIECE_KEY };
+}
+
+/// Part by part (segment or piece): an error that grew, or a contact that appeared. A part
+/// missing or extra is reported only where its run is in both sweeps (a missing run is one
+/// line, in runs.csv); a run that now fails has no parts and is reported there too.
+fn check_parts(
+    parts: Parts,
+    old: &[Row],
+    new: &[Row],
+    tol: Tolerance,
+    problems: &mut Vec<Problem>,
+) -> Vec<String> {
+    let (old_rows, new_rows) = (grouped(old, parts.key), grouped(new, parts.key));
     let ids = |rows: &[Row]| -> std::collections::BTreeSet<String> {
         rows.iter().map(|r| r.get("run_id").cloned().unwrap_or_default()).collect()
     };
     let (old_ids, new_ids) = (ids(old), ids(new));
     let shared = |r: &&Row| r.get("run_id").is_some_and(|id| old_ids.contains(id) && new_ids.contains(id));
     let (old_both, new_both) =
-        (grouped(old.iter().filter(shared), &SEGMENT_KEY), grouped(new.iter().filter(shared), &SEGMENT_KEY));
-    presence("segments.csv", "segment", &old_both, &new_both, problems);
+        (grouped(old.iter().filter(shared), parts.key), grouped(new.iter().filter(shared), parts.key));
+    presence(parts.file, parts.what, &old_both, &new_both, problems);
     for (k, g) in &old_rows {
         let (Some(g), Some(n)) = (g.first(), new_rows.get(k).and_then(|n| n.first())) else { continue };
+        let kind = g.get("kind").map_or_else(String::new, |k| format!(" ({k})"));
         let label = format!(
-            "{} / {} / {} / T={} / segment {}",
+            "{} / {} / {} / T={} / {} {}{kind}",
             g.get("scenario").cloned().unwrap_or_default(),
             g.get("layout").cloned().unwrap_or_default(),
             g.get("method_label").cloned().unwrap_or_default(),
             g.get("step_period_s").cloned().unwrap_or_default(),
-            g.get("segment").cloned().unwrap_or_default(),
+            parts.what,
+            g.get(parts.what).cloned().unwrap_or_default(),
         );
         for col in ERROR_COLUMNS {
             if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
-                grew("segments.csv", &label, col, a, b, tol, problems);
+                grew(parts.file, &label, col, a, b, tol, problems);
             }
         }
-        new_contacts("segments.csv", &label, g, n, problems);
+        new_contacts(parts.file, &label, g, n, problems);
     }
     old_rows.into_keys().collect()
 }

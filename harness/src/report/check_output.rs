@@ -142,13 +142,14 @@ fn noun(file: &str) -> &'static str {
     match file {
         "runs.csv" => "runs (runs.csv)",
         "segments.csv" => "segments (segments.csv)",
+        "pieces.csv" => "pieces (pieces.csv)",
         "table5.csv" => "Table 5 rows (table5.csv)",
         _ => "family rows (stats.csv)",
     }
 }
 
-/// The row a problem belongs to without its segment (`... / segment 3`), which groups a
-/// run's segment problems into one JUnit test case.
+/// The row a problem belongs to without its segment or piece (`... / segment 3`, `... /
+/// piece 2 (blend)`), which groups a run's problems into one JUnit test case.
 fn row_of(row: &str) -> &str {
-    row.split_once(" / segment ").map_or(row, |(r, _)| r)
+    row.split_once(" / segment ").or_else(|| row.split_once(" / piece ")).map_or(row, |(r, _)| r)
 }
