@@ -17,6 +17,7 @@ pub mod figures;
 pub mod index;
 pub mod legend;
 pub mod pages;
+pub mod path_plane;
 pub mod pieces;
 pub mod plot_area;
 pub mod psi_map_figure;

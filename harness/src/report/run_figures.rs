@@ -68,11 +68,12 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
     for (panel, projection) in panels.iter().zip(PROJECTIONS) {
         areas.push(draw_projection(panel, &view, projection, g, first, &parts, &teaching)?);
     }
-    // The circle's plane, radial deviation x50.
+    // The circle's plane, radial deviation x50; another path's best-fit plane.
     let panel = &panels[3];
-    // The fourth panel is the circle's own plane; another path has none.
-    if let Some(circle) = g.scenario.and_then(|sc| sc.task_path.circle()) {
-        areas.push(draw_circle_plane(panel, circle, g, first, &parts, &teaching)?);
+    match g.scenario.map(|sc| sc.task_path.circle()) {
+        Some(Some(circle)) => areas.push(draw_circle_plane(panel, circle, g, first, &parts, &teaching)?),
+        Some(None) => areas.push(super::path_plane::draw_path_plane(panel, g, first, &parts, &teaching)?),
+        None => {}
     }
     root.present().map_err(de)?;
     Ok(areas)
