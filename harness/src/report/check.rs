@@ -154,6 +154,19 @@ pub fn check(out: &Path, golden: &Path, tol: Tolerance) -> anyhow::Result<Report
         }
         let old = read_rows(&golden.join(file))?;
         let new = read_rows(&out.join(file))?;
+        // A golden table of no rows (an unbalanced quote reads the rest as one cell) would
+        // compare nothing and pass.
+        if old.is_empty() && (file == "runs.csv" || file == "table5.csv") {
+            report.problems.push(Problem {
+                file,
+                row: String::new(),
+                column: "rows".into(),
+                golden: "none".into(),
+                new: format!("{}", new.len()),
+                allowed: "a golden table with rows: bless again".into(),
+            });
+            continue;
+        }
         if file == "runs.csv" && old.first().is_some_and(|r| r.contains_key("segment")) {
             bail!(
                 "{}: golden runs.csv has a row per segment (written by an older harness, before segments.csv); bless it again with `harness bless OUT --golden {}`",
@@ -201,6 +214,19 @@ fn presence(
             allowed: "bless to accept".into(),
         });
     }
+    // A key twice: only one of its rows would be compared.
+    for (side, rows) in [("golden", old), ("new", new)] {
+        for (k, v) in rows.iter().filter(|(_, v)| v.len() > 1) {
+            problems.push(Problem {
+                file,
+                row: k.clone(),
+                column: what.into(),
+                golden: if side == "golden" { format!("{} rows", v.len()) } else { "1 row".into() },
+                new: if side == "new" { format!("{} rows", v.len()) } else { "-".into() },
+                allowed: "one row per key".into(),
+            });
+        }
+    }
 }
 
 fn grouped<'a>(rows: impl IntoIterator<Item = &'a Row>, key: &[&str]) -> BTreeMap<String, Vec<&'a Row>> {
@@ -230,6 +256,47 @@ fn grew(
             new: format!("{b:.6}"),
             allowed: format!("<= {limit:.6}"),
         });
+    }
+}
+
+/// Compares `col` of the golden row `g` with the new row `n`: a growth past the tolerance is a
+/// problem, and so is every way the comparison could silently not happen: the column gone from
+/// the new file, a new cell that is empty or not a finite number where the golden one is, a
+/// golden cell that is not a number. A golden file without the column (written before it
+/// existed) and an empty golden cell (a failed run's) compare nothing.
+fn compared(
+    file: &'static str,
+    row: &str,
+    col: &str,
+    g: &Row,
+    n: &Row,
+    tol: Tolerance,
+    problems: &mut Vec<Problem>,
+) {
+    let Some(golden) = g.get(col).map(|v| v.trim()).filter(|v| !v.is_empty()) else { return };
+    let problem = |golden: String, new: String, allowed: &str| Problem {
+        file,
+        row: row.to_string(),
+        column: col.into(),
+        golden,
+        new,
+        allowed: allowed.into(),
+    };
+    let finite = |v: &str| v.parse::<f64>().ok().filter(|x| x.is_finite());
+    let Some(a) = finite(golden) else {
+        problems.push(problem(golden.to_string(), "-".into(), "a golden number: bless again"));
+        return;
+    };
+    match n.get(col).map(|v| v.trim()) {
+        None => problems.push(problem(format!("{a:.6}"), "column missing".into(), "the column")),
+        Some(v) => match finite(v) {
+            Some(b) => grew(file, row, col, a, b, tol, problems),
+            None => problems.push(problem(
+                format!("{a:.6}"),
+                if v.is_empty() { "empty".into() } else { v.to_string() },
+                "a finite number",
+            )),
+        },
     }
 }
 
@@ -279,9 +346,7 @@ fn check_runs(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Probl
             continue;
         }
         for col in ERROR_COLUMNS {
-            if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
-                grew("runs.csv", k, col, a, b, tol, problems);
-            }
+            compared("runs.csv", k, col, g, n, tol, problems);
         }
         new_contacts("runs.csv", k, g, n, problems);
     }
@@ -335,9 +400,7 @@ fn check_parts(
             g.get(parts.what).cloned().unwrap_or_default(),
         );
         for col in ERROR_COLUMNS {
-            if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
-                grew(parts.file, &label, col, a, b, tol, problems);
-            }
+            compared(parts.file, &label, col, g, n, tol, problems);
         }
         new_contacts(parts.file, &label, g, n, problems);
     }
@@ -409,11 +472,11 @@ fn check_table5(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Pro
             });
             continue;
         }
-        for (col, a) in g.iter() {
+        for col in g.keys() {
             let is_error = col.starts_with("seg") && col.ends_with("_err_max_mm")
                 || ["err_max_mm", "err_max_after_start_mm", "err_mean_mm"].contains(&col.as_str());
-            if let (true, Ok(a), Some(b)) = (is_error, a.parse::<f64>(), num(n, col)) {
-                grew("table5.csv", k, col, a, b, tol, problems);
+            if is_error {
+                compared("table5.csv", k, col, g, n, tol, problems);
             }
         }
         new_contacts("table5.csv", k, g, n, problems);
@@ -427,9 +490,7 @@ fn check_stats(old: &[Row], new: &[Row], tol: Tolerance, problems: &mut Vec<Prob
     for (k, g) in &old_rows {
         let (Some(g), Some(n)) = (g.first(), new_rows.get(k).and_then(|n| n.first())) else { continue };
         for col in ["err_max_median_mm", "err_max_p90_mm"] {
-            if let (Some(a), Some(b)) = (num(g, col), num(n, col)) {
-                grew("stats.csv", k, col, a, b, tol, problems);
-            }
+            compared("stats.csv", k, col, g, n, tol, problems);
         }
         if let (Some(a), Some(b)) = (num(g, "success_rate"), num(n, "success_rate"))
             && b < a - 1e-9
