@@ -154,6 +154,47 @@ fn three_shards_merged_equal_the_unsharded_sweep_byte_for_byte() {
     ]);
     assert_eq!(code, 1);
     assert!(stderr.contains("different scenario files"), "{stderr}");
+
+    // ... a shard whose manifest names no shard (issue 53: 5/2 was merged) ...
+    let merge3 = |shards: &[PathBuf], out: &str| {
+        let mut args = vec!["merge".to_string()];
+        args.extend(shards.iter().map(|p| p.to_str().unwrap().to_string()));
+        args.extend(["--out".to_string(), dir.join(out).to_str().unwrap().to_string()]);
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        harness(&refs)
+    };
+    let bad = dir.join("bad-shard");
+    copy_dir(&shards[2], &bad);
+    let text = std::fs::read_to_string(bad.join("manifest.json")).unwrap().replace("\"3/3\"", "\"5/2\"");
+    std::fs::write(bad.join("manifest.json"), text).unwrap();
+    let (code, _, stderr) = merge3(&[shards[0].clone(), shards[1].clone(), bad], "bad-shard-out");
+    assert_eq!(code, 1);
+    assert!(stderr.contains("manifest.json") && stderr.contains("need 1 <= K <= N"), "{stderr}");
+    // ... and a run file another harness wrote (its checksum made anew, as that harness would).
+    let foreign = dir.join("foreign");
+    copy_dir(&shards[2], &foreign);
+    let run_file = std::fs::read_dir(foreign.join("runs")).unwrap().next().unwrap().unwrap().path();
+    let mut run: harness::sweep::store::StoredRun = serde_json::from_slice(&read(&run_file)).unwrap();
+    run.harness_version = "0.0.1".into();
+    run.checksum = run.content_checksum();
+    std::fs::write(&run_file, serde_json::to_vec(&run).unwrap()).unwrap();
+    let (code, _, stderr) = merge3(&[shards[0].clone(), shards[1].clone(), foreign], "foreign-out");
+    assert_eq!(code, 1);
+    assert!(stderr.contains("was made by harness 0.0.1"), "{stderr}");
+}
+
+/// A copy of the folder `from` (files and subfolders) at `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
 }
 
 #[test]

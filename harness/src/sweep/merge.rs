@@ -146,7 +146,20 @@ type Found = BTreeMap<String, (usize, StoredRun)>;
 /// filter and run list.
 fn same_sweep(inputs: &[PathBuf], manifests: &[Manifest]) -> anyhow::Result<()> {
     let first = &manifests[0];
+    let mut count = None;
     for (dir, m) in inputs.iter().zip(manifests) {
+        // A shard the manifest names as no shard (5/2, 0/3) or of another split.
+        let shard: Shard =
+            m.shard.parse().map_err(|e: String| anyhow::anyhow!("{}: manifest.json: {e}", dir.display()))?;
+        if *count.get_or_insert(shard.count) != shard.count {
+            bail!(
+                "{} is shard {} and {} one of {}: merge shards of one split",
+                dir.display(),
+                m.shard,
+                inputs[0].display(),
+                count.unwrap_or(0)
+            );
+        }
         if m.harness_version != first.harness_version {
             bail!(
                 "{} was made by harness {} and {} by harness {}; merge shards of one version",
@@ -183,6 +196,16 @@ fn runs_of_shards(inputs: &[PathBuf], manifests: &[Manifest]) -> anyhow::Result<
         for (id, run) in store::read_all(dir)? {
             if !first.run_ids.contains(&id) {
                 continue;
+            }
+            // A run file another harness wrote (copied in by hand) is not this sweep's result.
+            if run.harness_version != first.harness_version {
+                bail!(
+                    "{}: run {id} ({}) was made by harness {}, the shard by {}; run it again (--resume) rather than merge it",
+                    dir.join("runs").join(format!("{id}.json")).display(),
+                    run.key,
+                    run.harness_version,
+                    first.harness_version
+                );
             }
             match found.get(&id) {
                 Some((j, other)) => {
