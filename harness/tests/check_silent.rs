@@ -92,3 +92,30 @@ fn a_check_that_would_compare_nothing_fails() {
         assert!(err.contains("runs.csv") && err.contains(says), "{name}: {err}");
     }
 }
+
+/// Issue 53: a scenario named with a newline, or a layout named `=cmd`, went into every table
+/// as it was (a row split for readers that ignore quotes, a formula for spreadsheets).
+#[test]
+fn names_that_would_break_a_row_or_run_as_a_formula_are_refused_where_written() {
+    let dir = scratch("check_silent", "names");
+    for (extra_name, layout, says) in [
+        (
+            "name = \"two\\nlines\"\n",
+            "[layouts.none]",
+            ":1: name: \"two\\nlines\" holds the control character",
+        ),
+        ("", "[layouts.\"=cmd\"]", "[layouts.=cmd]: \"=cmd\" starts with '='"),
+        ("", "[layouts.\"@sum\"]", "starts with '@'"),
+    ] {
+        let path = cp7(&dir, "nm", "\"cp\"", layout, "");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let text = if extra_name.is_empty() { text } else { text.replacen("name = \"nm\"\n", extra_name, 1) };
+        std::fs::write(&path, text).unwrap();
+        let out = dir.join("out");
+        let (code, _, err) =
+            harness(&["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+        assert_ne!(code, 0, "{layout}");
+        assert!(err.contains(says), "{says}: {err}");
+        assert!(err.lines().next().unwrap().contains(says), "the first line says it: {err}");
+    }
+}

@@ -213,6 +213,37 @@ fn refuse_blocking_obstacles(
     Ok(())
 }
 
+/// The names the tables' rows are keyed by: the scenario's (its `name`, or the file's stem),
+/// its layouts', the robot's. A control character or a first character a spreadsheet reads
+/// as a formula is refused where the name is written ([`text::unfit_name`]).
+fn check_names(
+    name: &str,
+    given: bool,
+    layouts: &BTreeMap<String, Vec<Obstacle>>,
+    model: &planner::Model,
+    shown: &str,
+    at: &dyn Fn(&str, &str) -> String,
+) -> anyhow::Result<()> {
+    if let Some(why) = text::unfit_name(name) {
+        let place = if given { at("", "name") } else { format!("{shown}: the file's name") };
+        bail!("{place}: {why}; it names the scenario's rows in every table");
+    }
+    for layout in layouts.keys() {
+        // A family's layout is named FAMILY#k: its family's name is the one written.
+        let written = layout.split('#').next().unwrap_or(layout);
+        if let Some(why) = text::unfit_name(written) {
+            bail!(
+                "{}: {why}; it names the layout's rows in every table",
+                at(&format!("layouts.{written}"), "")
+            );
+        }
+    }
+    if let Some(why) = text::unfit_name(model.name()) {
+        bail!("{}: the URDF's robot name: {why}", at("robot", "urdf"));
+    }
+    Ok(())
+}
+
 impl Scenario {
     /// Reads and validates the scenario at `path`; errors name the file, line and key.
     ///
@@ -306,6 +337,7 @@ impl Scenario {
         let defined = |l: &str| layouts.contains_key(l) || built.families.contains_key(l);
         self::task_checks::check_sweep(&file, shortest, &defined, &at)?;
         let name = file.name.clone().unwrap_or_else(|| src.default_name());
+        check_names(&name, file.name.is_some(), &layouts, &model, &shown, &at)?;
         let scenario = Self {
             path: path.to_owned(),
             name,

@@ -37,8 +37,17 @@ impl Source {
     /// `file:line: [section] key` (`<dict>: [section] key` without lines).
     pub fn at(&self, section: &str, key: &str) -> String {
         let key = if key.is_empty() { String::new() } else { format!(" {key}") };
-        if self.lines {
-            let line = super::line_of_key(&self.text, section, key.trim());
+        let line = if self.lines { super::line_of_key(&self.text, section, key.trim()) } else { 0 };
+        if section.is_empty() {
+            // A key at the top of the file, outside every table.
+            let key = key.trim();
+            return if line > 0 {
+                format!("{}:{line}: {key}", self.shown())
+            } else {
+                format!("{}: {key}", self.shown())
+            };
+        }
+        if line > 0 {
             format!("{}:{line}: [{section}]{key}", self.shown())
         } else {
             format!("{}: [{section}]{key}", self.shown())

@@ -25,6 +25,26 @@ pub fn excerpt(message: &str) -> String {
         .join(" ")
 }
 
+/// Why `name` cannot name a row of the tables, if it cannot: a control character (a newline
+/// splits a CSV row for a reader that does not honour quotes, and every message in two), or a
+/// first character a spreadsheet reads as a formula (`=`, `+`, `@`, `-` before anything but a
+/// digit or a dot: CSV injection, OWASP), or no character at all.
+pub fn unfit_name(name: &str) -> Option<String> {
+    if name.is_empty() {
+        return Some("an empty name".into());
+    }
+    if let Some(c) = name.chars().find(|c| c.is_control()) {
+        return Some(format!("{name:?} holds the control character {c:?}"));
+    }
+    let mut chars = name.chars();
+    let (first, second) = (chars.next(), chars.next());
+    let formula = matches!(first, Some('=' | '+' | '@'))
+        || (first == Some('-') && !second.is_some_and(|c| c.is_ascii_digit() || c == '.'));
+    formula.then(|| {
+        format!("{name:?} starts with {:?}, which a spreadsheet reads as a formula", first.unwrap_or(' '))
+    })
+}
+
 /// FNV-1a, 64 bit: a stable hash for ids and provenance (not for security).
 pub fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x100_0000_01b3))
@@ -47,7 +67,8 @@ pub fn line_of_key(text: &str, section: &str, key: &str) -> usize {
     for (i, line) in text.lines().enumerate() {
         let l = line.trim();
         if l.starts_with('[') {
-            let name = l.trim_matches(|c| c == '[' || c == ']').trim();
+            // `[layouts."a b"]` is the table `layouts.a b`.
+            let name = l.trim_matches(|c| c == '[' || c == ']').trim().replace('"', "");
             in_section = name == section || name.starts_with(&format!("{section}."));
             if in_section && header == 0 {
                 header = i + 1;
@@ -57,4 +78,19 @@ pub fn line_of_key(text: &str, section: &str, key: &str) -> usize {
         }
     }
     header
+}
+
+#[cfg(test)]
+mod name_tests {
+    use super::unfit_name;
+
+    #[test]
+    fn names_that_would_break_a_row_or_run_as_a_formula_are_unfit() {
+        for bad in ["", "a\nb", "tab\there", "=HYPERLINK(1)", "+1", "@x", "-cmd"] {
+            assert!(unfit_name(bad).is_some(), "{bad:?}");
+        }
+        for good in ["frame", "rand#3", "-5cm", "-0.5", "near 2", "a/b", "x=1"] {
+            assert!(unfit_name(good).is_none(), "{good:?}");
+        }
+    }
 }
