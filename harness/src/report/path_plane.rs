@@ -10,7 +10,6 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::plot_area::{Rect, View, chart, clip_polygon, clip_polyline, data_area};
-use super::run_figures::{GroupData, PixelArea};
 use super::style::{Err, colour, de, thin};
 use crate::run::series::Series;
 
@@ -42,10 +41,14 @@ fn best_fit(points: &[Vector3<f64>]) -> (Vector3<f64>, [Vector3<f64>; 3]) {
     (c, [u, v, normal])
 }
 
-/// Draws the panel; returns its plot area in pixels and in metres.
+/// A plot area in pixels: the x and the y range.
+type PixelArea = (std::ops::Range<i32>, std::ops::Range<i32>);
+
+/// Draws the panel for the runs' series `runs` (the first's target is the path); returns its
+/// plot area in pixels and in metres.
 pub(crate) fn draw_path_plane<DB: DrawingBackend>(
     panel: &DrawingArea<DB, Shift>,
-    g: &GroupData<'_>,
+    runs: &[&Series],
     first: &Series,
     parts: &[&robot::obstacles::Part],
     teaching: &[Vector3<f64>],
@@ -64,8 +67,7 @@ pub(crate) fn draw_path_plane<DB: DrawingBackend>(
             })
             .collect()
     };
-    let runs: Vec<Vec<(Vector3<f64>, Vector3<f64>)>> =
-        g.runs.iter().map(|(_, s)| nearest(&s.actual)).collect();
+    let runs: Vec<Vec<(Vector3<f64>, Vector3<f64>)>> = runs.iter().map(|s| nearest(&s.actual)).collect();
     let extent = target.iter().map(|p| (p - c).norm()).fold(0.01, f64::max) * 1.4;
     let largest = runs.iter().flatten().map(|(_, d)| d.norm()).fold(0.0, f64::max);
     let magnify = if largest > 0.0 { (0.25 * extent / largest).clamp(1.0, MAGNIFY).floor() } else { MAGNIFY };

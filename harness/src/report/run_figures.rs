@@ -72,7 +72,10 @@ pub(crate) fn draw_path_areas<DB: DrawingBackend>(
     let panel = &panels[3];
     match g.scenario.map(|sc| sc.task_path.circle()) {
         Some(Some(circle)) => areas.push(draw_circle_plane(panel, circle, g, first, &parts, &teaching)?),
-        Some(None) => areas.push(super::path_plane::draw_path_plane(panel, g, first, &parts, &teaching)?),
+        Some(None) => {
+            let runs: Vec<&Series> = g.runs.iter().map(|(_, s)| *s).collect();
+            areas.push(super::path_plane::draw_path_plane(panel, &runs, first, &parts, &teaching)?);
+        }
         None => {}
     }
     root.present().map_err(de)?;

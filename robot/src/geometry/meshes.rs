@@ -122,12 +122,40 @@ impl MeshData {
 /// The farthest a mesh vertex may lie from its mesh's origin [m].
 pub const MESH_EXTENT_M: f64 = 100.0;
 
+/// Why `bytes`, read as a binary STL (80-byte header, a triangle count, 50 bytes per
+/// triangle), cannot be one: its size is not what its count says. `None` for a text STL
+/// (`solid` and a `facet` early on) and for a consistent binary one.
+fn binary_stl_mismatch(bytes: &[u8]) -> Option<String> {
+    let head = &bytes[..bytes.len().min(1024)];
+    let text = head.starts_with(b"solid") && head.windows(5).any(|w| w.eq_ignore_ascii_case(b"facet"));
+    if text {
+        return None;
+    }
+    if bytes.len() < 84 {
+        return Some(format!(
+            "{} bytes: a binary STL has at least 84 (its header and triangle count)",
+            bytes.len()
+        ));
+    }
+    let count = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
+    let expected = 84 + 50 * count;
+    (bytes.len() as u64 != expected).then(|| {
+        format!(
+            "a binary STL whose header says {count} triangles ({expected} bytes) but the file has {} bytes: truncated, padded or not an STL",
+            bytes.len()
+        )
+    })
+}
+
 /// Reads the mesh at `path` (STL, OBJ or Collada, by extension) and scales it; `what` begins an error
 /// message (`link L: collision mesh`, `obstacle "O": mesh`).
 ///
 /// # Errors
 /// [`Error::InvalidInput`] naming `what` and the file for another format, an unreadable file
 /// or an empty mesh.
+///
+/// A binary STL whose triangle count disagrees with its size is said so (stl_io's own words
+/// were "failed to fill whole buffer").
 pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     let fail = |why: String| Error::InvalidInput { what: format!("{what} {}: {why}", path.display()) };
@@ -139,6 +167,9 @@ pub fn read_mesh(what: &str, path: &Path, scale: [f64; 3]) -> Result<MeshData> {
         crate::files::read_bounded(path, crate::files::MESH_LIMIT).map_err(|e| fail(e.to_string()))?;
     let mut mesh = match ext.as_str() {
         "stl" => {
+            if let Some(why) = binary_stl_mismatch(&bytes) {
+                return Err(fail(why));
+            }
             let m = stl_io::read_stl(&mut std::io::Cursor::new(&bytes))
                 .map_err(|e| fail(format!("not a readable STL file ({e})")))?;
             let vertices =
