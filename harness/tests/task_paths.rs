@@ -146,11 +146,6 @@ fn every_bad_path_is_refused_in_one_line_naming_its_place() {
             "[task] segments (segment 1)",
             "belongs to tool_axis = \"seam\"",
         ),
-        (
-            "path = \"line\"\nfrom_m = [0.5, 0.1, 0.3]\nto_m = [2.5, 0.1, 0.3]\nspeed_m_s = 0.02\naccel_m_s2 = 0.1".into(),
-            "[task] path",
-            "leaves the arm's reach at t = ",
-        ),
     ];
     for (k, (task, place, says)) in cases.iter().enumerate() {
         let path = scenario(&dir, &format!("bad{k}"), "scenarios/robots/cp7.urdf", task, "\"kinematic\"");
@@ -161,6 +156,35 @@ fn every_bad_path_is_refused_in_one_line_naming_its_place() {
         assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
         let file = format!("bad{k}.toml:");
         assert!(stderr.contains(&file) || stderr.contains(".csv"), "names the file: {stderr}");
+    }
+}
+
+#[test]
+fn a_path_out_of_reach_fails_its_runs_where_it_leaves_the_reach() {
+    // Unlike the circle (refused at load), a path is the user's task as it is: each run fails
+    // with its place, the scenario warns once, the sweep says runs failed.
+    let dir = scratch("task_paths", "reach");
+    let task = "path = \"line\"\nfrom_m = [0.5, 0.1, 0.3]\nto_m = [1.5, 0.1, 0.3]\nspeed_m_s = 0.02\naccel_m_s2 = 0.1";
+    let path = scenario(&dir, "far", "scenarios/robots/cp7.urdf", task, "\"kinematic\"");
+    let out = dir.join("out");
+    let (code, _, stderr) =
+        harness(&["sweep", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("[task] path: the path leaves the arm's reach at t = ")
+            && stderr.contains("its runs fail there"),
+        "{stderr}"
+    );
+    let runs = rows(&out.join("runs.csv"));
+    assert_eq!(runs.len(), 5);
+    for r in &runs {
+        assert_eq!(r["status"], "failed");
+        assert!(
+            r["error"].contains("piece 1 (line)") && r["error"].contains("% of the path, s = "),
+            "{}",
+            r["error"]
+        );
+        assert_eq!(r["err_max_mm"], "", "a failed run has no metric");
     }
 }
 

@@ -283,9 +283,10 @@ impl Scenario {
         let urdf = dir.join(&file.robot.urdf);
         let mut model = robot_of(&file, dir, &at)?;
         let t = &file.task;
-        let (circles, teaching_configurations) = self::task_checks::paths(t, dir, &model, &at)?;
+        let (circles, teaching_configurations, unreached) = self::task_checks::paths(t, dir, &model, &at)?;
         let task_path = circles[0].clone();
         let mut warnings = warnings;
+        warnings.extend(unreached);
         warnings.extend(model.warnings().iter().map(|w| self::geometry::urdf_warning(&at, w)));
         warnings.extend(
             planner::infer::check_redundancy_joint_along(&model, &teaching_configurations)

@@ -85,13 +85,14 @@ fn reach_along(
 ///
 /// # Errors
 /// A speed, scale or acceleration out of range, a path outside [`TURN_S`], teaching points
-/// outside [2, [`MAX_TEACHING_POINTS`]], a path that leaves the arm's reach.
+/// outside [2, [`MAX_TEACHING_POINTS`]], a circle that leaves the arm's reach (another path
+/// that does is the third value: a warning, its runs failing where it leaves).
 pub(super) fn paths(
     t: &TaskSection,
     dir: &std::path::Path,
     model: &planner::Model,
     at: &dyn Fn(&str, &str) -> String,
-) -> anyhow::Result<(Vec<Path>, Vec<planner::JointVector>)> {
+) -> anyhow::Result<(Vec<Path>, Vec<planner::JointVector>, Option<String>)> {
     let mut circles = Vec::new();
     if let Some(bad) = t.radius_scale.0.iter().find(|s| !(**s > 0.0 && s.is_finite())) {
         bail!("{}: radius scales must be positive, got {bad}", at("task", "radius_scale"));
@@ -135,20 +136,26 @@ pub(super) fn paths(
     }
     let task_path = circles[0].clone();
     // A circle the arm cannot follow is bad input, not a sweep of failed runs and of runs
-    // that report how far they got.
-    let teaching_configurations = reach_along(model, &task_path, t.teaching_points.0[0]).map_err(|(at_s, e)| {
-            // A redundancy joint that does not parameterise the self-motion reaches a pose
-            // only at an isolated psi: say so when it is the cause.
-            let hint = planner::infer::check_named_redundancy_joint(model)
-                .map_or_else(String::new, |w| format!(" (likely because {w})"));
-            anyhow!(
-                "{}: the {} leaves the arm's reach at {}, with every branch and every psi within the limits: {e}{hint}",
-                at("task", if t.path == PathName::Circle { circle::circle_key(t) } else { "path" }),
-                if t.path == PathName::Circle { "circle" } else { "path" },
-                task_path.place(at_s, t.teaching_points.0[0])
-            )
-        })?;
-    Ok((circles, teaching_configurations))
+    // that report how far they got. Another path (a seam from a CAD file) is the user's task
+    // as it is: its runs fail where the path leaves the reach, each saying where, and the
+    // scenario says so once as a warning.
+    let reached = reach_along(model, &task_path, t.teaching_points.0[0]).map_err(|(at_s, e)| {
+        // A redundancy joint that does not parameterise the self-motion reaches a pose
+        // only at an isolated psi: say so when it is the cause.
+        let hint = planner::infer::check_named_redundancy_joint(model)
+            .map_or_else(String::new, |w| format!(" (likely because {w})"));
+        format!(
+            "{}: the {} leaves the arm's reach at {}, with every branch and every psi within the limits: {e}{hint}",
+            at("task", if t.path == PathName::Circle { circle::circle_key(t) } else { "path" }),
+            if t.path == PathName::Circle { "circle" } else { "path" },
+            task_path.place(at_s, t.teaching_points.0[0])
+        )
+    });
+    match reached {
+        Ok(configurations) => Ok((circles, configurations, None)),
+        Err(why) if t.path == PathName::Circle => Err(anyhow!(why)),
+        Err(why) => Ok((circles, Vec::new(), Some(format!("{why}; its runs fail there")))),
+    }
 }
 
 /// The circle of `t` at `speed` and radius `scale`.
