@@ -285,8 +285,7 @@ impl Scenario {
         let t = &file.task;
         let (circles, teaching_configurations, unreached) = self::task_checks::paths(t, dir, &model, &at)?;
         let task_path = circles[0].clone();
-        let mut warnings = warnings;
-        warnings.extend(unreached);
+        let mut warnings: Vec<String> = warnings.into_iter().chain(unreached).collect();
         warnings.extend(model.warnings().iter().map(|w| self::geometry::urdf_warning(&at, w)));
         warnings.extend(
             planner::infer::check_redundancy_joint_along(&model, &teaching_configurations)
