@@ -213,6 +213,29 @@ fn a_planner_that_does_not_read_fails_its_run_within_its_timeout() {
     assert!(children().is_empty(), "children left: {:?}", children());
 }
 
+/// Issue 53: a planner answering every tick within its `timeout_s` (0.3 s of 1 s) made a run of
+/// thousands of ticks take as many times 0.3 s; `run_timeout_s` bounds the whole run's wall
+/// clock, and the run fails naming it, the tick and the time it took.
+#[test]
+fn a_planner_slower_than_its_run_budget_fails_its_run_naming_run_timeout_s() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::scratch("external-faults", "slow");
+    let table = planner_table("slow", ", \"slow\"", "run_timeout_s = 1.0");
+    let scenario = common::cp7(&dir, "slow", "\"ext:slow\"", "[layouts.none]", &table);
+    let started = std::time::Instant::now();
+    let record = run_one(&scenario, "ext:slow");
+    let error = record.error.unwrap_or_else(|| panic!("the run did not fail"));
+    assert!(
+        error.contains("more than its budget of 1 s (run_timeout_s); killed")
+            && error.contains("s of wall clock before `state` (tick "),
+        "{error}"
+    );
+    // At most one answer (0.3 s) past the budget, and the samples up to it kept.
+    assert!(started.elapsed().as_secs_f64() < 4.0, "took {:?}", started.elapsed());
+    assert!((2..=8).contains(&record.samples.len()), "{} samples", record.samples.len());
+    assert!(children().is_empty(), "children left: {:?}", children());
+}
+
 #[test]
 fn a_planner_that_cannot_be_started_is_one_line_naming_the_command() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());

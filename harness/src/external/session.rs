@@ -8,7 +8,7 @@
 //! (`super::spec`).
 
 use std::collections::BTreeMap;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use parry3d_f64::math::Pose as P3;
 use parry3d_f64::shape::Cuboid;
@@ -44,6 +44,9 @@ pub struct ExternalMethod<'a> {
     name: &'static str,
     period_s: f64,
     timeout: Duration,
+    /// When the run started and its wall-clock budget (`run_timeout_s`).
+    started: Instant,
+    run_timeout: Duration,
     driven: Driven,
     other_labels: BTreeMap<String, u64>,
     links: Vec<LinkShape>,
@@ -222,6 +225,8 @@ impl<'a> ExternalMethod<'a> {
             name: spec.name.as_str(),
             period_s,
             timeout,
+            started: Instant::now(),
+            run_timeout: Duration::from_secs_f64(spec.run_timeout_s),
             driven,
             other_labels: BTreeMap::new(),
             links: task.model.link_shapes(),
@@ -333,6 +338,16 @@ impl<'a> ExternalMethod<'a> {
             proximity: near,
         };
         let asked = format!("state` (tick {tick}");
+        // Checked between answers: each answer is bounded by `timeout_s`, so a run ends at
+        // most one `timeout_s` after its budget.
+        let spent = self.started.elapsed();
+        if spent > self.run_timeout {
+            return Err(fault(self.channel.fault(&format!(
+                "the run took {:.1} s of wall clock before `state` (tick {tick}), more than its budget of {} s (run_timeout_s); killed",
+                spent.as_secs_f64(),
+                self.run_timeout.as_secs_f64()
+            ))));
+        }
         self.channel.send(&ToPlanner::State(&state)).map_err(fault)?;
         let msg: CommandMsg = match self.channel.receive("state", self.timeout)? {
             FromPlanner::Command(c) => c,

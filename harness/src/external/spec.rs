@@ -31,6 +31,10 @@ pub struct ExternalSection {
     /// Deadline of a plan-mode trajectory [s] (default 120).
     #[serde(default)]
     pub plan_timeout_s: Option<f64>,
+    /// Wall-clock budget of one whole servo run [s] (default 600): every answer within
+    /// `timeout_s` still let a planner answering in 0.9 s of 2 s take 19 minutes a run.
+    #[serde(default)]
+    pub run_timeout_s: Option<f64>,
     /// `servo` or `plan`: the mode the planner must ask for in `ready` (default: whichever it
     /// asks for).
     #[serde(default)]
@@ -78,6 +82,8 @@ pub struct ExternalSpec {
     pub timeout_s: f64,
     /// Deadline of a trajectory [s].
     pub plan_timeout_s: f64,
+    /// Wall-clock budget of a whole servo run [s].
+    pub run_timeout_s: f64,
     /// The mode the scenario expects, if it says.
     pub mode: Option<PlannerMode>,
     /// When commands are asked for.
@@ -106,6 +112,7 @@ impl ExternalSpec {
             env: BTreeMap::new(),
             timeout_s: 10.0,
             plan_timeout_s: 120.0,
+            run_timeout_s: DEFAULT_RUN_TIMEOUT_S,
             mode: None,
             tick: Tick::Control,
             proximity_m,
@@ -145,12 +152,17 @@ fn find_program(program: &str, cwd: &Path) -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
+/// The longest `timeout_s`, `plan_timeout_s` or `run_timeout_s` a planner may be given [s]:
+/// a day.
+pub const MAX_DEADLINE_S: f64 = 86_400.0;
+
+/// The wall-clock budget of a whole servo run unless the scenario says [s]: ten minutes, about
+/// a hundred times what the bundled planners take for the 62.8 s circle.
+pub const DEFAULT_RUN_TIMEOUT_S: f64 = 600.0;
+
 /// Resolves `[external.NAME]` of the scenario in `dir`; `at(key)` locates a key for messages.
 ///
 /// # Errors
-/// The longest `timeout_s` or `plan_timeout_s` a planner may be given [s]: a day.
-pub const MAX_DEADLINE_S: f64 = 86_400.0;
-
 /// A bad name, an empty command, a command not found, a deadline that is not positive, a
 /// tunable that is not a `[method]` key, or the name declared elsewhere with other tunables.
 pub fn resolve(
@@ -206,6 +218,7 @@ pub fn resolve(
         env: section.env.clone(),
         timeout_s: deadline("timeout_s", section.timeout_s, 10.0)?,
         plan_timeout_s: deadline("plan_timeout_s", section.plan_timeout_s, 120.0)?,
+        run_timeout_s: deadline("run_timeout_s", section.run_timeout_s, DEFAULT_RUN_TIMEOUT_S)?,
         mode: section.mode,
         tick: section.tick.unwrap_or(Tick::Control),
         proximity_m: check_proximity(section.proximity_m.unwrap_or(0.0))
