@@ -75,8 +75,11 @@ fn every_robot_of_the_corpus_loads_or_is_refused_naming_its_file_and_line() {
             }
             _ => {
                 assert_eq!(code, 2, "{name}: {err}");
+                // The file and a line number (urdf-rs's own messages name none: issue 53).
+                let at = format!("{name}.urdf:");
+                let line = err.rsplit_once(&at).and_then(|(_, rest)| rest.chars().next());
                 assert!(
-                    err.contains(&format!("{name}.urdf:")),
+                    line.is_some_and(|c| c.is_ascii_digit()),
                     "{name}: not blamed on its URDF's line: {err}"
                 );
             }

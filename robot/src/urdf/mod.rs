@@ -12,6 +12,7 @@ use crate::chain::{Body, Chain, ChainJoint, Inertial, JointLimits, Pose};
 use crate::error::{Error, Result};
 
 mod checks;
+mod diagnose;
 mod joint;
 mod tree;
 use checks::{check_joint_numbers, check_link_numbers};
@@ -78,7 +79,7 @@ pub fn read_urdf(urdf: &Path) -> Result<(urdf_rs::Robot, String)> {
     }
     // urdf-rs reads any root element as a robot: another document would be refused later for
     // a missing chain, which does not say what is wrong.
-    if let Ok(doc) = roxmltree::Document::parse(&text) {
+    if let Ok(doc) = diagnose::document(&text) {
         let root = doc.root_element();
         if root.tag_name().name() != "robot" {
             return Err(Error::UrdfContent {
@@ -88,8 +89,18 @@ pub fn read_urdf(urdf: &Path) -> Result<(urdf_rs::Robot, String)> {
             });
         }
     }
-    let robot =
-        urdf_rs::read_from_string(&text).map_err(|source| Error::Urdf { path: urdf.to_owned(), source })?;
+    let robot = match urdf_rs::read_from_string(&text) {
+        Ok(robot) => robot,
+        // urdf-rs names no place; the first element at fault, with its line, when found.
+        Err(source) => {
+            return Err(match diagnose::locate(&text) {
+                Some((line, message)) => {
+                    Error::UrdfContent { path: urdf.to_owned(), line: Some(line), message }
+                }
+                None => Error::Urdf { path: urdf.to_owned(), source },
+            });
+        }
+    };
     Ok((robot, text))
 }
 
