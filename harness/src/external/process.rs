@@ -307,7 +307,12 @@ impl Process {
         };
         written.map_err(|e| {
             let exit = self.reap_within(Duration::from_millis(500));
-            self.fault(&format!("could not be sent `{what}` ({e}); it {exit}"))
+            let how = if exit.starts_with("was still running") {
+                "it closed its stdin but kept running: killed".to_string()
+            } else {
+                format!("it {exit}")
+            };
+            self.fault(&format!("could not be sent `{what}` ({e}); {how}"))
         })
     }
 
@@ -510,7 +515,7 @@ impl Process {
             match self.child.try_wait() {
                 Ok(Some(status)) => self.reaped = Some(status),
                 Ok(None) if Instant::now() < until => std::thread::sleep(Duration::from_millis(5)),
-                Ok(None) => return format!("was still running {:.0} s", wait.as_secs_f64()),
+                Ok(None) => return format!("was still running {} s", wait.as_secs_f64()),
                 Err(e) => return format!("could not be waited for ({e})"),
             }
         }

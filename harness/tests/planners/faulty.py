@@ -2,7 +2,7 @@
 ticks 0-2 with zero velocities); the fault tests check what the harness makes of each.
 
     python3 faulty.py crash|hang|garbage|wrong_joints|nan|early_exit|keep_stdout|error|hang_hello|node_error
-    python3 faulty.py flood|twice|binary|close_stdout|deaf|slow
+    python3 faulty.py flood|twice|binary|close_stdout|deaf|slow|close_stdin
 
 and, for the faults that let the run complete (the marks of issue 34):
 
@@ -15,7 +15,8 @@ tick 3 with 1e300 rad/s on joint 2; labels sets a label of its own, a new one, o
 command. node_error prints an error as Node does (the message
 first, a stack of ten lines after) and exits with status 1. flood writes 50 MB without a
 newline; twice answers tick 3 twice; binary answers with NUL, an escape and bytes that are not
-UTF-8; close_stdout closes its stdout and keeps running; deaf never reads its stdin; slow answers
+UTF-8; close_stdout closes its stdout and keeps running; close_stdin answers tick 3, closes its stdin and
+keeps running; deaf never reads its stdin; slow answers
 every tick in 0.3 s (each within its timeout_s, the run not within run_timeout_s).
 """
 
@@ -86,6 +87,13 @@ for line in sys.stdin:
             if fault == "close_stdout":
                 sys.stdout.close()
                 os.close(1)
+                time.sleep(60)
+            if fault == "close_stdin":
+                # Answers tick 3, then stops reading and keeps running.
+                sys.stdout.write(json.dumps({"type": "command", "qdot_rad_s": qdot}) + "\n")
+                sys.stdout.flush()
+                sys.stdin.close()
+                os.close(0)
                 time.sleep(60)
             if fault == "error":
                 sys.stdout.write(json.dumps({"type": "error", "message": "no solution for this pose"}) + "\n")
