@@ -171,7 +171,10 @@ fn a_planner_that_floods_answers_twice_or_writes_bytes_fails_at_once_naming_it()
         ("twice", "wrote a second line after answering `state`"),
         ("binary", "answered `state` with a line that is not JSON"),
         ("close_stdout", "closed its stdout before answering `state`"),
-        ("close_stdin", "could not be sent `state` (Broken pipe (os error 32)); it closed its stdin but kept running: killed"),
+        (
+            "close_stdin",
+            "could not be sent `state` (Broken pipe (os error 32)); it closed its stdin but kept running: killed",
+        ),
     ];
     let mut tables = String::new();
     for (fault, _) in &faults {

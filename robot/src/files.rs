@@ -26,8 +26,11 @@ pub enum ReadError {
         /// How large it is, or that it kept growing.
         what: String,
     },
-    /// What the operating system said.
-    #[error("{0}")]
+    /// A symbolic link to nothing (the OS says only "No such file or directory").
+    #[error("is a symbolic link to {0}, which does not exist")]
+    DanglingLink(String),
+    /// What the operating system said (transparent: its words once, not twice in a chain).
+    #[error(transparent)]
     Io(#[from] std::io::Error),
 }
 
@@ -36,6 +39,7 @@ impl ReadError {
     pub fn into_io(self) -> std::io::Error {
         match self {
             Self::Io(e) => e,
+            Self::DanglingLink(_) => std::io::Error::new(std::io::ErrorKind::NotFound, self.to_string()),
             other => std::io::Error::new(std::io::ErrorKind::InvalidInput, other.to_string()),
         }
     }
@@ -67,7 +71,16 @@ fn kind(meta: &std::fs::Metadata) -> &'static str {
 /// it, which would block on a FIFO); [`ReadError::TooLarge`]; the operating system's error (a
 /// missing file, a loop of links).
 pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
-    let meta = std::fs::metadata(path)?;
+    let meta = match std::fs::metadata(path) {
+        Ok(meta) => meta,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(match std::fs::read_link(path) {
+                Ok(target) => ReadError::DanglingLink(target.display().to_string()),
+                Err(_) => ReadError::Io(e),
+            });
+        }
+        Err(e) => return Err(e.into()),
+    };
     if !meta.is_file() {
         return Err(ReadError::NotAFile(kind(&meta)));
     }
@@ -117,6 +130,19 @@ mod tests {
             let _ = std::fs::remove_file(&link);
             std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
             assert!(read_bounded(&link, 100).unwrap_err().to_string().contains("device"));
+            // A link to nothing says so, once (the OS error was printed twice in a chain).
+            let dangling = dir.join("gone.toml");
+            let _ = std::fs::remove_file(&dangling);
+            std::os::unix::fs::symlink(dir.join("nowhere.toml"), &dangling).unwrap();
+            let e = read_bounded(&dangling, 100).unwrap_err();
+            assert!(
+                e.to_string().starts_with("is a symbolic link to ")
+                    && e.to_string().ends_with("nowhere.toml, which does not exist"),
+                "{e}"
+            );
+            assert!(std::error::Error::source(&e).is_none());
+            let missing = read_bounded(&dir.join("missing"), 100).unwrap_err();
+            assert!(std::error::Error::source(&missing).is_none(), "{missing:?}");
         }
         let _ = std::fs::remove_dir_all(&dir);
     }

@@ -31,6 +31,7 @@ pub mod math;
 pub mod obstacles;
 pub mod settings;
 pub mod shapes;
+pub mod toml_place;
 pub mod urdf;
 
 pub use chain::{Chain, DOF, JointDynamics, JointLimits, JointType, JointVector, LinkSegment, Pose};

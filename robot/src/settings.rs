@@ -208,9 +208,14 @@ pub fn describe_toml_error(text: &str, error: &toml::de::Error) -> String {
     match error.span() {
         Some(span) => {
             let (line, column) = line_column(text, span.start);
-            match key_at_line(text, line) {
+            // The key path from toml's spans (`collision.allowed[0].links`), else the line's.
+            let key = crate::toml_place::key_path_at(text, span.start).or_else(|| key_at_line(text, line));
+            match key {
                 Some(key) => format!("line {line}, column {column}, key `{key}`: {message}"),
-                None => format!("line {line}, column {column}: {message}"),
+                None => match table_at_line(text, line) {
+                    Some(table) => format!("line {line}, column {column}, table `[{table}]`: {message}"),
+                    None => format!("line {line}, column {column}: {message}"),
+                },
             }
         }
         None => message,
@@ -237,6 +242,14 @@ fn key_at_line(text: &str, line: usize) -> Option<String> {
         Some(s) if !s.is_empty() => format!("{s}.{key}"),
         _ => key.to_string(),
     })
+}
+
+/// The table a `[header]` or `[[header]]` on 1-based `line` opens (a table given twice is
+/// an error at its header, which has no `=`).
+fn table_at_line(text: &str, line: usize) -> Option<String> {
+    let this = text.lines().nth(line.checked_sub(1)?)?.trim();
+    let name = this.strip_prefix('[')?.split(']').next()?.trim_start_matches('[').trim();
+    (!name.is_empty()).then(|| name.to_string())
 }
 
 /// 1-based line and column of byte `offset` in `text`.
@@ -286,6 +299,21 @@ mod tests {
         let err = RobotSettings::from_toml(text).unwrap_err();
         assert!(err.starts_with("line 4"), "{err}");
         assert!(err.contains("tipp"), "{err}");
+    }
+
+    /// Issue 53: a pair of one link in an inline table was `key `collision.{ links``, and a
+    /// table given twice named no key.
+    #[test]
+    fn a_value_inside_an_array_and_a_table_given_twice_are_named() {
+        let text = "tip_link = \"a\"\nredundancy_joint = \"j\"\nlink_radius_m = 0.05\n[collision]\nallowed = [\n  { links = [\"a\", \"b\"] },\n  { links = [\"a\"] },\n]\n";
+        let err = RobotSettings::from_toml(text).unwrap_err();
+        assert!(
+            err.starts_with("line 7, column 13, key `collision.allowed[1].links`: invalid length 1"),
+            "{err}"
+        );
+        let twice = format!("{text}[collision]\n");
+        let err = RobotSettings::from_toml(&twice).unwrap_err();
+        assert!(err.contains("line 9, column 2, table `[collision]`:"), "{err}");
     }
 
     #[test]
