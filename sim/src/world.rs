@@ -517,7 +517,7 @@ impl Sim {
             }
             // The tighter bound for long thin parts, before the exact query.
             let e = &ends[c];
-            if self.parts[p].part.separation_lower_bound(&e[0], &e[1], radius) > out.min_distance_m.max(0.0) {
+            if self.parts[p].part.separated_beyond(&e[0], &e[1], radius, out.min_distance_m.max(0.0), false) {
                 continue;
             }
             let capsule = &self.capsules[c];

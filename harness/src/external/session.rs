@@ -304,7 +304,7 @@ impl<'a> ExternalMethod<'a> {
             let far = |k: usize, s: &LinkShape, centre: &nalgebra::Vector3<f64>| {
                 let part = self.part_of[k];
                 !part.checks_body(s.body)
-                    || part.separation_lower_bound(centre, centre, s.bound_radius_m) >= within
+                    || part.separated_beyond(centre, centre, s.bound_radius_m, within, true)
             };
             near_pairs(&self.links, &poses, &self.parts, within, far)
                 .into_iter()

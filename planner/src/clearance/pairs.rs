@@ -171,7 +171,7 @@ impl Model {
                     Some(margin) => {
                         let reach = 1.13 * h + margin.max(0.0);
                         pts.windows(2).enumerate().any(|(s, w)| {
-                            checked(s) && part.separation_lower_bound(&w[0], &w[1], 0.0) <= reach
+                            checked(s) && !part.separated_beyond(&w[0], &w[1], 0.0, reach, false)
                         })
                     }
                     None => (0..pts.len() - 1).any(checked),
@@ -227,7 +227,7 @@ impl Model {
                         continue;
                     }
                     if let Some(margin) = clear_beyond
-                        && part.separation_lower_bound(&w[0], &w[1], 0.0) > inflate + margin.max(0.0)
+                        && part.separated_beyond(&w[0], &w[1], 0.0, inflate + margin.max(0.0), false)
                     {
                         continue;
                     }
@@ -279,7 +279,7 @@ impl Model {
                 let mut pose = None;
                 for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
                     if !part.checks_body(cover.body)
-                        || part.separation_lower_bound(&centre, &centre, piece.bound_radius_m) > beyond
+                        || part.separated_beyond(&centre, &centre, piece.bound_radius_m, beyond, false)
                     {
                         continue;
                     }

@@ -86,10 +86,19 @@ pub fn excess_m(shape: &SharedShape, mesh: &TriMesh) -> f64 {
         None => vec![(P3::IDENTITY, shape.as_ref(), shape.compute_local_aabb())],
     };
     let mut worst: f64 = 0.0;
+    // The last sample measured and its distance: the triangle inequality bounds the next
+    // one's distance by it, and a bound no larger than the worst so far skips the mesh query
+    // (exact: such a sample could not raise the worst, with a nanometre to spare for the
+    // queries' rounding; three quarters of a load's time was these queries).
+    let mut last: Option<(parry3d_f64::math::Vector, f64)> = None;
     for (i, (pose, piece, _)) in pieces.iter().enumerate() {
         for p in surface_samples(*piece) {
             let w = *pose * p;
+            if last.is_some_and(|(at, d)| d + (w - at).length() + 1e-9 <= worst) {
+                continue;
+            }
             let d = mesh.distance_to_local_point(w, false);
+            last = Some((w, d));
             if d <= worst {
                 continue;
             }

@@ -72,7 +72,7 @@ impl RobotGeometry {
                 }
             };
             for part in obstacles.iter().flat_map(|o| &o.parts) {
-                if part.separation_lower_bound(&c, &c, l.bound_radius_m) >= within {
+                if part.separated_beyond(&c, &c, l.bound_radius_m, within, true) {
                     continue;
                 }
                 let (pose, shape) = part.shape();

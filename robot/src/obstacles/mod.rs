@@ -303,6 +303,25 @@ impl Part {
         (planes - radius).max(self.distance_lower_bound(a, b, radius))
     }
 
+    /// Whether [`Part::separation_lower_bound`] exceeds `d` (or reaches it, with `inclusive`),
+    /// decided as cheaply as it can be: the circumsphere's bound first, then the bevel planes
+    /// until one decides. The same answer as comparing the bound (a maximum exceeds `d` when
+    /// one of its terms does, and subtracting the radius keeps the order), at a fraction of the
+    /// cost where most parts are far (the feasibility map asks it for every cell, link and
+    /// part: a third of a whole physics run's time).
+    pub fn separated_beyond(
+        &self,
+        a: &Vector3<f64>,
+        b: &Vector3<f64>,
+        radius: f64,
+        d: f64,
+        inclusive: bool,
+    ) -> bool {
+        let beyond = |v: f64| if inclusive { v >= d } else { v > d };
+        beyond(self.distance_lower_bound(a, b, radius))
+            || self.bevel.iter().any(|(n, offset)| beyond(n.dot(a).min(n.dot(b)) - offset - radius))
+    }
+
     /// The box as a parry shape and its pose, for the methods' exact 3D queries (for a mesh
     /// piece, the box that holds it; [`Part::shape`] is the piece).
     pub fn parry(&self) -> (parry3d_f64::math::Pose, parry3d_f64::shape::Cuboid) {
