@@ -75,6 +75,10 @@ fn processes_with(token: &str, except: u32) -> Vec<(i32, String)> {
     out
 }
 
+/// How many times the planner's leftovers are looked for after a run, each look killing
+/// what the one before could not see yet.
+const MAX_SWEEPS: usize = 20;
+
 /// A running planner.
 #[derive(Debug)]
 pub struct Process {
@@ -439,11 +443,47 @@ impl Process {
         if std::mem::replace(&mut self.swept, true) {
             return;
         }
+        // Again until a look finds nothing new: a process killed just after it started
+        // another leaves that one behind (a respawning chain outlived a single look).
+        let mut killed = std::collections::BTreeSet::new();
+        for _ in 0..MAX_SWEEPS {
+            let found: Vec<(i32, Vec<String>)> =
+                self.left_running().into_iter().filter(|(pid, _)| !killed.contains(pid)).collect();
+            if found.is_empty() {
+                break;
+            }
+            for (pid, others) in found {
+                killed.insert(pid);
+                let cmd = super::descendants::command_of(pid);
+                let _ = nix::sys::signal::kill(Pid::from_raw(pid), Signal::SIGKILL);
+                // An orphan is the harness's child (the subreaper): reap it, so no zombie stays.
+                let _ = nix::sys::wait::waitpid(Pid::from_raw(pid), None);
+                let who = if others.is_empty() {
+                    self.name.to_string()
+                } else {
+                    format!("{} (or {}, which also ran when it started)", self.name, others.join(", "))
+                };
+                self.left_behind.push(format!(
+                    "external planner {who} left `{}` (pid {pid}) running after its run: killed",
+                    quote(&cmd)
+                ));
+            }
+        }
+    }
+
+    /// The processes the planner left running, each with the other planners that may have
+    /// started it: by its token, as a member of its cgroup, or (where no cgroup could be made)
+    /// reparented to the harness out of its session while it ran.
+    fn left_running(&self) -> Vec<(i32, Vec<String>)> {
         let me = self.child.id();
-        let mut found: Vec<i32> = processes_with(&self.token, me).into_iter().map(|(pid, _)| pid).collect();
+        let mut found: Vec<(i32, Vec<String>)> =
+            processes_with(&self.token, me).into_iter().map(|(pid, _)| (pid, Vec::new())).collect();
         if let Some(c) = &self.cgroup {
             found.extend(
-                c.members().into_iter().filter(|p| *p as u32 != me && *p as u32 != std::process::id()),
+                c.members()
+                    .into_iter()
+                    .filter(|p| *p as u32 != me && *p as u32 != std::process::id())
+                    .map(|p| (p, Vec::new())),
             );
         }
         // The orphan scan is the fallback where no cgroup could be made: a process reparented
@@ -451,31 +491,13 @@ impl Process {
         // their own (the Python package's user's), so it is asked only when the planner's
         // cgroup cannot answer; an orphan is this planner's to end when it started while this
         // one ran and no other planner that ran then still runs (`descendants::claim_orphans`).
-        let mut shared = std::collections::HashMap::new();
         if self.cgroup.is_none() {
-            for (pid, others) in super::descendants::claim_orphans(me) {
-                found.push(pid);
-                shared.insert(pid, others);
-            }
+            found.extend(super::descendants::claim_orphans(me));
         }
-        found.sort_unstable();
-        found.dedup();
-        for pid in found {
-            let cmd = super::descendants::command_of(pid);
-            let _ = nix::sys::signal::kill(Pid::from_raw(pid), Signal::SIGKILL);
-            // An orphan is the harness's child (the subreaper): reap it, so no zombie stays.
-            let _ = nix::sys::wait::waitpid(Pid::from_raw(pid), None);
-            let who = match shared.get(&pid) {
-                Some(others) if !others.is_empty() => {
-                    format!("{} (or {}, which also ran when it started)", self.name, others.join(", "))
-                }
-                _ => self.name.to_string(),
-            };
-            self.left_behind.push(format!(
-                "external planner {who} left `{}` (pid {pid}) running after its run: killed",
-                quote(&cmd)
-            ));
-        }
+        // One entry a process, the one that names other planners first kept.
+        found.sort_by(|a, b| a.0.cmp(&b.0).then(b.1.len().cmp(&a.1.len())));
+        found.dedup_by_key(|(pid, _)| *pid);
+        found
     }
 
     /// Whether the planner has not been seen to exit (nor been killed) yet.
