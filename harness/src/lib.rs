@@ -28,7 +28,9 @@
 //! layouts, bootstrap intervals and the random sampler), `tpe` (the model-based sampler of
 //! `harness tune`: TPE is what Optuna, the field's usual tuner, uses by default, and this crate is
 //! a small, dependency-light implementation by the author of Optuna's Rust port) with `rand10`
-//! (the rand version it takes), `parry3d-f64` (the keep-out rules of generated layouts).
+//! (the rand version it takes), `parry3d-f64` (the keep-out rules of generated layouts), `flate2`
+//! (gzip: the run files and the replay pages' data, lossless), `base64` (a replay page's gzipped
+//! data as text in the page).
 
 #![deny(missing_docs)]
 

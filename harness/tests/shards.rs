@@ -174,10 +174,13 @@ fn three_shards_merged_equal_the_unsharded_sweep_byte_for_byte() {
     let foreign = dir.join("foreign");
     copy_dir(&shards[2], &foreign);
     let run_file = std::fs::read_dir(foreign.join("runs")).unwrap().next().unwrap().unwrap().path();
-    let mut run: harness::sweep::store::StoredRun = serde_json::from_slice(&read(&run_file)).unwrap();
+    let text = harness::sweep::store::read_run_file(&run_file).unwrap();
+    let mut run: harness::sweep::store::StoredRun = serde_json::from_str(&text).unwrap();
     run.harness_version = "0.0.1".into();
     run.checksum = run.content_checksum();
-    std::fs::write(&run_file, serde_json::to_vec(&run).unwrap()).unwrap();
+    // Written back as an earlier harness wrote its run files: plain JSON, which is read too.
+    std::fs::remove_file(&run_file).unwrap();
+    std::fs::write(run_file.with_extension(""), serde_json::to_vec(&run).unwrap()).unwrap();
     let (code, _, stderr) = merge3(&[shards[0].clone(), shards[1].clone(), foreign], "foreign-out");
     assert_eq!(code, 1);
     assert!(stderr.contains("was made by harness 0.0.1"), "{stderr}");
@@ -276,4 +279,23 @@ fn a_killed_sweep_resumes_with_only_its_unfinished_runs() {
     let stdout = sweep(&s, &out, &["--jobs", "2", "--resume"]);
     assert!(stdout.contains("12 runs (10 resumed)"), "{stdout}");
     assert_same_outputs(&clean, &out);
+    // Issue 54: run files are gzipped; a truncated one and one with a flipped byte (its CRC)
+    // run again, and a plain run file (an earlier harness's) is read as it is.
+    let mut runs: Vec<_> = std::fs::read_dir(out.join("runs")).unwrap().flatten().map(|e| e.path()).collect();
+    runs.sort();
+    assert!(runs.iter().all(|p| p.to_string_lossy().ends_with(".json.gz")), "{runs:?}");
+    let bytes = read(&runs[0]);
+    std::fs::write(&runs[0], &bytes[..bytes.len() / 2]).unwrap();
+    let mut flipped = read(&runs[1]);
+    let mid = flipped.len() / 2;
+    flipped[mid] ^= 0x01;
+    std::fs::write(&runs[1], &flipped).unwrap();
+    let plain = harness::sweep::store::read_run_file(&runs[2]).unwrap();
+    std::fs::remove_file(&runs[2]).unwrap();
+    std::fs::write(runs[2].with_extension(""), plain).unwrap();
+    let stdout = sweep(&s, &out, &["--jobs", "2", "--resume"]);
+    assert!(stdout.contains("12 runs (10 resumed)"), "{stdout}");
+    assert_same_outputs(&clean, &out);
+    // The plain one was resumed as it is (not written again).
+    assert!(runs[2].with_extension("").exists() && !runs[2].exists());
 }

@@ -237,11 +237,11 @@ fn interrupted_keeps_what_finished(signal: &str) {
         .spawn()
         .unwrap();
     // Interrupt once the first run has finished: its run file is written (the store writes
-    // each finished run to runs/<id>.json, renamed into place whole).
+    // each finished run to runs/<id>.json.gz, renamed into place whole).
     let started = std::time::Instant::now();
     let first_run = || {
         std::fs::read_dir(out.join("runs")).is_ok_and(|d| {
-            d.filter_map(Result::ok).any(|e| e.path().extension().is_some_and(|x| x == "json"))
+            d.filter_map(Result::ok).any(|e| e.file_name().to_string_lossy().ends_with(".json.gz"))
         })
     };
     while !first_run() {

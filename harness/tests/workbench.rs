@@ -422,7 +422,8 @@ fn scene_draws_the_start_and_measures_what_the_run_measures() {
     assert_eq!((png.width(), png.height()), (1200, 900));
     assert!(out.join("scene.svg").is_file() && out.join("assets/three-replay.min.js").is_file());
     let replay = std::fs::read_to_string(out.join("replay.html")).unwrap();
-    assert!(replay.contains("window.REPLAY = {"));
+    let data = harness::report::replay::page_data(&replay).unwrap();
+    assert!(data["chain"]["joints"].as_array().is_some_and(|j| j.len() == 7), "{data}");
     // Every relative link of the page leads to a file (it once linked back to a report's
     // index.html that a scene folder does not have).
     for link in replay.split(['"', '\'']).filter(|s| s.ends_with(".html") || s.ends_with(".js")) {

@@ -41,6 +41,36 @@ pub fn write_assets(out: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `json` gzipped and in base64, as a page carries its data (`replay.js` inflates it with the
+/// browser's DecompressionStream): lossless, and base64 holds no `</script>`.
+fn packed(json: &str) -> anyhow::Result<String> {
+    use base64::Engine as _;
+    use std::io::Write as _;
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    gz.write_all(json.as_bytes())?;
+    Ok(base64::engine::general_purpose::STANDARD.encode(gz.finish()?))
+}
+
+/// The data a replay page carries (`window.REPLAY_GZIP`, or an earlier page's plain
+/// `window.REPLAY`), as JSON: what the page draws, for checks and tools.
+///
+/// # Errors
+/// A page without the data, or data that does not inflate to JSON.
+pub fn page_data(html: &str) -> anyhow::Result<Value> {
+    use base64::Engine as _;
+    use std::io::Read as _;
+    if let Some(rest) = html.split("window.REPLAY_GZIP = \"").nth(1) {
+        let b64 = rest.split('"').next().unwrap_or_default();
+        let bytes = base64::engine::general_purpose::STANDARD.decode(b64)?;
+        let mut text = String::new();
+        flate2::read::GzDecoder::new(bytes.as_slice()).take(1 << 30).read_to_string(&mut text)?;
+        return Ok(serde_json::from_str(&text)?);
+    }
+    let rest = html.split("window.REPLAY = ").nth(1).context("no replay data in the page")?;
+    let json = rest.split(";</script>").next().unwrap_or_default().replace("<\\/", "</");
+    Ok(serde_json::from_str(&json)?)
+}
+
 /// Resolution of the joint angles in a page [rad] (10 um at a metre of reach).
 pub const Q_UNIT_RAD: f64 = 1e-5;
 /// Resolution of the errors in a page [mm].
@@ -234,7 +264,7 @@ pub fn write_page(
          <label>speed <select id=\"speed\"><option value=\"1\">1x</option><option value=\"5\">5x</option><option value=\"10\" selected>10x</option><option value=\"30\">30x</option></select></label>\n\
          <input id=\"time\" type=\"range\" min=\"0\" max=\"0\" value=\"0\" step=\"1\" aria-label=\"time\">\n\
          <label>method <select id=\"method\"><option value=\"all\">all (ghosts)</option></select></label>\n</div>\n\
-         <script>window.REPLAY = {data};</script>\n\
+         <script>window.REPLAY_GZIP = \"{data}\";</script>\n\
          <script src=\"{assets}/three-replay.min.js\"></script>\n<script src=\"{assets}/replay_fk.js\"></script>\n<script src=\"{assets}/replay.js\"></script>\n\
          </body>\n</html>\n",
         title = esc(&page.title),
@@ -244,7 +274,7 @@ pub fn write_page(
         } else {
             "Arms drawn as their link capsules"
         },
-        data = serde_json::to_string(&data)?.replace("</", "<\\/"),
+        data = packed(&serde_json::to_string(&data)?)?,
     );
     let path = out.join(file);
     if let Some(dir) = path.parent() {

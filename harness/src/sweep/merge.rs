@@ -201,7 +201,7 @@ fn runs_of_shards(inputs: &[PathBuf], manifests: &[Manifest]) -> anyhow::Result<
             if run.harness_version != first.harness_version {
                 bail!(
                     "{}: run {id} ({}) was made by harness {}, the shard by {}; run it again (--resume) rather than merge it",
-                    dir.join("runs").join(format!("{id}.json")).display(),
+                    store::run_path(dir, &id).display(),
                     run.key,
                     run.harness_version,
                     first.harness_version

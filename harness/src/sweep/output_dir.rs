@@ -110,7 +110,7 @@ fn remove(path: &Path) -> anyhow::Result<()> {
 }
 
 /// Removes a previous sweep's outputs from `out` (see the module doc); with `keep`, the run
-/// files (`runs/<id>.json`) of those run ids and the series files of those names stay.
+/// files (`runs/<id>.json.gz`) of those run ids and the series files of those names stay.
 ///
 /// # Errors
 /// Files that cannot be removed.
@@ -122,7 +122,7 @@ pub fn clear(out: &Path, keep: Option<(&BTreeSet<String>, &BTreeSet<String>)>) -
         let dir = out.join(d);
         match (keep, d) {
             (Some((ids, _)), "runs") => {
-                prune(&dir, |name| name.strip_suffix(".json").is_some_and(|id| ids.contains(id)))?
+                prune(&dir, |name| super::store::run_id_of(name).is_some_and(|id| ids.contains(id)))?
             }
             (Some((_, series)), "series") => prune(&dir, |name| series.contains(name))?,
             _ => remove(&dir)?,

@@ -1,11 +1,12 @@
-//! Crash-safe results: every finished run in a file of its own (`OUT/runs/<id>.json`), written
+//! Crash-safe results: every finished run in a file of its own (`OUT/runs/<id>.json.gz`), written
 //! atomically as soon as the run ends, so that a killed sweep keeps every finished run and
 //! `--resume` or `harness merge` can rebuild the tables from them.
 //!
 //! A run file holds the run's identity (id, key, the scenario file's hash, the harness
 //! version) and its record (without the samples, which are in `series/`) and metrics. It is
 //! written after the run's series, so a run file implies a complete series. It is JSON on one
-//! line.
+//! line, gzipped (`zcat runs/ID.json.gz | jq` reads it; the main job's run files were 22.8 MB
+//! as text); a folder of plain `runs/<id>.json` files (an earlier harness's) is read as well.
 
 use std::collections::BTreeMap;
 use std::io::Write as _;
@@ -117,7 +118,50 @@ pub fn series_checksum(bytes: &[u8]) -> String {
 
 /// Path of a run's file in `out`.
 pub fn run_path(out: &Path, id: &str) -> PathBuf {
-    out.join(RUNS_DIR).join(format!("{id}.json"))
+    out.join(RUNS_DIR).join(format!("{id}{RUN_FILE_EXT}"))
+}
+
+/// How a run file's name ends.
+pub const RUN_FILE_EXT: &str = ".json.gz";
+
+/// The run id a file name in `runs/` holds (`ID.json.gz`, or an earlier harness's `ID.json`).
+pub fn run_id_of(name: &str) -> Option<&str> {
+    if name.starts_with('.') {
+        return None;
+    }
+    name.strip_suffix(RUN_FILE_EXT).or_else(|| name.strip_suffix(".json"))
+}
+
+/// The text of the run file at `path` (gzipped or not, by its name), bounded: its bytes and
+/// its text by [`robot::files::TEXT_LIMIT`] (a small file that inflates without end is
+/// refused, not read until memory runs out).
+///
+/// # Errors
+/// The bounded reader's, a damaged gzip stream, text beyond the limit or not UTF-8.
+pub fn read_run_file(path: &Path) -> anyhow::Result<String> {
+    use std::io::Read as _;
+    let limit = robot::files::TEXT_LIMIT;
+    let bytes = robot::files::read_bounded(path, limit).map_err(|e| anyhow::anyhow!("{e}"))?;
+    if !path.to_string_lossy().ends_with(".gz") {
+        return String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("not UTF-8 text ({e})"));
+    }
+    let mut text = String::new();
+    flate2::read::GzDecoder::new(bytes.as_slice())
+        .take(limit + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| anyhow::anyhow!("not a gzipped run file ({e})"))?;
+    if text.len() as u64 > limit {
+        anyhow::bail!("inflates to more than {limit} bytes, which no run file needs");
+    }
+    Ok(text)
+}
+
+/// `text` gzipped (flate2's default level; the header without a time or a name, so that the
+/// same run gives the same bytes).
+fn gzip(text: &str) -> anyhow::Result<Vec<u8>> {
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+    encoder.write_all(text.as_bytes())?;
+    Ok(encoder.finish()?)
 }
 
 /// Stores a finished run in `out`.
@@ -131,7 +175,13 @@ pub fn store(out: &Path, run: &StoredRun) -> anyhow::Result<()> {
     // One line: the store is read back by the sweep, merge and tools (jq pretty-prints it);
     // indented, the bundled sweep's 892 run files were 32 MB, on one line 23 MB.
     let text = serde_json::to_string(&signed)? + "\n";
-    write_atomic(&run_path(out, &run.id), text.as_bytes())
+    write_atomic(&run_path(out, &run.id), &gzip(&text)?)?;
+    // An earlier harness's plain file of the same run would be read beside it.
+    let plain = out.join(RUNS_DIR).join(format!("{}.json", run.id));
+    if plain.exists() {
+        std::fs::remove_file(&plain).with_context(|| format!("cannot remove {}", plain.display()))?;
+    }
+    Ok(())
 }
 
 /// What `--resume` finds of a run in its folder.
@@ -150,8 +200,14 @@ pub enum Stored {
 /// this harness version, for the same key and scenario hash, matches its checksum, and its
 /// series file is there with the bytes the run file's checksum names.
 pub fn load_complete(out: &Path, plan: &RunPlan, scenario_hash: u64) -> Stored {
-    let path = run_path(out, &plan.id);
-    let Ok(text) = robot::files::read_text(&path, robot::files::TEXT_LIMIT) else { return Stored::Missing };
+    let mut path = run_path(out, &plan.id);
+    if !path.exists() {
+        path = out.join(RUNS_DIR).join(format!("{}.json", plan.id));
+    }
+    if !path.exists() {
+        return Stored::Missing;
+    }
+    let Ok(text) = read_run_file(&path) else { return Stored::Altered(path) };
     let Ok(run) = serde_json::from_str::<StoredRun>(&text) else { return Stored::Altered(path) };
     let series = out.join("series").join(series_name(plan));
     let same = run.harness_version == HARNESS_VERSION
@@ -183,13 +239,12 @@ pub fn read_all(out: &Path) -> anyhow::Result<BTreeMap<String, StoredRun>> {
     let Ok(entries) = std::fs::read_dir(&dir) else { return Ok(runs) };
     for entry in entries {
         let path = entry.with_context(|| format!("cannot read {}", dir.display()))?.path();
-        let is_run = path.extension().is_some_and(|e| e == "json")
-            && !path.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'));
+        let is_run = path.file_name().is_some_and(|n| run_id_of(&n.to_string_lossy()).is_some());
         if !is_run {
             continue;
         }
-        let text = robot::files::read_text(&path, robot::files::TEXT_LIMIT)
-            .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+        let text =
+            read_run_file(&path).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
         let run: StoredRun =
             serde_json::from_str(&text).with_context(|| format!("{}: not a run file", path.display()))?;
         runs.insert(run.id.clone(), run);
