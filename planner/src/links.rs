@@ -40,6 +40,23 @@ pub struct Cover {
     pub pieces: Vec<CoverPiece>,
 }
 
+impl Cover {
+    /// A sphere that holds every piece's bounding sphere, in the body frame (centre, radius
+    /// [m]): their centres' mean and the farthest reach from it, widened by a part in 1e12 so
+    /// that rounding cannot leave a piece's sphere outside it. A part beyond it is beyond
+    /// every piece (a bound on the sphere is a bound on what it holds).
+    pub fn bound(&self) -> (Vector3<f64>, f64) {
+        let n = self.pieces.len().max(1) as f64;
+        let centre = self.pieces.iter().map(|p| p.bound_centre).sum::<Vector3<f64>>() / n;
+        let reach = self
+            .pieces
+            .iter()
+            .map(|p| (p.bound_centre - centre).norm() + p.bound_radius_m)
+            .fold(0.0, f64::max);
+        (centre, reach * (1.0 + 1e-12) + 1e-12)
+    }
+}
+
 impl PartialEq for Cover {
     /// The same link on the same body with pieces at the same poses and bounds (the shapes
     /// themselves are the link's, read from the same files).

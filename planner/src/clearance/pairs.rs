@@ -269,17 +269,26 @@ impl Model {
         visit: &mut impl FnMut(Interference) -> bool,
     ) -> bool {
         let beyond = safety_distance_m + clear_beyond.map_or(COVER_REPORT_M, |m| m.max(0.0));
+        let parts: Vec<&Part> = obstacles.iter().flat_map(|o| o.parts.iter()).collect();
+        let mut near = vec![true; parts.len()];
         for (i, cover) in self.covers().iter().enumerate() {
             let body_pose = &kin.body_poses[cover.body];
             let plane = self.plane_of(cover.body);
             let link = kin.plane_points[plane].len().saturating_sub(1) + i;
             let world_from_body = robot::shapes::to_parry(body_pose);
+            // A part beyond the whole link's sphere (by a nanometre more, for rounding) is
+            // beyond each of its pieces: most of the map's checks end here, one bound a link
+            // and part instead of one a piece and part, with the same answers.
+            let (c, r) = cover.bound();
+            let c = (body_pose * nalgebra::Point3::from(c)).coords;
+            for (k, part) in parts.iter().enumerate() {
+                near[k] = part.checks_body(cover.body) && !part.separated_beyond(&c, &c, r, beyond + 1e-9, false);
+            }
             for piece in &cover.pieces {
                 let centre = (body_pose * nalgebra::Point3::from(piece.bound_centre)).coords;
                 let mut pose = None;
-                for part in obstacles.iter().flat_map(|o| o.parts.iter()) {
-                    if !part.checks_body(cover.body)
-                        || part.separated_beyond(&centre, &centre, piece.bound_radius_m, beyond, false)
+                for (k, part) in parts.iter().enumerate() {
+                    if !near[k] || part.separated_beyond(&centre, &centre, piece.bound_radius_m, beyond, false)
                     {
                         continue;
                     }
