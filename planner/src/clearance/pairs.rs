@@ -282,13 +282,15 @@ impl Model {
             let (c, r) = cover.bound();
             let c = (body_pose * nalgebra::Point3::from(c)).coords;
             for (k, part) in parts.iter().enumerate() {
-                near[k] = part.checks_body(cover.body) && !part.separated_beyond(&c, &c, r, beyond + 1e-9, false);
+                near[k] =
+                    part.checks_body(cover.body) && !part.separated_beyond(&c, &c, r, beyond + 1e-9, false);
             }
             for piece in &cover.pieces {
                 let centre = (body_pose * nalgebra::Point3::from(piece.bound_centre)).coords;
                 let mut pose = None;
                 for (k, part) in parts.iter().enumerate() {
-                    if !near[k] || part.separated_beyond(&centre, &centre, piece.bound_radius_m, beyond, false)
+                    if !near[k]
+                        || part.separated_beyond(&centre, &centre, piece.bound_radius_m, beyond, false)
                     {
                         continue;
                     }
