@@ -159,3 +159,83 @@ fn mutated_tables_given_to_check_never_panic() {
     }
     assert!(failed < 200, "every mutation was an error: the check never read a table");
 }
+
+/// Issue 54: run files are gzipped. Mutations of a run file's gzip bytes (its header, its
+/// deflate stream, its CRC) and of the JSON inside: reading never panics, and each is either
+/// read or refused with a reason.
+#[test]
+fn mutated_run_files_never_panic() {
+    use std::io::Write as _;
+    let dir = common::scratch("mutated-files", "runfiles");
+    let text = "{\"harness_version\":\"0.1.0\",\"id\":\"abc\",\"key\":\"k\",\"record\":{}}\n";
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+    gz.write_all(text.as_bytes()).unwrap();
+    let good = gz.finish().unwrap();
+    let mut rng = Pcg64::seed_from_u64(56);
+    let (mut read, mut refused) = (0, 0);
+    for k in 0..400 {
+        let (name, bytes) = if k % 2 == 0 {
+            ("run.json.gz", mutate(&good, &mut rng))
+        } else {
+            ("run.json", mutate(text.as_bytes(), &mut rng))
+        };
+        let path = dir.join(name);
+        std::fs::write(&path, &bytes).unwrap();
+        let result = catch_unwind(AssertUnwindSafe(|| harness::sweep::store::read_run_file(&path)))
+            .unwrap_or_else(|_| panic!("mutation {k} of {name} panicked"));
+        match result {
+            Ok(t) => {
+                let _ = serde_json::from_str::<harness::sweep::store::StoredRun>(&t);
+                read += 1;
+            }
+            Err(e) => {
+                assert!(!format!("{e:#}").is_empty());
+                refused += 1;
+            }
+        }
+    }
+    assert!(read >= 100 && refused >= 50, "read {read}, refused {refused}");
+}
+
+/// Issue 53: mutated URDFs (a byte replaced, removed, doubled or inserted anywhere): loading
+/// never panics, every refusal names the file, and nearly every one its line (urdf-rs names
+/// none; `robot::urdf` finds the element).
+#[test]
+fn mutated_urdfs_never_panic_and_name_the_file_and_mostly_the_line() {
+    let dir = common::scratch("mutated-files", "urdf");
+    let good = std::fs::read(common::repo().join("harness/tests/corpus/robots/cp7.urdf")).unwrap();
+    std::fs::copy(common::repo().join("harness/tests/corpus/robots/cp7.toml"), dir.join("arm.toml")).unwrap();
+    let file = dir.join("arm.urdf");
+    let mut rng = Pcg64::seed_from_u64(57);
+    let (mut loaded, mut refused, mut with_line) = (0, 0, 0);
+    for k in 0..300 {
+        let bytes = mutate(&good, &mut rng);
+        std::fs::write(&file, &bytes).unwrap();
+        let result = catch_unwind(AssertUnwindSafe(|| planner::load_robot(&file)))
+            .unwrap_or_else(|_| panic!("mutation {k} panicked: {}", String::from_utf8_lossy(&bytes)));
+        match result {
+            Ok(_) => loaded += 1,
+            Err(e) => {
+                let mut e_chain = e.to_string();
+                let mut source = std::error::Error::source(&e);
+                while let Some(s) = source {
+                    e_chain.push_str(&format!(": {s}"));
+                    source = s.source();
+                }
+                let e = e_chain;
+                assert!(e.contains("arm.urdf") || e.contains("arm.toml"), "mutation {k}: {e}");
+                refused += 1;
+                let line = e.rsplit_once("arm.urdf:").and_then(|(_, r)| r.chars().next());
+                let placed = line.is_some_and(|c| c.is_ascii_digit())
+                    || e.contains("arm.toml")
+                    || e.contains(": line ");
+                if !placed && std::env::var_os("SHOW_UNPLACED").is_some() {
+                    eprintln!("unplaced: {e}");
+                }
+                with_line += usize::from(placed);
+            }
+        }
+    }
+    assert!(loaded >= 1 && refused >= 50, "loaded {loaded}, refused {refused}");
+    assert!(with_line * 10 >= refused * 9, "{with_line} of {refused} refusals name a line");
+}

@@ -100,8 +100,14 @@ pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
 /// # Errors
 /// Those of [`read_bounded`], and text that is not UTF-8.
 pub fn read_text(path: &Path, limit: u64) -> Result<String, ReadError> {
-    String::from_utf8(read_bounded(path, limit)?)
-        .map_err(|e| ReadError::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e.utf8_error())))
+    String::from_utf8(read_bounded(path, limit)?).map_err(|e| {
+        // Where: a byte that is not UTF-8 names its line (the decoder's offset alone did not).
+        let at = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..at].iter().filter(|b| **b == b'\n').count() + 1;
+        let what =
+            format!("is not UTF-8 text: line {line}, byte {} of the file ({})", at + 1, e.utf8_error());
+        ReadError::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, what))
+    })
 }
 
 #[cfg(test)]
