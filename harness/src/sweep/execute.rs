@@ -171,7 +171,7 @@ pub fn execute(
         let why = first_unstored.into_inner().unwrap_or_else(|p| p.into_inner()).unwrap_or_default();
         let kept = results.iter().filter(|r| !r.record.interrupted).count() - lost;
         bail!(
-            "{lost} finished runs could not be written to {} ({why}), {kept} were, and no new run started after the first failure; free space and run again with --resume (it runs what is not kept)",
+            "{lost} finished runs could not be written to {} ({why}), {kept} were, and no new run started after the first failure; free space (or move what is in the way) and run again with --resume (it runs what is not kept)",
             options.out.display()
         );
     }

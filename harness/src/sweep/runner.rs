@@ -224,11 +224,9 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<(SweepOutcome, Finished)> {
                     let run = *run;
                     *slot = Some(RunResult { plan: plan.clone(), record: run.record, metrics: run.metrics });
                 }
-                store::Stored::Altered(path) => eprintln!(
-                    "harness: resume: {} does not match its checksum (edited, truncated or damaged since it was written): running {} again",
-                    path.display(),
-                    plan.key
-                ),
+                store::Stored::Altered(path, why) => {
+                    eprintln!("harness: resume: {} {why}: running {} again", path.display(), plan.key)
+                }
                 store::Stored::Missing => {}
             }
         }

@@ -184,6 +184,9 @@ pub fn store(out: &Path, run: &StoredRun) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Why a file `--resume` finds is not trusted when its checksum disagrees.
+const CHANGED: &str = "does not match its checksum (edited, truncated or damaged since it was written)";
+
 /// What `--resume` finds of a run in its folder.
 #[derive(Debug)]
 pub enum Stored {
@@ -191,7 +194,7 @@ pub enum Stored {
     Complete(Box<StoredRun>),
     /// A run file, or its series file, that no longer matches its checksum (edited, damaged,
     /// truncated), or a series without one: run again.
-    Altered(PathBuf),
+    Altered(PathBuf, String),
     /// None, or one of another version, key or scenario, or without its series.
     Missing,
 }
@@ -207,8 +210,13 @@ pub fn load_complete(out: &Path, plan: &RunPlan, scenario_hash: u64) -> Stored {
     if !path.exists() {
         return Stored::Missing;
     }
-    let Ok(text) = read_run_file(&path) else { return Stored::Altered(path) };
-    let Ok(run) = serde_json::from_str::<StoredRun>(&text) else { return Stored::Altered(path) };
+    let text = match read_run_file(&path) {
+        Ok(text) => text,
+        Err(e) => return Stored::Altered(path, format!("cannot be read ({e})")),
+    };
+    let Ok(run) = serde_json::from_str::<StoredRun>(&text) else {
+        return Stored::Altered(path, "is not a run file".into());
+    };
     let series = out.join("series").join(series_name(plan));
     let same = run.harness_version == HARNESS_VERSION
         && run.key == plan.key
@@ -218,13 +226,13 @@ pub fn load_complete(out: &Path, plan: &RunPlan, scenario_hash: u64) -> Stored {
         return Stored::Missing;
     }
     if run.checksum != run.content_checksum() {
-        return Stored::Altered(path);
+        return Stored::Altered(path, CHANGED.into());
     }
     let series_bytes = robot::files::read_bounded(&series, 1 << 32).ok();
     if run.series_checksum.is_empty()
         || series_bytes.map(|b| series_checksum(&b)) != Some(run.series_checksum.clone())
     {
-        return Stored::Altered(series);
+        return Stored::Altered(series, CHANGED.into());
     }
     Stored::Complete(Box::new(run))
 }
