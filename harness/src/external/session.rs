@@ -276,6 +276,20 @@ impl<'a> ExternalMethod<'a> {
         (labels, process)
     }
 
+    /// The run's wall clock against `run_timeout_s`, checked between answers: each answer is
+    /// bounded by `timeout_s`, so a run ends at most one `timeout_s` after its budget.
+    fn within_budget(&mut self, tick: u64) -> planner::Result<()> {
+        let spent = self.started.elapsed();
+        if spent <= self.run_timeout {
+            return Ok(());
+        }
+        Err(fault(self.channel.fault(&format!(
+            "the run took {:.1} s of wall clock before `state` (tick {tick}), more than its budget of {} s (run_timeout_s); killed",
+            spent.as_secs_f64(),
+            self.run_timeout.as_secs_f64()
+        ))))
+    }
+
     fn servo(&mut self, t: f64, q: &JointVector, qdot: &JointVector, tick: u64) -> planner::Result<Command> {
         let model = self.task.model;
         let target = self.task.path.sample(t);
@@ -338,16 +352,7 @@ impl<'a> ExternalMethod<'a> {
             proximity: near,
         };
         let asked = format!("state` (tick {tick}");
-        // Checked between answers: each answer is bounded by `timeout_s`, so a run ends at
-        // most one `timeout_s` after its budget.
-        let spent = self.started.elapsed();
-        if spent > self.run_timeout {
-            return Err(fault(self.channel.fault(&format!(
-                "the run took {:.1} s of wall clock before `state` (tick {tick}), more than its budget of {} s (run_timeout_s); killed",
-                spent.as_secs_f64(),
-                self.run_timeout.as_secs_f64()
-            ))));
-        }
+        self.within_budget(tick)?;
         self.channel.send(&ToPlanner::State(&state)).map_err(fault)?;
         let msg: CommandMsg = match self.channel.receive("state", self.timeout)? {
             FromPlanner::Command(c) => c,
