@@ -17,6 +17,7 @@ pub fn to_py(e: &anyhow::Error) -> PyErr {
     let line = format!("{e:#}").replace('\n', " ");
     let missing = e.chain().any(|c| {
         c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::NotFound)
+            || c.downcast_ref::<robot::files::ReadError>().is_some_and(robot::files::ReadError::is_not_found)
     });
     if missing { PyFileNotFoundError::new_err(line) } else { HarnessError::new_err(line) }
 }

@@ -35,6 +35,16 @@ pub enum ReadError {
 }
 
 impl ReadError {
+    /// Whether the file is not there (nothing at the path, or a link to nothing): what a
+    /// caller reports as a missing file (Python's `FileNotFoundError`).
+    pub fn is_not_found(&self) -> bool {
+        match self {
+            Self::Io(e) => e.kind() == std::io::ErrorKind::NotFound,
+            Self::DanglingLink(_) => true,
+            _ => false,
+        }
+    }
+
     /// The error as the operating system's kind, for callers that keep `std::io::Error`.
     pub fn into_io(self) -> std::io::Error {
         match self {
