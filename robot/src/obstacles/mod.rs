@@ -295,12 +295,17 @@ impl Part {
     /// ends do, so the nearer end's height above the plane bounds the distance). Long thin
     /// parts, such as a frame's bars, are bounded far better than by their circumsphere.
     pub fn separation_lower_bound(&self, a: &Vector3<f64>, b: &Vector3<f64>, radius: f64) -> f64 {
-        let planes = self
-            .bevel
-            .iter()
-            .map(|(n, offset)| n.dot(a).min(n.dot(b)) - offset)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let planes = self.bevel_heights(a, b).fold(f64::NEG_INFINITY, f64::max);
         (planes - radius).max(self.distance_lower_bound(a, b, radius))
+    }
+
+    /// The segment's height above each bevel plane (its nearer end's).
+    fn bevel_heights<'a>(
+        &'a self,
+        a: &'a Vector3<f64>,
+        b: &'a Vector3<f64>,
+    ) -> impl Iterator<Item = f64> + 'a {
+        self.bevel.iter().map(|(n, offset)| n.dot(a).min(n.dot(b)) - offset)
     }
 
     /// Whether [`Part::separation_lower_bound`] exceeds `d` (or reaches it, with `inclusive`),
@@ -319,7 +324,7 @@ impl Part {
     ) -> bool {
         let beyond = |v: f64| if inclusive { v >= d } else { v > d };
         beyond(self.distance_lower_bound(a, b, radius))
-            || self.bevel.iter().any(|(n, offset)| beyond(n.dot(a).min(n.dot(b)) - offset - radius))
+            || self.bevel_heights(a, b).any(|h| beyond(h - radius))
     }
 
     /// The box as a parry shape and its pose, for the methods' exact 3D queries (for a mesh
