@@ -45,10 +45,8 @@ pub fn write_assets(out: &Path) -> anyhow::Result<()> {
 /// browser's DecompressionStream): lossless, and base64 holds no `</script>`.
 fn packed(json: &str) -> anyhow::Result<String> {
     use base64::Engine as _;
-    use std::io::Write as _;
-    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
-    gz.write_all(json.as_bytes())?;
-    Ok(base64::engine::general_purpose::STANDARD.encode(gz.finish()?))
+    let gz = crate::sweep::store::gzip(json, flate2::Compression::best())?;
+    Ok(base64::engine::general_purpose::STANDARD.encode(gz))
 }
 
 /// The data a replay page carries (`window.REPLAY_GZIP`, or an earlier page's plain
@@ -58,13 +56,14 @@ fn packed(json: &str) -> anyhow::Result<String> {
 /// A page without the data, or data that does not inflate to JSON.
 pub fn page_data(html: &str) -> anyhow::Result<Value> {
     use base64::Engine as _;
-    use std::io::Read as _;
     if let Some(rest) = html.split("window.REPLAY_GZIP = \"").nth(1) {
         let b64 = rest.split('"').next().unwrap_or_default();
         let bytes = base64::engine::general_purpose::STANDARD.decode(b64)?;
-        let mut text = String::new();
-        flate2::read::GzDecoder::new(bytes.as_slice()).take(1 << 30).read_to_string(&mut text)?;
-        return Ok(serde_json::from_str(&text)?);
+        return Ok(serde_json::from_str(&crate::sweep::store::gunzip(
+            &bytes,
+            1 << 30,
+            "replay page's data",
+        )?)?);
     }
     let rest = html.split("window.REPLAY = ").nth(1).context("no replay data in the page")?;
     let json = rest.split(";</script>").next().unwrap_or_default().replace("<\\/", "</");

@@ -124,6 +124,11 @@ pub fn run_path(out: &Path, id: &str) -> PathBuf {
 /// How a run file's name ends.
 pub const RUN_FILE_EXT: &str = ".json.gz";
 
+/// Path of a run's file as an earlier harness wrote it (plain JSON), still read.
+fn plain_run_path(out: &Path, id: &str) -> PathBuf {
+    out.join(RUNS_DIR).join(format!("{id}.json"))
+}
+
 /// The run id a file name in `runs/` holds (`ID.json.gz`, or an earlier harness's `ID.json`).
 pub fn run_id_of(name: &str) -> Option<&str> {
     if name.starts_with('.') {
@@ -139,29 +144,38 @@ pub fn run_id_of(name: &str) -> Option<&str> {
 /// # Errors
 /// The bounded reader's, a damaged gzip stream, text beyond the limit or not UTF-8.
 pub fn read_run_file(path: &Path) -> anyhow::Result<String> {
-    use std::io::Read as _;
     let limit = robot::files::TEXT_LIMIT;
-    let bytes = robot::files::read_bounded(path, limit).map_err(|e| anyhow::anyhow!("{e}"))?;
     if !path.to_string_lossy().ends_with(".gz") {
-        return String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("not UTF-8 text ({e})"));
+        return robot::files::read_text(path, limit).map_err(|e| anyhow::anyhow!("{e}"));
     }
-    let mut text = String::new();
-    flate2::read::GzDecoder::new(bytes.as_slice())
-        .take(limit + 1)
-        .read_to_string(&mut text)
-        .map_err(|e| anyhow::anyhow!("not a gzipped run file ({e})"))?;
-    if text.len() as u64 > limit {
-        anyhow::bail!("inflates to more than {limit} bytes, which no run file needs");
-    }
-    Ok(text)
+    let bytes = robot::files::read_bounded(path, limit).map_err(|e| anyhow::anyhow!("{e}"))?;
+    gunzip(&bytes, limit, "run file")
 }
 
-/// `text` gzipped (flate2's default level; the header without a time or a name, so that the
-/// same run gives the same bytes).
-fn gzip(text: &str) -> anyhow::Result<Vec<u8>> {
-    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+/// `text` gzipped at `level` (the header without a time or a name, so that the same text
+/// gives the same bytes): the run files and the replay pages' data.
+pub fn gzip(text: &str, level: flate2::Compression) -> anyhow::Result<Vec<u8>> {
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), level);
     encoder.write_all(text.as_bytes())?;
     Ok(encoder.finish()?)
+}
+
+/// The text `bytes` (a gzipped `what`) inflate to, refused beyond `limit` bytes (a small
+/// file that inflates without end is not read until memory runs out).
+///
+/// # Errors
+/// A damaged gzip stream, text that is not UTF-8 or beyond the limit, naming `what`.
+pub fn gunzip(bytes: &[u8], limit: u64, what: &str) -> anyhow::Result<String> {
+    use std::io::Read as _;
+    let mut text = String::new();
+    flate2::read::GzDecoder::new(bytes)
+        .take(limit + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| anyhow::anyhow!("not a gzipped {what} ({e})"))?;
+    if text.len() as u64 > limit {
+        anyhow::bail!("inflates to more than {limit} bytes, which no {what} needs");
+    }
+    Ok(text)
 }
 
 /// Stores a finished run in `out`.
@@ -175,9 +189,9 @@ pub fn store(out: &Path, run: &StoredRun) -> anyhow::Result<()> {
     // One line: the store is read back by the sweep, merge and tools (jq pretty-prints it);
     // indented, the bundled sweep's 892 run files were 32 MB, on one line 23 MB.
     let text = serde_json::to_string(&signed)? + "\n";
-    write_atomic(&run_path(out, &run.id), &gzip(&text)?)?;
+    write_atomic(&run_path(out, &run.id), &gzip(&text, flate2::Compression::default())?)?;
     // An earlier harness's plain file of the same run would be read beside it.
-    let plain = out.join(RUNS_DIR).join(format!("{}.json", run.id));
+    let plain = plain_run_path(out, &run.id);
     if plain.exists() {
         std::fs::remove_file(&plain).with_context(|| format!("cannot remove {}", plain.display()))?;
     }
@@ -205,7 +219,7 @@ pub enum Stored {
 pub fn load_complete(out: &Path, plan: &RunPlan, scenario_hash: u64) -> Stored {
     let mut path = run_path(out, &plan.id);
     if !path.exists() {
-        path = out.join(RUNS_DIR).join(format!("{}.json", plan.id));
+        path = plain_run_path(out, &plan.id);
     }
     if !path.exists() {
         return Stored::Missing;
